@@ -1,1 +1,27 @@
-//! placeholder
+#![doc = include_str!("../README.md")]
+#![deny(missing_docs)]
+
+pub mod algorithms;
+pub mod data;
+pub mod error;
+pub mod ik;
+pub mod model;
+pub mod planar2;
+pub mod report;
+pub mod sample_models;
+pub mod spatial;
+
+pub use algorithms::{
+    aba, add_task_force, coriolis_matrix, crba, forward_dynamics, forward_dynamics_with_force,
+    forward_kinematics, frame_jacobian, frame_jdot_qdot, frame_placement, frame_position,
+    frame_task_jacobian, gravity, kinetic_energy, mechanical_energy, nonlinear_effects,
+    potential_energy, rnea,
+};
+pub use data::RobotData;
+pub use error::{Result, RobotError};
+pub use ik::{ik_path, ik_position, IkPath, IkSettings, IkSolution, IkStatus};
+pub use model::{Frame, FrameId, Joint, JointKind, RobotModel, DEFAULT_GRAVITY};
+pub use planar2::{ElbowBranch, Planar2, Planar2Params};
+pub use report::{dynamics_report, DynamicsReport};
+pub use sample_models::load_robot;
+pub use spatial::{Force, Inertia, Motion, Se3};

@@ -1,0 +1,131 @@
+//! Runtime dispatch from an [`InteractionModel`] (task dimension `n_e` known at run time) to the
+//! fixed-size planner.
+
+use std::sync::Arc;
+
+use hrc_model::{Boundary, InteractionModel};
+use nalgebra::DVector;
+
+use crate::plan::{solve, Cursor, LtvProblem, Plan, PlanStats, PlanStatus};
+use crate::{PlanError, RiccatiSettings};
+
+/// One task-space sample of a plan (see [`AnyPlan::task_point`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TaskPoint {
+    /// Time, s (clamped to the horizon).
+    pub t: f64,
+    /// Impedance position `x_imp`, m.
+    pub x: DVector<f64>,
+    /// Velocity `ẋ_imp`, m/s.
+    pub xd: DVector<f64>,
+    /// Acceleration `ẍ_imp`, m/s².
+    pub xdd: DVector<f64>,
+    /// Human force `f_h`, N.
+    pub fh: DVector<f64>,
+}
+
+/// A plan for a task space of dimension 1, 2 or 3 (`N = 3 n_e` states, `M = n_e` inputs).
+#[derive(Clone)]
+pub enum AnyPlan {
+    /// `n_e = 1`.
+    E1(Plan<3, 1>),
+    /// `n_e = 2`.
+    E2(Plan<6, 2>),
+    /// `n_e = 3`.
+    E3(Plan<9, 3>),
+}
+
+macro_rules! each {
+    ($s:expr, $p:ident => $e:expr) => {
+        match $s {
+            AnyPlan::E1($p) => $e,
+            AnyPlan::E2($p) => $e,
+            AnyPlan::E3($p) => $e,
+        }
+    };
+}
+
+impl AnyPlan {
+    /// Task-space dimension `n_e`.
+    pub fn task_dim(&self) -> usize {
+        match self {
+            AnyPlan::E1(_) => 1,
+            AnyPlan::E2(_) => 2,
+            AnyPlan::E3(_) => 3,
+        }
+    }
+    /// The numerical outcome.
+    pub fn status(&self) -> PlanStatus {
+        each!(self, p => p.status())
+    }
+    /// Statistics.
+    pub fn stats(&self) -> &PlanStats {
+        each!(self, p => p.stats())
+    }
+    /// The optimal cost `E`.
+    pub fn cost(&self) -> f64 {
+        each!(self, p => p.cost())
+    }
+    /// `(t0, tf)`, s.
+    pub fn horizon(&self) -> (f64, f64) {
+        each!(self, p => p.horizon())
+    }
+    /// Rows `[X(3n_e), u(n_e)]` at the given times, flattened.
+    pub fn sample(&self, times: &[f64]) -> Vec<f64> {
+        let mut out = Vec::new();
+        each!(self, p => p.sample_into(times, &mut out));
+        out
+    }
+    /// Task-space sample at `t` for the reference stage: position `x_imp`, velocity `ẋ_imp`,
+    /// acceleration `ẍ_imp` (from `Ẋ = AX + Bu`) and human force `f_h`, each of length `n_e`.
+    pub fn task_point(&self, t: f64) -> TaskPoint {
+        let n = self.task_dim();
+        let mut c = Cursor::default();
+        let (x, xdot) = each!(self, p => {
+            let (q, d) = p.eval_with_rate(t, &mut c);
+            (q.x.as_slice().to_vec(), d.as_slice().to_vec())
+        });
+        TaskPoint {
+            t: t.clamp(self.horizon().0, self.horizon().1),
+            x: DVector::from_column_slice(&x[..n]),
+            xd: DVector::from_column_slice(&x[n..2 * n]),
+            xdd: DVector::from_column_slice(&xdot[n..2 * n]),
+            fh: DVector::from_column_slice(&x[2 * n..]),
+        }
+    }
+
+    /// State and input at one time.
+    pub fn eval(&self, t: f64) -> (DVector<f64>, DVector<f64>) {
+        let mut c = Cursor::default();
+        each!(self, p => {
+            let q = p.eval(t, &mut c);
+            (DVector::from_column_slice(q.x.as_slice()), DVector::from_column_slice(q.u.as_slice()))
+        })
+    }
+}
+
+/// Validates the model on the horizon (invertibility, definiteness, controllability), then plans.
+pub fn plan_interaction(
+    model: &InteractionModel,
+    boundary: &Boundary,
+    settings: &RiccatiSettings,
+) -> Result<AnyPlan, PlanError> {
+    settings.validate()?;
+    boundary.validate(model.state_dim())?;
+    model.validate(boundary.t0, boundary.tf)?;
+    model.check_controllability(boundary.t0, &boundary.free_terminal)?;
+    Ok(match model.task_dim() {
+        1 => AnyPlan::E1(solve(
+            &LtvProblem { system: Arc::new(model.system::<3, 1>()?), boundary: boundary.clone() },
+            settings,
+        )?),
+        2 => AnyPlan::E2(solve(
+            &LtvProblem { system: Arc::new(model.system::<6, 2>()?), boundary: boundary.clone() },
+            settings,
+        )?),
+        _ => AnyPlan::E3(solve(
+            &LtvProblem { system: Arc::new(model.system::<9, 3>()?), boundary: boundary.clone() },
+            settings,
+        )?),
+    })
+}

@@ -1,0 +1,366 @@
+//! The corrected inverse differential Riccati equation (iDRE) and its vector companion, for fixed and
+//! free boundary components.
+//!
+//! Pontryagin's principle for `Ẋ = AX + Bu`, cost `½∫(XᵀQX + 2XᵀSu + uᵀRu)` gives
+//! `u = −R⁻¹(Bᵀλ + SᵀX)` and the Hamiltonian system
+//!
+//! ```text
+//!   Ẋ =  Ã X − G λ,      Ã = A − B R⁻¹ Sᵀ,   G = B R⁻¹ Bᵀ,
+//!   λ̇ = −Q̃ X − Ãᵀ λ,     Q̃ = Q − S R⁻¹ Sᵀ.
+//! ```
+//!
+//! The sweep `X = P λ + V` turns it into (paper eqs. `P` and `V`, with the paper's typo corrected:
+//! the last term of eq. `P` is `−B R⁻¹ Bᵀ`, not `−P B R⁻¹ Bᵀ P`)
+//!
+//! ```text
+//!   Ṗ = Ã P + P Ãᵀ + P Q̃ P − G,      V̇ = (Ã + P Q̃) V.
+//! ```
+//!
+//! A component `i` that is free at the pinned end (`λ_i = 0` there instead of `X_i` given) is handled by
+//! the symplectic swap `(X_i, λ_i) → (λ_i, −X_i)`: in the swapped coordinates `z = (y, w)` the boundary
+//! relation is again `y = Π w + ν` with `Π = 0` at the pinned end, and with the blocks `H_yy, H_yw, H_wy,
+//! H_ww` of the transformed Hamiltonian matrix
+//!
+//! ```text
+//!   Π̇ = H_yy Π + H_yw − Π H_wy Π − Π H_ww,      ν̇ = (H_yy − Π H_wy) ν.
+//! ```
+//!
+//! With no free component this is exactly the equation above. `Π` stays symmetric (the swap is
+//! symplectic), which the integrator enforces after every step.
+
+use hrc_model::linalg::{cond1, norm1, Lu};
+use hrc_model::Coefficients;
+use nalgebra::{SMatrix, SVector};
+
+use crate::integrator::OdeState;
+
+/// The sweep variables `(Π, ν)` of the relation `y = Π w + ν`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SweepState<const N: usize> {
+    /// `Π` (the paper's `P`), `N×N`, symmetric.
+    pub p: SMatrix<f64, N, N>,
+    /// `ν` (the paper's `V`), `N`.
+    pub v: SVector<f64, N>,
+}
+
+impl<const N: usize> OdeState for SweepState<N> {
+    fn zero() -> Self {
+        Self {
+            p: SMatrix::zeros(),
+            v: SVector::zeros(),
+        }
+    }
+    #[inline]
+    fn axpy(&mut self, a: f64, x: &Self) {
+        for (d, s) in self.p.iter_mut().zip(x.p.iter()) {
+            *d += a * s;
+        }
+        for (d, s) in self.v.iter_mut().zip(x.v.iter()) {
+            *d += a * s;
+        }
+    }
+    fn err_sq(e: &Self, y0: &Self, y1: &Self, atol: f64, rtol: f64) -> (f64, usize) {
+        let mut s = 0.0;
+        for i in 0..N * N {
+            let sc = atol + rtol * y0.p[i].abs().max(y1.p[i].abs());
+            s += (e.p[i] / sc).powi(2);
+        }
+        for i in 0..N {
+            let sc = atol + rtol * y0.v[i].abs().max(y1.v[i].abs());
+            s += (e.v[i] / sc).powi(2);
+        }
+        (s, N * N + N)
+    }
+    fn is_finite(&self) -> bool {
+        self.p.iter().all(|x| x.is_finite()) && self.v.iter().all(|x| x.is_finite())
+    }
+    #[inline(always)]
+    fn lincomb<const K: usize>(base: &Self, c: [f64; K], k: [&Self; K]) -> Self {
+        let mut out = *base;
+        for (i, o) in out.p.as_mut_slice().iter_mut().enumerate() {
+            let mut acc = *o;
+            for j in 0..K {
+                acc += c[j] * k[j].p[i];
+            }
+            *o = acc;
+        }
+        for (i, o) in out.v.as_mut_slice().iter_mut().enumerate() {
+            let mut acc = *o;
+            for j in 0..K {
+                acc += c[j] * k[j].v[i];
+            }
+            *o = acc;
+        }
+        out
+    }
+    #[inline(always)]
+    fn combine5(r: &[Self; 5], c: &[f64; 5]) -> Self {
+        let mut out = Self::zero();
+        let [r0, r1, r2, r3, r4] = r;
+        for (k, o) in out.p.as_mut_slice().iter_mut().enumerate() {
+            *o = c[0] * r0.p[k] + c[1] * r1.p[k] + c[2] * r2.p[k] + c[3] * r3.p[k] + c[4] * r4.p[k];
+        }
+        for (k, o) in out.v.as_mut_slice().iter_mut().enumerate() {
+            *o = c[0] * r0.v[k] + c[1] * r1.v[k] + c[2] * r2.v[k] + c[3] * r3.v[k] + c[4] * r4.v[k];
+        }
+        out
+    }
+    #[inline]
+    fn project(&mut self) {
+        for i in 0..N {
+            for j in (i + 1)..N {
+                let m = 0.5 * (self.p[(i, j)] + self.p[(j, i)]);
+                self.p[(i, j)] = m;
+                self.p[(j, i)] = m;
+            }
+        }
+    }
+}
+
+/// The Hamiltonian data at one instant, derived from [`Coefficients`].
+#[derive(Debug, Clone, Copy)]
+#[allow(non_snake_case)]
+pub struct Hamiltonian<const N: usize, const M: usize> {
+    /// `Ã = A − B R⁻¹ Sᵀ`.
+    pub At: SMatrix<f64, N, N>,
+    /// `G = B R⁻¹ Bᵀ`.
+    pub G: SMatrix<f64, N, N>,
+    /// `Q̃ = Q − S R⁻¹ Sᵀ`.
+    pub Qt: SMatrix<f64, N, N>,
+    /// `R⁻¹`.
+    pub Rinv: SMatrix<f64, M, M>,
+    /// `B`.
+    pub B: SMatrix<f64, N, M>,
+    /// `S`.
+    pub S: SMatrix<f64, N, M>,
+    /// `Q` (for the cost integrand).
+    pub Q: SMatrix<f64, N, N>,
+    /// `R` (for the cost integrand).
+    pub R: SMatrix<f64, M, M>,
+}
+
+impl<const N: usize, const M: usize> Hamiltonian<N, M> {
+    /// Builds the Hamiltonian data. `R` is positive definite after validation; a singular `R` yields
+    /// non-finite values, which the integrator reports as a status.
+    #[allow(non_snake_case)]
+    pub fn new(c: &Coefficients<N, M>) -> Self {
+        let Rinv = Lu::new(c.R)
+            .map(|lu| lu.inverse())
+            .unwrap_or(SMatrix::from_element(f64::NAN));
+        let RinvSt = Rinv * c.S.transpose();
+        let At = c.A - c.B * RinvSt;
+        let G = c.B * Rinv * c.B.transpose();
+        let Qt = c.Q - c.S * RinvSt;
+        Self {
+            At,
+            G,
+            Qt,
+            Rinv,
+            B: c.B,
+            S: c.S,
+            Q: c.Q,
+            R: c.R,
+        }
+    }
+
+    /// The optimal input `u = −R⁻¹ (Bᵀ λ + Sᵀ X)`.
+    #[inline]
+    pub fn input(&self, x: &SVector<f64, N>, lambda: &SVector<f64, N>) -> SVector<f64, M> {
+        -(self.Rinv * (self.B.transpose() * lambda + self.S.transpose() * x))
+    }
+
+    /// Entry `(r, c)` of the Hamiltonian matrix `H = [[Ã, −G], [−Q̃, −Ãᵀ]]` (`2N×2N`).
+    #[inline]
+    fn h(&self, r: usize, c: usize) -> f64 {
+        match (r < N, c < N) {
+            (true, true) => self.At[(r, c)],
+            (true, false) => -self.G[(r, c - N)],
+            (false, true) => -self.Qt[(r - N, c)],
+            (false, false) => -self.At[(c - N, r - N)],
+        }
+    }
+
+    /// The blocks `(H_yy, H_yw, H_wy, H_ww)` in the swapped coordinates of `mask`.
+    pub fn blocks(&self, mask: &[bool; N]) -> [SMatrix<f64, N, N>; 4] {
+        // y_i = X_i (fixed) or λ_i (free); w_i = λ_i (fixed) or −X_i (free).
+        let py = |i: usize| if mask[i] { (N + i, 1.0) } else { (i, 1.0) };
+        let pw = |i: usize| if mask[i] { (i, -1.0) } else { (N + i, 1.0) };
+        let mut out = [SMatrix::<f64, N, N>::zeros(); 4];
+        for a in 0..N {
+            for b in 0..N {
+                let (ya, sya) = py(a);
+                let (yb, syb) = py(b);
+                let (wa, swa) = pw(a);
+                let (wb, swb) = pw(b);
+                out[0][(a, b)] = sya * syb * self.h(ya, yb);
+                out[1][(a, b)] = sya * swb * self.h(ya, wb);
+                out[2][(a, b)] = swa * syb * self.h(wa, yb);
+                out[3][(a, b)] = swa * swb * self.h(wa, wb);
+            }
+        }
+        out
+    }
+}
+
+/// Right-hand side of the sweep in time `t` (the integrator flips the sign for backward sweeps).
+#[inline]
+pub fn sweep_rhs<const N: usize, const M: usize>(
+    h: &Hamiltonian<N, M>,
+    blocks: Option<&[SMatrix<f64, N, N>; 4]>,
+    st: &SweepState<N>,
+) -> SweepState<N> {
+    match blocks {
+        None => {
+            // Ṗ = ÃP + PÃᵀ + PQ̃P − G, V̇ = (Ã + PQ̃)V, using the symmetry of P.
+            let ap = h.At * st.p;
+            let pq = st.p * h.Qt;
+            let p = ap + ap.transpose() + pq * st.p - h.G;
+            let v = h.At * st.v + pq * st.v;
+            SweepState { p, v }
+        }
+        Some([hyy, hyw, hwy, hww]) => {
+            let phwy = st.p * hwy;
+            let p = hyy * st.p + hyw - phwy * st.p - st.p * hww;
+            let v = hyy * st.v - phwy * st.v;
+            SweepState { p, v }
+        }
+    }
+}
+
+/// Right-hand side of the costate-like variable `w` along a sweep: `ẇ = (H_wy Π + H_ww) w + H_wy ν`.
+/// Without free components `w = λ` and this is `λ̇ = −(Q̃ P + Ãᵀ) λ − Q̃ V`.
+#[inline]
+pub fn costate_rhs<const N: usize, const M: usize>(
+    h: &Hamiltonian<N, M>,
+    blocks: Option<&[SMatrix<f64, N, N>; 4]>,
+    st: &SweepState<N>,
+    w: &SVector<f64, N>,
+) -> SVector<f64, N> {
+    match blocks {
+        None => {
+            let x = st.p * w + st.v;
+            -(h.Qt * x) - h.At.transpose() * w
+        }
+        Some([_, _, hwy, hww]) => {
+            let y = st.p * w + st.v;
+            hwy * y + hww * w
+        }
+    }
+}
+
+/// Maps swapped coordinates `(y, w)` back to `(X, λ)`.
+#[inline]
+pub fn unswap<const N: usize>(
+    mask: &[bool; N],
+    y: &SVector<f64, N>,
+    w: &SVector<f64, N>,
+) -> (SVector<f64, N>, SVector<f64, N>) {
+    let mut x = SVector::zeros();
+    let mut l = SVector::zeros();
+    for i in 0..N {
+        if mask[i] {
+            l[i] = y[i];
+            x[i] = -w[i];
+        } else {
+            x[i] = y[i];
+            l[i] = w[i];
+        }
+    }
+    (x, l)
+}
+
+/// Maps `(X, λ)` to swapped coordinates `(y, w)`.
+#[inline]
+pub fn swap<const N: usize>(
+    mask: &[bool; N],
+    x: &SVector<f64, N>,
+    l: &SVector<f64, N>,
+) -> (SVector<f64, N>, SVector<f64, N>) {
+    let mut y = SVector::zeros();
+    let mut w = SVector::zeros();
+    for i in 0..N {
+        if mask[i] {
+            y[i] = l[i];
+            w[i] = -x[i];
+        } else {
+            y[i] = x[i];
+            w[i] = l[i];
+        }
+    }
+    (y, w)
+}
+
+/// The linear system `(Y − Π W) λ = Π w0 + ν − y0` for the costate at one instant, from the pinned-end
+/// relation `y = Π w + ν` (swapped by `mask`) and `X = Pₓ λ + vₓ`, where `y = Y λ + y0`, `w = W λ + w0`.
+#[inline(always)]
+fn lambda_system<const N: usize>(
+    pi: &SMatrix<f64, N, N>,
+    nu: &SVector<f64, N>,
+    mask: &[bool; N],
+    px: &SMatrix<f64, N, N>,
+    vx: &SVector<f64, N>,
+) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    if !mask.iter().any(|&m| m) {
+        // No free component: (Pₓ − Π) λ = ν − vₓ.
+        return (px - pi, nu - vx);
+    }
+    let mut ymat = SMatrix::<f64, N, N>::zeros();
+    let mut y0 = SVector::<f64, N>::zeros();
+    let mut wmat = SMatrix::<f64, N, N>::zeros();
+    let mut w0 = SVector::<f64, N>::zeros();
+    for i in 0..N {
+        if mask[i] {
+            ymat[(i, i)] = 1.0;
+            for j in 0..N {
+                wmat[(i, j)] = -px[(i, j)];
+            }
+            w0[i] = -vx[i];
+        } else {
+            for j in 0..N {
+                ymat[(i, j)] = px[(i, j)];
+            }
+            y0[i] = vx[i];
+            wmat[(i, i)] = 1.0;
+        }
+    }
+    (ymat - pi * wmat, pi * w0 + nu - y0)
+}
+
+/// Solves for the costate `λ` at one instant from two relations: the pinned-end relation
+/// `y = Π w + ν` (swapped by `mask`) and `X = Pₓ λ + vₓ`.
+///
+/// `(Pₓ, vₓ)` is the forward sweep `(P_f, V_f)` in the two-sweep identity
+/// `λ = (P_f − P_b)⁻¹ (V_b − V_f)`, or `(0, X)` for a known state (the feedback law). Returns `λ` and,
+/// when `want_cond`, the 1-norm condition number of the system matrix; `None` when it is singular.
+#[inline(always)]
+pub fn solve_lambda<const N: usize>(
+    pi: &SMatrix<f64, N, N>,
+    nu: &SVector<f64, N>,
+    mask: &[bool; N],
+    px: &SMatrix<f64, N, N>,
+    vx: &SVector<f64, N>,
+    want_cond: bool,
+) -> Option<(SVector<f64, N>, f64)> {
+    let (a, rhs) = lambda_system(pi, nu, mask, px, vx);
+    let lu = Lu::new(a)?;
+    let lambda = lu.solve(&rhs);
+    let cond = if want_cond {
+        norm1(&a) * norm1(&lu.inverse())
+    } else {
+        0.0
+    };
+    if lambda.iter().all(|x| x.is_finite()) {
+        Some((lambda, cond))
+    } else {
+        None
+    }
+}
+
+/// Condition number of the system matrix of [`solve_lambda`] (for statistics).
+pub fn lambda_condition<const N: usize>(
+    pi: &SMatrix<f64, N, N>,
+    mask: &[bool; N],
+    px: &SMatrix<f64, N, N>,
+) -> f64 {
+    cond1(&lambda_system(pi, &SVector::zeros(), mask, px, &SVector::zeros()).0)
+}

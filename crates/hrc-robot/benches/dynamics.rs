@@ -1,0 +1,61 @@
+//! Criterion benches: Panda RNEA / CRBA / ABA / Coriolis, planar2 closed form.
+#![allow(missing_docs)] // criterion_group! generates an undocumented fn
+
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use hrc_robot::*;
+use nalgebra::Vector2;
+
+fn benches(c: &mut Criterion) {
+    let model = sample_models::panda().unwrap();
+    let mut data = model.create_data();
+    let q = [0.1, -0.4, 0.2, -2.0, 0.3, 1.6, 0.7];
+    let qd = [0.3, -0.2, 0.1, 0.4, -0.5, 0.2, 0.1];
+    let qdd = [1.0, -0.5, 0.3, 0.2, -0.1, 0.6, -0.4];
+    c.bench_function("panda_rnea", |b| {
+        b.iter(|| {
+            rnea(
+                &model,
+                &mut data,
+                black_box(&q),
+                black_box(&qd),
+                black_box(&qdd),
+            )
+            .unwrap()[0]
+        })
+    });
+    c.bench_function("panda_crba", |b| {
+        b.iter(|| crba(&model, &mut data, black_box(&q)).unwrap()[(0, 0)])
+    });
+    c.bench_function("panda_aba", |b| {
+        b.iter(|| {
+            aba(
+                &model,
+                &mut data,
+                black_box(&q),
+                black_box(&qd),
+                black_box(&qdd),
+            )
+            .unwrap()[0]
+        })
+    });
+    c.bench_function("panda_coriolis_matrix", |b| {
+        b.iter(|| {
+            coriolis_matrix(&model, &mut data, black_box(&q), black_box(&qd)).unwrap()[(0, 0)]
+        })
+    });
+    let ee = model.ee_frame();
+    c.bench_function("panda_frame_jacobian", |b| {
+        b.iter(|| frame_jacobian(&model, &mut data, black_box(&q), ee).unwrap()[(0, 0)])
+    });
+    let p2 = Planar2::new(Planar2Params::default()).unwrap();
+    c.bench_function("planar2_closed_form_mcg", |b| {
+        b.iter(|| {
+            let q = black_box(Vector2::new(0.5, 1.0));
+            let qd = black_box(Vector2::new(0.1, -0.2));
+            (p2.mass_matrix(&q), p2.coriolis(&q, &qd), p2.gravity(&q))
+        })
+    });
+}
+
+criterion_group!(dynamics, benches);
+criterion_main!(dynamics);

@@ -1,0 +1,550 @@
+//! Kinematics and dynamics algorithms (Featherstone / Pinocchio), all allocation-free.
+//!
+//! Every function takes the immutable [`RobotModel`], the [`RobotData`] created from it, and
+//! slices of length `n` (`q` in rad or m, `q̇` in rad/s or m/s, `q̈` in rad/s² or m/s², `τ` in
+//! N·m or N). Sizes and finiteness are checked once here, at the public boundary; a wrong size
+//! gives [`RobotError::DimensionMismatch`] naming the argument. The dynamics are the paper's
+//! `robot_joint` equation `M(q) q̈ + C(q, q̇) q̇ + G(q) = τ + Jᵀ f_h`.
+
+use nalgebra::{DMatrix, DVector, Matrix6, Vector3, Vector6};
+
+use crate::data::RobotData;
+use crate::error::{check_len, Result, RobotError};
+use crate::model::{FrameId, RobotModel};
+use crate::spatial::{skew, Force, InertiaO, Motion, Se3};
+
+fn check_data(model: &RobotModel, data: &RobotData) -> Result<()> {
+    if data.n != model.dof() {
+        return Err(RobotError::DimensionMismatch {
+            what: "data (RobotData from another model)",
+            expected: model.dof(),
+            found: data.n,
+        });
+    }
+    Ok(())
+}
+
+/// Forward kinematics: fills `data.li_m_i` and `data.o_m_i` (world placements `ᵒM_i(q)` of all bodies).
+pub fn forward_kinematics(model: &RobotModel, data: &mut RobotData, q: &[f64]) -> Result<()> {
+    check_data(model, data)?;
+    check_len("q", q, model.dof())?;
+    fk_pass(model, data, q);
+    Ok(())
+}
+
+#[inline]
+fn fk_pass(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
+    for (i, j) in model.joints.iter().enumerate() {
+        let x = j.transform(q[i]);
+        data.li_m_i[i] = x;
+        data.o_m_i[i] = if i == 0 {
+            x
+        } else {
+            data.o_m_i[i - 1].compose(&x)
+        };
+    }
+}
+
+#[inline]
+fn frame_placement_after_fk(model: &RobotModel, data: &RobotData, frame: FrameId) -> Se3 {
+    let f = &model.frames[frame.0];
+    match f.body {
+        None => f.placement,
+        Some(b) => data.o_m_i[b].compose(&f.placement),
+    }
+}
+
+/// World placement `ᵒM_f(q)` of a frame (rotation and position in metres). Runs forward kinematics.
+pub fn frame_placement(
+    model: &RobotModel,
+    data: &mut RobotData,
+    q: &[f64],
+    frame: FrameId,
+) -> Result<Se3> {
+    model.frame(frame)?;
+    forward_kinematics(model, data, q)?;
+    Ok(frame_placement_after_fk(model, data, frame))
+}
+
+/// World position `p_f(q)` (m) of a frame origin.
+pub fn frame_position(
+    model: &RobotModel,
+    data: &mut RobotData,
+    q: &[f64],
+    frame: FrameId,
+) -> Result<Vector3<f64>> {
+    Ok(frame_placement(model, data, q, frame)?.trans)
+}
+
+/// Frame Jacobian `J_f(q)` (6×n), LOCAL_WORLD_ALIGNED: `[ṗ_f; ω_f] = J_f q̇` with `ṗ_f` the velocity
+/// of the frame origin (m/s) and `ω_f` the angular velocity (rad/s), both in world axes. Rows 0–2
+/// are linear, rows 3–5 angular. Stored in `data.jacobian`.
+pub fn frame_jacobian<'a>(
+    model: &RobotModel,
+    data: &'a mut RobotData,
+    q: &[f64],
+    frame: FrameId,
+) -> Result<&'a DMatrix<f64>> {
+    model.frame(frame)?;
+    check_data(model, data)?;
+    check_len("q", q, model.dof())?;
+    jacobian_pass(model, data, q, frame);
+    Ok(&data.jacobian)
+}
+
+fn jacobian_pass(model: &RobotModel, data: &mut RobotData, q: &[f64], frame: FrameId) {
+    fk_pass(model, data, q);
+    let p = frame_placement_after_fk(model, data, frame).trans;
+    let body = model.frames[frame.0].body;
+    data.jacobian.fill(0.0);
+    if let Some(b) = body {
+        for j in 0..=b {
+            let s = data.o_m_i[j].act_motion(&model.joints[j].subspace());
+            let lin = s.lin + s.ang.cross(&p);
+            for r in 0..3 {
+                data.jacobian[(r, j)] = lin[r];
+                data.jacobian[(r + 3, j)] = s.ang[r];
+            }
+        }
+    }
+}
+
+/// Task-space Jacobian `J ∈ ℝ^{n_e×n}`: the first `n_e` rows of [`frame_jacobian`]
+/// (`n_e = 2` → `ẋ, ẏ`, as for the planar arm; `n_e = 3` → the full linear velocity).
+/// `n_e` must be in `1..=6`.
+pub fn frame_task_jacobian<'a>(
+    model: &RobotModel,
+    data: &'a mut RobotData,
+    q: &[f64],
+    frame: FrameId,
+    n_e: usize,
+) -> Result<nalgebra::DMatrixView<'a, f64>> {
+    check_task_dim(n_e)?;
+    let j = frame_jacobian(model, data, q, frame)?;
+    Ok(j.rows(0, n_e))
+}
+
+pub(crate) fn check_task_dim(n_e: usize) -> Result<()> {
+    if !(1..=6).contains(&n_e) {
+        return Err(RobotError::InvalidParameter {
+            name: "n_e",
+            value: n_e as f64,
+            reason: "task dimension must be in 1..=6",
+        });
+    }
+    Ok(())
+}
+
+/// Acceleration drift `J̇(q, q̇) q̇` of a frame (world axes): `lin` is the *classical* acceleration
+/// of the frame origin (m/s²) and `ang` the angular acceleration (rad/s²) obtained with `q̈ = 0`
+/// and no gravity, so that `[p̈; ω̇] = J q̈ + J̇ q̇`.
+pub fn frame_jdot_qdot(
+    model: &RobotModel,
+    data: &mut RobotData,
+    q: &[f64],
+    qd: &[f64],
+    frame: FrameId,
+) -> Result<Motion> {
+    model.frame(frame)?;
+    check_data(model, data)?;
+    let n = model.dof();
+    check_len("q", q, n)?;
+    check_len("qd", qd, n)?;
+    let f = &model.frames[frame.0];
+    let Some(b) = f.body else {
+        return Ok(Motion::zero());
+    };
+    let mut v = Motion::zero();
+    let mut a = Motion::zero();
+    let mut o = Se3::identity();
+    for i in 0..=b {
+        let j = &model.joints[i];
+        let x = j.transform(q[i]);
+        o = o.compose(&x);
+        let vj = j.subspace().scale(qd[i]);
+        v = x.act_inv_motion(&v).add(&vj);
+        a = x.act_inv_motion(&a).add(&v.cross(&vj));
+    }
+    let vf = f.placement.act_inv_motion(&v);
+    let af = f.placement.act_inv_motion(&a);
+    let rot = o.rot * f.placement.rot;
+    let lin = af.lin + vf.ang.cross(&vf.lin);
+    Ok(Motion::new(rot * lin, rot * af.ang))
+}
+
+/// Recursive Newton–Euler inverse dynamics: `τ = M(q) q̈ + C(q, q̇) q̇ + G(q)` (eq. `robot_joint`
+/// with `f_h = 0`). Returns `data.tau` (length n, N·m or N).
+pub fn rnea<'a>(
+    model: &RobotModel,
+    data: &'a mut RobotData,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+) -> Result<&'a DVector<f64>> {
+    check_data(model, data)?;
+    let n = model.dof();
+    check_len("q", q, n)?;
+    check_len("qd", qd, n)?;
+    check_len("qdd", qdd, n)?;
+    rnea_pass(model, data, q, Some(qd), Some(qdd), true);
+    Ok(&data.tau)
+}
+
+fn rnea_pass(
+    model: &RobotModel,
+    data: &mut RobotData,
+    q: &[f64],
+    qd: Option<&[f64]>,
+    qdd: Option<&[f64]>,
+    with_gravity: bool,
+) {
+    let n = model.dof();
+    let a0 = if with_gravity {
+        Motion::new(-model.gravity, Vector3::zeros())
+    } else {
+        Motion::zero()
+    };
+    for i in 0..n {
+        let j = &model.joints[i];
+        let x = j.transform(q[i]);
+        data.li_m_i[i] = x;
+        let s = j.subspace();
+        let (vp, ap) = if i == 0 {
+            (Motion::zero(), a0)
+        } else {
+            (data.v[i - 1], data.a[i - 1])
+        };
+        let vj = s.scale(qd.map_or(0.0, |v| v[i]));
+        let v = x.act_inv_motion(&vp).add(&vj);
+        let mut a = x.act_inv_motion(&ap).add(&v.cross(&vj));
+        if let Some(qdd) = qdd {
+            a = a.add(&s.scale(qdd[i]));
+        }
+        let inertia = &j.inertia;
+        let h = inertia.apply(&v);
+        data.f[i] = inertia.apply(&a).add(&v.cross_force(&h));
+        data.v[i] = v;
+        data.a[i] = a;
+    }
+    for i in (0..n).rev() {
+        data.tau[i] = model.joints[i].subspace().dot(&data.f[i]);
+        if i > 0 {
+            let fp = data.li_m_i[i].act_force(&data.f[i]);
+            data.f[i - 1] = data.f[i - 1].add(&fp);
+        }
+    }
+}
+
+/// Generalized gravity `G(q) = ∂U/∂q` (N·m or N): RNEA with `q̇ = q̈ = 0`. Returns `data.g`.
+pub fn gravity<'a>(
+    model: &RobotModel,
+    data: &'a mut RobotData,
+    q: &[f64],
+) -> Result<&'a DVector<f64>> {
+    check_data(model, data)?;
+    check_len("q", q, model.dof())?;
+    rnea_pass(model, data, q, None, None, true);
+    data.g.copy_from(&data.tau);
+    Ok(&data.g)
+}
+
+/// Nonlinear effects `h(q, q̇) = C(q, q̇) q̇ + G(q)`: RNEA with `q̈ = 0`. Returns `data.nle`.
+pub fn nonlinear_effects<'a>(
+    model: &RobotModel,
+    data: &'a mut RobotData,
+    q: &[f64],
+    qd: &[f64],
+) -> Result<&'a DVector<f64>> {
+    check_data(model, data)?;
+    let n = model.dof();
+    check_len("q", q, n)?;
+    check_len("qd", qd, n)?;
+    rnea_pass(model, data, q, Some(qd), None, true);
+    data.nle.copy_from(&data.tau);
+    Ok(&data.nle)
+}
+
+/// Composite-rigid-body algorithm: joint-space mass matrix
+/// `M(q) = Σ_i J_iᵀ I_i J_i` (n×n, symmetric positive definite, kg·m² / kg). Returns `data.mass`
+/// with both triangles filled.
+pub fn crba<'a>(
+    model: &RobotModel,
+    data: &'a mut RobotData,
+    q: &[f64],
+) -> Result<&'a DMatrix<f64>> {
+    check_data(model, data)?;
+    check_len("q", q, model.dof())?;
+    crba_pass(model, data, q);
+    Ok(&data.mass)
+}
+
+fn crba_pass(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
+    let n = model.dof();
+    fk_pass(model, data, q);
+    for i in 0..n {
+        let j = &model.joints[i];
+        data.o_s[i] = data.o_m_i[i].act_motion(&j.subspace());
+        data.o_ycrb[i] = InertiaO::from_inertia(&j.inertia.transformed(&data.o_m_i[i]));
+    }
+    for i in (0..n.saturating_sub(1)).rev() {
+        data.o_ycrb[i] = data.o_ycrb[i].add(&data.o_ycrb[i + 1]);
+    }
+    for k in 0..n {
+        let f = data.o_ycrb[k].apply(&data.o_s[k]);
+        for j in 0..=k {
+            let mjk = data.o_s[j].dot(&f);
+            data.mass[(j, k)] = mjk;
+            data.mass[(k, j)] = mjk;
+        }
+    }
+}
+
+/// Matrix of `m ×*` acting on forces (`[f; n]` order): `[[ [ω]×, 0 ], [ [v]×, [ω]× ]]`.
+fn cross_force_matrix(m: &Motion) -> Matrix6<f64> {
+    -m.cross_matrix().transpose()
+}
+
+/// Matrix of `x ↦ x ×* h` (skew-symmetric): `[[0, −[f]×], [−[f]×, −[n]×]]`.
+fn bar_matrix(h: &Force) -> Matrix6<f64> {
+    let mut x = Matrix6::zeros();
+    let fx = skew(&h.lin);
+    let nx = skew(&h.ang);
+    x.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-fx));
+    x.fixed_view_mut::<3, 3>(3, 0).copy_from(&(-fx));
+    x.fixed_view_mut::<3, 3>(3, 3).copy_from(&(-nx));
+    x
+}
+
+/// Coriolis/centrifugal matrix `C(q, q̇)` (n×n) built from the Christoffel symbols of `M`, so that
+/// `C q̇` are the velocity-product torques and `Ṁ − 2C` is skew-symmetric (exact, no finite
+/// differences). Computed as `C = Σ_i J_iᵀ (I_i J̇_i + B_i J_i)` in world coordinates with
+/// `B_i = ½ [ (v_i ×*) I_i − I_i (v_i ×) + (I_i v_i) ×̄* ]` (Echeandia & Wensing 2021), the sum over
+/// bodies taken as composites. Returns `data.coriolis`.
+pub fn coriolis_matrix<'a>(
+    model: &RobotModel,
+    data: &'a mut RobotData,
+    q: &[f64],
+    qd: &[f64],
+) -> Result<&'a DMatrix<f64>> {
+    check_data(model, data)?;
+    let n = model.dof();
+    check_len("q", q, n)?;
+    check_len("qd", qd, n)?;
+    fk_pass(model, data, q);
+    let mut v = Motion::zero();
+    for i in 0..n {
+        let j = &model.joints[i];
+        let s = data.o_m_i[i].act_motion(&j.subspace());
+        v = v.add(&s.scale(qd[i]));
+        data.o_s[i] = s;
+        data.o_sdot[i] = v.cross(&s);
+        let i0 = InertiaO::from_inertia(&j.inertia.transformed(&data.o_m_i[i]));
+        let im = i0.matrix();
+        let h = i0.apply(&v);
+        data.m6b[i] = (cross_force_matrix(&v) * im - im * v.cross_matrix() + bar_matrix(&h)) * 0.5;
+        data.m6a[i] = im;
+    }
+    for i in (0..n.saturating_sub(1)).rev() {
+        let (lo, hi) = data.m6a.split_at_mut(i + 1);
+        lo[i] += hi[0];
+        let (lo, hi) = data.m6b.split_at_mut(i + 1);
+        lo[i] += hi[0];
+    }
+    for m in 0..n {
+        let ic = &data.m6a[m];
+        let bc = &data.m6b[m];
+        let sm = data.o_s[m].to_vector();
+        // Column m above the diagonal: C[j, m] = S_j · (Ic_m Ṡ_m + Bc_m S_m), j < m.
+        let fm: Vector6<f64> = ic * data.o_sdot[m].to_vector() + bc * sm;
+        for j in 0..m {
+            data.coriolis[(j, m)] = data.o_s[j].to_vector().dot(&fm);
+        }
+        // Row m up to the diagonal: C[m, k] = (Ic_mᵀ S_m)·Ṡ_k + (Bc_mᵀ S_m)·S_k, k ≤ m.
+        let a = ic.tr_mul(&sm);
+        let b = bc.tr_mul(&sm);
+        for k in 0..=m {
+            data.coriolis[(m, k)] =
+                a.dot(&data.o_sdot[k].to_vector()) + b.dot(&data.o_s[k].to_vector());
+        }
+    }
+    Ok(&data.coriolis)
+}
+
+/// Articulated-body algorithm (forward dynamics): `q̈ = M(q)⁻¹ (τ − C(q, q̇) q̇ − G(q))`
+/// (eq. `robot_joint` with `f_h = 0`). Returns `data.qdd` (rad/s² or m/s²).
+pub fn aba<'a>(
+    model: &RobotModel,
+    data: &'a mut RobotData,
+    q: &[f64],
+    qd: &[f64],
+    tau: &[f64],
+) -> Result<&'a DVector<f64>> {
+    check_data(model, data)?;
+    let n = model.dof();
+    check_len("q", q, n)?;
+    check_len("qd", qd, n)?;
+    check_len("tau", tau, n)?;
+    aba_pass(model, data, q, qd, tau);
+    Ok(&data.qdd)
+}
+
+/// Same as [`aba`]; the name used in the rest of `hrc`.
+pub fn forward_dynamics<'a>(
+    model: &RobotModel,
+    data: &'a mut RobotData,
+    q: &[f64],
+    qd: &[f64],
+    tau: &[f64],
+) -> Result<&'a DVector<f64>> {
+    aba(model, data, q, qd, tau)
+}
+
+fn aba_pass(model: &RobotModel, data: &mut RobotData, q: &[f64], qd: &[f64], tau: &[f64]) {
+    let n = model.dof();
+    for i in 0..n {
+        let j = &model.joints[i];
+        let x = j.transform(q[i]);
+        data.li_m_i[i] = x;
+        let vp = if i == 0 {
+            Motion::zero()
+        } else {
+            data.v[i - 1]
+        };
+        let vj = j.subspace().scale(qd[i]);
+        let v = x.act_inv_motion(&vp).add(&vj);
+        data.v[i] = v;
+        data.c[i] = v.cross(&vj);
+        data.m6a[i] = j.inertia.matrix();
+        data.pa[i] = v.cross_force(&j.inertia.apply(&v));
+    }
+    for i in (0..n).rev() {
+        let s = model.joints[i].subspace().to_vector();
+        let ia = data.m6a[i];
+        let u: Vector6<f64> = ia * s;
+        let d = s.dot(&u);
+        let uu = tau[i] - s.dot(&data.pa[i].to_vector());
+        data.u6[i] = u;
+        data.d[i] = d;
+        data.uu[i] = uu;
+        if i > 0 {
+            let ia_a = ia - u * (u.transpose() / d);
+            let pa = data.pa[i].to_vector() + ia_a * data.c[i].to_vector() + u * (uu / d);
+            let xf = data.li_m_i[i].force_matrix();
+            data.m6a[i - 1] += xf * ia_a * xf.transpose();
+            let fp = data.li_m_i[i].act_force(&Force::from_vector(&pa));
+            data.pa[i - 1] = data.pa[i - 1].add(&fp);
+        }
+    }
+    let a0 = Motion::new(-model.gravity, Vector3::zeros());
+    for i in 0..n {
+        let ap = if i == 0 { a0 } else { data.a[i - 1] };
+        let a = data.li_m_i[i].act_inv_motion(&ap).add(&data.c[i]);
+        let qdd = (data.uu[i] - data.u6[i].dot(&a.to_vector())) / data.d[i];
+        data.qdd[i] = qdd;
+        data.a[i] = a.add(&model.joints[i].subspace().scale(qdd));
+    }
+}
+
+/// Adds the joint torques of a task-space force: `τ ← τ + J_f(q)[0..n_e]ᵀ f` where `f ∈ ℝ^{n_e}`
+/// (`n_e = f.len()` in `1..=6`, N for the linear rows, N·m for the angular rows) acts at the
+/// origin of `frame`, in world axes. This is the `Jᵀ f_h` term of eq. `robot_joint`.
+pub fn add_task_force(
+    model: &RobotModel,
+    data: &mut RobotData,
+    q: &[f64],
+    frame: FrameId,
+    f: &[f64],
+    tau: &mut [f64],
+) -> Result<()> {
+    model.frame(frame)?;
+    check_data(model, data)?;
+    check_task_dim(f.len())?;
+    crate::error::check_finite("f", f)?;
+    let n = model.dof();
+    check_len("q", q, n)?;
+    if tau.len() != n {
+        return Err(RobotError::DimensionMismatch {
+            what: "tau",
+            expected: n,
+            found: tau.len(),
+        });
+    }
+    jacobian_pass(model, data, q, frame);
+    for (c, t) in tau.iter_mut().enumerate() {
+        for (r, fr) in f.iter().enumerate() {
+            *t += data.jacobian[(r, c)] * fr;
+        }
+    }
+    Ok(())
+}
+
+/// Forward dynamics with a task-space force: `q̈ = M⁻¹ (τ + J_f[0..n_e]ᵀ f − C q̇ − G)`, the full
+/// eq. `robot_joint`. `f` as in [`add_task_force`]. Returns `data.qdd`.
+pub fn forward_dynamics_with_force<'a>(
+    model: &RobotModel,
+    data: &'a mut RobotData,
+    q: &[f64],
+    qd: &[f64],
+    tau: &[f64],
+    frame: FrameId,
+    f: &[f64],
+) -> Result<&'a DVector<f64>> {
+    check_data(model, data)?;
+    let n = model.dof();
+    check_len("qd", qd, n)?;
+    check_len("tau", tau, n)?;
+    let mut t = std::mem::replace(&mut data.tau_ext, DVector::zeros(0));
+    t.copy_from_slice(tau);
+    let r = add_task_force(model, data, q, frame, f, t.as_mut_slice());
+    if let Err(e) = r {
+        data.tau_ext = t;
+        return Err(e);
+    }
+    aba_pass(model, data, q, qd, t.as_slice());
+    data.tau_ext = t;
+    Ok(&data.qdd)
+}
+
+/// Kinetic energy `T = ½ q̇ᵀ M(q) q̇ = ½ Σ_i v_iᵀ I_i v_i` (J).
+pub fn kinetic_energy(
+    model: &RobotModel,
+    data: &mut RobotData,
+    q: &[f64],
+    qd: &[f64],
+) -> Result<f64> {
+    check_data(model, data)?;
+    let n = model.dof();
+    check_len("q", q, n)?;
+    check_len("qd", qd, n)?;
+    let mut v = Motion::zero();
+    let mut t = 0.0;
+    for i in 0..n {
+        let j = &model.joints[i];
+        let x = j.transform(q[i]);
+        v = x.act_inv_motion(&v).add(&j.subspace().scale(qd[i]));
+        t += 0.5 * v.dot(&j.inertia.apply(&v));
+    }
+    Ok(t)
+}
+
+/// Potential energy `U = −Σ_i m_i gᵀ c_i(q)` (J), `c_i` the world position of body `i`'s centre of
+/// mass; zero at the world origin. `G(q) = ∂U/∂q`.
+pub fn potential_energy(model: &RobotModel, data: &mut RobotData, q: &[f64]) -> Result<f64> {
+    forward_kinematics(model, data, q)?;
+    let mut u = 0.0;
+    for (i, j) in model.joints.iter().enumerate() {
+        let c = data.o_m_i[i].act_point(&j.inertia.com);
+        u -= j.inertia.mass * model.gravity.dot(&c);
+    }
+    Ok(u)
+}
+
+/// Total mechanical energy `E = T + U` (J).
+pub fn mechanical_energy(
+    model: &RobotModel,
+    data: &mut RobotData,
+    q: &[f64],
+    qd: &[f64],
+) -> Result<f64> {
+    Ok(kinetic_energy(model, data, q, qd)? + potential_energy(model, data, q)?)
+}

@@ -1,0 +1,97 @@
+//! [`RobotData`]: the preallocated work buffers that every algorithm writes into.
+
+use nalgebra::{DMatrix, DVector, Matrix6, Vector6};
+
+use crate::spatial::{Force, InertiaO, Motion, Se3};
+
+/// Work buffers for one [`crate::RobotModel`] with `n` joints (Pinocchio's `Data`).
+///
+/// Created by [`crate::RobotModel::create_data`]; after that no algorithm allocates. Results are
+/// returned as references into these buffers and stay valid until the next call that overwrites
+/// them. Public fields hold the latest results of the algorithm named in their doc.
+#[derive(Debug, Clone)]
+pub struct RobotData {
+    pub(crate) n: usize,
+    /// `ᵖᵃʳᵉⁿᵗM_i(q)` of each body, from the last kinematics pass.
+    pub li_m_i: Vec<Se3>,
+    /// World placement `ᵒM_i(q)` of each body, from the last kinematics pass.
+    pub o_m_i: Vec<Se3>,
+    /// Body spatial velocities (local frames).
+    pub(crate) v: Vec<Motion>,
+    /// Body spatial accelerations (local frames).
+    pub(crate) a: Vec<Motion>,
+    /// Body forces (local frames).
+    pub(crate) f: Vec<Force>,
+    /// Joint motion subspaces in world coordinates.
+    pub(crate) o_s: Vec<Motion>,
+    /// Their time derivatives `ᵒv_i × ᵒS_i`.
+    pub(crate) o_sdot: Vec<Motion>,
+    /// World-frame composite inertias (CRBA).
+    pub(crate) o_ycrb: Vec<InertiaO>,
+    /// 6×6 scratch: articulated inertias (ABA) or world composite inertias (Coriolis).
+    pub(crate) m6a: Vec<Matrix6<f64>>,
+    /// 6×6 scratch: composite `B` matrices (Coriolis).
+    pub(crate) m6b: Vec<Matrix6<f64>>,
+    /// ABA bias forces.
+    pub(crate) pa: Vec<Force>,
+    /// ABA `U_i = I^A_i S_i`.
+    pub(crate) u6: Vec<Vector6<f64>>,
+    /// ABA `D_i`, `u_i`.
+    pub(crate) d: Vec<f64>,
+    pub(crate) uu: Vec<f64>,
+    /// ABA velocity-product accelerations `c_i`.
+    pub(crate) c: Vec<Motion>,
+    /// Joint torques `τ` from [`crate::rnea`] (N·m or N), length n.
+    pub tau: DVector<f64>,
+    /// Gravity vector `G(q)` from [`crate::gravity`], length n.
+    pub g: DVector<f64>,
+    /// Nonlinear effects `C q̇ + G` from [`crate::nonlinear_effects`], length n.
+    pub nle: DVector<f64>,
+    /// Joint accelerations `q̈` from [`crate::aba`] (rad/s² or m/s²), length n.
+    pub qdd: DVector<f64>,
+    /// Joint-space mass matrix `M(q)` from [`crate::crba`] (n×n, symmetric, both halves filled).
+    pub mass: DMatrix<f64>,
+    /// Coriolis matrix `C(q, q̇)` from [`crate::coriolis_matrix`] (n×n).
+    pub coriolis: DMatrix<f64>,
+    /// Frame Jacobian from [`crate::frame_jacobian`] (6×n, rows `[v; ω]`, LOCAL_WORLD_ALIGNED).
+    pub jacobian: DMatrix<f64>,
+    /// Scratch torque vector (external forces).
+    pub(crate) tau_ext: DVector<f64>,
+}
+
+impl RobotData {
+    /// Buffers for `n` joints.
+    pub fn new(n: usize) -> Self {
+        Self {
+            n,
+            li_m_i: vec![Se3::identity(); n],
+            o_m_i: vec![Se3::identity(); n],
+            v: vec![Motion::zero(); n],
+            a: vec![Motion::zero(); n],
+            f: vec![Force::zero(); n],
+            o_s: vec![Motion::zero(); n],
+            o_sdot: vec![Motion::zero(); n],
+            o_ycrb: vec![InertiaO::default(); n],
+            m6a: vec![Matrix6::zeros(); n],
+            m6b: vec![Matrix6::zeros(); n],
+            pa: vec![Force::zero(); n],
+            u6: vec![Vector6::zeros(); n],
+            d: vec![0.0; n],
+            uu: vec![0.0; n],
+            c: vec![Motion::zero(); n],
+            tau: DVector::zeros(n),
+            g: DVector::zeros(n),
+            nle: DVector::zeros(n),
+            qdd: DVector::zeros(n),
+            mass: DMatrix::zeros(n, n),
+            coriolis: DMatrix::zeros(n, n),
+            jacobian: DMatrix::zeros(6, n),
+            tau_ext: DVector::zeros(n),
+        }
+    }
+
+    /// Number of joints these buffers are sized for.
+    pub fn dof(&self) -> usize {
+        self.n
+    }
+}

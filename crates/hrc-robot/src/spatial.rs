@@ -1,0 +1,361 @@
+//! Spatial (6D) algebra in Featherstone / Pinocchio form.
+//!
+//! All 6D vectors are stored as two [`Vector3`]s with the **linear part first**, exactly like
+//! Pinocchio: a [`Motion`] is `(v, ω)` (linear velocity of the point at the frame origin, angular
+//! velocity), a [`Force`] is `(f, n)` (force, moment about the frame origin). When written as a
+//! 6-vector or 6×6 matrix (Jacobians, articulated inertias) the order is `[linear; angular]`.
+//!
+//! An [`Se3`] `ᴬM_B = (R, p)` maps coordinates of frame B into frame A: `x_A = R x_B + p`.
+//! [`Se3::act_motion`] takes a motion expressed in B to A, [`Se3::act_inv_motion`] the reverse.
+
+use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
+
+/// Skew-symmetric cross-product matrix `[a]×` so that `[a]× b = a × b`.
+#[inline]
+pub fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0)
+}
+
+/// A spatial motion vector (twist or spatial acceleration) `(v, ω)`, units m/s and rad/s
+/// (or m/s², rad/s²), expressed in some frame at that frame's origin.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Motion {
+    /// Linear part `v` (velocity of the point coinciding with the frame origin).
+    pub lin: Vector3<f64>,
+    /// Angular part `ω`.
+    pub ang: Vector3<f64>,
+}
+
+/// A spatial force vector (wrench) `(f, n)`, units N and N·m, moment about the frame origin.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Force {
+    /// Linear part: the force `f` (N).
+    pub lin: Vector3<f64>,
+    /// Angular part: the moment `n` about the frame origin (N·m).
+    pub ang: Vector3<f64>,
+}
+
+impl Motion {
+    /// The zero motion.
+    #[inline]
+    pub fn zero() -> Self {
+        Self::default()
+    }
+    /// Builds a motion from linear and angular parts.
+    #[inline]
+    pub fn new(lin: Vector3<f64>, ang: Vector3<f64>) -> Self {
+        Self { lin, ang }
+    }
+    /// Scales by `s`.
+    #[inline]
+    pub fn scale(&self, s: f64) -> Self {
+        Self::new(self.lin * s, self.ang * s)
+    }
+    /// Sum `self + o`.
+    #[inline]
+    pub fn add(&self, o: &Motion) -> Self {
+        Self::new(self.lin + o.lin, self.ang + o.ang)
+    }
+    /// Spatial cross product of motions `m₁ × m₂ = (ω₁×v₂ + v₁×ω₂, ω₁×ω₂)`.
+    #[inline]
+    pub fn cross(&self, o: &Motion) -> Motion {
+        Motion::new(
+            self.ang.cross(&o.lin) + self.lin.cross(&o.ang),
+            self.ang.cross(&o.ang),
+        )
+    }
+    /// Dual cross product `m ×* f = (ω×f, ω×n + v×f)`.
+    #[inline]
+    pub fn cross_force(&self, f: &Force) -> Force {
+        Force::new(
+            self.ang.cross(&f.lin),
+            self.ang.cross(&f.ang) + self.lin.cross(&f.lin),
+        )
+    }
+    /// Power pairing `m · f = v·f + ω·n` (W).
+    #[inline]
+    pub fn dot(&self, f: &Force) -> f64 {
+        self.lin.dot(&f.lin) + self.ang.dot(&f.ang)
+    }
+    /// As a 6-vector `[v; ω]`.
+    #[inline]
+    pub fn to_vector(&self) -> Vector6<f64> {
+        Vector6::new(
+            self.lin.x, self.lin.y, self.lin.z, self.ang.x, self.ang.y, self.ang.z,
+        )
+    }
+    /// From a 6-vector `[v; ω]`.
+    #[inline]
+    pub fn from_vector(v: &Vector6<f64>) -> Self {
+        Self::new(
+            Vector3::new(v[0], v[1], v[2]),
+            Vector3::new(v[3], v[4], v[5]),
+        )
+    }
+    /// The 6×6 matrix of `m ×` acting on motions (`[v;ω]` order).
+    pub fn cross_matrix(&self) -> Matrix6<f64> {
+        let mut x = Matrix6::zeros();
+        let w = skew(&self.ang);
+        let v = skew(&self.lin);
+        x.fixed_view_mut::<3, 3>(0, 0).copy_from(&w);
+        x.fixed_view_mut::<3, 3>(0, 3).copy_from(&v);
+        x.fixed_view_mut::<3, 3>(3, 3).copy_from(&w);
+        x
+    }
+}
+
+impl Force {
+    /// The zero force.
+    #[inline]
+    pub fn zero() -> Self {
+        Self::default()
+    }
+    /// Builds a force from force and moment parts.
+    #[inline]
+    pub fn new(lin: Vector3<f64>, ang: Vector3<f64>) -> Self {
+        Self { lin, ang }
+    }
+    /// Sum `self + o`.
+    #[inline]
+    pub fn add(&self, o: &Force) -> Self {
+        Self::new(self.lin + o.lin, self.ang + o.ang)
+    }
+    /// Difference `self − o`.
+    #[inline]
+    pub fn sub(&self, o: &Force) -> Self {
+        Self::new(self.lin - o.lin, self.ang - o.ang)
+    }
+    /// As a 6-vector `[f; n]`.
+    #[inline]
+    pub fn to_vector(&self) -> Vector6<f64> {
+        Vector6::new(
+            self.lin.x, self.lin.y, self.lin.z, self.ang.x, self.ang.y, self.ang.z,
+        )
+    }
+    /// From a 6-vector `[f; n]`.
+    #[inline]
+    pub fn from_vector(v: &Vector6<f64>) -> Self {
+        Self::new(
+            Vector3::new(v[0], v[1], v[2]),
+            Vector3::new(v[3], v[4], v[5]),
+        )
+    }
+}
+
+/// A rigid transform `ᴬM_B = (R, p)`: `x_A = R x_B + p`, `R` a rotation matrix, `p` in metres.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Se3 {
+    /// Rotation `R` (columns: B's axes in A).
+    pub rot: Matrix3<f64>,
+    /// Translation `p`: B's origin in A (m).
+    pub trans: Vector3<f64>,
+}
+
+impl Default for Se3 {
+    fn default() -> Self {
+        Self::identity()
+    }
+}
+
+impl Se3 {
+    /// Identity transform.
+    #[inline]
+    pub fn identity() -> Self {
+        Self {
+            rot: Matrix3::identity(),
+            trans: Vector3::zeros(),
+        }
+    }
+    /// From rotation and translation.
+    #[inline]
+    pub fn new(rot: Matrix3<f64>, trans: Vector3<f64>) -> Self {
+        Self { rot, trans }
+    }
+    /// From URDF `xyz` (m) and `rpy` (rad, fixed-axis X-Y-Z: `R = R_z(y) R_y(p) R_x(r)`).
+    pub fn from_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Self {
+        let r = nalgebra::Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2]);
+        Self::new(*r.matrix(), Vector3::new(xyz[0], xyz[1], xyz[2]))
+    }
+    /// Composition `ᴬM_C = ᴬM_B · ᴮM_C`.
+    #[inline]
+    pub fn compose(&self, o: &Se3) -> Se3 {
+        Se3::new(self.rot * o.rot, self.rot * o.trans + self.trans)
+    }
+    /// Inverse `ᴮM_A`.
+    #[inline]
+    pub fn inverse(&self) -> Se3 {
+        let rt = self.rot.transpose();
+        Se3::new(rt, -(rt * self.trans))
+    }
+    /// Transforms a point: `R x + p`.
+    #[inline]
+    pub fn act_point(&self, x: &Vector3<f64>) -> Vector3<f64> {
+        self.rot * x + self.trans
+    }
+    /// Motion from B to A: `ω_A = R ω`, `v_A = R v + p × R ω`.
+    #[inline]
+    pub fn act_motion(&self, m: &Motion) -> Motion {
+        let w = self.rot * m.ang;
+        Motion::new(self.rot * m.lin + self.trans.cross(&w), w)
+    }
+    /// Motion from A to B: `ω_B = Rᵀ ω`, `v_B = Rᵀ (v − p × ω)`.
+    #[inline]
+    pub fn act_inv_motion(&self, m: &Motion) -> Motion {
+        let rt = self.rot.transpose();
+        Motion::new(rt * (m.lin - self.trans.cross(&m.ang)), rt * m.ang)
+    }
+    /// Force from B to A: `f_A = R f`, `n_A = R n + p × R f`.
+    #[inline]
+    pub fn act_force(&self, f: &Force) -> Force {
+        let fl = self.rot * f.lin;
+        Force::new(fl, self.rot * f.ang + self.trans.cross(&fl))
+    }
+    /// Force from A to B: `f_B = Rᵀ f`, `n_B = Rᵀ (n − p × f)`.
+    #[inline]
+    pub fn act_inv_force(&self, f: &Force) -> Force {
+        let rt = self.rot.transpose();
+        Force::new(rt * f.lin, rt * (f.ang - self.trans.cross(&f.lin)))
+    }
+    /// 6×6 force-transform matrix `X* = [[R, 0], [[p]× R, R]]` (B → A, `[f; n]` order).
+    /// The motion transform A → B is its transpose.
+    pub fn force_matrix(&self) -> Matrix6<f64> {
+        let mut x = Matrix6::zeros();
+        x.fixed_view_mut::<3, 3>(0, 0).copy_from(&self.rot);
+        x.fixed_view_mut::<3, 3>(3, 3).copy_from(&self.rot);
+        x.fixed_view_mut::<3, 3>(3, 0)
+            .copy_from(&(skew(&self.trans) * self.rot));
+        x
+    }
+}
+
+/// Rigid-body spatial inertia: mass `m` (kg), centre of mass `c` (m, in the body frame) and
+/// rotational inertia `I_c` about the centre of mass (kg·m², body axes).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Inertia {
+    /// Mass `m` (kg).
+    pub mass: f64,
+    /// Centre of mass `c` in the body frame (m).
+    pub com: Vector3<f64>,
+    /// Rotational inertia about the centre of mass, body axes (kg·m²), symmetric.
+    pub inertia: Matrix3<f64>,
+}
+
+impl Default for Inertia {
+    fn default() -> Self {
+        Self::zero()
+    }
+}
+
+impl Inertia {
+    /// The zero inertia (massless body).
+    pub fn zero() -> Self {
+        Self {
+            mass: 0.0,
+            com: Vector3::zeros(),
+            inertia: Matrix3::zeros(),
+        }
+    }
+    /// From mass (kg), centre of mass (m) and inertia about the COM (kg·m²).
+    pub fn new(mass: f64, com: Vector3<f64>, inertia: Matrix3<f64>) -> Self {
+        Self { mass, com, inertia }
+    }
+    /// Momentum `h = I m`: `h_lin = m (v − c × ω)`, `h_ang = I_c ω + c × h_lin`.
+    #[inline]
+    pub fn apply(&self, m: &Motion) -> Force {
+        let lin = (m.lin - self.com.cross(&m.ang)) * self.mass;
+        Force::new(lin, self.inertia * m.ang + self.com.cross(&lin))
+    }
+    /// Expresses the inertia in the parent frame A of the transform `ᴬM_B` (B is the body frame).
+    #[inline]
+    pub fn transformed(&self, x: &Se3) -> Inertia {
+        Inertia::new(
+            self.mass,
+            x.act_point(&self.com),
+            x.rot * self.inertia * x.rot.transpose(),
+        )
+    }
+    /// Sum of two inertias expressed in the same frame (parallel-axis theorem).
+    pub fn add(&self, o: &Inertia) -> Inertia {
+        let m = self.mass + o.mass;
+        if m <= 0.0 {
+            return Inertia::new(0.0, Vector3::zeros(), self.inertia + o.inertia);
+        }
+        let c = (self.com * self.mass + o.com * o.mass) / m;
+        let d1 = self.com - c;
+        let d2 = o.com - c;
+        let pa = |d: &Vector3<f64>, mm: f64| {
+            (Matrix3::identity() * d.norm_squared() - d * d.transpose()) * mm
+        };
+        Inertia::new(
+            m,
+            c,
+            self.inertia + o.inertia + pa(&d1, self.mass) + pa(&d2, o.mass),
+        )
+    }
+    /// The 6×6 spatial inertia matrix in `[v; ω]` / `[f; n]` order:
+    /// `[[m 1, −m [c]×], [m [c]×, I_c − m [c]×[c]×]]`.
+    pub fn matrix(&self) -> Matrix6<f64> {
+        let mut x = Matrix6::zeros();
+        let cx = skew(&self.com) * self.mass;
+        x.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&(Matrix3::identity() * self.mass));
+        x.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-cx));
+        x.fixed_view_mut::<3, 3>(3, 0).copy_from(&cx);
+        x.fixed_view_mut::<3, 3>(3, 3)
+            .copy_from(&(self.inertia - cx * skew(&self.com)));
+        x
+    }
+}
+
+/// Spatial inertia in the linear parameterisation `(m, m c, I_O)` with `I_O` the rotational inertia
+/// about the frame origin; sums of these are plain sums (used for world-frame composite inertias).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct InertiaO {
+    /// Mass `m` (kg).
+    pub mass: f64,
+    /// First moment `m c` (kg·m).
+    pub mc: Vector3<f64>,
+    /// Rotational inertia about the origin `I_c − m [c]×[c]×` (kg·m²).
+    pub io: Matrix3<f64>,
+}
+
+impl InertiaO {
+    /// From an [`Inertia`] expressed in the same frame.
+    #[inline]
+    pub fn from_inertia(i: &Inertia) -> Self {
+        let cx = skew(&i.com);
+        Self {
+            mass: i.mass,
+            mc: i.com * i.mass,
+            io: i.inertia - cx * cx * i.mass,
+        }
+    }
+    /// Sum.
+    #[inline]
+    pub fn add(&self, o: &InertiaO) -> Self {
+        Self {
+            mass: self.mass + o.mass,
+            mc: self.mc + o.mc,
+            io: self.io + o.io,
+        }
+    }
+    /// Momentum `h = I m`: `h_lin = m v − (m c) × ω`, `h_ang = I_O ω + (m c) × v`.
+    #[inline]
+    pub fn apply(&self, m: &Motion) -> Force {
+        Force::new(
+            m.lin * self.mass - self.mc.cross(&m.ang),
+            self.io * m.ang + self.mc.cross(&m.lin),
+        )
+    }
+    /// 6×6 matrix `[[m 1, −[mc]×], [[mc]×, I_O]]`.
+    pub fn matrix(&self) -> Matrix6<f64> {
+        let mut x = Matrix6::zeros();
+        let cx = skew(&self.mc);
+        x.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&(Matrix3::identity() * self.mass));
+        x.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-cx));
+        x.fixed_view_mut::<3, 3>(3, 0).copy_from(&cx);
+        x.fixed_view_mut::<3, 3>(3, 3).copy_from(&self.io);
+        x
+    }
+}

@@ -1,0 +1,76 @@
+//! Zero-torque, frictionless RK4 simulation at 1 ms for 10 s conserves `E = T + U`.
+//!
+//! Relative drift is `max_t |E(t) − E(0)| / E_scale` with `E_scale = max(max_t T(t), |E(0)|)` (the energy
+//! exchanged between kinetic and potential form; `U` has an arbitrary zero, so `|E(0)|` alone is
+//! not a meaningful scale).
+
+use hrc_robot::*;
+
+fn simulate(model: &RobotModel, q0: &[f64], qd0: &[f64]) -> (f64, f64) {
+    let n = model.dof();
+    let mut data = model.create_data();
+    let tau = vec![0.0; n];
+    let dt = 1e-3;
+    let (mut q, mut qd) = (q0.to_vec(), qd0.to_vec());
+    let e0 = mechanical_energy(model, &mut data, &q, &qd).unwrap();
+    let (mut max_dev, mut t_max) = (0.0f64, 0.0f64);
+    let f = |q: &[f64], qd: &[f64], data: &mut RobotData| -> Vec<f64> {
+        aba(model, data, q, qd, &tau).unwrap().as_slice().to_vec()
+    };
+    let add = |a: &[f64], b: &[f64], s: f64| -> Vec<f64> {
+        a.iter().zip(b).map(|(x, y)| x + s * y).collect()
+    };
+    for _ in 0..10_000 {
+        let k1q = qd.clone();
+        let k1v = f(&q, &qd, &mut data);
+        let (q2, v2) = (add(&q, &k1q, dt / 2.0), add(&qd, &k1v, dt / 2.0));
+        let k2q = v2.clone();
+        let k2v = f(&q2, &v2, &mut data);
+        let (q3, v3) = (add(&q, &k2q, dt / 2.0), add(&qd, &k2v, dt / 2.0));
+        let k3q = v3.clone();
+        let k3v = f(&q3, &v3, &mut data);
+        let (q4, v4) = (add(&q, &k3q, dt), add(&qd, &k3v, dt));
+        let k4q = v4.clone();
+        let k4v = f(&q4, &v4, &mut data);
+        for i in 0..n {
+            q[i] += dt / 6.0 * (k1q[i] + 2.0 * k2q[i] + 2.0 * k3q[i] + k4q[i]);
+            qd[i] += dt / 6.0 * (k1v[i] + 2.0 * k2v[i] + 2.0 * k3v[i] + k4v[i]);
+        }
+        let e = mechanical_energy(model, &mut data, &q, &qd).unwrap();
+        max_dev = max_dev.max((e - e0).abs());
+        t_max = t_max.max(kinetic_energy(model, &mut data, &q, &qd).unwrap());
+    }
+    (max_dev / t_max.max(e0.abs()).max(1e-12), max_dev)
+}
+
+#[test]
+fn planar2_energy() {
+    let m = load_robot("planar2").unwrap();
+    let (rel, abs) = simulate(&m, &[0.5, 1.0], &[0.0, 0.0]);
+    println!("planar2: relative energy drift {rel:.3e} (abs {abs:.3e} J)");
+    assert!(rel <= 1e-6);
+}
+
+#[test]
+fn panda_energy() {
+    let m = load_robot("panda").unwrap();
+    let (rel, abs) = simulate(
+        &m,
+        &[0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8],
+        &[0.2, -0.1, 0.1, 0.0, 0.2, 0.0, 0.1],
+    );
+    println!("panda: relative energy drift {rel:.3e} (abs {abs:.3e} J)");
+    assert!(rel <= 1e-6);
+}
+
+#[test]
+fn ur5_energy() {
+    let m = load_robot("ur5").unwrap();
+    let (rel, abs) = simulate(
+        &m,
+        &[0.0, -1.2, 1.0, -0.5, 0.5, 0.0],
+        &[0.1, 0.0, -0.1, 0.2, 0.0, 0.1],
+    );
+    println!("ur5: relative energy drift {rel:.3e} (abs {abs:.3e} J)");
+    assert!(rel <= 1e-6);
+}
