@@ -28,7 +28,9 @@ pub enum ModelError {
         location: String,
     },
     /// A matrix that must be invertible is (numerically) singular.
-    #[error("{what}: must be invertible, but at t = {t} s its condition number is {condition:.3e}")]
+    #[error(
+        "{what}: must be invertible, but at t = {t} s its condition number is {condition:.3e}"
+    )]
     Singular {
         /// Key path of the field.
         what: String,
@@ -97,4 +99,21 @@ pub enum ModelError {
         /// The likely cause, naming a field.
         hint: String,
     },
+}
+
+impl ModelError {
+    /// The key path of the field the error is about (e.g. `impedance.M`), for locating it in a file.
+    pub fn key(&self) -> &str {
+        match self {
+            ModelError::DimensionMismatch { what, .. }
+            | ModelError::NonFinite { what, .. }
+            | ModelError::Singular { what, .. }
+            | ModelError::NotSymmetric { what, .. }
+            | ModelError::NotDefinite { what, .. }
+            | ModelError::InvalidSchedule { what, .. }
+            | ModelError::InvalidValue { what, .. } => what,
+            ModelError::InvalidHorizon { .. } => "task.tf",
+            ModelError::Uncontrollable { .. } => "human.ke",
+        }
+    }
 }

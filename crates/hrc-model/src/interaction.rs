@@ -116,7 +116,12 @@ impl InteractionModel {
     /// Builds the model and checks shapes and finiteness (`n_e ∈ {1,2,3}`; impedance and human matrices
     /// `n_e×n_e`, `Q` `3n_e×3n_e`, `R` `n_e×n_e`, `S` `3n_e×n_e`). Definiteness and invertibility depend on
     /// the horizon and are checked by [`InteractionModel::validate`].
-    pub fn new(n_e: usize, impedance: Impedance, human: Human, cost: Cost) -> Result<Self, ModelError> {
+    pub fn new(
+        n_e: usize,
+        impedance: Impedance,
+        human: Human,
+        cost: Cost,
+    ) -> Result<Self, ModelError> {
         if !(1..=3).contains(&n_e) {
             return Err(ModelError::InvalidValue {
                 what: "task.dim".into(),
@@ -209,7 +214,10 @@ impl InteractionModel {
             return Err(ModelError::InvalidHorizon { t0, tf });
         }
         for t in self.check_times(t0, tf) {
-            for (what, s) in [("impedance.M", &self.impedance.M), ("human.Kd", &self.human.Kd)] {
+            for (what, s) in [
+                ("impedance.M", &self.impedance.M),
+                ("human.Kd", &self.human.Kd),
+            ] {
                 let m = s.eval_dyn(t);
                 let c = cond_dyn(&m);
                 if c > MAX_CONDITION {
@@ -258,7 +266,10 @@ impl InteractionModel {
             }
             if let Some(s) = &self.cost.S {
                 let s = s.eval_dyn(t);
-                let rinv = r.clone().try_inverse().unwrap_or_else(|| DMatrix::zeros(self.n_e, self.n_e));
+                let rinv = r
+                    .clone()
+                    .try_inverse()
+                    .unwrap_or_else(|| DMatrix::zeros(self.n_e, self.n_e));
                 let qt = &q - &s * rinv * s.transpose();
                 let (m, _) = sym_check(&qt);
                 if m < -tol {
@@ -342,7 +353,9 @@ impl InteractionModel {
     }
 
     /// The model as a fixed-size [`LtvSystem`] with `N = 3 n_e` states and `M = n_e` inputs.
-    pub fn system<const N: usize, const M: usize>(&self) -> Result<InteractionSystem<N, M>, ModelError> {
+    pub fn system<const N: usize, const M: usize>(
+        &self,
+    ) -> Result<InteractionSystem<N, M>, ModelError> {
         if N != 3 * self.n_e || M != self.n_e {
             return Err(ModelError::DimensionMismatch {
                 what: "InteractionModel::system".into(),

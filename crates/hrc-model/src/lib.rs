@@ -21,7 +21,8 @@ mod system;
 
 pub use error::ModelError;
 pub use interaction::{
-    Boundary, Cost, Human, Impedance, InteractionModel, InteractionSystem, StateBlock, MAX_CONDITION,
+    Boundary, Cost, Human, Impedance, InteractionModel, InteractionSystem, StateBlock,
+    MAX_CONDITION,
 };
 pub use schedule::{Interp, MatrixSchedule};
 pub use system::{Coefficients, LtvSystem};

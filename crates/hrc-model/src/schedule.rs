@@ -174,7 +174,11 @@ impl MatrixSchedule {
     /// pass the midpoint of the current step as `t_ref`, so that a jump of a `Hold` schedule at a knot is
     /// never seen from the wrong side.
     #[inline]
-    pub fn eval_on_piece<const R: usize, const C: usize>(&self, t: f64, t_ref: f64) -> SMatrix<f64, R, C> {
+    pub fn eval_on_piece<const R: usize, const C: usize>(
+        &self,
+        t: f64,
+        t_ref: f64,
+    ) -> SMatrix<f64, R, C> {
         debug_assert_eq!((R, C), (self.rows, self.cols));
         let n = R * C;
         let k = self.times.len();
@@ -208,7 +212,11 @@ impl MatrixSchedule {
         let p = self.piece(t);
         if p == 0 || p >= k {
             let i = if p == 0 { 0 } else { k - 1 };
-            return DMatrix::from_column_slice(self.rows, self.cols, &self.values[i * n..(i + 1) * n]);
+            return DMatrix::from_column_slice(
+                self.rows,
+                self.cols,
+                &self.values[i * n..(i + 1) * n],
+            );
         }
         let i = p - 1;
         let s = ((t - self.times[i]) / (self.times[i + 1] - self.times[i])).clamp(0.0, 1.0);
@@ -232,7 +240,10 @@ mod tests {
         MatrixSchedule::new(
             "k",
             vec![1.0, 3.0],
-            vec![DMatrix::from_element(1, 1, 2.0), DMatrix::from_element(1, 1, 6.0)],
+            vec![
+                DMatrix::from_element(1, 1, 2.0),
+                DMatrix::from_element(1, 1, 6.0),
+            ],
             interp,
         )
         .unwrap()
@@ -258,11 +269,23 @@ mod tests {
     #[test]
     fn bad_schedules_are_errors() {
         let one = DMatrix::from_element(1, 1, 1.0);
-        let e = MatrixSchedule::new("impedance.K", vec![1.0, 1.0], vec![one.clone(), one.clone()], Interp::Linear)
-            .unwrap_err();
-        assert!(e.to_string().contains("impedance.K") && e.to_string().contains("strictly increasing"));
-        let e = MatrixSchedule::new("impedance.K", vec![0.0], vec![one.clone(), one.clone()], Interp::Linear)
-            .unwrap_err();
+        let e = MatrixSchedule::new(
+            "impedance.K",
+            vec![1.0, 1.0],
+            vec![one.clone(), one.clone()],
+            Interp::Linear,
+        )
+        .unwrap_err();
+        assert!(
+            e.to_string().contains("impedance.K") && e.to_string().contains("strictly increasing")
+        );
+        let e = MatrixSchedule::new(
+            "impedance.K",
+            vec![0.0],
+            vec![one.clone(), one.clone()],
+            Interp::Linear,
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("as many `values` as `times`"));
         let e = MatrixSchedule::new(
             "impedance.K",

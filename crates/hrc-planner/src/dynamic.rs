@@ -25,6 +25,9 @@ pub struct TaskPoint {
 }
 
 /// A plan for a task space of dimension 1, 2 or 3 (`N = 3 n_e` states, `M = n_e` inputs).
+// The variants differ in size by their fixed-size matrices; a plan is built once per solve, so the
+// size is irrelevant and boxing would only add an indirection.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone)]
 pub enum AnyPlan {
     /// `n_e = 1`.
@@ -116,15 +119,24 @@ pub fn plan_interaction(
     model.check_controllability(boundary.t0, &boundary.free_terminal)?;
     Ok(match model.task_dim() {
         1 => AnyPlan::E1(solve(
-            &LtvProblem { system: Arc::new(model.system::<3, 1>()?), boundary: boundary.clone() },
+            &LtvProblem {
+                system: Arc::new(model.system::<3, 1>()?),
+                boundary: boundary.clone(),
+            },
             settings,
         )?),
         2 => AnyPlan::E2(solve(
-            &LtvProblem { system: Arc::new(model.system::<6, 2>()?), boundary: boundary.clone() },
+            &LtvProblem {
+                system: Arc::new(model.system::<6, 2>()?),
+                boundary: boundary.clone(),
+            },
             settings,
         )?),
         _ => AnyPlan::E3(solve(
-            &LtvProblem { system: Arc::new(model.system::<9, 3>()?), boundary: boundary.clone() },
+            &LtvProblem {
+                system: Arc::new(model.system::<9, 3>()?),
+                boundary: boundary.clone(),
+            },
             settings,
         )?),
     })

@@ -288,7 +288,17 @@ where
             StepControl::Adaptive { rtol, atol, .. } => {
                 let h0 = match h_prev {
                     Some(hp) => hp,
-                    None => initial_step(&mut g, s, s_ref, &y, &k1, seg, *rtol, *atol, &mut sol.rhs_evals),
+                    None => initial_step(
+                        &mut g,
+                        s,
+                        s_ref,
+                        &y,
+                        &k1,
+                        seg,
+                        *rtol,
+                        *atol,
+                        &mut sol.rhs_evals,
+                    ),
                 };
                 (h0.min(seg), false)
             }
@@ -315,7 +325,11 @@ where
             }
             // Stages.
             let k2 = g(s + C2 * h, s_ref, &S::lincomb(&y, [h * A21], [&k1]));
-            let k3 = g(s + C3 * h, s_ref, &S::lincomb(&y, [h * A31, h * A32], [&k1, &k2]));
+            let k3 = g(
+                s + C3 * h,
+                s_ref,
+                &S::lincomb(&y, [h * A31, h * A32], [&k1, &k2]),
+            );
             let k4 = g(
                 s + C4 * h,
                 s_ref,
@@ -324,7 +338,11 @@ where
             let k5 = g(
                 s + C5 * h,
                 s_ref,
-                &S::lincomb(&y, [h * A51, h * A52, h * A53, h * A54], [&k1, &k2, &k3, &k4]),
+                &S::lincomb(
+                    &y,
+                    [h * A51, h * A52, h * A53, h * A54],
+                    [&k1, &k2, &k3, &k4],
+                ),
             );
             let s_new = if is_last { s_end } else { s + h };
             let k6 = g(
@@ -428,7 +446,11 @@ where
     };
     let d0 = norm(y, y);
     let d1 = norm(f0, y);
-    let mut h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 };
+    let mut h0 = if d0 < 1e-5 || d1 < 1e-5 {
+        1e-6
+    } else {
+        0.01 * d0 / d1
+    };
     h0 = h0.min(seg);
     let mut y1 = *y;
     y1.axpy(h0, f0);
@@ -457,7 +479,16 @@ mod tests {
             atol: 1e-12,
         };
         let f = |_t: f64, _r: f64, y: &Vector2<f64>| Vector2::new(y[1], -y[0]);
-        let sol = integrate(f, 0.0, 1.0, 10.0, Vector2::new(1.0, 0.0), &[3.3], &ctl, 100_000);
+        let sol = integrate(
+            f,
+            0.0,
+            1.0,
+            10.0,
+            Vector2::new(1.0, 0.0),
+            &[3.3],
+            &ctl,
+            100_000,
+        );
         assert_eq!(sol.outcome, IntegrationOutcome::Completed);
         let mut hint = 0;
         for k in 0..=1000 {
@@ -473,7 +504,16 @@ mod tests {
         assert!((y[0] - 1.0).abs() < 1e-8);
         // Fixed steps: 5th order convergence.
         let e = |h: f64| {
-            let sol = integrate(f, 0.0, 1.0, 1.0, Vector2::new(1.0, 0.0), &[], &StepControl::Fixed { h }, 1 << 20);
+            let sol = integrate(
+                f,
+                0.0,
+                1.0,
+                1.0,
+                Vector2::new(1.0, 0.0),
+                &[],
+                &StepControl::Fixed { h },
+                1 << 20,
+            );
             (sol.final_state()[0] - 1f64.cos()).abs()
         };
         let ratio = e(0.1) / e(0.05);

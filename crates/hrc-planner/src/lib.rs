@@ -4,9 +4,10 @@
 //! paper Section III, eqs. `X_optimal`, `P`, `V`, with the corrections and robustness measures described
 //! in `docs/DERIVATION.md`:
 //! - the typo in eq. `P` is corrected (`−B R⁻¹ Bᵀ`, not `−P B R⁻¹ Bᵀ P`);
-//! - `P⁻¹` is never formed where `P` vanishes: by default a forward and a backward sweep are combined
-//!   algebraically (`λ = (P_f − P_b)⁻¹ (V_b − V_f)`), which is well conditioned on the closed interval
-//!   and stable for any horizon, including the paper's open-loop unstable scenario;
+//! - `P⁻¹` is never formed where `P` vanishes: the costate is integrated in the stable direction from
+//!   the unpinned end ([`Method::Backward`], the default, and [`Method::Forward`]), or a forward and a
+//!   backward sweep are combined algebraically (`λ = (P_f − P_b)⁻¹ (V_b − V_f)`, [`Method::TwoSweep`]),
+//!   all stable for any horizon, including the paper's open-loop unstable scenario;
 //! - terminal components may be free (`λ_i(tf) = 0`), and the cost may have a cross term `S`.
 //!
 //! ```

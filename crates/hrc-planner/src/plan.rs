@@ -218,9 +218,15 @@ pub fn solve<const N: usize, const M: usize>(
     let mut costate = None;
     let mut worst_cond = 0.0f64;
 
-    let fwd_init = SweepState { p: SMatrix::zeros(), v: x0 };
+    let fwd_init = SweepState {
+        p: SMatrix::zeros(),
+        v: x0,
+    };
     let (nu_tf, _) = swap(&mask, &xf, &SVector::zeros());
-    let bwd_init = SweepState { p: SMatrix::zeros(), v: nu_tf };
+    let bwd_init = SweepState {
+        p: SMatrix::zeros(),
+        v: nu_tf,
+    };
 
     match settings.method {
         Method::TwoSweep => {
@@ -233,7 +239,12 @@ pub fn solve<const N: usize, const M: usize>(
             }
             // Conditioning at every node of the forward sweep (and at tf).
             let mut hint = b.steps.len();
-            for st in f.steps.iter().map(|s| (t0 + s.s0, s.eval(0.0))).chain([(tf, f.final_state())]) {
+            for st in f
+                .steps
+                .iter()
+                .map(|s| (t0 + s.s0, s.eval(0.0)))
+                .chain([(tf, f.final_state())])
+            {
                 let (sb, h) = b.eval_t(st.0, hint);
                 hint = h;
                 worst_cond = worst_cond.max(lambda_condition(&sb.p, &mask, &st.1.p));
@@ -329,7 +340,7 @@ pub fn solve<const N: usize, const M: usize>(
     stats.forward_steps = forward.as_ref().map_or(0, |d| d.steps.len());
     stats.backward_steps = backward.as_ref().map_or(0, |d| d.steps.len());
     stats.max_condition = worst_cond;
-    if status.is_ok() && !(worst_cond <= settings.max_condition) {
+    if status.is_ok() && (worst_cond.is_nan() || worst_cond > settings.max_condition) {
         status = PlanStatus::IllConditioned;
     }
 
@@ -368,7 +379,11 @@ pub fn solve<const N: usize, const M: usize>(
     plan.stats.endpoint_error_goal = goal;
     plan.stats.free_costate_max = free;
     plan.cost = 0.5 * (p0.lambda.dot(&p0.x) - pf.lambda.dot(&pf.x));
-    if plan.status.is_ok() && !(plan.cost.is_finite() && goal.is_finite() && plan.stats.endpoint_error_start.is_finite()) {
+    if plan.status.is_ok()
+        && !(plan.cost.is_finite()
+            && goal.is_finite()
+            && plan.stats.endpoint_error_start.is_finite())
+    {
         plan.status = PlanStatus::NonFinite;
     }
     plan.stats.solve_time_s = started.elapsed().as_secs_f64();
@@ -423,7 +438,10 @@ impl<const N: usize, const M: usize> Plan<N, M> {
         let nan = SVector::<f64, N>::from_element(f64::NAN);
         let (x, lambda) = match self.method {
             Method::TwoSweep => {
-                let (f, b) = (self.forward.as_ref().unwrap(), self.backward.as_ref().unwrap());
+                let (f, b) = (
+                    self.forward.as_ref().unwrap(),
+                    self.backward.as_ref().unwrap(),
+                );
                 let (sf, hf) = f.eval_t(t, cursor.f);
                 let (sb, hb) = b.eval_t(t, cursor.b);
                 cursor.f = hf;
@@ -462,7 +480,11 @@ impl<const N: usize, const M: usize> Plan<N, M> {
     /// The state derivative `Ẋ*(t) = A(t) X*(t) + B(t) u*(t)` together with the point (eq. `xdot`):
     /// for the interaction model this gives the task-space velocity and acceleration
     /// `ẋ_imp, ẍ_imp` and the force rate `ḟ_h` analytically, with no finite differences.
-    pub fn eval_with_rate(&self, t: f64, cursor: &mut Cursor) -> (PlanPoint<N, M>, SVector<f64, N>) {
+    pub fn eval_with_rate(
+        &self,
+        t: f64,
+        cursor: &mut Cursor,
+    ) -> (PlanPoint<N, M>, SVector<f64, N>) {
         let p = self.eval(t, cursor);
         let c = self.system.coefficients(p.t, p.t);
         (p, c.A * p.x + c.B * p.u)
@@ -487,12 +509,18 @@ impl<const N: usize, const M: usize> Plan<N, M> {
     /// there is none, or when `P_b(t)` is too ill-conditioned to invert (`P_b → 0` as `t → tf`; the
     /// condition number grows like `(tf − t)^{-5}` for the three-integrator chain). `hint` speeds up
     /// lookups at increasing times. Allocation-free.
-    pub fn feedback(&self, t: f64, x: &SVector<f64, N>, hint: &mut usize, max_condition: f64) -> Option<SVector<f64, M>> {
+    pub fn feedback(
+        &self,
+        t: f64,
+        x: &SVector<f64, N>,
+        hint: &mut usize,
+        max_condition: f64,
+    ) -> Option<SVector<f64, M>> {
         let b = self.backward.as_ref()?;
         let (sb, h) = b.eval_t(t, *hint);
         *hint = h;
         let (lambda, cond) = solve_lambda(&sb.p, &sb.v, &self.mask, &SMatrix::zeros(), x, true)?;
-        if !(cond <= max_condition) {
+        if cond.is_nan() || cond > max_condition {
             return None;
         }
         Some(self.with_ham(t, |h| h.input(x, &lambda)))

@@ -9,17 +9,19 @@ use crate::PlanError;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum Method {
-    /// Default. A forward sweep from `t0` (`P(t0) = 0, V(t0) = X0`) and a backward sweep from `tf`
+    /// A forward sweep from `t0` (`P(t0) = 0, V(t0) = X0`) and a backward sweep from `tf`
     /// (`P(tf) = 0, V(tf) = Xf`), combined algebraically at every instant:
-    /// `λ = (P_f − P_b)⁻¹ (V_b − V_f)`, `X = P_f λ + V_f`. No inverse of a vanishing `P` is ever formed.
-    #[default]
+    /// `λ = (P_f − P_b)⁻¹ (V_b − V_f)`, `X = P_f λ + V_f`. No inverse of a vanishing `P` is ever formed,
+    /// and no third ODE is integrated: the most accurate method (about 10× smaller error than the
+    /// others at the same tolerance), but each sample costs a `3n_e × 3n_e` solve.
     TwoSweep,
     /// The paper's first convention: the forward sweep pins the start; the goal enters through
     /// `λ(tf) = P_f(tf)⁻¹ (Xf − V_f(tf))`, and the costate is integrated backward (a stable direction).
     Forward,
-    /// The paper's second convention: the backward sweep pins the goal; `λ(t0)` follows from `X0`, and the
-    /// costate is integrated forward. Also yields the state-feedback law
-    /// `u(t, X) = −R⁻¹ Bᵀ P_b⁻¹ (X − V_b)` for online use.
+    /// Default. The paper's second convention: the backward sweep pins the goal; `λ(t0)` follows from
+    /// `X0`, and the costate is integrated forward (a stable direction). Also yields the state-feedback
+    /// law `u(t, X) = −R⁻¹ Bᵀ P_b⁻¹ (X − V_b)` for online use. The fastest method at 1 kHz sampling.
+    #[default]
     Backward,
 }
 
@@ -46,7 +48,7 @@ pub enum StepControl {
 /// [`RiccatiSettings::validate`] (the planner does) to check them.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct RiccatiSettings {
-    /// How sweeps are combined. Default [`Method::TwoSweep`].
+    /// How sweeps are combined. Default [`Method::Backward`].
     pub method: Method,
     /// Step control. Default adaptive with `rtol = 1e-10`, `atol = 1e-12`.
     pub step: StepControl,
@@ -60,7 +62,7 @@ pub struct RiccatiSettings {
 impl Default for RiccatiSettings {
     fn default() -> Self {
         Self {
-            method: Method::TwoSweep,
+            method: Method::Backward,
             step: StepControl::Adaptive {
                 rtol: 1e-10,
                 atol: 1e-12,
@@ -97,8 +99,12 @@ impl RiccatiSettings {
         if self.max_steps == 0 {
             return Err(bad("planner.max_steps", "at least 1", 0.0));
         }
-        if !(self.max_condition > 1.0) {
-            return Err(bad("planner.max_condition", "a number > 1", self.max_condition));
+        if self.max_condition.is_nan() || self.max_condition <= 1.0 {
+            return Err(bad(
+                "planner.max_condition",
+                "a number > 1",
+                self.max_condition,
+            ));
         }
         Ok(())
     }

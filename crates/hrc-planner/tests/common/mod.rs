@@ -5,7 +5,11 @@ use hrc_model::{Boundary, Cost, Human, Impedance, InteractionModel, Interp, Matr
 use nalgebra::{DMatrix, DVector};
 
 pub fn m(rows: &[&[f64]]) -> DMatrix<f64> {
-    DMatrix::from_row_iterator(rows.len(), rows[0].len(), rows.iter().flat_map(|r| r.iter().copied()))
+    DMatrix::from_row_iterator(
+        rows.len(),
+        rows[0].len(),
+        rows.iter().flat_map(|r| r.iter().copied()),
+    )
 }
 
 pub fn c(rows: &[&[f64]]) -> MatrixSchedule {
@@ -40,14 +44,20 @@ pub fn ramp_model() -> InteractionModel {
     model.impedance.K = MatrixSchedule::new(
         "impedance.K",
         vec![0.0, 5.0],
-        vec![m(&[&[1.0, 0.5], &[0.0, 0.0]]), m(&[&[3.0, 0.5], &[0.0, 1.0]])],
+        vec![
+            m(&[&[1.0, 0.5], &[0.0, 0.0]]),
+            m(&[&[3.0, 0.5], &[0.0, 1.0]]),
+        ],
         Interp::Linear,
     )
     .unwrap();
     model.human.Kd = MatrixSchedule::new(
         "human.Kd",
         vec![0.0, 5.0],
-        vec![DMatrix::identity(2, 2) * 10.0, DMatrix::identity(2, 2) * 4.0],
+        vec![
+            DMatrix::identity(2, 2) * 10.0,
+            DMatrix::identity(2, 2) * 4.0,
+        ],
         Interp::Linear,
     )
     .unwrap();
@@ -84,7 +94,9 @@ pub fn fixture(name: &str) -> Fixture {
         r.copy_from_slice(&v[1..9]);
         rows.push(r);
     }
-    let meta = serde_json::from_str(&std::fs::read_to_string(format!("{dir}{name}.json")).expect("fixture json"))
-        .unwrap();
+    let meta = serde_json::from_str(
+        &std::fs::read_to_string(format!("{dir}{name}.json")).expect("fixture json"),
+    )
+    .unwrap();
     Fixture { t, rows, meta }
 }

@@ -1,0 +1,167 @@
+//! The `hrc` binary end to end: outputs, exit codes and messages.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn hrc(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_hrc"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("run hrc")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).to_string()
+}
+
+#[test]
+fn plan_writes_csv_and_summary_for_the_paper_scenario() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = hrc(dir.path(), &["plan"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(dir.path().join("out/paper/plan.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("t,x,y,vx,vy,fx,fy,ux,uy"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 10001);
+    assert_eq!(rows[0][0], 0.0);
+    assert_eq!(rows[10000][0], 10.0);
+    assert!((rows[10000][1] - 0.8).abs() < 1e-9 && (rows[10000][2] + 0.6).abs() < 1e-9);
+    assert!((rows[0][1] + 0.5).abs() < 1e-9 && (rows[0][2] - 1.0).abs() < 1e-9);
+    assert!(rows
+        .iter()
+        .all(|r| r.len() == 9 && r.iter().all(|v| v.is_finite())));
+    let s: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("out/paper/summary.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(s["status"], "converged");
+    assert!((s["cost"].as_f64().unwrap() - 7.70780622507089).abs() < 1e-7);
+    assert!(s["endpoint_error_start"].as_f64().unwrap() < 1e-9);
+    assert!(s["endpoint_error_goal"].as_f64().unwrap() < 1e-9);
+    assert!(s["solve_time_s"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn plan_header_and_dt_follow_the_task_dimension() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = hrc_scenario::PAPER_TOML
+        .replace("dim = 2", "dim = 1")
+        .replace("x0 = [-0.5, 1.0]", "x0 = [-0.5]")
+        .replace("xf = [0.8, -0.6]", "xf = [0.8]")
+        .replace("M = [[5.0, 1.0], [1.0, -3.0]]", "M = 5.0")
+        .replace("B = [[20.0, 0.0], [5.0, 15.0]]", "B = 20.0")
+        .replace("K = [[1.0, 0.5], [0.0, 0.0]]", "K = 1.0");
+    std::fs::write(dir.path().join("one.toml"), src).unwrap();
+    let o = hrc(
+        dir.path(),
+        &["plan", "one.toml", "--out", "o", "--dt", "0.5"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(dir.path().join("o/plan.csv")).unwrap();
+    assert!(csv.starts_with("t,x,vx,fx,ux\n"));
+    assert_eq!(csv.lines().count(), 1 + 21);
+}
+
+#[test]
+fn bad_input_exits_2_with_one_line_and_no_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases: Vec<(&str, String)> = vec![
+        (
+            "M = [[5.0, 1.0], [1.0, -3.0]]",
+            "M = [[5.0, 1.0], [1.0, -3.0], [0, 0]]".into(),
+        ),
+        ("R = 1.0", "R = -1.0".into()),
+        ("Kd = 10.0", "Kd = 0.0".into()),
+        ("tf = 10.0", "tf = -2.0".into()),
+        ("Kp = 2.0", "Kp = 2.0\nKx = 1".into()),
+        ("[task]", "[task".into()),
+    ];
+    for (i, (from, to)) in cases.iter().enumerate() {
+        let name = format!("bad{i}.toml");
+        std::fs::write(
+            dir.path().join(&name),
+            hrc_scenario::PAPER_TOML.replace(from, to),
+        )
+        .unwrap();
+        let out = format!("o{i}");
+        let o = hrc(dir.path(), &["plan", &name, "--out", &out]);
+        assert_eq!(o.status.code(), Some(2), "case {i}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert_eq!(e.trim_end().lines().count(), 1, "case {i}: {e}");
+        assert!(e.starts_with(&format!("error: {name}:")), "case {i}: {e}");
+        assert!(!dir.path().join(&out).exists(), "case {i} left files");
+    }
+    let o = hrc(dir.path(), &["plan", "--dt", "-1", "--out", "neg"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--dt"));
+    assert!(!dir.path().join("neg").exists());
+    let o = hrc(dir.path(), &["plan", "missing.toml"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("missing.toml"));
+}
+
+#[test]
+fn init_then_check() {
+    let dir = tempfile::tempdir().unwrap();
+    assert!(hrc(dir.path(), &["init", "s.toml"]).status.success());
+    assert_eq!(hrc(dir.path(), &["init", "s.toml"]).status.code(), Some(2));
+    let o = hrc(dir.path(), &["check", "s.toml", "--format", "json"]);
+    assert!(o.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["ok"], true);
+    std::fs::write(
+        dir.path().join("b.toml"),
+        hrc_scenario::PAPER_TOML.replace(
+            "B = [[20.0, 0.0], [5.0, 15.0]]",
+            "B = [[20.0], [5.0, 15.0]]",
+        ),
+    )
+    .unwrap();
+    let o = hrc(dir.path(), &["check", "b.toml", "--format", "json"]);
+    assert_eq!(o.status.code(), Some(2));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["key"], "impedance.B");
+    assert_eq!(v["line"], 20);
+}
+
+#[test]
+fn dynamics_prints_json_and_rejects_bad_vectors() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = hrc(
+        dir.path(),
+        &[
+            "dynamics", "--robot", "planar2", "--q", "0.5,1.0", "--qd", "0.1,-0.2", "--qdd", "0,0",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for k in ["tau", "M", "C", "G", "ee_position", "ee_jacobian"] {
+        assert!(v.get(k).is_some(), "missing {k}");
+    }
+    assert_eq!(v["M"].as_array().unwrap().len(), 2);
+    assert_eq!(v["ee_jacobian"].as_array().unwrap().len(), 3);
+    let o = hrc(
+        dir.path(),
+        &[
+            "dynamics",
+            "--robot",
+            "panda",
+            "--q",
+            "0,0,0,-1.5,0,1.5,0.7",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = hrc(
+        dir.path(),
+        &["dynamics", "--robot", "planar2", "--q", "0.5"],
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("q"));
+    let o = hrc(dir.path(), &["dynamics", "--robot", "kuka", "--q", "0.5"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("kuka"));
+}

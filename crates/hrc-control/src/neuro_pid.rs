@@ -1,0 +1,169 @@
+//! The paper's neuro-adaptive PID (Section IV).
+
+use hrc_robot::RobotModel;
+
+use crate::controller::{check_period, Controller, ErrorSignals, ErrorState, JointReference, ModelTerms, Saturation, StepInfo};
+use crate::error::Result;
+use crate::rbf::RbfNetwork;
+use crate::settings::{ControllerSettings, Feedforward};
+
+/// Neuro-adaptive PID, exactly as the paper defines it:
+///
+/// ```text
+/// e   = q_d − q,   e_c = 2ζ e + ζ² ∫₀ᵗ e dθ + ė                      (eq:E1)
+/// τ   = (k_rc + k_R) e_c                                              (eq_tau1)
+/// k_R = α θ̂ᵀ φ(z),   z = [e; ė; e_c] ∈ ℝ³ⁿ                            (kappa)
+/// θ̂'  = α ‖e_c‖² φ(z) − σ θ̂                                           (eq:hat{theta})
+/// ```
+///
+/// plus an optional feed-forward ([`Feedforward`], off by default) and saturation to the torque
+/// limits. `k_R` is a scalar shared by all joints, as in the paper.
+///
+/// **Discretization** (sample period `h`, signals held over the period): `∫e ← ∫e + h e` and the
+/// exact zero-order-hold solution of the linear weight ODE,
+/// `θ̂ ← e^{−σh} θ̂ + γ α ‖e_c‖² φ(z)` with `γ = (1 − e^{−σh})/σ` (`γ = h` for `σ = 0`). The output at
+/// sample `k` uses `∫e` and `θ̂` from samples `< k`, so it is causal.
+#[derive(Debug, Clone)]
+pub struct NeuroAdaptivePid {
+    s: ControllerSettings,
+    err: ErrorState,
+    net: RbfNetwork,
+    z: Vec<f64>,
+    phi: Vec<f64>,
+    theta: Vec<f64>,
+    ec2: f64,
+    h: f64,
+    decay: f64,
+    gamma: f64,
+    sat: Saturation,
+    terms: ModelTerms,
+}
+
+impl NeuroAdaptivePid {
+    /// Builds the law for `model` (the controller's model: its dof, effort limits and, for the
+    /// feed-forward, its dynamics) with sample period `h` (s). Validates `settings`.
+    pub fn new(settings: &ControllerSettings, model: &RobotModel, h: f64) -> Result<Self> {
+        settings.validate()?;
+        if !(h.is_finite() && h > 0.0) {
+            return Err(crate::error::bad("sample_period", h, "a finite value > 0 (s)"));
+        }
+        let n = model.dof();
+        let net = RbfNetwork::new(&settings.rbf, 3 * n)?;
+        let m = net.nodes();
+        let mut c = Self {
+            s: settings.clone(),
+            err: ErrorState::new(n, settings.zeta),
+            z: vec![0.0; 3 * n],
+            phi: vec![0.0; m],
+            theta: vec![settings.theta0; m],
+            net,
+            ec2: 0.0,
+            h,
+            decay: 1.0,
+            gamma: h,
+            sat: Saturation::new(settings, model)?,
+            terms: ModelTerms::new(model),
+        };
+        c.set_sample_period(h);
+        Ok(c)
+    }
+    /// The RBF network `φ`.
+    pub fn network(&self) -> &RbfNetwork {
+        &self.net
+    }
+    /// The settings in use.
+    pub fn settings(&self) -> &ControllerSettings {
+        &self.s
+    }
+    /// `φ(z)` of the last `output`.
+    pub fn phi(&self) -> &[f64] {
+        &self.phi
+    }
+    /// The torque law without saturation and feed-forward, from given signals (for replay and
+    /// tests): `τ_i = (k_rc + α θ̂ᵀ φ([e; ė; e_c])) e_c,i`. Writes `tau` (length n) and returns `k_R`.
+    /// Uses internal scratch buffers; no allocation.
+    pub fn law(&mut self, e: &[f64], e_dot: &[f64], e_c: &[f64], theta: &[f64], tau: &mut [f64]) -> f64 {
+        let n = e.len();
+        self.z[..n].copy_from_slice(e);
+        self.z[n..2 * n].copy_from_slice(e_dot);
+        self.z[2 * n..].copy_from_slice(e_c);
+        self.net.eval(&self.z, &mut self.phi);
+        let k_r = self.s.alpha * theta.iter().zip(&self.phi).map(|(a, b)| a * b).sum::<f64>();
+        for (t, ec) in tau.iter_mut().zip(e_c) {
+            *t = (self.s.k_rc + k_r) * ec;
+        }
+        k_r
+    }
+}
+
+impl Controller for NeuroAdaptivePid {
+    fn name(&self) -> &'static str {
+        "neuro_pid"
+    }
+    fn dof(&self) -> usize {
+        self.err.e.len()
+    }
+    fn reset(&mut self) {
+        self.err.reset();
+        self.theta.fill(self.s.theta0);
+        self.ec2 = 0.0;
+        self.phi.fill(0.0);
+    }
+    fn set_sample_period(&mut self, h: f64) {
+        check_period(h);
+        self.h = h;
+        self.decay = (-self.s.sigma * h).exp();
+        self.gamma = if self.s.sigma > 0.0 { -(-self.s.sigma * h).exp_m1() / self.s.sigma } else { h };
+    }
+    fn sample_period(&self) -> f64 {
+        self.h
+    }
+    fn output(&mut self, _t: f64, q: &[f64], qd: &[f64], r: &JointReference<'_>, tau: &mut [f64]) -> StepInfo {
+        let n = self.dof();
+        assert_eq!(tau.len(), n, "controller: tau_out length");
+        self.err.compute(q, qd, r);
+        self.z[..n].copy_from_slice(&self.err.e);
+        self.z[n..2 * n].copy_from_slice(&self.err.ed);
+        self.z[2 * n..].copy_from_slice(&self.err.ec);
+        self.net.eval(&self.z, &mut self.phi);
+        let mut dot = 0.0;
+        let mut th2 = 0.0;
+        for (t, p) in self.theta.iter().zip(&self.phi) {
+            dot += t * p;
+            th2 += t * t;
+        }
+        let k_r = self.s.alpha * dot;
+        let mut ec2 = 0.0;
+        for (t, ec) in tau.iter_mut().zip(&self.err.ec) {
+            *t = (self.s.k_rc + k_r) * ec;
+            ec2 += ec * ec;
+        }
+        self.ec2 = ec2;
+        match self.s.feedforward {
+            Feedforward::None => {}
+            Feedforward::Gravity => self.terms.add_gravity(q, tau),
+            Feedforward::InverseDynamics => self.terms.add_inverse_dynamics(q, qd, r.qdd_d, tau),
+        }
+        let (saturated_mask, saturated) = self.sat.apply(tau);
+        StepInfo { k_r, theta_norm: th2.sqrt(), saturated_mask, saturated }
+    }
+    fn advance(&mut self, h: f64) {
+        self.err.advance(h);
+        let (decay, gamma) = if h == self.h {
+            (self.decay, self.gamma)
+        } else {
+            let d = (-self.s.sigma * h).exp();
+            (d, if self.s.sigma > 0.0 { (1.0 - d) / self.s.sigma } else { h })
+        };
+        let g = gamma * self.s.alpha * self.ec2;
+        for (t, p) in self.theta.iter_mut().zip(&self.phi) {
+            *t = decay * *t + g * p;
+        }
+    }
+    fn errors(&self) -> ErrorSignals<'_> {
+        self.err.signals()
+    }
+    fn theta(&self) -> &[f64] {
+        &self.theta
+    }
+}

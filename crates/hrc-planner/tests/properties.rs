@@ -1,0 +1,179 @@
+//! Internal consistency: the three methods agree, the feedback law reproduces the open-loop input, the
+//! cost identity matches quadrature, and the solver statistics stay in a guarded band.
+
+mod common;
+use common::*;
+use hrc_planner::*;
+use nalgebra::SVector;
+
+#[test]
+fn feedback_law_reproduces_the_plan() {
+    let bd = paper_boundary(10.0);
+    let sys = std::sync::Arc::new(paper_model().system::<6, 2>().unwrap());
+    let plan = solve(
+        &LtvProblem {
+            system: sys,
+            boundary: bd,
+        },
+        &RiccatiSettings {
+            method: Method::Backward,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let mut cur = Cursor::default();
+    let mut hint = 0;
+    let mut worst = 0.0f64;
+    for k in 0..990 {
+        let t = k as f64 * 0.01;
+        let p = plan.eval(t, &mut cur);
+        let u = plan
+            .feedback(t, &p.x, &mut hint, 1e12)
+            .expect("well conditioned before tf");
+        worst = worst.max((u - p.u).amax());
+    }
+    assert!(worst < 1e-6, "feedback vs open loop: {worst:e}");
+    // At tf the law is singular (P_b(tf) = 0) and says so instead of returning garbage.
+    let x = plan.eval(10.0, &mut cur).x + SVector::<f64, 6>::from_element(1e-3);
+    assert!(plan.feedback(10.0, &x, &mut hint, 1e12).is_none());
+}
+
+#[test]
+fn cost_identity_matches_quadrature() {
+    let plan = plan_interaction(
+        &paper_model(),
+        &paper_boundary(10.0),
+        &RiccatiSettings::default(),
+    )
+    .unwrap();
+    let q = match &plan {
+        AnyPlan::E2(p) => p.cost_quadrature(20_000),
+        _ => unreachable!(),
+    };
+    assert!(
+        (q - plan.cost()).abs() / plan.cost() < 1e-8,
+        "{q} vs {}",
+        plan.cost()
+    );
+}
+
+#[test]
+fn one_and_three_dimensional_tasks() {
+    use hrc_model::{Boundary, Cost, Human, Impedance, InteractionModel, MatrixSchedule};
+    use nalgebra::{DMatrix, DVector};
+    for n_e in [1usize, 3] {
+        let id = |s: f64| MatrixSchedule::constant(DMatrix::identity(n_e, n_e) * s);
+        let model = InteractionModel::new(
+            n_e,
+            Impedance {
+                M: id(2.0),
+                B: id(10.0),
+                K: id(1.0),
+            },
+            Human {
+                Kd: id(10.0),
+                Kp: id(2.0),
+                ke: id(1.0),
+            },
+            Cost {
+                Q: MatrixSchedule::constant(DMatrix::identity(3 * n_e, 3 * n_e)),
+                R: id(1.0),
+                S: None,
+            },
+        )
+        .unwrap();
+        let mut xf = DVector::zeros(3 * n_e);
+        xf[0] = 0.3;
+        let bd = Boundary {
+            t0: 0.0,
+            tf: 4.0,
+            x0: DVector::zeros(3 * n_e),
+            xf,
+            free_terminal: vec![false; 3 * n_e],
+        };
+        let plan = plan_interaction(&model, &bd, &RiccatiSettings::default()).unwrap();
+        assert_eq!(plan.task_dim(), n_e);
+        assert!(plan.status().is_ok());
+        assert!(plan.stats().endpoint_error_goal < 1e-9);
+        // Symmetric axes: in 3-D the y and z components stay at zero.
+        let (x, _) = plan.eval(2.0);
+        for i in 1..n_e {
+            assert!(x[i].abs() < 1e-12);
+        }
+    }
+}
+
+#[test]
+fn task_point_is_consistent_with_the_state() {
+    let plan = plan_interaction(
+        &paper_model(),
+        &paper_boundary(10.0),
+        &RiccatiSettings::default(),
+    )
+    .unwrap();
+    // ẋ from task_point agrees with a central difference of x; ẍ with a difference of ẋ.
+    let h = 1e-5;
+    for t in [0.5, 3.0, 7.5] {
+        let p = plan.task_point(t);
+        let (a, b) = (plan.task_point(t - h), plan.task_point(t + h));
+        let v_fd = (&b.x - &a.x) / (2.0 * h);
+        let a_fd = (&b.xd - &a.xd) / (2.0 * h);
+        assert!((&p.xd - v_fd).amax() < 1e-6);
+        assert!((&p.xdd - a_fd).amax() < 1e-5);
+    }
+}
+
+#[test]
+fn solver_statistics_stay_in_band() {
+    // Guards against a silent change to the integrator or its tolerances (STYLE §10).
+    let plan = plan_interaction(
+        &paper_model(),
+        &paper_boundary(10.0),
+        &RiccatiSettings::default(),
+    )
+    .unwrap();
+    let st = plan.stats();
+    eprintln!("{st:?}");
+    assert_eq!(st.forward_steps, 0);
+    assert!(
+        (200..=330).contains(&st.backward_steps),
+        "backward steps {}",
+        st.backward_steps
+    );
+    assert!(
+        (330..=500).contains(&st.costate_steps),
+        "costate steps {}",
+        st.costate_steps
+    );
+    assert!(st.rejected_steps <= 10);
+    assert!(
+        st.max_condition > 1.0 && st.max_condition < 1e4,
+        "cond {}",
+        st.max_condition
+    );
+    let two = plan_interaction(
+        &paper_model(),
+        &paper_boundary(10.0),
+        &RiccatiSettings {
+            method: Method::TwoSweep,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let st = two.stats();
+    assert!(
+        (200..=330).contains(&st.forward_steps),
+        "forward steps {}",
+        st.forward_steps
+    );
+    assert!(
+        (200..=330).contains(&st.backward_steps),
+        "backward steps {}",
+        st.backward_steps
+    );
+    assert!(
+        st.max_condition > 1.0 && st.max_condition < 1e5,
+        "cond {}",
+        st.max_condition
+    );
+}

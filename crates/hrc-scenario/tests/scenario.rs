@@ -1,0 +1,171 @@
+//! Scenario files: the embedded paper scenario, every matrix form, time-varying schedules, and located
+//! errors for bad input (no panics, checked by proptest).
+
+use hrc_model::Interp;
+use hrc_scenario::{Scenario, ScenarioError, PAPER_TOML};
+use proptest::prelude::*;
+
+fn err(src: &str) -> ScenarioError {
+    Scenario::from_toml_str(src, "s.toml").expect_err("expected an error")
+}
+
+fn with(section_key: &str, replacement: &str) -> String {
+    // Replace one `key = value` line of the paper scenario.
+    let mut out = String::new();
+    let mut done = false;
+    for line in PAPER_TOML.lines() {
+        let k = section_key;
+        if !done && line.trim_start().starts_with(&format!("{k} ")) {
+            out.push_str(replacement);
+            done = true;
+        } else {
+            out.push_str(line);
+        }
+        out.push('\n');
+    }
+    assert!(done, "key {section_key} not found");
+    out
+}
+
+#[test]
+fn the_paper_scenario_is_the_default() {
+    let s = Scenario::paper();
+    assert_eq!(s.name, "paper");
+    assert_eq!(s.boundary.tf, 10.0);
+    assert_eq!(s.boundary.x0.as_slice(), &[-0.5, 1.0, 0.0, 0.0, 0.0, 0.0]);
+    assert_eq!(s.boundary.xf.as_slice(), &[0.8, -0.6, 0.0, 0.0, 0.0, 0.0]);
+    assert_eq!(s.model.impedance.M.eval_dyn(0.0)[(1, 1)], -3.0);
+    assert_eq!(s.model.human.Kd.eval_dyn(0.0)[(0, 0)], 10.0);
+    assert_eq!(s.model.human.Kd.eval_dyn(0.0)[(0, 1)], 0.0);
+    assert_eq!(s.model.cost.Q.shape(), (6, 6));
+    assert_eq!(s.slug(), "paper");
+}
+
+#[test]
+fn matrix_forms_and_schedules() {
+    let src = with("K =", "K = { times = [0.0, 5.0], values = [[[1.0, 0.5], [0.0, 0.0]], { diag = [3, 1] }], interp = \"smooth\" }");
+    let src = src.replace("Q = 1.0", "Q = { diag = [1, 1, 2, 2, 0, 0] }");
+    let s = Scenario::from_toml_str(&src, "s.toml").unwrap();
+    assert_eq!(s.model.impedance.K.interp(), Interp::Smooth);
+    assert_eq!(s.model.impedance.K.eval_dyn(5.0)[(0, 0)], 3.0);
+    assert_eq!(s.model.impedance.K.eval_dyn(2.5)[(0, 0)], 2.0);
+    assert_eq!(s.model.cost.Q.eval_dyn(0.0)[(3, 3)], 2.0);
+    let src = with(
+        "free_terminal",
+        "free_terminal = [\"fh\"]\nfhf = [1.0, 2.0]\nv0 = [0.1, 0]",
+    );
+    let s = Scenario::from_toml_str(&src, "s.toml").unwrap();
+    assert_eq!(
+        s.boundary.free_terminal,
+        vec![false, false, false, false, true, true]
+    );
+    assert_eq!(s.boundary.xf[4], 1.0);
+    assert_eq!(s.boundary.x0[2], 0.1);
+}
+
+#[test]
+fn errors_name_file_line_column_and_key() {
+    let e = err(&with("M =", "M = [[5.0, 1.0], [1.0, -3.0], [0.0, 0.0]]"));
+    let msg = e.to_string();
+    assert!(
+        msg.starts_with("s.toml:19:5: impedance.M: expected a 2×2 matrix, found 3 rows"),
+        "{msg}"
+    );
+    let msg = err(&with("M =", "M = [[5.0, 1.0], [1.0]]")).to_string();
+    assert!(
+        msg.contains("impedance.M") && msg.contains("row 1 has 1 columns"),
+        "{msg}"
+    );
+    let msg = err(&with("M =", "M = [[1.0, 2.0], [2.0, 4.0]]")).to_string();
+    assert!(
+        msg.contains("s.toml:19:5: impedance.M: must be invertible"),
+        "{msg}"
+    );
+    let msg = err(&with("R =", "R = -1.0")).to_string();
+    assert!(msg.contains("cost.R: must be positive definite"), "{msg}");
+    let msg = err(&with("Kd =", "Kd = 0.0")).to_string();
+    assert!(msg.contains("human.Kd: must be invertible"), "{msg}");
+    let msg = err(&with("tf =", "tf = -1.0")).to_string();
+    assert!(
+        msg.contains("task.tf") && msg.contains("greater than task.t0"),
+        "{msg}"
+    );
+    let msg = err(&with("x0 =", "x0 = [1.0]")).to_string();
+    assert!(
+        msg.contains("task.x0: expected 2 components (task.dim = 2), found 1"),
+        "{msg}"
+    );
+    let msg = err(&with("dim =", "dim = 4")).to_string();
+    assert!(
+        msg.contains("task.dim: expected 1, 2 or 3, found 4"),
+        "{msg}"
+    );
+    let msg = err(&with("free_terminal", "free_terminal = [\"q\"]")).to_string();
+    assert!(
+        msg.contains("task.free_terminal: expected \"x\", \"v\" or \"fh\", found \"q\""),
+        "{msg}"
+    );
+    let msg = err(&with("method", "method = \"shooting\"")).to_string();
+    assert!(msg.contains("planner.method"), "{msg}");
+    let msg = err(&with("rtol", "rtol = 0.0")).to_string();
+    assert!(msg.contains("planner.rtol"), "{msg}");
+    let msg = err(&with(
+        "K =",
+        "K = { times = [0.0, 0.0], values = [0.0, 1.0] }",
+    ))
+    .to_string();
+    assert!(
+        msg.contains("impedance.K") && msg.contains("strictly increasing"),
+        "{msg}"
+    );
+    let msg = err(&with("K =", "K = [1.0, 0.5]")).to_string();
+    assert!(msg.contains("flat list"), "{msg}");
+    let msg = err(&with("ke =", "ke = [[1.0, 0.0], [0.0, 0.0]]")).to_string();
+    assert!(
+        msg.contains("not controllable") && msg.contains("human.ke"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn unknown_keys_and_malformed_toml_are_located() {
+    let msg = err(&with("Kp =", "Kp = 2.0\nKq = 1.0")).to_string();
+    assert!(msg.starts_with("s.toml:"), "{msg}");
+    assert!(msg.contains("unknown field `Kq`"), "{msg}");
+    let msg = err("name = \"x\"\n[task\ndim = 2").to_string();
+    assert!(msg.starts_with("s.toml:2:"), "{msg}");
+    let msg = err(&PAPER_TOML.replace("[cost]", "[costs]")).to_string();
+    assert!(msg.contains("costs"), "{msg}");
+    let msg = err(&with("tf =", "tf = \"ten\"")).to_string();
+    assert!(msg.contains("s.toml:9:"), "{msg}");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 2000, ..ProptestConfig::default() })]
+    /// Arbitrary text never panics the parser.
+    #[test]
+    fn arbitrary_text_never_panics(s in "\\PC{0,200}") {
+        let _ = Scenario::from_toml_str(&s, "fuzz.toml");
+    }
+
+    /// Mutating one line of a valid file never panics: an error or a valid scenario.
+    #[test]
+    fn mutated_scenarios_never_panic(line in 0usize..40, text in "[ -~]{0,40}") {
+        let mut lines: Vec<String> = PAPER_TOML.lines().map(String::from).collect();
+        let i = line % lines.len();
+        lines[i] = text;
+        let src = lines.join("\n");
+        let _ = Scenario::from_toml_str(&src, "fuzz.toml");
+    }
+
+    /// Random numbers in every matrix never panic, whatever their definiteness.
+    #[test]
+    fn random_matrices_never_panic(v in proptest::collection::vec(-1e3f64..1e3, 12)) {
+        let src = PAPER_TOML
+            .replace("M = [[5.0, 1.0], [1.0, -3.0]]", &format!("M = [[{}, {}], [{}, {}]]", v[0], v[1], v[2], v[3]))
+            .replace("R = 1.0", &format!("R = [[{}, {}], [{}, {}]]", v[4], v[5], v[5], v[6]))
+            .replace("Kd = 10.0", &format!("Kd = {{ diag = [{}, {}] }}", v[7], v[8]))
+            .replace("tf = 10.0", &format!("tf = {}", v[9]));
+        let _ = Scenario::from_toml_str(&src, "fuzz.toml");
+    }
+}

@@ -1,0 +1,28 @@
+//! # hrc-sim
+//!
+//! The reference stage and the closed-loop simulator of `hrc` (ARCHITECTURE: "Reference" and
+//! "Plant / simulator"):
+//!
+//! 1. [`JointTrajectory`]: the plan's `x*(t)` mapped to `q_d(t)` by IK, with `q̇_d = J⁺ẋ*` and
+//!    `q̈_d = J⁺(ẍ* − J̇ q̇_d)` computed analytically.
+//! 2. [`Plant`]: `M(q) q̈ + C(q, q̇) q̇ + G(q) = τ + Jᵀ f_h` (eq. `robot_joint`), `f_h` from the plan,
+//!    optionally with a payload / link-mass mismatch ([`perturbed_model`]).
+//! 3. [`run_closed_loop`]: RK4 at `dt`, any [`hrc_control::Controller`] at its own rate with
+//!    zero-order hold, logging ([`TimeSeries`]) and [`Metrics`]; [`write_tracking_csv`];
+//!    [`compare`] runs all four controllers.
+//!
+//! The simulator is one plant among possible others: controllers know nothing of it.
+
+mod error;
+mod output;
+mod plant;
+mod reference;
+mod settings;
+mod sim;
+
+pub use error::SimError;
+pub use output::{compare, tracking_header, write_compare_csv, write_tracking_csv, CompareTable};
+pub use plant::{perturbed_model, planar2_params_of, Plant};
+pub use reference::{JointTrajectory, ReferenceStats};
+pub use settings::SimSettings;
+pub use sim::{metrics, run_closed_loop, Metrics, SimResult, SimStatus, TimeSeries};

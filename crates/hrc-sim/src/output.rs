@@ -1,0 +1,122 @@
+//! `tracking.csv`, the four-controller comparison and `compare.csv`.
+
+use std::path::Path;
+
+use hrc_control::{build_controller, ControllerKind, ControllerSettings};
+use hrc_planner::AnyPlan;
+use hrc_robot::RobotModel;
+use serde::Serialize;
+
+use crate::error::SimError;
+use crate::sim::{run_closed_loop, Metrics, SimResult};
+use crate::settings::SimSettings;
+
+fn io(path: &Path, e: impl std::fmt::Display) -> SimError {
+    SimError::Io { path: path.display().to_string(), message: e.to_string() }
+}
+
+/// Writes `rows` (with `header`) to `path` atomically: to `path.tmp` first, then renamed.
+fn write_atomic(path: &Path, header: &[String], rows: impl Iterator<Item = Vec<String>>) -> Result<(), SimError> {
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    let tmp = std::path::PathBuf::from(tmp);
+    {
+        let mut w = csv::Writer::from_path(&tmp).map_err(|e| io(&tmp, e))?;
+        w.write_record(header).map_err(|e| io(&tmp, e))?;
+        for r in rows {
+            w.write_record(&r).map_err(|e| io(&tmp, e))?;
+        }
+        w.flush().map_err(|e| io(&tmp, e))?;
+    }
+    std::fs::rename(&tmp, path).map_err(|e| io(path, e))
+}
+
+/// Header of `tracking.csv` for `n` joints. For n = 2 exactly
+/// `t,q1,q2,qd1,qd2,dq1,dq2,dqd1,dqd2,e1,e2,ec1,ec2,tau1,tau2,kR`
+/// (`qd` = desired position, `dq` = velocity, `dqd` = desired velocity; rad, rad/s, N·m).
+pub fn tracking_header(n: usize) -> Vec<String> {
+    let mut h = vec!["t".to_string()];
+    for p in ["q", "qd", "dq", "dqd", "e", "ec", "tau"] {
+        h.extend((1..=n).map(|i| format!("{p}{i}")));
+    }
+    h.push("kR".into());
+    h
+}
+
+/// Writes `tracking.csv` (header [`tracking_header`], one row per controller sample; numbers in
+/// shortest round-trip form) to `path`, atomically. A run that did not complete is refused with
+/// [`SimError::NotCompleted`], so a diverged run is never written out as if it were valid.
+pub fn write_tracking_csv(result: &SimResult, path: impl AsRef<Path>) -> Result<(), SimError> {
+    if !result.status.is_ok() {
+        return Err(SimError::NotCompleted { status: result.status.to_string() });
+    }
+    let s = &result.series;
+    let n = s.n;
+    let rows = (0..s.len()).map(|k| {
+        let mut r = Vec::with_capacity(8 * n + 2);
+        r.push(s.t[k].to_string());
+        for v in [&s.q, &s.q_d, &s.dq, &s.dq_d, &s.e, &s.e_c, &s.tau] {
+            r.extend(s.row(v, k).iter().map(|x| x.to_string()));
+        }
+        r.push(s.k_r[k].to_string());
+        r
+    });
+    write_atomic(path.as_ref(), &tracking_header(n), rows)
+}
+
+/// The four controllers on one plan and plant.
+#[derive(Debug, Clone, Serialize)]
+pub struct CompareTable {
+    /// One row per controller, in the order of [`ControllerKind::ALL`].
+    pub rows: Vec<Metrics>,
+}
+
+impl CompareTable {
+    /// The row of a controller by name (`neuro_pid`, …).
+    pub fn row(&self, name: &str) -> Option<&Metrics> {
+        self.rows.iter().find(|r| r.controller == name)
+    }
+}
+
+/// Runs all four controllers ([`ControllerKind::ALL`]) on the same plan, nominal model `robot` and
+/// plant `plant` (perturbed per `sim`), each built from `controller` with only `kind` changed, and
+/// returns their metrics.
+pub fn compare(
+    plan: &AnyPlan,
+    robot: &RobotModel,
+    plant: &RobotModel,
+    controller: &ControllerSettings,
+    sim: &SimSettings,
+) -> Result<CompareTable, SimError> {
+    sim.validate()?;
+    let h = sim.steps_per_sample() as f64 * sim.dt;
+    let mut rows = Vec::with_capacity(4);
+    for kind in ControllerKind::ALL {
+        let s = ControllerSettings { kind, ..controller.clone() };
+        let mut c = build_controller(&s, robot, h)?;
+        let r = run_closed_loop(plan, robot, plant, c.as_mut(), sim)?;
+        rows.push(r.metrics);
+    }
+    Ok(CompareTable { rows })
+}
+
+/// Writes `compare.csv` atomically: columns `controller,status`, then per joint `rms_e{i}`,
+/// `rms2_e{i}` (second half), `max_e{i}`, `final_e{i}`, `peak_tau{i}`, then `effort,
+/// saturated_samples,max_kR,sim_time_s` (rad, N·m, N²·m²·s, s).
+pub fn write_compare_csv(table: &CompareTable, path: impl AsRef<Path>) -> Result<(), SimError> {
+    let n = table.rows.first().map_or(0, |r| r.rms_error.len());
+    let mut header = vec!["controller".to_string(), "status".to_string()];
+    for p in ["rms_e", "rms2_e", "max_e", "final_e", "peak_tau"] {
+        header.extend((1..=n).map(|i| format!("{p}{i}")));
+    }
+    header.extend(["effort", "saturated_samples", "max_kR", "sim_time_s"].map(String::from));
+    let rows = table.rows.iter().map(|m| {
+        let mut r = vec![m.controller.clone(), m.status.clone()];
+        for v in [&m.rms_error, &m.rms_error_second_half, &m.max_error, &m.final_error, &m.peak_torque] {
+            r.extend(v.iter().map(|x| x.to_string()));
+        }
+        r.extend([m.effort.to_string(), m.saturated_samples.to_string(), m.max_k_r.to_string(), m.sim_time_s.to_string()]);
+        r
+    });
+    write_atomic(path.as_ref(), &header, rows)
+}

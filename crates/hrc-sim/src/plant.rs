@@ -1,0 +1,148 @@
+//! The plant: `M(q) q̈ + C(q, q̇) q̇ + G(q) = τ + Jᵀ f_h` (eq. `robot_joint`), with optional model
+//! mismatch (payload, link-mass scale).
+
+use hrc_robot::{FrameId, Inertia, JointKind, Planar2, Planar2Params, RobotData, RobotModel};
+use nalgebra::{Matrix3, Vector2, Vector3};
+
+use crate::error::{bad, SimError};
+
+/// A copy of `model` with each link's mass and rotational inertia scaled by `link_mass_scale[i]`
+/// (empty = no scaling) and a point mass `payload_kg` (kg) added at the end-effector frame origin.
+/// This is the plant of a mismatch study; the controller keeps the nominal model.
+pub fn perturbed_model(model: &RobotModel, payload_kg: f64, link_mass_scale: &[f64]) -> Result<RobotModel, SimError> {
+    let n = model.dof();
+    if !link_mass_scale.is_empty() && link_mass_scale.len() != n {
+        return Err(SimError::DimensionMismatch { what: "sim.link_mass_scale".into(), expected: n, found: link_mass_scale.len() });
+    }
+    if !(payload_kg.is_finite() && payload_kg >= 0.0) {
+        return Err(bad("sim.payload_kg", payload_kg, "a finite value >= 0 kg"));
+    }
+    let mut joints = model.joints().to_vec();
+    for (i, j) in joints.iter_mut().enumerate() {
+        let s = link_mass_scale.get(i).copied().unwrap_or(1.0);
+        j.inertia = Inertia::new(j.inertia.mass * s, j.inertia.com, j.inertia.inertia * s);
+    }
+    let ee = model.frame(model.ee_frame())?;
+    if payload_kg > 0.0 {
+        let Some(b) = ee.body else {
+            return Err(bad("sim.payload_kg", payload_kg, "0: the end-effector frame is fixed to the base"));
+        };
+        let p = Inertia::new(payload_kg, ee.placement.trans, Matrix3::zeros());
+        joints[b].inertia = joints[b].inertia.add(&p);
+    }
+    let limits = (0..n)
+        .map(|i| (model.lower_limits()[i], model.upper_limits()[i], model.effort_limits()[i], model.velocity_limits()[i]))
+        .collect();
+    Ok(RobotModel::from_parts(model.name(), joints, model.frames().to_vec(), limits, model.gravity(), model.ee_frame())?)
+}
+
+/// Recognizes a planar 2-link arm in the x–y plane (both joints about +z, links along body x,
+/// end effector on link 2's x axis, gravity in the plane along −y) and returns its closed-form
+/// parameters, verified against the general algorithms (`M`, `G`, tip position at test
+/// configurations to 1e-9). `None` for any other model.
+pub fn planar2_params_of(model: &RobotModel) -> Option<Planar2Params> {
+    if model.dof() != 2 {
+        return None;
+    }
+    let j = model.joints();
+    let z = Vector3::z();
+    let g = model.gravity();
+    let ee = model.frame(model.ee_frame()).ok()?;
+    if j.iter().any(|j| j.kind != JointKind::Revolute || (j.axis - z).norm() > 1e-12) || ee.body != Some(1) || g.x != 0.0 || g.z != 0.0 {
+        return None;
+    }
+    let p = Planar2Params {
+        m1: j[0].inertia.mass,
+        m2: j[1].inertia.mass,
+        l1: j[1].placement.trans.x,
+        l2: ee.placement.trans.x,
+        lc1: j[0].inertia.com.x,
+        lc2: j[1].inertia.com.x,
+        i1: j[0].inertia.inertia[(2, 2)],
+        i2: j[1].inertia.inertia[(2, 2)],
+        gravity: -g.y,
+    };
+    let closed = Planar2::new(p).ok()?;
+    let mut data = model.create_data();
+    for q in [[0.3, -0.7], [1.9, 2.4], [-2.2, 0.1]] {
+        let qv = Vector2::new(q[0], q[1]);
+        let m = hrc_robot::crba(model, &mut data, &q).ok()?.clone();
+        let mc = closed.mass_matrix(&qv);
+        let gg = hrc_robot::gravity(model, &mut data, &q).ok()?.clone();
+        let gc = closed.gravity(&qv);
+        let x = hrc_robot::frame_position(model, &mut data, &q, model.ee_frame()).ok()?;
+        let xc = closed.forward_kinematics(&qv);
+        let dm = (0..2).flat_map(|r| (0..2).map(move |c| (r, c))).map(|(r, c)| (m[(r, c)] - mc[(r, c)]).abs()).fold(0.0, f64::max);
+        let dg = (gg[0] - gc[0]).abs().max((gg[1] - gc[1]).abs());
+        let dx = (x.x - xc[0]).abs().max((x.y - xc[1]).abs()).max(x.z.abs());
+        if dm > 1e-9 || dg > 1e-9 || dx > 1e-9 {
+            return None;
+        }
+    }
+    Some(p)
+}
+
+#[derive(Debug, Clone)]
+enum Dyn {
+    Planar(Planar2),
+    General { model: RobotModel, data: RobotData, ee: FrameId },
+}
+
+/// Forward dynamics of the plant, `q̈ = M⁻¹ (τ + Jᵀ f_h − C q̇ − G)` (eq. `robot_joint`): the
+/// closed-form planar arm when [`planar2_params_of`] recognizes the model (≈ 20 ns), the general
+/// articulated-body algorithm otherwise. `f_h ∈ ℝ^{n_e}` acts at the end-effector frame origin
+/// in world axes (N).
+#[derive(Debug, Clone)]
+pub struct Plant {
+    dynamics: Dyn,
+    model: RobotModel,
+}
+
+impl Plant {
+    /// The plant for `model` (usually from [`perturbed_model`]).
+    pub fn new(model: &RobotModel) -> Self {
+        let dynamics = match planar2_params_of(model).and_then(|p| Planar2::new(p).ok()) {
+            Some(p) => Dyn::Planar(p),
+            None => Dyn::General { model: model.clone(), data: model.create_data(), ee: model.ee_frame() },
+        };
+        Self { dynamics, model: model.clone() }
+    }
+    /// The plant's model.
+    pub fn model(&self) -> &RobotModel {
+        &self.model
+    }
+    /// True when the closed-form planar dynamics are used.
+    pub fn is_closed_form(&self) -> bool {
+        matches!(self.dynamics, Dyn::Planar(_))
+    }
+    /// Writes `q̈` (rad/s²) for `q` (rad), `q̇` (rad/s), `τ` (N·m) and `f_h` (N, length `n_e`, may be
+    /// empty for no force). A failed evaluation writes NaN (the simulator then reports divergence).
+    #[inline]
+    pub fn acceleration(&mut self, q: &[f64], qd: &[f64], tau: &[f64], fh: &[f64], qdd: &mut [f64]) {
+        match &mut self.dynamics {
+            Dyn::Planar(p) => {
+                let qv = Vector2::new(q[0], q[1]);
+                let qdv = Vector2::new(qd[0], qd[1]);
+                let mut rhs = Vector2::new(tau[0], tau[1]) - p.coriolis(&qv, &qdv) * qdv - p.gravity(&qv);
+                if fh.len() == 2 {
+                    rhs += p.jacobian(&qv).transpose() * Vector2::new(fh[0], fh[1]);
+                }
+                let m = p.mass_matrix(&qv);
+                let det = m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)];
+                qdd[0] = (m[(1, 1)] * rhs[0] - m[(0, 1)] * rhs[1]) / det;
+                qdd[1] = (m[(0, 0)] * rhs[1] - m[(1, 0)] * rhs[0]) / det;
+            }
+            Dyn::General { model, data, ee } => {
+                let r = if fh.is_empty() {
+                    hrc_robot::forward_dynamics(model, data, q, qd, tau)
+                } else {
+                    hrc_robot::forward_dynamics_with_force(model, data, q, qd, tau, *ee, fh)
+                };
+                match r {
+                    Ok(a) => qdd.copy_from_slice(a.as_slice()),
+                    Err(_) => qdd.fill(f64::NAN),
+                }
+            }
+        }
+    }
+}

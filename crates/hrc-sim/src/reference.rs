@@ -1,0 +1,219 @@
+//! The reference stage: plan `x*(t)` → joint reference `q_d, q̇_d, q̈_d` (ARCHITECTURE: "Reference").
+
+use hrc_control::JointReference;
+use hrc_planner::{AnyPlan, Cursor};
+use hrc_robot::{ElbowBranch, IkSettings, Planar2, RobotModel};
+use nalgebra::{DMatrix, DVector, Matrix2, Vector2};
+use serde::Serialize;
+
+use crate::error::SimError;
+use crate::plant::planar2_params_of;
+
+/// How the reference was computed and how close it came to a singularity.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ReferenceStats {
+    /// True for the closed-form planar IK, false for the numeric damped-least-squares IK.
+    pub analytic_ik: bool,
+    /// Samples at which the Jacobian inverse was damped (`s_min < sim.singular_threshold`).
+    pub damped_samples: usize,
+    /// Smallest singular value of `J(q_d)` met (m/rad).
+    pub min_singular_value: f64,
+    /// Largest change of `q_d` between neighbouring samples (rad): a jump means a branch switch.
+    pub max_joint_step: f64,
+    /// Largest IK position residual `‖x(q_d) − x*‖` (m).
+    pub max_ik_residual: f64,
+}
+
+/// The joint reference on a uniform grid `s_k = k·spacing`, `k = 0 … K` (simulation time, s; plan
+/// time `t = t0 + s`), stored flat (`n` values per sample), with the plan's task-space position and
+/// human force at the same samples:
+///
+/// ```text
+/// q_d   = IK(x*)                    (analytic planar IK on one elbow branch, unwrapped: continuous)
+/// q̇_d   = J⁺(q_d) ẋ*                (J⁺ = Jᵀ(JJᵀ + λ²I)⁻¹, λ = 0 away from singularities)
+/// q̈_d   = J⁺(q_d) (ẍ* − J̇(q_d, q̇_d) q̇_d)
+/// ```
+///
+/// `x*, ẋ*, ẍ*` and `f_h` come analytically from the plan (`Ẋ = AX + Bu`, eq. `xdot`); nothing is
+/// finite-differenced. After `tf` the goal is held: `x* = x*(tf)`, `ẋ* = ẍ* = 0`, `f_h = f_h(tf)`.
+#[derive(Debug, Clone)]
+pub struct JointTrajectory {
+    /// Joints n.
+    pub n: usize,
+    /// Task dimension `n_e`.
+    pub n_e: usize,
+    /// Grid spacing (s).
+    pub spacing: f64,
+    /// `q_d` (rad), `n` per sample.
+    pub q_d: Vec<f64>,
+    /// `q̇_d` (rad/s), `n` per sample.
+    pub qd_d: Vec<f64>,
+    /// `q̈_d` (rad/s²), `n` per sample.
+    pub qdd_d: Vec<f64>,
+    /// Planned position `x*` (m), `n_e` per sample.
+    pub x: Vec<f64>,
+    /// Planned human force `f_h` (N), `n_e` per sample.
+    pub fh: Vec<f64>,
+    /// Diagnostics.
+    pub stats: ReferenceStats,
+}
+
+/// Task-space samples `(x, ẋ, ẍ, f_h)` of a plan, flat `n_e` per sample; held after `tf`.
+fn task_samples(plan: &AnyPlan, times: &[f64]) -> [Vec<f64>; 4] {
+    let ne = plan.task_dim();
+    let (_, tf) = plan.horizon();
+    let cap = times.len() * ne;
+    let mut out = [Vec::with_capacity(cap), Vec::with_capacity(cap), Vec::with_capacity(cap), Vec::with_capacity(cap)];
+    let mut cur = Cursor::default();
+    for &t in times {
+        let hold = t > tf;
+        match plan {
+            AnyPlan::E2(p) => {
+                let (pt, d) = p.eval_with_rate(t, &mut cur);
+                out[0].extend_from_slice(&pt.x.as_slice()[0..2]);
+                out[1].extend_from_slice(&pt.x.as_slice()[2..4]);
+                out[2].extend_from_slice(&d.as_slice()[2..4]);
+                out[3].extend_from_slice(&pt.x.as_slice()[4..6]);
+            }
+            _ => {
+                let tp = plan.task_point(t);
+                out[0].extend_from_slice(tp.x.as_slice());
+                out[1].extend_from_slice(tp.xd.as_slice());
+                out[2].extend_from_slice(tp.xdd.as_slice());
+                out[3].extend_from_slice(tp.fh.as_slice());
+            }
+        }
+        if hold {
+            let l = out[1].len();
+            out[1][l - ne..].fill(0.0);
+            out[2][l - ne..].fill(0.0);
+        }
+    }
+    out
+}
+
+/// `λ²` of the damped inverse for smallest singular value `s`.
+fn damping2(s: f64, threshold: f64, max_damping: f64) -> f64 {
+    if s < threshold {
+        max_damping * max_damping * (1.0 - (s / threshold).powi(2))
+    } else {
+        0.0
+    }
+}
+
+impl JointTrajectory {
+    /// Builds the reference for `robot` (the nominal model) from `plan` at `samples` grid points
+    /// spaced `spacing` s from the plan start. `elbow` selects the planar IK branch; `q_init` seeds
+    /// the numeric IK of non-planar robots. Errors on an unreachable plan point or a task dimension
+    /// that does not fit the robot.
+    pub fn build(
+        plan: &AnyPlan,
+        robot: &RobotModel,
+        elbow: ElbowBranch,
+        spacing: f64,
+        samples: usize,
+        singular_threshold: f64,
+        max_damping: f64,
+        q_init: &[f64],
+    ) -> Result<Self, SimError> {
+        let n = robot.dof();
+        let ne = plan.task_dim();
+        if ne > n {
+            return Err(SimError::DimensionMismatch { what: "task dimension n_e (must be <= robot dof)".into(), expected: n, found: ne });
+        }
+        let t0 = plan.horizon().0;
+        let times: Vec<f64> = (0..samples).map(|k| t0 + k as f64 * spacing).collect();
+        let [x, xd, xdd, fh] = task_samples(plan, &times);
+        if let Some(i) = x.iter().chain(&xd).chain(&xdd).chain(&fh).position(|v| !v.is_finite()) {
+            return Err(SimError::Reference { t: times[(i % x.len()) / ne], message: "the plan is not finite".into() });
+        }
+        let mut stats = ReferenceStats { analytic_ik: false, damped_samples: 0, min_singular_value: f64::INFINITY, max_joint_step: 0.0, max_ik_residual: 0.0 };
+        let mut q_d = vec![0.0; samples * n];
+        let mut qd_d = vec![0.0; samples * n];
+        let mut qdd_d = vec![0.0; samples * n];
+        let planar = if n == 2 && ne == 2 { planar2_params_of(robot) } else { None };
+        if let Some(p) = planar {
+            stats.analytic_ik = true;
+            let arm = Planar2::new(p)?;
+            let targets: Vec<Vector2<f64>> = x.chunks_exact(2).map(|c| Vector2::new(c[0], c[1])).collect();
+            let qs = arm.ik_path(&targets, elbow).map_err(|e| {
+                let k = targets.iter().position(|t| arm.inverse_kinematics(t, elbow).is_err()).unwrap_or(0);
+                SimError::Reference { t: times[k], message: e.to_string() }
+            })?;
+            for k in 0..samples {
+                let q = qs[k];
+                let j = arm.jacobian(&q);
+                let sv = j.singular_values();
+                let s = sv.min();
+                stats.min_singular_value = stats.min_singular_value.min(s);
+                let l2 = damping2(s, singular_threshold, max_damping);
+                if l2 > 0.0 {
+                    stats.damped_samples += 1;
+                }
+                let jinv = j.transpose() * (j * j.transpose() + Matrix2::identity() * l2).try_inverse().unwrap_or(Matrix2::zeros());
+                let v = jinv * Vector2::new(xd[2 * k], xd[2 * k + 1]);
+                let a = jinv * (Vector2::new(xdd[2 * k], xdd[2 * k + 1]) - arm.jdot_qdot(&q, &v));
+                stats.max_ik_residual = stats.max_ik_residual.max((arm.forward_kinematics(&q) - targets[k]).norm());
+                q_d[2 * k..2 * k + 2].copy_from_slice(q.as_slice());
+                qd_d[2 * k..2 * k + 2].copy_from_slice(v.as_slice());
+                qdd_d[2 * k..2 * k + 2].copy_from_slice(a.as_slice());
+            }
+        } else {
+            let mut data = robot.create_data();
+            let ee = robot.ee_frame();
+            let targets: Vec<&[f64]> = x.chunks_exact(ne).collect();
+            let seed = if q_init.len() == n { q_init.to_vec() } else { vec![0.0; n] };
+            let path = hrc_robot::ik_path(robot, &mut data, ee, &targets, &seed, &IkSettings::default())?;
+            for k in 0..samples {
+                let q = path.q[k].as_slice();
+                stats.max_ik_residual = stats.max_ik_residual.max(path.residual[k]);
+                let jf = hrc_robot::frame_task_jacobian(robot, &mut data, q, ee, ne)?.into_owned();
+                let sv = jf.clone().svd(false, false).singular_values;
+                let s = sv.min();
+                stats.min_singular_value = stats.min_singular_value.min(s);
+                let l2 = damping2(s, singular_threshold, max_damping);
+                if l2 > 0.0 {
+                    stats.damped_samples += 1;
+                }
+                let jjt = &jf * jf.transpose() + DMatrix::identity(ne, ne) * l2;
+                let jinv = jf.transpose() * jjt.try_inverse().unwrap_or_else(|| DMatrix::zeros(ne, ne));
+                let v = &jinv * DVector::from_column_slice(&xd[k * ne..(k + 1) * ne]);
+                let drift = hrc_robot::frame_jdot_qdot(robot, &mut data, q, v.as_slice(), ee)?;
+                let mut rhs = DVector::from_column_slice(&xdd[k * ne..(k + 1) * ne]);
+                for r in 0..ne {
+                    rhs[r] -= drift.lin[r];
+                }
+                let a = &jinv * rhs;
+                q_d[k * n..(k + 1) * n].copy_from_slice(q);
+                qd_d[k * n..(k + 1) * n].copy_from_slice(v.as_slice());
+                qdd_d[k * n..(k + 1) * n].copy_from_slice(a.as_slice());
+            }
+        }
+        for k in 1..samples {
+            for i in 0..n {
+                stats.max_joint_step = stats.max_joint_step.max((q_d[k * n + i] - q_d[(k - 1) * n + i]).abs());
+            }
+        }
+        Ok(Self { n, n_e: ne, spacing, q_d, qd_d, qdd_d, x, fh, stats })
+    }
+
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.q_d.len() / self.n.max(1)
+    }
+    /// True when there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// The reference at sample `k` as the controller sees it.
+    #[inline]
+    pub fn at(&self, k: usize) -> JointReference<'_> {
+        let r = k * self.n..(k + 1) * self.n;
+        JointReference { q_d: &self.q_d[r.clone()], qd_d: &self.qd_d[r.clone()], qdd_d: &self.qdd_d[r] }
+    }
+    /// The planned human force at sample `k` (N, length `n_e`).
+    #[inline]
+    pub fn force(&self, k: usize) -> &[f64] {
+        &self.fh[k * self.n_e..(k + 1) * self.n_e]
+    }
+}

@@ -1,0 +1,403 @@
+//! The closed-loop simulator: RK4 plant, zero-order-hold (or continuous) controller, logging and
+//! metrics.
+
+use std::time::Instant;
+
+use hrc_control::Controller;
+use hrc_planner::AnyPlan;
+use hrc_robot::RobotModel;
+use serde::Serialize;
+
+use crate::error::{bad, SimError};
+use crate::plant::{perturbed_model, Plant};
+use crate::reference::{JointTrajectory, ReferenceStats};
+use crate::settings::SimSettings;
+
+/// The numerical outcome of a run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "status", rename_all = "snake_case")]
+pub enum SimStatus {
+    /// The run reached its duration with a finite state inside the limits.
+    Completed,
+    /// The run was stopped: non-finite state or torque, or a joint past its position limit.
+    Diverged {
+        /// Simulation time at which it was detected (s).
+        t: f64,
+        /// What was detected.
+        reason: String,
+    },
+}
+
+impl SimStatus {
+    /// True for [`SimStatus::Completed`].
+    pub fn is_ok(&self) -> bool {
+        matches!(self, SimStatus::Completed)
+    }
+}
+
+impl std::fmt::Display for SimStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SimStatus::Completed => write!(f, "completed"),
+            SimStatus::Diverged { t, reason } => write!(f, "diverged at t = {t} s: {reason}"),
+        }
+    }
+}
+
+/// Time series sampled once per controller period (the samples the controller saw). Vector
+/// quantities are flat, `n` values per sample (`nodes` for `theta`). Only finite values are ever
+/// stored.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct TimeSeries {
+    /// Joints n.
+    pub n: usize,
+    /// RBF nodes m (0 for non-adaptive controllers).
+    pub nodes: usize,
+    /// Simulation time (s, from 0).
+    pub t: Vec<f64>,
+    /// Joint positions `q` (rad).
+    pub q: Vec<f64>,
+    /// Desired positions `q_d` (rad).
+    pub q_d: Vec<f64>,
+    /// Joint velocities `q̇` (rad/s).
+    pub dq: Vec<f64>,
+    /// Desired velocities `q̇_d` (rad/s).
+    pub dq_d: Vec<f64>,
+    /// Position error `e = q_d − q` (rad).
+    pub e: Vec<f64>,
+    /// Velocity error `ė = q̇_d − q̇` (rad/s).
+    pub e_dot: Vec<f64>,
+    /// Commutative error `e_c` (rad/s, eq. `eq:E1`).
+    pub e_c: Vec<f64>,
+    /// Applied (saturated) torque `τ` (N·m); held over the following period.
+    pub tau: Vec<f64>,
+    /// Adaptive gain `k_R` (eq. `kappa`).
+    pub k_r: Vec<f64>,
+    /// `‖θ̂‖₂`.
+    pub theta_norm: Vec<f64>,
+    /// The weights `θ̂` used at each sample (`nodes` per sample).
+    pub theta: Vec<f64>,
+    /// Saturation bit mask per sample (bit i = joint i clipped).
+    pub saturated: Vec<u64>,
+}
+
+impl TimeSeries {
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+    /// True when empty.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+    /// Row `k` of a flat per-joint series.
+    pub fn row<'a>(&self, v: &'a [f64], k: usize) -> &'a [f64] {
+        &v[k * self.n..(k + 1) * self.n]
+    }
+}
+
+/// Summary metrics of one run (per-joint vectors have length n).
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Metrics {
+    /// Controller name.
+    pub controller: String,
+    /// `"completed"` or the divergence message.
+    pub status: String,
+    /// RMS of `e_i` over all samples (rad).
+    pub rms_error: Vec<f64>,
+    /// `max |e_i|` over all samples (rad).
+    pub max_error: Vec<f64>,
+    /// `|e_i|` at the last sample (rad).
+    pub final_error: Vec<f64>,
+    /// RMS of `e_i` over the samples with `t ≥ T/2` (rad).
+    pub rms_error_second_half: Vec<f64>,
+    /// `max |e_i|` over the samples with `t ≥ T/2` (rad).
+    pub max_error_second_half: Vec<f64>,
+    /// `max |τ_i|` (N·m).
+    pub peak_torque: Vec<f64>,
+    /// Control effort `∫ ‖τ‖² dt` (N²·m²·s), `τ` held over each period.
+    pub effort: f64,
+    /// Samples with at least one saturated joint.
+    pub saturated_samples: usize,
+    /// `max k_R`.
+    pub max_k_r: f64,
+    /// `max ‖θ̂‖`.
+    pub max_theta_norm: f64,
+    /// `max ‖e_c‖` (rad/s).
+    pub max_ec_norm: f64,
+    /// `max ‖e_c‖` over the last 10 % of the run (rad/s): the neighbourhood `e_c` settles in.
+    pub ec_norm_tail: f64,
+    /// Simulated time reached (s).
+    pub t_end: f64,
+    /// Wall time of the run, reference included (s).
+    pub sim_time_s: f64,
+}
+
+/// Everything a run produces.
+#[derive(Debug, Clone, Serialize)]
+pub struct SimResult {
+    /// Outcome.
+    pub status: SimStatus,
+    /// The logged samples.
+    pub series: TimeSeries,
+    /// Summary.
+    pub metrics: Metrics,
+    /// Reference diagnostics.
+    pub reference: ReferenceStats,
+    /// `‖FK(q(0)) − x*(t0)‖` (m): nonzero for the paper's printed `q(0)`, which does not match `x0`.
+    pub start_mismatch: f64,
+    /// True when the plant used the closed-form planar dynamics.
+    pub plant_closed_form: bool,
+    /// Controller sample period (s).
+    pub sample_period: f64,
+}
+
+/// Computes [`Metrics`] from a time series (`h` = controller period, s).
+pub fn metrics(series: &TimeSeries, h: f64, controller: &str, status: &SimStatus, sim_time_s: f64) -> Metrics {
+    let n = series.n;
+    let ns = series.len();
+    let t_end = series.t.last().copied().unwrap_or(0.0);
+    let mut m = Metrics {
+        controller: controller.to_string(),
+        status: status.to_string(),
+        rms_error: vec![0.0; n],
+        max_error: vec![0.0; n],
+        final_error: vec![0.0; n],
+        rms_error_second_half: vec![0.0; n],
+        max_error_second_half: vec![0.0; n],
+        peak_torque: vec![0.0; n],
+        t_end,
+        sim_time_s,
+        ..Default::default()
+    };
+    if ns == 0 {
+        return m;
+    }
+    let mut half = 0usize;
+    for k in 0..ns {
+        let e = series.row(&series.e, k);
+        let tau = series.row(&series.tau, k);
+        let second = series.t[k] >= 0.5 * t_end;
+        half += second as usize;
+        for i in 0..n {
+            m.rms_error[i] += e[i] * e[i];
+            m.max_error[i] = m.max_error[i].max(e[i].abs());
+            if second {
+                m.rms_error_second_half[i] += e[i] * e[i];
+                m.max_error_second_half[i] = m.max_error_second_half[i].max(e[i].abs());
+            }
+            m.peak_torque[i] = m.peak_torque[i].max(tau[i].abs());
+        }
+        if k + 1 < ns {
+            m.effort += tau.iter().map(|t| t * t).sum::<f64>() * h;
+        }
+        m.saturated_samples += (series.saturated[k] != 0) as usize;
+        m.max_k_r = m.max_k_r.max(series.k_r[k]);
+        m.max_theta_norm = m.max_theta_norm.max(series.theta_norm[k]);
+        let ec = series.row(&series.e_c, k).iter().map(|v| v * v).sum::<f64>().sqrt();
+        m.max_ec_norm = m.max_ec_norm.max(ec);
+        if series.t[k] >= 0.9 * t_end {
+            m.ec_norm_tail = m.ec_norm_tail.max(ec);
+        }
+    }
+    for i in 0..n {
+        m.rms_error[i] = (m.rms_error[i] / ns as f64).sqrt();
+        m.rms_error_second_half[i] = (m.rms_error_second_half[i] / half.max(1) as f64).sqrt();
+        m.final_error[i] = series.row(&series.e, ns - 1)[i].abs();
+    }
+    m
+}
+
+/// Scratch state of the RK4 integrator.
+struct Rk4 {
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    qs: Vec<f64>,
+    qds: Vec<f64>,
+    q0: Vec<f64>,
+    qd0: Vec<f64>,
+    kq: [Vec<f64>; 4],
+    kv: [Vec<f64>; 4],
+    tau: Vec<f64>,
+}
+
+/// Runs the closed loop on `plan`:
+///
+/// ```text
+/// plant:      M(q) q̈ + C(q, q̇) q̇ + G(q) = τ + J(q)ᵀ f_h        (eq. robot_joint; f_h from the plan)
+/// controller: τ_k = controller(t_k, q(t_k), q̇(t_k), q_d(t_k), …)  held over [t_k, t_k + h)
+/// ```
+///
+/// `robot` is the nominal model (used for the reference), `plant` the simulated one, perturbed by
+/// `settings.payload_kg` and `settings.link_mass_scale`; the controller carries its own model.
+/// RK4 at `settings.dt`; the controller runs every `1 / controller_rate_hz` (zero-order hold), or
+/// at every RK stage when `settings.continuous` (its internal states then advance once per step,
+/// from the signals at the step start). Divergence ends the run early with
+/// [`SimStatus::Diverged`]; the samples up to it are kept (all finite).
+pub fn run_closed_loop(
+    plan: &AnyPlan,
+    robot: &RobotModel,
+    plant: &RobotModel,
+    controller: &mut dyn Controller,
+    settings: &SimSettings,
+) -> Result<SimResult, SimError> {
+    let wall = Instant::now();
+    settings.validate()?;
+    if !plan.status().is_ok() {
+        return Err(SimError::PlanNotConverged { status: format!("{:?}", plan.status()) });
+    }
+    let n = robot.dof();
+    for (what, found) in [("plant dof", plant.dof()), ("controller dof", controller.dof()), ("sim.qd0", settings.qd0.len())] {
+        if found != n {
+            return Err(SimError::DimensionMismatch { what: what.into(), expected: n, found });
+        }
+    }
+    if !settings.start_on_reference && settings.q0.len() != n {
+        return Err(SimError::DimensionMismatch { what: "sim.q0".into(), expected: n, found: settings.q0.len() });
+    }
+    let (t0, tf) = plan.horizon();
+    let duration = settings.duration.unwrap_or(tf - t0);
+    let dt = settings.dt;
+    let steps = (duration / dt).round().max(1.0) as usize;
+    if steps > 100_000_000 {
+        return Err(bad("sim.duration", duration, format!("at most 1e8 steps of sim.dt = {dt} s")));
+    }
+    let m = settings.steps_per_sample();
+    let h = m as f64 * dt;
+    let plant_model = perturbed_model(plant, settings.payload_kg, &settings.link_mass_scale)?;
+    let mut plant = Plant::new(&plant_model);
+    // Reference on a half-step grid: every RK stage time is a grid point.
+    let reference = JointTrajectory::build(
+        plan,
+        robot,
+        settings.elbow,
+        0.5 * dt,
+        2 * steps + 1,
+        settings.singular_threshold,
+        settings.max_damping,
+        &settings.q0,
+    )?;
+    controller.set_sample_period(h);
+    controller.reset();
+    let nodes = controller.theta().len();
+    let no_force: [f64; 0] = [];
+    let force = |k: usize| if settings.human_force { reference.force(k) } else { &no_force[..] };
+
+    let mut s = Rk4 {
+        q: if settings.start_on_reference { reference.at(0).q_d.to_vec() } else { settings.q0.clone() },
+        qd: if settings.start_on_reference { reference.at(0).qd_d.to_vec() } else { settings.qd0.clone() },
+        qs: vec![0.0; n],
+        qds: vec![0.0; n],
+        q0: vec![0.0; n],
+        qd0: vec![0.0; n],
+        kq: std::array::from_fn(|_| vec![0.0; n]),
+        kv: std::array::from_fn(|_| vec![0.0; n]),
+        tau: vec![0.0; n],
+    };
+    let start_mismatch = {
+        let mut data = robot.create_data();
+        let p = hrc_robot::frame_position(robot, &mut data, &s.q, robot.ee_frame())?;
+        let ne = reference.n_e;
+        (0..ne).map(|i| (p[i] - reference.x[i]).powi(2)).sum::<f64>().sqrt()
+    };
+    let cap = steps / m + 1;
+    let mut ts = TimeSeries { n, nodes, ..Default::default() };
+    for v in [&mut ts.q, &mut ts.q_d, &mut ts.dq, &mut ts.dq_d, &mut ts.e, &mut ts.e_dot, &mut ts.e_c, &mut ts.tau] {
+        v.reserve(cap * n);
+    }
+    ts.theta.reserve(cap * nodes);
+    let lower: Vec<f64> = plant_model.lower_limits().iter().copied().collect();
+    let upper: Vec<f64> = plant_model.upper_limits().iter().copied().collect();
+    let mut status = SimStatus::Completed;
+
+    for k in 0..=steps {
+        let t = k as f64 * dt;
+        let g = 2 * k; // grid index of t
+        if k % m == 0 || settings.continuous {
+            let info = controller.output(t, &s.q, &s.qd, &reference.at(g), &mut s.tau);
+            if let Some(i) = s.tau.iter().position(|v| !v.is_finite()) {
+                status = SimStatus::Diverged { t, reason: format!("non-finite torque tau[{i}]") };
+                break;
+            }
+            if k % m == 0 {
+                let r = reference.at(g);
+                let err = controller.errors();
+                ts.t.push(t);
+                ts.q.extend_from_slice(&s.q);
+                ts.q_d.extend_from_slice(r.q_d);
+                ts.dq.extend_from_slice(&s.qd);
+                ts.dq_d.extend_from_slice(r.qd_d);
+                ts.e.extend_from_slice(err.e);
+                ts.e_dot.extend_from_slice(err.e_dot);
+                ts.e_c.extend_from_slice(err.e_c);
+                ts.tau.extend_from_slice(&s.tau);
+                ts.k_r.push(info.k_r);
+                ts.theta_norm.push(info.theta_norm);
+                ts.theta.extend_from_slice(controller.theta());
+                ts.saturated.push(info.saturated_mask | ((info.saturated > 0) as u64) << 63);
+            }
+            if k == steps {
+                break;
+            }
+            if !settings.continuous {
+                controller.advance(h);
+            }
+        }
+        // RK4 over [t, t + dt].
+        let hdt = 0.5 * dt;
+        for stage in 0..4 {
+            let (c, gi) = match stage {
+                0 => (0.0, g),
+                1 | 2 => (hdt, g + 1),
+                _ => (dt, g + 2),
+            };
+            if stage == 0 {
+                s.qs.copy_from_slice(&s.q);
+                s.qds.copy_from_slice(&s.qd);
+                s.q0.copy_from_slice(&s.q);
+                s.qd0.copy_from_slice(&s.qd);
+            } else {
+                for i in 0..n {
+                    s.qs[i] = s.q[i] + c * s.kq[stage - 1][i];
+                    s.qds[i] = s.qd[i] + c * s.kv[stage - 1][i];
+                }
+                if settings.continuous {
+                    controller.output(t + c, &s.qs, &s.qds, &reference.at(gi), &mut s.tau);
+                }
+            }
+            s.kq[stage].copy_from_slice(&s.qds);
+            let (kv, _) = s.kv.split_at_mut(stage + 1);
+            plant.acceleration(&s.qs, &s.qds, &s.tau, force(gi), &mut kv[stage]);
+        }
+        for i in 0..n {
+            s.q[i] += dt / 6.0 * (s.kq[0][i] + 2.0 * s.kq[1][i] + 2.0 * s.kq[2][i] + s.kq[3][i]);
+            s.qd[i] += dt / 6.0 * (s.kv[0][i] + 2.0 * s.kv[1][i] + 2.0 * s.kv[2][i] + s.kv[3][i]);
+        }
+        if settings.continuous {
+            // Advance ∫e, θ̂ with the signals at the step start (explicit Euler / ZOH rule).
+            controller.output(t, &s.q0, &s.qd0, &reference.at(g), &mut s.tau);
+            controller.advance(dt);
+        }
+        let tn = (k + 1) as f64 * dt;
+        if let Some(i) = s.q.iter().chain(&s.qd).position(|v| !v.is_finite()) {
+            status = SimStatus::Diverged { t: tn, reason: format!("non-finite state component {i}") };
+            break;
+        }
+        if settings.stop_on_limits {
+            if let Some(i) = (0..n).find(|&i| s.q[i] < lower[i] || s.q[i] > upper[i]) {
+                status = SimStatus::Diverged { t: tn, reason: format!("joint {} at {} rad outside [{}, {}]", i + 1, s.q[i], lower[i], upper[i]) };
+                break;
+            }
+        }
+    }
+    let metrics = metrics(&ts, h, controller.name(), &status, wall.elapsed().as_secs_f64());
+    Ok(SimResult {
+        status,
+        series: ts,
+        metrics,
+        reference: reference.stats,
+        start_mismatch,
+        plant_closed_form: plant.is_closed_form(),
+        sample_period: h,
+    })
+}
