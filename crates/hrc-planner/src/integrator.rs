@@ -60,9 +60,9 @@ impl<const N: usize> OdeState for nalgebra::SVector<f64, N> {
     }
     #[inline(always)]
     fn combine5(r: &[Self; 5], c: &[f64; 5]) -> Self {
-        let mut out = Self::zeros();
+        let mut out = r[0];
         for (k, o) in out.as_mut_slice().iter_mut().enumerate() {
-            *o = c[0] * r[0][k] + c[1] * r[1][k] + c[2] * r[2][k] + c[3] * r[3][k] + c[4] * r[4][k];
+            *o = c[0] * *o + c[1] * r[1][k] + c[2] * r[2][k] + c[3] * r[3][k] + c[4] * r[4][k];
         }
         out
     }

@@ -10,7 +10,8 @@ use serde::Serialize;
 use crate::integrator::{integrate, DenseSolution, IntegrationOutcome};
 use crate::settings::{Method, RiccatiSettings};
 use crate::sweep::{
-    costate_rhs, lambda_condition, solve_lambda, swap, sweep_rhs, unswap, Hamiltonian, SweepState,
+    costate_rhs, lambda_condition, solve_lambda, swap, sweep_rhs, unswap, CostatePair, Hamiltonian,
+    SweepState,
 };
 use crate::PlanError;
 
@@ -103,7 +104,7 @@ pub struct Plan<const N: usize, const M: usize> {
     method: Method,
     forward: Option<DenseSolution<SweepState<N>>>,
     backward: Option<DenseSolution<SweepState<N>>>,
-    costate: Option<DenseSolution<SVector<f64, N>>>,
+    costate: Option<DenseSolution<CostatePair<N>>>,
     ham_const: Option<Hamiltonian<N, M>>,
     status: PlanStatus,
     stats: PlanStats,
@@ -264,15 +265,18 @@ pub fn solve<const N: usize, const M: usize>(
                     let mut hint = 0usize;
                     let fr = &f;
                     let c = integrate(
-                        |t, t_ref, w: &SVector<f64, N>| {
+                        |t, t_ref, z: &CostatePair<N>| {
                             let (st, h) = fr.eval_t(t, hint);
                             hint = h;
-                            ham_f.with(t, t_ref, |hm, _| costate_rhs(hm, None, &st, w))
+                            ham_f.with(t, t_ref, |hm, _| costate_rhs(hm, None, &st, z))
                         },
                         tf,
                         -1.0,
                         len,
-                        lam_tf,
+                        CostatePair {
+                            w: lam_tf,
+                            y: end.p * lam_tf + end.v,
+                        },
                         system.breakpoints(),
                         &settings.step,
                         settings.max_steps,
@@ -302,15 +306,18 @@ pub fn solve<const N: usize, const M: usize>(
                     let mut hint = 0usize;
                     let br = &b;
                     let c = integrate(
-                        |t, t_ref, w: &SVector<f64, N>| {
+                        |t, t_ref, z: &CostatePair<N>| {
                             let (st, h) = br.eval_t(t, hint);
                             hint = h;
-                            ham_b.with(t, t_ref, |hm, bl| costate_rhs(hm, bl, &st, w))
+                            ham_b.with(t, t_ref, |hm, bl| costate_rhs(hm, bl, &st, z))
                         },
                         t0,
                         1.0,
                         len,
-                        w0,
+                        CostatePair {
+                            w: w0,
+                            y: start.p * w0 + start.v,
+                        },
                         system.breakpoints(),
                         &settings.step,
                         settings.max_steps,
@@ -451,24 +458,19 @@ impl<const N: usize, const M: usize> Plan<N, M> {
                     None => (nan, nan),
                 }
             }
-            Method::Forward => match (&self.forward, &self.costate) {
-                (Some(f), Some(c)) => {
-                    let (sf, hf) = f.eval_t(t, cursor.f);
-                    let (l, hc) = c.eval_t(t, cursor.c);
-                    cursor.f = hf;
+            Method::Forward => match &self.costate {
+                Some(c) => {
+                    let (z, hc) = c.eval_t(t, cursor.c);
                     cursor.c = hc;
-                    (sf.p * l + sf.v, l)
+                    (z.y, z.w)
                 }
                 _ => (nan, nan),
             },
-            Method::Backward => match (&self.backward, &self.costate) {
-                (Some(b), Some(c)) => {
-                    let (sb, hb) = b.eval_t(t, cursor.b);
-                    let (w, hc) = c.eval_t(t, cursor.c);
-                    cursor.b = hb;
+            Method::Backward => match &self.costate {
+                Some(c) => {
+                    let (z, hc) = c.eval_t(t, cursor.c);
                     cursor.c = hc;
-                    let y = sb.p * w + sb.v;
-                    unswap(&self.mask, &y, &w)
+                    unswap(&self.mask, &z.y, &z.w)
                 }
                 _ => (nan, nan),
             },

@@ -95,13 +95,14 @@ impl<const N: usize> OdeState for SweepState<N> {
     }
     #[inline(always)]
     fn combine5(r: &[Self; 5], c: &[f64; 5]) -> Self {
-        let mut out = Self::zero();
+        // c[0] is always 1 for the dense output; start from a copy of r0 (no zero fill).
         let [r0, r1, r2, r3, r4] = r;
+        let mut out = *r0;
         for (k, o) in out.p.as_mut_slice().iter_mut().enumerate() {
-            *o = c[0] * r0.p[k] + c[1] * r1.p[k] + c[2] * r2.p[k] + c[3] * r3.p[k] + c[4] * r4.p[k];
+            *o = c[0] * *o + c[1] * r1.p[k] + c[2] * r2.p[k] + c[3] * r3.p[k] + c[4] * r4.p[k];
         }
         for (k, o) in out.v.as_mut_slice().iter_mut().enumerate() {
-            *o = c[0] * r0.v[k] + c[1] * r1.v[k] + c[2] * r2.v[k] + c[3] * r3.v[k] + c[4] * r4.v[k];
+            *o = c[0] * *o + c[1] * r1.v[k] + c[2] * r2.v[k] + c[3] * r3.v[k] + c[4] * r4.v[k];
         }
         out
     }
@@ -227,24 +228,77 @@ pub fn sweep_rhs<const N: usize, const M: usize>(
     }
 }
 
-/// Right-hand side of the costate-like variable `w` along a sweep: `ẇ = (H_wy Π + H_ww) w + H_wy ν`.
-/// Without free components `w = λ` and this is `λ̇ = −(Q̃ P + Ãᵀ) λ − Q̃ V`.
+/// The costate-like variable `w` of a sweep, integrated from the unpinned end, together with the pinned
+/// variable `y` as a quadrature. Without free components `w = λ` and `y = X`.
+///
+/// `y` is not fed back into any derivative (they use `Π w + ν` from the sweep), so integrating it adds no
+/// instability; it gives the state a dense output of its own, so sampling the plan costs two
+/// `N`-vector interpolations instead of an `N×N` one.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CostatePair<const N: usize> {
+    /// `w` (the costate `λ` when no component is free).
+    pub w: SVector<f64, N>,
+    /// `y` (the state `X` when no component is free).
+    pub y: SVector<f64, N>,
+}
+
+impl<const N: usize> OdeState for CostatePair<N> {
+    fn zero() -> Self {
+        Self {
+            w: SVector::zeros(),
+            y: SVector::zeros(),
+        }
+    }
+    #[inline]
+    fn axpy(&mut self, a: f64, x: &Self) {
+        self.w.axpy(a, &x.w, 1.0);
+        self.y.axpy(a, &x.y, 1.0);
+    }
+    fn err_sq(e: &Self, y0: &Self, y1: &Self, atol: f64, rtol: f64) -> (f64, usize) {
+        // Only `w` drives the dynamics; `y` is a quadrature along the same steps.
+        <SVector<f64, N> as OdeState>::err_sq(&e.w, &y0.w, &y1.w, atol, rtol)
+    }
+    fn is_finite(&self) -> bool {
+        self.w.iter().chain(self.y.iter()).all(|x| x.is_finite())
+    }
+    #[inline(always)]
+    fn combine5(r: &[Self; 5], c: &[f64; 5]) -> Self {
+        let w = [r[0].w, r[1].w, r[2].w, r[3].w, r[4].w];
+        let y = [r[0].y, r[1].y, r[2].y, r[3].y, r[4].y];
+        Self {
+            w: <SVector<f64, N> as OdeState>::combine5(&w, c),
+            y: <SVector<f64, N> as OdeState>::combine5(&y, c),
+        }
+    }
+    #[inline(always)]
+    fn lincomb<const K: usize>(base: &Self, c: [f64; K], k: [&Self; K]) -> Self {
+        Self {
+            w: <SVector<f64, N> as OdeState>::lincomb(&base.w, c, k.map(|x| &x.w)),
+            y: <SVector<f64, N> as OdeState>::lincomb(&base.y, c, k.map(|x| &x.y)),
+        }
+    }
+}
+
+/// Right-hand side of [`CostatePair`] along a sweep: `ẇ = H_wy ŷ + H_ww w` and `ẏ = H_yy ŷ + H_yw w`,
+/// with `ŷ = Π w + ν` from the sweep. Without free components `w = λ`, `ŷ = X = P λ + V`, and this is
+/// `λ̇ = −Q̃ X − Ãᵀ λ`, `Ẋ = Ã X − G λ`.
 #[inline]
 pub fn costate_rhs<const N: usize, const M: usize>(
     h: &Hamiltonian<N, M>,
     blocks: Option<&[SMatrix<f64, N, N>; 4]>,
     st: &SweepState<N>,
-    w: &SVector<f64, N>,
-) -> SVector<f64, N> {
+    z: &CostatePair<N>,
+) -> CostatePair<N> {
+    let yhat = st.p * z.w + st.v;
     match blocks {
-        None => {
-            let x = st.p * w + st.v;
-            -(h.Qt * x) - h.At.transpose() * w
-        }
-        Some([_, _, hwy, hww]) => {
-            let y = st.p * w + st.v;
-            hwy * y + hww * w
-        }
+        None => CostatePair {
+            w: -(h.Qt * yhat) - h.At.tr_mul(&z.w),
+            y: h.At * yhat - h.G * z.w,
+        },
+        Some([hyy, hyw, hwy, hww]) => CostatePair {
+            w: hwy * yhat + hww * z.w,
+            y: hyy * yhat + hyw * z.w,
+        },
     }
 }
 

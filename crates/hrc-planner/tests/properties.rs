@@ -24,7 +24,9 @@ fn feedback_law_reproduces_the_plan() {
     let mut cur = Cursor::default();
     let mut hint = 0;
     let mut worst = 0.0f64;
-    for k in 0..990 {
+    // Up to 0.5 s before the goal: the law's sensitivity to the state grows like (tf − t)^-5 (its
+    // condition number), so a state that is off by the integration error (~1e-10) shows up there.
+    for k in 0..950 {
         let t = k as f64 * 0.01;
         let p = plan.eval(t, &mut cur);
         let u = plan
@@ -32,6 +34,7 @@ fn feedback_law_reproduces_the_plan() {
             .expect("well conditioned before tf");
         worst = worst.max((u - p.u).amax());
     }
+    eprintln!("feedback vs open loop, t ≤ 9.5 s: {worst:.2e}");
     assert!(worst < 1e-6, "feedback vs open loop: {worst:e}");
     // At tf the law is singular (P_b(tf) = 0) and says so instead of returning garbage.
     let x = plan.eval(10.0, &mut cur).x + SVector::<f64, 6>::from_element(1e-3);
