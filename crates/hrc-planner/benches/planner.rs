@@ -43,9 +43,35 @@ fn whole_plan(c: &mut Criterion) {
     g.finish();
 }
 
+fn online(c: &mut Criterion) {
+    use hrc_planner::{LtvProblem, OnlinePlanner};
+    use nalgebra::SVector;
+    let sys = std::sync::Arc::new(paper_model().system::<6, 2>().unwrap());
+    let bd = paper_boundary(10.0);
+    let mut op = OnlinePlanner::new(
+        &LtvProblem {
+            system: sys,
+            boundary: bd.clone(),
+        },
+        &RiccatiSettings::default(),
+    )
+    .unwrap();
+    let x = SVector::<f64, 6>::from_column_slice(&[-0.3, 0.8, 0.1, -0.2, 0.05, 0.0]);
+    let mut k = 0usize;
+    c.bench_function("online/tick", |b| {
+        b.iter(|| {
+            k = (k + 1) % 9000;
+            black_box(op.tick(k as f64 * 1e-3, black_box(&x), 1e-3))
+        })
+    });
+    c.bench_function("online/resweep_from_t4", |b| {
+        b.iter(|| black_box(op.resweep(4.0, &x, &bd, None).unwrap()))
+    });
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(30).warm_up_time(std::time::Duration::from_secs(1)).measurement_time(std::time::Duration::from_secs(3));
-    targets = whole_plan
+    targets = whole_plan, online
 }
 criterion_main!(benches);

@@ -1,0 +1,151 @@
+//! Online re-optimization from measured state (paper Section III, backward convention): the
+//! allocation-free feedback law of a backward sweep, with a re-sweep when the goal or the parameters
+//! change mid-task.
+//!
+//! Each tick takes the measured interaction state `X = [x_imp; ẋ_imp; f_h]` (the measured human force
+//! enters `X`) and returns the optimal input `u(t, X) = −R⁻¹(Bᵀλ + SᵀX)` with `X = P_b(t)λ + V_b(t)`
+//! (eq. `X_optimal`), and the next reference state from one RK4 step of `Ẋ = A X + B u` (eq. `xdot`).
+//! Cost per tick: four evaluations of the feedback law (one per RK4 stage), each a dense-output
+//! evaluation of `(P_b, V_b)` (42 numbers for `n_e = 2`) and one `3n_e × 3n_e` LU solve with its
+//! condition number. Near `tf` the law is singular (`P_b → 0`) and the open-loop `u*(t)` is used.
+
+use std::sync::Arc;
+
+use hrc_model::{Boundary, LtvSystem};
+use nalgebra::SVector;
+
+use crate::plan::{solve, Cursor, LtvProblem, Plan, PlanStatus};
+use crate::{Method, PlanError, RiccatiSettings};
+
+/// How the input of a tick was obtained.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TickMode {
+    /// The optimal state feedback of the backward sweep.
+    Feedback,
+    /// Too close to the goal for the feedback law (`P_b → 0`): the open-loop optimal input `u*(t)` of the
+    /// current plan is used instead, and the reference follows the plan.
+    OpenLoop,
+}
+
+/// The result of one online tick.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tick<const N: usize, const M: usize> {
+    /// Optimal input `u`.
+    pub u: SVector<f64, M>,
+    /// Reference state at `t + dt`.
+    pub next: SVector<f64, N>,
+    /// How `u` was obtained.
+    pub mode: TickMode,
+}
+
+/// An online planner: a backward-sweep plan queried as a feedback law every control tick.
+pub struct OnlinePlanner<const N: usize, const M: usize> {
+    plan: Plan<N, M>,
+    settings: RiccatiSettings,
+    system: Arc<dyn LtvSystem<N, M>>,
+    hint: usize,
+    cursor: Cursor,
+    /// Largest condition number of the feedback solve accepted before falling back to open loop.
+    pub max_condition: f64,
+}
+
+impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
+    /// Plans `problem` with the backward convention (the method in `settings` is overridden).
+    pub fn new(problem: &LtvProblem<N, M>, settings: &RiccatiSettings) -> Result<Self, PlanError> {
+        let settings = RiccatiSettings {
+            method: Method::Backward,
+            ..*settings
+        };
+        let plan = solve(problem, &settings)?;
+        Ok(Self {
+            plan,
+            settings,
+            system: problem.system.clone(),
+            hint: 0,
+            cursor: Cursor::default(),
+            max_condition: 1e10,
+        })
+    }
+
+    /// The current plan.
+    pub fn plan(&self) -> &Plan<N, M> {
+        &self.plan
+    }
+
+    /// Status of the current plan.
+    pub fn status(&self) -> PlanStatus {
+        self.plan.status()
+    }
+
+    /// The optimal input at `(t, x)`: the feedback law, or the open-loop `u*(t)` near the goal.
+    #[inline]
+    fn input(&mut self, t: f64, x: &SVector<f64, N>) -> (SVector<f64, M>, TickMode) {
+        let tf = self.plan.horizon().1;
+        let fb = if t < tf {
+            self.plan.feedback(t, x, &mut self.hint, self.max_condition)
+        } else {
+            None
+        };
+        match fb {
+            Some(u) => (u, TickMode::Feedback),
+            None => (self.plan.eval(t, &mut self.cursor).u, TickMode::OpenLoop),
+        }
+    }
+
+    /// One control tick at time `t` (s) with the measured state `x`: the optimal input now, and the
+    /// reference `dt` seconds later from one RK4 step of `Ẋ = A X + B u(t, X)`, with the feedback law
+    /// re-evaluated at every stage (the continuously re-optimized flow; with no disturbance it reproduces
+    /// the offline plan to the RK4 error, `O(dt⁴)`). Allocation-free.
+    pub fn tick(&mut self, t: f64, x: &SVector<f64, N>, dt: f64) -> Tick<N, M> {
+        let (t0, tf) = self.plan.horizon();
+        let t = t.clamp(t0, tf);
+        let (u, mode) = self.input(t, x);
+        let t_ref = t + 0.5 * dt;
+        let sys = self.system.clone();
+        let f = |s: f64, y: &SVector<f64, N>, u: &SVector<f64, M>| {
+            let c = sys.coefficients(s, t_ref);
+            c.A * y + c.B * u
+        };
+        let k1 = f(t, x, &u);
+        let y2 = x + k1 * (0.5 * dt);
+        let (u2, _) = self.input(t + 0.5 * dt, &y2);
+        let k2 = f(t + 0.5 * dt, &y2, &u2);
+        let y3 = x + k2 * (0.5 * dt);
+        let (u3, _) = self.input(t + 0.5 * dt, &y3);
+        let k3 = f(t + 0.5 * dt, &y3, &u3);
+        let y4 = x + k3 * dt;
+        let (u4, _) = self.input(t + dt, &y4);
+        let k4 = f(t + dt, &y4, &u4);
+        let next = x + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt / 6.0);
+        Tick { u, next, mode }
+    }
+
+    /// Re-plans from time `t_now` and measured state `x_now` to a new boundary (goal) and/or a new
+    /// system (parameters): one backward sweep over `[t_now, tf]` plus the costate integration.
+    pub fn resweep(
+        &mut self,
+        t_now: f64,
+        x_now: &SVector<f64, N>,
+        boundary: &Boundary,
+        system: Option<Arc<dyn LtvSystem<N, M>>>,
+    ) -> Result<PlanStatus, PlanError> {
+        if let Some(s) = system {
+            self.system = s;
+        }
+        let bd = Boundary {
+            t0: t_now,
+            x0: nalgebra::DVector::from_column_slice(x_now.as_slice()),
+            ..boundary.clone()
+        };
+        self.plan = solve(
+            &LtvProblem {
+                system: self.system.clone(),
+                boundary: bd,
+            },
+            &self.settings,
+        )?;
+        self.hint = 0;
+        self.cursor = Cursor::default();
+        Ok(self.plan.status())
+    }
+}
