@@ -2,7 +2,10 @@
 
 use hrc_robot::RobotModel;
 
-use crate::controller::{check_period, Controller, ErrorSignals, ErrorState, JointReference, ModelTerms, Saturation, StepInfo};
+use crate::controller::{
+    check_period, Controller, ErrorSignals, ErrorState, JointReference, ModelTerms, Saturation,
+    StepInfo,
+};
 use crate::error::{bad, Result};
 use crate::settings::{ControllerSettings, Feedforward};
 
@@ -58,7 +61,14 @@ impl Controller for FixedGainPid {
     fn sample_period(&self) -> f64 {
         self.h
     }
-    fn output(&mut self, _t: f64, q: &[f64], qd: &[f64], r: &JointReference<'_>, tau: &mut [f64]) -> StepInfo {
+    fn output(
+        &mut self,
+        _t: f64,
+        q: &[f64],
+        qd: &[f64],
+        r: &JointReference<'_>,
+        tau: &mut [f64],
+    ) -> StepInfo {
         assert_eq!(tau.len(), self.dof(), "controller: tau_out length");
         self.err.compute(q, qd, r);
         for (t, ec) in tau.iter_mut().zip(&self.err.ec) {
@@ -70,7 +80,11 @@ impl Controller for FixedGainPid {
             Feedforward::InverseDynamics => self.terms.add_inverse_dynamics(q, qd, r.qdd_d, tau),
         }
         let (saturated_mask, saturated) = self.sat.apply(tau);
-        StepInfo { saturated_mask, saturated, ..Default::default() }
+        StepInfo {
+            saturated_mask,
+            saturated,
+            ..Default::default()
+        }
     }
     fn advance(&mut self, h: f64) {
         self.err.advance(h);
@@ -125,7 +139,14 @@ impl Controller for PdGravity {
     fn sample_period(&self) -> f64 {
         self.h
     }
-    fn output(&mut self, _t: f64, q: &[f64], qd: &[f64], r: &JointReference<'_>, tau: &mut [f64]) -> StepInfo {
+    fn output(
+        &mut self,
+        _t: f64,
+        q: &[f64],
+        qd: &[f64],
+        r: &JointReference<'_>,
+        tau: &mut [f64],
+    ) -> StepInfo {
         assert_eq!(tau.len(), self.dof(), "controller: tau_out length");
         self.err.compute(q, qd, r);
         for i in 0..tau.len() {
@@ -133,7 +154,11 @@ impl Controller for PdGravity {
         }
         self.terms.add_gravity(q, tau);
         let (saturated_mask, saturated) = self.sat.apply(tau);
-        StepInfo { saturated_mask, saturated, ..Default::default() }
+        StepInfo {
+            saturated_mask,
+            saturated,
+            ..Default::default()
+        }
     }
     fn advance(&mut self, h: f64) {
         self.err.advance(h);
@@ -191,7 +216,14 @@ impl Controller for ComputedTorque {
     fn sample_period(&self) -> f64 {
         self.h
     }
-    fn output(&mut self, _t: f64, q: &[f64], qd: &[f64], r: &JointReference<'_>, tau: &mut [f64]) -> StepInfo {
+    fn output(
+        &mut self,
+        _t: f64,
+        q: &[f64],
+        qd: &[f64],
+        r: &JointReference<'_>,
+        tau: &mut [f64],
+    ) -> StepInfo {
         assert_eq!(tau.len(), self.dof(), "controller: tau_out length");
         self.err.compute(q, qd, r);
         for i in 0..tau.len() {
@@ -200,7 +232,11 @@ impl Controller for ComputedTorque {
         tau.fill(0.0);
         self.terms.add_inverse_dynamics(q, qd, &self.a, tau);
         let (saturated_mask, saturated) = self.sat.apply(tau);
-        StepInfo { saturated_mask, saturated, ..Default::default() }
+        StepInfo {
+            saturated_mask,
+            saturated,
+            ..Default::default()
+        }
     }
     fn advance(&mut self, h: f64) {
         self.err.advance(h);

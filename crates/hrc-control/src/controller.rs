@@ -67,12 +67,26 @@ pub trait Controller {
     ///
     /// # Panics
     /// If a slice does not have length n.
-    fn output(&mut self, t: f64, q: &[f64], qd: &[f64], reference: &JointReference<'_>, tau_out: &mut [f64]) -> StepInfo;
+    fn output(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        qd: &[f64],
+        reference: &JointReference<'_>,
+        tau_out: &mut [f64],
+    ) -> StepInfo;
     /// Integrates the internal states over `h` seconds, holding the signals of the last
     /// [`Controller::output`] (zero-order hold).
     fn advance(&mut self, h: f64);
     /// One real-time step: `output` then `advance(sample_period)`.
-    fn step(&mut self, t: f64, q: &[f64], qd: &[f64], reference: &JointReference<'_>, tau_out: &mut [f64]) -> StepInfo {
+    fn step(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        qd: &[f64],
+        reference: &JointReference<'_>,
+        tau_out: &mut [f64],
+    ) -> StepInfo {
         let info = self.output(t, q, qd, reference, tau_out);
         let h = self.sample_period();
         self.advance(h);
@@ -99,13 +113,23 @@ pub(crate) struct ErrorState {
 
 impl ErrorState {
     pub fn new(n: usize, zeta: f64) -> Self {
-        Self { zeta, e: vec![0.0; n], ed: vec![0.0; n], ie: vec![0.0; n], ec: vec![0.0; n] }
+        Self {
+            zeta,
+            e: vec![0.0; n],
+            ed: vec![0.0; n],
+            ie: vec![0.0; n],
+            ec: vec![0.0; n],
+        }
     }
     #[inline]
     pub fn compute(&mut self, q: &[f64], qd: &[f64], r: &JointReference<'_>) {
         let n = self.e.len();
         assert!(
-            q.len() == n && qd.len() == n && r.q_d.len() == n && r.qd_d.len() == n && r.qdd_d.len() == n,
+            q.len() == n
+                && qd.len() == n
+                && r.q_d.len() == n
+                && r.qd_d.len() == n
+                && r.qdd_d.len() == n,
             "controller: q, q̇, q_d, q̇_d, q̈_d must have length {n}"
         );
         let (z2, z) = (self.zeta * self.zeta, 2.0 * self.zeta);
@@ -129,7 +153,12 @@ impl ErrorState {
         }
     }
     pub fn signals(&self) -> ErrorSignals<'_> {
-        ErrorSignals { e: &self.e, e_dot: &self.ed, e_int: &self.ie, e_c: &self.ec }
+        ErrorSignals {
+            e: &self.e,
+            e_dot: &self.ed,
+            e_int: &self.ie,
+            e_c: &self.ec,
+        }
     }
 }
 
@@ -146,14 +175,26 @@ impl Saturation {
         let limits: Vec<f64> = match &s.torque_limits {
             Some(t) => {
                 if t.len() != n {
-                    return Err(ControlError::DimensionMismatch { what: "controller.torque_limits".into(), expected: n, found: t.len() });
+                    return Err(ControlError::DimensionMismatch {
+                        what: "controller.torque_limits".into(),
+                        expected: n,
+                        found: t.len(),
+                    });
                 }
                 t.clone()
             }
             None => model.effort_limits().iter().copied().collect(),
         };
-        if let Some((i, v)) = limits.iter().enumerate().find(|(_, v)| !(**v > 0.0)) {
-            return Err(bad(format!("robot effort limit [{i}]"), v, "a value > 0 (N·m)"));
+        if let Some((i, v)) = limits
+            .iter()
+            .enumerate()
+            .find(|(_, v)| v.is_nan() || **v <= 0.0)
+        {
+            return Err(bad(
+                format!("robot effort limit [{i}]"),
+                v,
+                "a value > 0 (N·m)",
+            ));
         }
         let enabled = s.saturate && limits.iter().any(|l| l.is_finite());
         Ok(Self { limits, enabled })
@@ -187,7 +228,10 @@ pub(crate) struct ModelTerms {
 
 impl ModelTerms {
     pub fn new(model: &RobotModel) -> Self {
-        Self { model: model.clone(), data: model.create_data() }
+        Self {
+            model: model.clone(),
+            data: model.create_data(),
+        }
     }
     /// `τ += G(q)`. A failed evaluation (non-finite `q`) makes `τ` NaN so the caller sees it.
     #[inline]
@@ -208,5 +252,8 @@ impl ModelTerms {
 }
 
 pub(crate) fn check_period(h: f64) {
-    assert!(h.is_finite() && h > 0.0, "sample period must be finite and > 0, got {h}");
+    assert!(
+        h.is_finite() && h > 0.0,
+        "sample period must be finite and > 0, got {h}"
+    );
 }

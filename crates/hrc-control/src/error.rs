@@ -34,7 +34,11 @@ pub enum ControlError {
 }
 
 /// Shorthand for an [`ControlError::InvalidSetting`].
-pub(crate) fn bad(field: impl Into<String>, value: impl ToString, expected: impl Into<String>) -> ControlError {
+pub(crate) fn bad(
+    field: impl Into<String>,
+    value: impl ToString,
+    expected: impl Into<String>,
+) -> ControlError {
     ControlError::InvalidSetting {
         field: field.into(),
         value: value.to_string(),

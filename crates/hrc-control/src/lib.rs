@@ -38,7 +38,11 @@ use hrc_robot::RobotModel;
 
 /// Builds the controller named by `settings.kind` for the controller's `model` with sample period
 /// `h` (s). The model may differ from the plant (model mismatch).
-pub fn build_controller(settings: &ControllerSettings, model: &RobotModel, h: f64) -> Result<Box<dyn Controller + Send>> {
+pub fn build_controller(
+    settings: &ControllerSettings,
+    model: &RobotModel,
+    h: f64,
+) -> Result<Box<dyn Controller + Send>> {
     Ok(match settings.kind {
         ControllerKind::NeuroPid => Box::new(NeuroAdaptivePid::new(settings, model, h)?),
         ControllerKind::FixedPid => Box::new(FixedGainPid::new(settings, model, h)?),

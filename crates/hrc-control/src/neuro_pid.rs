@@ -2,7 +2,10 @@
 
 use hrc_robot::RobotModel;
 
-use crate::controller::{check_period, Controller, ErrorSignals, ErrorState, JointReference, ModelTerms, Saturation, StepInfo};
+use crate::controller::{
+    check_period, Controller, ErrorSignals, ErrorState, JointReference, ModelTerms, Saturation,
+    StepInfo,
+};
 use crate::error::Result;
 use crate::rbf::RbfNetwork;
 use crate::settings::{ControllerSettings, Feedforward};
@@ -45,7 +48,11 @@ impl NeuroAdaptivePid {
     pub fn new(settings: &ControllerSettings, model: &RobotModel, h: f64) -> Result<Self> {
         settings.validate()?;
         if !(h.is_finite() && h > 0.0) {
-            return Err(crate::error::bad("sample_period", h, "a finite value > 0 (s)"));
+            return Err(crate::error::bad(
+                "sample_period",
+                h,
+                "a finite value > 0 (s)",
+            ));
         }
         let n = model.dof();
         let net = RbfNetwork::new(&settings.rbf, 3 * n)?;
@@ -82,7 +89,14 @@ impl NeuroAdaptivePid {
     /// The torque law without saturation and feed-forward, from given signals (for replay and
     /// tests): `τ_i = (k_rc + α θ̂ᵀ φ([e; ė; e_c])) e_c,i`. Writes `tau` (length n) and returns `k_R`.
     /// Uses internal scratch buffers; no allocation.
-    pub fn law(&mut self, e: &[f64], e_dot: &[f64], e_c: &[f64], theta: &[f64], tau: &mut [f64]) -> f64 {
+    pub fn law(
+        &mut self,
+        e: &[f64],
+        e_dot: &[f64],
+        e_c: &[f64],
+        theta: &[f64],
+        tau: &mut [f64],
+    ) -> f64 {
         let n = e.len();
         self.z[..n].copy_from_slice(e);
         self.z[n..2 * n].copy_from_slice(e_dot);
@@ -113,12 +127,23 @@ impl Controller for NeuroAdaptivePid {
         check_period(h);
         self.h = h;
         self.decay = (-self.s.sigma * h).exp();
-        self.gamma = if self.s.sigma > 0.0 { -(-self.s.sigma * h).exp_m1() / self.s.sigma } else { h };
+        self.gamma = if self.s.sigma > 0.0 {
+            -(-self.s.sigma * h).exp_m1() / self.s.sigma
+        } else {
+            h
+        };
     }
     fn sample_period(&self) -> f64 {
         self.h
     }
-    fn output(&mut self, _t: f64, q: &[f64], qd: &[f64], r: &JointReference<'_>, tau: &mut [f64]) -> StepInfo {
+    fn output(
+        &mut self,
+        _t: f64,
+        q: &[f64],
+        qd: &[f64],
+        r: &JointReference<'_>,
+        tau: &mut [f64],
+    ) -> StepInfo {
         let n = self.dof();
         assert_eq!(tau.len(), n, "controller: tau_out length");
         self.err.compute(q, qd, r);
@@ -145,7 +170,12 @@ impl Controller for NeuroAdaptivePid {
             Feedforward::InverseDynamics => self.terms.add_inverse_dynamics(q, qd, r.qdd_d, tau),
         }
         let (saturated_mask, saturated) = self.sat.apply(tau);
-        StepInfo { k_r, theta_norm: th2.sqrt(), saturated_mask, saturated }
+        StepInfo {
+            k_r,
+            theta_norm: th2.sqrt(),
+            saturated_mask,
+            saturated,
+        }
     }
     fn advance(&mut self, h: f64) {
         self.err.advance(h);
@@ -153,7 +183,14 @@ impl Controller for NeuroAdaptivePid {
             (self.decay, self.gamma)
         } else {
             let d = (-self.s.sigma * h).exp();
-            (d, if self.s.sigma > 0.0 { (1.0 - d) / self.s.sigma } else { h })
+            (
+                d,
+                if self.s.sigma > 0.0 {
+                    (1.0 - d) / self.s.sigma
+                } else {
+                    h
+                },
+            )
         };
         let g = gamma * self.s.alpha * self.ec2;
         for (t, p) in self.theta.iter_mut().zip(&self.phi) {

@@ -20,6 +20,9 @@ pub struct RbfNetwork {
     /// `1 / (2 b_j²)` for each node.
     inv_two_b2: Vec<f64>,
     widths: Vec<f64>,
+    /// `Some((c_0, Δ))` when the centres are `c_j = (c_0 + jΔ)·1` with one common width: `φ` is then
+    /// evaluated with 3 exponentials and a product recurrence instead of `m` exponentials.
+    diagonal: Option<(f64, f64)>,
 }
 
 /// The `k`-th element (1-based) of the van der Corput sequence in base `base`, in `[0, 1)`.
@@ -35,8 +38,8 @@ fn radical_inverse(mut k: usize, base: usize) -> f64 {
 }
 
 const PRIMES: [usize; 32] = [
-    2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53, 59, 61, 67, 71, 73, 79, 83, 89, 97, 101,
-    103, 107, 109, 113, 127, 131,
+    2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53, 59, 61, 67, 71, 73, 79, 83, 89, 97,
+    101, 103, 107, 109, 113, 127, 131,
 ];
 
 impl RbfNetwork {
@@ -54,7 +57,11 @@ impl RbfNetwork {
         let mut centers = vec![0.0; m * dim];
         if let Some(ec) = &s.explicit_centers {
             if ec.len() != m {
-                return Err(bad("controller.rbf.explicit_centers", format!("{} rows", ec.len()), format!("{m} rows (one per node)")));
+                return Err(bad(
+                    "controller.rbf.explicit_centers",
+                    format!("{} rows", ec.len()),
+                    format!("{m} rows (one per node)"),
+                ));
             }
             for (j, row) in ec.iter().enumerate() {
                 if row.len() != dim {
@@ -79,7 +86,9 @@ impl RbfNetwork {
                             }
                         }
                         RbfLayout::Origin => 0.0,
-                        RbfLayout::Halton => -r + 2.0 * r * radical_inverse(j + 1, PRIMES[i % PRIMES.len()]),
+                        RbfLayout::Halton => {
+                            -r + 2.0 * r * radical_inverse(j + 1, PRIMES[i % PRIMES.len()])
+                        }
                     };
                 }
             }
@@ -87,17 +96,29 @@ impl RbfNetwork {
         let widths = match &s.explicit_widths {
             Some(w) => {
                 if w.len() != m {
-                    return Err(bad("controller.rbf.explicit_widths", format!("{} entries", w.len()), format!("{m} entries (one per node)")));
+                    return Err(bad(
+                        "controller.rbf.explicit_widths",
+                        format!("{} entries", w.len()),
+                        format!("{m} entries (one per node)"),
+                    ));
                 }
                 w.clone()
             }
             None => vec![s.width; m],
         };
+        let uniform = widths.iter().all(|w| *w == widths[0]);
+        let diagonal =
+            (s.explicit_centers.is_none() && s.layout == RbfLayout::Diagonal && uniform && m >= 2)
+                .then(|| {
+                    let r = s.center_range;
+                    (-r, 2.0 * r / (m - 1) as f64)
+                });
         Ok(Self {
             dim,
             centers,
             inv_two_b2: widths.iter().map(|b| 0.5 / (b * b)).collect(),
             widths,
+            diagonal,
         })
     }
 
@@ -126,7 +147,37 @@ impl RbfNetwork {
     pub fn eval(&self, z: &[f64], phi: &mut [f64]) {
         assert_eq!(z.len(), self.dim, "RbfNetwork::eval: z length");
         assert_eq!(phi.len(), self.nodes(), "RbfNetwork::eval: phi length");
-        for (j, (p, c)) in phi.iter_mut().zip(self.centers.chunks_exact(self.dim)).enumerate() {
+        if let Some((c0, delta)) = self.diagonal {
+            // ‖z − c_j 1‖² = ‖z‖² − 2 c_j Σz + d c_j², so ln φ_j = a_j is quadratic in j:
+            // φ_{j+1} = φ_j ρ_j, ρ_{j+1} = ρ_j s with s = exp(−2 d Δ² k), k = 1/(2b²).
+            let k = self.inv_two_b2[0];
+            let d = self.dim as f64;
+            let (mut z2, mut sz) = (0.0, 0.0);
+            for zi in z {
+                z2 += zi * zi;
+                sz += zi;
+            }
+            let a = |c: f64| -(z2 - 2.0 * c * sz + d * c * c) * k;
+            let m = phi.len();
+            let (a0, a1, al) = (a(c0), a(c0 + delta), a(c0 + (m - 1) as f64 * delta));
+            // Safe when no term underflows (a ≥ −700 at both ends; a is concave in j).
+            if a0 > -700.0 && al > -700.0 {
+                let mut p = a0.exp();
+                let mut rho = (a1 - a0).exp();
+                let s = (-2.0 * d * delta * delta * k).exp();
+                for v in phi.iter_mut() {
+                    *v = p;
+                    p *= rho;
+                    rho *= s;
+                }
+                return;
+            }
+        }
+        for (j, (p, c)) in phi
+            .iter_mut()
+            .zip(self.centers.chunks_exact(self.dim))
+            .enumerate()
+        {
             let mut d2 = 0.0;
             for (zi, ci) in z.iter().zip(c) {
                 let d = zi - ci;

@@ -74,7 +74,7 @@ pub struct RbfSettings {
     pub layout: RbfLayout,
     /// Half-range `r` of the layout (units of `z`: rad, rad/s). Default 1.0. Must be ≥ 0.
     pub center_range: f64,
-    /// Common width `b` (units of `z`). Default 1.0. Must be > 0.
+    /// Common width `b` (units of `z`). Default 2.0 (see docs/CONTROL.md). Must be > 0.
     pub width: f64,
     /// Explicit centres, `m` rows of `3n` entries; overrides `layout`. Default none.
     pub explicit_centers: Option<Vec<Vec<f64>>>,
@@ -88,7 +88,7 @@ impl Default for RbfSettings {
             nodes: 20,
             layout: RbfLayout::Diagonal,
             center_range: 1.0,
-            width: 1.0,
+            width: 2.0,
             explicit_centers: None,
             explicit_widths: None,
         }
@@ -168,39 +168,93 @@ impl ControllerSettings {
     /// its value and the expected range.
     pub fn validate(&self) -> Result<()> {
         finite_in("zeta", self.zeta, 0.0, true, "a finite value > 0 (1/s)")?;
-        finite_in("k_rc", self.k_rc, 0.0, true, "a finite value > 0 (N·m·s/rad)")?;
+        finite_in(
+            "k_rc",
+            self.k_rc,
+            0.0,
+            true,
+            "a finite value > 0 (N·m·s/rad)",
+        )?;
         finite_in("alpha", self.alpha, 0.0, false, "a finite value >= 0")?;
         finite_in("sigma", self.sigma, 0.0, false, "a finite value >= 0 (1/s)")?;
         if !self.theta0.is_finite() {
             return Err(bad("controller.theta0", self.theta0, "a finite value"));
         }
-        finite_in("pd_kp", self.pd_kp, 0.0, false, "a finite value >= 0 (N·m/rad)")?;
-        finite_in("pd_kd", self.pd_kd, 0.0, false, "a finite value >= 0 (N·m·s/rad)")?;
-        finite_in("ctc_kp", self.ctc_kp, 0.0, false, "a finite value >= 0 (1/s²)")?;
-        finite_in("ctc_kd", self.ctc_kd, 0.0, false, "a finite value >= 0 (1/s)")?;
+        finite_in(
+            "pd_kp",
+            self.pd_kp,
+            0.0,
+            false,
+            "a finite value >= 0 (N·m/rad)",
+        )?;
+        finite_in(
+            "pd_kd",
+            self.pd_kd,
+            0.0,
+            false,
+            "a finite value >= 0 (N·m·s/rad)",
+        )?;
+        finite_in(
+            "ctc_kp",
+            self.ctc_kp,
+            0.0,
+            false,
+            "a finite value >= 0 (1/s²)",
+        )?;
+        finite_in(
+            "ctc_kd",
+            self.ctc_kd,
+            0.0,
+            false,
+            "a finite value >= 0 (1/s)",
+        )?;
         let r = &self.rbf;
         if !(1..=1024).contains(&r.nodes) {
-            return Err(bad("controller.rbf.nodes", r.nodes, "an integer in 1..=1024"));
+            return Err(bad(
+                "controller.rbf.nodes",
+                r.nodes,
+                "an integer in 1..=1024",
+            ));
         }
-        finite_in("rbf.center_range", r.center_range, 0.0, false, "a finite value >= 0")?;
+        finite_in(
+            "rbf.center_range",
+            r.center_range,
+            0.0,
+            false,
+            "a finite value >= 0",
+        )?;
         finite_in("rbf.width", r.width, 0.0, true, "a finite value > 0")?;
         if let Some(c) = &r.explicit_centers {
             for (j, row) in c.iter().enumerate() {
                 if let Some(v) = row.iter().find(|v| !v.is_finite()) {
-                    return Err(bad(format!("controller.rbf.explicit_centers[{j}]"), v, "finite entries"));
+                    return Err(bad(
+                        format!("controller.rbf.explicit_centers[{j}]"),
+                        v,
+                        "finite entries",
+                    ));
                 }
             }
         }
         if let Some(w) = &r.explicit_widths {
             for (j, &v) in w.iter().enumerate() {
-                finite_in(&format!("rbf.explicit_widths[{j}]"), v, 0.0, true, "a finite value > 0")?;
+                finite_in(
+                    &format!("rbf.explicit_widths[{j}]"),
+                    v,
+                    0.0,
+                    true,
+                    "a finite value > 0",
+                )?;
             }
         }
         if let Some(t) = &self.torque_limits {
             for (i, &v) in t.iter().enumerate() {
                 let ok = v > 0.0 && !v.is_nan();
                 if !ok {
-                    return Err(bad(format!("controller.torque_limits[{i}]"), v, "a value > 0 (N·m; inf = no limit)"));
+                    return Err(bad(
+                        format!("controller.torque_limits[{i}]"),
+                        v,
+                        "a value > 0 (N·m; inf = no limit)",
+                    ));
                 }
             }
         }

@@ -1,1 +1,132 @@
-fn main() {}
+//! Speed: the full paper scenario (plan + reference + 10 s closed loop at 1 kHz) and one
+//! controller step (2 joints, 20 nodes).
+
+#![allow(missing_docs)]
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use hrc_control::{
+    build_controller, Controller, ControllerSettings, Feedforward, JointReference, NeuroAdaptivePid,
+};
+use hrc_model::{Boundary, Cost, Human, Impedance, InteractionModel, MatrixSchedule};
+use hrc_planner::{plan_interaction, RiccatiSettings};
+use hrc_sim::{run_closed_loop, SimSettings};
+use nalgebra::{DMatrix, DVector};
+
+fn c(rows: &[&[f64]]) -> MatrixSchedule {
+    MatrixSchedule::constant(DMatrix::from_row_iterator(
+        rows.len(),
+        rows[0].len(),
+        rows.iter().flat_map(|r| r.iter().copied()),
+    ))
+}
+
+fn paper_model() -> InteractionModel {
+    InteractionModel::new(
+        2,
+        Impedance {
+            M: c(&[&[5.0, 1.0], &[1.0, -3.0]]),
+            B: c(&[&[20.0, 0.0], &[5.0, 15.0]]),
+            K: c(&[&[1.0, 0.5], &[0.0, 0.0]]),
+        },
+        Human {
+            Kd: MatrixSchedule::constant(DMatrix::identity(2, 2) * 10.0),
+            Kp: MatrixSchedule::constant(DMatrix::identity(2, 2) * 2.0),
+            ke: MatrixSchedule::constant(DMatrix::identity(2, 2)),
+        },
+        Cost {
+            Q: MatrixSchedule::constant(DMatrix::identity(6, 6)),
+            R: MatrixSchedule::constant(DMatrix::identity(2, 2)),
+            S: None,
+        },
+    )
+    .unwrap()
+}
+
+fn bench(cr: &mut Criterion) {
+    let model = paper_model();
+    let boundary = Boundary {
+        t0: 0.0,
+        tf: 10.0,
+        x0: DVector::from_vec(vec![-0.5, 1.0, 0.0, 0.0, 0.0, 0.0]),
+        xf: DVector::from_vec(vec![0.8, -0.6, 0.0, 0.0, 0.0, 0.0]),
+        free_terminal: vec![false; 6],
+    };
+    let robot = hrc_robot::load_robot("planar2").unwrap();
+    let ss = SimSettings::default();
+    let cs = ControllerSettings::default();
+    let mut g = cr.benchmark_group("sim");
+    g.sample_size(30);
+    g.bench_function("paper_scenario_10s_1kHz_with_plan", |b| {
+        b.iter(|| {
+            let plan = plan_interaction(&model, &boundary, &RiccatiSettings::default()).unwrap();
+            let mut ctl = build_controller(&cs, &robot, 1e-3).unwrap();
+            run_closed_loop(&plan, &robot, &robot, ctl.as_mut(), &ss).unwrap()
+        })
+    });
+    let plan = plan_interaction(&model, &boundary, &RiccatiSettings::default()).unwrap();
+    g.bench_function("paper_scenario_10s_1kHz_plan_given", |b| {
+        b.iter(|| {
+            let mut ctl = build_controller(&cs, &robot, 1e-3).unwrap();
+            run_closed_loop(&plan, &robot, &robot, ctl.as_mut(), &ss).unwrap()
+        })
+    });
+    g.finish();
+
+    // One controller step, measured as batches of 1000 consecutive steps from a reset (so the
+    // integral and the weights stay in their realistic range); criterion reports time per element.
+    let mut g = cr.benchmark_group("controller_step");
+    g.throughput(criterion::Throughput::Elements(1000));
+    let (q, qd) = ([0.5, 1.0], [0.1, -0.2]);
+    let (q_d, qd_d, qdd_d) = ([0.6, 0.9], [0.0, 0.1], [0.0, 0.0]);
+    let r = JointReference {
+        q_d: &q_d,
+        qd_d: &qd_d,
+        qdd_d: &qdd_d,
+    };
+    let mut tau = [0.0; 2];
+    let mut run1000 = |c: &mut dyn Controller| {
+        c.reset();
+        for k in 0..1000 {
+            c.step(k as f64 * 1e-3, std::hint::black_box(&q), &qd, &r, &mut tau);
+        }
+        tau[0]
+    };
+    let mut c1 = NeuroAdaptivePid::new(&cs, &robot, 1e-3).unwrap();
+    g.bench_function("neuro_pid_2dof_20nodes", |b| b.iter(|| run1000(&mut c1)));
+    let mut c2 = NeuroAdaptivePid::new(
+        &ControllerSettings {
+            feedforward: Feedforward::Gravity,
+            ..cs.clone()
+        },
+        &robot,
+        1e-3,
+    )
+    .unwrap();
+    g.bench_function("neuro_pid_2dof_20nodes_gravity_ff", |b| {
+        b.iter(|| run1000(&mut c2))
+    });
+    let halton = ControllerSettings {
+        rbf: hrc_control::RbfSettings {
+            layout: hrc_control::RbfLayout::Halton,
+            ..Default::default()
+        },
+        ..cs.clone()
+    };
+    let mut c3 = NeuroAdaptivePid::new(&halton, &robot, 1e-3).unwrap();
+    g.bench_function("neuro_pid_2dof_20nodes_halton", |b| {
+        b.iter(|| run1000(&mut c3))
+    });
+    for kind in [
+        hrc_control::ControllerKind::FixedPid,
+        hrc_control::ControllerKind::PdGravity,
+        hrc_control::ControllerKind::ComputedTorque,
+    ] {
+        let mut c =
+            build_controller(&ControllerSettings { kind, ..cs.clone() }, &robot, 1e-3).unwrap();
+        g.bench_function(kind.name(), |b| b.iter(|| run1000(c.as_mut())));
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

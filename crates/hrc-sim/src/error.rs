@@ -64,7 +64,11 @@ pub enum SimError {
     },
 }
 
-pub(crate) fn bad(field: impl Into<String>, value: impl std::fmt::Debug, expected: impl Into<String>) -> SimError {
+pub(crate) fn bad(
+    field: impl Into<String>,
+    value: impl std::fmt::Debug,
+    expected: impl Into<String>,
+) -> SimError {
     SimError::InvalidSetting {
         field: field.into(),
         value: format!("{value:?}"),

@@ -8,15 +8,22 @@ use hrc_robot::RobotModel;
 use serde::Serialize;
 
 use crate::error::SimError;
-use crate::sim::{run_closed_loop, Metrics, SimResult};
 use crate::settings::SimSettings;
+use crate::sim::{run_closed_loop, Metrics, SimResult};
 
 fn io(path: &Path, e: impl std::fmt::Display) -> SimError {
-    SimError::Io { path: path.display().to_string(), message: e.to_string() }
+    SimError::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
 }
 
 /// Writes `rows` (with `header`) to `path` atomically: to `path.tmp` first, then renamed.
-fn write_atomic(path: &Path, header: &[String], rows: impl Iterator<Item = Vec<String>>) -> Result<(), SimError> {
+fn write_atomic(
+    path: &Path,
+    header: &[String],
+    rows: impl Iterator<Item = Vec<String>>,
+) -> Result<(), SimError> {
     let mut tmp = path.as_os_str().to_owned();
     tmp.push(".tmp");
     let tmp = std::path::PathBuf::from(tmp);
@@ -48,7 +55,9 @@ pub fn tracking_header(n: usize) -> Vec<String> {
 /// [`SimError::NotCompleted`], so a diverged run is never written out as if it were valid.
 pub fn write_tracking_csv(result: &SimResult, path: impl AsRef<Path>) -> Result<(), SimError> {
     if !result.status.is_ok() {
-        return Err(SimError::NotCompleted { status: result.status.to_string() });
+        return Err(SimError::NotCompleted {
+            status: result.status.to_string(),
+        });
     }
     let s = &result.series;
     let n = s.n;
@@ -92,7 +101,10 @@ pub fn compare(
     let h = sim.steps_per_sample() as f64 * sim.dt;
     let mut rows = Vec::with_capacity(4);
     for kind in ControllerKind::ALL {
-        let s = ControllerSettings { kind, ..controller.clone() };
+        let s = ControllerSettings {
+            kind,
+            ..controller.clone()
+        };
         let mut c = build_controller(&s, robot, h)?;
         let r = run_closed_loop(plan, robot, plant, c.as_mut(), sim)?;
         rows.push(r.metrics);
@@ -112,10 +124,21 @@ pub fn write_compare_csv(table: &CompareTable, path: impl AsRef<Path>) -> Result
     header.extend(["effort", "saturated_samples", "max_kR", "sim_time_s"].map(String::from));
     let rows = table.rows.iter().map(|m| {
         let mut r = vec![m.controller.clone(), m.status.clone()];
-        for v in [&m.rms_error, &m.rms_error_second_half, &m.max_error, &m.final_error, &m.peak_torque] {
+        for v in [
+            &m.rms_error,
+            &m.rms_error_second_half,
+            &m.max_error,
+            &m.final_error,
+            &m.peak_torque,
+        ] {
             r.extend(v.iter().map(|x| x.to_string()));
         }
-        r.extend([m.effort.to_string(), m.saturated_samples.to_string(), m.max_k_r.to_string(), m.sim_time_s.to_string()]);
+        r.extend([
+            m.effort.to_string(),
+            m.saturated_samples.to_string(),
+            m.max_k_r.to_string(),
+            m.sim_time_s.to_string(),
+        ]);
         r
     });
     write_atomic(path.as_ref(), &header, rows)

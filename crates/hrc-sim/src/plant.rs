@@ -9,10 +9,18 @@ use crate::error::{bad, SimError};
 /// A copy of `model` with each link's mass and rotational inertia scaled by `link_mass_scale[i]`
 /// (empty = no scaling) and a point mass `payload_kg` (kg) added at the end-effector frame origin.
 /// This is the plant of a mismatch study; the controller keeps the nominal model.
-pub fn perturbed_model(model: &RobotModel, payload_kg: f64, link_mass_scale: &[f64]) -> Result<RobotModel, SimError> {
+pub fn perturbed_model(
+    model: &RobotModel,
+    payload_kg: f64,
+    link_mass_scale: &[f64],
+) -> Result<RobotModel, SimError> {
     let n = model.dof();
     if !link_mass_scale.is_empty() && link_mass_scale.len() != n {
-        return Err(SimError::DimensionMismatch { what: "sim.link_mass_scale".into(), expected: n, found: link_mass_scale.len() });
+        return Err(SimError::DimensionMismatch {
+            what: "sim.link_mass_scale".into(),
+            expected: n,
+            found: link_mass_scale.len(),
+        });
     }
     if !(payload_kg.is_finite() && payload_kg >= 0.0) {
         return Err(bad("sim.payload_kg", payload_kg, "a finite value >= 0 kg"));
@@ -25,15 +33,33 @@ pub fn perturbed_model(model: &RobotModel, payload_kg: f64, link_mass_scale: &[f
     let ee = model.frame(model.ee_frame())?;
     if payload_kg > 0.0 {
         let Some(b) = ee.body else {
-            return Err(bad("sim.payload_kg", payload_kg, "0: the end-effector frame is fixed to the base"));
+            return Err(bad(
+                "sim.payload_kg",
+                payload_kg,
+                "0: the end-effector frame is fixed to the base",
+            ));
         };
         let p = Inertia::new(payload_kg, ee.placement.trans, Matrix3::zeros());
         joints[b].inertia = joints[b].inertia.add(&p);
     }
     let limits = (0..n)
-        .map(|i| (model.lower_limits()[i], model.upper_limits()[i], model.effort_limits()[i], model.velocity_limits()[i]))
+        .map(|i| {
+            (
+                model.lower_limits()[i],
+                model.upper_limits()[i],
+                model.effort_limits()[i],
+                model.velocity_limits()[i],
+            )
+        })
         .collect();
-    Ok(RobotModel::from_parts(model.name(), joints, model.frames().to_vec(), limits, model.gravity(), model.ee_frame())?)
+    Ok(RobotModel::from_parts(
+        model.name(),
+        joints,
+        model.frames().to_vec(),
+        limits,
+        model.gravity(),
+        model.ee_frame(),
+    )?)
 }
 
 /// Recognizes a planar 2-link arm in the x–y plane (both joints about +z, links along body x,
@@ -48,7 +74,12 @@ pub fn planar2_params_of(model: &RobotModel) -> Option<Planar2Params> {
     let z = Vector3::z();
     let g = model.gravity();
     let ee = model.frame(model.ee_frame()).ok()?;
-    if j.iter().any(|j| j.kind != JointKind::Revolute || (j.axis - z).norm() > 1e-12) || ee.body != Some(1) || g.x != 0.0 || g.z != 0.0 {
+    if j.iter()
+        .any(|j| j.kind != JointKind::Revolute || (j.axis - z).norm() > 1e-12)
+        || ee.body != Some(1)
+        || g.x != 0.0
+        || g.z != 0.0
+    {
         return None;
     }
     let p = Planar2Params {
@@ -72,7 +103,10 @@ pub fn planar2_params_of(model: &RobotModel) -> Option<Planar2Params> {
         let gc = closed.gravity(&qv);
         let x = hrc_robot::frame_position(model, &mut data, &q, model.ee_frame()).ok()?;
         let xc = closed.forward_kinematics(&qv);
-        let dm = (0..2).flat_map(|r| (0..2).map(move |c| (r, c))).map(|(r, c)| (m[(r, c)] - mc[(r, c)]).abs()).fold(0.0, f64::max);
+        let dm = (0..2)
+            .flat_map(|r| (0..2).map(move |c| (r, c)))
+            .map(|(r, c)| (m[(r, c)] - mc[(r, c)]).abs())
+            .fold(0.0, f64::max);
         let dg = (gg[0] - gc[0]).abs().max((gg[1] - gc[1]).abs());
         let dx = (x.x - xc[0]).abs().max((x.y - xc[1]).abs()).max(x.z.abs());
         if dm > 1e-9 || dg > 1e-9 || dx > 1e-9 {
@@ -85,7 +119,7 @@ pub fn planar2_params_of(model: &RobotModel) -> Option<Planar2Params> {
 #[derive(Debug, Clone)]
 enum Dyn {
     Planar(Planar2),
-    General { model: RobotModel, data: RobotData, ee: FrameId },
+    General(Box<(RobotModel, RobotData, FrameId)>),
 }
 
 /// Forward dynamics of the plant, `q̈ = M⁻¹ (τ + Jᵀ f_h − C q̇ − G)` (eq. `robot_joint`): the
@@ -103,9 +137,16 @@ impl Plant {
     pub fn new(model: &RobotModel) -> Self {
         let dynamics = match planar2_params_of(model).and_then(|p| Planar2::new(p).ok()) {
             Some(p) => Dyn::Planar(p),
-            None => Dyn::General { model: model.clone(), data: model.create_data(), ee: model.ee_frame() },
+            None => Dyn::General(Box::new((
+                model.clone(),
+                model.create_data(),
+                model.ee_frame(),
+            ))),
         };
-        Self { dynamics, model: model.clone() }
+        Self {
+            dynamics,
+            model: model.clone(),
+        }
     }
     /// The plant's model.
     pub fn model(&self) -> &RobotModel {
@@ -118,12 +159,20 @@ impl Plant {
     /// Writes `q̈` (rad/s²) for `q` (rad), `q̇` (rad/s), `τ` (N·m) and `f_h` (N, length `n_e`, may be
     /// empty for no force). A failed evaluation writes NaN (the simulator then reports divergence).
     #[inline]
-    pub fn acceleration(&mut self, q: &[f64], qd: &[f64], tau: &[f64], fh: &[f64], qdd: &mut [f64]) {
+    pub fn acceleration(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        fh: &[f64],
+        qdd: &mut [f64],
+    ) {
         match &mut self.dynamics {
             Dyn::Planar(p) => {
                 let qv = Vector2::new(q[0], q[1]);
                 let qdv = Vector2::new(qd[0], qd[1]);
-                let mut rhs = Vector2::new(tau[0], tau[1]) - p.coriolis(&qv, &qdv) * qdv - p.gravity(&qv);
+                let mut rhs =
+                    Vector2::new(tau[0], tau[1]) - p.coriolis(&qv, &qdv) * qdv - p.gravity(&qv);
                 if fh.len() == 2 {
                     rhs += p.jacobian(&qv).transpose() * Vector2::new(fh[0], fh[1]);
                 }
@@ -132,7 +181,8 @@ impl Plant {
                 qdd[0] = (m[(1, 1)] * rhs[0] - m[(0, 1)] * rhs[1]) / det;
                 qdd[1] = (m[(0, 0)] * rhs[1] - m[(1, 0)] * rhs[0]) / det;
             }
-            Dyn::General { model, data, ee } => {
+            Dyn::General(g) => {
+                let (model, data, ee) = &mut **g;
                 let r = if fh.is_empty() {
                     hrc_robot::forward_dynamics(model, data, q, qd, tau)
                 } else {

@@ -54,16 +54,18 @@ pub struct JointTrajectory {
     pub x: Vec<f64>,
     /// Planned human force `f_h` (N), `n_e` per sample.
     pub fh: Vec<f64>,
+    /// Its rate `ḟ_h` (N/s, from `Ẋ = AX + Bu`; 0 after `tf`), `n_e` per sample.
+    pub fh_rate: Vec<f64>,
     /// Diagnostics.
     pub stats: ReferenceStats,
 }
 
 /// Task-space samples `(x, ẋ, ẍ, f_h)` of a plan, flat `n_e` per sample; held after `tf`.
-fn task_samples(plan: &AnyPlan, times: &[f64]) -> [Vec<f64>; 4] {
+fn task_samples(plan: &AnyPlan, times: &[f64]) -> [Vec<f64>; 5] {
     let ne = plan.task_dim();
     let (_, tf) = plan.horizon();
     let cap = times.len() * ne;
-    let mut out = [Vec::with_capacity(cap), Vec::with_capacity(cap), Vec::with_capacity(cap), Vec::with_capacity(cap)];
+    let mut out: [Vec<f64>; 5] = std::array::from_fn(|_| Vec::with_capacity(cap));
     let mut cur = Cursor::default();
     for &t in times {
         let hold = t > tf;
@@ -74,6 +76,7 @@ fn task_samples(plan: &AnyPlan, times: &[f64]) -> [Vec<f64>; 4] {
                 out[1].extend_from_slice(&pt.x.as_slice()[2..4]);
                 out[2].extend_from_slice(&d.as_slice()[2..4]);
                 out[3].extend_from_slice(&pt.x.as_slice()[4..6]);
+                out[4].extend_from_slice(&d.as_slice()[4..6]);
             }
             _ => {
                 let tp = plan.task_point(t);
@@ -81,15 +84,30 @@ fn task_samples(plan: &AnyPlan, times: &[f64]) -> [Vec<f64>; 4] {
                 out[1].extend_from_slice(tp.xd.as_slice());
                 out[2].extend_from_slice(tp.xdd.as_slice());
                 out[3].extend_from_slice(tp.fh.as_slice());
+                out[4].extend(std::iter::repeat_n(f64::NAN, ne));
             }
         }
         if hold {
             let l = out[1].len();
             out[1][l - ne..].fill(0.0);
             out[2][l - ne..].fill(0.0);
+            out[4][l - ne..].fill(0.0);
         }
     }
     out
+}
+
+/// Smallest singular value of a 2×2 matrix, closed form: `σ² = (‖J‖_F² ∓ √(‖J‖_F⁴ − 4 det²)) / 2`.
+fn min_singular_value2(j: &Matrix2<f64>) -> f64 {
+    let f2 = j.norm_squared();
+    let det = j.determinant();
+    let disc = (f2 * f2 - 4.0 * det * det).max(0.0).sqrt();
+    let smax2 = 0.5 * (f2 + disc);
+    if smax2 > 0.0 {
+        det.abs() / smax2.sqrt()
+    } else {
+        0.0
+    }
 }
 
 /// `λ²` of the damped inverse for smallest singular value `s`.
@@ -119,41 +137,77 @@ impl JointTrajectory {
         let n = robot.dof();
         let ne = plan.task_dim();
         if ne > n {
-            return Err(SimError::DimensionMismatch { what: "task dimension n_e (must be <= robot dof)".into(), expected: n, found: ne });
+            return Err(SimError::DimensionMismatch {
+                what: "task dimension n_e (must be <= robot dof)".into(),
+                expected: n,
+                found: ne,
+            });
         }
         let t0 = plan.horizon().0;
         let times: Vec<f64> = (0..samples).map(|k| t0 + k as f64 * spacing).collect();
-        let [x, xd, xdd, fh] = task_samples(plan, &times);
-        if let Some(i) = x.iter().chain(&xd).chain(&xdd).chain(&fh).position(|v| !v.is_finite()) {
-            return Err(SimError::Reference { t: times[(i % x.len()) / ne], message: "the plan is not finite".into() });
+        let [x, xd, xdd, fh, fh_rate] = task_samples(plan, &times);
+        if let Some(i) = x
+            .iter()
+            .chain(&xd)
+            .chain(&xdd)
+            .chain(&fh)
+            .position(|v| !v.is_finite())
+        {
+            return Err(SimError::Reference {
+                t: times[(i % x.len()) / ne],
+                message: "the plan is not finite".into(),
+            });
         }
-        let mut stats = ReferenceStats { analytic_ik: false, damped_samples: 0, min_singular_value: f64::INFINITY, max_joint_step: 0.0, max_ik_residual: 0.0 };
+        let mut stats = ReferenceStats {
+            analytic_ik: false,
+            damped_samples: 0,
+            min_singular_value: f64::INFINITY,
+            max_joint_step: 0.0,
+            max_ik_residual: 0.0,
+        };
         let mut q_d = vec![0.0; samples * n];
         let mut qd_d = vec![0.0; samples * n];
         let mut qdd_d = vec![0.0; samples * n];
-        let planar = if n == 2 && ne == 2 { planar2_params_of(robot) } else { None };
+        let planar = if n == 2 && ne == 2 {
+            planar2_params_of(robot)
+        } else {
+            None
+        };
         if let Some(p) = planar {
             stats.analytic_ik = true;
             let arm = Planar2::new(p)?;
-            let targets: Vec<Vector2<f64>> = x.chunks_exact(2).map(|c| Vector2::new(c[0], c[1])).collect();
+            let targets: Vec<Vector2<f64>> = x
+                .chunks_exact(2)
+                .map(|c| Vector2::new(c[0], c[1]))
+                .collect();
             let qs = arm.ik_path(&targets, elbow).map_err(|e| {
-                let k = targets.iter().position(|t| arm.inverse_kinematics(t, elbow).is_err()).unwrap_or(0);
-                SimError::Reference { t: times[k], message: e.to_string() }
+                let k = targets
+                    .iter()
+                    .position(|t| arm.inverse_kinematics(t, elbow).is_err())
+                    .unwrap_or(0);
+                SimError::Reference {
+                    t: times[k],
+                    message: e.to_string(),
+                }
             })?;
             for k in 0..samples {
                 let q = qs[k];
                 let j = arm.jacobian(&q);
-                let sv = j.singular_values();
-                let s = sv.min();
+                let s = min_singular_value2(&j);
                 stats.min_singular_value = stats.min_singular_value.min(s);
                 let l2 = damping2(s, singular_threshold, max_damping);
                 if l2 > 0.0 {
                     stats.damped_samples += 1;
                 }
-                let jinv = j.transpose() * (j * j.transpose() + Matrix2::identity() * l2).try_inverse().unwrap_or(Matrix2::zeros());
+                let jinv = j.transpose()
+                    * (j * j.transpose() + Matrix2::identity() * l2)
+                        .try_inverse()
+                        .unwrap_or(Matrix2::zeros());
                 let v = jinv * Vector2::new(xd[2 * k], xd[2 * k + 1]);
                 let a = jinv * (Vector2::new(xdd[2 * k], xdd[2 * k + 1]) - arm.jdot_qdot(&q, &v));
-                stats.max_ik_residual = stats.max_ik_residual.max((arm.forward_kinematics(&q) - targets[k]).norm());
+                stats.max_ik_residual = stats
+                    .max_ik_residual
+                    .max((arm.forward_kinematics(&q) - targets[k]).norm());
                 q_d[2 * k..2 * k + 2].copy_from_slice(q.as_slice());
                 qd_d[2 * k..2 * k + 2].copy_from_slice(v.as_slice());
                 qdd_d[2 * k..2 * k + 2].copy_from_slice(a.as_slice());
@@ -162,8 +216,19 @@ impl JointTrajectory {
             let mut data = robot.create_data();
             let ee = robot.ee_frame();
             let targets: Vec<&[f64]> = x.chunks_exact(ne).collect();
-            let seed = if q_init.len() == n { q_init.to_vec() } else { vec![0.0; n] };
-            let path = hrc_robot::ik_path(robot, &mut data, ee, &targets, &seed, &IkSettings::default())?;
+            let seed = if q_init.len() == n {
+                q_init.to_vec()
+            } else {
+                vec![0.0; n]
+            };
+            let path = hrc_robot::ik_path(
+                robot,
+                &mut data,
+                ee,
+                &targets,
+                &seed,
+                &IkSettings::default(),
+            )?;
             for k in 0..samples {
                 let q = path.q[k].as_slice();
                 stats.max_ik_residual = stats.max_ik_residual.max(path.residual[k]);
@@ -176,7 +241,8 @@ impl JointTrajectory {
                     stats.damped_samples += 1;
                 }
                 let jjt = &jf * jf.transpose() + DMatrix::identity(ne, ne) * l2;
-                let jinv = jf.transpose() * jjt.try_inverse().unwrap_or_else(|| DMatrix::zeros(ne, ne));
+                let jinv =
+                    jf.transpose() * jjt.try_inverse().unwrap_or_else(|| DMatrix::zeros(ne, ne));
                 let v = &jinv * DVector::from_column_slice(&xd[k * ne..(k + 1) * ne]);
                 let drift = hrc_robot::frame_jdot_qdot(robot, &mut data, q, v.as_slice(), ee)?;
                 let mut rhs = DVector::from_column_slice(&xdd[k * ne..(k + 1) * ne]);
@@ -191,10 +257,23 @@ impl JointTrajectory {
         }
         for k in 1..samples {
             for i in 0..n {
-                stats.max_joint_step = stats.max_joint_step.max((q_d[k * n + i] - q_d[(k - 1) * n + i]).abs());
+                stats.max_joint_step = stats
+                    .max_joint_step
+                    .max((q_d[k * n + i] - q_d[(k - 1) * n + i]).abs());
             }
         }
-        Ok(Self { n, n_e: ne, spacing, q_d, qd_d, qdd_d, x, fh, stats })
+        Ok(Self {
+            n,
+            n_e: ne,
+            spacing,
+            q_d,
+            qd_d,
+            qdd_d,
+            x,
+            fh,
+            fh_rate,
+            stats,
+        })
     }
 
     /// Number of samples.
@@ -209,11 +288,28 @@ impl JointTrajectory {
     #[inline]
     pub fn at(&self, k: usize) -> JointReference<'_> {
         let r = k * self.n..(k + 1) * self.n;
-        JointReference { q_d: &self.q_d[r.clone()], qd_d: &self.qd_d[r.clone()], qdd_d: &self.qdd_d[r] }
+        JointReference {
+            q_d: &self.q_d[r.clone()],
+            qd_d: &self.qd_d[r.clone()],
+            qdd_d: &self.qdd_d[r],
+        }
     }
     /// The planned human force at sample `k` (N, length `n_e`).
     #[inline]
     pub fn force(&self, k: usize) -> &[f64] {
         &self.fh[k * self.n_e..(k + 1) * self.n_e]
+    }
+    /// The force half-way between samples `k` and `k+1` by cubic Hermite interpolation with the
+    /// plan's exact rates: `f(s_k + δ/2) ≈ (f_k + f_{k+1})/2 + δ (ḟ_k − ḟ_{k+1})/8` (error O(δ⁴)).
+    /// Falls back to the mean where the rate is unknown (task dimension ≠ 2). Writes `out`.
+    #[inline]
+    pub fn force_mid(&self, k: usize, out: &mut [f64]) {
+        let ne = self.n_e;
+        for i in 0..ne {
+            let (a, b) = (self.fh[k * ne + i], self.fh[(k + 1) * ne + i]);
+            let (da, db) = (self.fh_rate[k * ne + i], self.fh_rate[(k + 1) * ne + i]);
+            let corr = self.spacing * (da - db) / 8.0;
+            out[i] = 0.5 * (a + b) + if corr.is_finite() { corr } else { 0.0 };
+        }
     }
 }

@@ -77,7 +77,11 @@ impl SimSettings {
             return Err(bad("sim.dt", self.dt, "a value in (0, 0.1] s"));
         }
         if !(self.controller_rate_hz.is_finite() && self.controller_rate_hz > 0.0) {
-            return Err(bad("sim.controller_rate_hz", self.controller_rate_hz, "a finite value > 0 Hz"));
+            return Err(bad(
+                "sim.controller_rate_hz",
+                self.controller_rate_hz,
+                "a finite value > 0 Hz",
+            ));
         }
         let ratio = 1.0 / (self.controller_rate_hz * self.dt);
         if ratio < 1.0 - 1e-9 || (ratio - ratio.round()).abs() > 1e-6 * ratio {
@@ -99,16 +103,37 @@ impl SimSettings {
             }
         }
         if !(self.payload_kg.is_finite() && self.payload_kg >= 0.0) {
-            return Err(bad("sim.payload_kg", self.payload_kg, "a finite value >= 0 kg"));
+            return Err(bad(
+                "sim.payload_kg",
+                self.payload_kg,
+                "a finite value >= 0 kg",
+            ));
         }
-        if let Some((i, v)) = self.link_mass_scale.iter().enumerate().find(|(_, v)| !(v.is_finite() && **v > 0.0)) {
-            return Err(bad(format!("sim.link_mass_scale[{i}]"), v, "a finite value > 0"));
+        if let Some((i, v)) = self
+            .link_mass_scale
+            .iter()
+            .enumerate()
+            .find(|(_, v)| !(v.is_finite() && **v > 0.0))
+        {
+            return Err(bad(
+                format!("sim.link_mass_scale[{i}]"),
+                v,
+                "a finite value > 0",
+            ));
         }
         if !(self.singular_threshold.is_finite() && self.singular_threshold > 0.0) {
-            return Err(bad("sim.singular_threshold", self.singular_threshold, "a finite value > 0 m/rad"));
+            return Err(bad(
+                "sim.singular_threshold",
+                self.singular_threshold,
+                "a finite value > 0 m/rad",
+            ));
         }
         if !(self.max_damping.is_finite() && self.max_damping >= 0.0) {
-            return Err(bad("sim.max_damping", self.max_damping, "a finite value >= 0 m/rad"));
+            return Err(bad(
+                "sim.max_damping",
+                self.max_damping,
+                "a finite value >= 0 m/rad",
+            ));
         }
         Ok(())
     }

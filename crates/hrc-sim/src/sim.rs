@@ -153,7 +153,13 @@ pub struct SimResult {
 }
 
 /// Computes [`Metrics`] from a time series (`h` = controller period, s).
-pub fn metrics(series: &TimeSeries, h: f64, controller: &str, status: &SimStatus, sim_time_s: f64) -> Metrics {
+pub fn metrics(
+    series: &TimeSeries,
+    h: f64,
+    controller: &str,
+    status: &SimStatus,
+    sim_time_s: f64,
+) -> Metrics {
     let n = series.n;
     let ns = series.len();
     let t_end = series.t.last().copied().unwrap_or(0.0);
@@ -194,7 +200,12 @@ pub fn metrics(series: &TimeSeries, h: f64, controller: &str, status: &SimStatus
         m.saturated_samples += (series.saturated[k] != 0) as usize;
         m.max_k_r = m.max_k_r.max(series.k_r[k]);
         m.max_theta_norm = m.max_theta_norm.max(series.theta_norm[k]);
-        let ec = series.row(&series.e_c, k).iter().map(|v| v * v).sum::<f64>().sqrt();
+        let ec = series
+            .row(&series.e_c, k)
+            .iter()
+            .map(|v| v * v)
+            .sum::<f64>()
+            .sqrt();
         m.max_ec_norm = m.max_ec_norm.max(ec);
         if series.t[k] >= 0.9 * t_end {
             m.ec_norm_tail = m.ec_norm_tail.max(ec);
@@ -244,35 +255,56 @@ pub fn run_closed_loop(
     let wall = Instant::now();
     settings.validate()?;
     if !plan.status().is_ok() {
-        return Err(SimError::PlanNotConverged { status: format!("{:?}", plan.status()) });
+        return Err(SimError::PlanNotConverged {
+            status: format!("{:?}", plan.status()),
+        });
     }
     let n = robot.dof();
-    for (what, found) in [("plant dof", plant.dof()), ("controller dof", controller.dof()), ("sim.qd0", settings.qd0.len())] {
+    for (what, found) in [
+        ("plant dof", plant.dof()),
+        ("controller dof", controller.dof()),
+        ("sim.qd0", settings.qd0.len()),
+    ] {
         if found != n {
-            return Err(SimError::DimensionMismatch { what: what.into(), expected: n, found });
+            return Err(SimError::DimensionMismatch {
+                what: what.into(),
+                expected: n,
+                found,
+            });
         }
     }
     if !settings.start_on_reference && settings.q0.len() != n {
-        return Err(SimError::DimensionMismatch { what: "sim.q0".into(), expected: n, found: settings.q0.len() });
+        return Err(SimError::DimensionMismatch {
+            what: "sim.q0".into(),
+            expected: n,
+            found: settings.q0.len(),
+        });
     }
     let (t0, tf) = plan.horizon();
     let duration = settings.duration.unwrap_or(tf - t0);
     let dt = settings.dt;
     let steps = (duration / dt).round().max(1.0) as usize;
     if steps > 100_000_000 {
-        return Err(bad("sim.duration", duration, format!("at most 1e8 steps of sim.dt = {dt} s")));
+        return Err(bad(
+            "sim.duration",
+            duration,
+            format!("at most 1e8 steps of sim.dt = {dt} s"),
+        ));
     }
     let m = settings.steps_per_sample();
     let h = m as f64 * dt;
     let plant_model = perturbed_model(plant, settings.payload_kg, &settings.link_mass_scale)?;
     let mut plant = Plant::new(&plant_model);
-    // Reference on a half-step grid: every RK stage time is a grid point.
+    // Reference grid: every step (zero-order hold; the force at the RK midpoints is Hermite
+    // interpolated from the plan's exact f_h and ḟ_h), or every half step (continuous: the
+    // controller needs q_d at every RK stage).
+    let per_step = if settings.continuous { 2 } else { 1 };
     let reference = JointTrajectory::build(
         plan,
         robot,
         settings.elbow,
-        0.5 * dt,
-        2 * steps + 1,
+        dt / per_step as f64,
+        per_step * steps + 1,
         settings.singular_threshold,
         settings.max_damping,
         &settings.q0,
@@ -280,12 +312,24 @@ pub fn run_closed_loop(
     controller.set_sample_period(h);
     controller.reset();
     let nodes = controller.theta().len();
-    let no_force: [f64; 0] = [];
-    let force = |k: usize| if settings.human_force { reference.force(k) } else { &no_force[..] };
+    let ne = if settings.human_force {
+        reference.n_e
+    } else {
+        0
+    };
+    let mut fmid = vec![0.0; reference.n_e];
 
     let mut s = Rk4 {
-        q: if settings.start_on_reference { reference.at(0).q_d.to_vec() } else { settings.q0.clone() },
-        qd: if settings.start_on_reference { reference.at(0).qd_d.to_vec() } else { settings.qd0.clone() },
+        q: if settings.start_on_reference {
+            reference.at(0).q_d.to_vec()
+        } else {
+            settings.q0.clone()
+        },
+        qd: if settings.start_on_reference {
+            reference.at(0).qd_d.to_vec()
+        } else {
+            settings.qd0.clone()
+        },
         qs: vec![0.0; n],
         qds: vec![0.0; n],
         q0: vec![0.0; n],
@@ -298,11 +342,27 @@ pub fn run_closed_loop(
         let mut data = robot.create_data();
         let p = hrc_robot::frame_position(robot, &mut data, &s.q, robot.ee_frame())?;
         let ne = reference.n_e;
-        (0..ne).map(|i| (p[i] - reference.x[i]).powi(2)).sum::<f64>().sqrt()
+        (0..ne)
+            .map(|i| (p[i] - reference.x[i]).powi(2))
+            .sum::<f64>()
+            .sqrt()
     };
     let cap = steps / m + 1;
-    let mut ts = TimeSeries { n, nodes, ..Default::default() };
-    for v in [&mut ts.q, &mut ts.q_d, &mut ts.dq, &mut ts.dq_d, &mut ts.e, &mut ts.e_dot, &mut ts.e_c, &mut ts.tau] {
+    let mut ts = TimeSeries {
+        n,
+        nodes,
+        ..Default::default()
+    };
+    for v in [
+        &mut ts.q,
+        &mut ts.q_d,
+        &mut ts.dq,
+        &mut ts.dq_d,
+        &mut ts.e,
+        &mut ts.e_dot,
+        &mut ts.e_c,
+        &mut ts.tau,
+    ] {
         v.reserve(cap * n);
     }
     ts.theta.reserve(cap * nodes);
@@ -312,11 +372,14 @@ pub fn run_closed_loop(
 
     for k in 0..=steps {
         let t = k as f64 * dt;
-        let g = 2 * k; // grid index of t
+        let g = per_step * k; // grid index of t
         if k % m == 0 || settings.continuous {
             let info = controller.output(t, &s.q, &s.qd, &reference.at(g), &mut s.tau);
             if let Some(i) = s.tau.iter().position(|v| !v.is_finite()) {
-                status = SimStatus::Diverged { t, reason: format!("non-finite torque tau[{i}]") };
+                status = SimStatus::Diverged {
+                    t,
+                    reason: format!("non-finite torque tau[{i}]"),
+                };
                 break;
             }
             if k % m == 0 {
@@ -334,7 +397,8 @@ pub fn run_closed_loop(
                 ts.k_r.push(info.k_r);
                 ts.theta_norm.push(info.theta_norm);
                 ts.theta.extend_from_slice(controller.theta());
-                ts.saturated.push(info.saturated_mask | ((info.saturated > 0) as u64) << 63);
+                ts.saturated
+                    .push(info.saturated_mask | ((info.saturated > 0) as u64) << 63);
             }
             if k == steps {
                 break;
@@ -345,11 +409,14 @@ pub fn run_closed_loop(
         }
         // RK4 over [t, t + dt].
         let hdt = 0.5 * dt;
+        if per_step == 1 {
+            reference.force_mid(k, &mut fmid);
+        }
         for stage in 0..4 {
             let (c, gi) = match stage {
                 0 => (0.0, g),
                 1 | 2 => (hdt, g + 1),
-                _ => (dt, g + 2),
+                _ => (dt, g + per_step),
             };
             if stage == 0 {
                 s.qs.copy_from_slice(&s.q);
@@ -367,7 +434,14 @@ pub fn run_closed_loop(
             }
             s.kq[stage].copy_from_slice(&s.qds);
             let (kv, _) = s.kv.split_at_mut(stage + 1);
-            plant.acceleration(&s.qs, &s.qds, &s.tau, force(gi), &mut kv[stage]);
+            let f: &[f64] = if ne == 0 {
+                &[]
+            } else if per_step == 1 && (stage == 1 || stage == 2) {
+                &fmid
+            } else {
+                reference.force(gi)
+            };
+            plant.acceleration(&s.qs, &s.qds, &s.tau, f, &mut kv[stage]);
         }
         for i in 0..n {
             s.q[i] += dt / 6.0 * (s.kq[0][i] + 2.0 * s.kq[1][i] + 2.0 * s.kq[2][i] + s.kq[3][i]);
@@ -380,17 +454,35 @@ pub fn run_closed_loop(
         }
         let tn = (k + 1) as f64 * dt;
         if let Some(i) = s.q.iter().chain(&s.qd).position(|v| !v.is_finite()) {
-            status = SimStatus::Diverged { t: tn, reason: format!("non-finite state component {i}") };
+            status = SimStatus::Diverged {
+                t: tn,
+                reason: format!("non-finite state component {i}"),
+            };
             break;
         }
         if settings.stop_on_limits {
             if let Some(i) = (0..n).find(|&i| s.q[i] < lower[i] || s.q[i] > upper[i]) {
-                status = SimStatus::Diverged { t: tn, reason: format!("joint {} at {} rad outside [{}, {}]", i + 1, s.q[i], lower[i], upper[i]) };
+                status = SimStatus::Diverged {
+                    t: tn,
+                    reason: format!(
+                        "joint {} at {} rad outside [{}, {}]",
+                        i + 1,
+                        s.q[i],
+                        lower[i],
+                        upper[i]
+                    ),
+                };
                 break;
             }
         }
     }
-    let metrics = metrics(&ts, h, controller.name(), &status, wall.elapsed().as_secs_f64());
+    let metrics = metrics(
+        &ts,
+        h,
+        controller.name(),
+        &status,
+        wall.elapsed().as_secs_f64(),
+    );
     Ok(SimResult {
         status,
         series: ts,

@@ -23,20 +23,47 @@ fn literal_parameters() {
     let plan = paper_plan(10.0);
     let ss = SimSettings::default();
     let r = run(&plan, &ControllerSettings::default(), &ss);
-    println!("start mismatch {} m, reference {:?}", r.start_mismatch, r.reference);
+    println!(
+        "start mismatch {} m, reference {:?}",
+        r.start_mismatch, r.reference
+    );
     line("literal default", &r);
     for layout in [RbfLayout::Diagonal, RbfLayout::Origin, RbfLayout::Halton] {
         for range in [0.5, 1.0, 3.0] {
             for width in [0.1, 0.5, 1.0, 2.0, 5.0, 20.0] {
-                let cs = ControllerSettings { rbf: RbfSettings { layout, center_range: range, width, ..Default::default() }, ..Default::default() };
-                line(&format!("{layout:?} r={range} b={width}"), &run(&plan, &cs, &ss));
+                let cs = ControllerSettings {
+                    rbf: RbfSettings {
+                        layout,
+                        center_range: range,
+                        width,
+                        ..Default::default()
+                    },
+                    ..Default::default()
+                };
+                line(
+                    &format!("{layout:?} r={range} b={width}"),
+                    &run(&plan, &cs, &ss),
+                );
             }
         }
     }
     for tf in [5.0, 10.0, 20.0, 40.0] {
         let plan = paper_plan(tf);
-        line(&format!("literal tf={tf}"), &run(&plan, &ControllerSettings::default(), &ss));
-        line(&format!("literal tf={tf} start_on_ref"), &run(&plan, &ControllerSettings::default(), &SimSettings { start_on_reference: true, ..ss.clone() }));
+        line(
+            &format!("literal tf={tf}"),
+            &run(&plan, &ControllerSettings::default(), &ss),
+        );
+        line(
+            &format!("literal tf={tf} start_on_ref"),
+            &run(
+                &plan,
+                &ControllerSettings::default(),
+                &SimSettings {
+                    start_on_reference: true,
+                    ..ss.clone()
+                },
+            ),
+        );
     }
 }
 
@@ -47,11 +74,25 @@ fn recommended_search() {
     let ss = SimSettings::default();
     for zeta in [0.1, 0.5, 1.0, 2.0, 3.0, 5.0] {
         for ff in [Feedforward::None, Feedforward::Gravity] {
-            for b in [1.0, 5.0] {
-                let cs = ControllerSettings { zeta, feedforward: ff, rbf: RbfSettings { width: b, ..Default::default() }, ..Default::default() };
-                line(&format!("zeta={zeta} ff={ff:?} b={b}"), &run(&plan, &cs, &ss));
+            for b in [1.0, 2.0, 5.0] {
+                let cs = ControllerSettings {
+                    zeta,
+                    feedforward: ff,
+                    rbf: RbfSettings {
+                        width: b,
+                        ..Default::default()
+                    },
+                    ..Default::default()
+                };
+                line(
+                    &format!("zeta={zeta} ff={ff:?} b={b}"),
+                    &run(&plan, &cs, &ss),
+                );
                 let cs = ControllerSettings { alpha: 0.0, ..cs };
-                line(&format!("  fixed zeta={zeta} ff={ff:?}"), &run(&plan, &cs, &ss));
+                line(
+                    &format!("  fixed zeta={zeta} ff={ff:?}"),
+                    &run(&plan, &cs, &ss),
+                );
             }
         }
     }

@@ -9,7 +9,11 @@ use hrc_sim::{run_closed_loop, SimResult, SimSettings};
 use nalgebra::{DMatrix, DVector};
 
 pub fn m(rows: &[&[f64]]) -> DMatrix<f64> {
-    DMatrix::from_row_iterator(rows.len(), rows[0].len(), rows.iter().flat_map(|r| r.iter().copied()))
+    DMatrix::from_row_iterator(
+        rows.len(),
+        rows[0].len(),
+        rows.iter().flat_map(|r| r.iter().copied()),
+    )
 }
 
 pub fn c(rows: &[&[f64]]) -> MatrixSchedule {
@@ -49,7 +53,12 @@ pub fn paper_boundary(tf: f64) -> Boundary {
 }
 
 pub fn paper_plan(tf: f64) -> AnyPlan {
-    let p = plan_interaction(&paper_model(), &paper_boundary(tf), &RiccatiSettings::default()).unwrap();
+    let p = plan_interaction(
+        &paper_model(),
+        &paper_boundary(tf),
+        &RiccatiSettings::default(),
+    )
+    .unwrap();
     assert!(p.status().is_ok());
     p
 }
@@ -61,7 +70,11 @@ pub fn robot() -> RobotModel {
 /// The recommended configuration (docs/REPRODUCTION.md): the paper's law with ζ = 2 and gravity
 /// feed-forward; k_rc, α, σ, the 20 nodes and θ̂(0) = 0 as in the paper.
 pub fn recommended() -> ControllerSettings {
-    ControllerSettings { zeta: 2.0, feedforward: hrc_control::Feedforward::Gravity, ..Default::default() }
+    ControllerSettings {
+        zeta: 2.0,
+        feedforward: hrc_control::Feedforward::Gravity,
+        ..Default::default()
+    }
 }
 
 pub fn run(plan: &AnyPlan, cs: &ControllerSettings, ss: &SimSettings) -> SimResult {

@@ -1,0 +1,473 @@
+//! The controllers against the paper's equations, their baselines, settings checks and allocation.
+
+use approx::assert_relative_eq;
+use hrc_control::*;
+use hrc_robot::{load_robot, RobotModel};
+
+fn planar() -> RobotModel {
+    load_robot("planar2").unwrap()
+}
+
+/// Hand evaluation of eqs. eq:E1, eq_tau1, kappa, eq:hat{theta} over a few steps.
+#[test]
+fn neuro_pid_matches_paper_equations() {
+    let model = planar();
+    let s = ControllerSettings {
+        theta0: 0.3,
+        ..Default::default()
+    };
+    let h = 1e-3;
+    let mut c = NeuroAdaptivePid::new(&s, &model, h).unwrap();
+    let net = c.network().clone();
+    assert_eq!(net.nodes(), 20);
+    assert_eq!(net.input_dim(), 6);
+    let mut ie = [0.0f64; 2];
+    let mut theta = [0.3f64; 20];
+    let mut phi = vec![0.0; 20];
+    for k in 0..5 {
+        let t = k as f64 * h;
+        let q = [0.5 + 0.01 * k as f64, 1.0 - 0.02 * k as f64];
+        let qd = [0.1, -0.3 + 0.05 * k as f64];
+        let (q_d, qd_d, qdd_d) = ([0.7, 0.8], [0.2, 0.1], [0.0, 0.0]);
+        let r = JointReference {
+            q_d: &q_d,
+            qd_d: &qd_d,
+            qdd_d: &qdd_d,
+        };
+        let mut tau = [0.0; 2];
+        let info = c.step(t, &q, &qd, &r, &mut tau);
+        let e = [q_d[0] - q[0], q_d[1] - q[1]];
+        let ed = [qd_d[0] - qd[0], qd_d[1] - qd[1]];
+        let ec: Vec<f64> = (0..2)
+            .map(|i| 2.0 * 0.1 * e[i] + 0.01 * ie[i] + ed[i])
+            .collect();
+        net.eval(&[e[0], e[1], ed[0], ed[1], ec[0], ec[1]], &mut phi);
+        let k_r = 10.0 * theta.iter().zip(&phi).map(|(a, b)| a * b).sum::<f64>();
+        assert_relative_eq!(info.k_r, k_r, max_relative = 1e-14);
+        for i in 0..2 {
+            assert_relative_eq!(tau[i], (50.0 + k_r) * ec[i], max_relative = 1e-13);
+        }
+        // Exact ZOH step of θ̂' = α‖e_c‖²φ − σθ̂.
+        let ec2 = ec[0] * ec[0] + ec[1] * ec[1];
+        let d = (-0.1f64 * h).exp();
+        for j in 0..20 {
+            theta[j] = d * theta[j] + (1.0 - d) / 0.1 * 10.0 * ec2 * phi[j];
+        }
+        for i in 0..2 {
+            ie[i] += h * e[i];
+        }
+        assert_relative_eq!(c.theta(), &theta[..], max_relative = 1e-13);
+    }
+    c.reset();
+    assert!(c.theta().iter().all(|&t| t == 0.3));
+}
+
+#[test]
+fn rbf_layouts_and_widths() {
+    let d = 6;
+    let s = RbfSettings {
+        width: 2.0,
+        ..Default::default()
+    };
+    let net = RbfNetwork::new(&s, d).unwrap();
+    assert_eq!(net.center(0), &[-1.0; 6]);
+    assert_eq!(net.center(19), &[1.0; 6]);
+    let mut phi = vec![0.0; 20];
+    net.eval(&[1.0; 6], &mut phi);
+    assert_relative_eq!(phi[19], 1.0, max_relative = 1e-12);
+    assert_relative_eq!(
+        phi[0],
+        (-(6.0 * 4.0) / (2.0 * 4.0f64)).exp(),
+        max_relative = 1e-12
+    );
+    let halton = RbfNetwork::new(
+        &RbfSettings {
+            layout: RbfLayout::Halton,
+            ..s.clone()
+        },
+        d,
+    )
+    .unwrap();
+    assert_relative_eq!(halton.center(0)[0], 0.0); // radical inverse of 1 in base 2 = 1/2 → 0
+    assert!(halton.center(3).iter().all(|c| c.abs() <= 1.0));
+    let origin = RbfNetwork::new(
+        &RbfSettings {
+            layout: RbfLayout::Origin,
+            ..s.clone()
+        },
+        d,
+    )
+    .unwrap();
+    assert_eq!(origin.center(7), &[0.0; 6]);
+    let explicit = RbfSettings {
+        nodes: 2,
+        explicit_centers: Some(vec![vec![0.0; 6], vec![1.0; 6]]),
+        explicit_widths: Some(vec![1.0, 3.0]),
+        ..s.clone()
+    };
+    let net = RbfNetwork::new(&explicit, d).unwrap();
+    assert_eq!(net.width(1), 3.0);
+    let wrong = RbfSettings {
+        nodes: 2,
+        explicit_centers: Some(vec![vec![0.0; 5], vec![1.0; 6]]),
+        ..s
+    };
+    let err = RbfNetwork::new(&wrong, d).unwrap_err().to_string();
+    assert!(err.contains("controller.rbf.explicit_centers[0]"), "{err}");
+}
+
+#[test]
+fn baselines_follow_their_laws() {
+    let model = planar();
+    let mut data = model.create_data();
+    let (q, qd) = ([0.4, 0.9], [0.2, -0.1]);
+    let (q_d, qd_d, qdd_d) = ([0.5, 1.0], [0.0, 0.1], [0.3, -0.2]);
+    let r = JointReference {
+        q_d: &q_d,
+        qd_d: &qd_d,
+        qdd_d: &qdd_d,
+    };
+    let e = [0.1, 0.1];
+    let ed = [-0.2, 0.2];
+    let s = ControllerSettings::default();
+    let mut tau = [0.0; 2];
+    // Fixed PID: τ = k_rc e_c (∫e = 0 at the first step).
+    let mut c = FixedGainPid::new(&s, &model, 1e-3).unwrap();
+    c.step(0.0, &q, &qd, &r, &mut tau);
+    for i in 0..2 {
+        assert_relative_eq!(tau[i], 50.0 * (0.2 * e[i] + ed[i]), max_relative = 1e-14);
+    }
+    // PD + G.
+    let g = hrc_robot::gravity(&model, &mut data, &q).unwrap().clone();
+    let mut c = PdGravity::new(&s, &model, 1e-3).unwrap();
+    c.step(0.0, &q, &qd, &r, &mut tau);
+    for i in 0..2 {
+        assert_relative_eq!(
+            tau[i],
+            100.0 * e[i] + 20.0 * ed[i] + g[i],
+            max_relative = 1e-13
+        );
+    }
+    // Computed torque with a perfect model: forward dynamics gives q̈ = q̈_d + K_d ė + K_p e.
+    let mut c = ComputedTorque::new(&s, &model, 1e-3).unwrap();
+    c.step(0.0, &q, &qd, &r, &mut tau);
+    let qdd = hrc_robot::aba(&model, &mut data, &q, &qd, &tau).unwrap();
+    for i in 0..2 {
+        assert_relative_eq!(
+            qdd[i],
+            qdd_d[i] + 20.0 * ed[i] + 100.0 * e[i],
+            max_relative = 1e-10
+        );
+    }
+    // Gravity feed-forward on the paper law adds exactly G(q).
+    let mut a = NeuroAdaptivePid::new(&s, &model, 1e-3).unwrap();
+    let mut b = NeuroAdaptivePid::new(
+        &ControllerSettings {
+            feedforward: Feedforward::Gravity,
+            ..s.clone()
+        },
+        &model,
+        1e-3,
+    )
+    .unwrap();
+    let mut ta = [0.0; 2];
+    a.step(0.0, &q, &qd, &r, &mut ta);
+    b.step(0.0, &q, &qd, &r, &mut tau);
+    for i in 0..2 {
+        assert_relative_eq!(tau[i] - ta[i], g[i], max_relative = 1e-12);
+    }
+}
+
+#[test]
+fn saturation_is_applied_and_reported() {
+    let model = planar();
+    let s = ControllerSettings {
+        kind: ControllerKind::PdGravity,
+        torque_limits: Some(vec![5.0, 1e9]),
+        ..Default::default()
+    };
+    let mut c = build_controller(&s, &model, 1e-3).unwrap();
+    let r = JointReference {
+        q_d: &[1.0, 1.0],
+        qd_d: &[0.0, 0.0],
+        qdd_d: &[0.0, 0.0],
+    };
+    let mut tau = [0.0; 2];
+    let info = c.step(0.0, &[0.0, 0.0], &[0.0, 0.0], &r, &mut tau);
+    assert_eq!(tau[0], 5.0);
+    assert_eq!(info.saturated, 1);
+    assert_eq!(info.saturated_mask, 0b01);
+    // Panda's URDF effort limits are used by default.
+    let panda = load_robot("panda").unwrap();
+    let mut c = build_controller(
+        &ControllerSettings {
+            kind: ControllerKind::PdGravity,
+            pd_kp: 1e6,
+            ..Default::default()
+        },
+        &panda,
+        1e-3,
+    )
+    .unwrap();
+    let z = [0.0; 7];
+    let r = JointReference {
+        q_d: &[0.5; 7],
+        qd_d: &z,
+        qdd_d: &z,
+    };
+    let mut tau = [0.0; 7];
+    let info = c.step(0.0, &[0.0; 7], &z, &r, &mut tau);
+    assert_eq!(info.saturated, 7);
+    for i in 0..7 {
+        assert_relative_eq!(tau[i].abs(), panda.effort_limits()[i]);
+    }
+}
+
+#[test]
+fn sigma_zero_integrates_without_leakage() {
+    let model = planar();
+    let s = ControllerSettings {
+        sigma: 0.0,
+        theta0: 1.0,
+        ..Default::default()
+    };
+    let mut c = NeuroAdaptivePid::new(&s, &model, 1e-3).unwrap();
+    let r = JointReference {
+        q_d: &[0.0, 0.0],
+        qd_d: &[0.0, 0.0],
+        qdd_d: &[0.0, 0.0],
+    };
+    let mut tau = [0.0; 2];
+    c.step(0.0, &[0.0, 0.0], &[0.0, 0.0], &r, &mut tau); // e = 0: no growth, no decay
+    assert!(c.theta().iter().all(|&t| t == 1.0));
+}
+
+#[test]
+fn no_allocation_per_step() {
+    let model = planar();
+    let panda = load_robot("panda").unwrap();
+    for (m, n) in [(&model, 2usize), (&panda, 7)] {
+        for kind in ControllerKind::ALL {
+            for ff in [
+                Feedforward::None,
+                Feedforward::Gravity,
+                Feedforward::InverseDynamics,
+            ] {
+                let s = ControllerSettings {
+                    kind,
+                    feedforward: ff,
+                    ..Default::default()
+                };
+                let mut c = build_controller(&s, m, 1e-3).unwrap();
+                let q = vec![0.3; n];
+                let qd = vec![0.1; n];
+                let qdes = vec![0.5; n];
+                let mut tau = vec![0.0; n];
+                let info = allocation_counter::measure(|| {
+                    for k in 0..100 {
+                        let r = JointReference {
+                            q_d: &qdes,
+                            qd_d: &qd,
+                            qdd_d: &qd,
+                        };
+                        std::hint::black_box(c.step(k as f64 * 1e-3, &q, &qd, &r, &mut tau));
+                    }
+                });
+                assert_eq!(info.count_total, 0, "{kind:?} {ff:?} n = {n}");
+            }
+        }
+    }
+}
+
+#[test]
+fn bad_settings_name_the_field() {
+    let model = planar();
+    let cases: Vec<(ControllerSettings, &str)> = vec![
+        (
+            ControllerSettings {
+                zeta: 0.0,
+                ..Default::default()
+            },
+            "controller.zeta",
+        ),
+        (
+            ControllerSettings {
+                zeta: f64::NAN,
+                ..Default::default()
+            },
+            "controller.zeta",
+        ),
+        (
+            ControllerSettings {
+                k_rc: -1.0,
+                ..Default::default()
+            },
+            "controller.k_rc",
+        ),
+        (
+            ControllerSettings {
+                alpha: -1.0,
+                ..Default::default()
+            },
+            "controller.alpha",
+        ),
+        (
+            ControllerSettings {
+                sigma: -0.1,
+                ..Default::default()
+            },
+            "controller.sigma",
+        ),
+        (
+            ControllerSettings {
+                theta0: f64::INFINITY,
+                ..Default::default()
+            },
+            "controller.theta0",
+        ),
+        (
+            ControllerSettings {
+                pd_kd: -2.0,
+                ..Default::default()
+            },
+            "controller.pd_kd",
+        ),
+        (
+            ControllerSettings {
+                ctc_kp: -2.0,
+                ..Default::default()
+            },
+            "controller.ctc_kp",
+        ),
+        (
+            ControllerSettings {
+                rbf: RbfSettings {
+                    nodes: 0,
+                    ..Default::default()
+                },
+                ..Default::default()
+            },
+            "controller.rbf.nodes",
+        ),
+        (
+            ControllerSettings {
+                rbf: RbfSettings {
+                    width: 0.0,
+                    ..Default::default()
+                },
+                ..Default::default()
+            },
+            "controller.rbf.width",
+        ),
+        (
+            ControllerSettings {
+                rbf: RbfSettings {
+                    center_range: -1.0,
+                    ..Default::default()
+                },
+                ..Default::default()
+            },
+            "controller.rbf.center_range",
+        ),
+        (
+            ControllerSettings {
+                rbf: RbfSettings {
+                    nodes: 2,
+                    explicit_widths: Some(vec![1.0, -1.0]),
+                    ..Default::default()
+                },
+                ..Default::default()
+            },
+            "controller.rbf.explicit_widths[1]",
+        ),
+        (
+            ControllerSettings {
+                torque_limits: Some(vec![1.0, 0.0]),
+                ..Default::default()
+            },
+            "controller.torque_limits[1]",
+        ),
+        (
+            ControllerSettings {
+                torque_limits: Some(vec![1.0]),
+                ..Default::default()
+            },
+            "controller.torque_limits",
+        ),
+    ];
+    for (s, field) in cases {
+        let err = build_controller(&s, &model, 1e-3)
+            .err()
+            .expect(field)
+            .to_string();
+        assert!(err.contains(field), "expected `{field}` in: {err}");
+    }
+    let err = build_controller(&ControllerSettings::default(), &model, 0.0)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(err.contains("sample_period"), "{err}");
+}
+
+#[test]
+fn settings_serde_defaults_and_unknown_fields() {
+    let s: ControllerSettings =
+        serde_json::from_str(r#"{"zeta": 2.0, "rbf": {"width": 5.0}, "feedforward": "gravity"}"#)
+            .unwrap();
+    assert_eq!(s.zeta, 2.0);
+    assert_eq!(s.k_rc, 50.0);
+    assert_eq!(s.rbf.width, 5.0);
+    assert_eq!(s.rbf.nodes, 20);
+    assert_eq!(s.feedforward, Feedforward::Gravity);
+    let d = ControllerSettings::default();
+    assert_eq!(
+        (d.zeta, d.k_rc, d.alpha, d.sigma, d.rbf.nodes, d.theta0),
+        (0.1, 50.0, 10.0, 0.1, 20, 0.0)
+    );
+    assert_eq!(d.feedforward, Feedforward::None);
+    let back: ControllerSettings =
+        serde_json::from_str(&serde_json::to_string(&d).unwrap()).unwrap();
+    assert_eq!(back, d);
+    let err = serde_json::from_str::<ControllerSettings>(r#"{"zeta_typo": 2.0}"#)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("zeta_typo"), "{err}");
+    let err = serde_json::from_str::<ControllerSettings>(r#"{"rbf": {"nodez": 3}}"#)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("nodez"), "{err}");
+}
+
+#[test]
+fn diagonal_fast_path_matches_direct_evaluation() {
+    let s = RbfSettings::default();
+    let fast = RbfNetwork::new(&s, 6).unwrap();
+    // Same centres given explicitly: the direct path.
+    let rows: Vec<Vec<f64>> = (0..20).map(|j| fast.center(j).to_vec()).collect();
+    let direct = RbfNetwork::new(
+        &RbfSettings {
+            explicit_centers: Some(rows),
+            ..s
+        },
+        6,
+    )
+    .unwrap();
+    let (mut a, mut b) = (vec![0.0; 20], vec![0.0; 20]);
+    for z in [
+        [0.0; 6],
+        [0.3, -0.2, 1.5, -0.7, 0.05, 2.0],
+        [5.0, 5.0, -3.0, 4.0, 2.0, 1.0],
+        [40.0, -30.0, 20.0, 0.0, 10.0, 5.0],
+    ] {
+        fast.eval(&z, &mut a);
+        direct.eval(&z, &mut b);
+        for j in 0..20 {
+            assert!(
+                (a[j] - b[j]).abs() <= 1e-11 * b[j].max(1e-300) + 1e-300,
+                "z {z:?} node {j}: {} vs {}",
+                a[j],
+                b[j]
+            );
+        }
+    }
+}
