@@ -1,0 +1,24 @@
+//! Times the whole report stage for a 10 s plan at 1 kHz.
+#![allow(missing_docs)]
+
+use criterion::{criterion_group, criterion_main, Criterion};
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+fn bench(c: &mut Criterion) {
+    let (plan, tr, arm) = common::big_inputs(10_001);
+    let compare = vec![
+        ("neuro-PID".to_string(), tr.clone()),
+        ("PD".to_string(), common::scaled(&tr, 1.7)),
+    ];
+    let mut g = c.benchmark_group("report");
+    g.sample_size(10);
+    g.bench_function("six_figures_gif_html_10k", |b| {
+        b.iter(|| common::full_report(&plan, &tr, &compare, &arm))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,638 @@
+//! Animated GIF of a planar arm following the plan (`arm.gif`).
+//!
+//! Each frame shows the desired path (dashed grey trace), the tip trace so far (light blue), the
+//! links as thick lines from the base to the tip, the joints as dots, and the human force `f_h` at
+//! the tip as a red arrow (length = `force_scale · f_h`). A 3-D arm is drawn by projecting its joint
+//! positions onto a plane first ([`project`]); the projection plane is the caller's choice (x–y by
+//! default in the CLI).
+//!
+//! Encoding: a fixed 256-colour palette (a 6×6×6 colour cube plus 40 greys), so frames need no
+//! per-frame colour quantisation; after the first frame only the rectangle that changed is stored.
+
+use crate::error::{draw_err, ReportError, Result};
+use crate::font;
+use crate::input::NonFinitePolicy;
+use plotters::prelude::*;
+use std::borrow::Cow;
+
+/// Precomputed frames of a planar arm: for each sample, the chain of joint points base → tip.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ArmFrames {
+    /// Time of each sample \[s\], length `N ≥ 1`.
+    pub t: Vec<f64>,
+    /// For each sample, the joint positions `(x, y)` \[m\] from the base to the tip (≥ 2 points).
+    pub joints: Vec<Vec<(f64, f64)>>,
+    /// The desired tip path `(x, y)` \[m\] (any length, may be empty).
+    pub desired_path: Vec<(f64, f64)>,
+    /// Human force at the tip `(f_x, f_y)` \[N\] per sample, length `N`, or empty for none.
+    pub tip_force: Vec<(f64, f64)>,
+}
+
+/// Settings of [`arm_gif`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct AnimationOptions {
+    /// Width \[px\], 100–2048. Default 480.
+    pub width: u32,
+    /// Height \[px\], 100–2048. Default 480.
+    pub height: u32,
+    /// Number of frames (samples are picked evenly, first and last included), 2–1000. Default 100.
+    pub max_frames: usize,
+    /// Title drawn above the arm.
+    pub title: String,
+    /// Arrow length per newton \[m/N\]; `None` scales the largest force to a quarter of the view.
+    pub force_scale: Option<f64>,
+    /// NaN / ±inf handling: an error, or the frame / path point is dropped. Default: error.
+    pub non_finite: NonFinitePolicy,
+}
+
+impl Default for AnimationOptions {
+    fn default() -> Self {
+        Self {
+            width: 480,
+            height: 480,
+            max_frames: 100,
+            title: "Arm following the plan".to_string(),
+            force_scale: None,
+            non_finite: NonFinitePolicy::Error,
+        }
+    }
+}
+
+impl AnimationOptions {
+    /// Checks every field's range; the error names the field.
+    pub fn validate(&self) -> Result<()> {
+        for (field, v) in [
+            ("AnimationOptions::width", self.width),
+            ("AnimationOptions::height", self.height),
+        ] {
+            if !(100..=2048).contains(&v) {
+                return Err(ReportError::InvalidSetting {
+                    field,
+                    reason: format!("must be in 100..=2048 px, got {v}"),
+                });
+            }
+        }
+        if !(2..=1000).contains(&self.max_frames) {
+            return Err(ReportError::InvalidSetting {
+                field: "AnimationOptions::max_frames",
+                reason: format!("must be in 2..=1000, got {}", self.max_frames),
+            });
+        }
+        if let Some(s) = self.force_scale {
+            if !(s.is_finite() && s >= 0.0) {
+                return Err(ReportError::InvalidSetting {
+                    field: "AnimationOptions::force_scale",
+                    reason: format!("must be finite and ≥ 0 m/N, got {s}"),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A projection plane for a 3-D arm.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Plane {
+    /// Drop z (default).
+    #[default]
+    XY,
+    /// Drop y.
+    XZ,
+    /// Drop x.
+    YZ,
+}
+
+/// Orthogonal projection of 3-D points `[x, y, z]` \[m\] onto `plane`.
+pub fn project(points: &[[f64; 3]], plane: Plane) -> Vec<(f64, f64)> {
+    points
+        .iter()
+        .map(|p| match plane {
+            Plane::XY => (p[0], p[1]),
+            Plane::XZ => (p[0], p[2]),
+            Plane::YZ => (p[1], p[2]),
+        })
+        .collect()
+}
+
+/// Forward kinematics of a planar serial arm with revolute joints: joint points base → tip,
+/// `p_0 = base`, `p_k = p_{k−1} + l_k (cos φ_k, sin φ_k)` with `φ_k = q_1 + … + q_k` \[rad\]
+/// (relative angles, measured from the x axis). `link_lengths` \[m\] and `q` must have the same
+/// length `n ≥ 1`.
+pub fn planar_chain(base: (f64, f64), link_lengths: &[f64], q: &[f64]) -> Result<Vec<(f64, f64)>> {
+    if link_lengths.is_empty() {
+        return Err(ReportError::Empty {
+            what: "planar_chain link_lengths".to_string(),
+        });
+    }
+    if q.len() != link_lengths.len() {
+        return Err(ReportError::DimensionMismatch {
+            what: "planar_chain q".to_string(),
+            expected: link_lengths.len(),
+            found: q.len(),
+        });
+    }
+    let mut pts = Vec::with_capacity(q.len() + 1);
+    let (mut x, mut y, mut phi) = (base.0, base.1, 0.0);
+    pts.push((x, y));
+    for (l, qi) in link_lengths.iter().zip(q) {
+        phi += qi;
+        x += l * phi.cos();
+        y += l * phi.sin();
+        pts.push((x, y));
+    }
+    Ok(pts)
+}
+
+impl ArmFrames {
+    /// Builds frames of a planar arm from joint-angle columns `q[j][i]` \[rad\] (joint `j`, sample
+    /// `i`) with [`planar_chain`]; `tip_force` is `(f_x, f_y)` \[N\] per sample or empty.
+    pub fn from_planar(
+        t: &[f64],
+        q: &[Vec<f64>],
+        link_lengths: &[f64],
+        base: (f64, f64),
+        desired_path: Vec<(f64, f64)>,
+        tip_force: Vec<(f64, f64)>,
+    ) -> Result<Self> {
+        if q.len() != link_lengths.len() {
+            return Err(ReportError::DimensionMismatch {
+                what: "ArmFrames::from_planar q (joints)".to_string(),
+                expected: link_lengths.len(),
+                found: q.len(),
+            });
+        }
+        for (j, c) in q.iter().enumerate() {
+            if c.len() != t.len() {
+                return Err(ReportError::DimensionMismatch {
+                    what: format!("ArmFrames::from_planar q[{j}] (samples)"),
+                    expected: t.len(),
+                    found: c.len(),
+                });
+            }
+        }
+        let mut qi = vec![0.0; q.len()];
+        let mut joints = Vec::with_capacity(t.len());
+        for i in 0..t.len() {
+            for (j, c) in q.iter().enumerate() {
+                qi[j] = c[i];
+            }
+            joints.push(planar_chain(base, link_lengths, &qi)?);
+        }
+        Ok(Self {
+            t: t.to_vec(),
+            joints,
+            desired_path,
+            tip_force,
+        })
+    }
+
+    fn validate(&self) -> Result<()> {
+        if self.t.is_empty() {
+            return Err(ReportError::Empty {
+                what: "arm frames".to_string(),
+            });
+        }
+        if self.joints.len() != self.t.len() {
+            return Err(ReportError::DimensionMismatch {
+                what: "ArmFrames::joints (frames)".to_string(),
+                expected: self.t.len(),
+                found: self.joints.len(),
+            });
+        }
+        if !self.tip_force.is_empty() && self.tip_force.len() != self.t.len() {
+            return Err(ReportError::DimensionMismatch {
+                what: "ArmFrames::tip_force (frames)".to_string(),
+                expected: self.t.len(),
+                found: self.tip_force.len(),
+            });
+        }
+        for (i, ch) in self.joints.iter().enumerate() {
+            if ch.len() < 2 {
+                return Err(ReportError::DimensionMismatch {
+                    what: format!("ArmFrames::joints[{i}] (at least base and tip)"),
+                    expected: 2,
+                    found: ch.len(),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+fn finite2(p: (f64, f64)) -> bool {
+    p.0.is_finite() && p.1.is_finite()
+}
+
+fn nonfinite(what: &str, index: usize, p: (f64, f64)) -> ReportError {
+    ReportError::NonFinite {
+        what: what.to_string(),
+        index,
+        value: if p.0.is_finite() { p.1 } else { p.0 },
+    }
+}
+
+/// The fixed GIF palette: a 6×6×6 cube (levels 0, 51, …, 255) then 40 greys.
+fn gif_palette() -> Vec<[u8; 3]> {
+    let mut p = Vec::with_capacity(256);
+    for r in 0..6u8 {
+        for g in 0..6u8 {
+            for b in 0..6u8 {
+                p.push([r * 51, g * 51, b * 51]);
+            }
+        }
+    }
+    for k in 0..40u32 {
+        let v = ((k + 1) * 255 / 41) as u8;
+        p.push([v, v, v]);
+    }
+    p
+}
+
+/// 15-bit RGB → palette index, nearest of the cube and the grey ramp.
+fn build_lut(pal: &[[u8; 3]]) -> Vec<u8> {
+    let mut lut = vec![0u8; 1 << 15];
+    for (key, slot) in lut.iter_mut().enumerate() {
+        let c = [
+            (((key >> 10) & 31) * 255 / 31) as i32,
+            (((key >> 5) & 31) * 255 / 31) as i32,
+            ((key & 31) * 255 / 31) as i32,
+        ];
+        let lv = |v: i32| ((v + 25) / 51).clamp(0, 5);
+        let cube = (lv(c[0]) * 36 + lv(c[1]) * 6 + lv(c[2])) as usize;
+        let mean = (c[0] + c[1] + c[2]) / 3;
+        let grey = 216 + ((mean * 41 / 255 - 1).clamp(0, 39)) as usize;
+        let d = |i: usize| -> i32 { (0..3).map(|k| (pal[i][k] as i32 - c[k]).pow(2)).sum() };
+        *slot = if d(grey) < d(cube) {
+            grey as u8
+        } else {
+            cube as u8
+        };
+    }
+    lut
+}
+
+/// Palette index of an RGB pixel: exact for cube colours (the drawing colours), else the LUT.
+fn palette_index(lut: &[u8], c: &[u8]) -> u8 {
+    if c[0] % 51 == 0 && c[1] % 51 == 0 && c[2] % 51 == 0 {
+        (c[0] / 51) * 36 + (c[1] / 51) * 6 + c[2] / 51
+    } else {
+        lut[((c[0] as usize >> 3) << 10) | ((c[1] as usize >> 3) << 5) | (c[2] as usize >> 3)]
+    }
+}
+
+const PATH: RGBColor = RGBColor(153, 153, 153);
+const TRACE: RGBColor = RGBColor(102, 153, 255);
+const LINK: RGBColor = RGBColor(0, 51, 153);
+const JOINT: RGBColor = RGBColor(0, 0, 0);
+const FORCE: RGBColor = RGBColor(204, 0, 0);
+const BASE: RGBColor = RGBColor(102, 102, 102);
+
+/// One frame in pixels: joint points, force-arrow end (if any), time \[s\].
+type PixelFrame = (Vec<(i32, i32)>, Option<(i32, i32)>, f64);
+
+struct Geometry {
+    frames: Vec<PixelFrame>,
+}
+
+/// Renders the animation as an animated GIF (looping).
+///
+/// Errors: empty or mis-sized frames, a non-finite value under [`NonFinitePolicy::Error`], no
+/// finite frame under [`NonFinitePolicy::Skip`], or invalid [`AnimationOptions`].
+pub fn arm_gif(arm: &ArmFrames, o: &AnimationOptions) -> Result<Vec<u8>> {
+    o.validate()?;
+    arm.validate()?;
+    font::ensure()?;
+    let policy = o.non_finite;
+    // Pick frames evenly.
+    let n = arm.t.len();
+    let count = n.min(o.max_frames);
+    let mut picked: Vec<usize> = if count <= 1 {
+        vec![0]
+    } else {
+        (0..count)
+            .map(|k| (k * (n - 1) + (count - 1) / 2) / (count - 1))
+            .collect()
+    };
+    picked.dedup();
+    let zero = (0.0, 0.0);
+    let mut kept = Vec::with_capacity(picked.len());
+    for &i in &picked {
+        let f = arm.tip_force.get(i).copied().unwrap_or(zero);
+        let bad = arm.joints[i].iter().position(|p| !finite2(*p));
+        let bad_t = !arm.t[i].is_finite();
+        if bad.is_some() || !finite2(f) || bad_t {
+            if policy == NonFinitePolicy::Error {
+                return Err(if let Some(k) = bad {
+                    nonfinite(&format!("ArmFrames::joints[{i}]"), k, arm.joints[i][k])
+                } else if bad_t {
+                    nonfinite("ArmFrames::t", i, (arm.t[i], 0.0))
+                } else {
+                    nonfinite("ArmFrames::tip_force", i, f)
+                });
+            }
+            continue;
+        }
+        kept.push(i);
+    }
+    if kept.is_empty() {
+        return Err(ReportError::NoFiniteData {
+            what: "arm animation".to_string(),
+        });
+    }
+    let mut path = Vec::with_capacity(arm.desired_path.len());
+    for (i, &p) in arm.desired_path.iter().enumerate() {
+        if finite2(p) {
+            path.push(p);
+        } else if policy == NonFinitePolicy::Error {
+            return Err(nonfinite("ArmFrames::desired_path", i, p));
+        }
+    }
+    let path = crate::figure::decimate_path(&path, 1500);
+    // Bounds of arm and path.
+    let mut bx = [f64::MAX, f64::MIN, f64::MAX, f64::MIN];
+    let grow = |b: &mut [f64; 4], p: (f64, f64)| {
+        b[0] = b[0].min(p.0);
+        b[1] = b[1].max(p.0);
+        b[2] = b[2].min(p.1);
+        b[3] = b[3].max(p.1);
+    };
+    for &i in &kept {
+        arm.joints[i].iter().for_each(|&p| grow(&mut bx, p));
+    }
+    path.iter().for_each(|&p| grow(&mut bx, p));
+    let extent = (bx[1] - bx[0]).max(bx[3] - bx[2]).max(1e-6);
+    let fmax = kept
+        .iter()
+        .filter_map(|&i| arm.tip_force.get(i))
+        .map(|f| f.0.hypot(f.1))
+        .fold(0.0, f64::max);
+    let scale = o.force_scale.unwrap_or(if fmax > 0.0 {
+        0.25 * extent / fmax
+    } else {
+        0.0
+    });
+    let tips: Vec<Option<(f64, f64)>> = kept
+        .iter()
+        .map(|&i| {
+            arm.tip_force.get(i).map(|f| {
+                let tip = *arm.joints[i].last().unwrap_or(&zero);
+                (tip.0 + scale * f.0, tip.1 + scale * f.1)
+            })
+        })
+        .collect();
+    tips.iter().flatten().for_each(|&p| grow(&mut bx, p));
+    let pad = 0.08 * extent;
+    let (mut xr, mut yr) = ((bx[0] - pad, bx[1] + pad), (bx[2] - pad, bx[3] + pad));
+    // Equal scale on both axes.
+    let (w, h) = (o.width, o.height);
+    let (margin, xla, yla, cap) = (10u32, 40u32, 60u32, 30u32);
+    let pw = w.saturating_sub(yla + 2 * margin).max(10) as f64;
+    let ph = h.saturating_sub(xla + 2 * margin + cap).max(10) as f64;
+    let upp = ((xr.1 - xr.0) / pw).max((yr.1 - yr.0) / ph);
+    let (cx, cy) = (0.5 * (xr.0 + xr.1), 0.5 * (yr.0 + yr.1));
+    xr = (cx - 0.5 * upp * pw, cx + 0.5 * upp * pw);
+    yr = (cy - 0.5 * upp * ph, cy + 0.5 * upp * ph);
+    if ![xr.0, xr.1, yr.0, yr.1, xr.1 - xr.0, yr.1 - yr.0, scale]
+        .iter()
+        .all(|v| v.is_finite())
+    {
+        return Err(ReportError::RangeOverflow {
+            what: "arm animation".to_string(),
+        });
+    }
+
+    // Background: axes, desired path, legend.
+    let mut bg = vec![255u8; (w * h * 3) as usize];
+    let geom = {
+        let root = BitMapBackend::with_buffer(&mut bg, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        let mut chart = ChartBuilder::on(&root)
+            .margin(margin)
+            .x_label_area_size(xla)
+            .y_label_area_size(yla)
+            .caption(&o.title, ("sans-serif", 17).into_font().color(&BLACK))
+            .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
+            .map_err(draw_err)?;
+        chart
+            .configure_mesh()
+            .x_desc("x [m]")
+            .y_desc("y [m]")
+            .x_labels(6)
+            .y_labels(6)
+            .label_style(("sans-serif", 12).into_font().color(&BLACK))
+            .axis_desc_style(("sans-serif", 13).into_font().color(&BLACK))
+            .bold_line_style(RGBColor(230, 230, 230))
+            .light_line_style(WHITE)
+            .draw()
+            .map_err(draw_err)?;
+        if path.len() >= 2 {
+            chart
+                .draw_series(DashedLineSeries::new(
+                    path.iter().copied(),
+                    6,
+                    4,
+                    PATH.stroke_width(2),
+                ))
+                .map_err(draw_err)?
+                .label("desired path")
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], PATH.stroke_width(2)));
+        }
+        chart
+            .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
+            .map_err(draw_err)?
+            .label("arm links / joints")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], LINK.stroke_width(4)));
+        if !arm.tip_force.is_empty() {
+            chart
+                .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
+                .map_err(draw_err)?
+                .label("human force f_h")
+                .legend(|(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 16, y)], FORCE.stroke_width(3))
+                });
+        }
+        chart
+            .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
+            .map_err(draw_err)?
+            .label("tip trace")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], TRACE.stroke_width(2)));
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerRight)
+            .background_style(WHITE.mix(0.9))
+            .border_style(RGBColor(153, 153, 153))
+            .label_font(("sans-serif", 12).into_font().color(&BLACK))
+            .draw()
+            .map_err(draw_err)?;
+        let px = |p: (f64, f64)| chart.backend_coord(&p);
+        let frames = kept
+            .iter()
+            .zip(&tips)
+            .map(|(&i, tip)| {
+                let pts: Vec<(i32, i32)> = arm.joints[i].iter().map(|&p| px(p)).collect();
+                (pts, tip.map(px), arm.t[i])
+            })
+            .collect();
+        root.present().map_err(draw_err)?;
+        Geometry { frames }
+    };
+
+    // Frames.
+    let pal = gif_palette();
+    let lut = build_lut(&pal);
+    let flat: Vec<u8> = pal.iter().flatten().copied().collect();
+    let mut out = Vec::new();
+    {
+        let mut enc = gif::Encoder::new(&mut out, w as u16, h as u16, &flat)
+            .map_err(|e| ReportError::Encode(e.to_string()))?;
+        enc.set_repeat(gif::Repeat::Infinite)
+            .map_err(|e| ReportError::Encode(e.to_string()))?;
+        let nf = geom.frames.len();
+        let dt = if nf > 1 {
+            (geom.frames[nf - 1].2 - geom.frames[0].2) / (nf - 1) as f64
+        } else {
+            0.0
+        };
+        let delay = (dt * 100.0).round().clamp(4.0, 50.0) as u16;
+        let mut buf = bg.clone();
+        let mut prev: Option<Vec<u8>> = None;
+        let mut trace: Vec<(i32, i32)> = Vec::new();
+        for (k, (pts, force_end, t)) in geom.frames.iter().enumerate() {
+            buf.copy_from_slice(&bg);
+            let tip = *pts.last().unwrap_or(&(0, 0));
+            trace.push(tip);
+            {
+                let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+                if trace.len() >= 2 {
+                    root.draw(&PathElement::new(trace.clone(), TRACE.stroke_width(2)))
+                        .map_err(draw_err)?;
+                }
+                let b = pts[0];
+                root.draw(&Rectangle::new(
+                    [(b.0 - 9, b.1 - 4), (b.0 + 9, b.1 + 8)],
+                    BASE.filled(),
+                ))
+                .map_err(draw_err)?;
+                root.draw(&PathElement::new(pts.clone(), LINK.stroke_width(5)))
+                    .map_err(draw_err)?;
+                for &p in pts.iter() {
+                    root.draw(&Circle::new(p, 5, JOINT.filled()))
+                        .map_err(draw_err)?;
+                }
+                if let Some(e) = *force_end {
+                    draw_arrow(&root, tip, e)?;
+                }
+                root.draw(&Text::new(
+                    format!("t = {t:.2} s"),
+                    (
+                        yla as i32 + margin as i32 + 6,
+                        cap as i32 + margin as i32 + 4,
+                    ),
+                    ("sans-serif", 14).into_font().color(&BLACK),
+                ))
+                .map_err(draw_err)?;
+                root.present().map_err(draw_err)?;
+            }
+            let idx: Vec<u8> = buf
+                .chunks_exact(3)
+                .map(|c| palette_index(&lut, c))
+                .collect();
+            let frame = match &prev {
+                None => gif::Frame {
+                    width: w as u16,
+                    height: h as u16,
+                    buffer: Cow::Borrowed(&idx),
+                    delay,
+                    ..gif::Frame::default()
+                },
+                Some(p) => changed_rect(p, &idx, w as usize, h as usize, delay),
+            };
+            let frame = if k + 1 == nf {
+                gif::Frame {
+                    delay: 150,
+                    ..frame
+                }
+            } else {
+                frame
+            };
+            enc.write_frame(&frame)
+                .map_err(|e| ReportError::Encode(e.to_string()))?;
+            prev = Some(idx);
+        }
+    }
+    Ok(out)
+}
+
+/// The smallest rectangle of `cur` that differs from `prev` (at least 1×1), as a frame that keeps
+/// the previous picture elsewhere.
+fn changed_rect(prev: &[u8], cur: &[u8], w: usize, h: usize, delay: u16) -> gif::Frame<'static> {
+    let (mut x0, mut x1, mut y0, mut y1) = (w, 0, h, 0);
+    for y in 0..h {
+        let (a, b) = (&prev[y * w..(y + 1) * w], &cur[y * w..(y + 1) * w]);
+        if a == b {
+            continue;
+        }
+        let first = a.iter().zip(b).position(|(p, q)| p != q).unwrap_or(0);
+        let last = w
+            - 1
+            - a.iter()
+                .rev()
+                .zip(b.iter().rev())
+                .position(|(p, q)| p != q)
+                .unwrap_or(0);
+        x0 = x0.min(first);
+        x1 = x1.max(last);
+        y0 = y0.min(y);
+        y1 = y1.max(y);
+    }
+    if x0 > x1 || y0 > y1 {
+        (x0, x1, y0, y1) = (0, 0, 0, 0);
+    }
+    let (rw, rh) = (x1 - x0 + 1, y1 - y0 + 1);
+    let mut buffer = Vec::with_capacity(rw * rh);
+    for y in y0..=y1 {
+        buffer.extend_from_slice(&cur[y * w + x0..y * w + x1 + 1]);
+    }
+    gif::Frame {
+        left: x0 as u16,
+        top: y0 as u16,
+        width: rw as u16,
+        height: rh as u16,
+        buffer: Cow::Owned(buffer),
+        delay,
+        dispose: gif::DisposalMethod::Keep,
+        ..gif::Frame::default()
+    }
+}
+
+fn draw_arrow<DB: DrawingBackend>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    from: (i32, i32),
+    to: (i32, i32),
+) -> Result<()> {
+    let (dx, dy) = ((to.0 - from.0) as f64, (to.1 - from.1) as f64);
+    let len = dx.hypot(dy);
+    if len < 2.0 {
+        return Ok(());
+    }
+    let (ux, uy) = (dx / len, dy / len);
+    let head = 12.0_f64.min(0.6 * len);
+    let base = (to.0 as f64 - head * ux, to.1 as f64 - head * uy);
+    root.draw(&PathElement::new(
+        vec![from, (base.0.round() as i32, base.1.round() as i32)],
+        FORCE.stroke_width(3),
+    ))
+    .map_err(draw_err)?;
+    let side = 0.5 * head;
+    let l = (
+        (base.0 - side * uy).round() as i32,
+        (base.1 + side * ux).round() as i32,
+    );
+    let r = (
+        (base.0 + side * uy).round() as i32,
+        (base.1 - side * ux).round() as i32,
+    );
+    root.draw(&Polygon::new(vec![to, l, r], FORCE.filled()))
+        .map_err(draw_err)?;
+    Ok(())
+}

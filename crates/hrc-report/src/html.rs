@@ -1,0 +1,203 @@
+//! The self-contained `report.html`: no scripts, no external fonts, images or links.
+
+use crate::error::{ReportError, Result};
+use crate::figure::Figure;
+use base64::Engine as _;
+
+/// Everything the HTML report shows.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ReportInput {
+    /// Scenario name, used as the page title.
+    pub scenario_name: String,
+    /// The scenario file's text (shown verbatim, escaped).
+    pub scenario_toml: String,
+    /// Metrics as `(name, value)` rows, in display order (see [`metrics_from_json`]).
+    pub metrics: Vec<(String, String)>,
+    /// The run's outcome, e.g. `"converged"` or `"diverged"`.
+    pub status: String,
+    /// Warnings to list (may be empty).
+    pub warnings: Vec<String>,
+    /// Rendered figures, in display order (inlined as SVG).
+    pub figures: Vec<Figure>,
+    /// The `arm.gif` bytes, inlined as a `data:image/gif;base64` URI (optional).
+    pub animation_gif: Option<Vec<u8>>,
+}
+
+/// Escapes `&`, `<`, `>`, `"` and `'` for HTML text and attribute values.
+pub fn escape_html(s: &str) -> String {
+    let mut o = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => o.push_str("&amp;"),
+            '<' => o.push_str("&lt;"),
+            '>' => o.push_str("&gt;"),
+            '"' => o.push_str("&quot;"),
+            '\'' => o.push_str("&#39;"),
+            _ => o.push(c),
+        }
+    }
+    o
+}
+
+/// Flattens a JSON value into `(dotted.key, value)` rows: objects recurse with `a.b` keys, arrays
+/// with `a[0]` keys, strings are shown without quotes, numbers with Rust's shortest round-trip
+/// formatting. A scalar at the top level becomes one row named `value`.
+pub fn metrics_from_json(v: &serde_json::Value) -> Vec<(String, String)> {
+    fn walk(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, String)>) {
+        use serde_json::Value;
+        match v {
+            Value::Object(m) => {
+                for (k, x) in m {
+                    let key = if prefix.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{prefix}.{k}")
+                    };
+                    walk(&key, x, out);
+                }
+            }
+            Value::Array(a) => {
+                for (i, x) in a.iter().enumerate() {
+                    walk(&format!("{prefix}[{i}]"), x, out);
+                }
+            }
+            Value::String(s) => out.push((name(prefix), s.clone())),
+            other => out.push((name(prefix), other.to_string())),
+        }
+    }
+    fn name(p: &str) -> String {
+        if p.is_empty() {
+            "value".to_string()
+        } else {
+            p.to_string()
+        }
+    }
+    let mut out = Vec::new();
+    walk("", v, &mut out);
+    out
+}
+
+/// Makes a standalone SVG document suitable for inlining in HTML5: drops any XML prolog and the
+/// `xmlns` attributes (HTML5 puts `<svg>` in the SVG namespace by itself), so the page holds no URL.
+pub fn inline_svg(svg: &str) -> String {
+    let body = match svg.find("<svg") {
+        Some(i) => &svg[i..],
+        None => svg,
+    };
+    body.replace(" xmlns=\"http://www.w3.org/2000/svg\"", "")
+        .replace(" xmlns:xlink=\"http://www.w3.org/1999/xlink\"", "")
+}
+
+/// A `data:` URI with base64 payload.
+pub fn data_uri(mime: &str, bytes: &[u8]) -> String {
+    format!(
+        "data:{mime};base64,{}",
+        base64::engine::general_purpose::STANDARD.encode(bytes)
+    )
+}
+
+const CSS: &str = "body{font-family:'DejaVu Sans',Verdana,Arial,sans-serif;margin:2em auto;max-width:1000px;color:#222;padding:0 1em}\
+h1{font-size:1.6em}h2{font-size:1.25em;border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:1.6em}\
+table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:.25em .6em;text-align:left}\
+th{background:#f3f3f3}td.v{font-family:monospace}pre{background:#f6f6f6;padding:1em;overflow:auto;font-size:.85em}\
+figure{margin:1em 0}figcaption{font-size:.9em;color:#555}figure svg{max-width:100%;height:auto}\
+.status{display:inline-block;padding:.15em .6em;border-radius:.3em;background:#e8f4e8;border:1px solid #9c9}\
+.warn{background:#fff4e0;border:1px solid #e0b060;padding:.5em 1em}nav a{margin-right:1em}";
+
+/// Builds the report page as one self-contained HTML string: status, warnings, metrics table,
+/// every figure (inline SVG), the animation (GIF data URI) and the scenario text.
+///
+/// Errors: a figure with an empty SVG ([`ReportError::Empty`]).
+pub fn report_html(input: &ReportInput) -> Result<String> {
+    let e = escape_html;
+    let mut h = String::with_capacity(
+        64 * 1024
+            + input.figures.iter().map(|f| f.svg.len()).sum::<usize>()
+            + input
+                .animation_gif
+                .as_ref()
+                .map_or(0, |g| g.len() * 4 / 3 + 64),
+    );
+    let title = if input.scenario_name.is_empty() {
+        "hrc report".to_string()
+    } else {
+        format!("hrc report: {}", input.scenario_name)
+    };
+    h.push_str("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n");
+    h.push_str("<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n");
+    h.push_str(&format!(
+        "<title>{}</title>\n<style>{CSS}</style>\n</head>\n<body>\n",
+        e(&title)
+    ));
+    h.push_str(&format!("<h1>{}</h1>\n", e(&title)));
+    h.push_str("<nav><a href=\"#status\">Status</a><a href=\"#metrics\">Metrics</a><a href=\"#figures\">Figures</a>");
+    if input.animation_gif.is_some() {
+        h.push_str("<a href=\"#animation\">Animation</a>");
+    }
+    h.push_str("<a href=\"#scenario\">Scenario</a></nav>\n");
+    h.push_str(&format!(
+        "<h2 id=\"status\">Status</h2>\n<p><span class=\"status\">{}</span></p>\n",
+        e(if input.status.is_empty() {
+            "unknown"
+        } else {
+            &input.status
+        })
+    ));
+    if input.warnings.is_empty() {
+        h.push_str("<p>No warnings.</p>\n");
+    } else {
+        h.push_str("<div class=\"warn\"><strong>Warnings</strong><ul>\n");
+        for w in &input.warnings {
+            h.push_str(&format!("<li>{}</li>\n", e(w)));
+        }
+        h.push_str("</ul></div>\n");
+    }
+    h.push_str("<h2 id=\"metrics\">Metrics</h2>\n");
+    if input.metrics.is_empty() {
+        h.push_str("<p>No metrics.</p>\n");
+    } else {
+        h.push_str("<table>\n<tr><th>metric</th><th>value</th></tr>\n");
+        for (k, v) in &input.metrics {
+            h.push_str(&format!(
+                "<tr><td>{}</td><td class=\"v\">{}</td></tr>\n",
+                e(k),
+                e(v)
+            ));
+        }
+        h.push_str("</table>\n");
+    }
+    h.push_str("<h2 id=\"figures\">Figures</h2>\n");
+    if input.figures.is_empty() {
+        h.push_str("<p>No figures.</p>\n");
+    }
+    for f in &input.figures {
+        if f.svg.trim().is_empty() {
+            return Err(ReportError::Empty {
+                what: format!("SVG of figure {}", f.name),
+            });
+        }
+        h.push_str(&format!("<figure id=\"{}\">\n", e(&f.name)));
+        h.push_str(&inline_svg(&f.svg));
+        h.push_str(&format!(
+            "\n<figcaption><strong>{}</strong> ({}.svg / {}.png): {}</figcaption>\n</figure>\n",
+            e(&f.title),
+            e(&f.name),
+            e(&f.name),
+            e(&f.caption)
+        ));
+    }
+    if let Some(gif) = &input.animation_gif {
+        h.push_str("<h2 id=\"animation\">Animation</h2>\n<figure>\n");
+        h.push_str(&format!(
+            "<img alt=\"arm following the plan\" src=\"{}\">\n",
+            data_uri("image/gif", gif)
+        ));
+        h.push_str("<figcaption>arm.gif: the arm following the plan; red arrow: human force f_h at the tip; dashed: desired path.</figcaption>\n</figure>\n");
+    }
+    h.push_str(&format!(
+        "<h2 id=\"scenario\">Scenario</h2>\n<pre>{}</pre>\n",
+        e(&input.scenario_toml)
+    ));
+    h.push_str("</body>\n</html>\n");
+    Ok(h)
+}

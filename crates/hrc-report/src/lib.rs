@@ -1,0 +1,66 @@
+#![doc = include_str!("../README.md")]
+
+pub mod anim;
+pub mod error;
+pub mod figure;
+pub mod figures;
+mod font;
+pub mod html;
+pub mod input;
+pub mod write;
+
+pub use anim::{arm_gif, planar_chain, project, AnimationOptions, ArmFrames, Plane};
+pub use error::{ReportError, Result};
+pub use figure::{
+    decimate_min_max, decimate_path, palette, render, render_all, Figure, FigureSpec, LineStyle,
+    Marker, MarkerShape, Panel, PanelLayout, Rgb, Series, PALETTE,
+};
+pub use figures::{
+    compare_tracking, fig1_xy, fig2_positions, fig3_force, fig6_ec, fig_joint, joint_figure_name,
+    standard_figures, FigureOptions,
+};
+pub use font::DEJAVU_SANS;
+pub use html::{data_uri, escape_html, inline_svg, metrics_from_json, report_html, ReportInput};
+pub use input::{NonFinitePolicy, PlanSeries, TrackingSeries};
+pub use write::{figure_files, report_files, write_report_files, ReportFile};
+
+/// The data a full report is drawn from; every part is optional.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ReportSources<'a> {
+    /// The plan (figures 1–3).
+    pub plan: Option<&'a PlanSeries>,
+    /// The main tracking run (joint figures and `fig6_ec`).
+    pub tracking: Option<&'a TrackingSeries>,
+    /// Labelled runs for `compare_tracking` (skipped when empty).
+    pub compare: &'a [(String, TrackingSeries)],
+    /// Arm frames for `arm.gif` (skipped when `None`).
+    pub arm: Option<&'a ArmFrames>,
+}
+
+/// The whole report stage in one call: renders [`standard_figures`] and the animation (the GIF on
+/// one thread while the figures render on the other), fills `meta.figures` and
+/// `meta.animation_gif` (appending to any figures already there), and returns the files of
+/// [`report_files`] ready for [`write_report_files`], together with the completed input.
+pub fn build_report(
+    src: &ReportSources<'_>,
+    mut meta: ReportInput,
+    fig: &FigureOptions,
+    anim: &AnimationOptions,
+) -> Result<(ReportInput, Vec<ReportFile>)> {
+    let specs = standard_figures(src.plan, src.tracking, src.compare, fig)?;
+    let (figs, gif) = std::thread::scope(|s| {
+        let h = src.arm.map(|a| s.spawn(move || arm_gif(a, anim)));
+        let figs = specs.iter().map(render).collect::<Result<Vec<_>>>();
+        let gif = h.map(|h| {
+            h.join()
+                .unwrap_or_else(|_| Err(ReportError::Draw("animation thread panicked".into())))
+        });
+        (figs, gif)
+    });
+    meta.figures.extend(figs?);
+    if let Some(g) = gif {
+        meta.animation_gif = Some(g?);
+    }
+    let files = report_files(&meta)?;
+    Ok((meta, files))
+}
