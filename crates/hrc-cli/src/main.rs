@@ -12,6 +12,7 @@ use hrc_scenario::{Scenario, PAPER_TOML};
 use serde_json::json;
 
 mod output;
+mod pipeline;
 use output::Staged;
 
 /// Task-specific physical human–robot collaboration: optimal interaction plans (iDRE) and their
@@ -19,8 +20,51 @@ use output::Staged;
 #[derive(Parser)]
 #[command(name = "hrc", version, about, long_about = None, after_help = "Exit codes: 0 success, 1 runtime failure, 2 bad input.\nExample: hrc plan --out out/paper")]
 struct Cli {
+    /// No progress bar and no informational output.
+    #[arg(long, short, global = true)]
+    quiet: bool,
+    /// More output on stderr (solver statistics, timings); repeat for more.
+    #[arg(long, short, global = true, action = clap::ArgAction::Count)]
+    verbose: u8,
     #[command(subcommand)]
     command: Command,
+}
+
+/// Output options shared by every subcommand.
+#[derive(Clone, Copy)]
+struct Ui {
+    quiet: bool,
+    verbose: u8,
+}
+
+impl Ui {
+    /// A progress bar on stderr, hidden when stderr is not a terminal or with `--quiet`.
+    fn progress(&self, len: u64, what: &str) -> indicatif::ProgressBar {
+        use std::io::IsTerminal;
+        if self.quiet || !std::io::stderr().is_terminal() {
+            return indicatif::ProgressBar::hidden();
+        }
+        let bar = indicatif::ProgressBar::new(len);
+        if let Ok(style) = indicatif::ProgressStyle::with_template(
+            "{msg:>12} [{bar:30}] {pos}/{len} {elapsed_precise}",
+        ) {
+            bar.set_style(style.progress_chars("=> "));
+        }
+        bar.set_message(what.to_string());
+        bar
+    }
+    /// Informational line on stdout (suppressed by `--quiet`).
+    fn info(&self, msg: impl std::fmt::Display) {
+        if !self.quiet {
+            println!("{msg}");
+        }
+    }
+    /// Log line on stderr with `-v`.
+    fn log(&self, level: u8, msg: impl std::fmt::Display) {
+        if self.verbose >= level && !self.quiet {
+            eprintln!("{msg}");
+        }
+    }
 }
 
 #[derive(Subcommand)]
@@ -38,6 +82,40 @@ enum Command {
         /// Sample period of plan.csv, s.
         #[arg(long, default_value_t = 0.001, allow_negative_numbers = true)]
         dt: f64,
+    },
+    /// Algorithm 1 end to end: plan, reference, closed-loop tracking, figures and report.
+    #[command(
+        after_help = "Example:\n  hrc run                                  # the paper scenario, into out/paper/\n  hrc run scenarios/paper_recommended.toml --controller pid\n\nWrites plan.csv, tracking.csv, summary.json, fig1_xy … fig6_ec (.png, .svg), arm.gif, report.html."
+    )]
+    Run {
+        /// Scenario file (TOML). Without it, the built-in paper scenario.
+        scenario: Option<PathBuf>,
+        /// Output folder (default: out/<scenario name>/).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Controller, overriding the scenario's `[controller] kind`.
+        #[arg(long, value_enum)]
+        controller: Option<ControllerArg>,
+        /// Sample period of plan.csv, s.
+        #[arg(long, default_value_t = 0.001, allow_negative_numbers = true)]
+        dt: f64,
+        /// Skip the figures, the animation and report.html.
+        #[arg(long)]
+        no_report: bool,
+    },
+    /// Run the four controllers on the same plan and print their tracking metrics.
+    #[command(
+        after_help = "Example:\n  hrc compare\n  hrc compare scenarios/paper_recommended.toml --format json\n\nWrites compare.csv and compare_tracking.png/.svg."
+    )]
+    Compare {
+        /// Scenario file (TOML). Without it, the built-in paper scenario.
+        scenario: Option<PathBuf>,
+        /// Output folder (default: out/<scenario name>/).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Output format of the table.
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
     },
     /// Write the paper scenario as a commented TOML file to start from.
     #[command(after_help = "Example:\n  hrc init my.toml && hrc check my.toml")]
@@ -83,6 +161,30 @@ enum Command {
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum ControllerArg {
+    /// The paper's neuro-adaptive PID.
+    NeuroPid,
+    /// Fixed-gain PID with the same e_c structure.
+    Pid,
+    /// PD with gravity compensation.
+    PdGravity,
+    /// Computed-torque control.
+    ComputedTorque,
+}
+
+impl ControllerArg {
+    fn kind(self) -> hrc_control::ControllerKind {
+        use hrc_control::ControllerKind as K;
+        match self {
+            ControllerArg::NeuroPid => K::NeuroPid,
+            ControllerArg::Pid => K::FixedPid,
+            ControllerArg::PdGravity => K::PdGravity,
+            ControllerArg::ComputedTorque => K::ComputedTorque,
+        }
+    }
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 enum Format {
     Text,
     Json,
@@ -108,9 +210,25 @@ impl Failure {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    let ui = Ui {
+        quiet: cli.quiet,
+        verbose: cli.verbose,
+    };
     let result = match cli.command {
-        Command::Plan { scenario, out, dt } => cmd_plan(scenario.as_deref(), out, dt),
-        Command::Init { file, force } => cmd_init(file, force),
+        Command::Plan { scenario, out, dt } => cmd_plan(ui, scenario.as_deref(), out, dt),
+        Command::Run {
+            scenario,
+            out,
+            controller,
+            dt,
+            no_report,
+        } => cmd_run(ui, scenario.as_deref(), out, controller, dt, no_report),
+        Command::Compare {
+            scenario,
+            out,
+            format,
+        } => cmd_compare(ui, scenario.as_deref(), out, format),
+        Command::Init { file, force } => cmd_init(ui, file, force),
         Command::Check { scenario, format } => cmd_check(&scenario, format),
         Command::Dynamics { robot, q, qd, qdd } => cmd_dynamics(&robot, q, qd, qdd),
     };
@@ -183,7 +301,7 @@ fn plan_csv(plan: &AnyPlan, times: &[f64], rows: &[f64]) -> String {
     s
 }
 
-fn cmd_plan(scenario: Option<&Path>, out: Option<PathBuf>, dt: f64) -> Result<(), Failure> {
+fn cmd_plan(ui: Ui, scenario: Option<&Path>, out: Option<PathBuf>, dt: f64) -> Result<(), Failure> {
     let sc = load(scenario)?;
     let started = Instant::now();
     let (t0, tf) = (sc.boundary.t0, sc.boundary.tf);
@@ -248,7 +366,8 @@ fn cmd_plan(scenario: Option<&Path>, out: Option<PathBuf>, dt: f64) -> Result<()
             dir.join("summary.json").display()
         )));
     }
-    println!(
+    ui.log(1, format!("planner statistics: {st:?}"));
+    ui.info(format!(
         "planned {} ({} samples, tf = {tf} s): cost {:.6}, endpoint errors {:.1e} / {:.1e}, {:.2} ms -> {}",
         sc.name,
         times.len(),
@@ -257,11 +376,321 @@ fn cmd_plan(scenario: Option<&Path>, out: Option<PathBuf>, dt: f64) -> Result<()
         st.endpoint_error_goal,
         elapsed * 1e3,
         dir.display()
-    );
+    ));
     Ok(())
 }
 
-fn cmd_init(file: Option<PathBuf>, force: bool) -> Result<(), Failure> {
+/// The plan part of `summary.json`.
+fn plan_summary(plan: &AnyPlan, elapsed: f64) -> serde_json::Value {
+    let st = plan.stats();
+    json!({
+        "status": serde_json::to_value(plan.status()).unwrap_or_default(),
+        "cost": num(plan.cost()),
+        "endpoint_error_start": num(st.endpoint_error_start),
+        "endpoint_error_goal": num(st.endpoint_error_goal),
+        "solve_time_s": elapsed,
+        "backward_steps": st.backward_steps,
+        "forward_steps": st.forward_steps,
+        "costate_steps": st.costate_steps,
+        "max_condition": num(st.max_condition),
+    })
+}
+
+fn nums(v: &[f64]) -> serde_json::Value {
+    serde_json::Value::Array(v.iter().map(|x| num(*x)).collect())
+}
+
+/// The tracking part of `summary.json`.
+fn tracking_summary(r: &hrc_sim::SimResult) -> serde_json::Value {
+    let m = &r.metrics;
+    json!({
+        "controller": m.controller,
+        "status": r.status.to_string(),
+        "rms_error": nums(&m.rms_error),
+        "max_error": nums(&m.max_error),
+        "final_error": nums(&m.final_error),
+        "rms_error_second_half": nums(&m.rms_error_second_half),
+        "max_error_second_half": nums(&m.max_error_second_half),
+        "peak_torque": nums(&m.peak_torque),
+        "effort": num(m.effort),
+        "saturated_samples": m.saturated_samples,
+        "max_k_r": num(m.max_k_r),
+        "max_theta_norm": num(m.max_theta_norm),
+        "ec_norm_tail": num(m.ec_norm_tail),
+        "sim_time_s": m.sim_time_s,
+    })
+}
+
+fn sim_failure(e: hrc_sim::SimError) -> Failure {
+    if pipeline::is_input_error(&e) {
+        Failure::input(e)
+    } else {
+        Failure::runtime(e)
+    }
+}
+
+fn cmd_run(
+    ui: Ui,
+    scenario: Option<&Path>,
+    out: Option<PathBuf>,
+    controller: Option<ControllerArg>,
+    dt: f64,
+    no_report: bool,
+) -> Result<(), Failure> {
+    let started = Instant::now();
+    let sc = load(scenario)?;
+    let mut stages = pipeline::stages(&sc).map_err(Failure::Input)?;
+    if let Some(c) = controller {
+        stages.controller.kind = c.kind();
+    }
+    let times = time_grid(sc.boundary.t0, sc.boundary.tf, dt).map_err(Failure::input)?;
+    let bar = ui.progress(3, "planning");
+    let plan = plan_interaction(&sc.model, &sc.boundary, &sc.planner).map_err(Failure::input)?;
+    let rows = plan.sample(&times);
+    let plan_time = started.elapsed().as_secs_f64();
+    let dir = out.unwrap_or_else(|| PathBuf::from("out").join(sc.slug()));
+    let io = |e: std::io::Error| Failure::runtime(format!("{}: {e}", dir.display()));
+    if !plan.status().is_ok() || !rows.iter().all(|v| v.is_finite()) {
+        bar.finish_and_clear();
+        let mut staged = Staged::new(&dir).map_err(io)?;
+        let summary = json!({"scenario": sc.name, "status": "plan-failed", "plan": plan_summary(&plan, plan_time)});
+        staged
+            .write(
+                "summary.json",
+                serde_json::to_string_pretty(&summary)
+                    .unwrap_or_default()
+                    .as_bytes(),
+            )
+            .map_err(io)?;
+        staged.commit().map_err(io)?;
+        return Err(Failure::Runtime(format!(
+            "planning failed (status {:?}); summary in {}",
+            plan.status(),
+            dir.display()
+        )));
+    }
+    bar.inc(1);
+    bar.set_message("simulating");
+    let (model, result) =
+        hrc_sim::run_algorithm1(&plan, &stages.robot, &stages.controller, &stages.sim)
+            .map_err(sim_failure)?;
+    ui.log(1, format!("reference: {:?}", result.reference));
+    bar.inc(1);
+    let ok = result.status.is_ok();
+    let mut summary = json!({
+        "scenario": sc.name,
+        "status": if ok { "ok".to_string() } else { result.status.to_string() },
+        "plan": plan_summary(&plan, plan_time),
+        "tracking": tracking_summary(&result),
+        "start_mismatch_m": num(result.start_mismatch),
+    });
+    let mut staged = Staged::new(&dir).map_err(io)?;
+    staged
+        .write("plan.csv", plan_csv(&plan, &times, &rows).as_bytes())
+        .map_err(io)?;
+    let mut warnings = Vec::new();
+    if result.start_mismatch > 1e-6 {
+        warnings.push(format!(
+            "the robot starts {:.3} m from the plan's start (sim.q0 is not IK of task.x0; the paper states both)",
+            result.start_mismatch
+        ));
+    }
+    if result.metrics.saturated_samples > 0 {
+        warnings.push(format!(
+            "torque saturated in {} samples",
+            result.metrics.saturated_samples
+        ));
+    }
+    if ok {
+        let csv = hrc_sim::tracking_csv(&result).map_err(sim_failure)?;
+        staged.write("tracking.csv", csv.as_bytes()).map_err(io)?;
+        if !no_report {
+            bar.set_message("report");
+            let ps = pipeline::plan_series(&plan, &times, &rows);
+            let ts = pipeline::tracking_series(&result);
+            let arm = match pipeline::arm_frames(&plan, &model, &result) {
+                Some(Ok(a)) => Some(a),
+                Some(Err(e)) => {
+                    warnings.push(format!("no animation: {e}"));
+                    None
+                }
+                None => {
+                    warnings.push("no animation: only the planar arm is animated".into());
+                    None
+                }
+            };
+            let meta = hrc_report::ReportInput {
+                scenario_name: sc.name.clone(),
+                scenario_toml: sc.source.clone(),
+                metrics: hrc_report::metrics_from_json(&summary),
+                status: "ok".into(),
+                warnings: warnings.clone(),
+                figures: Vec::new(),
+                animation_gif: None,
+            };
+            let (_, files) = hrc_report::build_report(
+                &hrc_report::ReportSources {
+                    plan: Some(&ps),
+                    tracking: Some(&ts),
+                    compare: &[],
+                    arm: arm.as_ref(),
+                },
+                meta,
+                &hrc_report::FigureOptions::default(),
+                &hrc_report::AnimationOptions {
+                    title: format!("{}: arm following the plan", sc.name),
+                    ..Default::default()
+                },
+            )
+            .map_err(Failure::runtime)?;
+            for (name, bytes) in &files {
+                staged.write(name, bytes).map_err(io)?;
+            }
+        }
+    }
+    summary["warnings"] = json!(warnings);
+    summary["total_time_s"] = json!(started.elapsed().as_secs_f64());
+    staged
+        .write(
+            "summary.json",
+            serde_json::to_string_pretty(&summary)
+                .unwrap_or_default()
+                .as_bytes(),
+        )
+        .map_err(io)?;
+    staged.commit().map_err(io)?;
+    bar.finish_and_clear();
+    if !ok {
+        return Err(Failure::Runtime(format!(
+            "the closed loop diverged: {}; summary in {}",
+            result.status,
+            dir.display()
+        )));
+    }
+    let m = &result.metrics;
+    ui.info(format!(
+        "ran {} with {} ({:.2} s wall): rms error (2nd half) {:?} rad, final error {:?} rad, peak torque {:?} N·m -> {}",
+        sc.name,
+        m.controller,
+        started.elapsed().as_secs_f64(),
+        m.rms_error_second_half.iter().map(|x| format!("{x:.4}")).collect::<Vec<_>>(),
+        m.final_error.iter().map(|x| format!("{x:.4}")).collect::<Vec<_>>(),
+        m.peak_torque.iter().map(|x| format!("{x:.1}")).collect::<Vec<_>>(),
+        dir.display()
+    ));
+    for w in &warnings {
+        ui.log(0, format!("warning: {w}"));
+    }
+    Ok(())
+}
+
+fn cmd_compare(
+    ui: Ui,
+    scenario: Option<&Path>,
+    out: Option<PathBuf>,
+    format: Format,
+) -> Result<(), Failure> {
+    let sc = load(scenario)?;
+    let stages = pipeline::stages(&sc).map_err(Failure::Input)?;
+    let plan = plan_interaction(&sc.model, &sc.boundary, &sc.planner).map_err(Failure::input)?;
+    if !plan.status().is_ok() {
+        return Err(Failure::Runtime(format!(
+            "planning failed (status {:?})",
+            plan.status()
+        )));
+    }
+    let kinds = hrc_control::ControllerKind::ALL;
+    let bar = ui.progress(kinds.len() as u64, "controllers");
+    let mut rows = Vec::new();
+    let mut series = Vec::new();
+    for kind in kinds {
+        bar.set_message(kind.name());
+        let c = hrc_control::ControllerSettings {
+            kind,
+            ..stages.controller.clone()
+        };
+        let (_, r) =
+            hrc_sim::run_algorithm1(&plan, &stages.robot, &c, &stages.sim).map_err(sim_failure)?;
+        if r.status.is_ok() {
+            series.push((kind.name().to_string(), pipeline::tracking_series(&r)));
+        }
+        rows.push(r.metrics);
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    let table = hrc_sim::CompareTable { rows };
+    let dir = out.unwrap_or_else(|| PathBuf::from("out").join(sc.slug()));
+    std::fs::create_dir_all(&dir).map_err(Failure::runtime)?;
+    hrc_sim::write_compare_csv(&table, dir.join("compare.csv")).map_err(sim_failure)?;
+    if !series.is_empty() {
+        let opts = hrc_report::FigureOptions::default();
+        let fig = hrc_report::compare_tracking(&series, &opts)
+            .and_then(|s| hrc_report::render(&s))
+            .map_err(Failure::runtime)?;
+        hrc_report::write_report_files(
+            &dir,
+            &[
+                ("compare_tracking.png".into(), fig.png.clone()),
+                ("compare_tracking.svg".into(), fig.svg.into_bytes()),
+            ],
+        )
+        .map_err(Failure::runtime)?;
+    }
+    match format {
+        Format::Json => {
+            let v: Vec<_> = table
+                .rows
+                .iter()
+                .map(|m| {
+                    json!({"controller": m.controller, "status": m.status, "rms_error": nums(&m.rms_error),
+                           "rms_error_second_half": nums(&m.rms_error_second_half), "max_error": nums(&m.max_error),
+                           "final_error": nums(&m.final_error), "peak_torque": nums(&m.peak_torque),
+                           "effort": num(m.effort), "saturated_samples": m.saturated_samples, "sim_time_s": m.sim_time_s})
+                })
+                .collect();
+            println!("{}", serde_json::Value::Array(v));
+        }
+        Format::Text => {
+            let f = |v: &[f64], p: usize| {
+                v.iter()
+                    .map(|x| format!("{x:.p$}"))
+                    .collect::<Vec<_>>()
+                    .join("/")
+            };
+            println!(
+                "{:<16} {:<10} {:>17} {:>17} {:>17} {:>15} {:>12}",
+                "controller",
+                "status",
+                "rms e (rad)",
+                "rms e 2nd half",
+                "final e (rad)",
+                "peak τ (N·m)",
+                "effort"
+            );
+            for m in &table.rows {
+                let status = if m.status == "completed" {
+                    "ok"
+                } else {
+                    "diverged"
+                };
+                println!(
+                    "{:<16} {:<10} {:>17} {:>17} {:>17} {:>15} {:>12.1}",
+                    m.controller,
+                    status,
+                    f(&m.rms_error, 4),
+                    f(&m.rms_error_second_half, 4),
+                    f(&m.final_error, 4),
+                    f(&m.peak_torque, 1),
+                    m.effort
+                );
+            }
+            ui.log(0, format!("wrote {}", dir.join("compare.csv").display()));
+        }
+    }
+    Ok(())
+}
+
+fn cmd_init(ui: Ui, file: Option<PathBuf>, force: bool) -> Result<(), Failure> {
     let path = file.unwrap_or_else(|| PathBuf::from("scenario.toml"));
     if path.exists() && !force {
         return Err(Failure::Input(format!(
@@ -282,11 +711,11 @@ fn cmd_init(file: Option<PathBuf>, force: bool) -> Result<(), Failure> {
         .write(name, PAPER_TOML.as_bytes())
         .map_err(Failure::runtime)?;
     staged.commit().map_err(Failure::runtime)?;
-    println!(
+    ui.info(format!(
         "wrote {} (the paper scenario); check it with `hrc check {}`",
         path.display(),
         path.display()
-    );
+    ));
     Ok(())
 }
 

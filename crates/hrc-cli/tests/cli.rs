@@ -171,13 +171,35 @@ fn readme_quick_start_is_what_ci_runs() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
     let ci = std::fs::read_to_string(root.join(".ci/run")).unwrap();
-    let block = readme.split("```sh").nth(1).and_then(|b| b.split("```").next()).expect("a sh block");
-    let cmds: Vec<&str> = block.lines().map(|l| l.split('#').next().unwrap().trim()).filter(|l| !l.is_empty()).collect();
+    let block = readme
+        .split("```sh")
+        .nth(1)
+        .and_then(|b| b.split("```").next())
+        .expect("a sh block");
+    let cmds: Vec<&str> = block
+        .lines()
+        .map(|l| l.split('#').next().unwrap().trim())
+        .filter(|l| !l.is_empty())
+        .collect();
     assert_eq!(cmds.len(), 2, "two commands do the whole set-up: {cmds:?}");
-    assert!(cmds[0].starts_with("cargo run --release -p hrc-cli -- "), "{}", cmds[0]);
-    assert!(ci.lines().any(|l| l.trim() == cmds[1]), "CI must run the README's test command `{}`", cmds[1]);
+    assert!(
+        cmds[0].starts_with("cargo run --release -p hrc-cli -- "),
+        "{}",
+        cmds[0]
+    );
+    assert!(
+        ci.lines().any(|l| l.trim() == cmds[1]),
+        "CI must run the README's test command `{}`",
+        cmds[1]
+    );
     // The main job's subcommand exists and its help shows an example.
-    let sub = cmds[0].rsplit("-- ").next().unwrap().split_whitespace().next().unwrap();
+    let sub = cmds[0]
+        .rsplit("-- ")
+        .next()
+        .unwrap()
+        .split_whitespace()
+        .next()
+        .unwrap();
     let dir = tempfile::tempdir().unwrap();
     let o = hrc(dir.path(), &[sub, "--help"]);
     assert!(o.status.success());

@@ -17,12 +17,16 @@ mod error;
 mod output;
 mod plant;
 mod reference;
+mod run;
 mod settings;
 mod sim;
 
 pub use error::SimError;
-pub use output::{compare, tracking_header, write_compare_csv, write_tracking_csv, CompareTable};
+pub use output::{
+    compare, tracking_csv, tracking_header, write_compare_csv, write_tracking_csv, CompareTable,
+};
 pub use plant::{perturbed_model, planar2_params_of, Plant};
 pub use reference::{JointTrajectory, ReferenceStats};
+pub use run::{run_algorithm1, RobotSettings};
 pub use settings::SimSettings;
 pub use sim::{metrics, run_closed_loop, Metrics, SimResult, SimStatus, TimeSeries};

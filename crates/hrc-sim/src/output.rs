@@ -59,9 +59,17 @@ pub fn write_tracking_csv(result: &SimResult, path: impl AsRef<Path>) -> Result<
             status: result.status.to_string(),
         });
     }
+    write_atomic(
+        path.as_ref(),
+        &tracking_header(result.series.n),
+        tracking_rows(result),
+    )
+}
+
+fn tracking_rows(result: &SimResult) -> impl Iterator<Item = Vec<String>> + '_ {
     let s = &result.series;
     let n = s.n;
-    let rows = (0..s.len()).map(|k| {
+    (0..s.len()).map(move |k| {
         let mut r = Vec::with_capacity(8 * n + 2);
         r.push(s.t[k].to_string());
         for v in [&s.q, &s.q_d, &s.dq, &s.dq_d, &s.e, &s.e_c, &s.tau] {
@@ -69,8 +77,35 @@ pub fn write_tracking_csv(result: &SimResult, path: impl AsRef<Path>) -> Result<
         }
         r.push(s.k_r[k].to_string());
         r
-    });
-    write_atomic(path.as_ref(), &tracking_header(n), rows)
+    })
+}
+
+/// The text of `tracking.csv` (see [`write_tracking_csv`]), for callers that stage their own files.
+/// Refuses a run that did not complete.
+pub fn tracking_csv(result: &SimResult) -> Result<String, SimError> {
+    if !result.status.is_ok() {
+        return Err(SimError::NotCompleted {
+            status: result.status.to_string(),
+        });
+    }
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let err = |e: csv::Error| SimError::Io {
+        path: "tracking.csv".into(),
+        message: e.to_string(),
+    };
+    w.write_record(tracking_header(result.series.n))
+        .map_err(err)?;
+    for r in tracking_rows(result) {
+        w.write_record(&r).map_err(err)?;
+    }
+    let bytes = w.into_inner().map_err(|e| SimError::Io {
+        path: "tracking.csv".into(),
+        message: e.to_string(),
+    })?;
+    String::from_utf8(bytes).map_err(|e| SimError::Io {
+        path: "tracking.csv".into(),
+        message: e.to_string(),
+    })
 }
 
 /// The four controllers on one plan and plant.

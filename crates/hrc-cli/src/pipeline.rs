@@ -1,0 +1,125 @@
+//! Algorithm 1 for the CLI: scenario sections, the closed-loop run, and the inputs of the report stage.
+
+use hrc_control::ControllerSettings;
+use hrc_planner::AnyPlan;
+use hrc_report::{ArmFrames, PlanSeries, TrackingSeries};
+use hrc_robot::RobotModel;
+use hrc_scenario::Scenario;
+use hrc_sim::{RobotSettings, SimError, SimResult, SimSettings};
+
+/// The later-stage sections of a scenario.
+pub struct Stages {
+    pub robot: RobotSettings,
+    pub controller: ControllerSettings,
+    pub sim: SimSettings,
+}
+
+/// Reads and checks `[robot]`, `[controller]`, `[sim]`; errors carry the file and the section.
+pub fn stages(sc: &Scenario) -> Result<Stages, String> {
+    let robot: RobotSettings = sc.section_as("robot").map_err(|e| e.to_string())?;
+    let controller: ControllerSettings = sc.section_as("controller").map_err(|e| e.to_string())?;
+    let sim: SimSettings = sc.section_as("sim").map_err(|e| e.to_string())?;
+    let locate = |name: &str, msg: String| match sc.section(name) {
+        Some((_, l)) => format!("{}:{}:{}: {msg}", sc.file, l.line, l.column),
+        None => format!("{}: {msg}", sc.file),
+    };
+    controller
+        .validate()
+        .map_err(|e| locate("controller", e.to_string()))?;
+    sim.validate().map_err(|e| locate("sim", e.to_string()))?;
+    Ok(Stages {
+        robot,
+        controller,
+        sim,
+    })
+}
+
+/// True when a simulator error is the user's input (exit 2) rather than a runtime failure (exit 1).
+pub fn is_input_error(e: &SimError) -> bool {
+    !matches!(
+        e,
+        SimError::Io { .. } | SimError::NotCompleted { .. } | SimError::PlanNotConverged { .. }
+    )
+}
+
+/// The plan sampled at `times` as report input.
+pub fn plan_series(plan: &AnyPlan, times: &[f64], rows: &[f64]) -> PlanSeries {
+    let n = plan.task_dim();
+    let w = 4 * n;
+    let col = |j: usize| {
+        (0..times.len())
+            .map(|k| rows[k * w + j])
+            .collect::<Vec<f64>>()
+    };
+    let (t0, tf) = plan.horizon();
+    let (x0, _) = plan.eval(t0);
+    let (xf, _) = plan.eval(tf);
+    PlanSeries {
+        t: times.to_vec(),
+        n_e: n,
+        x: (0..n).map(col).collect(),
+        v: (n..2 * n).map(col).collect(),
+        f: (2 * n..3 * n).map(col).collect(),
+        u: (3 * n..4 * n).map(col).collect(),
+        start: x0.as_slice()[..n].to_vec(),
+        goal: xf.as_slice()[..n].to_vec(),
+    }
+}
+
+/// A closed-loop run as report input.
+pub fn tracking_series(r: &SimResult) -> TrackingSeries {
+    let s = &r.series;
+    let n = s.n;
+    let per_joint = |v: &Vec<f64>| {
+        (0..n)
+            .map(|j| (0..s.len()).map(|k| v[k * n + j]).collect())
+            .collect()
+    };
+    TrackingSeries {
+        t: s.t.clone(),
+        q: per_joint(&s.q),
+        q_d: per_joint(&s.q_d),
+        e: per_joint(&s.e),
+        e_c: per_joint(&s.e_c),
+        tau: per_joint(&s.tau),
+        k_r: s.k_r.clone(),
+    }
+}
+
+/// Frames of the arm animation: the planar arm's links from the logged joint angles, the planned path,
+/// and the planned human force at the tip. `None` for arms that are not planar (the animation is
+/// skipped, with a warning).
+pub fn arm_frames(
+    plan: &AnyPlan,
+    model: &RobotModel,
+    r: &SimResult,
+) -> Option<Result<ArmFrames, hrc_report::ReportError>> {
+    let p = hrc_sim::planar2_params_of(model)?;
+    if plan.task_dim() != 2 {
+        return None;
+    }
+    let ts = tracking_series(r);
+    let (t0, _) = plan.horizon();
+    let path: Vec<(f64, f64)> =
+        ts.t.iter()
+            .map(|&t| {
+                let (x, _) = plan.eval(t0 + t);
+                (x[0], x[1])
+            })
+            .collect();
+    let force: Vec<(f64, f64)> =
+        ts.t.iter()
+            .map(|&t| {
+                let (x, _) = plan.eval(t0 + t);
+                (x[4], x[5])
+            })
+            .collect();
+    Some(ArmFrames::from_planar(
+        &ts.t,
+        &ts.q,
+        &[p.l1, p.l2],
+        (0.0, 0.0),
+        path,
+        force,
+    ))
+}

@@ -1,0 +1,133 @@
+//! Algorithm 1 end to end (paper, Section IV): plan → reference → controller → plant, from the
+//! scenario's `[robot]`, `[controller]` and `[sim]` sections.
+
+use hrc_control::{build_controller, ControllerSettings};
+use hrc_planner::AnyPlan;
+use hrc_robot::{sample_models, Planar2Params, RobotModel};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{bad, SimError};
+use crate::{perturbed_model, run_closed_loop, SimResult, SimSettings};
+
+/// The scenario's `[robot]` section: which arm, and the planar arm's parameters.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RobotSettings {
+    /// `"planar2"` (the paper's arm, default), `"panda"`, `"ur5"`, or a path to a URDF file.
+    pub model: String,
+    /// Planar arm: mass of link 1, kg (default 5).
+    pub m1: Option<f64>,
+    /// Planar arm: mass of link 2, kg (default 5).
+    pub m2: Option<f64>,
+    /// Planar arm: length of link 1, m (default 1).
+    pub l1: Option<f64>,
+    /// Planar arm: length of link 2, m (default 1).
+    pub l2: Option<f64>,
+    /// Planar arm: joint-1-to-COM distance of link 1, m (default `l1/2`).
+    pub lc1: Option<f64>,
+    /// Planar arm: joint-2-to-COM distance of link 2, m (default `l2/2`).
+    pub lc2: Option<f64>,
+    /// Planar arm: inertia of link 1 about its COM, kg·m² (default `1/12`, the paper's `L/12`).
+    pub i1: Option<f64>,
+    /// Planar arm: inertia of link 2 about its COM, kg·m² (default `1/12`).
+    pub i2: Option<f64>,
+    /// Planar arm: gravity along −y, m/s² (default 9.81).
+    pub gravity: Option<f64>,
+    /// End-effector frame name (default: the model's; `tip` for planar2).
+    pub ee_frame: Option<String>,
+    /// Comfortable posture for redundancy resolution, rad (one per joint; used by 3-D arms).
+    pub q_rest: Option<Vec<f64>>,
+}
+
+impl Default for RobotSettings {
+    fn default() -> Self {
+        Self {
+            model: "planar2".into(),
+            m1: None,
+            m2: None,
+            l1: None,
+            l2: None,
+            lc1: None,
+            lc2: None,
+            i1: None,
+            i2: None,
+            gravity: None,
+            ee_frame: None,
+            q_rest: None,
+        }
+    }
+}
+
+impl RobotSettings {
+    /// Builds the robot model (the controller's model; the plant adds `sim.payload_kg` and
+    /// `sim.link_mass_scale`).
+    pub fn build(&self) -> Result<RobotModel, SimError> {
+        let planar_keys = [
+            self.m1,
+            self.m2,
+            self.l1,
+            self.l2,
+            self.lc1,
+            self.lc2,
+            self.i1,
+            self.i2,
+            self.gravity,
+        ];
+        let mut model = if self.model.trim() == "planar2" {
+            let d = Planar2Params::default();
+            let l1 = self.l1.unwrap_or(d.l1);
+            let l2 = self.l2.unwrap_or(d.l2);
+            let p = Planar2Params {
+                m1: self.m1.unwrap_or(d.m1),
+                m2: self.m2.unwrap_or(d.m2),
+                l1,
+                l2,
+                lc1: self.lc1.unwrap_or(l1 / 2.0),
+                lc2: self.lc2.unwrap_or(l2 / 2.0),
+                i1: self.i1.unwrap_or(d.i1),
+                i2: self.i2.unwrap_or(d.i2),
+                gravity: self.gravity.unwrap_or(d.gravity),
+            };
+            sample_models::planar2(p)?
+        } else {
+            if planar_keys.iter().any(|k| k.is_some()) {
+                return Err(bad(
+                    "robot.m1",
+                    &self.model,
+                    "the planar-arm parameters (m1, m2, l1, l2, lc1, lc2, i1, i2, gravity) only with model = \"planar2\"",
+                ));
+            }
+            sample_models::load_robot(&self.model)?
+        };
+        if let Some(f) = &self.ee_frame {
+            model = model.with_ee_frame(f)?;
+        }
+        if let Some(q) = &self.q_rest {
+            if q.len() != model.dof() {
+                return Err(SimError::DimensionMismatch {
+                    what: "robot.q_rest".into(),
+                    expected: model.dof(),
+                    found: q.len(),
+                });
+            }
+        }
+        Ok(model)
+    }
+}
+
+/// Algorithm 1, Phase 2, on a plan: builds the robot, the plant (with the mismatch of `sim`), the
+/// controller of `controller`, and runs the closed loop.
+pub fn run_algorithm1(
+    plan: &AnyPlan,
+    robot: &RobotSettings,
+    controller: &ControllerSettings,
+    sim: &SimSettings,
+) -> Result<(RobotModel, SimResult), SimError> {
+    sim.validate()?;
+    let model = robot.build()?;
+    let plant = perturbed_model(&model, sim.payload_kg, &sim.link_mass_scale)?;
+    let h = sim.steps_per_sample() as f64 * sim.dt;
+    let mut c = build_controller(controller, &model, h)?;
+    let r = run_closed_loop(plan, &model, &plant, c.as_mut(), sim)?;
+    Ok((model, r))
+}
