@@ -141,7 +141,8 @@ fn unknown_keys_and_malformed_toml_are_located() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 2000, ..ProptestConfig::default() })]
+    // 100 000 cases per property (issue: ≥ 1e5 cases on the scenario parser with no panic).
+    #![proptest_config(ProptestConfig { cases: 100_000, failure_persistence: None, ..ProptestConfig::default() })]
     /// Arbitrary text never panics the parser.
     #[test]
     fn arbitrary_text_never_panics(s in "\\PC{0,200}") {
