@@ -77,12 +77,14 @@ impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
         self.plan.status()
     }
 
-    /// The optimal input at `(t, x)`: the feedback law, or the open-loop `u*(t)` near the goal.
+    /// The optimal input at `(t, x)`: the feedback law, or the open-loop `u*(t)` near the goal. The
+    /// conditioning is checked against `max_condition` at the start of a tick; the stages inside the
+    /// tick pass `f64::INFINITY` (no check) and inherit the tick's decision.
     #[inline]
-    fn input(&mut self, t: f64, x: &SVector<f64, N>) -> (SVector<f64, M>, TickMode) {
+    fn input(&mut self, t: f64, x: &SVector<f64, N>, max_condition: f64) -> (SVector<f64, M>, TickMode) {
         let tf = self.plan.horizon().1;
         let fb = if t < tf {
-            self.plan.feedback(t, x, &mut self.hint, self.max_condition)
+            self.plan.feedback(t, x, &mut self.hint, max_condition)
         } else {
             None
         };
@@ -99,7 +101,8 @@ impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
     pub fn tick(&mut self, t: f64, x: &SVector<f64, N>, dt: f64) -> Tick<N, M> {
         let (t0, tf) = self.plan.horizon();
         let t = t.clamp(t0, tf);
-        let (u, mode) = self.input(t, x);
+        let (u, mode) = self.input(t, x, self.max_condition);
+        let stage_cond = if mode == TickMode::Feedback { f64::INFINITY } else { 0.0 };
         let t_ref = t + 0.5 * dt;
         let sys = self.system.clone();
         let f = |s: f64, y: &SVector<f64, N>, u: &SVector<f64, M>| {
@@ -108,13 +111,13 @@ impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
         };
         let k1 = f(t, x, &u);
         let y2 = x + k1 * (0.5 * dt);
-        let (u2, _) = self.input(t + 0.5 * dt, &y2);
+        let (u2, _) = self.input(t + 0.5 * dt, &y2, stage_cond);
         let k2 = f(t + 0.5 * dt, &y2, &u2);
         let y3 = x + k2 * (0.5 * dt);
-        let (u3, _) = self.input(t + 0.5 * dt, &y3);
+        let (u3, _) = self.input(t + 0.5 * dt, &y3, stage_cond);
         let k3 = f(t + 0.5 * dt, &y3, &u3);
         let y4 = x + k3 * dt;
-        let (u4, _) = self.input(t + dt, &y4);
+        let (u4, _) = self.input(t + dt, &y4, stage_cond);
         let k4 = f(t + dt, &y4, &u4);
         let next = x + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt / 6.0);
         Tick { u, next, mode }

@@ -510,7 +510,8 @@ impl<const N: usize, const M: usize> Plan<N, M> {
     /// Available when the plan has a backward sweep (methods `TwoSweep` and `Backward`). Returns `None` when
     /// there is none, or when `P_b(t)` is too ill-conditioned to invert (`P_b → 0` as `t → tf`; the
     /// condition number grows like `(tf − t)^{-5}` for the three-integrator chain). `hint` speeds up
-    /// lookups at increasing times. Allocation-free.
+    /// lookups at increasing times. With `max_condition = f64::INFINITY` the condition number is not
+    /// computed (a third of the cost). Allocation-free.
     pub fn feedback(
         &self,
         t: f64,
@@ -521,8 +522,9 @@ impl<const N: usize, const M: usize> Plan<N, M> {
         let b = self.backward.as_ref()?;
         let (sb, h) = b.eval_t(t, *hint);
         *hint = h;
-        let (lambda, cond) = solve_lambda(&sb.p, &sb.v, &self.mask, &SMatrix::zeros(), x, true)?;
-        if cond.is_nan() || cond > max_condition {
+        let check = max_condition.is_finite();
+        let (lambda, cond) = solve_lambda(&sb.p, &sb.v, &self.mask, &SMatrix::zeros(), x, check)?;
+        if check && (cond.is_nan() || cond > max_condition) {
             return None;
         }
         Some(self.with_ham(t, |h| h.input(x, &lambda)))
