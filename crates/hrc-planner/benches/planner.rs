@@ -14,7 +14,7 @@ fn whole_plan(c: &mut Criterion) {
     let mut g = c.benchmark_group("paper_plan_1khz");
     for method in [Method::TwoSweep, Method::Forward, Method::Backward] {
         for tf in [10.0, 100.0, 1000.0] {
-            if tf > 10.0 && method != Method::Backward {
+            if tf > 10.0 && method != Method::Forward {
                 continue;
             }
             let bd = paper_boundary(tf);
@@ -36,7 +36,7 @@ fn whole_plan(c: &mut Criterion) {
     for tf in [10.0, 100.0, 1000.0] {
         let bd = paper_boundary(tf);
         let s = RiccatiSettings::default();
-        g.bench_function(format!("Backward/tf={tf}"), |b| {
+        g.bench_function(format!("Forward/tf={tf}"), |b| {
             b.iter(|| black_box(plan_interaction(&model, black_box(&bd), &s).unwrap().cost()))
         });
     }

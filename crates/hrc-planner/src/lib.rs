@@ -5,7 +5,7 @@
 //! in `docs/DERIVATION.md`:
 //! - the typo in eq. `P` is corrected (`−B R⁻¹ Bᵀ`, not `−P B R⁻¹ Bᵀ P`);
 //! - `P⁻¹` is never formed where `P` vanishes: the costate is integrated in the stable direction from
-//!   the unpinned end ([`Method::Backward`], the default, and [`Method::Forward`]), or a forward and a
+//!   the unpinned end ([`Method::Forward`], the default, and [`Method::Backward`]), or a forward and a
 //!   backward sweep are combined algebraically (`λ = (P_f − P_b)⁻¹ (V_b − V_f)`, [`Method::TwoSweep`]),
 //!   all stable for any horizon, including the paper's open-loop unstable scenario;
 //! - terminal components may be free (`λ_i(tf) = 0`), and the cost may have a cross term `S`.

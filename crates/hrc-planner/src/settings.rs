@@ -15,13 +15,15 @@ pub enum Method {
     /// and no third ODE is integrated: the most accurate method (about 10× smaller error than the
     /// others at the same tolerance), but each sample costs a `3n_e × 3n_e` solve.
     TwoSweep,
-    /// The paper's first convention: the forward sweep pins the start; the goal enters through
+    /// Default. The paper's first convention: the forward sweep pins the start; the goal enters through
     /// `λ(tf) = P_f(tf)⁻¹ (Xf − V_f(tf))`, and the costate is integrated backward (a stable direction).
-    Forward,
-    /// Default. The paper's second convention: the backward sweep pins the goal; `λ(t0)` follows from
-    /// `X0`, and the costate is integrated forward (a stable direction). Also yields the state-feedback
-    /// law `u(t, X) = −R⁻¹ Bᵀ P_b⁻¹ (X − V_b)` for online use. The fastest method at 1 kHz sampling.
+    /// The fastest and, with the state quadrature, the more accurate of the two conventions on the
+    /// paper scenario (docs/BENCHMARKS.md).
     #[default]
+    Forward,
+    /// The paper's second convention: the backward sweep pins the goal; `λ(t0)` follows from `X0`, and
+    /// the costate is integrated forward (a stable direction). Also yields the state-feedback law
+    /// `u(t, X) = −R⁻¹ Bᵀ P_b⁻¹ (X − V_b)` for online use ([`crate::OnlinePlanner`] always uses it).
     Backward,
 }
 
@@ -48,7 +50,7 @@ pub enum StepControl {
 /// [`RiccatiSettings::validate`] (the planner does) to check them.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct RiccatiSettings {
-    /// How sweeps are combined. Default [`Method::Backward`].
+    /// How sweeps are combined. Default [`Method::Forward`].
     pub method: Method,
     /// Step control. Default adaptive with `rtol = 1e-10`, `atol = 1e-12`.
     pub step: StepControl,
@@ -62,7 +64,7 @@ pub struct RiccatiSettings {
 impl Default for RiccatiSettings {
     fn default() -> Self {
         Self {
-            method: Method::Backward,
+            method: Method::Forward,
             step: StepControl::Adaptive {
                 rtol: 1e-10,
                 atol: 1e-12,
