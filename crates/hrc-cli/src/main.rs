@@ -477,12 +477,37 @@ fn cmd_run(
     ui.log(1, format!("reference: {:?}", result.reference));
     bar.inc(1);
     let ok = result.status.is_ok();
+    // Where the end effector really ended, against the goal of the plan (task frame = world frame).
+    let final_ee_error = {
+        let s = &result.series;
+        let n_e = plan.task_dim();
+        let mut data = model.create_data();
+        match s.t.len() {
+            0 => f64::NAN,
+            k => hrc_robot::frame_position(&model, &mut data, s.row(&s.q, k - 1), model.ee_frame())
+                .map(|p| {
+                    (0..n_e)
+                        .map(|i| (p[i] - sc.boundary.xf[i]).powi(2))
+                        .sum::<f64>()
+                        .sqrt()
+                })
+                .unwrap_or(f64::NAN),
+        }
+    };
     let mut summary = json!({
         "scenario": sc.name,
         "status": if ok { "ok".to_string() } else { result.status.to_string() },
         "plan": plan_summary(&plan, plan_time),
         "tracking": tracking_summary(&result),
         "start_mismatch_m": num(result.start_mismatch),
+        "final_ee_error_m": num(final_ee_error),
+        "reference": {
+            "min_singular_value": num(result.reference.min_singular_value),
+            "damped_samples": result.reference.damped_samples,
+            "max_ik_residual_m": num(result.reference.max_ik_residual),
+            "joint_limit_violations": result.reference.limit_violations,
+            "min_joint_limit_margin_rad": num(result.reference.min_limit_margin),
+        },
     });
     let mut staged = Staged::new(&dir).map_err(io)?;
     staged
@@ -569,10 +594,11 @@ fn cmd_run(
     }
     let m = &result.metrics;
     ui.info(format!(
-        "ran {} with {} ({:.2} s wall): rms error (2nd half) {:?} rad, final error {:?} rad, peak torque {:?} N·m -> {}",
+        "ran {} with {} ({:.2} s wall): end effector {:.1} mm from the goal, rms error (2nd half) {:?} rad, final error {:?} rad, peak torque {:?} N·m -> {}",
         sc.name,
         m.controller,
         started.elapsed().as_secs_f64(),
+        final_ee_error * 1e3,
         m.rms_error_second_half.iter().map(|x| format!("{x:.4}")).collect::<Vec<_>>(),
         m.final_error.iter().map(|x| format!("{x:.4}")).collect::<Vec<_>>(),
         m.peak_torque.iter().map(|x| format!("{x:.1}")).collect::<Vec<_>>(),

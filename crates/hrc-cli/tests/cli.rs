@@ -213,17 +213,35 @@ fn run_does_algorithm1_end_to_end_with_figures_and_report() {
     assert!(o.status.success(), "{}", stderr(&o));
     let r = dir.path().join("r");
     for f in [
-        "plan.csv", "tracking.csv", "summary.json", "report.html", "arm.gif", "fig1_xy.png", "fig1_xy.svg",
-        "fig2_positions.png", "fig3_force.png", "fig4_joint1.png", "fig5_joint2.png", "fig6_ec.png", "fig6_ec.svg",
+        "plan.csv",
+        "tracking.csv",
+        "summary.json",
+        "report.html",
+        "arm.gif",
+        "fig1_xy.png",
+        "fig1_xy.svg",
+        "fig2_positions.png",
+        "fig3_force.png",
+        "fig4_joint1.png",
+        "fig5_joint2.png",
+        "fig6_ec.png",
+        "fig6_ec.svg",
     ] {
         assert!(r.join(f).is_file(), "missing {f}");
     }
     let tracking = std::fs::read_to_string(r.join("tracking.csv")).unwrap();
     assert!(tracking.starts_with("t,q1,q2,qd1,qd2,dq1,dq2,dqd1,dqd2,e1,e2,ec1,ec2,tau1,tau2,kR\n"));
     assert_eq!(tracking.lines().count(), 1 + 10001);
-    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(r.join("summary.json")).unwrap()).unwrap();
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(r.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["status"], "ok");
-    for k in ["rms_error", "max_error", "final_error", "rms_error_second_half", "peak_torque"] {
+    for k in [
+        "rms_error",
+        "max_error",
+        "final_error",
+        "rms_error_second_half",
+        "peak_torque",
+    ] {
         assert_eq!(s["tracking"][k].as_array().map(|a| a.len()), Some(2), "{k}");
     }
     assert!(s["tracking"]["effort"].as_f64().unwrap() > 0.0);
@@ -231,20 +249,31 @@ fn run_does_algorithm1_end_to_end_with_figures_and_report() {
     let html = std::fs::read_to_string(r.join("report.html")).unwrap();
     assert!(html.contains("fig6_ec") && html.contains("rms_error"));
     // No temporary files are left behind.
-    assert!(std::fs::read_dir(&r).unwrap().all(|e| !e.unwrap().file_name().to_string_lossy().starts_with('.')));
+    assert!(std::fs::read_dir(&r).unwrap().all(|e| !e
+        .unwrap()
+        .file_name()
+        .to_string_lossy()
+        .starts_with('.')));
 }
 
 #[test]
 fn run_and_compare_reject_bad_stage_settings_with_exit_2() {
     let dir = tempfile::tempdir().unwrap();
-    let base = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper_recommended.toml")).unwrap();
+    let base = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper_recommended.toml"),
+    )
+    .unwrap();
     for (i, (from, to, needle)) in [
         ("zeta = 2.0", "zeta = -1.0", "controller.zeta"),
         ("dt = 0.001", "dt = 0.0", "sim.dt"),
         ("kind = \"neuro_pid\"", "kind = \"lqr\"", "controller"),
         ("q0 = [0.5, 1.0]", "q0 = [0.5]", "sim.q0"),
         ("model = \"planar2\"", "model = \"kuka\"", "kuka"),
-        ("feedforward = \"gravity\"", "feedforward = \"gravity\"\nwhatever = 1", "whatever"),
+        (
+            "feedforward = \"gravity\"",
+            "feedforward = \"gravity\"\nwhatever = 1",
+            "whatever",
+        ),
     ]
     .iter()
     .enumerate()
@@ -269,13 +298,69 @@ fn compare_prints_the_four_controllers() {
     let o = hrc(dir.path(), &["compare", "--format", "json", "--out", "c"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    let names: Vec<&str> = v.as_array().unwrap().iter().map(|r| r["controller"].as_str().unwrap()).collect();
-    assert_eq!(names, ["neuro_pid", "fixed_pid", "pd_gravity", "computed_torque"]);
+    let names: Vec<&str> = v
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["controller"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        names,
+        ["neuro_pid", "fixed_pid", "pd_gravity", "computed_torque"]
+    );
     assert!(dir.path().join("c/compare.csv").is_file());
     assert!(dir.path().join("c/compare_tracking.png").is_file());
-    let o = hrc(dir.path(), &["run", "--controller", "computed-torque", "--out", "ct", "--no-report"]);
+    let o = hrc(
+        dir.path(),
+        &[
+            "run",
+            "--controller",
+            "computed-torque",
+            "--out",
+            "ct",
+            "--no-report",
+        ],
+    );
     assert!(o.status.success());
     assert!(!dir.path().join("ct/report.html").exists());
-    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.path().join("ct/summary.json")).unwrap()).unwrap();
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("ct/summary.json")).unwrap())
+            .unwrap();
     assert_eq!(s["tracking"]["controller"], "computed_torque");
+}
+
+#[test]
+fn panda_and_ur5_handovers_reach_the_goal_within_5_mm() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
+    for (robot, joints) in [("panda", 7), ("ur5", 6)] {
+        let scen = root.join(format!("{robot}_handover.toml"));
+        let o = hrc(dir.path(), &["run", scen.to_str().unwrap(), "--out", robot]);
+        assert!(o.status.success(), "{robot}: {}", stderr(&o));
+        let s: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(dir.path().join(robot).join("summary.json")).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(s["status"], "ok", "{robot}");
+        let e = s["final_ee_error_m"].as_f64().unwrap();
+        eprintln!("{robot}: end effector {:.2} mm from the goal", e * 1e3);
+        assert!(e <= 5e-3, "{robot}: {e}");
+        assert_eq!(s["reference"]["joint_limit_violations"], 0);
+        assert_eq!(s["tracking"]["saturated_samples"], 0);
+        assert_eq!(
+            s["tracking"]["final_error"].as_array().unwrap().len(),
+            joints
+        );
+        // One joint figure per joint.
+        assert!(dir
+            .path()
+            .join(robot)
+            .join(format!("fig_joint{joints}.png"))
+            .is_file());
+        let csv = std::fs::read_to_string(dir.path().join(robot).join("tracking.csv")).unwrap();
+        assert!(csv.starts_with(&format!(
+            "t,q1,q2,q3,q4,q5,q6{}",
+            if joints == 7 { ",q7" } else { "" }
+        )));
+    }
 }

@@ -27,6 +27,7 @@ pub struct FixedGainPid {
     h: f64,
     sat: Saturation,
     terms: ModelTerms,
+    scale: Vec<f64>,
 }
 
 impl FixedGainPid {
@@ -40,6 +41,7 @@ impl FixedGainPid {
             h,
             sat: Saturation::new(settings, model)?,
             terms: ModelTerms::new(model),
+            scale: crate::settings::joint_scale(settings, model.dof())?,
         })
     }
 }
@@ -71,8 +73,8 @@ impl Controller for FixedGainPid {
     ) -> StepInfo {
         assert_eq!(tau.len(), self.dof(), "controller: tau_out length");
         self.err.compute(q, qd, r);
-        for (t, ec) in tau.iter_mut().zip(&self.err.ec) {
-            *t = self.s.k_rc * ec;
+        for ((t, ec), sc) in tau.iter_mut().zip(&self.err.ec).zip(&self.scale) {
+            *t = sc * self.s.k_rc * ec;
         }
         match self.s.feedforward {
             Feedforward::None => {}

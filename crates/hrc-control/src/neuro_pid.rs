@@ -40,6 +40,7 @@ pub struct NeuroAdaptivePid {
     gamma: f64,
     sat: Saturation,
     terms: ModelTerms,
+    scale: Vec<f64>,
 }
 
 impl NeuroAdaptivePid {
@@ -70,6 +71,7 @@ impl NeuroAdaptivePid {
             gamma: h,
             sat: Saturation::new(settings, model)?,
             terms: ModelTerms::new(model),
+            scale: crate::settings::joint_scale(settings, n)?,
         };
         c.set_sample_period(h);
         Ok(c)
@@ -87,7 +89,7 @@ impl NeuroAdaptivePid {
         &self.phi
     }
     /// The torque law without saturation and feed-forward, from given signals (for replay and
-    /// tests): `τ_i = (k_rc + α θ̂ᵀ φ([e; ė; e_c])) e_c,i`. Writes `tau` (length n) and returns `k_R`.
+    /// tests): `τ_i = s_i (k_rc + α θ̂ᵀ φ([e; ė; e_c])) e_c,i` (`s_i = 1` unless `joint_scale`). Writes `tau` (length n) and returns `k_R`.
     /// Uses internal scratch buffers; no allocation.
     pub fn law(
         &mut self,
@@ -103,8 +105,8 @@ impl NeuroAdaptivePid {
         self.z[2 * n..].copy_from_slice(e_c);
         self.net.eval(&self.z, &mut self.phi);
         let k_r = self.s.alpha * theta.iter().zip(&self.phi).map(|(a, b)| a * b).sum::<f64>();
-        for (t, ec) in tau.iter_mut().zip(e_c) {
-            *t = (self.s.k_rc + k_r) * ec;
+        for ((t, ec), sc) in tau.iter_mut().zip(e_c).zip(&self.scale) {
+            *t = sc * (self.s.k_rc + k_r) * ec;
         }
         k_r
     }
@@ -159,8 +161,8 @@ impl Controller for NeuroAdaptivePid {
         }
         let k_r = self.s.alpha * dot;
         let mut ec2 = 0.0;
-        for (t, ec) in tau.iter_mut().zip(&self.err.ec) {
-            *t = (self.s.k_rc + k_r) * ec;
+        for ((t, ec), sc) in tau.iter_mut().zip(&self.err.ec).zip(&self.scale) {
+            *t = sc * (self.s.k_rc + k_r) * ec;
             ec2 += ec * ec;
         }
         self.ec2 = ec2;

@@ -131,6 +131,12 @@ pub struct ControllerSettings {
     /// Per-joint limits `τ_max` (N·m, > 0); default none = the model's effort limits (infinite for
     /// `planar2`, i.e. no saturation).
     pub torque_limits: Option<Vec<f64>>,
+    /// Per-joint scale `s_i` (> 0) of the feedback torque of `neuro_pid` and `fixed_pid`:
+    /// `τ_i = s_i (k_rc + k_R) e_c,i`. Default none = 1 for every joint (the paper's scalar law). For an
+    /// arm whose joint inertias differ by orders of magnitude (Panda: 1.5 to 0.007 kg·m²), one scalar
+    /// gain is too weak at the shoulder or unstable at 1 kHz at the wrist; scaling by the diagonal of
+    /// `M(q_rest)` (normalized to 1 at the heaviest joint) is the usual remedy (docs/PANDA.md).
+    pub joint_scale: Option<Vec<f64>>,
 }
 
 impl Default for ControllerSettings {
@@ -150,6 +156,7 @@ impl Default for ControllerSettings {
             ctc_kd: 20.0,
             saturate: true,
             torque_limits: None,
+            joint_scale: None,
         }
     }
 }
@@ -246,6 +253,17 @@ impl ControllerSettings {
                 )?;
             }
         }
+        if let Some(t) = &self.joint_scale {
+            for (i, &v) in t.iter().enumerate() {
+                if !(v.is_finite() && v > 0.0) {
+                    return Err(bad(
+                        format!("controller.joint_scale[{i}]"),
+                        v,
+                        "a finite value > 0",
+                    ));
+                }
+            }
+        }
         if let Some(t) = &self.torque_limits {
             for (i, &v) in t.iter().enumerate() {
                 let ok = v > 0.0 && !v.is_nan();
@@ -259,5 +277,18 @@ impl ControllerSettings {
             }
         }
         Ok(())
+    }
+}
+
+/// The per-joint feedback scale for `n` joints (`controller.joint_scale`, default all 1).
+pub(crate) fn joint_scale(s: &ControllerSettings, n: usize) -> Result<Vec<f64>> {
+    match &s.joint_scale {
+        None => Ok(vec![1.0; n]),
+        Some(v) if v.len() == n => Ok(v.clone()),
+        Some(v) => Err(crate::ControlError::DimensionMismatch {
+            what: "controller.joint_scale".into(),
+            expected: n,
+            found: v.len(),
+        }),
     }
 }

@@ -22,6 +22,10 @@ pub struct ReferenceStats {
     pub max_joint_step: f64,
     /// Largest IK position residual `‖x(q_d) − x*‖` (m).
     pub max_ik_residual: f64,
+    /// Joint-limit violations reported by the redundancy resolution (redundant arms only; 0 otherwise).
+    pub limit_violations: usize,
+    /// Smallest distance of `q_d` to a joint position limit (rad; redundant arms only, else infinite).
+    pub min_limit_margin: f64,
 }
 
 /// The joint reference on a uniform grid `s_k = k·spacing`, `k = 0 … K` (simulation time, s; plan
@@ -122,8 +126,11 @@ fn damping2(s: f64, threshold: f64, max_damping: f64) -> f64 {
 impl JointTrajectory {
     /// Builds the reference for `robot` (the nominal model) from `plan` at `samples` grid points
     /// spaced `spacing` s from the plan start. `elbow` selects the planar IK branch; `q_init` seeds
-    /// the numeric IK of non-planar robots. Errors on an unreachable plan point or a task dimension
-    /// that does not fit the robot.
+    /// the numeric IK of non-planar robots. A redundant arm (`n > n_e`, e.g. the Panda on a 3-D
+    /// position task) is resolved by [`hrc_robot::resolve_redundancy`]: damped pseudo-inverse with
+    /// task-error feedback and a null-space pull toward `q_rest` (empty = `q_init`) away from the joint
+    /// limits, so that `q_d`, `q̇_d`, `q̈_d` are consistent. Errors on an unreachable plan point or a task
+    /// dimension that does not fit the robot.
     pub fn build(
         plan: &AnyPlan,
         robot: &RobotModel,
@@ -133,6 +140,7 @@ impl JointTrajectory {
         singular_threshold: f64,
         max_damping: f64,
         q_init: &[f64],
+        q_rest: &[f64],
     ) -> Result<Self, SimError> {
         let n = robot.dof();
         let ne = plan.task_dim();
@@ -164,6 +172,8 @@ impl JointTrajectory {
             min_singular_value: f64::INFINITY,
             max_joint_step: 0.0,
             max_ik_residual: 0.0,
+            limit_violations: 0,
+            min_limit_margin: f64::INFINITY,
         };
         let mut q_d = vec![0.0; samples * n];
         let mut qd_d = vec![0.0; samples * n];
@@ -211,6 +221,64 @@ impl JointTrajectory {
                 q_d[2 * k..2 * k + 2].copy_from_slice(q.as_slice());
                 qd_d[2 * k..2 * k + 2].copy_from_slice(v.as_slice());
                 qdd_d[2 * k..2 * k + 2].copy_from_slice(a.as_slice());
+            }
+        } else if n > ne {
+            let mut data = robot.create_data();
+            let seed: Vec<f64> = if q_init.len() == n {
+                q_init.to_vec()
+            } else {
+                vec![0.0; n]
+            };
+            let rest: Vec<f64> = if q_rest.len() == n {
+                q_rest.to_vec()
+            } else {
+                seed.clone()
+            };
+            let col = |v: &[f64]| {
+                v.chunks_exact(ne)
+                    .map(DVector::from_column_slice)
+                    .collect::<Vec<_>>()
+            };
+            let problem = hrc_robot::RedundancyProblem {
+                frame: robot.ee_frame(),
+                samples: hrc_robot::TaskSamples {
+                    t0,
+                    dt: spacing,
+                    x: col(&x),
+                    xd: col(&xd),
+                    xdd: col(&xdd),
+                },
+                q_start: DVector::from_vec(seed),
+                q_rest: DVector::from_vec(rest),
+            };
+            let res = hrc_robot::resolve_redundancy(
+                robot,
+                &mut data,
+                &problem,
+                &hrc_robot::RedundancySettings::default(),
+            )?;
+            use hrc_robot::RedundancyStatus as R;
+            if matches!(
+                res.status,
+                R::NumericalFailure | R::InitialIkNotConverged | R::TaskErrorExceeded
+            ) {
+                return Err(SimError::Reference {
+                    t: res.stats.max_task_error_t,
+                    message: format!(
+                        "redundancy resolution failed ({:?}): task error {:.3e} m, smallest singular value {:.3e}",
+                        res.status, res.stats.max_task_error, res.stats.min_singular_value
+                    ),
+                });
+            }
+            stats.min_singular_value = res.stats.min_singular_value;
+            stats.damped_samples = res.stats.damped_samples;
+            stats.max_ik_residual = res.stats.max_task_error;
+            stats.limit_violations = res.stats.limit_violations.len();
+            stats.min_limit_margin = res.stats.min_limit_margin;
+            for k in 0..samples.min(res.q.len()) {
+                q_d[k * n..(k + 1) * n].copy_from_slice(res.q[k].as_slice());
+                qd_d[k * n..(k + 1) * n].copy_from_slice(res.qd[k].as_slice());
+                qdd_d[k * n..(k + 1) * n].copy_from_slice(res.qdd[k].as_slice());
             }
         } else {
             let mut data = robot.create_data();

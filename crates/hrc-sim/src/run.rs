@@ -35,8 +35,6 @@ pub struct RobotSettings {
     pub gravity: Option<f64>,
     /// End-effector frame name (default: the model's; `tip` for planar2).
     pub ee_frame: Option<String>,
-    /// Comfortable posture for redundancy resolution, rad (one per joint; used by 3-D arms).
-    pub q_rest: Option<Vec<f64>>,
 }
 
 impl Default for RobotSettings {
@@ -53,7 +51,6 @@ impl Default for RobotSettings {
             i2: None,
             gravity: None,
             ee_frame: None,
-            q_rest: None,
         }
     }
 }
@@ -101,15 +98,6 @@ impl RobotSettings {
         };
         if let Some(f) = &self.ee_frame {
             model = model.with_ee_frame(f)?;
-        }
-        if let Some(q) = &self.q_rest {
-            if q.len() != model.dof() {
-                return Err(SimError::DimensionMismatch {
-                    what: "robot.q_rest".into(),
-                    expected: model.dof(),
-                    found: q.len(),
-                });
-            }
         }
         Ok(model)
     }

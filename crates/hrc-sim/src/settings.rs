@@ -22,6 +22,9 @@ pub struct SimSettings {
     pub q0: Vec<f64>,
     /// Initial joint velocities `q̇(0)`, rad/s. Default `[0, 0]` (paper).
     pub qd0: Vec<f64>,
+    /// Comfortable posture for the redundancy resolution of arms with more joints than task
+    /// dimensions (rad, one per joint); empty = `q0`. Unused by the planar arm.
+    pub q_rest: Vec<f64>,
     /// Start on the reference: `q(0) = q_d(0)`, `q̇(0) = q̇_d(0)` (the paper's other statement,
     /// "initial joints from IK of x0"). Default false (the paper's printed `q(0) = (0.5, 1.0)`).
     pub start_on_reference: bool,
@@ -56,6 +59,7 @@ impl Default for SimSettings {
             continuous: false,
             q0: vec![0.5, 1.0],
             qd0: vec![0.0, 0.0],
+            q_rest: Vec::new(),
             start_on_reference: false,
             duration: None,
             payload_kg: 0.0,

@@ -264,6 +264,14 @@ pub fn run_closed_loop(
         ("plant dof", plant.dof()),
         ("controller dof", controller.dof()),
         ("sim.qd0", settings.qd0.len()),
+        (
+            "sim.q_rest",
+            if settings.q_rest.is_empty() {
+                n
+            } else {
+                settings.q_rest.len()
+            },
+        ),
     ] {
         if found != n {
             return Err(SimError::DimensionMismatch {
@@ -308,6 +316,7 @@ pub fn run_closed_loop(
         settings.singular_threshold,
         settings.max_damping,
         &settings.q0,
+        &settings.q_rest,
     )?;
     controller.set_sample_period(h);
     controller.reset();

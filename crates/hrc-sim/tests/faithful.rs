@@ -61,6 +61,7 @@ fn logged_torque_is_the_paper_law_and_replay_reproduces_q() {
         ss.singular_threshold,
         ss.max_damping,
         &ss.q0,
+        &ss.q_rest,
     )
     .unwrap();
     let mut data = r.create_data();

@@ -12,8 +12,18 @@ fn reference_is_consistent_with_the_plan() {
     let plan = paper_plan(10.0);
     let r = robot();
     let dt = 1e-3;
-    let tr =
-        JointTrajectory::build(&plan, &r, ElbowBranch::Down, dt, 10_001, 0.05, 0.05, &[]).unwrap();
+    let tr = JointTrajectory::build(
+        &plan,
+        &r,
+        ElbowBranch::Down,
+        dt,
+        10_001,
+        0.05,
+        0.05,
+        &[],
+        &[],
+    )
+    .unwrap();
     assert!(tr.stats.analytic_ik);
     assert_eq!(tr.stats.damped_samples, 0);
     assert!(tr.stats.max_joint_step < 0.01, "{:?}", tr.stats);
@@ -48,11 +58,12 @@ fn reference_is_consistent_with_the_plan() {
         }
     }
     // The other branch mirrors the elbow.
-    let up = JointTrajectory::build(&plan, &r, ElbowBranch::Up, dt, 11, 0.05, 0.05, &[]).unwrap();
+    let up =
+        JointTrajectory::build(&plan, &r, ElbowBranch::Up, dt, 11, 0.05, 0.05, &[], &[]).unwrap();
     assert!(up.q_d[1] < 0.0 && tr.q_d[1] > 0.0);
     // Holding the goal after tf.
-    let long =
-        JointTrajectory::build(&plan, &r, ElbowBranch::Down, 0.5, 41, 0.05, 0.05, &[]).unwrap();
+    let long = JointTrajectory::build(&plan, &r, ElbowBranch::Down, 0.5, 41, 0.05, 0.05, &[], &[])
+        .unwrap();
     assert_eq!(&long.qd_d[2 * 40..], &[0.0, 0.0]);
     assert!((long.q_d[2 * 40] - long.q_d[2 * 20]).abs() < 1e-12);
 }
