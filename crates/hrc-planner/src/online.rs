@@ -81,7 +81,12 @@ impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
     /// conditioning is checked against `max_condition` at the start of a tick; the stages inside the
     /// tick pass `f64::INFINITY` (no check) and inherit the tick's decision.
     #[inline]
-    fn input(&mut self, t: f64, x: &SVector<f64, N>, max_condition: f64) -> (SVector<f64, M>, TickMode) {
+    fn input(
+        &mut self,
+        t: f64,
+        x: &SVector<f64, N>,
+        max_condition: f64,
+    ) -> (SVector<f64, M>, TickMode) {
         let tf = self.plan.horizon().1;
         let fb = if t < tf {
             self.plan.feedback(t, x, &mut self.hint, max_condition)
@@ -102,7 +107,11 @@ impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
         let (t0, tf) = self.plan.horizon();
         let t = t.clamp(t0, tf);
         let (u, mode) = self.input(t, x, self.max_condition);
-        let stage_cond = if mode == TickMode::Feedback { f64::INFINITY } else { 0.0 };
+        let stage_cond = if mode == TickMode::Feedback {
+            f64::INFINITY
+        } else {
+            0.0
+        };
         let t_ref = t + 0.5 * dt;
         let sys = self.system.clone();
         let f = |s: f64, y: &SVector<f64, N>, u: &SVector<f64, M>| {

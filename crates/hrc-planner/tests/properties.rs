@@ -129,24 +129,52 @@ fn task_point_is_consistent_with_the_state() {
 #[test]
 fn solver_statistics_stay_in_band() {
     // Guards against a silent change to the integrator or its tolerances (STYLE §10).
-    let plan = plan_interaction(&paper_model(), &paper_boundary(10.0), &RiccatiSettings::default()).unwrap();
+    let plan = plan_interaction(
+        &paper_model(),
+        &paper_boundary(10.0),
+        &RiccatiSettings::default(),
+    )
+    .unwrap();
     let st = plan.stats();
     eprintln!("{st:?}");
     assert_eq!(st.backward_steps, 0);
-    assert!((200..=330).contains(&st.forward_steps), "forward steps {}", st.forward_steps);
-    assert!((330..=500).contains(&st.costate_steps), "costate steps {}", st.costate_steps);
+    assert!(
+        (200..=330).contains(&st.forward_steps),
+        "forward steps {}",
+        st.forward_steps
+    );
+    assert!(
+        (330..=500).contains(&st.costate_steps),
+        "costate steps {}",
+        st.costate_steps
+    );
     assert!(st.rejected_steps <= 10);
-    assert!(st.max_condition > 1.0 && st.max_condition < 1e4, "cond {}", st.max_condition);
+    assert!(
+        st.max_condition > 1.0 && st.max_condition < 1e4,
+        "cond {}",
+        st.max_condition
+    );
     assert!(st.endpoint_error_goal < 1e-12 && st.endpoint_error_start < 1e-9);
     let back = plan_interaction(
         &paper_model(),
         &paper_boundary(10.0),
-        &RiccatiSettings { method: Method::Backward, ..Default::default() },
+        &RiccatiSettings {
+            method: Method::Backward,
+            ..Default::default()
+        },
     )
     .unwrap();
     let st = back.stats();
-    assert!((200..=330).contains(&st.backward_steps), "backward steps {}", st.backward_steps);
-    assert!((330..=500).contains(&st.costate_steps), "costate steps {}", st.costate_steps);
+    assert!(
+        (200..=330).contains(&st.backward_steps),
+        "backward steps {}",
+        st.backward_steps
+    );
+    assert!(
+        (330..=500).contains(&st.costate_steps),
+        "costate steps {}",
+        st.costate_steps
+    );
     assert!(st.endpoint_error_goal < 1e-9 && st.endpoint_error_start < 1e-12);
     let two = plan_interaction(
         &paper_model(),
