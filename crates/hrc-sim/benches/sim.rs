@@ -128,5 +128,44 @@ fn bench(cr: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+/// The Panda hand-over (scenarios/panda_handover.toml) stretched to a 10 s horizon: plan, redundancy
+/// resolution, 10 s closed loop at 1 kHz; and one 7-DOF controller step plus an RNEA call.
+fn panda(cr: &mut Criterion) {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/panda_handover.toml");
+    let src = std::fs::read_to_string(path).unwrap().replace("tf = 4.0", "tf = 10.0");
+    let sc = hrc_scenario::Scenario::from_toml_str(&src, "panda_handover.toml").unwrap();
+    let rs: hrc_sim::RobotSettings = sc.section_as("robot").unwrap();
+    let cs: ControllerSettings = sc.section_as("controller").unwrap();
+    let ss: SimSettings = sc.section_as("sim").unwrap();
+    let mut g = cr.benchmark_group("panda");
+    g.sample_size(20);
+    g.bench_function("handover_10s_1kHz_with_plan", |b| {
+        b.iter(|| {
+            let plan = plan_interaction(&sc.model, &sc.boundary, &sc.planner).unwrap();
+            hrc_sim::run_algorithm1(&plan, &rs, &cs, &ss).unwrap()
+        })
+    });
+    let robot = rs.build().unwrap();
+    let mut data = robot.create_data();
+    let mut ctl = build_controller(&cs, &robot, 1e-3).unwrap();
+    let q = [0.1, -0.7, 0.05, -2.3, 0.02, 1.6, 0.8];
+    let qd = [0.1, -0.1, 0.05, 0.1, -0.2, 0.1, 0.3];
+    let (q_d, qd_d, qdd_d) = ([0.12, -0.69, 0.04, -2.31, 0.0, 1.58, 0.79], [0.0; 7], [0.0; 7]);
+    let r = JointReference { q_d: &q_d, qd_d: &qd_d, qdd_d: &qdd_d };
+    let mut tau = [0.0; 7];
+    g.throughput(criterion::Throughput::Elements(1000));
+    g.bench_function("neuro_pid_7dof_step_plus_rnea", |b| {
+        b.iter(|| {
+            ctl.reset();
+            for k in 0..1000 {
+                ctl.step(k as f64 * 1e-3, std::hint::black_box(&q), &qd, &r, &mut tau);
+                std::hint::black_box(hrc_robot::rnea(&robot, &mut data, &q, &qd, &tau).unwrap());
+            }
+            tau[0]
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench, panda);
 criterion_main!(benches);
