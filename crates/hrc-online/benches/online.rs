@@ -1,0 +1,111 @@
+//! Cost of one online tick and of a re-sweep (`cargo bench -p hrc-online`).
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
+use hrc_control::{build_controller, JointReference};
+use hrc_model::LtvSystem;
+use hrc_online::{Mode, OnlineConfig, OnlineSim};
+use hrc_planner::{LtvProblem, OnlinePlanner};
+use hrc_scenario::Scenario;
+use nalgebra::{DVector, SVector};
+
+fn config() -> OnlineConfig {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/handover_change.toml");
+    OnlineConfig::from_scenario(&Scenario::load(&p).unwrap()).unwrap()
+}
+
+fn bench(c: &mut Criterion) {
+    let cfg = config();
+    // One whole loop tick: sensor, observer, planner tick, IK, controller, limiter, plant + human RK4.
+    let mut g = c.benchmark_group("online");
+    g.throughput(criterion::Throughput::Elements(1000));
+    g.bench_function(
+        "loop tick (full: planner + observer + IK + controller + plant)",
+        |b| {
+            b.iter_batched_ref(
+                || {
+                    let mut c2 = cfg.clone();
+                    c2.online.replan_threshold = 100.0;
+                    let mut s = OnlineSim::new(&c2, Mode::Online).unwrap();
+                    s.set_logging(false);
+                    s
+                },
+                |s| {
+                    for _ in 0..1000 {
+                        s.step();
+                    }
+                },
+                BatchSize::LargeInput,
+            )
+        },
+    );
+    // Planner tick + controller output only (the robot-side computation of one tick).
+    let sim = OnlineSim::new(&cfg, Mode::Online).unwrap();
+    let sys = sim.system().clone();
+    let mut planner = OnlinePlanner::new(
+        &LtvProblem {
+            system: sys.clone(),
+            boundary: sim.initial_plan().boundary().clone(),
+        },
+        &cfg.planner,
+    )
+    .unwrap();
+    let model = cfg.robot.build().unwrap();
+    let mut ctl = build_controller(&cfg.controller, &model, cfg.sim.dt).unwrap();
+    let x0 = SVector::<f64, 6>::from_column_slice(sim.initial_plan().boundary().x0.as_slice());
+    let (q, qd) = ([0.6, 1.2], [0.0, 0.0]);
+    g.bench_function("planner tick + controller (2 joints)", |b| {
+        b.iter(|| {
+            let mut x = x0;
+            let mut tau = [0.0; 2];
+            for k in 0..1000 {
+                let t = k as f64 * 1e-3;
+                let tick = planner.tick(t, &x, 1e-3);
+                let r = JointReference {
+                    q_d: &[0.6 + x[0] * 1e-3, 1.2],
+                    qd_d: &[tick.next[2], tick.next[3]],
+                    qdd_d: &[tick.u[0], tick.u[1]],
+                };
+                ctl.step(t, &q, &qd, &r, &mut tau);
+                x = tick.next;
+            }
+            std::hint::black_box(tau)
+        })
+    });
+    g.finish();
+    // A re-sweep after a parameter change (all phase gains scaled) and after a goal change, from t = 4 s.
+    let mut g = c.benchmark_group("resweep");
+    let mut changed = cfg.model.clone();
+    changed.impedance.B =
+        hrc_model::MatrixSchedule::constant(nalgebra::DMatrix::identity(2, 2) * 50.0);
+    let sys2: Arc<dyn LtvSystem<6, 2>> = Arc::new(changed.system::<6, 2>().unwrap());
+    let mut bd = sim.initial_plan().boundary().clone();
+    bd.xf = DVector::from_vec(vec![0.0; 6]);
+    let xnow = sim.initial_plan().eval(4.0, &mut Default::default()).x;
+    g.bench_function("parameter change at t = 4 s (4 s left)", |b| {
+        b.iter(|| {
+            planner
+                .resweep(4.0, &xnow, &bd, Some(sys2.clone()))
+                .unwrap()
+        })
+    });
+    let sys1: Arc<dyn LtvSystem<6, 2>> = sys.clone();
+    g.bench_function("goal change at t = 4 s, phase schedule (4 s left)", |b| {
+        b.iter(|| {
+            planner
+                .resweep(4.0, &xnow, &bd, Some(sys1.clone()))
+                .unwrap()
+        })
+    });
+    g.finish();
+}
+
+#[allow(missing_docs)]
+mod group {
+    use super::*;
+    criterion_group!(benches, bench);
+}
+use group::benches;
+criterion_main!(benches);

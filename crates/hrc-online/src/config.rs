@@ -1,0 +1,172 @@
+//! Everything a run needs, read once from a scenario: [`OnlineConfig`].
+
+use hrc_control::ControllerSettings;
+use hrc_model::{Boundary, Human, Impedance, InteractionModel, Interp, MatrixSchedule};
+use hrc_planner::RiccatiSettings;
+use hrc_scenario::Scenario;
+use hrc_sim::{RobotSettings, SimSettings};
+use nalgebra::DMatrix;
+
+use crate::error::{bad, OnlineError};
+use crate::settings::{HumanAgentSettings, OnlineSettings, PhaseSettings};
+
+/// A validated configuration of an online (or offline-replay) run, from a [`Scenario`]'s `[task]`,
+/// `[cost]`, `[planner]`, `[robot]`, `[controller]`, `[sim]`, `[online]`, `[human_agent]` and
+/// `[phases]` sections. Public fields may be changed before [`crate::run`] (the sweep does); call
+/// [`OnlineConfig::validate`] after changing them.
+#[derive(Debug, Clone)]
+pub struct OnlineConfig {
+    /// Scenario name.
+    pub name: String,
+    /// The robot's interaction model (its belief), in goal-centred coordinates: `x` in the model is
+    /// `x − g` with `g` the current goal; with `[phases]`, built from the phase table.
+    pub model: InteractionModel,
+    /// Start and goal in absolute coordinates (`task.x0`, `task.xf`, …).
+    pub boundary: Boundary,
+    /// Planner settings.
+    pub planner: RiccatiSettings,
+    /// `[online]`.
+    pub online: OnlineSettings,
+    /// `[human_agent]`.
+    pub human: HumanAgentSettings,
+    /// `[phases]`.
+    pub phases: PhaseSettings,
+    /// `[robot]`.
+    pub robot: RobotSettings,
+    /// `[controller]`.
+    pub controller: ControllerSettings,
+    /// `[sim]`.
+    pub sim: SimSettings,
+}
+
+fn diag(v: &[f64], n: usize, scale: f64) -> DMatrix<f64> {
+    let mut m = DMatrix::zeros(n, n);
+    for i in 0..n {
+        m[(i, i)] = scale
+            * if v.is_empty() {
+                0.0
+            } else {
+                v[i.min(v.len() - 1)]
+            };
+    }
+    m
+}
+
+/// The phase table as schedules: knots at `start_i ∓ blend/2`, values held inside a phase and blended
+/// with the quintic smoothstep between phases.
+fn phase_schedule(
+    what: &str,
+    p: &PhaseSettings,
+    t0: f64,
+    n: usize,
+    get: impl Fn(&crate::settings::Phase) -> DMatrix<f64>,
+) -> Result<MatrixSchedule, OnlineError> {
+    let ph = &p.phase;
+    if ph.len() == 1 {
+        return Ok(MatrixSchedule::constant(get(&ph[0])));
+    }
+    let _ = (t0, n);
+    let mut times = Vec::new();
+    let mut values = Vec::new();
+    for i in 1..ph.len() {
+        times.push(ph[i].start - 0.5 * p.blend);
+        values.push(get(&ph[i - 1]));
+        times.push(ph[i].start + 0.5 * p.blend);
+        values.push(get(&ph[i]));
+    }
+    Ok(MatrixSchedule::new(what, times, values, Interp::Smooth)?)
+}
+
+impl OnlineConfig {
+    /// Reads and validates every section. Only the planar 2-link arm with `n_e = 2` is supported.
+    pub fn from_scenario(s: &Scenario) -> Result<Self, OnlineError> {
+        let online: OnlineSettings = s.section_as("online")?;
+        let human: HumanAgentSettings = s.section_as("human_agent")?;
+        let phases: PhaseSettings = s.section_as("phases")?;
+        let robot: RobotSettings = s.section_as("robot")?;
+        let controller: ControllerSettings = s.section_as("controller")?;
+        let sim: SimSettings = s.section_as("sim")?;
+        let n_e = s.model.task_dim();
+        let (t0, tf) = (s.boundary.t0, s.boundary.tf);
+        phases.validate(n_e, t0, tf)?;
+        let model = if phases.phase.is_empty() {
+            s.model.clone()
+        } else {
+            let sch = |w: &str, f: &dyn Fn(&crate::settings::Phase) -> DMatrix<f64>| {
+                phase_schedule(w, &phases, t0, n_e, f)
+            };
+            let imp = Impedance {
+                M: sch("phases.m_imp", &|p| diag(&p.m_imp, n_e, 1.0))?,
+                B: sch("phases.b_imp", &|p| diag(&p.b_imp, n_e, 1.0))?,
+                K: sch("phases.k_imp", &|p| diag(&p.k_imp, n_e, 1.0))?,
+            };
+            let hum = Human {
+                Kd: sch("phases.kd", &|p| diag(&p.kd, n_e, 1.0))?,
+                Kp: sch("phases.kp", &|p| diag(&p.kp, n_e, 1.0))?,
+                ke: sch("phases.kh", &|p| diag(&p.kh, n_e, -1.0))?,
+            };
+            let m = InteractionModel::new(n_e, imp, hum, s.model.cost.clone())?;
+            m.validate(t0, tf)?;
+            m
+        };
+        let cfg = Self {
+            name: s.name.clone(),
+            model,
+            boundary: s.boundary.clone(),
+            planner: s.planner,
+            online,
+            human,
+            phases,
+            robot,
+            controller,
+            sim,
+        };
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    /// Checks every section and the combination (planar arm, `n_e = 2`, controller at `1/dt`).
+    pub fn validate(&self) -> Result<(), OnlineError> {
+        let n_e = self.model.task_dim();
+        if n_e != 2 {
+            return Err(OnlineError::Unsupported(format!(
+                "the online stage supports the planar task n_e = 2 (task.dim = {n_e}); see docs/ONLINE.md §7"
+            )));
+        }
+        self.online.validate()?;
+        self.human.validate(n_e)?;
+        self.sim.validate()?;
+        self.controller.validate()?;
+        self.planner.validate()?;
+        if self.sim.steps_per_sample() != 1 {
+            return Err(bad(
+                "sim.controller_rate_hz",
+                format!(
+                    "1/sim.dt = {} Hz (the online loop ticks every plant step)",
+                    1.0 / self.sim.dt
+                ),
+                self.sim.controller_rate_hz,
+            ));
+        }
+        if self.robot.model.trim() != "planar2" {
+            return Err(OnlineError::Unsupported(format!(
+                "robot.model = {:?}: the online stage supports planar2 (docs/ONLINE.md §7)",
+                self.robot.model
+            )));
+        }
+        Ok(())
+    }
+
+    /// The phase active at `t` (index into `phases.phase`; 0 without phases): the last phase whose start
+    /// is `≤ t`.
+    pub fn phase_at(&self, t: f64) -> usize {
+        self.phases
+            .phase
+            .iter()
+            .enumerate()
+            .skip(1)
+            .rev()
+            .find(|(_, p)| p.start <= t)
+            .map_or(0, |(i, _)| i)
+    }
+}

@@ -1,0 +1,77 @@
+//! The crate's error type: bad input. Numerical outcomes are statuses ([`crate::OnlineStatus`]).
+
+use thiserror::Error;
+
+/// Bad input to the online stage (settings, sizes, files). A run that diverges or whose plan fails is
+/// not an error but a [`crate::OnlineStatus`].
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum OnlineError {
+    /// A setting is out of range. `what` is the full key path, e.g. `online.filter_hz`.
+    #[error("invalid setting `{what}` = {found}: expected {expected}")]
+    InvalidSetting {
+        /// Key path, e.g. `online.filter_hz`.
+        what: String,
+        /// What is allowed.
+        expected: String,
+        /// The value found, printed.
+        found: String,
+    },
+    /// Sizes that do not fit together.
+    #[error("dimension mismatch for `{what}`: expected {expected}, found {found}")]
+    DimensionMismatch {
+        /// What was checked.
+        what: String,
+        /// Expected size.
+        expected: usize,
+        /// Size found.
+        found: usize,
+    },
+    /// The configuration is valid but not supported by this stage (e.g. a non-planar robot).
+    #[error("unsupported: {0}")]
+    Unsupported(String),
+    /// A scenario section could not be read.
+    #[error(transparent)]
+    Scenario(#[from] hrc_scenario::ScenarioError),
+    /// The interaction model (e.g. a phase schedule) is invalid.
+    #[error(transparent)]
+    Model(#[from] hrc_model::ModelError),
+    /// The planner rejected its input.
+    #[error(transparent)]
+    Plan(#[from] hrc_planner::PlanError),
+    /// The simulator settings or robot are invalid (the message of a [`hrc_sim::SimError`]).
+    #[error("{0}")]
+    Sim(String),
+    /// The controller settings are invalid.
+    #[error(transparent)]
+    Control(#[from] hrc_control::ControlError),
+    /// The robot model is invalid.
+    #[error(transparent)]
+    Robot(#[from] hrc_robot::RobotError),
+    /// A file could not be written.
+    #[error("{path}: {message}")]
+    Io {
+        /// The path.
+        path: String,
+        /// The operating system's message.
+        message: String,
+    },
+}
+
+pub(crate) fn bad(
+    what: impl Into<String>,
+    expected: impl Into<String>,
+    found: impl ToString,
+) -> OnlineError {
+    OnlineError::InvalidSetting {
+        what: what.into(),
+        expected: expected.into(),
+        found: found.to_string(),
+    }
+}
+
+impl From<hrc_sim::SimError> for OnlineError {
+    fn from(e: hrc_sim::SimError) -> Self {
+        OnlineError::Sim(e.to_string())
+    }
+}

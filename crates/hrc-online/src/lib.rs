@@ -1,0 +1,53 @@
+//! # hrc-online
+//!
+//! Real-time adaptation to the human (project issue #6): the paper's backward-sweep feedback law
+//! (eq. `X_optimal`, `docs/DERIVATION.md` §6) closed on the **measured** human force every control
+//! tick, a simulated human agent whose intent can change mid-task, an intent observer that re-plans
+//! (re-sweeps) when the human's target moves, task phases with smoothly blended impedance, a
+//! torque-rate limiter, and a randomized sweep runner. Design and measured numbers: `docs/ONLINE.md`.
+//!
+//! ## The loop (every tick `t_k`, `dt = sim.dt`, 1 kHz)
+//! ```text
+//! measure     x = FK(q), ẋ = J(q) q̇, f_m = filter(f_h(t − d) + n)             (robot never sees x*)
+//! observe     f̂' = K_d⁻¹(k_h(ĝ − x) − K_p f̂) + L₁(f_m − f̂),  ĝ' = L₂(f_m − f̂)
+//! re-plan     if ‖ĝ − g‖ > threshold for confidence_time (rate-limited): g ← ĝ, resweep on [t, tf]
+//! tick        X = [x_imp − g; ẋ_imp; f_m]  →  u = −R⁻¹(Bᵀλ + SᵀX), X(t+dt) by RK4 of Ẋ = AX + Bu
+//! reference   q_d = IK(x_imp), q̇_d = J⁻¹ẋ_imp, q̈_d = J⁻¹(ẍ_imp − J̇q̇_d)
+//! control     τ_raw = controller(t, q, q̇, q_d, q̇_d, q̈_d);  τ = τ_prev + clamp(τ_raw − τ_prev, ±ρ dt)
+//! plant       M(q)q̈ + C(q,q̇)q̇ + G(q) = τ + Jᵀf_h,   K_d ḟ_h + K_p f_h = k_h (x*(t) − x)   (RK4)
+//! ```
+//! The planner works in goal-centred coordinates (`x − g`), so that the human model of eq. `4`,
+//! `K_d ḟ_h + K_p f_h = k_e x_d`, reads `k_e = −k_h`, `x_d = x − g`: the human pulls toward the
+//! target with stiffness `k_h` (N/m). The impedance state `x_imp, ẋ_imp` is the robot's internal
+//! admittance state (integrated by the planner from the measured force); the inner joint controller
+//! tracks it.
+//!
+//! ## API
+//! - [`OnlineConfig::from_scenario`] reads `[online]` ([`OnlineSettings`]), `[human_agent]`
+//!   ([`HumanAgentSettings`]), `[phases]` ([`PhaseSettings`]), `[robot]`, `[controller]`, `[sim]`.
+//! - [`run_online`] / [`run_offline`] / [`run`] → [`OnlineResult`] (series, [`OnlineMetrics`],
+//!   [`OnlineStatus`]); [`write_online_csv`].
+//! - [`sweep`] / [`sweep_config`] → [`SweepRow`]s; [`write_sweep_csv`], [`summarize`].
+//! - [`OnlineSim`]: the loop one tick at a time (allocation-free per tick).
+//!
+//! Only the planar 2-link arm with `n_e = 2` is supported; see `docs/ONLINE.md` §7 for the general case.
+
+mod config;
+mod error;
+pub mod human;
+mod output;
+mod settings;
+mod sim;
+mod sweep;
+
+pub use config::OnlineConfig;
+pub use error::OnlineError;
+pub use output::{online_csv, write_online_csv, write_sweep_csv, ONLINE_HEADER};
+pub use settings::{
+    HumanAgentSettings, HumanDrive, OnlineSettings, Phase, PhaseSettings, SweepSettings,
+};
+pub use sim::{
+    run, run_offline, run_online, Mode, OnlineMetrics, OnlineResult, OnlineSample, OnlineSim,
+    OnlineStatus,
+};
+pub use sweep::{randomize, summarize, sweep, sweep_config, sweep_run, SweepRow, SweepSummary};

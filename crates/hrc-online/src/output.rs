@@ -1,0 +1,78 @@
+//! CSV writers (atomic: written to `path.tmp`, then renamed).
+
+use std::io::Write;
+use std::path::Path;
+
+use crate::error::OnlineError;
+use crate::sim::OnlineResult;
+use crate::sweep::SweepRow;
+
+fn io(path: &Path, e: impl ToString) -> OnlineError {
+    OnlineError::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+fn atomic(path: &Path, body: &[u8]) -> Result<(), OnlineError> {
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    let tmp = std::path::PathBuf::from(tmp);
+    let mut f = std::fs::File::create(&tmp).map_err(|e| io(&tmp, e))?;
+    f.write_all(body).map_err(|e| io(&tmp, e))?;
+    f.sync_all().map_err(|e| io(&tmp, e))?;
+    std::fs::rename(&tmp, path).map_err(|e| io(path, e))
+}
+
+/// The header of [`online_csv`].
+pub const ONLINE_HEADER: &str = "t,x1,x2,xd1,xd2,xref1,xref2,f1,f2,fmeas1,fmeas2,intent1,intent2,goal1,goal2,gest1,gest2,q1,q2,qd_ref1,qd_ref2,tau_raw1,tau_raw2,tau1,tau2,u1,u2,phase,feedback,limited";
+
+/// The time series of a run as CSV text (one row per tick; units: s, m, m/s, N, rad, N·m, m/s²;
+/// `qd_ref` is the joint reference `q_d`, `feedback`/`limited` are 0/1).
+pub fn online_csv(r: &OnlineResult) -> String {
+    let mut s = String::with_capacity(r.series.len() * 300 + 400);
+    s.push_str(ONLINE_HEADER);
+    s.push('\n');
+    for p in &r.series {
+        let mut v: Vec<f64> = vec![p.t];
+        for a in [
+            p.x,
+            p.xd,
+            p.x_ref,
+            p.f_true,
+            p.f_meas,
+            p.intent,
+            p.goal,
+            p.goal_estimate,
+            p.q,
+            p.q_d,
+            p.tau_raw,
+            p.tau,
+            p.u,
+        ] {
+            v.extend_from_slice(&a);
+        }
+        let row: Vec<String> = v.iter().map(|x| format!("{x}")).collect();
+        s.push_str(&row.join(","));
+        s.push_str(&format!(
+            ",{},{},{}\n",
+            p.phase, p.feedback as u8, p.limited as u8
+        ));
+    }
+    s
+}
+
+/// Writes [`online_csv`] to `path` atomically.
+pub fn write_online_csv(path: &Path, r: &OnlineResult) -> Result<(), OnlineError> {
+    atomic(path, online_csv(r).as_bytes())
+}
+
+/// Writes one row per run (see [`SweepRow`] for the columns) to `path` atomically.
+pub fn write_sweep_csv(path: &Path, rows: &[SweepRow]) -> Result<(), OnlineError> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for r in rows {
+        w.serialize(r).map_err(|e| io(path, e))?;
+    }
+    let body = w.into_inner().map_err(|e| io(path, e))?;
+    atomic(path, &body)
+}

@@ -1,0 +1,409 @@
+//! Checked settings of the online stage: the scenario's `[online]`, `[human_agent]` and `[phases]`
+//! sections. Every field documents its meaning, unit and default; `validate()` names the field.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{bad, OnlineError};
+
+fn finite_pos(what: &str, v: f64, unit: &str) -> Result<(), OnlineError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(bad(what, format!("a finite value > 0 {unit}"), v))
+    }
+}
+
+fn finite_nonneg(what: &str, v: f64, unit: &str) -> Result<(), OnlineError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(bad(what, format!("a finite value >= 0 {unit}"), v))
+    }
+}
+
+/// Randomization ranges of [`crate::sweep`] (`[online.sweep]`). Each run draws every quantity
+/// uniformly from its range with its own generator seeded from `(seed, run index)`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SweepSettings {
+    /// Range of the time at which the human changes intent, s. Default `[2, 5]`.
+    pub intent_time: [f64; 2],
+    /// Range of the magnitude of the intent shift, m (direction uniform on the circle). Default `[0, 0.25]`.
+    pub intent_shift: [f64; 2],
+    /// Range of the force-sensor noise standard deviation, N. Default `[0, 1]`.
+    pub noise_std: [f64; 2],
+    /// Range of the human's/sensor's reaction delay, s. Default `[0, 0.02]`.
+    pub delay: [f64; 2],
+    /// Range of the plant's mass scale (links and payload; the controller keeps the nominal model).
+    /// Default `[0.7, 1.3]` (±30 %).
+    pub mass_scale: [f64; 2],
+}
+
+impl Default for SweepSettings {
+    fn default() -> Self {
+        Self {
+            intent_time: [2.0, 5.0],
+            intent_shift: [0.0, 0.25],
+            noise_std: [0.0, 1.0],
+            delay: [0.0, 0.02],
+            mass_scale: [0.7, 1.3],
+        }
+    }
+}
+
+impl SweepSettings {
+    /// Checks every range (`lo ≤ hi`, finite, physically meaningful).
+    pub fn validate(&self) -> Result<(), OnlineError> {
+        let ranges = [
+            ("online.sweep.intent_time", self.intent_time, 0.0),
+            ("online.sweep.intent_shift", self.intent_shift, 0.0),
+            ("online.sweep.noise_std", self.noise_std, 0.0),
+            ("online.sweep.delay", self.delay, 0.0),
+            ("online.sweep.mass_scale", self.mass_scale, 1e-6),
+        ];
+        for (what, [lo, hi], min) in ranges {
+            if !(lo.is_finite() && hi.is_finite() && lo >= min && lo <= hi) {
+                return Err(bad(
+                    what,
+                    format!("a range [lo, hi] with {min} <= lo <= hi, finite"),
+                    format!("[{lo}, {hi}]"),
+                ));
+            }
+        }
+        if self.delay[1] > 1.0 {
+            return Err(bad(
+                "online.sweep.delay",
+                "a delay of at most 1 s",
+                self.delay[1],
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The robot side of the online loop (`[online]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OnlineSettings {
+    /// Cut-off of the first-order low-pass filter on the measured force, Hz; 0 = no filter.
+    /// Discretized exactly: `y ← y + (1 − e^{−2π f_c dt}) (z − y)`. Default 0.
+    pub filter_hz: f64,
+    /// Largest rate of change of the commanded torque, N·m/s, per joint; 0 = no limit. Applied to the
+    /// controller output: `|τ_k − τ_{k−1}| ≤ rate · dt`. Default 1000 (the Franka's limit).
+    pub torque_rate_limit: f64,
+    /// Estimate the human's intended target from the measured force and re-plan (re-sweep) when it
+    /// moves. Default true. With false the robot still closes the feedback law on the measured force
+    /// but keeps the original goal.
+    pub adapt: bool,
+    /// Bandwidth `ω_o` of the intent observer, rad/s (both observer poles at `−ω_o`). Default 3.
+    pub observer_bandwidth: f64,
+    /// Distance between the estimated target and the current goal above which a re-plan is armed, m.
+    /// The arming timer is reset below half of it (hysteresis). Default 0.008.
+    pub replan_threshold: f64,
+    /// Unmodelled lag allowed for in the threshold, s: the effective threshold is
+    /// `replan_threshold + lag_allowance · ‖ẋ‖` (a reaction delay `d` biases the estimate by `≈ ẋ d`).
+    /// Default 0.05.
+    pub lag_allowance: f64,
+    /// Time the estimate must stay beyond the threshold before a re-plan, s. Default 0.2.
+    pub confidence_time: f64,
+    /// Smallest time between two re-plans, s (rate limit). Default 0.5.
+    pub min_replan_interval: f64,
+    /// No re-plan when less than this remains of the horizon, s (the feedback law is singular at
+    /// `tf`). Default 0.5.
+    pub min_remaining_horizon: f64,
+    /// Largest accepted distance of an estimated target from the scenario's goal, m; farther estimates
+    /// are not believed (no re-plan). Default 0.5.
+    pub max_goal_shift: f64,
+    /// Condition number of the feedback solve above which the planner uses its open-loop input
+    /// (`OnlinePlanner::max_condition`). Default 1e5: the law's gain grows without bound as `t → tf` and would amplify sensor noise.
+    pub feedback_max_condition: f64,
+    /// A run succeeds when the final end-effector position is within this distance of the human's final
+    /// target, m. Default 0.01.
+    pub success_tolerance: f64,
+    /// A run whose true interaction force exceeds this norm fails with `excess_force`, N. Default 150.
+    pub force_limit: f64,
+    /// Randomization of [`crate::sweep`].
+    pub sweep: SweepSettings,
+}
+
+impl Default for OnlineSettings {
+    fn default() -> Self {
+        Self {
+            filter_hz: 0.0,
+            torque_rate_limit: 1000.0,
+            adapt: true,
+            observer_bandwidth: 3.0,
+            replan_threshold: 0.008,
+            lag_allowance: 0.05,
+            confidence_time: 0.2,
+            min_replan_interval: 0.5,
+            min_remaining_horizon: 0.5,
+            max_goal_shift: 0.5,
+            feedback_max_condition: 1e5,
+            success_tolerance: 0.01,
+            force_limit: 150.0,
+            sweep: SweepSettings::default(),
+        }
+    }
+}
+
+impl OnlineSettings {
+    /// Checks every field; the error names it (`online.filter_hz`, …).
+    pub fn validate(&self) -> Result<(), OnlineError> {
+        finite_nonneg("online.filter_hz", self.filter_hz, "Hz")?;
+        finite_nonneg("online.torque_rate_limit", self.torque_rate_limit, "N·m/s")?;
+        finite_pos(
+            "online.observer_bandwidth",
+            self.observer_bandwidth,
+            "rad/s",
+        )?;
+        finite_pos("online.replan_threshold", self.replan_threshold, "m")?;
+        finite_nonneg("online.lag_allowance", self.lag_allowance, "s")?;
+        finite_nonneg("online.confidence_time", self.confidence_time, "s")?;
+        finite_nonneg("online.min_replan_interval", self.min_replan_interval, "s")?;
+        finite_nonneg(
+            "online.min_remaining_horizon",
+            self.min_remaining_horizon,
+            "s",
+        )?;
+        finite_pos("online.max_goal_shift", self.max_goal_shift, "m")?;
+        if !(self.feedback_max_condition > 1.0 && self.feedback_max_condition.is_finite()) {
+            return Err(bad(
+                "online.feedback_max_condition",
+                "a finite number > 1",
+                self.feedback_max_condition,
+            ));
+        }
+        finite_pos("online.success_tolerance", self.success_tolerance, "m")?;
+        finite_pos("online.force_limit", self.force_limit, "N")?;
+        self.sweep.validate()
+    }
+}
+
+/// What the simulated human's impedance reacts to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HumanDrive {
+    /// The actual end-effector position `x = FK(q)` (a physical human holding the object). Default.
+    #[default]
+    Actual,
+    /// The robot's impedance reference `x_imp` (the paper's eq. `4` literally, `x_d = x_imp`); with it,
+    /// and no noise, the online loop reproduces the offline plan exactly.
+    Reference,
+}
+
+/// The simulated human (`[human_agent]`): the impedance of eq. `4` pulling toward an intended target,
+///
+/// ```text
+/// K_d(t) ḟ_h + K_p(t) f_h = k_h(t) (x*(t) − x)        (k_h = −k_e of the planner's model, N/m)
+/// ```
+///
+/// with `K_d, K_p, k_h` the phase schedule's (times `gain_scale` on `k_h`), the intent `x*(t)` = `target`
+/// until `intent_change_time`, then `target + intent_offset`, and a force sensor with reaction delay,
+/// white Gaussian noise and the robot's filter (`online.filter_hz`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct HumanAgentSettings {
+    /// The human's initial intended target, m; default none = the scenario's goal `task.xf`.
+    pub target: Option<Vec<f64>>,
+    /// Time at which the human changes intent, s; default none = never.
+    pub intent_change_time: Option<f64>,
+    /// Shift of the target at `intent_change_time`, m (length `n_e`). Default zeros.
+    pub intent_offset: Vec<f64>,
+    /// Standard deviation of the force-sensor noise per axis, N. Default 0.
+    pub noise_std: f64,
+    /// Delay between the human's force and its measurement (reaction and sensor delay), s; rounded to
+    /// whole ticks. Default 0.
+    pub delay: f64,
+    /// Seed of the sensor noise. Default 1.
+    pub seed: u64,
+    /// What the human reacts to. Default [`HumanDrive::Actual`].
+    pub drive: HumanDrive,
+    /// Ratio of the true human stiffness `k_h` to the robot's belief (model mismatch). Default 1.
+    pub gain_scale: f64,
+}
+
+impl Default for HumanAgentSettings {
+    fn default() -> Self {
+        Self {
+            target: None,
+            intent_change_time: None,
+            intent_offset: Vec::new(),
+            noise_std: 0.0,
+            delay: 0.0,
+            seed: 1,
+            drive: HumanDrive::Actual,
+            gain_scale: 1.0,
+        }
+    }
+}
+
+impl HumanAgentSettings {
+    /// Checks every field against the task dimension `n_e`.
+    pub fn validate(&self, n_e: usize) -> Result<(), OnlineError> {
+        if let Some(t) = &self.target {
+            if t.len() != n_e {
+                return Err(OnlineError::DimensionMismatch {
+                    what: "human_agent.target".into(),
+                    expected: n_e,
+                    found: t.len(),
+                });
+            }
+            if let Some((i, v)) = t.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                return Err(bad(
+                    format!("human_agent.target[{i}]"),
+                    "a finite value (m)",
+                    v,
+                ));
+            }
+        }
+        if let Some(tc) = self.intent_change_time {
+            if !tc.is_finite() {
+                return Err(bad(
+                    "human_agent.intent_change_time",
+                    "a finite time (s)",
+                    tc,
+                ));
+            }
+        }
+        if !self.intent_offset.is_empty() && self.intent_offset.len() != n_e {
+            return Err(OnlineError::DimensionMismatch {
+                what: "human_agent.intent_offset".into(),
+                expected: n_e,
+                found: self.intent_offset.len(),
+            });
+        }
+        if let Some((i, v)) = self
+            .intent_offset
+            .iter()
+            .enumerate()
+            .find(|(_, v)| !v.is_finite())
+        {
+            return Err(bad(
+                format!("human_agent.intent_offset[{i}]"),
+                "a finite value (m)",
+                v,
+            ));
+        }
+        finite_nonneg("human_agent.noise_std", self.noise_std, "N")?;
+        if !(self.delay.is_finite() && (0.0..=1.0).contains(&self.delay)) {
+            return Err(bad("human_agent.delay", "a value in [0, 1] s", self.delay));
+        }
+        finite_pos("human_agent.gain_scale", self.gain_scale, "")?;
+        Ok(())
+    }
+}
+
+/// One task phase: the robot impedance and the human gains (diagonals, one entry per task axis, or one
+/// entry for all axes).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Phase {
+    /// Name, e.g. `approach`, `transport`, `placement`.
+    pub name: String,
+    /// Start time of the phase, s (the first phase starts at the task start whatever is given).
+    pub start: f64,
+    /// Apparent mass `M_imp`, kg.
+    pub m_imp: Vec<f64>,
+    /// Damping `B_imp`, N·s/m.
+    pub b_imp: Vec<f64>,
+    /// Stiffness `K_imp` toward the current goal, N/m. Default 0.
+    #[serde(default)]
+    pub k_imp: Vec<f64>,
+    /// Human force time constant gain `K_d`, s.
+    pub kd: Vec<f64>,
+    /// Human `K_p`, dimensionless.
+    pub kp: Vec<f64>,
+    /// Human stiffness toward the intended target `k_h`, N/m (the planner's `k_e = −k_h`).
+    pub kh: Vec<f64>,
+}
+
+/// Task phases with time-varying impedance (`[phases]`). Parameters change from one phase to the next
+/// over a window of `blend` seconds centred on the phase start, with the quintic smoothstep
+/// `σ(s) = 6s⁵ − 15s⁴ + 10s³` (C²: no jump in the commanded torque). Empty `phase` = the scenario's
+/// `[impedance]` and `[human]` as they are.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PhaseSettings {
+    /// Blend window, s. Default 0.5. Must be shorter than every phase.
+    pub blend: f64,
+    /// The phases, in order of `start`.
+    pub phase: Vec<Phase>,
+}
+
+impl Default for PhaseSettings {
+    fn default() -> Self {
+        Self {
+            blend: 0.5,
+            phase: Vec::new(),
+        }
+    }
+}
+
+impl PhaseSettings {
+    /// Checks every phase against the task dimension and the horizon `[t0, tf]`.
+    pub fn validate(&self, n_e: usize, t0: f64, tf: f64) -> Result<(), OnlineError> {
+        finite_pos("phases.blend", self.blend, "s")?;
+        let mut prev = f64::NEG_INFINITY;
+        for (i, p) in self.phase.iter().enumerate() {
+            let start = if i == 0 { t0 } else { p.start };
+            if !start.is_finite() {
+                return Err(bad(
+                    format!("phases.phase[{i}].start"),
+                    "a finite time (s)",
+                    p.start,
+                ));
+            }
+            if i > 0 && start - prev <= self.blend {
+                return Err(bad(
+                    format!("phases.phase[{i}].start"),
+                    format!("a start more than phases.blend = {} s after the previous phase's ({prev} s)", self.blend),
+                    start,
+                ));
+            }
+            if i > 0 && start >= tf {
+                return Err(bad(
+                    format!("phases.phase[{i}].start"),
+                    format!("a start before task.tf = {tf} s"),
+                    start,
+                ));
+            }
+            prev = start;
+            for (key, v, strict) in [
+                ("m_imp", &p.m_imp, true),
+                ("b_imp", &p.b_imp, false),
+                ("k_imp", &p.k_imp, false),
+                ("kd", &p.kd, true),
+                ("kp", &p.kp, false),
+                ("kh", &p.kh, false),
+            ] {
+                let what = format!("phases.phase[{i}].{key}");
+                if key == "k_imp" && v.is_empty() {
+                    continue;
+                }
+                if v.len() != 1 && v.len() != n_e {
+                    return Err(OnlineError::DimensionMismatch {
+                        what: format!("{what} (1 or n_e entries)"),
+                        expected: n_e,
+                        found: v.len(),
+                    });
+                }
+                for (j, x) in v.iter().enumerate() {
+                    let ok = x.is_finite() && if strict { *x > 0.0 } else { *x >= 0.0 };
+                    if !ok {
+                        return Err(bad(
+                            format!("{what}[{j}]"),
+                            if strict {
+                                "a finite value > 0"
+                            } else {
+                                "a finite value >= 0"
+                            },
+                            x,
+                        ));
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+}

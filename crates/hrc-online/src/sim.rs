@@ -1,0 +1,859 @@
+//! The online loop: measure → estimate intent → re-plan (rarely) → feedback tick → IK → controller →
+//! torque-rate limiter → plant and human (RK4). See the crate documentation for the equations.
+#![allow(non_snake_case)]
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use hrc_control::{build_controller, Controller, JointReference};
+use hrc_model::{Boundary, InteractionSystem, LtvSystem};
+use hrc_planner::{Cursor, LtvProblem, OnlinePlanner, Plan, TickMode};
+use hrc_robot::{ElbowBranch, Planar2};
+use hrc_sim::{perturbed_model, planar2_params_of};
+use nalgebra::{DVector, Matrix2, SVector, Vector2};
+use serde::Serialize;
+
+use crate::config::OnlineConfig;
+use crate::error::OnlineError;
+use crate::human::{ForceSensor, Rng};
+use crate::settings::HumanDrive;
+
+type V2 = Vector2<f64>;
+type M2 = Matrix2<f64>;
+type X6 = SVector<f64, 6>;
+
+/// Where the task reference comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Mode {
+    /// Online: the backward-sweep feedback law on `X = [x_imp − g; ẋ_imp; f_meas]` every tick, with
+    /// intent estimation and re-sweeps when `online.adapt`.
+    Online,
+    /// Offline replay: the plan computed at the start, sampled in time; the measured force is ignored.
+    Offline,
+}
+
+/// The numerical outcome of a run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum OnlineStatus {
+    /// The run reached its duration with a finite state.
+    Completed,
+    /// Stopped: non-finite state or torque, runaway velocity, or an unreachable reference.
+    Diverged {
+        /// Time of detection, s.
+        t: f64,
+        /// What was detected.
+        reason: String,
+    },
+    /// The initial plan did not converge (no reference); the series is empty.
+    PlanFailed {
+        /// The planner's status, printed.
+        status: String,
+    },
+}
+
+impl OnlineStatus {
+    /// True for [`OnlineStatus::Completed`].
+    pub fn is_ok(&self) -> bool {
+        matches!(self, OnlineStatus::Completed)
+    }
+    /// A short snake-case name: `completed`, `diverged`, `plan_failed`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            OnlineStatus::Completed => "completed",
+            OnlineStatus::Diverged { .. } => "diverged",
+            OnlineStatus::PlanFailed { .. } => "plan_failed",
+        }
+    }
+}
+
+impl std::fmt::Display for OnlineStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            OnlineStatus::Completed => write!(f, "completed"),
+            OnlineStatus::Diverged { t, reason } => write!(f, "diverged at t = {t} s: {reason}"),
+            OnlineStatus::PlanFailed { status } => write!(f, "plan failed: {status}"),
+        }
+    }
+}
+
+/// One logged tick (values at the tick time `t`, before the plant step). Units: m, m/s, N, rad, N·m.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct OnlineSample {
+    /// Time, s.
+    pub t: f64,
+    /// Measured end-effector position `x = FK(q)`, m.
+    pub x: [f64; 2],
+    /// Measured end-effector velocity `ẋ = J(q) q̇`, m/s.
+    pub xd: [f64; 2],
+    /// Task reference (impedance position) `x_imp`, m.
+    pub x_ref: [f64; 2],
+    /// True human force `f_h` (applied to the plant), N.
+    pub f_true: [f64; 2],
+    /// Measured (delayed, noisy, filtered) force, N.
+    pub f_meas: [f64; 2],
+    /// The human's intended target `x*(t)`, m (never seen by the robot).
+    pub intent: [f64; 2],
+    /// The planner's current goal `g`, m.
+    pub goal: [f64; 2],
+    /// The intent observer's estimate `ĝ`, m.
+    pub goal_estimate: [f64; 2],
+    /// Joint positions `q`, rad.
+    pub q: [f64; 2],
+    /// Joint reference `q_d`, rad.
+    pub q_d: [f64; 2],
+    /// Controller output before the rate limiter, N·m.
+    pub tau_raw: [f64; 2],
+    /// Applied (rate-limited) torque, N·m.
+    pub tau: [f64; 2],
+    /// Planner input `u`, m/s².
+    pub u: [f64; 2],
+    /// Active phase index.
+    pub phase: usize,
+    /// True when the planner used its feedback law (false: open loop near `tf`, or offline).
+    pub feedback: bool,
+    /// True when the torque-rate limiter changed the torque.
+    pub limited: bool,
+}
+
+/// Summary of a run.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct OnlineMetrics {
+    /// `‖x(T) − x*(T)‖`, distance of the end effector from the human's final target, m.
+    pub final_distance: f64,
+    /// `‖x(T) − g(T)‖`, distance from the planner's final goal, m.
+    pub final_distance_to_goal: f64,
+    /// `‖x(T) − xf‖`, distance from the scenario's original goal, m.
+    pub final_distance_to_original_goal: f64,
+    /// `max_t ‖f_h(t)‖` of the true force, N.
+    pub max_force: f64,
+    /// `‖f_h(T)‖`, N.
+    pub final_force: f64,
+    /// Energy exchanged `∫ f_hᵀ ẋ dt` (work done by the human on the robot), J; integrated with the
+    /// plant (RK4).
+    pub energy: f64,
+    /// `∫ |f_hᵀ ẋ| dt`, J.
+    pub energy_abs: f64,
+    /// Number of re-sweeps.
+    pub replans: usize,
+    /// Times of the re-sweeps, s.
+    pub replan_times: Vec<f64>,
+    /// Largest wall time of one re-sweep, s.
+    pub max_replan_time_s: f64,
+    /// Re-sweeps whose plan did not converge (the old plan was kept).
+    pub failed_replans: usize,
+    /// Ticks at which the torque-rate limiter was active.
+    pub limiter_ticks: usize,
+    /// Largest `|τ_raw,k − τ_{k−1}|` over joints and ticks (the step the controller asked for), N·m.
+    pub max_raw_torque_step: f64,
+    /// Same, restricted to the phase blend windows `start_i ± blend/2` (± 50 ms), N·m.
+    pub max_raw_torque_step_in_blends: f64,
+    /// Largest applied torque step `|τ_k − τ_{k−1}|`, N·m.
+    pub max_torque_step: f64,
+    /// Ticks with the planner in open loop (near `tf`).
+    pub open_loop_ticks: usize,
+    /// `max ‖x − x_imp‖`, task-space tracking error, m.
+    pub max_tracking_error: f64,
+    /// Final estimate of the human's target, m.
+    pub final_goal_estimate: [f64; 2],
+    /// `max |τ_i|`, N·m.
+    pub peak_torque: f64,
+    /// Simulated time reached, s.
+    pub t_end: f64,
+    /// Wall time of the run, s.
+    pub wall_time_s: f64,
+}
+
+/// Everything a run produces.
+#[derive(Debug, Clone, Serialize)]
+pub struct OnlineResult {
+    /// Online or offline replay.
+    pub mode: Mode,
+    /// Outcome.
+    pub status: OnlineStatus,
+    /// One sample per tick.
+    pub series: Vec<OnlineSample>,
+    /// Summary.
+    pub metrics: OnlineMetrics,
+}
+
+/// The intent observer (see the crate documentation, "Adaptation"): a Luenberger observer of the
+/// human model with the target as a constant unknown,
+///
+/// ```text
+/// f̂' = K_d⁻¹(k_h (ĝ − x) − K_p f̂) + L₁ (f_m − f̂),   ĝ' = L₂ (f_m − f̂),
+/// L₁ = 2ω_o I − K_d⁻¹K_p,  L₂ = ω_o² (K_d⁻¹ k_h)⁻¹    (error poles: (s + ω_o)² per axis)
+/// ```
+#[derive(Debug, Clone, Copy)]
+struct Observer {
+    x_filt: V2,
+    a_filt: f64,
+    f_hat: V2,
+    g_hat: V2,
+    timer: f64,
+    last_replan: f64,
+}
+
+fn inv2(m: &M2) -> Option<M2> {
+    let det = m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)];
+    if det.abs() <= 1e-300 || !det.is_finite() {
+        return None;
+    }
+    Some(M2::new(m[(1, 1)], -m[(0, 1)], -m[(1, 0)], m[(0, 0)]) / det)
+}
+
+fn arr(v: &V2) -> [f64; 2] {
+    [v[0], v[1]]
+}
+
+/// Human gains at `t`: `(K_d, K_p, k_h)` with `k_h = −k_e` of the model.
+#[inline]
+fn human_gains(sys: &InteractionSystem<6, 2>, t: f64) -> (M2, M2, M2) {
+    let h = &sys.model().human;
+    (h.Kd.eval(t), h.Kp.eval(t), -h.ke.eval::<2, 2>(t))
+}
+
+/// A run in progress. [`OnlineSim::step`] advances one tick; it allocates nothing except when a
+/// re-sweep happens (and when the log grows past its preallocated capacity, which it does not).
+pub struct OnlineSim {
+    cfg: OnlineConfig,
+    mode: Mode,
+    arm: Planar2,
+    plant: Planar2,
+    branch: ElbowBranch,
+    controller: Box<dyn Controller + Send>,
+    system: Arc<InteractionSystem<6, 2>>,
+    planner: OnlinePlanner<6, 2>,
+    offline: Plan<6, 2>,
+    cursor: Cursor,
+    dt: f64,
+    t0: f64,
+    tf: f64,
+    k: usize,
+    steps: usize,
+    q: V2,
+    qd: V2,
+    f: V2,
+    energy: f64,
+    energy_abs: f64,
+    x_ref: V2,
+    v_ref: V2,
+    q_d_prev: Option<V2>,
+    goal: V2,
+    original_goal: V2,
+    tau: V2,
+    tau_started: bool,
+    sensor: ForceSensor,
+    observer: Observer,
+    intent0: V2,
+    intent1: V2,
+    t_change: f64,
+    gain_scale: f64,
+    vf: V2,
+    fhf: V2,
+    blends: Vec<(f64, f64)>,
+    log: Vec<OnlineSample>,
+    logging: bool,
+    status: Option<OnlineStatus>,
+    m: OnlineMetrics,
+    wall: Instant,
+    last_x: V2,
+}
+
+fn v2(d: &DVector<f64>, off: usize) -> V2 {
+    V2::new(d[off], d[off + 1])
+}
+
+impl OnlineSim {
+    /// Prepares a run: robot, plant (with `sim.payload_kg`, `sim.link_mass_scale`), controller,
+    /// initial plan (goal-centred), human and sensor. `Ok(None)` never happens; a non-converged initial
+    /// plan is reported by [`OnlineSim::finish`] as [`OnlineStatus::PlanFailed`].
+    pub fn new(cfg: &OnlineConfig, mode: Mode) -> Result<Self, OnlineError> {
+        cfg.validate()?;
+        let cfg = cfg.clone();
+        let model = cfg.robot.build()?;
+        let params = planar2_params_of(&model).ok_or_else(|| {
+            OnlineError::Unsupported("the robot is not a planar 2-link arm".into())
+        })?;
+        let arm = Planar2::new(params)?;
+        let plant_model = perturbed_model(&model, cfg.sim.payload_kg, &cfg.sim.link_mass_scale)?;
+        let plant = Planar2::new(planar2_params_of(&plant_model).ok_or_else(|| {
+            OnlineError::Unsupported("the perturbed plant is not a planar 2-link arm".into())
+        })?)?;
+        let dt = cfg.sim.dt;
+        let mut controller = build_controller(&cfg.controller, &model, dt)?;
+        controller.set_sample_period(dt);
+        controller.reset();
+        let system = Arc::new(cfg.model.system::<6, 2>()?);
+        let b = &cfg.boundary;
+        let (t0, tf) = (b.t0, b.tf);
+        let goal = v2(&b.xf, 0);
+        let x0 = v2(&b.x0, 0);
+        let v0 = v2(&b.x0, 2);
+        let f0 = v2(&b.x0, 4);
+        let vf = v2(&b.xf, 2);
+        let fhf = v2(&b.xf, 4);
+        let boundary = Self::goal_boundary(b, t0, &(x0 - goal), &v0, &f0, &vf, &fhf);
+        let mut planner = OnlinePlanner::new(
+            &LtvProblem {
+                system: system.clone(),
+                boundary,
+            },
+            &cfg.planner,
+        )?;
+        planner.max_condition = cfg.online.feedback_max_condition;
+        let offline = planner.plan().clone();
+        let duration = cfg.sim.duration.unwrap_or(tf - t0);
+        let steps = (duration / dt).round().max(1.0) as usize;
+        if steps > 10_000_000 {
+            return Err(crate::error::bad(
+                "sim.duration",
+                format!("at most 1e7 ticks of sim.dt = {dt} s"),
+                duration,
+            ));
+        }
+        let h = &cfg.human;
+        let intent0 = h.target.as_ref().map_or(goal, |t| V2::new(t[0], t[1]));
+        let offset = if h.intent_offset.is_empty() {
+            V2::zeros()
+        } else {
+            V2::new(h.intent_offset[0], h.intent_offset[1])
+        };
+        let delay_ticks = (h.delay / dt).round() as usize;
+        let sensor = ForceSensor::new(
+            delay_ticks,
+            h.noise_std,
+            cfg.online.filter_hz,
+            dt,
+            Rng::new(h.seed, 0x5e11_5013),
+        );
+        let q = if cfg.sim.start_on_reference {
+            arm.inverse_kinematics(&x0, cfg.sim.elbow)?
+        } else {
+            V2::new(cfg.sim.q0[0], cfg.sim.q0[1])
+        };
+        let qd = if cfg.sim.start_on_reference {
+            arm.jacobian(&q).try_inverse().unwrap_or(M2::zeros()) * v0
+        } else {
+            V2::new(cfg.sim.qd0[0], cfg.sim.qd0[1])
+        };
+        let blends = cfg
+            .phases
+            .phase
+            .iter()
+            .skip(1)
+            .map(|p| {
+                (
+                    p.start - 0.5 * cfg.phases.blend - 0.05,
+                    p.start + 0.5 * cfg.phases.blend + 0.05,
+                )
+            })
+            .collect();
+        let logging = true;
+        let status = if planner.status().is_ok() {
+            None
+        } else {
+            Some(OnlineStatus::PlanFailed {
+                status: format!("{:?}", planner.status()),
+            })
+        };
+        Ok(Self {
+            branch: cfg.sim.elbow,
+            t_change: h.intent_change_time.unwrap_or(f64::INFINITY),
+            gain_scale: h.gain_scale,
+            mode,
+            arm,
+            plant,
+            controller,
+            system,
+            planner,
+            offline,
+            cursor: Cursor::default(),
+            dt,
+            t0,
+            tf,
+            k: 0,
+            steps,
+            q,
+            qd,
+            f: f0,
+            energy: 0.0,
+            energy_abs: 0.0,
+            x_ref: x0,
+            v_ref: v0,
+            q_d_prev: None,
+            goal,
+            original_goal: goal,
+            tau: V2::zeros(),
+            tau_started: false,
+            sensor,
+            observer: Observer {
+                x_filt: x0,
+                a_filt: if cfg.online.filter_hz > 0.0 {
+                    1.0 - (-std::f64::consts::TAU * cfg.online.filter_hz * dt).exp()
+                } else {
+                    1.0
+                },
+                f_hat: f0,
+                g_hat: goal,
+                timer: 0.0,
+                last_replan: f64::NEG_INFINITY,
+            },
+            intent0,
+            intent1: intent0 + offset,
+            vf,
+            fhf,
+            blends,
+            log: Vec::with_capacity(if logging { steps + 1 } else { 0 }),
+            logging,
+            status,
+            m: OnlineMetrics::default(),
+            wall: Instant::now(),
+            last_x: x0,
+            cfg,
+        })
+    }
+
+    /// Turns per-tick logging on or off (on by default; off for sweeps and benchmarks).
+    pub fn set_logging(&mut self, on: bool) {
+        self.logging = on;
+        if on {
+            self.log.reserve(self.steps + 1);
+        }
+    }
+
+    fn goal_boundary(b: &Boundary, t: f64, xs: &V2, v: &V2, f: &V2, vf: &V2, fhf: &V2) -> Boundary {
+        Boundary {
+            t0: t,
+            tf: b.tf,
+            x0: DVector::from_vec(vec![xs[0], xs[1], v[0], v[1], f[0], f[1]]),
+            xf: DVector::from_vec(vec![0.0, 0.0, vf[0], vf[1], fhf[0], fhf[1]]),
+            free_terminal: b.free_terminal.clone(),
+        }
+    }
+
+    /// The human's intended target `x*(t)`, m.
+    #[inline]
+    pub fn intent(&self, t: f64) -> V2 {
+        if t >= self.t_change {
+            self.intent1
+        } else {
+            self.intent0
+        }
+    }
+
+    /// The current time, s.
+    pub fn time(&self) -> f64 {
+        self.t0 + self.k as f64 * self.dt
+    }
+
+    /// True once the run has ended (duration reached, divergence, or a failed initial plan).
+    pub fn is_finished(&self) -> bool {
+        self.status.is_some()
+    }
+
+    fn diverge(&mut self, t: f64, reason: String) {
+        self.status = Some(OnlineStatus::Diverged { t, reason });
+    }
+
+    fn reachable(&self, x: &V2) -> bool {
+        let (rmin, rmax) = self.arm.params.reach();
+        let r = x.norm();
+        r > rmin + 0.02 && r < rmax - 0.02
+    }
+
+    /// Observer update and, when confident, a re-sweep to the estimated target.
+    fn adapt(&mut self, t: f64, x_m: &V2, v_m: &V2, f_m: &V2) {
+        let (Kd, Kp, kh) = human_gains(&self.system, t);
+        let Some(kdi) = inv2(&Kd) else { return };
+        let af = kdi * Kp;
+        let bg = kdi * kh;
+        let Some(bgi) = inv2(&bg) else { return };
+        let w = self.cfg.online.observer_bandwidth;
+        let dt = self.dt;
+        let o = &mut self.observer;
+        // The position passes through the same filter as the force, so that the (linear) human model
+        // relates the two filtered signals without the filter's lag.
+        o.x_filt += (x_m - o.x_filt) * o.a_filt;
+        let x_m = o.x_filt;
+        let e = f_m - o.f_hat;
+        let l1 = M2::identity() * (2.0 * w) - af;
+        let l2 = bgi * (w * w);
+        let fdot = bg * (o.g_hat - x_m) - af * o.f_hat + l1 * e;
+        o.f_hat += fdot * dt;
+        o.g_hat += l2 * e * dt;
+        let s = &self.cfg.online;
+        let d = (o.g_hat - self.goal).norm();
+        // An unmodelled lag d (reaction delay) biases the estimate by about ẋ·d: the threshold grows
+        // with the speed.
+        let thr = s.replan_threshold + s.lag_allowance * v_m.norm();
+        if d > thr {
+            o.timer += dt;
+        } else if d < 0.5 * thr {
+            o.timer = 0.0;
+        }
+        let g_new = o.g_hat;
+        if o.timer >= s.confidence_time
+            && t - o.last_replan >= s.min_replan_interval
+            && self.tf - t >= s.min_remaining_horizon
+            && (g_new - self.original_goal).norm() <= s.max_goal_shift
+            && g_new.iter().all(|v| v.is_finite())
+            && self.reachable(&g_new)
+        {
+            self.observer.timer = 0.0;
+            self.observer.last_replan = t;
+            let started = Instant::now();
+            let bd = Self::goal_boundary(
+                &self.cfg.boundary,
+                t,
+                &(self.x_ref - g_new),
+                &self.v_ref,
+                f_m,
+                &self.vf,
+                &self.fhf,
+            );
+            let r = OnlinePlanner::new(
+                &LtvProblem {
+                    system: self.system.clone(),
+                    boundary: bd,
+                },
+                &self.cfg.planner,
+            );
+            self.m.max_replan_time_s = self
+                .m
+                .max_replan_time_s
+                .max(started.elapsed().as_secs_f64());
+            match r {
+                Ok(mut p) if p.status().is_ok() => {
+                    p.max_condition = self.cfg.online.feedback_max_condition;
+                    self.planner = p;
+                    self.goal = g_new;
+                    self.m.replans += 1;
+                    self.m.replan_times.push(t);
+                }
+                _ => self.m.failed_replans += 1,
+            }
+        }
+    }
+
+    /// Joint reference from the task reference: analytic IK on the configured elbow branch (unwrapped
+    /// to stay continuous), `q̇_d = J⁻¹ẋ`, `q̈_d = J⁻¹(ẍ − J̇q̇_d)` (damped inverse below `σ_min =
+    /// sim.singular_threshold`).
+    #[inline]
+    fn joint_reference(&mut self, x: &V2, v: &V2, a: &V2) -> Option<(V2, V2, V2)> {
+        let mut q = self.arm.inverse_kinematics(x, self.branch).ok()?;
+        if let Some(p) = self.q_d_prev {
+            for i in 0..2 {
+                q[i] += ((p[i] - q[i]) / std::f64::consts::TAU).round() * std::f64::consts::TAU;
+            }
+        }
+        self.q_d_prev = Some(q);
+        let j = self.arm.jacobian(&q);
+        let f2 = j.norm_squared();
+        let det = j.determinant();
+        let smax2 = 0.5 * (f2 + (f2 * f2 - 4.0 * det * det).max(0.0).sqrt());
+        let smin = if smax2 > 0.0 {
+            det.abs() / smax2.sqrt()
+        } else {
+            0.0
+        };
+        let (th, lm) = (self.cfg.sim.singular_threshold, self.cfg.sim.max_damping);
+        let l2 = if smin < th {
+            lm * lm * (1.0 - (smin / th).powi(2))
+        } else {
+            0.0
+        };
+        let jinv = j.transpose() * inv2(&(j * j.transpose() + M2::identity() * l2))?;
+        let qd = jinv * v;
+        let qdd = jinv * (a - self.arm.jdot_qdot(&q, &qd));
+        Some((q, qd, qdd))
+    }
+
+    /// Plant + human right-hand side: `q̈ = M⁻¹(τ + Jᵀf − C q̇ − G)`,
+    /// `ḟ = K_d⁻¹(k_h (x* − x_drive) − K_p f)`, and the power `fᵀ J q̇`.
+    #[inline]
+    fn rhs(&self, t: f64, q: &V2, qd: &V2, f: &V2, tau: &V2, x_drive: &V2) -> (V2, V2, f64) {
+        let p = &self.plant;
+        let j = p.jacobian(q);
+        let rhs = tau + j.transpose() * f - p.coriolis(q, qd) * qd - p.gravity(q);
+        let qdd = inv2(&p.mass_matrix(q)).map_or(V2::from_element(f64::NAN), |mi| mi * rhs);
+        let (Kd, Kp, kh) = human_gains(&self.system, t);
+        let fd = inv2(&Kd).map_or(V2::from_element(f64::NAN), |kdi| {
+            kdi * (kh * (self.intent(t) - x_drive) * self.gain_scale - Kp * f)
+        });
+        (qdd, fd, f.dot(&(j * qd)))
+    }
+
+    /// Advances one control tick (1/`sim.dt`). Returns false once the run has ended.
+    pub fn step(&mut self) -> bool {
+        if self.status.is_some() {
+            return false;
+        }
+        let dt = self.dt;
+        let t = self.t0 + self.k as f64 * dt;
+        let x_m = self.arm.forward_kinematics(&self.q);
+        let v_m = self.arm.jacobian(&self.q) * self.qd;
+        self.last_x = x_m;
+        let f_true = self.f;
+        let f_m = self.sensor.measure(&f_true);
+        if self.mode == Mode::Online && self.cfg.online.adapt {
+            self.adapt(t, &x_m, &v_m, &f_m);
+        }
+        // Task reference now (x_ref, v_ref, a_ref) and at t + dt.
+        let hold = t >= self.tf;
+        let (a_ref, next_x, next_v, u, feedback) = if hold {
+            (V2::zeros(), self.x_ref, V2::zeros(), V2::zeros(), false)
+        } else {
+            match self.mode {
+                Mode::Online => {
+                    let xs = self.x_ref - self.goal;
+                    let X = X6::new(xs[0], xs[1], self.v_ref[0], self.v_ref[1], f_m[0], f_m[1]);
+                    let tick = self.planner.tick(t, &X, dt);
+                    let c = self.system.coefficients(t, t);
+                    let xdot = c.A * X + c.B * tick.u;
+                    let n = tick.next;
+                    (
+                        V2::new(xdot[2], xdot[3]),
+                        V2::new(n[0], n[1]) + self.goal,
+                        V2::new(n[2], n[3]),
+                        tick.u,
+                        tick.mode == TickMode::Feedback,
+                    )
+                }
+                Mode::Offline => {
+                    let (p, d) = self.offline.eval_with_rate(t, &mut self.cursor);
+                    self.x_ref = V2::new(p.x[0], p.x[1]) + self.goal;
+                    self.v_ref = V2::new(p.x[2], p.x[3]);
+                    let mut c2 = self.cursor;
+                    let pn = self.offline.eval(t + dt, &mut c2);
+                    (
+                        V2::new(d[2], d[3]),
+                        V2::new(pn.x[0], pn.x[1]) + self.goal,
+                        V2::new(pn.x[2], pn.x[3]),
+                        p.u,
+                        false,
+                    )
+                }
+            }
+        };
+        let (x_ref, v_ref) = (self.x_ref, self.v_ref);
+        let Some((q_d, qd_d, qdd_d)) = self.joint_reference(&x_ref, &v_ref, &a_ref) else {
+            self.diverge(
+                t,
+                format!(
+                    "unreachable or singular reference x_ref = ({}, {}) m",
+                    x_ref[0], x_ref[1]
+                ),
+            );
+            return false;
+        };
+        let mut tau_raw = [0.0; 2];
+        {
+            let r = JointReference {
+                q_d: q_d.as_slice(),
+                qd_d: qd_d.as_slice(),
+                qdd_d: qdd_d.as_slice(),
+            };
+            self.controller
+                .output(t, self.q.as_slice(), self.qd.as_slice(), &r, &mut tau_raw);
+        }
+        let tau_raw = V2::new(tau_raw[0], tau_raw[1]);
+        if !tau_raw.iter().all(|v| v.is_finite()) {
+            self.diverge(t, "non-finite torque".into());
+            return false;
+        }
+        // Torque-rate limiter.
+        let mut limited = false;
+        let tau = if self.tau_started {
+            let step_max = self.cfg.online.torque_rate_limit * dt;
+            let raw_step = (tau_raw - self.tau).amax();
+            self.m.max_raw_torque_step = self.m.max_raw_torque_step.max(raw_step);
+            if self.blends.iter().any(|(a, b)| t >= *a && t <= *b) {
+                self.m.max_raw_torque_step_in_blends =
+                    self.m.max_raw_torque_step_in_blends.max(raw_step);
+            }
+            if step_max > 0.0 && raw_step > step_max {
+                limited = true;
+                self.m.limiter_ticks += 1;
+                let d = (tau_raw - self.tau).map(|v| v.clamp(-step_max, step_max));
+                self.tau + d
+            } else {
+                tau_raw
+            }
+        } else {
+            self.tau_started = true;
+            tau_raw
+        };
+        if self.k > 0 {
+            self.m.max_torque_step = self.m.max_torque_step.max((tau - self.tau).amax());
+        }
+        self.tau = tau;
+        // Metrics and log at t.
+        let fn_ = f_true.norm();
+        self.m.max_force = self.m.max_force.max(fn_);
+        self.m.max_tracking_error = self.m.max_tracking_error.max((x_m - x_ref).norm());
+        self.m.peak_torque = self.m.peak_torque.max(tau.amax());
+        self.m.open_loop_ticks += (self.mode == Mode::Online && !feedback && !hold) as usize;
+        if self.logging {
+            self.log.push(OnlineSample {
+                t,
+                x: arr(&x_m),
+                xd: arr(&v_m),
+                x_ref: arr(&x_ref),
+                f_true: arr(&f_true),
+                f_meas: arr(&f_m),
+                intent: arr(&self.intent(t)),
+                goal: arr(&self.goal),
+                goal_estimate: arr(&self.observer.g_hat),
+                q: arr(&self.q),
+                q_d: arr(&q_d),
+                tau_raw: arr(&tau_raw),
+                tau: arr(&tau),
+                u: arr(&u),
+                phase: self.cfg.phase_at(t),
+                feedback,
+                limited,
+            });
+        }
+        if self.k >= self.steps {
+            self.status = Some(OnlineStatus::Completed);
+            return false;
+        }
+        self.controller.advance(dt);
+        // RK4 of (q, q̇, f_h, E) over [t, t + dt], τ held.
+        let drive_ref = self.cfg.human.drive == HumanDrive::Reference;
+        let x_mid = (x_ref + next_x) * 0.5 + (v_ref - next_v) * (dt / 8.0);
+        let drive = |s: &Self, stage: usize, q: &V2| -> V2 {
+            if drive_ref {
+                match stage {
+                    0 => x_ref,
+                    1 | 2 => x_mid,
+                    _ => next_x,
+                }
+            } else {
+                s.arm.forward_kinematics(q)
+            }
+        };
+        let (q0, qd0, f0) = (self.q, self.qd, self.f);
+        let h2 = 0.5 * dt;
+        let d0 = drive(self, 0, &q0);
+        let (a1, g1, p1) = self.rhs(t, &q0, &qd0, &f0, &tau, &d0);
+        let (q1, qd1, f1) = (q0 + qd0 * h2, qd0 + a1 * h2, f0 + g1 * h2);
+        let d1 = drive(self, 1, &q1);
+        let (a2, g2, p2) = self.rhs(t + h2, &q1, &qd1, &f1, &tau, &d1);
+        let (q2, qd2, f2) = (q0 + qd1 * h2, qd0 + a2 * h2, f0 + g2 * h2);
+        let d2 = drive(self, 2, &q2);
+        let (a3, g3, p3) = self.rhs(t + h2, &q2, &qd2, &f2, &tau, &d2);
+        let (q3, qd3, f3) = (q0 + qd2 * dt, qd0 + a3 * dt, f0 + g3 * dt);
+        let d3 = drive(self, 3, &q3);
+        let (a4, g4, p4) = self.rhs(t + dt, &q3, &qd3, &f3, &tau, &d3);
+        let w = dt / 6.0;
+        self.q = q0 + (qd0 + qd1 * 2.0 + qd2 * 2.0 + qd3) * w;
+        self.qd = qd0 + (a1 + a2 * 2.0 + a3 * 2.0 + a4) * w;
+        self.f = f0 + (g1 + g2 * 2.0 + g3 * 2.0 + g4) * w;
+        let pw = (p1 + 2.0 * p2 + 2.0 * p3 + p4) * w;
+        self.energy += pw;
+        self.energy_abs += pw.abs();
+        self.x_ref = next_x;
+        self.v_ref = next_v;
+        self.k += 1;
+        let tn = t + dt;
+        let finite = self
+            .q
+            .iter()
+            .chain(self.qd.iter())
+            .chain(self.f.iter())
+            .chain(self.x_ref.iter())
+            .chain(self.v_ref.iter())
+            .all(|v| v.is_finite());
+        if !finite {
+            self.diverge(tn, "non-finite state".into());
+            return false;
+        }
+        if self.qd.amax() > 100.0 {
+            self.diverge(
+                tn,
+                format!("runaway joint velocity {:.1} rad/s", self.qd.amax()),
+            );
+            return false;
+        }
+        if fn_ > 1e5 {
+            self.diverge(tn, format!("runaway interaction force {fn_:.1} N"));
+            return false;
+        }
+        true
+    }
+
+    /// Runs to the end and returns the result.
+    pub fn run(mut self) -> OnlineResult {
+        while self.step() {}
+        self.finish()
+    }
+
+    /// The result so far (ends the run).
+    pub fn finish(mut self) -> OnlineResult {
+        let status = self.status.clone().unwrap_or(OnlineStatus::Completed);
+        let t = self.time().min(self.t0 + self.steps as f64 * self.dt);
+        let x = self.last_x;
+        self.m.final_distance = (x - self.intent(t)).norm();
+        self.m.final_distance_to_goal = (x - self.goal).norm();
+        self.m.final_distance_to_original_goal = (x - self.original_goal).norm();
+        self.m.final_force = self.f.norm();
+        self.m.energy = self.energy;
+        self.m.energy_abs = self.energy_abs;
+        self.m.final_goal_estimate = arr(&self.observer.g_hat);
+        self.m.t_end = t;
+        self.m.wall_time_s = self.wall.elapsed().as_secs_f64();
+        for v in [
+            &mut self.m.final_distance,
+            &mut self.m.final_distance_to_goal,
+            &mut self.m.final_distance_to_original_goal,
+            &mut self.m.final_force,
+            &mut self.m.energy,
+            &mut self.m.energy_abs,
+        ] {
+            if !v.is_finite() {
+                *v = f64::MAX;
+            }
+        }
+        OnlineResult {
+            mode: self.mode,
+            status,
+            series: self.log,
+            metrics: self.m,
+        }
+    }
+
+    /// The offline plan computed at the start (goal-centred coordinates: add the original goal to
+    /// `x`).
+    pub fn initial_plan(&self) -> &Plan<6, 2> {
+        &self.offline
+    }
+
+    /// The online planner (for benchmarks and diagnostics).
+    pub fn planner_mut(&mut self) -> &mut OnlinePlanner<6, 2> {
+        &mut self.planner
+    }
+
+    /// The robot's interaction system (goal-centred).
+    pub fn system(&self) -> &Arc<InteractionSystem<6, 2>> {
+        &self.system
+    }
+}
+
+/// Runs `cfg` in `mode` to the end.
+pub fn run(cfg: &OnlineConfig, mode: Mode) -> Result<OnlineResult, OnlineError> {
+    Ok(OnlineSim::new(cfg, mode)?.run())
+}
+
+/// Reads the scenario and runs it online ([`Mode::Online`]).
+pub fn run_online(s: &hrc_scenario::Scenario) -> Result<OnlineResult, OnlineError> {
+    run(&OnlineConfig::from_scenario(s)?, Mode::Online)
+}
+
+/// Reads the scenario and replays its initial plan offline ([`Mode::Offline`]), with the same human,
+/// plant and controller.
+pub fn run_offline(s: &hrc_scenario::Scenario) -> Result<OnlineResult, OnlineError> {
+    run(&OnlineConfig::from_scenario(s)?, Mode::Offline)
+}

@@ -1,0 +1,213 @@
+//! Randomized runs in parallel (rayon), reproducible from one seed and shardable.
+
+use std::collections::BTreeMap;
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::config::OnlineConfig;
+use crate::error::{bad, OnlineError};
+use crate::human::Rng;
+use crate::sim::{Mode, OnlineSim};
+
+/// One run of a sweep (one CSV row). Units: s, m, N, J.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SweepRow {
+    /// Run index in the whole (unsharded) sweep.
+    pub run: usize,
+    /// Time of the intent change, s.
+    pub intent_time: f64,
+    /// Intent shift, x component, m.
+    pub shift_x: f64,
+    /// Intent shift, y component, m.
+    pub shift_y: f64,
+    /// Force-sensor noise standard deviation, N.
+    pub noise_std: f64,
+    /// Reaction/sensor delay, s.
+    pub delay: f64,
+    /// Plant mass scale (links and payload).
+    pub mass_scale: f64,
+    /// True when the run completed within `online.success_tolerance` of the human's final target and
+    /// below `online.force_limit`.
+    pub success: bool,
+    /// `‖x(T) − x*(T)‖`, m.
+    pub final_distance: f64,
+    /// `max ‖f_h‖`, N.
+    pub max_force: f64,
+    /// `∫ f_hᵀ ẋ dt`, J.
+    pub energy: f64,
+    /// Number of re-sweeps.
+    pub replans: usize,
+    /// Ticks with the torque-rate limiter active.
+    pub limiter_ticks: usize,
+    /// `completed`, `diverged`, `plan_failed` or `error`.
+    pub status: String,
+    /// `none`, `missed_target`, `excess_force`, `diverged`, `plan_failed` or `error: …`.
+    pub failure_mode: String,
+}
+
+/// Success rate and failure modes of a sweep.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SweepSummary {
+    /// Runs.
+    pub runs: usize,
+    /// Successful runs.
+    pub successes: usize,
+    /// `successes / runs` (0 for no runs).
+    pub success_rate: f64,
+    /// Count per failure mode (successes excluded).
+    pub failure_modes: BTreeMap<String, usize>,
+    /// Median final distance, m.
+    pub median_final_distance: f64,
+    /// Largest final distance, m.
+    pub max_final_distance: f64,
+    /// Largest interaction force over all runs, N.
+    pub max_force: f64,
+    /// Mean number of re-sweeps per run.
+    pub mean_replans: f64,
+}
+
+/// The randomized configuration of run `i`: every quantity drawn from `online.sweep` with the
+/// generator of `(seed, i)`, so any subset of runs can be computed alone.
+pub fn randomize(base: &OnlineConfig, seed: u64, i: usize) -> (OnlineConfig, [f64; 6]) {
+    let r = &base.online.sweep;
+    let mut rng = Rng::new(seed, i as u64);
+    let t_change = rng.range(r.intent_time[0], r.intent_time[1]);
+    let mag = rng.range(r.intent_shift[0], r.intent_shift[1]);
+    let ang = rng.range(0.0, std::f64::consts::TAU);
+    let noise = rng.range(r.noise_std[0], r.noise_std[1]);
+    let delay = rng.range(r.delay[0], r.delay[1]);
+    let mass = rng.range(r.mass_scale[0], r.mass_scale[1]);
+    let noise_seed = rng.next_u64();
+    let mut c = base.clone();
+    let (sx, sy) = (mag * ang.cos(), mag * ang.sin());
+    c.human.intent_change_time = Some(t_change);
+    c.human.intent_offset = vec![sx, sy];
+    c.human.noise_std = noise;
+    c.human.delay = delay;
+    c.human.seed = noise_seed;
+    c.sim.link_mass_scale = vec![mass; 2];
+    c.sim.payload_kg *= mass;
+    (c, [t_change, sx, sy, noise, delay, mass])
+}
+
+/// Runs one randomized run; never panics on numerical trouble (statuses instead).
+pub fn sweep_run(base: &OnlineConfig, seed: u64, i: usize) -> SweepRow {
+    let (cfg, p) = randomize(base, seed, i);
+    let mut row = SweepRow {
+        run: i,
+        intent_time: p[0],
+        shift_x: p[1],
+        shift_y: p[2],
+        noise_std: p[3],
+        delay: p[4],
+        mass_scale: p[5],
+        success: false,
+        final_distance: f64::NAN,
+        max_force: f64::NAN,
+        energy: f64::NAN,
+        replans: 0,
+        limiter_ticks: 0,
+        status: "error".into(),
+        failure_mode: String::new(),
+    };
+    let sim = match OnlineSim::new(&cfg, Mode::Online) {
+        Ok(mut s) => {
+            s.set_logging(false);
+            s
+        }
+        Err(e) => {
+            row.failure_mode = format!("error: {e}");
+            return row;
+        }
+    };
+    let r = sim.run();
+    let m = &r.metrics;
+    row.final_distance = m.final_distance;
+    row.max_force = m.max_force;
+    row.energy = m.energy;
+    row.replans = m.replans;
+    row.limiter_ticks = m.limiter_ticks;
+    row.status = r.status.name().into();
+    row.failure_mode = if !r.status.is_ok() {
+        r.status.name().into()
+    } else if m.max_force > cfg.online.force_limit {
+        "excess_force".into()
+    } else if m.final_distance.is_nan() || m.final_distance > cfg.online.success_tolerance {
+        "missed_target".into()
+    } else {
+        "none".into()
+    };
+    row.success = row.failure_mode == "none";
+    row
+}
+
+/// Executes runs `[i·runs/k, (i+1)·runs/k)` of a sweep of `runs` randomized runs of `base` (shard `i`
+/// of `k`), in parallel. Row `j` depends only on `(seed, j)`, so the shards `0 … k−1` concatenated give
+/// the rows of the unsharded sweep.
+pub fn sweep_config(
+    base: &OnlineConfig,
+    runs: usize,
+    seed: u64,
+    shard: (usize, usize),
+) -> Result<Vec<SweepRow>, OnlineError> {
+    let (i, k) = shard;
+    if k == 0 || i >= k {
+        return Err(bad("shard", "i/k with 0 <= i < k", format!("{i}/{k}")));
+    }
+    base.validate()?;
+    let (lo, hi) = (i * runs / k, (i + 1) * runs / k);
+    Ok((lo..hi)
+        .into_par_iter()
+        .map(|j| sweep_run(base, seed, j))
+        .collect())
+}
+
+/// [`sweep_config`] on a scenario.
+pub fn sweep(
+    s: &hrc_scenario::Scenario,
+    runs: usize,
+    seed: u64,
+    shard: (usize, usize),
+) -> Result<Vec<SweepRow>, OnlineError> {
+    sweep_config(&OnlineConfig::from_scenario(s)?, runs, seed, shard)
+}
+
+/// Success rate and failure modes of `rows`.
+pub fn summarize(rows: &[SweepRow]) -> SweepSummary {
+    let mut modes = BTreeMap::new();
+    let mut d: Vec<f64> = Vec::with_capacity(rows.len());
+    let mut max_force = 0.0f64;
+    let mut replans = 0usize;
+    let mut ok = 0;
+    for r in rows {
+        if r.success {
+            ok += 1;
+        } else {
+            *modes.entry(r.failure_mode.clone()).or_insert(0) += 1;
+        }
+        if r.final_distance.is_finite() {
+            d.push(r.final_distance);
+        }
+        if r.max_force.is_finite() {
+            max_force = max_force.max(r.max_force);
+        }
+        replans += r.replans;
+    }
+    d.sort_by(|a, b| a.total_cmp(b));
+    let n = rows.len();
+    SweepSummary {
+        runs: n,
+        successes: ok,
+        success_rate: if n == 0 { 0.0 } else { ok as f64 / n as f64 },
+        failure_modes: modes,
+        median_final_distance: d.get(d.len() / 2).copied().unwrap_or(f64::NAN),
+        max_final_distance: d.last().copied().unwrap_or(f64::NAN),
+        max_force,
+        mean_replans: if n == 0 {
+            0.0
+        } else {
+            replans as f64 / n as f64
+        },
+    }
+}

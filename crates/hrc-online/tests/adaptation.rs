@@ -1,0 +1,86 @@
+//! The hand-over with a change of mind: online adaptation versus offline replay.
+
+mod common;
+use common::*;
+use hrc_online::*;
+
+#[test]
+fn online_reaches_the_new_target_and_offline_does_not() {
+    let s = handover();
+    let on = run_online(&s).unwrap();
+    let off = run_offline(&s).unwrap();
+    for (name, r) in [("online", &on), ("offline", &off)] {
+        let m = &r.metrics;
+        eprintln!(
+            "{name}: status {}, final distance to the new target {:.4} m (to the original goal {:.4} m), \
+             max force {:.2} N, final force {:.2} N, energy {:.4} J (|.| {:.4} J), replans {} at {:?}, \
+             limiter ticks {}, max raw step {:.4} N·m, in blends {:.4}, peak τ {:.1}, max tracking {:.4} m, \
+             ĝ = {:?}, max replan time {:.2} ms, wall {:.3} s",
+            r.status, m.final_distance, m.final_distance_to_original_goal, m.max_force, m.final_force,
+            m.energy, m.energy_abs, m.replans, m.replan_times, m.limiter_ticks, m.max_raw_torque_step,
+            m.max_raw_torque_step_in_blends, m.peak_torque, m.max_tracking_error, m.final_goal_estimate,
+            m.max_replan_time_s * 1e3, m.wall_time_s
+        );
+    }
+    assert!(on.status.is_ok() && off.status.is_ok());
+    assert!(
+        on.metrics.final_distance <= 0.01,
+        "{}",
+        on.metrics.final_distance
+    );
+    assert!(
+        off.metrics.final_distance > 0.05,
+        "{}",
+        off.metrics.final_distance
+    );
+}
+
+#[test]
+#[ignore]
+fn dump_handover_csv() {
+    let s = handover();
+    let on = run_online(&s).unwrap();
+    write_online_csv(std::path::Path::new("/tmp/online.csv"), &on).unwrap();
+    let off = run_offline(&s).unwrap();
+    write_online_csv(std::path::Path::new("/tmp/offline.csv"), &off).unwrap();
+}
+
+#[test]
+#[ignore]
+fn observer_bias_before_the_change() {
+    for (noise, delay, filt) in [
+        (0.0, 0.0, 0.0),
+        (0.0, 0.01, 0.0),
+        (0.0, 0.0, 20.0),
+        (0.2, 0.0, 0.0),
+        (0.2, 0.01, 20.0),
+    ] {
+        let mut c = handover_config();
+        c.human.noise_std = noise;
+        c.human.delay = delay;
+        c.online.filter_hz = filt;
+        c.online.adapt = true;
+        c.online.replan_threshold = 10.0;
+        let r = run(&c, Mode::Online).unwrap();
+        let worst = r
+            .series
+            .iter()
+            .filter(|p| p.t < 4.0)
+            .map(|p| {
+                ((p.goal_estimate[0] - 1.2).powi(2) + (p.goal_estimate[1] - 0.3).powi(2)).sqrt()
+            })
+            .fold(0.0, f64::max);
+        let at = r
+            .series
+            .iter()
+            .filter(|p| p.t < 4.0)
+            .max_by(|a, b| {
+                let da = (a.goal_estimate[0] - 1.2).powi(2) + (a.goal_estimate[1] - 0.3).powi(2);
+                let db = (b.goal_estimate[0] - 1.2).powi(2) + (b.goal_estimate[1] - 0.3).powi(2);
+                da.total_cmp(&db)
+            })
+            .unwrap()
+            .t;
+        eprintln!("noise {noise} delay {delay} filter {filt}: max |ĝ − g| before 4 s = {worst:.4} m at {at}");
+    }
+}

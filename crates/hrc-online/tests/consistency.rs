@@ -1,0 +1,114 @@
+//! With no disturbance, noise or intent change, the online loop reproduces the offline plan.
+
+mod common;
+use common::*;
+use hrc_online::*;
+
+fn quiet() -> OnlineConfig {
+    let mut c = handover_config();
+    c.human.intent_change_time = None;
+    c.human.noise_std = 0.0;
+    c.human.delay = 0.0;
+    c.human.drive = HumanDrive::Reference;
+    c.online.filter_hz = 0.0;
+    c.online.adapt = false;
+    c
+}
+
+#[test]
+fn online_reproduces_the_offline_plan_without_disturbance() {
+    let c = quiet();
+    let on = run(&c, Mode::Online).unwrap();
+    let off = run(&c, Mode::Offline).unwrap();
+    assert!(on.status.is_ok() && off.status.is_ok());
+    assert_eq!(on.series.len(), off.series.len());
+    let (mut dx, mut df, mut dq) = (0.0f64, 0.0f64, 0.0f64);
+    for (a, b) in on.series.iter().zip(&off.series) {
+        for i in 0..2 {
+            dx = dx.max((a.x_ref[i] - b.x_ref[i]).abs());
+            df = df.max((a.f_true[i] - b.f_true[i]).abs());
+            dq = dq.max((a.q[i] - b.q[i]).abs());
+        }
+    }
+    eprintln!(
+        "online vs offline: max |Δx_ref| = {dx:.2e} m, max |Δf_h| = {df:.2e} N, max |Δq| = {dq:.2e} rad; \
+         final distance {:.4} m (online) / {:.4} m (offline)",
+        on.metrics.final_distance, off.metrics.final_distance
+    );
+    assert!(dx <= 1e-6, "{dx:e}");
+    assert!(df <= 1e-5, "{df:e}");
+    assert!(dq <= 1e-5, "{dq:e}");
+    // The measured force equals the planned one: the human follows the planner's model.
+    let plan_err = off
+        .series
+        .iter()
+        .map(|p| {
+            (p.f_true[0] - p.f_meas[0])
+                .abs()
+                .max((p.f_true[1] - p.f_meas[1]).abs())
+        })
+        .fold(0.0, f64::max);
+    assert_eq!(plan_err, 0.0);
+}
+
+#[test]
+fn offline_replay_follows_the_plan_and_ends_at_the_goal() {
+    let c = quiet();
+    let off = run(&c, Mode::Offline).unwrap();
+    let last = off.series.last().unwrap();
+    assert!((last.x_ref[0] - 1.2).abs() < 1e-6 && (last.x_ref[1] - 0.3).abs() < 1e-6);
+    assert!(
+        off.metrics.final_distance < 0.01,
+        "{}",
+        off.metrics.final_distance
+    );
+}
+
+#[test]
+fn ticks_do_not_allocate() {
+    let mut c = quiet();
+    c.human.noise_std = 0.3;
+    c.human.delay = 0.02;
+    c.online.filter_hz = 20.0;
+    c.online.adapt = true;
+    c.online.replan_threshold = 100.0; // observer runs, never re-plans
+    let mut sim = OnlineSim::new(&c, Mode::Online).unwrap();
+    sim.set_logging(false);
+    for _ in 0..10 {
+        sim.step();
+    }
+    let info = allocation_counter::measure(|| {
+        for _ in 0..2000 {
+            sim.step();
+        }
+    });
+    assert_eq!(info.count_total, 0, "{info:?}");
+}
+
+#[test]
+fn settings_errors_name_the_field() {
+    let mut c = handover_config();
+    c.online.filter_hz = -1.0;
+    let e = c.validate().unwrap_err().to_string();
+    assert!(e.contains("online.filter_hz"), "{e}");
+    let mut c = handover_config();
+    c.human.intent_offset = vec![0.1];
+    let e = c.validate().unwrap_err().to_string();
+    assert!(e.contains("human_agent.intent_offset"), "{e}");
+    let mut c = handover_config();
+    c.human.delay = 2.0;
+    assert!(c
+        .validate()
+        .unwrap_err()
+        .to_string()
+        .contains("human_agent.delay"));
+    let src = std::fs::read_to_string(scenario_path()).unwrap();
+    let bad = src.replace("filter_hz = 20.0", "filter_hz = 20.0\nbogus = 1");
+    let s = hrc_scenario::Scenario::from_toml_str(&bad, "bad.toml").unwrap();
+    let e = OnlineConfig::from_scenario(&s).unwrap_err().to_string();
+    assert!(e.contains("online") && e.contains("bogus"), "{e}");
+    let bad = src.replace("start = 2.5", "start = 0.2");
+    let s = hrc_scenario::Scenario::from_toml_str(&bad, "bad.toml").unwrap();
+    let e = OnlineConfig::from_scenario(&s).unwrap_err().to_string();
+    assert!(e.contains("phases.phase[1].start"), "{e}");
+}

@@ -1,0 +1,60 @@
+//! The sweep runner: reproducible, shardable, no NaN or panic.
+
+mod common;
+use common::*;
+use hrc_online::*;
+
+#[test]
+fn small_sweep_is_reproducible_and_shards_concatenate() {
+    let s = handover();
+    let all = sweep(&s, 20, 42, (0, 1)).unwrap();
+    let mut shards = sweep(&s, 20, 42, (0, 2)).unwrap();
+    shards.extend(sweep(&s, 20, 42, (1, 2)).unwrap());
+    assert_eq!(all.len(), 20);
+    assert_eq!(all, shards);
+    assert_eq!(all, sweep(&s, 20, 42, (0, 1)).unwrap());
+    assert_ne!(all, sweep(&s, 20, 43, (0, 1)).unwrap());
+    for r in &all {
+        assert!(
+            r.final_distance.is_finite() && r.max_force.is_finite() && r.energy.is_finite(),
+            "{r:?}"
+        );
+        assert_eq!(r.run, all.iter().position(|x| x == r).unwrap());
+    }
+    let sum = summarize(&all);
+    eprintln!("{}", serde_json::to_string_pretty(&sum).unwrap());
+    assert!(sum.success_rate >= 0.8, "{sum:?}");
+    let dir = std::env::temp_dir().join(format!("hrc-online-sweep-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("sweep.csv");
+    write_sweep_csv(&p, &all).unwrap();
+    let text = std::fs::read_to_string(&p).unwrap();
+    assert_eq!(text.lines().count(), 21);
+    assert!(text.starts_with(
+        "run,intent_time,shift_x,shift_y,noise_std,delay,mass_scale,success,final_distance"
+    ));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn bad_shards_are_errors() {
+    let s = handover();
+    assert!(sweep(&s, 10, 1, (2, 2)).is_err());
+    assert!(sweep(&s, 10, 1, (0, 0)).is_err());
+}
+
+#[test]
+#[ignore]
+fn sweep_1000_runs() {
+    let s = handover();
+    let t = std::time::Instant::now();
+    let rows = sweep(&s, 1000, 2024, (0, 1)).unwrap();
+    let sum = summarize(&rows);
+    eprintln!("1000 runs in {:.1} s", t.elapsed().as_secs_f64());
+    eprintln!("{}", serde_json::to_string_pretty(&sum).unwrap());
+    let worst: Vec<_> = rows.iter().filter(|r| !r.success).take(10).collect();
+    for r in worst {
+        eprintln!("{r:?}");
+    }
+    write_sweep_csv(std::path::Path::new("/tmp/sweep.csv"), &rows).unwrap();
+}
