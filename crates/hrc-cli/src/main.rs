@@ -11,6 +11,7 @@ use hrc_planner::{plan_interaction, time_grid, AnyPlan};
 use hrc_scenario::{Scenario, PAPER_TOML};
 use serde_json::json;
 
+mod online_cmd;
 mod output;
 mod pipeline;
 use output::Staged;
@@ -102,6 +103,33 @@ enum Command {
         /// Skip the figures, the animation and report.html.
         #[arg(long)]
         no_report: bool,
+        /// Online mode: re-optimize every tick from the measured human force (a simulated human with
+        /// the scenario's `[human_agent]`, `[online]` and `[phases]`), compared with the offline replay.
+        #[arg(long)]
+        online: bool,
+    },
+    /// Randomized online runs in parallel (intent changes, sensor noise, payload, delays).
+    #[command(
+        after_help = "Example:\n  hrc sweep scenarios/handover_change.toml --runs 1000 --seed 7\n  hrc sweep scenarios/handover_change.toml --runs 1000 --seed 7 --shard 0/4   # one of 4 batch jobs\n\nThe shards' sweep.csv files (rows in run order) concatenate to the unsharded result."
+    )]
+    Sweep {
+        /// Scenario file (TOML) with `[online]` and `[human_agent]` sections.
+        scenario: PathBuf,
+        /// Number of runs in the whole sweep.
+        #[arg(long, default_value_t = 100)]
+        runs: usize,
+        /// Seed of the randomization (each run's generator is seeded from (seed, run index)).
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// This process's share of the runs, `i/K` (0 ≤ i < K).
+        #[arg(long, default_value = "0/1")]
+        shard: String,
+        /// Output folder (default: out/<scenario name>/).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Output format of the summary.
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
     },
     /// Run the four controllers on the same plan and print their tracking metrics.
     #[command(
@@ -219,10 +247,26 @@ fn main() -> ExitCode {
         Command::Run {
             scenario,
             out,
+            online: true,
+            no_report,
+            ..
+        } => cmd_run_online(ui, scenario.as_deref(), out, no_report),
+        Command::Run {
+            scenario,
+            out,
             controller,
             dt,
             no_report,
+            online: false,
         } => cmd_run(ui, scenario.as_deref(), out, controller, dt, no_report),
+        Command::Sweep {
+            scenario,
+            runs,
+            seed,
+            shard,
+            out,
+            format,
+        } => cmd_sweep(ui, &scenario, runs, seed, &shard, out, format),
         Command::Compare {
             scenario,
             out,
@@ -606,6 +650,198 @@ fn cmd_run(
     ));
     for w in &warnings {
         ui.log(0, format!("warning: {w}"));
+    }
+    Ok(())
+}
+
+fn online_failure(e: hrc_online::OnlineError) -> Failure {
+    // Every OnlineError is about the input (settings, sizes, scenario) except a failed write.
+    match e {
+        hrc_online::OnlineError::Io { .. } => Failure::runtime(e),
+        _ => Failure::input(e),
+    }
+}
+
+fn online_summary(r: &hrc_online::OnlineResult) -> serde_json::Value {
+    let m = &r.metrics;
+    json!({
+        "status": format!("{:?}", r.status),
+        "final_distance_to_human_target_m": num(m.final_distance),
+        "final_distance_to_original_goal_m": num(m.final_distance_to_original_goal),
+        "max_force_N": num(m.max_force),
+        "final_force_N": num(m.final_force),
+        "energy_exchanged_J": num(m.energy),
+        "replans": m.replans,
+        "replan_times_s": nums(&m.replan_times),
+        "max_replan_time_s": num(m.max_replan_time_s),
+        "torque_rate_limited_ticks": m.limiter_ticks,
+        "max_torque_step_Nm": num(m.max_torque_step),
+        "open_loop_ticks": m.open_loop_ticks,
+        "peak_torque_Nm": num(m.peak_torque),
+    })
+}
+
+fn cmd_run_online(
+    ui: Ui,
+    scenario: Option<&Path>,
+    out: Option<PathBuf>,
+    no_report: bool,
+) -> Result<(), Failure> {
+    let started = Instant::now();
+    let sc = load(scenario)?;
+    let bar = ui.progress(2, "online");
+    let online = hrc_online::run_online(&sc).map_err(online_failure)?;
+    bar.inc(1);
+    bar.set_message("offline");
+    let offline = hrc_online::run_offline(&sc).map_err(online_failure)?;
+    bar.finish_and_clear();
+    let ok = matches!(online.status, hrc_online::OnlineStatus::Completed);
+    let dir = out.unwrap_or_else(|| PathBuf::from("out").join(sc.slug()));
+    let io = |e: std::io::Error| Failure::runtime(format!("{}: {e}", dir.display()));
+    let mut summary = json!({
+        "scenario": sc.name,
+        "status": if ok { "ok".to_string() } else { format!("{:?}", online.status) },
+        "online": online_summary(&online),
+        "offline": online_summary(&offline),
+    });
+    let mut staged = Staged::new(&dir).map_err(io)?;
+    if ok {
+        staged
+            .write("online.csv", hrc_online::online_csv(&online).as_bytes())
+            .map_err(io)?;
+        staged
+            .write("offline.csv", hrc_online::online_csv(&offline).as_bytes())
+            .map_err(io)?;
+        if !no_report {
+            let figs: Vec<hrc_report::Figure> = online_cmd::overlay_figures(&online, &offline)
+                .iter()
+                .map(hrc_report::render)
+                .collect::<Result<_, _>>()
+                .map_err(Failure::runtime)?;
+            let meta = hrc_report::ReportInput {
+                scenario_name: sc.name.clone(),
+                scenario_toml: sc.source.clone(),
+                metrics: hrc_report::metrics_from_json(&summary),
+                status: "ok".into(),
+                warnings: Vec::new(),
+                figures: figs,
+                animation_gif: None,
+            };
+            for (name, bytes) in hrc_report::report_files(&meta).map_err(Failure::runtime)? {
+                staged.write(&name, &bytes).map_err(io)?;
+            }
+        }
+    }
+    summary["total_time_s"] = json!(started.elapsed().as_secs_f64());
+    staged
+        .write(
+            "summary.json",
+            serde_json::to_string_pretty(&summary)
+                .unwrap_or_default()
+                .as_bytes(),
+        )
+        .map_err(io)?;
+    staged.commit().map_err(io)?;
+    if !ok {
+        return Err(Failure::Runtime(format!(
+            "the online run did not complete: {:?}; summary in {}",
+            online.status,
+            dir.display()
+        )));
+    }
+    ui.info(format!(
+        "ran {} online ({:.2} s wall): {:.1} mm from the human's final target online, {:.1} mm offline; {} re-sweeps; energy exchanged {:.2} J online, {:.2} J offline -> {}",
+        sc.name,
+        started.elapsed().as_secs_f64(),
+        online.metrics.final_distance * 1e3,
+        offline.metrics.final_distance * 1e3,
+        online.metrics.replans,
+        online.metrics.energy,
+        offline.metrics.energy,
+        dir.display()
+    ));
+    Ok(())
+}
+
+fn parse_shard(s: &str) -> Result<(usize, usize), Failure> {
+    let bad = || {
+        Failure::Input(format!(
+            "--shard: expected i/K with 0 <= i < K, found `{s}`"
+        ))
+    };
+    let (a, b) = s.split_once('/').ok_or_else(bad)?;
+    let (i, k): (usize, usize) = (
+        a.trim().parse().map_err(|_| bad())?,
+        b.trim().parse().map_err(|_| bad())?,
+    );
+    if k == 0 || i >= k {
+        return Err(bad());
+    }
+    Ok((i, k))
+}
+
+fn cmd_sweep(
+    ui: Ui,
+    scenario: &Path,
+    runs: usize,
+    seed: u64,
+    shard: &str,
+    out: Option<PathBuf>,
+    format: Format,
+) -> Result<(), Failure> {
+    let started = Instant::now();
+    let sc = load(Some(scenario))?;
+    let (i, k) = parse_shard(shard)?;
+    if runs == 0 {
+        return Err(Failure::Input(
+            "--runs: expected at least 1, found 0".into(),
+        ));
+    }
+    let cfg = hrc_online::OnlineConfig::from_scenario(&sc).map_err(online_failure)?;
+    cfg.validate().map_err(online_failure)?;
+    let (lo, hi) = (i * runs / k, (i + 1) * runs / k);
+    let bar = ui.progress((hi - lo) as u64, "runs");
+    use rayon::prelude::*;
+    let rows: Vec<hrc_online::SweepRow> = (lo..hi)
+        .into_par_iter()
+        .map(|j| {
+            let r = hrc_online::sweep_run(&cfg, seed, j);
+            bar.inc(1);
+            r
+        })
+        .collect();
+    bar.finish_and_clear();
+    let dir = out.unwrap_or_else(|| PathBuf::from("out").join(sc.slug()));
+    std::fs::create_dir_all(&dir).map_err(Failure::runtime)?;
+    let name = if k == 1 {
+        "sweep.csv".to_string()
+    } else {
+        format!("sweep_{i}_of_{k}.csv")
+    };
+    hrc_online::write_sweep_csv(&dir.join(&name), &rows).map_err(online_failure)?;
+    let s = hrc_online::summarize(&rows);
+    match format {
+        Format::Json => println!("{}", serde_json::to_string(&s).unwrap_or_default()),
+        Format::Text => {
+            println!(
+                "runs {lo}..{hi} of {runs} (seed {seed}, shard {i}/{k}) in {:.1} s",
+                started.elapsed().as_secs_f64()
+            );
+            println!(
+                "success rate {:.1} % ({}/{}), median final distance {:.1} mm, worst {:.1} mm, max force {:.1} N, mean re-sweeps {:.2}",
+                100.0 * s.success_rate,
+                s.successes,
+                s.runs,
+                s.median_final_distance * 1e3,
+                s.max_final_distance * 1e3,
+                s.max_force,
+                s.mean_replans
+            );
+            for (mode, n) in &s.failure_modes {
+                println!("  failure mode {mode}: {n}");
+            }
+            ui.log(0, format!("wrote {}", dir.join(&name).display()));
+        }
     }
     Ok(())
 }

@@ -364,3 +364,55 @@ fn panda_and_ur5_handovers_reach_the_goal_within_5_mm() {
         )));
     }
 }
+
+#[test]
+fn online_run_adapts_and_sweep_shards_concatenate() {
+    let dir = tempfile::tempdir().unwrap();
+    let scen = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/handover_change.toml");
+    let scen = scen.to_str().unwrap();
+    let o = hrc(dir.path(), &["run", "--online", scen, "--out", "on"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("on/summary.json")).unwrap())
+            .unwrap();
+    let online = s["online"]["final_distance_to_human_target_m"]
+        .as_f64()
+        .unwrap();
+    let offline = s["offline"]["final_distance_to_human_target_m"]
+        .as_f64()
+        .unwrap();
+    assert!(
+        online <= 0.01 && offline > 0.01,
+        "online {online}, offline {offline}"
+    );
+    for f in [
+        "online.csv",
+        "offline.csv",
+        "online_vs_offline_xy.png",
+        "online_intent.svg",
+        "report.html",
+    ] {
+        assert!(dir.path().join("on").join(f).is_file(), "missing {f}");
+    }
+    for args in [
+        vec!["--shard", "0/1"],
+        vec!["--shard", "0/2"],
+        vec!["--shard", "1/2"],
+    ] {
+        let mut a = vec![
+            "sweep", scen, "--runs", "6", "--seed", "5", "--out", "sw", "--quiet",
+        ];
+        a.extend(args);
+        let o = hrc(dir.path(), &a);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let read = |n: &str| std::fs::read_to_string(dir.path().join("sw").join(n)).unwrap();
+    let whole = read("sweep.csv");
+    let (a, b) = (read("sweep_0_of_2.csv"), read("sweep_1_of_2.csv"));
+    let joined = format!("{a}{}", b.split_once('\n').unwrap().1);
+    assert_eq!(joined, whole);
+    assert_eq!(whole.lines().count(), 7);
+    let o = hrc(dir.path(), &["sweep", scen, "--shard", "2/2"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--shard"));
+}
