@@ -131,8 +131,13 @@ fn bench(cr: &mut Criterion) {
 /// The Panda hand-over (scenarios/panda_handover.toml) stretched to a 10 s horizon: plan, redundancy
 /// resolution, 10 s closed loop at 1 kHz; and one 7-DOF controller step plus an RNEA call.
 fn panda(cr: &mut Criterion) {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/panda_handover.toml");
-    let src = std::fs::read_to_string(path).unwrap().replace("tf = 4.0", "tf = 10.0");
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/panda_handover.toml"
+    );
+    let src = std::fs::read_to_string(path)
+        .unwrap()
+        .replace("tf = 4.0", "tf = 10.0");
     let sc = hrc_scenario::Scenario::from_toml_str(&src, "panda_handover.toml").unwrap();
     let rs: hrc_sim::RobotSettings = sc.section_as("robot").unwrap();
     let cs: ControllerSettings = sc.section_as("controller").unwrap();
@@ -150,8 +155,16 @@ fn panda(cr: &mut Criterion) {
     let mut ctl = build_controller(&cs, &robot, 1e-3).unwrap();
     let q = [0.1, -0.7, 0.05, -2.3, 0.02, 1.6, 0.8];
     let qd = [0.1, -0.1, 0.05, 0.1, -0.2, 0.1, 0.3];
-    let (q_d, qd_d, qdd_d) = ([0.12, -0.69, 0.04, -2.31, 0.0, 1.58, 0.79], [0.0; 7], [0.0; 7]);
-    let r = JointReference { q_d: &q_d, qd_d: &qd_d, qdd_d: &qdd_d };
+    let (q_d, qd_d, qdd_d) = (
+        [0.12, -0.69, 0.04, -2.31, 0.0, 1.58, 0.79],
+        [0.0; 7],
+        [0.0; 7],
+    );
+    let r = JointReference {
+        q_d: &q_d,
+        qd_d: &qd_d,
+        qdd_d: &qdd_d,
+    };
     let mut tau = [0.0; 7];
     g.throughput(criterion::Throughput::Elements(1000));
     g.bench_function("neuro_pid_7dof_step_plus_rnea", |b| {
