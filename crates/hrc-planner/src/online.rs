@@ -15,6 +15,7 @@ use hrc_model::{Boundary, LtvSystem};
 use nalgebra::SVector;
 
 use crate::plan::{solve, Cursor, LtvProblem, Plan, PlanStatus};
+use crate::sweep::Hamiltonian;
 use crate::{Method, PlanError, RiccatiSettings};
 
 /// How the input of a tick was obtained.
@@ -86,10 +87,12 @@ impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
         t: f64,
         x: &SVector<f64, N>,
         max_condition: f64,
+        ham: &Hamiltonian<N, M>,
     ) -> (SVector<f64, M>, TickMode) {
         let tf = self.plan.horizon().1;
         let fb = if t < tf {
-            self.plan.feedback(t, x, &mut self.hint, max_condition)
+            self.plan
+                .feedback_with(t, x, &mut self.hint, max_condition, ham)
         } else {
             None
         };
@@ -102,32 +105,41 @@ impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
     /// One control tick at time `t` (s) with the measured state `x`: the optimal input now, and the
     /// reference `dt` seconds later from one RK4 step of `Ẋ = A X + B u(t, X)`, with the feedback law
     /// re-evaluated at every stage (the continuously re-optimized flow; with no disturbance it reproduces
-    /// the offline plan to the RK4 error, `O(dt⁴)`). Allocation-free.
+    /// the offline plan to the RK4 error, `O(dt⁴)`). The coefficients are evaluated once per distinct
+    /// stage time (`t`, `t + dt/2`, `t + dt`). Allocation-free.
     pub fn tick(&mut self, t: f64, x: &SVector<f64, N>, dt: f64) -> Tick<N, M> {
         let (t0, tf) = self.plan.horizon();
         let t = t.clamp(t0, tf);
-        let (u, mode) = self.input(t, x, self.max_condition);
+        let t_ref = t + 0.5 * dt;
+        let (c0, c1, c2) = (
+            self.system.coefficients(t, t_ref),
+            self.system.coefficients(t + 0.5 * dt, t_ref),
+            self.system.coefficients(t + dt, t_ref),
+        );
+        let (h0, h1, h2) = (
+            Hamiltonian::new(&c0),
+            Hamiltonian::new(&c1),
+            Hamiltonian::new(&c2),
+        );
+        let (u, mode) = self.input(t, x, self.max_condition, &h0);
         let stage_cond = if mode == TickMode::Feedback {
             f64::INFINITY
         } else {
             0.0
         };
-        let t_ref = t + 0.5 * dt;
-        let sys = self.system.clone();
-        let f = |s: f64, y: &SVector<f64, N>, u: &SVector<f64, M>| {
-            let c = sys.coefficients(s, t_ref);
+        let f = |c: &hrc_model::Coefficients<N, M>, y: &SVector<f64, N>, u: &SVector<f64, M>| {
             c.A * y + c.B * u
         };
-        let k1 = f(t, x, &u);
+        let k1 = f(&c0, x, &u);
         let y2 = x + k1 * (0.5 * dt);
-        let (u2, _) = self.input(t + 0.5 * dt, &y2, stage_cond);
-        let k2 = f(t + 0.5 * dt, &y2, &u2);
+        let (u2, _) = self.input(t + 0.5 * dt, &y2, stage_cond, &h1);
+        let k2 = f(&c1, &y2, &u2);
         let y3 = x + k2 * (0.5 * dt);
-        let (u3, _) = self.input(t + 0.5 * dt, &y3, stage_cond);
-        let k3 = f(t + 0.5 * dt, &y3, &u3);
+        let (u3, _) = self.input(t + 0.5 * dt, &y3, stage_cond, &h1);
+        let k3 = f(&c1, &y3, &u3);
         let y4 = x + k3 * dt;
-        let (u4, _) = self.input(t + dt, &y4, stage_cond);
-        let k4 = f(t + dt, &y4, &u4);
+        let (u4, _) = self.input(t + dt, &y4, stage_cond, &h2);
+        let k4 = f(&c2, &y4, &u4);
         let next = x + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt / 6.0);
         Tick { u, next, mode }
     }

@@ -530,6 +530,27 @@ impl<const N: usize, const M: usize> Plan<N, M> {
         Some(self.with_ham(t, |h| h.input(x, &lambda)))
     }
 
+    /// [`Plan::feedback`] with the Hamiltonian data at `t` supplied by the caller (the online planner
+    /// evaluates the coefficients once per stage time and shares them with the state equation).
+    pub fn feedback_with(
+        &self,
+        t: f64,
+        x: &SVector<f64, N>,
+        hint: &mut usize,
+        max_condition: f64,
+        ham: &Hamiltonian<N, M>,
+    ) -> Option<SVector<f64, M>> {
+        let b = self.backward.as_ref()?;
+        let (sb, h) = b.eval_t(t, *hint);
+        *hint = h;
+        let check = max_condition.is_finite();
+        let (lambda, cond) = solve_lambda(&sb.p, &sb.v, &self.mask, &SMatrix::zeros(), x, check)?;
+        if check && (cond.is_nan() || cond > max_condition) {
+            return None;
+        }
+        Some(ham.input(x, &lambda))
+    }
+
     /// The cost by composite Simpson quadrature of the integrand on `2k` intervals (for checks).
     pub fn cost_quadrature(&self, k: usize) -> f64 {
         let (t0, tf) = self.horizon();

@@ -148,10 +148,15 @@ impl<const N: usize, const M: usize> Hamiltonian<N, M> {
         let Rinv = Lu::new(c.R)
             .map(|lu| lu.inverse())
             .unwrap_or(SMatrix::from_element(f64::NAN));
-        let RinvSt = Rinv * c.S.transpose();
-        let At = c.A - c.B * RinvSt;
-        let G = c.B * Rinv * c.B.transpose();
-        let Qt = c.Q - c.S * RinvSt;
+        let BRinv = c.B * Rinv;
+        let G = BRinv * c.B.transpose();
+        // Without a cross term (the common case) Ã = A and Q̃ = Q.
+        let (At, Qt) = if c.S.iter().all(|&v| v == 0.0) {
+            (c.A, c.Q)
+        } else {
+            let RinvSt = Rinv * c.S.transpose();
+            (c.A - c.B * RinvSt, c.Q - c.S * RinvSt)
+        };
         Self {
             At,
             G,

@@ -12,22 +12,25 @@ fn scenario_path(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../../scenarios/{name}.toml"))
 }
 
-/// The `[robot]` section of a scenario: model, `q0`, `q_rest`.
+/// The robot of a scenario: `[robot] model` and `[sim] q0`, `q_rest`.
 fn robot_section(sc: &hrc_scenario::Scenario) -> (String, Vec<f64>, Vec<f64>) {
-    let (_, v, _) = sc
-        .sections
-        .iter()
-        .find(|(k, _, _)| k == "robot")
-        .expect("[robot] section");
+    let section = |name: &str| {
+        &sc.sections
+            .iter()
+            .find(|(k, _, _)| k == name)
+            .unwrap_or_else(|| panic!("[{name}] section"))
+            .1
+    };
+    let (r, v) = (section("robot"), section("sim"));
     let vec = |k: &str| -> Vec<f64> {
         v.get(k)
             .and_then(|a| a.as_array())
-            .unwrap_or_else(|| panic!("robot.{k}"))
+            .unwrap_or_else(|| panic!("sim.{k}"))
             .iter()
             .map(|x| x.as_float().unwrap())
             .collect()
     };
-    let model = v.get("model").and_then(|m| m.as_str()).unwrap().to_string();
+    let model = r.get("model").and_then(|m| m.as_str()).unwrap().to_string();
     (model, vec("q0"), vec("q_rest"))
 }
 
