@@ -153,8 +153,15 @@ impl<'a, const N: usize, const M: usize> HamEval<'a, N, M> {
         match &self.constant {
             Some((h, b)) => f(h, b.as_ref()),
             None => {
-                let (h, b) = self.compute(t, t_ref);
-                f(&h, b.as_ref())
+                // Built in place (no tuple return): these structs are kilobytes and this runs at every
+                // Runge–Kutta stage of a time-varying system.
+                let h = Hamiltonian::new(&self.system.coefficients(t, t_ref));
+                if self.any_free {
+                    let b = h.blocks(&self.mask);
+                    f(&h, Some(&b))
+                } else {
+                    f(&h, None)
+                }
             }
         }
     }
