@@ -395,14 +395,7 @@ fn cmd_plan(ui: Ui, scenario: Option<&Path>, out: Option<PathBuf>, dt: f64) -> R
             .write("plan.csv", plan_csv(&plan, &times, &rows).as_bytes())
             .map_err(io)?;
     }
-    staged
-        .write(
-            "summary.json",
-            serde_json::to_string_pretty(&summary)
-                .unwrap_or_default()
-                .as_bytes(),
-        )
-        .map_err(io)?;
+    staged.write_json("summary.json", &summary).map_err(io)?;
     staged.commit().map_err(io)?;
     if !ok {
         return Err(Failure::Runtime(format!(
@@ -498,14 +491,7 @@ fn cmd_run(
         bar.finish_and_clear();
         let mut staged = Staged::new(&dir).map_err(io)?;
         let summary = json!({"scenario": sc.name, "status": "plan-failed", "plan": plan_summary(&plan, plan_time)});
-        staged
-            .write(
-                "summary.json",
-                serde_json::to_string_pretty(&summary)
-                    .unwrap_or_default()
-                    .as_bytes(),
-            )
-            .map_err(io)?;
+        staged.write_json("summary.json", &summary).map_err(io)?;
         staged.commit().map_err(io)?;
         return Err(Failure::Runtime(format!(
             "planning failed (status {:?}); summary in {}",
@@ -619,14 +605,7 @@ fn cmd_run(
     }
     summary["warnings"] = json!(warnings);
     summary["total_time_s"] = json!(started.elapsed().as_secs_f64());
-    staged
-        .write(
-            "summary.json",
-            serde_json::to_string_pretty(&summary)
-                .unwrap_or_default()
-                .as_bytes(),
-        )
-        .map_err(io)?;
+    staged.write_json("summary.json", &summary).map_err(io)?;
     staged.commit().map_err(io)?;
     bar.finish_and_clear();
     if !ok {
@@ -733,14 +712,7 @@ fn cmd_run_online(
         }
     }
     summary["total_time_s"] = json!(started.elapsed().as_secs_f64());
-    staged
-        .write(
-            "summary.json",
-            serde_json::to_string_pretty(&summary)
-                .unwrap_or_default()
-                .as_bytes(),
-        )
-        .map_err(io)?;
+    staged.write_json("summary.json", &summary).map_err(io)?;
     staged.commit().map_err(io)?;
     if !ok {
         return Err(Failure::Runtime(format!(

@@ -34,6 +34,12 @@ impl Staged {
         Ok(())
     }
 
+    /// Stages `name` with `value` as pretty-printed JSON.
+    pub fn write_json(&mut self, name: &str, value: &serde_json::Value) -> io::Result<()> {
+        let text = serde_json::to_string_pretty(value).map_err(io::Error::other)?;
+        self.write(name, text.as_bytes())
+    }
+
     /// Renames every staged file into place.
     pub fn commit(mut self) -> io::Result<Vec<PathBuf>> {
         let mut out = Vec::new();
