@@ -953,8 +953,28 @@ fn cmd_init(ui: Ui, file: Option<PathBuf>, force: bool) -> Result<(), Failure> {
     Ok(())
 }
 
+/// Loads a scenario and checks every section a later stage reads (`[robot]`, `[controller]`, `[sim]`,
+/// and the online sections when present), so that `hrc check` catches what `hrc run` would reject.
+fn load_checked(path: &Path) -> Result<Scenario, String> {
+    let sc = Scenario::load(path).map_err(|e| e.to_string())?;
+    let stages = pipeline::stages(&sc)?;
+    stages
+        .robot
+        .build()
+        .map_err(|e| format!("{}: {e}", sc.file))?;
+    if ["online", "human_agent", "phases"]
+        .iter()
+        .any(|n| sc.section(n).is_some())
+    {
+        let cfg = hrc_online::OnlineConfig::from_scenario(&sc)
+            .map_err(|e| format!("{}: {e}", sc.file))?;
+        cfg.validate().map_err(|e| format!("{}: {e}", sc.file))?;
+    }
+    Ok(sc)
+}
+
 fn cmd_check(path: &Path, format: Format) -> Result<(), Failure> {
-    match Scenario::load(path) {
+    match load_checked(path) {
         Ok(sc) => {
             match format {
                 Format::Json => println!(
@@ -974,22 +994,23 @@ fn cmd_check(path: &Path, format: Format) -> Result<(), Failure> {
             Ok(())
         }
         Err(e) => {
+            let located = Scenario::load(path).err();
             if format == Format::Json {
-                let (line, column, key) = match &e {
-                    hrc_scenario::ScenarioError::Invalid {
+                let (line, column, key) = match &located {
+                    Some(hrc_scenario::ScenarioError::Invalid {
                         line, column, key, ..
-                    } => (Some(*line), Some(*column), Some(key.clone())),
-                    hrc_scenario::ScenarioError::Syntax { line, column, .. } => {
+                    }) => (Some(*line), Some(*column), Some(key.clone())),
+                    Some(hrc_scenario::ScenarioError::Syntax { line, column, .. }) => {
                         (Some(*line), Some(*column), None)
                     }
                     _ => (None, None, None),
                 };
                 println!(
                     "{}",
-                    json!({"ok": false, "file": path.display().to_string(), "line": line, "column": column, "key": key, "error": e.to_string()})
+                    json!({"ok": false, "file": path.display().to_string(), "line": line, "column": column, "key": key, "error": e})
                 );
             }
-            Err(Failure::input(e))
+            Err(Failure::Input(e))
         }
     }
 }

@@ -126,6 +126,29 @@ fn init_then_check() {
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["key"], "impedance.B");
     assert_eq!(v["line"], 20);
+    // Stage sections are checked too: what `hrc run` would reject, `hrc check` rejects.
+    let rec = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper_recommended.toml"),
+    )
+    .unwrap();
+    std::fs::write(
+        dir.path().join("z.toml"),
+        rec.replace("zeta = 2.0", "zeta = -2.0"),
+    )
+    .unwrap();
+    let o = hrc(dir.path(), &["check", "z.toml"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("controller.zeta"), "{}", stderr(&o));
+    for f in [
+        "paper_recommended",
+        "panda_handover",
+        "ur5_handover",
+        "handover_change",
+    ] {
+        let p = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../scenarios/{f}.toml"));
+        let o = hrc(dir.path(), &["check", p.to_str().unwrap()]);
+        assert!(o.status.success(), "{f}: {}", stderr(&o));
+    }
 }
 
 #[test]
