@@ -570,7 +570,7 @@ fn cmd_run(
                     None
                 }
                 None => {
-                    warnings.push("no animation: only the planar arm is animated".into());
+                    warnings.push("no animation for a 1-D task".into());
                     None
                 }
             };

@@ -86,40 +86,86 @@ pub fn tracking_series(r: &SimResult) -> TrackingSeries {
     }
 }
 
-/// Frames of the arm animation: the planar arm's links from the logged joint angles, the planned path,
-/// and the planned human force at the tip. `None` for arms that are not planar (the animation is
-/// skipped, with a warning).
+/// Frames of the arm animation: the arm's links from the logged joint angles, the planned path, and
+/// the planned human force at the tip. The planar arm is drawn in its plane; a spatial arm is drawn
+/// projected onto the plane of the two task axes along which the planned path moves most (for the
+/// Panda hand-over: the y–z plane, a front view). `None` when the task space is 1-D.
 pub fn arm_frames(
     plan: &AnyPlan,
     model: &RobotModel,
     r: &SimResult,
 ) -> Option<Result<ArmFrames, hrc_report::ReportError>> {
-    let p = hrc_sim::planar2_params_of(model)?;
-    if plan.task_dim() != 2 {
-        return None;
-    }
+    let n_e = plan.task_dim();
     let ts = tracking_series(r);
     let (t0, _) = plan.horizon();
-    let path: Vec<(f64, f64)> =
+    if let (Some(p), 2) = (hrc_sim::planar2_params_of(model), n_e) {
+        let path: Vec<(f64, f64)> =
+            ts.t.iter()
+                .map(|&t| {
+                    let (x, _) = plan.eval(t0 + t);
+                    (x[0], x[1])
+                })
+                .collect();
+        let force: Vec<(f64, f64)> =
+            ts.t.iter()
+                .map(|&t| {
+                    let (x, _) = plan.eval(t0 + t);
+                    (x[4], x[5])
+                })
+                .collect();
+        return Some(ArmFrames::from_planar(
+            &ts.t,
+            &ts.q,
+            &[p.l1, p.l2],
+            (0.0, 0.0),
+            path,
+            force,
+        ));
+    }
+    if n_e < 2 {
+        return None;
+    }
+    // The two task axes with the largest range of the planned path.
+    let samples: Vec<(Vec<f64>, Vec<f64>)> =
         ts.t.iter()
             .map(|&t| {
                 let (x, _) = plan.eval(t0 + t);
-                (x[0], x[1])
+                (
+                    x.as_slice()[..n_e].to_vec(),
+                    x.as_slice()[2 * n_e..3 * n_e].to_vec(),
+                )
             })
             .collect();
-    let force: Vec<(f64, f64)> =
-        ts.t.iter()
-            .map(|&t| {
-                let (x, _) = plan.eval(t0 + t);
-                (x[4], x[5])
-            })
-            .collect();
-    Some(ArmFrames::from_planar(
-        &ts.t,
-        &ts.q,
-        &[p.l1, p.l2],
-        (0.0, 0.0),
-        path,
-        force,
-    ))
+    let range = |i: usize| {
+        let (lo, hi) = samples
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (x, _)| {
+                (a.min(x[i]), b.max(x[i]))
+            });
+        hi - lo
+    };
+    let mut axes: Vec<usize> = (0..n_e).collect();
+    axes.sort_by(|&a, &b| range(b).total_cmp(&range(a)));
+    let (a, b) = (axes[0].min(axes[1]), axes[0].max(axes[1]));
+    let s = &r.series;
+    let mut data = model.create_data();
+    let mut joints = Vec::with_capacity(s.len());
+    for k in 0..s.len() {
+        let q = s.row(&s.q, k);
+        if hrc_robot::forward_kinematics(model, &mut data, q).is_err() {
+            return None;
+        }
+        let mut chain = vec![(0.0, 0.0)];
+        chain.extend(data.o_m_i.iter().map(|m| (m.trans[a], m.trans[b])));
+        if let Ok(p) = hrc_robot::frame_position(model, &mut data, q, model.ee_frame()) {
+            chain.push((p[a], p[b]));
+        }
+        joints.push(chain);
+    }
+    Some(Ok(ArmFrames {
+        t: ts.t.clone(),
+        joints,
+        desired_path: samples.iter().map(|(x, _)| (x[a], x[b])).collect(),
+        tip_force: samples.iter().map(|(_, f)| (f[a], f[b])).collect(),
+    }))
 }
