@@ -196,6 +196,38 @@ fn sweep<const N: usize, const M: usize>(
     )
 }
 
+/// Integrates the costate-like variable `w` (with the state quadrature `y`) along a finished sweep,
+/// from the sweep's unpinned end `t_start` in `direction`, starting from `w0`.
+fn costate_along<const N: usize, const M: usize>(
+    sweep: &DenseSolution<SweepState<N>>,
+    ham: &HamEval<'_, N, M>,
+    t_start: f64,
+    direction: f64,
+    length: f64,
+    w0: SVector<f64, N>,
+    settings: &RiccatiSettings,
+) -> DenseSolution<CostatePair<N>> {
+    let end = sweep.final_state();
+    let mut hint = 0usize;
+    integrate(
+        |t, t_ref, z: &CostatePair<N>| {
+            let (st, h) = sweep.eval_t(t, hint);
+            hint = h;
+            ham.with(t, t_ref, |hm, bl| costate_rhs(hm, bl, &st, z))
+        },
+        t_start,
+        direction,
+        length,
+        CostatePair {
+            w: w0,
+            y: end.p * w0 + end.v,
+        },
+        ham.system.breakpoints(),
+        &settings.step,
+        settings.max_steps,
+    )
+}
+
 /// Solves the problem with the given settings.
 ///
 /// Returns an error for invalid input (sizes, horizon, settings). A numerical failure is not an error: the
@@ -269,25 +301,7 @@ pub fn solve<const N: usize, const M: usize>(
             match solve_lambda(&SMatrix::zeros(), &nu_tf, &mask, &end.p, &end.v, true) {
                 Some((lam_tf, c)) => {
                     worst_cond = c;
-                    let mut hint = 0usize;
-                    let fr = &f;
-                    let c = integrate(
-                        |t, t_ref, z: &CostatePair<N>| {
-                            let (st, h) = fr.eval_t(t, hint);
-                            hint = h;
-                            ham_f.with(t, t_ref, |hm, _| costate_rhs(hm, None, &st, z))
-                        },
-                        tf,
-                        -1.0,
-                        len,
-                        CostatePair {
-                            w: lam_tf,
-                            y: end.p * lam_tf + end.v,
-                        },
-                        system.breakpoints(),
-                        &settings.step,
-                        settings.max_steps,
-                    );
+                    let c = costate_along(&f, &ham_f, tf, -1.0, len, lam_tf, settings);
                     if c.outcome != IntegrationOutcome::Completed {
                         status = outcome_status(c.outcome);
                     }
@@ -310,25 +324,7 @@ pub fn solve<const N: usize, const M: usize>(
                 Some((lam0, c)) => {
                     worst_cond = c;
                     let (_, w0) = swap(&mask, &x0, &lam0);
-                    let mut hint = 0usize;
-                    let br = &b;
-                    let c = integrate(
-                        |t, t_ref, z: &CostatePair<N>| {
-                            let (st, h) = br.eval_t(t, hint);
-                            hint = h;
-                            ham_b.with(t, t_ref, |hm, bl| costate_rhs(hm, bl, &st, z))
-                        },
-                        t0,
-                        1.0,
-                        len,
-                        CostatePair {
-                            w: w0,
-                            y: start.p * w0 + start.v,
-                        },
-                        system.breakpoints(),
-                        &settings.step,
-                        settings.max_steps,
-                    );
+                    let c = costate_along(&b, &ham_b, t0, 1.0, len, w0, settings);
                     if c.outcome != IntegrationOutcome::Completed {
                         status = outcome_status(c.outcome);
                     }
