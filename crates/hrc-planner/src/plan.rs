@@ -512,7 +512,7 @@ impl<const N: usize, const M: usize> Plan<N, M> {
     ///
     /// Available when the plan has a backward sweep (methods `TwoSweep` and `Backward`). Returns `None` when
     /// there is none, or when `P_b(t)` is too ill-conditioned to invert (`P_b → 0` as `t → tf`; the
-    /// condition number grows like `(tf − t)^{-5}` for the three-integrator chain). `hint` speeds up
+    /// condition number grows like `(tf − t)^{-4}` for the three-integrator chain (DERIVATION §4)). `hint` speeds up
     /// lookups at increasing times. With `max_condition = f64::INFINITY` the condition number is not
     /// computed (a third of the cost). Allocation-free.
     pub fn feedback(

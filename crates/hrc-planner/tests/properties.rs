@@ -24,7 +24,7 @@ fn feedback_law_reproduces_the_plan() {
     let mut cur = Cursor::default();
     let mut hint = 0;
     let mut worst = 0.0f64;
-    // Up to 0.5 s before the goal: the law's sensitivity to the state grows like (tf − t)^-5 (its
+    // Up to 0.5 s before the goal: the law's sensitivity to the state grows like (tf − t)^-4 (its
     // condition number), so a state that is off by the integration error (~1e-10) shows up there.
     for k in 0..950 {
         let t = k as f64 * 0.01;
