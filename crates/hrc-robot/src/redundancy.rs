@@ -39,7 +39,7 @@
 
 #![allow(non_snake_case)]
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
 use crate::algorithms::{forward_kinematics, frame_jacobian};
 use crate::data::RobotData;
@@ -447,6 +447,8 @@ struct Law<'a> {
     x: DVector<f64>,
     xd: DVector<f64>,
     J: DMatrix<f64>,
+    /// Scratch for the null-space velocity `q̇_0` (length n).
+    qd0: DVector<f64>,
     evaluations: usize,
 }
 
@@ -488,6 +490,9 @@ impl Law<'_> {
             e[r] = self.x[r] - p[r];
         }
         let task_error = e.norm();
+        if n_e == 3 {
+            return self.eval_3d(q, &e, task_error, out);
+        }
         // Damped pseudo-inverse via A = J Jᵀ + λ² I (n_e × n_e, SPD when λ > 0 or J full rank).
         let eig = (&self.J * self.J.transpose()).symmetric_eigen();
         let sigma_min = eig.eigenvalues.min().max(0.0).sqrt();
@@ -548,6 +553,106 @@ impl Law<'_> {
             qd *= scale;
         }
         out.copy_from(&qd);
+        Eval {
+            task_error,
+            sigma_min,
+            damped: lambda2 > 0.0,
+            null_task_velocity,
+            velocity_ratio,
+            scale,
+        }
+    }
+
+    /// [`Law::eval`] for a 3-D position task with fixed-size 3×3 algebra (no allocation): the same
+    /// damped pseudo-inverse, null-space term and velocity policy.
+    #[allow(non_snake_case)]
+    fn eval_3d(
+        &mut self,
+        q: &DVector<f64>,
+        e: &DVector<f64>,
+        task_error: f64,
+        out: &mut DVector<f64>,
+    ) -> Eval {
+        let n = self.model.dof();
+        let J = &self.J;
+        let mut a = Matrix3::zeros();
+        for r in 0..3 {
+            for c in r..3 {
+                let v = J.row(r).dot(&J.row(c));
+                a[(r, c)] = v;
+                a[(c, r)] = v;
+            }
+        }
+        let eig = a.symmetric_eigen();
+        let sigma_min = eig.eigenvalues.min().max(0.0).sqrt();
+        let eps = self.s.singular_threshold;
+        let lambda2 = if sigma_min >= eps {
+            0.0
+        } else {
+            let r = sigma_min / eps;
+            (1.0 - r * r) * self.s.max_damping * self.s.max_damping
+        };
+        let solve = |b: Vector3<f64>| -> Vector3<f64> {
+            let mut y = eig.eigenvectors.transpose() * b;
+            for r in 0..3 {
+                let d = eig.eigenvalues[r].max(0.0) + lambda2;
+                y[r] = if d > 1e-14 { y[r] / d } else { 0.0 };
+            }
+            eig.eigenvectors * y
+        };
+        let k = self.s.task_gain;
+        let v_task = Vector3::new(
+            self.xd[0] + k * e[0],
+            self.xd[1] + k * e[1],
+            self.xd[2] + k * e[2],
+        );
+        let y = solve(v_task);
+        for i in 0..n {
+            out[i] = J[(0, i)] * y[0] + J[(1, i)] * y[1] + J[(2, i)] * y[2];
+        }
+        let mut null_task_velocity = 0.0;
+        if self.s.null_gain > 0.0 {
+            for i in 0..n {
+                let r = range(self.model, i);
+                let w = self.s.posture_weights.get(i).copied().unwrap_or(1.0);
+                let mut g = w * (q[i] - self.q_rest[i]) / (r * r);
+                let lo = self.model.lower[i];
+                let hi = self.model.upper[i];
+                if lo.is_finite() && hi.is_finite() {
+                    let d = self.s.limit_band * r;
+                    let (b_lo, b_hi) = (lo + d, hi - d);
+                    if q[i] > b_hi {
+                        g += self.s.limit_weight * (q[i] - b_hi) / (d * d);
+                    } else if q[i] < b_lo {
+                        g += self.s.limit_weight * (q[i] - b_lo) / (d * d);
+                    }
+                }
+                self.qd0[i] = -self.s.null_gain * r * r * g;
+            }
+            let mut jq0 = Vector3::<f64>::zeros();
+            for r in 0..3 {
+                jq0[r] = J.row(r).dot(&self.qd0.transpose());
+            }
+            let z = solve(jq0);
+            let mut jp = Vector3::<f64>::zeros();
+            for i in 0..n {
+                let p = self.qd0[i] - (J[(0, i)] * z[0] + J[(1, i)] * z[1] + J[(2, i)] * z[2]);
+                out[i] += p;
+                for r in 0..3 {
+                    jp[r] += J[(r, i)] * p;
+                }
+            }
+            null_task_velocity = jp.norm();
+        }
+        let mut velocity_ratio: f64 = 0.0;
+        for i in 0..n {
+            velocity_ratio = velocity_ratio.max(out[i].abs() / self.vmax[i]);
+        }
+        let mut scale = 1.0;
+        if self.s.velocity_policy == VelocityLimitPolicy::Scale && velocity_ratio > 1.0 {
+            scale = 1.0 / velocity_ratio;
+            *out *= scale;
+        }
         Eval {
             task_error,
             sigma_min,
@@ -623,6 +728,7 @@ pub fn resolve_redundancy(
         x: DVector::zeros(n_e),
         xd: DVector::zeros(n_e),
         J: DMatrix::zeros(n_e, n),
+        qd0: DVector::zeros(n),
         evaluations: 0,
     };
 
