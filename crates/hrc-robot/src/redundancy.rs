@@ -435,6 +435,25 @@ fn range(model: &RobotModel, i: usize) -> f64 {
     }
 }
 
+/// Smallest eigenvalue of a symmetric 3×3 matrix in closed form (trigonometric solution of the
+/// characteristic cubic; O. K. Smith, "Eigenvalues of a symmetric 3 × 3 matrix", CACM 4, 1961).
+fn min_eigenvalue_sym3(a: &Matrix3<f64>) -> f64 {
+    let p1 = a[(0, 1)].powi(2) + a[(0, 2)].powi(2) + a[(1, 2)].powi(2);
+    if p1 == 0.0 {
+        return a[(0, 0)].min(a[(1, 1)]).min(a[(2, 2)]);
+    }
+    let q = (a[(0, 0)] + a[(1, 1)] + a[(2, 2)]) / 3.0;
+    let p2 = (a[(0, 0)] - q).powi(2) + (a[(1, 1)] - q).powi(2) + (a[(2, 2)] - q).powi(2) + 2.0 * p1;
+    let p = (p2 / 6.0).sqrt();
+    if p == 0.0 {
+        return q;
+    }
+    let b = (a - Matrix3::identity() * q) / p;
+    let r = (b.determinant() / 2.0).clamp(-1.0, 1.0);
+    let phi = r.acos() / 3.0;
+    q + 2.0 * p * (phi + 2.0 * std::f64::consts::PI / 3.0).cos()
+}
+
 /// Scratch and constants of the velocity law.
 struct Law<'a> {
     model: &'a RobotModel,
@@ -583,8 +602,7 @@ impl Law<'_> {
                 a[(c, r)] = v;
             }
         }
-        let eig = a.symmetric_eigen();
-        let sigma_min = eig.eigenvalues.min().max(0.0).sqrt();
+        let sigma_min = min_eigenvalue_sym3(&a).max(0.0).sqrt();
         let eps = self.s.singular_threshold;
         let lambda2 = if sigma_min >= eps {
             0.0
@@ -592,13 +610,32 @@ impl Law<'_> {
             let r = sigma_min / eps;
             (1.0 - r * r) * self.s.max_damping * self.s.max_damping
         };
+        // (J Jᵀ + λ² I)⁻¹: its smallest eigenvalue is ≥ min(eps², λ²) > 0 unless max_damping = 0 at a
+        // singularity, where the eigen-decomposition (pseudo-inverse) is used instead.
+        let damped = a + Matrix3::identity() * lambda2;
+        let inv = damped
+            .try_inverse()
+            .filter(|_| min_eigenvalue_sym3(&damped) > 1e-14);
+        let eig = if inv.is_none() {
+            Some(a.symmetric_eigen())
+        } else {
+            None
+        };
         let solve = |b: Vector3<f64>| -> Vector3<f64> {
-            let mut y = eig.eigenvectors.transpose() * b;
-            for r in 0..3 {
-                let d = eig.eigenvalues[r].max(0.0) + lambda2;
-                y[r] = if d > 1e-14 { y[r] / d } else { 0.0 };
+            if let Some(m) = &inv {
+                return m * b;
             }
-            eig.eigenvectors * y
+            match &eig {
+                Some(eig) => {
+                    let mut y = eig.eigenvectors.transpose() * b;
+                    for r in 0..3 {
+                        let d = eig.eigenvalues[r].max(0.0) + lambda2;
+                        y[r] = if d > 1e-14 { y[r] / d } else { 0.0 };
+                    }
+                    eig.eigenvectors * y
+                }
+                None => Vector3::zeros(),
+            }
         };
         let k = self.s.task_gain;
         let v_task = Vector3::new(
@@ -932,5 +969,32 @@ fn track(
                 *w = v;
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod sym3_tests {
+    use super::*;
+
+    #[test]
+    fn closed_form_min_eigenvalue_matches_the_eigen_decomposition() {
+        let mut seed = 1u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for _ in 0..1000 {
+            let j = nalgebra::Matrix3x4::from_fn(|_, _| rnd());
+            let a = j * j.transpose();
+            let reference = a.symmetric_eigen().eigenvalues.min();
+            assert!((min_eigenvalue_sym3(&a) - reference).abs() < 1e-12 * a.norm().max(1.0));
+        }
+        assert_eq!(
+            min_eigenvalue_sym3(&Matrix3::from_diagonal(&Vector3::new(3.0, 1.0, 2.0))),
+            1.0
+        );
+        assert_eq!(min_eigenvalue_sym3(&(Matrix3::identity() * 2.0)), 2.0);
     }
 }
