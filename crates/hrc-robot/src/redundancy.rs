@@ -492,7 +492,6 @@ impl Law<'_> {
         out: &mut DVector<f64>,
     ) -> Eval {
         self.evaluations += 1;
-        let n = self.model.dof();
         let n_e = self.n_e;
         self.samples.eval(t, &mut self.x, &mut self.xd);
         let jac = frame_jacobian(self.model, data, q.as_slice(), self.frame)
@@ -515,13 +514,7 @@ impl Law<'_> {
         // Damped pseudo-inverse via A = J Jᵀ + λ² I (n_e × n_e, SPD when λ > 0 or J full rank).
         let eig = (&self.J * self.J.transpose()).symmetric_eigen();
         let sigma_min = eig.eigenvalues.min().max(0.0).sqrt();
-        let eps = self.s.singular_threshold;
-        let lambda2 = if sigma_min >= eps {
-            0.0
-        } else {
-            let r = sigma_min / eps;
-            (1.0 - r * r) * self.s.max_damping * self.s.max_damping
-        };
+        let lambda2 = self.damping2(sigma_min);
         // (J Jᵀ + λ² I)⁻¹ b through the eigen-decomposition: robust even if J is singular.
         let solve = |b: &DVector<f64>| -> DVector<f64> {
             let mut y = eig.eigenvectors.transpose() * b;
@@ -537,41 +530,16 @@ impl Law<'_> {
         // Secondary objective q̇_0 = −k_null Λ ∇H.
         let mut null_task_velocity = 0.0;
         if self.s.null_gain > 0.0 {
-            let mut qd0 = DVector::zeros(n);
-            for i in 0..n {
-                let r = range(self.model, i);
-                let w = self.s.posture_weights.get(i).copied().unwrap_or(1.0);
-                let mut g = w * (q[i] - self.q_rest[i]) / (r * r);
-                let lo = self.model.lower[i];
-                let hi = self.model.upper[i];
-                if lo.is_finite() && hi.is_finite() {
-                    let d = self.s.limit_band * r;
-                    let (b_lo, b_hi) = (lo + d, hi - d);
-                    if q[i] > b_hi {
-                        g += self.s.limit_weight * (q[i] - b_hi) / (d * d);
-                    } else if q[i] < b_lo {
-                        g += self.s.limit_weight * (q[i] - b_lo) / (d * d);
-                    }
-                }
-                qd0[i] = -self.s.null_gain * r * r * g;
-            }
+            self.null_objective_velocity(q);
+            let qd0 = &self.qd0;
             // (I − J⁺J) q̇_0
-            let jq0 = &self.J * &qd0;
-            let proj = &qd0 - self.J.transpose() * solve(&jq0);
+            let jq0 = &self.J * qd0;
+            let proj = qd0 - self.J.transpose() * solve(&jq0);
             null_task_velocity = (&self.J * &proj).norm();
             qd += proj;
         }
-        // Velocity limits.
-        let mut velocity_ratio: f64 = 0.0;
-        for i in 0..n {
-            velocity_ratio = velocity_ratio.max(qd[i].abs() / self.vmax[i]);
-        }
-        let mut scale = 1.0;
-        if self.s.velocity_policy == VelocityLimitPolicy::Scale && velocity_ratio > 1.0 {
-            scale = 1.0 / velocity_ratio;
-            qd *= scale;
-        }
         out.copy_from(&qd);
+        let (velocity_ratio, scale) = self.velocity_policy(out);
         Eval {
             task_error,
             sigma_min,
@@ -579,6 +547,55 @@ impl Law<'_> {
             null_task_velocity,
             velocity_ratio,
             scale,
+        }
+    }
+
+    /// The damping `λ²` of the pseudo-inverse for the smallest singular value `σ_min` of `J`:
+    /// zero above `singular_threshold` ε, ramping to `max_damping²` as `σ_min → 0`.
+    fn damping2(&self, sigma_min: f64) -> f64 {
+        let eps = self.s.singular_threshold;
+        if sigma_min >= eps {
+            0.0
+        } else {
+            let r = sigma_min / eps;
+            (1.0 - r * r) * self.s.max_damping * self.s.max_damping
+        }
+    }
+
+    /// The secondary-objective velocity `q̇_0 = −k_null Λ ∇H(q)` (posture plus limit band) into
+    /// `self.qd0`.
+    fn null_objective_velocity(&mut self, q: &DVector<f64>) {
+        for i in 0..self.model.dof() {
+            let r = range(self.model, i);
+            let w = self.s.posture_weights.get(i).copied().unwrap_or(1.0);
+            let mut g = w * (q[i] - self.q_rest[i]) / (r * r);
+            let lo = self.model.lower[i];
+            let hi = self.model.upper[i];
+            if lo.is_finite() && hi.is_finite() {
+                let d = self.s.limit_band * r;
+                let (b_lo, b_hi) = (lo + d, hi - d);
+                if q[i] > b_hi {
+                    g += self.s.limit_weight * (q[i] - b_hi) / (d * d);
+                } else if q[i] < b_lo {
+                    g += self.s.limit_weight * (q[i] - b_lo) / (d * d);
+                }
+            }
+            self.qd0[i] = -self.s.null_gain * r * r * g;
+        }
+    }
+
+    /// The largest `|q̇_i| / q̇_max,i`, and the scale applied to `qd` under
+    /// [`VelocityLimitPolicy::Scale`] (1 otherwise).
+    fn velocity_policy(&self, qd: &mut DVector<f64>) -> (f64, f64) {
+        let ratio = qd
+            .iter()
+            .zip(self.vmax.iter())
+            .fold(0.0f64, |m, (v, vmax)| m.max(v.abs() / vmax));
+        if self.s.velocity_policy == VelocityLimitPolicy::Scale && ratio > 1.0 {
+            *qd *= 1.0 / ratio;
+            (ratio, 1.0 / ratio)
+        } else {
+            (ratio, 1.0)
         }
     }
 
@@ -593,6 +610,9 @@ impl Law<'_> {
         out: &mut DVector<f64>,
     ) -> Eval {
         let n = self.model.dof();
+        if self.s.null_gain > 0.0 {
+            self.null_objective_velocity(q);
+        }
         let J = &self.J;
         let mut a = Matrix3::zeros();
         for r in 0..3 {
@@ -603,13 +623,7 @@ impl Law<'_> {
             }
         }
         let sigma_min = min_eigenvalue_sym3(&a).max(0.0).sqrt();
-        let eps = self.s.singular_threshold;
-        let lambda2 = if sigma_min >= eps {
-            0.0
-        } else {
-            let r = sigma_min / eps;
-            (1.0 - r * r) * self.s.max_damping * self.s.max_damping
-        };
+        let lambda2 = self.damping2(sigma_min);
         // (J Jᵀ + λ² I)⁻¹: its smallest eigenvalue is ≥ min(eps², λ²) > 0 unless max_damping = 0 at a
         // singularity, where the eigen-decomposition (pseudo-inverse) is used instead.
         let damped = a + Matrix3::identity() * lambda2;
@@ -649,23 +663,6 @@ impl Law<'_> {
         }
         let mut null_task_velocity = 0.0;
         if self.s.null_gain > 0.0 {
-            for i in 0..n {
-                let r = range(self.model, i);
-                let w = self.s.posture_weights.get(i).copied().unwrap_or(1.0);
-                let mut g = w * (q[i] - self.q_rest[i]) / (r * r);
-                let lo = self.model.lower[i];
-                let hi = self.model.upper[i];
-                if lo.is_finite() && hi.is_finite() {
-                    let d = self.s.limit_band * r;
-                    let (b_lo, b_hi) = (lo + d, hi - d);
-                    if q[i] > b_hi {
-                        g += self.s.limit_weight * (q[i] - b_hi) / (d * d);
-                    } else if q[i] < b_lo {
-                        g += self.s.limit_weight * (q[i] - b_lo) / (d * d);
-                    }
-                }
-                self.qd0[i] = -self.s.null_gain * r * r * g;
-            }
             let mut jq0 = Vector3::<f64>::zeros();
             for r in 0..3 {
                 jq0[r] = J.row(r).dot(&self.qd0.transpose());
@@ -681,15 +678,7 @@ impl Law<'_> {
             }
             null_task_velocity = jp.norm();
         }
-        let mut velocity_ratio: f64 = 0.0;
-        for i in 0..n {
-            velocity_ratio = velocity_ratio.max(out[i].abs() / self.vmax[i]);
-        }
-        let mut scale = 1.0;
-        if self.s.velocity_policy == VelocityLimitPolicy::Scale && velocity_ratio > 1.0 {
-            scale = 1.0 / velocity_ratio;
-            *out *= scale;
-        }
+        let (velocity_ratio, scale) = self.velocity_policy(out);
         Eval {
             task_error,
             sigma_min,
