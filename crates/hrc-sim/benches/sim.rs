@@ -7,50 +7,13 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use hrc_control::{
     build_controller, Controller, ControllerSettings, Feedforward, JointReference, NeuroAdaptivePid,
 };
-use hrc_model::{Boundary, Cost, Human, Impedance, InteractionModel, MatrixSchedule};
 use hrc_planner::{plan_interaction, RiccatiSettings};
 use hrc_sim::{run_closed_loop, SimSettings};
-use nalgebra::{DMatrix, DVector};
-
-fn c(rows: &[&[f64]]) -> MatrixSchedule {
-    MatrixSchedule::constant(DMatrix::from_row_iterator(
-        rows.len(),
-        rows[0].len(),
-        rows.iter().flat_map(|r| r.iter().copied()),
-    ))
-}
-
-fn paper_model() -> InteractionModel {
-    InteractionModel::new(
-        2,
-        Impedance {
-            M: c(&[&[5.0, 1.0], &[1.0, -3.0]]),
-            B: c(&[&[20.0, 0.0], &[5.0, 15.0]]),
-            K: c(&[&[1.0, 0.5], &[0.0, 0.0]]),
-        },
-        Human {
-            Kd: MatrixSchedule::constant(DMatrix::identity(2, 2) * 10.0),
-            Kp: MatrixSchedule::constant(DMatrix::identity(2, 2) * 2.0),
-            ke: MatrixSchedule::constant(DMatrix::identity(2, 2)),
-        },
-        Cost {
-            Q: MatrixSchedule::constant(DMatrix::identity(6, 6)),
-            R: MatrixSchedule::constant(DMatrix::identity(2, 2)),
-            S: None,
-        },
-    )
-    .unwrap()
-}
 
 fn bench(cr: &mut Criterion) {
-    let model = paper_model();
-    let boundary = Boundary {
-        t0: 0.0,
-        tf: 10.0,
-        x0: DVector::from_vec(vec![-0.5, 1.0, 0.0, 0.0, 0.0, 0.0]),
-        xf: DVector::from_vec(vec![0.8, -0.6, 0.0, 0.0, 0.0, 0.0]),
-        free_terminal: vec![false; 6],
-    };
+    // The paper scenario (embedded): tf = 10 s.
+    let paper = hrc_scenario::Scenario::paper();
+    let (model, boundary) = (paper.model, paper.boundary);
     let robot = hrc_robot::load_robot("planar2").unwrap();
     let ss = SimSettings::default();
     let cs = ControllerSettings::default();
