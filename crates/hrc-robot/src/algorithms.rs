@@ -6,11 +6,11 @@
 //! gives [`RobotError::DimensionMismatch`] naming the argument. The dynamics are the paper's
 //! `robot_joint` equation `M(q) q̈ + C(q, q̇) q̇ + G(q) = τ + Jᵀ f_h`.
 
-use nalgebra::{DMatrix, DVector, Matrix6, Vector3, Vector6};
+use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3, Vector6};
 
 use crate::data::RobotData;
 use crate::error::{check_len, Result, RobotError};
-use crate::model::{FrameId, RobotModel};
+use crate::model::{FrameId, JointKind, RobotModel};
 use crate::spatial::{skew, Force, InertiaO, Motion, Se3};
 
 fn check_data(model: &RobotModel, data: &RobotData) -> Result<()> {
@@ -34,8 +34,8 @@ pub fn forward_kinematics(model: &RobotModel, data: &mut RobotData, q: &[f64]) -
 
 #[inline]
 fn fk_pass(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
-    for (i, j) in model.joints.iter().enumerate() {
-        let x = j.transform(q[i]);
+    for (i, jc) in model.cache.iter().enumerate() {
+        let x = jc.transform(q[i]);
         data.li_m_i[i] = x;
         data.o_m_i[i] = if i == 0 {
             x
@@ -159,7 +159,7 @@ pub fn frame_jdot_qdot(
     let mut o = Se3::identity();
     for i in 0..=b {
         let j = &model.joints[i];
-        let x = j.transform(q[i]);
+        let x = model.cache[i].transform(q[i]);
         o = o.compose(&x);
         let vj = j.subspace().scale(qd[i]);
         v = x.act_inv_motion(&v).add(&vj);
@@ -206,7 +206,7 @@ fn rnea_pass(
     };
     for i in 0..n {
         let j = &model.joints[i];
-        let x = j.transform(q[i]);
+        let x = model.cache[i].transform(q[i]);
         data.li_m_i[i] = x;
         let s = j.subspace();
         let (vp, ap) = if i == 0 {
@@ -384,7 +384,7 @@ pub fn aba<'a>(
     check_len("q", q, n)?;
     check_len("qd", qd, n)?;
     check_len("tau", tau, n)?;
-    aba_pass(model, data, q, qd, tau);
+    aba_pass(model, data, q, qd, tau, None);
     Ok(&data.qdd)
 }
 
@@ -399,39 +399,85 @@ pub fn forward_dynamics<'a>(
     aba(model, data, q, qd, tau)
 }
 
-fn aba_pass(model: &RobotModel, data: &mut RobotData, q: &[f64], qd: &[f64], tau: &[f64]) {
+/// An external force on one body for [`aba_pass`]: `(body, point r in the body frame (m),
+/// world-axes wrench components [f; n] of length 1..=6)`, the force acting at `r`.
+type ExternalForce<'f> = (usize, Vector3<f64>, &'f [f64]);
+
+/// Articulated-body algorithm in local body frames (Featherstone 2008, Table 7.1) with the
+/// articulated inertias kept as 3×3 blocks ([`Sym6`]). An external force `ext` enters the bias
+/// force of its body, `p_b ← p_b − ᵇf_ext`, which is exactly `τ + J_bᵀ f_ext`.
+fn aba_pass(
+    model: &RobotModel,
+    data: &mut RobotData,
+    q: &[f64],
+    qd: &[f64],
+    tau: &[f64],
+    ext: Option<ExternalForce<'_>>,
+) {
     let n = model.dof();
+    let mut rot_o = Matrix3::identity();
     for i in 0..n {
-        let j = &model.joints[i];
-        let x = j.transform(q[i]);
+        let jc = &model.cache[i];
+        let x = jc.transform(q[i]);
         data.li_m_i[i] = x;
-        let vp = if i == 0 {
-            Motion::zero()
+        let vj = jc.subspace().scale(qd[i]);
+        let v = if i == 0 {
+            vj
         } else {
-            data.v[i - 1]
+            x.act_inv_motion(&data.v[i - 1]).add(&vj)
         };
-        let vj = j.subspace().scale(qd[i]);
-        let v = x.act_inv_motion(&vp).add(&vj);
         data.v[i] = v;
         data.c[i] = v.cross(&vj);
-        data.m6a[i] = j.inertia.matrix();
-        data.pa[i] = v.cross_force(&j.inertia.apply(&v));
+        data.ia[i] = jc.inertia6;
+        data.pa[i] = v.cross_force(&jc.inertia_o.apply(&v));
+        if let Some((b, r, f)) = ext {
+            if i <= b {
+                rot_o *= x.rot;
+            }
+            if i == b {
+                let mut fw = Vector3::zeros();
+                let mut nw = Vector3::zeros();
+                for (k, fk) in f.iter().enumerate() {
+                    if k < 3 {
+                        fw[k] = *fk;
+                    } else {
+                        nw[k - 3] = *fk;
+                    }
+                }
+                let fl = rot_o.tr_mul(&fw);
+                let nl = rot_o.tr_mul(&nw) + r.cross(&fl);
+                data.pa[i] = data.pa[i].sub(&Force::new(fl, nl));
+            }
+        }
     }
     for i in (0..n).rev() {
-        let s = model.joints[i].subspace().to_vector();
-        let ia = data.m6a[i];
-        let u: Vector6<f64> = ia * s;
-        let d = s.dot(&u);
-        let uu = tau[i] - s.dot(&data.pa[i].to_vector());
-        data.u6[i] = u;
+        let jc = &model.cache[i];
+        let ia = &data.ia[i];
+        let a = &jc.axis;
+        // U = I^A S, D = Sᵀ U, u = τ − Sᵀ p^A.
+        let (u, d, uu) = match jc.kind {
+            JointKind::Revolute => {
+                let u = Force::new(ia.b * a, ia.d * a);
+                (u, a.dot(&u.ang), tau[i] - a.dot(&data.pa[i].ang))
+            }
+            JointKind::Prismatic => {
+                let u = Force::new(ia.a * a, ia.b.tr_mul(a));
+                (u, a.dot(&u.lin), tau[i] - a.dot(&data.pa[i].lin))
+            }
+        };
+        data.uf[i] = u;
         data.d[i] = d;
         data.uu[i] = uu;
         if i > 0 {
-            let ia_a = ia - u * (u.transpose() / d);
-            let pa = data.pa[i].to_vector() + ia_a * data.c[i].to_vector() + u * (uu / d);
-            let xf = data.li_m_i[i].force_matrix();
-            data.m6a[i - 1] += xf * ia_a * xf.transpose();
-            let fp = data.li_m_i[i].act_force(&Force::from_vector(&pa));
+            let inv_d = 1.0 / d;
+            let iaa = ia.downdate(&u, inv_d);
+            let pa = data.pa[i]
+                .add(&iaa.apply(&data.c[i]))
+                .add(&u.scale(uu * inv_d));
+            let x = data.li_m_i[i];
+            let ip = iaa.transformed(&x);
+            data.ia[i - 1].add_assign(&ip);
+            let fp = x.act_force(&pa);
             data.pa[i - 1] = data.pa[i - 1].add(&fp);
         }
     }
@@ -439,9 +485,9 @@ fn aba_pass(model: &RobotModel, data: &mut RobotData, q: &[f64], qd: &[f64], tau
     for i in 0..n {
         let ap = if i == 0 { a0 } else { data.a[i - 1] };
         let a = data.li_m_i[i].act_inv_motion(&ap).add(&data.c[i]);
-        let qdd = (data.uu[i] - data.u6[i].dot(&a.to_vector())) / data.d[i];
+        let qdd = (data.uu[i] - a.dot(&data.uf[i])) / data.d[i];
         data.qdd[i] = qdd;
-        data.a[i] = a.add(&model.joints[i].subspace().scale(qdd));
+        data.a[i] = a.add(&model.cache[i].subspace().scale(qdd));
     }
 }
 
@@ -489,19 +535,17 @@ pub fn forward_dynamics_with_force<'a>(
     frame: FrameId,
     f: &[f64],
 ) -> Result<&'a DVector<f64>> {
+    let fr = model.frame(frame)?;
     check_data(model, data)?;
+    check_task_dim(f.len())?;
+    crate::error::check_finite("f", f)?;
     let n = model.dof();
+    check_len("q", q, n)?;
     check_len("qd", qd, n)?;
     check_len("tau", tau, n)?;
-    let mut t = std::mem::replace(&mut data.tau_ext, DVector::zeros(0));
-    t.copy_from_slice(tau);
-    let r = add_task_force(model, data, q, frame, f, t.as_mut_slice());
-    if let Err(e) = r {
-        data.tau_ext = t;
-        return Err(e);
-    }
-    aba_pass(model, data, q, qd, t.as_slice());
-    data.tau_ext = t;
+    // A frame fixed to the base takes the force without moving any joint.
+    let ext = fr.body.map(|b| (b, fr.placement.trans, f));
+    aba_pass(model, data, q, qd, tau, ext);
     Ok(&data.qdd)
 }
 
@@ -520,7 +564,7 @@ pub fn kinetic_energy(
     let mut t = 0.0;
     for i in 0..n {
         let j = &model.joints[i];
-        let x = j.transform(q[i]);
+        let x = model.cache[i].transform(q[i]);
         v = x.act_inv_motion(&v).add(&j.subspace().scale(qd[i]));
         t += 0.5 * v.dot(&j.inertia.apply(&v));
     }

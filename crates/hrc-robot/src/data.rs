@@ -1,8 +1,8 @@
 //! [`RobotData`]: the preallocated work buffers that every algorithm writes into.
 
-use nalgebra::{DMatrix, DVector, Matrix6, Vector6};
+use nalgebra::{DMatrix, DVector, Matrix6};
 
-use crate::spatial::{Force, InertiaO, Motion, Se3};
+use crate::spatial::{Force, InertiaO, Motion, Se3, Sym6};
 
 /// Work buffers for one [`crate::RobotModel`] with `n` joints (Pinocchio's `Data`).
 ///
@@ -32,10 +32,12 @@ pub struct RobotData {
     pub(crate) m6a: Vec<Matrix6<f64>>,
     /// 6×6 scratch: composite `B` matrices (Coriolis).
     pub(crate) m6b: Vec<Matrix6<f64>>,
+    /// ABA articulated-body inertias `I^A_i` (3×3 blocks).
+    pub(crate) ia: Vec<Sym6>,
     /// ABA bias forces.
     pub(crate) pa: Vec<Force>,
     /// ABA `U_i = I^A_i S_i`.
-    pub(crate) u6: Vec<Vector6<f64>>,
+    pub(crate) uf: Vec<Force>,
     /// ABA `D_i`, `u_i`.
     pub(crate) d: Vec<f64>,
     pub(crate) uu: Vec<f64>,
@@ -55,8 +57,6 @@ pub struct RobotData {
     pub coriolis: DMatrix<f64>,
     /// Frame Jacobian from [`crate::frame_jacobian`] (6×n, rows `[v; ω]`, LOCAL_WORLD_ALIGNED).
     pub jacobian: DMatrix<f64>,
-    /// Scratch torque vector (external forces).
-    pub(crate) tau_ext: DVector<f64>,
 }
 
 impl RobotData {
@@ -74,8 +74,9 @@ impl RobotData {
             o_ycrb: vec![InertiaO::default(); n],
             m6a: vec![Matrix6::zeros(); n],
             m6b: vec![Matrix6::zeros(); n],
+            ia: vec![Sym6::default(); n],
             pa: vec![Force::zero(); n],
-            u6: vec![Vector6::zeros(); n],
+            uf: vec![Force::zero(); n],
             d: vec![0.0; n],
             uu: vec![0.0; n],
             c: vec![Motion::zero(); n],
@@ -86,7 +87,6 @@ impl RobotData {
             mass: DMatrix::zeros(n, n),
             coriolis: DMatrix::zeros(n, n),
             jacobian: DMatrix::zeros(6, n),
-            tau_ext: DVector::zeros(n),
         }
     }
 

@@ -7,7 +7,7 @@ use nalgebra::{DVector, Matrix3, Vector3};
 
 use crate::data::RobotData;
 use crate::error::{Result, RobotError};
-use crate::spatial::{Inertia, Motion, Se3};
+use crate::spatial::{skew, Inertia, InertiaO, Motion, Se3, Sym6};
 
 /// The kind of a moving (1-DOF) joint.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -60,6 +60,70 @@ impl Joint {
     }
 }
 
+/// Precomputed per-joint constants of the hot kinematics and dynamics loops (built once in
+/// [`RobotModel::from_parts`]).
+///
+/// A revolute joint's transform is `ᵖᵃʳᵉⁿᵗM_i(q) = (P R_a(q), p)` with Rodrigues'
+/// `R_a(q) = 1 + sin q [a]× + (1 − cos q) [a]×²`, so `P R_a(q) = P + sin q · P[a]× + (1 − cos q) · P[a]×²`
+/// costs 18 multiply-adds and one `sin_cos` once `P`, `P[a]×` and `P[a]×²` are stored. The body's
+/// spatial inertia is stored both in the origin form used by `I v` and as 3×3 blocks of the
+/// 6×6 matrix that seeds the articulated-body inertia.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct JointCache {
+    pub kind: JointKind,
+    pub axis: Vector3<f64>,
+    /// `P`, `P [a]×`, `P [a]×²` (revolute) — or `P`, with `P a` in `trans_axis` (prismatic).
+    pub rot0: Matrix3<f64>,
+    pub rot1: Matrix3<f64>,
+    pub rot2: Matrix3<f64>,
+    pub trans: Vector3<f64>,
+    pub trans_axis: Vector3<f64>,
+    /// Body inertia about the body-frame origin.
+    pub inertia_o: InertiaO,
+    /// The 6×6 spatial inertia as blocks.
+    pub inertia6: Sym6,
+}
+
+impl JointCache {
+    pub(crate) fn new(j: &Joint) -> Self {
+        let ax = skew(&j.axis);
+        let p = j.placement.rot;
+        Self {
+            kind: j.kind,
+            axis: j.axis,
+            rot0: p,
+            rot1: p * ax,
+            rot2: p * ax * ax,
+            trans: j.placement.trans,
+            trans_axis: p * j.axis,
+            inertia_o: InertiaO::from_inertia(&j.inertia),
+            inertia6: Sym6::from_inertia(&j.inertia),
+        }
+    }
+
+    /// Joint transform `ᵖᵃʳᵉⁿᵗM_i(q)`, equal to [`Joint::transform`] to rounding.
+    #[inline(always)]
+    pub(crate) fn transform(&self, q: f64) -> Se3 {
+        match self.kind {
+            JointKind::Revolute => {
+                let (s, c) = q.sin_cos();
+                let t = 1.0 - c;
+                Se3::new(self.rot0 + self.rot1 * s + self.rot2 * t, self.trans)
+            }
+            JointKind::Prismatic => Se3::new(self.rot0, self.trans + self.trans_axis * q),
+        }
+    }
+
+    /// Motion subspace `S_i` (`[v; ω]`).
+    #[inline(always)]
+    pub(crate) fn subspace(&self) -> Motion {
+        match self.kind {
+            JointKind::Revolute => Motion::new(Vector3::zeros(), self.axis),
+            JointKind::Prismatic => Motion::new(self.axis, Vector3::zeros()),
+        }
+    }
+}
+
 /// Rodrigues' rotation about a unit axis.
 #[inline]
 fn rotation_about(a: &Vector3<f64>, q: f64) -> Matrix3<f64> {
@@ -106,6 +170,7 @@ pub struct Frame {
 pub struct RobotModel {
     pub(crate) name: String,
     pub(crate) joints: Vec<Joint>,
+    pub(crate) cache: Vec<JointCache>,
     pub(crate) frames: Vec<Frame>,
     pub(crate) gravity: Vector3<f64>,
     pub(crate) ee_frame: FrameId,
@@ -167,6 +232,7 @@ impl RobotModel {
             upper: DVector::from_iterator(n, limits.iter().map(|l| l.1)),
             effort: DVector::from_iterator(n, limits.iter().map(|l| l.2)),
             velocity: DVector::from_iterator(n, limits.iter().map(|l| l.3)),
+            cache: joints.iter().map(JointCache::new).collect(),
             joints,
             frames,
             gravity,
@@ -459,4 +525,37 @@ fn build_from_urdf(robot: &urdf_rs::Robot, path: &str) -> Result<RobotModel> {
         Vector3::from(DEFAULT_GRAVITY),
         FrameId(ee),
     )
+}
+
+#[cfg(test)]
+mod cache_tests {
+    use super::*;
+
+    #[test]
+    fn cached_joint_transform_equals_rodrigues() {
+        for model in [
+            crate::sample_models::panda().unwrap(),
+            crate::sample_models::ur5().unwrap(),
+        ] {
+            for (j, c) in model.joints.iter().zip(&model.cache) {
+                for q in [-2.9, -0.4, 0.0, 0.3, 1.7, 3.1] {
+                    let (a, b) = (j.transform(q), c.transform(q));
+                    assert!((a.rot - b.rot).amax() < 1e-15);
+                    assert!((a.trans - b.trans).amax() < 1e-15);
+                }
+            }
+        }
+        // Prismatic joint along a skew axis.
+        let axis = Vector3::new(1.0, 2.0, -2.0) / 3.0;
+        let j = Joint {
+            name: "p".into(),
+            kind: JointKind::Prismatic,
+            axis,
+            placement: Se3::from_xyz_rpy([0.1, -0.2, 0.3], [0.4, -0.5, 0.6]),
+            inertia: Inertia::zero(),
+        };
+        let c = JointCache::new(&j);
+        let (a, b) = (j.transform(0.37), c.transform(0.37));
+        assert!((a.rot - b.rot).amax() < 1e-15 && (a.trans - b.trans).amax() < 1e-15);
+    }
 }

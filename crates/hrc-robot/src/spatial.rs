@@ -120,6 +120,11 @@ impl Force {
     pub fn add(&self, o: &Force) -> Self {
         Self::new(self.lin + o.lin, self.ang + o.ang)
     }
+    /// Scales by `s`.
+    #[inline]
+    pub fn scale(&self, s: f64) -> Self {
+        Self::new(self.lin * s, self.ang * s)
+    }
     /// Difference `self − o`.
     #[inline]
     pub fn sub(&self, o: &Force) -> Self {
@@ -357,5 +362,161 @@ impl InertiaO {
         x.fixed_view_mut::<3, 3>(3, 0).copy_from(&cx);
         x.fixed_view_mut::<3, 3>(3, 3).copy_from(&self.io);
         x
+    }
+}
+
+/// A symmetric 6×6 spatial inertia (rigid or articulated) stored as 3×3 blocks in `[v; ω]` /
+/// `[f; n]` order: `[[a, b], [bᵀ, d]]` with `a`, `d` symmetric. Rigid body: `a = m 1`,
+/// `b = −m [c]×`, `d = I_c − m [c]×[c]×`. The block form halves the work of the articulated-body
+/// algorithm's `X* I Xᵀ` compared with dense 6×6 products.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Sym6 {
+    pub a: Matrix3<f64>,
+    pub b: Matrix3<f64>,
+    pub d: Matrix3<f64>,
+}
+
+impl Default for Sym6 {
+    fn default() -> Self {
+        Self {
+            a: Matrix3::zeros(),
+            b: Matrix3::zeros(),
+            d: Matrix3::zeros(),
+        }
+    }
+}
+
+/// `[p]× M` without forming `[p]×`: `p ×` each column of `M`.
+#[inline(always)]
+fn skew_mul(p: &Vector3<f64>, m: &Matrix3<f64>) -> Matrix3<f64> {
+    let mut r = Matrix3::zeros();
+    for c in 0..3 {
+        let (x, y, z) = (m[(0, c)], m[(1, c)], m[(2, c)]);
+        r[(0, c)] = p.y * z - p.z * y;
+        r[(1, c)] = p.z * x - p.x * z;
+        r[(2, c)] = p.x * y - p.y * x;
+    }
+    r
+}
+
+/// `R M Rᵀ`.
+#[inline(always)]
+fn rot_sandwich(r: &Matrix3<f64>, m: &Matrix3<f64>) -> Matrix3<f64> {
+    (r * m) * r.transpose()
+}
+
+impl Sym6 {
+    /// The blocks of a rigid body's spatial inertia (same matrix as [`Inertia::matrix`]).
+    pub fn from_inertia(i: &Inertia) -> Self {
+        let cx = skew(&i.com) * i.mass;
+        Self {
+            a: Matrix3::identity() * i.mass,
+            b: -cx,
+            d: i.inertia - cx * skew(&i.com),
+        }
+    }
+
+    /// `I m` for a motion `m`.
+    #[inline(always)]
+    pub fn apply(&self, m: &Motion) -> Force {
+        Force::new(
+            self.a * m.lin + self.b * m.ang,
+            self.b.tr_mul(&m.lin) + self.d * m.ang,
+        )
+    }
+
+    /// `self += o`.
+    #[inline(always)]
+    pub fn add_assign(&mut self, o: &Sym6) {
+        self.a += o.a;
+        self.b += o.b;
+        self.d += o.d;
+    }
+
+    /// The rank-one downdate `self − u uᵀ / d` for a force-like column `u` (ABA's `I^a`).
+    #[inline(always)]
+    pub fn downdate(&self, u: &Force, inv_d: f64) -> Sym6 {
+        let ul = u.lin * inv_d;
+        let ua = u.ang * inv_d;
+        Sym6 {
+            a: self.a - ul * u.lin.transpose(),
+            b: self.b - ul * u.ang.transpose(),
+            d: self.d - ua * u.ang.transpose(),
+        }
+    }
+
+    /// Expresses the inertia in the parent frame of `x = ᴬM_B` (self in B): `X* I X*ᵀ` with the
+    /// force transform `X* = [[R, 0], [[p]× R, R]]`. First rotate (`R · Rᵀ` per block), then shift
+    /// by `p`: `a'' = a'`, `b'' = b' − a'[p]×`, `d'' = d' + [p]× b'' + ([p]× b')ᵀ`.
+    #[inline(always)]
+    pub fn transformed(&self, x: &Se3) -> Sym6 {
+        let r = &x.rot;
+        let a = rot_sandwich(r, &self.a);
+        let b = rot_sandwich(r, &self.b);
+        let d = rot_sandwich(r, &self.d);
+        let p = &x.trans;
+        // a [p]× = −([p]× a)ᵀ because a is symmetric.
+        let b2 = b + skew_mul(p, &a).transpose();
+        let d2 = d + skew_mul(p, &b2) + skew_mul(p, &b).transpose();
+        Sym6 { a, b: b2, d: d2 }
+    }
+
+    /// The dense 6×6 matrix `[[a, b], [bᵀ, d]]`.
+    #[cfg(test)]
+    pub fn matrix(&self) -> Matrix6<f64> {
+        let mut x = Matrix6::zeros();
+        x.fixed_view_mut::<3, 3>(0, 0).copy_from(&self.a);
+        x.fixed_view_mut::<3, 3>(0, 3).copy_from(&self.b);
+        x.fixed_view_mut::<3, 3>(3, 0)
+            .copy_from(&self.b.transpose());
+        x.fixed_view_mut::<3, 3>(3, 3).copy_from(&self.d);
+        x
+    }
+}
+
+#[cfg(test)]
+mod sym6_tests {
+    use super::*;
+
+    fn rnd(seed: &mut u64) -> f64 {
+        *seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (*seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    }
+
+    #[test]
+    fn block_transform_equals_the_dense_force_transform() {
+        let mut seed = 7u64;
+        for _ in 0..200 {
+            let c = Vector3::new(rnd(&mut seed), rnd(&mut seed), rnd(&mut seed));
+            let l = Matrix3::from_fn(|_, _| rnd(&mut seed));
+            let body = Inertia::new(1.0 + rnd(&mut seed), c, l * l.transpose());
+            // A generic symmetric 6×6 (articulated-like): rigid inertia minus a rank-one term.
+            let u = Force::new(
+                Vector3::new(rnd(&mut seed), rnd(&mut seed), rnd(&mut seed)),
+                Vector3::new(rnd(&mut seed), rnd(&mut seed), rnd(&mut seed)),
+            );
+            let s = Sym6::from_inertia(&body).downdate(&u, 0.3);
+            let x = Se3::from_xyz_rpy(
+                [rnd(&mut seed), rnd(&mut seed), rnd(&mut seed)],
+                [
+                    3.0 * rnd(&mut seed),
+                    3.0 * rnd(&mut seed),
+                    3.0 * rnd(&mut seed),
+                ],
+            );
+            let xf = x.force_matrix();
+            let dense = xf * s.matrix() * xf.transpose();
+            let blocks = s.transformed(&x).matrix();
+            assert!((dense - blocks).norm() < 1e-13 * dense.norm().max(1.0));
+            assert!((Sym6::from_inertia(&body).matrix() - body.matrix()).norm() < 1e-15);
+            let m = Motion::new(
+                Vector3::new(rnd(&mut seed), rnd(&mut seed), rnd(&mut seed)),
+                Vector3::new(rnd(&mut seed), rnd(&mut seed), rnd(&mut seed)),
+            );
+            let h = s.apply(&m).to_vector() - s.matrix() * m.to_vector();
+            assert!(h.norm() < 1e-14);
+        }
     }
 }

@@ -165,3 +165,48 @@ proptest! {
     #[test]
     fn ur5_properties(u in prop::collection::vec(0.0f64..1.0, 18)) { check_all("ur5", &u); }
 }
+
+/// The external force enters the articulated-body algorithm as a body bias force; the result must
+/// equal ABA with the torque `τ + J_f[0..n_e]ᵀ f` for every wrench length 1–6, on every frame of
+/// the arm (offset and rotated frames included).
+fn check_external_force(name: &str, u: &[f64]) {
+    let model = load_robot(name).unwrap();
+    let mut data = model.create_data();
+    let n = model.dof();
+    let (q, qd, tau) = state(&model, u);
+    let wrench = [3.0, -2.0, 5.0, 0.7, -0.4, 0.2];
+    for (fi, _) in model.frames().iter().enumerate() {
+        let frame = FrameId(fi);
+        for ne in 1..=6 {
+            let f = &wrench[..ne];
+            let got = forward_dynamics_with_force(&model, &mut data, &q, &qd, &tau, frame, f)
+                .unwrap()
+                .clone();
+            let mut t = tau.clone();
+            add_task_force(&model, &mut data, &q, frame, f, &mut t).unwrap();
+            let want = aba(&model, &mut data, &q, &qd, &t).unwrap().clone();
+            let scale = 1.0 + want.amax();
+            assert!(
+                (&got - &want).amax() <= 1e-10 * scale,
+                "{name}: frame {fi}, n_e = {ne}: {got} vs {want}"
+            );
+        }
+    }
+    assert_eq!(tau.len(), n);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(16))]
+    #[test]
+    fn panda_external_force_is_jt_f(u in prop::collection::vec(0.0f64..1.0, 21)) {
+        check_external_force("panda", &u);
+    }
+    #[test]
+    fn ur5_external_force_is_jt_f(u in prop::collection::vec(0.0f64..1.0, 18)) {
+        check_external_force("ur5", &u);
+    }
+    #[test]
+    fn planar2_external_force_is_jt_f(u in prop::collection::vec(0.0f64..1.0, 6)) {
+        check_external_force("planar2", &u);
+    }
+}
