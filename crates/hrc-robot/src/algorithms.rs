@@ -6,12 +6,12 @@
 //! gives [`RobotError::DimensionMismatch`] naming the argument. The dynamics are the paper's
 //! `robot_joint` equation `M(q) q̈ + C(q, q̇) q̇ + G(q) = τ + Jᵀ f_h`.
 
-use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3, Vector6};
+use nalgebra::{DMatrix, DVector, Matrix6, Vector3, Vector6};
 
 use crate::data::RobotData;
 use crate::error::{check_len, Result, RobotError};
-use crate::model::{FrameId, JointKind, RobotModel};
-use crate::spatial::{skew, Force, InertiaO, Motion, Se3};
+use crate::model::{FrameId, RobotModel};
+use crate::spatial::{skew, Force, Motion, Se3, Sym6};
 
 fn check_data(model: &RobotModel, data: &RobotData) -> Result<()> {
     if data.n != model.dof() {
@@ -284,7 +284,7 @@ fn crba_pass(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
     for i in 0..n {
         let j = &model.joints[i];
         data.o_s[i] = data.o_m_i[i].act_motion(&j.subspace());
-        data.o_ycrb[i] = InertiaO::from_inertia(&j.inertia.transformed(&data.o_m_i[i]));
+        data.o_ycrb[i] = j.inertia.to_origin_form_in(&data.o_m_i[i]);
     }
     for i in (0..n.saturating_sub(1)).rev() {
         data.o_ycrb[i] = data.o_ycrb[i].add(&data.o_ycrb[i + 1]);
@@ -338,7 +338,7 @@ pub fn coriolis_matrix<'a>(
         v = v.add(&s.scale(qd[i]));
         data.o_s[i] = s;
         data.o_sdot[i] = v.cross(&s);
-        let i0 = InertiaO::from_inertia(&j.inertia.transformed(&data.o_m_i[i]));
+        let i0 = j.inertia.to_origin_form_in(&data.o_m_i[i]);
         let im = i0.matrix();
         let h = i0.apply(&v);
         data.m6b[i] = (cross_force_matrix(&v) * im - im * v.cross_matrix() + bar_matrix(&h)) * 0.5;
@@ -403,9 +403,20 @@ pub fn forward_dynamics<'a>(
 /// world-axes wrench components [f; n] of length 1..=6)`, the force acting at `r`.
 type ExternalForce<'f> = (usize, Vector3<f64>, &'f [f64]);
 
-/// Articulated-body algorithm in local body frames (Featherstone 2008, Table 7.1) with the
-/// articulated inertias kept as 3×3 blocks ([`Sym6`]). An external force `ext` enters the bias
-/// force of its body, `p_b ← p_b − ᵇf_ext`, which is exactly `τ + J_bᵀ f_ext`.
+/// Articulated-body algorithm in the world frame (Featherstone 2008, Table 7.1, with all spatial
+/// quantities expressed in world axes at the world origin, as Pinocchio's `WORLD` convention).
+///
+/// ```text
+/// forward:  ᵒS_i = ᵒX_i S_i,  v_i = v_{i−1} + ᵒS_i q̇_i,  c_i = v_i × ᵒS_i q̇_i,
+///           I^A_i = ᵒI_i,  p^A_i = v_i ×* (ᵒI_i v_i) − ᵒf_ext,i
+/// backward: U_i = I^A_i ᵒS_i,  D_i = ᵒS_iᵀ U_i,  u_i = τ_i − ᵒS_iᵀ p^A_i,
+///           I^A_{λ} += I^A_i − U_i U_iᵀ / D_i,   p^A_{λ} += p^A_i + I^a_i c_i + U_i u_i / D_i
+/// forward:  a'_i = a_{i−1} + c_i,  q̈_i = (u_i − U_iᵀ a'_i) / D_i,  a_i = a'_i + ᵒS_i q̈_i,  a_{−1} = (−g, 0)
+/// ```
+///
+/// In world axes the backward pass needs no frame change of the 6×6 inertias (they are summed
+/// as they are), which is what makes this form cheaper than the local one. The external force
+/// enters the bias force of its body, which is exactly `τ + J_bᵀ f_ext`.
 fn aba_pass(
     model: &RobotModel,
     data: &mut RobotData,
@@ -415,25 +426,26 @@ fn aba_pass(
     ext: Option<ExternalForce<'_>>,
 ) {
     let n = model.dof();
-    let mut rot_o = Matrix3::identity();
     for i in 0..n {
         let jc = &model.cache[i];
         let x = jc.transform(q[i]);
         data.li_m_i[i] = x;
-        let vj = jc.subspace().scale(qd[i]);
-        let v = if i == 0 {
-            vj
+        let o = if i == 0 {
+            x
         } else {
-            x.act_inv_motion(&data.v[i - 1]).add(&vj)
+            data.o_m_i[i - 1].compose(&x)
         };
+        data.o_m_i[i] = o;
+        let s = o.act_motion(&jc.subspace());
+        data.o_s[i] = s;
+        let vj = s.scale(qd[i]);
+        let v = if i == 0 { vj } else { data.v[i - 1].add(&vj) };
         data.v[i] = v;
         data.c[i] = v.cross(&vj);
-        data.ia[i] = jc.inertia6;
-        data.pa[i] = v.cross_force(&jc.inertia_o.apply(&v));
+        let y = model.joints[i].inertia.to_origin_form_in(&o);
+        data.ia[i] = Sym6::from_inertia_o(&y);
+        data.pa[i] = v.cross_force(&y.apply(&v));
         if let Some((b, r, f)) = ext {
-            if i <= b {
-                rot_o *= x.rot;
-            }
             if i == b {
                 let mut fw = Vector3::zeros();
                 let mut nw = Vector3::zeros();
@@ -444,50 +456,37 @@ fn aba_pass(
                         nw[k - 3] = *fk;
                     }
                 }
-                let fl = rot_o.tr_mul(&fw);
-                let nl = rot_o.tr_mul(&nw) + r.cross(&fl);
-                data.pa[i] = data.pa[i].sub(&Force::new(fl, nl));
+                // The wrench about the world origin of a force acting at the point ᵒM_b r.
+                let at = o.act_point(&r);
+                data.pa[i] = data.pa[i].sub(&Force::new(fw, nw + at.cross(&fw)));
             }
         }
     }
     for i in (0..n).rev() {
-        let jc = &model.cache[i];
-        let ia = &data.ia[i];
-        let a = &jc.axis;
-        // U = I^A S, D = Sᵀ U, u = τ − Sᵀ p^A.
-        let (u, d, uu) = match jc.kind {
-            JointKind::Revolute => {
-                let u = Force::new(ia.b * a, ia.d * a);
-                (u, a.dot(&u.ang), tau[i] - a.dot(&data.pa[i].ang))
-            }
-            JointKind::Prismatic => {
-                let u = Force::new(ia.a * a, ia.b.tr_mul(a));
-                (u, a.dot(&u.lin), tau[i] - a.dot(&data.pa[i].lin))
-            }
-        };
+        let s = data.o_s[i];
+        let u = data.ia[i].apply(&s);
+        let d = s.dot(&u);
+        let uu = tau[i] - s.dot(&data.pa[i]);
         data.uf[i] = u;
         data.d[i] = d;
         data.uu[i] = uu;
         if i > 0 {
             let inv_d = 1.0 / d;
-            let iaa = ia.downdate(&u, inv_d);
+            let iaa = data.ia[i].downdate(&u, inv_d);
             let pa = data.pa[i]
                 .add(&iaa.apply(&data.c[i]))
                 .add(&u.scale(uu * inv_d));
-            let x = data.li_m_i[i];
-            let ip = iaa.transformed(&x);
-            data.ia[i - 1].add_assign(&ip);
-            let fp = x.act_force(&pa);
-            data.pa[i - 1] = data.pa[i - 1].add(&fp);
+            data.ia[i - 1].add_assign(&iaa);
+            data.pa[i - 1] = data.pa[i - 1].add(&pa);
         }
     }
-    let a0 = Motion::new(-model.gravity, Vector3::zeros());
+    let mut a = Motion::new(-model.gravity, Vector3::zeros());
     for i in 0..n {
-        let ap = if i == 0 { a0 } else { data.a[i - 1] };
-        let a = data.li_m_i[i].act_inv_motion(&ap).add(&data.c[i]);
-        let qdd = (data.uu[i] - a.dot(&data.uf[i])) / data.d[i];
+        let ap = a.add(&data.c[i]);
+        let qdd = (data.uu[i] - ap.dot(&data.uf[i])) / data.d[i];
         data.qdd[i] = qdd;
-        data.a[i] = a.add(&model.cache[i].subspace().scale(qdd));
+        a = ap.add(&data.o_s[i].scale(qdd));
+        data.a[i] = a;
     }
 }
 

@@ -7,7 +7,7 @@ use nalgebra::{DVector, Matrix3, Vector3};
 
 use crate::data::RobotData;
 use crate::error::{Result, RobotError};
-use crate::spatial::{skew, Inertia, InertiaO, Motion, Se3, Sym6};
+use crate::spatial::{skew, Inertia, Motion, Se3};
 
 /// The kind of a moving (1-DOF) joint.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -65,9 +65,7 @@ impl Joint {
 ///
 /// A revolute joint's transform is `ᵖᵃʳᵉⁿᵗM_i(q) = (P R_a(q), p)` with Rodrigues'
 /// `R_a(q) = 1 + sin q [a]× + (1 − cos q) [a]×²`, so `P R_a(q) = P + sin q · P[a]× + (1 − cos q) · P[a]×²`
-/// costs 18 multiply-adds and one `sin_cos` once `P`, `P[a]×` and `P[a]×²` are stored. The body's
-/// spatial inertia is stored both in the origin form used by `I v` and as 3×3 blocks of the
-/// 6×6 matrix that seeds the articulated-body inertia.
+/// costs 18 multiply-adds and one `sin_cos` once `P`, `P[a]×` and `P[a]×²` are stored.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct JointCache {
     pub kind: JointKind,
@@ -78,10 +76,6 @@ pub(crate) struct JointCache {
     pub rot2: Matrix3<f64>,
     pub trans: Vector3<f64>,
     pub trans_axis: Vector3<f64>,
-    /// Body inertia about the body-frame origin.
-    pub inertia_o: InertiaO,
-    /// The 6×6 spatial inertia as blocks.
-    pub inertia6: Sym6,
 }
 
 impl JointCache {
@@ -96,8 +90,6 @@ impl JointCache {
             rot2: p * ax * ax,
             trans: j.placement.trans,
             trans_axis: p * j.axis,
-            inertia_o: InertiaO::from_inertia(&j.inertia),
-            inertia6: Sym6::from_inertia(&j.inertia),
         }
     }
 

@@ -483,13 +483,17 @@ struct Eval {
 }
 
 impl Law<'_> {
-    /// `out = F(t, q)`. Returns the measurements.
+    /// `out = F(t, q)`. Returns the measurements; with `stats = false` (the RK stages and the
+    /// difference points, whose measurements are discarded) the exact `σ_min` is only computed
+    /// where the damping needs it (`σ_min < ε`), and `Eval::sigma_min` is otherwise a lower
+    /// bound (`ε`).
     fn eval(
         &mut self,
         data: &mut RobotData,
         t: f64,
         q: &DVector<f64>,
         out: &mut DVector<f64>,
+        stats: bool,
     ) -> Eval {
         self.evaluations += 1;
         let n_e = self.n_e;
@@ -503,14 +507,15 @@ impl Law<'_> {
             None => f.placement.trans,
             Some(b) => data.o_m_i[b].act_point(&f.placement.trans),
         };
-        let mut e = DVector::zeros(n_e);
+        let mut e3 = Vector3::zeros();
         for r in 0..n_e {
-            e[r] = self.x[r] - p[r];
+            e3[r] = self.x[r] - p[r];
         }
-        let task_error = e.norm();
+        let task_error = e3.norm();
         if n_e == 3 {
-            return self.eval_3d(q, &e, task_error, out);
+            return self.eval_3d(q, &e3, task_error, out, stats);
         }
+        let e = DVector::from_column_slice(&e3.as_slice()[..n_e]);
         // Damped pseudo-inverse via A = J Jᵀ + λ² I (n_e × n_e, SPD when λ > 0 or J full rank).
         let eig = (&self.J * self.J.transpose()).symmetric_eigen();
         let sigma_min = eig.eigenvalues.min().max(0.0).sqrt();
@@ -601,13 +606,18 @@ impl Law<'_> {
 
     /// [`Law::eval`] for a 3-D position task with fixed-size 3×3 algebra (no allocation): the same
     /// damped pseudo-inverse, null-space term and velocity policy.
+    ///
+    /// The damping is off exactly when `σ_min ≥ ε`, i.e. when `A − ε² 1` (`A = J Jᵀ`) is positive
+    /// semi-definite; that is decided by its leading principal minors (Sylvester), and the
+    /// closed-form smallest eigenvalue is only needed inside the damped band or for `stats`.
     #[allow(non_snake_case)]
     fn eval_3d(
         &mut self,
         q: &DVector<f64>,
-        e: &DVector<f64>,
+        e: &Vector3<f64>,
         task_error: f64,
         out: &mut DVector<f64>,
+        stats: bool,
     ) -> Eval {
         let n = self.model.dof();
         if self.s.null_gain > 0.0 {
@@ -622,14 +632,31 @@ impl Law<'_> {
                 a[(c, r)] = v;
             }
         }
-        let sigma_min = min_eigenvalue_sym3(&a).max(0.0).sqrt();
-        let lambda2 = self.damping2(sigma_min);
-        // (J Jᵀ + λ² I)⁻¹: its smallest eigenvalue is ≥ min(eps², λ²) > 0 unless max_damping = 0 at a
-        // singularity, where the eigen-decomposition (pseudo-inverse) is used instead.
+        let eps2 = self.s.singular_threshold * self.s.singular_threshold;
+        let undamped = {
+            let b = a - Matrix3::identity() * eps2;
+            b[(0, 0)] > 0.0
+                && b[(0, 0)] * b[(1, 1)] - b[(0, 1)] * b[(0, 1)] > 0.0
+                && b.determinant() > 0.0
+        };
+        let sigma_min = if stats || !undamped {
+            min_eigenvalue_sym3(&a).max(0.0).sqrt()
+        } else {
+            self.s.singular_threshold
+        };
+        let lambda2 = if undamped {
+            0.0
+        } else {
+            self.damping2(sigma_min)
+        };
+        // (J Jᵀ + λ² I)⁻¹: its smallest eigenvalue σ_min² + λ² is ≥ min(ε², λ²) > 0 unless
+        // max_damping = 0 at a singularity, where the eigen-decomposition (pseudo-inverse) is used.
         let damped = a + Matrix3::identity() * lambda2;
-        let inv = damped
-            .try_inverse()
-            .filter(|_| min_eigenvalue_sym3(&damped) > 1e-14);
+        let inv = if undamped || sigma_min * sigma_min + lambda2 > 1e-14 {
+            damped.try_inverse()
+        } else {
+            None
+        };
         let eig = if inv.is_none() {
             Some(a.symmetric_eigen())
         } else {
@@ -804,14 +831,14 @@ pub fn resolve_redundancy(
             out.qdd.push(DVector::zeros(n));
             continue;
         }
-        let ev = law.eval(data, t, &q, &mut k1);
+        let ev = law.eval(data, t, &q, &mut k1, true);
         // q̈ by the directional central difference along the flow.
         qtmp.copy_from(&q);
         qtmp.axpy(h, &k1, 1.0);
-        law.eval(data, t + h, &qtmp, &mut fp);
+        law.eval(data, t + h, &qtmp, &mut fp, false);
         qtmp.copy_from(&q);
         qtmp.axpy(-h, &k1, 1.0);
-        law.eval(data, t - h, &qtmp, &mut fm);
+        law.eval(data, t - h, &qtmp, &mut fm, false);
         let qdd = (&fp - &fm) / (2.0 * h);
         if !(k1.iter().all(|v| v.is_finite())
             && qdd.iter().all(|v| v.is_finite())
@@ -889,18 +916,16 @@ pub fn resolve_redundancy(
         if k + 1 < n_s {
             qtmp.copy_from(&q);
             qtmp.axpy(0.5 * dt, &k1, 1.0);
-            law.eval(data, t + 0.5 * dt, &qtmp, &mut k2);
+            law.eval(data, t + 0.5 * dt, &qtmp, &mut k2, false);
             qtmp.copy_from(&q);
             qtmp.axpy(0.5 * dt, &k2, 1.0);
-            law.eval(data, t + 0.5 * dt, &qtmp, &mut k3);
+            law.eval(data, t + 0.5 * dt, &qtmp, &mut k3, false);
             qtmp.copy_from(&q);
             qtmp.axpy(dt, &k3, 1.0);
-            law.eval(data, t + dt, &qtmp, &mut k4);
-            let mut step = k1.clone();
-            step.axpy(2.0, &k2, 1.0);
-            step.axpy(2.0, &k3, 1.0);
-            step += &k4;
-            q.axpy(dt / 6.0, &step, 1.0);
+            law.eval(data, t + dt, &qtmp, &mut k4, false);
+            for i in 0..n {
+                q[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+            }
         }
     }
     stats.mean_posture_cost = posture_sum / n_s as f64;

@@ -264,6 +264,26 @@ impl Inertia {
     pub fn new(mass: f64, com: Vector3<f64>, inertia: Matrix3<f64>) -> Self {
         Self { mass, com, inertia }
     }
+    /// The origin form ([`InertiaO`]) of this inertia expressed in frame A of `x = ᴬM_B = (R, p)`
+    /// (self in B): `c' = R c + p`, `I_c' = R I_c Rᵀ`, `I_O' = I_c' + m (‖c'‖² 1 − c' c'ᵀ)`.
+    #[inline(always)]
+    pub fn to_origin_form_in(&self, x: &Se3) -> InertiaO {
+        let c = x.rot * self.com + x.trans;
+        let m = self.mass;
+        let mut io = sym_sandwich(&x.rot, &self.inertia);
+        let c2 = c.norm_squared();
+        for i in 0..3 {
+            io[(i, i)] += m * c2;
+            for j in 0..3 {
+                io[(i, j)] -= m * c[i] * c[j];
+            }
+        }
+        InertiaO {
+            mass: m,
+            mc: c * m,
+            io,
+        }
+    }
     /// Momentum `h = I m`: `h_lin = m (v − c × ω)`, `h_ang = I_c ω + c × h_lin`.
     #[inline]
     pub fn apply(&self, m: &Motion) -> Force {
@@ -386,33 +406,40 @@ impl Default for Sym6 {
     }
 }
 
-/// `[p]× M` without forming `[p]×`: `p ×` each column of `M`.
+/// `R M Rᵀ` for a symmetric `M` (only the upper triangle of the product is computed).
 #[inline(always)]
-fn skew_mul(p: &Vector3<f64>, m: &Matrix3<f64>) -> Matrix3<f64> {
-    let mut r = Matrix3::zeros();
-    for c in 0..3 {
-        let (x, y, z) = (m[(0, c)], m[(1, c)], m[(2, c)]);
-        r[(0, c)] = p.y * z - p.z * y;
-        r[(1, c)] = p.z * x - p.x * z;
-        r[(2, c)] = p.x * y - p.y * x;
+pub(crate) fn sym_sandwich(r: &Matrix3<f64>, m: &Matrix3<f64>) -> Matrix3<f64> {
+    let t = r * m;
+    let mut o = Matrix3::zeros();
+    for i in 0..3 {
+        for j in i..3 {
+            let v = t[(i, 0)] * r[(j, 0)] + t[(i, 1)] * r[(j, 1)] + t[(i, 2)] * r[(j, 2)];
+            o[(i, j)] = v;
+            o[(j, i)] = v;
+        }
     }
-    r
-}
-
-/// `R M Rᵀ`.
-#[inline(always)]
-fn rot_sandwich(r: &Matrix3<f64>, m: &Matrix3<f64>) -> Matrix3<f64> {
-    (r * m) * r.transpose()
+    o
 }
 
 impl Sym6 {
     /// The blocks of a rigid body's spatial inertia (same matrix as [`Inertia::matrix`]).
+    #[cfg(test)]
     pub fn from_inertia(i: &Inertia) -> Self {
         let cx = skew(&i.com) * i.mass;
         Self {
             a: Matrix3::identity() * i.mass,
             b: -cx,
             d: i.inertia - cx * skew(&i.com),
+        }
+    }
+
+    /// The blocks of an origin-form inertia: `a = m 1`, `b = −[mc]×`, `d = I_O`.
+    #[inline(always)]
+    pub fn from_inertia_o(i: &InertiaO) -> Self {
+        Self {
+            a: Matrix3::from_diagonal_element(i.mass),
+            b: -skew(&i.mc),
+            d: i.io,
         }
     }
 
@@ -445,22 +472,6 @@ impl Sym6 {
         }
     }
 
-    /// Expresses the inertia in the parent frame of `x = ᴬM_B` (self in B): `X* I X*ᵀ` with the
-    /// force transform `X* = [[R, 0], [[p]× R, R]]`. First rotate (`R · Rᵀ` per block), then shift
-    /// by `p`: `a'' = a'`, `b'' = b' − a'[p]×`, `d'' = d' + [p]× b'' + ([p]× b')ᵀ`.
-    #[inline(always)]
-    pub fn transformed(&self, x: &Se3) -> Sym6 {
-        let r = &x.rot;
-        let a = rot_sandwich(r, &self.a);
-        let b = rot_sandwich(r, &self.b);
-        let d = rot_sandwich(r, &self.d);
-        let p = &x.trans;
-        // a [p]× = −([p]× a)ᵀ because a is symmetric.
-        let b2 = b + skew_mul(p, &a).transpose();
-        let d2 = d + skew_mul(p, &b2) + skew_mul(p, &b).transpose();
-        Sym6 { a, b: b2, d: d2 }
-    }
-
     /// The dense 6×6 matrix `[[a, b], [bᵀ, d]]`.
     #[cfg(test)]
     pub fn matrix(&self) -> Matrix6<f64> {
@@ -486,7 +497,7 @@ mod sym6_tests {
     }
 
     #[test]
-    fn block_transform_equals_the_dense_force_transform() {
+    fn block_inertia_algebra_equals_the_dense_6x6() {
         let mut seed = 7u64;
         for _ in 0..200 {
             let c = Vector3::new(rnd(&mut seed), rnd(&mut seed), rnd(&mut seed));
@@ -506,11 +517,16 @@ mod sym6_tests {
                     3.0 * rnd(&mut seed),
                 ],
             );
+            // Rigid inertia carried to another frame: X* I X*ᵀ.
             let xf = x.force_matrix();
-            let dense = xf * s.matrix() * xf.transpose();
-            let blocks = s.transformed(&x).matrix();
+            let dense = xf * body.matrix() * xf.transpose();
+            let blocks = Sym6::from_inertia_o(&body.to_origin_form_in(&x)).matrix();
             assert!((dense - blocks).norm() < 1e-13 * dense.norm().max(1.0));
             assert!((Sym6::from_inertia(&body).matrix() - body.matrix()).norm() < 1e-15);
+            // Rank-one downdate.
+            let uv = u.to_vector();
+            let dd = body.matrix() - uv * uv.transpose() * 0.3;
+            assert!((s.matrix() - dd).norm() < 1e-14);
             let m = Motion::new(
                 Vector3::new(rnd(&mut seed), rnd(&mut seed), rnd(&mut seed)),
                 Vector3::new(rnd(&mut seed), rnd(&mut seed), rnd(&mut seed)),
