@@ -97,6 +97,22 @@ impl AnyPlan {
         }
     }
 
+    /// Appends the task-space sample at `t` to `out = [x, ẋ, ẍ, f_h, ḟ_h]` (each `n_e` values,
+    /// from `X` and `Ẋ = AX + Bu`) without allocating; `cur` speeds up monotone sweeps over `t`.
+    pub fn task_sample_into(&self, t: f64, cur: &mut Cursor, out: &mut [Vec<f64>; 5]) {
+        let n = self.task_dim();
+        each!(self, p => {
+            let (q, d) = p.eval_with_rate(t, cur);
+            let x = q.x.as_slice();
+            let d = d.as_slice();
+            out[0].extend_from_slice(&x[..n]);
+            out[1].extend_from_slice(&x[n..2 * n]);
+            out[2].extend_from_slice(&d[n..2 * n]);
+            out[3].extend_from_slice(&x[2 * n..]);
+            out[4].extend_from_slice(&d[2 * n..]);
+        })
+    }
+
     /// State and input at one time.
     pub fn eval(&self, t: f64) -> (DVector<f64>, DVector<f64>) {
         let mut c = Cursor::default();

@@ -26,6 +26,9 @@ fn benches(c: &mut Criterion) {
     c.bench_function("panda_crba", |b| {
         b.iter(|| crba(&model, &mut data, black_box(&q)).unwrap()[(0, 0)])
     });
+    c.bench_function("panda_gravity", |b| {
+        b.iter(|| gravity(&model, &mut data, black_box(&q)).unwrap()[0])
+    });
     c.bench_function("panda_aba", |b| {
         b.iter(|| {
             aba(

@@ -10,7 +10,7 @@ use nalgebra::{DMatrix, DVector, Matrix6, Vector3, Vector6};
 
 use crate::data::RobotData;
 use crate::error::{check_len, Result, RobotError};
-use crate::model::{FrameId, RobotModel};
+use crate::model::{FrameId, JointKind, RobotModel};
 use crate::spatial::{skew, Force, Motion, Se3, Sym6};
 
 fn check_data(model: &RobotModel, data: &RobotData) -> Result<()> {
@@ -107,6 +107,34 @@ fn jacobian_pass(model: &RobotModel, data: &mut RobotData, q: &[f64], frame: Fra
             }
         }
     }
+}
+
+/// The position rows of [`frame_jacobian`] as columns `cols[j] = ∂p_f/∂q_j` (m/rad or m/m; zero
+/// for joints that do not move the frame), and the frame position `p_f` (m), from one kinematics
+/// pass: `ω_j × (p_f − o_j)` for a revolute joint with world axis `ω_j` through `o_j`, the world
+/// axis for a prismatic one. Sizes are the caller's responsibility (crate-internal hot path).
+pub(crate) fn position_jacobian_cols(
+    model: &RobotModel,
+    data: &mut RobotData,
+    q: &[f64],
+    frame: FrameId,
+    cols: &mut [Vector3<f64>],
+) -> Vector3<f64> {
+    fk_pass(model, data, q);
+    let p = frame_placement_after_fk(model, data, frame).trans;
+    cols.fill(Vector3::zeros());
+    if let Some(b) = model.frames[frame.0].body {
+        for (j, c) in cols.iter_mut().enumerate().take(b + 1) {
+            let jc = &model.cache[j];
+            let o = &data.o_m_i[j];
+            let w = o.rot * jc.axis;
+            *c = match jc.kind {
+                JointKind::Revolute => w.cross(&(p - o.trans)),
+                JointKind::Prismatic => w,
+            };
+        }
+    }
+    p
 }
 
 /// Task-space Jacobian `J ∈ ℝ^{n_e×n}`: the first `n_e` rows of [`frame_jacobian`]
@@ -243,9 +271,25 @@ pub fn gravity<'a>(
 ) -> Result<&'a DVector<f64>> {
     check_data(model, data)?;
     check_len("q", q, model.dof())?;
-    rnea_pass(model, data, q, None, None, true);
-    data.g.copy_from(&data.tau);
+    gravity_pass(model, data, q);
     Ok(&data.g)
+}
+
+/// `G(q)` without the RNEA's velocity and acceleration terms: with the subtree masses `M_i` and
+/// first moments `h_i = Σ_{k ⪰ i} m_k c_k` (world), the gravity wrench on subtree `i` about the
+/// world origin is `(M_i g, h_i × g)`, and `G_i = −ᵒS_i · (M_i g, h_i × g)`.
+fn gravity_pass(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
+    fk_pass(model, data, q);
+    let g = model.gravity;
+    let (mut m, mut h) = (0.0, Vector3::zeros());
+    for i in (0..model.dof()).rev() {
+        let j = &model.joints[i];
+        let o = &data.o_m_i[i];
+        m += j.inertia.mass;
+        h += o.act_point(&j.inertia.com) * j.inertia.mass;
+        let s = o.act_motion(&model.cache[i].subspace());
+        data.g[i] = -s.dot(&Force::new(g * m, h.cross(&g)));
+    }
 }
 
 /// Nonlinear effects `h(q, q̇) = C(q, q̇) q̇ + G(q)`: RNEA with `q̈ = 0`. Returns `data.nle`.
@@ -436,7 +480,13 @@ fn aba_pass(
             data.o_m_i[i - 1].compose(&x)
         };
         data.o_m_i[i] = o;
-        let s = o.act_motion(&jc.subspace());
+        let s = match jc.kind {
+            JointKind::Revolute => {
+                let w = o.rot * jc.axis;
+                Motion::new(o.trans.cross(&w), w)
+            }
+            JointKind::Prismatic => Motion::new(o.rot * jc.axis, Vector3::zeros()),
+        };
         data.o_s[i] = s;
         let vj = s.scale(qd[i]);
         let v = if i == 0 { vj } else { data.v[i - 1].add(&vj) };
@@ -471,12 +521,14 @@ fn aba_pass(
         data.d[i] = d;
         data.uu[i] = uu;
         if i > 0 {
+            // p^a = p^A + I^a c + U u / D with I^a = I^A − U Uᵀ / D, i.e.
+            // p^a = p^A + I^A c + U (u − Uᵀc) / D.
             let inv_d = 1.0 / d;
-            let iaa = data.ia[i].downdate(&u, inv_d);
-            let pa = data.pa[i]
-                .add(&iaa.apply(&data.c[i]))
-                .add(&u.scale(uu * inv_d));
-            data.ia[i - 1].add_assign(&iaa);
+            let c = data.c[i];
+            let z = (uu - c.dot(&u)) * inv_d;
+            let pa = data.pa[i].add(&data.ia[i].apply(&c)).add(&u.scale(z));
+            let (lo, hi) = data.ia.split_at_mut(i);
+            lo[i - 1].add_downdated(&hi[0], &u, inv_d);
             data.pa[i - 1] = data.pa[i - 1].add(&pa);
         }
     }
@@ -590,4 +642,36 @@ pub fn mechanical_energy(
     qd: &[f64],
 ) -> Result<f64> {
     Ok(kinetic_energy(model, data, q, qd)? + potential_energy(model, data, q)?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn position_jacobian_columns_are_the_frame_jacobian_rows() {
+        for model in [
+            crate::sample_models::panda().unwrap(),
+            crate::sample_models::ur5().unwrap(),
+        ] {
+            let mut data = model.create_data();
+            let n = model.dof();
+            let mut cols = vec![Vector3::zeros(); n];
+            for (k, q0) in [0.3, -1.1, 2.0].iter().enumerate() {
+                let q: Vec<f64> = (0..n).map(|i| q0 + 0.37 * (i + k) as f64).collect();
+                for f in 0..model.frames.len() {
+                    let frame = FrameId(f);
+                    let p = position_jacobian_cols(&model, &mut data, &q, frame, &mut cols);
+                    let want = frame_position(&model, &mut data, &q, frame).unwrap();
+                    assert!((p - want).amax() < 1e-15);
+                    let j = frame_jacobian(&model, &mut data, &q, frame).unwrap();
+                    for (i, c) in cols.iter().enumerate() {
+                        for r in 0..3 {
+                            assert!((c[r] - j[(r, i)]).abs() < 1e-14, "frame {f} joint {i}");
+                        }
+                    }
+                }
+            }
+        }
+    }
 }

@@ -41,7 +41,7 @@
 
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
-use crate::algorithms::{forward_kinematics, frame_jacobian};
+use crate::algorithms::{forward_kinematics, frame_jacobian, position_jacobian_cols};
 use crate::data::RobotData;
 use crate::error::{check_finite, check_len, Result, RobotError};
 use crate::ik::{ik_position, IkSettings, IkStatus};
@@ -454,6 +454,40 @@ fn min_eigenvalue_sym3(a: &Matrix3<f64>) -> f64 {
     q + 2.0 * p * (phi + 2.0 * std::f64::consts::PI / 3.0).cos()
 }
 
+/// Per-joint constants of the null-space velocity `q̇_0` (see [`Law::null_objective_velocity`]).
+#[derive(Clone, Copy)]
+struct NullTerm {
+    rest: f64,
+    /// `−k_null w_i`.
+    posture: f64,
+    /// `−k_null (r_i/δ_i)² w_lim`.
+    limit: f64,
+    /// Inner band edges (±∞ for a joint without finite limits).
+    band_lo: f64,
+    band_hi: f64,
+}
+
+impl NullTerm {
+    fn all(model: &RobotModel, s: &RedundancySettings, q_rest: &DVector<f64>) -> Vec<Self> {
+        (0..model.dof())
+            .map(|i| {
+                let r = range(model, i);
+                let w = s.posture_weights.get(i).copied().unwrap_or(1.0);
+                let (lo, hi) = (model.lower[i], model.upper[i]);
+                let d = s.limit_band * r;
+                let finite = lo.is_finite() && hi.is_finite();
+                NullTerm {
+                    rest: q_rest[i],
+                    posture: -s.null_gain * w,
+                    limit: -s.null_gain * r * r * s.limit_weight / (d * d),
+                    band_lo: if finite { lo + d } else { f64::NEG_INFINITY },
+                    band_hi: if finite { hi - d } else { f64::INFINITY },
+                }
+            })
+            .collect()
+    }
+}
+
 /// Scratch and constants of the velocity law.
 struct Law<'a> {
     model: &'a RobotModel,
@@ -461,13 +495,15 @@ struct Law<'a> {
     frame: FrameId,
     n_e: usize,
     samples: &'a TaskSamples,
-    q_rest: &'a DVector<f64>,
     vmax: DVector<f64>,
     x: DVector<f64>,
     xd: DVector<f64>,
     J: DMatrix<f64>,
     /// Scratch for the null-space velocity `q̇_0` (length n).
     qd0: DVector<f64>,
+    null_terms: Vec<NullTerm>,
+    /// The columns of the 3×n position Jacobian (3-D tasks).
+    cols: Vec<Vector3<f64>>,
     evaluations: usize,
 }
 
@@ -498,14 +534,18 @@ impl Law<'_> {
         self.evaluations += 1;
         let n_e = self.n_e;
         self.samples.eval(t, &mut self.x, &mut self.xd);
-        let jac = frame_jacobian(self.model, data, q.as_slice(), self.frame)
-            .expect("sizes checked at the boundary");
-        self.J.copy_from(&jac.rows(0, n_e));
-        // Task-frame position from the same kinematics pass.
-        let f = &self.model.frames[self.frame.0];
-        let p = match f.body {
-            None => f.placement.trans,
-            Some(b) => data.o_m_i[b].act_point(&f.placement.trans),
+        let p = if n_e == 3 {
+            position_jacobian_cols(self.model, data, q.as_slice(), self.frame, &mut self.cols)
+        } else {
+            let jac = frame_jacobian(self.model, data, q.as_slice(), self.frame)
+                .expect("sizes checked at the boundary");
+            self.J.copy_from(&jac.rows(0, n_e));
+            // Task-frame position from the same kinematics pass.
+            let f = &self.model.frames[self.frame.0];
+            match f.body {
+                None => f.placement.trans,
+                Some(b) => data.o_m_i[b].act_point(&f.placement.trans),
+            }
         };
         let mut e3 = Vector3::zeros();
         for r in 0..n_e {
@@ -568,24 +608,17 @@ impl Law<'_> {
     }
 
     /// The secondary-objective velocity `q̇_0 = −k_null Λ ∇H(q)` (posture plus limit band) into
-    /// `self.qd0`.
+    /// `self.qd0`: per joint `q̇_0,i = −k_null w_i (q_i − q_rest,i) − k_null (r_i/δ_i)² w_lim (q_i − b_i)`,
+    /// the second term only on the limit bands (constants in [`NullTerm`]).
     fn null_objective_velocity(&mut self, q: &DVector<f64>) {
-        for i in 0..self.model.dof() {
-            let r = range(self.model, i);
-            let w = self.s.posture_weights.get(i).copied().unwrap_or(1.0);
-            let mut g = w * (q[i] - self.q_rest[i]) / (r * r);
-            let lo = self.model.lower[i];
-            let hi = self.model.upper[i];
-            if lo.is_finite() && hi.is_finite() {
-                let d = self.s.limit_band * r;
-                let (b_lo, b_hi) = (lo + d, hi - d);
-                if q[i] > b_hi {
-                    g += self.s.limit_weight * (q[i] - b_hi) / (d * d);
-                } else if q[i] < b_lo {
-                    g += self.s.limit_weight * (q[i] - b_lo) / (d * d);
-                }
+        for (i, c) in self.null_terms.iter().enumerate() {
+            let mut v = c.posture * (q[i] - c.rest);
+            if q[i] > c.band_hi {
+                v += c.limit * (q[i] - c.band_hi);
+            } else if q[i] < c.band_lo {
+                v += c.limit * (q[i] - c.band_lo);
             }
-            self.qd0[i] = -self.s.null_gain * r * r * g;
+            self.qd0[i] = v;
         }
     }
 
@@ -619,18 +652,13 @@ impl Law<'_> {
         out: &mut DVector<f64>,
         stats: bool,
     ) -> Eval {
-        let n = self.model.dof();
         if self.s.null_gain > 0.0 {
             self.null_objective_velocity(q);
         }
-        let J = &self.J;
+        let cols = &self.cols;
         let mut a = Matrix3::zeros();
-        for r in 0..3 {
-            for c in r..3 {
-                let v = J.row(r).dot(&J.row(c));
-                a[(r, c)] = v;
-                a[(c, r)] = v;
-            }
+        for c in cols {
+            a += c * c.transpose();
         }
         let eps2 = self.s.singular_threshold * self.s.singular_threshold;
         let undamped = {
@@ -685,23 +713,21 @@ impl Law<'_> {
             self.xd[2] + k * e[2],
         );
         let y = solve(v_task);
-        for i in 0..n {
-            out[i] = J[(0, i)] * y[0] + J[(1, i)] * y[1] + J[(2, i)] * y[2];
+        for (o, c) in out.iter_mut().zip(cols) {
+            *o = c.dot(&y);
         }
         let mut null_task_velocity = 0.0;
         if self.s.null_gain > 0.0 {
             let mut jq0 = Vector3::<f64>::zeros();
-            for r in 0..3 {
-                jq0[r] = J.row(r).dot(&self.qd0.transpose());
+            for (c, q0) in cols.iter().zip(self.qd0.iter()) {
+                jq0 += c * *q0;
             }
             let z = solve(jq0);
             let mut jp = Vector3::<f64>::zeros();
-            for i in 0..n {
-                let p = self.qd0[i] - (J[(0, i)] * z[0] + J[(1, i)] * z[1] + J[(2, i)] * z[2]);
-                out[i] += p;
-                for r in 0..3 {
-                    jp[r] += J[(r, i)] * p;
-                }
+            for ((o, c), q0) in out.iter_mut().zip(cols).zip(self.qd0.iter()) {
+                let p = q0 - c.dot(&z);
+                *o += p;
+                jp += c * p;
             }
             null_task_velocity = jp.norm();
         }
@@ -776,12 +802,13 @@ pub fn resolve_redundancy(
         frame: problem.frame,
         n_e,
         samples,
-        q_rest: &problem.q_rest,
         vmax,
         x: DVector::zeros(n_e),
         xd: DVector::zeros(n_e),
         J: DMatrix::zeros(n_e, n),
         qd0: DVector::zeros(n),
+        null_terms: NullTerm::all(model, settings, &problem.q_rest),
+        cols: vec![Vector3::zeros(); n],
         evaluations: 0,
     };
 

@@ -2,6 +2,8 @@
 //! (embedded with `include_str!`, so they load from any working directory; see `models/README.md`
 //! for their origin and licences).
 
+use std::sync::OnceLock;
+
 use crate::error::{Result, RobotError};
 use crate::model::RobotModel;
 pub use crate::planar2::Planar2Params;
@@ -19,14 +21,22 @@ pub fn planar2(params: Planar2Params) -> Result<RobotModel> {
     crate::planar2::planar2_model(&params)
 }
 
+/// Parses a vendored URDF once per process and hands out clones (parsing the Panda's XML costs
+/// about 1 ms, cloning the model a few microseconds).
+fn cached(cell: &'static OnceLock<Result<RobotModel>>, urdf: &str) -> Result<RobotModel> {
+    cell.get_or_init(|| RobotModel::from_urdf_str(urdf)).clone()
+}
+
 /// Franka Emika Panda, 7 DOF, gravity `(0, 0, −9.81)`, end effector `panda_hand_tcp`.
 pub fn panda() -> Result<RobotModel> {
-    RobotModel::from_urdf_str(PANDA_URDF)
+    static CELL: OnceLock<Result<RobotModel>> = OnceLock::new();
+    cached(&CELL, PANDA_URDF)
 }
 
 /// Universal Robots UR5, 6 DOF, gravity `(0, 0, −9.81)`, end effector `tool0`.
 pub fn ur5() -> Result<RobotModel> {
-    RobotModel::from_urdf_str(UR5_URDF)
+    static CELL: OnceLock<Result<RobotModel>> = OnceLock::new();
+    cached(&CELL, UR5_URDF)
 }
 
 /// Loads `"planar2"` (default parameters), `"panda"`, `"ur5"`, or a path to a `.urdf` file.

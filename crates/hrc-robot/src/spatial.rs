@@ -452,24 +452,15 @@ impl Sym6 {
         )
     }
 
-    /// `self += o`.
+    /// `self += o − u uᵀ / d` for a force-like column `u` (ABA: the parent's articulated inertia
+    /// gains the child's `I^a = I^A − U Uᵀ / D`); `inv_d = 1 / d`.
     #[inline(always)]
-    pub fn add_assign(&mut self, o: &Sym6) {
-        self.a += o.a;
-        self.b += o.b;
-        self.d += o.d;
-    }
-
-    /// The rank-one downdate `self − u uᵀ / d` for a force-like column `u` (ABA's `I^a`).
-    #[inline(always)]
-    pub fn downdate(&self, u: &Force, inv_d: f64) -> Sym6 {
+    pub fn add_downdated(&mut self, o: &Sym6, u: &Force, inv_d: f64) {
         let ul = u.lin * inv_d;
         let ua = u.ang * inv_d;
-        Sym6 {
-            a: self.a - ul * u.lin.transpose(),
-            b: self.b - ul * u.ang.transpose(),
-            d: self.d - ua * u.ang.transpose(),
-        }
+        self.a += o.a - ul * u.lin.transpose();
+        self.b += o.b - ul * u.ang.transpose();
+        self.d += o.d - ua * u.ang.transpose();
     }
 
     /// The dense 6×6 matrix `[[a, b], [bᵀ, d]]`.
@@ -508,7 +499,8 @@ mod sym6_tests {
                 Vector3::new(rnd(&mut seed), rnd(&mut seed), rnd(&mut seed)),
                 Vector3::new(rnd(&mut seed), rnd(&mut seed), rnd(&mut seed)),
             );
-            let s = Sym6::from_inertia(&body).downdate(&u, 0.3);
+            let mut s = Sym6::default();
+            s.add_downdated(&Sym6::from_inertia(&body), &u, 0.3);
             let x = Se3::from_xyz_rpy(
                 [rnd(&mut seed), rnd(&mut seed), rnd(&mut seed)],
                 [

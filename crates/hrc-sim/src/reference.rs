@@ -73,24 +73,7 @@ fn task_samples(plan: &AnyPlan, times: &[f64]) -> [Vec<f64>; 5] {
     let mut cur = Cursor::default();
     for &t in times {
         let hold = t > tf;
-        match plan {
-            AnyPlan::E2(p) => {
-                let (pt, d) = p.eval_with_rate(t, &mut cur);
-                out[0].extend_from_slice(&pt.x.as_slice()[0..2]);
-                out[1].extend_from_slice(&pt.x.as_slice()[2..4]);
-                out[2].extend_from_slice(&d.as_slice()[2..4]);
-                out[3].extend_from_slice(&pt.x.as_slice()[4..6]);
-                out[4].extend_from_slice(&d.as_slice()[4..6]);
-            }
-            _ => {
-                let tp = plan.task_point(t);
-                out[0].extend_from_slice(tp.x.as_slice());
-                out[1].extend_from_slice(tp.xd.as_slice());
-                out[2].extend_from_slice(tp.xdd.as_slice());
-                out[3].extend_from_slice(tp.fh.as_slice());
-                out[4].extend(std::iter::repeat_n(f64::NAN, ne));
-            }
-        }
+        plan.task_sample_into(t, &mut cur, &mut out);
         if hold {
             let l = out[1].len();
             out[1][l - ne..].fill(0.0);
@@ -114,6 +97,23 @@ fn min_singular_value2(j: &Matrix2<f64>) -> f64 {
     }
 }
 
+/// The quintic Hermite interpolant on `[0, h]` (s) of the end values `(p, ṗ, p̈)` at `s·h`,
+/// `s ∈ [0, 1]`: returns `(p, ṗ, p̈)` there (exact for polynomials of degree ≤ 5; C² across knots).
+#[inline]
+fn quintic_hermite(a: [f64; 3], b: [f64; 3], h: f64, s: f64) -> (f64, f64, f64) {
+    let (p0, v0, a0) = (a[0], a[1] * h, a[2] * h * h);
+    let (p1, v1, a1) = (b[0], b[1] * h, b[2] * h * h);
+    let dp = p1 - p0;
+    let c2 = 0.5 * a0;
+    let c3 = 10.0 * dp - 6.0 * v0 - 4.0 * v1 - 0.5 * (3.0 * a0 - a1);
+    let c4 = -15.0 * dp + 8.0 * v0 + 7.0 * v1 + 0.5 * (3.0 * a0 - 2.0 * a1);
+    let c5 = 6.0 * dp - 3.0 * v0 - 3.0 * v1 - 0.5 * (a0 - a1);
+    let p = p0 + s * (v0 + s * (c2 + s * (c3 + s * (c4 + s * c5))));
+    let v = v0 + s * (2.0 * c2 + s * (3.0 * c3 + s * (4.0 * c4 + s * 5.0 * c5)));
+    let acc = 2.0 * c2 + s * (6.0 * c3 + s * (12.0 * c4 + s * 20.0 * c5));
+    (p, v / h, acc / (h * h))
+}
+
 /// `λ²` of the damped inverse for smallest singular value `s`.
 fn damping2(s: f64, threshold: f64, max_damping: f64) -> f64 {
     if s < threshold {
@@ -130,7 +130,11 @@ impl JointTrajectory {
     /// position task) is resolved by [`hrc_robot::resolve_redundancy`]: damped pseudo-inverse with
     /// task-error feedback and a null-space pull toward `q_rest` (empty = `q_init`) away from the joint
     /// limits, so that `q_d`, `q̇_d`, `q̈_d` are consistent. Errors on an unreachable plan point or a task
-    /// dimension that does not fit the robot.
+    /// dimension that does not fit the robot. `knot_every = k > 1` resolves the redundancy only at
+    /// every k-th sample and fills the samples in between with the quintic Hermite interpolant of
+    /// the knots' `(q_d, q̇_d, q̈_d)` (see [`crate::SimSettings::redundancy_rate_hz`]); the task error
+    /// and the limit margins are then measured at every sample (forward kinematics), not only at
+    /// the knots. Ignored for the planar and non-redundant paths.
     pub fn build(
         plan: &AnyPlan,
         robot: &RobotModel,
@@ -141,6 +145,7 @@ impl JointTrajectory {
         max_damping: f64,
         q_init: &[f64],
         q_rest: &[f64],
+        knot_every: usize,
     ) -> Result<Self, SimError> {
         let n = robot.dof();
         let ne = plan.task_dim();
@@ -239,14 +244,38 @@ impl JointTrajectory {
                     .map(DVector::from_column_slice)
                     .collect::<Vec<_>>()
             };
+            // Knots every k samples, the last one at or after the last sample (the plan is held
+            // after tf).
+            let k = knot_every.max(1);
+            let n_knots = (samples.max(1) - 1).div_ceil(k) + 1;
+            let (kx, kxd, kxdd) = if k == 1 {
+                (col(&x), col(&xd), col(&xdd))
+            } else {
+                // Knots on the grid reuse its samples; one past the end is evaluated (held plan).
+                let pick = |v: &[f64]| {
+                    (0..n_knots)
+                        .filter(|j| j * k < samples)
+                        .map(|j| DVector::from_column_slice(&v[j * k * ne..(j * k + 1) * ne]))
+                        .collect::<Vec<_>>()
+                };
+                let (mut a, mut b, mut c) = (pick(&x), pick(&xd), pick(&xdd));
+                if (n_knots - 1) * k >= samples {
+                    let tl = t0 + ((n_knots - 1) * k) as f64 * spacing;
+                    let [la, lb, lc, _, _] = task_samples(plan, &[tl]);
+                    a.push(DVector::from_vec(la));
+                    b.push(DVector::from_vec(lb));
+                    c.push(DVector::from_vec(lc));
+                }
+                (a, b, c)
+            };
             let problem = hrc_robot::RedundancyProblem {
                 frame: robot.ee_frame(),
                 samples: hrc_robot::TaskSamples {
                     t0,
-                    dt: spacing,
-                    x: col(&x),
-                    xd: col(&xd),
-                    xdd: col(&xdd),
+                    dt: spacing * k as f64,
+                    x: kx,
+                    xd: kxd,
+                    xdd: kxdd,
                 },
                 q_start: DVector::from_vec(seed),
                 q_rest: DVector::from_vec(rest),
@@ -275,10 +304,50 @@ impl JointTrajectory {
             stats.max_ik_residual = res.stats.max_task_error;
             stats.limit_violations = res.stats.limit_violations.len();
             stats.min_limit_margin = res.stats.min_limit_margin;
-            for k in 0..samples.min(res.q.len()) {
-                q_d[k * n..(k + 1) * n].copy_from_slice(res.q[k].as_slice());
-                qd_d[k * n..(k + 1) * n].copy_from_slice(res.qd[k].as_slice());
-                qdd_d[k * n..(k + 1) * n].copy_from_slice(res.qdd[k].as_slice());
+            if k == 1 {
+                for j in 0..samples.min(res.q.len()) {
+                    q_d[j * n..(j + 1) * n].copy_from_slice(res.q[j].as_slice());
+                    qd_d[j * n..(j + 1) * n].copy_from_slice(res.qd[j].as_slice());
+                    qdd_d[j * n..(j + 1) * n].copy_from_slice(res.qdd[j].as_slice());
+                }
+            } else {
+                let h = spacing * k as f64;
+                let ee = robot.ee_frame();
+                for j in 0..samples {
+                    let (kn, r) = (j / k, j % k);
+                    let row = j * n..(j + 1) * n;
+                    if r == 0 {
+                        q_d[row.clone()].copy_from_slice(res.q[kn].as_slice());
+                        qd_d[row.clone()].copy_from_slice(res.qd[kn].as_slice());
+                        qdd_d[row].copy_from_slice(res.qdd[kn].as_slice());
+                        continue;
+                    }
+                    let s = r as f64 / k as f64;
+                    for i in 0..n {
+                        let (p, v, a) = quintic_hermite(
+                            [res.q[kn][i], res.qd[kn][i], res.qdd[kn][i]],
+                            [res.q[kn + 1][i], res.qd[kn + 1][i], res.qdd[kn + 1][i]],
+                            h,
+                            s,
+                        );
+                        q_d[j * n + i] = p;
+                        qd_d[j * n + i] = v;
+                        qdd_d[j * n + i] = a;
+                    }
+                    // Task error and limit margins of the interpolated samples.
+                    let q = &q_d[row];
+                    let pe = hrc_robot::frame_position(robot, &mut data, q, ee)?;
+                    let err = (0..ne)
+                        .map(|c| (pe[c] - x[j * ne + c]).powi(2))
+                        .sum::<f64>()
+                        .sqrt();
+                    stats.max_ik_residual = stats.max_ik_residual.max(err);
+                    for (i, qi) in q.iter().enumerate() {
+                        let (lo, hi) = (robot.lower_limits()[i], robot.upper_limits()[i]);
+                        let m = (qi - lo).min(hi - qi);
+                        stats.min_limit_margin = stats.min_limit_margin.min(m);
+                    }
+                }
             }
         } else {
             let mut data = robot.create_data();
@@ -369,7 +438,7 @@ impl JointTrajectory {
     }
     /// The force half-way between samples `k` and `k+1` by cubic Hermite interpolation with the
     /// plan's exact rates: `f(s_k + δ/2) ≈ (f_k + f_{k+1})/2 + δ (ḟ_k − ḟ_{k+1})/8` (error O(δ⁴)).
-    /// Falls back to the mean where the rate is unknown (task dimension ≠ 2). Writes `out`.
+    /// Falls back to the mean where the rate is not finite. Writes `out`.
     #[inline]
     pub fn force_mid(&self, k: usize, out: &mut [f64]) {
         let ne = self.n_e;

@@ -44,6 +44,13 @@ pub struct SimSettings {
     /// Stop with [`crate::SimStatus::Diverged`] when a joint leaves its position limits (if finite).
     /// Default true.
     pub stop_on_limits: bool,
+    /// Rate (Hz) of the redundancy resolution of arms with more joints than task dimensions
+    /// (Panda, UR5 on a 3-D task): `q_d, q̇_d, q̈_d` are resolved on knots `1 / rate` apart and
+    /// interpolated on the simulation grid in between by the quintic Hermite polynomial of the
+    /// knot values, as a robot's 1 kHz servo loop interpolates a slower motion generator
+    /// (docs/PANDA.md §1). The interpolant is C², so the three signals stay exactly consistent.
+    /// Default none = resolve at every sample. The period must be an integer multiple of `dt`.
+    pub redundancy_rate_hz: Option<f64>,
     /// Smallest singular value of `J` (m/rad) below which the inverse is damped. Default 0.05.
     pub singular_threshold: f64,
     /// Damping `λ_max` (m/rad) of the damped inverse `Jᵀ(JJᵀ + λ²I)⁻¹` at a singularity
@@ -67,6 +74,7 @@ impl Default for SimSettings {
             elbow: ElbowBranch::Down,
             human_force: true,
             stop_on_limits: true,
+            redundancy_rate_hz: None,
             singular_threshold: 0.05,
             max_damping: 0.05,
         }
@@ -125,6 +133,23 @@ impl SimSettings {
                 "a finite value > 0",
             ));
         }
+        if let Some(r) = self.redundancy_rate_hz {
+            let ratio = 1.0 / (r * self.dt);
+            if !(r.is_finite() && r > 0.0)
+                || ratio < 1.0 - 1e-9
+                || (ratio - ratio.round()).abs() > 1e-6 * ratio
+            {
+                return Err(bad(
+                    "sim.redundancy_rate_hz",
+                    r,
+                    format!(
+                        "a rate whose period is an integer multiple of sim.dt = {} s (e.g. {} Hz)",
+                        self.dt,
+                        0.25 / self.dt
+                    ),
+                ));
+            }
+        }
         if !(self.singular_threshold.is_finite() && self.singular_threshold > 0.0) {
             return Err(bad(
                 "sim.singular_threshold",
@@ -140,6 +165,12 @@ impl SimSettings {
             ));
         }
         Ok(())
+    }
+
+    /// Redundancy-resolution knot spacing in plant steps (1 = every step; valid settings only).
+    pub fn steps_per_redundancy_knot(&self) -> usize {
+        self.redundancy_rate_hz
+            .map_or(1, |r| (1.0 / (r * self.dt)).round().max(1.0) as usize)
     }
 
     /// Controller period in plant steps, `round(1 / (rate · dt))` (valid settings only).

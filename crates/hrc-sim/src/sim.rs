@@ -317,6 +317,7 @@ pub fn run_closed_loop(
         settings.max_damping,
         &settings.q0,
         &settings.q_rest,
+        per_step * settings.steps_per_redundancy_knot(),
     )?;
     controller.set_sample_period(h);
     controller.reset();

@@ -33,6 +33,7 @@ fn gravity_load_met_by_the_paper_gains() {
         0.05,
         &[],
         &[],
+        1,
     )
     .unwrap();
     let g_of = |k: usize| p2.gravity(&Vector2::new(tr.q_d[2 * k], tr.q_d[2 * k + 1]));

@@ -62,6 +62,7 @@ fn logged_torque_is_the_paper_law_and_replay_reproduces_q() {
         ss.max_damping,
         &ss.q0,
         &ss.q_rest,
+        1,
     )
     .unwrap();
     let mut data = r.create_data();

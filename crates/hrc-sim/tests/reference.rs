@@ -22,6 +22,7 @@ fn reference_is_consistent_with_the_plan() {
         0.05,
         &[],
         &[],
+        1,
     )
     .unwrap();
     assert!(tr.stats.analytic_ik);
@@ -58,12 +59,23 @@ fn reference_is_consistent_with_the_plan() {
         }
     }
     // The other branch mirrors the elbow.
-    let up =
-        JointTrajectory::build(&plan, &r, ElbowBranch::Up, dt, 11, 0.05, 0.05, &[], &[]).unwrap();
+    let up = JointTrajectory::build(&plan, &r, ElbowBranch::Up, dt, 11, 0.05, 0.05, &[], &[], 1)
+        .unwrap();
     assert!(up.q_d[1] < 0.0 && tr.q_d[1] > 0.0);
     // Holding the goal after tf.
-    let long = JointTrajectory::build(&plan, &r, ElbowBranch::Down, 0.5, 41, 0.05, 0.05, &[], &[])
-        .unwrap();
+    let long = JointTrajectory::build(
+        &plan,
+        &r,
+        ElbowBranch::Down,
+        0.5,
+        41,
+        0.05,
+        0.05,
+        &[],
+        &[],
+        1,
+    )
+    .unwrap();
     assert_eq!(&long.qd_d[2 * 40..], &[0.0, 0.0]);
     assert!((long.q_d[2 * 40] - long.q_d[2 * 20]).abs() < 1e-12);
 }
@@ -227,4 +239,74 @@ fn general_plant_path_matches_closed_form() {
     let g = hrc_robot::forward_dynamics_with_force(&r, &mut data, &q, &v, &tau, r.ee_frame(), &f)
         .unwrap();
     assert!((a[0] - g[0]).abs() < 1e-10 && (a[1] - g[1]).abs() < 1e-10);
+}
+
+/// The redundancy resolution at the shipped Panda scenario's `sim.redundancy_rate_hz` (250 Hz)
+/// with quintic Hermite interpolation to the 1 kHz grid (docs/PANDA.md §1) against the
+/// resolution at every sample. Measured: |Δq| 1.4e-8 rad, |Δq̇| 9.2e-7 rad/s, |Δq̈| 1.2e-3 rad/s²
+/// (largest in the last 40 ms, where the plan decelerates hardest; 2.4e-6 rad/s² at 500 Hz).
+#[test]
+fn interpolated_redundancy_reference_matches_the_full_resolution() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/panda_handover.toml"
+    );
+    let src = std::fs::read_to_string(path).unwrap();
+    let sc = hrc_scenario::Scenario::from_toml_str(&src, "panda_handover.toml").unwrap();
+    let plan = hrc_planner::plan_interaction(&sc.model, &sc.boundary, &sc.planner).unwrap();
+    let r = hrc_robot::load_robot("panda").unwrap();
+    let ss: hrc_sim::SimSettings = sc.section_as("sim").unwrap();
+    let knot = ss.steps_per_redundancy_knot();
+    assert_eq!(knot, 4, "the shipped scenario resolves at 250 Hz");
+    let (t0, tf) = plan.horizon();
+    let samples = ((tf - t0) / ss.dt).round() as usize + 1;
+    let build = |k| {
+        JointTrajectory::build(
+            &plan,
+            &r,
+            ss.elbow,
+            ss.dt,
+            samples,
+            ss.singular_threshold,
+            ss.max_damping,
+            &ss.q0,
+            &ss.q_rest,
+            k,
+        )
+        .unwrap()
+    };
+    let full = build(1);
+    let fast = build(knot);
+    let amax = |a: &[f64], b: &[f64]| {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max)
+    };
+    let dq = amax(&full.q_d, &fast.q_d);
+    let dv = amax(&full.qd_d, &fast.qd_d);
+    let da = amax(&full.qdd_d, &fast.qdd_d);
+    println!(
+        "interpolated vs full: |dq| {dq:.3e} rad, |dqd| {dv:.3e} rad/s, |dqdd| {da:.3e} rad/s2; \
+         task error: full {:.3e} m, interpolated {:.3e} m",
+        full.stats.max_ik_residual, fast.stats.max_ik_residual
+    );
+    assert!(dq < 5e-8 && dv < 5e-6 && da < 5e-3, "{dq} {dv} {da}");
+    assert!(fast.stats.max_ik_residual < 1e-6);
+    assert_eq!(fast.stats.limit_violations, 0);
+    assert!(fast.stats.min_limit_margin > 0.0);
+    // Exactly consistent: the central differences of the interpolated q_d, q̇_d match q̇_d, q̈_d
+    // to O(Δt²).
+    let n = full.n;
+    let h = ss.dt;
+    let mut worst = (0.0f64, 0.0f64);
+    for j in 1..samples - 1 {
+        for i in 0..n {
+            let c = |v: &[f64]| (v[(j + 1) * n + i] - v[(j - 1) * n + i]) / (2.0 * h);
+            worst.0 = worst.0.max((c(&fast.q_d) - fast.qd_d[j * n + i]).abs());
+            worst.1 = worst.1.max((c(&fast.qd_d) - fast.qdd_d[j * n + i]).abs());
+        }
+    }
+    println!("consistency: {:.3e} rad/s, {:.3e} rad/s2", worst.0, worst.1);
+    assert!(worst.0 < 1e-4 && worst.1 < 1e-2, "{worst:?}");
 }

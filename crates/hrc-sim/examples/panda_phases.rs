@@ -1,0 +1,57 @@
+//! Wall-time breakdown of the 10 s Panda hand-over run (plan, reference, closed loop):
+//! `cargo run --release -p hrc-sim --example panda_phases`.
+use std::time::Instant;
+
+use hrc_control::{build_controller, ControllerSettings};
+use hrc_planner::plan_interaction;
+use hrc_sim::{run_closed_loop, JointTrajectory, RobotSettings, SimSettings};
+
+fn main() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/panda_handover.toml"
+    );
+    let src = std::fs::read_to_string(path)
+        .unwrap()
+        .replace("tf = 4.0", "tf = 10.0");
+    let sc = hrc_scenario::Scenario::from_toml_str(&src, "panda_handover.toml").unwrap();
+    let rs: RobotSettings = sc.section_as("robot").unwrap();
+    let cs: ControllerSettings = sc.section_as("controller").unwrap();
+    let ss: SimSettings = sc.section_as("sim").unwrap();
+    let robot = rs.build().unwrap();
+    let reps = 30;
+    let (mut tp, mut tr, mut tl) = (vec![], vec![], vec![]);
+    for _ in 0..reps {
+        let t = Instant::now();
+        let plan = plan_interaction(&sc.model, &sc.boundary, &sc.planner).unwrap();
+        tp.push(t.elapsed().as_secs_f64());
+        let t = Instant::now();
+        let k = ss.steps_per_redundancy_knot();
+        let r = JointTrajectory::build(
+            &plan,
+            &robot,
+            ss.elbow,
+            ss.dt,
+            10_001,
+            ss.singular_threshold,
+            ss.max_damping,
+            &ss.q0,
+            &ss.q_rest,
+            k,
+        )
+        .unwrap();
+        tr.push(t.elapsed().as_secs_f64());
+        std::hint::black_box(r);
+        let t = Instant::now();
+        let mut ctl = build_controller(&cs, &robot, ss.dt).unwrap();
+        let res = run_closed_loop(&plan, &robot, &robot, ctl.as_mut(), &ss).unwrap();
+        tl.push(t.elapsed().as_secs_f64());
+        std::hint::black_box(res);
+    }
+    let med = |v: &mut Vec<f64>| {
+        v.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        v[v.len() / 2] * 1e3
+    };
+    let (p, r, l) = (med(&mut tp), med(&mut tr), med(&mut tl));
+    println!("plan {p:.2} ms, reference {r:.2} ms, closed loop incl. reference {l:.2} ms, loop only {:.2} ms", l - r);
+}
