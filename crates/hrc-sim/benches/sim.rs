@@ -113,6 +113,23 @@ fn panda(cr: &mut Criterion) {
             hrc_sim::run_algorithm1(&plan, &rs, &cs, &ss).unwrap()
         })
     });
+    // Baselines in the same run: the redundancy resolved at 500 Hz and at every 1 ms sample
+    // (the shipped scenario resolves at 250 Hz and interpolates).
+    for (name, rate) in [
+        ("handover_10s_1kHz_with_plan_redundancy_500hz", Some(500.0)),
+        ("handover_10s_1kHz_with_plan_redundancy_every_sample", None),
+    ] {
+        let ss = SimSettings {
+            redundancy_rate_hz: rate,
+            ..ss.clone()
+        };
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                let plan = plan_interaction(&sc.model, &sc.boundary, &sc.planner).unwrap();
+                hrc_sim::run_algorithm1(&plan, &rs, &cs, &ss).unwrap()
+            })
+        });
+    }
     let robot = rs.build().unwrap();
     let mut data = robot.create_data();
     let mut ctl = build_controller(&cs, &robot, 1e-3).unwrap();

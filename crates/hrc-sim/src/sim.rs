@@ -224,7 +224,6 @@ struct Rk4 {
     q: Vec<f64>,
     qd: Vec<f64>,
     qs: Vec<f64>,
-    qds: Vec<f64>,
     q0: Vec<f64>,
     qd0: Vec<f64>,
     kq: [Vec<f64>; 4],
@@ -341,7 +340,6 @@ pub fn run_closed_loop(
             settings.qd0.clone()
         },
         qs: vec![0.0; n],
-        qds: vec![0.0; n],
         q0: vec![0.0; n],
         qd0: vec![0.0; n],
         kq: std::array::from_fn(|_| vec![0.0; n]),
@@ -422,28 +420,18 @@ pub fn run_closed_loop(
         if per_step == 1 {
             reference.force_mid(k, &mut fmid);
         }
+        // Stage velocities are written straight into kq (kq[s] is the velocity at stage s), so the
+        // stages copy nothing: stage 0 is evaluated at (q, q̇) themselves.
+        if settings.continuous {
+            s.q0.copy_from_slice(&s.q);
+            s.qd0.copy_from_slice(&s.qd);
+        }
         for stage in 0..4 {
             let (c, gi) = match stage {
                 0 => (0.0, g),
                 1 | 2 => (hdt, g + 1),
                 _ => (dt, g + per_step),
             };
-            if stage == 0 {
-                s.qs.copy_from_slice(&s.q);
-                s.qds.copy_from_slice(&s.qd);
-                s.q0.copy_from_slice(&s.q);
-                s.qd0.copy_from_slice(&s.qd);
-            } else {
-                for i in 0..n {
-                    s.qs[i] = s.q[i] + c * s.kq[stage - 1][i];
-                    s.qds[i] = s.qd[i] + c * s.kv[stage - 1][i];
-                }
-                if settings.continuous {
-                    controller.output(t + c, &s.qs, &s.qds, &reference.at(gi), &mut s.tau);
-                }
-            }
-            s.kq[stage].copy_from_slice(&s.qds);
-            let (kv, _) = s.kv.split_at_mut(stage + 1);
             let f: &[f64] = if ne == 0 {
                 &[]
             } else if per_step == 1 && (stage == 1 || stage == 2) {
@@ -451,10 +439,26 @@ pub fn run_closed_loop(
             } else {
                 reference.force(gi)
             };
-            plant.acceleration(&s.qs, &s.qds, &s.tau, f, &mut kv[stage]);
+            let (kq_lo, kq_hi) = s.kq.split_at_mut(stage);
+            let (kv_lo, kv_hi) = s.kv.split_at_mut(stage);
+            if stage == 0 {
+                plant.acceleration(&s.q, &s.qd, &s.tau, f, &mut kv_hi[0]);
+                continue;
+            }
+            let (kq_prev, kv_prev) = (&kq_lo[stage - 1], &kv_lo[stage - 1]);
+            let qd_prev: &[f64] = if stage == 1 { &s.qd } else { kq_prev };
+            let kq_s = &mut kq_hi[0];
+            for i in 0..n {
+                s.qs[i] = s.q[i] + c * qd_prev[i];
+                kq_s[i] = s.qd[i] + c * kv_prev[i];
+            }
+            if settings.continuous {
+                controller.output(t + c, &s.qs, kq_s, &reference.at(gi), &mut s.tau);
+            }
+            plant.acceleration(&s.qs, kq_s, &s.tau, f, &mut kv_hi[0]);
         }
         for i in 0..n {
-            s.q[i] += dt / 6.0 * (s.kq[0][i] + 2.0 * s.kq[1][i] + 2.0 * s.kq[2][i] + s.kq[3][i]);
+            s.q[i] += dt / 6.0 * (s.qd[i] + 2.0 * s.kq[1][i] + 2.0 * s.kq[2][i] + s.kq[3][i]);
             s.qd[i] += dt / 6.0 * (s.kv[0][i] + 2.0 * s.kv[1][i] + 2.0 * s.kv[2][i] + s.kv[3][i]);
         }
         if settings.continuous {
