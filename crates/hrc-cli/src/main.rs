@@ -86,7 +86,7 @@ enum Command {
     },
     /// Algorithm 1 end to end: plan, reference, closed-loop tracking, figures and report.
     #[command(
-        after_help = "Example:\n  hrc run                                  # the paper scenario, into out/paper/\n  hrc run scenarios/paper_recommended.toml --controller pid\n\nWrites plan.csv, tracking.csv, summary.json, fig1_xy … fig6_ec (.png, .svg), arm.gif, report.html."
+        after_help = "Example:\n  hrc run                                  # the paper scenario, into out/paper/\n  hrc run scenarios/paper_recommended.toml --controller pid\n\nWrites plan.csv, tracking.csv, human_force.csv, summary.json, fig1_xy … fig6_ec (.png, .svg), arm.gif, report.html."
     )]
     Run {
         /// Scenario file (TOML). Without it, the built-in paper scenario.
@@ -559,6 +559,9 @@ fn cmd_run(
     if ok {
         let csv = hrc_sim::tracking_csv(&result).map_err(sim_failure)?;
         staged.write("tracking.csv", csv.as_bytes()).map_err(io)?;
+        if let Some(f) = hrc_sim::human_force_csv(&result).map_err(sim_failure)? {
+            staged.write("human_force.csv", f.as_bytes()).map_err(io)?;
+        }
         if !no_report {
             bar.set_message("report");
             let ps = pipeline::plan_series(&plan, &times, &rows);

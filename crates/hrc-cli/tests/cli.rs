@@ -385,6 +385,11 @@ fn panda_and_ur5_handovers_reach_the_goal_within_5_mm() {
             "t,q1,q2,q3,q4,q5,q6{}",
             if joints == 7 { ",q7" } else { "" }
         )));
+        // The applied human force, for an independent replay (fixtures/mujoco).
+        let fh = std::fs::read_to_string(dir.path().join(robot).join("human_force.csv")).unwrap();
+        let mut lines = fh.lines();
+        assert_eq!(lines.next(), Some("t,fh1,fh2,fh3,dfh1,dfh2,dfh3"));
+        assert_eq!(lines.count(), csv.lines().count() - 1);
     }
 }
 

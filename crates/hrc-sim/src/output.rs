@@ -108,6 +108,43 @@ pub fn tracking_csv(result: &SimResult) -> Result<String, SimError> {
     })
 }
 
+/// The text of `human_force.csv`: header `t,fh1..fh{n_e},dfh1..dfh{n_e}`, one row per controller
+/// sample with the human force `f_h(t_k)` applied to the plant at that time (N, world axes, at the
+/// end-effector frame origin; [`crate::TimeSeries::fh`]) and its rate `ḟ_h(t_k)` (N/s). The plant's
+/// RK4 uses `f_k` at the step start, `f_{k+1}` at its end and
+/// `(f_k + f_{k+1})/2 + Δt (ḟ_k − ḟ_{k+1})/8` at both midpoints, so an independent simulator
+/// (fixtures/mujoco/replay_mujoco.py) can replay the run with exactly the same external force
+/// (controller rate = plant rate). `None` when the run applied no human force. Refuses a run that
+/// did not complete.
+pub fn human_force_csv(result: &SimResult) -> Result<Option<String>, SimError> {
+    if !result.status.is_ok() {
+        return Err(SimError::NotCompleted {
+            status: result.status.to_string(),
+        });
+    }
+    let s = &result.series;
+    if s.n_e == 0 {
+        return Ok(None);
+    }
+    let mut out = String::from("t");
+    for p in ["fh", "dfh"] {
+        for i in 1..=s.n_e {
+            out.push_str(&format!(",{p}{i}"));
+        }
+    }
+    out.push('\n');
+    for (k, t) in s.t.iter().enumerate() {
+        out.push_str(&t.to_string());
+        let r = k * s.n_e..(k + 1) * s.n_e;
+        for v in s.fh[r.clone()].iter().chain(&s.fh_rate[r]) {
+            out.push(',');
+            out.push_str(&v.to_string());
+        }
+        out.push('\n');
+    }
+    Ok(Some(out))
+}
+
 /// The four controllers on one plan and plant.
 #[derive(Debug, Clone, Serialize)]
 pub struct CompareTable {

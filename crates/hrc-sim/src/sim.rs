@@ -79,6 +79,14 @@ pub struct TimeSeries {
     pub theta: Vec<f64>,
     /// Saturation bit mask per sample (bit i = joint i clipped).
     pub saturated: Vec<u64>,
+    /// Components of the human force per sample: `n_e`, or 0 when `sim.human_force` is off.
+    pub n_e: usize,
+    /// The planned human force `f_h(t_k)` applied to the plant at the sample times (N, world axes,
+    /// at the end-effector frame origin; `n_e` per sample). Between samples the plant uses the
+    /// cubic Hermite interpolant of the plan's `f_h, ḟ_h` ([`crate::JointTrajectory::force_mid`]).
+    pub fh: Vec<f64>,
+    /// The plan's `ḟ_h(t_k)` at the same samples (N/s; 0 after `tf`), `n_e` per sample.
+    pub fh_rate: Vec<f64>,
 }
 
 impl TimeSeries {
@@ -374,6 +382,9 @@ pub fn run_closed_loop(
         v.reserve(cap * n);
     }
     ts.theta.reserve(cap * nodes);
+    ts.n_e = ne;
+    ts.fh.reserve(cap * ne);
+    ts.fh_rate.reserve(cap * ne);
     let lower: Vec<f64> = plant_model.lower_limits().iter().copied().collect();
     let upper: Vec<f64> = plant_model.upper_limits().iter().copied().collect();
     let mut status = SimStatus::Completed;
@@ -407,6 +418,11 @@ pub fn run_closed_loop(
                 ts.theta.extend_from_slice(controller.theta());
                 ts.saturated
                     .push(info.saturated_mask | ((info.saturated > 0) as u64) << 63);
+                if ne > 0 {
+                    ts.fh.extend_from_slice(reference.force(g));
+                    ts.fh_rate
+                        .extend_from_slice(&reference.fh_rate[g * ne..(g + 1) * ne]);
+                }
             }
             if k == steps {
                 break;
