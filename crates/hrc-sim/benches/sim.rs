@@ -10,6 +10,9 @@ use hrc_control::{
 use hrc_planner::{plan_interaction, RiccatiSettings};
 use hrc_sim::{run_closed_loop, SimSettings};
 
+#[path = "common/panda10.rs"]
+mod panda10;
+
 fn bench(cr: &mut Criterion) {
     // The paper scenario (embedded): tf = 10 s.
     let paper = hrc_scenario::Scenario::paper();
@@ -94,17 +97,12 @@ fn bench(cr: &mut Criterion) {
 /// The Panda hand-over (scenarios/panda_handover.toml) stretched to a 10 s horizon: plan, redundancy
 /// resolution, 10 s closed loop at 1 kHz; and one 7-DOF controller step plus an RNEA call.
 fn panda(cr: &mut Criterion) {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../scenarios/panda_handover.toml"
-    );
-    let src = std::fs::read_to_string(path)
-        .unwrap()
-        .replace("tf = 4.0", "tf = 10.0");
-    let sc = hrc_scenario::Scenario::from_toml_str(&src, "panda_handover.toml").unwrap();
-    let rs: hrc_sim::RobotSettings = sc.section_as("robot").unwrap();
-    let cs: ControllerSettings = sc.section_as("controller").unwrap();
-    let ss: SimSettings = sc.section_as("sim").unwrap();
+    let panda10::Panda10 {
+        scenario: sc,
+        robot: rs,
+        controller: cs,
+        sim: ss,
+    } = panda10::panda10();
     let mut g = cr.benchmark_group("panda");
     g.sample_size(20);
     g.bench_function("handover_10s_1kHz_with_plan", |b| {

@@ -2,22 +2,20 @@
 //! `cargo run --release -p hrc-sim --example panda_phases`.
 use std::time::Instant;
 
-use hrc_control::{build_controller, ControllerSettings};
+use hrc_control::build_controller;
 use hrc_planner::plan_interaction;
-use hrc_sim::{run_closed_loop, JointTrajectory, RobotSettings, SimSettings};
+use hrc_sim::{run_closed_loop, JointTrajectory};
+
+#[path = "../benches/common/panda10.rs"]
+mod panda10;
 
 fn main() {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../scenarios/panda_handover.toml"
-    );
-    let src = std::fs::read_to_string(path)
-        .unwrap()
-        .replace("tf = 4.0", "tf = 10.0");
-    let sc = hrc_scenario::Scenario::from_toml_str(&src, "panda_handover.toml").unwrap();
-    let rs: RobotSettings = sc.section_as("robot").unwrap();
-    let cs: ControllerSettings = sc.section_as("controller").unwrap();
-    let ss: SimSettings = sc.section_as("sim").unwrap();
+    let panda10::Panda10 {
+        scenario: sc,
+        robot: rs,
+        controller: cs,
+        sim: ss,
+    } = panda10::panda10();
     let robot = rs.build().unwrap();
     let reps = 30;
     let (mut tp, mut tr, mut tl) = (vec![], vec![], vec![]);
