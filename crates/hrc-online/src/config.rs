@@ -148,6 +148,23 @@ impl OnlineConfig {
                 self.sim.controller_rate_hz,
             ));
         }
+        // The online human pulls toward their target with stiffness k_h = −k_e (docs/ONLINE.md §2):
+        // k_e must be negative definite, or the simulated human pushes the arm away from the goal.
+        for ke in self.model.human.ke.values() {
+            let kh = -(&ke + ke.transpose()) * 0.5;
+            let min = kh.symmetric_eigen().eigenvalues.min();
+            if !(min > 0.0) {
+                let shown: Vec<String> = (0..ke.nrows()).map(|i| ke[(i, i)].to_string()).collect();
+                return Err(bad(
+                    "human.ke",
+                    "a negative definite k_e (e.g. ke = -20): the online mode's human pulls toward \
+                     their target with stiffness k_h = -k_e > 0, and a positive k_e (the paper \
+                     scenario's +1) is a human pushing away from it (docs/ONLINE.md §2; try \
+                     scenarios/handover_change.toml)",
+                    format!("diag [{}]", shown.join(", ")),
+                ));
+            }
+        }
         if self.robot.model.trim() != "planar2" {
             return Err(OnlineError::Unsupported(format!(
                 "robot.model = {:?}: the online stage supports planar2 (docs/ONLINE.md §7)",

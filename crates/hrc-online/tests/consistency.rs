@@ -111,4 +111,10 @@ fn settings_errors_name_the_field() {
     let s = hrc_scenario::Scenario::from_toml_str(&bad, "bad.toml").unwrap();
     let e = OnlineConfig::from_scenario(&s).unwrap_err().to_string();
     assert!(e.contains("phases.phase[1].start"), "{e}");
+    // The paper scenario's k_e = +1 is, in the online mode's goal-centred frame, a human pushing
+    // away from the target: refused up front instead of running until the reference leaves reach.
+    let e = OnlineConfig::from_scenario(&hrc_scenario::Scenario::paper())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("human.ke") && e.contains("diag [1, 1]"), "{e}");
 }
