@@ -153,7 +153,7 @@ impl OnlineConfig {
         for ke in self.model.human.ke.values() {
             let kh = -(&ke + ke.transpose()) * 0.5;
             let min = kh.symmetric_eigen().eigenvalues.min();
-            if !(min > 0.0) {
+            if min.is_nan() || min <= 0.0 {
                 let shown: Vec<String> = (0..ke.nrows()).map(|i| ke[(i, i)].to_string()).collect();
                 return Err(bad(
                     "human.ke",
