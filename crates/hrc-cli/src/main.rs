@@ -7,7 +7,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::{Parser, Subcommand};
-use hrc_planner::{plan_interaction, time_grid, AnyPlan};
+use hrc_planner::{time_grid, AnyPlan};
 use hrc_scenario::{Scenario, PAPER_TOML};
 use serde_json::json;
 
@@ -350,7 +350,7 @@ fn cmd_plan(ui: Ui, scenario: Option<&Path>, out: Option<PathBuf>, dt: f64) -> R
     let started = Instant::now();
     let (t0, tf) = (sc.boundary.t0, sc.boundary.tf);
     let times = time_grid(t0, tf, dt).map_err(Failure::input)?;
-    let plan = plan_interaction(&sc.model, &sc.boundary, &sc.planner).map_err(Failure::input)?;
+    let plan = sc.plan().map_err(Failure::input)?;
     let rows = plan.sample(&times);
     let elapsed = started.elapsed().as_secs_f64();
     let st = plan.stats();
@@ -482,7 +482,7 @@ fn cmd_run(
     }
     let times = time_grid(sc.boundary.t0, sc.boundary.tf, dt).map_err(Failure::input)?;
     let bar = ui.progress(3, "planning");
-    let plan = plan_interaction(&sc.model, &sc.boundary, &sc.planner).map_err(Failure::input)?;
+    let plan = sc.plan().map_err(Failure::input)?;
     let rows = plan.sample(&times);
     let plan_time = started.elapsed().as_secs_f64();
     let dir = out.unwrap_or_else(|| PathBuf::from("out").join(sc.slug()));
@@ -507,7 +507,7 @@ fn cmd_run(
     ui.log(1, format!("reference: {:?}", result.reference));
     bar.inc(1);
     let ok = result.status.is_ok();
-    // Where the end effector really ended, against the goal of the plan (task frame = world frame).
+    // Where the end effector really ended, against the goal of the plan (world coordinates).
     let final_ee_error = {
         let s = &result.series;
         let n_e = plan.task_dim();
@@ -517,7 +517,7 @@ fn cmd_run(
             k => hrc_robot::frame_position(&model, &mut data, s.row(&s.q, k - 1), model.ee_frame())
                 .map(|p| {
                     (0..n_e)
-                        .map(|i| (p[i] - sc.boundary.xf[i]).powi(2))
+                        .map(|i| (p[i] - sc.boundary.xf[i] - sc.task_origin[i]).powi(2))
                         .sum::<f64>()
                         .sqrt()
                 })
@@ -829,7 +829,7 @@ fn cmd_compare(
 ) -> Result<(), Failure> {
     let sc = load(scenario)?;
     let stages = pipeline::stages(&sc).map_err(Failure::Input)?;
-    let plan = plan_interaction(&sc.model, &sc.boundary, &sc.planner).map_err(Failure::input)?;
+    let plan = sc.plan().map_err(Failure::input)?;
     if !plan.status().is_ok() {
         return Err(Failure::Runtime(format!(
             "planning failed (status {:?})",

@@ -80,6 +80,13 @@ fn phase_schedule(
 impl OnlineConfig {
     /// Reads and validates every section. Only the planar 2-link arm with `n_e = 2` is supported.
     pub fn from_scenario(s: &Scenario) -> Result<Self, OnlineError> {
+        if s.task_origin.iter().any(|v| *v != 0.0) {
+            return Err(OnlineError::Unsupported(
+                "task.origin: the online stage plans in its own goal-centred frame (docs/ONLINE.md §2); \
+                 give x0 and xf in world coordinates without task.origin"
+                    .into(),
+            ));
+        }
         let online: OnlineSettings = s.section_as("online")?;
         let human: HumanAgentSettings = s.section_as("human_agent")?;
         let phases: PhaseSettings = s.section_as("phases")?;

@@ -117,4 +117,8 @@ fn settings_errors_name_the_field() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("human.ke") && e.contains("diag [1, 1]"), "{e}");
+    let bad = src.replace("[task]", "[task]\norigin = \"goal\"");
+    let s = hrc_scenario::Scenario::from_toml_str(&bad, "bad.toml").unwrap();
+    let e = OnlineConfig::from_scenario(&s).unwrap_err().to_string();
+    assert!(e.contains("task.origin"), "{e}");
 }

@@ -73,14 +73,45 @@ impl AnyPlan {
     pub fn horizon(&self) -> (f64, f64) {
         each!(self, p => p.horizon())
     }
-    /// Rows `[X(3n_e), u(n_e)]` at the given times, flattened.
+    /// The plan expressed in a world frame in which the task frame's origin sits at `origin`
+    /// (m, length `n_e`): every accessor below ([`AnyPlan::sample`], [`AnyPlan::task_point`],
+    /// [`AnyPlan::task_sample_into`], [`AnyPlan::eval`]) adds it to the positions `x_imp`;
+    /// velocities, forces and inputs are unchanged. The planner itself works in the task frame, where
+    /// the human model `K_d ḟ_h + K_p f_h = k_e x_d` (eq. 4) is written: with the origin at the goal
+    /// (`task.origin`, docs/SCENARIO.md) the human's force vanishes at rest at the goal.
+    pub fn with_origin(mut self, origin: &[f64]) -> Result<Self, PlanError> {
+        let n = self.task_dim();
+        if origin.len() != n || origin.iter().any(|v| !v.is_finite()) {
+            return Err(PlanError::InvalidSetting {
+                what: "task.origin".into(),
+                expected: format!("{n} finite values (m), one per task axis"),
+                found: format!("{origin:?}"),
+            });
+        }
+        each!(&mut self, p => p.origin[..n].copy_from_slice(origin));
+        Ok(self)
+    }
+    /// The task frame's origin in world coordinates (m, length `n_e`; zeros unless set by
+    /// [`AnyPlan::with_origin`]).
+    pub fn origin(&self) -> &[f64] {
+        let n = self.task_dim();
+        each!(self, p => &p.origin[..n])
+    }
+    /// Rows `[X(3n_e), u(n_e)]` at the given times, flattened (positions in world coordinates).
     pub fn sample(&self, times: &[f64]) -> Vec<f64> {
         let mut out = Vec::new();
         each!(self, p => p.sample_into(times, &mut out));
+        let (n, o) = (self.task_dim(), self.origin());
+        for row in out.chunks_exact_mut(4 * n) {
+            for (x, oi) in row.iter_mut().zip(o) {
+                *x += oi;
+            }
+        }
         out
     }
-    /// Task-space sample at `t` for the reference stage: position `x_imp`, velocity `ẋ_imp`,
-    /// acceleration `ẍ_imp` (from `Ẋ = AX + Bu`) and human force `f_h`, each of length `n_e`.
+    /// Task-space sample at `t` for the reference stage: position `x_imp` (world coordinates),
+    /// velocity `ẋ_imp`, acceleration `ẍ_imp` (from `Ẋ = AX + Bu`) and human force `f_h`, each of
+    /// length `n_e`.
     pub fn task_point(&self, t: f64) -> TaskPoint {
         let n = self.task_dim();
         let mut c = Cursor::default();
@@ -88,9 +119,10 @@ impl AnyPlan {
             let (q, d) = p.eval_with_rate(t, &mut c);
             (q.x.as_slice().to_vec(), d.as_slice().to_vec())
         });
+        let o = DVector::from_column_slice(self.origin());
         TaskPoint {
             t: t.clamp(self.horizon().0, self.horizon().1),
-            x: DVector::from_column_slice(&x[..n]),
+            x: DVector::from_column_slice(&x[..n]) + o,
             xd: DVector::from_column_slice(&x[n..2 * n]),
             xdd: DVector::from_column_slice(&xdot[n..2 * n]),
             fh: DVector::from_column_slice(&x[2 * n..]),
@@ -98,14 +130,15 @@ impl AnyPlan {
     }
 
     /// Appends the task-space sample at `t` to `out = [x, ẋ, ẍ, f_h, ḟ_h]` (each `n_e` values,
-    /// from `X` and `Ẋ = AX + Bu`) without allocating; `cur` speeds up monotone sweeps over `t`.
+    /// `x` in world coordinates, the rest from `X` and `Ẋ = AX + Bu`) without allocating; `cur`
+    /// speeds up monotone sweeps over `t`.
     pub fn task_sample_into(&self, t: f64, cur: &mut Cursor, out: &mut [Vec<f64>; 5]) {
         let n = self.task_dim();
         each!(self, p => {
             let (q, d) = p.eval_with_rate(t, cur);
             let x = q.x.as_slice();
             let d = d.as_slice();
-            out[0].extend_from_slice(&x[..n]);
+            out[0].extend(x[..n].iter().zip(&p.origin).map(|(a, b)| a + b));
             out[1].extend_from_slice(&x[n..2 * n]);
             out[2].extend_from_slice(&d[n..2 * n]);
             out[3].extend_from_slice(&x[2 * n..]);
@@ -113,12 +146,17 @@ impl AnyPlan {
         })
     }
 
-    /// State and input at one time.
+    /// State (positions in world coordinates) and input at one time.
     pub fn eval(&self, t: f64) -> (DVector<f64>, DVector<f64>) {
         let mut c = Cursor::default();
+        let n = self.task_dim();
         each!(self, p => {
             let q = p.eval(t, &mut c);
-            (DVector::from_column_slice(q.x.as_slice()), DVector::from_column_slice(q.u.as_slice()))
+            let mut x = DVector::from_column_slice(q.x.as_slice());
+            for i in 0..n {
+                x[i] += p.origin[i];
+            }
+            (x, DVector::from_column_slice(q.u.as_slice()))
         })
     }
 }

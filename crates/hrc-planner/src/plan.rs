@@ -109,6 +109,9 @@ pub struct Plan<const N: usize, const M: usize> {
     status: PlanStatus,
     stats: PlanStats,
     cost: f64,
+    /// World position of the task frame's origin (first `M` entries used), added to the positions
+    /// by the [`crate::AnyPlan`] accessors only ([`crate::AnyPlan::with_origin`]).
+    pub(crate) origin: [f64; 3],
 }
 
 /// Evaluates the Hamiltonian data, once for time-invariant systems.
@@ -371,6 +374,7 @@ pub fn solve<const N: usize, const M: usize>(
         status,
         stats,
         cost: f64::NAN,
+        origin: [0.0; 3],
     };
     // Endpoint errors and the cost E = ½ (λ(t0)ᵀ X(t0) − λ(tf)ᵀ X(tf)).
     let mut cur = Cursor::default();

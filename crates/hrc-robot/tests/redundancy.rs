@@ -42,7 +42,7 @@ struct Case {
 /// Loads and plans a shipped scenario and samples its task reference at 1 kHz.
 fn case(name: &str) -> Case {
     let sc = hrc_scenario::Scenario::load(&scenario_path(name)).expect("scenario loads");
-    let plan = hrc_planner::plan_interaction(&sc.model, &sc.boundary, &sc.planner).expect("plans");
+    let plan = sc.plan().expect("plans");
     assert!(plan.status().is_ok(), "{:?}", plan.status());
     assert_eq!(plan.task_dim(), 3);
     let (t0, tf) = plan.horizon();

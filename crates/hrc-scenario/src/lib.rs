@@ -89,8 +89,13 @@ pub struct Scenario {
     pub name: String,
     /// The interaction model.
     pub model: InteractionModel,
-    /// Start and goal.
+    /// Start and goal, in the task frame (positions relative to [`Scenario::task_origin`]).
     pub boundary: Boundary,
+    /// World position of the task frame's origin (`task.origin`, m; zeros by default): the planner
+    /// and the human model (eq. 4) work in the task frame, everything downstream in world
+    /// coordinates. `task.origin = "goal"` puts it at the goal, so that the human's force vanishes
+    /// at rest there.
+    pub task_origin: DVector<f64>,
     /// Planner settings (`[planner]`).
     pub planner: RiccatiSettings,
     /// Sections that later stages read (`[robot]`, `[controller]`, `[sim]`, `[online]`, …), as TOML values
@@ -154,6 +159,7 @@ struct RawTask {
     fh0: Option<SVec>,
     fhf: Option<SVec>,
     free_terminal: Option<Spanned<Vec<Spanned<String>>>>,
+    origin: Option<Spanned<Value>>,
 }
 
 #[derive(Deserialize)]
@@ -539,6 +545,38 @@ impl Scenario {
                 }
             }
         }
+        // The task frame: x0, xf are world positions; the planner gets them relative to the origin.
+        let origin = match &task.origin {
+            None => zeros.clone(),
+            Some(o) => match o.get_ref() {
+                Value::String(g) if g == "goal" => xf.clone(),
+                Value::Array(a) => {
+                    let v: Option<Vec<f64>> = a
+                        .iter()
+                        .map(|x| x.as_float().or_else(|| x.as_integer().map(|i| i as f64)))
+                        .collect();
+                    match v {
+                        Some(v) => cx.vector("task.origin", &Spanned::new(o.span(), v), n_e)?,
+                        None => {
+                            return Err(cx.err(
+                                "task.origin",
+                                o.span(),
+                                "expected an array of numbers (m) or \"goal\"",
+                            ))
+                        }
+                    }
+                }
+                _ => {
+                    return Err(cx.err(
+                        "task.origin",
+                        o.span(),
+                        "expected an array of numbers (m) or \"goal\"",
+                    ))
+                }
+            },
+        };
+        let x0 = &x0 - &origin;
+        let xf = &xf - &origin;
         let stack = |a: &DVector<f64>, b: &DVector<f64>, c: &DVector<f64>| {
             DVector::from_iterator(n, a.iter().chain(b.iter()).chain(c.iter()).copied())
         };
@@ -665,11 +703,19 @@ impl Scenario {
             name,
             model,
             boundary,
+            task_origin: origin,
             planner,
             sections,
             source: src.to_string(),
             file: file.to_string(),
         })
+    }
+
+    /// Plans the scenario ([`hrc_planner::plan_interaction`]) and expresses the plan in world
+    /// coordinates ([`hrc_planner::AnyPlan::with_origin`] with [`Scenario::task_origin`]).
+    pub fn plan(&self) -> Result<hrc_planner::AnyPlan, hrc_planner::PlanError> {
+        hrc_planner::plan_interaction(&self.model, &self.boundary, &self.planner)?
+            .with_origin(self.task_origin.as_slice())
     }
 
     /// A later stage's section (e.g. `"controller"`), with its location for messages.

@@ -170,3 +170,66 @@ proptest! {
         let _ = Scenario::from_toml_str(&src, "fuzz.toml");
     }
 }
+
+/// `task.origin`: the planner works relative to it, and the plan is handed back in world
+/// coordinates: positions shifted by the origin, velocities, forces and inputs unchanged; with
+/// `origin = "goal"` and `k_e < 0` the human's force vanishes at rest at the goal.
+#[test]
+fn task_origin_shifts_the_planner_frame_and_the_plan_back() {
+    let paper = Scenario::paper();
+    let src = with("free_terminal", "origin = [0.3, -0.2]");
+    let s = Scenario::from_toml_str(&src, "s.toml").unwrap();
+    assert_eq!(s.task_origin.as_slice(), &[0.3, -0.2]);
+    let close = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-15);
+    assert!(close(&s.boundary.x0.as_slice()[..2], &[-0.8, 1.2]));
+    assert!(close(&s.boundary.xf.as_slice()[..2], &[0.5, -0.4]));
+    // The paper's human model is written in absolute coordinates, so a new origin is a different
+    // problem; the plan's positions are world positions, and the endpoints are the same points.
+    let p = s.plan().unwrap();
+    assert_eq!(p.origin(), &[0.3, -0.2]);
+    let (x0, _) = p.eval(0.0);
+    let (xf, _) = p.eval(paper.boundary.tf);
+    assert!(
+        (x0[0] + 0.5).abs() < 1e-8 && (x0[1] - 1.0).abs() < 1e-8,
+        "{x0}"
+    );
+    assert!(
+        (xf[0] - 0.8).abs() < 1e-8 && (xf[1] + 0.6).abs() < 1e-8,
+        "{xf}"
+    );
+    // Shifting an existing plan moves positions only.
+    let base = paper.plan().unwrap();
+    let shifted = base.clone().with_origin(&[1.0, 2.0]).unwrap();
+    let (a, ua) = base.eval(3.3);
+    let (b, ub) = shifted.eval(3.3);
+    assert!(close(&[b[0] - a[0], b[1] - a[1]], &[1.0, 2.0]));
+    assert_eq!(a.as_slice()[2..], b.as_slice()[2..]);
+    assert_eq!(ua, ub);
+    let (ta, tb) = (base.task_point(3.3), shifted.task_point(3.3));
+    assert!(close(&[tb.x[0] - ta.x[0]], &[1.0]));
+    assert_eq!(
+        (ta.xd.clone(), ta.xdd.clone(), ta.fh.clone()),
+        (tb.xd, tb.xdd, tb.fh)
+    );
+    let (ra, rb) = (base.sample(&[0.0, 5.0]), shifted.sample(&[0.0, 5.0]));
+    assert!(close(&[rb[8] - ra[8]], &[1.0])); // second row, x
+    assert_eq!(ra[10..16], rb[10..16]);
+    assert!(base.clone().with_origin(&[1.0]).is_err());
+    assert!(base.with_origin(&[1.0, f64::NAN]).is_err());
+    // "goal": the task frame at the goal; a goal-centred human (k_e < 0) then ends at zero force
+    // with f_h(tf) pinned.
+    let src = with("free_terminal", "origin = \"goal\"").replace("ke = 1.0", "ke = -1.0");
+    let s = Scenario::from_toml_str(&src, "s.toml").unwrap();
+    assert_eq!(s.task_origin.as_slice(), &[0.8, -0.6]);
+    assert_eq!(s.boundary.xf.as_slice()[..2], [0.0, 0.0]);
+    let (xf, _) = s.plan().unwrap().eval(10.0);
+    assert!((xf[0] - 0.8).abs() < 1e-8 && xf[4].abs() < 1e-8, "{xf}");
+    // Bad input is located.
+    let e = err(&with("free_terminal", "origin = \"start\"")).to_string();
+    assert!(e.contains("task.origin") && e.contains("goal"), "{e}");
+    let e = err(&with("free_terminal", "origin = [1.0]")).to_string();
+    assert!(
+        e.contains("task.origin") && e.contains("expected 2 components"),
+        "{e}"
+    );
+}

@@ -107,7 +107,7 @@ fn panda(cr: &mut Criterion) {
     g.sample_size(20);
     g.bench_function("handover_10s_1kHz_with_plan", |b| {
         b.iter(|| {
-            let plan = plan_interaction(&sc.model, &sc.boundary, &sc.planner).unwrap();
+            let plan = sc.plan().unwrap();
             hrc_sim::run_algorithm1(&plan, &rs, &cs, &ss).unwrap()
         })
     });
@@ -123,7 +123,7 @@ fn panda(cr: &mut Criterion) {
         };
         g.bench_function(name, |b| {
             b.iter(|| {
-                let plan = plan_interaction(&sc.model, &sc.boundary, &sc.planner).unwrap();
+                let plan = sc.plan().unwrap();
                 hrc_sim::run_algorithm1(&plan, &rs, &cs, &ss).unwrap()
             })
         });

@@ -3,7 +3,6 @@
 use std::time::Instant;
 
 use hrc_control::build_controller;
-use hrc_planner::plan_interaction;
 use hrc_sim::{run_closed_loop, JointTrajectory};
 
 #[path = "../benches/common/panda10.rs"]
@@ -21,7 +20,7 @@ fn main() {
     let (mut tp, mut tr, mut tl) = (vec![], vec![], vec![]);
     for _ in 0..reps {
         let t = Instant::now();
-        let plan = plan_interaction(&sc.model, &sc.boundary, &sc.planner).unwrap();
+        let plan = sc.plan().unwrap();
         tp.push(t.elapsed().as_secs_f64());
         let t = Instant::now();
         let k = ss.steps_per_redundancy_knot();

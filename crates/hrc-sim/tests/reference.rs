@@ -253,7 +253,7 @@ fn interpolated_redundancy_reference_matches_the_full_resolution() {
     );
     let src = std::fs::read_to_string(path).unwrap();
     let sc = hrc_scenario::Scenario::from_toml_str(&src, "panda_handover.toml").unwrap();
-    let plan = hrc_planner::plan_interaction(&sc.model, &sc.boundary, &sc.planner).unwrap();
+    let plan = sc.plan().unwrap();
     let r = hrc_robot::load_robot("panda").unwrap();
     let ss: hrc_sim::SimSettings = sc.section_as("sim").unwrap();
     let knot = ss.steps_per_redundancy_knot();
