@@ -243,8 +243,8 @@ fn general_plant_path_matches_closed_form() {
 
 /// The redundancy resolution at the shipped Panda scenario's `sim.redundancy_rate_hz` (250 Hz)
 /// with quintic Hermite interpolation to the 1 kHz grid (docs/PANDA.md §1) against the
-/// resolution at every sample. Measured: |Δq| 1.4e-8 rad, |Δq̇| 9.2e-7 rad/s, |Δq̈| 1.2e-3 rad/s²
-/// (largest in the last 40 ms, where the plan decelerates hardest; 2.4e-6 rad/s² at 500 Hz).
+/// resolution at every sample. Measured: |Δq| 1.0e-8 rad, |Δq̇| 8.5e-7 rad/s, |Δq̈| 9.5e-4 rad/s²
+/// (2.4e-5 at the knots themselves; 2.3e-6 rad/s² at 500 Hz).
 #[test]
 fn interpolated_redundancy_reference_matches_the_full_resolution() {
     let path = concat!(
@@ -286,6 +286,34 @@ fn interpolated_redundancy_reference_matches_the_full_resolution() {
     let dq = amax(&full.q_d, &fast.q_d);
     let dv = amax(&full.qd_d, &fast.qd_d);
     let da = amax(&full.qdd_d, &fast.qdd_d);
+    // Where the differences sit: at the knots (the resolution ODE integrated with the larger step)
+    // or between them (the interpolation).
+    let split = |a: &[f64], b: &[f64], k: usize| {
+        let (mut at, mut between) = (0.0f64, 0.0f64);
+        for (j, (x, y)) in a.iter().zip(b).enumerate() {
+            let d = (x - y).abs();
+            if (j / full.n) % k == 0 {
+                at = at.max(d);
+            } else {
+                between = between.max(d);
+            }
+        }
+        (at, between)
+    };
+    for k in [2, knot] {
+        let t = if k == knot { fast.clone() } else { build(k) };
+        println!(
+            "{} Hz: (at knots, between) q {:.2e} {:.2e} rad, qd {:.2e} {:.2e} rad/s, qdd {:.2e} {:.2e} rad/s2, task error {:.2e} m",
+            1.0 / (k as f64 * ss.dt),
+            split(&full.q_d, &t.q_d, k).0,
+            split(&full.q_d, &t.q_d, k).1,
+            split(&full.qd_d, &t.qd_d, k).0,
+            split(&full.qd_d, &t.qd_d, k).1,
+            split(&full.qdd_d, &t.qdd_d, k).0,
+            split(&full.qdd_d, &t.qdd_d, k).1,
+            t.stats.max_ik_residual
+        );
+    }
     println!(
         "interpolated vs full: |dq| {dq:.3e} rad, |dqd| {dv:.3e} rad/s, |dqdd| {da:.3e} rad/s2; \
          task error: full {:.3e} m, interpolated {:.3e} m",
