@@ -3,7 +3,7 @@
 use std::time::Instant;
 
 use hrc_control::build_controller;
-use hrc_sim::{run_closed_loop, JointTrajectory};
+use hrc_sim::{run_closed_loop, JointTrajectory, ReferenceOptions};
 
 #[path = "../benches/common/panda10.rs"]
 mod panda10;
@@ -23,18 +23,12 @@ fn main() {
         let plan = sc.plan().unwrap();
         tp.push(t.elapsed().as_secs_f64());
         let t = Instant::now();
-        let k = ss.steps_per_redundancy_knot();
         let r = JointTrajectory::build(
             &plan,
             &robot,
-            ss.elbow,
             ss.dt,
             10_001,
-            ss.singular_threshold,
-            ss.max_damping,
-            &ss.q0,
-            &ss.q_rest,
-            k,
+            &ReferenceOptions::from_sim(&ss),
         )
         .unwrap();
         tr.push(t.elapsed().as_secs_f64());

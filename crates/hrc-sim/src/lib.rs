@@ -27,7 +27,7 @@ pub use output::{
     CompareTable,
 };
 pub use plant::{perturbed_model, planar2_params_of, Plant};
-pub use reference::{JointTrajectory, ReferenceStats};
+pub use reference::{JointTrajectory, ReferenceOptions, ReferenceStats};
 pub use run::{run_algorithm1, RobotSettings};
 pub use settings::SimSettings;
 pub use sim::{metrics, run_closed_loop, Metrics, SimResult, SimStatus, TimeSeries};

@@ -8,6 +8,7 @@ use serde::Serialize;
 
 use crate::error::SimError;
 use crate::plant::planar2_params_of;
+use crate::settings::SimSettings;
 
 /// How the reference was computed and how close it came to a singularity.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -123,10 +124,56 @@ fn damping2(s: f64, threshold: f64, max_damping: f64) -> f64 {
     }
 }
 
+/// Options of [`JointTrajectory::build`] (usually [`ReferenceOptions::from_sim`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReferenceOptions<'a> {
+    /// Branch of the analytic planar IK.
+    pub elbow: ElbowBranch,
+    /// Smallest singular value of `J` (m/rad) below which the inverse is damped.
+    pub singular_threshold: f64,
+    /// Largest damping `λ_max` (m/rad) of the damped inverse.
+    pub max_damping: f64,
+    /// Warm start of the numeric IK (rad; empty = zeros).
+    pub q_init: &'a [f64],
+    /// Rest posture of the redundancy resolution (rad; empty = `q_init`).
+    pub q_rest: &'a [f64],
+    /// Resolve the redundancy at every `knot_every`-th sample and interpolate in between (≥ 1).
+    pub knot_every: usize,
+}
+
+impl Default for ReferenceOptions<'_> {
+    /// The [`SimSettings`] defaults: elbow down, threshold and damping 0.05, no warm start, every sample.
+    fn default() -> Self {
+        Self {
+            elbow: ElbowBranch::Down,
+            singular_threshold: 0.05,
+            max_damping: 0.05,
+            q_init: &[],
+            q_rest: &[],
+            knot_every: 1,
+        }
+    }
+}
+
+impl<'a> ReferenceOptions<'a> {
+    /// The options of a simulator configuration for a grid of spacing `sim.dt`
+    /// (`knot_every = sim.steps_per_redundancy_knot()`).
+    pub fn from_sim(sim: &'a SimSettings) -> Self {
+        Self {
+            elbow: sim.elbow,
+            singular_threshold: sim.singular_threshold,
+            max_damping: sim.max_damping,
+            q_init: &sim.q0,
+            q_rest: &sim.q_rest,
+            knot_every: sim.steps_per_redundancy_knot(),
+        }
+    }
+}
+
 impl JointTrajectory {
     /// Builds the reference for `robot` (the nominal model) from `plan` at `samples` grid points
-    /// spaced `spacing` s from the plan start. `elbow` selects the planar IK branch; `q_init` seeds
-    /// the numeric IK of non-planar robots. A redundant arm (`n > n_e`, e.g. the Panda on a 3-D
+    /// spaced `spacing` s from the plan start, with [`ReferenceOptions`]: `elbow` selects the planar
+    /// IK branch; `q_init` seeds the numeric IK of non-planar robots. A redundant arm (`n > n_e`, e.g. the Panda on a 3-D
     /// position task) is resolved by [`hrc_robot::resolve_redundancy`]: damped pseudo-inverse with
     /// task-error feedback and a null-space pull toward `q_rest` (empty = `q_init`) away from the joint
     /// limits, so that `q_d`, `q̇_d`, `q̈_d` are consistent. Errors on an unreachable plan point or a task
@@ -138,15 +185,18 @@ impl JointTrajectory {
     pub fn build(
         plan: &AnyPlan,
         robot: &RobotModel,
-        elbow: ElbowBranch,
         spacing: f64,
         samples: usize,
-        singular_threshold: f64,
-        max_damping: f64,
-        q_init: &[f64],
-        q_rest: &[f64],
-        knot_every: usize,
+        options: &ReferenceOptions<'_>,
     ) -> Result<Self, SimError> {
+        let ReferenceOptions {
+            elbow,
+            singular_threshold,
+            max_damping,
+            q_init,
+            q_rest,
+            knot_every,
+        } = *options;
         let n = robot.dof();
         let ne = plan.task_dim();
         if ne > n {

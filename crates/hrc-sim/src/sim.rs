@@ -10,7 +10,7 @@ use serde::Serialize;
 
 use crate::error::{bad, SimError};
 use crate::plant::{perturbed_model, Plant};
-use crate::reference::{JointTrajectory, ReferenceStats};
+use crate::reference::{JointTrajectory, ReferenceOptions, ReferenceStats};
 use crate::settings::SimSettings;
 
 /// The numerical outcome of a run.
@@ -317,14 +317,12 @@ pub fn run_closed_loop(
     let reference = JointTrajectory::build(
         plan,
         robot,
-        settings.elbow,
         dt / per_step as f64,
         per_step * steps + 1,
-        settings.singular_threshold,
-        settings.max_damping,
-        &settings.q0,
-        &settings.q_rest,
-        per_step * settings.steps_per_redundancy_knot(),
+        &ReferenceOptions {
+            knot_every: per_step * settings.steps_per_redundancy_knot(),
+            ..ReferenceOptions::from_sim(settings)
+        },
     )?;
     controller.set_sample_period(h);
     controller.reset();

@@ -23,19 +23,7 @@ fn gravity_load_met_by_the_paper_gains() {
     let coeff = (5.0 * 0.5 + 5.0 * 1.0) * 9.81;
     assert!((coeff - 73.575f64).abs() < 1e-9);
     let r = robot();
-    let tr = JointTrajectory::build(
-        &plan,
-        &r,
-        hrc_robot::ElbowBranch::Down,
-        1e-3,
-        10_001,
-        0.05,
-        0.05,
-        &[],
-        &[],
-        1,
-    )
-    .unwrap();
+    let tr = JointTrajectory::build(&plan, &r, 1e-3, 10_001, &ReferenceOptions::default()).unwrap();
     let g_of = |k: usize| p2.gravity(&Vector2::new(tr.q_d[2 * k], tr.q_d[2 * k + 1]));
     let g_start = g_of(0);
     let g_goal = g_of(10_000);

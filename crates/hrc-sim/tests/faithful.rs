@@ -52,19 +52,8 @@ fn logged_torque_is_the_paper_law_and_replay_reproduces_q() {
     }
     // 2. Replay the logged τ (held over each period) through the general ABA with the plan's
     //    force — an algorithm independent of the simulator's closed-form plant.
-    let ref_ = JointTrajectory::build(
-        &plan,
-        &r,
-        ss.elbow,
-        0.5e-3,
-        20_001,
-        ss.singular_threshold,
-        ss.max_damping,
-        &ss.q0,
-        &ss.q_rest,
-        1,
-    )
-    .unwrap();
+    let ref_ = JointTrajectory::build(&plan, &r, 0.5e-3, 20_001, &ReferenceOptions::from_sim(&ss))
+        .unwrap();
     let mut data = r.create_data();
     let ee = r.ee_frame();
     let mut f = |q: &[f64], v: &[f64], tau: &[f64], g: usize| -> [f64; 2] {

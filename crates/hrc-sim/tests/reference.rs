@@ -12,19 +12,7 @@ fn reference_is_consistent_with_the_plan() {
     let plan = paper_plan(10.0);
     let r = robot();
     let dt = 1e-3;
-    let tr = JointTrajectory::build(
-        &plan,
-        &r,
-        ElbowBranch::Down,
-        dt,
-        10_001,
-        0.05,
-        0.05,
-        &[],
-        &[],
-        1,
-    )
-    .unwrap();
+    let tr = JointTrajectory::build(&plan, &r, dt, 10_001, &ReferenceOptions::default()).unwrap();
     assert!(tr.stats.analytic_ik);
     assert_eq!(tr.stats.damped_samples, 0);
     assert!(tr.stats.max_joint_step < 0.01, "{:?}", tr.stats);
@@ -59,23 +47,20 @@ fn reference_is_consistent_with_the_plan() {
         }
     }
     // The other branch mirrors the elbow.
-    let up = JointTrajectory::build(&plan, &r, ElbowBranch::Up, dt, 11, 0.05, 0.05, &[], &[], 1)
-        .unwrap();
-    assert!(up.q_d[1] < 0.0 && tr.q_d[1] > 0.0);
-    // Holding the goal after tf.
-    let long = JointTrajectory::build(
+    let up = JointTrajectory::build(
         &plan,
         &r,
-        ElbowBranch::Down,
-        0.5,
-        41,
-        0.05,
-        0.05,
-        &[],
-        &[],
-        1,
+        dt,
+        11,
+        &ReferenceOptions {
+            elbow: ElbowBranch::Up,
+            ..Default::default()
+        },
     )
     .unwrap();
+    assert!(up.q_d[1] < 0.0 && tr.q_d[1] > 0.0);
+    // Holding the goal after tf.
+    let long = JointTrajectory::build(&plan, &r, 0.5, 41, &ReferenceOptions::default()).unwrap();
     assert_eq!(&long.qd_d[2 * 40..], &[0.0, 0.0]);
     assert!((long.q_d[2 * 40] - long.q_d[2 * 20]).abs() < 1e-12);
 }
@@ -264,14 +249,12 @@ fn interpolated_redundancy_reference_matches_the_full_resolution() {
         JointTrajectory::build(
             &plan,
             &r,
-            ss.elbow,
             ss.dt,
             samples,
-            ss.singular_threshold,
-            ss.max_damping,
-            &ss.q0,
-            &ss.q_rest,
-            k,
+            &ReferenceOptions {
+                knot_every: k,
+                ..ReferenceOptions::from_sim(&ss)
+            },
         )
         .unwrap()
     };
