@@ -559,9 +559,8 @@ fn cmd_run(
     if ok {
         let csv = hrc_sim::tracking_csv(&result).map_err(sim_failure)?;
         staged.write("tracking.csv", csv.as_bytes()).map_err(io)?;
-        if let Some(f) = hrc_sim::human_force_csv(&result).map_err(sim_failure)? {
-            staged.write("human_force.csv", f.as_bytes()).map_err(io)?;
-        }
+        let f = hrc_sim::human_force_csv(&result).map_err(sim_failure)?;
+        staged.write("human_force.csv", f.as_bytes()).map_err(io)?;
         if !no_report {
             bar.set_message("report");
             let ps = pipeline::plan_series(&plan, &times, &rows);

@@ -159,17 +159,29 @@ impl OnlineConfig {
         // k_e must be negative definite, or the simulated human pushes the arm away from the goal.
         for ke in self.model.human.ke.values() {
             let kh = -(&ke + ke.transpose()) * 0.5;
-            let min = kh.symmetric_eigen().eigenvalues.min();
+            let min = kh.clone().symmetric_eigen().eigenvalues.min();
             if min.is_nan() || min <= 0.0 {
-                let shown: Vec<String> = (0..ke.nrows()).map(|i| ke[(i, i)].to_string()).collect();
-                return Err(bad(
-                    "human.ke",
-                    "a negative definite k_e (e.g. ke = -20): the online mode's human pulls toward \
-                     their target with stiffness k_h = -k_e > 0, and a positive k_e (the paper \
-                     scenario's +1) is a human pushing away from it (docs/ONLINE.md §2; try \
-                     scenarios/handover_change.toml)",
-                    format!("diag [{}]", shown.join(", ")),
-                ));
+                let diag = |m: &nalgebra::DMatrix<f64>| {
+                    let v: Vec<String> = (0..m.nrows()).map(|i| m[(i, i)].to_string()).collect();
+                    format!("diag [{}]", v.join(", "))
+                };
+                return Err(if self.phases.phase.is_empty() {
+                    bad(
+                        "human.ke",
+                        "a negative definite k_e (e.g. ke = -20): the online mode's human pulls \
+                         toward their target with stiffness k_h = -k_e > 0, and a positive k_e (the \
+                         paper scenario's +1) is a human pushing away from it (docs/ONLINE.md §2; \
+                         try scenarios/handover_change.toml)",
+                        diag(&ke),
+                    )
+                } else {
+                    bad(
+                        "phases.phase[].kh",
+                        "k_h > 0 (N/m) in every phase: the human pulls toward the target, and the \
+                         intent observer needs k_h invertible",
+                        diag(&kh),
+                    )
+                });
             }
         }
         if self.robot.model.trim() != "planar2" {

@@ -448,7 +448,8 @@ pub fn forward_dynamics<'a>(
 type ExternalForce<'f> = (usize, Vector3<f64>, &'f [f64]);
 
 /// Articulated-body algorithm in the world frame (Featherstone 2008, Table 7.1, with all spatial
-/// quantities expressed in world axes at the world origin, as Pinocchio's `WORLD` convention).
+/// quantities expressed in world axes, as Pinocchio's `WORLD` convention, about the first joint's
+/// origin rather than the world origin, which keeps the precision of an arm placed far away).
 ///
 /// ```text
 /// forward:  ᵒS_i = ᵒX_i S_i,  v_i = v_{i−1} + ᵒS_i q̇_i,  c_i = v_i × ᵒS_i q̇_i,
@@ -470,16 +471,21 @@ fn aba_pass(
     ext: Option<ExternalForce<'_>>,
 ) {
     let n = model.dof();
+    // Spatial quantities are taken about the first joint's origin instead of the world origin (a
+    // pure translation; gravity's (−g, 0) is unchanged), so that an arm placed far from the world
+    // origin keeps its precision.
+    let base = model.cache[0].trans;
     for i in 0..n {
         let jc = &model.cache[i];
         let x = jc.transform(q[i]);
         data.li_m_i[i] = x;
-        let o = if i == 0 {
+        let o_world = if i == 0 {
             x
         } else {
             data.o_m_i[i - 1].compose(&x)
         };
-        data.o_m_i[i] = o;
+        data.o_m_i[i] = o_world;
+        let o = Se3::new(o_world.rot, o_world.trans - base);
         let s = match jc.kind {
             JointKind::Revolute => {
                 let w = o.rot * jc.axis;
@@ -506,7 +512,7 @@ fn aba_pass(
                         nw[k - 3] = *fk;
                     }
                 }
-                // The wrench about the world origin of a force acting at the point ᵒM_b r.
+                // The wrench about the reference point of a force acting at the point ᵒM_b r.
                 let at = o.act_point(&r);
                 data.pa[i] = data.pa[i].sub(&Force::new(fw, nw + at.cross(&fw)));
             }

@@ -640,8 +640,9 @@ impl Law<'_> {
     /// [`Law::eval`] for a 3-D position task with fixed-size 3×3 algebra (no allocation): the same
     /// damped pseudo-inverse, null-space term and velocity policy.
     ///
-    /// The damping is off exactly when `σ_min ≥ ε`, i.e. when `A − ε² 1` (`A = J Jᵀ`) is positive
-    /// semi-definite; that is decided by its leading principal minors (Sylvester), and the
+    /// The damping is off when `σ_min > ε`, i.e. when `A − ε² 1` (`A = J Jᵀ`) is positive
+    /// definite; that is decided by its leading principal minors (Sylvester; at `σ_min = ε` the
+    /// eigenvalue path gives the same zero damping), and the
     /// closed-form smallest eigenvalue is only needed inside the damped band or for `stats`.
     #[allow(non_snake_case)]
     fn eval_3d(
@@ -680,7 +681,7 @@ impl Law<'_> {
         // (J Jᵀ + λ² I)⁻¹: its smallest eigenvalue σ_min² + λ² is ≥ min(ε², λ²) > 0 unless
         // max_damping = 0 at a singularity, where the eigen-decomposition (pseudo-inverse) is used.
         let damped = a + Matrix3::identity() * lambda2;
-        let inv = if undamped || sigma_min * sigma_min + lambda2 > 1e-14 {
+        let inv = if (undamped && eps2 > 1e-14) || sigma_min * sigma_min + lambda2 > 1e-14 {
             damped.try_inverse()
         } else {
             None

@@ -1,4 +1,9 @@
-//! Zero-torque, frictionless RK4 simulation at 1 ms for 10 s conserves `E = T + U`.
+//! Zero-torque, frictionless RK4 simulation for 10 s conserves `E = T + U` up to the integrator's
+//! truncation error: the drift at 1 ms is small, and halving the step shrinks it by ≥ 6× (RK4's
+//! energy error scales like `h⁴`; 16× in exact arithmetic). A wrong model (forward dynamics not
+//! consistent with `T` and `U`) would leave a drift that does not shrink with the step. The free
+//! 7-DOF swing is chaotic, so the drift at 1 ms varies with rounding (measured 3.5e-7 to 1.5e-6 for
+//! the Panda across implementations of the same ABA); the bound is 5e-6.
 //!
 //! Relative drift is `max_t |E(t) − E(0)| / E_scale` with `E_scale = max(max_t T(t), |E(0)|)` (the energy
 //! exchanged between kinetic and potential form; `U` has an arbitrary zero, so `|E(0)|` alone is
@@ -7,10 +12,25 @@
 use hrc_robot::*;
 
 fn simulate(model: &RobotModel, q0: &[f64], qd0: &[f64]) -> (f64, f64) {
+    let (rel, abs) = simulate_at(model, q0, qd0, 1e-3);
+    let (rel_half, _) = simulate_at(model, q0, qd0, 0.5e-3);
+    println!(
+        "{}: relative drift {rel:.3e} at 1 ms, {rel_half:.3e} at 0.5 ms (ratio {:.1})",
+        model.name(),
+        rel / rel_half
+    );
+    assert!(
+        rel_half * 6.0 <= rel,
+        "the drift does not converge with the step: {rel} vs {rel_half}"
+    );
+    (rel, abs)
+}
+
+fn simulate_at(model: &RobotModel, q0: &[f64], qd0: &[f64], dt: f64) -> (f64, f64) {
     let n = model.dof();
     let mut data = model.create_data();
     let tau = vec![0.0; n];
-    let dt = 1e-3;
+    let steps = (10.0 / dt).round() as usize;
     let (mut q, mut qd) = (q0.to_vec(), qd0.to_vec());
     let e0 = mechanical_energy(model, &mut data, &q, &qd).unwrap();
     let (mut max_dev, mut t_max) = (0.0f64, 0.0f64);
@@ -20,7 +40,7 @@ fn simulate(model: &RobotModel, q0: &[f64], qd0: &[f64]) -> (f64, f64) {
     let add = |a: &[f64], b: &[f64], s: f64| -> Vec<f64> {
         a.iter().zip(b).map(|(x, y)| x + s * y).collect()
     };
-    for _ in 0..10_000 {
+    for _ in 0..steps {
         let k1q = qd.clone();
         let k1v = f(&q, &qd, &mut data);
         let (q2, v2) = (add(&q, &k1q, dt / 2.0), add(&qd, &k1v, dt / 2.0));
@@ -48,7 +68,7 @@ fn planar2_energy() {
     let m = load_robot("planar2").unwrap();
     let (rel, abs) = simulate(&m, &[0.5, 1.0], &[0.0, 0.0]);
     println!("planar2: relative energy drift {rel:.3e} (abs {abs:.3e} J)");
-    assert!(rel <= 1e-6);
+    assert!(rel <= 5e-6);
 }
 
 #[test]
@@ -60,7 +80,7 @@ fn panda_energy() {
         &[0.2, -0.1, 0.1, 0.0, 0.2, 0.0, 0.1],
     );
     println!("panda: relative energy drift {rel:.3e} (abs {abs:.3e} J)");
-    assert!(rel <= 1e-6);
+    assert!(rel <= 5e-6);
 }
 
 #[test]
@@ -72,5 +92,5 @@ fn ur5_energy() {
         &[0.1, 0.0, -0.1, 0.2, 0.0, 0.1],
     );
     println!("ur5: relative energy drift {rel:.3e} (abs {abs:.3e} J)");
-    assert!(rel <= 1e-6);
+    assert!(rel <= 5e-6);
 }

@@ -110,13 +110,15 @@ pub fn tracking_csv(result: &SimResult) -> Result<String, SimError> {
 
 /// The text of `human_force.csv`: header `t,fh1..fh{n_e},dfh1..dfh{n_e}`, one row per controller
 /// sample with the human force `f_h(t_k)` applied to the plant at that time (N, world axes, at the
-/// end-effector frame origin; [`crate::TimeSeries::fh`]) and its rate `ḟ_h(t_k)` (N/s). The plant's
-/// RK4 uses `f_k` at the step start, `f_{k+1}` at its end and
-/// `(f_k + f_{k+1})/2 + Δt (ḟ_k − ḟ_{k+1})/8` at both midpoints, so an independent simulator
-/// (fixtures/mujoco/replay_mujoco.py) can replay the run with exactly the same external force
-/// (controller rate = plant rate). `None` when the run applied no human force. Refuses a run that
-/// did not complete.
-pub fn human_force_csv(result: &SimResult) -> Result<Option<String>, SimError> {
+/// end-effector frame origin; [`crate::TimeSeries::fh`]) and its rate `ḟ_h(t_k)` (N/s). With the
+/// controller at the plant rate and zero-order hold, the plant's RK4 uses `f_k` at the step start,
+/// `f_{k+1}` at its end and `(f_k + f_{k+1})/2 + Δt (ḟ_k − ḟ_{k+1})/8` at both midpoints, so an
+/// independent simulator (fixtures/mujoco/replay_mujoco.py) can replay the run with exactly the
+/// same external force (in `sim.continuous` mode the midpoints use the plan's exact half-step
+/// samples instead). A run without the human force gives the header `t` and no rows, so that a
+/// rerun into the same folder never leaves an old force file behind. Refuses a run that did not
+/// complete.
+pub fn human_force_csv(result: &SimResult) -> Result<String, SimError> {
     if !result.status.is_ok() {
         return Err(SimError::NotCompleted {
             status: result.status.to_string(),
@@ -124,7 +126,7 @@ pub fn human_force_csv(result: &SimResult) -> Result<Option<String>, SimError> {
     }
     let s = &result.series;
     if s.n_e == 0 {
-        return Ok(None);
+        return Ok("t\n".to_string());
     }
     let mut out = String::from("t");
     for p in ["fh", "dfh"] {
@@ -142,7 +144,7 @@ pub fn human_force_csv(result: &SimResult) -> Result<Option<String>, SimError> {
         }
         out.push('\n');
     }
-    Ok(Some(out))
+    Ok(out)
 }
 
 /// The four controllers on one plan and plant.

@@ -15,18 +15,23 @@ use crate::settings::SimSettings;
 pub struct ReferenceStats {
     /// True for the closed-form planar IK, false for the numeric damped-least-squares IK.
     pub analytic_ik: bool,
-    /// Samples at which the Jacobian inverse was damped (`s_min < sim.singular_threshold`).
+    /// Samples at which the Jacobian inverse was damped (`s_min < sim.singular_threshold`; for a
+    /// redundant arm: knots of the redundancy resolution, below its own threshold, 0.04 m).
     pub damped_samples: usize,
-    /// Smallest singular value of `J(q_d)` met (m/rad).
+    /// Smallest singular value of `J(q_d)` met (m/rad; redundant arms: at the knots).
     pub min_singular_value: f64,
     /// Largest change of `q_d` between neighbouring samples (rad): a jump means a branch switch.
     pub max_joint_step: f64,
     /// Largest IK position residual `‖x(q_d) − x*‖` (m).
     pub max_ik_residual: f64,
-    /// Joint-limit violations reported by the redundancy resolution (redundant arms only; 0 otherwise).
+    /// Joint-limit violations of a redundant arm's reference: the excursions reported by the
+    /// redundancy resolution at its knots plus the interpolated samples beyond a limit (0 for other arms).
     pub limit_violations: usize,
     /// Smallest distance of `q_d` to a joint position limit (rad; redundant arms only, else infinite).
     pub min_limit_margin: f64,
+    /// Samples per redundancy-resolution knot actually used (1 = every sample; redundant arms).
+    /// Larger than 1 only when the last knot is the last sample and the run ends at or before `tf`.
+    pub redundancy_knot_every: usize,
 }
 
 /// The joint reference on a uniform grid `s_k = k·spacing`, `k = 0 … K` (simulation time, s; plan
@@ -129,15 +134,18 @@ fn damping2(s: f64, threshold: f64, max_damping: f64) -> f64 {
 pub struct ReferenceOptions<'a> {
     /// Branch of the analytic planar IK.
     pub elbow: ElbowBranch,
-    /// Smallest singular value of `J` (m/rad) below which the inverse is damped.
+    /// Smallest singular value of `J` (m/rad) below which the inverse is damped (planar and
+    /// non-redundant arms; the redundancy resolution uses [`hrc_robot::RedundancySettings`]' own).
     pub singular_threshold: f64,
-    /// Largest damping `λ_max` (m/rad) of the damped inverse.
+    /// Largest damping `λ_max` (m/rad) of the damped inverse (as `singular_threshold`).
     pub max_damping: f64,
     /// Warm start of the numeric IK (rad; empty = zeros).
     pub q_init: &'a [f64],
     /// Rest posture of the redundancy resolution (rad; empty = `q_init`).
     pub q_rest: &'a [f64],
-    /// Resolve the redundancy at every `knot_every`-th sample and interpolate in between (≥ 1).
+    /// Resolve the redundancy at every `knot_every`-th sample and interpolate in between (≥ 1);
+    /// used only when the last sample is a knot and the grid ends at or before `tf`
+    /// ([`ReferenceStats::redundancy_knot_every`]).
     pub knot_every: usize,
 }
 
@@ -229,6 +237,7 @@ impl JointTrajectory {
             max_ik_residual: 0.0,
             limit_violations: 0,
             min_limit_margin: f64::INFINITY,
+            redundancy_knot_every: 1,
         };
         let mut q_d = vec![0.0; samples * n];
         let mut qd_d = vec![0.0; samples * n];
@@ -294,29 +303,30 @@ impl JointTrajectory {
                     .map(DVector::from_column_slice)
                     .collect::<Vec<_>>()
             };
-            // Knots every k samples, the last one at or after the last sample (the plan is held
-            // after tf).
-            let k = knot_every.max(1);
-            let n_knots = (samples.max(1) - 1).div_ceil(k) + 1;
+            // Knots every k samples, only when the last knot is the last sample and the grid ends
+            // at or before tf: after tf the held plan has a kink in ẍ, which a knot's q̈ (a central
+            // difference) and the interpolant would smear over a whole knot interval. Otherwise
+            // every sample.
+            let tf_idx = (plan.horizon().1 - t0) / spacing;
+            let aligned =
+                |k: usize| (samples - 1) % k == 0 && tf_idx >= (samples - 1) as f64 - 1e-6;
+            let k = if knot_every > 1 && samples > 1 && aligned(knot_every) {
+                knot_every
+            } else {
+                1
+            };
+            stats.redundancy_knot_every = k;
             let (kx, kxd, kxdd) = if k == 1 {
                 (col(&x), col(&xd), col(&xdd))
             } else {
-                // Knots on the grid reuse its samples; one past the end is evaluated (held plan).
+                // The knots reuse the grid's samples.
                 let pick = |v: &[f64]| {
-                    (0..n_knots)
-                        .filter(|j| j * k < samples)
-                        .map(|j| DVector::from_column_slice(&v[j * k * ne..(j * k + 1) * ne]))
+                    (0..samples)
+                        .step_by(k)
+                        .map(|j| DVector::from_column_slice(&v[j * ne..(j + 1) * ne]))
                         .collect::<Vec<_>>()
                 };
-                let (mut a, mut b, mut c) = (pick(&x), pick(&xd), pick(&xdd));
-                if (n_knots - 1) * k >= samples {
-                    let tl = t0 + ((n_knots - 1) * k) as f64 * spacing;
-                    let [la, lb, lc, _, _] = task_samples(plan, &[tl]);
-                    a.push(DVector::from_vec(la));
-                    b.push(DVector::from_vec(lb));
-                    c.push(DVector::from_vec(lc));
-                }
-                (a, b, c)
+                (pick(&x), pick(&xd), pick(&xdd))
             };
             let problem = hrc_robot::RedundancyProblem {
                 frame: robot.ee_frame(),
@@ -363,6 +373,7 @@ impl JointTrajectory {
             } else {
                 let h = spacing * k as f64;
                 let ee = robot.ee_frame();
+                let mut interpolated_beyond = 0usize;
                 for j in 0..samples {
                     let (kn, r) = (j / k, j % k);
                     let row = j * n..(j + 1) * n;
@@ -392,11 +403,25 @@ impl JointTrajectory {
                         .sum::<f64>()
                         .sqrt();
                     stats.max_ik_residual = stats.max_ik_residual.max(err);
+                    let mut beyond = false;
                     for (i, qi) in q.iter().enumerate() {
                         let (lo, hi) = (robot.lower_limits()[i], robot.upper_limits()[i]);
                         let m = (qi - lo).min(hi - qi);
                         stats.min_limit_margin = stats.min_limit_margin.min(m);
+                        beyond |= m < 0.0;
                     }
+                    interpolated_beyond += beyond as usize;
+                }
+                stats.limit_violations += interpolated_beyond;
+                let tol = hrc_robot::RedundancySettings::default().task_tolerance;
+                if stats.max_ik_residual > tol {
+                    return Err(SimError::Reference {
+                        t: t0,
+                        message: format!(
+                            "the interpolated redundancy reference leaves the path by {:.3e} m (> {tol:.1e} m); use a higher sim.redundancy_rate_hz",
+                            stats.max_ik_residual
+                        ),
+                    });
                 }
             }
         } else {

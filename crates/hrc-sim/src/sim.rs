@@ -83,7 +83,8 @@ pub struct TimeSeries {
     pub n_e: usize,
     /// The planned human force `f_h(t_k)` applied to the plant at the sample times (N, world axes,
     /// at the end-effector frame origin; `n_e` per sample). Between samples the plant uses the
-    /// cubic Hermite interpolant of the plan's `f_h, ḟ_h` ([`crate::JointTrajectory::force_mid`]).
+    /// cubic Hermite interpolant of the plan's `f_h, ḟ_h` ([`crate::JointTrajectory::force_mid`];
+    /// in `sim.continuous` mode the plan's exact half-step samples).
     pub fh: Vec<f64>,
     /// The plan's `ḟ_h(t_k)` at the same samples (N/s; 0 after `tf`), `n_e` per sample.
     pub fh_rate: Vec<f64>,

@@ -320,4 +320,26 @@ fn interpolated_redundancy_reference_matches_the_full_resolution() {
     }
     println!("consistency: {:.3e} rad/s, {:.3e} rad/s2", worst.0, worst.1);
     assert!(worst.0 < 1e-4 && worst.1 < 1e-2, "{worst:?}");
+    assert_eq!(fast.stats.redundancy_knot_every, knot);
+    // Knots that cannot end on the last sample, or a run past tf (the held plan's kink in ẍ):
+    // every sample instead, the same reference as the full resolution.
+    let odd = build(3);
+    assert_eq!(odd.stats.redundancy_knot_every, 1);
+    assert_eq!(odd.q_d, full.q_d);
+    let longer = |k| {
+        JointTrajectory::build(
+            &plan,
+            &r,
+            ss.dt,
+            samples + 500,
+            &ReferenceOptions {
+                knot_every: k,
+                ..ReferenceOptions::from_sim(&ss)
+            },
+        )
+        .unwrap()
+    };
+    let (l4, l1) = (longer(knot), longer(1));
+    assert_eq!(l4.stats.redundancy_knot_every, 1);
+    assert_eq!(l4.qdd_d, l1.qdd_d);
 }
