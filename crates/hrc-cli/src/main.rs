@@ -537,6 +537,7 @@ fn cmd_run(
             "max_ik_residual_m": num(result.reference.max_ik_residual),
             "joint_limit_violations": result.reference.limit_violations,
             "min_joint_limit_margin_rad": num(result.reference.min_limit_margin),
+            "redundancy_knot_every": result.reference.redundancy_knot_every,
         },
     });
     let mut staged = Staged::new(&dir).map_err(io)?;

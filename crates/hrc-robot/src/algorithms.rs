@@ -263,7 +263,8 @@ fn rnea_pass(
     }
 }
 
-/// Generalized gravity `G(q) = ∂U/∂q` (N·m or N): RNEA with `q̇ = q̈ = 0`. Returns `data.g`.
+/// Generalized gravity `G(q) = ∂U/∂q` (N·m or N), equal to RNEA with `q̇ = q̈ = 0`, computed from the
+/// subtree masses and first moments after one kinematics pass. Returns `data.g`.
 pub fn gravity<'a>(
     model: &RobotModel,
     data: &'a mut RobotData,

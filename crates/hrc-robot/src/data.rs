@@ -16,11 +16,11 @@ pub struct RobotData {
     pub li_m_i: Vec<Se3>,
     /// World placement `ᵒM_i(q)` of each body, from the last kinematics pass.
     pub o_m_i: Vec<Se3>,
-    /// Body spatial velocities (local frames).
+    /// Body spatial velocities (RNEA: local frames; ABA: world axes about the first joint's origin).
     pub(crate) v: Vec<Motion>,
-    /// Body spatial accelerations (local frames).
+    /// Body spatial accelerations (as `v`).
     pub(crate) a: Vec<Motion>,
-    /// Body forces (local frames).
+    /// Body forces (RNEA, local frames).
     pub(crate) f: Vec<Force>,
     /// Joint motion subspaces in world coordinates.
     pub(crate) o_s: Vec<Motion>,
@@ -28,15 +28,15 @@ pub struct RobotData {
     pub(crate) o_sdot: Vec<Motion>,
     /// World-frame composite inertias (CRBA).
     pub(crate) o_ycrb: Vec<InertiaO>,
-    /// 6×6 scratch: articulated inertias (ABA) or world composite inertias (Coriolis).
+    /// 6×6 scratch: world composite inertias (Coriolis).
     pub(crate) m6a: Vec<Matrix6<f64>>,
     /// 6×6 scratch: composite `B` matrices (Coriolis).
     pub(crate) m6b: Vec<Matrix6<f64>>,
-    /// ABA articulated-body inertias `I^A_i` (3×3 blocks).
+    /// ABA articulated-body inertias `I^A_i` (3×3 blocks, world axes).
     pub(crate) ia: Vec<Sym6>,
     /// ABA bias forces.
     pub(crate) pa: Vec<Force>,
-    /// ABA `U_i = I^A_i S_i`.
+    /// ABA `U_i = I^A_i S_i`. `o_s` also holds ABA's world subspaces (about the first joint's origin).
     pub(crate) uf: Vec<Force>,
     /// ABA `D_i`, `u_i`.
     pub(crate) d: Vec<f64>,

@@ -387,8 +387,8 @@ impl InertiaO {
 
 /// A symmetric 6×6 spatial inertia (rigid or articulated) stored as 3×3 blocks in `[v; ω]` /
 /// `[f; n]` order: `[[a, b], [bᵀ, d]]` with `a`, `d` symmetric. Rigid body: `a = m 1`,
-/// `b = −m [c]×`, `d = I_c − m [c]×[c]×`. The block form halves the work of the articulated-body
-/// algorithm's `X* I Xᵀ` compared with dense 6×6 products.
+/// `b = −m [c]×`, `d = I_c − m [c]×[c]×`. The articulated-body algorithm keeps its inertias in this
+/// form (apply, rank-one downdate and sums on 3×3 blocks instead of dense 6×6 products).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Sym6 {
     pub a: Matrix3<f64>,
