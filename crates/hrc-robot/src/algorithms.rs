@@ -10,7 +10,7 @@ use nalgebra::{DMatrix, DVector, Matrix6, Vector3, Vector6};
 
 use crate::data::RobotData;
 use crate::error::{check_len, Result, RobotError};
-use crate::model::{FrameId, JointKind, RobotModel};
+use crate::model::{FrameId, RobotModel};
 use crate::spatial::{skew, Force, Motion, Se3, Sym6};
 
 fn check_data(model: &RobotModel, data: &RobotData) -> Result<()> {
@@ -92,6 +92,19 @@ pub fn frame_jacobian<'a>(
     Ok(&data.jacobian)
 }
 
+/// Column `j` of the frame Jacobian at the world point `p` (after a kinematics pass):
+/// `(ᵒS_j,lin + ᵒS_j,ang × p, ᵒS_j,ang)`, the velocity of `p` and the angular velocity per unit `q̇_j`.
+#[inline(always)]
+pub(crate) fn jacobian_column(
+    model: &RobotModel,
+    data: &RobotData,
+    j: usize,
+    p: &Vector3<f64>,
+) -> Motion {
+    let s = model.cache[j].world_subspace(&data.o_m_i[j]);
+    Motion::new(s.lin + s.ang.cross(p), s.ang)
+}
+
 fn jacobian_pass(model: &RobotModel, data: &mut RobotData, q: &[f64], frame: FrameId) {
     fk_pass(model, data, q);
     let p = frame_placement_after_fk(model, data, frame).trans;
@@ -99,8 +112,8 @@ fn jacobian_pass(model: &RobotModel, data: &mut RobotData, q: &[f64], frame: Fra
     data.jacobian.fill(0.0);
     if let Some(b) = body {
         for j in 0..=b {
-            let s = data.o_m_i[j].act_motion(&model.joints[j].subspace());
-            let lin = s.lin + s.ang.cross(&p);
+            let s = jacobian_column(model, data, j, &p);
+            let lin = s.lin;
             for r in 0..3 {
                 data.jacobian[(r, j)] = lin[r];
                 data.jacobian[(r + 3, j)] = s.ang[r];
@@ -111,8 +124,7 @@ fn jacobian_pass(model: &RobotModel, data: &mut RobotData, q: &[f64], frame: Fra
 
 /// The position rows of [`frame_jacobian`] as columns `cols[j] = ∂p_f/∂q_j` (m/rad or m/m; zero
 /// for joints that do not move the frame), and the frame position `p_f` (m), from one kinematics
-/// pass: `ω_j × (p_f − o_j)` for a revolute joint with world axis `ω_j` through `o_j`, the world
-/// axis for a prismatic one. Sizes are the caller's responsibility (crate-internal hot path).
+/// pass ([`jacobian_column`]). Sizes are the caller's responsibility (crate-internal hot path).
 pub(crate) fn position_jacobian_cols(
     model: &RobotModel,
     data: &mut RobotData,
@@ -125,13 +137,7 @@ pub(crate) fn position_jacobian_cols(
     cols.fill(Vector3::zeros());
     if let Some(b) = model.frames[frame.0].body {
         for (j, c) in cols.iter_mut().enumerate().take(b + 1) {
-            let jc = &model.cache[j];
-            let o = &data.o_m_i[j];
-            let w = o.rot * jc.axis;
-            *c = match jc.kind {
-                JointKind::Revolute => w.cross(&(p - o.trans)),
-                JointKind::Prismatic => w,
-            };
+            *c = jacobian_column(model, data, j, &p).lin;
         }
     }
     p
@@ -288,7 +294,7 @@ fn gravity_pass(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
         let o = &data.o_m_i[i];
         m += j.inertia.mass;
         h += o.act_point(&j.inertia.com) * j.inertia.mass;
-        let s = o.act_motion(&model.cache[i].subspace());
+        let s = model.cache[i].world_subspace(o);
         data.g[i] = -s.dot(&Force::new(g * m, h.cross(&g)));
     }
 }
@@ -328,7 +334,7 @@ fn crba_pass(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
     fk_pass(model, data, q);
     for i in 0..n {
         let j = &model.joints[i];
-        data.o_s[i] = data.o_m_i[i].act_motion(&j.subspace());
+        data.o_s[i] = model.cache[i].world_subspace(&data.o_m_i[i]);
         data.o_ycrb[i] = j.inertia.to_origin_form_in(&data.o_m_i[i]);
     }
     for i in (0..n.saturating_sub(1)).rev() {
@@ -379,7 +385,7 @@ pub fn coriolis_matrix<'a>(
     let mut v = Motion::zero();
     for i in 0..n {
         let j = &model.joints[i];
-        let s = data.o_m_i[i].act_motion(&j.subspace());
+        let s = model.cache[i].world_subspace(&data.o_m_i[i]);
         v = v.add(&s.scale(qd[i]));
         data.o_s[i] = s;
         data.o_sdot[i] = v.cross(&s);
@@ -487,13 +493,7 @@ fn aba_pass(
         };
         data.o_m_i[i] = o_world;
         let o = Se3::new(o_world.rot, o_world.trans - base);
-        let s = match jc.kind {
-            JointKind::Revolute => {
-                let w = o.rot * jc.axis;
-                Motion::new(o.trans.cross(&w), w)
-            }
-            JointKind::Prismatic => Motion::new(o.rot * jc.axis, Vector3::zeros()),
-        };
+        let s = jc.world_subspace(&o);
         data.o_s[i] = s;
         let vj = s.scale(qd[i]);
         let v = if i == 0 { vj } else { data.v[i - 1].add(&vj) };

@@ -235,8 +235,7 @@ fn solve(
         data.jacobian.fill(0.0);
         if let Some(b) = body {
             for j in 0..=b {
-                let sj = data.o_m_i[j].act_motion(&model.joints[j].subspace());
-                let lin = sj.lin + sj.ang.cross(&p);
+                let lin = crate::algorithms::jacobian_column(model, data, j, &p).lin;
                 for r in 0..n_e {
                     data.jacobian[(r, j)] = lin[r];
                 }

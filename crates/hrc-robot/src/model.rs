@@ -106,12 +106,16 @@ impl JointCache {
         }
     }
 
-    /// Motion subspace `S_i` (`[v; ω]`).
+    /// The subspace in world axes about the origin of the frame of `o = ᵒM_i` (the body's world
+    /// placement, its translation taken relative to any fixed reference point): `ᵒS_i = ᵒX_i S_i`,
+    /// i.e. `(p × R a, R a)` for a revolute joint and `(R a, 0)` for a prismatic one, without the
+    /// zero products of the general [`Se3::act_motion`].
     #[inline(always)]
-    pub(crate) fn subspace(&self) -> Motion {
+    pub(crate) fn world_subspace(&self, o: &Se3) -> Motion {
+        let w = o.rot * self.axis;
         match self.kind {
-            JointKind::Revolute => Motion::new(Vector3::zeros(), self.axis),
-            JointKind::Prismatic => Motion::new(self.axis, Vector3::zeros()),
+            JointKind::Revolute => Motion::new(o.trans.cross(&w), w),
+            JointKind::Prismatic => Motion::new(w, Vector3::zeros()),
         }
     }
 }

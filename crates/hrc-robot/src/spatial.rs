@@ -345,16 +345,6 @@ pub struct InertiaO {
 }
 
 impl InertiaO {
-    /// From an [`Inertia`] expressed in the same frame.
-    #[inline]
-    pub fn from_inertia(i: &Inertia) -> Self {
-        let cx = skew(&i.com);
-        Self {
-            mass: i.mass,
-            mc: i.com * i.mass,
-            io: i.inertia - cx * cx * i.mass,
-        }
-    }
     /// Sum.
     #[inline]
     pub fn add(&self, o: &InertiaO) -> Self {

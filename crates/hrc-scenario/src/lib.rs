@@ -548,32 +548,24 @@ impl Scenario {
         // The task frame: x0, xf are world positions; the planner gets them relative to the origin.
         let origin = match &task.origin {
             None => zeros.clone(),
-            Some(o) => match o.get_ref() {
-                Value::String(g) if g == "goal" => xf.clone(),
-                Value::Array(a) => {
-                    let v: Option<Vec<f64>> = a
-                        .iter()
+            Some(o) => {
+                let numbers: Option<Vec<f64>> = o.get_ref().as_array().and_then(|a| {
+                    a.iter()
                         .map(|x| x.as_float().or_else(|| x.as_integer().map(|i| i as f64)))
-                        .collect();
-                    match v {
-                        Some(v) => cx.vector("task.origin", &Spanned::new(o.span(), v), n_e)?,
-                        None => {
-                            return Err(cx.err(
-                                "task.origin",
-                                o.span(),
-                                "expected an array of numbers (m) or \"goal\"",
-                            ))
-                        }
+                        .collect()
+                });
+                match (o.get_ref().as_str(), numbers) {
+                    (Some("goal"), _) => xf.clone(),
+                    (_, Some(v)) => cx.vector("task.origin", &Spanned::new(o.span(), v), n_e)?,
+                    _ => {
+                        return Err(cx.err(
+                            "task.origin",
+                            o.span(),
+                            "expected an array of numbers (m) or \"goal\"",
+                        ))
                     }
                 }
-                _ => {
-                    return Err(cx.err(
-                        "task.origin",
-                        o.span(),
-                        "expected an array of numbers (m) or \"goal\"",
-                    ))
-                }
-            },
+            }
         };
         let x0 = &x0 - &origin;
         let xf = &xf - &origin;

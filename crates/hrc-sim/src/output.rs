@@ -54,11 +54,7 @@ pub fn tracking_header(n: usize) -> Vec<String> {
 /// shortest round-trip form) to `path`, atomically. A run that did not complete is refused with
 /// [`SimError::NotCompleted`], so a diverged run is never written out as if it were valid.
 pub fn write_tracking_csv(result: &SimResult, path: impl AsRef<Path>) -> Result<(), SimError> {
-    if !result.status.is_ok() {
-        return Err(SimError::NotCompleted {
-            status: result.status.to_string(),
-        });
-    }
+    completed(result)?;
     write_atomic(
         path.as_ref(),
         &tracking_header(result.series.n),
@@ -83,29 +79,42 @@ fn tracking_rows(result: &SimResult) -> impl Iterator<Item = Vec<String>> + '_ {
 /// The text of `tracking.csv` (see [`write_tracking_csv`]), for callers that stage their own files.
 /// Refuses a run that did not complete.
 pub fn tracking_csv(result: &SimResult) -> Result<String, SimError> {
-    if !result.status.is_ok() {
-        return Err(SimError::NotCompleted {
+    completed(result)?;
+    csv_text(
+        "tracking.csv",
+        &tracking_header(result.series.n),
+        tracking_rows(result),
+    )
+}
+
+/// Refuses a run that did not complete.
+fn completed(result: &SimResult) -> Result<(), SimError> {
+    if result.status.is_ok() {
+        Ok(())
+    } else {
+        Err(SimError::NotCompleted {
             status: result.status.to_string(),
-        });
+        })
     }
-    let mut w = csv::Writer::from_writer(Vec::new());
-    let err = |e: csv::Error| SimError::Io {
-        path: "tracking.csv".into(),
+}
+
+/// `header` and `rows` as CSV text (`name` for messages).
+fn csv_text(
+    name: &str,
+    header: &[String],
+    rows: impl Iterator<Item = Vec<String>>,
+) -> Result<String, SimError> {
+    let err = |e: &dyn std::fmt::Display| SimError::Io {
+        path: name.into(),
         message: e.to_string(),
     };
-    w.write_record(tracking_header(result.series.n))
-        .map_err(err)?;
-    for r in tracking_rows(result) {
-        w.write_record(&r).map_err(err)?;
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(header).map_err(|e| err(&e))?;
+    for r in rows {
+        w.write_record(&r).map_err(|e| err(&e))?;
     }
-    let bytes = w.into_inner().map_err(|e| SimError::Io {
-        path: "tracking.csv".into(),
-        message: e.to_string(),
-    })?;
-    String::from_utf8(bytes).map_err(|e| SimError::Io {
-        path: "tracking.csv".into(),
-        message: e.to_string(),
-    })
+    let bytes = w.into_inner().map_err(|e| err(&e))?;
+    String::from_utf8(bytes).map_err(|e| err(&e))
 }
 
 /// The text of `human_force.csv`: header `t,fh1..fh{n_e},dfh1..dfh{n_e}`, one row per controller
@@ -119,32 +128,20 @@ pub fn tracking_csv(result: &SimResult) -> Result<String, SimError> {
 /// rerun into the same folder never leaves an old force file behind. Refuses a run that did not
 /// complete.
 pub fn human_force_csv(result: &SimResult) -> Result<String, SimError> {
-    if !result.status.is_ok() {
-        return Err(SimError::NotCompleted {
-            status: result.status.to_string(),
-        });
-    }
+    completed(result)?;
     let s = &result.series;
-    if s.n_e == 0 {
-        return Ok("t\n".to_string());
-    }
-    let mut out = String::from("t");
+    let mut header = vec!["t".to_string()];
     for p in ["fh", "dfh"] {
-        for i in 1..=s.n_e {
-            out.push_str(&format!(",{p}{i}"));
-        }
+        header.extend((1..=s.n_e).map(|i| format!("{p}{i}")));
     }
-    out.push('\n');
-    for (k, t) in s.t.iter().enumerate() {
-        out.push_str(&t.to_string());
+    let rows = (0..if s.n_e == 0 { 0 } else { s.len() }).map(|k| {
         let r = k * s.n_e..(k + 1) * s.n_e;
-        for v in s.fh[r.clone()].iter().chain(&s.fh_rate[r]) {
-            out.push(',');
-            out.push_str(&v.to_string());
-        }
-        out.push('\n');
-    }
-    Ok(out)
+        std::iter::once(s.t[k])
+            .chain(s.fh[r.clone()].iter().chain(&s.fh_rate[r]).copied())
+            .map(|v| v.to_string())
+            .collect()
+    });
+    csv_text("human_force.csv", &header, rows)
 }
 
 /// The four controllers on one plan and plant.

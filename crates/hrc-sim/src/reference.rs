@@ -298,11 +298,6 @@ impl JointTrajectory {
             } else {
                 seed.clone()
             };
-            let col = |v: &[f64]| {
-                v.chunks_exact(ne)
-                    .map(DVector::from_column_slice)
-                    .collect::<Vec<_>>()
-            };
             // Knots every k samples, only when the last knot is the last sample and the grid ends
             // at or before tf: after tf the held plan has a kink in ẍ, which a knot's q̈ (a central
             // difference) and the interpolant would smear over a whole knot interval. Otherwise
@@ -316,18 +311,14 @@ impl JointTrajectory {
                 1
             };
             stats.redundancy_knot_every = k;
-            let (kx, kxd, kxdd) = if k == 1 {
-                (col(&x), col(&xd), col(&xdd))
-            } else {
-                // The knots reuse the grid's samples.
-                let pick = |v: &[f64]| {
-                    (0..samples)
-                        .step_by(k)
-                        .map(|j| DVector::from_column_slice(&v[j * ne..(j + 1) * ne]))
-                        .collect::<Vec<_>>()
-                };
-                (pick(&x), pick(&xd), pick(&xdd))
+            // The knots are the grid samples 0, k, 2k, … (all of them for k = 1).
+            let knots = |v: &[f64]| {
+                (0..samples)
+                    .step_by(k)
+                    .map(|j| DVector::from_column_slice(&v[j * ne..(j + 1) * ne]))
+                    .collect::<Vec<_>>()
             };
+            let (kx, kxd, kxdd) = (knots(&x), knots(&xd), knots(&xdd));
             let problem = hrc_robot::RedundancyProblem {
                 frame: robot.ee_frame(),
                 samples: hrc_robot::TaskSamples {
@@ -364,65 +355,58 @@ impl JointTrajectory {
             stats.max_ik_residual = res.stats.max_task_error;
             stats.limit_violations = res.stats.limit_violations.len();
             stats.min_limit_margin = res.stats.min_limit_margin;
-            if k == 1 {
-                for j in 0..samples.min(res.q.len()) {
-                    q_d[j * n..(j + 1) * n].copy_from_slice(res.q[j].as_slice());
-                    qd_d[j * n..(j + 1) * n].copy_from_slice(res.qd[j].as_slice());
-                    qdd_d[j * n..(j + 1) * n].copy_from_slice(res.qdd[j].as_slice());
+            // Knot samples are copied; the ones in between (k > 1) are interpolated and checked.
+            let h = spacing * k as f64;
+            let ee = robot.ee_frame();
+            let mut interpolated_beyond = 0usize;
+            for j in 0..samples {
+                let (kn, r) = (j / k, j % k);
+                let row = j * n..(j + 1) * n;
+                if r == 0 {
+                    q_d[row.clone()].copy_from_slice(res.q[kn].as_slice());
+                    qd_d[row.clone()].copy_from_slice(res.qd[kn].as_slice());
+                    qdd_d[row].copy_from_slice(res.qdd[kn].as_slice());
+                    continue;
                 }
-            } else {
-                let h = spacing * k as f64;
-                let ee = robot.ee_frame();
-                let mut interpolated_beyond = 0usize;
-                for j in 0..samples {
-                    let (kn, r) = (j / k, j % k);
-                    let row = j * n..(j + 1) * n;
-                    if r == 0 {
-                        q_d[row.clone()].copy_from_slice(res.q[kn].as_slice());
-                        qd_d[row.clone()].copy_from_slice(res.qd[kn].as_slice());
-                        qdd_d[row].copy_from_slice(res.qdd[kn].as_slice());
-                        continue;
-                    }
-                    let s = r as f64 / k as f64;
-                    for i in 0..n {
-                        let (p, v, a) = quintic_hermite(
-                            [res.q[kn][i], res.qd[kn][i], res.qdd[kn][i]],
-                            [res.q[kn + 1][i], res.qd[kn + 1][i], res.qdd[kn + 1][i]],
-                            h,
-                            s,
-                        );
-                        q_d[j * n + i] = p;
-                        qd_d[j * n + i] = v;
-                        qdd_d[j * n + i] = a;
-                    }
-                    // Task error and limit margins of the interpolated samples.
-                    let q = &q_d[row];
-                    let pe = hrc_robot::frame_position(robot, &mut data, q, ee)?;
-                    let err = (0..ne)
-                        .map(|c| (pe[c] - x[j * ne + c]).powi(2))
-                        .sum::<f64>()
-                        .sqrt();
-                    stats.max_ik_residual = stats.max_ik_residual.max(err);
-                    let mut beyond = false;
-                    for (i, qi) in q.iter().enumerate() {
-                        let (lo, hi) = (robot.lower_limits()[i], robot.upper_limits()[i]);
-                        let m = (qi - lo).min(hi - qi);
-                        stats.min_limit_margin = stats.min_limit_margin.min(m);
-                        beyond |= m < 0.0;
-                    }
-                    interpolated_beyond += beyond as usize;
+                let s = r as f64 / k as f64;
+                for i in 0..n {
+                    let (p, v, a) = quintic_hermite(
+                        [res.q[kn][i], res.qd[kn][i], res.qdd[kn][i]],
+                        [res.q[kn + 1][i], res.qd[kn + 1][i], res.qdd[kn + 1][i]],
+                        h,
+                        s,
+                    );
+                    q_d[j * n + i] = p;
+                    qd_d[j * n + i] = v;
+                    qdd_d[j * n + i] = a;
                 }
-                stats.limit_violations += interpolated_beyond;
-                let tol = hrc_robot::RedundancySettings::default().task_tolerance;
-                if stats.max_ik_residual > tol {
-                    return Err(SimError::Reference {
+                // Task error and limit margins of the interpolated samples.
+                let q = &q_d[row];
+                let pe = hrc_robot::frame_position(robot, &mut data, q, ee)?;
+                let err = (0..ne)
+                    .map(|c| (pe[c] - x[j * ne + c]).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
+                stats.max_ik_residual = stats.max_ik_residual.max(err);
+                let mut beyond = false;
+                for (i, qi) in q.iter().enumerate() {
+                    let (lo, hi) = (robot.lower_limits()[i], robot.upper_limits()[i]);
+                    let m = (qi - lo).min(hi - qi);
+                    stats.min_limit_margin = stats.min_limit_margin.min(m);
+                    beyond |= m < 0.0;
+                }
+                interpolated_beyond += beyond as usize;
+            }
+            stats.limit_violations += interpolated_beyond;
+            let tol = hrc_robot::RedundancySettings::default().task_tolerance;
+            if stats.max_ik_residual > tol {
+                return Err(SimError::Reference {
                         t: t0,
                         message: format!(
                             "the interpolated redundancy reference leaves the path by {:.3e} m (> {tol:.1e} m); use a higher sim.redundancy_rate_hz",
                             stats.max_ik_residual
                         ),
                     });
-                }
             }
         } else {
             let mut data = robot.create_data();
@@ -510,6 +494,11 @@ impl JointTrajectory {
     #[inline]
     pub fn force(&self, k: usize) -> &[f64] {
         &self.fh[k * self.n_e..(k + 1) * self.n_e]
+    }
+    /// The plan's force rate `ḟ_h` at sample `k` (N/s, length `n_e`; 0 after `tf`).
+    #[inline]
+    pub fn force_rate(&self, k: usize) -> &[f64] {
+        &self.fh_rate[k * self.n_e..(k + 1) * self.n_e]
     }
     /// The force half-way between samples `k` and `k+1` by cubic Hermite interpolation with the
     /// plan's exact rates: `f(s_k + δ/2) ≈ (f_k + f_{k+1})/2 + δ (ḟ_k − ḟ_{k+1})/8` (error O(δ⁴)).

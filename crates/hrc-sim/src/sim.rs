@@ -419,8 +419,7 @@ pub fn run_closed_loop(
                     .push(info.saturated_mask | ((info.saturated > 0) as u64) << 63);
                 if ne > 0 {
                     ts.fh.extend_from_slice(reference.force(g));
-                    ts.fh_rate
-                        .extend_from_slice(&reference.fh_rate[g * ne..(g + 1) * ne]);
+                    ts.fh_rate.extend_from_slice(reference.force_rate(g));
                 }
             }
             if k == steps {
