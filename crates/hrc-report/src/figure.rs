@@ -322,25 +322,43 @@ fn caption_height(title: &str) -> u32 {
     }
 }
 
-impl FigureSpec {
-    fn validate(&self) -> Result<()> {
-        for (field, v) in [
-            ("FigureSpec::width", self.width),
-            ("FigureSpec::height", self.height),
-        ] {
-            if !(100..=8192).contains(&v) {
-                return Err(ReportError::InvalidSetting {
-                    field,
-                    reason: format!("must be in 100..=8192 px, got {v}"),
-                });
-            }
-        }
-        if self.max_points != 0 && self.max_points < 4 {
+/// Checks a figure size (100–8192 px per side) and a decimation limit (0 or ≥ 4 points); `fields`
+/// names the width, height and max_points settings in the error.
+pub(crate) fn validate_size(
+    fields: [&'static str; 3],
+    width: u32,
+    height: u32,
+    max_points: usize,
+) -> Result<()> {
+    for (field, v) in [(fields[0], width), (fields[1], height)] {
+        if !(100..=8192).contains(&v) {
             return Err(ReportError::InvalidSetting {
-                field: "FigureSpec::max_points",
-                reason: format!("must be 0 (no decimation) or ≥ 4, got {}", self.max_points),
+                field,
+                reason: format!("must be in 100..=8192 px, got {v}"),
             });
         }
+    }
+    if max_points != 0 && max_points < 4 {
+        return Err(ReportError::InvalidSetting {
+            field: fields[2],
+            reason: format!("must be 0 (no decimation) or ≥ 4, got {max_points}"),
+        });
+    }
+    Ok(())
+}
+
+impl FigureSpec {
+    fn validate(&self) -> Result<()> {
+        validate_size(
+            [
+                "FigureSpec::width",
+                "FigureSpec::height",
+                "FigureSpec::max_points",
+            ],
+            self.width,
+            self.height,
+            self.max_points,
+        )?;
         if self.panels.is_empty() {
             return Err(ReportError::Empty {
                 what: format!("figure {} (panels)", self.name),

@@ -47,24 +47,16 @@ impl FigureOptions {
     /// Checks every field's range (the same limits [`crate::render`] applies); the error names the
     /// field. Every figure builder calls it.
     pub fn validate(&self) -> Result<()> {
-        for (field, v) in [
-            ("FigureOptions::width", self.width),
-            ("FigureOptions::height", self.height),
-        ] {
-            if !(100..=8192).contains(&v) {
-                return Err(ReportError::InvalidSetting {
-                    field,
-                    reason: format!("must be in 100..=8192 px, got {v}"),
-                });
-            }
-        }
-        if self.max_points != 0 && self.max_points < 4 {
-            return Err(ReportError::InvalidSetting {
-                field: "FigureOptions::max_points",
-                reason: format!("must be 0 (no decimation) or ≥ 4, got {}", self.max_points),
-            });
-        }
-        Ok(())
+        crate::figure::validate_size(
+            [
+                "FigureOptions::width",
+                "FigureOptions::height",
+                "FigureOptions::max_points",
+            ],
+            self.width,
+            self.height,
+            self.max_points,
+        )
     }
 }
 
