@@ -12,9 +12,8 @@ use hrc_scenario::{Scenario, PAPER_TOML};
 use serde_json::json;
 
 mod online_cmd;
-mod output;
 mod pipeline;
-use output::Staged;
+use hrc_io::Staged;
 
 /// Task-specific physical human–robot collaboration: optimal interaction plans (iDRE) and their
 /// tracking by a robot arm.

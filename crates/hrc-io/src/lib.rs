@@ -1,4 +1,6 @@
-//! Atomic output: every file is written to a temporary name in the target folder and renamed into place
+//! # hrc-io
+//!
+//! The one place where hrc writes result files. Atomic output: every file is written to a temporary name in the target folder and renamed into place
 //! only when complete, so that a failed run never leaves a half-written file that looks complete.
 
 use std::fs;
