@@ -16,6 +16,7 @@
 mod error;
 mod output;
 mod plant;
+mod reach;
 mod reference;
 mod run;
 mod settings;
@@ -27,7 +28,8 @@ pub use output::{
     CompareTable,
 };
 pub use plant::{perturbed_model, planar2_params_of, Plant};
+pub use reach::TimeSpan;
 pub use reference::{JointTrajectory, ReferenceOptions, ReferenceStats};
 pub use run::{run_algorithm1, RobotSettings};
-pub use settings::SimSettings;
+pub use settings::{SimSettings, Unreachable};
 pub use sim::{metrics, run_closed_loop, Metrics, SimResult, SimStatus, TimeSeries};

@@ -8,6 +8,7 @@ use serde::Serialize;
 
 use crate::error::SimError;
 use crate::plant::planar2_params_of;
+use crate::reach::{hold_in_reach, TimeSpan};
 use crate::settings::SimSettings;
 
 /// How the reference was computed and how close it came to a singularity.
@@ -32,6 +33,13 @@ pub struct ReferenceStats {
     /// Samples per redundancy-resolution knot actually used (1 = every sample; redundant arms).
     /// Larger than 1 only when the last knot is the last sample and the run ends at or before `tf`.
     pub redundancy_knot_every: usize,
+    /// Samples whose planned point lay outside the arm's reach and were held at the closest
+    /// reachable point (`sim.unreachable = "hold"`; planar arm).
+    pub unreachable_samples: usize,
+    /// The time span of those samples (plan time, s), if any.
+    pub unreachable_span: Option<TimeSpan>,
+    /// Largest distance of such a point outside the reach, m (0 without any).
+    pub max_unreachable_excess: f64,
 }
 
 /// The joint reference on a uniform grid `s_k = k·spacing`, `k = 0 … K` (simulation time, s; plan
@@ -147,6 +155,9 @@ pub struct ReferenceOptions<'a> {
     /// used only when the last sample is a knot and the grid ends at or before `tf`
     /// ([`ReferenceStats::redundancy_knot_every`]).
     pub knot_every: usize,
+    /// Hold planned points outside the planar arm's reach at the closest reachable point
+    /// (`sim.unreachable = "hold"`) instead of failing.
+    pub hold_unreachable: bool,
 }
 
 impl Default for ReferenceOptions<'_> {
@@ -159,6 +170,7 @@ impl Default for ReferenceOptions<'_> {
             q_init: &[],
             q_rest: &[],
             knot_every: 1,
+            hold_unreachable: true,
         }
     }
 }
@@ -174,6 +186,7 @@ impl<'a> ReferenceOptions<'a> {
             q_init: &sim.q0,
             q_rest: &sim.q_rest,
             knot_every: sim.steps_per_redundancy_knot(),
+            hold_unreachable: sim.unreachable == crate::Unreachable::Hold,
         }
     }
 }
@@ -204,6 +217,7 @@ impl JointTrajectory {
             q_init,
             q_rest,
             knot_every,
+            hold_unreachable,
         } = *options;
         let n = robot.dof();
         let ne = plan.task_dim();
@@ -216,7 +230,7 @@ impl JointTrajectory {
         }
         let t0 = plan.horizon().0;
         let times: Vec<f64> = (0..samples).map(|k| t0 + k as f64 * spacing).collect();
-        let [x, xd, xdd, fh, fh_rate] = task_samples(plan, &times);
+        let [x, mut xd, mut xdd, fh, fh_rate] = task_samples(plan, &times);
         if let Some(i) = x
             .iter()
             .chain(&xd)
@@ -238,6 +252,9 @@ impl JointTrajectory {
             limit_violations: 0,
             min_limit_margin: f64::INFINITY,
             redundancy_knot_every: 1,
+            unreachable_samples: 0,
+            unreachable_span: None,
+            max_unreachable_excess: 0.0,
         };
         let mut q_d = vec![0.0; samples * n];
         let mut qd_d = vec![0.0; samples * n];
@@ -250,10 +267,16 @@ impl JointTrajectory {
         if let Some(p) = planar {
             stats.analytic_ik = true;
             let arm = Planar2::new(p)?;
-            let targets: Vec<Vector2<f64>> = x
+            let mut targets: Vec<Vector2<f64>> = x
                 .chunks_exact(2)
                 .map(|c| Vector2::new(c[0], c[1]))
                 .collect();
+            if hold_unreachable {
+                let held = hold_in_reach(&times, p.reach(), &mut targets, &mut xd, &mut xdd);
+                stats.unreachable_samples = held.count;
+                stats.unreachable_span = held.span;
+                stats.max_unreachable_excess = held.max_excess;
+            }
             let qs = arm.ik_path(&targets, elbow).map_err(|e| {
                 let k = targets
                     .iter()

@@ -56,6 +56,23 @@ pub struct SimSettings {
     /// Damping `λ_max` (m/rad) of the damped inverse `Jᵀ(JJᵀ + λ²I)⁻¹` at a singularity
     /// (`λ² = λ_max² (1 − (s_min/threshold)²)` below the threshold). Default 0.05.
     pub max_damping: f64,
+    /// What the reference stage does with a planned point outside the arm's reach (planar arm):
+    /// [`Unreachable::Hold`] (default) holds the reference at the closest reachable point, with
+    /// the radial components of `ẋ*`, `ẍ*` removed and the damped inverse at the stretched-arm
+    /// singularity, and reports the time span as a warning; [`Unreachable::Error`] stops with an
+    /// error naming the first unreachable time.
+    pub unreachable: Unreachable,
+}
+
+/// The `sim.unreachable` policy (see [`SimSettings::unreachable`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Unreachable {
+    /// Hold at the closest reachable point and warn (default).
+    #[default]
+    Hold,
+    /// Refuse the run.
+    Error,
 }
 
 impl Default for SimSettings {
@@ -77,6 +94,7 @@ impl Default for SimSettings {
             redundancy_rate_hz: None,
             singular_threshold: 0.05,
             max_damping: 0.05,
+            unreachable: Unreachable::Hold,
         }
     }
 }

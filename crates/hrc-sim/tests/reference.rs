@@ -343,3 +343,60 @@ fn interpolated_redundancy_reference_matches_the_full_resolution() {
     assert_eq!(l4.stats.redundancy_knot_every, 1);
     assert_eq!(l4.qdd_d, l1.qdd_d);
 }
+
+/// `scenarios/handover_change.toml` replayed offline: its plan leaves the 2 m reach of the planar
+/// arm for about half a second (up to 2.23 m). With `sim.unreachable = "hold"` (default) the
+/// reference holds on the reach boundary and reports the span; with `"error"` it refuses.
+#[test]
+fn unreachable_plan_points_are_held_on_the_boundary_and_reported() {
+    let sc = hrc_scenario::Scenario::from_toml_str(
+        include_str!("../../../scenarios/handover_change.toml"),
+        "handover_change.toml",
+    )
+    .unwrap();
+    let plan = sc.plan().unwrap();
+    let r = robot();
+    let dt = 1e-3;
+    let samples = 8001;
+    let held =
+        JointTrajectory::build(&plan, &r, dt, samples, &ReferenceOptions::default()).unwrap();
+    let s = held.stats;
+    let span = s.unreachable_span.expect("a held span");
+    assert!(
+        s.unreachable_samples > 100 && s.unreachable_samples < 1000,
+        "{s:?}"
+    );
+    assert!(
+        span.start > 6.5 && span.start < 7.0 && span.end > 7.2 && span.end < 7.6,
+        "{span:?}"
+    );
+    assert!(
+        s.max_unreachable_excess > 0.2 && s.max_unreachable_excess < 0.3,
+        "{s:?}"
+    );
+    // The held reference stays on the reach: |x(q_d)| ≤ 2 m at every sample, and finite.
+    let arm = Planar2::new(Planar2Params::default()).unwrap();
+    for k in 0..samples {
+        let q = Vector2::new(held.q_d[2 * k], held.q_d[2 * k + 1]);
+        assert!(arm.forward_kinematics(&q).norm() <= 2.0 + 1e-9);
+        assert!(held.qd_d[2 * k..2 * k + 2].iter().all(|v| v.is_finite()));
+        assert!(held.qdd_d[2 * k..2 * k + 2].iter().all(|v| v.is_finite()));
+    }
+    let refuse = ReferenceOptions {
+        hold_unreachable: false,
+        ..ReferenceOptions::default()
+    };
+    let err = JointTrajectory::build(&plan, &r, dt, samples, &refuse).unwrap_err();
+    assert!(err.to_string().contains("unreachable"), "{err}");
+    // A plan that stays in reach is not touched.
+    let paper = JointTrajectory::build(
+        &paper_plan(10.0),
+        &r,
+        dt,
+        10_001,
+        &ReferenceOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(paper.stats.unreachable_samples, 0);
+    assert_eq!(paper.stats.unreachable_span, None);
+}
