@@ -99,13 +99,50 @@ impl NeuroAdaptivePid {
         theta: &[f64],
         tau: &mut [f64],
     ) -> f64 {
+        let mut parts = LawParts {
+            s: &self.s,
+            net: &self.net,
+            scale: &self.scale,
+            z: &mut self.z,
+            phi: &mut self.phi,
+        };
+        parts.torque(e, e_dot, e_c, theta, tau)
+    }
+}
+
+/// The fields the torque law reads, borrowed apart from the error state and the weights so that
+/// [`NeuroAdaptivePid::law`] and [`Controller::output`] share one implementation.
+struct LawParts<'a> {
+    s: &'a ControllerSettings,
+    net: &'a RbfNetwork,
+    scale: &'a [f64],
+    z: &'a mut [f64],
+    phi: &'a mut [f64],
+}
+
+impl LawParts<'_> {
+    /// `z = [e; ė; e_c]`, `φ = φ(z)`, `k_R = α θ̂ᵀφ` (eq. `kappa`), `τ_i = s_i (k_rc + k_R) e_c,i`
+    /// (eq. `eq_tau1`). Writes `tau` and returns `k_R`.
+    #[inline]
+    fn torque(
+        &mut self,
+        e: &[f64],
+        e_dot: &[f64],
+        e_c: &[f64],
+        theta: &[f64],
+        tau: &mut [f64],
+    ) -> f64 {
         let n = e.len();
         self.z[..n].copy_from_slice(e);
         self.z[n..2 * n].copy_from_slice(e_dot);
         self.z[2 * n..].copy_from_slice(e_c);
-        self.net.eval(&self.z, &mut self.phi);
-        let k_r = self.s.alpha * theta.iter().zip(&self.phi).map(|(a, b)| a * b).sum::<f64>();
-        for ((t, ec), sc) in tau.iter_mut().zip(e_c).zip(&self.scale) {
+        self.net.eval(self.z, self.phi);
+        let mut dot = 0.0;
+        for (t, p) in theta.iter().zip(self.phi.iter()) {
+            dot += t * p;
+        }
+        let k_r = self.s.alpha * dot;
+        for ((t, ec), sc) in tau.iter_mut().zip(e_c).zip(self.scale) {
             *t = sc * (self.s.k_rc + k_r) * ec;
         }
         k_r
@@ -149,23 +186,16 @@ impl Controller for NeuroAdaptivePid {
         let n = self.dof();
         assert_eq!(tau.len(), n, "controller: tau_out length");
         self.err.compute(q, qd, r);
-        self.z[..n].copy_from_slice(&self.err.e);
-        self.z[n..2 * n].copy_from_slice(&self.err.ed);
-        self.z[2 * n..].copy_from_slice(&self.err.ec);
-        self.net.eval(&self.z, &mut self.phi);
-        let mut dot = 0.0;
-        let mut th2 = 0.0;
-        for (t, p) in self.theta.iter().zip(&self.phi) {
-            dot += t * p;
-            th2 += t * t;
-        }
-        let k_r = self.s.alpha * dot;
-        let mut ec2 = 0.0;
-        for ((t, ec), sc) in tau.iter_mut().zip(&self.err.ec).zip(&self.scale) {
-            *t = sc * (self.s.k_rc + k_r) * ec;
-            ec2 += ec * ec;
-        }
-        self.ec2 = ec2;
+        let mut parts = LawParts {
+            s: &self.s,
+            net: &self.net,
+            scale: &self.scale,
+            z: &mut self.z,
+            phi: &mut self.phi,
+        };
+        let k_r = parts.torque(&self.err.e, &self.err.ed, &self.err.ec, &self.theta, tau);
+        self.ec2 = self.err.ec.iter().map(|ec| ec * ec).sum();
+        let th2: f64 = self.theta.iter().map(|t| t * t).sum();
         match self.s.feedforward {
             Feedforward::None => {}
             Feedforward::Gravity => self.terms.add_gravity(q, tau),

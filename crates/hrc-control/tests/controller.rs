@@ -225,21 +225,45 @@ fn saturation_is_applied_and_reported() {
 
 #[test]
 fn sigma_zero_integrates_without_leakage() {
+    // θ̂' = α‖e_c‖²φ(z) − σθ̂ held over one period h: exactly θ̂ + hα‖e_c‖²φ for σ = 0 (no decay),
+    // and e^{−σh}θ̂ + (1 − e^{−σh})/σ · α‖e_c‖²φ for σ > 0.
     let model = planar();
-    let s = ControllerSettings {
-        sigma: 0.0,
-        theta0: 1.0,
-        ..Default::default()
-    };
-    let mut c = NeuroAdaptivePid::new(&s, &model, 1e-3).unwrap();
-    let r = JointReference {
-        q_d: &[0.0, 0.0],
-        qd_d: &[0.0, 0.0],
-        qdd_d: &[0.0, 0.0],
-    };
-    let mut tau = [0.0; 2];
-    c.step(0.0, &[0.0, 0.0], &[0.0, 0.0], &r, &mut tau); // e = 0: no growth, no decay
-    assert!(c.theta().iter().all(|&t| t == 1.0));
+    let h = 1e-3;
+    for sigma in [0.0, 0.1, 5.0] {
+        let s = ControllerSettings {
+            sigma,
+            theta0: 1.0,
+            ..Default::default()
+        };
+        let mut c = NeuroAdaptivePid::new(&s, &model, h).unwrap();
+        let r = JointReference {
+            q_d: &[0.4, -0.2],
+            qd_d: &[0.3, 0.1],
+            qdd_d: &[0.0, 0.0],
+        };
+        let mut tau = [0.0; 2];
+        c.step(0.0, &[0.0, 0.0], &[0.0, 0.0], &r, &mut tau);
+        let ec = c.errors().e_c.to_vec();
+        let ec2: f64 = ec.iter().map(|v| v * v).sum();
+        assert!(ec2 > 0.1, "{ec:?}");
+        let phi = c.phi().to_vec();
+        assert!(phi.iter().any(|&p| p > 1e-3), "{phi:?}");
+        let (decay, gamma) = if sigma == 0.0 {
+            (1.0, h)
+        } else {
+            ((-sigma * h).exp(), (1.0 - (-sigma * h).exp()) / sigma)
+        };
+        for (i, (&t, &p)) in c.theta().iter().zip(&phi).enumerate() {
+            let want = decay * 1.0 + gamma * s.alpha * ec2 * p;
+            assert!(
+                (t - want).abs() <= 1e-12 * want.abs(),
+                "sigma {sigma}, node {i}: {t} vs {want}"
+            );
+            if sigma == 0.0 {
+                assert!(t >= 1.0, "no leakage with sigma = 0: {t}");
+            }
+        }
+    }
 }
 
 #[test]

@@ -152,6 +152,18 @@ impl Plant {
     pub fn model(&self) -> &RobotModel {
         &self.model
     }
+    /// The plant for `model` through the general articulated-body algorithm even where the
+    /// closed form applies (to check one against the other).
+    pub fn with_aba(model: &RobotModel) -> Self {
+        Self {
+            dynamics: Dyn::General(Box::new((
+                model.clone(),
+                model.create_data(),
+                model.ee_frame(),
+            ))),
+            model: model.clone(),
+        }
+    }
     /// True when the closed-form planar dynamics are used.
     pub fn is_closed_form(&self) -> bool {
         matches!(self.dynamics, Dyn::Planar(_))

@@ -19,9 +19,12 @@ fn show(tag: &str, m: &Metrics) {
 fn gravity_load_met_by_the_paper_gains() {
     let plan = paper_plan(10.0);
     let p2 = hrc_robot::Planar2::new(hrc_robot::Planar2Params::default()).unwrap();
-    // (m1 lc1 + m2 L1) g = 7.5 · 9.81 = 73.6 N·m: the link-1 term of G1, reached at q1 = 0.
+    // (m1 lc1 + m2 L1) g = 7.5 · 9.81 = 73.6 N·m: the link-1 term of G1, reached with link 1
+    // horizontal and link 2 vertical (its weight then has no lever arm about joint 1).
     let coeff = (5.0 * 0.5 + 5.0 * 1.0) * 9.81;
-    assert!((coeff - 73.575f64).abs() < 1e-9);
+    let g_link1 = p2.gravity(&Vector2::new(0.0, std::f64::consts::FRAC_PI_2));
+    assert!((g_link1[0] - coeff).abs() < 1e-9, "{g_link1:?}");
+    assert!(g_link1[1].abs() < 1e-9, "{g_link1:?}");
     let r = robot();
     let tr = JointTrajectory::build(&plan, &r, 1e-3, 10_001, &ReferenceOptions::default()).unwrap();
     let g_of = |k: usize| p2.gravity(&Vector2::new(tr.q_d[2 * k], tr.q_d[2 * k + 1]));

@@ -211,19 +211,33 @@ fn bad_sim_settings_name_the_field() {
 
 #[test]
 fn general_plant_path_matches_closed_form() {
-    // The same arm through the general ABA (a model the closed-form detector rejects: a tiny
-    // off-plane inertia is irrelevant to planar motion but we force the general path by
-    // comparing Plant outputs directly).
+    // The same planar arm through the closed form and through the general ABA path, over a
+    // spread of states, torques and forces.
     let r = robot();
     let mut closed = Plant::new(&r);
+    let mut general = Plant::with_aba(&r);
     assert!(closed.is_closed_form());
-    let mut data = r.create_data();
-    let (q, v, tau, f) = ([0.3, 1.1], [0.4, -0.7], [3.0, -2.0], [1.5, -0.5]);
-    let mut a = [0.0; 2];
-    closed.acceleration(&q, &v, &tau, &f, &mut a);
-    let g = hrc_robot::forward_dynamics_with_force(&r, &mut data, &q, &v, &tau, r.ee_frame(), &f)
-        .unwrap();
-    assert!((a[0] - g[0]).abs() < 1e-10 && (a[1] - g[1]).abs() < 1e-10);
+    assert!(!general.is_closed_form());
+    let mut worst = 0.0f64;
+    for k in 0..50 {
+        let s = k as f64 * 0.37;
+        let q = [s.sin() * 2.0, (1.3 * s).cos() * 2.5];
+        let v = [(0.7 * s).cos(), -(0.3 * s).sin() * 2.0];
+        let tau = [30.0 * (0.9 * s).sin(), -10.0 * s.cos()];
+        let f = [5.0 * (1.1 * s).cos(), -3.0 * s.sin()];
+        let (mut a, mut b) = ([0.0; 2], [0.0; 2]);
+        closed.acceleration(&q, &v, &tau, &f, &mut a);
+        general.acceleration(&q, &v, &tau, &f, &mut b);
+        for i in 0..2 {
+            assert!(a[i].is_finite() && a[i].abs() > 1e-6, "k {k}: {a:?}");
+            worst = worst.max((a[i] - b[i]).abs() / (1.0 + a[i].abs()));
+        }
+        // Without the force the two differ: the force term is really applied on both paths.
+        let mut c = [0.0; 2];
+        general.acceleration(&q, &v, &tau, &[], &mut c);
+        assert!((c[0] - b[0]).abs() + (c[1] - b[1]).abs() > 1e-6);
+    }
+    assert!(worst < 1e-12, "closed form vs ABA: {worst:e}");
 }
 
 /// The redundancy resolution at the shipped Panda scenario's `sim.redundancy_rate_hz` (250 Hz)
