@@ -38,11 +38,13 @@ fn plan_writes_csv_and_summary_for_the_paper_scenario() {
         &std::fs::read_to_string(dir.path().join("out/paper/summary.json")).unwrap(),
     )
     .unwrap();
-    assert_eq!(s["status"], "converged");
-    assert!((s["cost"].as_f64().unwrap() - 7.70780622507089).abs() < 1e-7);
-    assert!(s["endpoint_error_start"].as_f64().unwrap() < 1e-9);
-    assert!(s["endpoint_error_goal"].as_f64().unwrap() < 1e-9);
-    assert!(s["solve_time_s"].as_f64().unwrap() > 0.0);
+    assert_eq!(s["status"], "ok");
+    let p = &s["plan"];
+    assert_eq!(p["status"], "converged");
+    assert!((p["cost"].as_f64().unwrap() - 7.70780622507089).abs() < 1e-7);
+    assert!(p["endpoint_error_start"].as_f64().unwrap() < 1e-9);
+    assert!(p["endpoint_error_goal"].as_f64().unwrap() < 1e-9);
+    assert!(p["solve_time_s"].as_f64().unwrap() > 0.0);
 }
 
 #[test]

@@ -21,6 +21,49 @@ pub struct ReportInput {
     pub figures: Vec<Figure>,
     /// The `arm.gif` bytes, inlined as a `data:image/gif;base64` URI (optional).
     pub animation_gif: Option<Vec<u8>>,
+    /// Configurations side by side, shown above the metrics (optional).
+    pub side_by_side: Option<SideBySide>,
+}
+
+/// A table of a few configurations side by side: one column per configuration, one row per
+/// quantity (values already formatted with their units).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SideBySide {
+    /// What the table compares (a sentence).
+    pub caption: String,
+    /// The configurations' names (column headers).
+    pub columns: Vec<String>,
+    /// The rows.
+    pub rows: Vec<SideBySideRow>,
+}
+
+/// One quantity of a [`SideBySide`] table.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SideBySideRow {
+    /// The quantity.
+    pub label: String,
+    /// One value per column.
+    pub values: Vec<String>,
+}
+
+fn side_by_side_html(t: &SideBySide, h: &mut String) {
+    let e = escape_html;
+    h.push_str(&format!(
+        "<h2 id=\"side-by-side\">Side by side</h2>\n<p>{}</p>\n<table>\n<tr><th></th>",
+        e(&t.caption)
+    ));
+    for c in &t.columns {
+        h.push_str(&format!("<th>{}</th>", e(c)));
+    }
+    h.push_str("</tr>\n");
+    for r in &t.rows {
+        h.push_str(&format!("<tr><td>{}</td>", e(&r.label)));
+        for v in &r.values {
+            h.push_str(&format!("<td class=\"v\">{}</td>", e(v)));
+        }
+        h.push_str("</tr>\n");
+    }
+    h.push_str("</table>\n");
 }
 
 /// Escapes `&`, `<`, `>`, `"` and `'` for HTML text and attribute values.
@@ -151,6 +194,9 @@ pub fn report_html(input: &ReportInput) -> Result<String> {
             h.push_str(&format!("<li>{}</li>\n", e(w)));
         }
         h.push_str("</ul></div>\n");
+    }
+    if let Some(t) = &input.side_by_side {
+        side_by_side_html(t, &mut h);
     }
     h.push_str("<h2 id=\"metrics\">Metrics</h2>\n");
     if input.metrics.is_empty() {

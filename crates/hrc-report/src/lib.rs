@@ -20,7 +20,10 @@ pub use figures::{
     standard_figures, FigureOptions,
 };
 pub use font::DEJAVU_SANS;
-pub use html::{data_uri, escape_html, inline_svg, metrics_from_json, report_html, ReportInput};
+pub use html::{
+    data_uri, escape_html, inline_svg, metrics_from_json, report_html, ReportInput, SideBySide,
+    SideBySideRow,
+};
 pub use input::{NonFinitePolicy, PlanSeries, TrackingSeries};
 pub use write::{figure_files, report_files, write_report_files, ReportFile};
 

@@ -1,4 +1,4 @@
-//! `hrc run --online` and `hrc sweep`: the online mode of `hrc-online` from the command line.
+//! The figures of an online run: the online and offline paths, and the human's intent over time.
 
 use hrc_online::{OnlineResult, OnlineSample};
 use hrc_report::{FigureSpec, LineStyle, Marker, MarkerShape, Panel, PanelLayout, Series, PALETTE};

@@ -1,46 +1,10 @@
-//! Algorithm 1 for the CLI: scenario sections, the closed-loop run, and the inputs of the report stage.
+//! The inputs of the report stage (`hrc-report` knows only plain columns): the plan, a closed loop
+//! and the arm animation's frames.
 
-use hrc_control::ControllerSettings;
 use hrc_planner::AnyPlan;
 use hrc_report::{ArmFrames, PlanSeries, TrackingSeries};
 use hrc_robot::RobotModel;
-use hrc_scenario::Scenario;
-use hrc_sim::{RobotSettings, SimError, SimResult, SimSettings};
-
-/// The later-stage sections of a scenario.
-pub struct Stages {
-    pub robot: RobotSettings,
-    pub controller: ControllerSettings,
-    pub sim: SimSettings,
-}
-
-/// Reads and checks `[robot]`, `[controller]`, `[sim]`; errors carry the file and the section.
-pub fn stages(sc: &Scenario) -> Result<Stages, String> {
-    let robot: RobotSettings = sc.section_as("robot").map_err(|e| e.to_string())?;
-    let controller: ControllerSettings = sc.section_as("controller").map_err(|e| e.to_string())?;
-    let sim: SimSettings = sc.section_as("sim").map_err(|e| e.to_string())?;
-    let locate = |name: &str, msg: String| match sc.section(name) {
-        Some((_, l)) => format!("{}:{}:{}: {msg}", sc.file, l.line, l.column),
-        None => format!("{}: {msg}", sc.file),
-    };
-    controller
-        .validate()
-        .map_err(|e| locate("controller", e.to_string()))?;
-    sim.validate().map_err(|e| locate("sim", e.to_string()))?;
-    Ok(Stages {
-        robot,
-        controller,
-        sim,
-    })
-}
-
-/// True when a simulator error is the user's input (exit 2) rather than a runtime failure (exit 1).
-pub fn is_input_error(e: &SimError) -> bool {
-    !matches!(
-        e,
-        SimError::Io { .. } | SimError::NotCompleted { .. } | SimError::PlanNotConverged { .. }
-    )
-}
+use hrc_sim::SimResult;
 
 /// The plan sampled at `times` as report input.
 pub fn plan_series(plan: &AnyPlan, times: &[f64], rows: &[f64]) -> PlanSeries {

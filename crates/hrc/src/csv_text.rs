@@ -1,0 +1,125 @@
+//! The CSV texts that `hrc` writes and that no lower crate produces: `plan.csv`, `compare.csv` and
+//! `sweep.csv`.
+
+use serde::Serialize;
+
+use crate::compare::CompareReport;
+use crate::error::{Error, Result};
+use crate::plan::PlanReport;
+
+/// The CSV header of a plan for task dimension `n_e`: `t,x..,vx..,fx..,ux..` (axes `x, y, z`).
+pub fn plan_header(n_e: usize) -> String {
+    let axes = ["x", "y", "z"];
+    let mut cols = vec!["t".to_string()];
+    cols.extend(axes[..n_e].iter().map(|a| a.to_string()));
+    cols.extend(axes[..n_e].iter().map(|a| format!("v{a}")));
+    cols.extend(axes[..n_e].iter().map(|a| format!("f{a}")));
+    cols.extend(axes[..n_e].iter().map(|a| format!("u{a}")));
+    cols.join(",")
+}
+
+/// Shortest round-trip decimal form of a finite number (`0` for zero, `1e-17` style for small ones).
+fn fmt_num(buf: &mut ryu::Buffer, x: f64) -> &str {
+    if x == 0.0 {
+        "0"
+    } else {
+        let s = buf.format_finite(x);
+        s.strip_suffix(".0").unwrap_or(s)
+    }
+}
+
+/// `plan.csv`: header [`plan_header`], one row per sample time, `t, X (3 n_e), u (n_e)`; units m,
+/// m/s, N, m/s².
+pub fn plan_csv(p: &PlanReport) -> String {
+    let n_e = p.task_dim();
+    let w = 4 * n_e;
+    let mut s = String::with_capacity(p.times.len() * (w + 1) * 22);
+    s.push_str(&plan_header(n_e));
+    s.push('\n');
+    let mut buf = ryu::Buffer::new();
+    for (k, t) in p.times.iter().enumerate() {
+        s.push_str(fmt_num(&mut buf, *t));
+        for v in &p.rows[k * w..(k + 1) * w] {
+            s.push(',');
+            s.push_str(fmt_num(&mut buf, *v));
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// `header` and `rows` as CSV text (`name` for messages).
+fn records(name: &str, header: &[String], rows: &[Vec<String>]) -> Result<String> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let err = |e: &dyn std::fmt::Display| Error::Io {
+        path: name.into(),
+        source: std::io::Error::other(e.to_string()),
+    };
+    w.write_record(header).map_err(|e| err(&e))?;
+    for r in rows {
+        w.write_record(r).map_err(|e| err(&e))?;
+    }
+    let bytes = w.into_inner().map_err(|e| err(&e))?;
+    String::from_utf8(bytes).map_err(|e| err(&e))
+}
+
+/// `compare.csv`: columns `controller,status`, then per joint `rms_e{i}`, `rms2_e{i}` (second half),
+/// `max_e{i}`, `final_e{i}`, `peak_tau{i}`, then `final_ee_error_mm,effort,saturated_samples,
+/// max_kR,sim_time_s` (rad, N·m, mm, N²·m²·s, s).
+pub fn compare_csv(c: &CompareReport) -> Result<String> {
+    let n = c.rows.first().map_or(0, |r| r.rms_error.len());
+    let mut header = vec!["controller".to_string(), "status".to_string()];
+    for p in ["rms_e", "rms2_e", "max_e", "final_e", "peak_tau"] {
+        header.extend((1..=n).map(|i| format!("{p}{i}")));
+    }
+    header.extend(
+        [
+            "final_ee_error_mm",
+            "effort",
+            "saturated_samples",
+            "max_kR",
+            "sim_time_s",
+        ]
+        .map(String::from),
+    );
+    let rows: Vec<Vec<String>> = c
+        .rows
+        .iter()
+        .map(|m| {
+            let mut r = vec![m.controller.clone(), m.status.to_string()];
+            for v in [
+                &m.rms_error,
+                &m.rms_error_second_half,
+                &m.max_error,
+                &m.final_error,
+                &m.peak_torque,
+            ] {
+                r.extend(v.iter().map(|x| x.to_string()));
+            }
+            r.extend([
+                m.final_ee_error_mm.to_string(),
+                m.effort.to_string(),
+                m.saturated_samples.to_string(),
+                m.max_k_r.to_string(),
+                m.sim_time_s.to_string(),
+            ]);
+            r
+        })
+        .collect();
+    records("compare.csv", &header, &rows)
+}
+
+/// One CSV row per serialized item (the header from the field names): `sweep.csv` from
+/// [`hrc_online::SweepRow`].
+pub fn serialized_csv<T: Serialize>(name: &str, rows: &[T]) -> Result<String> {
+    let err = |e: &dyn std::fmt::Display| Error::Io {
+        path: name.into(),
+        source: std::io::Error::other(e.to_string()),
+    };
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for r in rows {
+        w.serialize(r).map_err(|e| err(&e))?;
+    }
+    let bytes = w.into_inner().map_err(|e| err(&e))?;
+    String::from_utf8(bytes).map_err(|e| err(&e))
+}

@@ -1,0 +1,94 @@
+//! The one error type of the `hrc` API, telling bad input from runtime failure.
+
+use std::path::PathBuf;
+
+use thiserror::Error;
+
+/// Every way an `hrc` entry point can fail.
+///
+/// Numerical outcomes (a plan that does not converge, a closed loop that diverges) are **not**
+/// errors: they are statuses in the report ([`crate::Status`]). [`Error::is_input`] tells a problem
+/// with the caller's input (the CLI's exit code 2) from a failure at run time (exit code 1).
+#[non_exhaustive]
+#[derive(Debug, Error)]
+pub enum Error {
+    /// The scenario file could not be read or is invalid.
+    #[error(transparent)]
+    Scenario(#[from] hrc_scenario::ScenarioError),
+    /// A scenario section (`[robot]`, `[controller]`, `[sim]`) is invalid; the message carries the
+    /// file and the location.
+    #[error("{message}")]
+    Section {
+        /// `file:line:column: what is wrong`.
+        message: String,
+    },
+    /// The planner rejected its input (settings, sizes, the sample period).
+    #[error(transparent)]
+    Plan(#[from] hrc_planner::PlanError),
+    /// The reference stage or the simulator rejected its input, or failed.
+    #[error(transparent)]
+    Sim(#[from] hrc_sim::SimError),
+    /// The online stage rejected its input, or failed.
+    #[error(transparent)]
+    Online(#[from] hrc_online::OnlineError),
+    /// An option of an entry point is out of range (e.g. `runs = 0`, a shard `3/2`).
+    #[error("{option}: expected {expected}, found `{found}`")]
+    InvalidOption {
+        /// The option, as the caller names it (`--runs`, `shard`, …).
+        option: String,
+        /// What is accepted.
+        expected: String,
+        /// The value found, printed.
+        found: String,
+    },
+    /// Drawing a figure, the animation or the report failed.
+    #[error("report: {0}")]
+    Report(#[from] hrc_report::ReportError),
+    /// Writing a result file failed.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The folder or file.
+        path: PathBuf,
+        /// The operating system's error.
+        source: std::io::Error,
+    },
+}
+
+impl Error {
+    /// True when the caller's input is at fault (exit code 2); false for a runtime failure
+    /// (exit code 1: I/O, drawing, a writer refusing a run that did not complete).
+    pub fn is_input(&self) -> bool {
+        match self {
+            Error::Scenario(_) | Error::Section { .. } | Error::Plan(_) => true,
+            Error::InvalidOption { .. } => true,
+            Error::Sim(e) => !matches!(
+                e,
+                hrc_sim::SimError::Io { .. }
+                    | hrc_sim::SimError::NotCompleted { .. }
+                    | hrc_sim::SimError::PlanNotConverged { .. }
+            ),
+            // Every OnlineError is about the input (settings, sizes, scenario) except a write.
+            Error::Online(e) => !matches!(e, hrc_online::OnlineError::Io { .. }),
+            Error::Report(_) | Error::Io { .. } => false,
+        }
+    }
+
+    /// The process exit code for this error: 2 for bad input, 1 for a runtime failure.
+    pub fn exit_code(&self) -> u8 {
+        if self.is_input() {
+            2
+        } else {
+            1
+        }
+    }
+
+    pub(crate) fn io(path: &std::path::Path) -> impl Fn(std::io::Error) -> Error + '_ {
+        move |source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        }
+    }
+}
+
+/// `Result` with [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;

@@ -1,0 +1,80 @@
+//! # hrc
+//!
+//! The one library API of hrc: the command-line tool `hrc`, the Python package and the C ABI all
+//! call these entry points, and none of them does library work of its own.
+//!
+//! | entry point | what it computes | writer |
+//! |---|---|---|
+//! | [`plan`] (`&Scenario`, [`PlanOptions`]) | the iDRE plan sampled every `dt` → [`PlanReport`] | [`write_plan`]: `plan.csv`, `summary.json` |
+//! | [`run`] (`&Scenario`, [`RunOptions`]) | Algorithm 1 (plan → reference → controller → plant), or with `online` the online mode and its offline replay → [`RunReport`] | [`write_run`]: `plan.csv`, `tracking.csv`, `human_force.csv` or `online.csv`, `offline.csv`; figures, `arm.gif`, `report.html`; `summary.json` |
+//! | [`demo`] | the paper's literal configuration and the recommended one on the same plan → [`DemoReport`] | [`write_demo`] |
+//! | [`demo`] ([`RunOptions`]) | the paper's configuration as printed and the recommended one on the same plan → [`DemoReport`] | [`write_demo`]: as `write_run`, plus `recommended_tracking.csv`, `recommended_human_force.csv` |
+//! | [`compare`] (`&Scenario`) | the four controllers on one plan → [`CompareReport`] | [`write_compare`]: `compare.csv`, `compare_tracking.png/.svg` |
+//! | [`sweep`] (`&Scenario`, [`SweepOptions`]) | randomized online runs in parallel, shardable → [`SweepReport`] | [`write_sweep`]: `sweep.csv` |
+//! | [`check`] (`&Scenario`) | everything a run validates, without running | — |
+//!
+//! Reports are plain structs with named fields; their summaries are `serde`-serializable and their
+//! serde form is exactly `summary.json` (`RunReport` serializes as its [`RunSummary`]). A run's
+//! series are reachable as named columns ([`tracking_columns`], [`human_force_columns`]), with the
+//! names of `tracking.csv` and `human_force.csv`.
+//!
+//! Numerical outcomes are [`Status`] words (`ok`, `plan_failed`, `diverged`) in the report, not
+//! errors. Every failure is one [`Error`]; [`Error::is_input`] tells bad input (the CLI's exit
+//! code 2) from a runtime failure (exit code 1).
+//!
+//! Layering: `hrc` sits on top of `hrc-scenario` (input), `hrc-planner` (plan), `hrc-sim`
+//! (reference and closed loop), `hrc-online` (online mode and sweeps), `hrc-report` (figures and
+//! HTML) and `hrc-io` (the one place that writes files); the front ends (`hrc-cli`, Python, C)
+//! depend on `hrc` only for library work. Files are written only by the `write_*` functions, each
+//! through one atomic [`hrc_io::Staged`] set.
+//!
+//! ```no_run
+//! let sc = hrc::Scenario::paper();
+//! let report = hrc::run(&sc, &hrc::RunOptions::default())?;
+//! println!("{}", report.status());
+//! hrc::write_run(&report, std::path::Path::new("out/paper"), &hrc::WriteOptions::default())?;
+//! # Ok::<(), hrc::Error>(())
+//! ```
+
+mod compare;
+mod config;
+mod csv_text;
+mod demo;
+mod error;
+mod online;
+mod online_figures;
+mod plan;
+mod run;
+mod series;
+mod status;
+mod summary;
+mod sweep;
+mod write;
+
+pub use compare::{compare, compare_with, CompareReport, CompareRow};
+pub use config::{check, resolve, ResolvedConfig};
+pub use csv_text::{compare_csv, plan_csv, plan_header};
+pub use demo::{demo, write_demo, DemoReport, DEMO_COLUMNS, RECOMMENDED_TOML};
+pub use error::{Error, Result};
+pub use online::{OnlineRuns, OnlineSummary};
+pub use plan::{plan, PlanCounters, PlanOptions, PlanReport, PlanSummary};
+pub use run::{run, track, ClosedLoop, RunOptions, RunReport, RunSummary};
+pub use status::Status;
+pub use summary::{
+    final_ee_error, human_force_columns, key_numbers, tracking_columns, Column, KeyNumber,
+    ReferenceSummary, TrackingSummary,
+};
+pub use sweep::{sweep, sweep_with, Shard, SweepOptions, SweepReport};
+pub use write::{write_compare, write_plan, write_run, write_sweep, WriteOptions};
+
+pub use hrc_control::ControllerKind;
+pub use hrc_online::{SweepRow, SweepSummary};
+pub use hrc_scenario::Scenario;
+
+/// Loads a scenario file, or the built-in paper scenario for `None`.
+pub fn load(path: Option<&std::path::Path>) -> Result<Scenario> {
+    match path {
+        None => Ok(Scenario::paper()),
+        Some(p) => Ok(Scenario::load(p)?),
+    }
+}

@@ -1,0 +1,149 @@
+//! [`plan`]: the optimal interaction plan of a scenario, sampled on a time grid.
+
+use std::time::Instant;
+
+use hrc_planner::{time_grid, AnyPlan};
+use hrc_scenario::Scenario;
+use serde::Serialize;
+
+use crate::error::Result;
+use crate::status::Status;
+
+/// Options of [`plan`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PlanOptions {
+    /// Sample period of the plan rows (`plan.csv`), s. Default 0.001.
+    pub dt: f64,
+}
+
+impl Default for PlanOptions {
+    fn default() -> Self {
+        Self { dt: 1e-3 }
+    }
+}
+
+/// The planner's counters, as in `summary.json` (`plan.stats`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PlanCounters {
+    /// Accepted steps of the forward sweep.
+    pub forward_steps: usize,
+    /// Accepted steps of the backward sweep.
+    pub backward_steps: usize,
+    /// Accepted steps of the costate integration.
+    pub costate_steps: usize,
+    /// Rejected steps, all sweeps.
+    pub rejected_steps: usize,
+    /// Right-hand-side evaluations, all sweeps.
+    pub rhs_evals: usize,
+    /// Largest condition number met in a linear solve.
+    pub max_condition: f64,
+}
+
+/// The plan part of `summary.json`. Non-finite numbers are written as `null`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PlanSummary {
+    /// The planner's status word (`converged`, `max_steps`, …), or `non_finite` when a converged
+    /// plan sampled to a non-finite value.
+    pub status: String,
+    /// The optimal cost `E` (eq. `ZEqnNum481895`), dimensionless.
+    pub cost: f64,
+    /// `‖X(t0) − X0‖` of the boundary conditions at the start.
+    pub endpoint_error_start: f64,
+    /// `‖X(tf) − Xf‖` at the goal.
+    pub endpoint_error_goal: f64,
+    /// Largest free-component costate at `tf` (0 when no component is free).
+    pub free_costate_max: f64,
+    /// Wall time of the solve and the sampling, s.
+    pub solve_time_s: f64,
+    /// Number of samples.
+    pub samples: usize,
+    /// Sample period, s.
+    pub dt: f64,
+    /// Start time, s.
+    pub t0: f64,
+    /// Final time, s.
+    pub tf: f64,
+    /// The planner method (`forward`, `backward`, `two-sweep`).
+    pub method: serde_json::Value,
+    /// The planner's counters.
+    pub stats: PlanCounters,
+}
+
+/// A solved and sampled plan: what `hrc plan` prints and writes.
+#[derive(Clone)]
+pub struct PlanReport {
+    /// The plan itself (evaluate it anywhere in its horizon).
+    pub plan: AnyPlan,
+    /// Sample times, s.
+    pub times: Vec<f64>,
+    /// Sampled rows, flat: per time `X = [x, ẋ, f_h]` (`3 n_e`) then `u` (`n_e`), as in
+    /// `plan.csv` without the time column.
+    pub rows: Vec<f64>,
+    /// The serializable summary.
+    pub summary: PlanSummary,
+}
+
+impl PlanReport {
+    /// `ok` when the plan converged and every sample is finite, else `plan_failed`.
+    pub fn status(&self) -> Status {
+        if self.summary.status == "converged" {
+            Status::Ok
+        } else {
+            Status::PlanFailed
+        }
+    }
+
+    /// Task-space dimension `n_e`.
+    pub fn task_dim(&self) -> usize {
+        self.plan.task_dim()
+    }
+}
+
+/// Solves the scenario's plan (iDRE, paper Section III) and samples it every `opts.dt` from `t0` to
+/// `tf`. A plan that does not converge is a [`Status::PlanFailed`] report, not an error; errors are
+/// bad input (the sample period, the planner settings).
+pub fn plan(sc: &Scenario, opts: &PlanOptions) -> Result<PlanReport> {
+    let started = Instant::now();
+    let (t0, tf) = (sc.boundary.t0, sc.boundary.tf);
+    let times = time_grid(t0, tf, opts.dt)?;
+    let plan = sc.plan()?;
+    let rows = plan.sample(&times);
+    let elapsed = started.elapsed().as_secs_f64();
+    let st = plan.stats();
+    let finite = rows.iter().all(|v| v.is_finite());
+    let status = if plan.status().is_ok() && !finite {
+        "non_finite".to_string()
+    } else {
+        serde_json::to_value(plan.status())
+            .ok()
+            .and_then(|v| v.as_str().map(String::from))
+            .unwrap_or_default()
+    };
+    let summary = PlanSummary {
+        status,
+        cost: plan.cost(),
+        endpoint_error_start: st.endpoint_error_start,
+        endpoint_error_goal: st.endpoint_error_goal,
+        free_costate_max: st.free_costate_max,
+        solve_time_s: elapsed,
+        samples: times.len(),
+        dt: opts.dt,
+        t0,
+        tf,
+        method: serde_json::to_value(sc.planner.method).unwrap_or_default(),
+        stats: PlanCounters {
+            forward_steps: st.forward_steps,
+            backward_steps: st.backward_steps,
+            costate_steps: st.costate_steps,
+            rejected_steps: st.rejected_steps,
+            rhs_evals: st.rhs_evals,
+            max_condition: st.max_condition,
+        },
+    };
+    Ok(PlanReport {
+        plan,
+        times,
+        rows,
+        summary,
+    })
+}

@@ -1,0 +1,218 @@
+//! [`run`]: Algorithm 1 end to end (plan → reference → controller → plant), or the online mode.
+
+use std::time::Instant;
+
+use hrc_control::ControllerKind;
+use hrc_robot::RobotModel;
+use hrc_scenario::Scenario;
+use hrc_sim::SimResult;
+use serde::Serialize;
+
+use crate::config::{resolve, ResolvedConfig};
+use crate::error::Result;
+use crate::online::{run_online_pair, OnlineRuns, OnlineSummary};
+use crate::plan::{plan, PlanOptions, PlanReport, PlanSummary};
+use crate::status::Status;
+use crate::summary::{ReferenceSummary, TrackingSummary};
+
+/// Options of [`run`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct RunOptions {
+    /// Controller, overriding the scenario's `[controller] kind` (offline mode only).
+    pub controller: Option<ControllerKind>,
+    /// Sample period of the plan rows (`plan.csv`), s. Default 0.001.
+    pub dt: f64,
+    /// Online mode: re-optimize every tick from the measured force of a simulated human, and
+    /// compare with the offline replay of the initial plan.
+    pub online: bool,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        Self {
+            controller: None,
+            dt: 1e-3,
+            online: false,
+        }
+    }
+}
+
+/// `summary.json` of `hrc run`: the serde form of [`RunReport::summary`]. Sections that do not
+/// apply to a run are left out (`plan`, `tracking`, … for an online run; `online`, `offline` for an
+/// offline one). Non-finite numbers are written as `null`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunSummary {
+    /// Scenario name.
+    pub scenario: String,
+    /// `ok`, `plan_failed` or `diverged`.
+    pub status: Status,
+    /// Why the status is not `ok` (the divergence time and reason, the planner's status).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub status_detail: Option<String>,
+    /// The plan (offline mode).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub plan: Option<PlanSummary>,
+    /// Tracking metrics of the closed loop (offline mode).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tracking: Option<TrackingSummary>,
+    /// `‖FK(q(0)) − x*(t0)‖`, m (offline mode).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub start_mismatch_m: Option<f64>,
+    /// Distance of the end effector at the end of the run from the plan's goal (world frame), m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub final_ee_error_m: Option<f64>,
+    /// Diagnostics of the reference stage (offline mode).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reference: Option<ReferenceSummary>,
+    /// The online run (online mode).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub online: Option<OnlineSummary>,
+    /// The offline replay of the initial plan (online mode).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub offline: Option<OnlineSummary>,
+    /// Warnings, in plain words.
+    pub warnings: Vec<String>,
+    /// The configuration used, defaults included (offline mode).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub config: Option<ResolvedConfig>,
+    /// Wall time of the computation (files not included), s.
+    pub total_time_s: f64,
+}
+
+impl RunSummary {
+    pub(crate) fn empty(sc: &Scenario, status: Status) -> Self {
+        Self {
+            scenario: sc.name.clone(),
+            status,
+            status_detail: None,
+            plan: None,
+            tracking: None,
+            start_mismatch_m: None,
+            final_ee_error_m: None,
+            reference: None,
+            online: None,
+            offline: None,
+            warnings: Vec::new(),
+            config: None,
+            total_time_s: 0.0,
+        }
+    }
+}
+
+/// The closed loop of an offline run: the controller's robot model and the simulator's result.
+#[derive(Debug, Clone)]
+pub struct ClosedLoop {
+    /// The robot model (the controller's; the plant adds the `[sim]` mismatch).
+    pub model: RobotModel,
+    /// The logged series, the metrics and the reference diagnostics.
+    pub result: SimResult,
+}
+
+/// Everything `hrc run` computes. Its serde form is its [`RunReport::summary`], i.e. `summary.json`.
+#[derive(Clone)]
+pub struct RunReport {
+    /// The serializable summary (`summary.json`).
+    pub summary: RunSummary,
+    /// The sampled plan (offline mode).
+    pub plan: Option<PlanReport>,
+    /// The closed loop (offline mode, when the plan converged).
+    pub closed_loop: Option<ClosedLoop>,
+    /// The online run and its offline replay (online mode).
+    pub online: Option<OnlineRuns>,
+    /// The scenario's name.
+    pub scenario_name: String,
+    /// The scenario's TOML text (shown in `report.html`).
+    pub scenario_toml: String,
+}
+
+impl Serialize for RunReport {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        self.summary.serialize(s)
+    }
+}
+
+impl RunReport {
+    /// The outcome: `ok`, `plan_failed` or `diverged`.
+    pub fn status(&self) -> Status {
+        self.summary.status
+    }
+}
+
+/// Runs a scenario: Algorithm 1 offline (plan, reference, closed loop with the scenario's or
+/// `opts.controller`'s controller), or with `opts.online` the online mode and its offline replay.
+///
+/// A plan that fails or a loop that diverges is a report with that [`Status`]; errors are bad input
+/// ([`crate::Error::is_input`]) or runtime failures.
+pub fn run(sc: &Scenario, opts: &RunOptions) -> Result<RunReport> {
+    if opts.online {
+        return run_online_pair(sc);
+    }
+    let started = Instant::now();
+    let mut cfg = resolve(sc)?;
+    if let Some(kind) = opts.controller {
+        cfg.controller.kind = kind;
+    }
+    let planned = plan(sc, &PlanOptions { dt: opts.dt })?;
+    let mut report = track(sc, &planned, &cfg)?;
+    report.summary.total_time_s = started.elapsed().as_secs_f64();
+    Ok(report)
+}
+
+/// The closed loop of configuration `cfg` on an already solved plan (so that several
+/// configurations can run on the same plan, as in the default demo).
+pub fn track(sc: &Scenario, planned: &PlanReport, cfg: &ResolvedConfig) -> Result<RunReport> {
+    let started = Instant::now();
+    let mut summary = RunSummary::empty(sc, Status::Ok);
+    summary.plan = Some(planned.summary.clone());
+    summary.config = Some(cfg.clone());
+    let mut report = RunReport {
+        summary,
+        plan: Some(planned.clone()),
+        closed_loop: None,
+        online: None,
+        scenario_name: sc.name.clone(),
+        scenario_toml: sc.source.clone(),
+    };
+    if !planned.status().is_ok() {
+        report.summary.status = Status::PlanFailed;
+        report.summary.status_detail = Some(format!("plan status {}", planned.summary.status));
+        return Ok(report);
+    }
+    let (model, result) =
+        hrc_sim::run_algorithm1(&planned.plan, &cfg.robot, &cfg.controller, &cfg.sim)?;
+    let s = &mut report.summary;
+    s.status = Status::from(&result.status);
+    if !result.status.is_ok() {
+        s.status_detail = Some(result.status.to_string());
+    }
+    s.tracking = Some(TrackingSummary::new(&result));
+    s.start_mismatch_m = Some(result.start_mismatch);
+    s.final_ee_error_m = Some(crate::summary::final_ee_error(sc, &model, &result));
+    s.reference = Some(ReferenceSummary::new(&result.reference));
+    s.warnings = warnings(&result, planned.task_dim());
+    s.total_time_s = started.elapsed().as_secs_f64();
+    report.closed_loop = Some(ClosedLoop { model, result });
+    Ok(report)
+}
+
+/// The warnings of an offline run, in plain words.
+fn warnings(result: &SimResult, n_e: usize) -> Vec<String> {
+    let mut w = Vec::new();
+    if result.start_mismatch > 1e-6 {
+        w.push(format!(
+            "the robot starts {:.3} m from the plan's start: sim.q0 is not IK of task.x0 (the paper \
+             states both); set `[sim] start_on_reference = true` to start on the plan",
+            result.start_mismatch
+        ));
+    }
+    if result.metrics.saturated_samples > 0 {
+        w.push(format!(
+            "torque saturated in {} samples",
+            result.metrics.saturated_samples
+        ));
+    }
+    if n_e < 2 {
+        w.push("no animation for a 1-D task".into());
+    }
+    w
+}

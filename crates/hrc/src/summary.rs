@@ -1,0 +1,237 @@
+//! The parts of `summary.json` that describe a closed loop, the end-effector error, and the named
+//! columns of `tracking.csv` and `human_force.csv`.
+
+use hrc_robot::RobotModel;
+use hrc_scenario::Scenario;
+use hrc_sim::{ReferenceStats, SimResult};
+use serde::Serialize;
+
+use crate::status::Status;
+
+/// Tracking metrics of a closed loop (`tracking` in `summary.json`). Per-joint vectors have one
+/// entry per joint. Units: rad, N·m, N²·m²·s, s.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TrackingSummary {
+    /// Controller name (`neuro_pid`, `fixed_pid`, `pd_gravity`, `computed_torque`).
+    pub controller: String,
+    /// `ok` or `diverged`.
+    pub status: Status,
+    /// RMS of `e_i` over the run, rad.
+    pub rms_error: Vec<f64>,
+    /// `max |e_i|`, rad.
+    pub max_error: Vec<f64>,
+    /// `|e_i|` at the last sample, rad.
+    pub final_error: Vec<f64>,
+    /// RMS of `e_i` over the second half, rad.
+    pub rms_error_second_half: Vec<f64>,
+    /// `max |e_i|` over the second half, rad.
+    pub max_error_second_half: Vec<f64>,
+    /// `max |τ_i|`, N·m.
+    pub peak_torque: Vec<f64>,
+    /// Control effort `∫ ‖τ‖² dt`, N²·m²·s.
+    pub effort: f64,
+    /// Samples with at least one saturated joint.
+    pub saturated_samples: usize,
+    /// `max k_R` (eq. `kappa`).
+    pub max_k_r: f64,
+    /// `max ‖θ̂‖`.
+    pub max_theta_norm: f64,
+    /// `max ‖e_c‖` over the last 10 % of the run, rad/s.
+    pub ec_norm_tail: f64,
+    /// Wall time of the closed loop, reference included, s.
+    pub sim_time_s: f64,
+}
+
+impl TrackingSummary {
+    /// The summary of a simulator result.
+    pub fn new(r: &SimResult) -> Self {
+        let m = &r.metrics;
+        Self {
+            controller: m.controller.clone(),
+            status: Status::from(&r.status),
+            rms_error: m.rms_error.clone(),
+            max_error: m.max_error.clone(),
+            final_error: m.final_error.clone(),
+            rms_error_second_half: m.rms_error_second_half.clone(),
+            max_error_second_half: m.max_error_second_half.clone(),
+            peak_torque: m.peak_torque.clone(),
+            effort: m.effort,
+            saturated_samples: m.saturated_samples,
+            max_k_r: m.max_k_r,
+            max_theta_norm: m.max_theta_norm,
+            ec_norm_tail: m.ec_norm_tail,
+            sim_time_s: m.sim_time_s,
+        }
+    }
+}
+
+/// Diagnostics of the reference stage (`reference` in `summary.json`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ReferenceSummary {
+    /// Smallest singular value of the task Jacobian along the reference, m/rad.
+    pub min_singular_value: f64,
+    /// Samples where the inverse was damped.
+    pub damped_samples: usize,
+    /// Largest IK residual, m.
+    pub max_ik_residual_m: f64,
+    /// Samples with a joint of `q_d` outside its limits.
+    pub joint_limit_violations: usize,
+    /// Smallest distance of `q_d` to a joint limit, rad.
+    pub min_joint_limit_margin_rad: f64,
+    /// Simulation steps per redundancy-resolution knot (1 = every step).
+    pub redundancy_knot_every: usize,
+}
+
+impl ReferenceSummary {
+    /// The summary of the reference statistics.
+    pub fn new(r: &ReferenceStats) -> Self {
+        Self {
+            min_singular_value: r.min_singular_value,
+            damped_samples: r.damped_samples,
+            max_ik_residual_m: r.max_ik_residual,
+            joint_limit_violations: r.limit_violations,
+            min_joint_limit_margin_rad: r.min_limit_margin,
+            redundancy_knot_every: r.redundancy_knot_every,
+        }
+    }
+}
+
+/// Where the end effector really ended, against the goal of the plan, in world coordinates:
+/// `‖FK(q(T))[..n_e] − (x_f + task.origin)‖`, m. NaN for an empty run or a failed FK.
+pub fn final_ee_error(sc: &Scenario, model: &RobotModel, r: &SimResult) -> f64 {
+    let s = &r.series;
+    let n_e = sc.model.task_dim();
+    let mut data = model.create_data();
+    match s.t.len() {
+        0 => f64::NAN,
+        k => hrc_robot::frame_position(model, &mut data, s.row(&s.q, k - 1), model.ee_frame())
+            .map(|p| {
+                (0..n_e)
+                    .map(|i| (p[i] - sc.boundary.xf[i] - sc.task_origin[i]).powi(2))
+                    .sum::<f64>()
+                    .sqrt()
+            })
+            .unwrap_or(f64::NAN),
+    }
+}
+
+/// One named column of a table (a CSV column).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Column {
+    /// The column's name, as in the CSV header.
+    pub name: String,
+    /// One value per row.
+    pub values: Vec<f64>,
+}
+
+/// The columns of `tracking.csv` ([`hrc_sim::tracking_header`]): `t`, then per joint `q`, `qd`
+/// (desired position), `dq` (velocity), `dqd` (desired velocity), `e`, `ec`, `tau`, then `kR`.
+/// Units: s, rad, rad/s, N·m.
+pub fn tracking_columns(r: &SimResult) -> Vec<Column> {
+    let s = &r.series;
+    let n = s.n;
+    let names = hrc_sim::tracking_header(n);
+    let per_joint = [&s.q, &s.q_d, &s.dq, &s.dq_d, &s.e, &s.e_c, &s.tau];
+    let mut out = Vec::with_capacity(names.len());
+    let mut names = names.into_iter();
+    out.push(Column {
+        name: names.next().unwrap_or_default(),
+        values: s.t.clone(),
+    });
+    for v in per_joint {
+        for j in 0..n {
+            out.push(Column {
+                name: names.next().unwrap_or_default(),
+                values: (0..s.len()).map(|k| v[k * n + j]).collect(),
+            });
+        }
+    }
+    out.push(Column {
+        name: names.next().unwrap_or_default(),
+        values: s.k_r.clone(),
+    });
+    out
+}
+
+/// The columns of `human_force.csv`: `t`, `fh1..fh{n_e}` (N, world axes) and `dfh1..dfh{n_e}`
+/// (N/s). Only `t` when the human force is off.
+pub fn human_force_columns(r: &SimResult) -> Vec<Column> {
+    let s = &r.series;
+    let mut out = vec![Column {
+        name: "t".into(),
+        values: s.t.clone(),
+    }];
+    for (p, v) in [("fh", &s.fh), ("dfh", &s.fh_rate)] {
+        for i in 0..s.n_e {
+            out.push(Column {
+                name: format!("{p}{}", i + 1),
+                values: (0..s.len()).map(|k| v[k * s.n_e + i]).collect(),
+            });
+        }
+    }
+    out
+}
+
+/// One key number of a run, rounded and with its unit, for printing and for the report's
+/// side-by-side table.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct KeyNumber {
+    /// What it is (`end effector to goal`, …).
+    pub label: String,
+    /// The rounded value with its unit (`5.6 mm`, `0.0066, 0.0028 rad`).
+    pub value: String,
+}
+
+/// `v` rounded to `decimals`, comma-separated, with `unit` (`0.561, 0.062 rad`).
+fn list(v: &[f64], decimals: usize, unit: &str) -> String {
+    let s: Vec<String> = v.iter().map(|x| format!("{x:.decimals$}")).collect();
+    format!("{} {unit}", s.join(", "))
+}
+
+/// A length in mm from metres (`n/a` when absent or non-finite).
+fn mm(x: Option<f64>) -> String {
+    match x {
+        Some(v) if v.is_finite() => format!("{:.1} mm", v * 1e3),
+        _ => "n/a".into(),
+    }
+}
+
+/// The key numbers of an offline run's summary: status, controller, end-effector error, start
+/// mismatch, rms error of the second half, final error and peak torque (rounded, with units).
+pub fn key_numbers(s: &crate::RunSummary) -> Vec<KeyNumber> {
+    let row = |label: &str, value: String| KeyNumber {
+        label: label.into(),
+        value,
+    };
+    let mut rows = vec![row("status", s.status.to_string())];
+    if let Some(t) = &s.tracking {
+        rows.push(row("controller", t.controller.clone()));
+        rows.push(row("end effector to goal", mm(s.final_ee_error_m)));
+        rows.push(row("start off the plan", mm(s.start_mismatch_m)));
+        rows.push(row(
+            "rms error, 2nd half",
+            list(&t.rms_error_second_half, 4, "rad"),
+        ));
+        rows.push(row("final error", list(&t.final_error, 4, "rad")));
+        rows.push(row("peak torque", list(&t.peak_torque, 1, "N·m")));
+    }
+    if let (Some(on), Some(off)) = (&s.online, &s.offline) {
+        let pair = |a: String, b: String| format!("{a} online, {b} offline");
+        rows.push(row(
+            "to the human's final target",
+            pair(
+                mm(Some(on.final_distance_to_human_target_m)),
+                mm(Some(off.final_distance_to_human_target_m)),
+            ),
+        ));
+        rows.push(row(
+            "energy exchanged",
+            pair(
+                format!("{:.2} J", on.energy_exchanged_j),
+                format!("{:.2} J", off.energy_exchanged_j),
+            ),
+        ));
+        rows.push(row("re-sweeps", on.replans.to_string()));
+    }
+    rows
+}
