@@ -10,12 +10,16 @@ use crate::error::{bad, Result};
 pub enum ControllerKind {
     /// The paper's neuro-adaptive PID, eqs. `eq:E1`, `eq_tau1`, `kappa`, `eq:hat{theta}`.
     #[default]
+    #[serde(alias = "neuro-pid")]
     NeuroPid,
     /// The same `e_c` structure with a fixed gain: `τ = k_rc e_c` (no adaptation).
+    #[serde(alias = "fixed-pid", alias = "pid")]
     FixedPid,
     /// PD with gravity compensation: `τ = K_p e + K_d ė + G(q)`.
+    #[serde(alias = "pd-gravity")]
     PdGravity,
     /// Computed torque: `τ = M(q)(q̈_d + K_d ė + K_p e) + C(q, q̇) q̇ + G(q)`.
+    #[serde(alias = "computed-torque")]
     ComputedTorque,
 }
 

@@ -42,7 +42,7 @@ pub struct CompareRow {
 }
 
 /// The four controllers ([`ControllerKind::ALL`]) on one plan.
-#[derive(Clone)]
+#[derive(Debug, Clone)]
 pub struct CompareReport {
     /// Scenario name.
     pub scenario: String,

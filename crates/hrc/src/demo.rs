@@ -23,7 +23,7 @@ pub const RECOMMENDED_TOML: &str = include_str!("../../../scenarios/paper_recomm
 pub const DEMO_COLUMNS: [&str; 2] = ["paper, as printed", "recommended (docs/REPRODUCTION.md §2)"];
 
 /// The two runs of the default demo, on one plan.
-#[derive(Clone)]
+#[derive(Debug, Clone)]
 pub struct DemoReport {
     /// The paper's literal configuration (`Scenario::paper()`).
     pub literal: RunReport,

@@ -64,7 +64,7 @@ pub struct PlanSummary {
     /// Final time, s.
     pub tf: f64,
     /// The planner method (`forward`, `backward`, `two-sweep`).
-    pub method: serde_json::Value,
+    pub method: hrc_planner::Method,
     /// The planner's counters.
     pub stats: PlanCounters,
 }
@@ -81,6 +81,15 @@ pub struct PlanReport {
     pub rows: Vec<f64>,
     /// The serializable summary.
     pub summary: PlanSummary,
+}
+
+impl std::fmt::Debug for PlanReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PlanReport")
+            .field("samples", &self.times.len())
+            .field("summary", &self.summary)
+            .finish_non_exhaustive()
+    }
 }
 
 impl PlanReport {
@@ -130,7 +139,7 @@ pub fn plan(sc: &Scenario, opts: &PlanOptions) -> Result<PlanReport> {
         dt: opts.dt,
         t0,
         tf,
-        method: serde_json::to_value(sc.planner.method).unwrap_or_default(),
+        method: sc.planner.method,
         stats: PlanCounters {
             forward_steps: st.forward_steps,
             backward_steps: st.backward_steps,

@@ -109,7 +109,7 @@ pub struct ClosedLoop {
 }
 
 /// Everything `hrc run` computes. Its serde form is its [`RunReport::summary`], i.e. `summary.json`.
-#[derive(Clone)]
+#[derive(Debug, Clone)]
 pub struct RunReport {
     /// The serializable summary (`summary.json`).
     pub summary: RunSummary,

@@ -44,14 +44,13 @@ impl<'a> Out<'a> {
     pub(crate) fn file(&mut self, name: &str, bytes: &[u8]) -> Result<()> {
         self.staged.write(name, bytes).map_err(Error::io(self.dir))
     }
+    /// Stages `value` as pretty-printed JSON, keys in the order of the struct fields.
     pub(crate) fn json(&mut self, name: &str, value: &impl Serialize) -> Result<()> {
-        let v = serde_json::to_value(value).map_err(|e| Error::Io {
+        let text = serde_json::to_string_pretty(value).map_err(|e| Error::Io {
             path: self.dir.join(name),
             source: std::io::Error::other(e),
         })?;
-        self.staged
-            .write_json(name, &v)
-            .map_err(Error::io(self.dir))
+        self.file(name, text.as_bytes())
     }
     fn files(&mut self, files: &[hrc_report::ReportFile]) -> Result<()> {
         for (name, bytes) in files {
