@@ -205,6 +205,17 @@ fn warnings(result: &SimResult, n_e: usize) -> Vec<String> {
             result.start_mismatch
         ));
     }
+    if let Some(span) = result.reference.unreachable_span {
+        w.push(format!(
+            "the plan leaves the arm's reach from t = {:.3} s to {:.3} s (by up to {:.1} mm, {} \
+             samples): the reference is held at the closest reachable point there \
+             (`[sim] unreachable = \"error\"` refuses such a plan)",
+            span.start,
+            span.end,
+            1e3 * result.reference.max_unreachable_excess,
+            result.reference.unreachable_samples
+        ));
+    }
     if result.metrics.saturated_samples > 0 {
         w.push(format!(
             "torque saturated in {} samples",

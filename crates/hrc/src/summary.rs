@@ -80,6 +80,14 @@ pub struct ReferenceSummary {
     pub min_joint_limit_margin_rad: f64,
     /// Simulation steps per redundancy-resolution knot (1 = every step).
     pub redundancy_knot_every: usize,
+    /// Samples whose planned point lay outside the reach and were held at the closest reachable
+    /// point (`sim.unreachable = "hold"`).
+    pub unreachable_samples: usize,
+    /// Their time span, s (absent without any).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub unreachable_span_s: Option<hrc_sim::TimeSpan>,
+    /// Largest distance of a planned point outside the reach, m.
+    pub max_unreachable_excess_m: f64,
 }
 
 impl ReferenceSummary {
@@ -92,6 +100,9 @@ impl ReferenceSummary {
             joint_limit_violations: r.limit_violations,
             min_joint_limit_margin_rad: r.min_limit_margin,
             redundancy_knot_every: r.redundancy_knot_every,
+            unreachable_samples: r.unreachable_samples,
+            unreachable_span_s: r.unreachable_span,
+            max_unreachable_excess_m: r.max_unreachable_excess,
         }
     }
 }
