@@ -13,6 +13,7 @@ use serde_json::json;
 
 mod online_cmd;
 mod pipeline;
+mod validate;
 use hrc_io::Staged;
 
 /// Task-specific physical human–robot collaboration: optimal interaction plans (iDRE) and their
@@ -224,6 +225,8 @@ enum Failure {
     Input(String),
     /// Runtime failure: exit 1.
     Runtime(String),
+    /// Bad input already reported on stdout (`--format json`): exit 2, nothing on stderr.
+    Reported,
 }
 
 impl Failure {
@@ -281,6 +284,7 @@ fn main() -> ExitCode {
             eprintln!("error: {}", m.replace('\n', " "));
             ExitCode::from(2)
         }
+        Err(Failure::Reported) => ExitCode::from(2),
         Err(Failure::Runtime(m)) => {
             eprintln!("error: {}", m.replace('\n', " "));
             ExitCode::from(1)
@@ -543,7 +547,11 @@ fn cmd_run(
     staged
         .write("plan.csv", plan_csv(&plan, &times, &rows).as_bytes())
         .map_err(io)?;
-    let mut warnings = Vec::new();
+    let mut warnings: Vec<String> = sc
+        .warnings()
+        .iter()
+        .map(|w| format!("{}:{w}", sc.file))
+        .collect();
     if result.start_mismatch > 1e-6 {
         warnings.push(format!(
             "the robot starts {:.3} m from the plan's start (sim.q0 is not IK of task.x0; the paper states both)",
@@ -955,65 +963,53 @@ fn cmd_init(ui: Ui, file: Option<PathBuf>, force: bool) -> Result<(), Failure> {
     Ok(())
 }
 
-/// Loads a scenario and checks every section a later stage reads (`[robot]`, `[controller]`, `[sim]`,
-/// and the online sections when present), so that `hrc check` catches what `hrc run` would reject.
-fn load_checked(path: &Path) -> Result<Scenario, String> {
-    let sc = Scenario::load(path).map_err(|e| e.to_string())?;
-    let stages = pipeline::stages(&sc)?;
-    stages
-        .robot
-        .build()
-        .map_err(|e| format!("{}: {e}", sc.file))?;
-    if ["online", "human_agent", "phases"]
-        .iter()
-        .any(|n| sc.section(n).is_some())
-    {
-        let cfg = hrc_online::OnlineConfig::from_scenario(&sc)
-            .map_err(|e| format!("{}: {e}", sc.file))?;
-        cfg.validate().map_err(|e| format!("{}: {e}", sc.file))?;
-    }
+/// Loads a scenario and checks it as `hrc run` does ([`validate::resolve`]).
+fn load_checked(path: &Path) -> Result<Scenario, hrc_scenario::ScenarioError> {
+    let sc = Scenario::load(path)?;
+    validate::resolve(&sc)?;
     Ok(sc)
 }
 
 fn cmd_check(path: &Path, format: Format) -> Result<(), Failure> {
+    let file = path.display().to_string();
     match load_checked(path) {
         Ok(sc) => {
+            let warnings: Vec<String> = sc
+                .warnings()
+                .iter()
+                .map(|w| format!("{file}:{w}"))
+                .collect();
             match format {
                 Format::Json => println!(
                     "{}",
-                    json!({"ok": true, "file": path.display().to_string(), "name": sc.name,
+                    json!({"ok": true, "file": file, "name": sc.name, "warnings": warnings,
                            "task_dim": sc.model.task_dim(), "t0": sc.boundary.t0, "tf": sc.boundary.tf})
                 ),
-                Format::Text => println!(
-                    "{}: ok ({}, n_e = {}, horizon {} to {} s)",
-                    path.display(),
-                    sc.name,
-                    sc.model.task_dim(),
-                    sc.boundary.t0,
-                    sc.boundary.tf
-                ),
+                Format::Text => {
+                    for w in &warnings {
+                        eprintln!("warning: {w}");
+                    }
+                    println!(
+                        "{}: ok ({}, n_e = {}, horizon {} to {} s)",
+                        file,
+                        sc.name,
+                        sc.model.task_dim(),
+                        sc.boundary.t0,
+                        sc.boundary.tf
+                    )
+                }
             }
             Ok(())
         }
-        Err(e) => {
-            let located = Scenario::load(path).err();
-            if format == Format::Json {
-                let (line, column, key) = match &located {
-                    Some(hrc_scenario::ScenarioError::Invalid {
-                        line, column, key, ..
-                    }) => (Some(*line), Some(*column), Some(key.clone())),
-                    Some(hrc_scenario::ScenarioError::Syntax { line, column, .. }) => {
-                        (Some(*line), Some(*column), None)
-                    }
-                    _ => (None, None, None),
-                };
-                println!(
-                    "{}",
-                    json!({"ok": false, "file": path.display().to_string(), "line": line, "column": column, "key": key, "error": e})
-                );
-            }
-            Err(Failure::Input(e))
+        Err(e) if format == Format::Json => {
+            let (line, column) = e.location().map(|l| (l.line, l.column)).unzip();
+            println!(
+                "{}",
+                json!({"ok": false, "file": file, "line": line, "column": column, "key": e.key(), "error": e.to_string()})
+            );
+            Err(Failure::Reported)
         }
+        Err(e) => Err(Failure::input(e)),
     }
 }
 

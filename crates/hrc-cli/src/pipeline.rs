@@ -1,37 +1,17 @@
 //! Algorithm 1 for the CLI: scenario sections, the closed-loop run, and the inputs of the report stage.
 
-use hrc_control::ControllerSettings;
 use hrc_planner::AnyPlan;
 use hrc_report::{ArmFrames, PlanSeries, TrackingSeries};
 use hrc_robot::RobotModel;
 use hrc_scenario::Scenario;
-use hrc_sim::{RobotSettings, SimError, SimResult, SimSettings};
+use hrc_sim::{SimError, SimResult};
 
-/// The later-stage sections of a scenario.
-pub struct Stages {
-    pub robot: RobotSettings,
-    pub controller: ControllerSettings,
-    pub sim: SimSettings,
-}
+pub use crate::validate::Stages;
 
-/// Reads and checks `[robot]`, `[controller]`, `[sim]`; errors carry the file and the section.
+/// Reads and checks `[robot]`, `[controller]`, `[sim]` against the robot ([`crate::validate::resolve`],
+/// the same check as `hrc check`); errors carry the file, line and column of the key.
 pub fn stages(sc: &Scenario) -> Result<Stages, String> {
-    let robot: RobotSettings = sc.section_as("robot").map_err(|e| e.to_string())?;
-    let controller: ControllerSettings = sc.section_as("controller").map_err(|e| e.to_string())?;
-    let sim: SimSettings = sc.section_as("sim").map_err(|e| e.to_string())?;
-    let locate = |name: &str, msg: String| match sc.section(name) {
-        Some((_, l)) => format!("{}:{}:{}: {msg}", sc.file, l.line, l.column),
-        None => format!("{}: {msg}", sc.file),
-    };
-    controller
-        .validate()
-        .map_err(|e| locate("controller", e.to_string()))?;
-    sim.validate().map_err(|e| locate("sim", e.to_string()))?;
-    Ok(Stages {
-        robot,
-        controller,
-        sim,
-    })
+    crate::validate::resolve(sc).map_err(|e| e.to_string())
 }
 
 /// True when a simulator error is the user's input (exit 2) rather than a runtime failure (exit 1).

@@ -12,26 +12,24 @@ fn scenario_path(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../../scenarios/{name}.toml"))
 }
 
+#[derive(serde::Deserialize, Default)]
+#[serde(default)]
+struct RobotPart {
+    model: String,
+}
+
+#[derive(serde::Deserialize, Default)]
+#[serde(default)]
+struct SimPart {
+    q0: Vec<f64>,
+    q_rest: Vec<f64>,
+}
+
 /// The robot of a scenario: `[robot] model` and `[sim] q0`, `q_rest`.
 fn robot_section(sc: &hrc_scenario::Scenario) -> (String, Vec<f64>, Vec<f64>) {
-    let section = |name: &str| {
-        &sc.sections
-            .iter()
-            .find(|(k, _, _)| k == name)
-            .unwrap_or_else(|| panic!("[{name}] section"))
-            .1
-    };
-    let (r, v) = (section("robot"), section("sim"));
-    let vec = |k: &str| -> Vec<f64> {
-        v.get(k)
-            .and_then(|a| a.as_array())
-            .unwrap_or_else(|| panic!("sim.{k}"))
-            .iter()
-            .map(|x| x.as_float().unwrap())
-            .collect()
-    };
-    let model = r.get("model").and_then(|m| m.as_str()).unwrap().to_string();
-    (model, vec("q0"), vec("q_rest"))
+    let r: RobotPart = sc.section_as("robot").expect("[robot]");
+    let s: SimPart = sc.section_as("sim").expect("[sim]");
+    (r.model, s.q0, s.q_rest)
 }
 
 struct Case {

@@ -1,0 +1,194 @@
+//! The one validation of a scenario's later-stage sections that both `hrc check` and `hrc run`
+//! call: `[robot]`, `[controller]`, `[sim]` on their own, then against the robot (sizes against its
+//! DOF, the task dimension), the plant and the controller as the run builds them, and the online
+//! sections when present. Every error is a [`ScenarioError`] located at the key as written
+//! ([`Scenario::error_at`]); a key the user did not write is never named as the culprit.
+//!
+//! Self-contained (it sees only `hrc-scenario`, `hrc-sim`, `hrc-control`, `hrc-online`), so it can
+//! move as is into the library crate that takes over the command bodies.
+
+use hrc_control::{ControlError, ControllerSettings};
+use hrc_online::OnlineError;
+use hrc_robot::RobotModel;
+use hrc_scenario::{Scenario, ScenarioError};
+use hrc_sim::{RobotSettings, SimError, SimSettings};
+
+/// The later-stage sections, checked and resolved: a relative URDF path is resolved against the
+/// scenario's folder, and `sim.qd0` defaults to zeros for the robot's DOF.
+pub struct Stages {
+    /// `[robot]`.
+    pub robot: RobotSettings,
+    /// `[controller]`.
+    pub controller: ControllerSettings,
+    /// `[sim]`.
+    pub sim: SimSettings,
+}
+
+/// The largest number of plant steps a run accepts (as `hrc_sim::run_closed_loop`).
+const MAX_STEPS: f64 = 1e8;
+
+/// The key a simulator error names, and its message.
+pub fn sim_error(sc: &Scenario, e: &SimError) -> ScenarioError {
+    let key = match e {
+        SimError::InvalidSetting { field, .. } => field.clone(),
+        SimError::DimensionMismatch { what, .. } if what.contains('.') => what.clone(),
+        SimError::Control(c) => return control_error(sc, c),
+        SimError::Robot(_) if sc.writes("robot.ee_frame") && e.to_string().contains("frame") => {
+            "robot.ee_frame".into()
+        }
+        _ => "robot.model".into(),
+    };
+    sc.error_at(&key, e.to_string())
+}
+
+/// The key a controller error names, and its message.
+pub fn control_error(sc: &Scenario, e: &ControlError) -> ScenarioError {
+    let key = match e {
+        ControlError::InvalidSetting { field, .. } => field.clone(),
+        ControlError::DimensionMismatch { what, .. } if what.contains('.') => what.clone(),
+        _ => "robot.model".into(),
+    };
+    sc.error_at(&key, e.to_string())
+}
+
+/// The key an online-stage error names, and its message.
+pub fn online_error(sc: &Scenario, e: &OnlineError) -> ScenarioError {
+    let msg = e.to_string();
+    let key = match e {
+        OnlineError::Scenario(s) => return s.clone(),
+        OnlineError::Control(c) => return control_error(sc, c),
+        OnlineError::InvalidSetting { what, .. } | OnlineError::DimensionMismatch { what, .. } => {
+            what.clone()
+        }
+        OnlineError::Model(m) => m.key().to_string(),
+        _ => [
+            "task.origin",
+            "task.dim",
+            "robot.model",
+            "sim.controller_rate_hz",
+        ]
+        .into_iter()
+        .find(|k| msg.contains(k))
+        .unwrap_or("online")
+        .to_string(),
+    };
+    sc.error_at(&key, msg)
+}
+
+/// Checks the sizes of `[sim]` against the robot's `n` joints; fills `sim.qd0` with zeros when the
+/// file does not write it.
+fn check_sizes(
+    sc: &Scenario,
+    sim: &mut SimSettings,
+    model: &str,
+    n: usize,
+) -> Result<(), ScenarioError> {
+    if !sc.writes("sim.qd0") {
+        sim.qd0 = vec![0.0; n];
+    }
+    let joints = format!("robot.model = {model:?} has {n} joints");
+    if sim.q0.len() != n {
+        if !sc.writes("sim.q0") {
+            return Err(sc.error_at(
+                "robot.model",
+                format!("{joints}, but sim.q0 is not set (its default [0.5, 1.0] is the planar arm's): set sim.q0 with {n} values (rad)"),
+            ));
+        }
+        return Err(sc.error_at(
+            "sim.q0",
+            format!(
+                "expected {n} values (rad; {joints}), found {}",
+                sim.q0.len()
+            ),
+        ));
+    }
+    for (key, len, empty_ok) in [
+        ("sim.qd0", sim.qd0.len(), false),
+        ("sim.q_rest", sim.q_rest.len(), true),
+        ("sim.link_mass_scale", sim.link_mass_scale.len(), true),
+    ] {
+        if len != n && !(empty_ok && len == 0) {
+            let or_empty = if empty_ok { " or none" } else { "" };
+            return Err(sc.error_at(
+                key,
+                format!("expected {n} values{or_empty} ({joints}), found {len}"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The task dimension against the robot: the spatial arms (`panda`, `ur5`) take the 3-D position
+/// of their end effector (`task.dim = 3`); any arm needs `task.dim ≤` its DOF.
+fn check_task_dim(
+    sc: &Scenario,
+    robot: &RobotSettings,
+    model: &RobotModel,
+) -> Result<(), ScenarioError> {
+    let n_e = sc.model.task_dim();
+    let name = robot.model.trim();
+    if matches!(name, "panda" | "ur5") && n_e != 3 {
+        return Err(sc.error_at(
+            "task.dim",
+            format!("robot.model = {name:?} is a spatial arm: its task is the 3-D position of its end effector, so task.dim must be 3 (found {n_e}); use robot.model = \"planar2\" for a planar task"),
+        ));
+    }
+    if n_e > model.dof() {
+        return Err(sc.error_at(
+            "task.dim",
+            format!(
+                "expected at most the robot's {} joints (robot.model = {name:?}), found {n_e}",
+                model.dof()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Reads and checks every later-stage section of `sc` exactly as `hrc run` uses them.
+pub fn resolve(sc: &Scenario) -> Result<Stages, ScenarioError> {
+    let mut robot: RobotSettings = sc.section_as("robot")?;
+    let controller: ControllerSettings = sc.section_as("controller")?;
+    let mut sim: SimSettings = sc.section_as("sim")?;
+    let name = robot.model.trim().to_string();
+    if !matches!(name.as_str(), "planar2" | "panda" | "ur5") {
+        robot.model = sc.resolve_path(&name).display().to_string();
+    }
+    controller.validate().map_err(|e| control_error(sc, &e))?;
+    sim.validate().map_err(|e| sim_error(sc, &e))?;
+    let model = robot.build().map_err(|e| sim_error(sc, &e))?;
+    check_sizes(sc, &mut sim, &name, model.dof())?;
+    check_task_dim(sc, &robot, &model)?;
+    hrc_sim::perturbed_model(&model, sim.payload_kg, &sim.link_mass_scale)
+        .map_err(|e| sim_error(sc, &e))?;
+    let h = sim.steps_per_sample() as f64 * sim.dt;
+    hrc_control::build_controller(&controller, &model, h).map_err(|e| control_error(sc, &e))?;
+    let duration = sim.duration.unwrap_or(sc.boundary.tf - sc.boundary.t0);
+    if duration / sim.dt > MAX_STEPS {
+        let key = if sim.duration.is_some() {
+            "sim.duration"
+        } else {
+            "task.tf"
+        };
+        return Err(sc.error_at(
+            key,
+            format!(
+                "{duration} s is {:.3e} steps of sim.dt = {} s, more than the limit of 1e8",
+                duration / sim.dt,
+                sim.dt
+            ),
+        ));
+    }
+    if ["online", "human_agent", "phases"]
+        .iter()
+        .any(|n| sc.has_section(n))
+    {
+        let cfg = hrc_online::OnlineConfig::from_scenario(sc).map_err(|e| online_error(sc, &e))?;
+        cfg.validate().map_err(|e| online_error(sc, &e))?;
+    }
+    Ok(Stages {
+        robot,
+        controller,
+        sim,
+    })
+}
