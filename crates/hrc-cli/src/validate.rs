@@ -27,11 +27,35 @@ pub struct Stages {
 /// The largest number of plant steps a run accepts (as `hrc_sim::run_closed_loop`).
 const MAX_STEPS: f64 = 1e8;
 
+/// The sections a stage's error may name.
+const SECTIONS: [&str; 11] = [
+    "task",
+    "impedance",
+    "human",
+    "cost",
+    "planner",
+    "robot",
+    "controller",
+    "sim",
+    "online",
+    "human_agent",
+    "phases",
+];
+
+/// `name` when it is a key path of the scenario (`sim.dt`), else `robot.model` (an error about the
+/// robot itself, e.g. a URDF's effort limit).
+fn key_of(name: &str) -> String {
+    match name.split_once('.') {
+        Some((s, _)) if SECTIONS.contains(&s) => name.to_string(),
+        _ => "robot.model".into(),
+    }
+}
+
 /// The key a simulator error names, and its message.
 pub fn sim_error(sc: &Scenario, e: &SimError) -> ScenarioError {
     let key = match e {
-        SimError::InvalidSetting { field, .. } => field.clone(),
-        SimError::DimensionMismatch { what, .. } if what.contains('.') => what.clone(),
+        SimError::InvalidSetting { field, .. } => key_of(field),
+        SimError::DimensionMismatch { what, .. } => key_of(what),
         SimError::Control(c) => return control_error(sc, c),
         SimError::Robot(_) if sc.writes("robot.ee_frame") && e.to_string().contains("frame") => {
             "robot.ee_frame".into()
@@ -44,8 +68,8 @@ pub fn sim_error(sc: &Scenario, e: &SimError) -> ScenarioError {
 /// The key a controller error names, and its message.
 pub fn control_error(sc: &Scenario, e: &ControlError) -> ScenarioError {
     let key = match e {
-        ControlError::InvalidSetting { field, .. } => field.clone(),
-        ControlError::DimensionMismatch { what, .. } if what.contains('.') => what.clone(),
+        ControlError::InvalidSetting { field, .. } => key_of(field),
+        ControlError::DimensionMismatch { what, .. } => key_of(what),
         _ => "robot.model".into(),
     };
     sc.error_at(&key, e.to_string())
@@ -58,7 +82,7 @@ pub fn online_error(sc: &Scenario, e: &OnlineError) -> ScenarioError {
         OnlineError::Scenario(s) => return s.clone(),
         OnlineError::Control(c) => return control_error(sc, c),
         OnlineError::InvalidSetting { what, .. } | OnlineError::DimensionMismatch { what, .. } => {
-            what.clone()
+            key_of(what)
         }
         OnlineError::Model(m) => m.key().to_string(),
         _ => [

@@ -138,7 +138,10 @@ impl Ctx<'_> {
             other => Err(self.err(
                 key,
                 span.clone(),
-                format!("expected a number, found {}", kind(other)),
+                format!(
+                    "expected a number without quotes (e.g. 10, 0.5 or 1e-3), found {}",
+                    kind(other)
+                ),
             )),
         }
     }
@@ -262,7 +265,7 @@ impl Ctx<'_> {
             other => Err(self.err(
                 key,
                 span.clone(),
-                format!("expected a {shape} matrix, found {}", kind(other)),
+                format!("expected a {shape} matrix (rows [[...], ...], a number meaning number × I, or {{ diag = [...] }}), found {}", kind(other)),
             )),
         }
     }

@@ -19,6 +19,11 @@ fn symmetric_eigenvalues(m: &DMatrix<f64>) -> Option<Vec<f64>> {
     Some(v)
 }
 
+/// True for the paper's `M_imp = [[5, 1], [1, −3]]` (Section V).
+fn is_papers(m: &DMatrix<f64>) -> bool {
+    m.shape() == (2, 2) && m.as_slice() == [5.0, 1.0, 1.0, -3.0]
+}
+
 /// A warning when the apparent mass `M_imp` (eq. `impedance_model`, `M_imp ẍ + B_imp ẋ + K_imp x = f_h`) is
 /// indefinite or negative at any knot: its kinetic energy `½ ẋᵀ M_imp ẋ` is then negative along
 /// some direction, so the admittance is not passive there.
@@ -44,11 +49,15 @@ pub(crate) fn mass_warnings(cx: &Ctx, model: &InteractionModel) -> Vec<ScenarioW
             "the apparent mass M_imp is {what} (eigenvalues of its symmetric part: {} kg). Along \
              an eigenvector of a negative eigenvalue the end effector accelerates against the \
              human's push (negative kinetic energy ½ ẋᵀM_imp ẋ), so the admittance is not passive \
-             and a real human–robot coupling can go unstable. The paper's own \
-             M_imp = [[5, 1], [1, -3]] is indefinite in this way; a planned motion can still be \
+             and a real human–robot coupling can go unstable. {}A planned motion can still be \
              computed, but no physical robot should render it (use a positive definite M, e.g. \
              scenarios/paper_recommended.toml)",
-            list.join(", ")
+            list.join(", "),
+            if is_papers(&m) {
+                "This is the paper's own M_imp = [[5, 1], [1, -3]]: it is indefinite. "
+            } else {
+                "(The paper's own M_imp = [[5, 1], [1, -3]] is indefinite too.) "
+            }
         );
         out.push(ScenarioWarning {
             key: key.into(),

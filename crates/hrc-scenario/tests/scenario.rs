@@ -2,7 +2,7 @@
 //! errors for bad input (no panics, checked by proptest).
 
 use hrc_model::Interp;
-use hrc_scenario::{Scenario, ScenarioError, PAPER_TOML};
+use hrc_scenario::{Location, Scenario, ScenarioError, PAPER_TOML};
 use proptest::prelude::*;
 
 fn err(src: &str) -> ScenarioError {
@@ -232,4 +232,60 @@ fn task_origin_shifts_the_planner_frame_and_the_plan_back() {
         e.contains("task.origin") && e.contains("expected 2 components"),
         "{e}"
     );
+}
+
+#[test]
+fn later_sections_are_typed_with_key_located_errors() {
+    #[derive(serde::Deserialize, Default, Debug)]
+    #[serde(default, deny_unknown_fields)]
+    struct Sim {
+        dt: f64,
+        q0: Vec<f64>,
+    }
+    let src = format!("{PAPER_TOML}[sim]\ndt = 0.002\n  q0 = [1.0, 2.0]\n");
+    let s = Scenario::from_toml_str(&src, "s.toml").unwrap();
+    let sim: Sim = s.section_as("sim").unwrap();
+    assert_eq!((sim.dt, sim.q0.len()), (0.002, 2));
+    let n = src.lines().count();
+    assert_eq!(s.locate("sim.q0[1]"), Some(Location { line: n, column: 3 }));
+    assert!(s.writes("sim.dt") && !s.writes("sim.qd0") && s.has_section("sim"));
+    // A later stage's error naming a key is located at the key as written.
+    let e = s.error_at("sim.dt", "too large").to_string();
+    assert_eq!(e, format!("s.toml:{}:1: sim.dt: too large", n - 1));
+    let bad = format!("{PAPER_TOML}[sim]\ndt = \"fast\"\n");
+    let s = Scenario::from_toml_str(&bad, "s.toml").unwrap();
+    let e = s.section_as::<Sim>("sim").unwrap_err();
+    assert_eq!(e.key(), Some("sim.dt"));
+    assert!(
+        e.to_string().contains("expected a number without quotes"),
+        "{e}"
+    );
+    let unknown = format!("{PAPER_TOML}[sim]\nqq = 1\n");
+    let s = Scenario::from_toml_str(&unknown, "s.toml").unwrap();
+    assert_eq!(
+        s.section_as::<Sim>("sim").unwrap_err().key(),
+        Some("sim.qq")
+    );
+}
+
+#[test]
+fn duplicate_keys_and_wrong_types_name_the_key() {
+    let e = err(&with("tf =", "tf = 10.0\ntf = 11.0"));
+    assert_eq!(e.key(), Some("task.tf"), "{e}");
+    assert!(e.to_string().contains("set twice"), "{e}");
+    let e = err(&with("tf =", "tf = \"10\""));
+    assert_eq!(e.key(), Some("task.tf"));
+    assert!(e.to_string().contains("a number without quotes"), "{e}");
+}
+
+#[test]
+fn a_negative_apparent_mass_is_a_warning_and_a_positive_one_is_not() {
+    let s = Scenario::paper();
+    let w = &s.warnings()[0];
+    assert_eq!(w.key, "impedance.M");
+    assert!(w.message.contains("indefinite") && w.message.contains("paper's own"));
+    let neg = Scenario::from_toml_str(&with("M =", "M = -2.0"), "s.toml").unwrap();
+    assert!(neg.warnings()[0].message.contains("negative definite"));
+    let pos = Scenario::from_toml_str(&with("M =", "M = 2.0"), "s.toml").unwrap();
+    assert!(pos.warnings().is_empty());
 }
