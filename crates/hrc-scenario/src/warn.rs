@@ -51,7 +51,7 @@ pub(crate) fn mass_warnings(cx: &Ctx, model: &InteractionModel) -> Vec<ScenarioW
              human's push (negative kinetic energy ½ ẋᵀM_imp ẋ), so the admittance is not passive \
              and a real human–robot coupling can go unstable. {}A planned motion can still be \
              computed, but no physical robot should render it (use a positive definite M, e.g. \
-             M = { diag = [5.0, 5.0] } kg)",
+             M = {{ diag = [5.0, 5.0] }} kg)",
             list.join(", "),
             if is_papers(&m) {
                 "This is the paper's own M_imp = [[5, 1], [1, -3]]: it is indefinite. "
