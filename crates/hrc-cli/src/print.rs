@@ -135,7 +135,7 @@ fn joints(v: &[f64], decimals: usize) -> String {
 /// The `hrc compare` table, readable for any number of joints (per-joint values are in
 /// `compare.csv`; beyond three joints a cell shows the largest over the joints).
 pub fn compare_table(rows: &[hrc::CompareRow]) -> Vec<String> {
-    let n = rows.first().map_or(0, |r| r.rms_error.len());
+    let n = rows.first().map_or(0, |r| r.tracking.rms_error.len());
     let per = if n <= 3 {
         String::new()
     } else {
@@ -151,14 +151,15 @@ pub fn compare_table(rows: &[hrc::CompareRow]) -> Vec<String> {
         format!("peak τ (N·m{per})"),
         "effort (N²·m²·s)".to_string(),
     ]];
-    for r in rows {
+    for row in rows {
+        let r = &row.tracking;
         t.push(vec![
             r.controller.clone(),
             r.status.to_string(),
             joints(&r.rms_error, 4),
             joints(&r.rms_error_second_half, 4),
             joints(&r.final_error, 4),
-            format!("{:.1}", r.final_ee_error_mm),
+            format!("{:.1}", row.final_ee_error_mm),
             joints(&r.peak_torque, 1),
             format!("{:.1}", r.effort),
         ]);

@@ -48,13 +48,18 @@ pub fn plan_csv(p: &PlanReport) -> String {
     s
 }
 
-/// `header` and `rows` as CSV text (`name` for messages).
-fn records(name: &str, header: &[String], rows: &[Vec<String>]) -> Result<String> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    let err = |e: &dyn std::fmt::Display| Error::Io {
+/// An error of the CSV writer for file `name`.
+fn csv_error(name: &str) -> impl Fn(&dyn std::fmt::Display) -> Error + '_ {
+    move |e| Error::Io {
         path: name.into(),
         source: std::io::Error::other(e.to_string()),
-    };
+    }
+}
+
+/// `header` and `rows` as CSV text (`name` for messages).
+fn records(name: &str, header: &[String], rows: &[Vec<String>]) -> Result<String> {
+    let err = csv_error(name);
+    let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record(header).map_err(|e| err(&e))?;
     for r in rows {
         w.write_record(r).map_err(|e| err(&e))?;
@@ -67,7 +72,7 @@ fn records(name: &str, header: &[String], rows: &[Vec<String>]) -> Result<String
 /// `max_e{i}`, `final_e{i}`, `peak_tau{i}`, then `final_ee_error_mm,effort,saturated_samples,
 /// max_kR,sim_time_s` (rad, N·m, mm, N²·m²·s, s).
 pub fn compare_csv(c: &CompareReport) -> Result<String> {
-    let n = c.rows.first().map_or(0, |r| r.rms_error.len());
+    let n = c.rows.first().map_or(0, |r| r.tracking.rms_error.len());
     let mut header = vec!["controller".to_string(), "status".to_string()];
     for p in ["rms_e", "rms2_e", "max_e", "final_e", "peak_tau"] {
         header.extend((1..=n).map(|i| format!("{p}{i}")));
@@ -85,7 +90,8 @@ pub fn compare_csv(c: &CompareReport) -> Result<String> {
     let rows: Vec<Vec<String>> = c
         .rows
         .iter()
-        .map(|m| {
+        .map(|row| {
+            let m = &row.tracking;
             let mut r = vec![m.controller.clone(), m.status.to_string()];
             for v in [
                 &m.rms_error,
@@ -97,7 +103,7 @@ pub fn compare_csv(c: &CompareReport) -> Result<String> {
                 r.extend(v.iter().map(|x| x.to_string()));
             }
             r.extend([
-                m.final_ee_error_mm.to_string(),
+                row.final_ee_error_mm.to_string(),
                 m.effort.to_string(),
                 m.saturated_samples.to_string(),
                 m.max_k_r.to_string(),
@@ -112,10 +118,7 @@ pub fn compare_csv(c: &CompareReport) -> Result<String> {
 /// One CSV row per serialized item (the header from the field names): `sweep.csv` from
 /// [`hrc_online::SweepRow`].
 pub fn serialized_csv<T: Serialize>(name: &str, rows: &[T]) -> Result<String> {
-    let err = |e: &dyn std::fmt::Display| Error::Io {
-        path: name.into(),
-        source: std::io::Error::other(e.to_string()),
-    };
+    let err = csv_error(name);
     let mut w = csv::Writer::from_writer(Vec::new());
     for r in rows {
         w.serialize(r).map_err(|e| err(&e))?;

@@ -71,9 +71,14 @@ pub fn overlay_figures(online: &OnlineResult, offline: &OnlineResult) -> Vec<Fig
         ],
         equal_aspect: true,
     };
-    let t = |r: &OnlineResult, f: fn(&OnlineSample) -> f64| -> Vec<(f64, f64)> {
+    // Component `axis` of `f` over time, decimated to at most ~2000 points.
+    let t = |r: &OnlineResult, axis: usize, f: fn(&OnlineSample) -> [f64; 2]| -> Vec<(f64, f64)> {
         let step = (r.series.len() / 2000).max(1);
-        r.series.iter().step_by(step).map(|s| (s.t, f(s))).collect()
+        r.series
+            .iter()
+            .step_by(step)
+            .map(|s| (s.t, f(s)[axis]))
+            .collect()
     };
     let time = |axis: usize, name: &str| Panel {
         title: format!("{name} over time"),
@@ -82,41 +87,25 @@ pub fn overlay_figures(online: &OnlineResult, offline: &OnlineResult) -> Vec<Fig
         series: vec![
             series(
                 &format!("human intent {name}"),
-                if axis == 0 {
-                    t(online, |s| s.intent[0])
-                } else {
-                    t(online, |s| s.intent[1])
-                },
+                t(online, axis, |s| s.intent),
                 3,
                 LineStyle::Dashed,
             ),
             series(
                 &format!("robot {name}, online"),
-                if axis == 0 {
-                    t(online, |s| s.x[0])
-                } else {
-                    t(online, |s| s.x[1])
-                },
+                t(online, axis, |s| s.x),
                 0,
                 LineStyle::Solid,
             ),
             series(
                 &format!("robot {name}, offline"),
-                if axis == 0 {
-                    t(offline, |s| s.x[0])
-                } else {
-                    t(offline, |s| s.x[1])
-                },
+                t(offline, axis, |s| s.x),
                 1,
                 LineStyle::Solid,
             ),
             series(
                 &format!("planner goal {name}"),
-                if axis == 0 {
-                    t(online, |s| s.goal[0])
-                } else {
-                    t(online, |s| s.goal[1])
-                },
+                t(online, axis, |s| s.goal),
                 4,
                 LineStyle::Dashed,
             ),

@@ -156,7 +156,11 @@ fn the_panda_handover_and_the_online_run_keep_their_numbers() {
 #[test]
 fn compare_rows_have_per_joint_values_and_the_task_space_error() {
     let c = hrc::compare(&Scenario::paper()).unwrap();
-    let names: Vec<&str> = c.rows.iter().map(|r| r.controller.as_str()).collect();
+    let names: Vec<&str> = c
+        .rows
+        .iter()
+        .map(|r| r.tracking.controller.as_str())
+        .collect();
     assert_eq!(
         names,
         ["neuro_pid", "fixed_pid", "pd_gravity", "computed_torque"]
@@ -164,7 +168,7 @@ fn compare_rows_have_per_joint_values_and_the_task_space_error() {
     assert!(c
         .rows
         .iter()
-        .all(|r| r.status == Status::Ok && r.rms_error.len() == 2));
+        .all(|r| r.tracking.status == Status::Ok && r.tracking.rms_error.len() == 2));
     close(
         c.rows[0].final_ee_error_mm,
         117.52548079221313,
@@ -178,7 +182,7 @@ fn compare_rows_have_per_joint_values_and_the_task_space_error() {
         "computed_torque ee mm",
     );
     close(
-        c.rows[2].effort,
+        c.rows[2].tracking.effort,
         11451.759134796408,
         1e-4,
         "pd_gravity effort",
