@@ -1,26 +1,10 @@
-//! Algorithm 1 for the CLI: scenario sections, the closed-loop run, and the inputs of the report stage.
+//! The inputs of the report stage (`hrc-report` knows only plain columns): the plan, a closed loop
+//! and the arm animation's frames.
 
 use hrc_planner::AnyPlan;
 use hrc_report::{ArmFrames, PlanSeries, TrackingSeries};
 use hrc_robot::RobotModel;
-use hrc_scenario::Scenario;
-use hrc_sim::{SimError, SimResult};
-
-pub use crate::validate::Stages;
-
-/// Reads and checks `[robot]`, `[controller]`, `[sim]` against the robot ([`crate::validate::resolve`],
-/// the same check as `hrc check`); errors carry the file, line and column of the key.
-pub fn stages(sc: &Scenario) -> Result<Stages, String> {
-    crate::validate::resolve(sc).map_err(|e| e.to_string())
-}
-
-/// True when a simulator error is the user's input (exit 2) rather than a runtime failure (exit 1).
-pub fn is_input_error(e: &SimError) -> bool {
-    !matches!(
-        e,
-        SimError::Io { .. } | SimError::NotCompleted { .. } | SimError::PlanNotConverged { .. }
-    )
-}
+use hrc_sim::SimResult;
 
 /// The plan sampled at `times` as report input.
 pub fn plan_series(plan: &AnyPlan, times: &[f64], rows: &[f64]) -> PlanSeries {

@@ -3,9 +3,6 @@
 //! DOF, the task dimension), the plant and the controller as the run builds them, and the online
 //! sections when present. Every error is a [`ScenarioError`] located at the key as written
 //! ([`Scenario::error_at`]); a key the user did not write is never named as the culprit.
-//!
-//! Self-contained (it sees only `hrc-scenario`, `hrc-sim`, `hrc-control`, `hrc-online`), so it can
-//! move as is into the library crate that takes over the command bodies.
 
 use hrc_control::{ControlError, ControllerSettings};
 use hrc_online::OnlineError;
@@ -15,7 +12,7 @@ use hrc_sim::{RobotSettings, SimError, SimSettings};
 
 /// The later-stage sections, checked and resolved: a relative URDF path is resolved against the
 /// scenario's folder, and `sim.qd0` defaults to zeros for the robot's DOF.
-pub struct Stages {
+pub(crate) struct Stages {
     /// `[robot]`.
     pub robot: RobotSettings,
     /// `[controller]`.
@@ -52,7 +49,7 @@ fn key_of(name: &str) -> String {
 }
 
 /// The key a simulator error names, and its message.
-pub fn sim_error(sc: &Scenario, e: &SimError) -> ScenarioError {
+pub(crate) fn sim_error(sc: &Scenario, e: &SimError) -> ScenarioError {
     let key = match e {
         SimError::InvalidSetting { field, .. } => key_of(field),
         SimError::DimensionMismatch { what, .. } => key_of(what),
@@ -66,7 +63,7 @@ pub fn sim_error(sc: &Scenario, e: &SimError) -> ScenarioError {
 }
 
 /// The key a controller error names, and its message.
-pub fn control_error(sc: &Scenario, e: &ControlError) -> ScenarioError {
+pub(crate) fn control_error(sc: &Scenario, e: &ControlError) -> ScenarioError {
     let key = match e {
         ControlError::InvalidSetting { field, .. } => key_of(field),
         ControlError::DimensionMismatch { what, .. } => key_of(what),
@@ -76,7 +73,7 @@ pub fn control_error(sc: &Scenario, e: &ControlError) -> ScenarioError {
 }
 
 /// The key an online-stage error names, and its message.
-pub fn online_error(sc: &Scenario, e: &OnlineError) -> ScenarioError {
+pub(crate) fn online_error(sc: &Scenario, e: &OnlineError) -> ScenarioError {
     let msg = e.to_string();
     let key = match e {
         OnlineError::Scenario(s) => return s.clone(),
@@ -170,7 +167,7 @@ fn check_task_dim(
 }
 
 /// Reads and checks every later-stage section of `sc` exactly as `hrc run` uses them.
-pub fn resolve(sc: &Scenario) -> Result<Stages, ScenarioError> {
+pub(crate) fn resolve(sc: &Scenario) -> Result<Stages, ScenarioError> {
     let mut robot: RobotSettings = sc.section_as("robot")?;
     let controller: ControllerSettings = sc.section_as("controller")?;
     let mut sim: SimSettings = sc.section_as("sim")?;
