@@ -228,6 +228,8 @@ enum Failure {
     Input(String),
     /// Runtime failure: exit 1.
     Runtime(String),
+    /// Bad input already reported on stdout (`--format json`): exit 2, nothing on stderr.
+    Reported,
 }
 
 impl From<hrc::Error> for Failure {
@@ -301,6 +303,7 @@ fn main() -> ExitCode {
             eprintln!("error: {}", m.replace('\n', " "));
             ExitCode::from(2)
         }
+        Err(Failure::Reported) => ExitCode::from(2),
         Err(Failure::Runtime(m)) => {
             eprintln!("error: {}", m.replace('\n', " "));
             ExitCode::from(1)
@@ -337,53 +340,61 @@ fn cmd_init(ui: Ui, file: Option<PathBuf>, force: bool) -> Result<(), Failure> {
     Ok(())
 }
 
-/// Loads a scenario and checks every section a later stage reads (`[robot]`, `[controller]`, `[sim]`,
-/// and the online sections when present), so that `hrc check` catches what `hrc run` would reject.
-fn load_checked(path: &Path) -> Result<Scenario, String> {
-    let sc = Scenario::load(path).map_err(|e| e.to_string())?;
-    hrc::check(&sc).map_err(|e| e.to_string())?;
+/// Loads a scenario and checks it with the function `hrc run` uses ([`hrc::check`]).
+fn load_checked(path: &Path) -> Result<Scenario, hrc::Error> {
+    let sc = Scenario::load(path)?;
+    hrc::check(&sc)?;
     Ok(sc)
 }
 
 fn cmd_check(path: &Path, format: Format) -> Result<(), Failure> {
+    let file = path.display().to_string();
     match load_checked(path) {
         Ok(sc) => {
+            let warnings: Vec<String> = sc
+                .warnings()
+                .iter()
+                .map(|w| format!("{file}:{w}"))
+                .collect();
             match format {
                 Format::Json => println!(
                     "{}",
-                    json!({"ok": true, "file": path.display().to_string(), "name": sc.name,
+                    json!({"ok": true, "file": file, "name": sc.name, "warnings": warnings,
                            "task_dim": sc.model.task_dim(), "t0": sc.boundary.t0, "tf": sc.boundary.tf})
                 ),
-                Format::Text => println!(
-                    "{}: ok ({}, n_e = {}, horizon {} to {} s)",
-                    path.display(),
-                    sc.name,
-                    sc.model.task_dim(),
-                    sc.boundary.t0,
-                    sc.boundary.tf
-                ),
+                Format::Text => {
+                    for w in &warnings {
+                        eprintln!("warning: {w}");
+                    }
+                    println!(
+                        "{}: ok ({}, n_e = {}, horizon {} to {} s)",
+                        file,
+                        sc.name,
+                        sc.model.task_dim(),
+                        sc.boundary.t0,
+                        sc.boundary.tf
+                    )
+                }
             }
             Ok(())
         }
-        Err(e) => {
-            let located = Scenario::load(path).err();
-            if format == Format::Json {
-                let (line, column, key) = match &located {
-                    Some(hrc_scenario::ScenarioError::Invalid {
-                        line, column, key, ..
-                    }) => (Some(*line), Some(*column), Some(key.clone())),
-                    Some(hrc_scenario::ScenarioError::Syntax { line, column, .. }) => {
-                        (Some(*line), Some(*column), None)
-                    }
-                    _ => (None, None, None),
-                };
-                println!(
-                    "{}",
-                    json!({"ok": false, "file": path.display().to_string(), "line": line, "column": column, "key": key, "error": e})
-                );
-            }
-            Err(Failure::Input(e))
+        Err(e) if format == Format::Json => {
+            let se = match &e {
+                hrc::Error::Scenario(se) => Some(se),
+                _ => None,
+            };
+            let (line, column) = se
+                .and_then(|se| se.location())
+                .map(|l| (l.line, l.column))
+                .unzip();
+            let key = se.and_then(|se| se.key());
+            println!(
+                "{}",
+                json!({"ok": false, "file": file, "line": line, "column": column, "key": key, "error": e.to_string()})
+            );
+            Err(Failure::Reported)
         }
+        Err(e) => Err(Failure::input(e)),
     }
 }
 

@@ -7,7 +7,7 @@ use hrc_scenario::Scenario;
 use hrc_sim::{RobotSettings, SimSettings};
 use serde::Serialize;
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 
 /// The configuration a run used, every default filled in: `config` in `summary.json`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -22,46 +22,22 @@ pub struct ResolvedConfig {
     pub sim: SimSettings,
 }
 
-/// Reads and checks `[robot]`, `[controller]` and `[sim]` of `sc`; an invalid value is an
-/// [`Error::Scenario`] (a key of the wrong type) or an [`Error::Section`] whose message starts with `file:line:column` of the section.
+/// Reads and checks `[robot]`, `[controller]` and `[sim]` of `sc` exactly as a run uses them
+/// (sizes against the robot's DOF, the task dimension, the plant and the controller as built, and
+/// the online sections when present; see `validate.rs`). An invalid value is an
+/// [`Error::Scenario`] located at the key as written (`file:line:column: key: …`).
 pub fn resolve(sc: &Scenario) -> Result<ResolvedConfig> {
-    let robot: RobotSettings = sc.section_as("robot")?;
-    let controller: ControllerSettings = sc.section_as("controller")?;
-    let sim: SimSettings = sc.section_as("sim")?;
-    let locate = |name: &str, msg: String| Error::Section {
-        message: match sc.section(name) {
-            Some((_, l)) => format!("{}:{}:{}: {msg}", sc.file, l.line, l.column),
-            None => format!("{}: {msg}", sc.file),
-        },
-    };
-    controller
-        .validate()
-        .map_err(|e| locate("controller", e.to_string()))?;
-    sim.validate().map_err(|e| locate("sim", e.to_string()))?;
+    let stages = crate::validate::resolve(sc)?;
     Ok(ResolvedConfig {
         planner: sc.planner,
-        robot,
-        controller,
-        sim,
+        robot: stages.robot,
+        controller: stages.controller,
+        sim: stages.sim,
     })
 }
 
-/// Checks everything a run reads: the stage sections, that the robot builds, and the online
-/// sections when present — so that a check passes exactly when a run would accept the file.
+/// Checks everything a run reads, with the same function ([`resolve`]) — so that a check passes
+/// exactly when a run accepts the file.
 pub fn check(sc: &Scenario) -> Result<()> {
-    let cfg = resolve(sc)?;
-    cfg.robot.build().map_err(|e| Error::Section {
-        message: format!("{}: {e}", sc.file),
-    })?;
-    if ["online", "human_agent", "phases"]
-        .iter()
-        .any(|n| sc.section(n).is_some())
-    {
-        let located = |e: hrc_online::OnlineError| Error::Section {
-            message: format!("{}: {e}", sc.file),
-        };
-        let online = hrc_online::OnlineConfig::from_scenario(sc).map_err(located)?;
-        online.validate().map_err(located)?;
-    }
-    Ok(())
+    resolve(sc).map(|_| ())
 }

@@ -49,6 +49,7 @@ mod series;
 mod status;
 mod summary;
 mod sweep;
+mod validate;
 mod write;
 
 pub use compare::{compare, compare_with, CompareReport, CompareRow};

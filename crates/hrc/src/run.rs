@@ -190,6 +190,9 @@ pub fn track(sc: &Scenario, planned: &PlanReport, cfg: &ResolvedConfig) -> Resul
     s.final_ee_error_m = Some(crate::summary::final_ee_error(sc, &model, &result));
     s.reference = Some(ReferenceSummary::new(&result.reference));
     s.warnings = warnings(&result, planned.task_dim());
+    // The scenario's own warnings (e.g. an indefinite apparent mass), after the run's.
+    s.warnings
+        .extend(sc.warnings().iter().map(|w| format!("{}:{w}", sc.file)));
     s.total_time_s = started.elapsed().as_secs_f64();
     report.closed_loop = Some(ClosedLoop { model, result });
     Ok(report)
