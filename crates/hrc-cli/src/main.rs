@@ -576,6 +576,9 @@ fn cmd_run(
                     None
                 }
             };
+            let arm_trace = pipeline::arm_trace(&plan, &model, &result)
+                .map_err(|e| warnings.push(format!("no 3-D viewer: {e}")))
+                .ok();
             let meta = hrc_report::ReportInput {
                 scenario_name: sc.name.clone(),
                 scenario_toml: sc.source.clone(),
@@ -584,6 +587,7 @@ fn cmd_run(
                 warnings: warnings.clone(),
                 figures: Vec::new(),
                 animation_gif: None,
+                arm_trace,
             };
             let (_, files) = hrc_report::build_report(
                 &hrc_report::ReportSources {
@@ -707,6 +711,7 @@ fn cmd_run_online(
                 warnings: Vec::new(),
                 figures: figs,
                 animation_gif: None,
+                arm_trace: None,
             };
             for (name, bytes) in hrc_report::report_files(&meta).map_err(Failure::runtime)? {
                 staged.write(&name, &bytes).map_err(io)?;

@@ -2,7 +2,7 @@
 
 use hrc_control::ControllerSettings;
 use hrc_planner::AnyPlan;
-use hrc_report::{ArmFrames, PlanSeries, TrackingSeries};
+use hrc_report::{ArmFrame, ArmFrames, ArmTrace, PlanSeries, TrackingSeries};
 use hrc_robot::RobotModel;
 use hrc_scenario::Scenario;
 use hrc_sim::{RobotSettings, SimError, SimResult, SimSettings};
@@ -167,5 +167,51 @@ pub fn arm_frames(
         joints,
         desired_path: samples.iter().map(|(x, _)| (x[a], x[b])).collect(),
         tip_force: samples.iter().map(|(_, f)| (f[a], f[b])).collect(),
+        plane: hrc_report::Plane::from_axes(a, b).unwrap_or_default(),
     }))
+}
+
+/// The arm's motion for the report's 3-D viewer: at most `MAX_VIEWER_FRAMES` logged samples, each
+/// with the base, every joint origin and the end-effector frame (origin and orientation) from
+/// forward kinematics of the logged `q`, and the human force `f_h` the run applied there; the
+/// planned path (2000 samples of `x_imp`) and its goal. Planar when every point has z = 0.
+pub fn arm_trace(plan: &AnyPlan, model: &RobotModel, r: &SimResult) -> Result<ArmTrace, String> {
+    let (s, n_e) = (&r.series, plan.task_dim());
+    let (t0, tf) = plan.horizon();
+    let at = |x: &[f64]| [0, 1, 2].map(|k| if k < n_e { x[k] } else { 0.0 });
+    let mut data = model.create_data();
+    let mut frames = Vec::new();
+    for k in hrc_report::frame_picks(s.len(), hrc_report::MAX_VIEWER_FRAMES) {
+        let q = s.row(&s.q, k);
+        let ee = hrc_robot::frame_placement(model, &mut data, q, model.ee_frame())
+            .map_err(|e| format!("forward kinematics at t = {} s: {e}", s.t[k]))?;
+        let mut joints = vec![[0.0; 3]];
+        joints.extend(
+            data.o_m_i
+                .iter()
+                .map(|m| [m.trans[0], m.trans[1], m.trans[2]]),
+        );
+        joints.push([ee.trans[0], ee.trans[1], ee.trans[2]]);
+        let force = s.fh.get(k * n_e..(k + 1) * n_e).map_or([0.0; 3], at);
+        frames.push(ArmFrame {
+            t: s.t[k],
+            joints,
+            ee_rotation: [0, 1, 2].map(|i| [0, 1, 2].map(|j| ee.rot[(i, j)])),
+            force,
+        });
+    }
+    let path: Vec<[f64; 3]> = (0..2000)
+        .map(|i| at(plan.eval(t0 + (tf - t0) * i as f64 / 1999.0).0.as_slice()))
+        .collect();
+    let planar = frames
+        .iter()
+        .flat_map(|f| f.joints.iter())
+        .chain(&path)
+        .all(|p| p[2].abs() < 1e-9);
+    Ok(ArmTrace {
+        frames,
+        path,
+        goal: at(plan.eval(tf).0.as_slice()),
+        planar,
+    })
 }

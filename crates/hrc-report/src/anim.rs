@@ -2,16 +2,15 @@
 //!
 //! Each frame shows the desired path (dashed grey trace), the tip trace so far (light blue), the
 //! links as thick lines from the base to the tip, the joints as dots, and the human force `f_h` at
-//! the tip as a red arrow (length = `force_scale · f_h`). A 3-D arm is drawn by projecting its joint
-//! positions onto a plane first ([`project`]); the projection plane is the caller's choice (x–y by
-//! default in the CLI).
-//!
-//! Encoding: a fixed 256-colour palette (a 6×6×6 colour cube plus 40 greys), so frames need no
-//! per-frame colour quantisation; after the first frame only the rectangle that changed is stored.
+//! the tip as a red arrow whose scale (newtons per metre of arrow) is stated in the legend. A 3-D
+//! arm is drawn by projecting its joint positions onto a plane first ([`project`]); the axes are
+//! labelled with that plane's axes ([`ArmFrames::plane`]). The legend goes where it covers no data.
 
 use crate::error::{draw_err, ReportError, Result};
 use crate::font;
+use crate::gif_enc::{build_lut, changed_rect, gif_palette, palette_index};
 use crate::input::NonFinitePolicy;
+use crate::legend::{place_legend, LegendData};
 use plotters::prelude::*;
 use std::borrow::Cow;
 
@@ -26,6 +25,9 @@ pub struct ArmFrames {
     pub desired_path: Vec<(f64, f64)>,
     /// Human force at the tip `(f_x, f_y)` \[N\] per sample, length `N`, or empty for none.
     pub tip_force: Vec<(f64, f64)>,
+    /// The plane the points lie in, which names the axes (x–y for a planar arm).
+    #[serde(default)]
+    pub plane: Plane,
 }
 
 /// Settings of [`arm_gif`].
@@ -39,7 +41,8 @@ pub struct AnimationOptions {
     pub max_frames: usize,
     /// Title drawn above the arm.
     pub title: String,
-    /// Arrow length per newton \[m/N\]; `None` scales the largest force to a quarter of the view.
+    /// Arrow length per newton \[m/N\]; `None` picks [`nice_force_scale`] (the largest force at
+    /// most a quarter of the view).
     pub force_scale: Option<f64>,
     /// NaN / ±inf handling: an error, or the frame / path point is dropped. Default: error.
     pub non_finite: NonFinitePolicy,
@@ -91,7 +94,7 @@ impl AnimationOptions {
 }
 
 /// A projection plane for a 3-D arm.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum Plane {
     /// Drop z (default).
     #[default]
@@ -100,6 +103,57 @@ pub enum Plane {
     XZ,
     /// Drop x.
     YZ,
+}
+
+impl Plane {
+    /// The plane spanned by task axes `a` and `b` (0 = x, 1 = y, 2 = z, in either order), or
+    /// `None` when they are equal or out of range.
+    pub fn from_axes(a: usize, b: usize) -> Option<Plane> {
+        match (a.min(b), a.max(b)) {
+            (0, 1) => Some(Plane::XY),
+            (0, 2) => Some(Plane::XZ),
+            (1, 2) => Some(Plane::YZ),
+            _ => None,
+        }
+    }
+
+    /// The names of the horizontal and vertical axes of a picture of this plane.
+    pub fn axis_names(self) -> (&'static str, &'static str) {
+        match self {
+            Plane::XY => ("x", "y"),
+            Plane::XZ => ("x", "z"),
+            Plane::YZ => ("y", "z"),
+        }
+    }
+}
+
+/// A round arrow scale for forces up to `max_force` \[N\] in a view `extent` \[m\] wide: the
+/// smallest `s ∈ {1, 2, 5}·10^k` \[N per m of arrow\] with `max_force / s ≤ extent / 4`, so the
+/// longest arrow is at most a quarter of the view. `None` when there is no force or no extent.
+pub fn nice_force_scale(max_force: f64, extent: f64) -> Option<f64> {
+    if !(max_force > 0.0 && extent > 0.0 && max_force.is_finite() && extent.is_finite()) {
+        return None;
+    }
+    let raw = max_force / (0.25 * extent);
+    let decade = 10f64.powf(raw.log10().floor());
+    [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * decade)
+        .find(|&s| s >= raw * (1.0 - 1e-12))
+        .filter(|s| s.is_finite() && *s > 0.0)
+}
+
+/// The legend text of the force arrow for a scale of `m_per_n` \[m/N\]: `"human force f_h (1 m
+/// = 5 N)"`, or without the scale when it is zero.
+pub fn force_legend(m_per_n: f64) -> String {
+    if m_per_n > 0.0 && m_per_n.is_finite() {
+        format!(
+            "human force f_h (1 m = {} N)",
+            crate::figure::fmt_tick(1.0 / m_per_n)
+        )
+    } else {
+        "human force f_h".to_string()
+    }
 }
 
 /// Orthogonal projection of 3-D points `[x, y, z]` \[m\] onto `plane`.
@@ -183,6 +237,7 @@ impl ArmFrames {
             joints,
             desired_path,
             tip_force,
+            plane: Plane::XY,
         })
     }
 
@@ -228,55 +283,6 @@ fn nonfinite(what: &str, index: usize, p: (f64, f64)) -> ReportError {
         what: what.to_string(),
         index,
         value: if p.0.is_finite() { p.1 } else { p.0 },
-    }
-}
-
-/// The fixed GIF palette: a 6×6×6 cube (levels 0, 51, …, 255) then 40 greys.
-fn gif_palette() -> Vec<[u8; 3]> {
-    let mut p = Vec::with_capacity(256);
-    for r in 0..6u8 {
-        for g in 0..6u8 {
-            for b in 0..6u8 {
-                p.push([r * 51, g * 51, b * 51]);
-            }
-        }
-    }
-    for k in 0..40u32 {
-        let v = ((k + 1) * 255 / 41) as u8;
-        p.push([v, v, v]);
-    }
-    p
-}
-
-/// 15-bit RGB → palette index, nearest of the cube and the grey ramp.
-fn build_lut(pal: &[[u8; 3]]) -> Vec<u8> {
-    let mut lut = vec![0u8; 1 << 15];
-    for (key, slot) in lut.iter_mut().enumerate() {
-        let c = [
-            (((key >> 10) & 31) * 255 / 31) as i32,
-            (((key >> 5) & 31) * 255 / 31) as i32,
-            ((key & 31) * 255 / 31) as i32,
-        ];
-        let lv = |v: i32| ((v + 25) / 51).clamp(0, 5);
-        let cube = (lv(c[0]) * 36 + lv(c[1]) * 6 + lv(c[2])) as usize;
-        let mean = (c[0] + c[1] + c[2]) / 3;
-        let grey = 216 + ((mean * 41 / 255 - 1).clamp(0, 39)) as usize;
-        let d = |i: usize| -> i32 { (0..3).map(|k| (pal[i][k] as i32 - c[k]).pow(2)).sum() };
-        *slot = if d(grey) < d(cube) {
-            grey as u8
-        } else {
-            cube as u8
-        };
-    }
-    lut
-}
-
-/// Palette index of an RGB pixel: exact for cube colours (the drawing colours), else the LUT.
-fn palette_index(lut: &[u8], c: &[u8]) -> u8 {
-    if c[0] % 51 == 0 && c[1] % 51 == 0 && c[2] % 51 == 0 {
-        (c[0] / 51) * 36 + (c[1] / 51) * 6 + c[2] / 51
-    } else {
-        lut[((c[0] as usize >> 3) << 10) | ((c[1] as usize >> 3) << 5) | (c[2] as usize >> 3)]
     }
 }
 
@@ -366,11 +372,9 @@ pub fn arm_gif(arm: &ArmFrames, o: &AnimationOptions) -> Result<Vec<u8>> {
         .filter_map(|&i| arm.tip_force.get(i))
         .map(|f| f.0.hypot(f.1))
         .fold(0.0, f64::max);
-    let scale = o.force_scale.unwrap_or(if fmax > 0.0 {
-        0.25 * extent / fmax
-    } else {
-        0.0
-    });
+    let scale = o
+        .force_scale
+        .unwrap_or_else(|| nice_force_scale(fmax, extent).map_or(0.0, |n_per_m| 1.0 / n_per_m));
     let tips: Vec<Option<(f64, f64)>> = kept
         .iter()
         .map(|&i| {
@@ -392,6 +396,26 @@ pub fn arm_gif(arm: &ArmFrames, o: &AnimationOptions) -> Result<Vec<u8>> {
     let (cx, cy) = (0.5 * (xr.0 + xr.1), 0.5 * (yr.0 + yr.1));
     xr = (cx - 0.5 * upp * pw, cx + 0.5 * upp * pw);
     yr = (cy - 0.5 * upp * ph, cy + 0.5 * upp * ph);
+    // The legend goes where it hides no link, path or arrow (the time stamp holds the upper left).
+    let force_label = force_legend(scale);
+    let mut labels = vec!["desired path", "arm links / joints", "tip trace"];
+    if !arm.tip_force.is_empty() {
+        labels.push(&force_label);
+    }
+    let drawn = drawn_points(arm, &kept, &tips, &path);
+    let placed = place_legend(
+        &LegendData {
+            runs: &[&drawn],
+            markers: &[],
+            labels: &labels,
+            avoid_upper_left: true,
+        },
+        xr,
+        yr,
+        (pw, ph),
+        true,
+    );
+    (xr, yr) = (placed.x, placed.y);
     if ![xr.0, xr.1, yr.0, yr.1, xr.1 - xr.0, yr.1 - yr.0, scale]
         .iter()
         .all(|v| v.is_finite())
@@ -415,8 +439,8 @@ pub fn arm_gif(arm: &ArmFrames, o: &AnimationOptions) -> Result<Vec<u8>> {
             .map_err(draw_err)?;
         chart
             .configure_mesh()
-            .x_desc("x [m]")
-            .y_desc("y [m]")
+            .x_desc(format!("{} [m]", arm.plane.axis_names().0))
+            .y_desc(format!("{} [m]", arm.plane.axis_names().1))
             .x_labels(6)
             .y_labels(6)
             .label_style(("sans-serif", 12).into_font().color(&BLACK))
@@ -446,7 +470,7 @@ pub fn arm_gif(arm: &ArmFrames, o: &AnimationOptions) -> Result<Vec<u8>> {
             chart
                 .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
                 .map_err(draw_err)?
-                .label("human force f_h")
+                .label(force_label.as_str())
                 .legend(|(x, y)| {
                     PathElement::new(vec![(x, y), (x + 16, y)], FORCE.stroke_width(3))
                 });
@@ -458,7 +482,7 @@ pub fn arm_gif(arm: &ArmFrames, o: &AnimationOptions) -> Result<Vec<u8>> {
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], TRACE.stroke_width(2)));
         chart
             .configure_series_labels()
-            .position(SeriesLabelPosition::LowerRight)
+            .position(placed.position.clone())
             .background_style(WHITE.mix(0.9))
             .border_style(RGBColor(153, 153, 153))
             .label_font(("sans-serif", 12).into_font().color(&BLACK))
@@ -563,46 +587,31 @@ pub fn arm_gif(arm: &ArmFrames, o: &AnimationOptions) -> Result<Vec<u8>> {
     Ok(out)
 }
 
-/// The smallest rectangle of `cur` that differs from `prev` (at least 1×1), as a frame that keeps
-/// the previous picture elsewhere.
-fn changed_rect(prev: &[u8], cur: &[u8], w: usize, h: usize, delay: u16) -> gif::Frame<'static> {
-    let (mut x0, mut x1, mut y0, mut y1) = (w, 0, h, 0);
-    for y in 0..h {
-        let (a, b) = (&prev[y * w..(y + 1) * w], &cur[y * w..(y + 1) * w]);
-        if a == b {
-            continue;
+/// Every point the animation draws over its frames: joints, points along the links and the force
+/// arrows (8 per segment), the tip trace and the desired path.
+fn drawn_points(
+    arm: &ArmFrames,
+    kept: &[usize],
+    force_ends: &[Option<(f64, f64)>],
+    path: &[(f64, f64)],
+) -> Vec<(f64, f64)> {
+    let along = |a: (f64, f64), b: (f64, f64)| {
+        (0..=8).map(move |k| {
+            let s = k as f64 / 8.0;
+            (a.0 + s * (b.0 - a.0), a.1 + s * (b.1 - a.1))
+        })
+    };
+    let mut out = path.to_vec();
+    for (&i, end) in kept.iter().zip(force_ends) {
+        let chain = &arm.joints[i];
+        for w in chain.windows(2) {
+            out.extend(along(w[0], w[1]));
         }
-        let first = a.iter().zip(b).position(|(p, q)| p != q).unwrap_or(0);
-        let last = w
-            - 1
-            - a.iter()
-                .rev()
-                .zip(b.iter().rev())
-                .position(|(p, q)| p != q)
-                .unwrap_or(0);
-        x0 = x0.min(first);
-        x1 = x1.max(last);
-        y0 = y0.min(y);
-        y1 = y1.max(y);
+        if let (Some(e), Some(&tip)) = (end, chain.last()) {
+            out.extend(along(tip, *e));
+        }
     }
-    if x0 > x1 || y0 > y1 {
-        (x0, x1, y0, y1) = (0, 0, 0, 0);
-    }
-    let (rw, rh) = (x1 - x0 + 1, y1 - y0 + 1);
-    let mut buffer = Vec::with_capacity(rw * rh);
-    for y in y0..=y1 {
-        buffer.extend_from_slice(&cur[y * w + x0..y * w + x1 + 1]);
-    }
-    gif::Frame {
-        left: x0 as u16,
-        top: y0 as u16,
-        width: rw as u16,
-        height: rh as u16,
-        buffer: Cow::Owned(buffer),
-        delay,
-        dispose: gif::DisposalMethod::Keep,
-        ..gif::Frame::default()
-    }
+    out
 }
 
 fn draw_arrow<DB: DrawingBackend>(

@@ -7,6 +7,7 @@
 use crate::error::{draw_err, ReportError, Result};
 use crate::font;
 use crate::input::NonFinitePolicy;
+use crate::legend::{place_legend, LegendData};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -251,54 +252,6 @@ struct PreparedPanel<'a> {
     legend: SeriesLabelPosition,
 }
 
-/// The legend corner that hides the fewest data points (upper right wins ties).
-fn legend_corner(
-    runs: &[&[(f64, f64)]],
-    markers: &[(f64, f64)],
-    labels: &[&str],
-    xr: (f64, f64),
-    yr: (f64, f64),
-    plot_px: (f64, f64),
-) -> SeriesLabelPosition {
-    let chars = labels.iter().map(|l| l.chars().count()).max().unwrap_or(0) as f64;
-    let fx = ((chars * 7.5 + 50.0) / plot_px.0).min(1.0);
-    let fy = ((labels.len() as f64 * 19.0 + 16.0) / plot_px.1).min(1.0);
-    // (position, right side?, top side?)
-    let corners = [
-        (SeriesLabelPosition::UpperRight, true, true),
-        (SeriesLabelPosition::UpperLeft, false, true),
-        (SeriesLabelPosition::LowerRight, true, false),
-        (SeriesLabelPosition::LowerLeft, false, false),
-    ];
-    let mut best = (usize::MAX, SeriesLabelPosition::UpperRight);
-    for (pos, right, top) in corners {
-        let hit = |&(x, y): &(f64, f64)| {
-            let u = (x - xr.0) / (xr.1 - xr.0);
-            let v = (y - yr.0) / (yr.1 - yr.0);
-            let inx = if right {
-                u > 1.0 - fx - 0.03
-            } else {
-                u < fx + 0.03
-            };
-            let iny = if top {
-                v > 1.0 - fy - 0.03
-            } else {
-                v < fy + 0.03
-            };
-            inx && iny
-        };
-        let n = runs
-            .iter()
-            .map(|r| r.iter().filter(|p| hit(p)).count())
-            .sum::<usize>()
-            + 50 * markers.iter().filter(|p| hit(p)).count();
-        if n < best.0 {
-            best = (n, pos);
-        }
-    }
-    best.1
-}
-
 fn pad_range(lo: f64, hi: f64) -> (f64, f64) {
     let span = hi - lo;
     let scale = lo.abs().max(hi.abs());
@@ -464,15 +417,21 @@ impl FigureSpec {
                 .map(|s| s.label.as_str())
                 .chain(markers.iter().map(|m| m.label.as_str()))
                 .collect();
-            let legend = legend_corner(&runs, &mpts, &labels, xr, yr, (pw, ph));
+            let data = LegendData {
+                runs: &runs,
+                markers: &mpts,
+                labels: &labels,
+                avoid_upper_left: false,
+            };
+            let placed = place_legend(&data, xr, yr, (pw, ph), panel.equal_aspect);
             out.push(PreparedPanel {
                 src: panel,
                 title,
                 series,
                 markers,
-                x: xr,
-                y: yr,
-                legend,
+                x: placed.x,
+                y: placed.y,
+                legend: placed.position,
             });
         }
         Ok(out)
@@ -597,7 +556,7 @@ fn draw_panel<DB: DrawingBackend>(
 }
 
 /// Tick label: up to 4 significant digits, scientific for very small or large numbers.
-fn fmt_tick(v: f64) -> String {
+pub(crate) fn fmt_tick(v: f64) -> String {
     let a = v.abs();
     if a == 0.0 || (1e-3..1e5).contains(&a) {
         let s = format!("{v:.4}");

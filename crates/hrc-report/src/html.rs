@@ -1,7 +1,9 @@
-//! The self-contained `report.html`: no scripts, no external fonts, images or links.
+//! The self-contained `report.html`: no external fonts, images, scripts or links. Its only
+//! scripts are the inlined 3-D viewer ([`crate::viewer`]), present when there is an arm trace.
 
 use crate::error::{ReportError, Result};
 use crate::figure::Figure;
+use crate::viewer::{viewer_section, ArmTrace, VIEWER_CSS};
 use base64::Engine as _;
 
 /// Everything the HTML report shows.
@@ -21,6 +23,8 @@ pub struct ReportInput {
     pub figures: Vec<Figure>,
     /// The `arm.gif` bytes, inlined as a `data:image/gif;base64` URI (optional).
     pub animation_gif: Option<Vec<u8>>,
+    /// The arm's motion for the inlined 3-D viewer (optional; see [`crate::viewer`]).
+    pub arm_trace: Option<ArmTrace>,
 }
 
 /// Escapes `&`, `<`, `>`, `"` and `'` for HTML text and attribute values.
@@ -105,18 +109,22 @@ figure{margin:1em 0}figcaption{font-size:.9em;color:#555}figure svg{max-width:10
 .warn{background:#fff4e0;border:1px solid #e0b060;padding:.5em 1em}nav a{margin-right:1em}";
 
 /// Builds the report page as one self-contained HTML string: status, warnings, metrics table,
-/// every figure (inline SVG), the animation (GIF data URI) and the scenario text.
+/// every figure (inline SVG), the animation (GIF data URI), the 3-D viewer (inlined three.js) and
+/// the scenario text.
 ///
-/// Errors: a figure with an empty SVG ([`ReportError::Empty`]).
+/// Errors: a figure with an empty SVG ([`ReportError::Empty`]); an invalid arm trace
+/// ([`ArmTrace::validate`]).
 pub fn report_html(input: &ReportInput) -> Result<String> {
     let e = escape_html;
+    let viewer = input.arm_trace.as_ref().map(viewer_section).transpose()?;
     let mut h = String::with_capacity(
         64 * 1024
             + input.figures.iter().map(|f| f.svg.len()).sum::<usize>()
             + input
                 .animation_gif
                 .as_ref()
-                .map_or(0, |g| g.len() * 4 / 3 + 64),
+                .map_or(0, |g| g.len() * 4 / 3 + 64)
+            + viewer.as_ref().map_or(0, String::len),
     );
     let title = if input.scenario_name.is_empty() {
         "hrc report".to_string()
@@ -126,11 +134,14 @@ pub fn report_html(input: &ReportInput) -> Result<String> {
     h.push_str("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n");
     h.push_str("<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n");
     h.push_str(&format!(
-        "<title>{}</title>\n<style>{CSS}</style>\n</head>\n<body>\n",
+        "<title>{}</title>\n<style>{CSS}{VIEWER_CSS}</style>\n</head>\n<body>\n",
         e(&title)
     ));
     h.push_str(&format!("<h1>{}</h1>\n", e(&title)));
     h.push_str("<nav><a href=\"#status\">Status</a><a href=\"#metrics\">Metrics</a><a href=\"#figures\">Figures</a>");
+    if viewer.is_some() {
+        h.push_str("<a href=\"#viewer\">3-D viewer</a>");
+    }
     if input.animation_gif.is_some() {
         h.push_str("<a href=\"#animation\">Animation</a>");
     }
@@ -165,6 +176,9 @@ pub fn report_html(input: &ReportInput) -> Result<String> {
             ));
         }
         h.push_str("</table>\n");
+    }
+    if let Some(v) = &viewer {
+        h.push_str(v);
     }
     h.push_str("<h2 id=\"figures\">Figures</h2>\n");
     if input.figures.is_empty() {

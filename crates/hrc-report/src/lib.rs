@@ -5,11 +5,17 @@ pub mod error;
 pub mod figure;
 pub mod figures;
 mod font;
+mod gif_enc;
 pub mod html;
 pub mod input;
+mod legend;
+pub mod viewer;
 pub mod write;
 
-pub use anim::{arm_gif, planar_chain, project, AnimationOptions, ArmFrames, Plane};
+pub use anim::{
+    arm_gif, force_legend, nice_force_scale, planar_chain, project, AnimationOptions, ArmFrames,
+    Plane,
+};
 pub use error::{ReportError, Result};
 pub use figure::{
     decimate_min_max, decimate_path, palette, render, render_all, Figure, FigureSpec, LineStyle,
@@ -22,6 +28,7 @@ pub use figures::{
 pub use font::DEJAVU_SANS;
 pub use html::{data_uri, escape_html, inline_svg, metrics_from_json, report_html, ReportInput};
 pub use input::{NonFinitePolicy, PlanSeries, TrackingSeries};
+pub use viewer::{frame_picks, ArmFrame, ArmTrace, MAX_VIEWER_FRAMES};
 pub use write::{figure_files, report_files, write_report_files, ReportFile};
 
 /// The data a full report is drawn from; every part is optional.

@@ -98,6 +98,7 @@ fn three_link_arm_and_projection() {
         joints,
         desired_path: vec![],
         tip_force: vec![],
+        plane: Plane::XZ,
     };
     let (_, _, n, _) = decode(&arm_gif(&a, &AnimationOptions::default()).unwrap(), 0);
     assert_eq!(n, 50);

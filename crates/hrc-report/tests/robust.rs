@@ -316,6 +316,7 @@ proptest! {
                 .collect(),
             desired_path: a.iter().copied().zip(b.iter().copied()).collect(),
             tip_force: b.iter().map(|v| (*v, 1.0)).collect(),
+            plane: Plane::XY,
         };
         let anim = AnimationOptions {
             width: 120,
