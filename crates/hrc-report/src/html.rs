@@ -134,8 +134,9 @@ pub fn report_html(input: &ReportInput) -> Result<String> {
     h.push_str("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n");
     h.push_str("<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n");
     h.push_str(&format!(
-        "<title>{}</title>\n<style>{CSS}{VIEWER_CSS}</style>\n</head>\n<body>\n",
-        e(&title)
+        "<title>{}</title>\n<style>{CSS}{}</style>\n</head>\n<body>\n",
+        e(&title),
+        if viewer.is_some() { VIEWER_CSS } else { "" }
     ));
     h.push_str(&format!("<h1>{}</h1>\n", e(&title)));
     h.push_str("<nav><a href=\"#status\">Status</a><a href=\"#metrics\">Metrics</a><a href=\"#figures\">Figures</a>");
