@@ -5,11 +5,17 @@ pub mod error;
 pub mod figure;
 pub mod figures;
 mod font;
+mod gif_enc;
 pub mod html;
 pub mod input;
+mod legend;
+pub mod viewer;
 pub mod write;
 
-pub use anim::{arm_gif, planar_chain, project, AnimationOptions, ArmFrames, Plane};
+pub use anim::{
+    arm_gif, force_legend, nice_force_scale, planar_chain, project, AnimationOptions, ArmFrames,
+    Plane,
+};
 pub use error::{ReportError, Result};
 pub use figure::{
     decimate_min_max, decimate_path, palette, render, render_all, Figure, FigureSpec, LineStyle,
@@ -25,6 +31,7 @@ pub use html::{
     SideBySideRow,
 };
 pub use input::{NonFinitePolicy, PlanSeries, TrackingSeries};
+pub use viewer::{frame_picks, ArmFrame, ArmTrace, MAX_VIEWER_FRAMES};
 pub use write::{figure_files, report_files, write_report_files, ReportFile};
 
 /// The data a full report is drawn from; every part is optional.

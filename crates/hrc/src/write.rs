@@ -11,7 +11,7 @@ use crate::csv_text::{compare_csv, plan_csv, serialized_csv};
 use crate::error::{Error, Result};
 use crate::plan::PlanReport;
 use crate::run::{ClosedLoop, RunReport, RunSummary};
-use crate::series::{arm_frames, plan_series, tracking_series};
+use crate::series::{arm_frames, arm_trace, plan_series, tracking_series};
 use crate::status::Status;
 use crate::sweep::SweepReport;
 
@@ -183,10 +183,14 @@ pub(crate) fn offline_report(
         }
         None => None,
     };
+    let arm_trace = arm_trace(&p.plan, &cl.model, &cl.result)
+        .map_err(|e| warnings.push(format!("no 3-D viewer: {e}")))
+        .ok();
     let mut summary = r.summary.clone();
     summary.warnings = warnings.clone();
     let meta = hrc_report::ReportInput {
         side_by_side: extras.side_by_side.clone(),
+        arm_trace,
         ..report_input(r, &summary)?
     };
     let (_, files) = hrc_report::build_report(
