@@ -48,6 +48,15 @@ pub enum OnlineError {
     /// The robot model is invalid.
     #[error(transparent)]
     Robot(#[from] hrc_robot::RobotError),
+    /// A sweep CSV cannot be merged: `shard` names the file (or, for a missing shard, its expected file
+    /// name); `message` says what is wrong (foreign, duplicate, missing, incomplete, malformed).
+    #[error("{shard}: {message}")]
+    Merge {
+        /// The shard's file (path as given), or the expected name of a missing shard.
+        shard: String,
+        /// What is wrong.
+        message: String,
+    },
     /// A file could not be written.
     #[error("{path}: {message}")]
     Io {

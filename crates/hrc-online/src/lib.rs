@@ -27,7 +27,9 @@
 //!   ([`HumanAgentSettings`]), `[phases]` ([`PhaseSettings`]), `[robot]`, `[controller]`, `[sim]`.
 //! - [`run_online`] / [`run_offline`] / [`run`] → [`OnlineResult`] (series, [`OnlineMetrics`],
 //!   [`OnlineStatus`]); [`write_online_csv`].
-//! - [`sweep`] / [`sweep_config`] → [`SweepRow`]s; [`write_sweep_csv`], [`summarize`].
+//! - [`sweep`] / [`sweep_config`] → [`SweepRow`]s; [`sweep_table`] → [`SweepTable`] (rows with their
+//!   [`SweepMeta`]); [`sweep_csv`] / [`write_sweep_csv`], [`summarize`]; [`Shard`] arithmetic and the
+//!   checked [`merge_shards`] of shard CSVs (`docs/CLUSTER.md`).
 //! - [`OnlineSim`]: the loop one tick at a time (allocation-free per tick).
 //!
 //! Only the planar 2-link arm with `n_e = 2` is supported; see `docs/ONLINE.md` §7 for the general case.
@@ -37,12 +39,13 @@ mod error;
 pub mod human;
 mod output;
 mod settings;
+mod shard;
 mod sim;
 mod sweep;
 
 pub use config::OnlineConfig;
 pub use error::OnlineError;
-pub use output::{online_csv, write_online_csv, write_sweep_csv, ONLINE_HEADER};
+pub use output::{online_csv, sweep_csv, write_online_csv, write_sweep_csv, ONLINE_HEADER};
 pub use settings::{
     HumanAgentSettings, HumanDrive, OnlineSettings, Phase, PhaseSettings, SweepSettings,
 };
@@ -50,4 +53,11 @@ pub use sim::{
     run, run_offline, run_online, Mode, OnlineMetrics, OnlineResult, OnlineSample, OnlineSim,
     OnlineStatus,
 };
-pub use sweep::{randomize, summarize, sweep, sweep_config, sweep_run, SweepRow, SweepSummary};
+pub use shard::{
+    check_runs, merge_shards, parse_sweep_csv, read_shards, scenario_sha256, Shard, ShardText,
+    SweepMeta, SweepTable, MAX_SWEEP_RUNS, SWEEP_HEADER, SWEEP_MAGIC,
+};
+pub use sweep::{
+    randomize, summarize, sweep, sweep_config, sweep_config_observed, sweep_run, sweep_table,
+    SweepRow, SweepSummary,
+};

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use crate::error::OnlineError;
 use crate::sim::OnlineResult;
-use crate::sweep::SweepRow;
+use crate::shard::{SweepTable, SWEEP_HEADER};
 
 fn io(path: &Path, e: impl ToString) -> OnlineError {
     OnlineError::Io {
@@ -67,12 +67,29 @@ pub fn write_online_csv(path: &Path, r: &OnlineResult) -> Result<(), OnlineError
     atomic(path, online_csv(r).as_bytes())
 }
 
-/// Writes one row per run (see [`SweepRow`] for the columns) to `path` atomically.
-pub fn write_sweep_csv(path: &Path, rows: &[SweepRow]) -> Result<(), OnlineError> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    for r in rows {
-        w.serialize(r).map_err(|e| io(path, e))?;
+/// The text of a sweep CSV: the metadata line ([`crate::SweepMeta::line`]), [`SWEEP_HEADER`] and one
+/// row per run (see [`crate::SweepRow`] for the columns). A table without rows (an empty shard) gives the
+/// two header lines only.
+pub fn sweep_csv(t: &SweepTable) -> Result<String, OnlineError> {
+    let fail = |e: csv::Error| OnlineError::Io {
+        path: "sweep CSV".into(),
+        message: e.to_string(),
+    };
+    let mut w = csv::WriterBuilder::new()
+        .has_headers(false)
+        .from_writer(Vec::with_capacity(t.rows.len() * 160 + 200));
+    for r in &t.rows {
+        w.serialize(r).map_err(fail)?;
     }
-    let body = w.into_inner().map_err(|e| io(path, e))?;
-    atomic(path, &body)
+    let body = w.into_inner().map_err(|e| fail(e.into_error().into()))?;
+    let mut s = t.meta.line();
+    s.push_str(SWEEP_HEADER);
+    s.push('\n');
+    s.push_str(&String::from_utf8_lossy(&body));
+    Ok(s)
+}
+
+/// Writes [`sweep_csv`] to `path` atomically.
+pub fn write_sweep_csv(path: &Path, t: &SweepTable) -> Result<(), OnlineError> {
+    atomic(path, sweep_csv(t)?.as_bytes())
 }

@@ -3,15 +3,16 @@
 use std::collections::BTreeMap;
 
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::config::OnlineConfig;
-use crate::error::{bad, OnlineError};
+use crate::error::OnlineError;
 use crate::human::Rng;
+use crate::shard::{check_runs, scenario_sha256, Shard, SweepMeta, SweepTable};
 use crate::sim::{Mode, OnlineSim};
 
-/// One run of a sweep (one CSV row). Units: s, m, N, J.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// One run of a sweep (one CSV row; columns [`crate::SWEEP_HEADER`]). Units: s, m, N, J.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SweepRow {
     /// Run index in the whole (unsharded) sweep.
     pub run: usize,
@@ -143,23 +144,38 @@ pub fn sweep_run(base: &OnlineConfig, seed: u64, i: usize) -> SweepRow {
 }
 
 /// Executes runs `[i·runs/k, (i+1)·runs/k)` of a sweep of `runs` randomized runs of `base` (shard `i`
-/// of `k`), in parallel. Row `j` depends only on `(seed, j)`, so the shards `0 … k−1` concatenated give
-/// the rows of the unsharded sweep.
+/// of `k`, [`Shard::runs`]), in parallel. Row `j` depends only on `(seed, j)`, so the shards `0 … k−1`
+/// concatenated give the rows of the unsharded sweep. Checks `0 ≤ i < k` and `1 ≤ runs ≤`
+/// [`crate::MAX_SWEEP_RUNS`] first; a shard may be empty (`k > runs`).
 pub fn sweep_config(
     base: &OnlineConfig,
     runs: usize,
     seed: u64,
-    shard: (usize, usize),
+    shard: impl Into<Shard>,
 ) -> Result<Vec<SweepRow>, OnlineError> {
-    let (i, k) = shard;
-    if k == 0 || i >= k {
-        return Err(bad("shard", "i/k with 0 <= i < k", format!("{i}/{k}")));
-    }
+    sweep_config_observed(base, runs, seed, shard, &|| {})
+}
+
+/// [`sweep_config`], calling `done` after each run (from the worker threads; e.g. a progress bar).
+pub fn sweep_config_observed(
+    base: &OnlineConfig,
+    runs: usize,
+    seed: u64,
+    shard: impl Into<Shard>,
+    done: &(dyn Fn() + Sync),
+) -> Result<Vec<SweepRow>, OnlineError> {
+    let s = shard.into();
+    let shard = Shard::new(s.index, s.count)?;
+    check_runs(runs)?;
     base.validate()?;
-    let (lo, hi) = (i * runs / k, (i + 1) * runs / k);
-    Ok((lo..hi)
+    Ok(shard
+        .runs(runs)
         .into_par_iter()
-        .map(|j| sweep_run(base, seed, j))
+        .map(|j| {
+            let r = sweep_run(base, seed, j);
+            done();
+            r
+        })
         .collect())
 }
 
@@ -168,9 +184,31 @@ pub fn sweep(
     s: &hrc_scenario::Scenario,
     runs: usize,
     seed: u64,
-    shard: (usize, usize),
+    shard: impl Into<Shard>,
 ) -> Result<Vec<SweepRow>, OnlineError> {
     sweep_config(&OnlineConfig::from_scenario(s)?, runs, seed, shard)
+}
+
+/// Shard `shard` of a sweep of scenario `s` with its [`SweepMeta`] (scenario hash, seed, runs, shard),
+/// ready for [`crate::sweep_csv`]; `done` is called after each run.
+pub fn sweep_table(
+    s: &hrc_scenario::Scenario,
+    runs: usize,
+    seed: u64,
+    shard: impl Into<Shard>,
+    done: &(dyn Fn() + Sync),
+) -> Result<SweepTable, OnlineError> {
+    let shard = shard.into();
+    let rows = sweep_config_observed(&OnlineConfig::from_scenario(s)?, runs, seed, shard, done)?;
+    Ok(SweepTable {
+        meta: SweepMeta {
+            scenario_sha256: scenario_sha256(s),
+            seed,
+            runs,
+            shard,
+        },
+        rows,
+    })
 }
 
 /// Success rate and failure modes of `rows`.

@@ -27,10 +27,19 @@ fn small_sweep_is_reproducible_and_shards_concatenate() {
     let dir = std::env::temp_dir().join(format!("hrc-online-sweep-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let p = dir.join("sweep.csv");
-    write_sweep_csv(&p, &all).unwrap();
+    let table = SweepTable {
+        meta: SweepMeta {
+            scenario_sha256: scenario_sha256(&s),
+            seed: 42,
+            runs: 20,
+            shard: Shard::WHOLE,
+        },
+        rows: all.clone(),
+    };
+    write_sweep_csv(&p, &table).unwrap();
     let text = std::fs::read_to_string(&p).unwrap();
-    assert_eq!(text.lines().count(), 21);
-    assert!(text.starts_with(
+    assert_eq!(text.lines().count(), 22);
+    assert!(text.lines().nth(1).unwrap().starts_with(
         "run,intent_time,shift_x,shift_y,noise_std,delay,mass_scale,success,final_distance"
     ));
     std::fs::remove_dir_all(&dir).unwrap();
@@ -56,5 +65,14 @@ fn sweep_1000_runs() {
     for r in worst {
         eprintln!("{r:?}");
     }
-    write_sweep_csv(std::path::Path::new("/tmp/sweep.csv"), &rows).unwrap();
+    let table = SweepTable {
+        meta: SweepMeta {
+            scenario_sha256: scenario_sha256(&s),
+            seed: 2024,
+            runs: 1000,
+            shard: Shard::WHOLE,
+        },
+        rows,
+    };
+    write_sweep_csv(std::path::Path::new("/tmp/sweep.csv"), &table).unwrap();
 }

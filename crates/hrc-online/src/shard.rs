@@ -1,0 +1,365 @@
+//! Shards of a sweep: checked shard arithmetic, the metadata line every sweep CSV starts with, and the
+//! checked merge of shard CSVs into the CSV of the unsharded sweep (`docs/CLUSTER.md`).
+//!
+//! A sweep CSV is
+//! ```text
+//! # hrc-sweep v1 scenario_sha256=<64 hex> seed=<u64> runs=<total runs> shard=<i>/<K>
+//! run,intent_time,…                         (SWEEP_HEADER)
+//! <one row per run lo..hi of shard i/K>
+//! ```
+//! The unsharded sweep is shard `0/1`, and the merge of shards `0/K … K−1/K` writes shard `0/1` with the
+//! same rows, so the merged file is byte-identical to the unsharded sweep's.
+
+use std::collections::BTreeMap;
+use std::ops::Range;
+use std::path::PathBuf;
+
+use sha2::{Digest, Sha256};
+
+use crate::error::{bad, OnlineError};
+use crate::sweep::SweepRow;
+
+/// Largest number of runs of one sweep (all shards together): 10⁷ runs are about 37 h on 2 cores, and
+/// their rows about 2.5 GB in memory unsharded. Larger requests are refused before any work.
+pub const MAX_SWEEP_RUNS: usize = 10_000_000;
+
+/// The first word of the metadata line of a sweep CSV.
+pub const SWEEP_MAGIC: &str = "# hrc-sweep v1";
+
+/// The column header of a sweep CSV (the fields of [`SweepRow`], in order).
+pub const SWEEP_HEADER: &str = "run,intent_time,shift_x,shift_y,noise_std,delay,mass_scale,success,final_distance,max_force,energy,replans,limiter_ticks,status,failure_mode";
+
+/// Shard `index` of `count`: runs `[index·runs/count, (index+1)·runs/count)` of a sweep.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct Shard {
+    /// `i`, 0-based.
+    pub index: usize,
+    /// `K ≥ 1`, the number of shards.
+    pub count: usize,
+}
+
+impl Shard {
+    /// The whole sweep, `0/1`.
+    pub const WHOLE: Shard = Shard { index: 0, count: 1 };
+
+    /// Checks `0 ≤ index < count`.
+    pub fn new(index: usize, count: usize) -> Result<Self, OnlineError> {
+        if count == 0 || index >= count {
+            return Err(bad(
+                "shard",
+                "i/K with K >= 1 and 0 <= i < K",
+                format!("{index}/{count}"),
+            ));
+        }
+        Ok(Self { index, count })
+    }
+
+    /// Parses `i/K` (checked as [`Shard::new`]).
+    pub fn parse(s: &str) -> Result<Self, OnlineError> {
+        let err = || bad("shard", "i/K with K >= 1 and 0 <= i < K", format!("`{s}`"));
+        let (a, b) = s.split_once('/').ok_or_else(err)?;
+        let i = a.trim().parse().map_err(|_| err())?;
+        let k = b.trim().parse().map_err(|_| err())?;
+        Self::new(i, k)
+    }
+
+    /// The run indices of this shard in a sweep of `runs` runs, `[⌊i·runs/K⌋, ⌊(i+1)·runs/K⌋)`,
+    /// computed in 128 bits (no overflow for any `usize` inputs). Empty when `K > runs` for some `i`.
+    pub fn runs(&self, runs: usize) -> Range<usize> {
+        let at = |i: usize| (i as u128 * runs as u128 / self.count.max(1) as u128) as usize;
+        at(self.index)..at(self.index + 1)
+    }
+
+    /// The file name of this shard's CSV: `sweep.csv` for the whole sweep, else `sweep_<i>_of_<K>.csv`.
+    pub fn file_name(&self) -> String {
+        if self.count == 1 {
+            "sweep.csv".into()
+        } else {
+            format!("sweep_{}_of_{}.csv", self.index, self.count)
+        }
+    }
+}
+
+impl From<(usize, usize)> for Shard {
+    /// Unchecked; the sweep functions check it ([`Shard::new`]).
+    fn from((index, count): (usize, usize)) -> Self {
+        Self { index, count }
+    }
+}
+
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+/// Checks `1 ≤ runs ≤` [`MAX_SWEEP_RUNS`].
+pub fn check_runs(runs: usize) -> Result<(), OnlineError> {
+    if runs == 0 || runs > MAX_SWEEP_RUNS {
+        return Err(bad(
+            "runs",
+            format!("1 ..= {MAX_SWEEP_RUNS} runs"),
+            runs,
+        ));
+    }
+    Ok(())
+}
+
+/// SHA-256 (lower-case hex) of a scenario's canonical text: the TOML parsed and printed again, so
+/// comments, blank lines and spacing do not change it, while any value does.
+pub fn scenario_sha256(s: &hrc_scenario::Scenario) -> String {
+    let canonical = toml::from_str::<toml::Table>(&s.source)
+        .ok()
+        .and_then(|t| toml::to_string(&t).ok())
+        .unwrap_or_else(|| s.source.clone());
+    format!("{:x}", Sha256::digest(canonical.as_bytes()))
+}
+
+/// What identifies a sweep CSV: its scenario, seed, run count and shard (the metadata line).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SweepMeta {
+    /// [`scenario_sha256`] of the scenario.
+    pub scenario_sha256: String,
+    /// Seed of the randomization.
+    pub seed: u64,
+    /// Runs of the whole sweep (all shards).
+    pub runs: usize,
+    /// Which part of the sweep this file holds.
+    pub shard: Shard,
+}
+
+impl SweepMeta {
+    /// The run indices this file holds.
+    pub fn run_range(&self) -> Range<usize> {
+        self.shard.runs(self.runs)
+    }
+
+    /// The metadata line, with its newline:
+    /// `# hrc-sweep v1 scenario_sha256=… seed=… runs=… shard=i/K`.
+    pub fn line(&self) -> String {
+        format!(
+            "{SWEEP_MAGIC} scenario_sha256={} seed={} runs={} shard={}\n",
+            self.scenario_sha256, self.seed, self.runs, self.shard
+        )
+    }
+
+    /// Parses and checks a metadata line (without its newline).
+    pub fn parse(line: &str) -> Result<Self, String> {
+        let rest = line.strip_prefix(SWEEP_MAGIC).ok_or_else(|| {
+            format!("not an hrc sweep CSV: the first line must start with `{SWEEP_MAGIC}`")
+        })?;
+        let mut kv = BTreeMap::new();
+        for word in rest.split_whitespace() {
+            let (k, v) = word
+                .split_once('=')
+                .ok_or_else(|| format!("metadata word `{word}`: expected key=value"))?;
+            kv.insert(k, v);
+        }
+        let get = |k: &str| kv.get(k).copied().ok_or(format!("metadata: missing `{k}`"));
+        let hash = get("scenario_sha256")?;
+        if hash.len() != 64 || !hash.bytes().all(|b| b.is_ascii_hexdigit()) {
+            return Err(format!(
+                "metadata scenario_sha256 `{hash}`: expected 64 hex digits"
+            ));
+        }
+        let seed = get("seed")?
+            .parse()
+            .map_err(|_| format!("metadata seed `{}`: expected a u64", kv["seed"]))?;
+        let runs: usize = get("runs")?
+            .parse()
+            .map_err(|_| format!("metadata runs `{}`: expected a count", kv["runs"]))?;
+        check_runs(runs).map_err(|e| format!("metadata: {e}"))?;
+        let shard = Shard::parse(get("shard")?).map_err(|e| format!("metadata: {e}"))?;
+        Ok(Self {
+            scenario_sha256: hash.to_string(),
+            seed,
+            runs,
+            shard,
+        })
+    }
+}
+
+/// A sweep CSV in memory: its metadata and rows (runs [`SweepMeta::run_range`], in order).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepTable {
+    /// Scenario, seed, runs, shard.
+    pub meta: SweepMeta,
+    /// One row per run.
+    pub rows: Vec<SweepRow>,
+}
+
+/// One shard CSV to merge: a name for messages (its path) and its text.
+#[derive(Debug, Clone)]
+pub struct ShardText {
+    /// The file's name or path, used in every error about it.
+    pub name: String,
+    /// The CSV text.
+    pub text: String,
+}
+
+fn merge_err(shard: impl Into<String>, message: impl Into<String>) -> OnlineError {
+    OnlineError::Merge {
+        shard: shard.into(),
+        message: message.into(),
+    }
+}
+
+/// Parses one sweep CSV and checks it is complete: the metadata line, [`SWEEP_HEADER`], and exactly the
+/// runs of its shard, in order.
+pub fn parse_sweep_csv(input: &ShardText) -> Result<SweepTable, OnlineError> {
+    let name = &input.name;
+    let (first, body) = input.text.split_once('\n').unwrap_or((&input.text, ""));
+    let meta = SweepMeta::parse(first.trim_end_matches('\r')).map_err(|m| merge_err(name, m))?;
+    let mut rd = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .from_reader(body.as_bytes());
+    let header = rd
+        .headers()
+        .map_err(|e| merge_err(name, format!("column header: {e}")))?;
+    if header.iter().collect::<Vec<_>>().join(",") != SWEEP_HEADER {
+        return Err(merge_err(
+            name,
+            format!("column header: expected `{SWEEP_HEADER}`"),
+        ));
+    }
+    let expect = meta.run_range();
+    let mut rows = Vec::with_capacity(expect.len());
+    for (n, rec) in rd.deserialize::<SweepRow>().enumerate() {
+        let row = rec.map_err(|e| merge_err(name, format!("row {}: {e}", n + 1)))?;
+        let want = expect.start + n;
+        if row.run != want || want >= expect.end {
+            return Err(merge_err(
+                name,
+                format!(
+                    "row {}: run {}, expected run {want} (shard {} holds runs {}..{})",
+                    n + 1,
+                    row.run,
+                    meta.shard,
+                    expect.start,
+                    expect.end
+                ),
+            ));
+        }
+        rows.push(row);
+    }
+    if rows.len() != expect.len() {
+        return Err(merge_err(
+            name,
+            format!(
+                "incomplete: {} rows, expected {} (runs {}..{} of shard {})",
+                rows.len(),
+                expect.len(),
+                expect.start,
+                expect.end,
+                meta.shard
+            ),
+        ));
+    }
+    Ok(SweepTable { meta, rows })
+}
+
+/// Merges shard CSVs into the unsharded sweep (shard `0/1`). Checks that every input is a complete
+/// sweep CSV ([`parse_sweep_csv`]), that all come from one scenario, seed, run count and shard count
+/// (the most common one; the others are named as foreign), and that each shard `0 … K−1` is present
+/// exactly once. Every failure is an [`OnlineError::Merge`] naming the shard.
+pub fn merge_shards(inputs: &[ShardText]) -> Result<SweepTable, OnlineError> {
+    if inputs.is_empty() {
+        return Err(merge_err("(none)", "no shard CSV given"));
+    }
+    let tables = inputs
+        .iter()
+        .map(parse_sweep_csv)
+        .collect::<Result<Vec<_>, _>>()?;
+    let key = |m: &SweepMeta| (m.scenario_sha256.clone(), m.seed, m.runs, m.shard.count);
+    let mut votes: BTreeMap<_, (usize, usize)> = BTreeMap::new();
+    for (n, t) in tables.iter().enumerate() {
+        votes.entry(key(&t.meta)).or_insert((0, n)).0 += 1;
+    }
+    let reference = votes
+        .iter()
+        .max_by_key(|(_, (count, first))| (*count, std::cmp::Reverse(*first)))
+        .map(|(k, _)| k.clone())
+        .unwrap_or_else(|| key(&tables[0].meta));
+    let (hash, seed, runs, count) = reference;
+    let mut by_index: Vec<Option<usize>> = vec![None; count];
+    for (n, t) in tables.iter().enumerate() {
+        let m = &t.meta;
+        let name = &inputs[n].name;
+        let foreign = if m.scenario_sha256 != hash {
+            Some(format!(
+                "scenario sha256 {}…, the others {}…",
+                &m.scenario_sha256[..12],
+                &hash[..12]
+            ))
+        } else if m.seed != seed {
+            Some(format!("seed {}, the others {seed}", m.seed))
+        } else if m.runs != runs {
+            Some(format!("runs {}, the others {runs}", m.runs))
+        } else if m.shard.count != count {
+            Some(format!(
+                "{} shards, the others {count}",
+                m.shard.count
+            ))
+        } else {
+            None
+        };
+        if let Some(why) = foreign {
+            return Err(merge_err(
+                name,
+                format!("foreign shard {}: {why}", m.shard),
+            ));
+        }
+        if let Some(prev) = by_index[m.shard.index].replace(n) {
+            return Err(merge_err(
+                name,
+                format!(
+                    "duplicate shard {}: also given as {}",
+                    m.shard, inputs[prev].name
+                ),
+            ));
+        }
+    }
+    if let Some(i) = by_index.iter().position(Option::is_none) {
+        let s = Shard { index: i, count };
+        let r = s.runs(runs);
+        return Err(merge_err(
+            s.file_name(),
+            format!(
+                "missing shard {s} (runs {}..{}) of {count}",
+                r.start, r.end
+            ),
+        ));
+    }
+    let mut rows = Vec::with_capacity(runs);
+    let mut tables: Vec<Option<SweepTable>> = tables.into_iter().map(Some).collect();
+    for n in by_index.into_iter().flatten() {
+        if let Some(t) = tables[n].take() {
+            rows.extend(t.rows);
+        }
+    }
+    Ok(SweepTable {
+        meta: SweepMeta {
+            scenario_sha256: hash,
+            seed,
+            runs,
+            shard: Shard::WHOLE,
+        },
+        rows,
+    })
+}
+
+/// Reads shard CSV files for [`merge_shards`]; an unreadable file is an [`OnlineError::Merge`] naming it.
+pub fn read_shards(paths: &[PathBuf]) -> Result<Vec<ShardText>, OnlineError> {
+    paths
+        .iter()
+        .map(|p| {
+            let name = p.display().to_string();
+            std::fs::read_to_string(p)
+                .map(|text| ShardText {
+                    name: name.clone(),
+                    text,
+                })
+                .map_err(|e| merge_err(name, e.to_string()))
+        })
+        .collect()
+}
