@@ -55,12 +55,12 @@ fn shard_arithmetic_is_checked_and_never_overflows() {
 #[test]
 fn an_empty_shard_writes_the_header_only() {
     let s = handover();
-    let t = sweep_table(&s, 2, 9, (1, 4), &|| {}).unwrap();
+    let t = sweep_table(&s, 2, 9, (0, 4), &|| {}).unwrap();
     assert!(t.rows.is_empty());
     let text = sweep_csv(&t).unwrap();
     assert_eq!(text.lines().count(), 2, "{text}");
     assert!(text.starts_with("# hrc-sweep v1 scenario_sha256="));
-    assert!(text.ends_with(&format!("runs=2 shard=1/4\n{SWEEP_HEADER}\n")));
+    assert!(text.ends_with(&format!("runs=2 shard=0/4\n{SWEEP_HEADER}\n")));
     // It reads back as a complete (empty) shard.
     let back = parse_sweep_csv(&shard_text(&t, "e.csv")).unwrap();
     assert_eq!(back, t);
