@@ -13,6 +13,7 @@ use serde_json::json;
 
 mod online_cmd;
 mod pipeline;
+mod sweep_cmd;
 use hrc_io::Staged;
 
 /// Task-specific physical human–robot collaboration: optimal interaction plans (iDRE) and their
@@ -107,29 +108,9 @@ enum Command {
         #[arg(long)]
         online: bool,
     },
-    /// Randomized online runs in parallel (intent changes, sensor noise, payload, delays).
-    #[command(
-        after_help = "Example:\n  hrc sweep scenarios/handover_change.toml --runs 1000 --seed 7\n  hrc sweep scenarios/handover_change.toml --runs 1000 --seed 7 --shard 0/4   # one of 4 batch jobs\n\nThe shards' sweep.csv files (rows in run order) concatenate to the unsharded result."
-    )]
-    Sweep {
-        /// Scenario file (TOML) with `[online]` and `[human_agent]` sections.
-        scenario: PathBuf,
-        /// Number of runs in the whole sweep.
-        #[arg(long, default_value_t = 100)]
-        runs: usize,
-        /// Seed of the randomization (each run's generator is seeded from (seed, run index)).
-        #[arg(long, default_value_t = 1)]
-        seed: u64,
-        /// This process's share of the runs, `i/K` (0 ≤ i < K).
-        #[arg(long, default_value = "0/1")]
-        shard: String,
-        /// Output folder (default: out/<scenario name>/).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Output format of the summary.
-        #[arg(long, value_enum, default_value_t = Format::Text)]
-        format: Format,
-    },
+    /// Randomized online runs in parallel (intent changes, sensor noise, payload, delays), and the
+    /// checked merge of their shards (`hrc sweep merge`).
+    Sweep(sweep_cmd::SweepArgs),
     /// Run the four controllers on the same plan and print their tracking metrics.
     #[command(
         after_help = "Example:\n  hrc compare\n  hrc compare scenarios/paper_recommended.toml --format json\n\nWrites compare.csv and compare_tracking.png/.svg."
@@ -258,14 +239,7 @@ fn main() -> ExitCode {
             no_report,
             online: false,
         } => cmd_run(ui, scenario.as_deref(), out, controller, dt, no_report),
-        Command::Sweep {
-            scenario,
-            runs,
-            seed,
-            shard,
-            out,
-            format,
-        } => cmd_sweep(ui, &scenario, runs, seed, &shard, out, format),
+        Command::Sweep(args) => sweep_cmd::run(ui, args),
         Command::Compare {
             scenario,
             out,
@@ -734,89 +708,6 @@ fn cmd_run_online(
         offline.metrics.energy,
         dir.display()
     ));
-    Ok(())
-}
-
-fn parse_shard(s: &str) -> Result<(usize, usize), Failure> {
-    let bad = || {
-        Failure::Input(format!(
-            "--shard: expected i/K with 0 <= i < K, found `{s}`"
-        ))
-    };
-    let (a, b) = s.split_once('/').ok_or_else(bad)?;
-    let (i, k): (usize, usize) = (
-        a.trim().parse().map_err(|_| bad())?,
-        b.trim().parse().map_err(|_| bad())?,
-    );
-    if k == 0 || i >= k {
-        return Err(bad());
-    }
-    Ok((i, k))
-}
-
-fn cmd_sweep(
-    ui: Ui,
-    scenario: &Path,
-    runs: usize,
-    seed: u64,
-    shard: &str,
-    out: Option<PathBuf>,
-    format: Format,
-) -> Result<(), Failure> {
-    let started = Instant::now();
-    let sc = load(Some(scenario))?;
-    let (i, k) = parse_shard(shard)?;
-    if runs == 0 {
-        return Err(Failure::Input(
-            "--runs: expected at least 1, found 0".into(),
-        ));
-    }
-    let cfg = hrc_online::OnlineConfig::from_scenario(&sc).map_err(online_failure)?;
-    cfg.validate().map_err(online_failure)?;
-    let (lo, hi) = (i * runs / k, (i + 1) * runs / k);
-    let bar = ui.progress((hi - lo) as u64, "runs");
-    use rayon::prelude::*;
-    let rows: Vec<hrc_online::SweepRow> = (lo..hi)
-        .into_par_iter()
-        .map(|j| {
-            let r = hrc_online::sweep_run(&cfg, seed, j);
-            bar.inc(1);
-            r
-        })
-        .collect();
-    bar.finish_and_clear();
-    let dir = out.unwrap_or_else(|| PathBuf::from("out").join(sc.slug()));
-    std::fs::create_dir_all(&dir).map_err(Failure::runtime)?;
-    let name = if k == 1 {
-        "sweep.csv".to_string()
-    } else {
-        format!("sweep_{i}_of_{k}.csv")
-    };
-    hrc_online::write_sweep_csv(&dir.join(&name), &rows).map_err(online_failure)?;
-    let s = hrc_online::summarize(&rows);
-    match format {
-        Format::Json => println!("{}", serde_json::to_string(&s).unwrap_or_default()),
-        Format::Text => {
-            println!(
-                "runs {lo}..{hi} of {runs} (seed {seed}, shard {i}/{k}) in {:.1} s",
-                started.elapsed().as_secs_f64()
-            );
-            println!(
-                "success rate {:.1} % ({}/{}), median final distance {:.1} mm, worst {:.1} mm, max force {:.1} N, mean re-sweeps {:.2}",
-                100.0 * s.success_rate,
-                s.successes,
-                s.runs,
-                s.median_final_distance * 1e3,
-                s.max_final_distance * 1e3,
-                s.max_force,
-                s.mean_replans
-            );
-            for (mode, n) in &s.failure_modes {
-                println!("  failure mode {mode}: {n}");
-            }
-            ui.log(0, format!("wrote {}", dir.join(&name).display()));
-        }
-    }
     Ok(())
 }
 

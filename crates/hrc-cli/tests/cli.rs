@@ -437,9 +437,10 @@ fn online_run_adapts_and_sweep_shards_concatenate() {
     let read = |n: &str| std::fs::read_to_string(dir.path().join("sw").join(n)).unwrap();
     let whole = read("sweep.csv");
     let (a, b) = (read("sweep_0_of_2.csv"), read("sweep_1_of_2.csv"));
-    let joined = format!("{a}{}", b.split_once('\n').unwrap().1);
-    assert_eq!(joined, whole);
-    assert_eq!(whole.lines().count(), 7);
+    // Below the metadata line and the column header, the shards' rows concatenate to the whole.
+    let rows = |t: &str| t.splitn(3, '\n').nth(2).unwrap().to_string();
+    assert_eq!(rows(&a) + &rows(&b), rows(&whole));
+    assert_eq!(whole.lines().count(), 8);
     let o = hrc(dir.path(), &["sweep", scen, "--shard", "2/2"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("--shard"));
