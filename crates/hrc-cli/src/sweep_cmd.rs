@@ -1,12 +1,12 @@
 //! `hrc sweep SCENARIO …` (one shard of a randomized sweep) and `hrc sweep merge SHARD_CSV… --out FILE`
 //! (the checked merge of shard CSVs, `hrc_online::merge_shards`; `docs/CLUSTER.md`).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use hrc_online::{Shard, SweepSummary, SweepTable};
+use hrc::Shard;
 
-use crate::{load, online_failure, Failure, Format, Ui};
+use crate::{commands, print, Failure, Format, Ui};
 
 /// Arguments of `hrc sweep`.
 #[derive(clap::Args)]
@@ -57,112 +57,69 @@ enum SweepAction {
 /// Runs `hrc sweep` or `hrc sweep merge`.
 pub fn run(ui: Ui, mut a: SweepArgs) -> Result<(), Failure> {
     match (a.action.take(), a.scenario.take()) {
-        (Some(SweepAction::Merge { shards, out, format }), _) => merge(ui, &shards, out, format),
-        (None, Some(scenario)) => sweep(ui, &a, scenario),
+        (
+            Some(SweepAction::Merge {
+                shards,
+                out,
+                format,
+            }),
+            _,
+        ) => merge(ui, &shards, &out, format),
+        (None, Some(scenario)) => sweep(ui, a, &scenario),
         (None, None) => Err(Failure::Input(
             "hrc sweep: expected a scenario file or `merge`".into(),
         )),
     }
 }
 
-fn sweep(ui: Ui, a: &SweepArgs, scenario: PathBuf) -> Result<(), Failure> {
-    let started = Instant::now();
+fn sweep(ui: Ui, a: SweepArgs, scenario: &Path) -> Result<(), Failure> {
     fn flag(flag: &'static str) -> impl Fn(hrc_online::OnlineError) -> Failure {
         move |e| Failure::Input(format!("{flag}: {e}"))
     }
-    let shard = Shard::parse(&a.shard).map_err(flag("--shard"))?;
+    let shard: Shard = a.shard.parse().map_err(flag("--shard"))?;
     hrc_online::check_runs(a.runs).map_err(flag("--runs"))?;
-    let sc = load(Some(&scenario))?;
-    let range = shard.runs(a.runs);
-    let bar = ui.progress(range.len() as u64, "runs");
-    let t = hrc_online::sweep_table(&sc, a.runs, a.seed, shard, &|| bar.inc(1))
-        .map_err(online_failure)?;
-    bar.finish_and_clear();
+    let opts = hrc::SweepOptions {
+        runs: a.runs,
+        seed: a.seed,
+        shard,
+    };
     let dir = a
         .out
         .clone()
-        .unwrap_or_else(|| PathBuf::from("out").join(sc.slug()));
-    std::fs::create_dir_all(&dir).map_err(Failure::runtime)?;
-    let path = dir.join(shard.file_name());
-    hrc_online::write_sweep_csv(&path, &t).map_err(online_failure)?;
-    if t.rows.is_empty() {
-        // Said on stderr even with --quiet / --format json: an empty shard is legal but rarely meant.
+        .unwrap_or_else(|| commands::default_out(Some(scenario)));
+    commands::cmd_sweep(ui, scenario, opts, Some(dir.clone()), a.format)?;
+    if shard.runs(a.runs).is_empty() {
+        // Said on stderr even with --quiet or --format json: an empty shard is legal but rarely meant.
         eprintln!(
             "note: shard {shard} of {} runs is empty (K > runs); wrote the header-only {}",
             a.runs,
-            path.display()
+            dir.join(shard.file_name()).display()
         );
     }
-    let heading = format!(
-        "runs {}..{} of {} (seed {}, shard {shard}) in {:.1} s",
-        range.start,
-        range.end,
-        a.runs,
-        a.seed,
-        started.elapsed().as_secs_f64()
-    );
-    report(ui, a.format, &heading, &t, &path);
     Ok(())
 }
 
-fn merge(ui: Ui, shards: &[PathBuf], out: PathBuf, format: Format) -> Result<(), Failure> {
+fn merge(ui: Ui, shards: &[PathBuf], out: &Path, format: Format) -> Result<(), Failure> {
     let started = Instant::now();
-    let inputs = hrc_online::read_shards(shards).map_err(online_failure)?;
-    let t = hrc_online::merge_shards(&inputs).map_err(online_failure)?;
-    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(Failure::runtime)?;
-    }
-    hrc_online::write_sweep_csv(&out, &t).map_err(online_failure)?;
-    let heading = format!(
-        "merged {} shards: runs 0..{} of {} (seed {}, scenario sha256 {}…) in {:.2} s",
-        inputs.len(),
-        t.meta.runs,
-        t.meta.runs,
-        t.meta.seed,
-        &t.meta.scenario_sha256[..12],
-        started.elapsed().as_secs_f64()
-    );
-    report(ui, format, &heading, &t, &out);
-    Ok(())
-}
-
-/// The summary table of a sweep (the same for a shard, the unsharded sweep and a merge).
-fn report(ui: Ui, format: Format, heading: &str, t: &SweepTable, path: &std::path::Path) {
-    let s = hrc_online::summarize(&t.rows);
+    let s = hrc::merge_sweep(shards)?;
+    hrc::write_sweep_file(&s, out)?;
     match format {
-        Format::Json => println!("{}", serde_json::to_string(&s).unwrap_or_default()),
+        Format::Json => println!("{}", serde_json::to_string(&s.summary).unwrap_or_default()),
         Format::Text => {
-            println!("{heading}");
-            for line in summary_lines(&s) {
+            // The same table as the unsharded sweep's (its heading says shard 0/1).
+            for line in print::sweep_lines(&s, started.elapsed().as_secs_f64()) {
                 println!("{line}");
             }
-            ui.log(0, format!("wrote {}", path.display()));
+            ui.log(
+                0,
+                format!(
+                    "merged {} shards (scenario sha256 {}) into {}",
+                    shards.len(),
+                    s.scenario_sha256,
+                    out.display()
+                ),
+            );
         }
     }
-}
-
-fn summary_lines(s: &SweepSummary) -> Vec<String> {
-    let mm = |x: f64| {
-        if x.is_finite() {
-            format!("{:.1} mm", x * 1e3)
-        } else {
-            "n/a".into()
-        }
-    };
-    let mut lines = vec![format!(
-        "success rate {:.1} % ({}/{}), median final distance {}, worst {}, max force {:.1} N, mean re-sweeps {:.2}",
-        100.0 * s.success_rate,
-        s.successes,
-        s.runs,
-        mm(s.median_final_distance),
-        mm(s.max_final_distance),
-        s.max_force,
-        s.mean_replans
-    )];
-    lines.extend(
-        s.failure_modes
-            .iter()
-            .map(|(mode, n)| format!("  failure mode {mode}: {n}")),
-    );
-    lines
+    Ok(())
 }

@@ -49,13 +49,13 @@ pub use output::{online_csv, sweep_csv, write_online_csv, write_sweep_csv, ONLIN
 pub use settings::{
     HumanAgentSettings, HumanDrive, OnlineSettings, Phase, PhaseSettings, SweepSettings,
 };
-pub use sim::{
-    run, run_offline, run_online, Mode, OnlineMetrics, OnlineResult, OnlineSample, OnlineSim,
-    OnlineStatus,
-};
 pub use shard::{
     check_runs, merge_shards, parse_sweep_csv, read_shards, scenario_sha256, Shard, ShardText,
     SweepMeta, SweepTable, MAX_SWEEP_RUNS, SWEEP_HEADER, SWEEP_MAGIC,
+};
+pub use sim::{
+    run, run_offline, run_online, Mode, OnlineMetrics, OnlineResult, OnlineSample, OnlineSim,
+    OnlineStatus,
 };
 pub use sweep::{
     randomize, summarize, sweep, sweep_config, sweep_config_observed, sweep_run, sweep_table,

@@ -4,8 +4,9 @@ use std::io::Write;
 use std::path::Path;
 
 use crate::error::OnlineError;
+use crate::shard::{SweepMeta, SWEEP_HEADER};
 use crate::sim::OnlineResult;
-use crate::shard::{SweepTable, SWEEP_HEADER};
+use crate::sweep::SweepRow;
 
 fn io(path: &Path, e: impl ToString) -> OnlineError {
     OnlineError::Io {
@@ -67,22 +68,21 @@ pub fn write_online_csv(path: &Path, r: &OnlineResult) -> Result<(), OnlineError
     atomic(path, online_csv(r).as_bytes())
 }
 
-/// The text of a sweep CSV: the metadata line ([`crate::SweepMeta::line`]), [`SWEEP_HEADER`] and one
-/// row per run (see [`crate::SweepRow`] for the columns). A table without rows (an empty shard) gives the
-/// two header lines only.
-pub fn sweep_csv(t: &SweepTable) -> Result<String, OnlineError> {
+/// The text of a sweep CSV: the metadata line ([`SweepMeta::line`]), [`SWEEP_HEADER`] and one row per
+/// run (see [`SweepRow`] for the columns). No rows (an empty shard) gives the two header lines only.
+pub fn sweep_csv(meta: &SweepMeta, rows: &[SweepRow]) -> Result<String, OnlineError> {
     let fail = |e: csv::Error| OnlineError::Io {
         path: "sweep CSV".into(),
         message: e.to_string(),
     };
     let mut w = csv::WriterBuilder::new()
         .has_headers(false)
-        .from_writer(Vec::with_capacity(t.rows.len() * 160 + 200));
-    for r in &t.rows {
+        .from_writer(Vec::with_capacity(rows.len() * 160 + 200));
+    for r in rows {
         w.serialize(r).map_err(fail)?;
     }
     let body = w.into_inner().map_err(|e| fail(e.into_error().into()))?;
-    let mut s = t.meta.line();
+    let mut s = meta.line();
     s.push_str(SWEEP_HEADER);
     s.push('\n');
     s.push_str(&String::from_utf8_lossy(&body));
@@ -90,6 +90,10 @@ pub fn sweep_csv(t: &SweepTable) -> Result<String, OnlineError> {
 }
 
 /// Writes [`sweep_csv`] to `path` atomically.
-pub fn write_sweep_csv(path: &Path, t: &SweepTable) -> Result<(), OnlineError> {
-    atomic(path, sweep_csv(t)?.as_bytes())
+pub fn write_sweep_csv(
+    path: &Path,
+    meta: &SweepMeta,
+    rows: &[SweepRow],
+) -> Result<(), OnlineError> {
+    atomic(path, sweep_csv(meta, rows)?.as_bytes())
 }

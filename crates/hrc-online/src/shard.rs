@@ -30,7 +30,7 @@ pub const SWEEP_MAGIC: &str = "# hrc-sweep v1";
 pub const SWEEP_HEADER: &str = "run,intent_time,shift_x,shift_y,noise_std,delay,mass_scale,success,final_distance,max_force,energy,replans,limiter_ticks,status,failure_mode";
 
 /// Shard `index` of `count`: runs `[index·runs/count, (index+1)·runs/count)` of a sweep.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize)]
 pub struct Shard {
     /// `i`, 0-based.
     pub index: usize,
@@ -87,6 +87,21 @@ impl From<(usize, usize)> for Shard {
     }
 }
 
+impl Default for Shard {
+    /// [`Shard::WHOLE`].
+    fn default() -> Self {
+        Self::WHOLE
+    }
+}
+
+impl std::str::FromStr for Shard {
+    type Err = OnlineError;
+    /// [`Shard::parse`].
+    fn from_str(s: &str) -> Result<Self, OnlineError> {
+        Self::parse(s)
+    }
+}
+
 impl std::fmt::Display for Shard {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(f, "{}/{}", self.index, self.count)
@@ -96,11 +111,7 @@ impl std::fmt::Display for Shard {
 /// Checks `1 ≤ runs ≤` [`MAX_SWEEP_RUNS`].
 pub fn check_runs(runs: usize) -> Result<(), OnlineError> {
     if runs == 0 || runs > MAX_SWEEP_RUNS {
-        return Err(bad(
-            "runs",
-            format!("1 ..= {MAX_SWEEP_RUNS} runs"),
-            runs,
-        ));
+        return Err(bad("runs", format!("1 ..= {MAX_SWEEP_RUNS} runs"), runs));
     }
     Ok(())
 }
@@ -296,18 +307,12 @@ pub fn merge_shards(inputs: &[ShardText]) -> Result<SweepTable, OnlineError> {
         } else if m.runs != runs {
             Some(format!("runs {}, the others {runs}", m.runs))
         } else if m.shard.count != count {
-            Some(format!(
-                "{} shards, the others {count}",
-                m.shard.count
-            ))
+            Some(format!("{} shards, the others {count}", m.shard.count))
         } else {
             None
         };
         if let Some(why) = foreign {
-            return Err(merge_err(
-                name,
-                format!("foreign shard {}: {why}", m.shard),
-            ));
+            return Err(merge_err(name, format!("foreign shard {}: {why}", m.shard)));
         }
         if let Some(prev) = by_index[m.shard.index].replace(n) {
             return Err(merge_err(
@@ -324,10 +329,7 @@ pub fn merge_shards(inputs: &[ShardText]) -> Result<SweepTable, OnlineError> {
         let r = s.runs(runs);
         return Err(merge_err(
             s.file_name(),
-            format!(
-                "missing shard {s} (runs {}..{}) of {count}",
-                r.start, r.end
-            ),
+            format!("missing shard {s} (runs {}..{}) of {count}", r.start, r.end),
         ));
     }
     let mut rows = Vec::with_capacity(runs);

@@ -7,7 +7,7 @@ use hrc_online::*;
 fn shard_text(t: &SweepTable, name: &str) -> ShardText {
     ShardText {
         name: name.into(),
-        text: sweep_csv(t).unwrap(),
+        text: sweep_csv(&t.meta, &t.rows).unwrap(),
     }
 }
 
@@ -57,7 +57,7 @@ fn an_empty_shard_writes_the_header_only() {
     let s = handover();
     let t = sweep_table(&s, 2, 9, (0, 4), &|| {}).unwrap();
     assert!(t.rows.is_empty());
-    let text = sweep_csv(&t).unwrap();
+    let text = sweep_csv(&t.meta, &t.rows).unwrap();
     assert_eq!(text.lines().count(), 2, "{text}");
     assert!(text.starts_with("# hrc-sweep v1 scenario_sha256="));
     assert!(text.ends_with(&format!("runs=2 shard=0/4\n{SWEEP_HEADER}\n")));
@@ -98,7 +98,7 @@ fn the_scenario_hash_ignores_comments_and_spacing_but_not_values() {
 fn merge_of_three_shards_is_the_unsharded_sweep_and_bad_sets_are_named() {
     let s = handover();
     let whole = sweep_table(&s, 60, 7, Shard::WHOLE, &|| {}).unwrap();
-    let whole_text = sweep_csv(&whole).unwrap();
+    let whole_text = sweep_csv(&whole.meta, &whole.rows).unwrap();
     let shards: Vec<ShardText> = (0..3)
         .map(|i| {
             let t = sweep_table(&s, 60, 7, (i, 3), &|| {}).unwrap();
@@ -112,7 +112,7 @@ fn merge_of_three_shards_is_the_unsharded_sweep_and_bad_sets_are_named() {
     for inputs in [&shards, &reversed] {
         let merged = merge_shards(inputs).unwrap();
         assert_eq!(merged.meta.shard, Shard::WHOLE);
-        assert_eq!(sweep_csv(&merged).unwrap(), whole_text);
+        assert_eq!(sweep_csv(&merged.meta, &merged.rows).unwrap(), whole_text);
         assert_eq!(summarize(&merged.rows), summarize(&whole.rows));
     }
     // Merging the whole sweep alone is the identity.
@@ -120,12 +120,16 @@ fn merge_of_three_shards_is_the_unsharded_sweep_and_bad_sets_are_named() {
         name: "sweep.csv".into(),
         text: whole_text.clone(),
     }];
-    assert_eq!(sweep_csv(&merge_shards(&single).unwrap()).unwrap(), whole_text);
+    let one = merge_shards(&single).unwrap();
+    assert_eq!(sweep_csv(&one.meta, &one.rows).unwrap(), whole_text);
 
     // Deleted shard 1.
     let (who, why) = merge_message(&[shards[0].clone(), shards[2].clone()]);
     assert_eq!(who, "sweep_1_of_3.csv");
-    assert!(why.contains("missing shard 1/3") && why.contains("20..40"), "{why}");
+    assert!(
+        why.contains("missing shard 1/3") && why.contains("20..40"),
+        "{why}"
+    );
     // Duplicated shard 2.
     let mut dup = shards.clone();
     dup.push(ShardText {
@@ -134,7 +138,10 @@ fn merge_of_three_shards_is_the_unsharded_sweep_and_bad_sets_are_named() {
     });
     let (who, why) = merge_message(&dup);
     assert_eq!(who, "copy_of_2.csv");
-    assert!(why.contains("duplicate shard 2/3") && why.contains("sweep_2_of_3.csv"), "{why}");
+    assert!(
+        why.contains("duplicate shard 2/3") && why.contains("sweep_2_of_3.csv"),
+        "{why}"
+    );
     // Shard 1 swapped for shard 1 of another seed.
     let other = sweep_table(&s, 60, 8, (1, 3), &|| {}).unwrap();
     let (who, why) = merge_message(&[
@@ -143,7 +150,10 @@ fn merge_of_three_shards_is_the_unsharded_sweep_and_bad_sets_are_named() {
         shards[2].clone(),
     ]);
     assert_eq!(who, "seed8/sweep_1_of_3.csv");
-    assert!(why.contains("foreign shard 1/3") && why.contains("seed 8"), "{why}");
+    assert!(
+        why.contains("foreign shard 1/3") && why.contains("seed 8"),
+        "{why}"
+    );
     // Shard 0 swapped for one of another scenario (an edited value), and for another run count.
     let edited = hrc_scenario::Scenario::from_toml_str(
         &s.source.replace("tf = 8.0", "tf = 8.5"),
@@ -158,11 +168,20 @@ fn merge_of_three_shards_is_the_unsharded_sweep_and_bad_sets_are_named() {
         shards[2].clone(),
     ]);
     assert_eq!(who, "edited_0.csv");
-    assert!(why.contains("foreign shard 0/3") && why.contains("scenario"), "{why}");
+    assert!(
+        why.contains("foreign shard 0/3") && why.contains("scenario"),
+        "{why}"
+    );
     // A truncated shard and a file that is not a sweep CSV.
     let cut = ShardText {
         name: "cut.csv".into(),
-        text: shards[1].text.lines().take(10).collect::<Vec<_>>().join("\n") + "\n",
+        text: shards[1]
+            .text
+            .lines()
+            .take(10)
+            .collect::<Vec<_>>()
+            .join("\n")
+            + "\n",
     };
     let (who, why) = merge_message(&[shards[0].clone(), cut, shards[2].clone()]);
     assert_eq!(who, "cut.csv");
