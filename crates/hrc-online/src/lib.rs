@@ -50,8 +50,8 @@ pub use settings::{
     HumanAgentSettings, HumanDrive, OnlineSettings, Phase, PhaseSettings, SweepSettings,
 };
 pub use shard::{
-    check_runs, merge_shards, parse_sweep_csv, read_shards, scenario_sha256, Shard, ShardText,
-    SweepMeta, SweepTable, MAX_SWEEP_RUNS, SWEEP_HEADER, SWEEP_MAGIC,
+    check_runs, merge_shard_files, merge_shards, parse_sweep_csv, scenario_sha256, Shard,
+    ShardText, SweepMeta, SweepTable, MAX_SWEEP_RUNS, SWEEP_HEADER, SWEEP_MAGIC,
 };
 pub use sim::{
     run, run_offline, run_online, Mode, OnlineMetrics, OnlineResult, OnlineSample, OnlineSim,

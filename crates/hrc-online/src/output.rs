@@ -71,22 +71,22 @@ pub fn write_online_csv(path: &Path, r: &OnlineResult) -> Result<(), OnlineError
 /// The text of a sweep CSV: the metadata line ([`SweepMeta::line`]), [`SWEEP_HEADER`] and one row per
 /// run (see [`SweepRow`] for the columns). No rows (an empty shard) gives the two header lines only.
 pub fn sweep_csv(meta: &SweepMeta, rows: &[SweepRow]) -> Result<String, OnlineError> {
-    let fail = |e: csv::Error| OnlineError::Io {
+    let fail = |e: String| OnlineError::Io {
         path: "sweep CSV".into(),
-        message: e.to_string(),
+        message: e,
     };
+    let mut text = meta.line().into_bytes();
+    text.reserve(rows.len() * 200 + SWEEP_HEADER.len() + 1);
+    text.extend_from_slice(SWEEP_HEADER.as_bytes());
+    text.push(b'\n');
     let mut w = csv::WriterBuilder::new()
         .has_headers(false)
-        .from_writer(Vec::with_capacity(rows.len() * 160 + 200));
+        .from_writer(text);
     for r in rows {
-        w.serialize(r).map_err(fail)?;
+        w.serialize(r).map_err(|e| fail(e.to_string()))?;
     }
-    let body = w.into_inner().map_err(|e| fail(e.into_error().into()))?;
-    let mut s = meta.line();
-    s.push_str(SWEEP_HEADER);
-    s.push('\n');
-    s.push_str(&String::from_utf8_lossy(&body));
-    Ok(s)
+    let text = w.into_inner().map_err(|e| fail(e.to_string()))?;
+    String::from_utf8(text).map_err(|e| fail(e.to_string()))
 }
 
 /// Writes [`sweep_csv`] to `path` atomically.

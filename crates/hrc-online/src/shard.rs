@@ -269,33 +269,65 @@ pub fn parse_sweep_csv(input: &ShardText) -> Result<SweepTable, OnlineError> {
     Ok(SweepTable { meta, rows })
 }
 
+/// A parsed shard and the name its errors use.
+struct Named {
+    name: String,
+    table: SweepTable,
+}
+
 /// Merges shard CSVs into the unsharded sweep (shard `0/1`). Checks that every input is a complete
 /// sweep CSV ([`parse_sweep_csv`]), that all come from one scenario, seed, run count and shard count
 /// (the most common one; the others are named as foreign), and that each shard `0 … K−1` is present
 /// exactly once. Every failure is an [`OnlineError::Merge`] naming the shard.
 pub fn merge_shards(inputs: &[ShardText]) -> Result<SweepTable, OnlineError> {
-    if inputs.is_empty() {
-        return Err(merge_err("(none)", "no shard CSV given"));
-    }
     let tables = inputs
         .iter()
-        .map(parse_sweep_csv)
+        .map(|i| {
+            parse_sweep_csv(i).map(|table| Named {
+                name: i.name.clone(),
+                table,
+            })
+        })
         .collect::<Result<Vec<_>, _>>()?;
+    merge_tables(tables)
+}
+
+/// [`merge_shards`] of files, each read, parsed and its text dropped before the next (memory: the rows,
+/// not the texts). An unreadable file is an [`OnlineError::Merge`] naming it.
+pub fn merge_shard_files(paths: &[PathBuf]) -> Result<SweepTable, OnlineError> {
+    let tables = paths
+        .iter()
+        .map(|p| {
+            let name = p.display().to_string();
+            let text = std::fs::read_to_string(p).map_err(|e| merge_err(&name, e.to_string()))?;
+            let table = parse_sweep_csv(&ShardText {
+                name: name.clone(),
+                text,
+            })?;
+            Ok(Named { name, table })
+        })
+        .collect::<Result<Vec<_>, OnlineError>>()?;
+    merge_tables(tables)
+}
+
+fn merge_tables(tables: Vec<Named>) -> Result<SweepTable, OnlineError> {
+    if tables.is_empty() {
+        return Err(merge_err("(none)", "no shard CSV given"));
+    }
     let key = |m: &SweepMeta| (m.scenario_sha256.clone(), m.seed, m.runs, m.shard.count);
     let mut votes: BTreeMap<_, (usize, usize)> = BTreeMap::new();
     for (n, t) in tables.iter().enumerate() {
-        votes.entry(key(&t.meta)).or_insert((0, n)).0 += 1;
+        votes.entry(key(&t.table.meta)).or_insert((0, n)).0 += 1;
     }
     let reference = votes
         .iter()
         .max_by_key(|(_, (count, first))| (*count, std::cmp::Reverse(*first)))
         .map(|(k, _)| k.clone())
-        .unwrap_or_else(|| key(&tables[0].meta));
+        .unwrap_or_else(|| key(&tables[0].table.meta));
     let (hash, seed, runs, count) = reference;
     let mut by_index: Vec<Option<usize>> = vec![None; count];
     for (n, t) in tables.iter().enumerate() {
-        let m = &t.meta;
-        let name = &inputs[n].name;
+        let m = &t.table.meta;
         let foreign = if m.scenario_sha256 != hash {
             Some(format!(
                 "scenario sha256 {}…, the others {}…",
@@ -312,14 +344,17 @@ pub fn merge_shards(inputs: &[ShardText]) -> Result<SweepTable, OnlineError> {
             None
         };
         if let Some(why) = foreign {
-            return Err(merge_err(name, format!("foreign shard {}: {why}", m.shard)));
+            return Err(merge_err(
+                &t.name,
+                format!("foreign shard {}: {why}", m.shard),
+            ));
         }
         if let Some(prev) = by_index[m.shard.index].replace(n) {
             return Err(merge_err(
-                name,
+                &t.name,
                 format!(
                     "duplicate shard {}: also given as {}",
-                    m.shard, inputs[prev].name
+                    m.shard, tables[prev].name
                 ),
             ));
         }
@@ -333,10 +368,10 @@ pub fn merge_shards(inputs: &[ShardText]) -> Result<SweepTable, OnlineError> {
         ));
     }
     let mut rows = Vec::with_capacity(runs);
-    let mut tables: Vec<Option<SweepTable>> = tables.into_iter().map(Some).collect();
+    let mut tables: Vec<Option<Named>> = tables.into_iter().map(Some).collect();
     for n in by_index.into_iter().flatten() {
         if let Some(t) = tables[n].take() {
-            rows.extend(t.rows);
+            rows.extend(t.table.rows);
         }
     }
     Ok(SweepTable {
@@ -348,20 +383,4 @@ pub fn merge_shards(inputs: &[ShardText]) -> Result<SweepTable, OnlineError> {
         },
         rows,
     })
-}
-
-/// Reads shard CSV files for [`merge_shards`]; an unreadable file is an [`OnlineError::Merge`] naming it.
-pub fn read_shards(paths: &[PathBuf]) -> Result<Vec<ShardText>, OnlineError> {
-    paths
-        .iter()
-        .map(|p| {
-            let name = p.display().to_string();
-            std::fs::read_to_string(p)
-                .map(|text| ShardText {
-                    name: name.clone(),
-                    text,
-                })
-                .map_err(|e| merge_err(name, e.to_string()))
-        })
-        .collect()
 }

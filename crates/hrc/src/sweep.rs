@@ -92,11 +92,10 @@ pub fn sweep(sc: &Scenario, opts: &SweepOptions) -> Result<SweepReport> {
     sweep_with(sc, opts, &|| {})
 }
 
-/// Reads shard CSVs and merges them into the unsharded sweep ([`hrc_online::merge_shards`]: one
+/// Reads shard CSVs and merges them into the unsharded sweep ([`hrc_online::merge_shard_files`]: one
 /// scenario, seed and run count; every shard `0 … K−1` exactly once; complete, contiguous runs). A
 /// missing, duplicate, foreign or incomplete shard is an input error naming it.
 pub fn merge_sweep(shards: &[PathBuf]) -> Result<SweepReport> {
-    let inputs = hrc_online::read_shards(shards)?;
-    let t = hrc_online::merge_shards(&inputs)?;
+    let t = hrc_online::merge_shard_files(shards)?;
     Ok(SweepReport::from_table(String::new(), t))
 }
