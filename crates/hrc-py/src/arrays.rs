@@ -44,12 +44,20 @@ fn type_name(obj: &Bound<'_, PyAny>) -> String {
         .unwrap_or_else(|_| "?".into())
 }
 
+/// The values of a float64 array in row-major order (a copy: the caller never holds a borrow of
+/// the numpy buffer, so the GIL can be released afterwards).
+fn copy_out(a: &Bound<'_, PyArrayDyn<f64>>) -> Vec<f64> {
+    match a.to_vec() {
+        Ok(v) if a.is_c_contiguous() => v,
+        _ => a.to_owned_array().iter().copied().collect(),
+    }
+}
+
 /// Reads `obj` as a float64 array of finite numbers. Accepts numpy arrays of bool/int/float dtype and
 /// nested sequences of numbers; anything else is a `TypeError` naming `name`.
 pub fn f64_array(obj: &Bound<'_, PyAny>, name: &'static str) -> PyResult<Arg> {
     let (data, shape): (Vec<f64>, Vec<usize>) = if let Ok(a) = obj.cast::<PyArrayDyn<f64>>() {
-        let r = a.readonly();
-        (r.as_array().iter().copied().collect(), r.shape().to_vec())
+        (copy_out(a), a.shape().to_vec())
     } else {
         if obj.is_instance_of::<PyString>() || obj.is_instance_of::<PyBytes>() || obj.is_none() {
             return Err(PyTypeError::new_err(format!(
@@ -69,19 +77,16 @@ pub fn f64_array(obj: &Bound<'_, PyAny>, name: &'static str) -> PyResult<Arg> {
         }
         let kw = PyDict::new(obj.py());
         kw.set_item("dtype", "float64")?;
-        let a = np
-            .call_method("asarray", (obj,), Some(&kw))
-            .map_err(|e| {
-                PyTypeError::new_err(format!(
-                    "{name}: expected an array of float64 numbers, got {} ({e})",
-                    type_name(obj)
-                ))
-            })?;
+        let a = np.call_method("asarray", (obj,), Some(&kw)).map_err(|e| {
+            PyTypeError::new_err(format!(
+                "{name}: expected an array of float64 numbers, got {} ({e})",
+                type_name(obj)
+            ))
+        })?;
         let a = a.cast_into::<PyArrayDyn<f64>>().map_err(|_| {
             PyTypeError::new_err(format!("{name}: expected an array of float64 numbers"))
         })?;
-        let r = a.readonly();
-        (r.as_array().iter().copied().collect(), r.shape().to_vec())
+        (copy_out(&a), a.shape().to_vec())
     };
     if let Some(k) = data.iter().position(|v: &f64| !v.is_finite()) {
         return Err(PyValueError::new_err(format!(
@@ -154,7 +159,9 @@ pub fn to_numpy<'py>(
     Ok(a.into_pyarray(py))
 }
 
-/// Column `j` of a row-major table of width `w`.
-pub fn column(rows: &[f64], w: usize, j: usize) -> Vec<f64> {
-    rows.iter().skip(j).step_by(w).copied().collect()
+/// Columns `j..j + k` of a row-major table of width `w`, as a row-major `(rows, k)` block.
+pub fn column_block(rows: &[f64], w: usize, j: usize, k: usize) -> Vec<f64> {
+    rows.chunks_exact(w)
+        .flat_map(|r| r[j..j + k].iter().copied())
+        .collect()
 }

@@ -9,6 +9,9 @@
 //! |---|---|
 //! | `hrc.Scenario` | `hrc_scenario::Scenario` |
 //! | `hrc.Robot` | `hrc_robot::RobotModel` and its algorithms |
+//! | `hrc.plan`, `hrc.Plan` | `hrc::plan`, `hrc::PlanReport` |
+//! | `hrc.run`, `hrc.Run`, `hrc.compare`, `hrc.sweep` | `hrc::run`, `hrc::write_run`, `hrc::compare`, `hrc::sweep` |
+//! | `hrc.OnlinePlanner` | `hrc_planner::OnlinePlanner` |
 //! | `hrc.ScenarioError`, `hrc.HrcError` | the crates' error enums |
 
 mod arrays;

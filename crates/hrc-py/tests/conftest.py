@@ -1,0 +1,37 @@
+"""Shared paths and helpers of the hrc Python tests."""
+import os
+import pathlib
+import shutil
+import subprocess
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[3]
+FIXTURES = ROOT / "fixtures"
+EXAMPLES = ROOT / "examples" / "python"
+
+
+def rel(a, b):
+    """Norm-wise relative error ||a - b|| / max(||b||, 1e-12) (as crates/hrc-robot/tests/pinocchio.rs)."""
+    import numpy as np
+
+    a, b = np.asarray(a, float).ravel(), np.asarray(b, float).ravel()
+    return float(np.linalg.norm(a - b) / max(np.linalg.norm(b), 1e-12))
+
+
+def hrc_cli():
+    """The `hrc` binary: $HRC_CLI, else target/release/hrc of this workspace (built by
+    scripts/python_ci.sh). Without it the CLI comparison fails (set HRC_CLI) rather than passing."""
+    path = os.environ.get("HRC_CLI") or str(ROOT / "target" / "release" / "hrc")
+    if not os.path.exists(path):
+        pytest.fail(f"the hrc CLI is needed at {path} (cargo build --release -p hrc-cli, or set HRC_CLI)")
+    return path
+
+
+@pytest.fixture(scope="session")
+def paper_cli_run(tmp_path_factory):
+    """`hrc run --no-report` of the paper scenario, into a temporary folder."""
+    out = tmp_path_factory.mktemp("cli_paper")
+    subprocess.run([hrc_cli(), "run", "--out", str(out), "--no-report"], check=True,
+                   capture_output=True)
+    return out
