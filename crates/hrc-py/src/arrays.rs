@@ -165,3 +165,12 @@ pub fn column_block(rows: &[f64], w: usize, j: usize, k: usize) -> Vec<f64> {
         .flat_map(|r| r[j..j + k].iter().copied())
         .collect()
 }
+
+/// Reads an optional finite float scalar, `default` when absent.
+pub fn scalar_or(
+    obj: Option<&Bound<'_, PyAny>>,
+    name: &'static str,
+    default: f64,
+) -> PyResult<f64> {
+    obj.map_or(Ok(default), |o| scalar(o, name))
+}

@@ -93,3 +93,21 @@ pub fn value_error(context: &str, e: impl std::fmt::Display) -> PyErr {
 pub fn runtime_error(context: &str, e: impl std::fmt::Display) -> PyErr {
     HrcError::new_err(format!("{context}: {e}"))
 }
+/// Maps an error of the `hrc` facade: a scenario error onto `hrc.ScenarioError`, other bad input
+/// onto `ValueError`, a runtime failure onto `hrc.HrcError`.
+
+pub fn facade_error(py: Python<'_>, context: &str, e: hrc::Error) -> PyErr {
+    match e {
+        hrc::Error::Scenario(s) => from_scenario(py, s),
+        hrc::Error::Section { message } => scenario_error(
+            py,
+            message,
+            ErrorPlace {
+                file: String::new(),
+                ..Default::default()
+            },
+        ),
+        e if e.is_input() => value_error(context, e),
+        e => runtime_error(context, e),
+    }
+}

@@ -11,12 +11,16 @@
 //! | `hrc.Robot` | `hrc_robot::RobotModel` and its algorithms |
 //! | `hrc.plan`, `hrc.Plan` | `hrc::plan`, `hrc::PlanReport` |
 //! | `hrc.run`, `hrc.Run`, `hrc.compare`, `hrc.sweep` | `hrc::run`, `hrc::write_run`, `hrc::compare`, `hrc::sweep` |
+//! | `hrc.Controller` | `hrc_control::build_controller` |
 //! | `hrc.OnlinePlanner` | `hrc_planner::OnlinePlanner` |
 //! | `hrc.ScenarioError`, `hrc.HrcError` | the crates' error enums |
 
 mod arrays;
+mod control;
 mod errors;
+mod plan;
 mod robot;
+mod run;
 mod scenario;
 
 use pyo3::prelude::*;
@@ -32,5 +36,13 @@ fn hrc_native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("HrcError", py.get_type::<errors::HrcError>())?;
     m.add_class::<scenario::Scenario>()?;
     m.add_class::<robot::Robot>()?;
+    m.add_class::<plan::Plan>()?;
+    m.add_class::<run::Run>()?;
+    m.add_class::<control::Controller>()?;
+    m.add_class::<control::OnlinePlanner>()?;
+    m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
+    m.add_function(wrap_pyfunction!(run::run, m)?)?;
+    m.add_function(wrap_pyfunction!(run::compare, m)?)?;
+    m.add_function(wrap_pyfunction!(run::sweep, m)?)?;
     Ok(())
 }

@@ -35,7 +35,10 @@ impl Robot {
     fn frame(&self, frame: Option<&str>) -> PyResult<FrameId> {
         match frame {
             None => Ok(self.model.ee_frame()),
-            Some(name) => self.model.frame_id(name).map_err(|e| value_error("frame", e)),
+            Some(name) => self
+                .model
+                .frame_id(name)
+                .map_err(|e| value_error("frame", e)),
         }
     }
 
@@ -49,7 +52,13 @@ impl Robot {
         f: F,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>>
     where
-        F: Fn(&RobotModel, &mut RobotData, usize, [&[f64]; K], &mut [f64]) -> Result<(), RobotError>
+        F: Fn(
+                &RobotModel,
+                &mut RobotData,
+                usize,
+                [&[f64]; K],
+                &mut [f64],
+            ) -> Result<(), RobotError>
             + Sync,
     {
         let n = self.model.dof();
@@ -60,8 +69,14 @@ impl Robot {
             None => {
                 let mut buf = vec![0.0; w];
                 let mut data = self.data.lock().unwrap_or_else(|p| p.into_inner());
-                f(model, &mut data, 0, std::array::from_fn(|i| args[i].row(0)), &mut buf)
-                    .map_err(|e| value_error(what, e))?;
+                f(
+                    model,
+                    &mut data,
+                    0,
+                    std::array::from_fn(|i| args[i].row(0)),
+                    &mut buf,
+                )
+                .map_err(|e| value_error(what, e))?;
                 to_numpy(py, buf, out)
             }
             Some(rows) => {
@@ -221,10 +236,16 @@ impl Robot {
             f64_array(qdd, "qdd")?,
         );
         let n = self.model.dof();
-        self.eval(py, "rnea", [&q, &qd, &qdd], &[n], |m, d, _, [q, qd, qdd], o| {
-            o.copy_from_slice(hrc_robot::rnea(m, d, q, qd, qdd)?.as_slice());
-            Ok(())
-        })
+        self.eval(
+            py,
+            "rnea",
+            [&q, &qd, &qdd],
+            &[n],
+            |m, d, _, [q, qd, qdd], o| {
+                o.copy_from_slice(hrc_robot::rnea(m, d, q, qd, qdd)?.as_slice());
+                Ok(())
+            },
+        )
     }
 
     /// Joint-space mass matrix M(q) (CRBA), (n, n) or (N, n, n), kg·m² (or kg).
@@ -260,10 +281,16 @@ impl Robot {
         );
         let n = self.model.dof();
         let Some(f) = f_ee else {
-            return self.eval(py, "aba", [&q, &qd, &tau], &[n], |m, d, _, [q, qd, tau], o| {
-                o.copy_from_slice(hrc_robot::aba(m, d, q, qd, tau)?.as_slice());
-                Ok(())
-            });
+            return self.eval(
+                py,
+                "aba",
+                [&q, &qd, &tau],
+                &[n],
+                |m, d, _, [q, qd, tau], o| {
+                    o.copy_from_slice(hrc_robot::aba(m, d, q, qd, tau)?.as_slice());
+                    Ok(())
+                },
+            );
         };
         let f = f64_array(f, "f_ee")?;
         let w = f.width();
@@ -281,7 +308,8 @@ impl Robot {
             [&q, &qd, &tau],
             &[n],
             |m, d, k, [q, qd, tau], o| {
-                let qdd = hrc_robot::forward_dynamics_with_force(m, d, q, qd, tau, frame, f.row(k))?;
+                let qdd =
+                    hrc_robot::forward_dynamics_with_force(m, d, q, qd, tau, frame, f.row(k))?;
                 o.copy_from_slice(qdd.as_slice());
                 Ok(())
             },
@@ -402,6 +430,10 @@ impl Robot {
     }
 
     fn __repr__(&self) -> String {
-        format!("Robot(name={:?}, dof={})", self.model.name(), self.model.dof())
+        format!(
+            "Robot(name={:?}, dof={})",
+            self.model.name(),
+            self.model.dof()
+        )
     }
 }

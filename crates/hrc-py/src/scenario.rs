@@ -135,7 +135,10 @@ impl Scenario {
         let d = d.cast::<PyDict>().map_err(|_| {
             PyTypeError::new_err(format!(
                 "d: expected a dict, got {}",
-                d.get_type().name().map(|n| n.to_string()).unwrap_or_default()
+                d.get_type()
+                    .name()
+                    .map(|n| n.to_string())
+                    .unwrap_or_default()
             ))
         })?;
         let table = dict_to_table(d, "")?;

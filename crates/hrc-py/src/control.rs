@@ -1,0 +1,294 @@
+//! `hrc.Controller` and `hrc.OnlinePlanner`: the pieces to close a loop in Python around another
+//! simulator or a real robot. Underneath run the same allocation-free Rust objects as in the
+//! simulator: `hrc_control::Controller` and `hrc_planner::OnlinePlanner`.
+
+use std::sync::{Arc, Mutex};
+
+use nalgebra::SVector;
+use numpy::PyArrayDyn;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use hrc_control::JointReference;
+use hrc_model::{Boundary, LtvSystem};
+use hrc_planner::{LtvProblem, OnlinePlanner as Planner, TickMode};
+
+use crate::arrays::{scalar, scalar_or, to_numpy, vector};
+use crate::errors::{facade_error, runtime_error, value_error};
+use crate::run::controller_kind;
+use crate::scenario::Scenario;
+
+/// The scenario's controller (`[controller]`, for the scenario's `[robot]`), stepping at the
+/// scenario's control period (`[sim]`).
+#[pyclass(module = "hrc", frozen)]
+pub struct Controller {
+    inner: Mutex<Box<dyn hrc_control::Controller + Send>>,
+    n: usize,
+}
+
+#[pymethods]
+impl Controller {
+    /// Builds the scenario's controller, or the one named by `controller` (`neuro_pid`,
+    /// `fixed_pid`, `pd_gravity`, `computed_torque`) with the scenario's gains.
+    #[new]
+    #[pyo3(signature = (sc, controller = None))]
+    fn new(py: Python<'_>, sc: PyRef<'_, Scenario>, controller: Option<&str>) -> PyResult<Self> {
+        let mut cfg = hrc::resolve(&sc.inner).map_err(|e| facade_error(py, "Controller", e))?;
+        if let Some(name) = controller {
+            cfg.controller.kind = controller_kind(name)?;
+        }
+        let model = cfg.robot.build().map_err(|e| value_error("robot", e))?;
+        let h = cfg.sim.steps_per_sample() as f64 * cfg.sim.dt;
+        let c = hrc_control::build_controller(&cfg.controller, &model, h)
+            .map_err(|e| value_error("controller", e))?;
+        Ok(Controller {
+            n: c.dof(),
+            inner: Mutex::new(c),
+        })
+    }
+
+    /// One real-time step at time t (s): the torque τ (N·m, shape (n,)) for the measured q (rad),
+    /// qd (rad/s) and the reference q_d (rad), qd_d (rad/s), qdd_d (rad/s²); then the internal
+    /// states (integral, adaptive weights) advance by one period.
+    fn step<'py>(
+        &self,
+        py: Python<'py>,
+        t: &Bound<'py, PyAny>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        q_d: &Bound<'py, PyAny>,
+        qd_d: &Bound<'py, PyAny>,
+        qdd_d: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let n = self.n;
+        let t = scalar(t, "t")?;
+        let (q, qd) = (vector(q, "q", n)?, vector(qd, "qd", n)?);
+        let (q_d, qd_d, qdd_d) = (
+            vector(q_d, "q_d", n)?,
+            vector(qd_d, "qd_d", n)?,
+            vector(qdd_d, "qdd_d", n)?,
+        );
+        let mut tau = vec![0.0; n];
+        let mut c = self.inner.lock().unwrap_or_else(|p| p.into_inner());
+        let r = JointReference {
+            q_d: &q_d,
+            qd_d: &qd_d,
+            qdd_d: &qdd_d,
+        };
+        c.step(t, &q, &qd, &r, &mut tau);
+        to_numpy(py, tau, &[n])
+    }
+
+    /// Returns the internal states to their initial values.
+    fn reset(&self) {
+        self.inner.lock().unwrap_or_else(|p| p.into_inner()).reset();
+    }
+
+    /// Control period h (s).
+    #[getter]
+    fn period(&self) -> f64 {
+        self.inner
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .sample_period()
+    }
+
+    /// Number of joints n.
+    #[getter]
+    fn dof(&self) -> usize {
+        self.n
+    }
+
+    /// Controller name.
+    #[getter]
+    fn name(&self) -> &'static str {
+        self.inner.lock().unwrap_or_else(|p| p.into_inner()).name()
+    }
+}
+
+/// The online planner's state for `N = 3 n_e` states and `M = n_e` inputs.
+struct Online<const N: usize, const M: usize> {
+    planner: Planner<N, M>,
+    system: Arc<dyn LtvSystem<N, M>>,
+    boundary: Boundary,
+    x: SVector<f64, N>,
+}
+
+/// One tick's result.
+struct TickOut {
+    u: Vec<f64>,
+    x_ref: Vec<f64>,
+    v_ref: Vec<f64>,
+    a_ref: Vec<f64>,
+    feedback: bool,
+}
+
+impl<const N: usize, const M: usize> Online<N, M> {
+    fn new(sc: &hrc_scenario::Scenario) -> Result<Self, String> {
+        let system: Arc<dyn LtvSystem<N, M>> =
+            Arc::new(sc.model.system::<N, M>().map_err(|e| e.to_string())?);
+        let boundary = sc.boundary.clone();
+        let planner = Planner::new(
+            &LtvProblem {
+                system: system.clone(),
+                boundary: boundary.clone(),
+            },
+            &sc.planner,
+        )
+        .map_err(|e| e.to_string())?;
+        let x = SVector::from_column_slice(boundary.x0.as_slice());
+        Ok(Online {
+            planner,
+            system,
+            boundary,
+            x,
+        })
+    }
+
+    fn tick(&mut self, t: f64, f: &[f64], dt: f64) -> TickOut {
+        self.x.as_mut_slice()[2 * M..].copy_from_slice(f);
+        let x = self.x;
+        let tick = self.planner.tick(t, &x, dt);
+        let c = self.system.coefficients(t, t);
+        let xdot = c.A * x + c.B * tick.u;
+        self.x = tick.next;
+        let s = self.x.as_slice();
+        TickOut {
+            u: tick.u.as_slice().to_vec(),
+            x_ref: s[..M].to_vec(),
+            v_ref: s[M..2 * M].to_vec(),
+            a_ref: xdot.as_slice()[M..2 * M].to_vec(),
+            feedback: tick.mode == TickMode::Feedback,
+        }
+    }
+
+    fn replan(&mut self, t: f64, goal: &[f64]) -> Result<String, String> {
+        self.boundary.xf.as_mut_slice()[..M].copy_from_slice(goal);
+        let x = self.x;
+        let st = self
+            .planner
+            .resweep(t, &x, &self.boundary, None)
+            .map_err(|e| e.to_string())?;
+        Ok(serde_json::to_value(st)
+            .ok()
+            .and_then(|v| v.as_str().map(String::from))
+            .unwrap_or_default())
+    }
+}
+
+enum AnyOnline {
+    E1(Online<3, 1>),
+    E2(Online<6, 2>),
+    E3(Online<9, 3>),
+}
+
+macro_rules! each_online {
+    ($s:expr, $p:ident => $e:expr) => {
+        match $s {
+            AnyOnline::E1($p) => $e,
+            AnyOnline::E2($p) => $e,
+            AnyOnline::E3($p) => $e,
+        }
+    };
+}
+
+/// The online planner (paper Section III, backward convention): each tick takes the measured
+/// human force and returns the optimal input and the next task-space reference, from the
+/// allocation-free feedback law of a backward sweep; `replan` re-sweeps to a new goal.
+/// Positions are in world coordinates (m; the scenario's `task.origin` is added).
+#[pyclass(module = "hrc", frozen)]
+pub struct OnlinePlanner {
+    inner: Mutex<AnyOnline>,
+    origin: Vec<f64>,
+    n_e: usize,
+    dt: f64,
+}
+
+#[pymethods]
+impl OnlinePlanner {
+    /// Plans the scenario with a backward sweep. `dt` (s) is the tick period (default 0.001).
+    #[new]
+    #[pyo3(signature = (sc, dt = None))]
+    fn new(sc: PyRef<'_, Scenario>, dt: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let dt = scalar_or(dt, "dt", 1e-3)?;
+        if dt <= 0.0 {
+            return Err(value_error(
+                "dt",
+                format!("{dt}; expected a tick period > 0 s"),
+            ));
+        }
+        let s = &sc.inner;
+        let n_e = s.boundary.x0.len() / 3;
+        let inner = match n_e {
+            1 => Online::<3, 1>::new(s).map(AnyOnline::E1),
+            2 => Online::<6, 2>::new(s).map(AnyOnline::E2),
+            _ => Online::<9, 3>::new(s).map(AnyOnline::E3),
+        }
+        .map_err(|e| value_error("OnlinePlanner", e))?;
+        Ok(OnlinePlanner {
+            inner: Mutex::new(inner),
+            origin: s.task_origin.as_slice().to_vec(),
+            n_e,
+            dt,
+        })
+    }
+
+    /// One tick at time t (s) with the measured human force `f_measured` (N, shape (n_e,)).
+    /// Returns a dict: `u` (optimal input), `x_ref` (m, world), `v_ref` (m/s) — the reference one
+    /// tick later — `a_ref` (m/s², the reference acceleration now) and `feedback` (False when the
+    /// open-loop u*(t) was used near tf).
+    fn tick<'py>(
+        &self,
+        py: Python<'py>,
+        t: &Bound<'py, PyAny>,
+        f_measured: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let t = scalar(t, "t")?;
+        let f = vector(f_measured, "f_measured", self.n_e)?;
+        let mut o = self.inner.lock().unwrap_or_else(|p| p.into_inner());
+        let mut r = each_online!(&mut *o, p => p.tick(t, &f, self.dt));
+        for (x, o) in r.x_ref.iter_mut().zip(&self.origin) {
+            *x += o;
+        }
+        let n = self.n_e;
+        let d = PyDict::new(py);
+        d.set_item("u", to_numpy(py, r.u, &[n])?)?;
+        d.set_item("x_ref", to_numpy(py, r.x_ref, &[n])?)?;
+        d.set_item("v_ref", to_numpy(py, r.v_ref, &[n])?)?;
+        d.set_item("a_ref", to_numpy(py, r.a_ref, &[n])?)?;
+        d.set_item("feedback", r.feedback)?;
+        Ok(d)
+    }
+
+    /// Re-plans from time t (s) and the current reference state to a new goal position (m, world,
+    /// shape (n_e,)). Returns the new plan's status word; raises `hrc.HrcError` if it failed.
+    fn replan(&self, t: &Bound<'_, PyAny>, goal: &Bound<'_, PyAny>) -> PyResult<String> {
+        let t = scalar(t, "t")?;
+        let mut g = vector(goal, "goal", self.n_e)?;
+        for (x, o) in g.iter_mut().zip(&self.origin) {
+            *x -= o;
+        }
+        let mut o = self.inner.lock().unwrap_or_else(|p| p.into_inner());
+        let st =
+            each_online!(&mut *o, p => p.replan(t, &g)).map_err(|e| value_error("replan", e))?;
+        if st != "converged" {
+            return Err(runtime_error(
+                "replan",
+                format!("the re-sweep ended with status {st}"),
+            ));
+        }
+        Ok(st)
+    }
+
+    /// Tick period (s).
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// Task-space dimension n_e.
+    #[getter]
+    fn n_e(&self) -> usize {
+        self.n_e
+    }
+}

@@ -1,0 +1,171 @@
+//! `hrc.run`, `hrc.compare`, `hrc.sweep` and `hrc.Run`: the facade's entry points ([`hrc::run`],
+//! [`hrc::compare`], [`hrc::sweep`], [`hrc::write_run`]) with the GIL released while they compute.
+
+use std::path::PathBuf;
+
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use hrc::ControllerKind;
+
+use crate::arrays::scalar_or;
+use crate::errors::{facade_error, runtime_error};
+use crate::plan::{columns_dict, json_to_py, Plan};
+use crate::scenario::Scenario;
+
+/// Parses a controller name (`neuro_pid`, `fixed_pid`, `pd_gravity`, `computed_torque`).
+pub fn controller_kind(name: &str) -> PyResult<ControllerKind> {
+    ControllerKind::ALL
+        .into_iter()
+        .find(|k| k.name() == name)
+        .ok_or_else(|| {
+            let valid: Vec<&str> = ControllerKind::ALL.iter().map(|k| k.name()).collect();
+            PyValueError::new_err(format!(
+                "controller: unknown controller {name:?}; expected one of {}",
+                valid.join(", ")
+            ))
+        })
+}
+
+/// A run of `hrc.run`: the plan, the closed loop's series and `summary.json`.
+#[pyclass(module = "hrc", frozen)]
+pub struct Run {
+    report: hrc::RunReport,
+}
+
+#[pymethods]
+impl Run {
+    /// `ok`, `plan_failed` or `diverged`.
+    #[getter]
+    fn status(&self) -> String {
+        self.report.status().as_str().to_string()
+    }
+    /// The same dict as `summary.json` (non-finite numbers are None).
+    #[getter]
+    fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        json_to_py(py, &self.report)
+    }
+    /// The sampled plan (None for an online run).
+    #[getter]
+    fn plan(&self) -> Option<Plan> {
+        self.report.plan.clone().map(|report| Plan { report })
+    }
+    /// The columns of `tracking.csv` as float64 arrays: `t` (s), per joint `q1…` (rad), `qd1…`
+    /// (desired, rad), `dq1…` (rad/s), `dqd1…` (rad/s), `e1…`, `ec1…` (rad), `tau1…` (N·m), `kR`.
+    /// Empty when the loop did not run (offline mode only).
+    #[getter]
+    fn tracking<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        match &self.report.closed_loop {
+            Some(c) => columns_dict(py, hrc::tracking_columns(&c.result)),
+            None => Ok(PyDict::new(py)),
+        }
+    }
+    /// The columns of `human_force.csv`: `t` (s), `fh1…` (N), `dfh1…` (N/s).
+    #[getter]
+    fn human_force<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        match &self.report.closed_loop {
+            Some(c) => columns_dict(py, hrc::human_force_columns(&c.result)),
+            None => Ok(PyDict::new(py)),
+        }
+    }
+    /// `tracking` as a pandas DataFrame (needs pandas).
+    fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let pd = py.import("pandas")?;
+        pd.call_method1("DataFrame", (self.tracking(py)?,))
+    }
+    /// Writes what `hrc run` writes into `out_dir` (plan.csv, tracking.csv, human_force.csv,
+    /// summary.json and, with `figures`, the figures, arm.gif and report.html). Returns the paths.
+    #[pyo3(signature = (out_dir, figures = true))]
+    fn write(&self, py: Python<'_>, out_dir: PathBuf, figures: bool) -> PyResult<Vec<PathBuf>> {
+        let r = &self.report;
+        py.detach(|| hrc::write_run(r, &out_dir, &hrc::WriteOptions { figures }))
+            .map_err(|e| facade_error(py, "write", e))
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "Run(scenario={:?}, status={:?})",
+            self.report.scenario_name,
+            self.report.status().as_str()
+        )
+    }
+}
+
+/// Runs a scenario (Algorithm 1: plan → reference → controller → plant) with the scenario's
+/// controller or `controller`; `online=True` runs the online mode and its offline replay. `dt` (s)
+/// is the plan's sample period. A failed plan or a diverged loop is a `Run` with that status.
+#[pyfunction]
+#[pyo3(signature = (sc, controller = None, online = false, dt = None))]
+pub fn run(
+    py: Python<'_>,
+    sc: PyRef<'_, Scenario>,
+    controller: Option<&Bound<'_, PyAny>>,
+    online: bool,
+    dt: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Run> {
+    let controller = match controller {
+        None => None,
+        Some(c) => {
+            let name: String = c.extract().map_err(|_| {
+                PyTypeError::new_err("controller: expected a str such as \"neuro_pid\"")
+            })?;
+            Some(controller_kind(&name)?)
+        }
+    };
+    let opts = hrc::RunOptions {
+        controller,
+        dt: scalar_or(dt, "dt", 1e-3)?,
+        online,
+    };
+    let inner = sc.inner.clone();
+    let report = py
+        .detach(|| hrc::run(&inner, &opts))
+        .map_err(|e| facade_error(py, "run", e))?;
+    Ok(Run { report })
+}
+
+/// The four controllers on the scenario's plan: the rows of `compare.csv` as a list of dicts.
+#[pyfunction]
+pub fn compare<'py>(py: Python<'py>, sc: PyRef<'_, Scenario>) -> PyResult<Bound<'py, PyAny>> {
+    let inner = sc.inner.clone();
+    let report = py
+        .detach(|| hrc::compare(&inner))
+        .map_err(|e| facade_error(py, "compare", e))?;
+    json_to_py(py, &report.rows)
+}
+
+/// Randomized online runs (`runs` in the whole sweep, run j drawn from (seed, j) only) of the share
+/// `shard = (i, k)`, in parallel with the GIL released: the rows of `sweep.csv` as a list of dicts.
+#[pyfunction]
+#[pyo3(signature = (sc, runs, seed = 0, shard = (0, 1)))]
+pub fn sweep<'py>(
+    py: Python<'py>,
+    sc: PyRef<'_, Scenario>,
+    runs: usize,
+    seed: u64,
+    shard: (usize, usize),
+) -> PyResult<Bound<'py, PyAny>> {
+    let (index, count) = shard;
+    if count == 0 || index >= count {
+        return Err(PyValueError::new_err(format!(
+            "shard: ({index}, {count}); expected (i, k) with 0 <= i < k"
+        )));
+    }
+    if runs == 0 {
+        return Err(PyValueError::new_err("runs: 0; expected at least 1"));
+    }
+    let opts = hrc::SweepOptions {
+        runs,
+        seed,
+        shard: hrc::Shard { index, count },
+    };
+    let inner = sc.inner.clone();
+    let report = py
+        .detach(|| hrc::sweep(&inner, &opts))
+        .map_err(|e| facade_error(py, "sweep", e))?;
+    let rows = json_to_py(py, &report.rows)?;
+    if !rows.is_instance_of::<PyList>() {
+        return Err(runtime_error("sweep", "rows are not a list"));
+    }
+    Ok(rows)
+}
