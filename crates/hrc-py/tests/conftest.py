@@ -9,6 +9,7 @@ import pytest
 ROOT = pathlib.Path(__file__).resolve().parents[3]
 FIXTURES = ROOT / "fixtures"
 EXAMPLES = ROOT / "examples" / "python"
+PAPER_TOML = ROOT / "crates" / "hrc-scenario" / "scenarios" / "paper.toml"
 
 
 def rel(a, b):
@@ -30,8 +31,10 @@ def hrc_cli():
 
 @pytest.fixture(scope="session")
 def paper_cli_run(tmp_path_factory):
-    """`hrc run --no-report` of the paper scenario, into a temporary folder."""
+    """`hrc run PAPER --no-report` of the paper scenario file (the same text as
+    hrc.Scenario.paper(); without a file `hrc run` runs the two-configuration demo), into a
+    temporary folder."""
     out = tmp_path_factory.mktemp("cli_paper")
-    subprocess.run([hrc_cli(), "run", "--out", str(out), "--no-report"], check=True,
-                   capture_output=True)
+    subprocess.run([hrc_cli(), "run", str(PAPER_TOML), "--out", str(out), "--no-report"],
+                   check=True, capture_output=True)
     return out

@@ -1,0 +1,111 @@
+"""hrc.plan / hrc.run against the CLI (bit-identical arrays), summaries, writing, and the GIL."""
+import csv
+import json
+import threading
+import time
+
+import numpy as np
+
+import hrc
+from conftest import ROOT
+
+
+def read_csv(path):
+    with open(path, newline="") as fh:
+        rows = list(csv.reader(fh))
+    header, body = rows[0], np.array([[float(v) for v in r] for r in rows[1:]])
+    return {name: body[:, j] for j, name in enumerate(header)}
+
+
+def test_plan_is_bit_identical_to_plan_csv(paper_cli_run):
+    cli = read_csv(paper_cli_run / "plan.csv")
+    p = hrc.plan(hrc.Scenario.paper(), dt=0.001)
+    assert p.status == "converged" and len(p) == len(cli["t"])
+    assert np.array_equal(p.t, cli["t"])
+    for j, axis in enumerate("xy"):
+        assert np.array_equal(p.x[:, j], cli[axis])
+        assert np.array_equal(p.v[:, j], cli["v" + axis])
+        assert np.array_equal(p.f[:, j], cli["f" + axis])
+        assert np.array_equal(p.u[:, j], cli["u" + axis])
+
+
+def test_run_tracking_is_bit_identical_to_tracking_csv(paper_cli_run):
+    cli = read_csv(paper_cli_run / "tracking.csv")
+    r = hrc.run(hrc.Scenario.paper())
+    assert r.status == "ok"
+    tr = r.tracking
+    assert list(tr) == list(cli)
+    for name, col in cli.items():
+        assert tr[name].dtype == np.float64
+        assert np.array_equal(tr[name], col), name
+    hf = read_csv(paper_cli_run / "human_force.csv")
+    for name, col in hf.items():
+        assert np.array_equal(r.human_force[name], col), name
+    # summary.json: the same keys and, but for the wall times, the same values.
+    cli_summary = json.loads((paper_cli_run / "summary.json").read_text())
+    s = r.summary
+    assert set(s) == set(cli_summary)
+    assert s["tracking"]["rms_error"] == cli_summary["tracking"]["rms_error"]
+    assert s["final_ee_error_m"] == cli_summary["final_ee_error_m"]
+    assert s["plan"]["cost"] == cli_summary["plan"]["cost"]
+
+
+def test_run_write_writes_what_the_cli_writes(tmp_path, paper_cli_run):
+    r = hrc.run(hrc.Scenario.paper())
+    paths = r.write(tmp_path / "out", figures=False)
+    names = sorted(p.name for p in map(__import__("pathlib").Path, paths))
+    assert names == sorted(p.name for p in paper_cli_run.iterdir())
+    for name in ("plan.csv", "tracking.csv", "human_force.csv"):
+        assert (tmp_path / "out" / name).read_bytes() == (paper_cli_run / name).read_bytes()
+
+
+def test_controller_override_and_compare():
+    sc = hrc.Scenario.paper()
+    rows = hrc.compare(sc)
+    assert [r["controller"] for r in rows] == ["neuro_pid", "fixed_pid", "pd_gravity", "computed_torque"]
+    ct = hrc.run(sc, controller="computed_torque")
+    row = rows[3]
+    assert ct.summary["tracking"]["controller"] == "computed_torque"
+    assert ct.summary["tracking"]["rms_error"] == row["rms_error"]
+
+
+def test_sweep_rows_and_shards_concatenate():
+    sc = hrc.Scenario.load(ROOT / "scenarios" / "handover_change.toml")
+    whole = hrc.sweep(sc, runs=4, seed=7)
+    parts = hrc.sweep(sc, runs=4, seed=7, shard=(0, 2)) + hrc.sweep(sc, runs=4, seed=7, shard=(1, 2))
+    assert [r["run"] for r in whole] == [0, 1, 2, 3]
+    strip = lambda rows: [{k: v for k, v in r.items() if "time" not in k} for r in rows]
+    assert strip(whole) == strip(parts)
+
+
+def test_sweep_in_a_thread_leaves_the_main_thread_running():
+    """hrc.sweep releases the GIL: while it runs in a thread, the main thread keeps executing Python
+    (counted in iterations of a pure-Python loop)."""
+    sc = hrc.Scenario.load(ROOT / "scenarios" / "handover_change.toml")
+    out = {}
+    th = threading.Thread(target=lambda: out.setdefault("rows", hrc.sweep(sc, runs=8, seed=3)))
+    t0 = time.perf_counter()
+    th.start()
+    ticks = 0
+    while th.is_alive():
+        ticks += 1
+        sum(range(100))
+    elapsed = time.perf_counter() - t0
+    th.join()
+    assert len(out["rows"]) == 8
+    # With the GIL held for the whole sweep the loop would run about once.
+    assert elapsed > 0.05 and ticks > 1000, (elapsed, ticks)
+
+
+def test_plan_eval_and_feedback():
+    sc = hrc.Scenario.paper()
+    p = hrc.plan(sc, dt=0.01)
+    X = p.eval(p.t[100])
+    assert X.shape == (6,)
+    assert np.array_equal(X[:2], p.x[100]) and np.array_equal(X[4:], p.f[100])
+    d = sc.to_dict()
+    d["planner"] = {**d.get("planner", {}), "method": "backward"}
+    pb = hrc.plan(hrc.Scenario.from_dict(d), dt=0.01)
+    k = 300
+    # On the optimal trajectory the feedback law gives back the open-loop input.
+    assert np.allclose(pb.feedback(pb.t[k], pb.eval(pb.t[k])), pb.u[k], rtol=1e-6, atol=1e-8)
