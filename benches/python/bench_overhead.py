@@ -1,0 +1,91 @@
+#!/usr/bin/env python3
+"""Overhead of the hrc Python bindings, both sides measured in the same run (docs/BENCHMARKS.md,
+"Python"):
+
+1. one `robot.rnea(q, qd, qdd)` call from Python against one `pin.rnea(model, data, q, qd, qdd)`
+   call (Pinocchio's Python bindings, the same vendored Panda URDF);
+2. `robot.rnea` on a batch of 10 000 Panda states against a Python loop over `pin.rnea`;
+3. `hrc.plan(sc)` wall time from Python against the in-process solve time the plan reports
+   (`Plan.solve_time_s`: the Rust wall time of the solve and the sampling).
+
+Each figure is the minimum over `repeat` timings (timeit), the usual estimate of the cost without
+the noise of other processes. Usage: python benches/python/bench_overhead.py [--json out.json]
+"""
+import argparse
+import json
+import pathlib
+import time
+import timeit
+
+import numpy as np
+
+import hrc
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+PANDA_URDF = ROOT / "crates" / "hrc-robot" / "models" / "panda.urdf"
+
+
+def best(f, number, repeat):
+    """Seconds per call: the minimum over `repeat` runs of `number` calls."""
+    return min(timeit.repeat(f, number=number, repeat=repeat)) / number
+
+
+def measure(repeat=7, batch=10_000):
+    import pinocchio as pin
+
+    robot = hrc.Robot.panda()
+    model = pin.buildModelFromUrdf(str(PANDA_URDF))
+    data = model.createData()
+    rng = np.random.default_rng(0)
+    q = rng.uniform(robot.lower, robot.upper)
+    qd, qdd = rng.uniform(-2, 2, 7), rng.uniform(-3, 3, 7)
+    assert np.allclose(robot.rnea(q, qd, qdd), pin.rnea(model, data, q, qd, qdd), rtol=1e-12, atol=1e-12)
+    single_hrc = best(lambda: robot.rnea(q, qd, qdd), 20_000, repeat)
+    single_pin = best(lambda: pin.rnea(model, data, q, qd, qdd), 20_000, repeat)
+
+    Q = rng.uniform(robot.lower, robot.upper, (batch, 7))
+    V, A = rng.uniform(-2, 2, (batch, 7)), rng.uniform(-3, 3, (batch, 7))
+
+    def loop():
+        for k in range(batch):
+            pin.rnea(model, data, Q[k], V[k], A[k])
+
+    batch_hrc = best(lambda: robot.rnea(Q, V, A), 3, repeat)
+    batch_pin = best(loop, 1, repeat)
+
+    sc = hrc.Scenario.paper()
+    walls, solves = [], []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        p = hrc.plan(sc)
+        walls.append(time.perf_counter() - t0)
+        solves.append(p.solve_time_s)
+    return {
+        "rnea_single_hrc_us": single_hrc * 1e6,
+        "rnea_single_pin_us": single_pin * 1e6,
+        "rnea_single_ratio_hrc_over_pin": single_hrc / single_pin,
+        "rnea_batch": batch,
+        "rnea_batch_hrc_ms": batch_hrc * 1e3,
+        "rnea_loop_pin_ms": batch_pin * 1e3,
+        "rnea_batch_speedup": batch_pin / batch_hrc,
+        "plan_python_ms": min(walls) * 1e3,
+        "plan_in_process_ms": min(solves) * 1e3,
+        "plan_ratio": min(walls) / min(solves),
+        "pinocchio": pin.__version__,
+        "numpy": np.__version__,
+    }
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--json", help="also write the numbers to this file")
+    ap.add_argument("--repeat", type=int, default=7)
+    args = ap.parse_args()
+    r = measure(args.repeat)
+    print(json.dumps(r, indent=2))
+    if args.json:
+        pathlib.Path(args.json).write_text(json.dumps(r, indent=2) + "\n")
+
+
+if __name__ == "__main__":
+    main()

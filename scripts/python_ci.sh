@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# The Python package's CI (issue #14), called by .ci/run after the cargo steps:
+# creates a virtual environment, installs the pinned test dependencies, builds and installs
+# crates/hrc-py reusing cargo's release target, and runs the pytest suite (which also runs the
+# examples in examples/python and the overhead measurements of benches/python).
+#
+# Offline once the registries' packages are cached (pip's cache, ~/.cargo/registry).
+# Environment: HRC_PY_VENV (default target/python-venv), PYTHON (default python3).
+set -euo pipefail
+ROOT=$(cd "$(dirname "$0")/.." && pwd)
+VENV=${HRC_PY_VENV:-$ROOT/target/python-venv}
+PY=${PYTHON:-python3}
+start=$(date +%s)
+
+"$PY" -m venv "$VENV"
+# Pinned: the versions the fixtures and docs/BENCHMARKS.md were made with.
+"$VENV/bin/pip" install -q --disable-pip-version-check \
+    maturin==1.16.0 numpy==2.4.6 pytest==9.2.0 pin==4.1.0 mujoco==4.0.1 matplotlib==3.11.2
+
+# One cargo target for everything: the CLI that the bit-identity tests compare against, and the
+# extension module (maturin builds hrc-py with the workspace's release profile into the same dir).
+export CARGO_TARGET_DIR="$ROOT/target"
+cargo build --release -p hrc-cli
+"$VENV/bin/pip" install -q --disable-pip-version-check --no-build-isolation --force-reinstall \
+    --no-deps "$ROOT/crates/hrc-py"
+built=$(date +%s)
+
+cd "$ROOT"
+"$VENV/bin/python" -c "import hrc; print('hrc', hrc.__version__, 'from', hrc.__file__)"
+HRC_CLI="$ROOT/target/release/hrc" MPLBACKEND=Agg "$VENV/bin/python" -m pytest -q crates/hrc-py/tests
+end=$(date +%s)
+echo "python CI: install $((built - start)) s, tests $((end - built)) s, total $((end - start)) s"
