@@ -20,6 +20,7 @@ start=$(date +%s)
 # One cargo target for everything: the CLI that the bit-identity tests compare against, and the
 # extension module (maturin builds hrc-py with the workspace's release profile into the same dir).
 export CARGO_TARGET_DIR="$ROOT/target"
+export PATH="$VENV/bin:$PATH"   # the maturin backend runs the maturin executable
 cargo build --release -p hrc-cli
 "$VENV/bin/pip" install -q --disable-pip-version-check --no-build-isolation --force-reinstall \
     --no-deps "$ROOT/crates/hrc-py"
