@@ -30,6 +30,16 @@ def best(f, number, repeat):
     return min(timeit.repeat(f, number=number, repeat=repeat)) / number
 
 
+def best_pair(f, g, number, repeat):
+    """Seconds per call of f and of g, timed alternately (f, g, f, g, …) so that both see the same
+    load of the machine; the minimum over `repeat` rounds of `number` calls each."""
+    tf, tg = [], []
+    for _ in range(repeat):
+        tf.append(timeit.timeit(f, number=number))
+        tg.append(timeit.timeit(g, number=number))
+    return min(tf) / number, min(tg) / number
+
+
 def measure(repeat=7, batch=10_000):
     import pinocchio as pin
 
@@ -40,8 +50,8 @@ def measure(repeat=7, batch=10_000):
     q = rng.uniform(robot.lower, robot.upper)
     qd, qdd = rng.uniform(-2, 2, 7), rng.uniform(-3, 3, 7)
     assert np.allclose(robot.rnea(q, qd, qdd), pin.rnea(model, data, q, qd, qdd), rtol=1e-12, atol=1e-12)
-    single_hrc = best(lambda: robot.rnea(q, qd, qdd), 20_000, repeat)
-    single_pin = best(lambda: pin.rnea(model, data, q, qd, qdd), 20_000, repeat)
+    single_hrc, single_pin = best_pair(lambda: robot.rnea(q, qd, qdd),
+                                       lambda: pin.rnea(model, data, q, qd, qdd), 2_000, 10 * repeat)
 
     Q = rng.uniform(robot.lower, robot.upper, (batch, 7))
     V, A = rng.uniform(-2, 2, (batch, 7)), rng.uniform(-3, 3, (batch, 7))
@@ -50,12 +60,11 @@ def measure(repeat=7, batch=10_000):
         for k in range(batch):
             pin.rnea(model, data, Q[k], V[k], A[k])
 
-    batch_hrc = best(lambda: robot.rnea(Q, V, A), 3, repeat)
-    batch_pin = best(loop, 1, repeat)
+    batch_hrc, batch_pin = best_pair(lambda: robot.rnea(Q, V, A), loop, 1, repeat)
 
     sc = hrc.Scenario.paper()
     walls, solves = [], []
-    for _ in range(repeat):
+    for _ in range(3 * repeat):
         t0 = time.perf_counter()
         p = hrc.plan(sc)
         walls.append(time.perf_counter() - t0)
