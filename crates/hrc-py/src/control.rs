@@ -176,6 +176,9 @@ impl<const N: usize, const M: usize> Online<N, M> {
     }
 }
 
+// One planner per Python object, built once: the size difference of the variants is irrelevant
+// and boxing would only add an indirection per tick (as hrc_planner::AnyPlan).
+#[allow(clippy::large_enum_variant)]
 enum AnyOnline {
     E1(Online<3, 1>),
     E2(Online<6, 2>),

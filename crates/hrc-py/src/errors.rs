@@ -95,7 +95,6 @@ pub fn runtime_error(context: &str, e: impl std::fmt::Display) -> PyErr {
 }
 /// Maps an error of the `hrc` facade: a scenario error onto `hrc.ScenarioError`, other bad input
 /// onto `ValueError`, a runtime failure onto `hrc.HrcError`.
-
 pub fn facade_error(py: Python<'_>, context: &str, e: hrc::Error) -> PyErr {
     match e {
         hrc::Error::Scenario(s) => from_scenario(py, s),

@@ -14,18 +14,16 @@ use crate::errors::{facade_error, runtime_error};
 use crate::plan::{columns_dict, json_to_py, Plan};
 use crate::scenario::Scenario;
 
-/// Parses a controller name (`neuro_pid`, `fixed_pid`, `pd_gravity`, `computed_torque`).
+/// Parses a controller name as the scenario file and the CLI do (serde: `neuro_pid`, `fixed_pid`,
+/// `pd_gravity`, `computed_torque` and their aliases).
 pub fn controller_kind(name: &str) -> PyResult<ControllerKind> {
-    ControllerKind::ALL
-        .into_iter()
-        .find(|k| k.name() == name)
-        .ok_or_else(|| {
-            let valid: Vec<&str> = ControllerKind::ALL.iter().map(|k| k.name()).collect();
-            PyValueError::new_err(format!(
-                "controller: unknown controller {name:?}; expected one of {}",
-                valid.join(", ")
-            ))
-        })
+    serde_json::from_value(serde_json::Value::String(name.to_string())).map_err(|_| {
+        let valid: Vec<&str> = ControllerKind::ALL.iter().map(|k| k.name()).collect();
+        PyValueError::new_err(format!(
+            "controller: unknown controller {name:?}; expected one of {}",
+            valid.join(", ")
+        ))
+    })
 }
 
 /// A run of `hrc.run`: the plan, the closed loop's series and `summary.json`.
