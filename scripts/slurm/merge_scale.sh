@@ -14,6 +14,7 @@ sizes=("${@:-100000 300000 1000000}")
 read -r -a sizes <<<"${sizes[*]}"
 tmp=$(mktemp -d /tmp/hrc-merge-scale.XXXXXX)
 trap 'rm -rf "$tmp"' EXIT
+per_row=()
 "$hrc" sweep "$root/scenarios/handover_change.toml" --runs 40 --seed 1 --out "$tmp/seed" --quiet >/dev/null
 meta=$(head -n 1 "$tmp/seed/sweep.csv")
 for n in "${sizes[@]}"; do
@@ -39,4 +40,11 @@ for n in "${sizes[@]}"; do
     [[ $rows == "$n" ]] || { echo "merged $rows rows, expected $n" >&2; exit 1; }
     awk -v n="$n" -v k="$k" -v b="$bytes" -v s="$secs" -v r="$rss" 'BEGIN {
         printf "merge of %d shards, %d rows (%.0f MB): %.2f s, %.2f us/row, peak RSS %.0f MB\n", k, n, b / 1e6, s, 1e6 * s / n, r / 1024 }'
+    per_row+=("$(awk -v n="$n" -v s="$secs" 'BEGIN { print s / n }')")
 done
+# Linear: the per-row time of the largest size is within 3x of the smallest's (noise on a shared
+# machine; a quadratic merge would grow with the size ratio, 10x here).
+awk -v a="${per_row[0]}" -v b="${per_row[-1]}" 'BEGIN {
+    r = (a > 0) ? b / a : 1
+    printf "per-row time, largest / smallest size: %.2f (linear: <= 3)\n", r
+    exit !(r <= 3) }' || { echo "merge_scale: the merge is not linear" >&2; exit 1; }
