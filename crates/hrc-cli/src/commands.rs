@@ -140,12 +140,7 @@ pub fn cmd_sweep(
 ) -> Result<(), Failure> {
     let started = Instant::now();
     let sc = hrc::load(Some(scenario))?;
-    let sh = opts.shard;
-    let share = match sh.count {
-        0 => 0,
-        k => (sh.index + 1).min(k) * opts.runs / k - sh.index.min(k) * opts.runs / k,
-    };
-    let bar = ui.progress(share as u64, "runs");
+    let bar = ui.progress(opts.shard.runs(opts.runs).len() as u64, "runs");
     let s = hrc::sweep_with(&sc, &opts, &|| bar.inc(1))?;
     bar.finish_and_clear();
     let dir = out.unwrap_or_else(|| default_out(Some(scenario)));

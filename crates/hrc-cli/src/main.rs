@@ -11,6 +11,7 @@ use serde_json::json;
 
 mod commands;
 mod print;
+mod sweep_cmd;
 use hrc_io::Staged;
 
 /// Task-specific physical human–robot collaboration: optimal interaction plans (iDRE) and their
@@ -105,29 +106,9 @@ enum Command {
         #[arg(long)]
         online: bool,
     },
-    /// Randomized online runs in parallel (intent changes, sensor noise, payload, delays).
-    #[command(
-        after_help = "Example:\n  hrc sweep scenarios/handover_change.toml --runs 1000 --seed 7\n  hrc sweep scenarios/handover_change.toml --runs 1000 --seed 7 --shard 0/4   # one of 4 batch jobs\n\nThe shards' sweep.csv files (rows in run order) concatenate to the unsharded result."
-    )]
-    Sweep {
-        /// Scenario file (TOML) with `[online]` and `[human_agent]` sections.
-        scenario: PathBuf,
-        /// Number of runs in the whole sweep.
-        #[arg(long, default_value_t = 100)]
-        runs: usize,
-        /// Seed of the randomization (each run's generator is seeded from (seed, run index)).
-        #[arg(long, default_value_t = 1)]
-        seed: u64,
-        /// This process's share of the runs, `i/K` (0 ≤ i < K).
-        #[arg(long, default_value = "0/1")]
-        shard: String,
-        /// Output folder (default: out/<scenario file stem>/).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Output format of the summary.
-        #[arg(long, value_enum, default_value_t = Format::Text)]
-        format: Format,
-    },
+    /// Randomized online runs in parallel (intent changes, sensor noise, payload, delays), and the
+    /// checked merge of their shards (`hrc sweep merge`).
+    Sweep(sweep_cmd::SweepArgs),
     /// Run the four controllers on the same plan and print their tracking metrics.
     #[command(
         after_help = "Example:\n  hrc compare\n  hrc compare scenarios/paper_recommended.toml --format json\n\nWrites compare.csv and compare_tracking.png/.svg."
@@ -277,17 +258,7 @@ fn main() -> ExitCode {
                 online,
             },
         ),
-        Command::Sweep {
-            scenario,
-            runs,
-            seed,
-            shard,
-            out,
-            format,
-        } => shard.parse().map_err(Failure::from).and_then(|shard| {
-            let opts = hrc::SweepOptions { runs, seed, shard };
-            commands::cmd_sweep(ui, &scenario, opts, out, format)
-        }),
+        Command::Sweep(args) => sweep_cmd::run(ui, args),
         Command::Compare {
             scenario,
             out,

@@ -4,6 +4,7 @@ use std::io::Write;
 use std::path::Path;
 
 use crate::error::OnlineError;
+use crate::shard::{SweepMeta, SWEEP_HEADER};
 use crate::sim::OnlineResult;
 use crate::sweep::SweepRow;
 
@@ -67,12 +68,32 @@ pub fn write_online_csv(path: &Path, r: &OnlineResult) -> Result<(), OnlineError
     atomic(path, online_csv(r).as_bytes())
 }
 
-/// Writes one row per run (see [`SweepRow`] for the columns) to `path` atomically.
-pub fn write_sweep_csv(path: &Path, rows: &[SweepRow]) -> Result<(), OnlineError> {
-    let mut w = csv::Writer::from_writer(Vec::new());
+/// The text of a sweep CSV: the metadata line ([`SweepMeta::line`]), [`SWEEP_HEADER`] and one row per
+/// run (see [`SweepRow`] for the columns). No rows (an empty shard) gives the two header lines only.
+pub fn sweep_csv(meta: &SweepMeta, rows: &[SweepRow]) -> Result<String, OnlineError> {
+    let fail = |e: String| OnlineError::Io {
+        path: "sweep CSV".into(),
+        message: e,
+    };
+    let mut text = meta.line().into_bytes();
+    text.reserve(rows.len() * 200 + SWEEP_HEADER.len() + 1);
+    text.extend_from_slice(SWEEP_HEADER.as_bytes());
+    text.push(b'\n');
+    let mut w = csv::WriterBuilder::new()
+        .has_headers(false)
+        .from_writer(text);
     for r in rows {
-        w.serialize(r).map_err(|e| io(path, e))?;
+        w.serialize(r).map_err(|e| fail(e.to_string()))?;
     }
-    let body = w.into_inner().map_err(|e| io(path, e))?;
-    atomic(path, &body)
+    let text = w.into_inner().map_err(|e| fail(e.to_string()))?;
+    String::from_utf8(text).map_err(|e| fail(e.to_string()))
+}
+
+/// Writes [`sweep_csv`] to `path` atomically.
+pub fn write_sweep_csv(
+    path: &Path,
+    meta: &SweepMeta,
+    rows: &[SweepRow],
+) -> Result<(), OnlineError> {
+    atomic(path, sweep_csv(meta, rows)?.as_bytes())
 }

@@ -1,7 +1,5 @@
-//! The CSV texts that `hrc` writes and that no lower crate produces: `plan.csv`, `compare.csv` and
-//! `sweep.csv`.
-
-use serde::Serialize;
+//! The CSV texts that `hrc` writes and that no lower crate produces: `plan.csv` and `compare.csv`
+//! (`sweep.csv` is `hrc_online::sweep_csv`).
 
 use crate::compare::CompareReport;
 use crate::error::{Error, Result};
@@ -113,16 +111,4 @@ pub fn compare_csv(c: &CompareReport) -> Result<String> {
         })
         .collect();
     records("compare.csv", &header, &rows)
-}
-
-/// One CSV row per serialized item (the header from the field names): `sweep.csv` from
-/// [`hrc_online::SweepRow`].
-pub fn serialized_csv<T: Serialize>(name: &str, rows: &[T]) -> Result<String> {
-    let err = csv_error(name);
-    let mut w = csv::Writer::from_writer(Vec::new());
-    for r in rows {
-        w.serialize(r).map_err(|e| err(&e))?;
-    }
-    let bytes = w.into_inner().map_err(|e| err(&e))?;
-    String::from_utf8(bytes).map_err(|e| err(&e))
 }

@@ -11,6 +11,7 @@
 //! | [`demo`] ([`RunOptions`]) | the paper's configuration as printed and the recommended one on the same plan → [`DemoReport`] | [`write_demo`]: as `write_run`, plus `recommended_tracking.csv`, `recommended_human_force.csv` |
 //! | [`compare`] (`&Scenario`) | the four controllers on one plan → [`CompareReport`] | [`write_compare`]: `compare.csv`, `compare_tracking.png/.svg` |
 //! | [`sweep`] (`&Scenario`, [`SweepOptions`]) | randomized online runs in parallel, shardable → [`SweepReport`] | [`write_sweep`]: `sweep.csv` |
+//! | [`merge_sweep`] (shard CSV paths) | the checked merge of shard CSVs → [`SweepReport`] of the whole sweep | [`write_sweep_file`] |
 //! | [`check`] (`&Scenario`) | everything a run validates, without running | — |
 //!
 //! Reports are plain structs with named fields; their summaries are `serde`-serializable and their
@@ -65,8 +66,10 @@ pub use summary::{
     final_ee_error, human_force_columns, key_numbers, tracking_columns, Column, KeyNumber,
     ReferenceSummary, TrackingSummary,
 };
-pub use sweep::{sweep, sweep_with, Shard, SweepOptions, SweepReport};
-pub use write::{write_compare, write_plan, write_run, write_sweep, WriteOptions};
+pub use sweep::{merge_sweep, sweep, sweep_with, Shard, SweepOptions, SweepReport};
+pub use write::{
+    write_compare, write_plan, write_run, write_sweep, write_sweep_file, WriteOptions,
+};
 
 pub use hrc_control::ControllerKind;
 pub use hrc_online::{SweepRow, SweepSummary};

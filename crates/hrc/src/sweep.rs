@@ -1,50 +1,20 @@
-//! [`sweep`]: randomized online runs in parallel, shardable (a facade over `hrc-online`).
+//! [`sweep`]: randomized online runs in parallel, shardable, and [`merge_sweep`], the checked merge of
+//! shard CSVs (a facade over `hrc-online`; `docs/CLUSTER.md`).
 
-use hrc_online::{SweepRow, SweepSummary};
+use std::path::PathBuf;
+
+use hrc_online::{SweepMeta, SweepRow, SweepSummary};
 use hrc_scenario::Scenario;
-use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 
-/// One share of a sweep: runs `[index·runs/count, (index+1)·runs/count)`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-pub struct Shard {
-    /// This share, `0 ≤ index < count`.
-    pub index: usize,
-    /// Number of shares.
-    pub count: usize,
-}
-
-impl Default for Shard {
-    fn default() -> Self {
-        Self { index: 0, count: 1 }
-    }
-}
-
-impl std::str::FromStr for Shard {
-    type Err = Error;
-    /// Parses `i/K` with `0 ≤ i < K`.
-    fn from_str(s: &str) -> Result<Self> {
-        let bad = || Error::InvalidOption {
-            option: "--shard".into(),
-            expected: "i/K with 0 <= i < K".into(),
-            found: s.into(),
-        };
-        let (a, b) = s.split_once('/').ok_or_else(bad)?;
-        let index: usize = a.trim().parse().map_err(|_| bad())?;
-        let count: usize = b.trim().parse().map_err(|_| bad())?;
-        if count == 0 || index >= count {
-            return Err(bad());
-        }
-        Ok(Shard { index, count })
-    }
-}
+pub use hrc_online::Shard;
 
 /// Options of [`sweep`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub struct SweepOptions {
-    /// Runs in the whole (unsharded) sweep, ≥ 1.
+    /// Runs in the whole (unsharded) sweep, `1 ..=` [`hrc_online::MAX_SWEEP_RUNS`].
     pub runs: usize,
     /// Seed: run `j` is drawn from `(seed, j)` only.
     pub seed: u64,
@@ -52,12 +22,14 @@ pub struct SweepOptions {
     pub shard: Shard,
 }
 
-/// The runs of one shard and their summary.
+/// The runs of one shard (or of a whole or merged sweep) and their summary.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SweepReport {
-    /// Scenario name.
+    /// Scenario name (empty for a merge: the shard CSVs carry the scenario's hash only).
     pub scenario: String,
-    /// The options the sweep ran with.
+    /// SHA-256 of the scenario's canonical text ([`hrc_online::scenario_sha256`]).
+    pub scenario_sha256: String,
+    /// The options the sweep ran with (a merge: shard `0/1`).
     pub options: SweepOptions,
     /// First run index of this shard.
     pub first_run: usize,
@@ -70,61 +42,60 @@ pub struct SweepReport {
 }
 
 impl SweepReport {
-    /// `sweep.csv`, or `sweep_<i>_of_<K>.csv` for a shard.
+    /// `sweep.csv`, or `sweep_<i>_of_<K>.csv` for a shard ([`Shard::file_name`]).
     pub fn file_name(&self) -> String {
-        let s = self.options.shard;
-        if s.count == 1 {
-            "sweep.csv".into()
-        } else {
-            format!("sweep_{}_of_{}.csv", s.index, s.count)
+        self.options.shard.file_name()
+    }
+
+    /// The metadata line's content (scenario hash, seed, runs, shard) of this report's CSV.
+    pub fn meta(&self) -> SweepMeta {
+        SweepMeta {
+            scenario_sha256: self.scenario_sha256.clone(),
+            seed: self.options.seed,
+            runs: self.options.runs,
+            shard: self.options.shard,
+        }
+    }
+
+    fn from_table(scenario: String, t: hrc_online::SweepTable) -> Self {
+        let range = t.meta.run_range();
+        Self {
+            scenario,
+            options: SweepOptions {
+                runs: t.meta.runs,
+                seed: t.meta.seed,
+                shard: t.meta.shard,
+            },
+            scenario_sha256: t.meta.scenario_sha256,
+            first_run: range.start,
+            end_run: range.end,
+            summary: hrc_online::summarize(&t.rows),
+            rows: t.rows,
         }
     }
 }
 
 /// Runs the shard's randomized online runs in parallel (rayon); `progress` is called after each
-/// run. The rows of the shards `0 … K−1` concatenate to the rows of the unsharded sweep.
+/// run. The rows of the shards `0 … K−1` concatenate to the rows of the unsharded sweep. The shard
+/// (`0 ≤ i < K`) and the run count are checked first; a shard may be empty (`K > runs`).
 pub fn sweep_with(
     sc: &Scenario,
     opts: &SweepOptions,
     progress: &(dyn Fn() + Sync),
 ) -> Result<SweepReport> {
-    let Shard { index, count } = opts.shard;
-    if count == 0 || index >= count {
-        return Err(Error::InvalidOption {
-            option: "shard".into(),
-            expected: "i/K with 0 <= i < K".into(),
-            found: format!("{index}/{count}"),
-        });
-    }
-    if opts.runs == 0 {
-        return Err(Error::InvalidOption {
-            option: "--runs".into(),
-            expected: "at least 1".into(),
-            found: "0".into(),
-        });
-    }
-    let cfg = hrc_online::OnlineConfig::from_scenario(sc)?;
-    cfg.validate()?;
-    let (lo, hi) = (index * opts.runs / count, (index + 1) * opts.runs / count);
-    let rows: Vec<SweepRow> = (lo..hi)
-        .into_par_iter()
-        .map(|j| {
-            let r = hrc_online::sweep_run(&cfg, opts.seed, j);
-            progress();
-            r
-        })
-        .collect();
-    Ok(SweepReport {
-        scenario: sc.name.clone(),
-        options: *opts,
-        first_run: lo,
-        end_run: hi,
-        summary: hrc_online::summarize(&rows),
-        rows,
-    })
+    let t = hrc_online::sweep_table(sc, opts.runs, opts.seed, opts.shard, progress)?;
+    Ok(SweepReport::from_table(sc.name.clone(), t))
 }
 
 /// [`sweep_with`] without progress reports.
 pub fn sweep(sc: &Scenario, opts: &SweepOptions) -> Result<SweepReport> {
     sweep_with(sc, opts, &|| {})
+}
+
+/// Reads shard CSVs and merges them into the unsharded sweep ([`hrc_online::merge_shard_files`]: one
+/// scenario, seed and run count; every shard `0 … K−1` exactly once; complete, contiguous runs). A
+/// missing, duplicate, foreign or incomplete shard is an input error naming it.
+pub fn merge_sweep(shards: &[PathBuf]) -> Result<SweepReport> {
+    let t = hrc_online::merge_shard_files(shards)?;
+    Ok(SweepReport::from_table(String::new(), t))
 }

@@ -7,7 +7,7 @@ use hrc_io::Staged;
 use serde::Serialize;
 
 use crate::compare::CompareReport;
-use crate::csv_text::{compare_csv, plan_csv, serialized_csv};
+use crate::csv_text::{compare_csv, plan_csv};
 use crate::error::{Error, Result};
 use crate::plan::PlanReport;
 use crate::run::{ClosedLoop, RunReport, RunSummary};
@@ -252,11 +252,32 @@ pub fn write_compare(c: &CompareReport, dir: &Path, opts: &WriteOptions) -> Resu
     out.commit()
 }
 
-/// Writes the shard's rows as `sweep.csv` (or `sweep_<i>_of_<K>.csv`, see
-/// [`SweepReport::file_name`]).
+/// Writes the shard's CSV ([`hrc_online::sweep_csv`]: metadata line, header, rows) as `sweep.csv` (or
+/// `sweep_<i>_of_<K>.csv`, see [`SweepReport::file_name`]) in `dir`.
 pub fn write_sweep(s: &SweepReport, dir: &Path) -> Result<Vec<PathBuf>> {
     let mut out = Out::new(dir)?;
-    let name = s.file_name();
-    out.file(&name, serialized_csv(&name, &s.rows)?.as_bytes())?;
+    out.file(
+        &s.file_name(),
+        hrc_online::sweep_csv(&s.meta(), &s.rows)?.as_bytes(),
+    )?;
+    out.commit()
+}
+
+/// Writes the sweep's CSV (as [`write_sweep`]) to the file `path` (e.g. the output of a merge).
+pub fn write_sweep_file(s: &SweepReport, path: &Path) -> Result<Vec<PathBuf>> {
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .and_then(|n| n.to_str())
+        .ok_or_else(|| Error::InvalidOption {
+            option: "--out".into(),
+            expected: "a file path".into(),
+            found: path.display().to_string(),
+        })?;
+    let mut out = Out::new(dir)?;
+    out.file(name, hrc_online::sweep_csv(&s.meta(), &s.rows)?.as_bytes())?;
     out.commit()
 }

@@ -266,8 +266,8 @@ fn errors_tell_bad_input_from_runtime_failures() {
     assert!(e.is_input(), "{e}");
     assert!(e.to_string().contains("sim.dt"), "{e}");
     assert!(hrc::check(&sc).is_err());
-    let e = "3/2".parse::<hrc::Shard>().unwrap_err();
-    assert!(e.is_input() && e.to_string().contains("--shard"), "{e}");
+    let e = hrc::Error::from("3/2".parse::<hrc::Shard>().unwrap_err());
+    assert!(e.is_input() && e.to_string().contains("shard"), "{e}");
     let online = scenario("handover_change.toml");
     let opts = hrc::SweepOptions {
         runs: 0,
@@ -328,6 +328,7 @@ fn a_sweep_shard_is_a_slice_of_the_whole() {
     let dir = tempfile::tempdir().unwrap();
     hrc::write_sweep(&whole, dir.path()).unwrap();
     let csv = std::fs::read_to_string(dir.path().join("sweep.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 5);
-    assert!(csv.starts_with("run,intent_time,"));
+    assert_eq!(csv.lines().count(), 6);
+    assert!(csv.starts_with("# hrc-sweep v1 scenario_sha256="));
+    assert!(csv.lines().nth(1).unwrap().starts_with("run,intent_time,"));
 }
