@@ -48,6 +48,14 @@ pub enum OnlineError {
     /// The robot model is invalid.
     #[error(transparent)]
     Robot(#[from] hrc_robot::RobotError),
+    /// A runtime parameter name that does not exist ([`crate::Param`]).
+    #[error("unknown parameter `{name}`: expected one of {valid}")]
+    UnknownParameter {
+        /// The name given.
+        name: String,
+        /// The valid names, comma-separated.
+        valid: String,
+    },
     /// A file could not be written.
     #[error("{path}: {message}")]
     Io {

@@ -29,18 +29,24 @@
 //!   [`OnlineStatus`]); [`write_online_csv`].
 //! - [`sweep`] / [`sweep_config`] → [`SweepRow`]s; [`write_sweep_csv`], [`summarize`].
 //! - [`OnlineSim`]: the loop one tick at a time (allocation-free per tick).
+//! - [`OnlineController`]: the controller side alone (measured `q, q̇, f` in, torque out; no plant),
+//!   which `OnlineSim` closes on its plant and `hrc-ffi` exposes to C; runtime parameter changes
+//!   with ramps ([`OnlineController::set_param`], [`Param`]).
 //!
 //! Only the planar 2-link arm with `n_e = 2` is supported; see `docs/ONLINE.md` §7 for the general case.
 
 mod config;
+mod controller;
 mod error;
 pub mod human;
 mod output;
 mod settings;
 mod sim;
 mod sweep;
+mod tuning;
 
 pub use config::OnlineConfig;
+pub use controller::{ControlTick, OnlineController, ReplanStats, StepError};
 pub use error::OnlineError;
 pub use output::{online_csv, write_online_csv, write_sweep_csv, ONLINE_HEADER};
 pub use settings::{
@@ -51,3 +57,4 @@ pub use sim::{
     OnlineStatus,
 };
 pub use sweep::{randomize, summarize, sweep, sweep_config, sweep_run, SweepRow, SweepSummary};
+pub use tuning::{HumanGains, Param, ParamChange, Ramp, TunedSystem};

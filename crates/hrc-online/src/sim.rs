@@ -1,26 +1,26 @@
-//! The online loop: measure → estimate intent → re-plan (rarely) → feedback tick → IK → controller →
-//! torque-rate limiter → plant and human (RK4). See the crate documentation for the equations.
+//! The simulated online loop: the controller side ([`OnlineController`]: estimate intent → re-plan
+//! (rarely) → feedback tick → IK → controller → torque-rate limiter) closed on the plant, the human
+//! and the force sensor (RK4). See the crate documentation for the equations.
 #![allow(non_snake_case)]
 
 use std::sync::Arc;
 use std::time::Instant;
 
-use hrc_control::{build_controller, Controller, JointReference};
-use hrc_model::{Boundary, InteractionSystem, LtvSystem};
-use hrc_planner::{Cursor, LtvProblem, OnlinePlanner, Plan, TickMode};
-use hrc_robot::{ElbowBranch, Planar2};
+use hrc_model::InteractionSystem;
+use hrc_planner::{OnlinePlanner, Plan};
+use hrc_robot::Planar2;
 use hrc_sim::{perturbed_model, planar2_params_of};
-use nalgebra::{DVector, Matrix2, SVector, Vector2};
+use nalgebra::{Matrix2, Vector2};
 use serde::Serialize;
 
 use crate::config::OnlineConfig;
+use crate::controller::{inv2, v2, ControlTick, OnlineController};
 use crate::error::OnlineError;
 use crate::human::{ForceSensor, Rng};
 use crate::settings::HumanDrive;
 
 type V2 = Vector2<f64>;
 type M2 = Matrix2<f64>;
-type X6 = SVector<f64, 6>;
 
 /// Where the task reference comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -177,32 +177,6 @@ pub struct OnlineResult {
     /// Summary.
     pub metrics: OnlineMetrics,
 }
-
-/// The intent observer (see the crate documentation, "Adaptation"): a Luenberger observer of the
-/// human model with the target as a constant unknown,
-///
-/// ```text
-/// f̂' = K_d⁻¹(k_h (ĝ − x) − K_p f̂) + L₁ (f_m − f̂),   ĝ' = L₂ (f_m − f̂),
-/// L₁ = 2ω_o I − K_d⁻¹K_p,  L₂ = ω_o² (K_d⁻¹ k_h)⁻¹    (error poles: (s + ω_o)² per axis)
-/// ```
-#[derive(Debug, Clone, Copy)]
-struct Observer {
-    x_filt: V2,
-    a_filt: f64,
-    f_hat: V2,
-    g_hat: V2,
-    timer: f64,
-    last_replan: f64,
-}
-
-fn inv2(m: &M2) -> Option<M2> {
-    let det = m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)];
-    if det.abs() <= 1e-300 || !det.is_finite() {
-        return None;
-    }
-    Some(M2::new(m[(1, 1)], -m[(0, 1)], -m[(1, 0)], m[(0, 0)]) / det)
-}
-
 fn arr(v: &V2) -> [f64; 2] {
     [v[0], v[1]]
 }
@@ -214,22 +188,18 @@ fn human_gains(sys: &InteractionSystem<6, 2>, t: f64) -> (M2, M2, M2) {
     (h.Kd.eval(t), h.Kp.eval(t), -h.ke.eval::<2, 2>(t))
 }
 
-/// A run in progress. [`OnlineSim::step`] advances one tick; it allocates nothing except when a
-/// re-sweep happens (and when the log grows past its preallocated capacity, which it does not).
+/// A run in progress: the [`OnlineController`] closed on a simulated plant, human and force sensor.
+/// [`OnlineSim::step`] advances one tick; it allocates nothing except when a re-sweep happens (and
+/// when the log grows past its preallocated capacity, which it does not).
 pub struct OnlineSim {
     cfg: OnlineConfig,
     mode: Mode,
     arm: Planar2,
     plant: Planar2,
-    branch: ElbowBranch,
-    controller: Box<dyn Controller + Send>,
-    system: Arc<InteractionSystem<6, 2>>,
-    planner: OnlinePlanner<6, 2>,
-    offline: Plan<6, 2>,
-    cursor: Cursor,
+    ctl: OnlineController,
+    human: Arc<InteractionSystem<6, 2>>,
     dt: f64,
     t0: f64,
-    tf: f64,
     k: usize,
     steps: usize,
     q: V2,
@@ -237,21 +207,11 @@ pub struct OnlineSim {
     f: V2,
     energy: f64,
     energy_abs: f64,
-    x_ref: V2,
-    v_ref: V2,
-    q_d_prev: Option<V2>,
-    goal: V2,
-    original_goal: V2,
-    tau: V2,
-    tau_started: bool,
     sensor: ForceSensor,
-    observer: Observer,
     intent0: V2,
     intent1: V2,
     t_change: f64,
     gain_scale: f64,
-    vf: V2,
-    fhf: V2,
     blends: Vec<(f64, f64)>,
     log: Vec<OnlineSample>,
     logging: bool,
@@ -261,49 +221,29 @@ pub struct OnlineSim {
     last_x: V2,
 }
 
-fn v2(d: &DVector<f64>, off: usize) -> V2 {
-    V2::new(d[off], d[off + 1])
-}
-
 impl OnlineSim {
-    /// Prepares a run: robot, plant (with `sim.payload_kg`, `sim.link_mass_scale`), controller,
-    /// initial plan (goal-centred), human and sensor. `Ok(None)` never happens; a non-converged initial
-    /// plan is reported by [`OnlineSim::finish`] as [`OnlineStatus::PlanFailed`].
+    /// Prepares a run: the controller side ([`OnlineController::new`]: robot, controller, initial
+    /// plan), the plant (with `sim.payload_kg`, `sim.link_mass_scale`), human and sensor. A
+    /// non-converged initial plan is reported by [`OnlineSim::finish`] as
+    /// [`OnlineStatus::PlanFailed`].
     pub fn new(cfg: &OnlineConfig, mode: Mode) -> Result<Self, OnlineError> {
-        cfg.validate()?;
+        let ctl = OnlineController::new(cfg, mode)?;
         let cfg = cfg.clone();
         let model = cfg.robot.build()?;
-        let params = planar2_params_of(&model).ok_or_else(|| {
+        let arm = Planar2::new(planar2_params_of(&model).ok_or_else(|| {
             OnlineError::Unsupported("the robot is not a planar 2-link arm".into())
-        })?;
-        let arm = Planar2::new(params)?;
+        })?)?;
         let plant_model = perturbed_model(&model, cfg.sim.payload_kg, &cfg.sim.link_mass_scale)?;
         let plant = Planar2::new(planar2_params_of(&plant_model).ok_or_else(|| {
             OnlineError::Unsupported("the perturbed plant is not a planar 2-link arm".into())
         })?)?;
         let dt = cfg.sim.dt;
-        let mut controller = build_controller(&cfg.controller, &model, dt)?;
-        controller.set_sample_period(dt);
-        controller.reset();
-        let system = Arc::new(cfg.model.system::<6, 2>()?);
         let b = &cfg.boundary;
         let (t0, tf) = (b.t0, b.tf);
         let goal = v2(&b.xf, 0);
         let x0 = v2(&b.x0, 0);
         let v0 = v2(&b.x0, 2);
         let f0 = v2(&b.x0, 4);
-        let vf = v2(&b.xf, 2);
-        let fhf = v2(&b.xf, 4);
-        let boundary = Self::goal_boundary(b, t0, &(x0 - goal), &v0, &f0, &vf, &fhf);
-        let mut planner = OnlinePlanner::new(
-            &LtvProblem {
-                system: system.clone(),
-                boundary,
-            },
-            &cfg.planner,
-        )?;
-        planner.max_condition = cfg.online.feedback_max_condition;
-        let offline = planner.plan().clone();
         let duration = cfg.sim.duration.unwrap_or(tf - t0);
         let steps = (duration / dt).round().max(1.0) as usize;
         if steps > 10_000_000 {
@@ -351,28 +291,23 @@ impl OnlineSim {
             })
             .collect();
         let logging = true;
-        let status = if planner.status().is_ok() {
+        let status = if ctl.plan_status().is_ok() {
             None
         } else {
             Some(OnlineStatus::PlanFailed {
-                status: format!("{:?}", planner.status()),
+                status: format!("{:?}", ctl.plan_status()),
             })
         };
         Ok(Self {
-            branch: cfg.sim.elbow,
             t_change: h.intent_change_time.unwrap_or(f64::INFINITY),
             gain_scale: h.gain_scale,
+            human: ctl.system().base().clone(),
             mode,
             arm,
             plant,
-            controller,
-            system,
-            planner,
-            offline,
-            cursor: Cursor::default(),
+            ctl,
             dt,
             t0,
-            tf,
             k: 0,
             steps,
             q,
@@ -380,30 +315,9 @@ impl OnlineSim {
             f: f0,
             energy: 0.0,
             energy_abs: 0.0,
-            x_ref: x0,
-            v_ref: v0,
-            q_d_prev: None,
-            goal,
-            original_goal: goal,
-            tau: V2::zeros(),
-            tau_started: false,
             sensor,
-            observer: Observer {
-                x_filt: x0,
-                a_filt: if cfg.online.filter_hz > 0.0 {
-                    1.0 - (-std::f64::consts::TAU * cfg.online.filter_hz * dt).exp()
-                } else {
-                    1.0
-                },
-                f_hat: f0,
-                g_hat: goal,
-                timer: 0.0,
-                last_replan: f64::NEG_INFINITY,
-            },
             intent0,
             intent1: intent0 + offset,
-            vf,
-            fhf,
             blends,
             log: Vec::with_capacity(if logging { steps + 1 } else { 0 }),
             logging,
@@ -420,16 +334,6 @@ impl OnlineSim {
         self.logging = on;
         if on {
             self.log.reserve(self.steps + 1);
-        }
-    }
-
-    fn goal_boundary(b: &Boundary, t: f64, xs: &V2, v: &V2, f: &V2, vf: &V2, fhf: &V2) -> Boundary {
-        Boundary {
-            t0: t,
-            tf: b.tf,
-            x0: DVector::from_vec(vec![xs[0], xs[1], v[0], v[1], f[0], f[1]]),
-            xf: DVector::from_vec(vec![0.0, 0.0, vf[0], vf[1], fhf[0], fhf[1]]),
-            free_terminal: b.free_terminal.clone(),
         }
     }
 
@@ -457,119 +361,6 @@ impl OnlineSim {
         self.status = Some(OnlineStatus::Diverged { t, reason });
     }
 
-    fn reachable(&self, x: &V2) -> bool {
-        let (rmin, rmax) = self.arm.params.reach();
-        let r = x.norm();
-        r > rmin + 0.02 && r < rmax - 0.02
-    }
-
-    /// Observer update and, when confident, a re-sweep to the estimated target.
-    fn adapt(&mut self, t: f64, x_m: &V2, v_m: &V2, f_m: &V2) {
-        let (Kd, Kp, kh) = human_gains(&self.system, t);
-        let Some(kdi) = inv2(&Kd) else { return };
-        let af = kdi * Kp;
-        let bg = kdi * kh;
-        let Some(bgi) = inv2(&bg) else { return };
-        let w = self.cfg.online.observer_bandwidth;
-        let dt = self.dt;
-        let o = &mut self.observer;
-        // The position passes through the same filter as the force, so that the (linear) human model
-        // relates the two filtered signals without the filter's lag.
-        o.x_filt += (x_m - o.x_filt) * o.a_filt;
-        let x_m = o.x_filt;
-        let e = f_m - o.f_hat;
-        let l1 = M2::identity() * (2.0 * w) - af;
-        let l2 = bgi * (w * w);
-        let fdot = bg * (o.g_hat - x_m) - af * o.f_hat + l1 * e;
-        o.f_hat += fdot * dt;
-        o.g_hat += l2 * e * dt;
-        let s = &self.cfg.online;
-        let d = (o.g_hat - self.goal).norm();
-        // An unmodelled lag d (reaction delay) biases the estimate by about ẋ·d: the threshold grows
-        // with the speed.
-        let thr = s.replan_threshold + s.lag_allowance * v_m.norm();
-        if d > thr {
-            o.timer += dt;
-        } else if d < 0.5 * thr {
-            o.timer = 0.0;
-        }
-        let g_new = o.g_hat;
-        if o.timer >= s.confidence_time
-            && t - o.last_replan >= s.min_replan_interval
-            && self.tf - t >= s.min_remaining_horizon
-            && (g_new - self.original_goal).norm() <= s.max_goal_shift
-            && g_new.iter().all(|v| v.is_finite())
-            && self.reachable(&g_new)
-        {
-            self.observer.timer = 0.0;
-            self.observer.last_replan = t;
-            let started = Instant::now();
-            let bd = Self::goal_boundary(
-                &self.cfg.boundary,
-                t,
-                &(self.x_ref - g_new),
-                &self.v_ref,
-                f_m,
-                &self.vf,
-                &self.fhf,
-            );
-            let r = OnlinePlanner::new(
-                &LtvProblem {
-                    system: self.system.clone(),
-                    boundary: bd,
-                },
-                &self.cfg.planner,
-            );
-            self.m.max_replan_time_s = self
-                .m
-                .max_replan_time_s
-                .max(started.elapsed().as_secs_f64());
-            match r {
-                Ok(mut p) if p.status().is_ok() => {
-                    p.max_condition = self.cfg.online.feedback_max_condition;
-                    self.planner = p;
-                    self.goal = g_new;
-                    self.m.replans += 1;
-                    self.m.replan_times.push(t);
-                }
-                _ => self.m.failed_replans += 1,
-            }
-        }
-    }
-
-    /// Joint reference from the task reference: analytic IK on the configured elbow branch (unwrapped
-    /// to stay continuous), `q̇_d = J⁻¹ẋ`, `q̈_d = J⁻¹(ẍ − J̇q̇_d)` (damped inverse below `σ_min =
-    /// sim.singular_threshold`).
-    #[inline]
-    fn joint_reference(&mut self, x: &V2, v: &V2, a: &V2) -> Option<(V2, V2, V2)> {
-        let mut q = self.arm.inverse_kinematics(x, self.branch).ok()?;
-        if let Some(p) = self.q_d_prev {
-            for i in 0..2 {
-                q[i] += ((p[i] - q[i]) / std::f64::consts::TAU).round() * std::f64::consts::TAU;
-            }
-        }
-        self.q_d_prev = Some(q);
-        let j = self.arm.jacobian(&q);
-        let f2 = j.norm_squared();
-        let det = j.determinant();
-        let smax2 = 0.5 * (f2 + (f2 * f2 - 4.0 * det * det).max(0.0).sqrt());
-        let smin = if smax2 > 0.0 {
-            det.abs() / smax2.sqrt()
-        } else {
-            0.0
-        };
-        let (th, lm) = (self.cfg.sim.singular_threshold, self.cfg.sim.max_damping);
-        let l2 = if smin < th {
-            lm * lm * (1.0 - (smin / th).powi(2))
-        } else {
-            0.0
-        };
-        let jinv = j.transpose() * inv2(&(j * j.transpose() + M2::identity() * l2))?;
-        let qd = jinv * v;
-        let qdd = jinv * (a - self.arm.jdot_qdot(&q, &qd));
-        Some((q, qd, qdd))
-    }
-
     /// Plant + human right-hand side: `q̈ = M⁻¹(τ + Jᵀf − C q̇ − G)`,
     /// `ḟ = K_d⁻¹(k_h (x* − x_drive) − K_p f)`, and the power `fᵀ J q̇`.
     #[inline]
@@ -578,11 +369,47 @@ impl OnlineSim {
         let j = p.jacobian(q);
         let rhs = tau + j.transpose() * f - p.coriolis(q, qd) * qd - p.gravity(q);
         let qdd = inv2(&p.mass_matrix(q)).map_or(V2::from_element(f64::NAN), |mi| mi * rhs);
-        let (Kd, Kp, kh) = human_gains(&self.system, t);
+        let (Kd, Kp, kh) = human_gains(&self.human, t);
         let fd = inv2(&Kd).map_or(V2::from_element(f64::NAN), |kdi| {
             kdi * (kh * (self.intent(t) - x_drive) * self.gain_scale - Kp * f)
         });
         (qdd, fd, f.dot(&(j * qd)))
+    }
+
+    /// Metrics and log of tick `t` (true force `f_true`, measured `f_m`).
+    fn record(&mut self, t: f64, c: &ControlTick, f_true: &V2, f_m: &V2) {
+        let m = &mut self.m;
+        m.max_raw_torque_step = m.max_raw_torque_step.max(c.raw_step);
+        if self.blends.iter().any(|(a, b)| t >= *a && t <= *b) {
+            m.max_raw_torque_step_in_blends = m.max_raw_torque_step_in_blends.max(c.raw_step);
+        }
+        m.limiter_ticks += c.limited as usize;
+        m.max_torque_step = m.max_torque_step.max(c.step);
+        m.max_force = m.max_force.max(f_true.norm());
+        m.max_tracking_error = m.max_tracking_error.max((c.x - c.x_ref).norm());
+        m.peak_torque = m.peak_torque.max(c.tau.amax());
+        m.open_loop_ticks += (self.mode == Mode::Online && !c.feedback && !c.hold) as usize;
+        if self.logging {
+            self.log.push(OnlineSample {
+                t,
+                x: arr(&c.x),
+                xd: arr(&c.xd),
+                x_ref: arr(&c.x_ref),
+                f_true: arr(f_true),
+                f_meas: arr(f_m),
+                intent: arr(&self.intent(t)),
+                goal: arr(&c.goal),
+                goal_estimate: arr(&c.goal_estimate),
+                q: arr(&self.q),
+                q_d: arr(&c.q_d),
+                tau_raw: arr(&c.tau_raw),
+                tau: arr(&c.tau),
+                u: arr(&c.u),
+                phase: self.cfg.phase_at(t),
+                feedback: c.feedback,
+                limited: c.limited,
+            });
+        }
     }
 
     /// Advances one control tick (1/`sim.dt`). Returns false once the run has ended.
@@ -592,138 +419,63 @@ impl OnlineSim {
         }
         let dt = self.dt;
         let t = self.t0 + self.k as f64 * dt;
-        let x_m = self.arm.forward_kinematics(&self.q);
-        let v_m = self.arm.jacobian(&self.q) * self.qd;
-        self.last_x = x_m;
+        self.last_x = self.arm.forward_kinematics(&self.q);
         let f_true = self.f;
         let f_m = self.sensor.measure(&f_true);
-        if self.mode == Mode::Online && self.cfg.online.adapt {
-            self.adapt(t, &x_m, &v_m, &f_m);
-        }
-        // Task reference now (x_ref, v_ref, a_ref) and at t + dt.
-        let hold = t >= self.tf;
-        let (a_ref, next_x, next_v, u, feedback) = if hold {
-            (V2::zeros(), self.x_ref, V2::zeros(), V2::zeros(), false)
-        } else {
-            match self.mode {
-                Mode::Online => {
-                    let xs = self.x_ref - self.goal;
-                    let X = X6::new(xs[0], xs[1], self.v_ref[0], self.v_ref[1], f_m[0], f_m[1]);
-                    let tick = self.planner.tick(t, &X, dt);
-                    let c = self.system.coefficients(t, t);
-                    let xdot = c.A * X + c.B * tick.u;
-                    let n = tick.next;
-                    (
-                        V2::new(xdot[2], xdot[3]),
-                        V2::new(n[0], n[1]) + self.goal,
-                        V2::new(n[2], n[3]),
-                        tick.u,
-                        tick.mode == TickMode::Feedback,
-                    )
-                }
-                Mode::Offline => {
-                    let (p, d) = self.offline.eval_with_rate(t, &mut self.cursor);
-                    self.x_ref = V2::new(p.x[0], p.x[1]) + self.goal;
-                    self.v_ref = V2::new(p.x[2], p.x[3]);
-                    let mut c2 = self.cursor;
-                    let pn = self.offline.eval(t + dt, &mut c2);
-                    (
-                        V2::new(d[2], d[3]),
-                        V2::new(pn.x[0], pn.x[1]) + self.goal,
-                        V2::new(pn.x[2], pn.x[3]),
-                        p.u,
-                        false,
-                    )
-                }
-            }
-        };
-        let (x_ref, v_ref) = (self.x_ref, self.v_ref);
-        let Some((q_d, qd_d, qdd_d)) = self.joint_reference(&x_ref, &v_ref, &a_ref) else {
-            self.diverge(
-                t,
-                format!(
-                    "unreachable or singular reference x_ref = ({}, {}) m",
-                    x_ref[0], x_ref[1]
-                ),
-            );
-            return false;
-        };
-        let mut tau_raw = [0.0; 2];
+        let mut tau = [0.0; 2];
+        let (q, qd) = (self.q, self.qd);
+        let c = match self
+            .ctl
+            .step(t, q.as_slice(), qd.as_slice(), f_m.as_slice(), &mut tau)
         {
-            let r = JointReference {
-                q_d: q_d.as_slice(),
-                qd_d: qd_d.as_slice(),
-                qdd_d: qdd_d.as_slice(),
-            };
-            self.controller
-                .output(t, self.q.as_slice(), self.qd.as_slice(), &r, &mut tau_raw);
-        }
-        let tau_raw = V2::new(tau_raw[0], tau_raw[1]);
-        if !tau_raw.iter().all(|v| v.is_finite()) {
-            self.diverge(t, "non-finite torque".into());
-            return false;
-        }
-        // Torque-rate limiter.
-        let mut limited = false;
-        let tau = if self.tau_started {
-            let step_max = self.cfg.online.torque_rate_limit * dt;
-            let raw_step = (tau_raw - self.tau).amax();
-            self.m.max_raw_torque_step = self.m.max_raw_torque_step.max(raw_step);
-            if self.blends.iter().any(|(a, b)| t >= *a && t <= *b) {
-                self.m.max_raw_torque_step_in_blends =
-                    self.m.max_raw_torque_step_in_blends.max(raw_step);
+            Ok(c) => c,
+            Err(e) => {
+                self.diverge(t, e.to_string());
+                return false;
             }
-            if step_max > 0.0 && raw_step > step_max {
-                limited = true;
-                self.m.limiter_ticks += 1;
-                let d = (tau_raw - self.tau).map(|v| v.clamp(-step_max, step_max));
-                self.tau + d
-            } else {
-                tau_raw
-            }
-        } else {
-            self.tau_started = true;
-            tau_raw
         };
-        if self.k > 0 {
-            self.m.max_torque_step = self.m.max_torque_step.max((tau - self.tau).amax());
-        }
-        self.tau = tau;
-        // Metrics and log at t.
-        let fn_ = f_true.norm();
-        self.m.max_force = self.m.max_force.max(fn_);
-        self.m.max_tracking_error = self.m.max_tracking_error.max((x_m - x_ref).norm());
-        self.m.peak_torque = self.m.peak_torque.max(tau.amax());
-        self.m.open_loop_ticks += (self.mode == Mode::Online && !feedback && !hold) as usize;
-        if self.logging {
-            self.log.push(OnlineSample {
-                t,
-                x: arr(&x_m),
-                xd: arr(&v_m),
-                x_ref: arr(&x_ref),
-                f_true: arr(&f_true),
-                f_meas: arr(&f_m),
-                intent: arr(&self.intent(t)),
-                goal: arr(&self.goal),
-                goal_estimate: arr(&self.observer.g_hat),
-                q: arr(&self.q),
-                q_d: arr(&q_d),
-                tau_raw: arr(&tau_raw),
-                tau: arr(&tau),
-                u: arr(&u),
-                phase: self.cfg.phase_at(t),
-                feedback,
-                limited,
-            });
-        }
+        self.record(t, &c, &f_true, &f_m);
         if self.k >= self.steps {
             self.status = Some(OnlineStatus::Completed);
             return false;
         }
-        self.controller.advance(dt);
-        // RK4 of (q, q̇, f_h, E) over [t, t + dt], τ held.
+        self.integrate(t, &c);
+        self.k += 1;
+        let tn = t + dt;
+        let finite = self
+            .q
+            .iter()
+            .chain(self.qd.iter())
+            .chain(self.f.iter())
+            .chain(c.next_x.iter())
+            .chain(c.next_v.iter())
+            .all(|v| v.is_finite());
+        if !finite {
+            self.diverge(tn, "non-finite state".into());
+            return false;
+        }
+        if self.qd.amax() > 100.0 {
+            self.diverge(
+                tn,
+                format!("runaway joint velocity {:.1} rad/s", self.qd.amax()),
+            );
+            return false;
+        }
+        let fn_ = f_true.norm();
+        if fn_ > 1e5 {
+            self.diverge(tn, format!("runaway interaction force {fn_:.1} N"));
+            return false;
+        }
+        true
+    }
+
+    /// RK4 of `(q, q̇, f_h, E)` over `[t, t + dt]` with the torque of tick `c` held.
+    fn integrate(&mut self, t: f64, c: &ControlTick) {
+        let dt = self.dt;
+        let tau = c.tau;
+        let (x_ref, next_x) = (c.x_ref, c.next_x);
         let drive_ref = self.cfg.human.drive == HumanDrive::Reference;
-        let x_mid = (x_ref + next_x) * 0.5 + (v_ref - next_v) * (dt / 8.0);
+        let x_mid = (x_ref + next_x) * 0.5 + (c.v_ref - c.next_v) * (dt / 8.0);
         let drive = |s: &Self, stage: usize, q: &V2| -> V2 {
             if drive_ref {
                 match stage {
@@ -755,34 +507,6 @@ impl OnlineSim {
         let pw = (p1 + 2.0 * p2 + 2.0 * p3 + p4) * w;
         self.energy += pw;
         self.energy_abs += pw.abs();
-        self.x_ref = next_x;
-        self.v_ref = next_v;
-        self.k += 1;
-        let tn = t + dt;
-        let finite = self
-            .q
-            .iter()
-            .chain(self.qd.iter())
-            .chain(self.f.iter())
-            .chain(self.x_ref.iter())
-            .chain(self.v_ref.iter())
-            .all(|v| v.is_finite());
-        if !finite {
-            self.diverge(tn, "non-finite state".into());
-            return false;
-        }
-        if self.qd.amax() > 100.0 {
-            self.diverge(
-                tn,
-                format!("runaway joint velocity {:.1} rad/s", self.qd.amax()),
-            );
-            return false;
-        }
-        if fn_ > 1e5 {
-            self.diverge(tn, format!("runaway interaction force {fn_:.1} N"));
-            return false;
-        }
-        true
     }
 
     /// Runs to the end and returns the result.
@@ -796,13 +520,18 @@ impl OnlineSim {
         let status = self.status.clone().unwrap_or(OnlineStatus::Completed);
         let t = self.time().min(self.t0 + self.steps as f64 * self.dt);
         let x = self.last_x;
+        let s = self.ctl.replan_stats().clone();
+        self.m.replans = s.replans;
+        self.m.replan_times = s.replan_times;
+        self.m.max_replan_time_s = s.max_replan_time_s;
+        self.m.failed_replans = s.failed_replans;
         self.m.final_distance = (x - self.intent(t)).norm();
-        self.m.final_distance_to_goal = (x - self.goal).norm();
-        self.m.final_distance_to_original_goal = (x - self.original_goal).norm();
+        self.m.final_distance_to_goal = (x - self.ctl.goal()).norm();
+        self.m.final_distance_to_original_goal = (x - self.ctl.original_goal()).norm();
         self.m.final_force = self.f.norm();
         self.m.energy = self.energy;
         self.m.energy_abs = self.energy_abs;
-        self.m.final_goal_estimate = arr(&self.observer.g_hat);
+        self.m.final_goal_estimate = arr(&self.ctl.goal_estimate());
         self.m.t_end = t;
         self.m.wall_time_s = self.wall.elapsed().as_secs_f64();
         for v in [
@@ -825,20 +554,25 @@ impl OnlineSim {
         }
     }
 
+    /// The controller side of the loop.
+    pub fn controller(&self) -> &OnlineController {
+        &self.ctl
+    }
+
     /// The offline plan computed at the start (goal-centred coordinates: add the original goal to
     /// `x`).
     pub fn initial_plan(&self) -> &Plan<6, 2> {
-        &self.offline
+        self.ctl.initial_plan()
     }
 
     /// The online planner (for benchmarks and diagnostics).
     pub fn planner_mut(&mut self) -> &mut OnlinePlanner<6, 2> {
-        &mut self.planner
+        self.ctl.planner_mut()
     }
 
-    /// The robot's interaction system (goal-centred).
+    /// The robot's interaction system (goal-centred, without runtime changes).
     pub fn system(&self) -> &Arc<InteractionSystem<6, 2>> {
-        &self.system
+        &self.human
     }
 }
 
