@@ -1,0 +1,261 @@
+//! The online controller handle: [`hrc_online::OnlineController`] behind the C ABI.
+
+use std::ffi::c_char;
+
+use hrc_online::{Mode, OnlineConfig, OnlineController, OnlineError, ParamChange, StepError};
+
+use crate::scenario::{catch, HrcScenario};
+use crate::{emit, expect_len, guard, input, non_null, output, string, Failure, HrcStatus};
+
+/// An opaque online controller: observer → planner tick (and rare re-sweep) → IK reference → joint
+/// controller → torque-rate limiter, with no plant. One handle per control thread: a handle must not
+/// be used by two threads at the same time (it may move between threads between calls).
+pub struct HrcOnline {
+    pub(crate) ctl: OnlineController,
+}
+
+/// Sizes and timing of an online handle.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct HrcOnlineInfo {
+    /// Number of joints: the length of `q`, `qd` and `tau_out`.
+    pub dof: usize,
+    /// Task dimension `n_e`: the number of force components used from the wrench.
+    pub task_dim: usize,
+    /// The control period `dt` (s) the controller integrates with; call `hrc_online_step` at `1/dt`.
+    pub dt: f64,
+    /// Plan start `t0` (s): the time of the first tick.
+    pub t0: f64,
+    /// Plan end `tf` (s): after it the reference holds the goal.
+    pub tf: f64,
+}
+
+fn online_failure(e: OnlineError) -> Failure {
+    let status = match &e {
+        OnlineError::Unsupported(_) => HrcStatus::ErrUnsupported,
+        OnlineError::UnknownParameter { .. } => HrcStatus::ErrUnknownParameter,
+        OnlineError::Robot(_) => HrcStatus::ErrRobot,
+        _ => HrcStatus::ErrScenario,
+    };
+    Failure::new(status, e.to_string())
+}
+
+/// Creates the online controller of `scenario` (its `[online]`, `[robot]`, `[controller]`, `[sim]`,
+/// `[phases]` sections; `docs/ONLINE.md`) and writes the handle to `*out`. Plans the initial
+/// trajectory (allocates; call before the real-time loop).
+///
+/// Errors: `ERR_NULL`, `ERR_SCENARIO` (invalid settings), `ERR_UNSUPPORTED` (not the planar 2-link
+/// arm with `n_e = 2`), `ERR_ROBOT`, `ERR_PLAN_FAILED`.
+///
+/// # Safety
+/// `scenario` is NULL or a live scenario handle; `out` is NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn hrc_online_new(
+    scenario: *const HrcScenario,
+    out: *mut *mut HrcOnline,
+) -> HrcStatus {
+    guard(|| {
+        non_null(scenario, "scenario")?;
+        non_null(out, "out")?;
+        // SAFETY: a live handle by contract.
+        let s = unsafe { &(*scenario).scenario };
+        let cfg = OnlineConfig::from_scenario(s).map_err(online_failure)?;
+        let ctl = OnlineController::new(&cfg, Mode::Online).map_err(online_failure)?;
+        if !ctl.plan_status().is_ok() {
+            return Err(Failure::new(
+                HrcStatus::ErrPlanFailed,
+                format!("the initial plan did not converge: {:?}", ctl.plan_status()),
+            ));
+        }
+        // SAFETY: `out` is non-NULL and writable by contract.
+        unsafe { emit(out, HrcOnline { ctl }) };
+        Ok(HrcStatus::Ok)
+    })
+}
+
+/// Frees an online handle (NULL is a no-op).
+///
+/// # Safety
+/// `h` is NULL or a handle from `hrc_online_new` not freed before.
+#[no_mangle]
+pub unsafe extern "C" fn hrc_online_free(h: *mut HrcOnline) {
+    if !h.is_null() {
+        // SAFETY: a live handle from `Box::into_raw` by contract.
+        let b = unsafe { Box::from_raw(h) };
+        let _ = catch(move || drop(b));
+    }
+}
+
+/// Writes the handle's sizes and timing to `*info`. Errors: `ERR_NULL`.
+///
+/// # Safety
+/// `h` is NULL or a live handle; `info` is NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn hrc_online_info(
+    h: *const HrcOnline,
+    info: *mut HrcOnlineInfo,
+) -> HrcStatus {
+    guard(|| {
+        non_null(h, "h")?;
+        non_null(info, "info")?;
+        // SAFETY: a live handle by contract.
+        let c = unsafe { &(*h).ctl };
+        let [t0, tf] = c.horizon();
+        // SAFETY: `info` is non-NULL and writable by contract.
+        unsafe {
+            *info = HrcOnlineInfo {
+                dof: c.dof(),
+                task_dim: c.task_dim(),
+                dt: c.dt(),
+                t0,
+                tf,
+            }
+        };
+        Ok(HrcStatus::Ok)
+    })
+}
+
+fn step_failure(e: StepError) -> Failure {
+    let status = match e {
+        StepError::Length { .. } => HrcStatus::ErrLength,
+        StepError::NonFinite { .. } => HrcStatus::ErrNonFinite,
+        StepError::Unreachable { .. } | StepError::NonFiniteTorque => HrcStatus::ErrDiverged,
+    };
+    Failure::new(status, e.to_string())
+}
+
+/// One control tick, the controller side of the loop: measured joint positions `q` (rad) and
+/// velocities `qd` (rad/s), each of length `n` (= `dof`), and the measured human force in `wrench`
+/// (N; `n_wrench` = `task_dim` components, or a 6-component wrench `[fx, fy, fz, tx, ty, tz]` of
+/// which the first `task_dim` are used) in; the torque (N·m) for the next period written to
+/// `tau_out` (length `n`). `t` is the scenario time (s): `t0` at the first tick, then `+dt` per tick.
+///
+/// Real-time safety: no allocation, no lock, no system call (other than reading the clock when it
+/// re-plans), bounded time — except in a tick where the intent observer re-plans (at most once per
+/// `online.min_replan_interval`, about 1 ms of planning; never with `online.adapt = false`).
+///
+/// Returns `OK`, or `WARN_RATE_LIMITED` when the torque-rate limiter changed the torque. Errors
+/// (nothing written to `tau_out`): `ERR_NULL`, `ERR_LENGTH` (`n` ≠ dof, `n_wrench` ∉ {task_dim, 6}),
+/// `ERR_NON_FINITE` (NaN or infinite `t`, `q`, `qd` or force: the state is unchanged),
+/// `ERR_DIVERGED` (unreachable or singular reference, non-finite torque: stop or reset).
+///
+/// # Safety
+/// `h` is NULL or a live handle used by no other thread during the call; `q`, `qd` are NULL or point
+/// to `n` doubles, `wrench` to `n_wrench`, `tau_out` to `n` writable doubles not overlapping them.
+#[no_mangle]
+pub unsafe extern "C" fn hrc_online_step(
+    h: *mut HrcOnline,
+    t: f64,
+    q: *const f64,
+    qd: *const f64,
+    wrench: *const f64,
+    n_wrench: usize,
+    tau_out: *mut f64,
+    n: usize,
+) -> HrcStatus {
+    guard(|| {
+        non_null(h, "h")?;
+        non_null(q, "q")?;
+        non_null(qd, "qd")?;
+        non_null(wrench, "wrench")?;
+        non_null(tau_out, "tau_out")?;
+        // SAFETY: a live handle, not shared during the call, by contract.
+        let c = unsafe { &mut (*h).ctl };
+        expect_len("n", n, c.dof())?;
+        let ne = c.task_dim();
+        if n_wrench != ne && n_wrench != 6 {
+            expect_len("n_wrench", n_wrench, ne)?;
+        }
+        // SAFETY: non-NULL, lengths as documented by contract.
+        let (q, qd, w, tau) = unsafe {
+            (
+                input(q, n),
+                input(qd, n),
+                input(wrench, n_wrench),
+                output(tau_out, n),
+            )
+        };
+        let tick = c.step(t, q, qd, &w[..ne], tau).map_err(step_failure)?;
+        Ok(if tick.limited {
+            HrcStatus::WarnRateLimited
+        } else {
+            HrcStatus::Ok
+        })
+    })
+}
+
+/// Changes a parameter while running, blended from its current value to `values` (`n` doubles) over
+/// `ramp_s` seconds (quintic smoothstep, from the last tick's time) so that the commanded torque does
+/// not jump. Names and values (diagonal matrices take 1 value for all axes or `task_dim` values):
+///
+/// | name | unit | values |
+/// |---|---|---|
+/// | `impedance.m` | kg | > 0 |
+/// | `impedance.b` | N·s/m | ≥ 0 |
+/// | `impedance.k` | N/m | ≥ 0 |
+/// | `human.kd` | s | > 0 |
+/// | `human.kp` | 1 | ≥ 0 |
+/// | `human.kh` | N/m | > 0 |
+/// | `online.torque_rate_limit` | N·m/s | 1 value ≥ 0 (0: off) |
+/// | `goal` | m | `task_dim` values |
+///
+/// Returns `OK`, or `WARN_UNRAMPED` for `ramp_s = 0` (applied as a step: the torque may jump, the
+/// ros2_controllers #1169 case). Errors (nothing changed): `ERR_NULL`, `ERR_UTF8`,
+/// `ERR_UNKNOWN_PARAMETER`, `ERR_LENGTH`, `ERR_INVALID_VALUE` (out of range, NaN, `ramp_s` < 0).
+/// Allocation-free on success.
+///
+/// # Safety
+/// `h` is NULL or a live handle used by no other thread during the call; `name` is NULL or a
+/// NUL-terminated string; `values` is NULL or points to `n` doubles.
+#[no_mangle]
+pub unsafe extern "C" fn hrc_online_set_param(
+    h: *mut HrcOnline,
+    name: *const c_char,
+    values: *const f64,
+    n: usize,
+    ramp_s: f64,
+) -> HrcStatus {
+    guard(|| {
+        non_null(h, "h")?;
+        non_null(name, "name")?;
+        non_null(values, "values")?;
+        // SAFETY: live handle, NUL-terminated name, `n` doubles, by contract.
+        let (c, name, v) = unsafe { (&mut (*h).ctl, string(name, "name")?, input(values, n)) };
+        let change = c.set_param(name, v, ramp_s).map_err(|e| {
+            let status = match e {
+                OnlineError::UnknownParameter { .. } => HrcStatus::ErrUnknownParameter,
+                OnlineError::DimensionMismatch { .. } => HrcStatus::ErrLength,
+                _ => HrcStatus::ErrInvalidValue,
+            };
+            Failure::new(status, e.to_string())
+        })?;
+        match change {
+            ParamChange::Ramped => Ok(HrcStatus::Ok),
+            ParamChange::Step => Err(Failure::new(
+                HrcStatus::WarnUnramped,
+                format!(
+                    "`{name}` changed with ramp_s = 0: applied as a step, the commanded torque may \
+                     jump (use ramp_s > 0)"
+                ),
+            )),
+        }
+    })
+}
+
+/// Returns the controller to its state right after `hrc_online_new` (initial plan, observer,
+/// controller states; runtime parameter changes undone). Plans anew: allocates, call it outside the
+/// real-time loop. Errors: `ERR_NULL`, `ERR_PLAN_FAILED`.
+///
+/// # Safety
+/// `h` is NULL or a live handle used by no other thread during the call.
+#[no_mangle]
+pub unsafe extern "C" fn hrc_online_reset(h: *mut HrcOnline) -> HrcStatus {
+    guard(|| {
+        non_null(h, "h")?;
+        // SAFETY: a live handle, not shared during the call, by contract.
+        let c = unsafe { &mut (*h).ctl };
+        c.reset()
+            .map_err(|e| Failure::new(HrcStatus::ErrPlanFailed, e.to_string()))?;
+        Ok(HrcStatus::Ok)
+    })
+}

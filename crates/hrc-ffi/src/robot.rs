@@ -1,0 +1,246 @@
+//! Robot handles: kinematics and dynamics of a built-in arm or a URDF (`hrc-robot`).
+
+use std::ffi::c_char;
+
+use hrc_robot::{
+    forward_dynamics, frame_jacobian, frame_position, gravity, load_robot, rnea, RobotData,
+    RobotModel,
+};
+
+use crate::scenario::catch;
+use crate::{emit, expect_len, guard, input, non_null, output, string, Failure, HrcStatus};
+
+/// An opaque robot model with its workspace. Create with `hrc_robot_new`, free with
+/// `hrc_robot_free`. Calls write into the handle's workspace: one handle per thread.
+pub struct HrcRobot {
+    model: RobotModel,
+    data: RobotData,
+}
+
+fn robot_failure(e: hrc_robot::RobotError) -> Failure {
+    Failure::new(HrcStatus::ErrRobot, e.to_string())
+}
+
+/// Builds a robot from `name_or_urdf`: `"planar2"` (the paper's 2-link arm), `"panda"`, `"ur5"`, a
+/// path ending in `.urdf`, or URDF XML text (starting with `<`). Writes the handle to `*out`.
+/// Errors: `ERR_NULL`, `ERR_UTF8`, `ERR_ROBOT` (unknown name, unreadable or invalid URDF).
+///
+/// # Safety
+/// `name_or_urdf` is NULL or a NUL-terminated string; `out` is NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn hrc_robot_new(
+    name_or_urdf: *const c_char,
+    out: *mut *mut HrcRobot,
+) -> HrcStatus {
+    guard(|| {
+        non_null(name_or_urdf, "name_or_urdf")?;
+        non_null(out, "out")?;
+        // SAFETY: non-NULL, NUL-terminated by contract.
+        let spec = unsafe { string(name_or_urdf, "name_or_urdf") }?;
+        let model = if spec.trim_start().starts_with('<') {
+            RobotModel::from_urdf_str(spec)
+        } else {
+            load_robot(spec)
+        }
+        .map_err(robot_failure)?;
+        let data = RobotData::new(model.dof());
+        // SAFETY: `out` is non-NULL and writable by contract.
+        unsafe { emit(out, HrcRobot { model, data }) };
+        Ok(HrcStatus::Ok)
+    })
+}
+
+/// Frees a robot handle (NULL is a no-op).
+///
+/// # Safety
+/// `r` is NULL or a handle from `hrc_robot_new` not freed before.
+#[no_mangle]
+pub unsafe extern "C" fn hrc_robot_free(r: *mut HrcRobot) {
+    if !r.is_null() {
+        // SAFETY: a live handle from `Box::into_raw` by contract.
+        let b = unsafe { Box::from_raw(r) };
+        let _ = catch(move || drop(b));
+    }
+}
+
+/// Writes the number of joints to `*dof`. Errors: `ERR_NULL`.
+///
+/// # Safety
+/// `r` is NULL or a live handle; `dof` is NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn hrc_robot_dof(r: *const HrcRobot, dof: *mut usize) -> HrcStatus {
+    guard(|| {
+        non_null(r, "r")?;
+        non_null(dof, "dof")?;
+        // SAFETY: live handle and writable output by contract.
+        unsafe { *dof = (*r).model.dof() };
+        Ok(HrcStatus::Ok)
+    })
+}
+
+/// Checks the handle and a state buffer `q` of length `n` (= dof, finite).
+fn robot_and_state<'a>(
+    r: *mut HrcRobot,
+    q: *const f64,
+    n: usize,
+) -> Result<&'a mut HrcRobot, Failure> {
+    non_null(r, "r")?;
+    non_null(q, "q")?;
+    // SAFETY: a live handle, used by no other thread during the call, by contract.
+    let r = unsafe { &mut *r };
+    expect_len("n", n, r.model.dof())?;
+    Ok(r)
+}
+
+fn finite(what: &str, v: &[f64]) -> Result<(), Failure> {
+    match v.iter().position(|x| !x.is_finite()) {
+        None => Ok(()),
+        Some(i) => Err(Failure::new(
+            HrcStatus::ErrNonFinite,
+            format!("`{what}[{i}]` = {}: expected a finite number", v[i]),
+        )),
+    }
+}
+
+/// Inverse dynamics (RNEA) `τ = M(q)q̈ + C(q,q̇)q̇ + G(q)`: `q` (rad), `qd` (rad/s), `qdd` (rad/s²)
+/// of length `n` (= dof) in, `tau_out` (N·m) of length `n` out. Allocation-free.
+/// Errors: `ERR_NULL`, `ERR_LENGTH`, `ERR_NON_FINITE`.
+///
+/// # Safety
+/// `r` is NULL or a live handle used by no other thread during the call; each buffer is NULL or
+/// holds `n` doubles (`tau_out` writable, not overlapping the inputs).
+#[no_mangle]
+pub unsafe extern "C" fn hrc_robot_rnea(
+    r: *mut HrcRobot,
+    q: *const f64,
+    qd: *const f64,
+    qdd: *const f64,
+    tau_out: *mut f64,
+    n: usize,
+) -> HrcStatus {
+    guard(|| {
+        let r = robot_and_state(r, q, n)?;
+        non_null(qd, "qd")?;
+        non_null(qdd, "qdd")?;
+        non_null(tau_out, "tau_out")?;
+        // SAFETY: non-NULL buffers of `n` doubles by contract.
+        let (q, qd, qdd, out) =
+            unsafe { (input(q, n), input(qd, n), input(qdd, n), output(tau_out, n)) };
+        for (w, v) in [("q", q), ("qd", qd), ("qdd", qdd)] {
+            finite(w, v)?;
+        }
+        let tau = rnea(&r.model, &mut r.data, q, qd, qdd).map_err(robot_failure)?;
+        out.copy_from_slice(tau.as_slice());
+        Ok(HrcStatus::Ok)
+    })
+}
+
+/// Forward dynamics (ABA) `q̈ = M(q)⁻¹(τ − C(q,q̇)q̇ − G(q))`: `q`, `qd`, `tau` of length `n` in,
+/// `qdd_out` (rad/s²) of length `n` out. For a caller's plant model. Allocation-free.
+/// Errors: `ERR_NULL`, `ERR_LENGTH`, `ERR_NON_FINITE`.
+///
+/// # Safety
+/// As `hrc_robot_rnea`.
+#[no_mangle]
+pub unsafe extern "C" fn hrc_robot_forward_dynamics(
+    r: *mut HrcRobot,
+    q: *const f64,
+    qd: *const f64,
+    tau: *const f64,
+    qdd_out: *mut f64,
+    n: usize,
+) -> HrcStatus {
+    guard(|| {
+        let r = robot_and_state(r, q, n)?;
+        non_null(qd, "qd")?;
+        non_null(tau, "tau")?;
+        non_null(qdd_out, "qdd_out")?;
+        // SAFETY: non-NULL buffers of `n` doubles by contract.
+        let (q, qd, tau, out) =
+            unsafe { (input(q, n), input(qd, n), input(tau, n), output(qdd_out, n)) };
+        for (w, v) in [("q", q), ("qd", qd), ("tau", tau)] {
+            finite(w, v)?;
+        }
+        let qdd = forward_dynamics(&r.model, &mut r.data, q, qd, tau).map_err(robot_failure)?;
+        out.copy_from_slice(qdd.as_slice());
+        Ok(HrcStatus::Ok)
+    })
+}
+
+/// Generalized gravity `G(q)` (N·m): `q` of length `n` in, `g_out` of length `n` out.
+/// Allocation-free. Errors: `ERR_NULL`, `ERR_LENGTH`, `ERR_NON_FINITE`.
+///
+/// # Safety
+/// As `hrc_robot_rnea`.
+#[no_mangle]
+pub unsafe extern "C" fn hrc_robot_gravity(
+    r: *mut HrcRobot,
+    q: *const f64,
+    g_out: *mut f64,
+    n: usize,
+) -> HrcStatus {
+    guard(|| {
+        let r = robot_and_state(r, q, n)?;
+        non_null(g_out, "g_out")?;
+        // SAFETY: non-NULL buffers of `n` doubles by contract.
+        let (q, out) = unsafe { (input(q, n), output(g_out, n)) };
+        finite("q", q)?;
+        let g = gravity(&r.model, &mut r.data, q).map_err(robot_failure)?;
+        out.copy_from_slice(g.as_slice());
+        Ok(HrcStatus::Ok)
+    })
+}
+
+/// End-effector frame Jacobian (6×n, column-major, LOCAL_WORLD_ALIGNED: rows 0–2 the linear velocity
+/// of the frame origin in m/s, rows 3–5 the angular velocity in rad/s, world axes): `q` of length `n`
+/// in, `jac_out` of length `n_jac` = 6·n out. Allocation-free.
+/// Errors: `ERR_NULL`, `ERR_LENGTH`, `ERR_NON_FINITE`.
+///
+/// # Safety
+/// As `hrc_robot_rnea`, with `jac_out` holding `n_jac` writable doubles.
+#[no_mangle]
+pub unsafe extern "C" fn hrc_robot_jacobian(
+    r: *mut HrcRobot,
+    q: *const f64,
+    n: usize,
+    jac_out: *mut f64,
+    n_jac: usize,
+) -> HrcStatus {
+    guard(|| {
+        let r = robot_and_state(r, q, n)?;
+        non_null(jac_out, "jac_out")?;
+        expect_len("n_jac", n_jac, 6 * n)?;
+        // SAFETY: non-NULL buffers of `n` and `n_jac` doubles by contract.
+        let (q, out) = unsafe { (input(q, n), output(jac_out, n_jac)) };
+        finite("q", q)?;
+        let ee = r.model.ee_frame();
+        let j = frame_jacobian(&r.model, &mut r.data, q, ee).map_err(robot_failure)?;
+        out.copy_from_slice(j.as_slice());
+        Ok(HrcStatus::Ok)
+    })
+}
+
+/// End-effector frame position (m, world): `q` of length `n` in, `p_out` of 3 doubles out.
+/// Allocation-free. Errors: `ERR_NULL`, `ERR_LENGTH`, `ERR_NON_FINITE`.
+///
+/// # Safety
+/// As `hrc_robot_rnea`, with `p_out` holding 3 writable doubles.
+#[no_mangle]
+pub unsafe extern "C" fn hrc_robot_ee_position(
+    r: *mut HrcRobot,
+    q: *const f64,
+    n: usize,
+    p_out: *mut f64,
+) -> HrcStatus {
+    guard(|| {
+        let r = robot_and_state(r, q, n)?;
+        non_null(p_out, "p_out")?;
+        // SAFETY: non-NULL buffers of `n` and 3 doubles by contract.
+        let (q, out) = unsafe { (input(q, n), output(p_out, 3)) };
+        finite("q", q)?;
+        let ee = r.model.ee_frame();
+        let p = frame_position(&r.model, &mut r.data, q, ee).map_err(robot_failure)?;
+        out.copy_from_slice(p.as_slice());
+        Ok(HrcStatus::Ok)
+    })
+}
