@@ -43,10 +43,11 @@ mod output;
 mod settings;
 mod sim;
 mod sweep;
+mod tick;
 mod tuning;
 
 pub use config::OnlineConfig;
-pub use controller::{ControlTick, OnlineController, ReplanStats, StepError};
+pub use controller::OnlineController;
 pub use error::OnlineError;
 pub use output::{online_csv, write_online_csv, write_sweep_csv, ONLINE_HEADER};
 pub use settings::{
@@ -57,4 +58,5 @@ pub use sim::{
     OnlineStatus,
 };
 pub use sweep::{randomize, summarize, sweep, sweep_config, sweep_run, SweepRow, SweepSummary};
+pub use tick::{ControlTick, ReplanStats, StepError};
 pub use tuning::{HumanGains, Param, ParamChange, Ramp, TunedSystem};

@@ -14,10 +14,11 @@ use nalgebra::{Matrix2, Vector2};
 use serde::Serialize;
 
 use crate::config::OnlineConfig;
-use crate::controller::{inv2, v2, ControlTick, OnlineController};
+use crate::controller::{inv2, v2, OnlineController};
 use crate::error::OnlineError;
 use crate::human::{ForceSensor, Rng};
 use crate::settings::HumanDrive;
+use crate::tick::ControlTick;
 
 type V2 = Vector2<f64>;
 type M2 = Matrix2<f64>;

@@ -1,0 +1,130 @@
+//! What one controller tick reports: [`ControlTick`], [`StepError`], and the re-sweep bookkeeping
+//! [`ReplanStats`].
+
+use nalgebra::Vector2;
+
+type V2 = Vector2<f64>;
+
+/// A tick that could not produce a torque. The controller's state is unchanged by a rejected input
+/// (`Length`, `NonFinite`); after `Unreachable` or `NonFiniteTorque` the caller should stop or
+/// [`OnlineController::reset`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StepError {
+    /// A buffer has the wrong length.
+    Length {
+        /// `q`, `qd`, `f_measured` or `tau_out`.
+        what: &'static str,
+        /// Expected length.
+        expected: usize,
+        /// Length given.
+        found: usize,
+    },
+    /// An input is NaN or infinite.
+    NonFinite {
+        /// `t`, `q`, `qd` or `f_measured`.
+        what: &'static str,
+        /// Index of the first bad element.
+        index: usize,
+    },
+    /// The task reference left the workspace or met a singularity.
+    Unreachable {
+        /// The reference `x_ref` (m).
+        x_ref: [f64; 2],
+    },
+    /// The joint controller returned a non-finite torque.
+    NonFiniteTorque,
+}
+
+impl std::fmt::Display for StepError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            StepError::Length {
+                what,
+                expected,
+                found,
+            } => write!(f, "`{what}` has length {found}: expected {expected}"),
+            StepError::NonFinite { what, index } => {
+                write!(
+                    f,
+                    "`{what}[{index}]` is not finite: expected a finite number"
+                )
+            }
+            StepError::Unreachable { x_ref } => write!(
+                f,
+                "unreachable or singular reference x_ref = ({}, {}) m",
+                x_ref[0], x_ref[1]
+            ),
+            StepError::NonFiniteTorque => write!(f, "non-finite torque"),
+        }
+    }
+}
+
+impl std::error::Error for StepError {}
+
+/// What one [`OnlineController::step`] computed besides the torque (values at the tick time).
+/// Units: m, m/s, rad, N·m, m/s².
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControlTick {
+    /// Measured end-effector position `x = FK(q)` (controller's model).
+    pub x: V2,
+    /// Measured end-effector velocity `ẋ = J(q) q̇`.
+    pub xd: V2,
+    /// Task reference `x_imp(t)`.
+    pub x_ref: V2,
+    /// Task reference velocity `ẋ_imp(t)`.
+    pub v_ref: V2,
+    /// Task reference at `t + dt`.
+    pub next_x: V2,
+    /// Task reference velocity at `t + dt`.
+    pub next_v: V2,
+    /// Joint reference `q_d`.
+    pub q_d: V2,
+    /// Controller output before the rate limiter.
+    pub tau_raw: V2,
+    /// Applied (rate-limited) torque.
+    pub tau: V2,
+    /// Planner input `u`.
+    pub u: V2,
+    /// The planner's goal `g` after this tick's observer update.
+    pub goal: V2,
+    /// The observer's estimate `ĝ`.
+    pub goal_estimate: V2,
+    /// `max_i |τ_raw,i − τ_prev,i|` (0 on the first tick after creation or reset).
+    pub raw_step: f64,
+    /// `max_i |τ_i − τ_prev,i|` (0 on the first tick).
+    pub step: f64,
+    /// True when the planner used its feedback law.
+    pub feedback: bool,
+    /// True at or after `tf` (the reference holds).
+    pub hold: bool,
+    /// True when the rate limiter changed the torque.
+    pub limited: bool,
+}
+
+/// Re-sweep bookkeeping of a run.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ReplanStats {
+    /// Number of re-sweeps.
+    pub replans: usize,
+    /// Their times, s.
+    pub replan_times: Vec<f64>,
+    /// Largest wall time of one re-sweep, s.
+    pub max_replan_time_s: f64,
+    /// Re-sweeps whose plan did not converge (the old plan was kept).
+    pub failed_replans: usize,
+}
+
+/// Checks a measured signal: length `n`, finite.
+pub(crate) fn check(what: &'static str, s: &[f64], n: usize) -> Result<(), StepError> {
+    if s.len() != n {
+        return Err(StepError::Length {
+            what,
+            expected: n,
+            found: s.len(),
+        });
+    }
+    match s.iter().position(|v| !v.is_finite()) {
+        Some(index) => Err(StepError::NonFinite { what, index }),
+        None => Ok(()),
+    }
+}

@@ -1,0 +1,104 @@
+// hrc inside a callback with the shape of libfranka's torque control callback
+// (franka::Robot::control(std::function<franka::Torques(const franka::RobotState&,
+// franka::Duration)>)): state in, torques out, a motion-finished flag. The RobotState, Torques and
+// Duration below are stand-ins with the fields used (libfranka is not linked); with libfranka, the
+// lambda is passed to robot.control() unchanged, with q, dq and O_F_ext_hat_K of the real state.
+//
+//   franka_style [scenario.toml]
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <string>
+
+#include "hrc.h"
+#include "plant.hpp"
+
+namespace stand_in {
+
+struct RobotState {              // franka::RobotState (the fields used; 2 joints here, 7 on a Panda)
+  std::array<double, 2> q{};     // measured joint positions, rad
+  std::array<double, 2> dq{};    // measured joint velocities, rad/s
+  std::array<double, 6> O_F_ext_hat_K{};  // estimated external wrench on the end effector, N, N m
+};
+
+struct Duration {  // franka::Duration: time since the previous callback
+  double s = 0.0;
+  double toSec() const { return s; }
+};
+
+struct Torques {  // franka::Torques
+  std::array<double, 2> tau_J{};
+  bool motion_finished = false;
+};
+
+using Callback = std::function<Torques(const RobotState&, Duration)>;
+
+// franka::Robot::control stand-in: calls the callback every millisecond with the plant's state and
+// applies the torques, until the callback reports motion_finished.
+inline size_t control(example::Plant& plant, const Callback& cb) {
+  RobotState state;
+  Duration period{0.0};  // libfranka passes 0 on the first call
+  double t = 0.0;
+  size_t calls = 0;
+  for (;;) {
+    state.q = plant.q;
+    state.dq = plant.qd;
+    state.O_F_ext_hat_K = plant.wrench;
+    const Torques tau = cb(state, period);
+    ++calls;
+    if (tau.motion_finished) return calls;
+    plant.step(t, 1e-3, tau.tau_J);
+    t += 1e-3;
+    period.s = 1e-3;
+  }
+}
+
+}  // namespace stand_in
+
+int main(int argc, char** argv) {
+  const std::string path = argc > 1 ? argv[1] : "scenarios/handover_change.toml";
+  HrcScenario* scenario = nullptr;
+  example::check(hrc_scenario_from_file(path.c_str(), &scenario), "hrc_scenario_from_file");
+  HrcOnline* ctl = nullptr;
+  example::check(hrc_online_new(scenario, &ctl), "hrc_online_new");
+  hrc_scenario_free(scenario);
+  HrcOnlineInfo info{};
+  example::check(hrc_online_info(ctl, &info), "hrc_online_info");
+
+  example::Plant plant(example::inverse_kinematics(0.5, 0.8));
+  double time = info.t0;
+  double peak = 0.0;
+  bool failed = false;
+  // The control law: one hrc_online_step per callback. No allocation, no lock, no exception.
+  auto callback = [&](const stand_in::RobotState& s, stand_in::Duration period) -> stand_in::Torques {
+    time += period.toSec();
+    stand_in::Torques out;
+    const HrcStatus st = hrc_online_step(ctl, time, s.q.data(), s.dq.data(), s.O_F_ext_hat_K.data(),
+                                         s.O_F_ext_hat_K.size(), out.tau_J.data(), out.tau_J.size());
+    if (st < 0) {  // stop: libfranka would get zero torque and motion_finished
+      failed = true;
+      out.tau_J = {0.0, 0.0};
+      out.motion_finished = true;
+      return out;
+    }
+    for (double v : out.tau_J) peak = std::fmax(peak, std::fabs(v));
+    out.motion_finished = time >= info.tf + 1.0;  // hold the goal for 1 s after the plan ends
+    return out;
+  };
+  const size_t calls = stand_in::control(plant, callback);
+  if (failed) {
+    std::fprintf(stderr, "hrc_online_step failed: %s\n", hrc_last_error());
+    return 1;
+  }
+  const auto p = plant.position();
+  std::printf("franka_style: %zu callbacks, t = %.3f s, peak |tau| %.2f N m, end effector at (%.4f, %.4f) m\n",
+              calls, time, peak, p[0], p[1]);
+  hrc_online_free(ctl);
+  const double e = std::hypot(p[0] - 1.0, p[1] - 0.3);
+  if (e > 0.05) {
+    std::fprintf(stderr, "did not reach the human's target (1.0, 0.3): %.3f m away\n", e);
+    return 1;
+  }
+  return 0;
+}
