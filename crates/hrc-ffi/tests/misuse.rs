@@ -318,10 +318,8 @@ fn robot_functions_match_the_rust_api() {
     let mut r: *mut HrcRobot = null_mut();
     let spec = CString::new("panda").unwrap();
     // SAFETY: valid arguments.
-    assert_eq!(
-        unsafe { hrc_robot_new(spec.as_ptr(), &mut r) },
-        HrcStatus::Ok
-    );
+    let st = unsafe { hrc_robot_new(spec.as_ptr(), &mut r) };
+    assert_eq!(st, HrcStatus::Ok);
     let model = hrc_robot::load_robot("panda").unwrap();
     let mut data = hrc_robot::RobotData::new(7);
     let q = [0.1, -0.4, 0.2, -1.5, 0.1, 1.4, 0.7];
