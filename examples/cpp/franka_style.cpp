@@ -58,13 +58,8 @@ inline size_t control(example::Plant& plant, const Callback& cb) {
 
 int main(int argc, char** argv) {
   const std::string path = argc > 1 ? argv[1] : "scenarios/handover_change.toml";
-  HrcScenario* scenario = nullptr;
-  example::check(hrc_scenario_from_file(path.c_str(), &scenario), "hrc_scenario_from_file");
-  HrcOnline* ctl = nullptr;
-  example::check(hrc_online_new(scenario, &ctl), "hrc_online_new");
-  hrc_scenario_free(scenario);
   HrcOnlineInfo info{};
-  example::check(hrc_online_info(ctl, &info), "hrc_online_info");
+  HrcOnline* ctl = example::open_controller(path, info);
 
   example::Plant plant(example::inverse_kinematics(0.5, 0.8));
   double time = info.t0;

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cmath>
 #include <cstdlib>
+#include <string>
 
 #include "hrc.h"
 
@@ -20,6 +21,17 @@ inline HrcStatus check(HrcStatus s, const char* what) {
     std::exit(1);
   }
   return s;
+}
+
+// The online controller of the scenario file at `path` (setup: allocates), and its sizes and timing.
+inline HrcOnline* open_controller(const std::string& path, HrcOnlineInfo& info) {
+  HrcScenario* scenario = nullptr;
+  check(hrc_scenario_from_file(path.c_str(), &scenario), "hrc_scenario_from_file");
+  HrcOnline* ctl = nullptr;
+  check(hrc_online_new(scenario, &ctl), "hrc_online_new");
+  hrc_scenario_free(scenario);
+  check(hrc_online_info(ctl, &info), "hrc_online_info");
+  return ctl;
 }
 
 struct Plant {

@@ -49,13 +49,8 @@ int main(int argc, char** argv) {
   }
 
   // Setup (allocates; before the loop).
-  HrcScenario* scenario = nullptr;
-  example::check(hrc_scenario_from_file(scenario_path.c_str(), &scenario), "hrc_scenario_from_file");
-  HrcOnline* ctl = nullptr;
-  example::check(hrc_online_new(scenario, &ctl), "hrc_online_new");
-  hrc_scenario_free(scenario);
   HrcOnlineInfo info{};
-  example::check(hrc_online_info(ctl, &info), "hrc_online_info");
+  HrcOnline* ctl = example::open_controller(scenario_path, info);
   example::Plant plant(example::inverse_kinematics(0.5, 0.8));
   const size_t ticks = static_cast<size_t>(seconds / info.dt + 0.5);
   std::vector<double> step_us, jitter_us;

@@ -7,11 +7,12 @@ use std::path::PathBuf;
 fn generate() -> String {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let config = cbindgen::Config::from_file(dir.join("cbindgen.toml")).expect("cbindgen.toml");
-    let mut b = cbindgen::Builder::new().with_config(config);
-    for f in ["lib.rs", "scenario.rs", "online.rs", "robot.rs"] {
-        b = b.with_src(dir.join("src").join(f));
-    }
-    let bindings = b.generate().expect("cbindgen generates the header");
+    // From lib.rs, cbindgen follows the `mod` declarations (no `cargo metadata` run needed).
+    let bindings = cbindgen::Builder::new()
+        .with_config(config)
+        .with_src(dir.join("src/lib.rs"))
+        .generate()
+        .expect("cbindgen generates the header");
     let mut out = Vec::new();
     bindings.write(&mut out);
     String::from_utf8(out).expect("UTF-8 header")
@@ -29,6 +30,9 @@ fn committed_header_is_up_to_date() {
         committed == fresh,
         "include/hrc.h is out of date: run `HRC_UPDATE_HEADER=1 cargo test --release -p hrc-ffi --test header`"
     );
+    for f in ["hrc_online_free(", "hrc_robot_free(", "hrc_scenario_free("] {
+        assert_eq!(fresh.matches(f).count(), 1, "{f} declared more than once");
+    }
     for f in [
         "hrc_online_step",
         "hrc_online_set_param",

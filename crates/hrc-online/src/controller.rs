@@ -49,8 +49,38 @@ pub(crate) fn inv2(m: &M2) -> Option<M2> {
     Some(M2::new(m[(1, 1)], -m[(0, 1)], -m[(1, 0)], m[(0, 0)]) / det)
 }
 
-pub(crate) fn v2(d: &DVector<f64>, off: usize) -> V2 {
+fn v2(d: &DVector<f64>, off: usize) -> V2 {
     V2::new(d[off], d[off + 1])
+}
+
+/// The scenario's start and goal (absolute coordinates) split into their blocks.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Endpoints {
+    /// Goal position `task.xf[0..2]`, m.
+    pub goal: V2,
+    /// Start position, m.
+    pub x0: V2,
+    /// Start velocity, m/s.
+    pub v0: V2,
+    /// Start force, N.
+    pub f0: V2,
+    /// Goal velocity, m/s.
+    pub vf: V2,
+    /// Goal force, N.
+    pub fhf: V2,
+}
+
+impl Endpoints {
+    pub(crate) fn of(b: &Boundary) -> Self {
+        Self {
+            goal: v2(&b.xf, 0),
+            x0: v2(&b.x0, 0),
+            v0: v2(&b.x0, 2),
+            f0: v2(&b.x0, 4),
+            vf: v2(&b.xf, 2),
+            fhf: v2(&b.xf, 4),
+        }
+    }
 }
 
 /// The controller side of the online loop for the planar 2-link arm (`n_e = 2`). Create once, then
@@ -105,12 +135,14 @@ impl OnlineController {
         let system = Arc::new(TunedSystem::new(Arc::new(cfg.model.system::<6, 2>()?)));
         let b = &cfg.boundary;
         let (t0, tf) = (b.t0, b.tf);
-        let goal = v2(&b.xf, 0);
-        let x0 = v2(&b.x0, 0);
-        let v0 = v2(&b.x0, 2);
-        let f0 = v2(&b.x0, 4);
-        let vf = v2(&b.xf, 2);
-        let fhf = v2(&b.xf, 4);
+        let Endpoints {
+            goal,
+            x0,
+            v0,
+            f0,
+            vf,
+            fhf,
+        } = Endpoints::of(b);
         let boundary = goal_boundary(b, t0, &(x0 - goal), &v0, &f0, &vf, &fhf);
         let mut planner = OnlinePlanner::new(
             &LtvProblem {
@@ -169,6 +201,11 @@ impl OnlineController {
     pub fn reset(&mut self) -> Result<(), OnlineError> {
         *self = Self::new(&self.cfg, self.mode)?;
         Ok(())
+    }
+
+    /// The controller's model of the arm.
+    pub fn arm(&self) -> &Planar2 {
+        &self.arm
     }
 
     /// The configuration it was built from.

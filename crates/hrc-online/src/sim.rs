@@ -14,7 +14,7 @@ use nalgebra::{Matrix2, Vector2};
 use serde::Serialize;
 
 use crate::config::OnlineConfig;
-use crate::controller::{inv2, v2, OnlineController};
+use crate::controller::{inv2, Endpoints, OnlineController};
 use crate::error::OnlineError;
 use crate::human::{ForceSensor, Rng};
 use crate::settings::HumanDrive;
@@ -231,9 +231,7 @@ impl OnlineSim {
         let ctl = OnlineController::new(cfg, mode)?;
         let cfg = cfg.clone();
         let model = cfg.robot.build()?;
-        let arm = Planar2::new(planar2_params_of(&model).ok_or_else(|| {
-            OnlineError::Unsupported("the robot is not a planar 2-link arm".into())
-        })?)?;
+        let arm = *ctl.arm();
         let plant_model = perturbed_model(&model, cfg.sim.payload_kg, &cfg.sim.link_mass_scale)?;
         let plant = Planar2::new(planar2_params_of(&plant_model).ok_or_else(|| {
             OnlineError::Unsupported("the perturbed plant is not a planar 2-link arm".into())
@@ -241,10 +239,9 @@ impl OnlineSim {
         let dt = cfg.sim.dt;
         let b = &cfg.boundary;
         let (t0, tf) = (b.t0, b.tf);
-        let goal = v2(&b.xf, 0);
-        let x0 = v2(&b.x0, 0);
-        let v0 = v2(&b.x0, 2);
-        let f0 = v2(&b.x0, 4);
+        let Endpoints {
+            goal, x0, v0, f0, ..
+        } = Endpoints::of(b);
         let duration = cfg.sim.duration.unwrap_or(tf - t0);
         let steps = (duration / dt).round().max(1.0) as usize;
         if steps > 10_000_000 {
