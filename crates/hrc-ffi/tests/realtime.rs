@@ -184,14 +184,22 @@ fn damping_times_five_ramped_keeps_the_torque_step_below_the_rate_limit() {
          inverse-dynamics ff: none {base_id:.4}, ramp 0.2 s {ramped_id:.4} ({lim_id}), ramp 0 {stepped_id:.4} ({lim0_id})"
     );
     // The bundled 2-joint scenario: ramped, the step stays far below ρ·dt and the limiter never acts;
-    // the same change as a step asks for a much larger torque step and is reported.
+    // the same change as a step asks for a much larger torque step and is reported. The run is
+    // deterministic; the bounds are ±15 % around the values in docs/EMBEDDING.md.
+    let near = |v: f64, doc: f64| (v - doc).abs() <= 0.15 * doc;
     assert_eq!(st, HrcStatus::Ok);
     assert!(ramped < rate_dt && limited == 0, "{ramped} {limited}");
-    assert!(ramped < 0.05 && stepped > 0.2, "{ramped} {stepped}");
+    assert!(
+        near(base, 0.015) && near(ramped, 0.033) && near(stepped, 0.249),
+        "{base} {ramped} {stepped}"
+    );
     assert_eq!(st0, HrcStatus::WarnUnramped);
     assert!(common::last_error().contains("ramp_s = 0"));
     // Inverse-dynamics feed-forward: the step is 8 N·m, far beyond ρ·dt (the limiter engages); the
-    // 0.2 s ramp cuts it by more than 5× (docs/EMBEDDING.md states the remaining gap).
-    assert!(stepped_id > 5.0 && lim0_id > 0, "{stepped_id} {lim0_id}");
-    assert!(ramped_id < stepped_id / 5.0, "{ramped_id}");
+    // 0.2 s ramp leaves one over-limit tick, a re-sweep (docs/EMBEDDING.md).
+    assert!(
+        near(base_id, 0.34) && near(ramped_id, 1.41) && near(stepped_id, 8.19),
+        "{base_id} {ramped_id} {stepped_id}"
+    );
+    assert!((lim_id, lim0_id) == (1, 7), "{lim_id} {lim0_id}");
 }
