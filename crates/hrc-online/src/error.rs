@@ -57,6 +57,14 @@ pub enum OnlineError {
         /// What is wrong.
         message: String,
     },
+    /// A runtime parameter name that does not exist ([`crate::Param`]).
+    #[error("unknown parameter `{name}`: expected one of {valid}")]
+    UnknownParameter {
+        /// The name given.
+        name: String,
+        /// The valid names, comma-separated.
+        valid: String,
+    },
     /// A file could not be written.
     #[error("{path}: {message}")]
     Io {

@@ -31,10 +31,14 @@
 //!   [`SweepMeta`]); [`sweep_csv`] / [`write_sweep_csv`], [`summarize`]; [`Shard`] arithmetic and the
 //!   checked [`merge_shards`] of shard CSVs (`docs/CLUSTER.md`).
 //! - [`OnlineSim`]: the loop one tick at a time (allocation-free per tick).
+//! - [`OnlineController`]: the controller side alone (measured `q, q̇, f` in, torque out; no plant),
+//!   which `OnlineSim` closes on its plant and `hrc-ffi` exposes to C; runtime parameter changes
+//!   with ramps ([`OnlineController::set_param`], [`Param`]).
 //!
 //! Only the planar 2-link arm with `n_e = 2` is supported; see `docs/ONLINE.md` §7 for the general case.
 
 mod config;
+mod controller;
 mod error;
 pub mod human;
 mod output;
@@ -42,8 +46,11 @@ mod settings;
 mod shard;
 mod sim;
 mod sweep;
+mod tick;
+mod tuning;
 
 pub use config::OnlineConfig;
+pub use controller::OnlineController;
 pub use error::OnlineError;
 pub use output::{online_csv, sweep_csv, write_online_csv, write_sweep_csv, ONLINE_HEADER};
 pub use settings::{
@@ -61,3 +68,5 @@ pub use sweep::{
     randomize, summarize, sweep, sweep_config, sweep_config_observed, sweep_run, sweep_table,
     SweepRow, SweepSummary,
 };
+pub use tick::{ControlTick, ReplanStats, StepError};
+pub use tuning::{HumanGains, Param, ParamChange, Ramp, TunedSystem};
