@@ -11,6 +11,7 @@ use crate::font;
 use crate::gif_enc::{build_lut, changed_rect, gif_palette, palette_index};
 use crate::input::NonFinitePolicy;
 use crate::legend::{place_legend, LegendData};
+pub use crate::plane::{force_legend, nice_force_scale, planar_chain, project, Plane};
 use plotters::prelude::*;
 use std::borrow::Cow;
 
@@ -91,110 +92,6 @@ impl AnimationOptions {
         }
         Ok(())
     }
-}
-
-/// A projection plane for a 3-D arm.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-pub enum Plane {
-    /// Drop z (default).
-    #[default]
-    XY,
-    /// Drop y.
-    XZ,
-    /// Drop x.
-    YZ,
-}
-
-impl Plane {
-    /// The plane spanned by task axes `a` and `b` (0 = x, 1 = y, 2 = z, in either order), or
-    /// `None` when they are equal or out of range.
-    pub fn from_axes(a: usize, b: usize) -> Option<Plane> {
-        match (a.min(b), a.max(b)) {
-            (0, 1) => Some(Plane::XY),
-            (0, 2) => Some(Plane::XZ),
-            (1, 2) => Some(Plane::YZ),
-            _ => None,
-        }
-    }
-
-    /// The names of the horizontal and vertical axes of a picture of this plane.
-    pub fn axis_names(self) -> (&'static str, &'static str) {
-        match self {
-            Plane::XY => ("x", "y"),
-            Plane::XZ => ("x", "z"),
-            Plane::YZ => ("y", "z"),
-        }
-    }
-}
-
-/// A round arrow scale for forces up to `max_force` \[N\] in a view `extent` \[m\] wide: the
-/// smallest `s ∈ {1, 2, 5}·10^k` \[N per m of arrow\] with `max_force / s ≤ extent / 4`, so the
-/// longest arrow is at most a quarter of the view. `None` when there is no force or no extent.
-pub fn nice_force_scale(max_force: f64, extent: f64) -> Option<f64> {
-    if !(max_force > 0.0 && extent > 0.0 && max_force.is_finite() && extent.is_finite()) {
-        return None;
-    }
-    let raw = max_force / (0.25 * extent);
-    let decade = 10f64.powf(raw.log10().floor());
-    [1.0, 2.0, 5.0, 10.0]
-        .iter()
-        .map(|m| m * decade)
-        .find(|&s| s >= raw * (1.0 - 1e-12))
-        .filter(|s| s.is_finite() && *s > 0.0)
-}
-
-/// The legend text of the force arrow for a scale of `m_per_n` \[m/N\]: `"human force f_h (1 m
-/// = 5 N)"`, or without the scale when it is zero.
-pub fn force_legend(m_per_n: f64) -> String {
-    if m_per_n > 0.0 && m_per_n.is_finite() {
-        format!(
-            "human force f_h (1 m = {} N)",
-            crate::figure::fmt_tick(1.0 / m_per_n)
-        )
-    } else {
-        "human force f_h".to_string()
-    }
-}
-
-/// Orthogonal projection of 3-D points `[x, y, z]` \[m\] onto `plane`.
-pub fn project(points: &[[f64; 3]], plane: Plane) -> Vec<(f64, f64)> {
-    points
-        .iter()
-        .map(|p| match plane {
-            Plane::XY => (p[0], p[1]),
-            Plane::XZ => (p[0], p[2]),
-            Plane::YZ => (p[1], p[2]),
-        })
-        .collect()
-}
-
-/// Forward kinematics of a planar serial arm with revolute joints: joint points base → tip,
-/// `p_0 = base`, `p_k = p_{k−1} + l_k (cos φ_k, sin φ_k)` with `φ_k = q_1 + … + q_k` \[rad\]
-/// (relative angles, measured from the x axis). `link_lengths` \[m\] and `q` must have the same
-/// length `n ≥ 1`.
-pub fn planar_chain(base: (f64, f64), link_lengths: &[f64], q: &[f64]) -> Result<Vec<(f64, f64)>> {
-    if link_lengths.is_empty() {
-        return Err(ReportError::Empty {
-            what: "planar_chain link_lengths".to_string(),
-        });
-    }
-    if q.len() != link_lengths.len() {
-        return Err(ReportError::DimensionMismatch {
-            what: "planar_chain q".to_string(),
-            expected: link_lengths.len(),
-            found: q.len(),
-        });
-    }
-    let mut pts = Vec::with_capacity(q.len() + 1);
-    let (mut x, mut y, mut phi) = (base.0, base.1, 0.0);
-    pts.push((x, y));
-    for (l, qi) in link_lengths.iter().zip(q) {
-        phi += qi;
-        x += l * phi.cos();
-        y += l * phi.sin();
-        pts.push((x, y));
-    }
-    Ok(pts)
 }
 
 impl ArmFrames {

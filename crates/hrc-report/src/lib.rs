@@ -1,6 +1,7 @@
 #![doc = include_str!("../README.md")]
 
 pub mod anim;
+mod decimate;
 pub mod error;
 pub mod figure;
 pub mod figures;
@@ -9,6 +10,7 @@ mod gif_enc;
 pub mod html;
 pub mod input;
 mod legend;
+mod plane;
 pub mod viewer;
 pub mod write;
 

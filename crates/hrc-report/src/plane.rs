@@ -1,0 +1,148 @@
+//! Planes and plane geometry of the arm pictures: projection of 3-D points, a planar chain's
+//! forward kinematics, and the round scale of the force arrow.
+
+use crate::error::{ReportError, Result};
+
+/// A projection plane for a 3-D arm.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+pub enum Plane {
+    /// Drop z (default).
+    #[default]
+    XY,
+    /// Drop y.
+    XZ,
+    /// Drop x.
+    YZ,
+}
+
+impl Plane {
+    /// The plane spanned by task axes `a` and `b` (0 = x, 1 = y, 2 = z, in either order), or
+    /// `None` when they are equal or out of range.
+    pub fn from_axes(a: usize, b: usize) -> Option<Plane> {
+        match (a.min(b), a.max(b)) {
+            (0, 1) => Some(Plane::XY),
+            (0, 2) => Some(Plane::XZ),
+            (1, 2) => Some(Plane::YZ),
+            _ => None,
+        }
+    }
+
+    /// The names of the horizontal and vertical axes of a picture of this plane.
+    pub fn axis_names(self) -> (&'static str, &'static str) {
+        match self {
+            Plane::XY => ("x", "y"),
+            Plane::XZ => ("x", "z"),
+            Plane::YZ => ("y", "z"),
+        }
+    }
+}
+
+/// A round arrow scale for forces up to `max_force` \[N\] in a view `extent` \[m\] wide: the
+/// smallest `s ∈ {1, 2, 5}·10^k` \[N per m of arrow\] with `max_force / s ≤ extent / 4`, so the
+/// longest arrow is at most a quarter of the view. `None` when there is no force or no extent.
+pub fn nice_force_scale(max_force: f64, extent: f64) -> Option<f64> {
+    if !(max_force > 0.0 && extent > 0.0 && max_force.is_finite() && extent.is_finite()) {
+        return None;
+    }
+    let raw = max_force / (0.25 * extent);
+    let decade = 10f64.powf(raw.log10().floor());
+    [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * decade)
+        .find(|&s| s >= raw * (1.0 - 1e-12))
+        .filter(|s| s.is_finite() && *s > 0.0)
+}
+
+/// The legend text of the force arrow for a scale of `m_per_n` \[m/N\]: `"human force f_h (1 m
+/// = 5 N)"`, or without the scale when it is zero.
+pub fn force_legend(m_per_n: f64) -> String {
+    if m_per_n > 0.0 && m_per_n.is_finite() {
+        format!(
+            "human force f_h (1 m = {} N)",
+            crate::figure::fmt_tick(1.0 / m_per_n)
+        )
+    } else {
+        "human force f_h".to_string()
+    }
+}
+
+/// Orthogonal projection of 3-D points `[x, y, z]` \[m\] onto `plane`.
+pub fn project(points: &[[f64; 3]], plane: Plane) -> Vec<(f64, f64)> {
+    points
+        .iter()
+        .map(|p| match plane {
+            Plane::XY => (p[0], p[1]),
+            Plane::XZ => (p[0], p[2]),
+            Plane::YZ => (p[1], p[2]),
+        })
+        .collect()
+}
+
+/// Forward kinematics of a planar serial arm with revolute joints: joint points base → tip,
+/// `p_0 = base`, `p_k = p_{k−1} + l_k (cos φ_k, sin φ_k)` with `φ_k = q_1 + … + q_k` \[rad\]
+/// (relative angles, measured from the x axis). `link_lengths` \[m\] and `q` must have the same
+/// length `n ≥ 1`.
+pub fn planar_chain(base: (f64, f64), link_lengths: &[f64], q: &[f64]) -> Result<Vec<(f64, f64)>> {
+    if link_lengths.is_empty() {
+        return Err(ReportError::Empty {
+            what: "planar_chain link_lengths".to_string(),
+        });
+    }
+    if q.len() != link_lengths.len() {
+        return Err(ReportError::DimensionMismatch {
+            what: "planar_chain q".to_string(),
+            expected: link_lengths.len(),
+            found: q.len(),
+        });
+    }
+    let mut pts = Vec::with_capacity(q.len() + 1);
+    let (mut x, mut y, mut phi) = (base.0, base.1, 0.0);
+    pts.push((x, y));
+    for (l, qi) in link_lengths.iter().zip(q) {
+        phi += qi;
+        x += l * phi.cos();
+        y += l * phi.sin();
+        pts.push((x, y));
+    }
+    Ok(pts)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plane_of_two_axes_names_its_axes() {
+        assert_eq!(Plane::from_axes(2, 1), Some(Plane::YZ));
+        assert_eq!(Plane::YZ.axis_names(), ("y", "z"));
+        assert_eq!(
+            Plane::from_axes(0, 2).map(Plane::axis_names),
+            Some(("x", "z"))
+        );
+        assert_eq!(Plane::from_axes(0, 1), Some(Plane::XY));
+        assert_eq!(Plane::from_axes(1, 1), None);
+        assert_eq!(Plane::from_axes(0, 3), None);
+    }
+
+    #[test]
+    fn force_scale_is_the_smallest_round_value_keeping_a_quarter_view() {
+        // 0.18 N in a 2.6 m view (the paper run): raw 0.277 N/m → 0.5 N/m.
+        assert_eq!(nice_force_scale(0.18, 2.6), Some(0.5));
+        // Exactly round stays: 5 N in 1 m → 20 N/m.
+        assert_eq!(nice_force_scale(5.0, 1.0), Some(20.0));
+        for (f, e) in [(8.5, 0.6), (1e-4, 3.0), (250.0, 0.01), (0.7, 1.0)] {
+            let s = nice_force_scale(f, e).unwrap();
+            assert!(f / s <= 0.25 * e * (1.0 + 1e-12), "{f} N in {e} m: {s}");
+            assert!(
+                f / s > 0.25 * e * 0.2 - 1e-15,
+                "not more than 5× shorter: {f}, {e}, {s}"
+            );
+            let m = s / 10f64.powf(s.log10().floor());
+            assert!([1.0, 2.0, 5.0].iter().any(|r| (m - r).abs() < 1e-9), "{s}");
+        }
+        assert_eq!(nice_force_scale(0.0, 1.0), None);
+        assert_eq!(nice_force_scale(1.0, 0.0), None);
+        assert_eq!(force_legend(1.0 / 0.5), "human force f_h (1 m = 0.5 N)");
+        assert_eq!(force_legend(0.0), "human force f_h");
+    }
+}
