@@ -9,6 +9,7 @@
 //   - the canvas is not blank in either frame (enough pixels away from the background colour),
 //   - the two frames differ, and differ where the arm moved: around the end effector's
 //     projected position at t = 0 and at the end,
+//   - play advances the frames, pause holds them, and a mouse drag orbits the view,
 //   - the page made no network request: every request other than the report file itself fails
 //     the check (and is aborted).
 // Exits 1 with a list of failures, 0 when every check passed.
@@ -51,14 +52,14 @@ function grabCanvas() {
   g.drawImage(c, 0, 0);
   window.hrcCheckFrames = window.hrcCheckFrames || [];
   window.hrcCheckFrames.push(g.getImageData(0, 0, o.width, o.height));
-  return [o.width, o.height];
+  return [o.width, o.height, window.hrcCheckFrames.length - 1];
 }
 
-// Runs in the page on the two grabbed frames: the fraction of pixels away from the background
+// Runs in the page on grabbed frames `ia` and `ib`: the fraction of pixels away from the background
 // in each, the fraction that changed, and the fraction that changed in a window of half-width
 // `r` px around each of `points` (canvas pixels).
-function frameStats({ bg, points, r }) {
-  const [a, b] = window.hrcCheckFrames;
+function frameStats({ ia, ib, bg, points, r }) {
+  const [a, b] = [window.hrcCheckFrames[ia], window.hrcCheckFrames[ib]];
   const far = (d, i, e) => Math.abs(d[i] - e[0]) + Math.abs(d[i + 1] - e[1]) + Math.abs(d[i + 2] - e[2]) > 24;
   const differ = (i) => far(a.data, i, [b.data[i], b.data[i + 1], b.data[i + 2]]);
   let nb0 = 0;
@@ -129,13 +130,34 @@ async function checkReport(r, out) {
     const tip = await page.evaluate((k) => [window.hrcViewer.tipPixel(0), window.hrcViewer.tipPixel(k)], last);
 
     const win = Math.max(4, Math.round(w / 160));
-    const { nb0, nb1, diff, around } = await page.evaluate(frameStats, { bg: BG, points: tip, r: win });
+    const { nb0, nb1, diff, around } = await page.evaluate(frameStats, { ia: 0, ib: 1, bg: BG, points: tip, r: win });
     const [atStart, atEnd] = around;
     console.log(`${r.name}: ${state.frames} frames, t_end = ${state.tEnd} s; canvas ${w}x${h}; ` +
       `drawn pixels ${(100 * nb0).toFixed(1)} % (t = 0), ${(100 * nb1).toFixed(1)} % (end); ` +
       `changed ${(100 * diff).toFixed(2)} %; around the end effector at t = 0: ${(100 * atStart).toFixed(0)} % ` +
       `changed, at the end: ${(100 * atEnd).toFixed(0)} %; arm box t = 0 ${box0.map(Math.round)}, ` +
       `end ${box1.map(Math.round)}; screenshots ${shot0}, ${shot1}`);
+    // The controls: play advances the frames, pause holds them, a drag orbits the camera.
+    await page.evaluate(() => window.hrcViewer.setFrame(0));
+    await page.click('#hrc-viewer-play');
+    await page.waitForTimeout(1000);
+    await page.click('#hrc-viewer-play');
+    const played = await page.evaluate(() => window.hrcViewer.frame());
+    await page.waitForTimeout(400);
+    const held = await page.evaluate(() => window.hrcViewer.frame());
+    const [, , ia] = await page.evaluate(grabCanvas);
+    const cb = await page.locator('#hrc-viewer-canvas').boundingBox();
+    await page.mouse.move(cb.x + cb.width / 2, cb.y + cb.height / 2);
+    await page.mouse.down();
+    await page.mouse.move(cb.x + cb.width / 2 + 160, cb.y + cb.height / 2 + 40, { steps: 8 });
+    await page.mouse.up();
+    const [, , ib] = await page.evaluate(grabCanvas);
+    const orbit = (await page.evaluate(frameStats, { ia, ib, bg: BG, points: [], r: 0 })).diff;
+    console.log(`${r.name}: play for 1 s reached frame ${played}, paused at ${held}; a drag changed ` +
+      `${(100 * orbit).toFixed(1)} % of the canvas`);
+    if (!(played > 0)) failures.push('play did not advance the frames');
+    if (held !== played) failures.push(`pause did not hold the frame (${played} → ${held})`);
+    if (orbit < 0.005) failures.push(`dragging did not orbit the view (${(100 * orbit).toFixed(2)} % changed)`);
     if (last !== state.frames - 1) failures.push(`setTime(tEnd) went to frame ${last}, not ${state.frames - 1}`);
     if (nb0 < 0.01) failures.push(`canvas nearly blank at t = 0 (${(100 * nb0).toFixed(2)} % drawn)`);
     if (nb1 < 0.01) failures.push(`canvas nearly blank at the end (${(100 * nb1).toFixed(2)} % drawn)`);

@@ -12,16 +12,7 @@ fn assert_no_external(html: &str) {
         let stripped: String = strip_data_uris(&lower);
         assert!(!stripped.contains(bad), "found {bad:?} in report.html");
     }
-    for attr in ["src=\"", "href=\"", "xlink:href=\""] {
-        for (i, _) in lower.match_indices(attr) {
-            let v = &lower[i + attr.len()..];
-            assert!(
-                v.starts_with("data:") || v.starts_with('#'),
-                "external {attr}{}",
-                &v[..v.len().min(40)]
-            );
-        }
-    }
+    common::assert_local_attributes(&lower, &["src=\"", "href=\"", "xlink:href=\""]);
 }
 
 fn strip_data_uris(s: &str) -> String {

@@ -78,16 +78,7 @@ fn viewer_is_inlined_and_the_page_references_no_url() {
             );
         }
     }
-    for attr in [" src=\"", " href=\"", " src='", " href='"] {
-        for (i, _) in lower.match_indices(attr) {
-            let v = &lower[i + attr.len()..];
-            assert!(
-                v.starts_with("data:") || v.starts_with('#'),
-                "external {attr}{}",
-                &v[..v.len().min(40)]
-            );
-        }
-    }
+    common::assert_local_attributes(&lower, &[" src=\"", " href=\"", " src='", " href='"]);
     assert!(html.contains("<a href=\"#viewer\">3-D viewer</a>"));
     assert!(html.contains("shown in the arm's plane (x–y)"));
     assert!(html.contains("1 m = "), "the force arrow's scale is stated");

@@ -168,3 +168,18 @@ pub fn full_report(
     .unwrap()
     .1
 }
+
+/// Every value of the attributes `attrs` (e.g. `src="`) in `lower` (lower-cased HTML) is a
+/// `data:` URI or a fragment `#…`: the page links nothing outside itself.
+pub fn assert_local_attributes(lower: &str, attrs: &[&str]) {
+    for attr in attrs {
+        for (i, _) in lower.match_indices(attr) {
+            let v = &lower[i + attr.len()..];
+            assert!(
+                v.starts_with("data:") || v.starts_with('#'),
+                "external {attr}{}",
+                &v[..v.len().min(40)]
+            );
+        }
+    }
+}
