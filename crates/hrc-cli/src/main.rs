@@ -83,10 +83,12 @@ enum Command {
     },
     /// Algorithm 1 end to end: plan, reference, closed-loop tracking, figures and report.
     #[command(
-        after_help = "Example:\n  hrc run                                  # the paper scenario, into out/paper/\n  hrc run scenarios/paper_recommended.toml --controller pid\n\nWrites plan.csv, tracking.csv, human_force.csv, summary.json, fig1_xy … fig6_ec (.png, .svg), arm.gif, report.html."
+        after_help = "Example:\n  hrc run                                  # the paper as printed and as recommended, into out/paper/\n  hrc run scenarios/paper_recommended.toml --controller fixed_pid\n\nWrites plan.csv, tracking.csv, human_force.csv, summary.json, fig1_xy … fig6_ec (.png, .svg), arm.gif, report.html."
     )]
     Run {
-        /// Scenario file (TOML). Without it, the built-in paper scenario.
+        /// Scenario file (TOML). Without it, the paper's configuration as printed and
+        /// scenarios/paper_recommended.toml on the same plan, side by side (with --controller or
+        /// --online: the built-in paper scenario alone).
         scenario: Option<PathBuf>,
         /// Output folder (default: out/<scenario file stem>/).
         #[arg(long)]

@@ -81,25 +81,41 @@ impl DemoReport {
 }
 
 fn side_by_side(d: &DemoReport) -> hrc_report::SideBySide {
-    let a = key_numbers(&d.literal.summary);
+    let row = |label: String, a: String, b: String| hrc_report::SideBySideRow {
+        label,
+        values: vec![a, b],
+    };
+    // First the settings that differ (the documented changes), then the key numbers.
+    let flat = |s: &RunSummary| {
+        serde_json::to_value(&s.config)
+            .map(|v| hrc_report::metrics_from_json(&v))
+            .unwrap_or_default()
+    };
+    let (ca, cb) = (flat(&d.literal.summary), flat(&d.recommended.summary));
+    let mut rows: Vec<hrc_report::SideBySideRow> = ca
+        .iter()
+        .filter_map(|(k, a)| {
+            let b = cb.iter().find(|(kb, _)| kb == k).map(|(_, b)| b.clone());
+            (b.as_ref() != Some(a)).then(|| row(k.clone(), a.clone(), b.unwrap_or_default()))
+        })
+        .collect();
     let b = key_numbers(&d.recommended.summary);
-    hrc_report::SideBySide {
-        caption: "The paper's parameters as printed, and the documented changes that make its \
-                  tracking claim hold (zeta = 2, gravity feed-forward; docs/REPRODUCTION.md §2), \
-                  on the same plan."
-            .into(),
-        columns: DEMO_COLUMNS.map(String::from).to_vec(),
-        rows: a
+    rows.extend(
+        key_numbers(&d.literal.summary)
             .into_iter()
             .enumerate()
-            .map(|(i, k)| hrc_report::SideBySideRow {
-                label: k.label,
-                values: vec![
-                    k.value,
-                    b.get(i).map(|x| x.value.clone()).unwrap_or_default(),
-                ],
-            })
-            .collect(),
+            .map(|(i, k)| {
+                let v = b.get(i).map(|x| x.value.clone()).unwrap_or_default();
+                row(k.label, k.value, v)
+            }),
+    );
+    hrc_report::SideBySide {
+        caption: "The paper's parameters as printed, and the documented changes that make its \
+                  tracking claim hold (docs/REPRODUCTION.md §2), on the same plan: first the \
+                  settings that differ, then the results."
+            .into(),
+        columns: DEMO_COLUMNS.map(String::from).to_vec(),
+        rows,
     }
 }
 
