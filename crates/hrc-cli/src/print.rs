@@ -48,7 +48,7 @@ pub fn plan_stats(s: &hrc::PlanSummary) -> String {
     )
 }
 
-pub fn reference_stats(r: &hrc_sim::ReferenceStats) -> String {
+pub fn reference_stats(r: &hrc::ReferenceStats) -> String {
     format!(
         "reference: {} IK, smallest singular value {:.3} m/rad, {} damped samples, largest IK residual {:.1e} m, {} joint-limit violations, smallest limit margin {:.3} rad",
         if r.analytic_ik { "closed-form" } else { "numeric" },

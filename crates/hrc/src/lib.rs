@@ -70,6 +70,7 @@ pub use write::{write_compare, write_plan, write_run, write_sweep, WriteOptions}
 pub use hrc_control::ControllerKind;
 pub use hrc_online::{SweepRow, SweepSummary};
 pub use hrc_scenario::Scenario;
+pub use hrc_sim::{ReferenceStats, SimResult, SimStatus};
 
 /// Loads a scenario file, or the built-in paper scenario for `None`.
 pub fn load(path: Option<&std::path::Path>) -> Result<Scenario> {

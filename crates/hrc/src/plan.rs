@@ -106,6 +106,28 @@ impl PlanReport {
     pub fn task_dim(&self) -> usize {
         self.plan.task_dim()
     }
+
+    /// The columns of `plan.csv` ([`crate::plan_header`]): `t`, then positions `x, y, z` (m),
+    /// velocities `vx..` (m/s), human force `fx..` (N) and input `ux..` (m/s²), the first `n_e`
+    /// axes of each.
+    pub fn columns(&self) -> Vec<crate::Column> {
+        let w = 4 * self.task_dim();
+        let header = crate::plan_header(self.task_dim());
+        let mut names = header.split(',');
+        let mut out = vec![crate::Column {
+            name: names.next().unwrap_or("t").to_string(),
+            values: self.times.clone(),
+        }];
+        out.extend(names.enumerate().map(|(j, name)| {
+            crate::Column {
+                name: name.to_string(),
+                values: (0..self.times.len())
+                    .map(|k| self.rows[k * w + j])
+                    .collect(),
+            }
+        }));
+        out
+    }
 }
 
 /// Solves the scenario's plan (iDRE, paper Section III) and samples it every `opts.dt` from `t0` to

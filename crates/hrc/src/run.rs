@@ -136,6 +136,22 @@ impl RunReport {
     pub fn status(&self) -> Status {
         self.summary.status
     }
+
+    /// The columns of `tracking.csv` of the closed loop (offline mode; see
+    /// [`crate::tracking_columns`]).
+    pub fn tracking_columns(&self) -> Option<Vec<crate::Column>> {
+        self.closed_loop
+            .as_ref()
+            .map(|c| crate::tracking_columns(&c.result))
+    }
+
+    /// The columns of `human_force.csv` of the closed loop (offline mode; see
+    /// [`crate::human_force_columns`]).
+    pub fn human_force_columns(&self) -> Option<Vec<crate::Column>> {
+        self.closed_loop
+            .as_ref()
+            .map(|c| crate::human_force_columns(&c.result))
+    }
 }
 
 /// Runs a scenario: Algorithm 1 offline (plan, reference, closed loop with the scenario's or

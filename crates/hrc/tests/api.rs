@@ -253,7 +253,29 @@ fn summary_json_is_the_serde_form_and_columns_match_the_csv() {
             );
         }
     }
-    let fh = hrc::human_force_columns(&cl.result);
+    assert_eq!(r.tracking_columns().unwrap(), cols);
+    // The plan's columns are plan.csv's.
+    let plan_csv = std::fs::read_to_string(dir.path().join("plan.csv")).unwrap();
+    let pc = r.plan.as_ref().unwrap().columns();
+    let mut lines = plan_csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(
+        pc.iter().map(|c| c.name.as_str()).collect::<Vec<_>>(),
+        header
+    );
+    let last: Vec<f64> = lines
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert_eq!(
+        last,
+        pc.iter()
+            .map(|c| *c.values.last().unwrap())
+            .collect::<Vec<_>>()
+    );
+    let fh = r.human_force_columns().unwrap();
     assert_eq!(
         fh.iter().map(|c| c.name.as_str()).collect::<Vec<_>>(),
         ["t", "fh1", "fh2", "dfh1", "dfh2"]
