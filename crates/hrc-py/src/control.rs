@@ -120,6 +120,7 @@ struct TickOut {
     x_ref: Vec<f64>,
     v_ref: Vec<f64>,
     a_ref: Vec<f64>,
+    f_ref: Vec<f64>,
     feedback: bool,
 }
 
@@ -158,6 +159,7 @@ impl<const N: usize, const M: usize> Online<N, M> {
             x_ref: s[..M].to_vec(),
             v_ref: s[M..2 * M].to_vec(),
             a_ref: xdot.as_slice()[M..2 * M].to_vec(),
+            f_ref: s[2 * M..].to_vec(),
             feedback: tick.mode == TickMode::Feedback,
         }
     }
@@ -238,7 +240,8 @@ impl OnlinePlanner {
 
     /// One tick at time t (s) with the measured human force `f_measured` (N, shape (n_e,)).
     /// Returns a dict: `u` (optimal input), `x_ref` (m, world), `v_ref` (m/s) — the reference one
-    /// tick later — `a_ref` (m/s², the reference acceleration now) and `feedback` (False when the
+    /// tick later — `a_ref` (m/s², the reference acceleration now), `f_ref` (N, the model's human force
+    /// one tick later: what an undisturbed human would apply) and `feedback` (False when the
     /// open-loop u*(t) was used near tf).
     fn tick<'py>(
         &self,
@@ -259,6 +262,7 @@ impl OnlinePlanner {
         d.set_item("x_ref", to_numpy(py, r.x_ref, &[n])?)?;
         d.set_item("v_ref", to_numpy(py, r.v_ref, &[n])?)?;
         d.set_item("a_ref", to_numpy(py, r.a_ref, &[n])?)?;
+        d.set_item("f_ref", to_numpy(py, r.f_ref, &[n])?)?;
         d.set_item("feedback", r.feedback)?;
         Ok(d)
     }

@@ -122,31 +122,23 @@ impl Plan {
             *xi -= o;
         }
         let mut hint = 0;
+        // The feedback law of the fixed-size plan, for N = 3 n_e states.
+        macro_rules! law {
+            ($plan:expr, $n:literal) => {
+                $plan
+                    .feedback(
+                        t,
+                        &SVector::<f64, $n>::from_column_slice(&xs),
+                        &mut hint,
+                        f64::INFINITY,
+                    )
+                    .map(|u| u.as_slice().to_vec())
+            };
+        }
         let u: Option<Vec<f64>> = match p {
-            AnyPlan::E1(p) => p
-                .feedback(
-                    t,
-                    &SVector::<f64, 3>::from_column_slice(&xs),
-                    &mut hint,
-                    f64::INFINITY,
-                )
-                .map(|u| u.as_slice().to_vec()),
-            AnyPlan::E2(p) => p
-                .feedback(
-                    t,
-                    &SVector::<f64, 6>::from_column_slice(&xs),
-                    &mut hint,
-                    f64::INFINITY,
-                )
-                .map(|u| u.as_slice().to_vec()),
-            AnyPlan::E3(p) => p
-                .feedback(
-                    t,
-                    &SVector::<f64, 9>::from_column_slice(&xs),
-                    &mut hint,
-                    f64::INFINITY,
-                )
-                .map(|u| u.as_slice().to_vec()),
+            AnyPlan::E1(p) => law!(p, 3),
+            AnyPlan::E2(p) => law!(p, 6),
+            AnyPlan::E3(p) => law!(p, 9),
         };
         let u = u.ok_or_else(|| {
             runtime_error(

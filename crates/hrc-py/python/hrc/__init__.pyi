@@ -104,7 +104,8 @@ class Run:
     def human_force(self) -> Dict[str, F64]:
         """human_force.csv columns: t (s), fh* (N), dfh* (N/s)."""
     def to_pandas(self) -> Any: ...
-    def write(self, out_dir: PathLike, figures: bool = True) -> List[str]: ...
+    def write(self, out_dir: PathLike, figures: bool = True) -> List["os.PathLike[str]"]:
+        """Writes what `hrc run` writes; returns the paths (pathlib.Path)."""
 
 def run(sc: Scenario, controller: Optional[str] = None, online: bool = False, dt: float = 0.001) -> Run:
     """Algorithm 1 (or the online mode) on sc."""
@@ -177,7 +178,7 @@ class OnlinePlanner:
     """Online re-optimization from the measured human force (backward sweep feedback law)."""
     def __init__(self, sc: Scenario, dt: float = 0.001) -> None: ...
     def tick(self, t: float, f_measured: ArrayLike) -> Dict[str, Any]:
-        """{u, x_ref (m), v_ref (m/s), a_ref (m/s²), feedback (bool)}."""
+        """{u, x_ref (m), v_ref (m/s), a_ref (m/s²), f_ref (N), feedback (bool)}."""
     def replan(self, t: float, goal: ArrayLike) -> str: ...
     @property
     def dt(self) -> float: ...
