@@ -118,30 +118,6 @@ impl KeyIndex {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn keys_of_tables_inline_tables_and_arrays_of_tables() {
-        let src = "a = 1\n[sim]\nq0 = [1, 2]\n[m]\nM = { diag = [1, 2] }\n[[p.phase]]\nkh = 1\n[[p.phase]]\nkh = 2\n";
-        let ix = KeyIndex::new(src);
-        let q0 = ix.find("sim.q0[1]").unwrap();
-        assert_eq!(&src[q0.key.clone()], "q0");
-        assert_eq!(&src[ix.find("m.M.diag").unwrap().key.clone()], "diag");
-        let kh = ix.find("p.phase[1].kh").unwrap();
-        assert_eq!(kh.key.start, src.rfind("kh").unwrap());
-        assert_eq!(
-            ix.find("p.phase[].kh").unwrap().key.start,
-            src.find("kh").unwrap()
-        );
-        assert!(ix.find("nope.x").is_none());
-        assert!(ix.has("sim.q0") && !ix.has("sim.qd0"));
-        let inner = ix.at(src.find("[1, 2]").unwrap() + 1).unwrap();
-        assert_eq!(inner.path, "sim.q0");
-    }
-}
-
 /// The dotted path of a duplicated key at `span` (which the index cannot hold twice): the key as
 /// written, under the last `[table]` header above it.
 pub(crate) fn duplicate_path(src: &str, span: Range<usize>) -> Option<String> {
@@ -172,4 +148,28 @@ pub(crate) fn duplicate_path(src: &str, span: Range<usize>) -> Option<String> {
         Some(h) => format!("{h}.{key}"),
         None => key.to_string(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn keys_of_tables_inline_tables_and_arrays_of_tables() {
+        let src = "a = 1\n[sim]\nq0 = [1, 2]\n[m]\nM = { diag = [1, 2] }\n[[p.phase]]\nkh = 1\n[[p.phase]]\nkh = 2\n";
+        let ix = KeyIndex::new(src);
+        let q0 = ix.find("sim.q0[1]").unwrap();
+        assert_eq!(&src[q0.key.clone()], "q0");
+        assert_eq!(&src[ix.find("m.M.diag").unwrap().key.clone()], "diag");
+        let kh = ix.find("p.phase[1].kh").unwrap();
+        assert_eq!(kh.key.start, src.rfind("kh").unwrap());
+        assert_eq!(
+            ix.find("p.phase[].kh").unwrap().key.start,
+            src.find("kh").unwrap()
+        );
+        assert!(ix.find("nope.x").is_none());
+        assert!(ix.has("sim.q0") && !ix.has("sim.qd0"));
+        let inner = ix.at(src.find("[1, 2]").unwrap() + 1).unwrap();
+        assert_eq!(inner.path, "sim.q0");
+    }
 }
