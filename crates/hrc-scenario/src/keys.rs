@@ -111,6 +111,17 @@ impl KeyIndex {
             })
     }
 
+    /// The innermost inline table (`{ ... }`) whose value holds byte `at`.
+    pub fn inline_table_at(&self, src: &str, at: usize) -> Option<&KeySpan> {
+        self.keys
+            .iter()
+            .filter(|k| {
+                k.value.contains(&at)
+                    && src.get(k.value.clone()).is_some_and(|v| v.starts_with('{'))
+            })
+            .min_by_key(|k| k.value.len())
+    }
+
     /// True when the file writes `path` (exactly, up to array indices).
     pub fn has(&self, path: &str) -> bool {
         let want = without_indices(path);
@@ -119,11 +130,14 @@ impl KeyIndex {
 }
 
 /// The dotted path of a duplicated key at `span` (which the index cannot hold twice): the key as
-/// written, under the last `[table]` header above it.
-pub(crate) fn duplicate_path(src: &str, span: Range<usize>) -> Option<String> {
+/// written, inside the inline table that holds it, else under the last `[table]` header above it.
+pub(crate) fn duplicate_path(src: &str, keys: &KeyIndex, span: Range<usize>) -> Option<String> {
     let key = src.get(span.clone())?.trim().trim_matches(['"', '\'']);
     if key.is_empty() {
         return None;
+    }
+    if let Some(t) = keys.inline_table_at(src, span.start) {
+        return Some(format!("{}.{key}", t.path));
     }
     let before = src.get(..span.start)?;
     let header = before
@@ -171,5 +185,16 @@ mod tests {
         assert!(ix.has("sim.q0") && !ix.has("sim.qd0"));
         let inner = ix.at(src.find("[1, 2]").unwrap() + 1).unwrap();
         assert_eq!(inner.path, "sim.q0");
+        let dup = "[c]\nrbf = { n = 5, n = 6 }\n";
+        let at = dup.rfind('n').unwrap();
+        let ix = KeyIndex::new(dup);
+        assert_eq!(
+            duplicate_path(dup, &ix, at..at + 1).as_deref(),
+            Some("c.rbf.n")
+        );
+        let dup = "[s]\na = 1\na = 2\n";
+        let at = dup.rfind('a').unwrap();
+        let ix = KeyIndex::new(dup);
+        assert_eq!(duplicate_path(dup, &ix, at..at + 1).as_deref(), Some("s.a"));
     }
 }

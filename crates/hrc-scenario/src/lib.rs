@@ -261,7 +261,10 @@ impl Ctx<'_> {
     fn toml_err(&self, e: &toml::de::Error) -> ScenarioError {
         let at = e.span().map_or(0, |s| s.start);
         if e.message().starts_with("duplicate key") {
-            if let Some(path) = e.span().and_then(|s| keys::duplicate_path(self.src, s)) {
+            if let Some(path) = e
+                .span()
+                .and_then(|s| keys::duplicate_path(self.src, self.keys, s))
+            {
                 let l = location(self.src, at);
                 return ScenarioError::Invalid {
                     file: self.file.into(),
