@@ -16,6 +16,7 @@
 
 use nalgebra::{DMatrix, DVector, SMatrix};
 
+use crate::bounded::{check_magnitudes, singular_values, symmetric_eigenvalues};
 use crate::linalg::{cond1, try_inverse};
 use crate::schedule::MatrixSchedule;
 use crate::system::{Coefficients, LtvSystem};
@@ -101,15 +102,17 @@ fn check_shape(what: &str, s: &MatrixSchedule, rows: usize, cols: usize) -> Resu
             }
         }
     }
-    Ok(())
+    check_magnitudes(what, s)
 }
 
-/// Smallest eigenvalue of a symmetric matrix, and its largest asymmetry.
+/// Smallest eigenvalue of the symmetric part of a matrix (NaN when the bounded decomposition does
+/// not converge, which every definiteness test then rejects), and its largest asymmetry.
 fn sym_check(m: &DMatrix<f64>) -> (f64, f64) {
     let asym = (m - m.transpose()).amax();
-    let sym = (m + m.transpose()) * 0.5;
-    let ev = sym.symmetric_eigenvalues();
-    (ev.min(), asym)
+    let min = symmetric_eigenvalues(m)
+        .map(|ev| ev.into_iter().fold(f64::INFINITY, f64::min))
+        .unwrap_or(f64::NAN);
+    (min, asym)
 }
 
 impl InteractionModel {
@@ -213,6 +216,10 @@ impl InteractionModel {
         if !(t0.is_finite() && tf.is_finite()) || tf <= t0 {
             return Err(ModelError::InvalidHorizon { t0, tf });
         }
+        // The fields are public: re-check the representable range before any decomposition.
+        for (what, s) in self.schedules() {
+            check_magnitudes(what, s)?;
+        }
         for t in self.check_times(t0, tf) {
             for (what, s) in [
                 ("impedance.M", &self.impedance.M),
@@ -238,7 +245,7 @@ impl InteractionModel {
                     asymmetry: rasym,
                 });
             }
-            if rmin <= 1e-12 * r.amax() || rmin <= 0.0 {
+            if rmin.is_nan() || rmin <= 1e-12 * r.amax() || rmin <= 0.0 {
                 return Err(ModelError::NotDefinite {
                     what: "cost.R".into(),
                     expected: "positive definite",
@@ -256,7 +263,7 @@ impl InteractionModel {
                     asymmetry: qasym,
                 });
             }
-            if qmin < -tol {
+            if qmin.is_nan() || qmin < -tol {
                 return Err(ModelError::NotDefinite {
                     what: "cost.Q".into(),
                     expected: "positive semidefinite",
@@ -272,7 +279,7 @@ impl InteractionModel {
                     .unwrap_or_else(|| DMatrix::zeros(self.n_e, self.n_e));
                 let qt = &q - &s * rinv * s.transpose();
                 let (m, _) = sym_check(&qt);
-                if m < -tol {
+                if m.is_nan() || m < -tol {
                     return Err(ModelError::NotDefinite {
                         what: "cost.S (Q − S R⁻¹ Sᵀ)".into(),
                         expected: "positive semidefinite",
@@ -285,37 +292,53 @@ impl InteractionModel {
         Ok(())
     }
 
-    /// Checks that `(A(t0), B)` is controllable (Kalman rank), unless every force component is left free
-    /// at the goal. Without `k_e` of full rank the human force cannot be steered.
+    /// Checks that `(A(t0), B)` is controllable, unless every force component is left free at the
+    /// goal.
+    ///
+    /// With `B = [0; I; 0]` the PBH test gives: `(A, B)` is uncontrollable iff some left eigenvector
+    /// `w` of `K_d⁻¹K_p` has `wᵀ K_d⁻¹ k_e = 0` (the position and velocity blocks are always
+    /// steerable). So an invertible `k_e` proves controllability with no decomposition at all, and
+    /// only a (numerically) singular `k_e` — the only key that can cause the failure — goes through
+    /// the Kalman rank test. That test normalizes each block `AⁱB` (the rank is unchanged, nothing
+    /// overflows) and runs the SVD under an iteration bound.
     pub fn check_controllability(&self, t0: f64, free_terminal: &[bool]) -> Result<(), ModelError> {
         let n = self.state_dim();
         let n_e = self.n_e;
         if free_terminal.len() == n && free_terminal[2 * n_e..].iter().all(|&f| f) {
             return Ok(());
         }
+        let ke = self.human.ke.eval_dyn(t0);
+        if cond_dyn(&ke) <= MAX_CONDITION {
+            return Ok(());
+        }
         let a = self.a_matrix_dyn(t0, t0);
-        let b = self.b_matrix_dyn();
         let mut k = DMatrix::zeros(n, n * n_e);
-        let mut blk = b.clone();
+        let mut blk = self.b_matrix_dyn();
         for i in 0..n {
             k.view_mut((0, i * n_e), (n, n_e)).copy_from(&blk);
             blk = &a * blk;
+            let scale = blk.amax();
+            if scale > 0.0 {
+                blk /= scale;
+            }
         }
-        let sv = k.singular_values();
-        let tol = sv.max() * 1e-10;
+        let hint = "human.ke must be invertible for the human force f_h to be steerable, or list \"fh\" in task.free_terminal";
+        let Some(sv) = singular_values(&k) else {
+            return Err(ModelError::Uncontrollable {
+                t: t0,
+                rank: 0,
+                expected: n,
+                hint: format!("{hint} (the rank test did not converge)"),
+            });
+        };
+        let tol = sv.iter().fold(0.0, |m: f64, &s| m.max(s)) * 1e-10;
         let rank = sv.iter().filter(|&&s| s > tol).count();
         if rank < n {
-            let ke = self.human.ke.eval_dyn(t0);
-            let hint = if cond_dyn(&ke) > MAX_CONDITION {
-                "human.ke must be invertible for the human force f_h to be steerable, or list \"fh\" in task.free_terminal".to_string()
-            } else {
-                "check impedance.M, impedance.B, impedance.K and human.ke".to_string()
-            };
             return Err(ModelError::Uncontrollable {
                 t: t0,
                 rank,
                 expected: n,
-                hint,
+                hint: hint.to_string(),
             });
         }
         Ok(())

@@ -10,9 +10,11 @@
 //! - [`InteractionModel`]: the validated model, and [`InteractionSystem`], its fixed-size form;
 //! - [`LtvSystem`]: the interface the planner integrates;
 //! - [`Boundary`]: start and goal states with free terminal components;
-//! - [`linalg`]: allocation-free fixed-size LU.
+//! - [`linalg`]: allocation-free fixed-size LU;
+//! - [`bounded`]: the representable range of parameters and iteration-bounded decompositions.
 #![allow(non_snake_case)]
 
+pub mod bounded;
 mod error;
 mod interaction;
 pub mod linalg;
