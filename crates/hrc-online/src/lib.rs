@@ -42,7 +42,7 @@ mod sweep;
 
 pub use config::OnlineConfig;
 pub use error::OnlineError;
-pub use output::{online_csv, write_online_csv, write_sweep_csv, ONLINE_HEADER};
+pub use output::{online_csv, sweep_csv, write_online_csv, write_sweep_csv, ONLINE_HEADER};
 pub use settings::{
     HumanAgentSettings, HumanDrive, OnlineSettings, Phase, PhaseSettings, SweepSettings,
 };

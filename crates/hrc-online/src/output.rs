@@ -1,6 +1,5 @@
-//! CSV writers (atomic: written to `path.tmp`, then renamed).
+//! CSV text of online runs and sweeps; files are written through `hrc_io` (atomic, staged).
 
-use std::io::Write;
 use std::path::Path;
 
 use crate::error::OnlineError;
@@ -15,13 +14,7 @@ fn io(path: &Path, e: impl ToString) -> OnlineError {
 }
 
 fn atomic(path: &Path, body: &[u8]) -> Result<(), OnlineError> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = std::path::PathBuf::from(tmp);
-    let mut f = std::fs::File::create(&tmp).map_err(|e| io(&tmp, e))?;
-    f.write_all(body).map_err(|e| io(&tmp, e))?;
-    f.sync_all().map_err(|e| io(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| io(path, e))
+    hrc_io::write_file_atomic(path, body).map_err(|e| io(path, e))
 }
 
 /// The header of [`online_csv`].
@@ -67,12 +60,17 @@ pub fn write_online_csv(path: &Path, r: &OnlineResult) -> Result<(), OnlineError
     atomic(path, online_csv(r).as_bytes())
 }
 
-/// Writes one row per run (see [`SweepRow`] for the columns) to `path` atomically.
-pub fn write_sweep_csv(path: &Path, rows: &[SweepRow]) -> Result<(), OnlineError> {
+/// One row per run (see [`SweepRow`] for the columns) as CSV bytes.
+pub fn sweep_csv(rows: &[SweepRow]) -> Result<Vec<u8>, OnlineError> {
+    let here = Path::new("sweep.csv");
     let mut w = csv::Writer::from_writer(Vec::new());
     for r in rows {
-        w.serialize(r).map_err(|e| io(path, e))?;
+        w.serialize(r).map_err(|e| io(here, e))?;
     }
-    let body = w.into_inner().map_err(|e| io(path, e))?;
-    atomic(path, &body)
+    w.into_inner().map_err(|e| io(here, e))
+}
+
+/// Writes [`sweep_csv`] to `path` atomically.
+pub fn write_sweep_csv(path: &Path, rows: &[SweepRow]) -> Result<(), OnlineError> {
+    atomic(path, &sweep_csv(rows)?)
 }

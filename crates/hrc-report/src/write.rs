@@ -3,8 +3,6 @@
 use crate::error::{ReportError, Result};
 use crate::figure::Figure;
 use crate::html::{report_html, ReportInput};
-use std::fs;
-use std::io::Write;
 use std::path::Path;
 
 /// One report file: `(file name, contents)`.
@@ -35,31 +33,17 @@ pub fn figure_files(figures: &[Figure]) -> Vec<ReportFile> {
 }
 
 fn check_name(name: &str) -> Result<()> {
-    let bad = name.is_empty()
-        || name == "."
-        || name == ".."
-        || name.contains(['/', '\\', '\0'])
-        || name.starts_with('.');
-    if bad {
-        Err(ReportError::InvalidFileName {
-            name: name.to_string(),
-        })
-    } else {
-        Ok(())
-    }
+    hrc_io::check_file_name(name).map_err(|_| ReportError::InvalidFileName {
+        name: name.to_string(),
+    })
 }
 
-/// Writes `files` into `dir` (created if missing) so that no half-written file ever carries a
-/// final name: every file is first written and synced as `.<name>.tmp-<pid>`, and only when all
-/// of them are written are they renamed into place (a rename is atomic on one file system). On
-/// an error the temporary files are removed and files already renamed stay complete.
+/// Writes `files` into `dir` (created if missing) as one result set through [`hrc_io::Staged`]:
+/// staged under unique names, renamed into place together under the folder's lock, replacing the
+/// folder's previous result set (see `hrc_io`). On an error the staging files are removed.
 ///
 /// Names must be plain file names (no `/`, `\`, not starting with `.`); duplicates are an error.
 pub fn write_report_files(dir: &Path, files: &[ReportFile]) -> Result<()> {
-    let io = |path: &Path| {
-        let path = path.to_path_buf();
-        move |source| ReportError::Io { path, source }
-    };
     for (i, (name, _)) in files.iter().enumerate() {
         check_name(name)?;
         if files[..i].iter().any(|(n, _)| n == name) {
@@ -68,29 +52,14 @@ pub fn write_report_files(dir: &Path, files: &[ReportFile]) -> Result<()> {
             });
         }
     }
-    fs::create_dir_all(dir).map_err(io(dir))?;
-    let pid = std::process::id();
-    let mut temps = Vec::with_capacity(files.len());
-    let result = (|| -> Result<()> {
-        for (name, bytes) in files {
-            let tmp = dir.join(format!(".{name}.tmp-{pid}"));
-            temps.push(tmp.clone());
-            let mut f = fs::File::create(&tmp).map_err(io(&tmp))?;
-            f.write_all(bytes).map_err(io(&tmp))?;
-            f.sync_all().map_err(io(&tmp))?;
-        }
-        for ((name, _), tmp) in files.iter().zip(&temps) {
-            let dst = dir.join(name);
-            fs::rename(tmp, &dst).map_err(io(&dst))?;
-        }
-        Ok(())
-    })();
-    if result.is_err() {
-        for t in &temps {
-            let _ = fs::remove_file(t);
-        }
-    } else if let Ok(d) = fs::File::open(dir) {
-        let _ = d.sync_all();
+    let io = |source| ReportError::Io {
+        path: dir.to_path_buf(),
+        source,
+    };
+    let mut staged = hrc_io::Staged::new(dir).map_err(io)?;
+    for (name, bytes) in files {
+        staged.write(name, bytes).map_err(io)?;
     }
-    result
+    staged.commit().map_err(io)?;
+    Ok(())
 }

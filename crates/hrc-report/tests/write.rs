@@ -21,6 +21,7 @@ fn writes_all_files_and_leaves_no_temporaries() {
     let names: Vec<String> = std::fs::read_dir(d.join("sub"))
         .unwrap()
         .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .filter(|n| !n.starts_with('.'))
         .collect();
     assert_eq!(names.len(), 2, "{names:?}");
     // Overwrite in place.
@@ -59,7 +60,7 @@ fn a_failure_leaves_no_half_written_file() {
     let leftovers: Vec<String> = std::fs::read_dir(&d)
         .unwrap()
         .map(|e| e.unwrap().file_name().into_string().unwrap())
-        .filter(|n| n.contains(".tmp-"))
+        .filter(|n| n.ends_with(".hrc-tmp"))
         .collect();
     assert!(leftovers.is_empty(), "{leftovers:?}");
     std::fs::remove_dir_all(&d).unwrap();

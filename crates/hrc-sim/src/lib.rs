@@ -23,8 +23,8 @@ mod sim;
 
 pub use error::SimError;
 pub use output::{
-    compare, human_force_csv, tracking_csv, tracking_header, write_compare_csv, write_tracking_csv,
-    CompareTable,
+    compare, compare_csv, human_force_csv, tracking_csv, tracking_header, write_compare_csv,
+    write_tracking_csv, CompareTable,
 };
 pub use plant::{perturbed_model, planar2_params_of, Plant};
 pub use reference::{JointTrajectory, ReferenceOptions, ReferenceStats};

@@ -18,24 +18,14 @@ fn io(path: &Path, e: impl std::fmt::Display) -> SimError {
     }
 }
 
-/// Writes `rows` (with `header`) to `path` atomically: to `path.tmp` first, then renamed.
+/// Writes `rows` (with `header`) to `path` atomically through [`hrc_io::write_file_atomic`].
 fn write_atomic(
     path: &Path,
     header: &[String],
     rows: impl Iterator<Item = Vec<String>>,
 ) -> Result<(), SimError> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = std::path::PathBuf::from(tmp);
-    {
-        let mut w = csv::Writer::from_path(&tmp).map_err(|e| io(&tmp, e))?;
-        w.write_record(header).map_err(|e| io(&tmp, e))?;
-        for r in rows {
-            w.write_record(&r).map_err(|e| io(&tmp, e))?;
-        }
-        w.flush().map_err(|e| io(&tmp, e))?;
-    }
-    std::fs::rename(&tmp, path).map_err(|e| io(path, e))
+    let body = csv_text(&path.display().to_string(), header, rows)?;
+    hrc_io::write_file_atomic(path, body.as_bytes()).map_err(|e| io(path, e))
 }
 
 /// Header of `tracking.csv` for `n` joints. For n = 2 exactly
@@ -183,10 +173,16 @@ pub fn compare(
     Ok(CompareTable { rows })
 }
 
-/// Writes `compare.csv` atomically: columns `controller,status`, then per joint `rms_e{i}`,
+/// Writes [`compare_csv`] to `path` atomically.
+pub fn write_compare_csv(table: &CompareTable, path: impl AsRef<Path>) -> Result<(), SimError> {
+    let path = path.as_ref();
+    hrc_io::write_file_atomic(path, compare_csv(table)?.as_bytes()).map_err(|e| io(path, e))
+}
+
+/// The text of `compare.csv`: columns `controller,status`, then per joint `rms_e{i}`,
 /// `rms2_e{i}` (second half), `max_e{i}`, `final_e{i}`, `peak_tau{i}`, then `effort,
 /// saturated_samples,max_kR,sim_time_s` (rad, N·m, N²·m²·s, s).
-pub fn write_compare_csv(table: &CompareTable, path: impl AsRef<Path>) -> Result<(), SimError> {
+pub fn compare_csv(table: &CompareTable) -> Result<String, SimError> {
     let n = table.rows.first().map_or(0, |r| r.rms_error.len());
     let mut header = vec!["controller".to_string(), "status".to_string()];
     for p in ["rms_e", "rms2_e", "max_e", "final_e", "peak_tau"] {
@@ -212,5 +208,5 @@ pub fn write_compare_csv(table: &CompareTable, path: impl AsRef<Path>) -> Result
         ]);
         r
     });
-    write_atomic(path.as_ref(), &header, rows)
+    csv_text("compare.csv", &header, rows)
 }
