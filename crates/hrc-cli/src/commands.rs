@@ -4,6 +4,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use crate::print;
+use crate::term::outln;
 use crate::{Failure, Format, Ui};
 
 /// The default output folder: `out/<scenario file stem>`, or `out/paper` for the built-in scenario.
@@ -151,10 +152,10 @@ pub fn cmd_sweep(
     let dir = out.unwrap_or_else(|| default_out(Some(scenario)));
     hrc::write_sweep(&s, &dir)?;
     match format {
-        Format::Json => println!("{}", serde_json::to_string(&s.summary).unwrap_or_default()),
+        Format::Json => outln!("{}", serde_json::to_string(&s.summary).unwrap_or_default()),
         Format::Text => {
             for line in print::sweep_lines(&s, started.elapsed().as_secs_f64()) {
-                println!("{line}");
+                outln!("{line}");
             }
             ui.log(0, format!("wrote {}", dir.join(s.file_name()).display()));
         }
@@ -178,10 +179,10 @@ pub fn cmd_compare(
     let dir = out.unwrap_or_else(|| default_out(scenario));
     hrc::write_compare(&c, &dir, &hrc::WriteOptions::default())?;
     match format {
-        Format::Json => println!("{}", serde_json::to_string(&c).map_err(Failure::runtime)?),
+        Format::Json => outln!("{}", serde_json::to_string(&c).map_err(Failure::runtime)?),
         Format::Text => {
             for line in print::compare_table(&c.rows) {
-                println!("{line}");
+                outln!("{line}");
             }
             ui.log(0, format!("wrote {}", dir.join("compare.csv").display()));
         }

@@ -11,7 +11,8 @@ use serde_json::json;
 
 mod commands;
 mod print;
-use hrc_io::Staged;
+mod term;
+use term::{errln, outln};
 
 /// Task-specific physical human–robot collaboration: optimal interaction plans (iDRE) and their
 /// tracking by a robot arm.
@@ -54,13 +55,13 @@ impl Ui {
     /// Informational line on stdout (suppressed by `--quiet`).
     fn info(&self, msg: impl std::fmt::Display) {
         if !self.quiet {
-            println!("{msg}");
+            outln!("{msg}");
         }
     }
     /// Log line on stderr with `-v`.
     fn log(&self, level: u8, msg: impl std::fmt::Display) {
         if self.verbose >= level && !self.quiet {
-            eprintln!("{msg}");
+            errln!("{msg}");
         }
     }
 }
@@ -250,7 +251,22 @@ impl Failure {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            // Help, version and usage errors through `term` too (no silent loss on a full disk).
+            let text = e.render().to_string();
+            if e.use_stderr() {
+                errln!("{}", text.trim_end());
+            } else {
+                outln!("{}", text.trim_end());
+            }
+            return ExitCode::from(e.exit_code().clamp(0, 255) as u8);
+        }
+    };
+    if let Err(e) = hrc_io::install_signal_cleanup() {
+        errln!("warning: no SIGINT/SIGTERM cleanup of staging files: {e}");
+    }
     let ui = Ui {
         quiet: cli.quiet,
         verbose: cli.verbose,
@@ -298,11 +314,11 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(Failure::Input(m)) => {
-            eprintln!("error: {}", m.replace('\n', " "));
+            errln!("error: {}", m.replace('\n', " "));
             ExitCode::from(2)
         }
         Err(Failure::Runtime(m)) => {
-            eprintln!("error: {}", m.replace('\n', " "));
+            errln!("error: {}", m.replace('\n', " "));
             ExitCode::from(1)
         }
     }
@@ -324,11 +340,7 @@ fn cmd_init(ui: Ui, file: Option<PathBuf>, force: bool) -> Result<(), Failure> {
         .file_name()
         .and_then(|n| n.to_str())
         .unwrap_or("scenario.toml");
-    let mut staged = Staged::new(dir).map_err(Failure::runtime)?;
-    staged
-        .write(name, PAPER_TOML.as_bytes())
-        .map_err(Failure::runtime)?;
-    staged.commit().map_err(Failure::runtime)?;
+    hrc_io::write_file_atomic(&dir.join(name), PAPER_TOML.as_bytes()).map_err(Failure::runtime)?;
     ui.info(format!(
         "wrote {} (the paper scenario); check it with `hrc check {}`",
         path.display(),
@@ -349,12 +361,12 @@ fn cmd_check(path: &Path, format: Format) -> Result<(), Failure> {
     match load_checked(path) {
         Ok(sc) => {
             match format {
-                Format::Json => println!(
+                Format::Json => outln!(
                     "{}",
                     json!({"ok": true, "file": path.display().to_string(), "name": sc.name,
                            "task_dim": sc.model.task_dim(), "t0": sc.boundary.t0, "tf": sc.boundary.tf})
                 ),
-                Format::Text => println!(
+                Format::Text => outln!(
                     "{}: ok ({}, n_e = {}, horizon {} to {} s)",
                     path.display(),
                     sc.name,
@@ -377,7 +389,7 @@ fn cmd_check(path: &Path, format: Format) -> Result<(), Failure> {
                     }
                     _ => (None, None, None),
                 };
-                println!(
+                outln!(
                     "{}",
                     json!({"ok": false, "file": path.display().to_string(), "line": line, "column": column, "key": key, "error": e})
                 );
@@ -398,7 +410,7 @@ fn cmd_dynamics(
     let qd = qd.unwrap_or_else(|| vec![0.0; n]);
     let qdd = qdd.unwrap_or_else(|| vec![0.0; n]);
     let report = hrc_robot::dynamics_report(&model, &q, &qd, &qdd).map_err(Failure::input)?;
-    println!(
+    outln!(
         "{}",
         serde_json::to_string(&report).map_err(Failure::runtime)?
     );

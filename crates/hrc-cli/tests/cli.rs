@@ -278,7 +278,7 @@ fn run_does_algorithm1_end_to_end_with_figures_and_report() {
         .unwrap()
         .file_name()
         .to_string_lossy()
-        .starts_with('.')));
+        .ends_with(".hrc-tmp")));
 }
 
 #[test]

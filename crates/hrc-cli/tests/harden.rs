@@ -95,3 +95,197 @@ fn extreme_magnitudes_finish_within_1_s_with_exit_2_naming_the_key() {
         }
     }
 }
+
+fn staging_files(dir: &Path) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .map(|rd| {
+            rd.map(|e| e.unwrap().file_name().into_string().unwrap())
+                .filter(|n| n.ends_with(".hrc-tmp"))
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+#[test]
+fn every_subcommand_into_a_closed_pipe_exits_0_quietly() {
+    let dir = tempfile::tempdir().unwrap();
+    let paper = paper_toml(dir.path());
+    let online = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/handover_change.toml"),
+    )
+    .unwrap();
+    std::fs::write(dir.path().join("online.toml"), online).unwrap();
+    let short = replace_key(&paper, "task", "tf", "tf = 2.0");
+    std::fs::write(dir.path().join("short.toml"), short).unwrap();
+    for args in [
+        vec!["check", "paper.toml"],
+        vec!["check", "paper.toml", "--format", "json"],
+        vec!["plan", "short.toml", "--out", "o1"],
+        vec!["run", "short.toml", "--out", "o2", "--no-report"],
+        vec!["compare", "short.toml", "--out", "o3"],
+        vec!["sweep", "online.toml", "--runs", "2", "--out", "o4"],
+        vec!["init", "x.toml", "--force"],
+        vec!["dynamics", "--robot", "planar2", "--q", "0.5,1"],
+        vec!["--help"],
+        vec!["--version"],
+    ] {
+        let mut child = Command::new(HRC)
+            .args(&args)
+            .current_dir(dir.path())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take()); // the reader closes at once
+        let o = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn a_full_stdout_exits_1_with_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    paper_toml(dir.path());
+    for args in [
+        vec!["check", "paper.toml"],
+        vec!["dynamics", "--robot", "planar2", "--q", "0.5,1"],
+        vec!["--help"],
+    ] {
+        let full = std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .unwrap();
+        let o = Command::new(HRC)
+            .args(&args)
+            .current_dir(dir.path())
+            .stdout(full)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+        assert!(err.contains("cannot write to stdout"), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn two_concurrent_plans_into_one_folder_leave_one_plans_files_in_20_trials() {
+    let dir = tempfile::tempdir().unwrap();
+    let paper = paper_toml(dir.path());
+    for tf in [10, 20] {
+        let text = replace_key(&paper, "task", "tf", &format!("tf = {tf}.0"));
+        std::fs::write(dir.path().join(format!("tf{tf}.toml")), text).unwrap();
+    }
+    for trial in 0..20 {
+        let out = format!("o{trial}");
+        let spawn = |file: &str| {
+            Command::new(HRC)
+                .args(["plan", file, "--out", &out, "-q"])
+                .current_dir(dir.path())
+                .stderr(Stdio::piped())
+                .spawn()
+                .unwrap()
+        };
+        let (a, b) = (spawn("tf10.toml"), spawn("tf20.toml"));
+        for c in [a, b] {
+            let o = c.wait_with_output().unwrap();
+            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        }
+        let d = dir.path().join(&out);
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap())
+                .unwrap();
+        let tf = summary["plan"]["tf"]
+            .as_f64()
+            .or(summary["tf"].as_f64())
+            .expect("tf in summary.json");
+        let csv = std::fs::read_to_string(d.join("plan.csv")).unwrap();
+        let last_t: f64 = csv
+            .lines()
+            .last()
+            .unwrap()
+            .split(',')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap();
+        assert!(
+            (last_t - tf).abs() < 1e-9,
+            "trial {trial}: {last_t} vs {tf}"
+        );
+        assert!(staging_files(&d).is_empty());
+    }
+}
+
+/// Mounts a 100 KiB tmpfs at `dir`; false (with a printed reason) where that is not permitted.
+fn mount_small_tmpfs(dir: &Path) -> bool {
+    let ok = Command::new("mount")
+        .args(["-t", "tmpfs", "-o", "size=100k", "tmpfs"])
+        .arg(dir)
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    if !ok {
+        println!("skipped: mounting a tmpfs is not permitted here");
+    }
+    ok
+}
+
+#[test]
+fn a_full_disk_leaves_no_staging_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let disk = dir.path().join("disk");
+    std::fs::create_dir(&disk).unwrap();
+    if !mount_small_tmpfs(&disk) {
+        return;
+    }
+    let o = hrc_within(
+        dir.path(),
+        &["run", "--out", "disk/o"],
+        Duration::from_secs(120),
+    )
+    .expect("run finishes");
+    let leftovers = staging_files(&disk.join("o"));
+    let _ = Command::new("umount").arg(&disk).status();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("No space left"), "{err}");
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+}
+
+#[test]
+fn sigterm_while_writing_leaves_no_staging_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let paper = paper_toml(dir.path());
+    std::fs::write(
+        dir.path().join("long.toml"),
+        format!("{paper}\n[sim]\nduration = 200.0\n"),
+    )
+    .unwrap();
+    let mut child = Command::new(HRC)
+        .args(["run", "long.toml", "--out", "o", "--no-report", "-q"])
+        .current_dir(dir.path())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let out = dir.path().join("o");
+    let start = Instant::now();
+    while staging_files(&out).is_empty() {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "finished before writing was seen"
+        );
+        assert!(start.elapsed() < Duration::from_secs(120));
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    let killed = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(143));
+    assert!(staging_files(&out).is_empty(), "{:?}", staging_files(&out));
+}

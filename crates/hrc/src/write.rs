@@ -41,6 +41,13 @@ impl<'a> Out<'a> {
             staged: Staged::new(dir).map_err(Error::io(dir))?,
         })
     }
+    /// A set that keeps the files of a previous set with the same `id` (the shards of one sweep).
+    pub(crate) fn with_set(dir: &'a Path, id: &str) -> Result<Self> {
+        Ok(Self {
+            dir,
+            staged: Staged::with_set(dir, id).map_err(Error::io(dir))?,
+        })
+    }
     pub(crate) fn file(&mut self, name: &str, bytes: &[u8]) -> Result<()> {
         self.staged.write(name, bytes).map_err(Error::io(self.dir))
     }
@@ -250,9 +257,14 @@ pub fn write_compare(c: &CompareReport, dir: &Path, opts: &WriteOptions) -> Resu
 }
 
 /// Writes the shard's rows as `sweep.csv` (or `sweep_<i>_of_<K>.csv`, see
-/// [`SweepReport::file_name`]).
+/// [`SweepReport::file_name`]). The shards of one sweep (same scenario, runs and seed) accumulate in
+/// one folder; any other result set there is replaced.
 pub fn write_sweep(s: &SweepReport, dir: &Path) -> Result<Vec<PathBuf>> {
-    let mut out = Out::new(dir)?;
+    let id = format!(
+        "sweep {} runs {} seed {}",
+        s.scenario, s.options.runs, s.options.seed
+    );
+    let mut out = Out::with_set(dir, &id)?;
     let name = s.file_name();
     out.file(&name, serialized_csv(&name, &s.rows)?.as_bytes())?;
     out.commit()
