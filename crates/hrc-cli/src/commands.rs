@@ -23,6 +23,7 @@ pub fn cmd_plan(
     dt: f64,
 ) -> Result<(), Failure> {
     let sc = hrc::load(scenario)?;
+    crate::budget::check_plan(&sc, dt)?;
     let p = hrc::plan(&sc, &hrc::PlanOptions { dt })?;
     let dir = out.unwrap_or_else(|| default_out(scenario));
     hrc::write_plan(&p, &sc.name, &dir)?;
@@ -54,6 +55,9 @@ pub fn cmd_run(ui: Ui, a: RunArgs) -> Result<(), Failure> {
         return cmd_demo(ui, a, started);
     }
     let sc = hrc::load(a.scenario.as_deref())?;
+    if !a.online {
+        crate::budget::check_run(&sc, a.dt)?;
+    }
     let bar = ui.progress(2, if a.online { "online" } else { "simulating" });
     let opts = hrc::RunOptions {
         controller: a.controller,
@@ -85,6 +89,7 @@ pub fn cmd_run(ui: Ui, a: RunArgs) -> Result<(), Failure> {
 /// `hrc run` without a scenario: the paper's literal configuration and the recommended one on the
 /// same plan, side by side.
 fn cmd_demo(ui: Ui, a: RunArgs, started: Instant) -> Result<(), Failure> {
+    crate::budget::check_run(&hrc::load(None)?, a.dt)?;
     let bar = ui.progress(2, "simulating");
     let d = hrc::demo(&hrc::RunOptions {
         dt: a.dt,
@@ -146,6 +151,7 @@ pub fn cmd_sweep(
         0 => 0,
         k => (sh.index + 1).min(k) * opts.runs / k - sh.index.min(k) * opts.runs / k,
     };
+    crate::budget::check_sweep(share)?;
     let bar = ui.progress(share as u64, "runs");
     let s = hrc::sweep_with(&sc, &opts, &|| bar.inc(1))?;
     bar.finish_and_clear();

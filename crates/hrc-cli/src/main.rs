@@ -9,6 +9,7 @@ use clap::{Parser, Subcommand};
 use hrc_scenario::{Scenario, PAPER_TOML};
 use serde_json::json;
 
+mod budget;
 mod commands;
 mod print;
 mod term;

@@ -289,3 +289,40 @@ fn sigterm_while_writing_leaves_no_staging_file() {
     assert_eq!(status.code(), Some(143));
     assert!(staging_files(&out).is_empty(), "{:?}", staging_files(&out));
 }
+
+#[test]
+fn requests_over_the_memory_budget_are_refused_up_front_with_the_estimate() {
+    let dir = tempfile::tempdir().unwrap();
+    let paper = paper_toml(dir.path());
+    std::fs::write(
+        dir.path().join("huge.toml"),
+        format!("{paper}\n[sim]\nduration = 1e5\n"),
+    )
+    .unwrap();
+    let sweep = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/handover_change.toml");
+    let sweep = sweep.to_str().unwrap();
+    for args in [
+        vec!["plan", "paper.toml", "--dt", "1e-7", "--out", "o"],
+        vec!["run", "--dt", "1e-7", "--out", "o"],
+        vec!["run", "huge.toml", "--out", "o", "--no-report"],
+        vec!["sweep", sweep, "--runs", "100000000", "--out", "o"],
+    ] {
+        let o = hrc_within(dir.path(), &args, Duration::from_secs(5))
+            .unwrap_or_else(|| panic!("{args:?} was not refused up front"));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains("MiB of memory, over the budget"),
+            "{args:?}: {err}"
+        );
+    }
+    // The budget is configurable.
+    let o = Command::new(HRC)
+        .args(["plan", "paper.toml", "--out", "o", "-q"])
+        .env("HRC_MEMORY_BUDGET", "1K")
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("HRC_MEMORY_BUDGET = 1K"));
+}
