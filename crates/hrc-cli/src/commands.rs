@@ -64,12 +64,18 @@ pub fn cmd_run(ui: Ui, a: RunArgs) -> Result<(), Failure> {
         dt: a.dt,
         online: a.online,
     };
-    let r = hrc::run(&sc, &opts)?;
-    bar.inc(1);
-    bar.set_message("report");
     let dir = a.out.unwrap_or_else(|| default_out(a.scenario.as_deref()));
     let figures = !a.no_report;
-    hrc::write_run(&r, &dir, &hrc::WriteOptions { figures })?;
+    let r = if figures || a.online {
+        let r = hrc::run(&sc, &opts)?;
+        bar.inc(1);
+        bar.set_message("report");
+        hrc::write_run(&r, &dir, &hrc::WriteOptions { figures })?;
+        r
+    } else {
+        // No figures: the rows stream to disk, memory stays flat in sim.duration.
+        hrc::run_streamed(&sc, &opts, &dir)?
+    };
     bar.finish_and_clear();
     if !r.status().is_ok() {
         return Err(run_failure(&r.summary, &dir));

@@ -73,9 +73,26 @@ fn value() -> impl Strategy<Value = String> {
     let num = prop_oneof![
         any::<f64>().prop_map(|x| format!("{x:e}")),
         prop::sample::select(vec![
-            "0", "-0.0", "1", "-1", "1e200", "1e-150", "1e-320", "1e308", "-1e308", "nan", "inf",
-            "-inf", "1e50", "1e12", "1e-12", "18446744073709551615", "-9223372036854775808",
-            "0.5", "3", "1e400",
+            "0",
+            "-0.0",
+            "1",
+            "-1",
+            "1e200",
+            "1e-150",
+            "1e-320",
+            "1e308",
+            "-1e308",
+            "nan",
+            "inf",
+            "-inf",
+            "1e50",
+            "1e12",
+            "1e-12",
+            "18446744073709551615",
+            "-9223372036854775808",
+            "0.5",
+            "3",
+            "1e400",
         ])
         .prop_map(String::from),
         (-1e6f64..1e6).prop_map(|x| format!("{x}")),
@@ -103,14 +120,58 @@ fn value() -> impl Strategy<Value = String> {
 
 /// Key names that exist somewhere in a scenario, and a few that do not.
 const KEYS: &[&str] = &[
-    "dim", "t0", "tf", "x0", "xf", "free_terminal", "origin", "M", "B", "K", "Kd", "Kp", "ke", "Q",
-    "R", "S", "method", "rtol", "atol", "max_steps", "model", "q0", "qd0", "q_rest", "dt",
-    "duration", "controller_rate_hz", "continuous", "payload_kg", "kind", "nodes", "width",
-    "human_force", "stop_on_limits", "torque_limits", "joint_scale", "bogus",
+    "dim",
+    "t0",
+    "tf",
+    "x0",
+    "xf",
+    "free_terminal",
+    "origin",
+    "M",
+    "B",
+    "K",
+    "Kd",
+    "Kp",
+    "ke",
+    "Q",
+    "R",
+    "S",
+    "method",
+    "rtol",
+    "atol",
+    "max_steps",
+    "model",
+    "q0",
+    "qd0",
+    "q_rest",
+    "dt",
+    "duration",
+    "controller_rate_hz",
+    "continuous",
+    "payload_kg",
+    "kind",
+    "nodes",
+    "width",
+    "human_force",
+    "stop_on_limits",
+    "torque_limits",
+    "joint_scale",
+    "bogus",
 ];
 const SECTIONS: &[&str] = &[
-    "task", "impedance", "human", "cost", "planner", "robot", "controller", "sim", "online",
-    "human_agent", "phases", "controller.rbf", "nonsense",
+    "task",
+    "impedance",
+    "human",
+    "cost",
+    "planner",
+    "robot",
+    "controller",
+    "sim",
+    "online",
+    "human_agent",
+    "phases",
+    "controller.rbf",
+    "nonsense",
 ];
 
 /// A scenario text: the paper's with edits (replaced values, new keys and sections, deleted or
@@ -124,8 +185,12 @@ fn scenario_text() -> impl Strategy<Value = String> {
             value()
         )
             .prop_map(|(i, k, v)| (1u8, i, k.to_string(), v)),
-        (any::<prop::sample::Index>(), prop::sample::select(SECTIONS))
-            .prop_map(|(i, s)| (2u8, i, s.to_string(), String::new())),
+        (any::<prop::sample::Index>(), prop::sample::select(SECTIONS)).prop_map(|(i, s)| (
+            2u8,
+            i,
+            s.to_string(),
+            String::new()
+        )),
         any::<prop::sample::Index>().prop_map(|i| (3u8, i, String::new(), String::new())),
     ];
     let edited = prop::collection::vec(edit, 1..6).prop_map(|edits| {
@@ -190,7 +255,13 @@ fn urdf_text() -> impl Strategy<Value = String> {
         prop::collection::vec(urdf_num(), 3),
     );
     let joint = (
-        prop::sample::select(vec!["revolute", "continuous", "prismatic", "fixed", "floating"]),
+        prop::sample::select(vec![
+            "revolute",
+            "continuous",
+            "prismatic",
+            "fixed",
+            "floating",
+        ]),
         prop::collection::vec(urdf_num(), 3),
         prop::collection::vec(urdf_num(), 3),
         prop::collection::vec(urdf_num(), 4),
@@ -231,10 +302,46 @@ fn urdf_case(xml: &str) {
 /// Arguments of a cheap `hrc` command line (nothing that simulates for long).
 fn argv() -> impl Strategy<Value = Vec<String>> {
     let word = prop::sample::select(vec![
-        "check", "plan", "init", "dynamics", "--help", "--version", "-q", "-v", "-vv", "--quiet",
-        "--out", "o", "--dt", "--format", "json", "text", "--robot", "planar2", "panda", "ur5",
-        "--q", "--qd", "--qdd", "--force", "s.toml", "missing.toml", "/dev/null", "--", "=", "",
-        "--bogus", "run", "0.5,1", "1e200", "nan", "-1", "0", "1e-3", "0.01", "x.toml",
+        "check",
+        "plan",
+        "init",
+        "dynamics",
+        "--help",
+        "--version",
+        "-q",
+        "-v",
+        "-vv",
+        "--quiet",
+        "--out",
+        "o",
+        "--dt",
+        "--format",
+        "json",
+        "text",
+        "--robot",
+        "planar2",
+        "panda",
+        "ur5",
+        "--q",
+        "--qd",
+        "--qdd",
+        "--force",
+        "s.toml",
+        "missing.toml",
+        "/dev/null",
+        "--",
+        "=",
+        "",
+        "--bogus",
+        "run",
+        "0.5,1",
+        "1e200",
+        "nan",
+        "-1",
+        "0",
+        "1e-3",
+        "0.01",
+        "x.toml",
     ])
     .prop_map(String::from);
     let number = urdf_num();
@@ -267,7 +374,10 @@ fn cli_case(dir: &Path, argv: &[String]) {
     }
     let o = child.wait_with_output().expect("output");
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.code().is_some(), "hrc {argv:?} died by a signal: {err}");
+    assert!(
+        o.status.code().is_some(),
+        "hrc {argv:?} died by a signal: {err}"
+    );
     assert_ne!(o.status.code(), Some(101), "hrc {argv:?} panicked: {err}");
     assert!(!err.contains("panicked"), "hrc {argv:?}: {err}");
 }

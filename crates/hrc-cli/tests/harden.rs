@@ -326,3 +326,96 @@ fn requests_over_the_memory_budget_are_refused_up_front_with_the_estimate() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("HRC_MEMORY_BUDGET = 1K"));
 }
+
+/// Peak resident memory (`VmHWM`, KiB) of a running process, polled until it exits.
+fn run_peak_rss_kib(dir: &Path, args: &[&str]) -> (std::process::ExitStatus, u64) {
+    let mut child = Command::new(HRC)
+        .args(args)
+        .current_dir(dir)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let status_file = format!("/proc/{}/status", child.id());
+    let mut peak = 0;
+    loop {
+        if let Some(st) = child.try_wait().unwrap() {
+            return (st, peak);
+        }
+        if let Ok(text) = std::fs::read_to_string(&status_file) {
+            if let Some(kib) = text
+                .lines()
+                .find_map(|l| l.strip_prefix("VmHWM:"))
+                .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<u64>().ok())
+            {
+                peak = peak.max(kib);
+            }
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+#[test]
+fn a_1000_s_run_without_report_streams_and_stays_under_200_mb() {
+    let dir = tempfile::tempdir().unwrap();
+    let paper = paper_toml(dir.path());
+    std::fs::write(
+        dir.path().join("long.toml"),
+        format!("{paper}\n[sim]\nduration = 1000.0\n"),
+    )
+    .unwrap();
+    let (st, kib) = run_peak_rss_kib(
+        dir.path(),
+        &["run", "long.toml", "--out", "o", "--no-report", "-q"],
+    );
+    assert!(st.success());
+    let rows = std::fs::read_to_string(dir.path().join("o/tracking.csv"))
+        .unwrap()
+        .lines()
+        .count();
+    assert_eq!(rows, 1_000_002, "header + 1e6 + 1 samples");
+    println!("peak RSS {} MiB", kib / 1024);
+    assert!(kib > 0 && kib < 200 * 1024, "peak RSS {kib} KiB");
+}
+
+#[test]
+fn streamed_csvs_are_byte_identical_to_the_stored_series() {
+    let dir = tempfile::tempdir().unwrap();
+    paper_toml(dir.path());
+    let panda = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/panda_handover.toml");
+    for scen in ["paper.toml", panda.to_str().unwrap()] {
+        let stored = hrc_within(
+            dir.path(),
+            &["run", scen, "--out", "stored", "-q"],
+            Duration::from_secs(300),
+        )
+        .unwrap();
+        assert!(
+            stored.status.success(),
+            "{}",
+            String::from_utf8_lossy(&stored.stderr)
+        );
+        let streamed = hrc_within(
+            dir.path(),
+            &["run", scen, "--out", "streamed", "--no-report", "-q"],
+            Duration::from_secs(300),
+        )
+        .unwrap();
+        assert!(streamed.status.success());
+        for f in ["tracking.csv", "human_force.csv", "plan.csv"] {
+            let a = std::fs::read(dir.path().join("stored").join(f)).unwrap();
+            let b = std::fs::read(dir.path().join("streamed").join(f)).unwrap();
+            assert!(a == b, "{scen}: {f} differs");
+        }
+        let summary = |d: &str| -> serde_json::Value {
+            let mut v: serde_json::Value = serde_json::from_str(
+                &std::fs::read_to_string(dir.path().join(d).join("summary.json")).unwrap(),
+            )
+            .unwrap();
+            v["tracking"]["sim_time_s"] = 0.into();
+            v["total_time_s"] = 0.into();
+            v["tracking"].clone()
+        };
+        assert_eq!(summary("stored"), summary("streamed"), "{scen}");
+    }
+}

@@ -214,6 +214,14 @@ impl Staged {
         })
     }
 
+    /// Takes `name` out of the set (its staging file is deleted); a no-op for a name not staged.
+    pub fn remove(&mut self, name: &str) {
+        if let Some(i) = self.files.iter().position(|e| e.name == name) {
+            let e = self.files.remove(i);
+            discard(&e.tmp);
+        }
+    }
+
     /// Commits the set: removes the previous set's files that this one does not write, renames every
     /// staged file into place and rewrites the manifest; returns the final paths. Holds the staging
     /// registry throughout, so a signal's cleanup waits until the set is complete.

@@ -20,14 +20,18 @@ mod reference;
 mod run;
 mod settings;
 mod sim;
+mod sink;
 
 pub use error::SimError;
 pub use output::{
     compare, compare_csv, human_force_csv, tracking_csv, tracking_header, write_compare_csv,
-    write_tracking_csv, CompareTable,
+    write_tracking_csv, CompareTable, CsvSink,
 };
 pub use plant::{perturbed_model, planar2_params_of, Plant};
 pub use reference::{JointTrajectory, ReferenceOptions, ReferenceStats};
-pub use run::{run_algorithm1, RobotSettings};
+pub use run::{run_algorithm1, run_algorithm1_into, RobotSettings};
 pub use settings::SimSettings;
-pub use sim::{metrics, run_closed_loop, Metrics, SimResult, SimStatus, TimeSeries};
+pub use sim::{
+    metrics, run_closed_loop, run_closed_loop_into, Metrics, SimResult, SimStatus, TimeSeries,
+};
+pub use sink::{MetricsAcc, Sample, SampleSink};

@@ -134,6 +134,83 @@ pub fn human_force_csv(result: &SimResult) -> Result<String, SimError> {
     csv_text("human_force.csv", &header, rows)
 }
 
+/// Streams `tracking.csv` and `human_force.csv` as the samples arrive: the same bytes as
+/// [`tracking_csv`] and [`human_force_csv`] of the stored series (`n` joints; `n_e` force
+/// components, 0 when `sim.human_force` is off, which gives the header `t` and no rows).
+pub struct CsvSink<W: std::io::Write> {
+    tracking: csv::Writer<W>,
+    force: csv::Writer<W>,
+    n_e: usize,
+    row: Vec<String>,
+}
+
+fn csv_err(name: &str, e: impl std::fmt::Display) -> SimError {
+    SimError::Io {
+        path: name.into(),
+        message: e.to_string(),
+    }
+}
+
+impl<W: std::io::Write> CsvSink<W> {
+    /// Writes both headers.
+    pub fn new(tracking: W, force: W, n: usize, n_e: usize) -> Result<Self, SimError> {
+        let mut t = csv::Writer::from_writer(tracking);
+        t.write_record(tracking_header(n))
+            .map_err(|e| csv_err("tracking.csv", e))?;
+        let mut f = csv::Writer::from_writer(force);
+        let mut header = vec!["t".to_string()];
+        for p in ["fh", "dfh"] {
+            header.extend((1..=n_e).map(|i| format!("{p}{i}")));
+        }
+        f.write_record(&header)
+            .map_err(|e| csv_err("human_force.csv", e))?;
+        Ok(Self {
+            tracking: t,
+            force: f,
+            n_e,
+            row: Vec::with_capacity(8 * n + 2),
+        })
+    }
+
+    /// Flushes both files and returns the writers (`tracking`, `force`).
+    pub fn finish(self) -> Result<(W, W), SimError> {
+        let t = self
+            .tracking
+            .into_inner()
+            .map_err(|e| csv_err("tracking.csv", e))?;
+        let f = self
+            .force
+            .into_inner()
+            .map_err(|e| csv_err("human_force.csv", e))?;
+        Ok((t, f))
+    }
+}
+
+impl<W: std::io::Write> crate::SampleSink for CsvSink<W> {
+    fn push(&mut self, s: &crate::Sample<'_>) -> Result<(), SimError> {
+        self.row.clear();
+        self.row.push(s.t.to_string());
+        for v in [s.q, s.q_d, s.dq, s.dq_d, s.e, s.e_c, s.tau] {
+            self.row.extend(v.iter().map(|x| x.to_string()));
+        }
+        self.row.push(s.k_r.to_string());
+        self.tracking
+            .write_record(&self.row)
+            .map_err(|e| csv_err("tracking.csv", e))?;
+        if self.n_e > 0 {
+            self.row.clear();
+            self.row.push(s.t.to_string());
+            for v in s.fh.iter().chain(s.fh_rate) {
+                self.row.push(v.to_string());
+            }
+            self.force
+                .write_record(&self.row)
+                .map_err(|e| csv_err("human_force.csv", e))?;
+        }
+        Ok(())
+    }
+}
+
 /// The four controllers on one plan and plant.
 #[derive(Debug, Clone, Serialize)]
 pub struct CompareTable {

@@ -119,3 +119,21 @@ pub fn run_algorithm1(
     let r = run_closed_loop(plan, &model, &plant, c.as_mut(), sim)?;
     Ok((model, r))
 }
+
+/// [`run_algorithm1`] with the samples handed to `sink` ([`crate::run_closed_loop_into`]): nothing
+/// of the series is stored, e.g. with a [`crate::CsvSink`] streaming `tracking.csv` to disk.
+pub fn run_algorithm1_into(
+    plan: &AnyPlan,
+    robot: &RobotSettings,
+    controller: &ControllerSettings,
+    sim: &SimSettings,
+    sink: &mut dyn crate::SampleSink,
+) -> Result<(RobotModel, SimResult), SimError> {
+    sim.validate()?;
+    let model = robot.build()?;
+    let plant = perturbed_model(&model, sim.payload_kg, &sim.link_mass_scale)?;
+    let h = sim.steps_per_sample() as f64 * sim.dt;
+    let mut c = build_controller(controller, &model, h)?;
+    let r = crate::run_closed_loop_into(plan, &model, &plant, c.as_mut(), sim, sink)?;
+    Ok((model, r))
+}

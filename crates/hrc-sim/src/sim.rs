@@ -12,6 +12,7 @@ use crate::error::{bad, SimError};
 use crate::plant::{perturbed_model, Plant};
 use crate::reference::{JointTrajectory, ReferenceOptions, ReferenceStats};
 use crate::settings::SimSettings;
+use crate::sink::{MetricsAcc, Sample, SampleSink};
 
 /// The numerical outcome of a run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -159,9 +160,12 @@ pub struct SimResult {
     pub plant_closed_form: bool,
     /// Controller sample period (s).
     pub sample_period: f64,
+    /// `q` at the last logged sample (rad; empty when nothing was logged), also for a streamed run.
+    pub final_q: Vec<f64>,
 }
 
-/// Computes [`Metrics`] from a time series (`h` = controller period, s).
+/// Computes [`Metrics`] from a time series (`h` = controller period, s), through [`MetricsAcc`]
+/// with the last sample's time as `t_end`.
 pub fn metrics(
     series: &TimeSeries,
     h: f64,
@@ -169,63 +173,19 @@ pub fn metrics(
     status: &SimStatus,
     sim_time_s: f64,
 ) -> Metrics {
-    let n = series.n;
-    let ns = series.len();
     let t_end = series.t.last().copied().unwrap_or(0.0);
-    let mut m = Metrics {
-        controller: controller.to_string(),
-        status: status.to_string(),
-        rms_error: vec![0.0; n],
-        max_error: vec![0.0; n],
-        final_error: vec![0.0; n],
-        rms_error_second_half: vec![0.0; n],
-        max_error_second_half: vec![0.0; n],
-        peak_torque: vec![0.0; n],
-        t_end,
-        sim_time_s,
-        ..Default::default()
-    };
-    if ns == 0 {
-        return m;
+    let mut acc = MetricsAcc::new(series.n, h, t_end);
+    for k in 0..series.len() {
+        acc.add(
+            series.t[k],
+            series.row(&series.e, k),
+            series.row(&series.tau, k),
+            series.row(&series.e_c, k),
+            [series.k_r[k], series.theta_norm[k]],
+            series.saturated[k],
+        );
     }
-    let mut half = 0usize;
-    for k in 0..ns {
-        let e = series.row(&series.e, k);
-        let tau = series.row(&series.tau, k);
-        let second = series.t[k] >= 0.5 * t_end;
-        half += second as usize;
-        for i in 0..n {
-            m.rms_error[i] += e[i] * e[i];
-            m.max_error[i] = m.max_error[i].max(e[i].abs());
-            if second {
-                m.rms_error_second_half[i] += e[i] * e[i];
-                m.max_error_second_half[i] = m.max_error_second_half[i].max(e[i].abs());
-            }
-            m.peak_torque[i] = m.peak_torque[i].max(tau[i].abs());
-        }
-        if k + 1 < ns {
-            m.effort += tau.iter().map(|t| t * t).sum::<f64>() * h;
-        }
-        m.saturated_samples += (series.saturated[k] != 0) as usize;
-        m.max_k_r = m.max_k_r.max(series.k_r[k]);
-        m.max_theta_norm = m.max_theta_norm.max(series.theta_norm[k]);
-        let ec = series
-            .row(&series.e_c, k)
-            .iter()
-            .map(|v| v * v)
-            .sum::<f64>()
-            .sqrt();
-        m.max_ec_norm = m.max_ec_norm.max(ec);
-        if series.t[k] >= 0.9 * t_end {
-            m.ec_norm_tail = m.ec_norm_tail.max(ec);
-        }
-    }
-    for i in 0..n {
-        m.rms_error[i] = (m.rms_error[i] / ns as f64).sqrt();
-        m.rms_error_second_half[i] = (m.rms_error_second_half[i] / half.max(1) as f64).sqrt();
-        m.final_error[i] = series.row(&series.e, ns - 1)[i].abs();
-    }
-    m
+    acc.finish(controller, status, sim_time_s, Some(t_end))
 }
 
 /// Scratch state of the RK4 integrator.
@@ -259,6 +219,35 @@ pub fn run_closed_loop(
     plant: &RobotModel,
     controller: &mut dyn Controller,
     settings: &SimSettings,
+) -> Result<SimResult, SimError> {
+    let mut ts = TimeSeries::default();
+    let mut r = run_closed_loop_into(plan, robot, plant, controller, settings, &mut ts)?;
+    ts.n = r.series.n;
+    ts.nodes = r.series.nodes;
+    ts.n_e = r.series.n_e;
+    // From the stored series: exact "second half" also for a run that ended early.
+    r.metrics = metrics(
+        &ts,
+        r.sample_period,
+        &r.metrics.controller,
+        &r.status,
+        r.metrics.sim_time_s,
+    );
+    r.series = ts;
+    Ok(r)
+}
+
+/// [`run_closed_loop`] with every controller sample handed to `sink` instead of stored: the
+/// returned [`SimResult::series`] is empty (sizes only), and the metrics are accumulated on the way
+/// ([`MetricsAcc`], "second half" relative to the planned end). With a streaming sink the memory of
+/// a run does not grow with the logged series.
+pub fn run_closed_loop_into(
+    plan: &AnyPlan,
+    robot: &RobotModel,
+    plant: &RobotModel,
+    controller: &mut dyn Controller,
+    settings: &SimSettings,
+    sink: &mut dyn SampleSink,
 ) -> Result<SimResult, SimError> {
     let wall = Instant::now();
     settings.validate()?;
@@ -362,28 +351,15 @@ pub fn run_closed_loop(
             .sum::<f64>()
             .sqrt()
     };
-    let cap = steps / m + 1;
-    let mut ts = TimeSeries {
+    let ts = TimeSeries {
         n,
         nodes,
+        n_e: ne,
         ..Default::default()
     };
-    for v in [
-        &mut ts.q,
-        &mut ts.q_d,
-        &mut ts.dq,
-        &mut ts.dq_d,
-        &mut ts.e,
-        &mut ts.e_dot,
-        &mut ts.e_c,
-        &mut ts.tau,
-    ] {
-        v.reserve(cap * n);
-    }
-    ts.theta.reserve(cap * nodes);
-    ts.n_e = ne;
-    ts.fh.reserve(cap * ne);
-    ts.fh_rate.reserve(cap * ne);
+    let mut acc = MetricsAcc::new(n, h, ((steps / m) * m) as f64 * dt);
+    let mut final_q = vec![0.0; n];
+    let mut logged = false;
     let lower: Vec<f64> = plant_model.lower_limits().iter().copied().collect();
     let upper: Vec<f64> = plant_model.upper_limits().iter().copied().collect();
     let mut status = SimStatus::Completed;
@@ -403,24 +379,32 @@ pub fn run_closed_loop(
             if k % m == 0 {
                 let r = reference.at(g);
                 let err = controller.errors();
-                ts.t.push(t);
-                ts.q.extend_from_slice(&s.q);
-                ts.q_d.extend_from_slice(r.q_d);
-                ts.dq.extend_from_slice(&s.qd);
-                ts.dq_d.extend_from_slice(r.qd_d);
-                ts.e.extend_from_slice(err.e);
-                ts.e_dot.extend_from_slice(err.e_dot);
-                ts.e_c.extend_from_slice(err.e_c);
-                ts.tau.extend_from_slice(&s.tau);
-                ts.k_r.push(info.k_r);
-                ts.theta_norm.push(info.theta_norm);
-                ts.theta.extend_from_slice(controller.theta());
-                ts.saturated
-                    .push(info.saturated_mask | ((info.saturated > 0) as u64) << 63);
-                if ne > 0 {
-                    ts.fh.extend_from_slice(reference.force(g));
-                    ts.fh_rate.extend_from_slice(reference.force_rate(g));
-                }
+                let (fh, fh_rate): (&[f64], &[f64]) = if ne > 0 {
+                    (reference.force(g), reference.force_rate(g))
+                } else {
+                    (&[], &[])
+                };
+                let sample = Sample {
+                    t,
+                    q: &s.q,
+                    q_d: r.q_d,
+                    dq: &s.qd,
+                    dq_d: r.qd_d,
+                    e: err.e,
+                    e_dot: err.e_dot,
+                    e_c: err.e_c,
+                    tau: &s.tau,
+                    k_r: info.k_r,
+                    theta_norm: info.theta_norm,
+                    theta: controller.theta(),
+                    saturated: info.saturated_mask | ((info.saturated > 0) as u64) << 63,
+                    fh,
+                    fh_rate,
+                };
+                acc.add_sample(&sample);
+                sink.push(&sample)?;
+                final_q.copy_from_slice(&s.q);
+                logged = true;
             }
             if k == steps {
                 break;
@@ -504,12 +488,11 @@ pub fn run_closed_loop(
             }
         }
     }
-    let metrics = metrics(
-        &ts,
-        h,
+    let metrics = acc.finish(
         controller.name(),
         &status,
         wall.elapsed().as_secs_f64(),
+        None,
     );
     Ok(SimResult {
         status,
@@ -519,5 +502,6 @@ pub fn run_closed_loop(
         start_mismatch,
         plant_closed_form: plant.is_closed_form(),
         sample_period: h,
+        final_q: if logged { final_q } else { Vec::new() },
     })
 }

@@ -65,7 +65,7 @@ pub use summary::{
     ReferenceSummary, TrackingSummary,
 };
 pub use sweep::{sweep, sweep_with, Shard, SweepOptions, SweepReport};
-pub use write::{write_compare, write_plan, write_run, write_sweep, WriteOptions};
+pub use write::{run_streamed, write_compare, write_plan, write_run, write_sweep, WriteOptions};
 
 pub use hrc_control::ControllerKind;
 pub use hrc_online::{SweepRow, SweepSummary};

@@ -161,6 +161,17 @@ pub fn run(sc: &Scenario, opts: &RunOptions) -> Result<RunReport> {
 /// The closed loop of configuration `cfg` on an already solved plan (so that several
 /// configurations can run on the same plan, as in the default demo).
 pub fn track(sc: &Scenario, planned: &PlanReport, cfg: &ResolvedConfig) -> Result<RunReport> {
+    track_into(sc, planned, cfg, None)
+}
+
+/// [`track`] with the samples handed to `sink` when given (streamed, not stored: the report's
+/// series is then empty).
+pub(crate) fn track_into(
+    sc: &Scenario,
+    planned: &PlanReport,
+    cfg: &ResolvedConfig,
+    sink: Option<&mut dyn hrc_sim::SampleSink>,
+) -> Result<RunReport> {
     let started = Instant::now();
     let mut summary = RunSummary::empty(sc, Status::Ok);
     summary.plan = Some(planned.summary.clone());
@@ -178,8 +189,16 @@ pub fn track(sc: &Scenario, planned: &PlanReport, cfg: &ResolvedConfig) -> Resul
         report.summary.status_detail = Some(format!("plan status {}", planned.summary.status));
         return Ok(report);
     }
-    let (model, result) =
-        hrc_sim::run_algorithm1(&planned.plan, &cfg.robot, &cfg.controller, &cfg.sim)?;
+    let (model, result) = match sink {
+        Some(sink) => hrc_sim::run_algorithm1_into(
+            &planned.plan,
+            &cfg.robot,
+            &cfg.controller,
+            &cfg.sim,
+            sink,
+        )?,
+        None => hrc_sim::run_algorithm1(&planned.plan, &cfg.robot, &cfg.controller, &cfg.sim)?,
+    };
     let s = &mut report.summary;
     s.status = Status::from(&result.status);
     if !result.status.is_ok() {

@@ -10,10 +10,11 @@ use crate::compare::CompareReport;
 use crate::csv_text::{compare_csv, plan_csv, serialized_csv};
 use crate::error::{Error, Result};
 use crate::plan::PlanReport;
-use crate::run::{ClosedLoop, RunReport, RunSummary};
+use crate::run::{ClosedLoop, RunOptions, RunReport, RunSummary};
 use crate::series::{arm_frames, plan_series, tracking_series};
 use crate::status::Status;
 use crate::sweep::SweepReport;
+use hrc_scenario::Scenario;
 
 /// Options of the writers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -66,6 +67,9 @@ impl<'a> Out<'a> {
         }
         Ok(())
     }
+    fn writer(&mut self, name: &str) -> Result<hrc_io::StagedWriter> {
+        self.staged.create(name).map_err(Error::io(self.dir))
+    }
     pub(crate) fn commit(self) -> Result<Vec<PathBuf>> {
         self.staged.commit().map_err(Error::io(self.dir))
     }
@@ -105,6 +109,50 @@ pub fn write_run(r: &RunReport, dir: &Path, opts: &WriteOptions) -> Result<Vec<P
     let summary = stage_run(&mut out, r, opts, &Extras::default())?;
     out.json("summary.json", &summary)?;
     out.commit()
+}
+
+/// `hrc run --no-report` (offline) with the closed loop's rows streamed into `dir` as they are
+/// computed (`tracking.csv`, `human_force.csv`: the same bytes as [`write_run`] writes), so that
+/// memory does not grow with `sim.duration`. The folder is locked from the start; `plan.csv` and
+/// `summary.json` are written as by [`write_run`], and the streamed files are dropped when the loop
+/// did not complete. The returned report has an empty series.
+pub fn run_streamed(sc: &Scenario, opts: &RunOptions, dir: &Path) -> Result<RunReport> {
+    let started = std::time::Instant::now();
+    let mut out = Out::new(dir)?;
+    let mut cfg = crate::config::resolve(sc)?;
+    if let Some(kind) = opts.controller {
+        cfg.controller.kind = kind;
+    }
+    let planned = crate::plan::plan(sc, &crate::plan::PlanOptions { dt: opts.dt })?;
+    let n = cfg.robot.build()?.dof();
+    let n_e = if cfg.sim.human_force {
+        planned.task_dim()
+    } else {
+        0
+    };
+    let names = ["tracking.csv", "human_force.csv"];
+    let mut sink = hrc_sim::CsvSink::new(out.writer(names[0])?, out.writer(names[1])?, n, n_e)?;
+    let mut report = crate::run::track_into(sc, &planned, &cfg, Some(&mut sink))?;
+    let (tracking, force) = sink.finish()?;
+    for w in [tracking, force] {
+        w.finish().map_err(Error::io(dir))?;
+    }
+    let completed = report
+        .closed_loop
+        .as_ref()
+        .is_some_and(|cl| cl.result.status.is_ok());
+    if !completed {
+        for name in names {
+            out.staged.remove(name);
+        }
+    }
+    if planned.status().is_ok() {
+        out.file("plan.csv", plan_csv(&planned).as_bytes())?;
+    }
+    report.summary.total_time_s = started.elapsed().as_secs_f64();
+    out.json("summary.json", &report.summary)?;
+    out.commit()?;
+    Ok(report)
 }
 
 /// What a report shows beyond one run: labelled runs drawn together in `compare_tracking`, and a
