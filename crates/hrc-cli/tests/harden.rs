@@ -419,3 +419,31 @@ fn streamed_csvs_are_byte_identical_to_the_stored_series() {
         assert_eq!(summary("stored"), summary("streamed"), "{scen}");
     }
 }
+
+#[test]
+fn every_robot_key_in_the_scenario_doc_is_accepted() {
+    let doc = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/SCENARIO.md"),
+    )
+    .unwrap();
+    let section = doc.split("## `[robot]`").nth(1).unwrap();
+    let section = section.split("\n## ").next().unwrap();
+    let keys: Vec<&str> = section
+        .lines()
+        .filter(|l| l.starts_with("| `"))
+        .flat_map(|l| l.split('|').nth(1).unwrap().split('`').skip(1).step_by(2))
+        .collect();
+    assert!(keys.contains(&"model") && !keys.contains(&"q_rest"), "{keys:?}");
+    let dir = tempfile::tempdir().unwrap();
+    let paper = paper_toml(dir.path());
+    for key in keys {
+        std::fs::write(
+            dir.path().join("k.toml"),
+            format!("{paper}\n[robot]\n{key} = 1.0\n"),
+        )
+        .unwrap();
+        let o = hrc_within(dir.path(), &["check", "k.toml"], Duration::from_secs(10)).unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!err.contains("unknown field"), "{key}: {err}");
+    }
+}
