@@ -83,8 +83,9 @@ pub fn check_plan(sc: &hrc::Scenario, dt: f64) -> Result<(), Failure> {
     )
 }
 
-/// `hrc run` (offline): the plan, the reference grid, the logged series and the CSV text.
-pub fn check_run(sc: &hrc::Scenario, dt: f64) -> Result<(), Failure> {
+/// `hrc run` (offline): the plan, the reference grid and, unless the rows are `streamed` to disk,
+/// the logged series and the CSV text.
+pub fn check_run(sc: &hrc::Scenario, dt: f64, streamed: bool) -> Result<(), Failure> {
     check_plan(sc, dt)?;
     let Ok(cfg) = hrc::resolve(sc) else {
         return Ok(()); // the run names the key
@@ -100,8 +101,9 @@ pub fn check_run(sc: &hrc::Scenario, dt: f64) -> Result<(), Failure> {
     let logged = steps / sim.steps_per_sample() as f64 + 1.0;
     let nodes = cfg.controller.rbf.nodes as f64;
     let reference = per_step * steps * (3.0 * n + 8.0 * ne + 1.0) * 8.0;
-    let series = logged * (4.0 + 8.0 * n + nodes + 2.0 * ne) * 8.0;
-    let text = logged * (2.0 + 7.0 * n + 1.0 + 2.0 * ne) * CSV_NUMBER;
+    let held = if streamed { 0.0 } else { 1.0 };
+    let series = held * logged * (4.0 + 8.0 * n + nodes + 2.0 * ne) * 8.0;
+    let text = held * logged * (2.0 + 7.0 * n + 1.0 + 2.0 * ne) * CSV_NUMBER;
     check(
         &format!(
             "sim.duration = {duration} s at sim.dt = {} s: {steps:.3e} steps",

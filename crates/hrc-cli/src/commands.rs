@@ -56,7 +56,7 @@ pub fn cmd_run(ui: Ui, a: RunArgs) -> Result<(), Failure> {
     }
     let sc = hrc::load(a.scenario.as_deref())?;
     if !a.online {
-        crate::budget::check_run(&sc, a.dt)?;
+        crate::budget::check_run(&sc, a.dt, a.no_report)?;
     }
     let bar = ui.progress(2, if a.online { "online" } else { "simulating" });
     let opts = hrc::RunOptions {
@@ -95,7 +95,7 @@ pub fn cmd_run(ui: Ui, a: RunArgs) -> Result<(), Failure> {
 /// `hrc run` without a scenario: the paper's literal configuration and the recommended one on the
 /// same plan, side by side.
 fn cmd_demo(ui: Ui, a: RunArgs, started: Instant) -> Result<(), Failure> {
-    crate::budget::check_run(&hrc::load(None)?, a.dt)?;
+    crate::budget::check_run(&hrc::load(None)?, a.dt, false)?;
     let bar = ui.progress(2, "simulating");
     let d = hrc::demo(&hrc::RunOptions {
         dt: a.dt,

@@ -433,7 +433,10 @@ fn every_robot_key_in_the_scenario_doc_is_accepted() {
         .filter(|l| l.starts_with("| `"))
         .flat_map(|l| l.split('|').nth(1).unwrap().split('`').skip(1).step_by(2))
         .collect();
-    assert!(keys.contains(&"model") && !keys.contains(&"q_rest"), "{keys:?}");
+    assert!(
+        keys.contains(&"model") && !keys.contains(&"q_rest"),
+        "{keys:?}"
+    );
     let dir = tempfile::tempdir().unwrap();
     let paper = paper_toml(dir.path());
     for key in keys {
