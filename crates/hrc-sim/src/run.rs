@@ -111,13 +111,7 @@ pub fn run_algorithm1(
     controller: &ControllerSettings,
     sim: &SimSettings,
 ) -> Result<(RobotModel, SimResult), SimError> {
-    sim.validate()?;
-    let model = robot.build()?;
-    let plant = perturbed_model(&model, sim.payload_kg, &sim.link_mass_scale)?;
-    let h = sim.steps_per_sample() as f64 * sim.dt;
-    let mut c = build_controller(controller, &model, h)?;
-    let r = run_closed_loop(plan, &model, &plant, c.as_mut(), sim)?;
-    Ok((model, r))
+    algorithm1(plan, robot, controller, sim, None)
 }
 
 /// [`run_algorithm1`] with the samples handed to `sink` ([`crate::run_closed_loop_into`]): nothing
@@ -129,11 +123,24 @@ pub fn run_algorithm1_into(
     sim: &SimSettings,
     sink: &mut dyn crate::SampleSink,
 ) -> Result<(RobotModel, SimResult), SimError> {
+    algorithm1(plan, robot, controller, sim, Some(sink))
+}
+
+fn algorithm1(
+    plan: &AnyPlan,
+    robot: &RobotSettings,
+    controller: &ControllerSettings,
+    sim: &SimSettings,
+    sink: Option<&mut dyn crate::SampleSink>,
+) -> Result<(RobotModel, SimResult), SimError> {
     sim.validate()?;
     let model = robot.build()?;
     let plant = perturbed_model(&model, sim.payload_kg, &sim.link_mass_scale)?;
     let h = sim.steps_per_sample() as f64 * sim.dt;
     let mut c = build_controller(controller, &model, h)?;
-    let r = crate::run_closed_loop_into(plan, &model, &plant, c.as_mut(), sim, sink)?;
+    let r = match sink {
+        Some(sink) => crate::run_closed_loop_into(plan, &model, &plant, c.as_mut(), sim, sink)?,
+        None => run_closed_loop(plan, &model, &plant, c.as_mut(), sim)?,
+    };
     Ok((model, r))
 }
