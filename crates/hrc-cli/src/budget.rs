@@ -113,6 +113,24 @@ pub fn check_run(sc: &hrc::Scenario, dt: f64, streamed: bool) -> Result<(), Fail
     )
 }
 
+/// `hrc run --online`: the series of the online run and its offline replay, and their CSV text.
+pub fn check_online(sc: &hrc::Scenario) -> Result<(), Failure> {
+    let Ok(cfg) = hrc_online::OnlineConfig::from_scenario(sc) else {
+        return Ok(()); // the run names the key
+    };
+    let sim = &cfg.sim;
+    let duration = sim.duration.unwrap_or(cfg.boundary.tf - cfg.boundary.t0);
+    let ticks = (duration / sim.dt).round().max(1.0) + 1.0;
+    let per_tick = std::mem::size_of::<hrc_online::OnlineSample>() as f64 + 30.0 * CSV_NUMBER;
+    check(
+        &format!(
+            "online sim.duration = {duration} s at sim.dt = {} s: {ticks:.3e} ticks",
+            sim.dt
+        ),
+        2.0 * ticks * per_tick,
+    )
+}
+
 /// `hrc sweep`: the rows of this shard and their CSV text.
 pub fn check_sweep(runs_in_shard: usize) -> Result<(), Failure> {
     let row = std::mem::size_of::<hrc::SweepRow>() as f64 + 16.0 * CSV_NUMBER;

@@ -55,7 +55,9 @@ pub fn cmd_run(ui: Ui, a: RunArgs) -> Result<(), Failure> {
         return cmd_demo(ui, a, started);
     }
     let sc = hrc::load(a.scenario.as_deref())?;
-    if !a.online {
+    if a.online {
+        crate::budget::check_online(&sc)?;
+    } else {
         crate::budget::check_run(&sc, a.dt, a.no_report)?;
     }
     let bar = ui.progress(2, if a.online { "online" } else { "simulating" });

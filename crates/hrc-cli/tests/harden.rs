@@ -325,6 +325,15 @@ fn requests_over_the_memory_budget_are_refused_up_front_with_the_estimate() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("HRC_MEMORY_BUDGET = 1K"));
+    // Online runs are estimated too (8 s of the hand-over: about 15 MiB).
+    let o = Command::new(HRC)
+        .args(["run", sweep, "--online", "--out", "o", "-q"])
+        .env("HRC_MEMORY_BUDGET", "1M")
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("ticks: needs an estimated"));
 }
 
 /// Peak resident memory (`VmHWM`, KiB) of a running process, polled until it exits.
