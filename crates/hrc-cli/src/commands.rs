@@ -4,6 +4,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use crate::print;
+use crate::term::outln;
 use crate::{Failure, Format, Ui};
 
 /// The default output folder: `out/<scenario file stem>`, or `out/paper` for the built-in scenario.
@@ -22,6 +23,7 @@ pub fn cmd_plan(
     dt: f64,
 ) -> Result<(), Failure> {
     let sc = hrc::load(scenario)?;
+    crate::budget::check_plan(&sc, dt)?;
     let p = hrc::plan(&sc, &hrc::PlanOptions { dt })?;
     let dir = out.unwrap_or_else(|| default_out(scenario));
     hrc::write_plan(&p, &sc.name, &dir)?;
@@ -53,18 +55,29 @@ pub fn cmd_run(ui: Ui, a: RunArgs) -> Result<(), Failure> {
         return cmd_demo(ui, a, started);
     }
     let sc = hrc::load(a.scenario.as_deref())?;
+    if a.online {
+        crate::budget::check_online(&sc)?;
+    } else {
+        crate::budget::check_run(&sc, a.dt, a.no_report)?;
+    }
     let bar = ui.progress(2, if a.online { "online" } else { "simulating" });
     let opts = hrc::RunOptions {
         controller: a.controller,
         dt: a.dt,
         online: a.online,
     };
-    let r = hrc::run(&sc, &opts)?;
-    bar.inc(1);
-    bar.set_message("report");
     let dir = a.out.unwrap_or_else(|| default_out(a.scenario.as_deref()));
     let figures = !a.no_report;
-    hrc::write_run(&r, &dir, &hrc::WriteOptions { figures })?;
+    let r = if figures || a.online {
+        let r = hrc::run(&sc, &opts)?;
+        bar.inc(1);
+        bar.set_message("report");
+        hrc::write_run(&r, &dir, &hrc::WriteOptions { figures })?;
+        r
+    } else {
+        // No figures: the rows stream to disk, memory stays flat in sim.duration.
+        hrc::run_streamed(&sc, &opts, &dir)?
+    };
     bar.finish_and_clear();
     if !r.status().is_ok() {
         return Err(run_failure(&r.summary, &dir));
@@ -84,6 +97,7 @@ pub fn cmd_run(ui: Ui, a: RunArgs) -> Result<(), Failure> {
 /// `hrc run` without a scenario: the paper's literal configuration and the recommended one on the
 /// same plan, side by side.
 fn cmd_demo(ui: Ui, a: RunArgs, started: Instant) -> Result<(), Failure> {
+    crate::budget::check_run(&hrc::load(None)?, a.dt, false)?;
     let bar = ui.progress(2, "simulating");
     let d = hrc::demo(&hrc::RunOptions {
         dt: a.dt,
@@ -140,16 +154,18 @@ pub fn cmd_sweep(
 ) -> Result<(), Failure> {
     let started = Instant::now();
     let sc = hrc::load(Some(scenario))?;
-    let bar = ui.progress(opts.shard.runs(opts.runs).len() as u64, "runs");
+    let share = opts.shard.runs(opts.runs).len();
+    crate::budget::check_sweep(share)?;
+    let bar = ui.progress(share as u64, "runs");
     let s = hrc::sweep_with(&sc, &opts, &|| bar.inc(1))?;
     bar.finish_and_clear();
     let dir = out.unwrap_or_else(|| default_out(Some(scenario)));
     hrc::write_sweep(&s, &dir)?;
     match format {
-        Format::Json => println!("{}", serde_json::to_string(&s.summary).unwrap_or_default()),
+        Format::Json => outln!("{}", serde_json::to_string(&s.summary).unwrap_or_default()),
         Format::Text => {
             for line in print::sweep_lines(&s, started.elapsed().as_secs_f64()) {
-                println!("{line}");
+                outln!("{line}");
             }
             ui.log(0, format!("wrote {}", dir.join(s.file_name()).display()));
         }
@@ -173,10 +189,10 @@ pub fn cmd_compare(
     let dir = out.unwrap_or_else(|| default_out(scenario));
     hrc::write_compare(&c, &dir, &hrc::WriteOptions::default())?;
     match format {
-        Format::Json => println!("{}", serde_json::to_string(&c).map_err(Failure::runtime)?),
+        Format::Json => outln!("{}", serde_json::to_string(&c).map_err(Failure::runtime)?),
         Format::Text => {
             for line in print::compare_table(&c.rows) {
-                println!("{line}");
+                outln!("{line}");
             }
             ui.log(0, format!("wrote {}", dir.join("compare.csv").display()));
         }

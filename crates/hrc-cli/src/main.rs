@@ -9,10 +9,12 @@ use clap::{Parser, Subcommand};
 use hrc_scenario::{Scenario, PAPER_TOML};
 use serde_json::json;
 
+mod budget;
 mod commands;
 mod print;
 mod sweep_cmd;
-use hrc_io::Staged;
+mod term;
+use term::{errln, outln};
 
 /// Task-specific physical human–robot collaboration: optimal interaction plans (iDRE) and their
 /// tracking by a robot arm.
@@ -55,13 +57,13 @@ impl Ui {
     /// Informational line on stdout (suppressed by `--quiet`).
     fn info(&self, msg: impl std::fmt::Display) {
         if !self.quiet {
-            println!("{msg}");
+            outln!("{msg}");
         }
     }
     /// Log line on stderr with `-v`.
     fn log(&self, level: u8, msg: impl std::fmt::Display) {
         if self.verbose >= level && !self.quiet {
-            eprintln!("{msg}");
+            errln!("{msg}");
         }
     }
 }
@@ -235,7 +237,22 @@ impl Failure {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            // Help, version and usage errors through `term` too (no silent loss on a full disk).
+            let text = e.render().to_string();
+            if e.use_stderr() {
+                errln!("{}", text.trim_end());
+            } else {
+                outln!("{}", text.trim_end());
+            }
+            return ExitCode::from(e.exit_code().clamp(0, 255) as u8);
+        }
+    };
+    if let Err(e) = hrc_io::install_signal_cleanup() {
+        errln!("warning: no SIGINT/SIGTERM cleanup of staging files: {e}");
+    }
     let ui = Ui {
         quiet: cli.quiet,
         verbose: cli.verbose,
@@ -273,12 +290,12 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(Failure::Input(m)) => {
-            eprintln!("error: {}", m.replace('\n', " "));
+            errln!("error: {}", m.replace('\n', " "));
             ExitCode::from(2)
         }
         Err(Failure::Reported) => ExitCode::from(2),
         Err(Failure::Runtime(m)) => {
-            eprintln!("error: {}", m.replace('\n', " "));
+            errln!("error: {}", m.replace('\n', " "));
             ExitCode::from(1)
         }
     }
@@ -300,11 +317,7 @@ fn cmd_init(ui: Ui, file: Option<PathBuf>, force: bool) -> Result<(), Failure> {
         .file_name()
         .and_then(|n| n.to_str())
         .unwrap_or("scenario.toml");
-    let mut staged = Staged::new(dir).map_err(Failure::runtime)?;
-    staged
-        .write(name, PAPER_TOML.as_bytes())
-        .map_err(Failure::runtime)?;
-    staged.commit().map_err(Failure::runtime)?;
+    hrc_io::write_file_atomic(&dir.join(name), PAPER_TOML.as_bytes()).map_err(Failure::runtime)?;
     ui.info(format!(
         "wrote {} (the paper scenario); check it with `hrc check {}`",
         path.display(),
@@ -330,16 +343,16 @@ fn cmd_check(path: &Path, format: Format) -> Result<(), Failure> {
                 .map(|w| format!("{file}:{w}"))
                 .collect();
             match format {
-                Format::Json => println!(
+                Format::Json => outln!(
                     "{}",
                     json!({"ok": true, "file": file, "name": sc.name, "warnings": warnings,
                            "task_dim": sc.model.task_dim(), "t0": sc.boundary.t0, "tf": sc.boundary.tf})
                 ),
                 Format::Text => {
                     for w in &warnings {
-                        eprintln!("warning: {w}");
+                        errln!("warning: {w}");
                     }
-                    println!(
+                    outln!(
                         "{}: ok ({}, n_e = {}, horizon {} to {} s)",
                         file,
                         sc.name,
@@ -361,7 +374,7 @@ fn cmd_check(path: &Path, format: Format) -> Result<(), Failure> {
                 .map(|l| (l.line, l.column))
                 .unzip();
             let key = se.and_then(|se| se.key());
-            println!(
+            outln!(
                 "{}",
                 json!({"ok": false, "file": file, "line": line, "column": column, "key": key, "error": e.to_string()})
             );
@@ -382,7 +395,7 @@ fn cmd_dynamics(
     let qd = qd.unwrap_or_else(|| vec![0.0; n]);
     let qdd = qdd.unwrap_or_else(|| vec![0.0; n]);
     let report = hrc_robot::dynamics_report(&model, &q, &qd, &qdd).map_err(Failure::input)?;
-    println!(
+    outln!(
         "{}",
         serde_json::to_string(&report).map_err(Failure::runtime)?
     );
