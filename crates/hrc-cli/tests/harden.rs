@@ -165,8 +165,11 @@ fn a_full_stdout_exits_1_with_one_line() {
             .unwrap();
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
-        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
-        assert!(err.contains("cannot write to stdout"), "{args:?}: {err}");
+        // One error line, the last one (warnings about the scenario may come before it).
+        let errors: Vec<&str> = err.lines().filter(|l| l.starts_with("error")).collect();
+        assert_eq!(errors.len(), 1, "{args:?}: {err}");
+        assert_eq!(err.lines().last(), Some(errors[0]), "{args:?}: {err}");
+        assert!(errors[0].contains("cannot write to stdout"), "{args:?}: {err}");
     }
 }
 
@@ -305,7 +308,6 @@ fn requests_over_the_memory_budget_are_refused_up_front_with_the_estimate() {
         vec!["plan", "paper.toml", "--dt", "1e-7", "--out", "o"],
         vec!["run", "--dt", "1e-7", "--out", "o"],
         vec!["run", "huge.toml", "--out", "o", "--no-report"],
-        vec!["sweep", sweep, "--runs", "100000000", "--out", "o"],
     ] {
         let o = hrc_within(dir.path(), &args, Duration::from_secs(5))
             .unwrap_or_else(|| panic!("{args:?} was not refused up front"));
@@ -316,6 +318,27 @@ fn requests_over_the_memory_budget_are_refused_up_front_with_the_estimate() {
             "{args:?}: {err}"
         );
     }
+    // Sweeps: beyond 10^7 runs the run limit refuses first; within it the budget still applies.
+    let o = hrc_within(
+        dir.path(),
+        &["sweep", sweep, "--runs", "100000000", "--out", "o"],
+        Duration::from_secs(5),
+    )
+    .expect("refused up front");
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("expected 1 ..= 10000000 runs"));
+    let o = Command::new(HRC)
+        .args(["sweep", sweep, "--runs", "10000000", "--out", "o"])
+        .env("HRC_MEMORY_BUDGET", "64M")
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("MiB of memory, over the budget"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     // The budget is configurable.
     let o = Command::new(HRC)
         .args(["plan", "paper.toml", "--out", "o", "-q"])
