@@ -173,12 +173,14 @@ impl SweepMeta {
                 "metadata scenario_sha256 `{hash}`: expected 64 hex digits"
             ));
         }
-        let seed = get("seed")?
+        let seed_text = get("seed")?;
+        let seed = seed_text
             .parse()
-            .map_err(|_| format!("metadata seed `{}`: expected a u64", kv["seed"]))?;
-        let runs: usize = get("runs")?
+            .map_err(|_| format!("metadata seed `{seed_text}`: expected a u64"))?;
+        let runs_text = get("runs")?;
+        let runs: usize = runs_text
             .parse()
-            .map_err(|_| format!("metadata runs `{}`: expected a count", kv["runs"]))?;
+            .map_err(|_| format!("metadata runs `{runs_text}`: expected a count"))?;
         check_runs(runs).map_err(|e| format!("metadata: {e}"))?;
         let shard = Shard::parse(get("shard")?).map_err(|e| format!("metadata: {e}"))?;
         Ok(Self {
