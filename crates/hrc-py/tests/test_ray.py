@@ -56,3 +56,5 @@ def test_adaptive_search_refines_around_the_failures(local_ray):
     coarse, fine = ray_adaptive.rate(r["coarse"]), ray_adaptive.rate(r["fine"])
     print(f"failure rate: full ranges {coarse:.3f}, failure box {fine:.3f}, box {r['box']}")
     assert fine > coarse, (coarse, fine, r["box"])
+    # docs/CLUSTER.md §4: 1 failure in 64 over the full ranges, 21 in 64 in the box (seeds 5 and 6).
+    assert coarse <= 3 / 64 and abs(fine - 21 / 64) <= 6 / 64, (coarse, fine)
