@@ -99,6 +99,11 @@ fn the_paper_run_and_the_recommended_run_keep_their_numbers() {
         .find(|r| r.label == "end effector to goal")
         .unwrap();
     assert_eq!(ee.values, ["117.5 mm", "5.6 mm"]);
+    // ... after the settings that differ, and only those.
+    let changed: Vec<&str> = t.rows.iter().take(2).map(|r| r.label.as_str()).collect();
+    assert_eq!(changed, ["controller.feedforward", "controller.zeta"]);
+    assert_eq!(t.rows[1].values, ["0.1", "2.0"]);
+    assert_eq!(t.rows[2].label, "status");
 }
 
 #[test]
@@ -248,7 +253,29 @@ fn summary_json_is_the_serde_form_and_columns_match_the_csv() {
             );
         }
     }
-    let fh = hrc::human_force_columns(&cl.result);
+    assert_eq!(r.tracking_columns().unwrap(), cols);
+    // The plan's columns are plan.csv's.
+    let plan_csv = std::fs::read_to_string(dir.path().join("plan.csv")).unwrap();
+    let pc = r.plan.as_ref().unwrap().columns();
+    let mut lines = plan_csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(
+        pc.iter().map(|c| c.name.as_str()).collect::<Vec<_>>(),
+        header
+    );
+    let last: Vec<f64> = lines
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert_eq!(
+        last,
+        pc.iter()
+            .map(|c| *c.values.last().unwrap())
+            .collect::<Vec<_>>()
+    );
+    let fh = r.human_force_columns().unwrap();
     assert_eq!(
         fh.iter().map(|c| c.name.as_str()).collect::<Vec<_>>(),
         ["t", "fh1", "fh2", "dfh1", "dfh2"]
