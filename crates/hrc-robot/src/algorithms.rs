@@ -10,7 +10,7 @@ use nalgebra::{DMatrix, DVector, Matrix6, Vector3, Vector6};
 
 use crate::data::RobotData;
 use crate::error::{check_len, Result, RobotError};
-use crate::model::{FrameId, RobotModel};
+use crate::model::{FrameId, RobotModel, NO_PARENT};
 use crate::spatial::{skew, Force, Motion, Se3, Sym6};
 
 fn check_data(model: &RobotModel, data: &RobotData) -> Result<()> {
@@ -37,10 +37,11 @@ fn fk_pass(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
     for (i, jc) in model.cache.iter().enumerate() {
         let x = jc.transform(q[i]);
         data.li_m_i[i] = x;
-        data.o_m_i[i] = if i == 0 {
+        let p = model.parents[i];
+        data.o_m_i[i] = if p == NO_PARENT {
             x
         } else {
-            data.o_m_i[i - 1].compose(&x)
+            data.o_m_i[p].compose(&x)
         };
     }
 }
@@ -110,15 +111,14 @@ fn jacobian_pass(model: &RobotModel, data: &mut RobotData, q: &[f64], frame: Fra
     let p = frame_placement_after_fk(model, data, frame).trans;
     let body = model.frames[frame.0].body;
     data.jacobian.fill(0.0);
-    if let Some(b) = body {
-        for j in 0..=b {
-            let s = jacobian_column(model, data, j, &p);
-            let lin = s.lin;
-            for r in 0..3 {
-                data.jacobian[(r, j)] = lin[r];
-                data.jacobian[(r + 3, j)] = s.ang[r];
-            }
+    let mut b = body.unwrap_or(NO_PARENT);
+    while b != NO_PARENT {
+        let s = jacobian_column(model, data, b, &p);
+        for r in 0..3 {
+            data.jacobian[(r, b)] = s.lin[r];
+            data.jacobian[(r + 3, b)] = s.ang[r];
         }
+        b = model.parents[b];
     }
 }
 
@@ -135,10 +135,10 @@ pub(crate) fn position_jacobian_cols(
     fk_pass(model, data, q);
     let p = frame_placement_after_fk(model, data, frame).trans;
     cols.fill(Vector3::zeros());
-    if let Some(b) = model.frames[frame.0].body {
-        for (j, c) in cols.iter_mut().enumerate().take(b + 1) {
-            *c = jacobian_column(model, data, j, &p).lin;
-        }
+    let mut b = model.frames[frame.0].body.unwrap_or(NO_PARENT);
+    while b != NO_PARENT {
+        cols[b] = jacobian_column(model, data, b, &p).lin;
+        b = model.parents[b];
     }
     p
 }
@@ -188,20 +188,25 @@ pub fn frame_jdot_qdot(
     let Some(b) = f.body else {
         return Ok(Motion::zero());
     };
-    let mut v = Motion::zero();
-    let mut a = Motion::zero();
-    let mut o = Se3::identity();
+    // Bodies 0..=b in depth-first order contain b's support path (parents come first).
     for i in 0..=b {
         let j = &model.joints[i];
         let x = model.cache[i].transform(q[i]);
-        o = o.compose(&x);
+        let p = model.parents[i];
+        let (op, vp, ap) = if p == NO_PARENT {
+            (Se3::identity(), Motion::zero(), Motion::zero())
+        } else {
+            (data.o_m_i[p], data.v[p], data.a[p])
+        };
+        data.o_m_i[i] = op.compose(&x);
         let vj = j.subspace().scale(qd[i]);
-        v = x.act_inv_motion(&v).add(&vj);
-        a = x.act_inv_motion(&a).add(&v.cross(&vj));
+        let v = x.act_inv_motion(&vp).add(&vj);
+        data.a[i] = x.act_inv_motion(&ap).add(&v.cross(&vj));
+        data.v[i] = v;
     }
-    let vf = f.placement.act_inv_motion(&v);
-    let af = f.placement.act_inv_motion(&a);
-    let rot = o.rot * f.placement.rot;
+    let vf = f.placement.act_inv_motion(&data.v[b]);
+    let af = f.placement.act_inv_motion(&data.a[b]);
+    let rot = data.o_m_i[b].rot * f.placement.rot;
     let lin = af.lin + vf.ang.cross(&vf.lin);
     Ok(Motion::new(rot * lin, rot * af.ang))
 }
@@ -243,10 +248,11 @@ fn rnea_pass(
         let x = model.cache[i].transform(q[i]);
         data.li_m_i[i] = x;
         let s = j.subspace();
-        let (vp, ap) = if i == 0 {
+        let p = model.parents[i];
+        let (vp, ap) = if p == NO_PARENT {
             (Motion::zero(), a0)
         } else {
-            (data.v[i - 1], data.a[i - 1])
+            (data.v[p], data.a[p])
         };
         let vj = s.scale(qd.map_or(0.0, |v| v[i]));
         let v = x.act_inv_motion(&vp).add(&vj);
@@ -262,9 +268,10 @@ fn rnea_pass(
     }
     for i in (0..n).rev() {
         data.tau[i] = model.joints[i].subspace().dot(&data.f[i]);
-        if i > 0 {
+        let p = model.parents[i];
+        if p != NO_PARENT {
             let fp = data.li_m_i[i].act_force(&data.f[i]);
-            data.f[i - 1] = data.f[i - 1].add(&fp);
+            data.f[p] = data.f[p].add(&fp);
         }
     }
 }
@@ -284,18 +291,24 @@ pub fn gravity<'a>(
 
 /// `G(q)` without the RNEA's velocity and acceleration terms: with the subtree masses `M_i` and
 /// first moments `h_i = Σ_{k ⪰ i} m_k c_k` (world), the gravity wrench on subtree `i` about the
-/// world origin is `(M_i g, h_i × g)`, and `G_i = −ᵒS_i · (M_i g, h_i × g)`.
+/// world origin is `w_i = (M_i g, h_i × g)`, and `G_i = −ᵒS_i · w_i`. The wrenches are linear in
+/// `(M_i, h_i)`, so each body adds its own to its parent's (`data.f` holds them).
 fn gravity_pass(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
     fk_pass(model, data, q);
     let g = model.gravity;
-    let (mut m, mut h) = (0.0, Vector3::zeros());
-    for i in (0..model.dof()).rev() {
+    for i in 0..model.dof() {
         let j = &model.joints[i];
-        let o = &data.o_m_i[i];
-        m += j.inertia.mass;
-        h += o.act_point(&j.inertia.com) * j.inertia.mass;
-        let s = model.cache[i].world_subspace(o);
-        data.g[i] = -s.dot(&Force::new(g * m, h.cross(&g)));
+        let h = data.o_m_i[i].act_point(&j.inertia.com) * j.inertia.mass;
+        data.f[i] = Force::new(g * j.inertia.mass, h.cross(&g));
+    }
+    for i in (0..model.dof()).rev() {
+        let s = model.cache[i].world_subspace(&data.o_m_i[i]);
+        let w = data.f[i];
+        data.g[i] = -s.dot(&w);
+        let p = model.parents[i];
+        if p != NO_PARENT {
+            data.f[p] = data.f[p].add(&w);
+        }
     }
 }
 
@@ -337,15 +350,25 @@ fn crba_pass(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
         data.o_s[i] = model.cache[i].world_subspace(&data.o_m_i[i]);
         data.o_ycrb[i] = j.inertia.to_origin_form_in(&data.o_m_i[i]);
     }
-    for i in (0..n.saturating_sub(1)).rev() {
-        data.o_ycrb[i] = data.o_ycrb[i].add(&data.o_ycrb[i + 1]);
+    for i in (1..n).rev() {
+        let p = model.parents[i];
+        if p != NO_PARENT {
+            let (lo, hi) = data.o_ycrb.split_at_mut(i);
+            lo[p] = lo[p].add(&hi[0]);
+        }
     }
+    if !model.chain {
+        data.mass.fill(0.0);
+    }
+    // M[j, k] = ᵒS_j · (ᵒI^c_k ᵒS_k) for j on k's support path (zero elsewhere).
     for k in 0..n {
         let f = data.o_ycrb[k].apply(&data.o_s[k]);
-        for j in 0..=k {
+        let mut j = k;
+        while j != NO_PARENT {
             let mjk = data.o_s[j].dot(&f);
             data.mass[(j, k)] = mjk;
             data.mass[(k, j)] = mjk;
+            j = model.parents[j];
         }
     }
 }
@@ -382,11 +405,16 @@ pub fn coriolis_matrix<'a>(
     check_len("q", q, n)?;
     check_len("qd", qd, n)?;
     fk_pass(model, data, q);
-    let mut v = Motion::zero();
     for i in 0..n {
         let j = &model.joints[i];
         let s = model.cache[i].world_subspace(&data.o_m_i[i]);
-        v = v.add(&s.scale(qd[i]));
+        let p = model.parents[i];
+        let v = if p == NO_PARENT {
+            s.scale(qd[i])
+        } else {
+            data.v[p].add(&s.scale(qd[i]))
+        };
+        data.v[i] = v;
         data.o_s[i] = s;
         data.o_sdot[i] = v.cross(&s);
         let i0 = j.inertia.to_origin_form_in(&data.o_m_i[i]);
@@ -395,27 +423,36 @@ pub fn coriolis_matrix<'a>(
         data.m6b[i] = (cross_force_matrix(&v) * im - im * v.cross_matrix() + bar_matrix(&h)) * 0.5;
         data.m6a[i] = im;
     }
-    for i in (0..n.saturating_sub(1)).rev() {
-        let (lo, hi) = data.m6a.split_at_mut(i + 1);
-        lo[i] += hi[0];
-        let (lo, hi) = data.m6b.split_at_mut(i + 1);
-        lo[i] += hi[0];
+    for i in (1..n).rev() {
+        let p = model.parents[i];
+        if p != NO_PARENT {
+            let (lo, hi) = data.m6a.split_at_mut(i);
+            lo[p] += hi[0];
+            let (lo, hi) = data.m6b.split_at_mut(i);
+            lo[p] += hi[0];
+        }
     }
+    if !model.chain {
+        data.coriolis.fill(0.0);
+    }
+    // With j ⪯ m (j on m's support path): C[j, m] = S_j · (Ic_m Ṡ_m + Bc_m S_m) and
+    // C[m, j] = (Ic_mᵀ S_m)·Ṡ_j + (Bc_mᵀ S_m)·S_j; entries of unrelated joints are zero.
     for m in 0..n {
         let ic = &data.m6a[m];
         let bc = &data.m6b[m];
         let sm = data.o_s[m].to_vector();
         // Column m above the diagonal: C[j, m] = S_j · (Ic_m Ṡ_m + Bc_m S_m), j < m.
         let fm: Vector6<f64> = ic * data.o_sdot[m].to_vector() + bc * sm;
-        for j in 0..m {
-            data.coriolis[(j, m)] = data.o_s[j].to_vector().dot(&fm);
-        }
-        // Row m up to the diagonal: C[m, k] = (Ic_mᵀ S_m)·Ṡ_k + (Bc_mᵀ S_m)·S_k, k ≤ m.
         let a = ic.tr_mul(&sm);
         let b = bc.tr_mul(&sm);
-        for k in 0..=m {
+        data.coriolis[(m, m)] =
+            a.dot(&data.o_sdot[m].to_vector()) + b.dot(&data.o_s[m].to_vector());
+        let mut k = model.parents[m];
+        while k != NO_PARENT {
+            data.coriolis[(k, m)] = data.o_s[k].to_vector().dot(&fm);
             data.coriolis[(m, k)] =
                 a.dot(&data.o_sdot[k].to_vector()) + b.dot(&data.o_s[k].to_vector());
+            k = model.parents[k];
         }
     }
     Ok(&data.coriolis)
@@ -486,17 +523,22 @@ fn aba_pass(
         let jc = &model.cache[i];
         let x = jc.transform(q[i]);
         data.li_m_i[i] = x;
-        let o_world = if i == 0 {
+        let p = model.parents[i];
+        let o_world = if p == NO_PARENT {
             x
         } else {
-            data.o_m_i[i - 1].compose(&x)
+            data.o_m_i[p].compose(&x)
         };
         data.o_m_i[i] = o_world;
         let o = Se3::new(o_world.rot, o_world.trans - base);
         let s = jc.world_subspace(&o);
         data.o_s[i] = s;
         let vj = s.scale(qd[i]);
-        let v = if i == 0 { vj } else { data.v[i - 1].add(&vj) };
+        let v = if p == NO_PARENT {
+            vj
+        } else {
+            data.v[p].add(&vj)
+        };
         data.v[i] = v;
         data.c[i] = v.cross(&vj);
         let y = model.joints[i].inertia.to_origin_form_in(&o);
@@ -527,7 +569,8 @@ fn aba_pass(
         data.uf[i] = u;
         data.d[i] = d;
         data.uu[i] = uu;
-        if i > 0 {
+        let p = model.parents[i];
+        if p != NO_PARENT {
             // p^a = p^A + I^a c + U u / D with I^a = I^A − U Uᵀ / D, i.e.
             // p^a = p^A + I^A c + U (u − Uᵀc) / D.
             let inv_d = 1.0 / d;
@@ -535,17 +578,17 @@ fn aba_pass(
             let z = (uu - c.dot(&u)) * inv_d;
             let pa = data.pa[i].add(&data.ia[i].apply(&c)).add(&u.scale(z));
             let (lo, hi) = data.ia.split_at_mut(i);
-            lo[i - 1].add_downdated(&hi[0], &u, inv_d);
-            data.pa[i - 1] = data.pa[i - 1].add(&pa);
+            lo[p].add_downdated(&hi[0], &u, inv_d);
+            data.pa[p] = data.pa[p].add(&pa);
         }
     }
-    let mut a = Motion::new(-model.gravity, Vector3::zeros());
+    let a0 = Motion::new(-model.gravity, Vector3::zeros());
     for i in 0..n {
-        let ap = a.add(&data.c[i]);
+        let p = model.parents[i];
+        let ap = if p == NO_PARENT { a0 } else { data.a[p] }.add(&data.c[i]);
         let qdd = (data.uu[i] - ap.dot(&data.uf[i])) / data.d[i];
         data.qdd[i] = qdd;
-        a = ap.add(&data.o_s[i].scale(qdd));
-        data.a[i] = a;
+        data.a[i] = ap.add(&data.o_s[i].scale(qdd));
     }
 }
 
@@ -618,12 +661,18 @@ pub fn kinetic_energy(
     let n = model.dof();
     check_len("q", q, n)?;
     check_len("qd", qd, n)?;
-    let mut v = Motion::zero();
     let mut t = 0.0;
     for i in 0..n {
         let j = &model.joints[i];
         let x = model.cache[i].transform(q[i]);
-        v = x.act_inv_motion(&v).add(&j.subspace().scale(qd[i]));
+        let p = model.parents[i];
+        let vp = if p == NO_PARENT {
+            Motion::zero()
+        } else {
+            data.v[p]
+        };
+        let v = x.act_inv_motion(&vp).add(&j.subspace().scale(qd[i]));
+        data.v[i] = v;
         t += 0.5 * v.dot(&j.inertia.apply(&v));
     }
     Ok(t)

@@ -70,6 +70,30 @@ pub enum RobotError {
         /// What is wrong.
         reason: String,
     },
+    /// A URDF link with unphysical inertial data (see [`crate::validate`]).
+    #[error("invalid link `{link}`: {reason}")]
+    InvalidLink {
+        /// Link name.
+        link: String,
+        /// The rule it breaks.
+        reason: String,
+    },
+    /// A joint with an invalid origin, axis or limits, or one that cannot be locked.
+    #[error("invalid joint `{joint}`: {reason}")]
+    InvalidJoint {
+        /// Joint name.
+        joint: String,
+        /// The rule it breaks.
+        reason: String,
+    },
+    /// Finite inputs whose result overflows `f64` (e.g. `q̇ = 1e200` squared in `C q̇`).
+    #[error("numerical overflow: `{what}` is not finite for these inputs ({hint})")]
+    Overflow {
+        /// The result that overflowed.
+        what: &'static str,
+        /// What to change.
+        hint: &'static str,
+    },
     /// A model or settings parameter is out of its valid range.
     #[error("invalid parameter `{name}` = {value}: {reason}")]
     InvalidParameter {

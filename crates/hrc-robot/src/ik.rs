@@ -233,13 +233,13 @@ fn solve(
         iterations += 1;
         // J (n_e × n, position rows of the world-aligned frame Jacobian) into data.jacobian.
         data.jacobian.fill(0.0);
-        if let Some(b) = body {
-            for j in 0..=b {
-                let lin = crate::algorithms::jacobian_column(model, data, j, &p).lin;
-                for r in 0..n_e {
-                    data.jacobian[(r, j)] = lin[r];
-                }
+        let mut b = body;
+        while let Some(j) = b {
+            let lin = crate::algorithms::jacobian_column(model, data, j, &p).lin;
+            for r in 0..n_e {
+                data.jacobian[(r, j)] = lin[r];
             }
+            b = model.parent(j);
         }
         let jac = &data.jacobian;
         let mut a = Matrix3::identity();

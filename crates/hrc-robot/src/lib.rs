@@ -7,10 +7,13 @@ pub mod error;
 pub mod ik;
 pub mod model;
 pub mod planar2;
+pub mod reduce;
 mod redundancy;
 pub mod report;
 pub mod sample_models;
 pub mod spatial;
+pub mod urdf;
+pub mod validate;
 
 pub use algorithms::{
     aba, add_task_force, coriolis_matrix, crba, forward_dynamics, forward_dynamics_with_force,
@@ -22,6 +25,7 @@ pub use data::RobotData;
 pub use error::{Result, RobotError};
 pub use ik::{ik_path, ik_position, IkPath, IkSettings, IkSolution, IkStatus};
 pub use model::{Frame, FrameId, Joint, JointKind, RobotModel, DEFAULT_GRAVITY};
+pub use reduce::{LockedJoint, ReducedModel};
 pub use planar2::{ElbowBranch, Planar2, Planar2Params};
 pub use redundancy::*;
 pub use report::{dynamics_report, DynamicsReport};

@@ -1,6 +1,6 @@
-//! The immutable [`RobotModel`]: a serial chain of 1-DOF joints, its bodies, frames and limits.
+//! The immutable [`RobotModel`]: a kinematic tree of 1-DOF joints (Featherstone's parent-array
+//! form), its bodies, frames and limits.
 
-use std::collections::HashMap;
 use std::path::Path;
 
 use nalgebra::{DVector, Matrix3, Vector3};
@@ -32,6 +32,10 @@ pub struct Joint {
     pub placement: Se3,
     /// Spatial inertia of body `i` in its own frame, fixed-joint children already merged in.
     pub inertia: Inertia,
+    /// The parent body (Pinocchio's `model.parents[i]`): `None` = the fixed base, `Some(p)` with
+    /// `p < i` (joints are numbered depth first, so a parent always comes before its children).
+    /// A serial chain has `parent = i − 1`.
+    pub parent: Option<usize>,
 }
 
 impl Joint {
@@ -154,7 +158,7 @@ pub struct Frame {
     pub placement: Se3,
 }
 
-/// Immutable description of a serial robot with `n` 1-DOF joints (Pinocchio's `Model`).
+/// Immutable description of a robot: a kinematic tree of `n` 1-DOF joints (Pinocchio's `Model`).
 ///
 /// Conventions: the world frame is the URDF root link frame; body `i` (0-based) is moved by joint
 /// `i` and its frame is the joint frame; configuration `q ∈ ℝⁿ` (rad or m), velocity `q̇ ∈ ℝⁿ`.
@@ -167,6 +171,10 @@ pub struct RobotModel {
     pub(crate) name: String,
     pub(crate) joints: Vec<Joint>,
     pub(crate) cache: Vec<JointCache>,
+    /// `parents[i]` = parent body of body `i`, [`NO_PARENT`] for a child of the base.
+    pub(crate) parents: Vec<usize>,
+    /// `parents[i] == i − 1` for all `i` (dense `M`, `C`: no zero fill needed).
+    pub(crate) chain: bool,
     pub(crate) frames: Vec<Frame>,
     pub(crate) gravity: Vector3<f64>,
     pub(crate) ee_frame: FrameId,
@@ -174,7 +182,11 @@ pub struct RobotModel {
     pub(crate) upper: DVector<f64>,
     pub(crate) effort: DVector<f64>,
     pub(crate) velocity: DVector<f64>,
+    pub(crate) mimic: Vec<String>,
 }
+
+/// Marks "the fixed base" in [`RobotModel`]'s parent array.
+pub(crate) const NO_PARENT: usize = usize::MAX;
 
 /// Default gravity for URDF robots: 9.81 m/s² along −z.
 pub const DEFAULT_GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
@@ -221,8 +233,44 @@ impl RobotModel {
                 }
             }
         }
+        for (j, &(lo, hi, effort, velocity)) in joints.iter().zip(&limits) {
+            // NaN fails every comparison, so `!(…)` also refuses it.
+            let reason = if !(lo <= hi) {
+                format!("lower limit {lo} must be <= upper limit {hi}")
+            } else if !(effort > 0.0) {
+                format!("effort limit {effort} must be > 0")
+            } else if !(velocity > 0.0) {
+                format!("velocity limit {velocity} must be > 0")
+            } else {
+                continue;
+            };
+            return Err(RobotError::InvalidJoint {
+                joint: j.name.clone(),
+                reason,
+            });
+        }
+        for (i, j) in joints.iter().enumerate() {
+            if let Some(p) = j.parent {
+                if p >= i {
+                    return Err(RobotError::NotASerialChain {
+                        link: j.name.clone(),
+                        reason: format!(
+                            "parent body {p} must come before body {i} (depth-first numbering)"
+                        ),
+                    });
+                }
+            }
+        }
         crate::error::check_finite("gravity", gravity.as_slice())?;
         Ok(Self {
+            parents: joints
+                .iter()
+                .map(|j| j.parent.unwrap_or(NO_PARENT))
+                .collect(),
+            chain: joints
+                .iter()
+                .enumerate()
+                .all(|(i, j)| j.parent == i.checked_sub(1)),
             name: name.into(),
             lower: DVector::from_iterator(n, limits.iter().map(|l| l.0)),
             upper: DVector::from_iterator(n, limits.iter().map(|l| l.1)),
@@ -233,30 +281,31 @@ impl RobotModel {
             frames,
             gravity,
             ee_frame,
+            mimic: Vec::new(),
         })
     }
 
-    /// Loads a URDF file. Fixed joints are merged into the parent body; every link becomes a frame.
+    /// Loads a URDF file (at most [`crate::urdf::MAX_URDF_BYTES`], a regular file). Fixed joints
+    /// are merged into the parent body; every link becomes a frame. See [`crate::urdf`].
     pub fn from_urdf_file(path: impl AsRef<Path>) -> Result<Self> {
-        let p = path.as_ref();
-        let text = std::fs::read_to_string(p).map_err(|e| RobotError::Urdf {
-            path: p.display().to_string(),
-            message: e.to_string(),
-        })?;
-        Self::from_urdf_str_named(&text, &p.display().to_string())
+        crate::urdf::load_file(path.as_ref())
     }
 
     /// Loads a URDF from its XML text (error messages say `<string>` for the path).
     pub fn from_urdf_str(xml: &str) -> Result<Self> {
-        Self::from_urdf_str_named(xml, "<string>")
+        crate::urdf::load_str(xml, "<string>")
     }
 
-    fn from_urdf_str_named(xml: &str, path: &str) -> Result<Self> {
-        let robot = urdf_rs::read_from_string(xml).map_err(|e| RobotError::Urdf {
-            path: path.to_string(),
-            message: e.to_string(),
-        })?;
-        build_from_urdf(&robot, path)
+    /// A copy that lists `names` as `<mimic>` joints (loaded as independent joints).
+    pub(crate) fn with_mimic(mut self, names: Vec<String>) -> Self {
+        self.mimic = names;
+        self
+    }
+
+    /// Joints that the URDF declares as `<mimic>` of another joint. They are independent joints
+    /// here (Pinocchio's default); lock them (`locked_joints`) or control them as such.
+    pub fn mimic_joints(&self) -> &[String] {
+        &self.mimic
     }
 
     /// A copy with another gravity vector `g` (m/s², world coordinates).
@@ -285,9 +334,36 @@ impl RobotModel {
     pub fn dof(&self) -> usize {
         self.joints.len()
     }
-    /// The moving joints, base to tip.
+    /// The moving joints in depth-first order (Pinocchio's joint order).
     pub fn joints(&self) -> &[Joint] {
         &self.joints
+    }
+    /// Joint names in the order of `q`.
+    pub fn joint_names(&self) -> Vec<String> {
+        self.joints.iter().map(|j| j.name.clone()).collect()
+    }
+    /// Index of the joint called `name` in `q`.
+    pub fn joint_index(&self, name: &str) -> Option<usize> {
+        self.joints.iter().position(|j| j.name == name)
+    }
+    /// Parent body of body `i` (`None` = the base); Pinocchio's `model.parents`.
+    pub fn parent(&self, i: usize) -> Option<usize> {
+        self.joints.get(i).and_then(|j| j.parent)
+    }
+    /// `true` if every body's parent is the previous body (a serial chain).
+    pub fn is_chain(&self) -> bool {
+        self.chain
+    }
+    /// The joints that move `frame`, base first (its support path; empty for a base frame).
+    pub fn support(&self, frame: FrameId) -> Result<Vec<usize>> {
+        let mut path = Vec::new();
+        let mut b = self.frame(frame)?.body;
+        while let Some(i) = b {
+            path.push(i);
+            b = self.joints[i].parent;
+        }
+        path.reverse();
+        Ok(path)
     }
     /// All frames.
     pub fn frames(&self) -> &[Frame] {
@@ -344,185 +420,6 @@ impl RobotModel {
     }
 }
 
-fn urdf_inertia(l: &urdf_rs::Link) -> Inertia {
-    let i = &l.inertial;
-    let x = Se3::from_xyz_rpy(i.origin.xyz.0, i.origin.rpy.0);
-    let t = &i.inertia;
-    let ic = Matrix3::new(
-        t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz,
-    );
-    Inertia::new(i.mass.value, Vector3::zeros(), ic).transformed(&x)
-}
-
-fn build_from_urdf(robot: &urdf_rs::Robot, path: &str) -> Result<RobotModel> {
-    let link_index: HashMap<&str, usize> = robot
-        .links
-        .iter()
-        .enumerate()
-        .map(|(i, l)| (l.name.as_str(), i))
-        .collect();
-    let mut children: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
-    let mut has_parent = vec![false; robot.links.len()];
-    for (ji, j) in robot.joints.iter().enumerate() {
-        let p = *link_index
-            .get(j.parent.link.as_str())
-            .ok_or_else(|| RobotError::Urdf {
-                path: path.to_string(),
-                message: format!(
-                    "joint `{}` names unknown parent link `{}`",
-                    j.name, j.parent.link
-                ),
-            })?;
-        let c = *link_index
-            .get(j.child.link.as_str())
-            .ok_or_else(|| RobotError::Urdf {
-                path: path.to_string(),
-                message: format!(
-                    "joint `{}` names unknown child link `{}`",
-                    j.name, j.child.link
-                ),
-            })?;
-        if has_parent[c] {
-            return Err(RobotError::NotASerialChain {
-                link: j.child.link.clone(),
-                reason: "link has two parent joints".into(),
-            });
-        }
-        has_parent[c] = true;
-        children[p].push(ji);
-    }
-    let roots: Vec<usize> = (0..robot.links.len()).filter(|&i| !has_parent[i]).collect();
-    if roots.len() != 1 {
-        return Err(RobotError::NotASerialChain {
-            link: robot.name.clone(),
-            reason: format!("expected one root link, found {}", roots.len()),
-        });
-    }
-
-    struct Builder<'a> {
-        robot: &'a urdf_rs::Robot,
-        link_index: &'a HashMap<&'a str, usize>,
-        children: &'a [Vec<usize>],
-        joints: Vec<Joint>,
-        limits: Vec<(f64, f64, f64, f64)>,
-        frames: Vec<Frame>,
-        frame_link: Vec<usize>,
-        leaf: Vec<bool>,
-        has_moving_child: Vec<bool>,
-    }
-    impl Builder<'_> {
-        fn visit(&mut self, link: usize, body: Option<usize>, placement: Se3) -> Result<()> {
-            let l = &self.robot.links[link];
-            self.frames.push(Frame {
-                name: l.name.clone(),
-                body,
-                placement,
-            });
-            self.frame_link.push(link);
-            self.leaf.push(self.children[link].is_empty());
-            if let Some(b) = body {
-                let inert = urdf_inertia(l).transformed(&placement);
-                self.joints[b].inertia = self.joints[b].inertia.add(&inert);
-            }
-            for &ji in &self.children[link] {
-                let j = &self.robot.joints[ji];
-                let child = self.link_index[j.child.link.as_str()];
-                let origin = placement.compose(&Se3::from_xyz_rpy(j.origin.xyz.0, j.origin.rpy.0));
-                use urdf_rs::JointType as T;
-                let kind = match j.joint_type {
-                    T::Fixed => {
-                        self.visit(child, body, origin)?;
-                        continue;
-                    }
-                    T::Revolute | T::Continuous => JointKind::Revolute,
-                    T::Prismatic => JointKind::Prismatic,
-                    ref other => {
-                        return Err(RobotError::UnsupportedJoint {
-                            joint: j.name.clone(),
-                            kind: format!("{other:?}").to_lowercase(),
-                        })
-                    }
-                };
-                let slot = body.map_or(0, |b| b + 1);
-                if self.has_moving_child[slot] {
-                    return Err(RobotError::NotASerialChain {
-                        link: l.name.clone(),
-                        reason: format!(
-                            "a second moving joint `{}` branches off the same body",
-                            j.name
-                        ),
-                    });
-                }
-                self.has_moving_child[slot] = true;
-                let axis = Vector3::from(j.axis.xyz.0);
-                let norm = axis.norm();
-                if !(norm.is_finite() && norm > 1e-12) {
-                    return Err(RobotError::InvalidParameter {
-                        name: "joint axis norm",
-                        value: norm,
-                        reason: "the joint axis must be a non-zero finite vector",
-                    });
-                }
-                let (lo, hi) = if j.joint_type == T::Continuous {
-                    (f64::NEG_INFINITY, f64::INFINITY)
-                } else {
-                    (j.limit.lower, j.limit.upper)
-                };
-                let idx = self.joints.len();
-                self.joints.push(Joint {
-                    name: j.name.clone(),
-                    kind,
-                    axis: axis / norm,
-                    placement: origin,
-                    inertia: Inertia::zero(),
-                });
-                self.limits.push((lo, hi, j.limit.effort, j.limit.velocity));
-                self.has_moving_child.push(false);
-                self.visit(child, Some(idx), Se3::identity())?;
-            }
-            Ok(())
-        }
-    }
-    let mut b = Builder {
-        robot,
-        link_index: &link_index,
-        children: &children,
-        joints: Vec::new(),
-        limits: Vec::new(),
-        frames: Vec::new(),
-        frame_link: Vec::new(),
-        leaf: Vec::new(),
-        has_moving_child: vec![false],
-    };
-    b.visit(roots[0], None, Se3::identity())?;
-    let n = b.joints.len();
-    if n == 0 {
-        return Err(RobotError::NotASerialChain {
-            link: robot.name.clone(),
-            reason: "the URDF has no moving joint".into(),
-        });
-    }
-    // End effector: last-declared leaf link on the last body (else any frame of the last body).
-    let last = Some(n - 1);
-    let ee = (0..b.frames.len())
-        .filter(|&f| b.frames[f].body == last && b.leaf[f])
-        .max_by_key(|&f| b.frame_link[f])
-        .or_else(|| {
-            (0..b.frames.len())
-                .rev()
-                .find(|&f| b.frames[f].body == last)
-        })
-        .unwrap_or(b.frames.len() - 1);
-    RobotModel::from_parts(
-        robot.name.clone(),
-        b.joints,
-        b.frames,
-        b.limits,
-        Vector3::from(DEFAULT_GRAVITY),
-        FrameId(ee),
-    )
-}
-
 #[cfg(test)]
 mod cache_tests {
     use super::*;
@@ -549,6 +446,7 @@ mod cache_tests {
             axis,
             placement: Se3::from_xyz_rpy([0.1, -0.2, 0.3], [0.4, -0.5, 0.6]),
             inertia: Inertia::zero(),
+            parent: None,
         };
         let c = JointCache::new(&j);
         let (a, b) = (j.transform(0.37), c.transform(0.37));

@@ -140,6 +140,7 @@ pub fn planar2_model(p: &Planar2Params) -> Result<RobotModel> {
             axis: z,
             placement: Se3::identity(),
             inertia: body(p.m1, p.lc1, p.i1),
+            parent: None,
         },
         Joint {
             name: "joint2".into(),
@@ -147,6 +148,7 @@ pub fn planar2_model(p: &Planar2Params) -> Result<RobotModel> {
             axis: z,
             placement: Se3::new(Matrix3::identity(), Vector3::new(p.l1, 0.0, 0.0)),
             inertia: body(p.m2, p.lc2, p.i2),
+            parent: Some(0),
         },
     ];
     let frames = vec![

@@ -168,7 +168,7 @@ fn robot(links: &[&str], joints: &[String]) -> String {
 }
 
 #[test]
-fn unsupported_joint_and_non_serial() {
+fn unsupported_joint_and_branches() {
     let xml = robot(&["a", "b"], &[joint("j1", "floating", "a", "b")]);
     let e = RobotModel::from_urdf_str(&xml).unwrap_err();
     assert!(
@@ -182,12 +182,11 @@ fn unsupported_joint_and_non_serial() {
             joint("j2", "revolute", "a", "c"),
         ],
     );
-    let e = RobotModel::from_urdf_str(&xml).unwrap_err();
-    assert!(
-        matches!(e, RobotError::NotASerialChain { ref link, .. } if link == "a"),
-        "{e}"
-    );
-    assert!(e.to_string().contains("j2"));
+    // Two moving joints on one link: a tree, loaded in Pinocchio's order.
+    let m = RobotModel::from_urdf_str(&xml).unwrap();
+    assert_eq!(m.joint_names(), ["j1", "j2"]);
+    assert_eq!((m.parent(0), m.parent(1)), (None, None));
+    assert!(!m.is_chain());
     let xml = robot(&["a", "b"], &[joint("j1", "fixed", "a", "b")]);
     assert!(matches!(
         RobotModel::from_urdf_str(&xml).unwrap_err(),

@@ -1,0 +1,200 @@
+//! Physical validity of a robot description, checked at load time (Pinocchio's model checks,
+//! MuJoCo's compiler): each rule names the link or joint that breaks it.
+//!
+//! - every number is finite (origins, axes, masses, inertias, limits);
+//! - a link's mass is `> 0`, or `0` with a zero inertia (a massless frame-only link);
+//! - a link's rotational inertia is symmetric positive definite and its principal moments satisfy
+//!   the triangle inequality `I₁ + I₂ ≥ I₃` (relative tolerance [`TRIANGLE_TOL`]);
+//! - a joint axis is non-zero (it is normalised);
+//! - revolute and prismatic joints have `lower ≤ upper`, effort `> 0` and velocity `> 0`;
+//!   a continuous joint's missing (zero) effort or velocity limit means "unlimited";
+//! - every moving joint actually moves mass: the mass-matrix diagonal `M_ii > 0` at `q = 0`.
+
+use nalgebra::{Matrix3, SymmetricEigen};
+
+use crate::error::{Result, RobotError};
+use crate::model::RobotModel;
+
+/// Relative tolerance of the triangle inequality on principal moments.
+pub const TRIANGLE_TOL: f64 = 1e-9;
+
+fn bad_link(link: &str, reason: String) -> RobotError {
+    RobotError::InvalidLink {
+        link: link.to_string(),
+        reason,
+    }
+}
+
+fn bad_joint(joint: &str, reason: String) -> RobotError {
+    RobotError::InvalidJoint {
+        joint: joint.to_string(),
+        reason,
+    }
+}
+
+fn finite(vals: &[f64]) -> Option<f64> {
+    vals.iter().copied().find(|v| !v.is_finite())
+}
+
+/// Checks one URDF link's inertial data.
+pub(crate) fn link(l: &urdf_rs::Link) -> Result<()> {
+    let i = &l.inertial;
+    let t = &i.inertia;
+    let o = &i.origin;
+    let all = [
+        o.xyz.0[0], o.xyz.0[1], o.xyz.0[2], o.rpy.0[0], o.rpy.0[1], o.rpy.0[2], i.mass.value, t.ixx, t.ixy,
+        t.ixz, t.iyy, t.iyz, t.izz,
+    ];
+    if let Some(v) = finite(&all) {
+        return Err(bad_link(
+            &l.name,
+            format!("non-finite value {v} in <inertial> (origin, mass or inertia)"),
+        ));
+    }
+    let m = i.mass.value;
+    let ic = Matrix3::new(
+        t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz,
+    );
+    if m < 0.0 {
+        return Err(bad_link(&l.name, format!("mass {m} kg is negative")));
+    }
+    if m == 0.0 {
+        if ic.amax() != 0.0 {
+            return Err(bad_link(
+                &l.name,
+                "mass is 0 kg but the inertia is not zero (a link with inertia needs mass > 0)"
+                    .into(),
+            ));
+        }
+        return Ok(());
+    }
+    inertia(&l.name, &ic)
+}
+
+/// Positive definiteness and the triangle inequality of a rotational inertia (kg·m²).
+pub(crate) fn inertia(link: &str, ic: &Matrix3<f64>) -> Result<()> {
+    let scale = ic.amax();
+    if scale == 0.0 {
+        return Err(bad_link(
+            link,
+            "inertia is zero for a link with mass > 0 (must be positive definite)".into(),
+        ));
+    }
+    // Scaled so the eigen-solver never sees overflowing products.
+    let e = SymmetricEigen::new(ic / scale).eigenvalues;
+    let (mut a, mut b, mut c) = (e[0], e[1], e[2]);
+    if a > b {
+        std::mem::swap(&mut a, &mut b);
+    }
+    if b > c {
+        std::mem::swap(&mut b, &mut c);
+    }
+    if a > b {
+        std::mem::swap(&mut a, &mut b);
+    }
+    if a <= 0.0 {
+        return Err(bad_link(
+            link,
+            format!(
+                "inertia is not positive definite (principal moments {:.6e}, {:.6e}, {:.6e} kg·m²)",
+                a * scale,
+                b * scale,
+                c * scale
+            ),
+        ));
+    }
+    if a + b < c * (1.0 - TRIANGLE_TOL) {
+        return Err(bad_link(
+            link,
+            format!(
+                "inertia breaks the triangle inequality: I1 + I2 = {:.6e} < I3 = {:.6e} kg·m²",
+                (a + b) * scale,
+                c * scale
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Checks a joint's origin and axis.
+pub(crate) fn joint(j: &urdf_rs::Joint) -> Result<()> {
+    let o = &j.origin;
+    let vals = [o.xyz.0[0], o.xyz.0[1], o.xyz.0[2], o.rpy.0[0], o.rpy.0[1], o.rpy.0[2]];
+    if let Some(v) = finite(&vals) {
+        return Err(bad_joint(&j.name, format!("non-finite value {v} in <origin>")));
+    }
+    if j.joint_type == urdf_rs::JointType::Fixed {
+        return Ok(());
+    }
+    let a = j.axis.xyz.0;
+    if let Some(v) = finite(&a) {
+        return Err(bad_joint(&j.name, format!("non-finite value {v} in <axis>")));
+    }
+    let n = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+    if !(n.is_finite() && n > 1e-12) {
+        return Err(bad_joint(
+            &j.name,
+            format!("axis {a:?} has norm {n}; expected a non-zero vector (it is normalised)"),
+        ));
+    }
+    Ok(())
+}
+
+/// The `(lower, upper, effort, velocity)` limits of a moving joint, checked.
+pub(crate) fn limits(j: &urdf_rs::Joint) -> Result<(f64, f64, f64, f64)> {
+    let l = &j.limit;
+    if let Some(v) = finite(&[l.lower, l.upper, l.effort, l.velocity]) {
+        return Err(bad_joint(&j.name, format!("non-finite value {v} in <limit>")));
+    }
+    let continuous = j.joint_type == urdf_rs::JointType::Continuous;
+    let unlimited = |v: f64| {
+        if continuous && v == 0.0 {
+            f64::INFINITY
+        } else {
+            v
+        }
+    };
+    let (effort, velocity) = (unlimited(l.effort), unlimited(l.velocity));
+    if effort <= 0.0 {
+        return Err(bad_joint(
+            &j.name,
+            format!("effort limit {} must be > 0 (N·m or N)", l.effort),
+        ));
+    }
+    if velocity <= 0.0 {
+        return Err(bad_joint(
+            &j.name,
+            format!("velocity limit {} must be > 0 (rad/s or m/s)", l.velocity),
+        ));
+    }
+    if continuous {
+        return Ok((f64::NEG_INFINITY, f64::INFINITY, effort, velocity));
+    }
+    if l.lower > l.upper {
+        return Err(bad_joint(
+            &j.name,
+            format!("lower limit {} is above upper limit {}", l.lower, l.upper),
+        ));
+    }
+    Ok((l.lower, l.upper, effort, velocity))
+}
+
+/// Every moving joint moves some mass: `M_ii(0) > 0` (else `M` is singular and ABA divides by 0).
+pub(crate) fn bodies(model: &RobotModel) -> Result<()> {
+    let mut data = model.create_data();
+    let q = vec![0.0; model.dof()];
+    let m = crate::algorithms::crba(model, &mut data, &q)?;
+    for (i, j) in model.joints().iter().enumerate() {
+        let d = m[(i, i)];
+        if !(d.is_finite() && d > 0.0) {
+            return Err(bad_joint(
+                &j.name,
+                format!(
+                    "moves no mass or inertia (mass-matrix diagonal {d} at q = 0): the bodies \
+                     beyond it are massless"
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
