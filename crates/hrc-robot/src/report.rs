@@ -9,6 +9,8 @@ use crate::model::RobotModel;
 #[allow(non_snake_case)]
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DynamicsReport {
+    /// Joint names, in the order of `q`, `tau` and the rows and columns of `M`, `C`.
+    pub joint_names: Vec<String>,
     /// Inverse dynamics `τ = M q̈ + C q̇ + G` (RNEA), length n (N·m or N).
     pub tau: Vec<f64>,
     /// Mass matrix `M(q)` (CRBA), n rows of n.
@@ -30,7 +32,8 @@ fn rows(m: &nalgebra::DMatrix<f64>, nrows: usize) -> Vec<Vec<f64>> {
 }
 
 /// Computes a [`DynamicsReport`] (allocates; not for hot loops). `q`, `qd`, `qdd` must have length
-/// n, else [`crate::RobotError::DimensionMismatch`] naming the argument.
+/// n, else [`crate::RobotError::DimensionMismatch`] naming the argument. Finite inputs whose
+/// result overflows (e.g. `qd = 1e200`) give [`crate::RobotError::Overflow`], never a NaN or ∞.
 pub fn dynamics_report(
     model: &RobotModel,
     q: &[f64],
@@ -48,7 +51,23 @@ pub fn dynamics_report(
     let g = gravity(model, &mut data, q)?.as_slice().to_vec();
     let j = rows(frame_jacobian(model, &mut data, q, model.ee_frame())?, 3);
     let p = crate::algorithms::frame_position(model, &mut data, q, model.ee_frame())?;
+    let all_finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+    let terms: [(&'static str, bool); 6] = [
+        ("tau", all_finite(&tau)),
+        ("M", m.iter().all(|r| all_finite(r))),
+        ("C", c.iter().all(|r| all_finite(r))),
+        ("G", all_finite(&g)),
+        ("ee_position", all_finite(p.as_slice())),
+        ("ee_jacobian", j.iter().all(|r| all_finite(r))),
+    ];
+    if let Some((what, _)) = terms.iter().find(|t| !t.1) {
+        return Err(crate::RobotError::Overflow {
+            what,
+            hint: "q, qd or qdd is too large in magnitude for f64 products; use smaller values",
+        });
+    }
     Ok(DynamicsReport {
+        joint_names: model.joint_names(),
         tau,
         M: m,
         C: c,

@@ -3,11 +3,13 @@
 //!
 //! - every number is finite (origins, axes, masses, inertias, limits);
 //! - a link's mass is `> 0`, or `0` with a zero inertia (a massless frame-only link);
-//! - a link's rotational inertia is symmetric positive definite and its principal moments satisfy
+//! - a link's rotational inertia is zero (a point mass) or symmetric positive definite, and its
+//!   principal moments satisfy
 //!   the triangle inequality `I₁ + I₂ ≥ I₃` (relative tolerance [`TRIANGLE_TOL`]);
 //! - a joint axis is non-zero (it is normalised);
-//! - revolute and prismatic joints have `lower ≤ upper`, effort `> 0` and velocity `> 0`;
-//!   a continuous joint's missing (zero) effort or velocity limit means "unlimited";
+//! - revolute and prismatic joints have `lower ≤ upper`; effort and velocity limits are `> 0`
+//!   (negative values are refused; `0`, which is also what a missing `<limit>` attribute reads as,
+//!   means "no limit given" and becomes `+∞`);
 //! - every moving joint actually moves mass: the mass-matrix diagonal `M_ii > 0` at `q = 0`.
 
 use nalgebra::{Matrix3, SymmetricEigen};
@@ -75,10 +77,8 @@ pub(crate) fn link(l: &urdf_rs::Link) -> Result<()> {
 pub(crate) fn inertia(link: &str, ic: &Matrix3<f64>) -> Result<()> {
     let scale = ic.amax();
     if scale == 0.0 {
-        return Err(bad_link(
-            link,
-            "inertia is zero for a link with mass > 0 (must be positive definite)".into(),
-        ));
+        // A point mass (Baxter's gripper tips, tool-centre links): valid, as in Pinocchio.
+        return Ok(());
     }
     // Scaled so the eigen-solver never sees overflowing products.
     let e = SymmetricEigen::new(ic / scale).eigenvalues;
@@ -147,13 +147,8 @@ pub(crate) fn limits(j: &urdf_rs::Joint) -> Result<(f64, f64, f64, f64)> {
         return Err(bad_joint(&j.name, format!("non-finite value {v} in <limit>")));
     }
     let continuous = j.joint_type == urdf_rs::JointType::Continuous;
-    let unlimited = |v: f64| {
-        if continuous && v == 0.0 {
-            f64::INFINITY
-        } else {
-            v
-        }
-    };
+    // urdf-rs reads a missing <limit> or attribute as 0: that means "no limit given".
+    let unlimited = |v: f64| if v == 0.0 { f64::INFINITY } else { v };
     let (effort, velocity) = (unlimited(l.effort), unlimited(l.velocity));
     if effort <= 0.0 {
         return Err(bad_joint(
