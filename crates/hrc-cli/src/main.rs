@@ -11,6 +11,8 @@ use serde_json::json;
 
 mod commands;
 mod print;
+mod robot_cmd;
+mod robot_init;
 use hrc_io::Staged;
 
 /// Task-specific physical human–robot collaboration: optimal interaction plans (iDRE) and their
@@ -150,6 +152,9 @@ enum Command {
         /// Overwrite an existing file.
         #[arg(long)]
         force: bool,
+        /// Write a 3-D hand-over for this robot instead (a name or a URDF path; docs/ROBOTS.md).
+        #[arg(long)]
+        robot: Option<String>,
     },
     /// Validate a scenario file and report the first error with its file, line, column and key.
     #[command(after_help = "Example:\n  hrc check my.toml\n  hrc check my.toml --format json")]
@@ -172,16 +177,27 @@ enum Command {
         #[arg(
             long,
             value_delimiter = ',',
-            allow_negative_numbers = true,
+            allow_hyphen_values = true,
             required = true
         )]
         q: Vec<f64>,
         /// Joint velocities, rad/s (default zeros).
-        #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
         qd: Option<Vec<f64>>,
         /// Joint accelerations, rad/s² (default zeros).
-        #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
         qdd: Option<Vec<f64>>,
+        /// Lock joints at values: NAME=VALUE,… (rad or m; Pinocchio's buildReducedModel).
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        lock: Vec<String>,
+        /// End-effector frame: only the joints on the root→FRAME path stay free.
+        #[arg(long)]
+        ee: Option<String>,
+    },
+    /// Inspect a robot description (docs/ROBOTS.md).
+    Robot {
+        #[command(subcommand)]
+        command: robot_cmd::RobotCommand,
     },
 }
 
@@ -291,9 +307,22 @@ fn main() -> ExitCode {
             out,
             format,
         } => commands::cmd_compare(ui, scenario.as_deref(), out, format),
-        Command::Init { file, force } => cmd_init(ui, file, force),
+        Command::Init {
+            file,
+            force,
+            robot: Some(r),
+        } => robot_cmd::init(ui, &r, file, force),
+        Command::Init { file, force, .. } => cmd_init(ui, file, force),
         Command::Check { scenario, format } => cmd_check(&scenario, format),
-        Command::Dynamics { robot, q, qd, qdd } => cmd_dynamics(&robot, q, qd, qdd),
+        Command::Dynamics {
+            robot,
+            q,
+            qd,
+            qdd,
+            lock,
+            ee,
+        } => robot_cmd::dynamics(&robot, q, qd, qdd, &lock, ee.as_deref()),
+        Command::Robot { command } => robot_cmd::run(command),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -385,22 +414,4 @@ fn cmd_check(path: &Path, format: Format) -> Result<(), Failure> {
             Err(Failure::Input(e))
         }
     }
-}
-
-fn cmd_dynamics(
-    robot: &str,
-    q: Vec<f64>,
-    qd: Option<Vec<f64>>,
-    qdd: Option<Vec<f64>>,
-) -> Result<(), Failure> {
-    let model = hrc_robot::load_robot(robot).map_err(Failure::input)?;
-    let n = model.dof();
-    let qd = qd.unwrap_or_else(|| vec![0.0; n]);
-    let qdd = qdd.unwrap_or_else(|| vec![0.0; n]);
-    let report = hrc_robot::dynamics_report(&model, &q, &qd, &qdd).map_err(Failure::input)?;
-    println!(
-        "{}",
-        serde_json::to_string(&report).map_err(Failure::runtime)?
-    );
-    Ok(())
 }

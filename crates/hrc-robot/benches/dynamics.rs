@@ -50,6 +50,25 @@ fn benches(c: &mut Criterion) {
     c.bench_function("panda_frame_jacobian", |b| {
         b.iter(|| frame_jacobian(&model, &mut data, black_box(&q), ee).unwrap()[(0, 0)])
     });
+    // A 33-DOF random tree (41 links, fixed/prismatic/revolute; fixtures/robot/trees).
+    let tree = RobotModel::from_urdf_file(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../fixtures/robot/trees/urdf/tree100.urdf"
+    ))
+    .unwrap();
+    let mut td = tree.create_data();
+    let n = tree.dof();
+    let tq: Vec<f64> = (0..n).map(|i| 0.3 * ((i as f64) * 0.7).sin()).collect();
+    let tqd: Vec<f64> = (0..n).map(|i| 0.5 * ((i as f64) * 1.3).cos()).collect();
+    c.bench_function("tree33_rnea", |b| {
+        b.iter(|| rnea(&tree, &mut td, black_box(&tq), black_box(&tqd), black_box(&tqd)).unwrap()[0])
+    });
+    c.bench_function("tree33_crba", |b| {
+        b.iter(|| crba(&tree, &mut td, black_box(&tq)).unwrap()[(0, 0)])
+    });
+    c.bench_function("tree33_aba", |b| {
+        b.iter(|| aba(&tree, &mut td, black_box(&tq), black_box(&tqd), black_box(&tqd)).unwrap()[0])
+    });
     let p2 = Planar2::new(Planar2Params::default()).unwrap();
     c.bench_function("planar2_closed_form_mcg", |b| {
         b.iter(|| {

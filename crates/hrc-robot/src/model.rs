@@ -183,6 +183,7 @@ pub struct RobotModel {
     pub(crate) effort: DVector<f64>,
     pub(crate) velocity: DVector<f64>,
     pub(crate) mimic: Vec<String>,
+    pub(crate) locked: Vec<crate::reduce::LockedJoint>,
 }
 
 /// Marks "the fixed base" in [`RobotModel`]'s parent array.
@@ -282,6 +283,7 @@ impl RobotModel {
             gravity,
             ee_frame,
             mimic: Vec::new(),
+            locked: Vec::new(),
         })
     }
 
@@ -306,6 +308,12 @@ impl RobotModel {
     /// here (Pinocchio's default); lock them (`locked_joints`) or control them as such.
     pub fn mimic_joints(&self) -> &[String] {
         &self.mimic
+    }
+
+    /// The joints of the source description that were locked to build this model (rad or m),
+    /// by [`RobotModel::lock_joints`] or [`RobotModel::control_chain`]; empty for a full model.
+    pub fn locked_joints(&self) -> &[crate::reduce::LockedJoint] {
+        &self.locked
     }
 
     /// A copy with another gravity vector `g` (m/s², world coordinates).

@@ -106,7 +106,7 @@ impl RobotModel {
         for f in &mut frames {
             f.body = f.body.map(|b| new_index[b]);
         }
-        let model = RobotModel::from_parts(
+        let mut model = RobotModel::from_parts(
             self.name.clone(),
             kept,
             frames,
@@ -121,6 +121,7 @@ impl RobotModel {
                 .cloned()
                 .collect(),
         );
+        model.locked = self.locked.iter().chain(&locked).cloned().collect();
         Ok(ReducedModel { model, locked })
     }
 

@@ -33,8 +33,13 @@ pub struct RobotSettings {
     pub i2: Option<f64>,
     /// Planar arm: gravity along −y, m/s² (default 9.81).
     pub gravity: Option<f64>,
-    /// End-effector frame name (default: the model's; `tip` for planar2).
+    /// End-effector frame name (default: the model's; `tip` for planar2). Planning and control
+    /// use the joints on the root→`ee_frame` path; every other moving joint is locked.
     pub ee_frame: Option<String>,
+    /// Joints held fixed at a value (rad or m), Pinocchio's `buildReducedModel`:
+    /// `locked_joints = { panda_finger_joint1 = 0.04, panda_finger_joint2 = 0.04 }`. Moving joints
+    /// off the control chain that are not listed here are locked at their neutral value 0.
+    pub locked_joints: Option<std::collections::BTreeMap<String, f64>>,
 }
 
 impl Default for RobotSettings {
@@ -51,6 +56,7 @@ impl Default for RobotSettings {
             i2: None,
             gravity: None,
             ee_frame: None,
+            locked_joints: None,
         }
     }
 }
@@ -98,6 +104,22 @@ impl RobotSettings {
         };
         if let Some(f) = &self.ee_frame {
             model = model.with_ee_frame(f)?;
+        }
+        let locks: Vec<hrc_robot::LockedJoint> = self
+            .locked_joints
+            .iter()
+            .flatten()
+            .map(|(name, &value)| hrc_robot::LockedJoint {
+                name: name.clone(),
+                value,
+            })
+            .collect();
+        let ee = model.ee_frame();
+        if !locks.is_empty() || !model.is_chain() || model.support(ee)?.len() < model.dof() {
+            model = model
+                .control_chain(ee, &locks)
+                .map_err(|e| bad("robot.locked_joints", &locks, e.to_string()))?
+                .model;
         }
         Ok(model)
     }
