@@ -190,9 +190,38 @@ pub fn track(sc: &Scenario, planned: &PlanReport, cfg: &ResolvedConfig) -> Resul
     s.final_ee_error_m = Some(crate::summary::final_ee_error(sc, &model, &result));
     s.reference = Some(ReferenceSummary::new(&result.reference));
     s.warnings = warnings(&result, planned.task_dim());
+    s.warnings.extend(robot_notes(&model, &result));
     s.total_time_s = started.elapsed().as_secs_f64();
     report.closed_loop = Some(ClosedLoop { model, result });
     Ok(report)
+}
+
+/// The locked joints of the control chain (`[robot] locked_joints` and joints off the root→ee
+/// path, docs/ROBOTS.md) and the joints whose speed exceeded the URDF velocity limit.
+fn robot_notes(model: &RobotModel, result: &SimResult) -> Vec<String> {
+    let mut w = Vec::new();
+    if !model.locked_joints().is_empty() {
+        let l: Vec<String> = model
+            .locked_joints()
+            .iter()
+            .map(|l| format!("{} = {}", l.name, l.value))
+            .collect();
+        w.push(format!("locked joints (not controlled): {}", l.join(", ")));
+    }
+    let ts = &result.series;
+    let names = model.joint_names();
+    for (i, name) in names.iter().enumerate() {
+        let limit = model.velocity_limits()[i];
+        let peak = (0..ts.t.len())
+            .map(|k| ts.row(&ts.dq, k)[i].abs())
+            .fold(0.0_f64, f64::max);
+        if peak > limit {
+            w.push(format!(
+                "joint {name} reached {peak:.3} (rad/s or m/s), above its velocity limit {limit}"
+            ));
+        }
+    }
+    w
 }
 
 /// The warnings of an offline run, in plain words.
