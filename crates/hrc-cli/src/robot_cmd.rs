@@ -158,7 +158,11 @@ fn info(robot: &str, format: Format) -> Result<(), Failure> {
             j.axis[1],
             j.axis[2],
             limit_text(j.lower, j.upper, unit),
-            if j.mimic { ", <mimic> (not enforced)" } else { "" }
+            if j.mimic {
+                ", <mimic> (not enforced)"
+            } else {
+                ""
+            }
         );
         println!(
             "{}  body {:.4} kg; frames: {}",

@@ -148,14 +148,17 @@ pub(crate) fn scenario_text(spec: &str) -> Result<String, String> {
         .map(|l| format!("{} = {}", l.name, l.value))
         .collect();
     let locked_line = if locked.is_empty() {
-        "# locked_joints = { }           # none: every moving joint is on the chain to ee_frame".into()
+        "# locked_joints = { }           # none: every moving joint is on the chain to ee_frame"
+            .into()
     } else {
         format!(
             "locked_joints = {{ {} }}   # off the chain to ee_frame: held at neutral (rad or m)",
             locked.join(", ")
         )
     };
-    let name = model.name().replace(|c: char| !c.is_ascii_alphanumeric(), "_");
+    let name = model
+        .name()
+        .replace(|c: char| !c.is_ascii_alphanumeric(), "_");
     let zeros = list(&vec![0.0; n]);
     Ok(format!(
         r#"# A 3-D hand-over for the robot `{robot}`, written by `hrc init --robot`.

@@ -43,7 +43,10 @@ fn upstream_panda_with_locked_fingers_reaches_the_goal() {
     );
     assert_ne!(text, base);
     std::fs::write(tmp.path().join("pf.toml"), text).unwrap();
-    let o = hrc(tmp.path(), &["run", "pf.toml", "--out", "out", "--no-report"]);
+    let o = hrc(
+        tmp.path(),
+        &["run", "pf.toml", "--out", "out", "--no-report"],
+    );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let s = summary(&tmp.path().join("out"));
     assert_eq!(s["status"], "ok");
@@ -60,7 +63,10 @@ fn upstream_panda_with_locked_fingers_reaches_the_goal() {
 #[test]
 fn init_robot_xarm7_runs_as_written() {
     let tmp = tempfile::tempdir().unwrap();
-    let o = hrc(tmp.path(), &["init", "--robot", &urdf("xarm7.urdf"), "x.toml"]);
+    let o = hrc(
+        tmp.path(),
+        &["init", "--robot", &urdf("xarm7.urdf"), "x.toml"],
+    );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let text = std::fs::read_to_string(tmp.path().join("x.toml")).unwrap();
     for section in ["[robot]", "[controller]", "[sim]", "[impedance]", "[human]"] {
@@ -68,7 +74,10 @@ fn init_robot_xarm7_runs_as_written() {
     }
     let o = hrc(tmp.path(), &["check", "x.toml"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let o = hrc(tmp.path(), &["run", "x.toml", "--out", "out", "--no-report"]);
+    let o = hrc(
+        tmp.path(),
+        &["run", "x.toml", "--out", "out", "--no-report"],
+    );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let s = summary(&tmp.path().join("out"));
     assert_eq!(s["status"], "ok");
@@ -78,10 +87,18 @@ fn init_robot_xarm7_runs_as_written() {
     let nums = |key: &str| -> Vec<f64> {
         let line = text.lines().find(|l| l.starts_with(key)).unwrap();
         let inner = &line[line.find('[').unwrap() + 1..line.find(']').unwrap()];
-        inner.split(',').map(|x| x.trim().parse().unwrap()).collect()
+        inner
+            .split(',')
+            .map(|x| x.trim().parse().unwrap())
+            .collect()
     };
     let (x0, xf) = (nums("x0 ="), nums("xf ="));
-    let d: f64 = x0.iter().zip(&xf).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt();
+    let d: f64 = x0
+        .iter()
+        .zip(&xf)
+        .map(|(a, b)| (a - b).powi(2))
+        .sum::<f64>()
+        .sqrt();
     assert!((d - 0.3).abs() < 1e-5, "{d}");
 }
 
@@ -93,9 +110,18 @@ fn robot_info_prints_the_tree() {
     let t = String::from_utf8_lossy(&o.stdout);
     assert!(t.contains("9 DOF"), "{t}");
     assert!(t.contains("    - panda_joint3 [revolute]"), "{t}");
-    assert!(t.contains("panda_finger_joint2 [prismatic]") && t.contains("<mimic>"), "{t}");
-    assert!(t.contains("end effector panda_hand_tcp: chain panda_joint1 →"), "{t}");
-    let o = hrc(tmp.path(), &["robot", "info", &urdf("baxter.urdf"), "--format", "json"]);
+    assert!(
+        t.contains("panda_finger_joint2 [prismatic]") && t.contains("<mimic>"),
+        "{t}"
+    );
+    assert!(
+        t.contains("end effector panda_hand_tcp: chain panda_joint1 →"),
+        "{t}"
+    );
+    let o = hrc(
+        tmp.path(),
+        &["robot", "info", &urdf("baxter.urdf"), "--format", "json"],
+    );
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["dof"], 19);
     assert_eq!(v["joints"][0]["name"], "head_pan");
@@ -107,7 +133,9 @@ fn dynamics_takes_negative_numbers_locks_and_names_joints() {
     let tmp = tempfile::tempdir().unwrap();
     let o = hrc(
         tmp.path(),
-        &["dynamics", "--robot", "planar2", "--q", "-0.5,1.0", "--qd", "-1,-2"],
+        &[
+            "dynamics", "--robot", "planar2", "--q", "-0.5,1.0", "--qd", "-1,-2",
+        ],
     );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
@@ -115,14 +143,26 @@ fn dynamics_takes_negative_numbers_locks_and_names_joints() {
     let o = hrc(
         tmp.path(),
         &[
-            "dynamics", "--robot", &urdf("panda.urdf"), "--q", "0,-0.3,0,-2,0,1.6,0.7",
-            "--lock", "panda_finger_joint1=0.04,panda_finger_joint2=0.04", "--ee", "panda_hand_tcp",
+            "dynamics",
+            "--robot",
+            &urdf("panda.urdf"),
+            "--q",
+            "0,-0.3,0,-2,0,1.6,0.7",
+            "--lock",
+            "panda_finger_joint1=0.04,panda_finger_joint2=0.04",
+            "--ee",
+            "panda_hand_tcp",
         ],
     );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["joint_names"].as_array().unwrap().len(), 7);
-    let o = hrc(tmp.path(), &["dynamics", "--robot", "planar2", "--q", "0,0", "--qd", "1e200,1"]);
+    let o = hrc(
+        tmp.path(),
+        &[
+            "dynamics", "--robot", "planar2", "--q", "0,0", "--qd", "1e200,1",
+        ],
+    );
     assert_eq!(o.status.code(), Some(2));
     assert!(o.stdout.is_empty());
     assert!(String::from_utf8_lossy(&o.stderr).contains("numerical overflow"));
@@ -136,11 +176,14 @@ fn check_refuses_a_bad_robot_file_naming_the_link() {
         .replacen("value=\"0.10159\"", "value=\"-0.10159\"", 1);
     let p = tmp.path().join("bad.urdf");
     std::fs::write(&p, bad).unwrap();
-    let sc = hrc_scenario::PAPER_TOML.to_string()
-        + &format!("\n[robot]\nmodel = \"{}\"\n", p.display());
+    let sc =
+        hrc_scenario::PAPER_TOML.to_string() + &format!("\n[robot]\nmodel = \"{}\"\n", p.display());
     std::fs::write(tmp.path().join("s.toml"), sc).unwrap();
     let o = hrc(tmp.path(), &["check", "s.toml"]);
     assert_eq!(o.status.code(), Some(2));
     let e = String::from_utf8_lossy(&o.stderr);
-    assert!(e.contains("invalid link `") && e.contains("negative"), "{e}");
+    assert!(
+        e.contains("invalid link `") && e.contains("negative"),
+        "{e}"
+    );
 }

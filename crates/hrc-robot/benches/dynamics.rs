@@ -61,13 +61,31 @@ fn benches(c: &mut Criterion) {
     let tq: Vec<f64> = (0..n).map(|i| 0.3 * ((i as f64) * 0.7).sin()).collect();
     let tqd: Vec<f64> = (0..n).map(|i| 0.5 * ((i as f64) * 1.3).cos()).collect();
     c.bench_function("tree33_rnea", |b| {
-        b.iter(|| rnea(&tree, &mut td, black_box(&tq), black_box(&tqd), black_box(&tqd)).unwrap()[0])
+        b.iter(|| {
+            rnea(
+                &tree,
+                &mut td,
+                black_box(&tq),
+                black_box(&tqd),
+                black_box(&tqd),
+            )
+            .unwrap()[0]
+        })
     });
     c.bench_function("tree33_crba", |b| {
         b.iter(|| crba(&tree, &mut td, black_box(&tq)).unwrap()[(0, 0)])
     });
     c.bench_function("tree33_aba", |b| {
-        b.iter(|| aba(&tree, &mut td, black_box(&tq), black_box(&tqd), black_box(&tqd)).unwrap()[0])
+        b.iter(|| {
+            aba(
+                &tree,
+                &mut td,
+                black_box(&tq),
+                black_box(&tqd),
+                black_box(&tqd),
+            )
+            .unwrap()[0]
+        })
     });
     let p2 = Planar2::new(Planar2Params::default()).unwrap();
     c.bench_function("planar2_closed_form_mcg", |b| {

@@ -37,13 +37,15 @@ impl RobotModel {
         let n = self.dof();
         let mut value: Vec<Option<f64>> = vec![None; n];
         for l in locks {
-            let i = self.joint_index(&l.name).ok_or_else(|| RobotError::InvalidJoint {
-                joint: l.name.clone(),
-                reason: format!(
-                    "cannot lock: no moving joint of that name (joints: {})",
-                    self.joint_names().join(", ")
-                ),
-            })?;
+            let i = self
+                .joint_index(&l.name)
+                .ok_or_else(|| RobotError::InvalidJoint {
+                    joint: l.name.clone(),
+                    reason: format!(
+                        "cannot lock: no moving joint of that name (joints: {})",
+                        self.joint_names().join(", ")
+                    ),
+                })?;
             let (lo, hi) = (self.lower[i], self.upper[i]);
             if !(l.value.is_finite() && l.value >= lo && l.value <= hi) {
                 return Err(RobotError::InvalidJoint {
@@ -97,7 +99,12 @@ impl RobotModel {
                 continue;
             }
             new_index[i] = kept.len();
-            limits.push((self.lower[i], self.upper[i], self.effort[i], self.velocity[i]));
+            limits.push((
+                self.lower[i],
+                self.upper[i],
+                self.effort[i],
+                self.velocity[i],
+            ));
             kept.push(j);
         }
         for j in &mut kept {
@@ -132,7 +139,10 @@ impl RobotModel {
         let path = self.support(ee)?;
         if path.is_empty() {
             return Err(RobotError::UnknownFrame {
-                name: format!("{} (fixed to the base: no joint moves it)", self.frames[ee.0].name),
+                name: format!(
+                    "{} (fixed to the base: no joint moves it)",
+                    self.frames[ee.0].name
+                ),
                 count: self.frames.len(),
             });
         }

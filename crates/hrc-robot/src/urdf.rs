@@ -62,7 +62,10 @@ pub(crate) fn load_file(p: &Path) -> Result<RobotModel> {
         .and_then(|f| f.take(MAX_URDF_BYTES + 1).read_to_string(&mut text))
         .map_err(|e| urdf_err(&name, e.to_string()))?;
     if text.len() as u64 > MAX_URDF_BYTES {
-        return Err(urdf_err(&name, "file grew past the size limit while reading"));
+        return Err(urdf_err(
+            &name,
+            "file grew past the size limit while reading",
+        ));
     }
     load_str(&text, &name)
 }
@@ -132,9 +135,7 @@ fn prescan(xml: &str) -> std::result::Result<(), String> {
             if b[k - 1] != b'/' {
                 depth += 1;
                 if depth > MAX_XML_DEPTH {
-                    return Err(format!(
-                        "XML nesting deeper than {MAX_XML_DEPTH} elements"
-                    ));
+                    return Err(format!("XML nesting deeper than {MAX_XML_DEPTH} elements"));
                 }
             }
             i = k + 1;
@@ -213,7 +214,10 @@ fn topology(
             root: roots[0],
         }),
         0 => Err(RobotError::NotASerialChain {
-            link: robot.links.first().map_or(robot.name.clone(), |l| l.name.clone()),
+            link: robot
+                .links
+                .first()
+                .map_or(robot.name.clone(), |l| l.name.clone()),
             reason: "kinematic loop: every link has a parent joint, so there is no root".into(),
         }),
         _ => Err(RobotError::NotASerialChain {

@@ -44,8 +44,19 @@ pub(crate) fn link(l: &urdf_rs::Link) -> Result<()> {
     let t = &i.inertia;
     let o = &i.origin;
     let all = [
-        o.xyz.0[0], o.xyz.0[1], o.xyz.0[2], o.rpy.0[0], o.rpy.0[1], o.rpy.0[2], i.mass.value, t.ixx, t.ixy,
-        t.ixz, t.iyy, t.iyz, t.izz,
+        o.xyz.0[0],
+        o.xyz.0[1],
+        o.xyz.0[2],
+        o.rpy.0[0],
+        o.rpy.0[1],
+        o.rpy.0[2],
+        i.mass.value,
+        t.ixx,
+        t.ixy,
+        t.ixz,
+        t.iyy,
+        t.iyz,
+        t.izz,
     ];
     if let Some(v) = finite(&all) {
         return Err(bad_link(
@@ -119,16 +130,24 @@ pub(crate) fn inertia(link: &str, ic: &Matrix3<f64>) -> Result<()> {
 /// Checks a joint's origin and axis.
 pub(crate) fn joint(j: &urdf_rs::Joint) -> Result<()> {
     let o = &j.origin;
-    let vals = [o.xyz.0[0], o.xyz.0[1], o.xyz.0[2], o.rpy.0[0], o.rpy.0[1], o.rpy.0[2]];
+    let vals = [
+        o.xyz.0[0], o.xyz.0[1], o.xyz.0[2], o.rpy.0[0], o.rpy.0[1], o.rpy.0[2],
+    ];
     if let Some(v) = finite(&vals) {
-        return Err(bad_joint(&j.name, format!("non-finite value {v} in <origin>")));
+        return Err(bad_joint(
+            &j.name,
+            format!("non-finite value {v} in <origin>"),
+        ));
     }
     if j.joint_type == urdf_rs::JointType::Fixed {
         return Ok(());
     }
     let a = j.axis.xyz.0;
     if let Some(v) = finite(&a) {
-        return Err(bad_joint(&j.name, format!("non-finite value {v} in <axis>")));
+        return Err(bad_joint(
+            &j.name,
+            format!("non-finite value {v} in <axis>"),
+        ));
     }
     let n = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
     if !(n.is_finite() && n > 1e-12) {
@@ -144,7 +163,10 @@ pub(crate) fn joint(j: &urdf_rs::Joint) -> Result<()> {
 pub(crate) fn limits(j: &urdf_rs::Joint) -> Result<(f64, f64, f64, f64)> {
     let l = &j.limit;
     if let Some(v) = finite(&[l.lower, l.upper, l.effort, l.velocity]) {
-        return Err(bad_joint(&j.name, format!("non-finite value {v} in <limit>")));
+        return Err(bad_joint(
+            &j.name,
+            format!("non-finite value {v} in <limit>"),
+        ));
     }
     let continuous = j.joint_type == urdf_rs::JointType::Continuous;
     // urdf-rs reads a missing <limit> or attribute as 0: that means "no limit given".

@@ -3,8 +3,7 @@
 
 use hrc_robot::*;
 
-const GOOD_INERTIAL: &str =
-    r#"<inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>"#;
+const GOOD_INERTIAL: &str = r#"<inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>"#;
 
 fn link(name: &str, inertial: &str) -> String {
     format!(r#"<link name="{name}">{inertial}</link>"#)
@@ -51,7 +50,10 @@ fn non_positive_definite_inertia_names_the_link() {
     let e = err(&two_link(
         r#"<inertial><mass value="1"/><inertia ixx="0.1" ixy="0.5" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>"#,
     ));
-    assert!(e.contains("link `b`") && e.contains("positive definite"), "{e}");
+    assert!(
+        e.contains("link `b`") && e.contains("positive definite"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -74,7 +76,10 @@ fn kinematic_loop_names_the_link() {
     ) + "";
     let looped = xml.replace("</robot>", &format!("{}</robot>", joint("j3", "c", "b")));
     let e = err(&looped);
-    assert!(e.contains("`b`") && e.contains("loop") && e.contains("j3"), "{e}");
+    assert!(
+        e.contains("`b`") && e.contains("loop") && e.contains("j3"),
+        "{e}"
+    );
     // A cycle with no root at all.
     let ring = format!(
         "<robot name='t'>{}{}{}{}</robot>",
@@ -102,7 +107,10 @@ fn missing_parent_or_child_link_names_the_joint() {
         joint("j1", "ghost", "b")
     );
     let e = err(&xml);
-    assert!(e.contains("`j1`") && e.contains("parent link `ghost`"), "{e}");
+    assert!(
+        e.contains("`j1`") && e.contains("parent link `ghost`"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -134,7 +142,13 @@ fn nan_in_an_origin_names_the_joint_or_link() {
         "<robot name='t'>{}{}{}</robot>",
         link("a", GOOD_INERTIAL),
         link("b", GOOD_INERTIAL),
-        joint_full("j1", "a", "b", r#"<origin xyz="0 NaN 0" rpy="0 0 0"/>"#, LIMIT)
+        joint_full(
+            "j1",
+            "a",
+            "b",
+            r#"<origin xyz="0 NaN 0" rpy="0 0 0"/>"#,
+            LIMIT
+        )
     );
     let e = err(&xml);
     assert!(e.contains("joint `j1`") && e.contains("origin"), "{e}");
@@ -158,17 +172,26 @@ fn limits_and_axis_name_the_joint() {
             joint_full("j1", "a", "b", "", lim)
         )
     };
-    let e = err(&bad(r#"<limit lower="1" upper="-1" effort="10" velocity="1"/>"#));
+    let e = err(&bad(
+        r#"<limit lower="1" upper="-1" effort="10" velocity="1"/>"#,
+    ));
     assert!(e.contains("joint `j1`") && e.contains("above upper"), "{e}");
-    let e = err(&bad(r#"<limit lower="-1" upper="1" effort="-3" velocity="1"/>"#));
+    let e = err(&bad(
+        r#"<limit lower="-1" upper="1" effort="-3" velocity="1"/>"#,
+    ));
     assert!(e.contains("joint `j1`") && e.contains("effort"), "{e}");
-    let e = err(&bad(r#"<limit lower="-1" upper="1" effort="3" velocity="-1"/>"#));
+    let e = err(&bad(
+        r#"<limit lower="-1" upper="1" effort="3" velocity="-1"/>"#,
+    ));
     assert!(e.contains("joint `j1`") && e.contains("velocity"), "{e}");
     let zero_axis = bad(LIMIT).replace(r#"<axis xyz="0 0 1"/>"#, r#"<axis xyz="0 0 0"/>"#);
     let e = err(&zero_axis);
     assert!(e.contains("joint `j1`") && e.contains("axis"), "{e}");
     // 0 (what urdf-rs reads for a missing <limit>) means "no limit given".
-    let m = RobotModel::from_urdf_str(&bad(r#"<limit lower="-1" upper="1" effort="0" velocity="0"/>"#)).unwrap();
+    let m = RobotModel::from_urdf_str(&bad(
+        r#"<limit lower="-1" upper="1" effort="0" velocity="0"/>"#,
+    ))
+    .unwrap();
     assert!(m.effort_limits()[0].is_infinite() && m.velocity_limits()[0].is_infinite());
     // A non-unit axis is normalised.
     let long_axis = bad(LIMIT).replace(r#"<axis xyz="0 0 1"/>"#, r#"<axis xyz="0 0 2"/>"#);
@@ -187,7 +210,8 @@ fn xxe_reads_no_file() {
 
 #[test]
 fn entity_expansion_bomb_is_refused_before_expansion() {
-    let mut xml = String::from("<?xml version=\"1.0\"?>\n<!DOCTYPE lolz [\n<!ENTITY lol \"lol\">\n");
+    let mut xml =
+        String::from("<?xml version=\"1.0\"?>\n<!DOCTYPE lolz [\n<!ENTITY lol \"lol\">\n");
     for i in 1..10 {
         let prev = if i == 1 {
             "lol".to_string()
@@ -221,7 +245,11 @@ fn chain(n: usize) -> String {
         s += &link(&format!("l{i}"), GOOD_INERTIAL);
     }
     for i in 0..n {
-        s += &joint(&format!("j{i:05}"), &format!("l{i}"), &format!("l{}", i + 1));
+        s += &joint(
+            &format!("j{i:05}"),
+            &format!("l{i}"),
+            &format!("l{}", i + 1),
+        );
     }
     s + "</robot>"
 }
@@ -233,14 +261,16 @@ fn a_12000_link_chain_is_refused_without_recursion() {
         .stack_size(256 << 10)
         .spawn(|| RobotModel::from_urdf_str(&chain(12_000)).map(|m| m.dof()))
         .unwrap();
-    let e = h.join().expect("no stack overflow").unwrap_err().to_string();
+    let e = h
+        .join()
+        .expect("no stack overflow")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("more than 1000 moving joints"), "{e}");
     // The same depth of fixed joints loads (one moving joint at the root).
-    let fixed = chain(12_000).replace("type=\"revolute\"", "type=\"fixed\"").replacen(
-        "type=\"fixed\"",
-        "type=\"revolute\"",
-        1,
-    );
+    let fixed = chain(12_000)
+        .replace("type=\"revolute\"", "type=\"fixed\"")
+        .replacen("type=\"fixed\"", "type=\"revolute\"", 1);
     let h = std::thread::Builder::new()
         .stack_size(256 << 10)
         .spawn(move || RobotModel::from_urdf_str(&fixed).map(|m| (m.dof(), m.frames().len())))
@@ -250,21 +280,31 @@ fn a_12000_link_chain_is_refused_without_recursion() {
     let m = RobotModel::from_urdf_str(&chain(900)).unwrap();
     let mut d = m.create_data();
     let z = vec![0.1; 900];
-    assert!(rnea(&m, &mut d, &z, &z, &z).unwrap().iter().all(|t| t.is_finite()));
+    assert!(rnea(&m, &mut d, &z, &z, &z)
+        .unwrap()
+        .iter()
+        .all(|t| t.is_finite()));
 }
 
 #[test]
 fn non_regular_and_oversized_files_are_refused() {
-    let e = RobotModel::from_urdf_file("/dev/zero").unwrap_err().to_string();
+    let e = RobotModel::from_urdf_file("/dev/zero")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("not a regular file"), "{e}");
-    let e = RobotModel::from_urdf_file(std::env::temp_dir()).unwrap_err().to_string();
+    let e = RobotModel::from_urdf_file(std::env::temp_dir())
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("not a regular file"), "{e}");
 }
 
 #[test]
 fn massless_moving_leaf_is_refused() {
     let e = err(&two_link(""));
-    assert!(e.contains("joint `j1`") && e.contains("moves no mass"), "{e}");
+    assert!(
+        e.contains("joint `j1`") && e.contains("moves no mass"),
+        "{e}"
+    );
 }
 
 #[test]

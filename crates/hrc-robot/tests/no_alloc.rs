@@ -14,6 +14,17 @@ fn algorithms_do_not_allocate() {
         sample_models::panda().unwrap(),
         sample_models::ur5().unwrap(),
         load_robot("planar2").unwrap(),
+        // Kinematic trees: the upstream Panda with fingers and Baxter (two arms on one torso).
+        RobotModel::from_urdf_file(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../fixtures/robot/trees/urdf/panda.urdf"
+        ))
+        .unwrap(),
+        RobotModel::from_urdf_file(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../fixtures/robot/trees/urdf/baxter.urdf"
+        ))
+        .unwrap(),
     ] {
         let n = model.dof();
         let mut data = model.create_data();

@@ -69,11 +69,33 @@ fn check(name: &str, model: &RobotModel, dump: &Value) -> f64 {
         let (q, qd, qdd) = (vecf(&s["q"]), vecf(&s["qd"]), vecf(&s["qdd"]));
         let flat = |v: &Value| rows(v).concat();
         let e = [
-            close(&w("rnea"), rnea(model, &mut d, &q, &qd, &qdd).unwrap().as_slice(), &vecf(&s["tau"])),
-            close(&w("crba"), &mat(crba(model, &mut d, &q).unwrap()), &flat(&s["M"])),
-            close(&w("G"), gravity(model, &mut d, &q).unwrap().as_slice(), &vecf(&s["G"])),
-            close(&w("C"), &mat(coriolis_matrix(model, &mut d, &q, &qd).unwrap()), &flat(&s["C"])),
-            close(&w("aba"), aba(model, &mut d, &q, &qd, &vecf(&s["tau_aba"])).unwrap().as_slice(), &vecf(&s["qdd_aba"])),
+            close(
+                &w("rnea"),
+                rnea(model, &mut d, &q, &qd, &qdd).unwrap().as_slice(),
+                &vecf(&s["tau"]),
+            ),
+            close(
+                &w("crba"),
+                &mat(crba(model, &mut d, &q).unwrap()),
+                &flat(&s["M"]),
+            ),
+            close(
+                &w("G"),
+                gravity(model, &mut d, &q).unwrap().as_slice(),
+                &vecf(&s["G"]),
+            ),
+            close(
+                &w("C"),
+                &mat(coriolis_matrix(model, &mut d, &q, &qd).unwrap()),
+                &flat(&s["C"]),
+            ),
+            close(
+                &w("aba"),
+                aba(model, &mut d, &q, &qd, &vecf(&s["tau_aba"]))
+                    .unwrap()
+                    .as_slice(),
+                &vecf(&s["qdd_aba"]),
+            ),
         ];
         worst = e.iter().fold(worst, |m, x| m.max(*x));
         let c = coriolis_matrix(model, &mut d, &q, &qd).unwrap().clone();
@@ -85,11 +107,21 @@ fn check(name: &str, model: &RobotModel, dump: &Value) -> f64 {
         for (frame, pl) in s["placements"].as_object().unwrap() {
             let id = model.frame_id(frame).unwrap();
             let m = frame_placement(model, &mut d, &q, id).unwrap();
-            let r: Vec<f64> = (0..3).flat_map(|i| (0..3).map(move |j| m.rot[(i, j)])).collect();
+            let r: Vec<f64> = (0..3)
+                .flat_map(|i| (0..3).map(move |j| m.rot[(i, j)]))
+                .collect();
             worst = worst.max(close(&w(&format!("{frame} R")), &r, &vecf(&pl["R"])));
-            worst = worst.max(close(&w(&format!("{frame} p")), m.trans.as_slice(), &vecf(&pl["p"])));
+            worst = worst.max(close(
+                &w(&format!("{frame} p")),
+                m.trans.as_slice(),
+                &vecf(&pl["p"]),
+            ));
             let j = frame_jacobian(model, &mut d, &q, id).unwrap();
-            worst = worst.max(close(&w(&format!("{frame} J")), &mat(j), &flat(&s["jacobians"][frame])));
+            worst = worst.max(close(
+                &w(&format!("{frame} J")),
+                &mat(j),
+                &flat(&s["jacobians"][frame]),
+            ));
         }
     }
     worst
@@ -107,8 +139,9 @@ fn full_trees_match_pinocchio() {
     for p in names {
         let v: Value = serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
         let name = p.file_stem().unwrap().to_string_lossy().to_string();
-        let model = RobotModel::from_urdf_file(dir().join("urdf").join(v["urdf"].as_str().unwrap()))
-            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let model =
+            RobotModel::from_urdf_file(dir().join("urdf").join(v["urdf"].as_str().unwrap()))
+                .unwrap_or_else(|e| panic!("{name}: {e}"));
         if model.frames().len() >= 31 && name.starts_with("tree") {
             trees += 1;
         }
@@ -138,7 +171,11 @@ fn full_trees_match_pinocchio() {
 fn upstream_panda_has_nine_joints_and_its_hand_tcp() {
     let m = RobotModel::from_urdf_file(dir().join("urdf/panda.urdf")).unwrap();
     assert_eq!(m.dof(), 9);
-    let prismatic = m.joints().iter().filter(|j| j.kind == JointKind::Prismatic).count();
+    let prismatic = m
+        .joints()
+        .iter()
+        .filter(|j| j.kind == JointKind::Prismatic)
+        .count();
     assert_eq!(prismatic, 2);
     assert_eq!(m.frames()[m.ee_frame().0].name, "panda_hand_tcp");
     assert_eq!(m.mimic_joints(), ["panda_finger_joint2"]);
