@@ -235,12 +235,14 @@ impl RobotModel {
             }
         }
         for (j, &(lo, hi, effort, velocity)) in joints.iter().zip(&limits) {
-            // NaN fails every comparison, so `!(…)` also refuses it.
-            let reason = if !(lo <= hi) {
+            // NaN is refused too (`partial_cmp` gives `None`).
+            use std::cmp::Ordering::{Equal, Greater, Less};
+            let positive = |x: f64| x.partial_cmp(&0.0) == Some(Greater);
+            let reason = if !matches!(lo.partial_cmp(&hi), Some(Less | Equal)) {
                 format!("lower limit {lo} must be <= upper limit {hi}")
-            } else if !(effort > 0.0) {
+            } else if !positive(effort) {
                 format!("effort limit {effort} must be > 0")
-            } else if !(velocity > 0.0) {
+            } else if !positive(velocity) {
                 format!("velocity limit {velocity} must be > 0")
             } else {
                 continue;
