@@ -110,7 +110,7 @@ fn jacobian_pass(model: &RobotModel, data: &mut RobotData, q: &[f64], frame: Fra
     fk_pass(model, data, q);
     let p = frame_placement_after_fk(model, data, frame).trans;
     let body = model.frames[frame.0].body;
-    data.jacobian.fill(0.0);
+    data.jacobian.as_mut_slice().fill(0.0);
     let mut b = body.unwrap_or(NO_PARENT);
     while b != NO_PARENT {
         let s = jacobian_column(model, data, b, &p);
@@ -358,7 +358,7 @@ fn crba_pass(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
         }
     }
     if !model.chain {
-        data.mass.fill(0.0);
+        data.mass.as_mut_slice().fill(0.0);
     }
     // M[j, k] = ᵒS_j · (ᵒI^c_k ᵒS_k) for j on k's support path (zero elsewhere).
     for k in 0..n {
@@ -433,7 +433,7 @@ pub fn coriolis_matrix<'a>(
         }
     }
     if !model.chain {
-        data.coriolis.fill(0.0);
+        data.coriolis.as_mut_slice().fill(0.0);
     }
     // With j ⪯ m (j on m's support path): C[j, m] = S_j · (Ic_m Ṡ_m + Bc_m S_m) and
     // C[m, j] = (Ic_mᵀ S_m)·Ṡ_j + (Bc_mᵀ S_m)·S_j; entries of unrelated joints are zero.

@@ -232,7 +232,7 @@ fn solve(
         }
         iterations += 1;
         // J (n_e × n, position rows of the world-aligned frame Jacobian) into data.jacobian.
-        data.jacobian.fill(0.0);
+        data.jacobian.as_mut_slice().fill(0.0);
         let mut b = body;
         while let Some(j) = b {
             let lin = crate::algorithms::jacobian_column(model, data, j, &p).lin;
