@@ -64,7 +64,7 @@ pub struct PlanSummary {
     /// Final time, s.
     pub tf: f64,
     /// The planner method (`forward`, `backward`, `two-sweep`).
-    pub method: serde_json::Value,
+    pub method: hrc_planner::Method,
     /// The planner's counters.
     pub stats: PlanCounters,
 }
@@ -83,6 +83,15 @@ pub struct PlanReport {
     pub summary: PlanSummary,
 }
 
+impl std::fmt::Debug for PlanReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PlanReport")
+            .field("samples", &self.times.len())
+            .field("summary", &self.summary)
+            .finish_non_exhaustive()
+    }
+}
+
 impl PlanReport {
     /// `ok` when the plan converged and every sample is finite, else `plan_failed`.
     pub fn status(&self) -> Status {
@@ -96,6 +105,28 @@ impl PlanReport {
     /// Task-space dimension `n_e`.
     pub fn task_dim(&self) -> usize {
         self.plan.task_dim()
+    }
+
+    /// The columns of `plan.csv` ([`crate::plan_header`]): `t`, then positions `x, y, z` (m),
+    /// velocities `vx..` (m/s), human force `fx..` (N) and input `ux..` (m/s²), the first `n_e`
+    /// axes of each.
+    pub fn columns(&self) -> Vec<crate::Column> {
+        let w = 4 * self.task_dim();
+        let header = crate::plan_header(self.task_dim());
+        let mut names = header.split(',');
+        let mut out = vec![crate::Column {
+            name: names.next().unwrap_or("t").to_string(),
+            values: self.times.clone(),
+        }];
+        out.extend(names.enumerate().map(|(j, name)| {
+            crate::Column {
+                name: name.to_string(),
+                values: (0..self.times.len())
+                    .map(|k| self.rows[k * w + j])
+                    .collect(),
+            }
+        }));
+        out
     }
 }
 
@@ -130,7 +161,7 @@ pub fn plan(sc: &Scenario, opts: &PlanOptions) -> Result<PlanReport> {
         dt: opts.dt,
         t0,
         tf,
-        method: serde_json::to_value(sc.planner.method).unwrap_or_default(),
+        method: sc.planner.method,
         stats: PlanCounters {
             forward_steps: st.forward_steps,
             backward_steps: st.backward_steps,

@@ -109,7 +109,7 @@ pub struct ClosedLoop {
 }
 
 /// Everything `hrc run` computes. Its serde form is its [`RunReport::summary`], i.e. `summary.json`.
-#[derive(Clone)]
+#[derive(Debug, Clone)]
 pub struct RunReport {
     /// The serializable summary (`summary.json`).
     pub summary: RunSummary,
@@ -135,6 +135,22 @@ impl RunReport {
     /// The outcome: `ok`, `plan_failed` or `diverged`.
     pub fn status(&self) -> Status {
         self.summary.status
+    }
+
+    /// The columns of `tracking.csv` of the closed loop (offline mode; see
+    /// [`crate::tracking_columns`]).
+    pub fn tracking_columns(&self) -> Option<Vec<crate::Column>> {
+        self.closed_loop
+            .as_ref()
+            .map(|c| crate::tracking_columns(&c.result))
+    }
+
+    /// The columns of `human_force.csv` of the closed loop (offline mode; see
+    /// [`crate::human_force_columns`]).
+    pub fn human_force_columns(&self) -> Option<Vec<crate::Column>> {
+        self.closed_loop
+            .as_ref()
+            .map(|c| crate::human_force_columns(&c.result))
     }
 }
 
