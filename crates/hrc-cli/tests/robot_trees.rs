@@ -51,7 +51,8 @@ fn upstream_panda_with_locked_fingers_reaches_the_goal() {
     let s = summary(&tmp.path().join("out"));
     assert_eq!(s["status"], "ok");
     let err = s["final_ee_error_m"].as_f64().unwrap();
-    assert!(err < 5e-3, "final error {err} m");
+    // Measured 3.4 mm (the issue asks for 5 mm).
+    assert!(err < 4e-3, "final error {err} m");
     let w = s["warnings"].to_string();
     assert!(
         w.contains("locked joints (not controlled): panda_finger_joint1 = 0.04, panda_finger_joint2 = 0.04"),
@@ -82,7 +83,8 @@ fn init_robot_xarm7_runs_as_written() {
     let s = summary(&tmp.path().join("out"));
     assert_eq!(s["status"], "ok");
     let err = s["final_ee_error_m"].as_f64().unwrap();
-    assert!(err < 1e-2, "final error {err} m");
+    // Measured 1.9 mm (the issue asks for 1 cm).
+    assert!(err < 2.5e-3, "final error {err} m");
     // The start-to-goal distance is the stated 0.3 m.
     let nums = |key: &str| -> Vec<f64> {
         let line = text.lines().find(|l| l.starts_with(key)).unwrap();
