@@ -296,6 +296,15 @@ fn non_regular_and_oversized_files_are_refused() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("not a regular file"), "{e}");
+    // A sparse 65 MiB file is refused from its size, before anything is read.
+    let p = std::env::temp_dir().join(format!("hrc_big_{}.urdf", std::process::id()));
+    std::fs::File::create(&p)
+        .unwrap()
+        .set_len(65 << 20)
+        .unwrap();
+    let e = RobotModel::from_urdf_file(&p).unwrap_err().to_string();
+    std::fs::remove_file(&p).ok();
+    assert!(e.contains("more than the 67108864-byte limit"), "{e}");
 }
 
 #[test]
