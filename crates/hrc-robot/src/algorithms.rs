@@ -6,14 +6,14 @@
 //! gives [`RobotError::DimensionMismatch`] naming the argument. The dynamics are the paper's
 //! `robot_joint` equation `M(q) q̈ + C(q, q̇) q̇ + G(q) = τ + Jᵀ f_h`.
 
-use nalgebra::{DMatrix, DVector, Matrix6, Vector3, Vector6};
+use nalgebra::{DMatrix, DVector, Vector3};
 
 use crate::data::RobotData;
 use crate::error::{check_len, Result, RobotError};
 use crate::model::{FrameId, RobotModel, NO_PARENT};
-use crate::spatial::{skew, Force, Motion, Se3, Sym6};
+use crate::spatial::{Force, Motion, Se3, Sym6};
 
-fn check_data(model: &RobotModel, data: &RobotData) -> Result<()> {
+pub(crate) fn check_data(model: &RobotModel, data: &RobotData) -> Result<()> {
     if data.n != model.dof() {
         return Err(RobotError::DimensionMismatch {
             what: "data (RobotData from another model)",
@@ -33,7 +33,7 @@ pub fn forward_kinematics(model: &RobotModel, data: &mut RobotData, q: &[f64]) -
 }
 
 #[inline]
-fn fk_pass(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
+pub(crate) fn fk_pass(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
     for (i, jc) in model.cache.iter().enumerate() {
         let x = jc.transform(q[i]);
         data.li_m_i[i] = x;
@@ -373,91 +373,6 @@ fn crba_pass(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
     }
 }
 
-/// Matrix of `m ×*` acting on forces (`[f; n]` order): `[[ [ω]×, 0 ], [ [v]×, [ω]× ]]`.
-fn cross_force_matrix(m: &Motion) -> Matrix6<f64> {
-    -m.cross_matrix().transpose()
-}
-
-/// Matrix of `x ↦ x ×* h` (skew-symmetric): `[[0, −[f]×], [−[f]×, −[n]×]]`.
-fn bar_matrix(h: &Force) -> Matrix6<f64> {
-    let mut x = Matrix6::zeros();
-    let fx = skew(&h.lin);
-    let nx = skew(&h.ang);
-    x.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-fx));
-    x.fixed_view_mut::<3, 3>(3, 0).copy_from(&(-fx));
-    x.fixed_view_mut::<3, 3>(3, 3).copy_from(&(-nx));
-    x
-}
-
-/// Coriolis/centrifugal matrix `C(q, q̇)` (n×n) built from the Christoffel symbols of `M`, so that
-/// `C q̇` are the velocity-product torques and `Ṁ − 2C` is skew-symmetric (exact, no finite
-/// differences). Computed as `C = Σ_i J_iᵀ (I_i J̇_i + B_i J_i)` in world coordinates with
-/// `B_i = ½ [ (v_i ×*) I_i − I_i (v_i ×) + (I_i v_i) ×̄* ]` (Echeandia & Wensing 2021), the sum over
-/// bodies taken as composites. Returns `data.coriolis`.
-pub fn coriolis_matrix<'a>(
-    model: &RobotModel,
-    data: &'a mut RobotData,
-    q: &[f64],
-    qd: &[f64],
-) -> Result<&'a DMatrix<f64>> {
-    check_data(model, data)?;
-    let n = model.dof();
-    check_len("q", q, n)?;
-    check_len("qd", qd, n)?;
-    fk_pass(model, data, q);
-    for i in 0..n {
-        let j = &model.joints[i];
-        let s = model.cache[i].world_subspace(&data.o_m_i[i]);
-        let p = model.parents[i];
-        let v = if p == NO_PARENT {
-            s.scale(qd[i])
-        } else {
-            data.v[p].add(&s.scale(qd[i]))
-        };
-        data.v[i] = v;
-        data.o_s[i] = s;
-        data.o_sdot[i] = v.cross(&s);
-        let i0 = j.inertia.to_origin_form_in(&data.o_m_i[i]);
-        let im = i0.matrix();
-        let h = i0.apply(&v);
-        data.m6b[i] = (cross_force_matrix(&v) * im - im * v.cross_matrix() + bar_matrix(&h)) * 0.5;
-        data.m6a[i] = im;
-    }
-    for i in (1..n).rev() {
-        let p = model.parents[i];
-        if p != NO_PARENT {
-            let (lo, hi) = data.m6a.split_at_mut(i);
-            lo[p] += hi[0];
-            let (lo, hi) = data.m6b.split_at_mut(i);
-            lo[p] += hi[0];
-        }
-    }
-    if !model.chain {
-        data.coriolis.as_mut_slice().fill(0.0);
-    }
-    // With j ⪯ m (j on m's support path): C[j, m] = S_j · (Ic_m Ṡ_m + Bc_m S_m) and
-    // C[m, j] = (Ic_mᵀ S_m)·Ṡ_j + (Bc_mᵀ S_m)·S_j; entries of unrelated joints are zero.
-    for m in 0..n {
-        let ic = &data.m6a[m];
-        let bc = &data.m6b[m];
-        let sm = data.o_s[m].to_vector();
-        // Column m above the diagonal: C[j, m] = S_j · (Ic_m Ṡ_m + Bc_m S_m), j < m.
-        let fm: Vector6<f64> = ic * data.o_sdot[m].to_vector() + bc * sm;
-        let a = ic.tr_mul(&sm);
-        let b = bc.tr_mul(&sm);
-        data.coriolis[(m, m)] =
-            a.dot(&data.o_sdot[m].to_vector()) + b.dot(&data.o_s[m].to_vector());
-        let mut k = model.parents[m];
-        while k != NO_PARENT {
-            data.coriolis[(k, m)] = data.o_s[k].to_vector().dot(&fm);
-            data.coriolis[(m, k)] =
-                a.dot(&data.o_sdot[k].to_vector()) + b.dot(&data.o_s[k].to_vector());
-            k = model.parents[k];
-        }
-    }
-    Ok(&data.coriolis)
-}
-
 /// Articulated-body algorithm (forward dynamics): `q̈ = M(q)⁻¹ (τ − C(q, q̇) q̇ − G(q))`
 /// (eq. `robot_joint` with `f_h = 0`). Returns `data.qdd` (rad/s² or m/s²).
 pub fn aba<'a>(
@@ -648,56 +563,6 @@ pub fn forward_dynamics_with_force<'a>(
     let ext = fr.body.map(|b| (b, fr.placement.trans, f));
     aba_pass(model, data, q, qd, tau, ext);
     Ok(&data.qdd)
-}
-
-/// Kinetic energy `T = ½ q̇ᵀ M(q) q̇ = ½ Σ_i v_iᵀ I_i v_i` (J).
-pub fn kinetic_energy(
-    model: &RobotModel,
-    data: &mut RobotData,
-    q: &[f64],
-    qd: &[f64],
-) -> Result<f64> {
-    check_data(model, data)?;
-    let n = model.dof();
-    check_len("q", q, n)?;
-    check_len("qd", qd, n)?;
-    let mut t = 0.0;
-    for i in 0..n {
-        let j = &model.joints[i];
-        let x = model.cache[i].transform(q[i]);
-        let p = model.parents[i];
-        let vp = if p == NO_PARENT {
-            Motion::zero()
-        } else {
-            data.v[p]
-        };
-        let v = x.act_inv_motion(&vp).add(&j.subspace().scale(qd[i]));
-        data.v[i] = v;
-        t += 0.5 * v.dot(&j.inertia.apply(&v));
-    }
-    Ok(t)
-}
-
-/// Potential energy `U = −Σ_i m_i gᵀ c_i(q)` (J), `c_i` the world position of body `i`'s centre of
-/// mass; zero at the world origin. `G(q) = ∂U/∂q`.
-pub fn potential_energy(model: &RobotModel, data: &mut RobotData, q: &[f64]) -> Result<f64> {
-    forward_kinematics(model, data, q)?;
-    let mut u = 0.0;
-    for (i, j) in model.joints.iter().enumerate() {
-        let c = data.o_m_i[i].act_point(&j.inertia.com);
-        u -= j.inertia.mass * model.gravity.dot(&c);
-    }
-    Ok(u)
-}
-
-/// Total mechanical energy `E = T + U` (J).
-pub fn mechanical_energy(
-    model: &RobotModel,
-    data: &mut RobotData,
-    q: &[f64],
-    qd: &[f64],
-) -> Result<f64> {
-    Ok(kinetic_energy(model, data, q, qd)? + potential_energy(model, data, q)?)
 }
 
 #[cfg(test)]

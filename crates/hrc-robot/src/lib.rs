@@ -2,7 +2,9 @@
 #![deny(missing_docs)]
 
 pub mod algorithms;
+pub mod coriolis;
 pub mod data;
+pub mod energy;
 pub mod error;
 pub mod ik;
 pub mod model;
@@ -16,12 +18,13 @@ pub mod urdf;
 pub mod validate;
 
 pub use algorithms::{
-    aba, add_task_force, coriolis_matrix, crba, forward_dynamics, forward_dynamics_with_force,
-    forward_kinematics, frame_jacobian, frame_jdot_qdot, frame_placement, frame_position,
-    frame_task_jacobian, gravity, kinetic_energy, mechanical_energy, nonlinear_effects,
-    potential_energy, rnea,
+    aba, add_task_force, crba, forward_dynamics, forward_dynamics_with_force, forward_kinematics,
+    frame_jacobian, frame_jdot_qdot, frame_placement, frame_position, frame_task_jacobian, gravity,
+    nonlinear_effects, rnea,
 };
+pub use coriolis::coriolis_matrix;
 pub use data::RobotData;
+pub use energy::{kinetic_energy, mechanical_energy, potential_energy};
 pub use error::{Result, RobotError};
 pub use ik::{ik_path, ik_position, IkPath, IkSettings, IkSolution, IkStatus};
 pub use model::{Frame, FrameId, Joint, JointKind, RobotModel, DEFAULT_GRAVITY};

@@ -1,6 +1,7 @@
 //! [`DynamicsReport`]: every dynamics term at one state, serialisable for `hrc dynamics`.
 
-use crate::algorithms::{coriolis_matrix, crba, frame_jacobian, gravity, rnea};
+use crate::algorithms::{crba, frame_jacobian, gravity, rnea};
+use crate::coriolis::coriolis_matrix;
 use crate::error::{check_len, Result};
 use crate::model::RobotModel;
 
