@@ -169,7 +169,10 @@ fn a_full_stdout_exits_1_with_one_line() {
         let errors: Vec<&str> = err.lines().filter(|l| l.starts_with("error")).collect();
         assert_eq!(errors.len(), 1, "{args:?}: {err}");
         assert_eq!(err.lines().last(), Some(errors[0]), "{args:?}: {err}");
-        assert!(errors[0].contains("cannot write to stdout"), "{args:?}: {err}");
+        assert!(
+            errors[0].contains("cannot write to stdout"),
+            "{args:?}: {err}"
+        );
     }
 }
 
