@@ -257,3 +257,27 @@ pub(crate) fn check_period(h: f64) {
         "sample period must be finite and > 0, got {h}"
     );
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_torque_exactly_at_its_limit_is_not_saturated() {
+        let sat = Saturation {
+            limits: vec![1.0, 2.0, 3.0],
+            enabled: true,
+        };
+        let mut tau = [1.0, -2.0, 3.5];
+        let (mask, count) = sat.apply(&mut tau);
+        assert_eq!(tau, [1.0, -2.0, 3.0]);
+        assert_eq!((mask, count), (0b100, 1));
+        let off = Saturation {
+            limits: vec![1.0],
+            enabled: false,
+        };
+        let mut big = [5.0];
+        assert_eq!(off.apply(&mut big), (0, 0));
+        assert_eq!(big, [5.0]);
+    }
+}

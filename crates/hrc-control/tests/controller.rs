@@ -495,3 +495,46 @@ fn diagonal_fast_path_matches_direct_evaluation() {
         }
     }
 }
+
+#[test]
+fn reset_clears_the_error_state_and_the_weights() {
+    let model = planar();
+    let r = JointReference {
+        q_d: &[0.4, -0.2],
+        qd_d: &[0.3, 0.1],
+        qdd_d: &[0.0, 0.0],
+    };
+    for kind in ControllerKind::ALL {
+        let s = ControllerSettings {
+            kind,
+            ..Default::default()
+        };
+        let mut used = build_controller(&s, &model, 1e-3).unwrap();
+        let mut fresh = build_controller(&s, &model, 1e-3).unwrap();
+        let mut tau = [0.0; 2];
+        for k in 0..50 {
+            used.step(k as f64 * 1e-3, &[0.0, 0.1], &[0.2, 0.0], &r, &mut tau);
+        }
+        assert!(
+            used.errors().e_int.iter().any(|v| v.abs() > 1e-3),
+            "{kind:?}"
+        );
+        used.reset();
+        let e = used.errors();
+        for v in [e.e, e.e_dot, e.e_int, e.e_c] {
+            assert!(v.iter().all(|&x| x == 0.0), "{kind:?}: {v:?}");
+        }
+        // After a reset the controller behaves as a new one, step for step.
+        let (mut a, mut b) = ([0.0; 2], [0.0; 2]);
+        for k in 0..20 {
+            let q = [0.01 * k as f64, -0.02 * k as f64];
+            used.step(k as f64 * 1e-3, &q, &[0.1, 0.0], &r, &mut a);
+            fresh.step(k as f64 * 1e-3, &q, &[0.1, 0.0], &r, &mut b);
+            assert_eq!(a, b, "{kind:?} step {k}");
+        }
+        assert_eq!(used.theta(), fresh.theta(), "{kind:?}");
+        if kind != ControllerKind::NeuroPid {
+            assert!(used.theta().is_empty(), "{kind:?} has no adaptive weights");
+        }
+    }
+}
