@@ -62,7 +62,7 @@ impl OnlineStatus {
     /// A short snake-case name: `completed`, `diverged`, `plan_failed`.
     pub fn name(&self) -> &'static str {
         match self {
-            OnlineStatus::Completed => "completed",
+            OnlineStatus::Completed => "ok",
             OnlineStatus::Diverged { .. } => "diverged",
             OnlineStatus::PlanFailed { .. } => "plan_failed",
         }
@@ -72,7 +72,7 @@ impl OnlineStatus {
 impl std::fmt::Display for OnlineStatus {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            OnlineStatus::Completed => write!(f, "completed"),
+            OnlineStatus::Completed => write!(f, "ok"),
             OnlineStatus::Diverged { t, reason } => write!(f, "diverged at t = {t} s: {reason}"),
             OnlineStatus::PlanFailed { status } => write!(f, "plan failed: {status}"),
         }

@@ -39,7 +39,7 @@ impl SimStatus {
 impl std::fmt::Display for SimStatus {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            SimStatus::Completed => write!(f, "completed"),
+            SimStatus::Completed => write!(f, "ok"),
             SimStatus::Diverged { t, reason } => write!(f, "diverged at t = {t} s: {reason}"),
         }
     }
