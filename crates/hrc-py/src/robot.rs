@@ -81,14 +81,28 @@ impl Robot {
             }
             Some(rows) => {
                 let mut buf = vec![0.0; rows * w];
+                // Blocks of BLOCK rows per task, each with its own scratch data: per-row tasks
+                // cost more in scheduling than one RNEA.
+                const BLOCK: usize = 512;
+                let w1 = w.max(1);
                 let res = py.detach(|| {
-                    buf.par_chunks_mut(w.max(1)).enumerate().try_for_each_init(
-                        || model.create_data(),
-                        |data, (k, o)| {
-                            f(model, data, k, std::array::from_fn(|i| args[i].row(k)), o)
-                                .map_err(|e| format!("row {k}: {e}"))
-                        },
-                    )
+                    buf.par_chunks_mut(w1 * BLOCK)
+                        .enumerate()
+                        .try_for_each(|(b, block)| {
+                            let mut data = model.create_data();
+                            for (j, o) in block.chunks_mut(w1).enumerate() {
+                                let k = b * BLOCK + j;
+                                f(
+                                    model,
+                                    &mut data,
+                                    k,
+                                    std::array::from_fn(|i| args[i].row(k)),
+                                    o,
+                                )
+                                .map_err(|e| format!("row {k}: {e}"))?;
+                            }
+                            Ok::<(), String>(())
+                        })
                 });
                 res.map_err(|e| value_error(what, e))?;
                 let mut shape = vec![rows];

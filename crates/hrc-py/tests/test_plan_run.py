@@ -54,7 +54,8 @@ def test_run_write_writes_what_the_cli_writes(tmp_path, paper_cli_run):
     r = hrc.run(hrc.Scenario.paper())
     paths = r.write(tmp_path / "out", figures=False)
     names = sorted(p.name for p in map(__import__("pathlib").Path, paths))
-    assert names == sorted(p.name for p in paper_cli_run.iterdir())
+    # The CLI's folder also holds hrc-io's hidden lock and manifest (not results).
+    assert names == sorted(p.name for p in paper_cli_run.iterdir() if not p.name.startswith("."))
     for name in ("plan.csv", "tracking.csv", "human_force.csv"):
         assert (tmp_path / "out" / name).read_bytes() == (paper_cli_run / name).read_bytes()
 
