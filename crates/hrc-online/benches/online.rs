@@ -6,7 +6,7 @@ use std::sync::Arc;
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use hrc_control::{build_controller, JointReference};
 use hrc_model::LtvSystem;
-use hrc_online::{Mode, OnlineConfig, OnlineSim};
+use hrc_online::{Mode, OnlineConfig, OnlineSim, TaskSystem};
 use hrc_planner::{LtvProblem, OnlinePlanner};
 use hrc_scenario::Scenario;
 use nalgebra::{DVector, SVector};
@@ -43,7 +43,8 @@ fn bench(c: &mut Criterion) {
     );
     // Planner tick + controller output only (the robot-side computation of one tick).
     let sim = OnlineSim::new(&cfg, Mode::Online).unwrap();
-    let sys = sim.system().clone();
+    let sim = sim.planar().unwrap().controller();
+    let sys = sim.system().base_system().clone();
     let mut planner = OnlinePlanner::new(
         &LtvProblem {
             system: sys.clone(),

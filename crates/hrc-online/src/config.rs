@@ -78,15 +78,9 @@ fn phase_schedule(
 }
 
 impl OnlineConfig {
-    /// Reads and validates every section. Only the planar 2-link arm with `n_e = 2` is supported.
+    /// Reads and validates every section. `task.origin` is applied: the configuration's
+    /// boundary is in world coordinates.
     pub fn from_scenario(s: &Scenario) -> Result<Self, OnlineError> {
-        if s.task_origin.iter().any(|v| *v != 0.0) {
-            return Err(OnlineError::Unsupported(
-                "task.origin: the online stage plans in its own goal-centred frame (docs/ONLINE.md §2); \
-                 give x0 and xf in world coordinates without task.origin"
-                    .into(),
-            ));
-        }
         let online: OnlineSettings = s.section_as("online")?;
         let human: HumanAgentSettings = s.section_as("human_agent")?;
         let phases: PhaseSettings = s.section_as("phases")?;
@@ -116,10 +110,18 @@ impl OnlineConfig {
             m.validate(t0, tf)?;
             m
         };
+        // The online stage plans in its own goal-centred frame (docs/ONLINE.md §2) and works in
+        // world coordinates: `task.origin` is added to the start and goal positions here, where the
+        // plan meets the robot.
+        let mut boundary = s.boundary.clone();
+        for (i, o) in s.task_origin.iter().enumerate().take(n_e) {
+            boundary.x0[i] += o;
+            boundary.xf[i] += o;
+        }
         let cfg = Self {
             name: s.name.clone(),
             model,
-            boundary: s.boundary.clone(),
+            boundary,
             planner: s.planner,
             online,
             human,
@@ -132,12 +134,13 @@ impl OnlineConfig {
         Ok(cfg)
     }
 
-    /// Checks every section and the combination (planar arm, `n_e = 2`, controller at `1/dt`).
+    /// Checks every section and the combination (`n_e` = 2 or 3, controller at `1/dt`; the robot is checked
+    /// when the controller is built).
     pub fn validate(&self) -> Result<(), OnlineError> {
         let n_e = self.model.task_dim();
-        if n_e != 2 {
+        if n_e != 2 && n_e != 3 {
             return Err(OnlineError::Unsupported(format!(
-                "the online stage supports the planar task n_e = 2 (task.dim = {n_e}); see docs/ONLINE.md §7"
+                "the online stage supports n_e = 2 (planar) and 3 (spatial) (task.dim = {n_e}); see docs/ONLINE.md §7"
             )));
         }
         self.online.validate()?;
@@ -183,12 +186,6 @@ impl OnlineConfig {
                     )
                 });
             }
-        }
-        if self.robot.model.trim() != "planar2" {
-            return Err(OnlineError::Unsupported(format!(
-                "robot.model = {:?}: the online stage supports planar2 (docs/ONLINE.md §7)",
-                self.robot.model
-            )));
         }
         Ok(())
     }

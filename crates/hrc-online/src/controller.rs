@@ -1,7 +1,9 @@
 //! The controller side of the online loop, with no plant: measured state and force in, torque out
-//! (project issue #15). [`OnlineController::step`] runs observe → re-plan (rarely) → feedback tick →
-//! IK reference → joint controller → torque-rate limiter. [`crate::OnlineSim`] closes it on its
-//! simulated plant and human; `hrc-ffi` calls the same code from C.
+//! (project issue #15). [`OnlineCore::tick`] runs observe → re-plan (rarely) → feedback tick →
+//! joint reference (planar IK, or the redundancy resolution of a redundant arm) → joint controller →
+//! torque-rate limiter, for a task dimension `NE` (2 planar, 3 spatial; `NX = 3 NE`).
+//! [`OnlineController`] dispatches over the two; [`crate::OnlineSim`] closes the loop on the
+//! plant and human; `hrc-ffi` calls the same code from C.
 #![allow(non_snake_case)]
 
 use std::sync::Arc;
@@ -10,19 +12,37 @@ use std::time::Instant;
 use hrc_control::{build_controller, Controller, JointReference};
 use hrc_model::{Boundary, LtvSystem};
 use hrc_planner::{Cursor, LtvProblem, OnlinePlanner, Plan, PlanStatus, TickMode};
-use hrc_robot::{ElbowBranch, Planar2};
-use hrc_sim::planar2_params_of;
-use nalgebra::{DVector, Matrix2, SVector, Vector2};
+use nalgebra::{DVector, SMatrix, SVector};
 
 use crate::config::OnlineConfig;
 use crate::error::{bad, OnlineError};
+use crate::joint_ref::{Joints, Kinematics, MAX_DOF};
 use crate::sim::Mode;
-use crate::tick::{check, ControlTick, ReplanStats, StepError};
+use crate::system::{FixedSystem, TaskSystem};
+use crate::tick::{check, ControlTick, ReplanStats, StepError, TickFlags};
 use crate::tuning::{Param, ParamChange, Ramp, TunedSystem};
 
-type V2 = Vector2<f64>;
-type M2 = Matrix2<f64>;
-type X6 = SVector<f64, 6>;
+type V<const NE: usize> = SVector<f64, NE>;
+type M<const NE: usize> = SMatrix<f64, NE, NE>;
+
+/// The inverse of a small square matrix: the closed form for 2×2 (`None` for `|det| ≤ 1e-300`),
+/// nalgebra's otherwise.
+#[inline]
+pub(crate) fn inv_small<const N: usize>(m: &SMatrix<f64, N, N>) -> Option<SMatrix<f64, N, N>> {
+    if N == 2 {
+        let det = m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)];
+        if det.abs() <= 1e-300 || !det.is_finite() {
+            return None;
+        }
+        let mut r = SMatrix::<f64, N, N>::zeros();
+        r[(0, 0)] = m[(1, 1)] / det;
+        r[(0, 1)] = -m[(0, 1)] / det;
+        r[(1, 0)] = -m[(1, 0)] / det;
+        r[(1, 1)] = m[(0, 0)] / det;
+        return Some(r);
+    }
+    m.try_inverse()
+}
 
 /// The intent observer (see the crate documentation, "Adaptation"): a Luenberger observer of the
 /// human model with the target as a constant unknown,
@@ -32,107 +52,108 @@ type X6 = SVector<f64, 6>;
 /// L₁ = 2ω_o I − K_d⁻¹K_p,  L₂ = ω_o² (K_d⁻¹ k_h)⁻¹    (error poles: (s + ω_o)² per axis)
 /// ```
 #[derive(Debug, Clone, Copy)]
-struct Observer {
-    x_filt: V2,
+struct Observer<const NE: usize> {
+    x_filt: V<NE>,
     a_filt: f64,
-    f_hat: V2,
-    g_hat: V2,
+    f_hat: V<NE>,
+    g_hat: V<NE>,
     timer: f64,
     last_replan: f64,
 }
 
-pub(crate) fn inv2(m: &M2) -> Option<M2> {
-    let det = m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)];
-    if det.abs() <= 1e-300 || !det.is_finite() {
-        return None;
-    }
-    Some(M2::new(m[(1, 1)], -m[(0, 1)], -m[(1, 0)], m[(0, 0)]) / det)
-}
-
-fn v2(d: &DVector<f64>, off: usize) -> V2 {
-    V2::new(d[off], d[off + 1])
-}
-
-/// The scenario's start and goal (absolute coordinates) split into their blocks.
+/// The scenario's start and goal (world coordinates) split into their blocks.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct Endpoints {
-    /// Goal position `task.xf[0..2]`, m.
-    pub goal: V2,
+pub(crate) struct Endpoints<const NE: usize> {
+    /// Goal position, m.
+    pub goal: V<NE>,
     /// Start position, m.
-    pub x0: V2,
+    pub x0: V<NE>,
     /// Start velocity, m/s.
-    pub v0: V2,
+    pub v0: V<NE>,
     /// Start force, N.
-    pub f0: V2,
+    pub f0: V<NE>,
     /// Goal velocity, m/s.
-    pub vf: V2,
+    pub vf: V<NE>,
     /// Goal force, N.
-    pub fhf: V2,
+    pub fhf: V<NE>,
 }
 
-impl Endpoints {
+impl<const NE: usize> Endpoints<NE> {
     pub(crate) fn of(b: &Boundary) -> Self {
+        let v =
+            |d: &DVector<f64>, off: usize| V::<NE>::from_column_slice(&d.as_slice()[off..off + NE]);
         Self {
-            goal: v2(&b.xf, 0),
-            x0: v2(&b.x0, 0),
-            v0: v2(&b.x0, 2),
-            f0: v2(&b.x0, 4),
-            vf: v2(&b.xf, 2),
-            fhf: v2(&b.xf, 4),
+            goal: v(&b.xf, 0),
+            x0: v(&b.x0, 0),
+            v0: v(&b.x0, NE),
+            f0: v(&b.x0, 2 * NE),
+            vf: v(&b.xf, NE),
+            fhf: v(&b.xf, 2 * NE),
         }
     }
 }
 
-/// The controller side of the online loop for the planar 2-link arm (`n_e = 2`). Create once, then
-/// call [`OnlineController::step`] every `dt = sim.dt`. `step` allocates nothing and takes no lock,
-/// except in a tick where the observer triggers a re-sweep (at most once per
-/// `online.min_replan_interval`; never with `online.adapt = false`), which plans anew.
-pub struct OnlineController {
+/// The controller side of the online loop for task dimension `NE` (`NX = 3 NE`) on interaction
+/// system `S`. Create once, then call [`OnlineCore::tick`] every `dt = sim.dt`. For the planar arm
+/// a tick allocates nothing and takes no lock, except in a tick where the observer triggers a
+/// re-sweep (at most once per `online.min_replan_interval`; never with `online.adapt = false`),
+/// which plans anew; the redundancy resolution of a redundant arm allocates its small work buffers.
+pub struct OnlineCore<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> {
     cfg: OnlineConfig,
     mode: Mode,
-    arm: Planar2,
-    branch: ElbowBranch,
+    kin: Kinematics,
     controller: Box<dyn Controller + Send>,
-    system: Arc<TunedSystem>,
-    planner: OnlinePlanner<6, 2>,
-    offline: Plan<6, 2>,
+    system: Arc<S>,
+    planner: OnlinePlanner<NX, NE>,
+    offline: Plan<NX, NE>,
     cursor: Cursor,
     dt: f64,
     t0: f64,
     tf: f64,
-    x_ref: V2,
-    v_ref: V2,
-    q_d_prev: Option<V2>,
-    goal: V2,
-    goal_ramp: Option<Ramp<2, 1>>,
-    original_goal: V2,
+    x_ref: V<NE>,
+    v_ref: V<NE>,
+    goal: V<NE>,
+    goal_ramp: Option<Ramp<NE, 1>>,
+    original_goal: V<NE>,
     rate_ramp: Option<Ramp<1, 1>>,
-    tau: V2,
+    tau: Joints,
     tau_started: bool,
-    observer: Observer,
-    vf: V2,
-    fhf: V2,
+    observer: Observer<NE>,
+    vf: V<NE>,
+    fhf: V<NE>,
     t_now: f64,
     stats: ReplanStats,
 }
 
-impl OnlineController {
+/// The planar controller (`n_e = 2`, runtime parameter changes).
+pub type PlanarController = OnlineCore<6, 2, TunedSystem>;
+/// The spatial controller (`n_e = 3`, e.g. the Panda or the UR5; no runtime model changes).
+pub type SpatialController = OnlineCore<9, 3, FixedSystem<9, 3>>;
+
+impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> OnlineCore<NX, NE, S> {
     /// Builds the controller's robot model, joint controller and initial plan (goal-centred) from a
-    /// validated configuration. A plan that did not converge is reported by
-    /// [`OnlineController::plan_status`].
-    pub fn new(cfg: &OnlineConfig, mode: Mode) -> Result<Self, OnlineError> {
+    /// validated configuration and the interaction system made from it by `make`. A plan that did
+    /// not converge is reported by [`OnlineCore::plan_status`].
+    pub fn with_system(
+        cfg: &OnlineConfig,
+        mode: Mode,
+        make: impl FnOnce(&OnlineConfig) -> Result<S, OnlineError>,
+    ) -> Result<Self, OnlineError> {
         cfg.validate()?;
         let cfg = cfg.clone();
+        if cfg.model.task_dim() != NE {
+            return Err(OnlineError::Unsupported(format!(
+                "task dimension {} in a controller for n_e = {NE}",
+                cfg.model.task_dim()
+            )));
+        }
         let model = cfg.robot.build()?;
-        let params = planar2_params_of(&model).ok_or_else(|| {
-            OnlineError::Unsupported("the robot is not a planar 2-link arm".into())
-        })?;
-        let arm = Planar2::new(params)?;
+        let kin = Kinematics::new(&model, NE, &cfg.sim)?;
         let dt = cfg.sim.dt;
         let mut controller = build_controller(&cfg.controller, &model, dt)?;
         controller.set_sample_period(dt);
         controller.reset();
-        let system = Arc::new(TunedSystem::new(Arc::new(cfg.model.system::<6, 2>()?)));
+        let system = Arc::new(make(&cfg)?);
         let b = &cfg.boundary;
         let (t0, tf) = (b.t0, b.tf);
         let Endpoints {
@@ -142,11 +163,12 @@ impl OnlineController {
             f0,
             vf,
             fhf,
-        } = Endpoints::of(b);
+        } = Endpoints::<NE>::of(b);
         let boundary = goal_boundary(b, t0, &(x0 - goal), &v0, &f0, &vf, &fhf);
+        let sys: Arc<dyn LtvSystem<NX, NE>> = system.clone();
         let mut planner = OnlinePlanner::new(
             &LtvProblem {
-                system: system.clone(),
+                system: sys,
                 boundary,
             },
             &cfg.planner,
@@ -166,9 +188,8 @@ impl OnlineController {
             last_replan: f64::NEG_INFINITY,
         };
         Ok(Self {
-            branch: cfg.sim.elbow,
             mode,
-            arm,
+            kin,
             controller,
             system,
             planner,
@@ -179,12 +200,11 @@ impl OnlineController {
             tf,
             x_ref: x0,
             v_ref: v0,
-            q_d_prev: None,
             goal,
             goal_ramp: None,
             original_goal: goal,
             rate_ramp: None,
-            tau: V2::zeros(),
+            tau: [0.0; MAX_DOF],
             tau_started: false,
             observer,
             vf,
@@ -195,17 +215,14 @@ impl OnlineController {
         })
     }
 
-    /// Back to the state right after [`OnlineController::new`]: initial plan, reference, observer,
-    /// controller states, and no runtime parameter change. Plans anew (allocates; call it outside the
-    /// real-time loop).
-    pub fn reset(&mut self) -> Result<(), OnlineError> {
-        *self = Self::new(&self.cfg, self.mode)?;
-        Ok(())
+    /// Online or offline replay.
+    pub fn mode(&self) -> Mode {
+        self.mode
     }
 
-    /// The controller's model of the arm.
-    pub fn arm(&self) -> &Planar2 {
-        &self.arm
+    /// The controller's kinematic model of the arm.
+    pub fn kinematics(&self) -> &Kinematics {
+        &self.kin
     }
 
     /// The configuration it was built from.
@@ -213,14 +230,9 @@ impl OnlineController {
         &self.cfg
     }
 
-    /// Number of joints (2).
+    /// Number of joints.
     pub fn dof(&self) -> usize {
-        2
-    }
-
-    /// Task dimension `n_e` (2): the length of the measured force.
-    pub fn task_dim(&self) -> usize {
-        2
+        self.kin.dof()
     }
 
     /// The control period `dt = sim.dt`, s.
@@ -238,18 +250,18 @@ impl OnlineController {
         self.planner.status()
     }
 
-    /// The planner's goal `g` (m).
-    pub fn goal(&self) -> V2 {
+    /// The planner's goal `g` (m, world).
+    pub fn goal(&self) -> V<NE> {
         self.goal
     }
 
     /// The observer's target estimate `ĝ` (m).
-    pub fn goal_estimate(&self) -> V2 {
+    pub fn goal_estimate(&self) -> V<NE> {
         self.observer.g_hat
     }
 
-    /// The scenario's original goal `task.xf` (m), or the last goal set at runtime.
-    pub fn original_goal(&self) -> V2 {
+    /// The scenario's original goal (m, world), or the last goal set at runtime.
+    pub fn original_goal(&self) -> V<NE> {
         self.original_goal
     }
 
@@ -259,17 +271,17 @@ impl OnlineController {
     }
 
     /// The offline plan computed at creation (goal-centred).
-    pub fn initial_plan(&self) -> &Plan<6, 2> {
+    pub fn initial_plan(&self) -> &Plan<NX, NE> {
         &self.offline
     }
 
     /// The online planner (for benchmarks and diagnostics).
-    pub fn planner_mut(&mut self) -> &mut OnlinePlanner<6, 2> {
+    pub fn planner_mut(&mut self) -> &mut OnlinePlanner<NX, NE> {
         &mut self.planner
     }
 
-    /// The interaction system with its runtime overrides.
-    pub fn system(&self) -> &Arc<TunedSystem> {
+    /// The interaction system (with its runtime overrides, if any).
+    pub fn system(&self) -> &Arc<S> {
         &self.system
     }
 
@@ -280,8 +292,8 @@ impl OnlineController {
     }
 
     /// Changes parameter `name` ([`Param::ALL`]) to `values` from the current time on, blended over
-    /// `ramp_s` seconds (module `tuning`). Model parameters take 1 value (all axes) or `n_e`; the
-    /// rate limit 1; the goal `n_e`. Allocation-free on success.
+    /// `ramp_s` seconds (module `tuning`). Model parameters take 1 value (all axes) or `n_e` (planar
+    /// only); the rate limit 1; the goal `n_e`. Allocation-free on success.
     pub fn set_param(
         &mut self,
         name: &str,
@@ -294,7 +306,7 @@ impl OnlineController {
         }
         let lens: &[usize] = match p {
             Param::TorqueRateLimit => &[1],
-            Param::Goal => &[2],
+            Param::Goal => &[NE],
             _ => &[1, 2],
         };
         if !lens.contains(&values.len()) {
@@ -319,7 +331,7 @@ impl OnlineController {
                 })
             }
             Param::Goal => {
-                let to = V2::new(v[0], v[1]);
+                let to = V::<NE>::from_column_slice(values);
                 self.goal_ramp = Some(Ramp {
                     from: self.goal,
                     to,
@@ -329,7 +341,12 @@ impl OnlineController {
                 self.original_goal = to;
             }
             _ => {
-                self.system.set(p, &v, t, ramp_s);
+                if !self.system.tune(p, &v, t, ramp_s) {
+                    return Err(OnlineError::Unsupported(format!(
+                        "runtime change of {} for n_e = {NE} (planar arm only)",
+                        p.name()
+                    )));
+                }
             }
         }
         Ok(if ramp_s > 0.0 {
@@ -341,44 +358,16 @@ impl OnlineController {
 
     /// One control tick at time `t` (s, scenario time from `task.t0`, advancing by `dt`): measured
     /// joint positions `q` (rad) and velocities `qd` (rad/s), measured (filtered) human force
-    /// `f_measured` (N, `n_e` = 2 values, world x/y) in; the rate-limited torque (N·m) written to
-    /// `tau_out`. Bad input is rejected before any state changes.
-    pub fn step(
+    /// `f_m` (N, world axes) in; the rate-limited torque (N·m) in [`ControlTick::tau`].
+    pub fn tick(
         &mut self,
         t: f64,
         q: &[f64],
         qd: &[f64],
-        f_measured: &[f64],
-        tau_out: &mut [f64],
-    ) -> Result<ControlTick, StepError> {
-        for (what, s) in [("q", q), ("qd", qd), ("f_measured", f_measured)] {
-            check(what, s, 2)?;
-        }
-        if tau_out.len() != 2 {
-            return Err(StepError::Length {
-                what: "tau_out",
-                expected: 2,
-                found: tau_out.len(),
-            });
-        }
-        if !t.is_finite() {
-            return Err(StepError::NonFinite {
-                what: "t",
-                index: 0,
-            });
-        }
-        let (q, qd, f_m) = (
-            V2::new(q[0], q[1]),
-            V2::new(qd[0], qd[1]),
-            V2::new(f_measured[0], f_measured[1]),
-        );
-        let tick = self.tick(t, &q, &qd, &f_m)?;
-        tau_out.copy_from_slice(tick.tau.as_slice());
-        Ok(tick)
-    }
-
-    fn tick(&mut self, t: f64, q: &V2, qd: &V2, f_m: &V2) -> Result<ControlTick, StepError> {
+        f_m: &V<NE>,
+    ) -> Result<ControlTick<NE>, StepError> {
         let dt = self.dt;
+        let n = self.kin.dof();
         self.t_now = t;
         if let Some(r) = self.goal_ramp {
             self.goal = r.at(t);
@@ -386,42 +375,50 @@ impl OnlineController {
                 self.goal_ramp = None;
             }
         }
-        let x_m = self.arm.forward_kinematics(q);
-        let v_m = self.arm.jacobian(q) * qd;
+        let Some((x_m, v_m)) = self.kin.pose::<NE>(q, qd) else {
+            return Err(StepError::NonFiniteTorque);
+        };
         if self.mode == Mode::Online && self.cfg.online.adapt {
             self.adapt(t, &x_m, &v_m, f_m);
         }
         // Task reference now (x_ref, v_ref, a_ref) and at t + dt.
         let hold = t >= self.tf;
-        let (a_ref, next_x, next_v, u, feedback) = if hold {
-            (V2::zeros(), self.x_ref, V2::zeros(), V2::zeros(), false)
+        let z = V::<NE>::zeros();
+        let (a_ref, next_x, next_v, next_a, u, feedback) = if hold {
+            (z, self.x_ref, z, z, z, false)
         } else {
             match self.mode {
                 Mode::Online => {
-                    let xs = self.x_ref - self.goal;
-                    let X = X6::new(xs[0], xs[1], self.v_ref[0], self.v_ref[1], f_m[0], f_m[1]);
+                    let mut X = SVector::<f64, NX>::zeros();
+                    X.fixed_rows_mut::<NE>(0)
+                        .copy_from(&(self.x_ref - self.goal));
+                    X.fixed_rows_mut::<NE>(NE).copy_from(&self.v_ref);
+                    X.fixed_rows_mut::<NE>(2 * NE).copy_from(f_m);
                     let tick = self.planner.tick(t, &X, dt);
                     let c = self.system.coefficients(t, t);
                     let xdot = c.A * X + c.B * tick.u;
-                    let n = tick.next;
+                    let nx = tick.next;
+                    let a: V<NE> = xdot.fixed_rows::<NE>(NE).into_owned();
                     (
-                        V2::new(xdot[2], xdot[3]),
-                        V2::new(n[0], n[1]) + self.goal,
-                        V2::new(n[2], n[3]),
+                        a,
+                        nx.fixed_rows::<NE>(0) + self.goal,
+                        nx.fixed_rows::<NE>(NE).into_owned(),
+                        a,
                         tick.u,
                         tick.mode == TickMode::Feedback,
                     )
                 }
                 Mode::Offline => {
                     let (p, d) = self.offline.eval_with_rate(t, &mut self.cursor);
-                    self.x_ref = V2::new(p.x[0], p.x[1]) + self.goal;
-                    self.v_ref = V2::new(p.x[2], p.x[3]);
+                    self.x_ref = p.x.fixed_rows::<NE>(0) + self.goal;
+                    self.v_ref = p.x.fixed_rows::<NE>(NE).into_owned();
                     let mut c2 = self.cursor;
-                    let pn = self.offline.eval(t + dt, &mut c2);
+                    let (pn, dn) = self.offline.eval_with_rate(t + dt, &mut c2);
                     (
-                        V2::new(d[2], d[3]),
-                        V2::new(pn.x[0], pn.x[1]) + self.goal,
-                        V2::new(pn.x[2], pn.x[3]),
+                        d.fixed_rows::<NE>(NE).into_owned(),
+                        pn.x.fixed_rows::<NE>(0) + self.goal,
+                        pn.x.fixed_rows::<NE>(NE).into_owned(),
+                        dn.fixed_rows::<NE>(NE).into_owned(),
                         p.u,
                         false,
                     )
@@ -429,44 +426,27 @@ impl OnlineController {
             }
         };
         let (x_ref, v_ref) = (self.x_ref, self.v_ref);
-        let Some((q_d, qd_d, qdd_d)) = self.joint_reference(&x_ref, &v_ref, &a_ref) else {
-            return Err(StepError::Unreachable {
-                x_ref: [x_ref[0], x_ref[1]],
-            });
+        let Some(r) =
+            self.kin
+                .reference::<NE>(t, dt, [&x_ref, &v_ref, &a_ref], [&next_x, &next_v, &next_a])
+        else {
+            let mut x = [0.0; 3];
+            x[..NE].copy_from_slice(x_ref.as_slice());
+            return Err(StepError::Unreachable { x_ref: x });
         };
-        let mut tau_raw = [0.0; 2];
+        let mut tau_raw = [0.0; MAX_DOF];
         {
-            let r = JointReference {
-                q_d: q_d.as_slice(),
-                qd_d: qd_d.as_slice(),
-                qdd_d: qdd_d.as_slice(),
+            let jr = JointReference {
+                q_d: &r.q[..n],
+                qd_d: &r.qd[..n],
+                qdd_d: &r.qdd[..n],
             };
-            self.controller
-                .output(t, q.as_slice(), qd.as_slice(), &r, &mut tau_raw);
+            self.controller.output(t, q, qd, &jr, &mut tau_raw[..n]);
         }
-        let tau_raw = V2::new(tau_raw[0], tau_raw[1]);
-        if !tau_raw.iter().all(|v| v.is_finite()) {
+        if !tau_raw[..n].iter().all(|v| v.is_finite()) {
             return Err(StepError::NonFiniteTorque);
         }
-        // Torque-rate limiter.
-        let (mut limited, mut raw_step, mut step) = (false, 0.0, 0.0);
-        let tau = if self.tau_started {
-            let step_max = self.rate_limit(t) * dt;
-            raw_step = (tau_raw - self.tau).amax();
-            let tau = if step_max > 0.0 && raw_step > step_max {
-                limited = true;
-                let d = (tau_raw - self.tau).map(|v| v.clamp(-step_max, step_max));
-                self.tau + d
-            } else {
-                tau_raw
-            };
-            step = (tau - self.tau).amax();
-            tau
-        } else {
-            self.tau_started = true;
-            tau_raw
-        };
-        self.tau = tau;
+        let lim = self.limit(t, &tau_raw, n);
         self.controller.advance(dt);
         self.x_ref = next_x;
         self.v_ref = next_v;
@@ -477,33 +457,57 @@ impl OnlineController {
             v_ref,
             next_x,
             next_v,
-            q_d,
+            q_d: r.q,
             tau_raw,
-            tau,
+            tau: self.tau,
             u,
             goal: self.goal,
             goal_estimate: self.observer.g_hat,
-            raw_step,
-            step,
+            raw_step: lim.raw_step,
+            step: lim.step,
             feedback,
             hold,
-            limited,
+            limited: lim.limited,
         })
     }
 
-    fn reachable(&self, x: &V2) -> bool {
-        let (rmin, rmax) = self.arm.params.reach();
-        let r = x.norm();
-        r > rmin + 0.02 && r < rmax - 0.02
+    /// The torque-rate limiter `τ = τ_prev + clamp(τ_raw − τ_prev, ±ρ dt)` (first tick: `τ_raw`).
+    fn limit(&mut self, t: f64, tau_raw: &Joints, n: usize) -> Limited {
+        let (mut limited, mut raw_step, mut step) = (false, 0.0f64, 0.0f64);
+        if self.tau_started {
+            let step_max = self.rate_limit(t) * self.dt;
+            for i in 0..n {
+                raw_step = raw_step.max((tau_raw[i] - self.tau[i]).abs());
+            }
+            let clamp = step_max > 0.0 && raw_step > step_max;
+            limited = clamp;
+            for i in 0..n {
+                let new = if clamp {
+                    self.tau[i] + (tau_raw[i] - self.tau[i]).clamp(-step_max, step_max)
+                } else {
+                    tau_raw[i]
+                };
+                step = step.max((new - self.tau[i]).abs());
+                self.tau[i] = new;
+            }
+        } else {
+            self.tau_started = true;
+            self.tau[..n].copy_from_slice(&tau_raw[..n]);
+        }
+        Limited {
+            limited,
+            raw_step,
+            step,
+        }
     }
 
     /// Observer update and, when confident, a re-sweep to the estimated target.
-    fn adapt(&mut self, t: f64, x_m: &V2, v_m: &V2, f_m: &V2) {
-        let h = self.system.human_gains(t);
-        let Some(kdi) = inv2(&h.kd) else { return };
+    fn adapt(&mut self, t: f64, x_m: &V<NE>, v_m: &V<NE>, f_m: &V<NE>) {
+        let h = self.system.gains(t);
+        let Some(kdi) = inv_small(&h.kd) else { return };
         let af = kdi * h.kp;
         let bg = kdi * h.kh;
-        let Some(bgi) = inv2(&bg) else { return };
+        let Some(bgi) = inv_small(&bg) else { return };
         let w = self.cfg.online.observer_bandwidth;
         let dt = self.dt;
         let o = &mut self.observer;
@@ -512,7 +516,7 @@ impl OnlineController {
         o.x_filt += (x_m - o.x_filt) * o.a_filt;
         let x_m = o.x_filt;
         let e = f_m - o.f_hat;
-        let l1 = M2::identity() * (2.0 * w) - af;
+        let l1 = M::<NE>::identity() * (2.0 * w) - af;
         let l2 = bgi * (w * w);
         let fdot = bg * (o.g_hat - x_m) - af * o.f_hat + l1 * e;
         o.f_hat += fdot * dt;
@@ -533,7 +537,7 @@ impl OnlineController {
             && self.tf - t >= s.min_remaining_horizon
             && (g_new - self.original_goal).norm() <= s.max_goal_shift
             && g_new.iter().all(|v| v.is_finite())
-            && self.reachable(&g_new)
+            && self.kin.reachable(&g_new)
         {
             self.observer.timer = 0.0;
             self.observer.last_replan = t;
@@ -542,7 +546,7 @@ impl OnlineController {
     }
 
     /// A re-sweep from the current reference to the goal `g_new` (kept only if it converges).
-    fn replan(&mut self, t: f64, g_new: &V2, f_m: &V2) {
+    fn replan(&mut self, t: f64, g_new: &V<NE>, f_m: &V<NE>) {
         let started = Instant::now();
         let bd = goal_boundary(
             &self.cfg.boundary,
@@ -553,9 +557,10 @@ impl OnlineController {
             &self.vf,
             &self.fhf,
         );
+        let sys: Arc<dyn LtvSystem<NX, NE>> = self.system.clone();
         let r = OnlinePlanner::new(
             &LtvProblem {
-                system: self.system.clone(),
+                system: sys,
                 boundary: bd,
             },
             &self.cfg.planner,
@@ -576,56 +581,188 @@ impl OnlineController {
             _ => self.stats.failed_replans += 1,
         }
     }
+}
 
-    /// Joint reference from the task reference: analytic IK on the configured elbow branch (unwrapped
-    /// to stay continuous), `q̇_d = J⁻¹ẋ`, `q̈_d = J⁻¹(ẍ − J̇q̇_d)` (damped inverse below `σ_min =
-    /// sim.singular_threshold`).
-    #[inline]
-    fn joint_reference(&mut self, x: &V2, v: &V2, a: &V2) -> Option<(V2, V2, V2)> {
-        let mut q = self.arm.inverse_kinematics(x, self.branch).ok()?;
-        if let Some(p) = self.q_d_prev {
-            for i in 0..2 {
-                q[i] += ((p[i] - q[i]) / std::f64::consts::TAU).round() * std::f64::consts::TAU;
-            }
-        }
-        self.q_d_prev = Some(q);
-        let j = self.arm.jacobian(&q);
-        let f2 = j.norm_squared();
-        let det = j.determinant();
-        let smax2 = 0.5 * (f2 + (f2 * f2 - 4.0 * det * det).max(0.0).sqrt());
-        let smin = if smax2 > 0.0 {
-            det.abs() / smax2.sqrt()
-        } else {
-            0.0
-        };
-        let (th, lm) = (self.cfg.sim.singular_threshold, self.cfg.sim.max_damping);
-        let l2 = if smin < th {
-            lm * lm * (1.0 - (smin / th).powi(2))
-        } else {
-            0.0
-        };
-        let jinv = j.transpose() * inv2(&(j * j.transpose() + M2::identity() * l2))?;
-        let qd = jinv * v;
-        let qdd = jinv * (a - self.arm.jdot_qdot(&q, &qd));
-        Some((q, qd, qdd))
-    }
+struct Limited {
+    limited: bool,
+    raw_step: f64,
+    step: f64,
 }
 
 /// The goal-centred boundary of a (re-)plan from time `t`: `x0 = [x − g; ẋ; f]`, `xf = [0; v_f; f_f]`.
-pub(crate) fn goal_boundary(
+pub(crate) fn goal_boundary<const NE: usize>(
     b: &Boundary,
     t: f64,
-    xs: &V2,
-    v: &V2,
-    f: &V2,
-    vf: &V2,
-    fhf: &V2,
+    xs: &V<NE>,
+    v: &V<NE>,
+    f: &V<NE>,
+    vf: &V<NE>,
+    fhf: &V<NE>,
 ) -> Boundary {
+    let cat = |a: &V<NE>, b: &V<NE>, c: &V<NE>| {
+        DVector::from_iterator(3 * NE, a.iter().chain(b.iter()).chain(c.iter()).copied())
+    };
     Boundary {
         t0: t,
         tf: b.tf,
-        x0: DVector::from_vec(vec![xs[0], xs[1], v[0], v[1], f[0], f[1]]),
-        xf: DVector::from_vec(vec![0.0, 0.0, vf[0], vf[1], fhf[0], fhf[1]]),
+        x0: cat(xs, v, f),
+        xf: cat(&V::<NE>::zeros(), vf, fhf),
         free_terminal: b.free_terminal.clone(),
+    }
+}
+
+/// The planar system of a configuration, with runtime overrides.
+pub(crate) fn planar_system(cfg: &OnlineConfig) -> Result<TunedSystem, OnlineError> {
+    Ok(TunedSystem::new(Arc::new(cfg.model.system::<6, 2>()?)))
+}
+
+/// The spatial system of a configuration.
+pub(crate) fn spatial_system(cfg: &OnlineConfig) -> Result<FixedSystem<9, 3>, OnlineError> {
+    Ok(FixedSystem(Arc::new(cfg.model.system::<9, 3>()?)))
+}
+
+/// The controller side of the online loop for any supported robot: the planar 2-link arm
+/// (`n_e = 2`) or a redundant arm on a 3-D position task (`n_e = 3`). Create once, then call
+/// [`OnlineController::step`] every `dt = sim.dt`.
+pub enum OnlineController {
+    /// `n_e = 2`.
+    Planar(Box<PlanarController>),
+    /// `n_e = 3`.
+    Spatial(Box<SpatialController>),
+}
+
+macro_rules! each {
+    ($s:expr, $c:ident => $e:expr) => {
+        match $s {
+            OnlineController::Planar($c) => $e,
+            OnlineController::Spatial($c) => $e,
+        }
+    };
+}
+
+impl OnlineController {
+    /// Builds the controller for the configuration's task dimension (see [`OnlineCore::with_system`]).
+    pub fn new(cfg: &OnlineConfig, mode: Mode) -> Result<Self, OnlineError> {
+        cfg.validate()?;
+        Ok(match cfg.model.task_dim() {
+            2 => Self::Planar(Box::new(OnlineCore::with_system(cfg, mode, planar_system)?)),
+            3 => Self::Spatial(Box::new(OnlineCore::with_system(
+                cfg,
+                mode,
+                spatial_system,
+            )?)),
+            n => {
+                return Err(OnlineError::Unsupported(format!(
+                    "task dimension n_e = {n}: the online stage supports 2 and 3"
+                )))
+            }
+        })
+    }
+
+    /// Back to the state right after [`OnlineController::new`]. Plans anew (allocates; call it
+    /// outside the real-time loop).
+    pub fn reset(&mut self) -> Result<(), OnlineError> {
+        let mode = each!(self, c => c.mode);
+        *self = Self::new(self.config(), mode)?;
+        Ok(())
+    }
+
+    /// The configuration it was built from.
+    pub fn config(&self) -> &OnlineConfig {
+        each!(self, c => &c.cfg)
+    }
+
+    /// Number of joints.
+    pub fn dof(&self) -> usize {
+        each!(self, c => c.dof())
+    }
+
+    /// Task dimension `n_e`: the length of the measured force.
+    pub fn task_dim(&self) -> usize {
+        match self {
+            Self::Planar(_) => 2,
+            Self::Spatial(_) => 3,
+        }
+    }
+
+    /// The control period `dt = sim.dt`, s.
+    pub fn dt(&self) -> f64 {
+        each!(self, c => c.dt)
+    }
+
+    /// Start and end of the plan `(t0, tf)`, s.
+    pub fn horizon(&self) -> [f64; 2] {
+        each!(self, c => c.horizon())
+    }
+
+    /// Status of the initial (or latest) plan.
+    pub fn plan_status(&self) -> PlanStatus {
+        each!(self, c => c.plan_status())
+    }
+
+    /// Re-sweep bookkeeping.
+    pub fn replan_stats(&self) -> &ReplanStats {
+        each!(self, c => c.replan_stats())
+    }
+
+    /// The planner's goal `g` (m, world; the first `n_e` entries, the rest 0).
+    pub fn goal(&self) -> [f64; 3] {
+        let mut g = [0.0; 3];
+        each!(self, c => g[..c.goal().len()].copy_from_slice(c.goal().as_slice()));
+        g
+    }
+
+    /// The observer's target estimate `ĝ` (m; as [`OnlineController::goal`]).
+    pub fn goal_estimate(&self) -> [f64; 3] {
+        let mut g = [0.0; 3];
+        each!(self, c => g[..c.goal_estimate().len()].copy_from_slice(c.goal_estimate().as_slice()));
+        g
+    }
+
+    /// See [`OnlineCore::set_param`].
+    pub fn set_param(
+        &mut self,
+        name: &str,
+        values: &[f64],
+        ramp_s: f64,
+    ) -> Result<ParamChange, OnlineError> {
+        each!(self, c => c.set_param(name, values, ramp_s))
+    }
+
+    /// One control tick at time `t` (s): measured joint positions `q` (rad, length n) and velocities
+    /// `qd` (rad/s), measured (filtered) human force `f_measured` (N, `n_e` values, world axes) in;
+    /// the rate-limited torque (N·m, length n) written to `tau_out`. Bad input is rejected before
+    /// any state changes.
+    pub fn step(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        qd: &[f64],
+        f_measured: &[f64],
+        tau_out: &mut [f64],
+    ) -> Result<TickFlags, StepError> {
+        let (n, ne) = (self.dof(), self.task_dim());
+        for (what, s, len) in [("q", q, n), ("qd", qd, n), ("f_measured", f_measured, ne)] {
+            check(what, s, len)?;
+        }
+        if tau_out.len() != n {
+            return Err(StepError::Length {
+                what: "tau_out",
+                expected: n,
+                found: tau_out.len(),
+            });
+        }
+        if !t.is_finite() {
+            return Err(StepError::NonFinite {
+                what: "t",
+                index: 0,
+            });
+        }
+        let flags = each!(self, c => {
+            let tick = c.tick(t, q, qd, &V::from_column_slice(f_measured))?;
+            tau_out.copy_from_slice(&tick.tau[..n]);
+            tick.flags()
+        });
+        Ok(flags)
     }
 }

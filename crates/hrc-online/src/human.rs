@@ -1,7 +1,7 @@
 //! The simulated human's measurement chain: reaction/sensor delay (ring buffer), white Gaussian noise
 //! (seeded), and the robot's first-order filter. All allocation-free after construction.
 
-use nalgebra::Vector2;
+use nalgebra::SVector;
 
 /// A small seeded pseudo-random generator: xoshiro256** (Blackman & Vigna), seeded by SplitMix64.
 /// Deterministic on every platform; `stream` separates independent sequences from one seed (the sweep
@@ -80,18 +80,18 @@ impl Rng {
 ///
 /// Before `d` ticks have passed the oldest sample (the initial force) is repeated.
 #[derive(Debug, Clone)]
-pub struct ForceSensor {
-    ring: Vec<Vector2<f64>>,
+pub struct ForceSensor<const N: usize = 2> {
+    ring: Vec<SVector<f64, N>>,
     head: usize,
     filled: usize,
     sigma: f64,
     a: f64,
-    y: Vector2<f64>,
+    y: SVector<f64, N>,
     started: bool,
     rng: Rng,
 }
 
-impl ForceSensor {
+impl<const N: usize> ForceSensor<N> {
     /// A sensor with `delay_ticks` of delay, noise `sigma` (N), filter cut-off `filter_hz` (0 = none)
     /// at sample period `dt` (s), noise generator `rng`.
     pub fn new(delay_ticks: usize, sigma: f64, filter_hz: f64, dt: f64, rng: Rng) -> Self {
@@ -101,12 +101,12 @@ impl ForceSensor {
             1.0
         };
         Self {
-            ring: vec![Vector2::zeros(); delay_ticks + 1],
+            ring: vec![SVector::zeros(); delay_ticks + 1],
             head: 0,
             filled: 0,
             sigma,
             a,
-            y: Vector2::zeros(),
+            y: SVector::zeros(),
             started: false,
             rng,
         }
@@ -114,7 +114,7 @@ impl ForceSensor {
 
     /// Records the true force of this tick and returns the measurement (N). Allocation-free.
     #[inline]
-    pub fn measure(&mut self, f_true: &Vector2<f64>) -> Vector2<f64> {
+    pub fn measure(&mut self, f_true: &SVector<f64, N>) -> SVector<f64, N> {
         let n = self.ring.len();
         self.ring[self.head] = *f_true;
         self.filled = (self.filled + 1).min(n);
@@ -128,8 +128,9 @@ impl ForceSensor {
         self.head = (self.head + 1) % n;
         let mut z = delayed;
         if self.sigma > 0.0 {
-            z[0] += self.sigma * self.rng.normal();
-            z[1] += self.sigma * self.rng.normal();
+            for i in 0..N {
+                z[i] += self.sigma * self.rng.normal();
+            }
         }
         if self.started {
             self.y += (z - self.y) * self.a;
@@ -149,7 +150,7 @@ mod tests {
     fn delay_ring_returns_the_sample_d_ticks_ago() {
         let mut s = ForceSensor::new(3, 0.0, 0.0, 1e-3, Rng::new(1, 0));
         let out: Vec<f64> = (0..8)
-            .map(|k| s.measure(&Vector2::new(k as f64, 0.0))[0])
+            .map(|k| s.measure(&nalgebra::Vector2::new(k as f64, 0.0))[0])
             .collect();
         assert_eq!(out, vec![0.0, 0.0, 0.0, 0.0, 1.0, 2.0, 3.0, 4.0]);
     }

@@ -35,24 +35,33 @@
 //!   which `OnlineSim` closes on its plant and `hrc-ffi` exposes to C; runtime parameter changes
 //!   with ramps ([`OnlineController::set_param`], [`Param`]).
 //!
-//! Only the planar 2-link arm with `n_e = 2` is supported; see `docs/ONLINE.md` §7 for the general case.
+//! Robots: the planar 2-link arm (`n_e = 2`, closed-form IK) and any arm with more joints than a 3-D
+//! position task (`n_e = 3`, e.g. the Panda and the UR5: the offline redundancy resolution stepped per
+//! tick); see `docs/ONLINE.md` §7.
 
+mod closed_loop;
 mod config;
 mod controller;
 mod error;
 pub mod human;
+mod joint_ref;
 mod output;
 mod settings;
 mod shard;
 mod sim;
 mod sweep;
+mod system;
 mod tick;
 mod tuning;
 
+pub use closed_loop::ClosedLoop;
 pub use config::OnlineConfig;
-pub use controller::OnlineController;
+pub use controller::{OnlineController, OnlineCore, PlanarController, SpatialController};
 pub use error::OnlineError;
-pub use output::{online_csv, sweep_csv, write_online_csv, write_sweep_csv, ONLINE_HEADER};
+pub use joint_ref::{JointRef, Joints, Kinematics, MAX_DOF};
+pub use output::{
+    online_csv, online_header, sweep_csv, write_online_csv, write_sweep_csv, ONLINE_HEADER,
+};
 pub use settings::{
     HumanAgentSettings, HumanDrive, OnlineSettings, Phase, PhaseSettings, SweepSettings,
 };
@@ -68,5 +77,6 @@ pub use sweep::{
     randomize, summarize, sweep, sweep_config, sweep_config_observed, sweep_run, sweep_table,
     SweepRow, SweepSummary,
 };
-pub use tick::{ControlTick, ReplanStats, StepError};
+pub use system::{FixedSystem, Gains, TaskSystem};
+pub use tick::{ControlTick, ReplanStats, StepError, TickFlags};
 pub use tuning::{HumanGains, Param, ParamChange, Ramp, TunedSystem};

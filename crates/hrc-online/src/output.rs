@@ -25,14 +25,36 @@ fn atomic(path: &Path, body: &[u8]) -> Result<(), OnlineError> {
     std::fs::rename(&tmp, path).map_err(|e| io(path, e))
 }
 
-/// The header of [`online_csv`].
+/// The header of [`online_csv`] for the planar arm (`n_e = 2`, 2 joints); [`online_header`] in
+/// general.
 pub const ONLINE_HEADER: &str = "t,x1,x2,xd1,xd2,xref1,xref2,f1,f2,fmeas1,fmeas2,intent1,intent2,goal1,goal2,gest1,gest2,q1,q2,qd_ref1,qd_ref2,tau_raw1,tau_raw2,tau1,tau2,u1,u2,phase,feedback,limited";
 
-/// The time series of a run as CSV text (one row per tick; units: s, m, m/s, N, rad, N·m, m/s²;
-/// `qd_ref` is the joint reference `q_d`, `feedback`/`limited` are 0/1).
+const TASK_COLS: [&str; 8] = ["x", "xd", "xref", "f", "fmeas", "intent", "goal", "gest"];
+const JOINT_COLS: [&str; 4] = ["q", "qd_ref", "tau_raw", "tau"];
+
+/// The header of [`online_csv`] for task dimension `n_e` and `n` joints (1-based column suffixes).
+pub fn online_header(n_e: usize, n: usize) -> String {
+    let mut cols = vec!["t".to_string()];
+    let group = |cols: &mut Vec<String>, name: &str, k: usize| {
+        cols.extend((1..=k).map(|i| format!("{name}{i}")));
+    };
+    for c in TASK_COLS {
+        group(&mut cols, c, n_e);
+    }
+    for c in JOINT_COLS {
+        group(&mut cols, c, n);
+    }
+    group(&mut cols, "u", n_e);
+    cols.extend(["phase", "feedback", "limited"].map(String::from));
+    cols.join(",")
+}
+
+/// The time series of a run as CSV text (one row per tick; header [`online_header`]; units: s, m,
+/// m/s, N, rad, N·m, m/s²; `qd_ref` is the joint reference `q_d`, `feedback`/`limited` are 0/1).
 pub fn online_csv(r: &OnlineResult) -> String {
-    let mut s = String::with_capacity(r.series.len() * 300 + 400);
-    s.push_str(ONLINE_HEADER);
+    let (ne, n) = (r.task_dim, r.dof);
+    let mut s = String::with_capacity(r.series.len() * (150 * ne + 80 * n) + 400);
+    s.push_str(&online_header(ne, n));
     s.push('\n');
     for p in &r.series {
         let mut v: Vec<f64> = vec![p.t];
@@ -45,14 +67,13 @@ pub fn online_csv(r: &OnlineResult) -> String {
             p.intent,
             p.goal,
             p.goal_estimate,
-            p.q,
-            p.q_d,
-            p.tau_raw,
-            p.tau,
-            p.u,
         ] {
-            v.extend_from_slice(&a);
+            v.extend_from_slice(&a[..ne]);
         }
+        for a in [p.q, p.q_d, p.tau_raw, p.tau] {
+            v.extend_from_slice(&a[..n]);
+        }
+        v.extend_from_slice(&p.u[..ne]);
         let row: Vec<String> = v.iter().map(|x| format!("{x}")).collect();
         s.push_str(&row.join(","));
         s.push_str(&format!(

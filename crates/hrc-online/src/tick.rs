@@ -1,9 +1,11 @@
 //! What one controller tick reports: [`ControlTick`], [`StepError`], and the re-sweep bookkeeping
 //! [`ReplanStats`].
 
-use nalgebra::Vector2;
+use nalgebra::SVector;
 
-type V2 = Vector2<f64>;
+use crate::joint_ref::Joints;
+
+type V<const NE: usize> = SVector<f64, NE>;
 
 /// A tick that could not produce a torque. The controller's state is unchanged by a rejected input
 /// (`Length`, `NonFinite`); after `Unreachable` or `NonFiniteTorque` the caller should stop or
@@ -28,8 +30,8 @@ pub enum StepError {
     },
     /// The task reference left the workspace or met a singularity.
     Unreachable {
-        /// The reference `x_ref` (m).
-        x_ref: [f64; 2],
+        /// The reference `x_ref` (m; the first `n_e` entries, the rest 0).
+        x_ref: [f64; 3],
     },
     /// The joint controller returned a non-finite torque.
     NonFiniteTorque,
@@ -49,10 +51,15 @@ impl std::fmt::Display for StepError {
                     "`{what}[{index}]` is not finite: expected a finite number"
                 )
             }
-            StepError::Unreachable { x_ref } => write!(
+            StepError::Unreachable { x_ref } if x_ref[2] == 0.0 => write!(
                 f,
                 "unreachable or singular reference x_ref = ({}, {}) m",
                 x_ref[0], x_ref[1]
+            ),
+            StepError::Unreachable { x_ref } => write!(
+                f,
+                "unreachable or singular reference x_ref = ({}, {}, {}) m",
+                x_ref[0], x_ref[1], x_ref[2]
             ),
             StepError::NonFiniteTorque => write!(f, "non-finite torque"),
         }
@@ -61,37 +68,65 @@ impl std::fmt::Display for StepError {
 
 impl std::error::Error for StepError {}
 
-/// What one [`OnlineController::step`] computed besides the torque (values at the tick time).
-/// Units: m, m/s, rad, N·m, m/s².
+/// What one [`crate::OnlineCore::tick`] computed (values at the tick time; task vectors in
+/// `n_e = NE` world axes, joint arrays: the first n entries). Units: m, m/s, rad, N·m, m/s².
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ControlTick {
+pub struct ControlTick<const NE: usize> {
     /// Measured end-effector position `x = FK(q)` (controller's model).
-    pub x: V2,
+    pub x: V<NE>,
     /// Measured end-effector velocity `ẋ = J(q) q̇`.
-    pub xd: V2,
+    pub xd: V<NE>,
     /// Task reference `x_imp(t)`.
-    pub x_ref: V2,
+    pub x_ref: V<NE>,
     /// Task reference velocity `ẋ_imp(t)`.
-    pub v_ref: V2,
+    pub v_ref: V<NE>,
     /// Task reference at `t + dt`.
-    pub next_x: V2,
+    pub next_x: V<NE>,
     /// Task reference velocity at `t + dt`.
-    pub next_v: V2,
+    pub next_v: V<NE>,
     /// Joint reference `q_d`.
-    pub q_d: V2,
+    pub q_d: Joints,
     /// Controller output before the rate limiter.
-    pub tau_raw: V2,
+    pub tau_raw: Joints,
     /// Applied (rate-limited) torque.
-    pub tau: V2,
+    pub tau: Joints,
     /// Planner input `u`.
-    pub u: V2,
+    pub u: V<NE>,
     /// The planner's goal `g` after this tick's observer update.
-    pub goal: V2,
+    pub goal: V<NE>,
     /// The observer's estimate `ĝ`.
-    pub goal_estimate: V2,
+    pub goal_estimate: V<NE>,
     /// `max_i |τ_raw,i − τ_prev,i|` (0 on the first tick after creation or reset).
     pub raw_step: f64,
     /// `max_i |τ_i − τ_prev,i|` (0 on the first tick).
+    pub step: f64,
+    /// True when the planner used its feedback law.
+    pub feedback: bool,
+    /// True at or after `tf` (the reference holds).
+    pub hold: bool,
+    /// True when the rate limiter changed the torque.
+    pub limited: bool,
+}
+
+impl<const NE: usize> ControlTick<NE> {
+    /// The flags of the tick.
+    pub fn flags(&self) -> TickFlags {
+        TickFlags {
+            raw_step: self.raw_step,
+            step: self.step,
+            feedback: self.feedback,
+            hold: self.hold,
+            limited: self.limited,
+        }
+    }
+}
+
+/// What [`crate::OnlineController::step`] reports besides the torque.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TickFlags {
+    /// `max_i |τ_raw,i − τ_prev,i|` (N·m; 0 on the first tick).
+    pub raw_step: f64,
+    /// `max_i |τ_i − τ_prev,i|` (N·m; 0 on the first tick).
     pub step: f64,
     /// True when the planner used its feedback law.
     pub feedback: bool,

@@ -3,7 +3,11 @@
 use hrc_online::{OnlineResult, OnlineSample};
 use hrc_report::{FigureSpec, LineStyle, Marker, MarkerShape, Panel, PanelLayout, Series, PALETTE};
 
-fn path(r: &OnlineResult, f: impl Fn(&OnlineSample) -> [f64; 2]) -> Vec<(f64, f64)> {
+fn path(
+    r: &OnlineResult,
+    (a, b): (usize, usize),
+    f: impl Fn(&OnlineSample) -> [f64; 3],
+) -> Vec<(f64, f64)> {
     // Decimated to at most ~2000 points for drawing.
     let step = (r.series.len() / 2000).max(1);
     r.series
@@ -11,7 +15,7 @@ fn path(r: &OnlineResult, f: impl Fn(&OnlineSample) -> [f64; 2]) -> Vec<(f64, f6
         .step_by(step)
         .map(|s| {
             let p = f(s);
-            (p[0], p[1])
+            (p[a], p[b])
         })
         .collect()
 }
@@ -28,29 +32,35 @@ fn series(label: &str, points: Vec<(f64, f64)>, color: usize, style: LineStyle) 
 /// The overlay of the online and offline paths with the human's intended targets, and the human's
 /// intent against the robot's motion over time.
 pub fn overlay_figures(online: &OnlineResult, offline: &OnlineResult) -> Vec<FigureSpec> {
-    let last = |r: &OnlineResult, f: fn(&OnlineSample) -> [f64; 2]| {
-        r.series.last().map(f).unwrap_or([f64::NAN; 2])
+    let last = |r: &OnlineResult, f: fn(&OnlineSample) -> [f64; 3]| {
+        r.series.last().map(f).unwrap_or([f64::NAN; 3])
     };
     let first_intent = online
         .series
         .first()
         .map(|s| s.intent)
-        .unwrap_or([f64::NAN; 2]);
+        .unwrap_or([f64::NAN; 3]);
     let final_intent = last(online, |s| s.intent);
-    let xy = Panel {
-        title: "End-effector paths".into(),
-        x_label: "x [m]".into(),
-        y_label: "y [m]".into(),
+    let names = ["x", "y", "z"];
+    // The projection on the plane of axes (a, b) (x–y for the planar arm; x–y and x–z in 3-D).
+    let plane = |(a, b): (usize, usize)| Panel {
+        title: if online.task_dim == 2 {
+            "End-effector paths".into()
+        } else {
+            format!("End-effector paths, {}–{} projection", names[a], names[b])
+        },
+        x_label: format!("{} [m]", names[a]),
+        y_label: format!("{} [m]", names[b]),
         series: vec![
             series(
                 "online (replans from measured force)",
-                path(online, |s| s.x),
+                path(online, (a, b), |s| s.x),
                 0,
                 LineStyle::Solid,
             ),
             series(
                 "offline replay of the initial plan",
-                path(offline, |s| s.x),
+                path(offline, (a, b), |s| s.x),
                 1,
                 LineStyle::Dashed,
             ),
@@ -58,13 +68,13 @@ pub fn overlay_figures(online: &OnlineResult, offline: &OnlineResult) -> Vec<Fig
         markers: vec![
             Marker {
                 label: "human's initial target".into(),
-                at: (first_intent[0], first_intent[1]),
+                at: (first_intent[a], first_intent[b]),
                 color: PALETTE[2],
                 shape: MarkerShape::Circle,
             },
             Marker {
                 label: "human's new target".into(),
-                at: (final_intent[0], final_intent[1]),
+                at: (final_intent[a], final_intent[b]),
                 color: PALETTE[3],
                 shape: MarkerShape::Cross,
             },
@@ -72,7 +82,7 @@ pub fn overlay_figures(online: &OnlineResult, offline: &OnlineResult) -> Vec<Fig
         equal_aspect: true,
     };
     // Component `axis` of `f` over time, decimated to at most ~2000 points.
-    let t = |r: &OnlineResult, axis: usize, f: fn(&OnlineSample) -> [f64; 2]| -> Vec<(f64, f64)> {
+    let t = |r: &OnlineResult, axis: usize, f: fn(&OnlineSample) -> [f64; 3]| -> Vec<(f64, f64)> {
         let step = (r.series.len() / 2000).max(1);
         r.series
             .iter()
@@ -121,7 +131,11 @@ pub fn overlay_figures(online: &OnlineResult, offline: &OnlineResult) -> Vec<Fig
             width: 800,
             height: 500,
             layout: PanelLayout::Columns,
-            panels: vec![xy],
+            panels: if online.task_dim == 2 {
+                vec![plane((0, 1))]
+            } else {
+                vec![plane((0, 1)), plane((0, 2))]
+            },
             non_finite: hrc_report::NonFinitePolicy::Error,
             max_points: 2000,
         },
@@ -132,7 +146,7 @@ pub fn overlay_figures(online: &OnlineResult, offline: &OnlineResult) -> Vec<Fig
             width: 1000,
             height: 500,
             layout: PanelLayout::Columns,
-            panels: vec![time(0, "x"), time(1, "y")],
+            panels: (0..online.task_dim.min(3)).map(|i| time(i, names[i])).collect(),
             non_finite: hrc_report::NonFinitePolicy::Error,
             max_points: 2000,
         },

@@ -1,0 +1,305 @@
+//! The robot side of the online loop: measured task pose `x = FK(q)`, `ẋ = J(q) q̇` and the joint
+//! reference `q_d, q̇_d, q̈_d` from the task reference, for the planar 2-link arm (closed-form IK,
+//! as in `hrc_sim::JointTrajectory`) and for any arm with `n > n_e` (the offline redundancy
+//! resolution of `hrc_robot::resolve_redundancy`, stepped one tick at a time).
+
+use hrc_robot::{
+    ElbowBranch, FrameId, Planar2, RedundancyProblem, RedundancySettings, RedundancyStatus,
+    RobotData, RobotModel, TaskSamples,
+};
+use hrc_sim::{planar2_params_of, SimSettings};
+use nalgebra::{DVector, Matrix2, SVector, Vector2};
+
+use crate::error::OnlineError;
+
+/// Largest number of joints of the online loop (fixed-size, allocation-free buffers).
+pub const MAX_DOF: usize = 8;
+
+/// Joint-space buffer (the first `n` entries are used).
+pub type Joints = [f64; MAX_DOF];
+
+/// The joint reference of one tick (first `n` entries): rad, rad/s, rad/s².
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointRef {
+    /// `q_d`.
+    pub q: Joints,
+    /// `q̇_d`.
+    pub qd: Joints,
+    /// `q̈_d`.
+    pub qdd: Joints,
+}
+
+/// The planar arm's closed-form IK on one elbow branch (unwrapped to stay continuous) with the
+/// damped inverse `J⁺ = Jᵀ(JJᵀ + λ²I)⁻¹` below `σ_min = sim.singular_threshold`.
+#[derive(Debug, Clone)]
+struct PlanarArm {
+    arm: Planar2,
+    branch: ElbowBranch,
+    q_prev: Option<Vector2<f64>>,
+    threshold: f64,
+    max_damping: f64,
+}
+
+/// A redundant arm: `hrc_robot::resolve_redundancy` (damped pseudo-inverse with task-error
+/// feedback, null-space pull toward `q_rest` away from the limits, RK4 of `q`) on the two samples
+/// `[t, t + dt]` of each tick, continued from the `q` it integrated to at the previous tick's end.
+#[derive(Debug, Clone)]
+struct Redundant {
+    model: RobotModel,
+    data: RobotData,
+    frame: FrameId,
+    q_next: DVector<f64>,
+    q_rest: DVector<f64>,
+    settings: RedundancySettings,
+    limit_violations: usize,
+}
+
+#[derive(Debug, Clone)]
+enum Arm {
+    Planar(Box<PlanarArm>),
+    Redundant(Box<Redundant>),
+}
+
+/// The controller's kinematic model of the arm and its reference stage.
+#[derive(Debug, Clone)]
+pub struct Kinematics {
+    arm: Arm,
+    n: usize,
+}
+
+fn inv2(m: &Matrix2<f64>) -> Option<Matrix2<f64>> {
+    crate::controller::inv_small(m)
+}
+
+impl Kinematics {
+    /// The kinematics of `model` (nominal) for task dimension `n_e`: closed form for the planar
+    /// 2-link arm with `n_e = 2`, redundancy resolution for `n > n_e`.
+    pub fn new(model: &RobotModel, n_e: usize, sim: &SimSettings) -> Result<Self, OnlineError> {
+        let n = model.dof();
+        if n > MAX_DOF {
+            return Err(OnlineError::Unsupported(format!(
+                "robot with {n} joints: the online loop supports at most {MAX_DOF}"
+            )));
+        }
+        let planar = if n == 2 && n_e == 2 {
+            planar2_params_of(model)
+        } else {
+            None
+        };
+        let arm = if let Some(p) = planar {
+            Arm::Planar(Box::new(PlanarArm {
+                arm: Planar2::new(p)?,
+                branch: sim.elbow,
+                q_prev: None,
+                threshold: sim.singular_threshold,
+                max_damping: sim.max_damping,
+            }))
+        } else if n > n_e && n_e == 3 {
+            let seed = if sim.q0.len() == n {
+                DVector::from_column_slice(&sim.q0)
+            } else {
+                DVector::zeros(n)
+            };
+            let rest = if sim.q_rest.len() == n {
+                DVector::from_column_slice(&sim.q_rest)
+            } else {
+                seed.clone()
+            };
+            Arm::Redundant(Box::new(Redundant {
+                data: model.create_data(),
+                frame: model.ee_frame(),
+                model: model.clone(),
+                q_next: seed,
+                q_rest: rest,
+                settings: RedundancySettings::default(),
+                limit_violations: 0,
+            }))
+        } else {
+            return Err(OnlineError::Unsupported(format!(
+                "robot {:?} with {n} joints and task dimension {n_e}: the online loop supports the \
+                 planar 2-link arm (n_e = 2) and redundant arms with n_e = 3 (docs/ONLINE.md §7)",
+                model.name()
+            )));
+        };
+        Ok(Self { arm, n })
+    }
+
+    /// Number of joints.
+    pub fn dof(&self) -> usize {
+        self.n
+    }
+
+    /// The planar arm, if this is one.
+    pub fn planar(&self) -> Option<&Planar2> {
+        match &self.arm {
+            Arm::Planar(p) => Some(&p.arm),
+            Arm::Redundant(_) => None,
+        }
+    }
+
+    /// Samples of the redundant arm's reference at or beyond a joint position limit.
+    pub fn limit_violations(&self) -> usize {
+        match &self.arm {
+            Arm::Planar(_) => 0,
+            Arm::Redundant(r) => r.limit_violations,
+        }
+    }
+
+    /// `x = FK(q)` and `ẋ = J(q) q̇` of the end effector (first `NE` world axes), m and m/s.
+    #[inline]
+    pub fn pose<const NE: usize>(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+    ) -> Option<(SVector<f64, NE>, SVector<f64, NE>)> {
+        match &mut self.arm {
+            Arm::Planar(p) => {
+                let qv = Vector2::new(q[0], q[1]);
+                let x = p.arm.forward_kinematics(&qv);
+                let v = p.arm.jacobian(&qv) * Vector2::new(qd[0], qd[1]);
+                Some((
+                    SVector::from_column_slice(x.as_slice()),
+                    SVector::from_column_slice(v.as_slice()),
+                ))
+            }
+            Arm::Redundant(r) => {
+                let j =
+                    hrc_robot::frame_task_jacobian(&r.model, &mut r.data, q, r.frame, NE).ok()?;
+                let mut v = SVector::<f64, NE>::zeros();
+                for c in 0..NE {
+                    v[c] = (0..q.len()).map(|i| j[(c, i)] * qd[i]).sum();
+                }
+                let p = hrc_robot::frame_position(&r.model, &mut r.data, q, r.frame).ok()?;
+                Some((SVector::from_column_slice(&p.as_slice()[..NE]), v))
+            }
+        }
+    }
+
+    /// The start configuration on the reference: `q_d(t0)` and `q̇_d(t0)` for the task position
+    /// `x0` and velocity `v0` (the state of the reference stage is not changed).
+    pub fn start<const NE: usize>(
+        &self,
+        t0: f64,
+        dt: f64,
+        x0: &SVector<f64, NE>,
+        v0: &SVector<f64, NE>,
+    ) -> Option<(Joints, Joints)> {
+        let mut c = self.clone();
+        let z = SVector::<f64, NE>::zeros();
+        let r = c.reference(t0, dt, [x0, v0, &z], [&(x0 + v0 * dt), v0, &z])?;
+        Some((r.q, r.qd))
+    }
+
+    /// The joint reference at `t` for the task reference `(x, ẋ, ẍ)` at `t` and `t + dt` (m, m/s,
+    /// m/s²). `None` when the reference is unreachable or the redundancy resolution fails.
+    pub fn reference<const NE: usize>(
+        &mut self,
+        t: f64,
+        dt: f64,
+        now: [&SVector<f64, NE>; 3],
+        next: [&SVector<f64, NE>; 3],
+    ) -> Option<JointRef> {
+        let mut out = JointRef {
+            q: [0.0; MAX_DOF],
+            qd: [0.0; MAX_DOF],
+            qdd: [0.0; MAX_DOF],
+        };
+        match &mut self.arm {
+            Arm::Planar(p) => {
+                let v2 = |s: &SVector<f64, NE>| Vector2::new(s[0], s[1]);
+                let (q, qd, qdd) = p.reference(&v2(now[0]), &v2(now[1]), &v2(now[2]))?;
+                out.q[..2].copy_from_slice(q.as_slice());
+                out.qd[..2].copy_from_slice(qd.as_slice());
+                out.qdd[..2].copy_from_slice(qdd.as_slice());
+            }
+            Arm::Redundant(r) => {
+                let d = |s: &SVector<f64, NE>| DVector::from_column_slice(s.as_slice());
+                let problem = RedundancyProblem {
+                    frame: r.frame,
+                    samples: TaskSamples {
+                        t0: t,
+                        dt,
+                        x: vec![d(now[0]), d(next[0])],
+                        xd: vec![d(now[1]), d(next[1])],
+                        xdd: vec![d(now[2]), d(next[2])],
+                    },
+                    q_start: r.q_next.clone(),
+                    q_rest: r.q_rest.clone(),
+                };
+                let res =
+                    hrc_robot::resolve_redundancy(&r.model, &mut r.data, &problem, &r.settings)
+                        .ok()?;
+                if matches!(
+                    res.status,
+                    RedundancyStatus::NumericalFailure
+                        | RedundancyStatus::InitialIkNotConverged
+                        | RedundancyStatus::TaskErrorExceeded
+                ) {
+                    return None;
+                }
+                let n = self.n;
+                let q = &res.q[0];
+                if (0..n)
+                    .any(|i| q[i] < r.model.lower_limits()[i] || q[i] > r.model.upper_limits()[i])
+                {
+                    r.limit_violations += 1;
+                }
+                out.q[..n].copy_from_slice(q.as_slice());
+                out.qd[..n].copy_from_slice(res.qd[0].as_slice());
+                out.qdd[..n].copy_from_slice(res.qdd[0].as_slice());
+                r.q_next.copy_from(&res.q[1]);
+            }
+        }
+        Some(out)
+    }
+
+    /// True when the planar arm reaches `x` with a 2 cm margin (always true for other arms).
+    pub fn reachable<const NE: usize>(&self, x: &SVector<f64, NE>) -> bool {
+        match &self.arm {
+            Arm::Planar(p) => {
+                let (rmin, rmax) = p.arm.params.reach();
+                let r = x.norm();
+                r > rmin + 0.02 && r < rmax - 0.02
+            }
+            Arm::Redundant(_) => true,
+        }
+    }
+}
+
+impl PlanarArm {
+    /// `q_d = IK(x)`, `q̇_d = J⁺ẋ`, `q̈_d = J⁺(ẍ − J̇q̇_d)`.
+    #[inline]
+    fn reference(
+        &mut self,
+        x: &Vector2<f64>,
+        v: &Vector2<f64>,
+        a: &Vector2<f64>,
+    ) -> Option<(Vector2<f64>, Vector2<f64>, Vector2<f64>)> {
+        let mut q = self.arm.inverse_kinematics(x, self.branch).ok()?;
+        if let Some(p) = self.q_prev {
+            for i in 0..2 {
+                q[i] += ((p[i] - q[i]) / std::f64::consts::TAU).round() * std::f64::consts::TAU;
+            }
+        }
+        self.q_prev = Some(q);
+        let j = self.arm.jacobian(&q);
+        let f2 = j.norm_squared();
+        let det = j.determinant();
+        let smax2 = 0.5 * (f2 + (f2 * f2 - 4.0 * det * det).max(0.0).sqrt());
+        let smin = if smax2 > 0.0 {
+            det.abs() / smax2.sqrt()
+        } else {
+            0.0
+        };
+        let (th, lm) = (self.threshold, self.max_damping);
+        let l2 = if smin < th {
+            lm * lm * (1.0 - (smin / th).powi(2))
+        } else {
+            0.0
+        };
+        let jinv = j.transpose() * inv2(&(j * j.transpose() + Matrix2::identity() * l2))?;
+        let qd = jinv * v;
+        let qdd = jinv * (a - self.arm.jdot_qdot(&q, &qd));
+        Some((q, qd, qdd))
+    }
+}
