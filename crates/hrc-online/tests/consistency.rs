@@ -117,8 +117,29 @@ fn settings_errors_name_the_field() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("human.ke") && e.contains("diag [1, 1]"), "{e}");
-    let bad = src.replace("[task]", "[task]\norigin = \"goal\"");
-    let s = hrc_scenario::Scenario::from_toml_str(&bad, "bad.toml").unwrap();
-    let e = OnlineConfig::from_scenario(&s).unwrap_err().to_string();
-    assert!(e.contains("task.origin"), "{e}");
+}
+
+/// `task.origin` is applied where the plan meets the robot: the same task given relative to the goal
+/// (`origin = "goal"`) is the same online configuration (world coordinates) and run.
+#[test]
+fn task_origin_is_applied_to_the_world_boundary() {
+    let src = std::fs::read_to_string(scenario_path()).unwrap();
+    let shifted = src.replace("[task]", "[task]\norigin = \"goal\"");
+    let a = OnlineConfig::from_scenario(
+        &hrc_scenario::Scenario::from_toml_str(&src, "a.toml").unwrap(),
+    )
+    .unwrap();
+    let b = OnlineConfig::from_scenario(
+        &hrc_scenario::Scenario::from_toml_str(&shifted, "b.toml").unwrap(),
+    )
+    .unwrap();
+    for (x, y) in a
+        .boundary
+        .x0
+        .iter()
+        .chain(&a.boundary.xf)
+        .zip(b.boundary.x0.iter().chain(&b.boundary.xf))
+    {
+        assert!((x - y).abs() < 1e-12, "{x} vs {y}");
+    }
 }
