@@ -1,0 +1,91 @@
+//! The online loop on redundant arms with a 3-D task (`n_e = 3`): the Panda and the UR5.
+
+use std::path::PathBuf;
+
+use hrc_online::*;
+
+fn config(name: &str) -> OnlineConfig {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenarios")
+        .join(name);
+    OnlineConfig::from_scenario(&hrc_scenario::Scenario::load(&p).unwrap()).unwrap()
+}
+
+fn quiet(mut c: OnlineConfig) -> OnlineConfig {
+    c.human.intent_change_time = None;
+    c.human.noise_std = 0.0;
+    c.human.delay = 0.0;
+    c.human.drive = HumanDrive::Reference;
+    c.online.filter_hz = 0.0;
+    c.online.adapt = false;
+    c
+}
+
+/// Largest differences `(x_ref, q, f_h)` between two runs.
+fn max_diff(a: &OnlineResult, b: &OnlineResult) -> [f64; 3] {
+    assert_eq!(a.series.len(), b.series.len());
+    let mut d = [0.0f64; 3];
+    for (p, r) in a.series.iter().zip(&b.series) {
+        for i in 0..a.task_dim {
+            d[0] = d[0].max((p.x_ref[i] - r.x_ref[i]).abs());
+            d[2] = d[2].max((p.f_true[i] - r.f_true[i]).abs());
+        }
+        for i in 0..a.dof {
+            d[1] = d[1].max((p.q[i] - r.q[i]).abs());
+        }
+    }
+    d
+}
+
+/// With no noise, delay, filter or intent change (`drive = "reference"`, adaptation off) the online
+/// Panda run reproduces the offline replay of its plan: task reference and joint angles to ≤ 1e-6.
+#[test]
+fn online_panda_reproduces_the_offline_panda_run() {
+    let c = quiet(config("panda_handover.toml"));
+    let on = run(&c, Mode::Online).unwrap();
+    let off = run(&c, Mode::Offline).unwrap();
+    assert!(
+        on.status.is_ok() && off.status.is_ok(),
+        "{:?} {:?}",
+        on.status,
+        off.status
+    );
+    assert_eq!((on.task_dim, on.dof), (3, 7));
+    let [dx, dq, df] = max_diff(&on, &off);
+    eprintln!("panda online vs offline: max |Δx_ref| = {dx:.2e} m, max |Δq| = {dq:.2e} rad, max |Δf_h| = {df:.2e} N; final distance {:.4} / {:.4} m",
+        on.metrics.final_distance, off.metrics.final_distance);
+    assert!(dx <= 1e-6, "{dx:e}");
+    assert!(dq <= 1e-6, "{dq:e}");
+    assert!(df <= 1e-5, "{df:e}");
+    // The offline replay follows the plan to the goal (world coordinates: task.origin applied).
+    let last = off.series.last().unwrap();
+    for (i, g) in [0.55, 0.25, 0.25].iter().enumerate() {
+        assert!((last.x_ref[i] - g).abs() < 1e-6, "{:?}", last.x_ref);
+    }
+    assert!(
+        on.metrics.final_distance < 0.01,
+        "{}",
+        on.metrics.final_distance
+    );
+    assert_eq!(on.metrics.joint_limit_ticks, 0);
+    assert_eq!(on.metrics.torque_limit_ticks, 0);
+}
+
+/// The shipped Panda and UR5 hand-overs run online with status ok.
+#[test]
+fn panda_and_ur5_handovers_run_online() {
+    for name in ["panda_handover.toml", "ur5_handover.toml"] {
+        let c = config(name);
+        let r = run(&c, Mode::Online).unwrap();
+        assert!(r.status.is_ok(), "{name}: {:?}", r.status);
+        assert!(
+            r.metrics.final_distance < 0.01,
+            "{name}: {}",
+            r.metrics.final_distance
+        );
+        assert!(
+            online_csv(&r).lines().next().unwrap().contains("q6,"),
+            "{name}"
+        );
+    }
+}
