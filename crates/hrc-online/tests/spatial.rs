@@ -89,3 +89,60 @@ fn panda_and_ur5_handovers_run_online() {
         );
     }
 }
+
+/// `scenarios/panda_handover_change.toml`: the human moves the hand-over point by 18.5 cm in 3-D at
+/// 2 s, with 0.2 N noise, a 20 Hz filter, 10 ms delay and an unknown 1 kg payload. Online the arm
+/// ends within 1 cm of the new target; the offline replay ends at the old one. No joint position
+/// or torque limit is exceeded.
+#[test]
+fn online_panda_reaches_the_moved_handover_point_and_offline_does_not() {
+    let c = config("panda_handover_change.toml");
+    let off_by = (0..3)
+        .map(|i| c.human.intent_offset[i].powi(2))
+        .sum::<f64>()
+        .sqrt();
+    assert!((0.15..=0.25).contains(&off_by), "{off_by}");
+    assert!(c.sim.payload_kg == 1.0 && c.human.delay == 0.01 && c.human.noise_std > 0.0);
+    let on = run(&c, Mode::Online).unwrap();
+    let off = run(&c, Mode::Offline).unwrap();
+    assert!(
+        on.status.is_ok() && off.status.is_ok(),
+        "{:?} {:?}",
+        on.status,
+        off.status
+    );
+    let (a, b) = (&on.metrics, &off.metrics);
+    eprintln!(
+        "panda_handover_change: final distance {:.1} mm online, {:.1} mm offline; max force {:.2} / {:.2} N; \
+         final force {:.3} / {:.3} N; energy {:.3} / {:.3} J; replans {:?}; peak torque ratio {:.3} / {:.3}; \
+         min joint-limit margin {:.3} / {:.3} rad",
+        a.final_distance * 1e3, b.final_distance * 1e3, a.max_force, b.max_force, a.final_force,
+        b.final_force, a.energy, b.energy, a.replan_times, a.max_torque_ratio, b.max_torque_ratio,
+        a.min_limit_margin, b.min_limit_margin
+    );
+    assert!(a.final_distance < 0.01, "{}", a.final_distance);
+    assert!(b.final_distance > 0.15, "{}", b.final_distance);
+    assert!(a.replans >= 1);
+    for m in [a, b] {
+        assert_eq!(m.joint_limit_ticks, 0);
+        assert_eq!(m.torque_limit_ticks, 0);
+        assert!(m.max_torque_ratio < 1.0 && m.min_limit_margin > 0.0);
+    }
+    // The measured numbers of docs/ONLINE.md §7.
+    assert!(
+        (a.final_distance - 0.0087).abs() < 1.5e-3,
+        "{}",
+        a.final_distance
+    );
+    assert!(
+        (b.final_distance - 0.1864).abs() < 5e-3,
+        "{}",
+        b.final_distance
+    );
+    assert!(
+        a.final_force < 0.5 && b.final_force > 3.0,
+        "{} {}",
+        a.final_force,
+        b.final_force
+    );
+}

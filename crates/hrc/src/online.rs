@@ -48,6 +48,16 @@ pub struct OnlineSummary {
     /// `max |τ_i|`, N·m.
     #[serde(rename = "peak_torque_Nm")]
     pub peak_torque_nm: f64,
+    /// Largest `|τ_i| / τ_max,i` (joints with an effort limit; > 1: a torque limit was exceeded).
+    pub max_torque_ratio: f64,
+    /// Ticks with some `|τ_i|` above its effort limit.
+    pub torque_limit_ticks: usize,
+    /// Smallest distance of the arm's `q` to a joint position limit, rad (negative: beyond);
+    /// absent for an arm without finite limits.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub min_joint_limit_margin_rad: Option<f64>,
+    /// Ticks with some joint beyond its position limit.
+    pub joint_limit_ticks: usize,
 }
 
 impl OnlineSummary {
@@ -69,6 +79,11 @@ impl OnlineSummary {
             max_torque_step_nm: m.max_torque_step,
             open_loop_ticks: m.open_loop_ticks,
             peak_torque_nm: m.peak_torque,
+            max_torque_ratio: m.max_torque_ratio,
+            torque_limit_ticks: m.torque_limit_ticks,
+            min_joint_limit_margin_rad: (m.min_limit_margin < f64::MAX)
+                .then_some(m.min_limit_margin),
+            joint_limit_ticks: m.joint_limit_ticks,
         }
     }
 }
