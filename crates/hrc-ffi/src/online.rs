@@ -44,8 +44,8 @@ fn online_failure(e: OnlineError) -> Failure {
 /// `[phases]` sections; `docs/ONLINE.md`) and writes the handle to `*out`. Plans the initial
 /// trajectory (allocates; call before the real-time loop).
 ///
-/// Errors: `ERR_NULL`, `ERR_SCENARIO` (invalid settings), `ERR_UNSUPPORTED` (not the planar 2-link
-/// arm with `n_e = 2`), `ERR_ROBOT`, `ERR_PLAN_FAILED`.
+/// Errors: `ERR_NULL`, `ERR_SCENARIO` (invalid settings), `ERR_UNSUPPORTED` (neither the planar 2-link
+/// arm with `n_e = 2` nor an arm with more than 3 joints and `n_e = 3`), `ERR_ROBOT`, `ERR_PLAN_FAILED`.
 ///
 /// # Safety
 /// `scenario` is NULL or a live scenario handle; `out` is NULL or writable.

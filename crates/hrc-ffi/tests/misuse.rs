@@ -280,7 +280,7 @@ fn misuse_calls_return_documented_statuses() {
         "{}",
         common::last_error()
     );
-    // The online controller needs the planar arm: a Panda scenario is reported, not a crash.
+    // A Panda on the planar task (n_e = 2; online needs n_e = 3 for it) is reported, not a crash.
     // SAFETY: valid arguments.
     unsafe {
         if hrc_scenario_from_toml(panda_toml.as_ptr(), &mut s) == HrcStatus::Ok {

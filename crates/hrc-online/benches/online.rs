@@ -6,7 +6,7 @@ use std::sync::Arc;
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use hrc_control::{build_controller, JointReference};
 use hrc_model::LtvSystem;
-use hrc_online::{Mode, OnlineConfig, OnlineSim, TaskSystem};
+use hrc_online::{Mode, OnlineConfig, OnlineController, OnlineSim, TaskSystem};
 use hrc_planner::{LtvProblem, OnlinePlanner};
 use hrc_scenario::Scenario;
 use nalgebra::{DVector, SVector};
@@ -16,7 +16,40 @@ fn config() -> OnlineConfig {
     OnlineConfig::from_scenario(&Scenario::load(&p).unwrap()).unwrap()
 }
 
+/// One online Panda tick without the plant (observer, planner tick, redundancy resolution,
+/// controller, limiter), at advancing times on the `panda_handover_change` plan (adaptation off, so
+/// no re-sweep is timed; the controller is re-created every 5 s of ticks).
+fn bench_panda(c: &mut Criterion) {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenarios/panda_handover_change.toml");
+    let mut cfg = OnlineConfig::from_scenario(&Scenario::load(&p).unwrap()).unwrap();
+    cfg.online.adapt = false;
+    let mut ctl = OnlineController::new(&cfg, Mode::Online).unwrap();
+    let q = cfg.sim.q0.clone();
+    let qd = vec![0.0; 7];
+    let f = [0.5, -0.2, 0.1];
+    let mut tau = [0.0; 7];
+    let mut t = 0.0;
+    let mut g = c.benchmark_group("online_panda");
+    g.bench_function(
+        "panda tick (observer + planner + redundancy + controller + limiter)",
+        |b| {
+            b.iter(|| {
+                if t > 5.0 {
+                    ctl.reset().unwrap();
+                    t = 0.0;
+                }
+                let r = ctl.step(t, &q, &qd, &f, &mut tau);
+                t += 1e-3;
+                r.unwrap()
+            })
+        },
+    );
+    g.finish();
+}
+
 fn bench(c: &mut Criterion) {
+    bench_panda(c);
     let cfg = config();
     // One whole loop tick: sensor, observer, planner tick, IK, controller, limiter, plant + human RK4.
     let mut g = c.benchmark_group("online");

@@ -83,12 +83,22 @@ pub fn randomize(base: &OnlineConfig, seed: u64, i: usize) -> (OnlineConfig, [f6
     let mut c = base.clone();
     let (sx, sy) = (mag * ang.cos(), mag * ang.sin());
     c.human.intent_change_time = Some(t_change);
-    c.human.intent_offset = vec![sx, sy];
+    c.human.intent_offset = if base.model.task_dim() == 3 {
+        // A uniform direction on the sphere: cos θ drawn after the planar draws (which stay the
+        // same); the CSV row keeps the x/y components.
+        let cz = rng.range(-1.0, 1.0);
+        let s = (1.0 - cz * cz).sqrt();
+        vec![sx * s, sy * s, mag * cz]
+    } else {
+        vec![sx, sy]
+    };
     c.human.noise_std = noise;
     c.human.delay = delay;
     c.human.seed = noise_seed;
-    c.sim.link_mass_scale = vec![mass; 2];
+    let dof = base.robot.build().map_or(2, |m| m.dof());
+    c.sim.link_mass_scale = vec![mass; dof];
     c.sim.payload_kg *= mass;
+    let (sx, sy) = (c.human.intent_offset[0], c.human.intent_offset[1]);
     (c, [t_change, sx, sy, noise, delay, mass])
 }
 
