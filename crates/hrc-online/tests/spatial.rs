@@ -74,12 +74,19 @@ fn online_panda_reproduces_the_offline_panda_run() {
 /// The shipped Panda and UR5 hand-overs run online with status ok.
 #[test]
 fn panda_and_ur5_handovers_run_online() {
-    for name in ["panda_handover.toml", "ur5_handover.toml"] {
+    for (name, d) in [
+        ("panda_handover.toml", 2.9e-3),
+        ("ur5_handover.toml", 1.7e-3),
+    ] {
         let c = config(name);
         let r = run(&c, Mode::Online).unwrap();
         assert!(r.status.is_ok(), "{name}: {:?}", r.status);
+        eprintln!(
+            "{name}: final distance {:.3} mm",
+            r.metrics.final_distance * 1e3
+        );
         assert!(
-            r.metrics.final_distance < 0.01,
+            (r.metrics.final_distance - d).abs() < 3e-4,
             "{name}: {}",
             r.metrics.final_distance
         );
