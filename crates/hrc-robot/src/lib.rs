@@ -3,6 +3,7 @@
 
 pub mod algorithms;
 pub mod data;
+pub mod dls;
 pub mod error;
 pub mod ik;
 pub mod model;

@@ -598,13 +598,7 @@ impl Law<'_> {
     /// The damping `λ²` of the pseudo-inverse for the smallest singular value `σ_min` of `J`:
     /// zero above `singular_threshold` ε, ramping to `max_damping²` as `σ_min → 0`.
     fn damping2(&self, sigma_min: f64) -> f64 {
-        let eps = self.s.singular_threshold;
-        if sigma_min >= eps {
-            0.0
-        } else {
-            let r = sigma_min / eps;
-            (1.0 - r * r) * self.s.max_damping * self.s.max_damping
-        }
+        crate::dls::damping2(sigma_min, self.s.singular_threshold, self.s.max_damping)
     }
 
     /// The secondary-objective velocity `q̇_0 = −k_null Λ ∇H(q)` (posture plus limit band) into

@@ -2,6 +2,7 @@
 
 use hrc_control::JointReference;
 use hrc_planner::{AnyPlan, Cursor};
+use hrc_robot::dls::{damping2, min_singular_value2};
 use hrc_robot::{ElbowBranch, IkSettings, Planar2, RobotModel};
 use nalgebra::{DMatrix, DVector, Matrix2, Vector2};
 use serde::Serialize;
@@ -98,19 +99,6 @@ fn task_samples(plan: &AnyPlan, times: &[f64]) -> [Vec<f64>; 5] {
     out
 }
 
-/// Smallest singular value of a 2×2 matrix, closed form: `σ² = (‖J‖_F² ∓ √(‖J‖_F⁴ − 4 det²)) / 2`.
-fn min_singular_value2(j: &Matrix2<f64>) -> f64 {
-    let f2 = j.norm_squared();
-    let det = j.determinant();
-    let disc = (f2 * f2 - 4.0 * det * det).max(0.0).sqrt();
-    let smax2 = 0.5 * (f2 + disc);
-    if smax2 > 0.0 {
-        det.abs() / smax2.sqrt()
-    } else {
-        0.0
-    }
-}
-
 /// The quintic Hermite interpolant on `[0, h]` (s) of the end values `(p, ṗ, p̈)` at `s·h`,
 /// `s ∈ [0, 1]`: returns `(p, ṗ, p̈)` there (exact for polynomials of degree ≤ 5; C² across knots).
 #[inline]
@@ -126,15 +114,6 @@ fn quintic_hermite(a: [f64; 3], b: [f64; 3], h: f64, s: f64) -> (f64, f64, f64) 
     let v = v0 + s * (2.0 * c2 + s * (3.0 * c3 + s * (4.0 * c4 + s * 5.0 * c5)));
     let acc = 2.0 * c2 + s * (6.0 * c3 + s * (12.0 * c4 + s * 20.0 * c5));
     (p, v / h, acc / (h * h))
-}
-
-/// `λ²` of the damped inverse for smallest singular value `s`.
-fn damping2(s: f64, threshold: f64, max_damping: f64) -> f64 {
-    if s < threshold {
-        max_damping * max_damping * (1.0 - (s / threshold).powi(2))
-    } else {
-        0.0
-    }
 }
 
 /// Options of [`JointTrajectory::build`] (usually [`ReferenceOptions::from_sim`]).
