@@ -3,19 +3,11 @@
 use hrc_robot::RobotModel;
 
 use crate::controller::{
-    check_period, Controller, ErrorSignals, ErrorState, JointReference, ModelTerms, Saturation,
-    StepInfo,
+    check_period, Controller, Diagnostics, ErrorSignals, ErrorState, JointReference, ModelTerms,
+    Saturation, StepInfo,
 };
-use crate::error::{bad, Result};
+use crate::error::Result;
 use crate::settings::{ControllerSettings, Feedforward};
-
-fn check_h(h: f64) -> Result<()> {
-    if h.is_finite() && h > 0.0 {
-        Ok(())
-    } else {
-        Err(bad("sample_period", h, "a finite value > 0 (s)"))
-    }
-}
 
 /// Fixed-gain PID with the paper's `e_c` structure and no adaptation:
 /// `τ = k_rc e_c`, `e_c = 2ζ e + ζ² ∫e + ė` (eqs. `eq:E1`, `eq_tau1` with `k_R ≡ 0`), plus the same
@@ -34,7 +26,7 @@ impl FixedGainPid {
     /// Builds the law for the controller's `model` with sample period `h` (s).
     pub fn new(settings: &ControllerSettings, model: &RobotModel, h: f64) -> Result<Self> {
         settings.validate()?;
-        check_h(h)?;
+        check_period(h)?;
         Ok(Self {
             s: settings.clone(),
             err: ErrorState::new(model.dof(), settings.zeta),
@@ -56,11 +48,12 @@ impl Controller for FixedGainPid {
     fn reset(&mut self) {
         self.err.reset();
     }
-    fn set_sample_period(&mut self, h: f64) {
-        check_period(h);
+    fn set_period(&mut self, h: f64) -> Result<()> {
+        check_period(h)?;
         self.h = h;
+        Ok(())
     }
-    fn sample_period(&self) -> f64 {
+    fn period(&self) -> f64 {
         self.h
     }
     fn output(
@@ -70,9 +63,8 @@ impl Controller for FixedGainPid {
         qd: &[f64],
         r: &JointReference<'_>,
         tau: &mut [f64],
-    ) -> StepInfo {
-        assert_eq!(tau.len(), self.dof(), "controller: tau_out length");
-        self.err.compute(q, qd, r);
+    ) -> Result<StepInfo> {
+        self.err.compute(q, qd, r, tau.len())?;
         for ((t, ec), sc) in tau.iter_mut().zip(&self.err.ec).zip(&self.scale) {
             *t = sc * self.s.k_rc * ec;
         }
@@ -82,15 +74,21 @@ impl Controller for FixedGainPid {
             Feedforward::InverseDynamics => self.terms.add_inverse_dynamics(q, qd, r.qdd_d, tau),
         }
         let (saturated_mask, saturated) = self.sat.apply(tau);
-        StepInfo {
+        Ok(StepInfo {
             saturated_mask,
             saturated,
             ..Default::default()
-        }
+        })
     }
     fn advance(&mut self, h: f64) {
         self.err.advance(h);
     }
+    fn diagnostics(&self) -> Option<&dyn Diagnostics> {
+        Some(self)
+    }
+}
+
+impl Diagnostics for FixedGainPid {
     fn errors(&self) -> ErrorSignals<'_> {
         self.err.signals()
     }
@@ -112,7 +110,7 @@ impl PdGravity {
     /// Builds the law for the controller's `model` with sample period `h` (s).
     pub fn new(settings: &ControllerSettings, model: &RobotModel, h: f64) -> Result<Self> {
         settings.validate()?;
-        check_h(h)?;
+        check_period(h)?;
         Ok(Self {
             kp: settings.pd_kp,
             kd: settings.pd_kd,
@@ -134,11 +132,12 @@ impl Controller for PdGravity {
     fn reset(&mut self) {
         self.err.reset();
     }
-    fn set_sample_period(&mut self, h: f64) {
-        check_period(h);
+    fn set_period(&mut self, h: f64) -> Result<()> {
+        check_period(h)?;
         self.h = h;
+        Ok(())
     }
-    fn sample_period(&self) -> f64 {
+    fn period(&self) -> f64 {
         self.h
     }
     fn output(
@@ -148,23 +147,28 @@ impl Controller for PdGravity {
         qd: &[f64],
         r: &JointReference<'_>,
         tau: &mut [f64],
-    ) -> StepInfo {
-        assert_eq!(tau.len(), self.dof(), "controller: tau_out length");
-        self.err.compute(q, qd, r);
+    ) -> Result<StepInfo> {
+        self.err.compute(q, qd, r, tau.len())?;
         for i in 0..tau.len() {
             tau[i] = self.kp * self.err.e[i] + self.kd * self.err.ed[i];
         }
         self.terms.add_gravity(q, tau);
         let (saturated_mask, saturated) = self.sat.apply(tau);
-        StepInfo {
+        Ok(StepInfo {
             saturated_mask,
             saturated,
             ..Default::default()
-        }
+        })
     }
     fn advance(&mut self, h: f64) {
         self.err.advance(h);
     }
+    fn diagnostics(&self) -> Option<&dyn Diagnostics> {
+        Some(self)
+    }
+}
+
+impl Diagnostics for PdGravity {
     fn errors(&self) -> ErrorSignals<'_> {
         self.err.signals()
     }
@@ -188,7 +192,7 @@ impl ComputedTorque {
     /// Builds the law for the controller's `model` with sample period `h` (s).
     pub fn new(settings: &ControllerSettings, model: &RobotModel, h: f64) -> Result<Self> {
         settings.validate()?;
-        check_h(h)?;
+        check_period(h)?;
         Ok(Self {
             kp: settings.ctc_kp,
             kd: settings.ctc_kd,
@@ -211,11 +215,12 @@ impl Controller for ComputedTorque {
     fn reset(&mut self) {
         self.err.reset();
     }
-    fn set_sample_period(&mut self, h: f64) {
-        check_period(h);
+    fn set_period(&mut self, h: f64) -> Result<()> {
+        check_period(h)?;
         self.h = h;
+        Ok(())
     }
-    fn sample_period(&self) -> f64 {
+    fn period(&self) -> f64 {
         self.h
     }
     fn output(
@@ -225,24 +230,29 @@ impl Controller for ComputedTorque {
         qd: &[f64],
         r: &JointReference<'_>,
         tau: &mut [f64],
-    ) -> StepInfo {
-        assert_eq!(tau.len(), self.dof(), "controller: tau_out length");
-        self.err.compute(q, qd, r);
+    ) -> Result<StepInfo> {
+        self.err.compute(q, qd, r, tau.len())?;
         for i in 0..tau.len() {
             self.a[i] = r.qdd_d[i] + self.kd * self.err.ed[i] + self.kp * self.err.e[i];
         }
         tau.fill(0.0);
         self.terms.add_inverse_dynamics(q, qd, &self.a, tau);
         let (saturated_mask, saturated) = self.sat.apply(tau);
-        StepInfo {
+        Ok(StepInfo {
             saturated_mask,
             saturated,
             ..Default::default()
-        }
+        })
     }
     fn advance(&mut self, h: f64) {
         self.err.advance(h);
     }
+    fn diagnostics(&self) -> Option<&dyn Diagnostics> {
+        Some(self)
+    }
+}
+
+impl Diagnostics for ComputedTorque {
     fn errors(&self) -> ErrorSignals<'_> {
         self.err.signals()
     }

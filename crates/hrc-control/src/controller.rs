@@ -47,10 +47,12 @@ pub struct ErrorSignals<'a> {
 /// A joint-space feedback law for a real-time loop: it sees only `(t, q, q̇, reference)`, the same
 /// interface a real robot would call, and knows nothing of any simulator.
 ///
-/// Contract: after construction (or [`Controller::reset`]) and [`Controller::set_sample_period`],
+/// Contract: after construction (or [`Controller::reset`]) and [`Controller::set_period`],
 /// call [`Controller::step`] once per sample period `h`. `step` = [`Controller::output`] (compute `τ`
 /// from the current internal state) followed by [`Controller::advance`]`(h)` (integrate the internal
-/// states `∫e`, `θ̂` over one period with the signals just computed). Neither allocates.
+/// states `∫e`, `θ̂` over one period with the signals just computed). Neither allocates; a wrong
+/// size is an error ([`ControlError::DimensionMismatch`]), never a panic. The adaptive internals
+/// are read through [`Controller::diagnostics`].
 pub trait Controller {
     /// Short name (`neuro_pid`, `fixed_pid`, `pd_gravity`, `computed_torque`).
     fn name(&self) -> &'static str;
@@ -58,15 +60,17 @@ pub trait Controller {
     fn dof(&self) -> usize;
     /// Returns the internal states to their initial values (`∫e = 0`, `θ̂ = θ̂(0)`).
     fn reset(&mut self);
-    /// Sets the sample period `h` (s, > 0) over which [`Controller::step`] integrates.
-    fn set_sample_period(&mut self, h: f64);
+    /// Sets the sample period `h` (s) over which [`Controller::step`] integrates; an error
+    /// ([`ControlError::InvalidSetting`] for `sample_period`) unless `h` is finite and > 0.
+    fn set_period(&mut self, h: f64) -> Result<()>;
     /// The sample period `h` (s).
-    fn sample_period(&self) -> f64;
+    fn period(&self) -> f64;
     /// Computes the torque `τ` (N·m, written to `tau_out`, length n) at time `t` (s) for the
     /// measured `q` (rad), `q̇` (rad/s) without changing the internal states.
     ///
-    /// # Panics
-    /// If a slice does not have length n.
+    /// # Errors
+    /// [`ControlError::DimensionMismatch`] naming the first slice whose length is not n
+    /// (`tau_out` untouched).
     fn output(
         &mut self,
         t: f64,
@@ -74,11 +78,14 @@ pub trait Controller {
         qd: &[f64],
         reference: &JointReference<'_>,
         tau_out: &mut [f64],
-    ) -> StepInfo;
+    ) -> Result<StepInfo>;
     /// Integrates the internal states over `h` seconds, holding the signals of the last
     /// [`Controller::output`] (zero-order hold).
     fn advance(&mut self, h: f64);
-    /// One real-time step: `output` then `advance(sample_period)`.
+    /// One real-time step: `output` then `advance(period)` (not advanced on an error).
+    ///
+    /// # Errors
+    /// As [`Controller::output`].
     fn step(
         &mut self,
         t: f64,
@@ -86,17 +93,39 @@ pub trait Controller {
         qd: &[f64],
         reference: &JointReference<'_>,
         tau_out: &mut [f64],
-    ) -> StepInfo {
-        let info = self.output(t, q, qd, reference, tau_out);
-        let h = self.sample_period();
+    ) -> Result<StepInfo> {
+        let info = self.output(t, q, qd, reference, tau_out)?;
+        let h = self.period();
         self.advance(h);
-        info
+        Ok(info)
     }
-    /// The error signals of the last `output`.
+    /// The law's internal signals for logging and tests, if it exposes them.
+    fn diagnostics(&self) -> Option<&dyn Diagnostics> {
+        None
+    }
+}
+
+/// Optional read access to a controller's internals (not part of the real-time interface).
+pub trait Diagnostics {
+    /// The error signals of the last [`Controller::output`].
     fn errors(&self) -> ErrorSignals<'_>;
-    /// The weights `θ̂` used by the last `output` (empty for non-adaptive laws).
+    /// The weights `θ̂` used by the last [`Controller::output`] (empty for non-adaptive laws).
     fn theta(&self) -> &[f64] {
         &[]
+    }
+}
+
+/// `Ok` when `found == expected`, else [`ControlError::DimensionMismatch`] for `what`.
+#[inline]
+pub(crate) fn check_len(what: &str, found: usize, expected: usize) -> Result<()> {
+    if found == expected {
+        Ok(())
+    } else {
+        Err(ControlError::DimensionMismatch {
+            what: what.into(),
+            expected,
+            found,
+        })
     }
 }
 
@@ -121,17 +150,22 @@ impl ErrorState {
             ec: vec![0.0; n],
         }
     }
+    /// Computes the signals after checking every length against n (`tau_len` is the output's).
     #[inline]
-    pub fn compute(&mut self, q: &[f64], qd: &[f64], r: &JointReference<'_>) {
+    pub fn compute(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        r: &JointReference<'_>,
+        tau_len: usize,
+    ) -> Result<()> {
         let n = self.e.len();
-        assert!(
-            q.len() == n
-                && qd.len() == n
-                && r.q_d.len() == n
-                && r.qd_d.len() == n
-                && r.qdd_d.len() == n,
-            "controller: q, q̇, q_d, q̇_d, q̈_d must have length {n}"
-        );
+        check_len("q", q.len(), n)?;
+        check_len("qd", qd.len(), n)?;
+        check_len("reference.q_d", r.q_d.len(), n)?;
+        check_len("reference.qd_d", r.qd_d.len(), n)?;
+        check_len("reference.qdd_d", r.qdd_d.len(), n)?;
+        check_len("tau_out", tau_len, n)?;
         let (z2, z) = (self.zeta * self.zeta, 2.0 * self.zeta);
         for i in 0..n {
             let e = r.q_d[i] - q[i];
@@ -140,6 +174,7 @@ impl ErrorState {
             self.ed[i] = ed;
             self.ec[i] = z * e + z2 * self.ie[i] + ed;
         }
+        Ok(())
     }
     #[inline]
     pub fn advance(&mut self, h: f64) {
@@ -251,9 +286,11 @@ impl ModelTerms {
     }
 }
 
-pub(crate) fn check_period(h: f64) {
-    assert!(
-        h.is_finite() && h > 0.0,
-        "sample period must be finite and > 0, got {h}"
-    );
+/// `Ok` for a finite sample period `h > 0` (s), else an error naming `sample_period`.
+pub(crate) fn check_period(h: f64) -> Result<()> {
+    if h.is_finite() && h > 0.0 {
+        Ok(())
+    } else {
+        Err(bad("sample_period", h, "a finite value > 0 (s)"))
+    }
 }

@@ -15,7 +15,7 @@
 //! let mut c = build_controller(&ControllerSettings::default(), &model, 1e-3).unwrap();
 //! let r = JointReference { q_d: &[0.6, 1.0], qd_d: &[0.0, 0.0], qdd_d: &[0.0, 0.0] };
 //! let mut tau = [0.0; 2];
-//! let info = c.step(0.0, &[0.5, 1.0], &[0.0, 0.0], &r, &mut tau);
+//! let info = c.step(0.0, &[0.5, 1.0], &[0.0, 0.0], &r, &mut tau).unwrap();
 //! // e = (0.1, 0), e_c = 2ζe = (0.02, 0), θ̂(0) = 0 → τ = k_rc e_c = (1.0, 0) N·m.
 //! assert!((tau[0] - 1.0).abs() < 1e-12 && tau[1] == 0.0 && info.k_r == 0.0);
 //! ```
@@ -28,7 +28,7 @@ mod rbf;
 mod settings;
 
 pub use baselines::{ComputedTorque, FixedGainPid, PdGravity};
-pub use controller::{Controller, ErrorSignals, JointReference, StepInfo};
+pub use controller::{Controller, Diagnostics, ErrorSignals, JointReference, StepInfo};
 pub use error::{ControlError, Result};
 pub use neuro_pid::NeuroAdaptivePid;
 pub use rbf::RbfNetwork;

@@ -3,8 +3,8 @@
 use hrc_robot::RobotModel;
 
 use crate::controller::{
-    check_period, Controller, ErrorSignals, ErrorState, JointReference, ModelTerms, Saturation,
-    StepInfo,
+    check_period, Controller, Diagnostics, ErrorSignals, ErrorState, JointReference, ModelTerms,
+    Saturation, StepInfo,
 };
 use crate::error::Result;
 use crate::rbf::RbfNetwork;
@@ -48,13 +48,7 @@ impl NeuroAdaptivePid {
     /// feed-forward, its dynamics) with sample period `h` (s). Validates `settings`.
     pub fn new(settings: &ControllerSettings, model: &RobotModel, h: f64) -> Result<Self> {
         settings.validate()?;
-        if !(h.is_finite() && h > 0.0) {
-            return Err(crate::error::bad(
-                "sample_period",
-                h,
-                "a finite value > 0 (s)",
-            ));
-        }
+        check_period(h)?;
         let n = model.dof();
         let net = RbfNetwork::new(&settings.rbf, 3 * n)?;
         let m = net.nodes();
@@ -73,7 +67,7 @@ impl NeuroAdaptivePid {
             terms: ModelTerms::new(model),
             scale: crate::settings::joint_scale(settings, n)?,
         };
-        c.set_sample_period(h);
+        c.set_period(h)?;
         Ok(c)
     }
     /// The RBF network `φ`.
@@ -162,8 +156,8 @@ impl Controller for NeuroAdaptivePid {
         self.ec2 = 0.0;
         self.phi.fill(0.0);
     }
-    fn set_sample_period(&mut self, h: f64) {
-        check_period(h);
+    fn set_period(&mut self, h: f64) -> Result<()> {
+        check_period(h)?;
         self.h = h;
         self.decay = (-self.s.sigma * h).exp();
         self.gamma = if self.s.sigma > 0.0 {
@@ -171,8 +165,9 @@ impl Controller for NeuroAdaptivePid {
         } else {
             h
         };
+        Ok(())
     }
-    fn sample_period(&self) -> f64 {
+    fn period(&self) -> f64 {
         self.h
     }
     fn output(
@@ -182,10 +177,8 @@ impl Controller for NeuroAdaptivePid {
         qd: &[f64],
         r: &JointReference<'_>,
         tau: &mut [f64],
-    ) -> StepInfo {
-        let n = self.dof();
-        assert_eq!(tau.len(), n, "controller: tau_out length");
-        self.err.compute(q, qd, r);
+    ) -> Result<StepInfo> {
+        self.err.compute(q, qd, r, tau.len())?;
         let mut parts = LawParts {
             s: &self.s,
             net: &self.net,
@@ -202,12 +195,12 @@ impl Controller for NeuroAdaptivePid {
             Feedforward::InverseDynamics => self.terms.add_inverse_dynamics(q, qd, r.qdd_d, tau),
         }
         let (saturated_mask, saturated) = self.sat.apply(tau);
-        StepInfo {
+        Ok(StepInfo {
             k_r,
             theta_norm: th2.sqrt(),
             saturated_mask,
             saturated,
-        }
+        })
     }
     fn advance(&mut self, h: f64) {
         self.err.advance(h);
@@ -229,6 +222,12 @@ impl Controller for NeuroAdaptivePid {
             *t = decay * *t + g * p;
         }
     }
+    fn diagnostics(&self) -> Option<&dyn Diagnostics> {
+        Some(self)
+    }
+}
+
+impl Diagnostics for NeuroAdaptivePid {
     fn errors(&self) -> ErrorSignals<'_> {
         self.err.signals()
     }

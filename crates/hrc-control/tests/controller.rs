@@ -35,7 +35,7 @@ fn neuro_pid_matches_paper_equations() {
             qdd_d: &qdd_d,
         };
         let mut tau = [0.0; 2];
-        let info = c.step(t, &q, &qd, &r, &mut tau);
+        let info = c.step(t, &q, &qd, &r, &mut tau).unwrap();
         let e = [q_d[0] - q[0], q_d[1] - q[1]];
         let ed = [qd_d[0] - qd[0], qd_d[1] - qd[1]];
         let ec: Vec<f64> = (0..2)
@@ -56,10 +56,14 @@ fn neuro_pid_matches_paper_equations() {
         for i in 0..2 {
             ie[i] += h * e[i];
         }
-        assert_relative_eq!(c.theta(), &theta[..], max_relative = 1e-13);
+        assert_relative_eq!(
+            c.diagnostics().unwrap().theta(),
+            &theta[..],
+            max_relative = 1e-13
+        );
     }
     c.reset();
-    assert!(c.theta().iter().all(|&t| t == 0.3));
+    assert!(c.diagnostics().unwrap().theta().iter().all(|&t| t == 0.3));
 }
 
 #[test]
@@ -133,14 +137,14 @@ fn baselines_follow_their_laws() {
     let mut tau = [0.0; 2];
     // Fixed PID: τ = k_rc e_c (∫e = 0 at the first step).
     let mut c = FixedGainPid::new(&s, &model, 1e-3).unwrap();
-    c.step(0.0, &q, &qd, &r, &mut tau);
+    c.step(0.0, &q, &qd, &r, &mut tau).unwrap();
     for i in 0..2 {
         assert_relative_eq!(tau[i], 50.0 * (0.2 * e[i] + ed[i]), max_relative = 1e-14);
     }
     // PD + G.
     let g = hrc_robot::gravity(&model, &mut data, &q).unwrap().clone();
     let mut c = PdGravity::new(&s, &model, 1e-3).unwrap();
-    c.step(0.0, &q, &qd, &r, &mut tau);
+    c.step(0.0, &q, &qd, &r, &mut tau).unwrap();
     for i in 0..2 {
         assert_relative_eq!(
             tau[i],
@@ -150,7 +154,7 @@ fn baselines_follow_their_laws() {
     }
     // Computed torque with a perfect model: forward dynamics gives q̈ = q̈_d + K_d ė + K_p e.
     let mut c = ComputedTorque::new(&s, &model, 1e-3).unwrap();
-    c.step(0.0, &q, &qd, &r, &mut tau);
+    c.step(0.0, &q, &qd, &r, &mut tau).unwrap();
     let qdd = hrc_robot::aba(&model, &mut data, &q, &qd, &tau).unwrap();
     for i in 0..2 {
         assert_relative_eq!(
@@ -171,8 +175,8 @@ fn baselines_follow_their_laws() {
     )
     .unwrap();
     let mut ta = [0.0; 2];
-    a.step(0.0, &q, &qd, &r, &mut ta);
-    b.step(0.0, &q, &qd, &r, &mut tau);
+    a.step(0.0, &q, &qd, &r, &mut ta).unwrap();
+    b.step(0.0, &q, &qd, &r, &mut tau).unwrap();
     for i in 0..2 {
         assert_relative_eq!(tau[i] - ta[i], g[i], max_relative = 1e-12);
     }
@@ -193,7 +197,7 @@ fn saturation_is_applied_and_reported() {
         qdd_d: &[0.0, 0.0],
     };
     let mut tau = [0.0; 2];
-    let info = c.step(0.0, &[0.0, 0.0], &[0.0, 0.0], &r, &mut tau);
+    let info = c.step(0.0, &[0.0, 0.0], &[0.0, 0.0], &r, &mut tau).unwrap();
     assert_eq!(tau[0], 5.0);
     assert_eq!(info.saturated, 1);
     assert_eq!(info.saturated_mask, 0b01);
@@ -216,7 +220,7 @@ fn saturation_is_applied_and_reported() {
         qdd_d: &z,
     };
     let mut tau = [0.0; 7];
-    let info = c.step(0.0, &[0.0; 7], &z, &r, &mut tau);
+    let info = c.step(0.0, &[0.0; 7], &z, &r, &mut tau).unwrap();
     assert_eq!(info.saturated, 7);
     for i in 0..7 {
         assert_relative_eq!(tau[i].abs(), panda.effort_limits()[i]);
@@ -242,8 +246,8 @@ fn sigma_zero_integrates_without_leakage() {
             qdd_d: &[0.0, 0.0],
         };
         let mut tau = [0.0; 2];
-        c.step(0.0, &[0.0, 0.0], &[0.0, 0.0], &r, &mut tau);
-        let ec = c.errors().e_c.to_vec();
+        c.step(0.0, &[0.0, 0.0], &[0.0, 0.0], &r, &mut tau).unwrap();
+        let ec = c.diagnostics().unwrap().errors().e_c.to_vec();
         let ec2: f64 = ec.iter().map(|v| v * v).sum();
         assert!(ec2 > 0.1, "{ec:?}");
         let phi = c.phi().to_vec();
@@ -253,7 +257,14 @@ fn sigma_zero_integrates_without_leakage() {
         } else {
             ((-sigma * h).exp(), (1.0 - (-sigma * h).exp()) / sigma)
         };
-        for (i, (&t, &p)) in c.theta().iter().zip(&phi).enumerate() {
+        for (i, (&t, &p)) in c
+            .diagnostics()
+            .unwrap()
+            .theta()
+            .iter()
+            .zip(&phi)
+            .enumerate()
+        {
             let want = decay * 1.0 + gamma * s.alpha * ec2 * p;
             assert!(
                 (t - want).abs() <= 1e-12 * want.abs(),
@@ -294,7 +305,9 @@ fn no_allocation_per_step() {
                             qd_d: &qd,
                             qdd_d: &qd,
                         };
-                        std::hint::black_box(c.step(k as f64 * 1e-3, &q, &qd, &r, &mut tau));
+                        std::hint::black_box(
+                            c.step(k as f64 * 1e-3, &q, &qd, &r, &mut tau).unwrap(),
+                        );
                     }
                 });
                 assert_eq!(info.count_total, 0, "{kind:?} {ff:?} n = {n}");
@@ -493,5 +506,53 @@ fn diagonal_fast_path_matches_direct_evaluation() {
                 b[j]
             );
         }
+    }
+}
+
+#[test]
+fn wrong_sizes_are_errors_naming_the_argument() {
+    let model = planar();
+    for kind in ControllerKind::ALL {
+        let s = ControllerSettings {
+            kind,
+            ..Default::default()
+        };
+        let mut c = build_controller(&s, &model, 1e-3).unwrap();
+        let (two, three) = ([0.1, 0.2], [0.1, 0.2, 0.3]);
+        let ok = JointReference {
+            q_d: &two,
+            qd_d: &two,
+            qdd_d: &two,
+        };
+        let short_qdd = JointReference {
+            qdd_d: &three,
+            ..ok
+        };
+        let mut tau = [7.0; 2];
+        let mut tau3 = [7.0; 3];
+        let cases: [(&str, Result<StepInfo>); 4] = [
+            ("q", c.step(0.0, &three, &two, &ok, &mut tau)),
+            ("qd", c.step(0.0, &two, &three, &ok, &mut tau)),
+            (
+                "reference.qdd_d",
+                c.step(0.0, &two, &two, &short_qdd, &mut tau),
+            ),
+            ("tau_out", c.step(0.0, &two, &two, &ok, &mut tau3)),
+        ];
+        for (what, r) in cases {
+            match r {
+                Err(ControlError::DimensionMismatch {
+                    what: w,
+                    expected: 2,
+                    found: 3,
+                }) => assert_eq!(w, what, "{kind:?}"),
+                other => panic!("{kind:?} {what}: {other:?}"),
+            }
+        }
+        assert_eq!(tau, [7.0; 2], "{kind:?}: output untouched on error");
+        assert!(c.set_period(0.0).is_err() && c.set_period(f64::NAN).is_err());
+        assert_eq!(c.period(), 1e-3);
+        c.set_period(2e-3).unwrap();
+        assert_eq!(c.period(), 2e-3);
     }
 }

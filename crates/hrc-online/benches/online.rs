@@ -68,7 +68,7 @@ fn bench(c: &mut Criterion) {
                     qd_d: &[tick.next[2], tick.next[3]],
                     qdd_d: &[tick.u[0], tick.u[1]],
                 };
-                ctl.step(t, &q, &qd, &r, &mut tau);
+                ctl.step(t, &q, &qd, &r, &mut tau).unwrap();
                 x = tick.next;
             }
             std::hint::black_box(tau)

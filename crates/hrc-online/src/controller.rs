@@ -130,7 +130,7 @@ impl OnlineController {
         let arm = Planar2::new(params)?;
         let dt = cfg.sim.dt;
         let mut controller = build_controller(&cfg.controller, &model, dt)?;
-        controller.set_sample_period(dt);
+        controller.set_period(dt)?;
         controller.reset();
         let system = Arc::new(TunedSystem::new(Arc::new(cfg.model.system::<6, 2>()?)));
         let b = &cfg.boundary;
@@ -442,7 +442,12 @@ impl OnlineController {
                 qdd_d: qdd_d.as_slice(),
             };
             self.controller
-                .output(t, q.as_slice(), qd.as_slice(), &r, &mut tau_raw);
+                .output(t, q.as_slice(), qd.as_slice(), &r, &mut tau_raw)
+                .map_err(|_| StepError::Length {
+                    what: "controller dof",
+                    expected: 2,
+                    found: self.controller.dof(),
+                })?;
         }
         let tau_raw = V2::new(tau_raw[0], tau_raw[1]);
         if !tau_raw.iter().all(|v| v.is_finite()) {

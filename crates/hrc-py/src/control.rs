@@ -75,7 +75,8 @@ impl Controller {
             qd_d: &qd_d,
             qdd_d: &qdd_d,
         };
-        c.step(t, &q, &qd, &r, &mut tau);
+        c.step(t, &q, &qd, &r, &mut tau)
+            .map_err(|e| value_error("step", e))?;
         to_numpy(py, tau, &[n])
     }
 
@@ -90,7 +91,7 @@ impl Controller {
         self.inner
             .lock()
             .unwrap_or_else(|p| p.into_inner())
-            .sample_period()
+            .period()
     }
 
     /// Number of joints n.

@@ -53,7 +53,8 @@ fn bench(cr: &mut Criterion) {
     let mut run1000 = |c: &mut dyn Controller| {
         c.reset();
         for k in 0..1000 {
-            c.step(k as f64 * 1e-3, std::hint::black_box(&q), &qd, &r, &mut tau);
+            c.step(k as f64 * 1e-3, std::hint::black_box(&q), &qd, &r, &mut tau)
+                .unwrap();
         }
         tau[0]
     };
@@ -149,7 +150,8 @@ fn panda(cr: &mut Criterion) {
         b.iter(|| {
             ctl.reset();
             for k in 0..1000 {
-                ctl.step(k as f64 * 1e-3, std::hint::black_box(&q), &qd, &r, &mut tau);
+                ctl.step(k as f64 * 1e-3, std::hint::black_box(&q), &qd, &r, &mut tau)
+                    .unwrap();
                 std::hint::black_box(hrc_robot::rnea(&robot, &mut data, &q, &qd, &tau).unwrap());
             }
             tau[0]

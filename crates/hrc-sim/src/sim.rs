@@ -3,7 +3,7 @@
 
 use std::time::Instant;
 
-use hrc_control::Controller;
+use hrc_control::{Controller, Diagnostics, JointReference};
 use hrc_planner::AnyPlan;
 use hrc_robot::RobotModel;
 use serde::Serialize;
@@ -228,6 +228,32 @@ pub fn metrics(
     m
 }
 
+/// Logs `e`, `ė`, `e_c` of one sample: the controller's own signals when it exposes
+/// [`Diagnostics`], else `e = q_d − q`, `ė = q̇_d − q̇` and `e_c = 0` (not defined by the law).
+fn log_errors(
+    ts: &mut TimeSeries,
+    diag: Option<&dyn Diagnostics>,
+    r: &JointReference<'_>,
+    q: &[f64],
+    qd: &[f64],
+) {
+    match diag {
+        Some(d) => {
+            let err = d.errors();
+            ts.e.extend_from_slice(err.e);
+            ts.e_dot.extend_from_slice(err.e_dot);
+            ts.e_c.extend_from_slice(err.e_c);
+        }
+        None => {
+            for i in 0..q.len() {
+                ts.e.push(r.q_d[i] - q[i]);
+                ts.e_dot.push(r.qd_d[i] - qd[i]);
+                ts.e_c.push(0.0);
+            }
+        }
+    }
+}
+
 /// Scratch state of the RK4 integrator.
 struct Rk4 {
     q: Vec<f64>,
@@ -325,9 +351,9 @@ pub fn run_closed_loop(
             ..ReferenceOptions::from_sim(settings)
         },
     )?;
-    controller.set_sample_period(h);
+    controller.set_period(h)?;
     controller.reset();
-    let nodes = controller.theta().len();
+    let nodes = controller.diagnostics().map_or(0, |d| d.theta().len());
     let ne = if settings.human_force {
         reference.n_e
     } else {
@@ -392,7 +418,7 @@ pub fn run_closed_loop(
         let t = k as f64 * dt;
         let g = per_step * k; // grid index of t
         if k % m == 0 || settings.continuous {
-            let info = controller.output(t, &s.q, &s.qd, &reference.at(g), &mut s.tau);
+            let info = controller.output(t, &s.q, &s.qd, &reference.at(g), &mut s.tau)?;
             if let Some(i) = s.tau.iter().position(|v| !v.is_finite()) {
                 status = SimStatus::Diverged {
                     t,
@@ -402,19 +428,19 @@ pub fn run_closed_loop(
             }
             if k % m == 0 {
                 let r = reference.at(g);
-                let err = controller.errors();
+                let diag = controller.diagnostics();
                 ts.t.push(t);
                 ts.q.extend_from_slice(&s.q);
                 ts.q_d.extend_from_slice(r.q_d);
                 ts.dq.extend_from_slice(&s.qd);
                 ts.dq_d.extend_from_slice(r.qd_d);
-                ts.e.extend_from_slice(err.e);
-                ts.e_dot.extend_from_slice(err.e_dot);
-                ts.e_c.extend_from_slice(err.e_c);
+                log_errors(&mut ts, diag, &r, &s.q, &s.qd);
                 ts.tau.extend_from_slice(&s.tau);
                 ts.k_r.push(info.k_r);
                 ts.theta_norm.push(info.theta_norm);
-                ts.theta.extend_from_slice(controller.theta());
+                if let Some(d) = diag {
+                    ts.theta.extend_from_slice(d.theta());
+                }
                 ts.saturated
                     .push(info.saturated_mask | ((info.saturated > 0) as u64) << 63);
                 if ne > 0 {
@@ -467,7 +493,7 @@ pub fn run_closed_loop(
                 kq_s[i] = s.qd[i] + c * kv_prev[i];
             }
             if settings.continuous {
-                controller.output(t + c, &s.qs, kq_s, &reference.at(gi), &mut s.tau);
+                controller.output(t + c, &s.qs, kq_s, &reference.at(gi), &mut s.tau)?;
             }
             plant.acceleration(&s.qs, kq_s, &s.tau, f, &mut kv_hi[0]);
         }
@@ -477,7 +503,7 @@ pub fn run_closed_loop(
         }
         if settings.continuous {
             // Advance ∫e, θ̂ with the signals at the step start (explicit Euler / ZOH rule).
-            controller.output(t, &s.q0, &s.qd0, &reference.at(g), &mut s.tau);
+            controller.output(t, &s.q0, &s.qd0, &reference.at(g), &mut s.tau)?;
             controller.advance(dt);
         }
         let tn = (k + 1) as f64 * dt;
