@@ -66,7 +66,7 @@ pub use sim::{
 };
 pub use sweep::{
     randomize, summarize, sweep, sweep_config, sweep_config_observed, sweep_run, sweep_table,
-    SweepRow, SweepSummary,
+    RandomizedRun, SweepRow, SweepSummary,
 };
 pub use tick::{ControlTick, ReplanStats, StepError};
 pub use tuning::{HumanGains, Param, ParamChange, Ramp, TunedSystem};

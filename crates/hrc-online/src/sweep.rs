@@ -68,9 +68,28 @@ pub struct SweepSummary {
     pub mean_replans: f64,
 }
 
+/// One randomized run: its configuration and the values drawn for it.
+#[derive(Debug, Clone)]
+pub struct RandomizedRun {
+    /// The base configuration with the draws applied.
+    pub config: OnlineConfig,
+    /// Intent change time (s).
+    pub intent_time: f64,
+    /// Goal shift along x (m).
+    pub shift_x: f64,
+    /// Goal shift along y (m).
+    pub shift_y: f64,
+    /// Force-sensor noise standard deviation (N).
+    pub noise_std: f64,
+    /// Human reaction delay (s).
+    pub delay: f64,
+    /// Link-mass (and payload) scale of the plant.
+    pub mass_scale: f64,
+}
+
 /// The randomized configuration of run `i`: every quantity drawn from `online.sweep` with the
 /// generator of `(seed, i)`, so any subset of runs can be computed alone.
-pub fn randomize(base: &OnlineConfig, seed: u64, i: usize) -> (OnlineConfig, [f64; 6]) {
+pub fn randomize(base: &OnlineConfig, seed: u64, i: usize) -> RandomizedRun {
     let r = &base.online.sweep;
     let mut rng = Rng::new(seed, i as u64);
     let t_change = rng.range(r.intent_time[0], r.intent_time[1]);
@@ -89,20 +108,29 @@ pub fn randomize(base: &OnlineConfig, seed: u64, i: usize) -> (OnlineConfig, [f6
     c.human.seed = noise_seed;
     c.sim.link_mass_scale = vec![mass; 2];
     c.sim.payload_kg *= mass;
-    (c, [t_change, sx, sy, noise, delay, mass])
+    RandomizedRun {
+        config: c,
+        intent_time: t_change,
+        shift_x: sx,
+        shift_y: sy,
+        noise_std: noise,
+        delay,
+        mass_scale: mass,
+    }
 }
 
 /// Runs one randomized run; never panics on numerical trouble (statuses instead).
 pub fn sweep_run(base: &OnlineConfig, seed: u64, i: usize) -> SweepRow {
-    let (cfg, p) = randomize(base, seed, i);
+    let p = randomize(base, seed, i);
+    let cfg = p.config;
     let mut row = SweepRow {
         run: i,
-        intent_time: p[0],
-        shift_x: p[1],
-        shift_y: p[2],
-        noise_std: p[3],
-        delay: p[4],
-        mass_scale: p[5],
+        intent_time: p.intent_time,
+        shift_x: p.shift_x,
+        shift_y: p.shift_y,
+        noise_std: p.noise_std,
+        delay: p.delay,
+        mass_scale: p.mass_scale,
         success: false,
         final_distance: f64::NAN,
         max_force: f64::NAN,

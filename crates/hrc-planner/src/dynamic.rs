@@ -9,6 +9,45 @@ use nalgebra::DVector;
 use crate::plan::{solve, Cursor, LtvProblem, Plan, PlanStats, PlanStatus};
 use crate::{PlanError, RiccatiSettings};
 
+/// The state and input of a plan at one time ([`AnyPlan::eval`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanSample {
+    /// State `X = [x; ẋ; f_h]` (positions in world coordinates; m, m/s, N).
+    pub x: DVector<f64>,
+    /// Input `u` of the plan.
+    pub u: DVector<f64>,
+}
+
+/// Task-space samples of a plan, appended by [`AnyPlan::task_sample_into`]: `n_e` values per
+/// sample in each series, sample after sample.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TaskSeries {
+    /// Impedance position `x` (m, world coordinates).
+    pub x: Vec<f64>,
+    /// Velocity `ẋ` (m/s).
+    pub xd: Vec<f64>,
+    /// Acceleration `ẍ` (m/s²).
+    pub xdd: Vec<f64>,
+    /// Human force `f_h` (N).
+    pub fh: Vec<f64>,
+    /// Force rate `ḟ_h` (N/s).
+    pub fh_rate: Vec<f64>,
+}
+
+impl TaskSeries {
+    /// Empty series, each with room for `cap` values.
+    pub fn with_capacity(cap: usize) -> Self {
+        let v = || Vec::with_capacity(cap);
+        Self {
+            x: v(),
+            xd: v(),
+            xdd: v(),
+            fh: v(),
+            fh_rate: v(),
+        }
+    }
+}
+
 /// One task-space sample of a plan (see [`AnyPlan::task_point`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct TaskPoint {
@@ -129,25 +168,25 @@ impl AnyPlan {
         }
     }
 
-    /// Appends the task-space sample at `t` to `out = [x, ẋ, ẍ, f_h, ḟ_h]` (each `n_e` values,
+    /// Appends the task-space sample at `t` to `out` (`x, ẋ, ẍ, f_h, ḟ_h`, each `n_e` values,
     /// `x` in world coordinates, the rest from `X` and `Ẋ = AX + Bu`) without allocating; `cur`
     /// speeds up monotone sweeps over `t`.
-    pub fn task_sample_into(&self, t: f64, cur: &mut Cursor, out: &mut [Vec<f64>; 5]) {
+    pub fn task_sample_into(&self, t: f64, cur: &mut Cursor, out: &mut TaskSeries) {
         let n = self.task_dim();
         each!(self, p => {
             let (q, d) = p.eval_with_rate(t, cur);
             let x = q.x.as_slice();
             let d = d.as_slice();
-            out[0].extend(x[..n].iter().zip(&p.origin).map(|(a, b)| a + b));
-            out[1].extend_from_slice(&x[n..2 * n]);
-            out[2].extend_from_slice(&d[n..2 * n]);
-            out[3].extend_from_slice(&x[2 * n..]);
-            out[4].extend_from_slice(&d[2 * n..]);
+            out.x.extend(x[..n].iter().zip(&p.origin).map(|(a, b)| a + b));
+            out.xd.extend_from_slice(&x[n..2 * n]);
+            out.xdd.extend_from_slice(&d[n..2 * n]);
+            out.fh.extend_from_slice(&x[2 * n..]);
+            out.fh_rate.extend_from_slice(&d[2 * n..]);
         })
     }
 
     /// State (positions in world coordinates) and input at one time.
-    pub fn eval(&self, t: f64) -> (DVector<f64>, DVector<f64>) {
+    pub fn eval(&self, t: f64) -> PlanSample {
         let mut c = Cursor::default();
         let n = self.task_dim();
         each!(self, p => {
@@ -156,7 +195,10 @@ impl AnyPlan {
             for i in 0..n {
                 x[i] += p.origin[i];
             }
-            (x, DVector::from_column_slice(q.u.as_slice()))
+            PlanSample {
+                x,
+                u: DVector::from_column_slice(q.u.as_slice()),
+            }
         })
     }
 }

@@ -147,15 +147,13 @@ pub enum IntegrationOutcome {
     NonFinite,
 }
 
-/// A dense solution on `s ∈ [0, length]`, where `t = t_start + direction · s`.
+/// A dense solution on `s ∈ [0, length]` (`length` as given to [`integrate`]), where `t = t_start + direction · s`.
 #[derive(Debug, Clone)]
 pub struct DenseSolution<S> {
     /// `t` at `s = 0`.
     pub t_start: f64,
     /// `+1` (forward in time) or `−1` (backward).
     pub direction: f64,
-    /// Length of the interval in `s`.
-    pub length: f64,
     /// Accepted steps, in increasing `s`.
     pub steps: Vec<DenseStep<S>>,
     /// Rejected steps.
@@ -246,7 +244,6 @@ where
     let mut sol = DenseSolution {
         t_start,
         direction,
-        length,
         steps: Vec::new(),
         rejected: 0,
         rhs_evals: 0,

@@ -42,13 +42,13 @@
 
 mod dynamic;
 mod error;
-pub mod integrator;
+mod integrator;
 mod online;
 mod plan;
 mod settings;
-pub mod sweep;
+mod sweep;
 
-pub use dynamic::{plan_interaction, AnyPlan, TaskPoint};
+pub use dynamic::{plan_interaction, AnyPlan, PlanSample, TaskPoint, TaskSeries};
 pub use error::PlanError;
 pub use online::{OnlinePlanner, Tick, TickMode};
 pub use plan::{solve, time_grid, Cursor, LtvProblem, Plan, PlanPoint, PlanStats, PlanStatus};

@@ -99,7 +99,7 @@ fn one_and_three_dimensional_tasks() {
         assert!(plan.status().is_ok());
         assert!(plan.stats().endpoint_error_goal < 1e-9);
         // Symmetric axes: in 3-D the y and z components stay at zero.
-        let (x, _) = plan.eval(2.0);
+        let x = plan.eval(2.0).x;
         for i in 1..n_e {
             assert!(x[i].abs() < 1e-12);
         }

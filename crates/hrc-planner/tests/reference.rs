@@ -238,7 +238,7 @@ fn free_terminal_force_ends_with_zero_costate() {
         assert!(dx <= 1e-6);
         assert!((plan.cost() - e_ref).abs() / e_ref <= 1e-7);
         // The free force really is free: it does not end at zero.
-        let (x, _) = plan.eval(5.0);
+        let x = plan.eval(5.0).x;
         assert!(x[4].abs() > 1e-3);
     }
 }

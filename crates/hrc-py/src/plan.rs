@@ -102,7 +102,7 @@ impl Plan {
         t: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let t = scalar(t, "t")?;
-        let (x, _) = self.report.plan.eval(t);
+        let x = self.report.plan.eval(t).x;
         to_numpy(py, x.as_slice().to_vec(), &[x.len()])
     }
     /// The optimal feedback law u(t, X) = −R⁻¹ Bᵀ P_b⁻¹ (X − V_b) of the backward sweep at time t (s)

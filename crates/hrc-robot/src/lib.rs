@@ -24,7 +24,11 @@ pub use error::{Result, RobotError};
 pub use ik::{ik_path, ik_position, IkPath, IkSettings, IkSolution, IkStatus};
 pub use model::{Frame, FrameId, Joint, JointKind, RobotModel, DEFAULT_GRAVITY};
 pub use planar2::{ElbowBranch, Planar2, Planar2Params};
-pub use redundancy::*;
+pub use redundancy::{
+    posture_cost, resolve_redundancy, LimitKind, LimitViolation, RedundancyProblem,
+    RedundancyResult, RedundancySettings, RedundancyStats, RedundancyStatus, TaskSamples,
+    VelocityLimitPolicy,
+};
 pub use report::{dynamics_report, DynamicsReport};
 pub use sample_models::load_robot;
 pub use spatial::{Force, Inertia, Motion, Se3};

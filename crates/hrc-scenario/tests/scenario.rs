@@ -187,8 +187,8 @@ fn task_origin_shifts_the_planner_frame_and_the_plan_back() {
     // problem; the plan's positions are world positions, and the endpoints are the same points.
     let p = s.plan().unwrap();
     assert_eq!(p.origin(), &[0.3, -0.2]);
-    let (x0, _) = p.eval(0.0);
-    let (xf, _) = p.eval(paper.boundary.tf);
+    let x0 = p.eval(0.0).x;
+    let xf = p.eval(paper.boundary.tf).x;
     assert!(
         (x0[0] + 0.5).abs() < 1e-8 && (x0[1] - 1.0).abs() < 1e-8,
         "{x0}"
@@ -200,8 +200,8 @@ fn task_origin_shifts_the_planner_frame_and_the_plan_back() {
     // Shifting an existing plan moves positions only.
     let base = paper.plan().unwrap();
     let shifted = base.clone().with_origin(&[1.0, 2.0]).unwrap();
-    let (a, ua) = base.eval(3.3);
-    let (b, ub) = shifted.eval(3.3);
+    let (sa, sb) = (base.eval(3.3), shifted.eval(3.3));
+    let (a, ua, b, ub) = (sa.x, sa.u, sb.x, sb.u);
     assert!(close(&[b[0] - a[0], b[1] - a[1]], &[1.0, 2.0]));
     assert_eq!(a.as_slice()[2..], b.as_slice()[2..]);
     assert_eq!(ua, ub);
@@ -222,7 +222,7 @@ fn task_origin_shifts_the_planner_frame_and_the_plan_back() {
     let s = Scenario::from_toml_str(&src, "s.toml").unwrap();
     assert_eq!(s.task_origin.as_slice(), &[0.8, -0.6]);
     assert_eq!(s.boundary.xf.as_slice()[..2], [0.0, 0.0]);
-    let (xf, _) = s.plan().unwrap().eval(10.0);
+    let xf = s.plan().unwrap().eval(10.0).x;
     assert!((xf[0] - 0.8).abs() < 1e-8 && xf[4].abs() < 1e-8, "{xf}");
     // Bad input is located.
     let e = err(&with("free_terminal", "origin = \"start\"")).to_string();

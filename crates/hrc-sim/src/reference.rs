@@ -1,7 +1,7 @@
 //! The reference stage: plan `x*(t)` → joint reference `q_d, q̇_d, q̈_d` (ARCHITECTURE: "Reference").
 
 use hrc_control::JointReference;
-use hrc_planner::{AnyPlan, Cursor};
+use hrc_planner::{AnyPlan, Cursor, TaskSeries};
 use hrc_robot::dls::{damping2, min_singular_value2};
 use hrc_robot::{ElbowBranch, IkSettings, Planar2, RobotModel};
 use nalgebra::{DMatrix, DVector, Matrix2, Vector2};
@@ -79,21 +79,20 @@ pub struct JointTrajectory {
     pub stats: ReferenceStats,
 }
 
-/// Task-space samples `(x, ẋ, ẍ, f_h)` of a plan, flat `n_e` per sample; held after `tf`.
-fn task_samples(plan: &AnyPlan, times: &[f64]) -> [Vec<f64>; 5] {
+/// Task-space samples of a plan at `times`, flat `n_e` per sample; held after `tf`.
+fn task_samples(plan: &AnyPlan, times: &[f64]) -> TaskSeries {
     let ne = plan.task_dim();
     let (_, tf) = plan.horizon();
-    let cap = times.len() * ne;
-    let mut out: [Vec<f64>; 5] = std::array::from_fn(|_| Vec::with_capacity(cap));
+    let mut out = TaskSeries::with_capacity(times.len() * ne);
     let mut cur = Cursor::default();
     for &t in times {
         let hold = t > tf;
         plan.task_sample_into(t, &mut cur, &mut out);
         if hold {
-            let l = out[1].len();
-            out[1][l - ne..].fill(0.0);
-            out[2][l - ne..].fill(0.0);
-            out[4][l - ne..].fill(0.0);
+            let l = out.xd.len();
+            out.xd[l - ne..].fill(0.0);
+            out.xdd[l - ne..].fill(0.0);
+            out.fh_rate[l - ne..].fill(0.0);
         }
     }
     out
@@ -209,7 +208,13 @@ impl JointTrajectory {
         }
         let t0 = plan.horizon().0;
         let times: Vec<f64> = (0..samples).map(|k| t0 + k as f64 * spacing).collect();
-        let [x, mut xd, mut xdd, fh, fh_rate] = task_samples(plan, &times);
+        let TaskSeries {
+            x,
+            mut xd,
+            mut xdd,
+            fh,
+            fh_rate,
+        } = task_samples(plan, &times);
         if let Some(i) = x
             .iter()
             .chain(&xd)

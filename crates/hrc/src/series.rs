@@ -16,8 +16,8 @@ pub fn plan_series(plan: &AnyPlan, times: &[f64], rows: &[f64]) -> PlanSeries {
             .collect::<Vec<f64>>()
     };
     let (t0, tf) = plan.horizon();
-    let (x0, _) = plan.eval(t0);
-    let (xf, _) = plan.eval(tf);
+    let x0 = plan.eval(t0).x;
+    let xf = plan.eval(tf).x;
     PlanSeries {
         t: times.to_vec(),
         n_e: n,
@@ -66,14 +66,14 @@ pub fn arm_frames(
         let path: Vec<(f64, f64)> =
             ts.t.iter()
                 .map(|&t| {
-                    let (x, _) = plan.eval(t0 + t);
+                    let x = plan.eval(t0 + t).x;
                     (x[0], x[1])
                 })
                 .collect();
         let force: Vec<(f64, f64)> =
             ts.t.iter()
                 .map(|&t| {
-                    let (x, _) = plan.eval(t0 + t);
+                    let x = plan.eval(t0 + t).x;
                     (x[4], x[5])
                 })
                 .collect();
@@ -93,7 +93,7 @@ pub fn arm_frames(
     let samples: Vec<(Vec<f64>, Vec<f64>)> =
         ts.t.iter()
             .map(|&t| {
-                let (x, _) = plan.eval(t0 + t);
+                let x = plan.eval(t0 + t).x;
                 (
                     x.as_slice()[..n_e].to_vec(),
                     x.as_slice()[2 * n_e..3 * n_e].to_vec(),
@@ -165,7 +165,7 @@ pub fn arm_trace(plan: &AnyPlan, model: &RobotModel, r: &SimResult) -> Result<Ar
         });
     }
     let path: Vec<[f64; 3]> = (0..2000)
-        .map(|i| at(plan.eval(t0 + (tf - t0) * i as f64 / 1999.0).0.as_slice()))
+        .map(|i| at(plan.eval(t0 + (tf - t0) * i as f64 / 1999.0).x.as_slice()))
         .collect();
     let planar = frames
         .iter()
@@ -175,7 +175,7 @@ pub fn arm_trace(plan: &AnyPlan, model: &RobotModel, r: &SimResult) -> Result<Ar
     Ok(ArmTrace {
         frames,
         path,
-        goal: at(plan.eval(tf).0.as_slice()),
+        goal: at(plan.eval(tf).x.as_slice()),
         planar,
     })
 }
