@@ -4,6 +4,9 @@ mod common;
 use common::*;
 use hrc_online::*;
 
+/// Successes in runs 0..100 of the seed-2024 sweep (measured; see docs/TESTING.md).
+const PINNED_SUCCESSES_OF_100: usize = 97;
+
 #[test]
 fn small_sweep_is_reproducible_and_shards_concatenate() {
     let s = handover();
@@ -80,4 +83,22 @@ fn sweep_1000_runs() {
         &table.rows,
     )
     .unwrap();
+}
+
+/// Pins the documented sweep (docs/ONLINE.md: 94.7 % of 1 000 runs, seed 2024) by its first 100
+/// runs (the same runs: run `i` depends only on `(seed, i)`): the measured rate of these 100 runs,
+/// and the stated bound that the full sweep's 94.7 % implies for them.
+#[test]
+fn sweep_100_runs_pins_the_documented_success_rate() {
+    let s = handover();
+    let rows = sweep(&s, 100, 2024, (0, 1)).unwrap();
+    let sum = summarize(&rows);
+    eprintln!("{}", serde_json::to_string_pretty(&sum).unwrap());
+    let ok = rows.iter().filter(|r| r.success).count();
+    assert_eq!(ok as f64 / 100.0, sum.success_rate);
+    // Stated bound: the full sweep succeeds in 94.7 % of 1 000 runs; 100 runs from it stay above
+    // 90 % (2.1 binomial standard deviations below 94.7).
+    assert!(sum.success_rate >= 0.90, "{sum:?}");
+    assert!(rows.iter().all(|r| r.final_distance.is_finite()));
+    assert_eq!(ok, PINNED_SUCCESSES_OF_100, "{sum:?}");
 }

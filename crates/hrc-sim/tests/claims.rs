@@ -1,5 +1,5 @@
-//! The paper's claims, checked honestly (numbers reported in docs/REPRODUCTION.md; run with
-//! `--nocapture` to see them).
+//! The paper's claims, checked honestly: every number of docs/REPRODUCTION.md §1–§4 that these
+//! runs produce is pinned to the precision printed there (run with `--nocapture` to see them).
 
 mod common;
 use common::*;
@@ -13,6 +13,34 @@ fn show(tag: &str, m: &Metrics) {
         m.controller, m.status, m.rms_error[0], m.rms_error[1], m.rms_error_second_half[0], m.rms_error_second_half[1], m.final_error[0], m.final_error[1],
         m.peak_torque[0], m.peak_torque[1], m.effort, m.max_k_r, m.max_theta_norm, m.max_ec_norm, m.ec_norm_tail
     );
+}
+
+/// Asserts that `actual` is the number `doc` printed in docs/REPRODUCTION.md, to half a unit of
+/// its last printed digit (the precision the docs state).
+fn pinned(what: &str, actual: f64, doc: &str) {
+    let decimals = doc.split('.').nth(1).map_or(0, str::len) as i32;
+    let tol = 0.5 * 10f64.powi(-decimals) * (1.0 + 1e-9);
+    let d: f64 = doc.parse().unwrap();
+    assert!(
+        (actual - d).abs() <= tol,
+        "{what}: measured {actual}, docs/REPRODUCTION.md says {doc} (±{tol:e})"
+    );
+}
+
+/// [`pinned`] for one value per joint.
+fn pinned2(what: &str, actual: &[f64], doc: [&str; 2]) {
+    for i in 0..2 {
+        pinned(&format!("{what} joint {}", i + 1), actual[i], doc[i]);
+    }
+}
+
+/// One row of REPRODUCTION.md's §1/§2 tables: rms e, rms2 e, final e, peak τ, max k_R.
+fn pin_row(tag: &str, m: &Metrics, row: [[&str; 2]; 4], max_k_r: &str) {
+    pinned2(&format!("{tag} rms e"), &m.rms_error, row[0]);
+    pinned2(&format!("{tag} rms2 e"), &m.rms_error_second_half, row[1]);
+    pinned2(&format!("{tag} final e"), &m.final_error, row[2]);
+    pinned2(&format!("{tag} peak τ"), &m.peak_torque, row[3]);
+    pinned(&format!("{tag} max k_R"), m.max_k_r, max_k_r);
 }
 
 #[test]
@@ -47,6 +75,15 @@ fn literal_parameters_do_not_track_closely() {
         &SimSettings::default(),
     );
     show("literal (ζ 0.1, b 2, tf 10)", &res.metrics);
+    let lit = [
+        ["0.731", "0.422"],
+        ["0.561", "0.062"],
+        ["0.075", "0.058"],
+        ["85.9", "28.0"],
+    ];
+    pin_row("literal", &res.metrics, lit, "280.5");
+    pinned("literal max ‖θ̂‖", res.metrics.max_theta_norm, "8.58");
+    pinned("start mismatch", res.start_mismatch, "1.52");
     eprintln!(
         "start mismatch ‖FK(q(0)) − x0‖ = {:.4} m; reference {:?}",
         res.start_mismatch, res.reference
@@ -64,6 +101,18 @@ fn literal_parameters_do_not_track_closely() {
         },
     );
     show("literal, start on reference", &on_ref.metrics);
+    let on = [
+        ["0.339", "0.281"],
+        ["0.375", "0.257"],
+        ["0.054", "0.049"],
+        ["59.1", "27.7"],
+    ];
+    pin_row("literal on reference", &on_ref.metrics, on, "239.4");
+    pinned(
+        "on reference max ‖θ̂‖",
+        on_ref.metrics.max_theta_norm,
+        "6.77",
+    );
 }
 
 #[test]
@@ -72,6 +121,13 @@ fn recommended_configuration_meets_the_claim() {
     let res = run(&plan, &recommended(), &SimSettings::default());
     show("recommended (ζ 2, G ff)", &res.metrics);
     assert!(res.status.is_ok());
+    let rec = [
+        ["0.086", "0.118"],
+        ["0.0066", "0.0028"],
+        ["0.0064", "0.0024"],
+        ["221.4", "192.8"],
+    ];
+    pin_row("recommended", &res.metrics, rec, "182.3");
     for i in 0..2 {
         assert!(
             res.metrics.final_error[i] <= 0.01,
@@ -133,6 +189,29 @@ fn theorem1_bounded_signals_over_100s() {
         let ec_end = (s.row(&s.e_c, n - 1)[0].powi(2) + s.row(&s.e_c, n - 1)[1].powi(2)).sqrt();
         eprintln!("{tag}: ‖e_c(100 s)‖ = {ec_end:.4} rad/s, final e = {:?}, ‖θ̂(100)‖ = {:.3e}, k_R(100) = {:.3e}", s.row(&s.e, n - 1), s.theta_norm[n - 1], s.k_r[n - 1]);
         assert!(res.metrics.ec_norm_tail < 2.0, "{tag}");
+        let m = &res.metrics;
+        if tag == "literal" {
+            pinned("T1 literal max ‖θ̂‖", m.max_theta_norm, "8.58");
+            pinned("T1 literal max k_R", m.max_k_r, "280.5");
+            pinned2("T1 literal peak τ", &m.peak_torque, ["85.9", "28.0"]);
+            pinned("T1 literal max ‖e_c‖", m.max_ec_norm, "0.686");
+            pinned("T1 literal ‖e_c(100)‖", ec_end, "0.117");
+            pinned2("T1 literal final e", &m.final_error, ["0.0034", "0.0017"]);
+            pinned("T1 literal ‖θ̂(100)‖", s.theta_norm[n - 1], "4.93");
+        } else {
+            pinned("T1 recommended max ‖θ̂‖", m.max_theta_norm, "5.33");
+            pinned("T1 recommended max k_R", m.max_k_r, "182.3");
+            pinned2("T1 recommended peak τ", &m.peak_torque, ["221.4", "192.8"]);
+            pinned("T1 recommended max ‖e_c‖", m.max_ec_norm, "4.42");
+            assert!(ec_end < 1e-4, "{ec_end}");
+            assert!(
+                m.final_error.iter().all(|e| *e < 1e-14),
+                "{:?}",
+                m.final_error
+            );
+            let th = s.theta_norm[n - 1];
+            assert!((th - 2.8e-4).abs() <= 0.05e-4, "‖θ̂(100)‖ = {th}");
+        }
         assert!(
             res.metrics.final_error.iter().all(|e| *e < 1e-2),
             "{tag}: {:?}",
@@ -166,13 +245,64 @@ fn theorem1_bounded_signals_over_100s() {
             s0.theta_norm[s0.len() - 1],
             s0.k_r[s0.len() - 1]
         );
+        let (th0, kr0) = (s0.theta_norm[m0 - 1], s0.k_r[m0 - 1]);
+        if tag == "literal" {
+            pinned("σ = 0 literal ‖θ̂(100)‖", th0, "19.0");
+            pinned("σ = 0 literal k_R(100)", kr0, "674");
+        } else {
+            pinned("σ = 0 recommended ‖θ̂(100)‖", th0, "5.63");
+            pinned("σ = 0 recommended k_R(100)", kr0, "199.6");
+        }
     }
 }
+
+/// REPRODUCTION.md §4: rms2 (joint 1, 2) / final (joint 1, 2) per controller, for the columns
+/// literal nominal, literal +3 kg, recommended nominal, recommended +3 kg.
+const COMPARE_TABLE: [(&str, [[&str; 4]; 4]); 4] = [
+    (
+        "neuro_pid",
+        [
+            ["0.561", "0.062", "0.075", "0.058"],
+            ["0.565", "0.102", "0.126", "0.112"],
+            ["0.0066", "0.0028", "0.0064", "0.0024"],
+            ["0.0059", "0.0120", "0.0064", "0.0058"],
+        ],
+    ),
+    (
+        "fixed_pid",
+        [
+            ["3.37", "1.59", "4.29", "1.01"],
+            ["4.01", "2.48", "5.60", "2.44"],
+            ["0.0211", "0.0095", "0.0141", "0.0062"],
+            ["0.0349", "0.0752", "0.0391", "0.0283"],
+        ],
+    ),
+    (
+        "pd_gravity",
+        [
+            ["0.045", "0.022", "0.030", "0.019"],
+            ["0.089", "0.233", "0.167", "0.328"],
+            ["0.045", "0.022", "0.030", "0.019"],
+            ["0.089", "0.233", "0.167", "0.328"],
+        ],
+    ),
+    (
+        "computed_torque",
+        [
+            ["0.0006", "0.0016", "0.0000", "0.0001"],
+            ["0.069", "0.201", "0.020", "0.224"],
+            ["0.0006", "0.0016", "0.0000", "0.0001"],
+            ["0.069", "0.201", "0.020", "0.224"],
+        ],
+    ),
+];
 
 #[test]
 fn compare_table_nominal_and_payload() {
     let plan = paper_plan(10.0);
     let r = robot();
+    let ratios = ["0.167", "0.141", "0.311", "0.170"];
+    let mut col = 0;
     for (tag, cs) in [
         ("literal", ControllerSettings::default()),
         ("recommended", recommended()),
@@ -190,6 +320,19 @@ fn compare_table_nominal_and_payload() {
             let (na, fx) = (t.row("neuro_pid").unwrap(), t.row("fixed_pid").unwrap());
             let ratio = na.rms_error_second_half[0] / fx.rms_error_second_half[0];
             eprintln!("{tag}, payload {payload} kg: neuro/fixed rms2 joint 1 = {ratio:.3}");
+            for (name, cols) in COMPARE_TABLE {
+                let m = t.row(name).unwrap();
+                let d = cols[col];
+                let what = format!("{name}, {tag}, payload {payload} kg");
+                pinned2(
+                    &format!("{what} rms2"),
+                    &m.rms_error_second_half,
+                    [d[0], d[1]],
+                );
+                pinned2(&format!("{what} final"), &m.final_error, [d[2], d[3]]);
+            }
+            pinned(&format!("{tag} {payload} kg ratio"), ratio, ratios[col]);
+            col += 1;
             // The adaptive gain never makes the same-k_rc PID worse on this scenario.
             assert!(ratio <= 1.0, "{tag} payload {payload}: ratio {ratio}");
             // Computed torque with the exact model tracks closely (the human force Jᵀf_h is an
@@ -212,6 +355,18 @@ fn compare_table_nominal_and_payload() {
     let t = compare(&plan, &r, &r, &recommended(), &ss).unwrap();
     for m in &t.rows {
         show("recommended, links +30 %", m);
+    }
+    for (name, doc) in [
+        ("neuro_pid", ["0.011", "0.006"]),
+        ("fixed_pid", ["0.043", "0.025"]),
+        ("computed_torque", ["0.020", "0.035"]),
+    ] {
+        let m = t.row(name).unwrap();
+        pinned2(
+            &format!("{name}, links +30 % rms2"),
+            &m.rms_error_second_half,
+            doc,
+        );
     }
 }
 
@@ -238,6 +393,16 @@ fn rbf_design_and_horizon_sensitivity() {
     show("literal, b = 0.1", &a.metrics);
     show("literal, b = 20", &b.metrics);
     assert!(a.metrics.max_k_r < 1e-3);
+    pinned2(
+        "b = 0.1 rms2",
+        &a.metrics.rms_error_second_half,
+        ["3.37", "1.59"],
+    );
+    pinned2(
+        "b = 20 rms2",
+        &b.metrics.rms_error_second_half,
+        ["0.444", "0.060"],
+    );
     assert!(b.metrics.rms_error[0] < 0.5 * a.metrics.rms_error[0]);
     let gff = ControllerSettings {
         feedforward: Feedforward::Gravity,
