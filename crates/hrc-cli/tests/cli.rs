@@ -370,6 +370,39 @@ fn panda_and_ur5_handovers_reach_the_goal_within_5_mm() {
         let e = s["final_ee_error_m"].as_f64().unwrap();
         eprintln!("{robot}: end effector {:.2} mm from the goal", e * 1e3);
         assert!(e <= 5e-3, "{robot}: {e}");
+        // docs/PANDA.md "Measured" table, to its printed precision: 3.4 mm / 1.9 mm; joint rms
+        // error in the second half ≤ 0.018 (Panda joint 5; ≤ 0.0044 the others) / ≤ 0.0033.
+        let rms2: Vec<f64> = s["tracking"]["rms_error_second_half"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        let worst = rms2.iter().cloned().fold(0.0, f64::max);
+        let (mm, worst_doc) = if robot == "panda" {
+            let others = (0..7)
+                .filter(|&i| i != 4)
+                .map(|i| rms2[i])
+                .fold(0.0, f64::max);
+            assert!(
+                (others - 0.0044).abs() <= 0.5e-4,
+                "panda rms2 others {others}"
+            );
+            assert_eq!(worst, rms2[4], "panda: joint 5 has the largest error");
+            (3.4, 0.018)
+        } else {
+            (1.9, 0.0033)
+        };
+        assert!(
+            (e * 1e3 - mm).abs() <= 0.05,
+            "{robot}: {} mm, docs {mm}",
+            e * 1e3
+        );
+        let half_digit = if robot == "panda" { 0.5e-3 } else { 0.5e-4 };
+        assert!(
+            (worst - worst_doc).abs() <= half_digit,
+            "{robot}: rms2 {worst}"
+        );
         assert_eq!(s["reference"]["joint_limit_violations"], 0);
         assert_eq!(s["tracking"]["saturated_samples"], 0);
         assert_eq!(

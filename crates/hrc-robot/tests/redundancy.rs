@@ -86,7 +86,26 @@ fn consistency(r: &RedundancyResult, dt: f64) -> (f64, f64) {
     (eq, eqd)
 }
 
-fn check_tracked(name: &str) -> (RedundancyResult, Case) {
+/// Asserts `|actual − doc| ≤ tol`: `doc` is a number printed in docs/PANDA.md, `tol` half a unit
+/// of its last printed digit.
+fn near(what: &str, actual: f64, doc: f64, tol: f64) {
+    assert!(
+        (actual - doc).abs() <= tol * (1.0 + 1e-9),
+        "{what}: measured {actual:e}, docs/PANDA.md says {doc:e} (±{tol:e})"
+    );
+}
+
+/// docs/PANDA.md's redundancy table for one robot (values as printed).
+struct PandaDoc {
+    task_error: f64,
+    qd_consistency: f64,
+    qdd_consistency: f64,
+    sigma_min: f64,
+    limit_margin: f64,
+    velocity_ratio: f64,
+}
+
+fn check_tracked(name: &str, doc: &PandaDoc) -> (RedundancyResult, Case) {
     let c = case(name);
     let mut data = c.model.create_data();
     let s = RedundancySettings::default();
@@ -127,12 +146,36 @@ fn check_tracked(name: &str) -> (RedundancyResult, Case) {
         "{}",
         st.max_null_task_velocity
     );
+    near("max task error", e, doc.task_error, 0.05e-11);
+    near("|qd - D q|", eq, doc.qd_consistency, 0.05e-6);
+    near("|qdd - D qd|", eqd, doc.qdd_consistency, 0.05e-5);
+    near("sigma_min", st.min_singular_value, doc.sigma_min, 0.5e-3);
+    near(
+        "limit margin",
+        st.min_limit_margin,
+        doc.limit_margin,
+        0.5e-3,
+    );
+    near(
+        "velocity ratio",
+        st.max_velocity_ratio,
+        doc.velocity_ratio,
+        0.5e-3,
+    );
     (r, c)
 }
 
 #[test]
 fn panda_handover_is_tracked_consistently() {
-    let (r, c) = check_tracked("panda_handover");
+    let doc = PandaDoc {
+        task_error: 2.8e-11,
+        qd_consistency: 5.2e-6,
+        qdd_consistency: 6.1e-5,
+        sigma_min: 0.272,
+        limit_margin: 0.872,
+        velocity_ratio: 0.085,
+    };
+    let (r, c) = check_tracked("panda_handover", &doc);
     // Task acceleration: J q̈ + J̇ q̇ = ẍ_d + K_p (ẋ_d − J q̇) ≈ ẍ_d on the path.
     let mut data = c.model.create_data();
     let mut worst: f64 = 0.0;
@@ -154,11 +197,20 @@ fn panda_handover_is_tracked_consistently() {
     }
     eprintln!("panda: max |J qdd + Jdot qd - xdd_d| {worst:.3e} m/s²");
     assert!(worst < 1e-4, "{worst}");
+    near("|J qdd + Jdot qd - xdd_d|", worst, 1.1e-7, 0.05e-7);
 }
 
 #[test]
 fn ur5_handover_is_tracked_consistently() {
-    check_tracked("ur5_handover");
+    let doc = PandaDoc {
+        task_error: 2.8e-11,
+        qd_consistency: 5.7e-6,
+        qdd_consistency: 6.3e-5,
+        sigma_min: 0.304,
+        limit_margin: 1.246,
+        velocity_ratio: 0.111,
+    };
+    check_tracked("ur5_handover", &doc);
 }
 
 #[test]
@@ -183,6 +235,8 @@ fn null_space_term_lowers_posture_cost_without_disturbing_task() {
     let (h_on, h_off) = (on.stats.mean_posture_cost, off.stats.mean_posture_cost);
     eprintln!("mean posture cost: k_null = 2: {h_on:.4e}, k_null = 0: {h_off:.4e}");
     assert!(h_on < 0.8 * h_off, "{h_on} vs {h_off}");
+    near("mean posture cost, k_null = 2", h_on, 0.0418, 0.5e-4);
+    near("mean posture cost, k_null = 0", h_off, 0.0572, 0.5e-4);
     let end = |r: &RedundancyResult| {
         posture_cost(
             &c.model,
@@ -243,6 +297,20 @@ fn unreachable_path_is_a_status_not_nan() {
     );
     assert_eq!(r.status, RedundancyStatus::TaskErrorExceeded);
     assert!(r.stats.max_task_error > 0.5);
+    // docs/PANDA.md: task error 0.65 m, σ_min 1.1e-4 m, 1088 damped samples (the damped path).
+    near(
+        "unreachable task error",
+        r.stats.max_task_error,
+        0.65,
+        0.005,
+    );
+    near(
+        "unreachable sigma_min",
+        r.stats.min_singular_value,
+        1.1e-4,
+        0.05e-4,
+    );
+    assert_eq!(r.stats.damped_samples, 1088);
     assert!(r.stats.damped_samples > 0);
     assert!(r.stats.min_singular_value < RedundancySettings::default().singular_threshold);
     for k in 0..r.q.len() {
