@@ -1,6 +1,7 @@
 //! `hrc sweep SCENARIO …` (one shard of a randomized sweep) and `hrc sweep merge SHARD_CSV… --out FILE`
 //! (the checked merge of shard CSVs, `hrc_online::merge_shards`; `docs/CLUSTER.md`).
 
+use crate::term::{errln, outln};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -90,7 +91,7 @@ fn sweep(ui: Ui, a: SweepArgs, scenario: &Path) -> Result<(), Failure> {
     commands::cmd_sweep(ui, scenario, opts, Some(dir.clone()), a.format)?;
     if shard.runs(a.runs).is_empty() {
         // Said on stderr even with --quiet or --format json: an empty shard is legal but rarely meant.
-        eprintln!(
+        errln!(
             "note: shard {shard} of {} runs is empty (K > runs); wrote the header-only {}",
             a.runs,
             dir.join(shard.file_name()).display()
@@ -104,11 +105,11 @@ fn merge(ui: Ui, shards: &[PathBuf], out: &Path, format: Format) -> Result<(), F
     let s = hrc::merge_sweep(shards)?;
     hrc::write_sweep_file(&s, out)?;
     match format {
-        Format::Json => println!("{}", serde_json::to_string(&s.summary).unwrap_or_default()),
+        Format::Json => outln!("{}", serde_json::to_string(&s.summary).unwrap_or_default()),
         Format::Text => {
             // The same table as the unsharded sweep's (its heading says shard 0/1).
             for line in print::sweep_lines(&s, started.elapsed().as_secs_f64()) {
-                println!("{line}");
+                outln!("{line}");
             }
             ui.log(
                 0,

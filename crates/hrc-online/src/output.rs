@@ -1,6 +1,5 @@
-//! CSV writers (atomic: written to `path.tmp`, then renamed).
+//! CSV text of online runs and sweeps; files are written through `hrc_io` (atomic, staged).
 
-use std::io::Write;
 use std::path::Path;
 
 use crate::error::OnlineError;
@@ -16,13 +15,7 @@ fn io(path: &Path, e: impl ToString) -> OnlineError {
 }
 
 fn atomic(path: &Path, body: &[u8]) -> Result<(), OnlineError> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = std::path::PathBuf::from(tmp);
-    let mut f = std::fs::File::create(&tmp).map_err(|e| io(&tmp, e))?;
-    f.write_all(body).map_err(|e| io(&tmp, e))?;
-    f.sync_all().map_err(|e| io(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| io(path, e))
+    hrc_io::write_file_atomic(path, body).map_err(|e| io(path, e))
 }
 
 /// The header of [`online_csv`].

@@ -18,24 +18,14 @@ fn io(path: &Path, e: impl std::fmt::Display) -> SimError {
     }
 }
 
-/// Writes `rows` (with `header`) to `path` atomically: to `path.tmp` first, then renamed.
+/// Writes `rows` (with `header`) to `path` atomically through [`hrc_io::write_file_atomic`].
 fn write_atomic(
     path: &Path,
     header: &[String],
     rows: impl Iterator<Item = Vec<String>>,
 ) -> Result<(), SimError> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = std::path::PathBuf::from(tmp);
-    {
-        let mut w = csv::Writer::from_path(&tmp).map_err(|e| io(&tmp, e))?;
-        w.write_record(header).map_err(|e| io(&tmp, e))?;
-        for r in rows {
-            w.write_record(&r).map_err(|e| io(&tmp, e))?;
-        }
-        w.flush().map_err(|e| io(&tmp, e))?;
-    }
-    std::fs::rename(&tmp, path).map_err(|e| io(path, e))
+    let body = csv_text(&path.display().to_string(), header, rows)?;
+    hrc_io::write_file_atomic(path, body.as_bytes()).map_err(|e| io(path, e))
 }
 
 /// Header of `tracking.csv` for `n` joints. For n = 2 exactly
@@ -144,6 +134,83 @@ pub fn human_force_csv(result: &SimResult) -> Result<String, SimError> {
     csv_text("human_force.csv", &header, rows)
 }
 
+/// Streams `tracking.csv` and `human_force.csv` as the samples arrive: the same bytes as
+/// [`tracking_csv`] and [`human_force_csv`] of the stored series (`n` joints; `n_e` force
+/// components, 0 when `sim.human_force` is off, which gives the header `t` and no rows).
+pub struct CsvSink<W: std::io::Write> {
+    tracking: csv::Writer<W>,
+    force: csv::Writer<W>,
+    n_e: usize,
+    row: Vec<String>,
+}
+
+fn csv_err(name: &str, e: impl std::fmt::Display) -> SimError {
+    SimError::Io {
+        path: name.into(),
+        message: e.to_string(),
+    }
+}
+
+impl<W: std::io::Write> CsvSink<W> {
+    /// Writes both headers.
+    pub fn new(tracking: W, force: W, n: usize, n_e: usize) -> Result<Self, SimError> {
+        let mut t = csv::Writer::from_writer(tracking);
+        t.write_record(tracking_header(n))
+            .map_err(|e| csv_err("tracking.csv", e))?;
+        let mut f = csv::Writer::from_writer(force);
+        let mut header = vec!["t".to_string()];
+        for p in ["fh", "dfh"] {
+            header.extend((1..=n_e).map(|i| format!("{p}{i}")));
+        }
+        f.write_record(&header)
+            .map_err(|e| csv_err("human_force.csv", e))?;
+        Ok(Self {
+            tracking: t,
+            force: f,
+            n_e,
+            row: Vec::with_capacity(8 * n + 2),
+        })
+    }
+
+    /// Flushes both files and returns the writers (`tracking`, `force`).
+    pub fn finish(self) -> Result<(W, W), SimError> {
+        let t = self
+            .tracking
+            .into_inner()
+            .map_err(|e| csv_err("tracking.csv", e))?;
+        let f = self
+            .force
+            .into_inner()
+            .map_err(|e| csv_err("human_force.csv", e))?;
+        Ok((t, f))
+    }
+}
+
+impl<W: std::io::Write> crate::SampleSink for CsvSink<W> {
+    fn push(&mut self, s: &crate::Sample<'_>) -> Result<(), SimError> {
+        self.row.clear();
+        self.row.push(s.t.to_string());
+        for v in [s.q, s.q_d, s.dq, s.dq_d, s.e, s.e_c, s.tau] {
+            self.row.extend(v.iter().map(|x| x.to_string()));
+        }
+        self.row.push(s.k_r.to_string());
+        self.tracking
+            .write_record(&self.row)
+            .map_err(|e| csv_err("tracking.csv", e))?;
+        if self.n_e > 0 {
+            self.row.clear();
+            self.row.push(s.t.to_string());
+            for v in s.fh.iter().chain(s.fh_rate) {
+                self.row.push(v.to_string());
+            }
+            self.force
+                .write_record(&self.row)
+                .map_err(|e| csv_err("human_force.csv", e))?;
+        }
+        Ok(())
+    }
+}
+
 /// The four controllers on one plan and plant.
 #[derive(Debug, Clone, Serialize)]
 pub struct CompareTable {
@@ -183,10 +250,16 @@ pub fn compare(
     Ok(CompareTable { rows })
 }
 
-/// Writes `compare.csv` atomically: columns `controller,status`, then per joint `rms_e{i}`,
+/// Writes [`compare_csv`] to `path` atomically.
+pub fn write_compare_csv(table: &CompareTable, path: impl AsRef<Path>) -> Result<(), SimError> {
+    let path = path.as_ref();
+    hrc_io::write_file_atomic(path, compare_csv(table)?.as_bytes()).map_err(|e| io(path, e))
+}
+
+/// The text of `compare.csv`: columns `controller,status`, then per joint `rms_e{i}`,
 /// `rms2_e{i}` (second half), `max_e{i}`, `final_e{i}`, `peak_tau{i}`, then `effort,
 /// saturated_samples,max_kR,sim_time_s` (rad, N·m, N²·m²·s, s).
-pub fn write_compare_csv(table: &CompareTable, path: impl AsRef<Path>) -> Result<(), SimError> {
+pub fn compare_csv(table: &CompareTable) -> Result<String, SimError> {
     let n = table.rows.first().map_or(0, |r| r.rms_error.len());
     let mut header = vec!["controller".to_string(), "status".to_string()];
     for p in ["rms_e", "rms2_e", "max_e", "final_e", "peak_tau"] {
@@ -212,5 +285,5 @@ pub fn write_compare_csv(table: &CompareTable, path: impl AsRef<Path>) -> Result
         ]);
         r
     });
-    write_atomic(path.as_ref(), &header, rows)
+    csv_text("compare.csv", &header, rows)
 }

@@ -33,8 +33,13 @@ pub struct RobotSettings {
     pub i2: Option<f64>,
     /// Planar arm: gravity along −y, m/s² (default 9.81).
     pub gravity: Option<f64>,
-    /// End-effector frame name (default: the model's; `tip` for planar2).
+    /// End-effector frame name (default: the model's; `tip` for planar2). Planning and control
+    /// use the joints on the root→`ee_frame` path; every other moving joint is locked.
     pub ee_frame: Option<String>,
+    /// Joints held fixed at a value (rad or m), Pinocchio's `buildReducedModel`:
+    /// `locked_joints = { panda_finger_joint1 = 0.04, panda_finger_joint2 = 0.04 }`. Moving joints
+    /// off the control chain that are not listed here are locked at their neutral value 0.
+    pub locked_joints: Option<std::collections::BTreeMap<String, f64>>,
 }
 
 impl Default for RobotSettings {
@@ -51,6 +56,7 @@ impl Default for RobotSettings {
             i2: None,
             gravity: None,
             ee_frame: None,
+            locked_joints: None,
         }
     }
 }
@@ -99,6 +105,22 @@ impl RobotSettings {
         if let Some(f) = &self.ee_frame {
             model = model.with_ee_frame(f)?;
         }
+        let locks: Vec<hrc_robot::LockedJoint> = self
+            .locked_joints
+            .iter()
+            .flatten()
+            .map(|(name, &value)| hrc_robot::LockedJoint {
+                name: name.clone(),
+                value,
+            })
+            .collect();
+        let ee = model.ee_frame();
+        if !locks.is_empty() || !model.is_chain() || model.support(ee)?.len() < model.dof() {
+            model = model
+                .control_chain(ee, &locks)
+                .map_err(|e| bad("robot.locked_joints", &locks, e.to_string()))?
+                .model;
+        }
         Ok(model)
     }
 }
@@ -111,11 +133,36 @@ pub fn run_algorithm1(
     controller: &ControllerSettings,
     sim: &SimSettings,
 ) -> Result<(RobotModel, SimResult), SimError> {
+    algorithm1(plan, robot, controller, sim, None)
+}
+
+/// [`run_algorithm1`] with the samples handed to `sink` ([`crate::run_closed_loop_into`]): nothing
+/// of the series is stored, e.g. with a [`crate::CsvSink`] streaming `tracking.csv` to disk.
+pub fn run_algorithm1_into(
+    plan: &AnyPlan,
+    robot: &RobotSettings,
+    controller: &ControllerSettings,
+    sim: &SimSettings,
+    sink: &mut dyn crate::SampleSink,
+) -> Result<(RobotModel, SimResult), SimError> {
+    algorithm1(plan, robot, controller, sim, Some(sink))
+}
+
+fn algorithm1(
+    plan: &AnyPlan,
+    robot: &RobotSettings,
+    controller: &ControllerSettings,
+    sim: &SimSettings,
+    sink: Option<&mut dyn crate::SampleSink>,
+) -> Result<(RobotModel, SimResult), SimError> {
     sim.validate()?;
     let model = robot.build()?;
     let plant = perturbed_model(&model, sim.payload_kg, &sim.link_mass_scale)?;
     let h = sim.steps_per_sample() as f64 * sim.dt;
     let mut c = build_controller(controller, &model, h)?;
-    let r = run_closed_loop(plan, &model, &plant, c.as_mut(), sim)?;
+    let r = match sink {
+        Some(sink) => crate::run_closed_loop_into(plan, &model, &plant, c.as_mut(), sim, sink)?,
+        None => run_closed_loop(plan, &model, &plant, c.as_mut(), sim)?,
+    };
     Ok((model, r))
 }

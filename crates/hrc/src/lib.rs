@@ -68,7 +68,7 @@ pub use summary::{
 };
 pub use sweep::{merge_sweep, sweep, sweep_with, Shard, SweepOptions, SweepReport};
 pub use write::{
-    write_compare, write_plan, write_run, write_sweep, write_sweep_file, WriteOptions,
+    run_streamed, write_compare, write_plan, write_run, write_sweep, write_sweep_file, WriteOptions,
 };
 
 pub use hrc_control::ControllerKind;

@@ -177,6 +177,17 @@ pub fn run(sc: &Scenario, opts: &RunOptions) -> Result<RunReport> {
 /// The closed loop of configuration `cfg` on an already solved plan (so that several
 /// configurations can run on the same plan, as in the default demo).
 pub fn track(sc: &Scenario, planned: &PlanReport, cfg: &ResolvedConfig) -> Result<RunReport> {
+    track_into(sc, planned, cfg, None)
+}
+
+/// [`track`] with the samples handed to `sink` when given (streamed, not stored: the report's
+/// series is then empty).
+pub(crate) fn track_into(
+    sc: &Scenario,
+    planned: &PlanReport,
+    cfg: &ResolvedConfig,
+    sink: Option<&mut dyn hrc_sim::SampleSink>,
+) -> Result<RunReport> {
     let started = Instant::now();
     let mut summary = RunSummary::empty(sc, Status::Ok);
     summary.plan = Some(planned.summary.clone());
@@ -194,8 +205,16 @@ pub fn track(sc: &Scenario, planned: &PlanReport, cfg: &ResolvedConfig) -> Resul
         report.summary.status_detail = Some(format!("plan status {}", planned.summary.status));
         return Ok(report);
     }
-    let (model, result) =
-        hrc_sim::run_algorithm1(&planned.plan, &cfg.robot, &cfg.controller, &cfg.sim)?;
+    let (model, result) = match sink {
+        Some(sink) => hrc_sim::run_algorithm1_into(
+            &planned.plan,
+            &cfg.robot,
+            &cfg.controller,
+            &cfg.sim,
+            sink,
+        )?,
+        None => hrc_sim::run_algorithm1(&planned.plan, &cfg.robot, &cfg.controller, &cfg.sim)?,
+    };
     let s = &mut report.summary;
     s.status = Status::from(&result.status);
     if !result.status.is_ok() {
@@ -206,12 +225,41 @@ pub fn track(sc: &Scenario, planned: &PlanReport, cfg: &ResolvedConfig) -> Resul
     s.final_ee_error_m = Some(crate::summary::final_ee_error(sc, &model, &result));
     s.reference = Some(ReferenceSummary::new(&result.reference));
     s.warnings = warnings(&result, planned.task_dim());
+    s.warnings.extend(robot_notes(&model, &result));
     // The scenario's own warnings (e.g. an indefinite apparent mass), after the run's.
     s.warnings
         .extend(sc.warnings().iter().map(|w| format!("{}:{w}", sc.file)));
     s.total_time_s = started.elapsed().as_secs_f64();
     report.closed_loop = Some(ClosedLoop { model, result });
     Ok(report)
+}
+
+/// The locked joints of the control chain (`[robot] locked_joints` and joints off the root→ee
+/// path, docs/ROBOTS.md) and the joints whose speed exceeded the URDF velocity limit.
+fn robot_notes(model: &RobotModel, result: &SimResult) -> Vec<String> {
+    let mut w = Vec::new();
+    if !model.locked_joints().is_empty() {
+        let l: Vec<String> = model
+            .locked_joints()
+            .iter()
+            .map(|l| format!("{} = {}", l.name, l.value))
+            .collect();
+        w.push(format!("locked joints (not controlled): {}", l.join(", ")));
+    }
+    let ts = &result.series;
+    let names = model.joint_names();
+    for (i, name) in names.iter().enumerate() {
+        let limit = model.velocity_limits()[i];
+        let peak = (0..ts.t.len())
+            .map(|k| ts.row(&ts.dq, k)[i].abs())
+            .fold(0.0_f64, f64::max);
+        if peak > limit {
+            w.push(format!(
+                "joint {name} reached {peak:.3} (rad/s or m/s), above its velocity limit {limit}"
+            ));
+        }
+    }
+    w
 }
 
 /// The warnings of an offline run, in plain words.
