@@ -68,23 +68,14 @@ pub struct SweepSummary {
     pub mean_replans: f64,
 }
 
-/// One randomized run: its configuration and the values drawn for it.
+/// One randomized run: its configuration, and its sweep row with the drawn values filled in
+/// (the outcome columns still at "not run": `success = false`, NaN measures, status `error`).
 #[derive(Debug, Clone)]
 pub struct RandomizedRun {
     /// The base configuration with the draws applied.
     pub config: OnlineConfig,
-    /// Intent change time (s).
-    pub intent_time: f64,
-    /// Goal shift along x (m).
-    pub shift_x: f64,
-    /// Goal shift along y (m).
-    pub shift_y: f64,
-    /// Force-sensor noise standard deviation (N).
-    pub noise_std: f64,
-    /// Human reaction delay (s).
-    pub delay: f64,
-    /// Link-mass (and payload) scale of the plant.
-    pub mass_scale: f64,
+    /// `run`, `intent_time`, `shift_x`, `shift_y`, `noise_std`, `delay`, `mass_scale` as drawn.
+    pub row: SweepRow,
 }
 
 /// The randomized configuration of run `i`: every quantity drawn from `online.sweep` with the
@@ -108,29 +99,14 @@ pub fn randomize(base: &OnlineConfig, seed: u64, i: usize) -> RandomizedRun {
     c.human.seed = noise_seed;
     c.sim.link_mass_scale = vec![mass; 2];
     c.sim.payload_kg *= mass;
-    RandomizedRun {
-        config: c,
+    let row = SweepRow {
+        run: i,
         intent_time: t_change,
         shift_x: sx,
         shift_y: sy,
         noise_std: noise,
         delay,
         mass_scale: mass,
-    }
-}
-
-/// Runs one randomized run; never panics on numerical trouble (statuses instead).
-pub fn sweep_run(base: &OnlineConfig, seed: u64, i: usize) -> SweepRow {
-    let p = randomize(base, seed, i);
-    let cfg = p.config;
-    let mut row = SweepRow {
-        run: i,
-        intent_time: p.intent_time,
-        shift_x: p.shift_x,
-        shift_y: p.shift_y,
-        noise_std: p.noise_std,
-        delay: p.delay,
-        mass_scale: p.mass_scale,
         success: false,
         final_distance: f64::NAN,
         max_force: f64::NAN,
@@ -140,6 +116,15 @@ pub fn sweep_run(base: &OnlineConfig, seed: u64, i: usize) -> SweepRow {
         status: "error".into(),
         failure_mode: String::new(),
     };
+    RandomizedRun { config: c, row }
+}
+
+/// Runs one randomized run; never panics on numerical trouble (statuses instead).
+pub fn sweep_run(base: &OnlineConfig, seed: u64, i: usize) -> SweepRow {
+    let RandomizedRun {
+        config: cfg,
+        mut row,
+    } = randomize(base, seed, i);
     let sim = match OnlineSim::new(&cfg, Mode::Online) {
         Ok(mut s) => {
             s.set_logging(false);

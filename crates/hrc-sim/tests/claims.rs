@@ -279,23 +279,18 @@ const COMPARE_TABLE: [(&str, [[&str; 4]; 4]); 4] = [
     ),
     (
         "pd_gravity",
-        [
-            ["0.045", "0.022", "0.030", "0.019"],
-            ["0.089", "0.233", "0.167", "0.328"],
-            ["0.045", "0.022", "0.030", "0.019"],
-            ["0.089", "0.233", "0.167", "0.328"],
-        ],
+        [PDG_NOMINAL, PDG_PAYLOAD, PDG_NOMINAL, PDG_PAYLOAD],
     ),
     (
         "computed_torque",
-        [
-            ["0.0006", "0.0016", "0.0000", "0.0001"],
-            ["0.069", "0.201", "0.020", "0.224"],
-            ["0.0006", "0.0016", "0.0000", "0.0001"],
-            ["0.069", "0.201", "0.020", "0.224"],
-        ],
+        [CTC_NOMINAL, CTC_PAYLOAD, CTC_NOMINAL, CTC_PAYLOAD],
     ),
 ];
+/// PD + G and computed torque ignore ζ, k_rc and the feed-forward: "(same)" in both settings.
+const PDG_NOMINAL: [&str; 4] = ["0.045", "0.022", "0.030", "0.019"];
+const PDG_PAYLOAD: [&str; 4] = ["0.089", "0.233", "0.167", "0.328"];
+const CTC_NOMINAL: [&str; 4] = ["0.0006", "0.0016", "0.0000", "0.0001"];
+const CTC_PAYLOAD: [&str; 4] = ["0.069", "0.201", "0.020", "0.224"];
 
 #[test]
 fn compare_table_nominal_and_payload() {
