@@ -18,6 +18,7 @@ pub mod bounded;
 mod error;
 mod interaction;
 pub mod linalg;
+pub mod rk4;
 mod schedule;
 mod system;
 

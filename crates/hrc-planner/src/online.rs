@@ -127,20 +127,16 @@ impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
         } else {
             0.0
         };
-        let f = |c: &hrc_model::Coefficients<N, M>, y: &SVector<f64, N>, u: &SVector<f64, M>| {
-            c.A * y + c.B * u
-        };
-        let k1 = f(&c0, x, &u);
-        let y2 = x + k1 * (0.5 * dt);
-        let (u2, _) = self.input(t + 0.5 * dt, &y2, stage_cond, &h1);
-        let k2 = f(&c1, &y2, &u2);
-        let y3 = x + k2 * (0.5 * dt);
-        let (u3, _) = self.input(t + 0.5 * dt, &y3, stage_cond, &h1);
-        let k3 = f(&c1, &y3, &u3);
-        let y4 = x + k3 * dt;
-        let (u4, _) = self.input(t + dt, &y4, stage_cond, &h2);
-        let k4 = f(&c2, &y4, &u4);
-        let next = x + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt / 6.0);
+        let (cs, hs) = ([&c0, &c1, &c1, &c2], [&h0, &h1, &h1, &h2]);
+        let next = hrc_model::rk4::step(x, dt, |s, y| {
+            let us = if s == 0 {
+                u
+            } else {
+                let ts = t + hrc_model::rk4::STAGE_OFFSETS[s] * dt;
+                self.input(ts, y, stage_cond, hs[s]).0
+            };
+            cs[s].A * y + cs[s].B * us
+        });
         Tick { u, next, mode }
     }
 
