@@ -151,7 +151,7 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> OnlineCore<NX, NE,
         let kin = Kinematics::new(&model, NE, &cfg.sim)?;
         let dt = cfg.sim.dt;
         let mut controller = build_controller(&cfg.controller, &model, dt)?;
-        controller.set_sample_period(dt);
+        controller.set_period(dt)?;
         controller.reset();
         let system = Arc::new(make(&cfg)?);
         let b = &cfg.boundary;
@@ -441,7 +441,13 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> OnlineCore<NX, NE,
                 qd_d: &r.qd[..n],
                 qdd_d: &r.qdd[..n],
             };
-            self.controller.output(t, q, qd, &jr, &mut tau_raw[..n]);
+            self.controller
+                .output(t, q, qd, &jr, &mut tau_raw[..n])
+                .map_err(|_| StepError::Length {
+                    what: "controller dof",
+                    expected: n,
+                    found: self.controller.dof(),
+                })?;
         }
         if !tau_raw[..n].iter().all(|v| v.is_finite()) {
             return Err(StepError::NonFiniteTorque);

@@ -68,9 +68,19 @@ pub struct SweepSummary {
     pub mean_replans: f64,
 }
 
+/// One randomized run: its configuration, and its sweep row with the drawn values filled in
+/// (the outcome columns still at "not run": `success = false`, NaN measures, status `error`).
+#[derive(Debug, Clone)]
+pub struct RandomizedRun {
+    /// The base configuration with the draws applied.
+    pub config: OnlineConfig,
+    /// `run`, `intent_time`, `shift_x`, `shift_y`, `noise_std`, `delay`, `mass_scale` as drawn.
+    pub row: SweepRow,
+}
+
 /// The randomized configuration of run `i`: every quantity drawn from `online.sweep` with the
 /// generator of `(seed, i)`, so any subset of runs can be computed alone.
-pub fn randomize(base: &OnlineConfig, seed: u64, i: usize) -> (OnlineConfig, [f64; 6]) {
+pub fn randomize(base: &OnlineConfig, seed: u64, i: usize) -> RandomizedRun {
     let r = &base.online.sweep;
     let mut rng = Rng::new(seed, i as u64);
     let t_change = rng.range(r.intent_time[0], r.intent_time[1]);
@@ -98,21 +108,15 @@ pub fn randomize(base: &OnlineConfig, seed: u64, i: usize) -> (OnlineConfig, [f6
     let dof = base.robot.build().map_or(2, |m| m.dof());
     c.sim.link_mass_scale = vec![mass; dof];
     c.sim.payload_kg *= mass;
-    let (sx, sy) = (c.human.intent_offset[0], c.human.intent_offset[1]);
-    (c, [t_change, sx, sy, noise, delay, mass])
-}
-
-/// Runs one randomized run; never panics on numerical trouble (statuses instead).
-pub fn sweep_run(base: &OnlineConfig, seed: u64, i: usize) -> SweepRow {
-    let (cfg, p) = randomize(base, seed, i);
-    let mut row = SweepRow {
+    let (shift_x, shift_y) = (c.human.intent_offset[0], c.human.intent_offset[1]);
+    let row = SweepRow {
         run: i,
-        intent_time: p[0],
-        shift_x: p[1],
-        shift_y: p[2],
-        noise_std: p[3],
-        delay: p[4],
-        mass_scale: p[5],
+        intent_time: t_change,
+        shift_x,
+        shift_y,
+        noise_std: noise,
+        delay,
+        mass_scale: mass,
         success: false,
         final_distance: f64::NAN,
         max_force: f64::NAN,
@@ -122,6 +126,15 @@ pub fn sweep_run(base: &OnlineConfig, seed: u64, i: usize) -> SweepRow {
         status: "error".into(),
         failure_mode: String::new(),
     };
+    RandomizedRun { config: c, row }
+}
+
+/// Runs one randomized run; never panics on numerical trouble (statuses instead).
+pub fn sweep_run(base: &OnlineConfig, seed: u64, i: usize) -> SweepRow {
+    let RandomizedRun {
+        config: cfg,
+        mut row,
+    } = randomize(base, seed, i);
     let sim = match OnlineSim::new(&cfg, Mode::Online) {
         Ok(mut s) => {
             s.set_logging(false);

@@ -4,6 +4,7 @@
 pub mod algorithms;
 pub mod coriolis;
 pub mod data;
+pub mod dls;
 pub mod energy;
 pub mod error;
 pub mod ik;
@@ -30,7 +31,11 @@ pub use ik::{ik_path, ik_position, IkPath, IkSettings, IkSolution, IkStatus};
 pub use model::{Frame, FrameId, Joint, JointKind, RobotModel, DEFAULT_GRAVITY};
 pub use planar2::{ElbowBranch, Planar2, Planar2Params};
 pub use reduce::{LockedJoint, ReducedModel};
-pub use redundancy::*;
+pub use redundancy::{
+    posture_cost, resolve_redundancy, LimitKind, LimitViolation, RedundancyProblem,
+    RedundancyResult, RedundancySettings, RedundancyStats, RedundancyStatus, TaskSamples,
+    VelocityLimitPolicy,
+};
 pub use report::{dynamics_report, DynamicsReport};
 pub use sample_models::load_robot;
 pub use spatial::{Force, Inertia, Motion, Se3};

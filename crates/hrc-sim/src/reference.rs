@@ -1,7 +1,8 @@
 //! The reference stage: plan `x*(t)` → joint reference `q_d, q̇_d, q̈_d` (ARCHITECTURE: "Reference").
 
 use hrc_control::JointReference;
-use hrc_planner::{AnyPlan, Cursor};
+use hrc_planner::{AnyPlan, Cursor, TaskSeries};
+use hrc_robot::dls::{damping2, min_singular_value2};
 use hrc_robot::{ElbowBranch, IkSettings, Planar2, RobotModel};
 use nalgebra::{DMatrix, DVector, Matrix2, Vector2};
 use serde::Serialize;
@@ -78,37 +79,23 @@ pub struct JointTrajectory {
     pub stats: ReferenceStats,
 }
 
-/// Task-space samples `(x, ẋ, ẍ, f_h)` of a plan, flat `n_e` per sample; held after `tf`.
-fn task_samples(plan: &AnyPlan, times: &[f64]) -> [Vec<f64>; 5] {
+/// Task-space samples of a plan at `times`, flat `n_e` per sample; held after `tf`.
+fn task_samples(plan: &AnyPlan, times: &[f64]) -> TaskSeries {
     let ne = plan.task_dim();
     let (_, tf) = plan.horizon();
-    let cap = times.len() * ne;
-    let mut out: [Vec<f64>; 5] = std::array::from_fn(|_| Vec::with_capacity(cap));
+    let mut out = TaskSeries::with_capacity(times.len() * ne);
     let mut cur = Cursor::default();
     for &t in times {
         let hold = t > tf;
         plan.task_sample_into(t, &mut cur, &mut out);
         if hold {
-            let l = out[1].len();
-            out[1][l - ne..].fill(0.0);
-            out[2][l - ne..].fill(0.0);
-            out[4][l - ne..].fill(0.0);
+            let l = out.xd.len();
+            out.xd[l - ne..].fill(0.0);
+            out.xdd[l - ne..].fill(0.0);
+            out.fh_rate[l - ne..].fill(0.0);
         }
     }
     out
-}
-
-/// Smallest singular value of a 2×2 matrix, closed form: `σ² = (‖J‖_F² ∓ √(‖J‖_F⁴ − 4 det²)) / 2`.
-fn min_singular_value2(j: &Matrix2<f64>) -> f64 {
-    let f2 = j.norm_squared();
-    let det = j.determinant();
-    let disc = (f2 * f2 - 4.0 * det * det).max(0.0).sqrt();
-    let smax2 = 0.5 * (f2 + disc);
-    if smax2 > 0.0 {
-        det.abs() / smax2.sqrt()
-    } else {
-        0.0
-    }
 }
 
 /// The quintic Hermite interpolant on `[0, h]` (s) of the end values `(p, ṗ, p̈)` at `s·h`,
@@ -126,15 +113,6 @@ fn quintic_hermite(a: [f64; 3], b: [f64; 3], h: f64, s: f64) -> (f64, f64, f64) 
     let v = v0 + s * (2.0 * c2 + s * (3.0 * c3 + s * (4.0 * c4 + s * 5.0 * c5)));
     let acc = 2.0 * c2 + s * (6.0 * c3 + s * (12.0 * c4 + s * 20.0 * c5));
     (p, v / h, acc / (h * h))
-}
-
-/// `λ²` of the damped inverse for smallest singular value `s`.
-fn damping2(s: f64, threshold: f64, max_damping: f64) -> f64 {
-    if s < threshold {
-        max_damping * max_damping * (1.0 - (s / threshold).powi(2))
-    } else {
-        0.0
-    }
 }
 
 /// Options of [`JointTrajectory::build`] (usually [`ReferenceOptions::from_sim`]).
@@ -230,7 +208,13 @@ impl JointTrajectory {
         }
         let t0 = plan.horizon().0;
         let times: Vec<f64> = (0..samples).map(|k| t0 + k as f64 * spacing).collect();
-        let [x, mut xd, mut xdd, fh, fh_rate] = task_samples(plan, &times);
+        let TaskSeries {
+            x,
+            mut xd,
+            mut xdd,
+            fh,
+            fh_rate,
+        } = task_samples(plan, &times);
         if let Some(i) = x
             .iter()
             .chain(&xd)

@@ -3,7 +3,7 @@
 
 use std::time::Instant;
 
-use hrc_control::Controller;
+use hrc_control::{Controller, ErrorSignals, JointReference};
 use hrc_planner::AnyPlan;
 use hrc_robot::RobotModel;
 use serde::Serialize;
@@ -188,6 +188,36 @@ pub fn metrics(
     acc.finish(controller, status, sim_time_s, Some(t_end))
 }
 
+/// The logged error signals of a controller without [`Diagnostics`]: `e = q_d − q`,
+/// `ė = q̇_d − q̇`, and `∫e = e_c = 0` (not defined by the law).
+struct FallbackErrors {
+    e: Vec<f64>,
+    ed: Vec<f64>,
+    zeros: Vec<f64>,
+}
+
+impl FallbackErrors {
+    fn new(n: usize) -> Self {
+        Self {
+            e: vec![0.0; n],
+            ed: vec![0.0; n],
+            zeros: vec![0.0; n],
+        }
+    }
+    fn signals(&mut self, r: &JointReference<'_>, q: &[f64], qd: &[f64]) -> ErrorSignals<'_> {
+        for i in 0..q.len() {
+            self.e[i] = r.q_d[i] - q[i];
+            self.ed[i] = r.qd_d[i] - qd[i];
+        }
+        ErrorSignals {
+            e: &self.e,
+            e_dot: &self.ed,
+            e_int: &self.zeros,
+            e_c: &self.zeros,
+        }
+    }
+}
+
 /// Scratch state of the RK4 integrator.
 struct Rk4 {
     q: Vec<f64>,
@@ -314,9 +344,10 @@ pub fn run_closed_loop_into(
             ..ReferenceOptions::from_sim(settings)
         },
     )?;
-    controller.set_sample_period(h);
+    controller.set_period(h)?;
     controller.reset();
-    let nodes = controller.theta().len();
+    let nodes = controller.diagnostics().map_or(0, |d| d.theta().len());
+    let mut fallback = FallbackErrors::new(n);
     let ne = if settings.human_force {
         reference.n_e
     } else {
@@ -368,7 +399,7 @@ pub fn run_closed_loop_into(
         let t = k as f64 * dt;
         let g = per_step * k; // grid index of t
         if k % m == 0 || settings.continuous {
-            let info = controller.output(t, &s.q, &s.qd, &reference.at(g), &mut s.tau);
+            let info = controller.output(t, &s.q, &s.qd, &reference.at(g), &mut s.tau)?;
             if let Some(i) = s.tau.iter().position(|v| !v.is_finite()) {
                 status = SimStatus::Diverged {
                     t,
@@ -378,7 +409,11 @@ pub fn run_closed_loop_into(
             }
             if k % m == 0 {
                 let r = reference.at(g);
-                let err = controller.errors();
+                let diag = controller.diagnostics();
+                let err = match diag {
+                    Some(d) => d.errors(),
+                    None => fallback.signals(&r, &s.q, &s.qd),
+                };
                 let (fh, fh_rate): (&[f64], &[f64]) = if ne > 0 {
                     (reference.force(g), reference.force_rate(g))
                 } else {
@@ -396,7 +431,7 @@ pub fn run_closed_loop_into(
                     tau: &s.tau,
                     k_r: info.k_r,
                     theta_norm: info.theta_norm,
-                    theta: controller.theta(),
+                    theta: diag.map_or(&[][..], |d| d.theta()),
                     saturated: info.saturated_mask | ((info.saturated > 0) as u64) << 63,
                     fh,
                     fh_rate,
@@ -451,7 +486,7 @@ pub fn run_closed_loop_into(
                 kq_s[i] = s.qd[i] + c * kv_prev[i];
             }
             if settings.continuous {
-                controller.output(t + c, &s.qs, kq_s, &reference.at(gi), &mut s.tau);
+                controller.output(t + c, &s.qs, kq_s, &reference.at(gi), &mut s.tau)?;
             }
             plant.acceleration(&s.qs, kq_s, &s.tau, f, &mut kv_hi[0]);
         }
@@ -461,7 +496,7 @@ pub fn run_closed_loop_into(
         }
         if settings.continuous {
             // Advance ∫e, θ̂ with the signals at the step start (explicit Euler / ZOH rule).
-            controller.output(t, &s.q0, &s.qd0, &reference.at(g), &mut s.tau);
+            controller.output(t, &s.q0, &s.qd0, &reference.at(g), &mut s.tau)?;
             controller.advance(dt);
         }
         let tn = (k + 1) as f64 * dt;
