@@ -615,3 +615,69 @@ fn reset_clears_the_error_state_and_the_weights() {
         }
     }
 }
+
+/// The weight update over a period other than the configured one (continuous mode advances by
+/// the RK sub-step): `θ̂ ← e^{−σh'}θ̂ + (1 − e^{−σh'})/σ · α‖e_c‖²φ`, and `θ̂ + h'α‖e_c‖²φ` for σ = 0;
+/// `law()` gives the same torque and `k_R` as `output()`; `theta_norm` is ‖θ̂‖.
+#[test]
+fn advance_by_another_period_and_law_match_the_closed_forms() {
+    let model = planar();
+    let r = JointReference {
+        q_d: &[0.4, -0.2],
+        qd_d: &[0.3, 0.1],
+        qdd_d: &[0.0, 0.0],
+    };
+    for sigma in [0.0, 0.7] {
+        let s = ControllerSettings {
+            sigma,
+            theta0: 0.5,
+            torque_limits: Some(vec![1e9, 1e9]),
+            ..Default::default()
+        };
+        let mut c = NeuroAdaptivePid::new(&s, &model, 1e-3).unwrap();
+        assert_eq!(c.name(), "neuro_pid");
+        assert_eq!(c.settings(), &s);
+        let mut tau = [0.0; 2];
+        let info = c
+            .output(0.0, &[0.0, 0.1], &[0.0, 0.0], &r, &mut tau)
+            .unwrap();
+        let theta: Vec<f64> = c.diagnostics().unwrap().theta().to_vec();
+        let norm = theta.iter().map(|t| t * t).sum::<f64>().sqrt();
+        assert!((info.theta_norm - norm).abs() <= 1e-15 * norm, "{info:?}");
+        let e = c.diagnostics().unwrap().errors();
+        let (ev, edv, ecv) = (e.e.to_vec(), e.e_dot.to_vec(), e.e_c.to_vec());
+        let mut tau_law = [0.0; 2];
+        let k_r = c.law(&ev, &edv, &ecv, &theta, &mut tau_law);
+        assert_eq!(k_r, info.k_r);
+        assert!(k_r.abs() > 1e-6, "{k_r}");
+        assert_eq!(tau_law, tau);
+        let phi = c.phi().to_vec();
+        let ec2: f64 = ecv.iter().map(|v| v * v).sum();
+        let h2 = 2.5e-4;
+        c.advance(h2);
+        let (decay, gamma) = if sigma == 0.0 {
+            (1.0, h2)
+        } else {
+            ((-sigma * h2).exp(), (1.0 - (-sigma * h2).exp()) / sigma)
+        };
+        for (i, (&t, &p)) in c
+            .diagnostics()
+            .unwrap()
+            .theta()
+            .iter()
+            .zip(&phi)
+            .enumerate()
+        {
+            let want = decay * theta[i] + gamma * s.alpha * ec2 * p;
+            assert!(
+                (t - want).abs() <= 1e-13 * want.abs().max(1e-12),
+                "sigma {sigma}, node {i}: {t} vs {want}"
+            );
+        }
+        // ∫e advanced by h' too.
+        let ie = c.diagnostics().unwrap().errors().e_int.to_vec();
+        for i in 0..2 {
+            assert!((ie[i] - h2 * ev[i]).abs() <= 1e-18, "{ie:?}");
+        }
+    }
+}
