@@ -86,9 +86,12 @@ pub fn escape_html(s: &str) -> String {
     o
 }
 
-/// Flattens a JSON value into `(dotted.key, value)` rows: objects recurse with `a.b` keys, arrays
-/// with `a[0]` keys, strings are shown without quotes, numbers with Rust's shortest round-trip
-/// formatting. A scalar at the top level becomes one row named `value`.
+/// Flattens a JSON value into `(dotted.key, value)` rows for the report's metrics table: objects
+/// recurse with `a.b` keys, arrays of numbers become one row (`a, b, …`), other arrays recurse with
+/// `a[0]` keys, strings are shown without quotes, `null` as `none`. Numbers are rounded to four
+/// significant digits ([`round_sig4`]) and get the unit their key names (`…_m` m, `…_mm` mm, `…_s`
+/// s, `…_rad` rad, `peak_torque` N·m, …; [`unit_of`]). A scalar at the top level becomes one row
+/// named `value`.
 pub fn metrics_from_json(v: &serde_json::Value) -> Vec<(String, String)> {
     fn walk(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, String)>) {
         use serde_json::Value;
@@ -103,13 +106,33 @@ pub fn metrics_from_json(v: &serde_json::Value) -> Vec<(String, String)> {
                     walk(&key, x, out);
                 }
             }
+            Value::Array(a) if !a.is_empty() && a.iter().all(Value::is_number) => {
+                let vals: Vec<String> = a.iter().map(number).collect();
+                out.push((name(prefix), with_unit(prefix, vals.join(", "))));
+            }
             Value::Array(a) => {
                 for (i, x) in a.iter().enumerate() {
                     walk(&format!("{prefix}[{i}]"), x, out);
                 }
             }
             Value::String(s) => out.push((name(prefix), s.clone())),
+            Value::Null => out.push((name(prefix), "none".into())),
+            Value::Number(_) => out.push((name(prefix), with_unit(prefix, number(v)))),
             other => out.push((name(prefix), other.to_string())),
+        }
+    }
+    fn number(v: &serde_json::Value) -> String {
+        match (v.as_i64(), v.as_u64(), v.as_f64()) {
+            (Some(i), _, _) => i.to_string(),
+            (_, Some(u), _) => u.to_string(),
+            (_, _, Some(x)) => round_sig4(x),
+            _ => v.to_string(),
+        }
+    }
+    fn with_unit(key: &str, text: String) -> String {
+        match unit_of(key) {
+            Some(u) => format!("{text} {u}"),
+            None => text,
         }
     }
     fn name(p: &str) -> String {
@@ -122,6 +145,52 @@ pub fn metrics_from_json(v: &serde_json::Value) -> Vec<(String, String)> {
     let mut out = Vec::new();
     walk("", v, &mut out);
     out
+}
+
+/// `x` with four significant digits and no trailing zeros (`117.5`, `0.5607`, `10`); scientific
+/// notation outside `[1e-3, 1e6)` (`1.235e-5`).
+pub fn round_sig4(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return if x == 0.0 { "0".into() } else { x.to_string() };
+    }
+    let a = x.abs();
+    if !(1e-3..1e6).contains(&a) {
+        return format!("{x:.3e}");
+    }
+    let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
+    let s = format!("{x:.decimals$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+/// The unit a summary key names by its last segment: a `_m`, `_mm`, `_s`, `_rad`, `_kg`, `_hz`,
+/// `_j` or `_n` suffix, or a known quantity (`peak_torque` N·m, `rms_error…`/`final_error` rad,
+/// `dt`/`t0`/`tf`/`duration` s). `None` when it names none.
+pub fn unit_of(key: &str) -> Option<&'static str> {
+    let last = key.rsplit('.').next().unwrap_or(key);
+    let last = last.split('[').next().unwrap_or(last);
+    let by_suffix = [
+        ("_mm", "mm"),
+        ("_m", "m"),
+        ("_s", "s"),
+        ("_rad", "rad"),
+        ("_kg", "kg"),
+        ("_hz", "Hz"),
+        ("_j", "J"),
+        ("_n", "N"),
+    ];
+    if let Some((_, u)) = by_suffix.iter().find(|(s, _)| last.ends_with(s)) {
+        return Some(u);
+    }
+    match last {
+        "peak_torque" => Some("N·m"),
+        "dt" | "t0" | "tf" | "duration" => Some("s"),
+        l if l.starts_with("rms_error") || l == "final_error" => Some("rad"),
+        _ => None,
+    }
 }
 
 /// Makes a standalone SVG document suitable for inlining in HTML5: drops any XML prolog and the

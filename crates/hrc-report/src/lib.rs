@@ -29,8 +29,8 @@ pub use figures::{
 };
 pub use font::DEJAVU_SANS;
 pub use html::{
-    data_uri, escape_html, inline_svg, metrics_from_json, report_html, ReportInput, SideBySide,
-    SideBySideRow,
+    data_uri, escape_html, inline_svg, metrics_from_json, report_html, round_sig4, unit_of,
+    ReportInput, SideBySide, SideBySideRow,
 };
 pub use input::{NonFinitePolicy, PlanSeries, TrackingSeries};
 pub use viewer::{frame_picks, ArmFrame, ArmTrace, MAX_VIEWER_FRAMES};

@@ -91,12 +91,30 @@ fn report_contains_everything_and_loads_nothing_external() {
 
 #[test]
 fn metrics_from_json_flattens() {
-    let v = serde_json::json!({"cost": 1.5, "status": "ok", "rms": {"e": [0.1, 0.2]}, "n": null});
+    let v = serde_json::json!({
+        "cost": 7.707806225660287, "status": "ok", "rms": {"e": [0.1, 0.2]}, "n": null,
+        "final_ee_error_m": 0.11749, "tracking": {"peak_torque": [85.918, 27.95]}, "steps": 10001,
+        "tiny": 1.23456e-7, "runs": [{"a": "x"}]
+    });
     let m = metrics_from_json(&v);
-    assert!(m.contains(&("cost".into(), "1.5".into())));
+    assert!(m.contains(&("cost".into(), "7.708".into())), "{m:?}");
     assert!(m.contains(&("status".into(), "ok".into())));
-    assert!(m.contains(&("rms.e[1]".into(), "0.2".into())));
-    assert!(m.contains(&("n".into(), "null".into())));
+    assert!(m.contains(&("rms.e".into(), "0.1, 0.2".into())), "{m:?}");
+    assert!(m.contains(&("n".into(), "none".into())));
+    assert!(
+        m.contains(&("final_ee_error_m".into(), "0.1175 m".into())),
+        "{m:?}"
+    );
+    assert!(
+        m.contains(&("tracking.peak_torque".into(), "85.92, 27.95 N·m".into())),
+        "{m:?}"
+    );
+    assert!(m.contains(&("steps".into(), "10001".into())));
+    assert!(m.contains(&("tiny".into(), "1.235e-7".into())), "{m:?}");
+    assert!(m.contains(&("runs[0].a".into(), "x".into())));
+    assert!(m
+        .iter()
+        .all(|(_, v)| !v.contains("null") && !v.contains("NaN")));
 }
 
 #[test]

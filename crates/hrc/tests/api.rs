@@ -102,7 +102,7 @@ fn the_paper_run_and_the_recommended_run_keep_their_numbers() {
     // ... after the settings that differ, and only those.
     let changed: Vec<&str> = t.rows.iter().take(2).map(|r| r.label.as_str()).collect();
     assert_eq!(changed, ["controller.feedforward", "controller.zeta"]);
-    assert_eq!(t.rows[1].values, ["0.1", "2.0"]);
+    assert_eq!(t.rows[1].values, ["0.1", "2"]);
     assert_eq!(t.rows[2].label, "status");
 }
 
