@@ -572,6 +572,9 @@ fn reset_clears_the_error_state_and_the_weights() {
         };
         let mut used = build_controller(&s, &model, 1e-3).unwrap();
         let mut fresh = build_controller(&s, &model, 1e-3).unwrap();
+        assert_eq!(used.dof(), 2, "{kind:?}");
+        let panda = build_controller(&s, &load_robot("panda").unwrap(), 1e-3).unwrap();
+        assert_eq!(panda.dof(), 7, "{kind:?}");
         let mut tau = [0.0; 2];
         for k in 0..50 {
             used.step(k as f64 * 1e-3, &[0.0, 0.1], &[0.2, 0.0], &r, &mut tau)
