@@ -25,8 +25,8 @@ mod sink;
 
 pub use error::SimError;
 pub use output::{
-    compare, compare_csv, human_force_csv, tracking_csv, tracking_header, write_compare_csv,
-    write_tracking_csv, CompareTable, CsvSink,
+    compare, human_force_csv, tracking_csv, tracking_header, write_tracking_csv, CompareTable,
+    CsvSink,
 };
 pub use plant::{perturbed_model, planar2_params_of, Plant};
 pub use reach::TimeSpan;

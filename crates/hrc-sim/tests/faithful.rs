@@ -195,19 +195,6 @@ fn tracking_csv_header_and_atomic_write() {
     assert_eq!(rows[k][1], res.series.q[2 * k]);
     assert_eq!(rows[k][14], res.series.tau[2 * k + 1]);
     assert_eq!(rows[k][15], res.series.k_r[k]);
-    // compare.csv
-    let table = compare(
-        &plan,
-        &robot(),
-        &robot(),
-        &ControllerSettings::default(),
-        &SimSettings::default(),
-    )
-    .unwrap();
-    write_compare_csv(&table, dir.join("compare.csv")).unwrap();
-    let text = std::fs::read_to_string(dir.join("compare.csv")).unwrap();
-    assert!(text.starts_with("controller,status,rms_e1,rms_e2,rms2_e1,rms2_e2,max_e1,max_e2,final_e1,final_e2,peak_tau1,peak_tau2,effort,"));
-    assert_eq!(text.lines().count(), 5);
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -194,7 +194,10 @@ fn compare_rows_have_per_joint_values_and_the_task_space_error() {
     );
     let csv = hrc::compare_csv(&c).unwrap();
     let header = csv.lines().next().unwrap();
-    assert!(header.starts_with("controller,status,rms_e1,rms_e2,rms2_e1"));
+    assert!(header.starts_with(
+        "controller,status,rms_e1,rms_e2,rms2_e1,rms2_e2,max_e1,max_e2,final_e1,final_e2,peak_tau1,peak_tau2,"
+    ));
+    assert_eq!(csv.lines().count(), 5, "a header and the four controllers");
     assert!(header.contains(",final_ee_error_mm,"));
     assert!(csv.lines().nth(1).unwrap().starts_with("neuro_pid,ok,"));
     // The serde form is the list of rows, with the status word.
