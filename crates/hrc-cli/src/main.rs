@@ -338,14 +338,7 @@ fn cmd_init(ui: Ui, file: Option<PathBuf>, force: bool) -> Result<(), Failure> {
             path.display()
         )));
     }
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .and_then(|n| n.to_str())
-        .unwrap_or("scenario.toml");
+    let (dir, name) = init_target(&path);
     hrc_io::write_file_atomic(&dir.join(name), PAPER_TOML.as_bytes()).map_err(Failure::runtime)?;
     ui.info(format!(
         "wrote {} (the paper scenario); check it with `hrc check {}`",
@@ -356,6 +349,20 @@ fn cmd_init(ui: Ui, file: Option<PathBuf>, force: bool) -> Result<(), Failure> {
 }
 
 /// Loads a scenario and checks it with the function `hrc run` uses ([`hrc::check`]).
+/// The folder and file name `hrc init` writes `path` as: an empty parent is the current folder, and a
+/// path with no usable file name is `scenario.toml` in it.
+pub(crate) fn init_target(path: &Path) -> (&Path, &str) {
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .and_then(|n| n.to_str())
+        .unwrap_or("scenario.toml");
+    (dir, name)
+}
+
 fn load_checked(path: &Path) -> Result<Scenario, hrc::Error> {
     let sc = Scenario::load(path)?;
     hrc::check(&sc)?;

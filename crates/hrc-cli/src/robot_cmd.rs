@@ -2,7 +2,7 @@
 //! robot from a name or a URDF path (docs/ROBOTS.md).
 
 use crate::term::{errln, outln};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use hrc_robot::{JointKind, LockedJoint, RobotModel};
 use serde::Serialize;
@@ -267,14 +267,7 @@ pub(crate) fn init(ui: Ui, robot: &str, file: Option<PathBuf>, force: bool) -> R
         robot.to_string()
     };
     let text = crate::robot_init::scenario_text(&spec).map_err(Failure::input)?;
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .and_then(|n| n.to_str())
-        .unwrap_or("scenario.toml");
+    let (dir, name) = crate::init_target(&path);
     let mut staged = hrc_io::Staged::new(dir).map_err(Failure::runtime)?;
     staged
         .write(name, text.as_bytes())

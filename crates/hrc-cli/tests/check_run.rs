@@ -345,19 +345,7 @@ fn check_fails_exactly_when_run_fails_at_the_offending_key() {
         .iter()
         .map(|c| c.key.split('.').next().unwrap())
         .collect();
-    for s in [
-        "task",
-        "impedance",
-        "human",
-        "cost",
-        "planner",
-        "robot",
-        "controller",
-        "sim",
-        "online",
-        "human_agent",
-        "phases",
-    ] {
+    for s in hrc::SCENARIO_SECTIONS {
         assert!(sections.contains(s), "no case for [{s}]");
     }
     for (i, c) in cases.iter().enumerate() {

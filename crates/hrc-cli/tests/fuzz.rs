@@ -158,21 +158,12 @@ const KEYS: &[&str] = &[
     "joint_scale",
     "bogus",
 ];
-const SECTIONS: &[&str] = &[
-    "task",
-    "impedance",
-    "human",
-    "cost",
-    "planner",
-    "robot",
-    "controller",
-    "sim",
-    "online",
-    "human_agent",
-    "phases",
-    "controller.rbf",
-    "nonsense",
-];
+/// Section names the edits insert: the scenario's own, a sub-table and an unknown one.
+fn sections() -> Vec<&'static str> {
+    let mut all = hrc::SCENARIO_SECTIONS.to_vec();
+    all.extend(["controller.rbf", "nonsense"]);
+    all
+}
 
 /// A scenario text: the paper's with edits (replaced values, new keys and sections, deleted or
 /// truncated lines), or raw text.
@@ -185,12 +176,11 @@ fn scenario_text() -> impl Strategy<Value = String> {
             value()
         )
             .prop_map(|(i, k, v)| (1u8, i, k.to_string(), v)),
-        (any::<prop::sample::Index>(), prop::sample::select(SECTIONS)).prop_map(|(i, s)| (
-            2u8,
-            i,
-            s.to_string(),
-            String::new()
-        )),
+        (
+            any::<prop::sample::Index>(),
+            prop::sample::select(sections())
+        )
+            .prop_map(|(i, s)| (2u8, i, s.to_string(), String::new())),
         any::<prop::sample::Index>().prop_map(|i| (3u8, i, String::new(), String::new())),
     ];
     let edited = prop::collection::vec(edit, 1..6).prop_map(|edits| {

@@ -67,6 +67,7 @@ pub use summary::{
     ReferenceSummary, TrackingSummary,
 };
 pub use sweep::{merge_sweep, sweep, sweep_with, Shard, SweepOptions, SweepReport};
+pub use validate::SCENARIO_SECTIONS;
 pub use write::{
     run_streamed, write_compare, write_plan, write_run, write_sweep, write_sweep_file, WriteOptions,
 };

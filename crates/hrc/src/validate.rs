@@ -24,8 +24,9 @@ pub(crate) struct Stages {
 /// The largest number of plant steps a run accepts (as `hrc_sim::run_closed_loop`).
 const MAX_STEPS: f64 = 1e8;
 
-/// The sections a stage's error may name.
-const SECTIONS: [&str; 11] = [
+/// The scenario's sections, in file order: the tables a scenario may have and a stage's error may
+/// name.
+pub const SCENARIO_SECTIONS: [&str; 11] = [
     "task",
     "impedance",
     "human",
@@ -43,7 +44,7 @@ const SECTIONS: [&str; 11] = [
 /// robot itself, e.g. a URDF's effort limit).
 fn key_of(name: &str) -> String {
     match name.split_once('.') {
-        Some((s, _)) if SECTIONS.contains(&s) => name.to_string(),
+        Some((s, _)) if SCENARIO_SECTIONS.contains(&s) => name.to_string(),
         _ => "robot.model".into(),
     }
 }
