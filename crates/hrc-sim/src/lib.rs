@@ -13,11 +13,14 @@
 //!
 //! The simulator is one plant among possible others: controllers know nothing of it.
 
+mod closed_loop;
 mod error;
 mod output;
 mod plant;
 mod reach;
 mod reference;
+mod reference_knots;
+mod reference_stream;
 mod run;
 mod settings;
 mod sim;
@@ -31,9 +34,9 @@ pub use output::{
 pub use plant::{perturbed_model, planar2_params_of, Plant};
 pub use reach::TimeSpan;
 pub use reference::{JointTrajectory, ReferenceOptions, ReferenceStats};
+pub use reference_stream::ReferenceStream;
 pub use run::{run_algorithm1, run_algorithm1_into, RobotSettings};
 pub use settings::{SimSettings, Unreachable};
-pub use sim::{
-    metrics, run_closed_loop, run_closed_loop_into, Metrics, SimResult, SimStatus, TimeSeries,
-};
+pub use closed_loop::run_closed_loop_into;
+pub use sim::{metrics, run_closed_loop, Metrics, SimResult, SimStatus, TimeSeries};
 pub use sink::{MetricsAcc, Sample, SampleSink};

@@ -23,6 +23,21 @@ pub(crate) struct HeldSamples {
     pub max_excess: f64,
 }
 
+impl HeldSamples {
+    /// Adds the samples held in a later chunk of the same grid (`later`).
+    pub fn merge(&mut self, later: &HeldSamples) {
+        self.count += later.count;
+        self.max_excess = self.max_excess.max(later.max_excess);
+        self.span = match (self.span, later.span) {
+            (Some(a), Some(b)) => Some(TimeSpan {
+                start: a.start,
+                end: b.end,
+            }),
+            (a, b) => a.or(b),
+        };
+    }
+}
+
 /// Moves every target outside the annulus `r_min ≤ ‖x‖ ≤ r_max` radially onto its nearest
 /// boundary point — the closest reachable point — and removes the radial components of its
 /// velocity `ẋ` and acceleration `ẍ` there (`v ← v − (v·n̂) n̂`, `n̂ = x/‖x‖`), so that the reference

@@ -1,0 +1,353 @@
+//! The reference stage window by window: [`ReferenceStream`] produces the samples of a
+//! [`JointTrajectory`] grid in time order, a chunk at a time, so that the closed loop holds only a
+//! bounded window of the reference however long the run (issue #12).
+//!
+//! Every sample is computed by the same operations as a whole-grid build, so a streamed reference
+//! is bit-identical to [`JointTrajectory::build`]'s. Memory that still grows with the grid: the
+//! redundancy-resolution knots of a redundant arm ([`hrc_robot::resolve_redundancy`] integrates
+//! over all of them in one call), `3 n` numbers per knot.
+
+use hrc_planner::{AnyPlan, Cursor, TaskSeries};
+use hrc_robot::dls::{damping2, min_singular_value2};
+use hrc_robot::{FrameId, IkSettings, Planar2, RobotData, RobotModel};
+use nalgebra::{DMatrix, DVector, Matrix2, Vector2};
+
+use crate::error::SimError;
+use crate::plant::planar2_params_of;
+use crate::reach::{hold_in_reach, HeldSamples};
+use crate::reference::{JointTrajectory, ReferenceOptions, ReferenceStats};
+use crate::reference_knots::Knots;
+
+/// Samples computed at a time by [`JointTrajectory::slide`] (about 0.8 MB of a planar reference).
+pub(crate) const CHUNK: usize = 4096;
+
+/// How `q_d` is obtained from `x*`.
+enum Solver {
+    /// Closed-form planar IK on one elbow branch, unwrapped against the previous sample.
+    Planar {
+        arm: Planar2,
+        reach: (f64, f64),
+        prev: Option<Vector2<f64>>,
+    },
+    /// Numeric IK of a non-redundant arm, warm-started at the previous sample.
+    Numeric {
+        data: RobotData,
+        ee: FrameId,
+        seed: Vec<f64>,
+    },
+    /// Redundancy resolution at the knots, quintic Hermite interpolation in between.
+    Redundant(Box<Knots>),
+}
+
+/// A generator of the reference samples `0 … samples−1` of the grid `s_k = k·spacing`, in order
+/// (see [`JointTrajectory`] for the equations). Its per-sample work is that of
+/// [`JointTrajectory::build`]; [`ReferenceStream::finish`] completes the statistics.
+pub struct ReferenceStream<'a> {
+    plan: &'a AnyPlan,
+    robot: &'a RobotModel,
+    options: ReferenceOptions<'a>,
+    spacing: f64,
+    samples: usize,
+    next: usize,
+    cursor: Cursor,
+    task: TaskSeries,
+    times: Vec<f64>,
+    targets: Vec<Vector2<f64>>,
+    solver: Solver,
+    stats: ReferenceStats,
+    held: HeldSamples,
+    last_q: Vec<f64>,
+}
+
+/// The task-space samples `x*, ẋ*, ẍ*, f_h, ḟ_h` at `times`, appended to `out` (cleared first);
+/// held after `tf` (`ẋ* = ẍ* = ḟ_h = 0`). Errors on a non-finite value, at its sample time.
+pub(crate) fn task_samples_into(
+    plan: &AnyPlan,
+    times: &[f64],
+    cur: &mut Cursor,
+    out: &mut TaskSeries,
+) -> Result<(), SimError> {
+    let ne = plan.task_dim();
+    let (_, tf) = plan.horizon();
+    for v in [
+        &mut out.x,
+        &mut out.xd,
+        &mut out.xdd,
+        &mut out.fh,
+        &mut out.fh_rate,
+    ] {
+        v.clear();
+    }
+    for &t in times {
+        let hold = t > tf;
+        plan.task_sample_into(t, cur, out);
+        if hold {
+            let l = out.xd.len();
+            out.xd[l - ne..].fill(0.0);
+            out.xdd[l - ne..].fill(0.0);
+            out.fh_rate[l - ne..].fill(0.0);
+        }
+    }
+    let TaskSeries { x, xd, xdd, fh, .. } = &*out;
+    if let Some(i) = x
+        .iter()
+        .chain(xd)
+        .chain(xdd)
+        .chain(fh)
+        .position(|v| !v.is_finite())
+    {
+        return Err(SimError::Reference {
+            t: times[(i % x.len()) / ne],
+            message: "the plan is not finite".into(),
+        });
+    }
+    Ok(())
+}
+
+impl<'a> ReferenceStream<'a> {
+    /// Prepares the stream of `samples` grid points spaced `spacing` s from the plan start, with
+    /// [`ReferenceOptions`] (as [`JointTrajectory::build`]). A redundant arm's knots are resolved
+    /// here; errors on a task dimension that does not fit the robot or a failed resolution.
+    pub fn new(
+        plan: &'a AnyPlan,
+        robot: &'a RobotModel,
+        spacing: f64,
+        samples: usize,
+        options: &ReferenceOptions<'a>,
+    ) -> Result<Self, SimError> {
+        let (n, ne) = (robot.dof(), plan.task_dim());
+        if ne > n {
+            return Err(SimError::DimensionMismatch {
+                what: "task dimension n_e (must be <= robot dof)".into(),
+                expected: n,
+                found: ne,
+            });
+        }
+        let mut stats = ReferenceStats::empty();
+        let seed: Vec<f64> = if options.q_init.len() == n {
+            options.q_init.to_vec()
+        } else {
+            vec![0.0; n]
+        };
+        let planar = if n == 2 && ne == 2 {
+            planar2_params_of(robot)
+        } else {
+            None
+        };
+        let solver = if let Some(p) = planar {
+            stats.analytic_ik = true;
+            Solver::Planar {
+                arm: Planar2::new(p)?,
+                reach: p.reach(),
+                prev: None,
+            }
+        } else if n > ne {
+            let grid = crate::reference_knots::Grid {
+                spacing,
+                samples,
+                knot_every: options.knot_every,
+            };
+            let knots = Knots::resolve(plan, robot, &grid, seed, options.q_rest, &mut stats)?;
+            Solver::Redundant(Box::new(knots))
+        } else {
+            Solver::Numeric {
+                data: robot.create_data(),
+                ee: robot.ee_frame(),
+                seed,
+            }
+        };
+        Ok(Self {
+            plan,
+            robot,
+            options: *options,
+            spacing,
+            samples,
+            next: 0,
+            cursor: Cursor::default(),
+            task: TaskSeries::with_capacity(0),
+            times: Vec::new(),
+            targets: Vec::new(),
+            solver,
+            stats,
+            held: HeldSamples::default(),
+            last_q: Vec::new(),
+        })
+    }
+
+    /// Number of grid samples `K + 1`.
+    pub fn samples(&self) -> usize {
+        self.samples
+    }
+
+    /// The next sample to be produced.
+    pub fn position(&self) -> usize {
+        self.next
+    }
+
+    /// An empty window for this grid, to be filled by [`JointTrajectory::slide`].
+    pub fn window(&self) -> JointTrajectory {
+        JointTrajectory::empty(self.robot.dof(), self.plan.task_dim(), self.spacing)
+    }
+
+    /// Appends the samples `position() … end−1` (clamped to the grid) to `out`, whose stored
+    /// samples must end at `position()`.
+    pub fn fill(&mut self, out: &mut JointTrajectory, end: usize) -> Result<(), SimError> {
+        let end = end.min(self.samples);
+        if end <= self.next {
+            return Ok(());
+        }
+        debug_assert_eq!(out.first() + out.len(), self.next);
+        let t0 = self.plan.horizon().0;
+        self.times.clear();
+        self.times
+            .extend((self.next..end).map(|k| t0 + k as f64 * self.spacing));
+        task_samples_into(self.plan, &self.times, &mut self.cursor, &mut self.task)?;
+        let start = out.q_d.len();
+        match &mut self.solver {
+            Solver::Planar { .. } => self.planar(out)?,
+            Solver::Numeric { .. } => self.numeric(out)?,
+            Solver::Redundant(k) => k.fill(self.robot, self.next, &self.task, out, &mut self.stats)?,
+        }
+        let n = self.robot.dof();
+        for q in out.q_d[start..].chunks_exact(n) {
+            if !self.last_q.is_empty() {
+                for i in 0..n {
+                    self.stats.max_joint_step =
+                        self.stats.max_joint_step.max((q[i] - self.last_q[i]).abs());
+                }
+            }
+            self.last_q.clear();
+            self.last_q.extend_from_slice(q);
+        }
+        out.x.extend_from_slice(&self.task.x);
+        out.fh.extend_from_slice(&self.task.fh);
+        out.fh_rate.extend_from_slice(&self.task.fh_rate);
+        self.next = end;
+        Ok(())
+    }
+
+    /// The planar path of [`ReferenceStream::fill`]: hold out-of-reach targets, closed-form IK,
+    /// `q̇_d = J⁺ẋ*`, `q̈_d = J⁺(ẍ* − J̇q̇_d)` with the damped inverse near singularities.
+    fn planar(&mut self, out: &mut JointTrajectory) -> Result<(), SimError> {
+        let Solver::Planar { arm, reach, prev } = &mut self.solver else {
+            unreachable!("planar() on the planar solver only")
+        };
+        let ReferenceOptions {
+            elbow,
+            singular_threshold,
+            max_damping,
+            hold_unreachable,
+            ..
+        } = self.options;
+        let (xd, xdd) = (&mut self.task.xd, &mut self.task.xdd);
+        self.targets.clear();
+        self.targets.extend(
+            self.task
+                .x
+                .chunks_exact(2)
+                .map(|c| Vector2::new(c[0], c[1])),
+        );
+        if hold_unreachable {
+            let held = hold_in_reach(&self.times, *reach, &mut self.targets, xd, xdd);
+            self.held.merge(&held);
+            self.stats.unreachable_samples = self.held.count;
+            self.stats.unreachable_span = self.held.span;
+            self.stats.max_unreachable_excess = self.held.max_excess;
+        }
+        let stats = &mut self.stats;
+        for (k, target) in self.targets.iter().enumerate() {
+            // Planar2::ik_path's unwrapping, one sample at a time.
+            let mut q = arm
+                .inverse_kinematics(target, elbow)
+                .map_err(|e| SimError::Reference {
+                    t: self.times[k],
+                    message: e.to_string(),
+                })?;
+            if let Some(prev) = prev {
+                for c in 0..2 {
+                    let two_pi = std::f64::consts::TAU;
+                    q[c] += ((prev[c] - q[c]) / two_pi).round() * two_pi;
+                }
+            }
+            *prev = Some(q);
+            let j = arm.jacobian(&q);
+            let s = min_singular_value2(&j);
+            stats.min_singular_value = stats.min_singular_value.min(s);
+            let l2 = damping2(s, singular_threshold, max_damping);
+            if l2 > 0.0 {
+                stats.damped_samples += 1;
+            }
+            let jinv = j.transpose()
+                * (j * j.transpose() + Matrix2::identity() * l2)
+                    .try_inverse()
+                    .unwrap_or(Matrix2::zeros());
+            let v = jinv * Vector2::new(xd[2 * k], xd[2 * k + 1]);
+            let a = jinv * (Vector2::new(xdd[2 * k], xdd[2 * k + 1]) - arm.jdot_qdot(&q, &v));
+            stats.max_ik_residual = stats
+                .max_ik_residual
+                .max((arm.forward_kinematics(&q) - target).norm());
+            out.q_d.extend_from_slice(q.as_slice());
+            out.qd_d.extend_from_slice(v.as_slice());
+            out.qdd_d.extend_from_slice(a.as_slice());
+        }
+        Ok(())
+    }
+
+    /// The non-redundant numeric path of [`ReferenceStream::fill`]: damped-least-squares IK
+    /// warm-started along the path, then `q̇_d`, `q̈_d` through the damped task Jacobian inverse.
+    fn numeric(&mut self, out: &mut JointTrajectory) -> Result<(), SimError> {
+        let Solver::Numeric { data, ee, seed } = &mut self.solver else {
+            unreachable!("numeric() on the numeric solver only")
+        };
+        let (robot, ee, n, ne) = (self.robot, *ee, self.robot.dof(), self.plan.task_dim());
+        let (xd, xdd) = (&self.task.xd, &self.task.xdd);
+        let targets: Vec<&[f64]> = self.task.x.chunks_exact(ne).collect();
+        let path = hrc_robot::ik_path(robot, data, ee, &targets, seed, &IkSettings::default())?;
+        let stats = &mut self.stats;
+        for k in 0..targets.len() {
+            let q = path.q[k].as_slice();
+            stats.max_ik_residual = stats.max_ik_residual.max(path.residual[k]);
+            let jf = hrc_robot::frame_task_jacobian(robot, data, q, ee, ne)?.into_owned();
+            let sv = jf.clone().svd(false, false).singular_values;
+            let s = sv.min();
+            stats.min_singular_value = stats.min_singular_value.min(s);
+            let l2 = damping2(s, self.options.singular_threshold, self.options.max_damping);
+            if l2 > 0.0 {
+                stats.damped_samples += 1;
+            }
+            let jjt = &jf * jf.transpose() + DMatrix::identity(ne, ne) * l2;
+            let jinv = jf.transpose() * jjt.try_inverse().unwrap_or_else(|| DMatrix::zeros(ne, ne));
+            let v = &jinv * DVector::from_column_slice(&xd[k * ne..(k + 1) * ne]);
+            let drift = hrc_robot::frame_jdot_qdot(robot, data, q, v.as_slice(), ee)?;
+            let mut rhs = DVector::from_column_slice(&xdd[k * ne..(k + 1) * ne]);
+            for r in 0..ne {
+                rhs[r] -= drift.lin[r];
+            }
+            let a = &jinv * rhs;
+            out.q_d.extend_from_slice(q);
+            out.qd_d.extend_from_slice(v.as_slice());
+            out.qdd_d.extend_from_slice(a.as_slice());
+        }
+        if let Some(last) = path.q.last() {
+            seed.copy_from_slice(last.as_slice());
+        }
+        debug_assert_eq!(out.q_d.len() % n, 0);
+        Ok(())
+    }
+
+    /// Produces the samples not yet consumed (without keeping them) and returns the statistics of
+    /// the whole grid; errors when a redundant arm's interpolated reference leaves the path by
+    /// more than the redundancy resolution's task tolerance.
+    pub fn finish(mut self) -> Result<ReferenceStats, SimError> {
+        let mut scratch = self.window();
+        while self.next < self.samples {
+            scratch.clear_at(self.next);
+            let end = self.next + CHUNK;
+            self.fill(&mut scratch, end)?;
+        }
+        if let Solver::Redundant(k) = &self.solver {
+            k.finish(&mut self.stats, self.plan.horizon().0)?;
+        }
+        Ok(self.stats)
+    }
+}
