@@ -4,8 +4,8 @@
 //! The budget is half of the physical memory (`MemTotal` in `/proc/meminfo`), or the value of the
 //! environment variable `HRC_MEMORY_BUDGET` (bytes, with an optional `K`, `M`, `G` suffix, powers
 //! of 1024, e.g. `HRC_MEMORY_BUDGET=8G`). The estimates count the data a command holds at its peak
-//! (samples, reference grid, logged series, CSV text) per sample, measured on the paper scenario
-//! (see docs/BENCHMARKS.md); they are deliberately on the high side.
+//! (samples, redundancy knots, logged series, CSV text) per sample, measured on the paper scenario
+//! and the Panda hand-over (see docs/BENCHMARKS.md); they are deliberately on the high side.
 
 use crate::Failure;
 
@@ -83,34 +83,58 @@ pub fn check_plan(sc: &hrc::Scenario, dt: f64) -> Result<(), Failure> {
     )
 }
 
-/// `hrc run` (offline): the plan, the reference grid and, unless the rows are `streamed` to disk,
-/// the logged series and the CSV text.
+/// Bytes per redundancy-resolution knot of a redundant arm (`n` joints, task dimension `n_e`): the
+/// task samples and the resolved `q, q̇, q̈` as heap vectors (48 bytes of header and allocation
+/// each), their time, and the flat copy of `q, q̇, q̈` (measured ≈ 0.5 KiB for the Panda, 0.7 KiB here).
+fn knot_bytes(n: f64, ne: f64) -> f64 {
+    3.0 * (48.0 + 8.0 * ne) + 3.0 * (48.0 + 8.0 * n) + 8.0 + 24.0 * n
+}
+
+/// `hrc run` (offline): the plan, a redundant arm's redundancy-resolution knots (the rest of the
+/// reference is streamed in windows of a few thousand samples, docs/BENCHMARKS.md "Memory of long
+/// runs") and, unless the rows are `streamed` to disk, the logged series and the CSV text.
 pub fn check_run(sc: &hrc::Scenario, dt: f64, streamed: bool) -> Result<(), Failure> {
     check_plan(sc, dt)?;
-    let Ok(cfg) = hrc::resolve(sc) else {
-        return Ok(()); // the run names the key
-    };
-    let Ok(robot) = cfg.robot.build() else {
-        return Ok(());
-    };
+    match run_estimate(sc, streamed) {
+        Some((what, bytes)) => check(&what, bytes),
+        None => Ok(()), // the run names the key
+    }
+}
+
+/// What [`check_run`] counts beyond the plan: the request in words and its bytes (`None` when the
+/// scenario does not resolve; the run then names the key).
+fn run_estimate(sc: &hrc::Scenario, streamed: bool) -> Option<(String, f64)> {
+    let cfg = hrc::resolve(sc).ok()?;
+    let robot = cfg.robot.build().ok()?;
     let (n, ne) = (robot.dof() as f64, sc.model.task_dim() as f64);
     let sim = &cfg.sim;
-    let duration = sim.duration.unwrap_or(sc.boundary.tf - sc.boundary.t0);
+    let horizon = sc.boundary.tf - sc.boundary.t0;
+    let duration = sim.duration.unwrap_or(horizon);
     let steps = (duration / sim.dt).round().max(1.0);
     let per_step = if sim.continuous { 2.0 } else { 1.0 };
     let logged = steps / sim.steps_per_sample() as f64 + 1.0;
     let nodes = cfg.controller.rbf.nodes as f64;
-    let reference = per_step * steps * (3.0 * n + 8.0 * ne + 1.0) * 8.0;
+    // Knots every k samples only up to tf (hrc_sim's reference stage), else every sample.
+    let knot_every = if duration > horizon {
+        1.0
+    } else {
+        sim.steps_per_redundancy_knot() as f64
+    };
+    let knots = if n > ne {
+        (per_step * steps / knot_every + 1.0) * knot_bytes(n, ne)
+    } else {
+        0.0
+    };
     let held = if streamed { 0.0 } else { 1.0 };
     let series = held * logged * (4.0 + 8.0 * n + nodes + 2.0 * ne) * 8.0;
     let text = held * logged * (2.0 + 7.0 * n + 1.0 + 2.0 * ne) * CSV_NUMBER;
-    check(
-        &format!(
+    Some((
+        format!(
             "sim.duration = {duration} s at sim.dt = {} s: {steps:.3e} steps",
             sim.dt
         ),
-        reference + series + text,
-    )
+        knots + series + text,
+    ))
 }
 
 /// `hrc run --online`: the series of the online run and its offline replay, and their CSV text.
@@ -152,5 +176,22 @@ mod tests {
         assert_eq!(parse_size("-1"), None);
         assert_eq!(parse_size("x"), None);
         assert_eq!(parse_size(""), None);
+    }
+
+    fn with_duration(sc: &hrc::Scenario, duration: f64) -> hrc::Scenario {
+        let text = format!("{}\n[sim]\nduration = {duration}\n", sc.source);
+        hrc::Scenario::from_toml_str(&text, "long.toml").unwrap()
+    }
+
+    #[test]
+    fn a_streamed_planar_run_needs_no_memory_per_step_and_a_stored_one_does() {
+        // 1e8 steps of the paper scenario: streamed, nothing grows (measured 11 MiB in all at
+        // 1e6 steps); stored, the series and its CSV text (856 B per sample; 0.55 kB measured).
+        let sc = with_duration(&hrc::Scenario::paper(), 1e5);
+        let (_, streamed) = run_estimate(&sc, true).unwrap();
+        assert_eq!(streamed, 0.0);
+        let (what, stored) = run_estimate(&sc, false).unwrap();
+        assert!(what.contains("1.000e8 steps"), "{what}");
+        assert!((stored / 1e8 - 856.0).abs() < 1e-3, "{stored}");
     }
 }

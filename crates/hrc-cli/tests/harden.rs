@@ -310,7 +310,8 @@ fn requests_over_the_memory_budget_are_refused_up_front_with_the_estimate() {
     for args in [
         vec!["plan", "paper.toml", "--dt", "1e-7", "--out", "o"],
         vec!["run", "--dt", "1e-7", "--out", "o"],
-        vec!["run", "huge.toml", "--out", "o", "--no-report"],
+        // With the report the series is held (1e8 samples); streamed (--no-report) nothing grows.
+        vec!["run", "huge.toml", "--out", "o"],
     ] {
         let o = hrc_within(dir.path(), &args, Duration::from_secs(5))
             .unwrap_or_else(|| panic!("{args:?} was not refused up front"));
@@ -386,31 +387,44 @@ fn run_peak_rss_kib(dir: &Path, args: &[&str]) -> (std::process::ExitStatus, u64
                 peak = peak.max(kib);
             }
         }
-        std::thread::sleep(Duration::from_millis(20));
+        std::thread::sleep(Duration::from_millis(5));
     }
 }
 
 #[test]
-fn a_1000_s_run_without_report_streams_and_stays_under_200_mb() {
+fn peak_rss_without_report_does_not_grow_with_the_duration() {
     let dir = tempfile::tempdir().unwrap();
     let paper = paper_toml(dir.path());
-    std::fs::write(
-        dir.path().join("long.toml"),
-        format!("{paper}\n[sim]\nduration = 1000.0\n"),
-    )
-    .unwrap();
-    let (st, kib) = run_peak_rss_kib(
-        dir.path(),
-        &["run", "long.toml", "--out", "o", "--no-report", "-q"],
-    );
-    assert!(st.success());
-    let rows = std::fs::read_to_string(dir.path().join("o/tracking.csv"))
-        .unwrap()
-        .lines()
-        .count();
-    assert_eq!(rows, 1_000_002, "header + 1e6 + 1 samples");
-    println!("peak RSS {} MiB", kib / 1024);
-    assert!(kib > 0 && kib < 200 * 1024, "peak RSS {kib} KiB");
+    let mut peak = Vec::new();
+    for duration in [10, 100, 1000] {
+        let file = format!("long_{duration}.toml");
+        let out = format!("o_{duration}");
+        std::fs::write(
+            dir.path().join(&file),
+            format!("{paper}\n[sim]\nduration = {duration}.0\n"),
+        )
+        .unwrap();
+        let (st, kib) = run_peak_rss_kib(
+            dir.path(),
+            &["run", &file, "--out", &out, "--no-report", "-q"],
+        );
+        assert!(st.success(), "duration {duration}");
+        let rows = std::fs::read_to_string(dir.path().join(&out).join("tracking.csv"))
+            .unwrap()
+            .lines()
+            .count();
+        assert_eq!(rows, duration * 1000 + 2, "header + 1000 T + 1 samples");
+        peak.push(kib);
+    }
+    println!("peak RSS at 10 / 100 / 1000 s: {peak:?} KiB");
+    // Measured here 10.8 / 10.8 / 10.8 MiB (docs/BENCHMARKS.md; before the streamed reference
+    // 11.1 / 25.2 / 169 MiB, 12 KiB apart from 100 to 1000 s now). The reference window and the
+    // CSV buffers are the same at any duration.
+    for &kib in &peak {
+        assert!(kib > 0 && kib < 16 * 1024, "peak RSS {kib} KiB");
+    }
+    let growth = peak[2].abs_diff(peak[1]);
+    assert!(growth < 1024, "100 s → 1000 s: {growth} KiB");
 }
 
 #[test]
