@@ -105,7 +105,7 @@ impl TimeSeries {
 }
 
 /// Summary metrics of one run (per-joint vectors have length n).
-#[derive(Debug, Clone, Default, Serialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct Metrics {
     /// Controller name.
     pub controller: String,

@@ -3,65 +3,65 @@
 
 use hrc_robot::RobotModel;
 use hrc_scenario::Scenario;
-use hrc_sim::{ReferenceStats, SimResult};
+use hrc_sim::{Metrics, ReferenceStats, SimResult};
 use serde::Serialize;
 
 use crate::status::Status;
 
-/// Tracking metrics of a closed loop (`tracking` in `summary.json`). Per-joint vectors have one
-/// entry per joint. Units: rad, N·m, N²·m²·s, s.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// Tracking metrics of a closed loop (`tracking` in `summary.json`): the simulator's [`Metrics`]
+/// (its fields are read through `Deref`, e.g. `summary.rms_error`; units rad, N·m, N²·m²·s, s) with
+/// the run's [`Status`]. Serialized as `controller`, `status` (`ok` or `diverged`), `rms_error`,
+/// `max_error`, `final_error`, `rms_error_second_half`, `max_error_second_half`, `peak_torque`,
+/// `effort`, `saturated_samples`, `max_k_r`, `max_theta_norm`, `ec_norm_tail`, `sim_time_s`.
+#[derive(Debug, Clone, PartialEq)]
 pub struct TrackingSummary {
-    /// Controller name (`neuro_pid`, `fixed_pid`, `pd_gravity`, `computed_torque`).
-    pub controller: String,
     /// `ok` or `diverged`.
     pub status: Status,
-    /// RMS of `e_i` over the run, rad.
-    pub rms_error: Vec<f64>,
-    /// `max |e_i|`, rad.
-    pub max_error: Vec<f64>,
-    /// `|e_i|` at the last sample, rad.
-    pub final_error: Vec<f64>,
-    /// RMS of `e_i` over the second half, rad.
-    pub rms_error_second_half: Vec<f64>,
-    /// `max |e_i|` over the second half, rad.
-    pub max_error_second_half: Vec<f64>,
-    /// `max |τ_i|`, N·m.
-    pub peak_torque: Vec<f64>,
-    /// Control effort `∫ ‖τ‖² dt`, N²·m²·s.
-    pub effort: f64,
-    /// Samples with at least one saturated joint.
-    pub saturated_samples: usize,
-    /// `max k_R` (eq. `kappa`).
-    pub max_k_r: f64,
-    /// `max ‖θ̂‖`.
-    pub max_theta_norm: f64,
-    /// `max ‖e_c‖` over the last 10 % of the run, rad/s.
-    pub ec_norm_tail: f64,
-    /// Wall time of the closed loop, reference included, s.
-    pub sim_time_s: f64,
+    /// The metrics of the run.
+    pub metrics: Metrics,
 }
 
 impl TrackingSummary {
     /// The summary of a simulator result.
     pub fn new(r: &SimResult) -> Self {
-        let m = &r.metrics;
         Self {
-            controller: m.controller.clone(),
             status: Status::from(&r.status),
-            rms_error: m.rms_error.clone(),
-            max_error: m.max_error.clone(),
-            final_error: m.final_error.clone(),
-            rms_error_second_half: m.rms_error_second_half.clone(),
-            max_error_second_half: m.max_error_second_half.clone(),
-            peak_torque: m.peak_torque.clone(),
-            effort: m.effort,
-            saturated_samples: m.saturated_samples,
-            max_k_r: m.max_k_r,
-            max_theta_norm: m.max_theta_norm,
-            ec_norm_tail: m.ec_norm_tail,
-            sim_time_s: m.sim_time_s,
+            metrics: r.metrics.clone(),
         }
+    }
+}
+
+impl std::ops::Deref for TrackingSummary {
+    type Target = Metrics;
+    fn deref(&self) -> &Metrics {
+        &self.metrics
+    }
+}
+
+impl Serialize for TrackingSummary {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let m = &self.metrics;
+        let mut st = s.serialize_struct("TrackingSummary", 14)?;
+        st.serialize_field("controller", &m.controller)?;
+        st.serialize_field("status", &self.status)?;
+        for (name, v) in [
+            ("rms_error", &m.rms_error),
+            ("max_error", &m.max_error),
+            ("final_error", &m.final_error),
+            ("rms_error_second_half", &m.rms_error_second_half),
+            ("max_error_second_half", &m.max_error_second_half),
+            ("peak_torque", &m.peak_torque),
+        ] {
+            st.serialize_field(name, v)?;
+        }
+        st.serialize_field("effort", &m.effort)?;
+        st.serialize_field("saturated_samples", &m.saturated_samples)?;
+        st.serialize_field("max_k_r", &m.max_k_r)?;
+        st.serialize_field("max_theta_norm", &m.max_theta_norm)?;
+        st.serialize_field("ec_norm_tail", &m.ec_norm_tail)?;
+        st.serialize_field("sim_time_s", &m.sim_time_s)?;
+        st.end()
     }
 }
 
