@@ -137,21 +137,23 @@ fn run_estimate(sc: &hrc::Scenario, streamed: bool) -> Option<(String, f64)> {
     ))
 }
 
-/// `hrc run --online`: the series of the online run and its offline replay, and their CSV text.
-pub fn check_online(sc: &hrc::Scenario) -> Result<(), Failure> {
+/// `hrc run --online`: the series of the online run and its offline replay (one at a time when
+/// `streamed`, i.e. `--no-report`); their CSV text is written row by row.
+pub fn check_online(sc: &hrc::Scenario, streamed: bool) -> Result<(), Failure> {
     let Ok(cfg) = hrc_online::OnlineConfig::from_scenario(sc) else {
         return Ok(()); // the run names the key
     };
     let sim = &cfg.sim;
     let duration = sim.duration.unwrap_or(cfg.boundary.tf - cfg.boundary.t0);
     let ticks = (duration / sim.dt).round().max(1.0) + 1.0;
-    let per_tick = std::mem::size_of::<hrc_online::OnlineSample>() as f64 + 30.0 * CSV_NUMBER;
+    let runs = if streamed { 1.0 } else { 2.0 };
+    let per_tick = std::mem::size_of::<hrc_online::OnlineSample>() as f64;
     check(
         &format!(
             "online sim.duration = {duration} s at sim.dt = {} s: {ticks:.3e} ticks",
             sim.dt
         ),
-        2.0 * ticks * per_tick,
+        runs * ticks * per_tick,
     )
 }
 

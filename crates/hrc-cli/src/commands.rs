@@ -56,7 +56,7 @@ pub fn cmd_run(ui: Ui, a: RunArgs) -> Result<(), Failure> {
     }
     let sc = hrc::load(a.scenario.as_deref())?;
     if a.online {
-        crate::budget::check_online(&sc)?;
+        crate::budget::check_online(&sc, a.no_report)?;
     } else {
         crate::budget::check_run(&sc, a.dt, a.no_report)?;
     }
@@ -68,14 +68,15 @@ pub fn cmd_run(ui: Ui, a: RunArgs) -> Result<(), Failure> {
     };
     let dir = a.out.unwrap_or_else(|| default_out(a.scenario.as_deref()));
     let figures = !a.no_report;
-    let r = if figures || a.online {
+    let r = if figures {
         let r = hrc::run(&sc, &opts)?;
         bar.inc(1);
         bar.set_message("report");
         hrc::write_run(&r, &dir, &hrc::WriteOptions { figures })?;
         r
     } else {
-        // No figures: the rows stream to disk, memory stays flat in sim.duration.
+        // No figures: the rows stream to disk, memory stays flat in sim.duration (online: one
+        // run's series at a time).
         hrc::run_streamed(&sc, &opts, &dir)?
     };
     bar.finish_and_clear();

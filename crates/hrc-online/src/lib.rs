@@ -60,7 +60,8 @@ pub use controller::{OnlineController, OnlineCore, PlanarController, SpatialCont
 pub use error::OnlineError;
 pub use joint_ref::{JointRef, Joints, Kinematics, MAX_DOF};
 pub use output::{
-    online_csv, online_header, sweep_csv, write_online_csv, write_sweep_csv, ONLINE_HEADER,
+    online_csv, online_header, sweep_csv, write_online_csv, write_online_csv_to, write_sweep_csv,
+    ONLINE_HEADER,
 };
 pub use settings::{
     HumanAgentSettings, HumanDrive, OnlineSettings, Phase, PhaseSettings, SweepSettings,

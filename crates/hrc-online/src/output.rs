@@ -46,11 +46,17 @@ pub fn online_header(n_e: usize, n: usize) -> String {
 /// m/s, N, rad, N·m, m/s²; `qd_ref` is the joint reference `q_d`, `feedback`/`limited` are 0/1).
 pub fn online_csv(r: &OnlineResult) -> String {
     let (ne, n) = (r.task_dim, r.dof);
-    let mut s = String::with_capacity(r.series.len() * (150 * ne + 80 * n) + 400);
-    s.push_str(&online_header(ne, n));
-    s.push('\n');
+    let mut s = Vec::with_capacity(r.series.len() * (150 * ne + 80 * n) + 400);
+    write_online_csv_to(&mut s, r).expect("writing to memory");
+    String::from_utf8(s).expect("CSV text is UTF-8")
+}
+
+/// [`online_csv`] written row by row to `w` (the same bytes, without the text in memory).
+pub fn write_online_csv_to(w: &mut dyn std::io::Write, r: &OnlineResult) -> std::io::Result<()> {
+    let (ne, n) = (r.task_dim, r.dof);
+    writeln!(w, "{}", online_header(ne, n))?;
     for p in &r.series {
-        let mut v: Vec<f64> = vec![p.t];
+        write!(w, "{}", p.t)?;
         for a in [
             p.x,
             p.xd,
@@ -61,20 +67,21 @@ pub fn online_csv(r: &OnlineResult) -> String {
             p.goal,
             p.goal_estimate,
         ] {
-            v.extend_from_slice(&a[..ne]);
+            for x in &a[..ne] {
+                write!(w, ",{x}")?;
+            }
         }
         for a in [p.q, p.q_d, p.tau_raw, p.tau] {
-            v.extend_from_slice(&a[..n]);
+            for x in &a[..n] {
+                write!(w, ",{x}")?;
+            }
         }
-        v.extend_from_slice(&p.u[..ne]);
-        let row: Vec<String> = v.iter().map(|x| format!("{x}")).collect();
-        s.push_str(&row.join(","));
-        s.push_str(&format!(
-            ",{},{},{}\n",
-            p.phase, p.feedback as u8, p.limited as u8
-        ));
+        for x in &p.u[..ne] {
+            write!(w, ",{x}")?;
+        }
+        writeln!(w, ",{},{},{}", p.phase, p.feedback as u8, p.limited as u8)?;
     }
-    s
+    Ok(())
 }
 
 /// Writes [`online_csv`] to `path` atomically.

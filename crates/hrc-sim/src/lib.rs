@@ -26,6 +26,7 @@ mod settings;
 mod sim;
 mod sink;
 
+pub use closed_loop::run_closed_loop_into;
 pub use error::SimError;
 pub use output::{
     compare, human_force_csv, tracking_csv, tracking_header, write_tracking_csv, CompareTable,
@@ -37,6 +38,5 @@ pub use reference::{JointTrajectory, ReferenceOptions, ReferenceStats};
 pub use reference_stream::ReferenceStream;
 pub use run::{run_algorithm1, run_algorithm1_into, RobotSettings};
 pub use settings::{SimSettings, Unreachable};
-pub use closed_loop::run_closed_loop_into;
 pub use sim::{metrics, run_closed_loop, Metrics, SimResult, SimStatus, TimeSeries};
 pub use sink::{MetricsAcc, Sample, SampleSink};

@@ -206,7 +206,9 @@ impl<'a> ReferenceStream<'a> {
         match &mut self.solver {
             Solver::Planar { .. } => self.planar(out)?,
             Solver::Numeric { .. } => self.numeric(out)?,
-            Solver::Redundant(k) => k.fill(self.robot, self.next, &self.task, out, &mut self.stats)?,
+            Solver::Redundant(k) => {
+                k.fill(self.robot, self.next, &self.task, out, &mut self.stats)?
+            }
         }
         let n = self.robot.dof();
         for q in out.q_d[start..].chunks_exact(n) {

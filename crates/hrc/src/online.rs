@@ -112,18 +112,28 @@ pub(crate) fn run_online_pair(sc: &Scenario) -> Result<RunReport> {
     let started = Instant::now();
     let online = hrc_online::run_online(sc)?;
     let offline = hrc_online::run_offline(sc)?;
+    Ok(online_pair_report(sc, online, offline, started))
+}
+
+/// The [`RunReport`] of the online run and the offline replay of `sc` (timed from `started`).
+pub(crate) fn online_pair_report(
+    sc: &Scenario,
+    online: OnlineResult,
+    offline: OnlineResult,
+    started: Instant,
+) -> RunReport {
     let status = Status::from(&online.status);
     let mut summary = RunSummary::empty(sc, status);
     summary.status_detail = detail(&online.status);
     summary.online = Some(OnlineSummary::new(&online));
     summary.offline = Some(OnlineSummary::new(&offline));
     summary.total_time_s = started.elapsed().as_secs_f64();
-    Ok(RunReport {
+    RunReport {
         summary,
         plan: None,
         closed_loop: None,
         online: Some(OnlineRuns { online, offline }),
         scenario_name: sc.name.clone(),
         scenario_toml: sc.source.clone(),
-    })
+    }
 }

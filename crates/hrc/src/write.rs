@@ -69,6 +69,12 @@ impl<'a> Out<'a> {
     fn writer(&mut self, name: &str) -> Result<hrc_io::StagedWriter> {
         self.staged.create(name).map_err(Error::io(self.dir))
     }
+    /// Stages the CSV of an online run row by row ([`hrc_online::write_online_csv_to`]).
+    fn online_csv(&mut self, name: &str, r: &hrc_online::OnlineResult) -> Result<()> {
+        let mut w = self.writer(name)?;
+        hrc_online::write_online_csv_to(&mut w, r).map_err(Error::io(self.dir))?;
+        w.finish().map_err(Error::io(self.dir))
+    }
     pub(crate) fn commit(self) -> Result<Vec<PathBuf>> {
         self.staged.commit().map_err(Error::io(self.dir))
     }
@@ -115,9 +121,16 @@ pub fn write_run(r: &RunReport, dir: &Path, opts: &WriteOptions) -> Result<Vec<P
 /// memory does not grow with `sim.duration`. The folder is locked from the start; `plan.csv` and
 /// `summary.json` are written as by [`write_run`], and the streamed files are dropped when the loop
 /// did not complete. The returned report has an empty series.
+///
+/// With `opts.online`: the online run, its `online.csv`, then the offline replay and its
+/// `offline.csv` (as [`write_run`] without figures), each series dropped once written, so that one
+/// run's series is in memory at a time; the returned runs have empty series.
 pub fn run_streamed(sc: &Scenario, opts: &RunOptions, dir: &Path) -> Result<RunReport> {
     let started = std::time::Instant::now();
     let mut out = Out::new(dir)?;
+    if opts.online {
+        return online_streamed(sc, out, started);
+    }
     let mut cfg = crate::config::resolve(sc)?;
     if let Some(kind) = opts.controller {
         cfg.controller.kind = kind;
@@ -154,6 +167,29 @@ pub fn run_streamed(sc: &Scenario, opts: &RunOptions, dir: &Path) -> Result<RunR
     Ok(report)
 }
 
+/// The online part of [`run_streamed`].
+fn online_streamed(
+    sc: &Scenario,
+    mut out: Out<'_>,
+    started: std::time::Instant,
+) -> Result<RunReport> {
+    let mut online = hrc_online::run_online(sc)?;
+    let ok = online.status.is_ok();
+    if ok {
+        out.online_csv("online.csv", &online)?;
+    }
+    online.series = Vec::new();
+    let mut offline = hrc_online::run_offline(sc)?;
+    if ok {
+        out.online_csv("offline.csv", &offline)?;
+    }
+    offline.series = Vec::new();
+    let report = crate::online::online_pair_report(sc, online, offline, started);
+    out.json("summary.json", &report.summary)?;
+    out.commit()?;
+    Ok(report)
+}
+
 /// What a report shows beyond one run: labelled runs drawn together in `compare_tracking`, and a
 /// side-by-side table.
 #[derive(Default)]
@@ -185,8 +221,8 @@ pub(crate) fn stage_run(
     }
     if let Some(o) = &r.online {
         if r.status().is_ok() {
-            out.file("online.csv", hrc_online::online_csv(&o.online).as_bytes())?;
-            out.file("offline.csv", hrc_online::online_csv(&o.offline).as_bytes())?;
+            out.online_csv("online.csv", &o.online)?;
+            out.online_csv("offline.csv", &o.offline)?;
             if opts.figures {
                 out.files(&online_report(r, o)?)?;
             }
