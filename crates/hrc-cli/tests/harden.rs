@@ -427,6 +427,65 @@ fn peak_rss_without_report_does_not_grow_with_the_duration() {
     assert!(growth < 1024, "100 s → 1000 s: {growth} KiB");
 }
 
+/// `--online --no-report`: the online run and its replay are written one after the other, so one
+/// run's series (one `OnlineSample` per tick, preallocated by the online loop) is in memory at a
+/// time. Measured 13.5 / 56.0 MiB at 10 / 100 s (before: 23.5 / 148 MiB, both series and the CSV
+/// text): 0.48 KiB per tick, the size of the sample.
+#[test]
+fn online_runs_without_report_hold_one_series_at_a_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = include_str!("../../../scenarios/handover_change.toml");
+    let mut peak = Vec::new();
+    for duration in [10, 100] {
+        let file = format!("online_{duration}.toml");
+        let text = src.replacen("[sim]\n", &format!("[sim]\nduration = {duration}.0\n"), 1);
+        std::fs::write(dir.path().join(&file), text).unwrap();
+        let out = format!("o_{duration}");
+        let args = ["run", &file, "--online", "--out", &out, "--no-report", "-q"];
+        let (st, kib) = run_peak_rss_kib(dir.path(), &args);
+        assert!(st.success(), "duration {duration}");
+        let rows = std::fs::read_to_string(dir.path().join(&out).join("offline.csv"))
+            .unwrap()
+            .lines()
+            .count();
+        assert_eq!(rows, duration * 1000 + 2);
+        peak.push(kib as f64);
+    }
+    println!("online peak RSS at 10 / 100 s: {peak:?} KiB");
+    let per_tick = (peak[1] - peak[0]) / 90_000.0;
+    let sample = std::mem::size_of::<hrc_online::OnlineSample>() as f64 / 1024.0;
+    assert!(
+        (per_tick - sample).abs() < 0.1 * sample,
+        "{per_tick} KiB per tick, a sample is {sample} KiB"
+    );
+    assert!(peak[1] < 64.0 * 1024.0, "{peak:?}");
+}
+
+/// A redundant arm still holds its redundancy-resolution knots (one per step past `tf`): the
+/// Panda hand-over at 10 / 100 s, measured 15.1 / 58.6 MiB (before 17.0 / 84.3 MiB), 0.50 KiB per
+/// step, under the budget's estimate per knot.
+#[test]
+fn a_redundant_arm_grows_by_its_redundancy_knots_only() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = include_str!("../../../scenarios/panda_handover.toml");
+    let mut peak = Vec::new();
+    for duration in [10, 100] {
+        let file = format!("panda_{duration}.toml");
+        let text = src.replacen("[sim]\n", &format!("[sim]\nduration = {duration}.0\n"), 1);
+        std::fs::write(dir.path().join(&file), text).unwrap();
+        let out = format!("o_{duration}");
+        let args = ["run", &file, "--out", &out, "--no-report", "-q"];
+        let (st, kib) = run_peak_rss_kib(dir.path(), &args);
+        assert!(st.success(), "duration {duration}");
+        peak.push(kib as f64);
+    }
+    println!("Panda peak RSS at 10 / 100 s: {peak:?} KiB");
+    let per_step = (peak[1] - peak[0]) / 90_000.0;
+    assert!((0.4..0.6).contains(&per_step), "{per_step} KiB per step");
+    // budget::knot_bytes for n = 7, n_e = 3: 704 B.
+    assert!(per_step * 1024.0 < 704.0, "{per_step} KiB per step");
+}
+
 #[test]
 fn streamed_csvs_are_byte_identical_to_the_stored_series() {
     let dir = tempfile::tempdir().unwrap();

@@ -4,7 +4,8 @@
 //! "Plant / simulator"):
 //!
 //! 1. [`JointTrajectory`]: the plan's `x*(t)` mapped to `q_d(t)` by IK, with `q̇_d = J⁺ẋ*` and
-//!    `q̈_d = J⁺(ẍ* − J̇ q̇_d)` computed analytically.
+//!    `q̈_d = J⁺(ẍ* − J̇ q̇_d)` computed analytically; [`ReferenceStream`] produces it window by
+//!    window (bit-identical), so that a run's memory does not grow with its duration.
 //! 2. [`Plant`]: `M(q) q̈ + C(q, q̇) q̇ + G(q) = τ + Jᵀ f_h` (eq. `robot_joint`), `f_h` from the plan,
 //!    optionally with a payload / link-mass mismatch ([`perturbed_model`]).
 //! 3. [`run_closed_loop`]: RK4 at `dt`, any [`hrc_control::Controller`] at its own rate with

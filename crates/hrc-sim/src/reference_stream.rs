@@ -31,7 +31,7 @@ enum Solver {
     },
     /// Numeric IK of a non-redundant arm, warm-started at the previous sample.
     Numeric {
-        data: RobotData,
+        data: Box<RobotData>,
         ee: FrameId,
         seed: Vec<f64>,
     },
@@ -151,7 +151,7 @@ impl<'a> ReferenceStream<'a> {
             Solver::Redundant(Box::new(knots))
         } else {
             Solver::Numeric {
-                data: robot.create_data(),
+                data: Box::new(robot.create_data()),
                 ee: robot.ee_frame(),
                 seed,
             }
