@@ -216,8 +216,8 @@ impl JointTrajectory {
 
     /// Makes the grid samples `lo ..= hi` available in this window of `stream`'s grid: when `hi`
     /// is not stored yet, drops the samples before `lo` and appends the next ones (at least up to
-    /// `hi`, a chunk of [`CHUNK`] samples from `lo` when the grid has them). `lo` never
-    /// decreases between calls; the window then holds at most `CHUNK + hi − lo` samples.
+    /// `hi`, a chunk of 4096 samples from `lo` when the grid has them). `lo` never
+    /// decreases between calls; the window then holds at most `4096 + hi − lo` samples.
     pub fn slide(
         &mut self,
         stream: &mut ReferenceStream<'_>,
