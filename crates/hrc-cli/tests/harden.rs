@@ -427,30 +427,36 @@ fn peak_rss_without_report_does_not_grow_with_the_duration() {
     assert!(growth < 1024, "100 s → 1000 s: {growth} KiB");
 }
 
+/// Peak RSS (KiB) of `hrc run <src with [sim] duration = T> --no-report <extra>` at T = 10 and
+/// 100 s; the output's `csv` must have a row per millisecond.
+fn peak_rss_by_duration(src: &str, extra: &[&str], csv: &str) -> [f64; 2] {
+    let dir = tempfile::tempdir().unwrap();
+    [10, 100].map(|duration| {
+        let file = format!("d_{duration}.toml");
+        let text = src.replacen("[sim]\n", &format!("[sim]\nduration = {duration}.0\n"), 1);
+        std::fs::write(dir.path().join(&file), text).unwrap();
+        let out = format!("o_{duration}");
+        let mut args = vec!["run", &file, "--out", &out, "--no-report", "-q"];
+        args.extend_from_slice(extra);
+        let (st, kib) = run_peak_rss_kib(dir.path(), &args);
+        assert!(st.success(), "{args:?}");
+        let rows = std::fs::read_to_string(dir.path().join(&out).join(csv))
+            .unwrap()
+            .lines()
+            .count();
+        assert_eq!(rows, duration * 1000 + 2, "{args:?}: {csv}");
+        kib as f64
+    })
+}
+
 /// `--online --no-report`: the online run and its replay are written one after the other, so one
 /// run's series (one `OnlineSample` per tick, preallocated by the online loop) is in memory at a
 /// time. Measured 13.5 / 56.0 MiB at 10 / 100 s (before: 23.5 / 148 MiB, both series and the CSV
 /// text): 0.48 KiB per tick, the size of the sample.
 #[test]
 fn online_runs_without_report_hold_one_series_at_a_time() {
-    let dir = tempfile::tempdir().unwrap();
     let src = include_str!("../../../scenarios/handover_change.toml");
-    let mut peak = Vec::new();
-    for duration in [10, 100] {
-        let file = format!("online_{duration}.toml");
-        let text = src.replacen("[sim]\n", &format!("[sim]\nduration = {duration}.0\n"), 1);
-        std::fs::write(dir.path().join(&file), text).unwrap();
-        let out = format!("o_{duration}");
-        let args = ["run", &file, "--online", "--out", &out, "--no-report", "-q"];
-        let (st, kib) = run_peak_rss_kib(dir.path(), &args);
-        assert!(st.success(), "duration {duration}");
-        let rows = std::fs::read_to_string(dir.path().join(&out).join("offline.csv"))
-            .unwrap()
-            .lines()
-            .count();
-        assert_eq!(rows, duration * 1000 + 2);
-        peak.push(kib as f64);
-    }
+    let peak = peak_rss_by_duration(src, &["--online"], "offline.csv");
     println!("online peak RSS at 10 / 100 s: {peak:?} KiB");
     let per_tick = (peak[1] - peak[0]) / 90_000.0;
     let sample = std::mem::size_of::<hrc_online::OnlineSample>() as f64 / 1024.0;
@@ -466,19 +472,8 @@ fn online_runs_without_report_hold_one_series_at_a_time() {
 /// step, under the budget's estimate per knot.
 #[test]
 fn a_redundant_arm_grows_by_its_redundancy_knots_only() {
-    let dir = tempfile::tempdir().unwrap();
     let src = include_str!("../../../scenarios/panda_handover.toml");
-    let mut peak = Vec::new();
-    for duration in [10, 100] {
-        let file = format!("panda_{duration}.toml");
-        let text = src.replacen("[sim]\n", &format!("[sim]\nduration = {duration}.0\n"), 1);
-        std::fs::write(dir.path().join(&file), text).unwrap();
-        let out = format!("o_{duration}");
-        let args = ["run", &file, "--out", &out, "--no-report", "-q"];
-        let (st, kib) = run_peak_rss_kib(dir.path(), &args);
-        assert!(st.success(), "duration {duration}");
-        peak.push(kib as f64);
-    }
+    let peak = peak_rss_by_duration(src, &[], "tracking.csv");
     println!("Panda peak RSS at 10 / 100 s: {peak:?} KiB");
     let per_step = (peak[1] - peak[0]) / 90_000.0;
     assert!((0.4..0.6).contains(&per_step), "{per_step} KiB per step");

@@ -246,13 +246,7 @@ fn general_plant_path_matches_closed_form() {
 /// (2.4e-5 at the knots themselves; 2.3e-6 rad/s² at 500 Hz).
 #[test]
 fn interpolated_redundancy_reference_matches_the_full_resolution() {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../scenarios/panda_handover.toml"
-    );
-    let src = std::fs::read_to_string(path).unwrap();
-    let sc = hrc_scenario::Scenario::from_toml_str(&src, "panda_handover.toml").unwrap();
-    let plan = sc.plan().unwrap();
+    let (sc, plan) = shipped("panda_handover.toml");
     let r = hrc_robot::load_robot("panda").unwrap();
     let ss: hrc_sim::SimSettings = sc.section_as("sim").unwrap();
     let knot = ss.steps_per_redundancy_knot();
@@ -363,12 +357,7 @@ fn interpolated_redundancy_reference_matches_the_full_resolution() {
 /// reference holds on the reach boundary and reports the span; with `"error"` it refuses.
 #[test]
 fn unreachable_plan_points_are_held_on_the_boundary_and_reported() {
-    let sc = hrc_scenario::Scenario::from_toml_str(
-        include_str!("../../../scenarios/handover_change.toml"),
-        "handover_change.toml",
-    )
-    .unwrap();
-    let plan = sc.plan().unwrap();
+    let (_, plan) = shipped("handover_change.toml");
     let r = robot();
     let dt = 1e-3;
     let samples = 8001;

@@ -47,12 +47,7 @@ fn assert_stream_matches(
 
 #[test]
 fn streamed_planar_reference_with_held_points_is_the_whole_one() {
-    let sc = hrc_scenario::Scenario::from_toml_str(
-        include_str!("../../../scenarios/handover_change.toml"),
-        "handover_change.toml",
-    )
-    .unwrap();
-    let plan = sc.plan().unwrap();
+    let (_, plan) = shipped("handover_change.toml");
     let r = robot();
     // 12 s at 1 ms (past tf = 8 s), the held span (≈ 6.7–7.4 s) in the second chunk.
     let whole = assert_stream_matches(&plan, &r, 1e-3, 12_001, &ReferenceOptions::default(), 1);
@@ -89,12 +84,7 @@ fn streamed_numeric_reference_is_the_whole_one() {
 
 #[test]
 fn streamed_redundant_reference_with_interpolated_knots_is_the_whole_one() {
-    let sc = hrc_scenario::Scenario::from_toml_str(
-        include_str!("../../../scenarios/panda_handover.toml"),
-        "panda_handover.toml",
-    )
-    .unwrap();
-    let plan = sc.plan().unwrap();
+    let (sc, plan) = shipped("panda_handover.toml");
     let r = hrc_robot::load_robot("panda").unwrap();
     let ss: SimSettings = sc.section_as("sim").unwrap();
     let (t0, tf) = plan.horizon();

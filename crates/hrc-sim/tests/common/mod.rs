@@ -31,6 +31,15 @@ pub fn paper_plan(tf: f64) -> AnyPlan {
     p
 }
 
+/// A shipped scenario (`scenarios/<file>`) and its plan.
+pub fn shipped(file: &str) -> (hrc_scenario::Scenario, AnyPlan) {
+    let path = format!("{}/../../scenarios/{file}", env!("CARGO_MANIFEST_DIR"));
+    let src = std::fs::read_to_string(&path).unwrap();
+    let sc = hrc_scenario::Scenario::from_toml_str(&src, file).unwrap();
+    let plan = sc.plan().unwrap();
+    (sc, plan)
+}
+
 pub fn robot() -> RobotModel {
     hrc_robot::load_robot("planar2").unwrap()
 }
