@@ -310,7 +310,8 @@ fn requests_over_the_memory_budget_are_refused_up_front_with_the_estimate() {
     for args in [
         vec!["plan", "paper.toml", "--dt", "1e-7", "--out", "o"],
         vec!["run", "--dt", "1e-7", "--out", "o"],
-        vec!["run", "huge.toml", "--out", "o", "--no-report"],
+        // With the report the series is held (1e8 samples); streamed (--no-report) nothing grows.
+        vec!["run", "huge.toml", "--out", "o"],
     ] {
         let o = hrc_within(dir.path(), &args, Duration::from_secs(5))
             .unwrap_or_else(|| panic!("{args:?} was not refused up front"));
@@ -386,31 +387,98 @@ fn run_peak_rss_kib(dir: &Path, args: &[&str]) -> (std::process::ExitStatus, u64
                 peak = peak.max(kib);
             }
         }
-        std::thread::sleep(Duration::from_millis(20));
+        std::thread::sleep(Duration::from_millis(5));
     }
 }
 
 #[test]
-fn a_1000_s_run_without_report_streams_and_stays_under_200_mb() {
+fn peak_rss_without_report_does_not_grow_with_the_duration() {
     let dir = tempfile::tempdir().unwrap();
     let paper = paper_toml(dir.path());
-    std::fs::write(
-        dir.path().join("long.toml"),
-        format!("{paper}\n[sim]\nduration = 1000.0\n"),
-    )
-    .unwrap();
-    let (st, kib) = run_peak_rss_kib(
-        dir.path(),
-        &["run", "long.toml", "--out", "o", "--no-report", "-q"],
+    let mut peak = Vec::new();
+    for duration in [10, 100, 1000] {
+        let file = format!("long_{duration}.toml");
+        let out = format!("o_{duration}");
+        std::fs::write(
+            dir.path().join(&file),
+            format!("{paper}\n[sim]\nduration = {duration}.0\n"),
+        )
+        .unwrap();
+        let (st, kib) = run_peak_rss_kib(
+            dir.path(),
+            &["run", &file, "--out", &out, "--no-report", "-q"],
+        );
+        assert!(st.success(), "duration {duration}");
+        let rows = std::fs::read_to_string(dir.path().join(&out).join("tracking.csv"))
+            .unwrap()
+            .lines()
+            .count();
+        assert_eq!(rows, duration * 1000 + 2, "header + 1000 T + 1 samples");
+        peak.push(kib);
+    }
+    println!("peak RSS at 10 / 100 / 1000 s: {peak:?} KiB");
+    // Measured here 10.8 / 10.8 / 10.8 MiB (docs/BENCHMARKS.md; before the streamed reference
+    // 11.1 / 25.2 / 169 MiB, 12 KiB apart from 100 to 1000 s now). The reference window and the
+    // CSV buffers are the same at any duration.
+    for &kib in &peak {
+        assert!(kib > 0 && kib < 16 * 1024, "peak RSS {kib} KiB");
+    }
+    let growth = peak[2].abs_diff(peak[1]);
+    assert!(growth < 1024, "100 s → 1000 s: {growth} KiB");
+}
+
+/// Peak RSS (KiB) of `hrc run <src with [sim] duration = T> --no-report <extra>` at T = 10 and
+/// 100 s; the output's `csv` must have a row per millisecond.
+fn peak_rss_by_duration(src: &str, extra: &[&str], csv: &str) -> [f64; 2] {
+    let dir = tempfile::tempdir().unwrap();
+    [10, 100].map(|duration| {
+        let file = format!("d_{duration}.toml");
+        let text = src.replacen("[sim]\n", &format!("[sim]\nduration = {duration}.0\n"), 1);
+        std::fs::write(dir.path().join(&file), text).unwrap();
+        let out = format!("o_{duration}");
+        let mut args = vec!["run", &file, "--out", &out, "--no-report", "-q"];
+        args.extend_from_slice(extra);
+        let (st, kib) = run_peak_rss_kib(dir.path(), &args);
+        assert!(st.success(), "{args:?}");
+        let rows = std::fs::read_to_string(dir.path().join(&out).join(csv))
+            .unwrap()
+            .lines()
+            .count();
+        assert_eq!(rows, duration * 1000 + 2, "{args:?}: {csv}");
+        kib as f64
+    })
+}
+
+/// `--online --no-report`: the online run and its replay are written one after the other, so one
+/// run's series (one `OnlineSample` per tick, preallocated by the online loop) is in memory at a
+/// time. Measured 13.5 / 56.0 MiB at 10 / 100 s (before: 23.5 / 148 MiB, both series and the CSV
+/// text): 0.48 KiB per tick, the size of the sample.
+#[test]
+fn online_runs_without_report_hold_one_series_at_a_time() {
+    let src = include_str!("../../../scenarios/handover_change.toml");
+    let peak = peak_rss_by_duration(src, &["--online"], "offline.csv");
+    println!("online peak RSS at 10 / 100 s: {peak:?} KiB");
+    let per_tick = (peak[1] - peak[0]) / 90_000.0;
+    let sample = std::mem::size_of::<hrc_online::OnlineSample>() as f64 / 1024.0;
+    assert!(
+        (per_tick - sample).abs() < 0.1 * sample,
+        "{per_tick} KiB per tick, a sample is {sample} KiB"
     );
-    assert!(st.success());
-    let rows = std::fs::read_to_string(dir.path().join("o/tracking.csv"))
-        .unwrap()
-        .lines()
-        .count();
-    assert_eq!(rows, 1_000_002, "header + 1e6 + 1 samples");
-    println!("peak RSS {} MiB", kib / 1024);
-    assert!(kib > 0 && kib < 200 * 1024, "peak RSS {kib} KiB");
+    assert!(peak[1] < 64.0 * 1024.0, "{peak:?}");
+}
+
+/// A redundant arm still holds its redundancy-resolution knots (one per step past `tf`): the
+/// Panda hand-over at 10 / 100 s, measured 15.1 / 58.6 MiB (before 17.0 / 84.3 MiB), 0.50 KiB per
+/// step, under the budget's estimate per knot.
+#[test]
+fn a_redundant_arm_grows_by_its_redundancy_knots_only() {
+    let src = include_str!("../../../scenarios/panda_handover.toml");
+    let peak = peak_rss_by_duration(src, &[], "tracking.csv");
+    println!("Panda peak RSS at 10 / 100 s: {peak:?} KiB");
+    let per_step = (peak[1] - peak[0]) / 90_000.0;
+    assert!((0.4..0.6).contains(&per_step), "{per_step} KiB per step");
+    // budget::knot_bytes for n = 7, n_e = 3: 704 B.
+    assert!(per_step * 1024.0 < 704.0, "{per_step} KiB per step");
 }
 
 #[test]

@@ -4,7 +4,8 @@
 //! "Plant / simulator"):
 //!
 //! 1. [`JointTrajectory`]: the plan's `x*(t)` mapped to `q_d(t)` by IK, with `q̇_d = J⁺ẋ*` and
-//!    `q̈_d = J⁺(ẍ* − J̇ q̇_d)` computed analytically.
+//!    `q̈_d = J⁺(ẍ* − J̇ q̇_d)` computed analytically; [`ReferenceStream`] produces it window by
+//!    window (bit-identical), so that a run's memory does not grow with its duration.
 //! 2. [`Plant`]: `M(q) q̈ + C(q, q̇) q̇ + G(q) = τ + Jᵀ f_h` (eq. `robot_joint`), `f_h` from the plan,
 //!    optionally with a payload / link-mass mismatch ([`perturbed_model`]).
 //! 3. [`run_closed_loop`]: RK4 at `dt`, any [`hrc_control::Controller`] at its own rate with
@@ -13,16 +14,20 @@
 //!
 //! The simulator is one plant among possible others: controllers know nothing of it.
 
+mod closed_loop;
 mod error;
 mod output;
 mod plant;
 mod reach;
 mod reference;
+mod reference_knots;
+mod reference_stream;
 mod run;
 mod settings;
 mod sim;
 mod sink;
 
+pub use closed_loop::run_closed_loop_into;
 pub use error::SimError;
 pub use output::{
     compare, human_force_csv, tracking_csv, tracking_header, write_tracking_csv, CompareTable,
@@ -31,9 +36,8 @@ pub use output::{
 pub use plant::{perturbed_model, planar2_params_of, Plant};
 pub use reach::TimeSpan;
 pub use reference::{JointTrajectory, ReferenceOptions, ReferenceStats};
+pub use reference_stream::ReferenceStream;
 pub use run::{run_algorithm1, run_algorithm1_into, RobotSettings};
 pub use settings::{SimSettings, Unreachable};
-pub use sim::{
-    metrics, run_closed_loop, run_closed_loop_into, Metrics, SimResult, SimStatus, TimeSeries,
-};
+pub use sim::{metrics, run_closed_loop, Metrics, SimResult, SimStatus, TimeSeries};
 pub use sink::{MetricsAcc, Sample, SampleSink};
