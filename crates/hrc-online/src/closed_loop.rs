@@ -291,8 +291,9 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
         m.torque_limit_ticks += over as usize;
         m.open_loop_ticks += (self.mode == Mode::Online && !c.feedback && !c.hold) as usize;
         if self.logging {
-            let mut q = [0.0; MAX_DOF];
+            let (mut q, mut qd) = ([0.0; MAX_DOF], [0.0; MAX_DOF]);
             q[..n].copy_from_slice(&self.q[..n]);
+            qd[..n].copy_from_slice(&self.qd[..n]);
             self.log.push(OnlineSample {
                 t,
                 x: arr(&c.x),
@@ -304,6 +305,7 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
                 goal: arr(&c.goal),
                 goal_estimate: arr(&c.goal_estimate),
                 q,
+                qd,
                 q_d: c.q_d,
                 tau_raw: c.tau_raw,
                 tau: c.tau,
@@ -311,6 +313,7 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
                 phase: self.cfg.phase_at(t),
                 feedback: c.feedback,
                 limited: c.limited,
+                f_stages: [[f64::NAN; 3]; 3],
             });
         }
     }
@@ -397,6 +400,9 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
         let (g3, p3) = self.rhs(t + h2, &q2, &qd2, &f2, &tau, drive(2).as_ref(), &mut a3);
         let (q3, qd3, f3) = (axpy(&q0, &qd2, dt), axpy(&qd0, &a3, dt), f0 + g3 * dt);
         let (g4, p4) = self.rhs(t + dt, &q3, &qd3, &f3, &tau, drive(3).as_ref(), &mut a4);
+        if let (true, Some(s)) = (self.logging, self.log.last_mut()) {
+            s.f_stages = [arr(&f1), arr(&f2), arr(&f3)];
+        }
         let w = dt / 6.0;
         for i in 0..n {
             self.q[i] = q0[i] + (qd0[i] + qd1[i] * 2.0 + qd2[i] * 2.0 + qd3[i]) * w;

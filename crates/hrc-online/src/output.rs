@@ -20,10 +20,13 @@ fn atomic(path: &Path, body: &[u8]) -> Result<(), OnlineError> {
 
 /// The header of [`online_csv`] for the planar arm (`n_e = 2`, 2 joints); [`online_header`] in
 /// general.
-pub const ONLINE_HEADER: &str = "t,x1,x2,xd1,xd2,xref1,xref2,f1,f2,fmeas1,fmeas2,intent1,intent2,goal1,goal2,gest1,gest2,q1,q2,qd_ref1,qd_ref2,tau_raw1,tau_raw2,tau1,tau2,u1,u2,phase,feedback,limited";
+pub const ONLINE_HEADER: &str = "t,x1,x2,xd1,xd2,xref1,xref2,f1,f2,fmeas1,fmeas2,intent1,intent2,goal1,goal2,gest1,gest2,q1,q2,qd_ref1,qd_ref2,tau_raw1,tau_raw2,tau1,tau2,u1,u2,phase,feedback,limited,dq1,dq2,f_s2_1,f_s2_2,f_s3_1,f_s3_2,f_s4_1,f_s4_2";
 
 const TASK_COLS: [&str; 8] = ["x", "xd", "xref", "f", "fmeas", "intent", "goal", "gest"];
 const JOINT_COLS: [&str; 4] = ["q", "qd_ref", "tau_raw", "tau"];
+
+/// The columns after `limited`: joint velocities and the force at the RK4 stages 2–4.
+const REPLAY_COLS: [&str; 3] = ["f_s2_", "f_s3_", "f_s4_"];
 
 /// The header of [`online_csv`] for task dimension `n_e` and `n` joints (1-based column suffixes).
 pub fn online_header(n_e: usize, n: usize) -> String {
@@ -39,11 +42,19 @@ pub fn online_header(n_e: usize, n: usize) -> String {
     }
     group(&mut cols, "u", n_e);
     cols.extend(["phase", "feedback", "limited"].map(String::from));
+    group(&mut cols, "dq", n);
+    for c in REPLAY_COLS {
+        group(&mut cols, c, n_e);
+    }
     cols.join(",")
 }
 
 /// The time series of a run as CSV text (one row per tick; header [`online_header`]; units: s, m,
 /// m/s, N, rad, N·m, m/s²; `qd_ref` is the joint reference `q_d`, `feedback`/`limited` are 0/1).
+/// For an independent replay of the plant (fixtures/mujoco/replay_mujoco.py) the last columns hold
+/// the joint velocities `dq` (rad/s, [`OnlineSample::qd`](crate::OnlineSample::qd)) and the human
+/// force at the RK4 stages 2–4 of the step from `t` (`f_s2_*`, `f_s3_*` at `t + dt/2`, `f_s4_*` at
+/// `t + dt`, N; stage 1 is `f`; NaN in the last row, which takes no step).
 pub fn online_csv(r: &OnlineResult) -> String {
     let (ne, n) = (r.task_dim, r.dof);
     let mut s = String::with_capacity(r.series.len() * (150 * ne + 80 * n) + 400);
@@ -70,9 +81,17 @@ pub fn online_csv(r: &OnlineResult) -> String {
         let row: Vec<String> = v.iter().map(|x| format!("{x}")).collect();
         s.push_str(&row.join(","));
         s.push_str(&format!(
-            ",{},{},{}\n",
+            ",{},{},{}",
             p.phase, p.feedback as u8, p.limited as u8
         ));
+        let mut tail: Vec<f64> = p.qd[..n].to_vec();
+        for f in &p.f_stages {
+            tail.extend_from_slice(&f[..ne]);
+        }
+        for x in tail {
+            s.push_str(&format!(",{x}"));
+        }
+        s.push('\n');
     }
     s
 }

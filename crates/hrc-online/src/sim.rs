@@ -92,6 +92,8 @@ pub struct OnlineSample {
     pub goal_estimate: [f64; 3],
     /// Joint positions `q`, rad.
     pub q: Joints,
+    /// Joint velocities `q̇`, rad/s.
+    pub qd: Joints,
     /// Joint reference `q_d`, rad.
     pub q_d: Joints,
     /// Controller output before the rate limiter, N·m.
@@ -106,6 +108,11 @@ pub struct OnlineSample {
     pub feedback: bool,
     /// True when the torque-rate limiter changed the torque.
     pub limited: bool,
+    /// The human force the plant's RK4 step `[t, t + dt]` used at its stages 2, 3 and 4 (times
+    /// `t + dt/2`, `t + dt/2`, `t + dt`; stage 1 is [`OnlineSample::f_true`]), N: the intermediate
+    /// values of the force state, so that an independent simulator can apply exactly the same
+    /// `Jᵀ f_h` (fixtures/mujoco). NaN for the last tick, which takes no step.
+    pub f_stages: [[f64; 3]; 3],
 }
 
 /// Summary of a run.
