@@ -193,8 +193,27 @@ const BASE: RGBColor = RGBColor(102, 102, 102);
 /// One frame in pixels: joint points, force-arrow end (if any), time \[s\].
 type PixelFrame = (Vec<(i32, i32)>, Option<(i32, i32)>, f64);
 
-struct Geometry {
-    frames: Vec<PixelFrame>,
+/// Margin, x-label area, y-label area and caption height of the picture \[px\].
+const MARGIN: u32 = 10;
+const X_LABEL_AREA: u32 = 40;
+const Y_LABEL_AREA: u32 = 60;
+const CAPTION: u32 = 30;
+
+/// The view of an animation: the frames drawn, the data ranges, the arrow scale and the legend.
+struct View {
+    /// Indices of the samples drawn (finite ones, picked evenly).
+    kept: Vec<usize>,
+    /// The desired path, finite points, decimated.
+    path: Vec<(f64, f64)>,
+    /// End of the force arrow per kept frame (data units).
+    tips: Vec<Option<(f64, f64)>>,
+    /// Arrow length per newton \[m/N\].
+    scale: f64,
+    /// Data ranges drawn, equal scale on both axes, moved for the legend.
+    xr: (f64, f64),
+    yr: (f64, f64),
+    /// The legend's corner.
+    position: SeriesLabelPosition,
 }
 
 /// Renders the animation as an animated GIF (looping).
@@ -205,8 +224,16 @@ pub fn arm_gif(arm: &ArmFrames, o: &AnimationOptions) -> Result<Vec<u8>> {
     o.validate()?;
     arm.validate()?;
     font::ensure()?;
-    let policy = o.non_finite;
-    // Pick frames evenly.
+    let kept = kept_frames(arm, o)?;
+    let path = finite_path(arm, o.non_finite)?;
+    let view = view(arm, o, kept, path)?;
+    let (bg, frames) = background(arm, o, &view)?;
+    encode(&bg, &frames, o.width, o.height)
+}
+
+/// The samples to draw: at most `o.max_frames` picked evenly; a non-finite one is an error under
+/// [`NonFinitePolicy::Error`] and dropped otherwise.
+fn kept_frames(arm: &ArmFrames, o: &AnimationOptions) -> Result<Vec<usize>> {
     let n = arm.t.len();
     let count = n.min(o.max_frames);
     let mut picked: Vec<usize> = if count <= 1 {
@@ -224,7 +251,7 @@ pub fn arm_gif(arm: &ArmFrames, o: &AnimationOptions) -> Result<Vec<u8>> {
         let bad = arm.joints[i].iter().position(|p| !finite2(*p));
         let bad_t = !arm.t[i].is_finite();
         if bad.is_some() || !finite2(f) || bad_t {
-            if policy == NonFinitePolicy::Error {
+            if o.non_finite == NonFinitePolicy::Error {
                 return Err(if let Some(k) = bad {
                     nonfinite(&format!("ArmFrames::joints[{i}]"), k, arm.joints[i][k])
                 } else if bad_t {
@@ -242,6 +269,12 @@ pub fn arm_gif(arm: &ArmFrames, o: &AnimationOptions) -> Result<Vec<u8>> {
             what: "arm animation".to_string(),
         });
     }
+    Ok(kept)
+}
+
+/// The finite points of the desired path (a non-finite one is an error under
+/// [`NonFinitePolicy::Error`]), decimated to 1500.
+fn finite_path(arm: &ArmFrames, policy: NonFinitePolicy) -> Result<Vec<(f64, f64)>> {
     let mut path = Vec::with_capacity(arm.desired_path.len());
     for (i, &p) in arm.desired_path.iter().enumerate() {
         if finite2(p) {
@@ -250,8 +283,17 @@ pub fn arm_gif(arm: &ArmFrames, o: &AnimationOptions) -> Result<Vec<u8>> {
             return Err(nonfinite("ArmFrames::desired_path", i, p));
         }
     }
-    let path = crate::figure::decimate_path(&path, 1500);
-    // Bounds of arm and path.
+    Ok(crate::figure::decimate_path(&path, 1500))
+}
+
+/// Bounds of arm, path and arrows, the arrow scale, equal axis scales and the legend's corner.
+fn view(
+    arm: &ArmFrames,
+    o: &AnimationOptions,
+    kept: Vec<usize>,
+    path: Vec<(f64, f64)>,
+) -> Result<View> {
+    let zero = (0.0, 0.0);
     let mut bx = [f64::MAX, f64::MIN, f64::MAX, f64::MIN];
     let grow = |b: &mut [f64; 4], p: (f64, f64)| {
         b[0] = b[0].min(p.0);
@@ -285,20 +327,14 @@ pub fn arm_gif(arm: &ArmFrames, o: &AnimationOptions) -> Result<Vec<u8>> {
     let pad = 0.08 * extent;
     let (mut xr, mut yr) = ((bx[0] - pad, bx[1] + pad), (bx[2] - pad, bx[3] + pad));
     // Equal scale on both axes.
-    let (w, h) = (o.width, o.height);
-    let (margin, xla, yla, cap) = (10u32, 40u32, 60u32, 30u32);
-    let pw = w.saturating_sub(yla + 2 * margin).max(10) as f64;
-    let ph = h.saturating_sub(xla + 2 * margin + cap).max(10) as f64;
+    let (pw, ph) = plot_px(o);
     let upp = ((xr.1 - xr.0) / pw).max((yr.1 - yr.0) / ph);
     let (cx, cy) = (0.5 * (xr.0 + xr.1), 0.5 * (yr.0 + yr.1));
     xr = (cx - 0.5 * upp * pw, cx + 0.5 * upp * pw);
     yr = (cy - 0.5 * upp * ph, cy + 0.5 * upp * ph);
     // The legend goes where it hides no link, path or arrow (the time stamp holds the upper left).
     let force_label = force_legend(scale);
-    let mut labels = vec!["desired path", "arm links / joints", "tip trace"];
-    if !arm.tip_force.is_empty() {
-        labels.push(&force_label);
-    }
+    let labels = legend_labels(arm, &force_label);
     let drawn = drawn_points(arm, &kept, &tips, &path);
     let placed = place_legend(
         &LegendData {
@@ -321,18 +357,55 @@ pub fn arm_gif(arm: &ArmFrames, o: &AnimationOptions) -> Result<Vec<u8>> {
             what: "arm animation".to_string(),
         });
     }
+    Ok(View {
+        kept,
+        path,
+        tips,
+        scale,
+        xr,
+        yr,
+        position: placed.position,
+    })
+}
 
-    // Background: axes, desired path, legend.
+/// The plot area \[px\] of a picture of `o.width` × `o.height`.
+fn plot_px(o: &AnimationOptions) -> (f64, f64) {
+    let pw = o.width.saturating_sub(Y_LABEL_AREA + 2 * MARGIN).max(10) as f64;
+    let ph = o
+        .height
+        .saturating_sub(X_LABEL_AREA + 2 * MARGIN + CAPTION)
+        .max(10) as f64;
+    (pw, ph)
+}
+
+/// The legend's labels, in drawing order.
+fn legend_labels<'a>(arm: &ArmFrames, force_label: &'a str) -> Vec<&'a str> {
+    let mut labels = vec!["desired path", "arm links / joints", "tip trace"];
+    if !arm.tip_force.is_empty() {
+        labels.push(force_label);
+    }
+    labels
+}
+
+/// The static picture (axes labelled with the plane, desired path, legend) and every frame's
+/// points in pixels.
+fn background(
+    arm: &ArmFrames,
+    o: &AnimationOptions,
+    v: &View,
+) -> Result<(Vec<u8>, Vec<PixelFrame>)> {
+    let (w, h) = (o.width, o.height);
+    let force_label = force_legend(v.scale);
     let mut bg = vec![255u8; (w * h * 3) as usize];
-    let geom = {
+    let frames = {
         let root = BitMapBackend::with_buffer(&mut bg, (w, h)).into_drawing_area();
         root.fill(&WHITE).map_err(draw_err)?;
         let mut chart = ChartBuilder::on(&root)
-            .margin(margin)
-            .x_label_area_size(xla)
-            .y_label_area_size(yla)
+            .margin(MARGIN)
+            .x_label_area_size(X_LABEL_AREA)
+            .y_label_area_size(Y_LABEL_AREA)
             .caption(&o.title, ("sans-serif", 17).into_font().color(&BLACK))
-            .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
+            .build_cartesian_2d(v.xr.0..v.xr.1, v.yr.0..v.yr.1)
             .map_err(draw_err)?;
         chart
             .configure_mesh()
@@ -346,10 +419,10 @@ pub fn arm_gif(arm: &ArmFrames, o: &AnimationOptions) -> Result<Vec<u8>> {
             .light_line_style(WHITE)
             .draw()
             .map_err(draw_err)?;
-        if path.len() >= 2 {
+        if v.path.len() >= 2 {
             chart
                 .draw_series(DashedLineSeries::new(
-                    path.iter().copied(),
+                    v.path.iter().copied(),
                     6,
                     4,
                     PATH.stroke_width(2),
@@ -358,47 +431,86 @@ pub fn arm_gif(arm: &ArmFrames, o: &AnimationOptions) -> Result<Vec<u8>> {
                 .label("desired path")
                 .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], PATH.stroke_width(2)));
         }
-        chart
-            .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
-            .map_err(draw_err)?
-            .label("arm links / joints")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], LINK.stroke_width(4)));
+        let mut entries = vec![("arm links / joints", LINK.stroke_width(4))];
         if !arm.tip_force.is_empty() {
+            entries.push((force_label.as_str(), FORCE.stroke_width(3)));
+        }
+        entries.push(("tip trace", TRACE.stroke_width(2)));
+        for (label, style) in entries {
             chart
                 .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
                 .map_err(draw_err)?
-                .label(force_label.as_str())
-                .legend(|(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 16, y)], FORCE.stroke_width(3))
-                });
+                .label(label)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], style));
         }
         chart
-            .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
-            .map_err(draw_err)?
-            .label("tip trace")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], TRACE.stroke_width(2)));
-        chart
             .configure_series_labels()
-            .position(placed.position.clone())
+            .position(v.position.clone())
             .background_style(WHITE.mix(0.9))
             .border_style(RGBColor(153, 153, 153))
             .label_font(("sans-serif", 12).into_font().color(&BLACK))
             .draw()
             .map_err(draw_err)?;
         let px = |p: (f64, f64)| chart.backend_coord(&p);
-        let frames = kept
+        let frames = v
+            .kept
             .iter()
-            .zip(&tips)
+            .zip(&v.tips)
             .map(|(&i, tip)| {
                 let pts: Vec<(i32, i32)> = arm.joints[i].iter().map(|&p| px(p)).collect();
                 (pts, tip.map(px), arm.t[i])
             })
             .collect();
         root.present().map_err(draw_err)?;
-        Geometry { frames }
+        frames
     };
+    Ok((bg, frames))
+}
 
-    // Frames.
+/// Draws frame `(pts, force_end, t)` with the tip `trace` so far onto `buf` (a copy of the
+/// background).
+fn draw_frame(
+    buf: &mut [u8],
+    (w, h): (u32, u32),
+    (pts, force_end, t): &PixelFrame,
+    trace: &[(i32, i32)],
+) -> Result<()> {
+    let root = BitMapBackend::with_buffer(buf, (w, h)).into_drawing_area();
+    if trace.len() >= 2 {
+        root.draw(&PathElement::new(trace.to_vec(), TRACE.stroke_width(2)))
+            .map_err(draw_err)?;
+    }
+    let b = pts[0];
+    root.draw(&Rectangle::new(
+        [(b.0 - 9, b.1 - 4), (b.0 + 9, b.1 + 8)],
+        BASE.filled(),
+    ))
+    .map_err(draw_err)?;
+    root.draw(&PathElement::new(pts.clone(), LINK.stroke_width(5)))
+        .map_err(draw_err)?;
+    for &p in pts.iter() {
+        root.draw(&Circle::new(p, 5, JOINT.filled()))
+            .map_err(draw_err)?;
+    }
+    let tip = *pts.last().unwrap_or(&(0, 0));
+    if let Some(e) = *force_end {
+        draw_arrow(&root, tip, e)?;
+    }
+    root.draw(&Text::new(
+        format!("t = {t:.2} s"),
+        (
+            Y_LABEL_AREA as i32 + MARGIN as i32 + 6,
+            CAPTION as i32 + MARGIN as i32 + 4,
+        ),
+        ("sans-serif", 14).into_font().color(&BLACK),
+    ))
+    .map_err(draw_err)?;
+    root.present().map_err(draw_err)
+}
+
+/// The looping GIF of `frames` drawn over `bg` (each frame stores only the changed rectangle; the
+/// last one is held 1.5 s).
+fn encode(bg: &[u8], frames: &[PixelFrame], w: u32, h: u32) -> Result<Vec<u8>> {
     let pal = gif_palette();
     let lut = build_lut(&pal);
     let flat: Vec<u8> = pal.iter().flatten().copied().collect();
@@ -408,52 +520,20 @@ pub fn arm_gif(arm: &ArmFrames, o: &AnimationOptions) -> Result<Vec<u8>> {
             .map_err(|e| ReportError::Encode(e.to_string()))?;
         enc.set_repeat(gif::Repeat::Infinite)
             .map_err(|e| ReportError::Encode(e.to_string()))?;
-        let nf = geom.frames.len();
+        let nf = frames.len();
         let dt = if nf > 1 {
-            (geom.frames[nf - 1].2 - geom.frames[0].2) / (nf - 1) as f64
+            (frames[nf - 1].2 - frames[0].2) / (nf - 1) as f64
         } else {
             0.0
         };
         let delay = (dt * 100.0).round().clamp(4.0, 50.0) as u16;
-        let mut buf = bg.clone();
+        let mut buf = bg.to_vec();
         let mut prev: Option<Vec<u8>> = None;
         let mut trace: Vec<(i32, i32)> = Vec::new();
-        for (k, (pts, force_end, t)) in geom.frames.iter().enumerate() {
-            buf.copy_from_slice(&bg);
-            let tip = *pts.last().unwrap_or(&(0, 0));
-            trace.push(tip);
-            {
-                let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
-                if trace.len() >= 2 {
-                    root.draw(&PathElement::new(trace.clone(), TRACE.stroke_width(2)))
-                        .map_err(draw_err)?;
-                }
-                let b = pts[0];
-                root.draw(&Rectangle::new(
-                    [(b.0 - 9, b.1 - 4), (b.0 + 9, b.1 + 8)],
-                    BASE.filled(),
-                ))
-                .map_err(draw_err)?;
-                root.draw(&PathElement::new(pts.clone(), LINK.stroke_width(5)))
-                    .map_err(draw_err)?;
-                for &p in pts.iter() {
-                    root.draw(&Circle::new(p, 5, JOINT.filled()))
-                        .map_err(draw_err)?;
-                }
-                if let Some(e) = *force_end {
-                    draw_arrow(&root, tip, e)?;
-                }
-                root.draw(&Text::new(
-                    format!("t = {t:.2} s"),
-                    (
-                        yla as i32 + margin as i32 + 6,
-                        cap as i32 + margin as i32 + 4,
-                    ),
-                    ("sans-serif", 14).into_font().color(&BLACK),
-                ))
-                .map_err(draw_err)?;
-                root.present().map_err(draw_err)?;
-            }
+        for (k, f) in frames.iter().enumerate() {
+            buf.copy_from_slice(bg);
+            trace.push(*f.0.last().unwrap_or(&(0, 0)));
+            draw_frame(&mut buf, (w, h), f, &trace)?;
             let idx: Vec<u8> = buf
                 .chunks_exact(3)
                 .map(|c| palette_index(&lut, c))

@@ -27,6 +27,35 @@ impl Plane {
         }
     }
 
+    /// The task-axis indices (0 = x, 1 = y, 2 = z) of the horizontal and vertical axes.
+    pub fn axes(self) -> (usize, usize) {
+        match self {
+            Plane::XY => (0, 1),
+            Plane::XZ => (0, 2),
+            Plane::YZ => (1, 2),
+        }
+    }
+
+    /// The plane of the two axes along which `points` \[m\] spread most (range `max − min`;
+    /// ties go to the earlier axis), x–y for fewer than two points.
+    pub fn widest(points: &[[f64; 3]]) -> Plane {
+        let range = |k: usize| {
+            let (lo, hi) = points
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                    (a.min(p[k]), b.max(p[k]))
+                });
+            if hi >= lo {
+                hi - lo
+            } else {
+                0.0
+            }
+        };
+        let mut axes = [0, 1, 2];
+        axes.sort_by(|&a, &b| range(b).total_cmp(&range(a)));
+        Plane::from_axes(axes[0], axes[1]).unwrap_or_default()
+    }
+
     /// The names of the horizontal and vertical axes of a picture of this plane.
     pub fn axis_names(self) -> (&'static str, &'static str) {
         match self {
@@ -122,6 +151,18 @@ mod tests {
         assert_eq!(Plane::from_axes(0, 1), Some(Plane::XY));
         assert_eq!(Plane::from_axes(1, 1), None);
         assert_eq!(Plane::from_axes(0, 3), None);
+        for p in [Plane::XY, Plane::XZ, Plane::YZ] {
+            let (a, b) = p.axes();
+            assert_eq!(Plane::from_axes(a, b), Some(p));
+        }
+        // Spread 0.1 m in x, 0.5 m in y, 0.2 m in z: the y–z plane.
+        let pts = [[0.4, -0.25, 0.35], [0.5, 0.25, 0.15]];
+        assert_eq!(Plane::widest(&pts), Plane::YZ);
+        assert_eq!(
+            Plane::widest(&[[0.0, 0.0, 1.0], [1.0, 0.0, 0.0]]),
+            Plane::XZ
+        );
+        assert_eq!(Plane::widest(&[]), Plane::XY);
     }
 
     #[test]

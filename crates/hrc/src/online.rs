@@ -105,6 +105,8 @@ pub struct OnlineRuns {
     pub online: OnlineResult,
     /// The replay of the initial plan, without re-planning.
     pub offline: OnlineResult,
+    /// The robot (the controller's model, without `sim.payload_kg`), for the arm pictures.
+    pub model: hrc_robot::RobotModel,
 }
 
 /// The online run and the offline replay of `sc`, as a [`RunReport`].
@@ -112,6 +114,7 @@ pub(crate) fn run_online_pair(sc: &Scenario) -> Result<RunReport> {
     let started = Instant::now();
     let online = hrc_online::run_online(sc)?;
     let offline = hrc_online::run_offline(sc)?;
+    let model = hrc_online::OnlineConfig::from_scenario(sc)?.robot.build()?;
     let status = Status::from(&online.status);
     let mut summary = RunSummary::empty(sc, status);
     summary.status_detail = detail(&online.status);
@@ -122,7 +125,11 @@ pub(crate) fn run_online_pair(sc: &Scenario) -> Result<RunReport> {
         summary,
         plan: None,
         closed_loop: None,
-        online: Some(OnlineRuns { online, offline }),
+        online: Some(OnlineRuns {
+            online,
+            offline,
+            model,
+        }),
         scenario_name: sc.name.clone(),
         scenario_toml: sc.source.clone(),
     })

@@ -1,18 +1,31 @@
-//! The figures of an online run: the online and offline paths, and the human's intent over time.
+//! The figures of an online run: the online and offline end-effector paths with the human's intended
+//! targets (projected onto each coordinate plane of a 3-D task), the human's intent over time, the
+//! interaction force, the joint tracking of the online run, and the arm's motion (the animation's
+//! frames and the 3-D viewer's trace).
 
 use hrc_online::{OnlineResult, OnlineSample};
-use hrc_report::{FigureSpec, LineStyle, Marker, MarkerShape, Panel, PanelLayout, Series, PALETTE};
+use hrc_report::{
+    ArmFrames, ArmTrace, FigureSpec, LineStyle, Marker, MarkerShape, Panel, PanelLayout, Plane,
+    Series, PALETTE,
+};
+use hrc_robot::RobotModel;
 
-fn path(
-    r: &OnlineResult,
-    (a, b): (usize, usize),
-    f: impl Fn(&OnlineSample) -> [f64; 3],
-) -> Vec<(f64, f64)> {
-    // Decimated to at most ~2000 points for drawing.
-    let step = (r.series.len() / 2000).max(1);
+/// Every drawn line is decimated to about this many points.
+const MAX_POINTS: usize = 2000;
+/// Axis names of the task coordinates.
+const AXES: [&str; 3] = ["x", "y", "z"];
+
+/// The samples of `r`, decimated to at most ~[`MAX_POINTS`] for drawing.
+fn decimated(r: &OnlineResult) -> impl Iterator<Item = &OnlineSample> {
     r.series
         .iter()
-        .step_by(step)
+        .step_by((r.series.len() / MAX_POINTS).max(1))
+}
+
+/// The projection of `f` (a task vector) onto `plane`, decimated.
+fn path(r: &OnlineResult, plane: Plane, f: impl Fn(&OnlineSample) -> [f64; 3]) -> Vec<(f64, f64)> {
+    let (a, b) = plane.axes();
+    decimated(r)
         .map(|s| {
             let p = f(s);
             (p[a], p[b])
@@ -29,126 +42,289 @@ fn series(label: &str, points: Vec<(f64, f64)>, color: usize, style: LineStyle) 
     }
 }
 
-/// The overlay of the online and offline paths with the human's intended targets, and the human's
-/// intent against the robot's motion over time.
+/// A line of `f(sample)` over time, decimated.
+fn over_time(
+    r: &OnlineResult,
+    label: &str,
+    color: usize,
+    style: LineStyle,
+    f: impl Fn(&OnlineSample) -> f64,
+) -> Series {
+    series(
+        label,
+        decimated(r).map(|s| (s.t, f(s))).collect(),
+        color,
+        style,
+    )
+}
+
+/// A figure of the online report (non-finite values are an error).
+fn figure(
+    name: &str,
+    title: &str,
+    caption: &str,
+    (width, height): (u32, u32),
+    layout: PanelLayout,
+    panels: Vec<Panel>,
+) -> FigureSpec {
+    FigureSpec {
+        name: name.into(),
+        title: title.into(),
+        caption: caption.into(),
+        width,
+        height,
+        layout,
+        panels,
+        non_finite: hrc_report::NonFinitePolicy::Error,
+        max_points: MAX_POINTS,
+    }
+}
+
+/// The online report's figures: [`path_figures`], `online_intent` (the human's intent against
+/// the robot's motion over time), `online_force` and `online_joints`.
 pub fn overlay_figures(online: &OnlineResult, offline: &OnlineResult) -> Vec<FigureSpec> {
-    let last = |r: &OnlineResult, f: fn(&OnlineSample) -> [f64; 3]| {
-        r.series.last().map(f).unwrap_or([f64::NAN; 3])
-    };
-    let first_intent = online
-        .series
-        .first()
-        .map(|s| s.intent)
-        .unwrap_or([f64::NAN; 3]);
-    let final_intent = last(online, |s| s.intent);
-    let names = ["x", "y", "z"];
-    // The projection on the plane of axes (a, b) (x–y for the planar arm; x–y and x–z in 3-D).
-    let plane = |(a, b): (usize, usize)| Panel {
-        title: if online.task_dim == 2 {
-            "End-effector paths".into()
-        } else {
-            format!("End-effector paths, {}–{} projection", names[a], names[b])
-        },
-        x_label: format!("{} [m]", names[a]),
-        y_label: format!("{} [m]", names[b]),
-        series: vec![
-            series(
-                "online (replans from measured force)",
-                path(online, (a, b), |s| s.x),
-                0,
-                LineStyle::Solid,
-            ),
-            series(
-                "offline replay of the initial plan",
-                path(offline, (a, b), |s| s.x),
-                1,
-                LineStyle::Dashed,
-            ),
-        ],
-        markers: vec![
-            Marker {
-                label: "human's initial target".into(),
-                at: (first_intent[a], first_intent[b]),
-                color: PALETTE[2],
-                shape: MarkerShape::Circle,
-            },
-            Marker {
-                label: "human's new target".into(),
-                at: (final_intent[a], final_intent[b]),
-                color: PALETTE[3],
-                shape: MarkerShape::Cross,
-            },
-        ],
-        equal_aspect: true,
-    };
-    // Component `axis` of `f` over time, decimated to at most ~2000 points.
-    let t = |r: &OnlineResult, axis: usize, f: fn(&OnlineSample) -> [f64; 3]| -> Vec<(f64, f64)> {
-        let step = (r.series.len() / 2000).max(1);
-        r.series
+    let mut figs = path_figures(online, offline);
+    figs.push(intent_figure(online, offline));
+    figs.push(force_figure(online, offline));
+    figs.push(joint_figure(online));
+    figs
+}
+
+/// The planes the paths are shown in: x–y for a planar task; x–y, x–z and y–z in 3-D.
+fn planes(task_dim: usize) -> Vec<Plane> {
+    if task_dim == 2 {
+        vec![Plane::XY]
+    } else {
+        vec![Plane::XY, Plane::XZ, Plane::YZ]
+    }
+}
+
+/// The file stem of the path figure in `plane`: `online_vs_offline_xy`, `_xz` or `_yz`.
+pub fn path_figure_name(plane: Plane) -> String {
+    let (a, b) = plane.axis_names();
+    format!("online_vs_offline_{a}{b}")
+}
+
+/// One figure per plane of [`planes`]: the online and offline end-effector paths `x = FK(q)` [m]
+/// projected onto the plane (axes labelled with the plane's axes), with the human's initial and new
+/// intended targets `x*`.
+pub fn path_figures(online: &OnlineResult, offline: &OnlineResult) -> Vec<FigureSpec> {
+    let intent = |s: Option<&OnlineSample>| s.map_or([f64::NAN; 3], |s| s.intent);
+    let (first, last) = (intent(online.series.first()), intent(online.series.last()));
+    planes(online.task_dim)
+        .into_iter()
+        .map(|plane| {
+            let (a, b) = plane.axes();
+            let (na, nb) = plane.axis_names();
+            let target = |label: &str, p: [f64; 3], color: usize, shape| Marker {
+                label: label.into(),
+                at: (p[a], p[b]),
+                color: PALETTE[color],
+                shape,
+            };
+            let panel = Panel {
+                title: if online.task_dim == 2 {
+                    "End-effector paths".into()
+                } else {
+                    format!("End-effector paths, {na}–{nb} projection")
+                },
+                x_label: format!("{na} [m]"),
+                y_label: format!("{nb} [m]"),
+                series: vec![
+                    series(
+                        "online (replans from measured force)",
+                        path(online, plane, |s| s.x),
+                        0,
+                        LineStyle::Solid,
+                    ),
+                    series(
+                        "offline replay of the initial plan",
+                        path(offline, plane, |s| s.x),
+                        1,
+                        LineStyle::Dashed,
+                    ),
+                ],
+                markers: vec![
+                    target("human's initial target", first, 2, MarkerShape::Circle),
+                    target("human's new target", last, 3, MarkerShape::Cross),
+                ],
+                equal_aspect: true,
+            };
+            let title = "Online adaptation against the offline plan";
+            figure(
+                &path_figure_name(plane),
+                &if online.task_dim == 2 {
+                    title.to_string()
+                } else {
+                    format!("{title} ({na}–{nb} plane)")
+                },
+                "The robot's end-effector path with online replanning from the measured human force, and the replay of the initial offline plan; the human changes intent mid-task.",
+                (800, 500),
+                PanelLayout::Columns,
+                vec![panel],
+            )
+        })
+        .collect()
+}
+
+/// `online_intent`: per task axis, the human's intent, the planner's goal and the robot's position
+/// online and offline over time [m].
+fn intent_figure(online: &OnlineResult, offline: &OnlineResult) -> FigureSpec {
+    let panels = (0..online.task_dim.min(3))
+        .map(|i| {
+            let name = AXES[i];
+            Panel {
+                title: format!("{name} over time"),
+                x_label: "t [s]".into(),
+                y_label: format!("{name} [m]"),
+                series: vec![
+                    over_time(
+                        online,
+                        &format!("human intent {name}"),
+                        3,
+                        LineStyle::Dashed,
+                        |s| s.intent[i],
+                    ),
+                    over_time(
+                        online,
+                        &format!("robot {name}, online"),
+                        0,
+                        LineStyle::Solid,
+                        |s| s.x[i],
+                    ),
+                    over_time(
+                        offline,
+                        &format!("robot {name}, offline"),
+                        1,
+                        LineStyle::Solid,
+                        |s| s.x[i],
+                    ),
+                    over_time(
+                        online,
+                        &format!("planner goal {name}"),
+                        4,
+                        LineStyle::Dashed,
+                        |s| s.goal[i],
+                    ),
+                ],
+                markers: vec![],
+                equal_aspect: false,
+            }
+        })
+        .collect();
+    figure(
+        "online_intent",
+        "The human's intent against the robot's motion",
+        "The human's intended target (unknown to the robot), the planner's goal after each re-sweep, and the robot's position, online and offline.",
+        (1000, 500),
+        PanelLayout::Columns,
+        panels,
+    )
+}
+
+/// `online_force`: per task axis, the interaction force `f_h` [N] over time: the true force of the
+/// online and the offline run and the online controller's measurement (delayed, noisy, filtered).
+fn force_figure(online: &OnlineResult, offline: &OnlineResult) -> FigureSpec {
+    let panels = (0..online.task_dim.min(3))
+        .map(|i| {
+            let name = AXES[i];
+            Panel {
+                title: format!("f_{name} over time"),
+                x_label: "t [s]".into(),
+                y_label: format!("f_{name} [N]"),
+                series: vec![
+                    over_time(online, "measured, online", 2, LineStyle::Solid, |s| {
+                        s.f_meas[i]
+                    }),
+                    over_time(online, "human force, online", 0, LineStyle::Solid, |s| {
+                        s.f_true[i]
+                    }),
+                    over_time(offline, "human force, offline", 1, LineStyle::Dashed, |s| {
+                        s.f_true[i]
+                    }),
+                ],
+                markers: vec![],
+                equal_aspect: false,
+            }
+        })
+        .collect();
+    figure(
+        "online_force",
+        "The interaction force",
+        "The human force f_h applied to the robot, online and offline, and the force the online controller measured (delayed, noisy, low-pass filtered).",
+        (1000, 420),
+        PanelLayout::Columns,
+        panels,
+    )
+}
+
+/// `online_joints`: per joint, the online run's joint angle `q` and its reference `q_d` [rad]
+/// over time, stacked.
+fn joint_figure(online: &OnlineResult) -> FigureSpec {
+    let n = online.dof;
+    let panels = (0..n)
+        .map(|j| Panel {
+            title: format!("joint {}", j + 1),
+            x_label: "t [s]".into(),
+            y_label: format!("q{} [rad]", j + 1),
+            series: vec![
+                over_time(online, "q_d (reference)", 1, LineStyle::Dashed, |s| {
+                    s.q_d[j]
+                }),
+                over_time(online, "q (online)", 0, LineStyle::Solid, |s| s.q[j]),
+            ],
+            markers: vec![],
+            equal_aspect: false,
+        })
+        .collect();
+    figure(
+        "online_joints",
+        "Joint tracking, online run",
+        "The joint angles of the online run against the joint reference q_d (IK of the re-planned task reference).",
+        (900, (170 * n as u32 + 80).clamp(300, 8192)),
+        PanelLayout::Rows,
+        panels,
+    )
+}
+
+/// The online run's arm: the 3-D viewer's trace (at most `MAX_VIEWER_FRAMES` samples, forward
+/// kinematics of the logged `q`, the true human force, the online task reference `x_imp` as the
+/// path and the planner's final goal) and the animation's frames, projected onto the plane in
+/// which the end effector moves most ([`Plane::widest`], axes named by it).
+pub fn online_arm(model: &RobotModel, r: &OnlineResult) -> Result<(ArmTrace, ArmFrames), String> {
+    let s = &r.series;
+    let last = s.last().ok_or("the online run has no samples")?;
+    let mut data = model.create_data();
+    let n = r.dof;
+    let frames = hrc_report::frame_picks(s.len(), hrc_report::MAX_VIEWER_FRAMES)
+        .into_iter()
+        .map(|k| crate::series::arm_frame(model, &mut data, &s[k].q[..n], s[k].t, s[k].f_true))
+        .collect::<Result<Vec<_>, _>>()?;
+    let path: Vec<[f64; 3]> = decimated(r).map(|p| p.x_ref).collect();
+    let planar = frames
+        .iter()
+        .flat_map(|f| f.joints.iter())
+        .chain(&path)
+        .all(|p| p[2].abs() < 1e-9);
+    let plane = Plane::widest(&decimated(r).map(|p| p.x).collect::<Vec<_>>());
+    let gif = ArmFrames {
+        t: frames.iter().map(|f| f.t).collect(),
+        joints: frames
             .iter()
-            .step_by(step)
-            .map(|s| (s.t, f(s)[axis]))
-            .collect()
+            .map(|f| hrc_report::project(&f.joints, plane))
+            .collect(),
+        desired_path: hrc_report::project(&path, plane),
+        tip_force: frames
+            .iter()
+            .flat_map(|f| hrc_report::project(&[f.force], plane))
+            .collect(),
+        plane,
     };
-    let time = |axis: usize, name: &str| Panel {
-        title: format!("{name} over time"),
-        x_label: "t [s]".into(),
-        y_label: format!("{name} [m]"),
-        series: vec![
-            series(
-                &format!("human intent {name}"),
-                t(online, axis, |s| s.intent),
-                3,
-                LineStyle::Dashed,
-            ),
-            series(
-                &format!("robot {name}, online"),
-                t(online, axis, |s| s.x),
-                0,
-                LineStyle::Solid,
-            ),
-            series(
-                &format!("robot {name}, offline"),
-                t(offline, axis, |s| s.x),
-                1,
-                LineStyle::Solid,
-            ),
-            series(
-                &format!("planner goal {name}"),
-                t(online, axis, |s| s.goal),
-                4,
-                LineStyle::Dashed,
-            ),
-        ],
-        markers: vec![],
-        equal_aspect: false,
+    let trace = ArmTrace {
+        frames,
+        path,
+        goal: last.goal,
+        planar,
     };
-    vec![
-        FigureSpec {
-            name: "online_vs_offline_xy".into(),
-            title: "Online adaptation against the offline plan".into(),
-            caption: "The robot's end-effector path with online replanning from the measured human force, and the replay of the initial offline plan; the human changes intent mid-task.".into(),
-            width: 800,
-            height: 500,
-            layout: PanelLayout::Columns,
-            panels: if online.task_dim == 2 {
-                vec![plane((0, 1))]
-            } else {
-                vec![plane((0, 1)), plane((0, 2))]
-            },
-            non_finite: hrc_report::NonFinitePolicy::Error,
-            max_points: 2000,
-        },
-        FigureSpec {
-            name: "online_intent".into(),
-            title: "The human's intent against the robot's motion".into(),
-            caption: "The human's intended target (unknown to the robot), the planner's goal after each re-sweep, and the robot's position, online and offline.".into(),
-            width: 1000,
-            height: 500,
-            layout: PanelLayout::Columns,
-            panels: (0..online.task_dim.min(3)).map(|i| time(i, names[i])).collect(),
-            non_finite: hrc_report::NonFinitePolicy::Error,
-            max_points: 2000,
-        },
-    ]
+    Ok((trace, gif))
 }

@@ -100,17 +100,9 @@ pub fn arm_frames(
                 )
             })
             .collect();
-    let range = |i: usize| {
-        let (lo, hi) = samples
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (x, _)| {
-                (a.min(x[i]), b.max(x[i]))
-            });
-        hi - lo
-    };
-    let mut axes: Vec<usize> = (0..n_e).collect();
-    axes.sort_by(|&a, &b| range(b).total_cmp(&range(a)));
-    let (a, b) = (axes[0].min(axes[1]), axes[0].max(axes[1]));
+    let at = |x: &[f64]| [0, 1, 2].map(|k| x.get(k).copied().unwrap_or(0.0));
+    let plane = hrc_report::Plane::widest(&samples.iter().map(|(x, _)| at(x)).collect::<Vec<_>>());
+    let (a, b) = plane.axes();
     let s = &r.series;
     let mut data = model.create_data();
     let mut joints = Vec::with_capacity(s.len());
@@ -131,7 +123,7 @@ pub fn arm_frames(
         joints,
         desired_path: samples.iter().map(|(x, _)| (x[a], x[b])).collect(),
         tip_force: samples.iter().map(|(_, f)| (f[a], f[b])).collect(),
-        plane: hrc_report::Plane::from_axes(a, b).unwrap_or_default(),
+        plane,
     }))
 }
 
@@ -146,23 +138,8 @@ pub fn arm_trace(plan: &AnyPlan, model: &RobotModel, r: &SimResult) -> Result<Ar
     let mut data = model.create_data();
     let mut frames = Vec::new();
     for k in hrc_report::frame_picks(s.len(), hrc_report::MAX_VIEWER_FRAMES) {
-        let q = s.row(&s.q, k);
-        let ee = hrc_robot::frame_placement(model, &mut data, q, model.ee_frame())
-            .map_err(|e| format!("forward kinematics at t = {} s: {e}", s.t[k]))?;
-        let mut joints = vec![[0.0; 3]];
-        joints.extend(
-            data.o_m_i
-                .iter()
-                .map(|m| [m.trans[0], m.trans[1], m.trans[2]]),
-        );
-        joints.push([ee.trans[0], ee.trans[1], ee.trans[2]]);
         let force = s.fh.get(k * n_e..(k + 1) * n_e).map_or([0.0; 3], at);
-        frames.push(ArmFrame {
-            t: s.t[k],
-            joints,
-            ee_rotation: [0, 1, 2].map(|i| [0, 1, 2].map(|j| ee.rot[(i, j)])),
-            force,
-        });
+        frames.push(arm_frame(model, &mut data, s.row(&s.q, k), s.t[k], force)?);
     }
     let path: Vec<[f64; 3]> = (0..2000)
         .map(|i| at(plan.eval(t0 + (tf - t0) * i as f64 / 1999.0).x.as_slice()))
@@ -177,5 +154,32 @@ pub fn arm_trace(plan: &AnyPlan, model: &RobotModel, r: &SimResult) -> Result<Ar
         path,
         goal: at(plan.eval(tf).x.as_slice()),
         planar,
+    })
+}
+
+/// One viewer frame at time `t` \[s\]: the base, every joint origin and the end-effector frame
+/// (origin and orientation) from forward kinematics of `q` \[rad\], and the human force `force`
+/// \[N\] at the end effector.
+pub(crate) fn arm_frame(
+    model: &RobotModel,
+    data: &mut hrc_robot::RobotData,
+    q: &[f64],
+    t: f64,
+    force: [f64; 3],
+) -> Result<ArmFrame, String> {
+    let ee = hrc_robot::frame_placement(model, data, q, model.ee_frame())
+        .map_err(|e| format!("forward kinematics at t = {t} s: {e}"))?;
+    let mut joints = vec![[0.0; 3]];
+    joints.extend(
+        data.o_m_i
+            .iter()
+            .map(|m| [m.trans[0], m.trans[1], m.trans[2]]),
+    );
+    joints.push([ee.trans[0], ee.trans[1], ee.trans[2]]);
+    Ok(ArmFrame {
+        t,
+        joints,
+        ee_rotation: [0, 1, 2].map(|i| [0, 1, 2].map(|j| ee.rot[(i, j)])),
+        force,
     })
 }

@@ -277,8 +277,26 @@ fn online_report(
             .collect::<std::result::Result<_, _>>()?;
     let mut summary = r.summary.clone();
     summary.warnings.clear();
+    let (arm_trace, animation_gif) = match crate::online_figures::online_arm(&o.model, &o.online) {
+        Ok((trace, frames)) => {
+            let (a, b) = frames.plane.axis_names();
+            let opts = hrc_report::AnimationOptions {
+                title: format!("{}: arm, online run ({a}–{b} plane)", r.scenario_name),
+                ..Default::default()
+            };
+            (Some(trace), Some(hrc_report::arm_gif(&frames, &opts)?))
+        }
+        Err(e) => {
+            summary
+                .warnings
+                .push(format!("no animation or 3-D viewer: {e}"));
+            (None, None)
+        }
+    };
     let meta = hrc_report::ReportInput {
         figures,
+        arm_trace,
+        animation_gif,
         ..report_input(r, &summary)?
     };
     Ok(hrc_report::report_files(&meta)?)
