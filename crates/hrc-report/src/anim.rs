@@ -8,12 +8,10 @@
 
 use crate::error::{draw_err, ReportError, Result};
 use crate::font;
-use crate::gif_enc::{build_lut, changed_rect, gif_palette, palette_index};
 use crate::input::NonFinitePolicy;
 use crate::legend::{place_legend, LegendData};
 pub use crate::plane::{force_legend, nice_force_scale, planar_chain, project, Plane};
 use plotters::prelude::*;
-use std::borrow::Cow;
 
 /// Precomputed frames of a planar arm: for each sample, the chain of joint points base → tip.
 #[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -508,60 +506,22 @@ fn draw_frame(
     root.present().map_err(draw_err)
 }
 
-/// The looping GIF of `frames` drawn over `bg` (each frame stores only the changed rectangle; the
-/// last one is held 1.5 s).
+/// The looping GIF of `frames` drawn over `bg` ([`crate::gif_enc::encode_frames`]), with the
+/// tip trace growing frame by frame; the frame delay is the frames' time step (0.04–0.5 s).
 fn encode(bg: &[u8], frames: &[PixelFrame], w: u32, h: u32) -> Result<Vec<u8>> {
-    let pal = gif_palette();
-    let lut = build_lut(&pal);
-    let flat: Vec<u8> = pal.iter().flatten().copied().collect();
-    let mut out = Vec::new();
-    {
-        let mut enc = gif::Encoder::new(&mut out, w as u16, h as u16, &flat)
-            .map_err(|e| ReportError::Encode(e.to_string()))?;
-        enc.set_repeat(gif::Repeat::Infinite)
-            .map_err(|e| ReportError::Encode(e.to_string()))?;
-        let nf = frames.len();
-        let dt = if nf > 1 {
-            (frames[nf - 1].2 - frames[0].2) / (nf - 1) as f64
-        } else {
-            0.0
-        };
-        let delay = (dt * 100.0).round().clamp(4.0, 50.0) as u16;
-        let mut buf = bg.to_vec();
-        let mut prev: Option<Vec<u8>> = None;
-        let mut trace: Vec<(i32, i32)> = Vec::new();
-        for (k, f) in frames.iter().enumerate() {
-            buf.copy_from_slice(bg);
-            trace.push(*f.0.last().unwrap_or(&(0, 0)));
-            draw_frame(&mut buf, (w, h), f, &trace)?;
-            let idx: Vec<u8> = buf
-                .chunks_exact(3)
-                .map(|c| palette_index(&lut, c))
-                .collect();
-            let frame = match &prev {
-                None => gif::Frame {
-                    width: w as u16,
-                    height: h as u16,
-                    buffer: Cow::Borrowed(&idx),
-                    delay,
-                    ..gif::Frame::default()
-                },
-                Some(p) => changed_rect(p, &idx, w as usize, h as usize, delay),
-            };
-            let frame = if k + 1 == nf {
-                gif::Frame {
-                    delay: 150,
-                    ..frame
-                }
-            } else {
-                frame
-            };
-            enc.write_frame(&frame)
-                .map_err(|e| ReportError::Encode(e.to_string()))?;
-            prev = Some(idx);
-        }
-    }
-    Ok(out)
+    let nf = frames.len();
+    let dt = if nf > 1 {
+        (frames[nf - 1].2 - frames[0].2) / (nf - 1) as f64
+    } else {
+        0.0
+    };
+    let delay = (dt * 100.0).round().clamp(4.0, 50.0) as u16;
+    let mut trace: Vec<(i32, i32)> = Vec::new();
+    crate::gif_enc::encode_frames(bg, (w, h), delay, nf, |k, buf| {
+        let f = &frames[k];
+        trace.push(*f.0.last().unwrap_or(&(0, 0)));
+        draw_frame(buf, (w, h), f, &trace)
+    })
 }
 
 /// Every point the animation draws over its frames: joints, points along the links and the force

@@ -2,7 +2,60 @@
 //! greys), so frames need no per-frame colour quantisation; after the first frame only the
 //! rectangle that changed is stored.
 
+use crate::error::{ReportError, Result};
 use std::borrow::Cow;
+
+/// A looping GIF of `count` frames of `w × h` px in the fixed palette: frame `k` is `bg` (RGB)
+/// with `draw(k, buffer)` drawn over it; after the first frame only the changed rectangle is
+/// stored; every frame shows for `delay` (1/100 s), the last one for 1.5 s.
+pub(crate) fn encode_frames(
+    bg: &[u8],
+    (w, h): (u32, u32),
+    delay: u16,
+    count: usize,
+    mut draw: impl FnMut(usize, &mut [u8]) -> Result<()>,
+) -> Result<Vec<u8>> {
+    let pal = gif_palette();
+    let lut = build_lut(&pal);
+    let flat: Vec<u8> = pal.iter().flatten().copied().collect();
+    let enc_err = |e: gif::EncodingError| ReportError::Encode(e.to_string());
+    let mut out = Vec::new();
+    {
+        let mut enc = gif::Encoder::new(&mut out, w as u16, h as u16, &flat).map_err(enc_err)?;
+        enc.set_repeat(gif::Repeat::Infinite).map_err(enc_err)?;
+        let mut buf = bg.to_vec();
+        let mut prev: Option<Vec<u8>> = None;
+        for k in 0..count {
+            buf.copy_from_slice(bg);
+            draw(k, &mut buf)?;
+            let idx: Vec<u8> = buf
+                .chunks_exact(3)
+                .map(|c| palette_index(&lut, c))
+                .collect();
+            let frame = match &prev {
+                None => gif::Frame {
+                    width: w as u16,
+                    height: h as u16,
+                    buffer: Cow::Borrowed(&idx),
+                    delay,
+                    ..gif::Frame::default()
+                },
+                Some(p) => changed_rect(p, &idx, w as usize, h as usize, delay),
+            };
+            let frame = if k + 1 == count {
+                gif::Frame {
+                    delay: 150,
+                    ..frame
+                }
+            } else {
+                frame
+            };
+            enc.write_frame(&frame).map_err(enc_err)?;
+            prev = Some(idx);
+        }
+    }
+    Ok(out)
+}
 
 /// The fixed GIF palette: a 6×6×6 cube (levels 0, 51, …, 255) then 40 greys.
 pub(crate) fn gif_palette() -> Vec<[u8; 3]> {

@@ -58,6 +58,18 @@ fn over_time(
     )
 }
 
+/// A panel of lines over time `t` \[s\].
+fn time_panel(title: String, y_label: String, series: Vec<Series>) -> Panel {
+    Panel {
+        title,
+        x_label: "t [s]".into(),
+        y_label,
+        series,
+        markers: vec![],
+        equal_aspect: false,
+    }
+}
+
 /// A figure of the online report (non-finite values are an error).
 fn figure(
     name: &str,
@@ -170,21 +182,18 @@ pub fn path_figures(online: &OnlineResult, offline: &OnlineResult) -> Vec<Figure
 /// `online_intent`: per task axis, the human's intent, the planner's goal and the robot's position
 /// online and offline over time [m].
 fn intent_figure(online: &OnlineResult, offline: &OnlineResult) -> FigureSpec {
-    let panels = (0..online.task_dim.min(3))
-        .map(|i| {
-            let name = AXES[i];
-            Panel {
-                title: format!("{name} over time"),
-                x_label: "t [s]".into(),
-                y_label: format!("{name} [m]"),
-                series: vec![
-                    over_time(
-                        online,
-                        &format!("human intent {name}"),
-                        3,
-                        LineStyle::Dashed,
-                        |s| s.intent[i],
-                    ),
+    let panels = AXES[..online.task_dim.min(3)]
+        .iter()
+        .enumerate()
+        .map(|(i, name)| {
+            let label = |what: &str| format!("{what} {name}");
+            time_panel(
+                format!("{name} over time"),
+                format!("{name} [m]"),
+                vec![
+                    over_time(online, &label("human intent"), 3, LineStyle::Dashed, |s| {
+                        s.intent[i]
+                    }),
                     over_time(
                         online,
                         &format!("robot {name}, online"),
@@ -199,17 +208,11 @@ fn intent_figure(online: &OnlineResult, offline: &OnlineResult) -> FigureSpec {
                         LineStyle::Solid,
                         |s| s.x[i],
                     ),
-                    over_time(
-                        online,
-                        &format!("planner goal {name}"),
-                        4,
-                        LineStyle::Dashed,
-                        |s| s.goal[i],
-                    ),
+                    over_time(online, &label("planner goal"), 4, LineStyle::Dashed, |s| {
+                        s.goal[i]
+                    }),
                 ],
-                markers: vec![],
-                equal_aspect: false,
-            }
+            )
         })
         .collect();
     figure(
@@ -225,14 +228,14 @@ fn intent_figure(online: &OnlineResult, offline: &OnlineResult) -> FigureSpec {
 /// `online_force`: per task axis, the interaction force `f_h` [N] over time: the true force of the
 /// online and the offline run and the online controller's measurement (delayed, noisy, filtered).
 fn force_figure(online: &OnlineResult, offline: &OnlineResult) -> FigureSpec {
-    let panels = (0..online.task_dim.min(3))
-        .map(|i| {
-            let name = AXES[i];
-            Panel {
-                title: format!("f_{name} over time"),
-                x_label: "t [s]".into(),
-                y_label: format!("f_{name} [N]"),
-                series: vec![
+    let panels = AXES[..online.task_dim.min(3)]
+        .iter()
+        .enumerate()
+        .map(|(i, name)| {
+            time_panel(
+                format!("f_{name} over time"),
+                format!("f_{name} [N]"),
+                vec![
                     over_time(online, "measured, online", 2, LineStyle::Solid, |s| {
                         s.f_meas[i]
                     }),
@@ -243,9 +246,7 @@ fn force_figure(online: &OnlineResult, offline: &OnlineResult) -> FigureSpec {
                         s.f_true[i]
                     }),
                 ],
-                markers: vec![],
-                equal_aspect: false,
-            }
+            )
         })
         .collect();
     figure(
@@ -263,18 +264,17 @@ fn force_figure(online: &OnlineResult, offline: &OnlineResult) -> FigureSpec {
 fn joint_figure(online: &OnlineResult) -> FigureSpec {
     let n = online.dof;
     let panels = (0..n)
-        .map(|j| Panel {
-            title: format!("joint {}", j + 1),
-            x_label: "t [s]".into(),
-            y_label: format!("q{} [rad]", j + 1),
-            series: vec![
-                over_time(online, "q_d (reference)", 1, LineStyle::Dashed, |s| {
-                    s.q_d[j]
-                }),
-                over_time(online, "q (online)", 0, LineStyle::Solid, |s| s.q[j]),
-            ],
-            markers: vec![],
-            equal_aspect: false,
+        .map(|j| {
+            time_panel(
+                format!("joint {}", j + 1),
+                format!("q{} [rad]", j + 1),
+                vec![
+                    over_time(online, "q_d (reference)", 1, LineStyle::Dashed, |s| {
+                        s.q_d[j]
+                    }),
+                    over_time(online, "q (online)", 0, LineStyle::Solid, |s| s.q[j]),
+                ],
+            )
         })
         .collect();
     figure(
