@@ -121,6 +121,19 @@ fn committed_mujoco_result_meets_the_bound() {
         let d = num(&format!("/{k}/max_joint_deviation_first_1s_rad"));
         assert!(d > 1e-2, "{k}: {d}");
     }
+    // The numbers fixtures/mujoco/README.md, docs/PANDA.md §3 and docs/ONLINE.md quote (2 digits).
+    for (p, quoted) in [
+        ("/max_joint_deviation_first_1s_rad", 3.8e-13),
+        ("/max_joint_deviation_first_2s_rad", 3.1e-9),
+        ("/resync_0.5s/max_joint_deviation_rad", 3.2e-15),
+        ("/without_force/max_joint_deviation_first_1s_rad", 9.0),
+        ("/force_held_per_step/max_joint_deviation_first_1s_rad", 2.6e-2),
+        ("/without_payload/max_joint_deviation_first_1s_rad", 3.5),
+        ("/human_force/max_abs_component_N", 8.1),
+    ] {
+        let v = num(p);
+        assert!((v - quoted).abs() <= 0.05 * quoted, "{p}: {v}, quoted {quoted}");
+    }
     assert!(num("/ee_check/max_abs_err_position_vs_logged_x_m") < 1e-14);
     assert!(num("/ee_check/max_abs_err_position_vs_pinocchio_frame_m") < 1e-14);
     // The payload the replay put at the end effector is the scenario's.
