@@ -130,3 +130,41 @@ pub fn write_sweep_csv(
 ) -> Result<(), OnlineError> {
     atomic(path, sweep_csv(meta, rows)?.as_bytes())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn replay_columns_follow_the_old_ones_and_hold_the_rk4_stage_forces() {
+        assert_eq!(online_header(2, 2), ONLINE_HEADER);
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../scenarios/handover_change.toml");
+        let sc = hrc_scenario::Scenario::load(&path).unwrap();
+        let r = crate::run_online(&sc).unwrap();
+        let text = online_csv(&r);
+        let rows: Vec<Vec<&str>> = text.lines().map(|l| l.split(',').collect()).collect();
+        assert!(rows.iter().all(|r| r.len() == rows[0].len()));
+        let col = |name: &str| rows[0].iter().position(|h| *h == name).unwrap();
+        let (dt, k) = (1e-3, 10);
+        let v = |name: &str, k: usize| rows[k + 1][col(name)].parse::<f64>().unwrap();
+        // Stage 4's force is f_k + dt·ḟ(stage 3), within O(dt²·f̈) of f_{k+1} (measured 1.4e-7 N),
+        // stage 2's f_k + dt/2·ḟ_k near the midpoint (8.3e-5 N), while the force moves 0.07 N per
+        // tick here, so the columns are the stage values and not f_k.
+        for i in 1..=2 {
+            let f = |name: &str, k| v(&format!("{name}{i}"), k);
+            let (f0, f1) = (f("f", k), f("f", k + 1));
+            assert!((f1 - f0).abs() > 0.04, "{i}: {f0} → {f1}");
+            assert!((f("f_s4_", k) - f1).abs() < 1e-6, "{i}");
+            assert!((f("f_s2_", k) - 0.5 * (f0 + f1)).abs() < 2e-4, "{i}");
+        }
+        // dq is the joint velocity: the difference quotient of q to O(dt) (measured 6.4e-4 rad/s).
+        let dq = v("dq1", k);
+        let fd = (v("q1", k + 1) - v("q1", k)) / dt;
+        assert!((dq - fd).abs() < 1e-3, "{dq} vs {fd}");
+        assert!(
+            rows.last().unwrap()[col("f_s4_1")] == "NaN",
+            "the last tick takes no step"
+        );
+    }
+}

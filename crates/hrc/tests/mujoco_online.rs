@@ -127,12 +127,18 @@ fn committed_mujoco_result_meets_the_bound() {
         ("/max_joint_deviation_first_2s_rad", 3.1e-9),
         ("/resync_0.5s/max_joint_deviation_rad", 3.2e-15),
         ("/without_force/max_joint_deviation_first_1s_rad", 9.0),
-        ("/force_held_per_step/max_joint_deviation_first_1s_rad", 2.6e-2),
+        (
+            "/force_held_per_step/max_joint_deviation_first_1s_rad",
+            2.6e-2,
+        ),
         ("/without_payload/max_joint_deviation_first_1s_rad", 3.5),
         ("/human_force/max_abs_component_N", 8.1),
     ] {
         let v = num(p);
-        assert!((v - quoted).abs() <= 0.05 * quoted, "{p}: {v}, quoted {quoted}");
+        assert!(
+            (v - quoted).abs() <= 0.05 * quoted,
+            "{p}: {v}, quoted {quoted}"
+        );
     }
     assert!(num("/ee_check/max_abs_err_position_vs_logged_x_m") < 1e-14);
     assert!(num("/ee_check/max_abs_err_position_vs_pinocchio_frame_m") < 1e-14);
