@@ -6,7 +6,8 @@ use std::sync::Arc;
 use hrc_model::{Boundary, InteractionModel};
 use nalgebra::DVector;
 
-use crate::plan::{solve, Cursor, LtvProblem, Plan, PlanStats, PlanStatus};
+use crate::plan::{Cursor, LtvProblem, Plan, PlanStats, PlanStatus};
+use crate::solve::solve;
 use crate::{PlanError, RiccatiSettings};
 
 /// The state and input of a plan at one time ([`AnyPlan::eval`]).

@@ -1,138 +1,14 @@
 //! Dormand–Prince 5(4) Runge–Kutta integration with error control and 4th-order dense output
-//! (Hairer, Nørsett & Wanner, *Solving ODEs I*, §II.5 and §II.6, code `DOPRI5`), on fixed-size states.
+//! (Hairer, Nørsett & Wanner, *Solving ODEs I*, §II.5 and §II.6, code `DOPRI5`), on fixed-size states:
+//! the step-size control and the segments between breakpoints (the step itself is in `dopri5.rs`).
 //!
 //! The integrator never steps across a parameter breakpoint: each segment between breakpoints is
 //! integrated on its own, and the right-hand side receives the segment midpoint as `t_ref` so that a
 //! parameter that jumps at a knot is evaluated from the correct side.
 
+use crate::dopri5::trial;
+pub use crate::dopri5::{DenseStep, OdeState};
 use crate::settings::StepControl;
-
-/// A state that the integrator can advance: a fixed-size vector space with a weighted RMS norm.
-pub trait OdeState: Copy {
-    /// The zero element.
-    fn zero() -> Self;
-    /// `self += a x`.
-    fn axpy(&mut self, a: f64, x: &Self);
-    /// Sum of squares of `e_i / (atol + rtol max(|y0_i|, |y1_i|))`, and the number of components.
-    fn err_sq(e: &Self, y0: &Self, y1: &Self, atol: f64, rtol: f64) -> (f64, usize);
-    /// True when every component is finite.
-    fn is_finite(&self) -> bool;
-    /// Post-step projection (e.g. symmetrization of a Riccati matrix). Default: none.
-    fn project(&mut self) {}
-    /// The linear combination `Σ_k c_k r_k` in one pass.
-    fn combine5(r: &[Self; 5], c: &[f64; 5]) -> Self;
-    /// `base + Σ_j c_j k_j` in one pass.
-    fn lincomb<const K: usize>(base: &Self, c: [f64; K], k: [&Self; K]) -> Self;
-}
-
-impl<const N: usize> OdeState for nalgebra::SVector<f64, N> {
-    fn zero() -> Self {
-        Self::zeros()
-    }
-    #[inline]
-    fn axpy(&mut self, a: f64, x: &Self) {
-        for i in 0..N {
-            self[i] += a * x[i];
-        }
-    }
-    fn err_sq(e: &Self, y0: &Self, y1: &Self, atol: f64, rtol: f64) -> (f64, usize) {
-        let mut s = 0.0;
-        for i in 0..N {
-            let sc = atol + rtol * y0[i].abs().max(y1[i].abs());
-            s += (e[i] / sc).powi(2);
-        }
-        (s, N)
-    }
-    fn is_finite(&self) -> bool {
-        self.iter().all(|x| x.is_finite())
-    }
-    #[inline(always)]
-    fn lincomb<const K: usize>(base: &Self, c: [f64; K], k: [&Self; K]) -> Self {
-        let mut out = *base;
-        for (i, o) in out.as_mut_slice().iter_mut().enumerate() {
-            let mut acc = *o;
-            for j in 0..K {
-                acc += c[j] * k[j][i];
-            }
-            *o = acc;
-        }
-        out
-    }
-    #[inline(always)]
-    fn combine5(r: &[Self; 5], c: &[f64; 5]) -> Self {
-        let mut out = r[0];
-        for (k, o) in out.as_mut_slice().iter_mut().enumerate() {
-            *o = c[0] * *o + c[1] * r[1][k] + c[2] * r[2][k] + c[3] * r[3][k] + c[4] * r[4][k];
-        }
-        out
-    }
-}
-
-// Dormand–Prince coefficients.
-const C2: f64 = 1.0 / 5.0;
-const C3: f64 = 3.0 / 10.0;
-const C4: f64 = 4.0 / 5.0;
-const C5: f64 = 8.0 / 9.0;
-const A21: f64 = 1.0 / 5.0;
-const A31: f64 = 3.0 / 40.0;
-const A32: f64 = 9.0 / 40.0;
-const A41: f64 = 44.0 / 45.0;
-const A42: f64 = -56.0 / 15.0;
-const A43: f64 = 32.0 / 9.0;
-const A51: f64 = 19372.0 / 6561.0;
-const A52: f64 = -25360.0 / 2187.0;
-const A53: f64 = 64448.0 / 6561.0;
-const A54: f64 = -212.0 / 729.0;
-const A61: f64 = 9017.0 / 3168.0;
-const A62: f64 = -355.0 / 33.0;
-const A63: f64 = 46732.0 / 5247.0;
-const A64: f64 = 49.0 / 176.0;
-const A65: f64 = -5103.0 / 18656.0;
-const A71: f64 = 35.0 / 384.0;
-const A73: f64 = 500.0 / 1113.0;
-const A74: f64 = 125.0 / 192.0;
-const A75: f64 = -2187.0 / 6784.0;
-const A76: f64 = 11.0 / 84.0;
-const E1: f64 = 71.0 / 57600.0;
-const E3: f64 = -71.0 / 16695.0;
-const E4: f64 = 71.0 / 1920.0;
-const E5: f64 = -17253.0 / 339200.0;
-const E6: f64 = 22.0 / 525.0;
-const E7: f64 = -1.0 / 40.0;
-const D1: f64 = -12715105075.0 / 11282082432.0;
-const D3: f64 = 87487479700.0 / 32700410799.0;
-const D4: f64 = -10690763975.0 / 1880347072.0;
-const D5: f64 = 701980252875.0 / 199316789632.0;
-const D6: f64 = -1453857185.0 / 822651844.0;
-const D7: f64 = 69997945.0 / 29380423.0;
-
-/// One accepted step with its dense-output polynomial, in the integration variable `s`.
-#[derive(Debug, Clone, Copy)]
-pub struct DenseStep<S> {
-    /// Start of the step.
-    pub s0: f64,
-    /// Step length (> 0).
-    pub h: f64,
-    r: [S; 5],
-}
-
-impl<S: OdeState> DenseStep<S> {
-    /// The state at `s0 + θ h`, `θ ∈ [0, 1]` (Hairer's `CONTD5`).
-    #[inline(always)]
-    pub fn eval(&self, theta: f64) -> S {
-        let t1 = 1.0 - theta;
-        // r1 + θ (r2 + θ1 (r3 + θ (r4 + θ1 r5))), expanded.
-        let a = theta * t1;
-        S::combine5(&self.r, &[1.0, theta, a, a * theta, a * a])
-    }
-
-    /// The state at the end of the step.
-    pub fn end(&self) -> S {
-        let mut y = self.r[0];
-        y.axpy(1.0, &self.r[1]);
-        y
-    }
-}
 
 /// How an integration ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -145,9 +21,11 @@ pub enum IntegrationOutcome {
     StepTooSmall,
     /// A non-finite value appeared.
     NonFinite,
+    /// The fixed step buffer ([`StepLimit::capacity`]) was full.
+    CapacityExceeded,
 }
 
-/// A dense solution on `s ∈ [0, length]` (`length` as given to [`integrate`]), where `t = t_start + direction · s`.
+/// A dense solution on `s ∈ [0, length]` (`length` of the [`Span`]), where `t = t_start + direction · s`.
 #[derive(Debug, Clone)]
 pub struct DenseSolution<S> {
     /// `t` at `s = 0`.
@@ -216,46 +94,98 @@ impl<S: OdeState> DenseSolution<S> {
     }
 }
 
-/// Integrates `dy/dt = f(t, t_ref, y)` from `t_start` over `length` seconds in `direction` (`±1`),
-/// stopping at every breakpoint (given in `t`).
-pub fn integrate<S, F>(
+/// The interval of an integration: `t = t_start + direction · s`, `s ∈ [0, length]`.
+#[derive(Debug, Clone, Copy)]
+pub struct Span {
+    /// `t` at `s = 0`, s.
+    pub t_start: f64,
+    /// `+1` (forward in time) or `−1` (backward).
+    pub direction: f64,
+    /// Length, s.
+    pub length: f64,
+}
+
+/// How many accepted steps an integration may take and store.
+#[derive(Debug, Clone, Copy)]
+pub struct StepLimit {
+    /// The settings' budget (`planner.max_steps`): reaching it ends with [`IntegrationOutcome::MaxSteps`].
+    pub max_steps: usize,
+    /// `Some(n)`: the step buffer holds at most `n` steps and never grows (reaching `n` below
+    /// `max_steps` ends with [`IntegrationOutcome::CapacityExceeded`]); `None`: it grows as needed.
+    pub capacity: Option<usize>,
+}
+
+impl<S: OdeState> DenseSolution<S> {
+    /// An empty solution with room for `capacity` steps (allocates once).
+    pub fn with_capacity(y0: S, capacity: usize) -> Self {
+        Self {
+            t_start: 0.0,
+            direction: 1.0,
+            steps: Vec::with_capacity(capacity),
+            rejected: 0,
+            rhs_evals: 0,
+            outcome: IntegrationOutcome::Completed,
+            y0,
+        }
+    }
+}
+
+/// The end of the segment after `after` (in `s`): the first breakpoint strictly inside
+/// `(after, length)`, else `length`. Equivalent to walking the sorted list of breakpoints, without
+/// building it.
+fn next_cut(breakpoints: &[f64], span: &Span, after: f64) -> f64 {
+    let mut cut = span.length;
+    for &b in breakpoints {
+        let s = span.direction * (b - span.t_start);
+        if s > after && s > 0.0 && s < span.length && s < cut {
+            cut = s;
+        }
+    }
+    cut
+}
+
+/// The number of steps a growing step buffer reserves up front: one per 10 ms (adaptive, at most
+/// 10⁵) or the fixed step count, plus one per segment.
+pub fn reserve_estimate(span: &Span, breakpoints: &[f64], control: &StepControl) -> usize {
+    let n_cuts = 1 + breakpoints
+        .iter()
+        .map(|&b| span.direction * (b - span.t_start))
+        .filter(|&s| s > 0.0 && s < span.length)
+        .count();
+    let est = match control {
+        StepControl::Adaptive { .. } => (span.length / 1e-2).min(1e5) as usize,
+        StepControl::Fixed { h } => ((span.length / h).ceil() as usize).min(1 << 22),
+    };
+    est + n_cuts
+}
+
+/// Integrates `dy/dt = f(t, t_ref, y)` from `span.t_start` over `span.length` seconds in
+/// `span.direction` (`±1`), stopping at every breakpoint (given in `t`), into `sol`, reusing its step
+/// buffer (cleared first). With
+/// `limit.capacity = Some(n)` nothing is allocated: the integration stops with
+/// [`IntegrationOutcome::CapacityExceeded`] instead of storing step `n + 1`.
+pub fn integrate_into<S, F>(
+    sol: &mut DenseSolution<S>,
     mut f: F,
-    t_start: f64,
-    direction: f64,
-    length: f64,
+    span: &Span,
     y0: S,
     breakpoints: &[f64],
     control: &StepControl,
-    max_steps: usize,
-) -> DenseSolution<S>
-where
+    limit: &StepLimit,
+) where
     S: OdeState,
     F: FnMut(f64, f64, &S) -> S,
 {
-    // Segment boundaries in s.
-    let mut cuts: Vec<f64> = breakpoints
-        .iter()
-        .map(|&b| direction * (b - t_start))
-        .filter(|&s| s > 0.0 && s < length)
-        .collect();
-    cuts.sort_by(|a, b| a.total_cmp(b));
-    cuts.push(length);
-
-    let mut sol = DenseSolution {
-        t_start,
-        direction,
-        steps: Vec::new(),
-        rejected: 0,
-        rhs_evals: 0,
-        outcome: IntegrationOutcome::Completed,
-        y0,
-    };
-    let est = match control {
-        StepControl::Adaptive { .. } => (length / 1e-2).min(1e5) as usize,
-        StepControl::Fixed { h } => ((length / h).ceil() as usize).min(1 << 22),
-    };
-    sol.steps.reserve(est + cuts.len());
-
+    let Span {
+        t_start, direction, ..
+    } = *span;
+    sol.t_start = t_start;
+    sol.direction = direction;
+    sol.steps.clear();
+    sol.rejected = 0;
+    sol.rhs_evals = 0;
+    sol.outcome = IntegrationOutcome::Completed;
+    sol.y0 = y0;
     let mut g = |s: f64, s_ref: f64, y: &S| -> S {
         let mut d = f(t_start + direction * s, t_start + direction * s_ref, y);
         if direction < 0.0 {
@@ -265,160 +195,147 @@ where
         }
         d
     };
-
-    let mut y = y0;
-    let mut s = 0.0;
-    let mut h_prev: Option<f64> = None;
-    for &s_end in &cuts {
-        let seg = s_end - s;
-        if seg <= 0.0 {
+    let mut at = Position {
+        s: 0.0,
+        y: y0,
+        h_prev: None,
+    };
+    let mut cut = 0.0;
+    while cut < span.length {
+        cut = next_cut(breakpoints, span, cut);
+        if cut - at.s <= 0.0 {
             continue;
         }
-        let s_ref = s + 0.5 * seg;
-        let mut k1 = g(s, s_ref, &y);
-        sol.rhs_evals += 1;
-        let (mut h, fixed) = match control {
-            StepControl::Fixed { h } => {
-                let n = (seg / h).ceil().max(1.0);
-                (seg / n, true)
-            }
-            StepControl::Adaptive { rtol, atol, .. } => {
-                let h0 = match h_prev {
-                    Some(hp) => hp,
-                    None => initial_step(
-                        &mut g,
-                        s,
-                        s_ref,
-                        &y,
-                        &k1,
-                        seg,
-                        *rtol,
-                        *atol,
-                        &mut sol.rhs_evals,
-                    ),
-                };
-                (h0.min(seg), false)
-            }
-        };
-        let (rtol, atol, safety, fac_min, fac_max) = match control {
-            StepControl::Adaptive { rtol, atol, .. } => (*rtol, *atol, 0.9, 0.2, 10.0),
-            StepControl::Fixed { .. } => (1.0, 1.0, 0.9, 0.2, 10.0),
-        };
-        let mut last_rejected = false;
-        loop {
-            if sol.steps.len() >= max_steps {
-                sol.outcome = IntegrationOutcome::MaxSteps;
-                return sol;
-            }
-            let remaining = s_end - s;
-            let mut is_last = false;
-            if h >= remaining * (1.0 - 1e-12) {
-                h = remaining;
-                is_last = true;
-            }
-            if h <= 1e-14 * s.abs().max(1.0) {
-                sol.outcome = IntegrationOutcome::StepTooSmall;
-                return sol;
-            }
-            // Stages.
-            let k2 = g(s + C2 * h, s_ref, &S::lincomb(&y, [h * A21], [&k1]));
-            let k3 = g(
-                s + C3 * h,
-                s_ref,
-                &S::lincomb(&y, [h * A31, h * A32], [&k1, &k2]),
-            );
-            let k4 = g(
-                s + C4 * h,
-                s_ref,
-                &S::lincomb(&y, [h * A41, h * A42, h * A43], [&k1, &k2, &k3]),
-            );
-            let k5 = g(
-                s + C5 * h,
-                s_ref,
-                &S::lincomb(
-                    &y,
-                    [h * A51, h * A52, h * A53, h * A54],
-                    [&k1, &k2, &k3, &k4],
-                ),
-            );
-            let s_new = if is_last { s_end } else { s + h };
-            let k6 = g(
-                s_new,
-                s_ref,
-                &S::lincomb(
-                    &y,
-                    [h * A61, h * A62, h * A63, h * A64, h * A65],
-                    [&k1, &k2, &k3, &k4, &k5],
-                ),
-            );
-            let mut y1 = S::lincomb(
-                &y,
-                [h * A71, h * A73, h * A74, h * A75, h * A76],
-                [&k1, &k3, &k4, &k5, &k6],
-            );
-            y1.project();
-            let k7 = g(s_new, s_ref, &y1);
-            sol.rhs_evals += 6;
-
-            let err = if fixed {
-                0.0
-            } else {
-                let e = S::lincomb(
-                    &S::zero(),
-                    [h * E1, h * E3, h * E4, h * E5, h * E6, h * E7],
-                    [&k1, &k3, &k4, &k5, &k6, &k7],
-                );
-                let (sq, n) = S::err_sq(&e, &y, &y1, atol, rtol);
-                (sq / n as f64).sqrt()
-            };
-            if !y1.is_finite() || !err.is_finite() {
-                if fixed || h < 1e-12 * seg {
-                    sol.outcome = IntegrationOutcome::NonFinite;
-                    return sol;
-                }
-                h *= 0.1;
-                sol.rejected += 1;
-                last_rejected = true;
-                continue;
-            }
-            if err <= 1.0 || fixed {
-                // Dense output coefficients.
-                let ydiff = S::lincomb(&y1, [-1.0], [&y]);
-                let bspl = S::lincomb(&S::zero(), [h, -1.0], [&k1, &ydiff]);
-                let r4 = S::lincomb(&ydiff, [-h, -1.0], [&k7, &bspl]);
-                let r5 = S::lincomb(
-                    &S::zero(),
-                    [h * D1, h * D3, h * D4, h * D5, h * D6, h * D7],
-                    [&k1, &k3, &k4, &k5, &k6, &k7],
-                );
-                sol.steps.push(DenseStep {
-                    s0: s,
-                    h: s_new - s,
-                    r: [y, ydiff, bspl, r4, r5],
-                });
-                y = y1;
-                k1 = k7;
-                s = s_new;
-                if !fixed {
-                    let mut fac = safety * err.max(1e-10).powf(-0.2);
-                    fac = fac.clamp(fac_min, if last_rejected { 1.0 } else { fac_max });
-                    h_prev = Some(h * fac);
-                    h *= fac;
-                }
-                last_rejected = false;
-                if is_last {
-                    break;
-                }
-            } else {
-                let fac = (safety * err.powf(-0.2)).max(fac_min);
-                h *= fac;
-                sol.rejected += 1;
-                last_rejected = true;
-            }
+        if let Err(o) = integrate_segment(sol, &mut g, &mut at, cut, control, limit) {
+            sol.outcome = o;
+            return;
         }
         // At a breakpoint the right-hand side may jump: k1 is recomputed for the next segment.
     }
-    sol
+}
+
+/// Where an integration stands: `s`, the state, and the step size proposed for the next segment.
+struct Position<S> {
+    s: f64,
+    y: S,
+    h_prev: Option<f64>,
+}
+
+/// The first step size of a segment of length `seg` (fixed: `seg` split evenly), and whether the
+/// steps are fixed.
+fn first_step<S, G>(
+    g: &mut G,
+    at: &Position<S>,
+    s_ref: f64,
+    k1: &S,
+    seg: f64,
+    control: &StepControl,
+    evals: &mut usize,
+) -> (f64, bool)
+where
+    S: OdeState,
+    G: FnMut(f64, f64, &S) -> S,
+{
+    match control {
+        StepControl::Fixed { h } => {
+            let n = (seg / h).ceil().max(1.0);
+            (seg / n, true)
+        }
+        StepControl::Adaptive { rtol, atol, .. } => {
+            let h0 = match at.h_prev {
+                Some(hp) => hp,
+                None => initial_step(g, at.s, s_ref, &at.y, k1, seg, *rtol, *atol, evals),
+            };
+            (h0.min(seg), false)
+        }
+    }
+}
+
+/// Integrates one segment `[at.s, s_end]` between breakpoints, appending the accepted steps.
+/// `Err` is how the integration ended early.
+fn integrate_segment<S, G>(
+    sol: &mut DenseSolution<S>,
+    g: &mut G,
+    at: &mut Position<S>,
+    s_end: f64,
+    control: &StepControl,
+    limit: &StepLimit,
+) -> Result<(), IntegrationOutcome>
+where
+    S: OdeState,
+    G: FnMut(f64, f64, &S) -> S,
+{
+    const SAFETY: f64 = 0.9;
+    const FAC_MIN: f64 = 0.2;
+    const FAC_MAX: f64 = 10.0;
+    let seg = s_end - at.s;
+    let s_ref = at.s + 0.5 * seg;
+    let mut k1 = g(at.s, s_ref, &at.y);
+    sol.rhs_evals += 1;
+    let (mut h, fixed) = first_step(g, at, s_ref, &k1, seg, control, &mut sol.rhs_evals);
+    let (rtol, atol) = match control {
+        StepControl::Adaptive { rtol, atol, .. } => (*rtol, *atol),
+        StepControl::Fixed { .. } => (1.0, 1.0),
+    };
+    let budget = limit.capacity.map_or(limit.max_steps, |c| c.min(limit.max_steps));
+    let mut last_rejected = false;
+    loop {
+        if sol.steps.len() >= budget {
+            return Err(if budget < limit.max_steps {
+                IntegrationOutcome::CapacityExceeded
+            } else {
+                IntegrationOutcome::MaxSteps
+            });
+        }
+        let s = at.s;
+        let remaining = s_end - s;
+        let mut is_last = false;
+        if h >= remaining * (1.0 - 1e-12) {
+            h = remaining;
+            is_last = true;
+        }
+        if h <= 1e-14 * s.abs().max(1.0) {
+            return Err(IntegrationOutcome::StepTooSmall);
+        }
+        let s_new = if is_last { s_end } else { s + h };
+        let tr = trial(g, s, s_new, s_ref, h, &at.y, &k1);
+        sol.rhs_evals += 6;
+        let err = if fixed {
+            0.0
+        } else {
+            tr.error(h, &at.y, &k1, atol, rtol)
+        };
+        if !tr.y1.is_finite() || !err.is_finite() {
+            if fixed || h < 1e-12 * seg {
+                return Err(IntegrationOutcome::NonFinite);
+            }
+            h *= 0.1;
+            sol.rejected += 1;
+            last_rejected = true;
+            continue;
+        }
+        if err <= 1.0 || fixed {
+            sol.steps.push(tr.dense(s, s_new - s, h, &at.y, &k1));
+            at.y = tr.y1;
+            k1 = tr.k7;
+            at.s = s_new;
+            if !fixed {
+                let mut fac = SAFETY * err.max(1e-10).powf(-0.2);
+                fac = fac.clamp(FAC_MIN, if last_rejected { 1.0 } else { FAC_MAX });
+                at.h_prev = Some(h * fac);
+                h *= fac;
+            }
+            last_rejected = false;
+            if is_last {
+                return Ok(());
+            }
+        } else {
+            let fac = (SAFETY * err.powf(-0.2)).max(FAC_MIN);
+            h *= fac;
+            sol.rejected += 1;
+            last_rejected = true;
+        }
+    }
 }
 
 /// Hairer's starting-step heuristic (`HINIT`).
@@ -468,6 +385,37 @@ where
 mod tests {
     use super::*;
     use nalgebra::Vector2;
+
+/// Integrates `dy/dt = f(t, t_ref, y)` from `t_start` over `length` seconds in `direction` (`±1`),
+/// stopping at every breakpoint (given in `t`), into a new step buffer.
+fn integrate<S, F>(
+    f: F,
+    t_start: f64,
+    direction: f64,
+    length: f64,
+    y0: S,
+    breakpoints: &[f64],
+    control: &StepControl,
+    max_steps: usize,
+) -> DenseSolution<S>
+where
+    S: OdeState,
+    F: FnMut(f64, f64, &S) -> S,
+{
+    let span = Span {
+        t_start,
+        direction,
+        length,
+    };
+    let mut sol = DenseSolution::with_capacity(y0, reserve_estimate(&span, breakpoints, control));
+    let limit = StepLimit {
+        max_steps,
+        capacity: None,
+    };
+    integrate_into(&mut sol, f, &span, y0, breakpoints, control, &limit);
+    sol
+}
+
 
     #[test]
     fn harmonic_oscillator_is_accurate_with_dense_output() {

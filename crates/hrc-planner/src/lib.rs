@@ -40,16 +40,19 @@
 //! ```
 #![allow(non_snake_case)]
 
+mod dopri5;
 mod dynamic;
 mod error;
 mod integrator;
 mod online;
 mod plan;
 mod settings;
+mod solve;
 mod sweep;
 
 pub use dynamic::{plan_interaction, AnyPlan, PlanSample, TaskPoint, TaskSeries};
 pub use error::PlanError;
 pub use online::{OnlinePlanner, Tick, TickMode};
-pub use plan::{solve, time_grid, Cursor, LtvProblem, Plan, PlanPoint, PlanStats, PlanStatus};
+pub use plan::{time_grid, Cursor, LtvProblem, Plan, PlanPoint, PlanStats, PlanStatus};
+pub use solve::{solve, solve_into};
 pub use settings::{Method, RiccatiSettings, StepControl};

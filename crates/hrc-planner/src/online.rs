@@ -14,7 +14,8 @@ use std::sync::Arc;
 use hrc_model::{Boundary, LtvSystem};
 use nalgebra::SVector;
 
-use crate::plan::{solve, Cursor, LtvProblem, Plan, PlanStatus};
+use crate::plan::{Cursor, LtvProblem, Plan, PlanStatus};
+use crate::solve::solve;
 use crate::sweep::Hamiltonian;
 use crate::{Method, PlanError, RiccatiSettings};
 

@@ -1,18 +1,14 @@
 //! The planner: problem, solve, and the resulting [`Plan`].
 
 use std::sync::Arc;
-use std::time::Instant;
 
 use hrc_model::{Boundary, LtvSystem};
 use nalgebra::{SMatrix, SVector};
 use serde::Serialize;
 
-use crate::integrator::{integrate, DenseSolution, IntegrationOutcome};
-use crate::settings::{Method, RiccatiSettings};
-use crate::sweep::{
-    costate_rhs, lambda_condition, solve_lambda, swap, sweep_rhs, unswap, CostatePair, Hamiltonian,
-    SweepState,
-};
+use crate::integrator::DenseSolution;
+use crate::settings::Method;
+use crate::sweep::{solve_lambda, unswap, CostatePair, Hamiltonian, SweepState};
 use crate::PlanError;
 
 /// A fixed-end-point LQ problem on an LTV system with `N` states and `M` inputs: minimize
@@ -40,6 +36,9 @@ pub enum PlanStatus {
     NonFinite,
     /// The costate solve was worse conditioned than `max_condition`: the goal is barely reachable.
     IllConditioned,
+    /// An integration needed more steps than the buffer reserved for it holds (an allocation-free
+    /// re-sweep, [`crate::solve_into`] with a capacity; see [`crate::OnlinePlanner::with_capacity`]).
+    CapacityExceeded,
 }
 
 impl PlanStatus {
@@ -98,310 +97,20 @@ pub struct Cursor {
 /// The optimal trajectory, evaluable at any `t ∈ [t0, tf]`, with its cost and statistics.
 #[derive(Clone)]
 pub struct Plan<const N: usize, const M: usize> {
-    system: Arc<dyn LtvSystem<N, M>>,
-    boundary: Boundary,
-    mask: [bool; N],
-    method: Method,
-    forward: Option<DenseSolution<SweepState<N>>>,
-    backward: Option<DenseSolution<SweepState<N>>>,
-    costate: Option<DenseSolution<CostatePair<N>>>,
-    ham_const: Option<Hamiltonian<N, M>>,
-    status: PlanStatus,
-    stats: PlanStats,
-    cost: f64,
+    pub(crate) system: Arc<dyn LtvSystem<N, M>>,
+    pub(crate) boundary: Boundary,
+    pub(crate) mask: [bool; N],
+    pub(crate) method: Method,
+    pub(crate) forward: Option<DenseSolution<SweepState<N>>>,
+    pub(crate) backward: Option<DenseSolution<SweepState<N>>>,
+    pub(crate) costate: Option<DenseSolution<CostatePair<N>>>,
+    pub(crate) ham_const: Option<Hamiltonian<N, M>>,
+    pub(crate) status: PlanStatus,
+    pub(crate) stats: PlanStats,
+    pub(crate) cost: f64,
     /// World position of the task frame's origin (first `M` entries used), added to the positions
     /// by the [`crate::AnyPlan`] accessors only ([`crate::AnyPlan::with_origin`]).
     pub(crate) origin: [f64; 3],
-}
-
-/// Evaluates the Hamiltonian data, once for time-invariant systems.
-struct HamEval<'a, const N: usize, const M: usize> {
-    system: &'a dyn LtvSystem<N, M>,
-    constant: Option<(Hamiltonian<N, M>, Option<[SMatrix<f64, N, N>; 4]>)>,
-    mask: [bool; N],
-    any_free: bool,
-}
-
-impl<'a, const N: usize, const M: usize> HamEval<'a, N, M> {
-    fn new(system: &'a dyn LtvSystem<N, M>, mask: [bool; N]) -> Self {
-        let any_free = mask.iter().any(|&m| m);
-        let mut e = Self {
-            system,
-            constant: None,
-            mask,
-            any_free,
-        };
-        if system.is_time_invariant() {
-            e.constant = Some(e.compute(0.0, 0.0));
-        }
-        e
-    }
-    fn compute(&self, t: f64, t_ref: f64) -> (Hamiltonian<N, M>, Option<[SMatrix<f64, N, N>; 4]>) {
-        let h = Hamiltonian::new(&self.system.coefficients(t, t_ref));
-        let b = if self.any_free {
-            Some(h.blocks(&self.mask))
-        } else {
-            None
-        };
-        (h, b)
-    }
-    /// Calls `f` with the Hamiltonian data at `t` (no copy for time-invariant systems).
-    #[inline]
-    fn with<R>(
-        &self,
-        t: f64,
-        t_ref: f64,
-        f: impl FnOnce(&Hamiltonian<N, M>, Option<&[SMatrix<f64, N, N>; 4]>) -> R,
-    ) -> R {
-        match &self.constant {
-            Some((h, b)) => f(h, b.as_ref()),
-            None => {
-                // Built in place (no tuple return): these structs are kilobytes and this runs at every
-                // Runge–Kutta stage of a time-varying system.
-                let h = Hamiltonian::new(&self.system.coefficients(t, t_ref));
-                if self.any_free {
-                    let b = h.blocks(&self.mask);
-                    f(&h, Some(&b))
-                } else {
-                    f(&h, None)
-                }
-            }
-        }
-    }
-}
-
-fn outcome_status(o: IntegrationOutcome) -> PlanStatus {
-    match o {
-        IntegrationOutcome::Completed => PlanStatus::Converged,
-        IntegrationOutcome::MaxSteps => PlanStatus::MaxStepsReached,
-        IntegrationOutcome::StepTooSmall => PlanStatus::StepTooSmall,
-        IntegrationOutcome::NonFinite => PlanStatus::NonFinite,
-    }
-}
-
-fn sweep<const N: usize, const M: usize>(
-    ham: &HamEval<'_, N, M>,
-    t_start: f64,
-    direction: f64,
-    length: f64,
-    y0: SweepState<N>,
-    settings: &RiccatiSettings,
-) -> DenseSolution<SweepState<N>> {
-    integrate(
-        |t, t_ref, st: &SweepState<N>| ham.with(t, t_ref, |h, b| sweep_rhs(h, b, st)),
-        t_start,
-        direction,
-        length,
-        y0,
-        ham.system.breakpoints(),
-        &settings.step,
-        settings.max_steps,
-    )
-}
-
-/// Integrates the costate-like variable `w` (with the state quadrature `y`) along a finished sweep,
-/// from the sweep's unpinned end `t_start` in `direction`, starting from `w0`.
-fn costate_along<const N: usize, const M: usize>(
-    sweep: &DenseSolution<SweepState<N>>,
-    ham: &HamEval<'_, N, M>,
-    t_start: f64,
-    direction: f64,
-    length: f64,
-    w0: SVector<f64, N>,
-    settings: &RiccatiSettings,
-) -> DenseSolution<CostatePair<N>> {
-    let end = sweep.final_state();
-    let mut hint = 0usize;
-    integrate(
-        |t, t_ref, z: &CostatePair<N>| {
-            let (st, h) = sweep.eval_t(t, hint);
-            hint = h;
-            ham.with(t, t_ref, |hm, bl| costate_rhs(hm, bl, &st, z))
-        },
-        t_start,
-        direction,
-        length,
-        CostatePair {
-            w: w0,
-            y: end.p * w0 + end.v,
-        },
-        ham.system.breakpoints(),
-        &settings.step,
-        settings.max_steps,
-    )
-}
-
-/// Solves the problem with the given settings.
-///
-/// Returns an error for invalid input (sizes, horizon, settings). A numerical failure is not an error: the
-/// returned plan's [`Plan::status`] says what happened.
-pub fn solve<const N: usize, const M: usize>(
-    problem: &LtvProblem<N, M>,
-    settings: &RiccatiSettings,
-) -> Result<Plan<N, M>, PlanError> {
-    let started = Instant::now();
-    settings.validate()?;
-    let bd = &problem.boundary;
-    bd.validate(N)?;
-    let x0 = SVector::<f64, N>::from_column_slice(bd.x0.as_slice());
-    let xf = SVector::<f64, N>::from_column_slice(bd.xf.as_slice());
-    let mut mask = [false; N];
-    mask.copy_from_slice(&bd.free_terminal);
-    let (t0, tf) = (bd.t0, bd.tf);
-    let len = tf - t0;
-    let system = problem.system.as_ref();
-    let fixed_mask = [false; N];
-    let ham_f = HamEval::new(system, fixed_mask);
-    let ham_b = HamEval::new(system, mask);
-
-    let mut stats = PlanStats::default();
-    let mut status = PlanStatus::Converged;
-    let mut forward = None;
-    let mut backward = None;
-    let mut costate = None;
-    let mut worst_cond = 0.0f64;
-
-    let fwd_init = SweepState {
-        p: SMatrix::zeros(),
-        v: x0,
-    };
-    let (nu_tf, _) = swap(&mask, &xf, &SVector::zeros());
-    let bwd_init = SweepState {
-        p: SMatrix::zeros(),
-        v: nu_tf,
-    };
-
-    match settings.method {
-        Method::TwoSweep => {
-            let f = sweep(&ham_f, t0, 1.0, len, fwd_init, settings);
-            let b = sweep(&ham_b, tf, -1.0, len, bwd_init, settings);
-            for o in [f.outcome, b.outcome] {
-                if o != IntegrationOutcome::Completed {
-                    status = outcome_status(o);
-                }
-            }
-            // Conditioning at every node of the forward sweep (and at tf).
-            let mut hint = b.steps.len();
-            for st in f
-                .steps
-                .iter()
-                .map(|s| (t0 + s.s0, s.eval(0.0)))
-                .chain([(tf, f.final_state())])
-            {
-                let (sb, h) = b.eval_t(st.0, hint);
-                hint = h;
-                worst_cond = worst_cond.max(lambda_condition(&sb.p, &mask, &st.1.p));
-            }
-            forward = Some(f);
-            backward = Some(b);
-        }
-        Method::Forward => {
-            let f = sweep(&ham_f, t0, 1.0, len, fwd_init, settings);
-            if f.outcome != IntegrationOutcome::Completed {
-                status = outcome_status(f.outcome);
-            }
-            let end = f.final_state();
-            match solve_lambda(&SMatrix::zeros(), &nu_tf, &mask, &end.p, &end.v, true) {
-                Some((lam_tf, c)) => {
-                    worst_cond = c;
-                    let c = costate_along(&f, &ham_f, tf, -1.0, len, lam_tf, settings);
-                    if c.outcome != IntegrationOutcome::Completed {
-                        status = outcome_status(c.outcome);
-                    }
-                    costate = Some(c);
-                }
-                None => {
-                    status = PlanStatus::IllConditioned;
-                    worst_cond = f64::INFINITY;
-                }
-            }
-            forward = Some(f);
-        }
-        Method::Backward => {
-            let b = sweep(&ham_b, tf, -1.0, len, bwd_init, settings);
-            if b.outcome != IntegrationOutcome::Completed {
-                status = outcome_status(b.outcome);
-            }
-            let start = b.final_state();
-            match solve_lambda(&start.p, &start.v, &mask, &SMatrix::zeros(), &x0, true) {
-                Some((lam0, c)) => {
-                    worst_cond = c;
-                    let (_, w0) = swap(&mask, &x0, &lam0);
-                    let c = costate_along(&b, &ham_b, t0, 1.0, len, w0, settings);
-                    if c.outcome != IntegrationOutcome::Completed {
-                        status = outcome_status(c.outcome);
-                    }
-                    costate = Some(c);
-                }
-                None => {
-                    status = PlanStatus::IllConditioned;
-                    worst_cond = f64::INFINITY;
-                }
-            }
-            backward = Some(b);
-        }
-    }
-    for d in [&forward, &backward].into_iter().flatten() {
-        stats.rejected_steps += d.rejected;
-        stats.rhs_evals += d.rhs_evals;
-    }
-    if let Some(c) = &costate {
-        stats.rejected_steps += c.rejected;
-        stats.rhs_evals += c.rhs_evals;
-        stats.costate_steps = c.steps.len();
-    }
-    stats.forward_steps = forward.as_ref().map_or(0, |d| d.steps.len());
-    stats.backward_steps = backward.as_ref().map_or(0, |d| d.steps.len());
-    stats.max_condition = worst_cond;
-    if status.is_ok() && (worst_cond.is_nan() || worst_cond > settings.max_condition) {
-        status = PlanStatus::IllConditioned;
-    }
-
-    let ham_const = if system.is_time_invariant() {
-        Some(Hamiltonian::new(&system.coefficients(t0, t0)))
-    } else {
-        None
-    };
-    let mut plan = Plan {
-        system: problem.system.clone(),
-        boundary: bd.clone(),
-        mask,
-        method: settings.method,
-        forward,
-        backward,
-        costate,
-        ham_const,
-        status,
-        stats,
-        cost: f64::NAN,
-        origin: [0.0; 3],
-    };
-    // Endpoint errors and the cost E = ½ (λ(t0)ᵀ X(t0) − λ(tf)ᵀ X(tf)).
-    let mut cur = Cursor::default();
-    let p0 = plan.eval(t0, &mut cur);
-    let pf = plan.eval(tf, &mut cur);
-    plan.stats.endpoint_error_start = (p0.x - x0).amax();
-    let mut goal = 0.0f64;
-    let mut free = 0.0f64;
-    for i in 0..N {
-        if mask[i] {
-            free = free.max(pf.lambda[i].abs());
-        } else {
-            goal = goal.max((pf.x[i] - xf[i]).abs());
-        }
-    }
-    plan.stats.endpoint_error_goal = goal;
-    plan.stats.free_costate_max = free;
-    plan.cost = 0.5 * (p0.lambda.dot(&p0.x) - pf.lambda.dot(&pf.x));
-    if plan.status.is_ok()
-        && !(plan.cost.is_finite()
-            && goal.is_finite()
-            && plan.stats.endpoint_error_start.is_finite())
-    {
-        plan.status = PlanStatus::NonFinite;
-    }
-    plan.stats.solve_time_s = started.elapsed().as_secs_f64();
-    Ok(plan)
 }
 
 impl<const N: usize, const M: usize> Plan<N, M> {

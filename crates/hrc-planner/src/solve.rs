@@ -1,0 +1,483 @@
+//! Solving an [`LtvProblem`] into a [`Plan`]: the sweeps of each [`Method`], the conditioning
+//! check, the endpoint errors and the cost. [`solve`] builds a new plan; [`solve_into`] and the
+//! online re-sweep reuse an existing plan's buffers (the same code, so the same numbers).
+
+use std::time::Instant;
+
+use nalgebra::{SMatrix, SVector};
+
+use crate::integrator::{
+    integrate_into, reserve_estimate, DenseSolution, IntegrationOutcome, Span, StepLimit,
+};
+use crate::plan::{Cursor, LtvProblem, Plan, PlanStats, PlanStatus};
+use crate::settings::{Method, RiccatiSettings};
+use crate::sweep::{
+    costate_rhs, lambda_condition, solve_lambda, swap, sweep_rhs, CostatePair, Hamiltonian,
+    SweepState,
+};
+use crate::PlanError;
+use hrc_model::LtvSystem;
+
+/// Evaluates the Hamiltonian data, once for time-invariant systems.
+struct HamEval<'a, const N: usize, const M: usize> {
+    system: &'a dyn LtvSystem<N, M>,
+    constant: Option<(Hamiltonian<N, M>, Option<[SMatrix<f64, N, N>; 4]>)>,
+    mask: [bool; N],
+    any_free: bool,
+}
+
+impl<'a, const N: usize, const M: usize> HamEval<'a, N, M> {
+    fn new(system: &'a dyn LtvSystem<N, M>, mask: [bool; N]) -> Self {
+        let any_free = mask.iter().any(|&m| m);
+        let mut e = Self {
+            system,
+            constant: None,
+            mask,
+            any_free,
+        };
+        if system.is_time_invariant() {
+            e.constant = Some(e.compute(0.0, 0.0));
+        }
+        e
+    }
+    fn compute(&self, t: f64, t_ref: f64) -> (Hamiltonian<N, M>, Option<[SMatrix<f64, N, N>; 4]>) {
+        let h = Hamiltonian::new(&self.system.coefficients(t, t_ref));
+        let b = if self.any_free {
+            Some(h.blocks(&self.mask))
+        } else {
+            None
+        };
+        (h, b)
+    }
+    /// Calls `f` with the Hamiltonian data at `t` (no copy for time-invariant systems).
+    #[inline]
+    fn with<R>(
+        &self,
+        t: f64,
+        t_ref: f64,
+        f: impl FnOnce(&Hamiltonian<N, M>, Option<&[SMatrix<f64, N, N>; 4]>) -> R,
+    ) -> R {
+        match &self.constant {
+            Some((h, b)) => f(h, b.as_ref()),
+            None => {
+                // Built in place (no tuple return): these structs are kilobytes and this runs at every
+                // Runge–Kutta stage of a time-varying system.
+                let h = Hamiltonian::new(&self.system.coefficients(t, t_ref));
+                if self.any_free {
+                    let b = h.blocks(&self.mask);
+                    f(&h, Some(&b))
+                } else {
+                    f(&h, None)
+                }
+            }
+        }
+    }
+}
+
+fn outcome_status(o: IntegrationOutcome) -> PlanStatus {
+    match o {
+        IntegrationOutcome::Completed => PlanStatus::Converged,
+        IntegrationOutcome::MaxSteps => PlanStatus::MaxStepsReached,
+        IntegrationOutcome::StepTooSmall => PlanStatus::StepTooSmall,
+        IntegrationOutcome::NonFinite => PlanStatus::NonFinite,
+        IntegrationOutcome::CapacityExceeded => PlanStatus::CapacityExceeded,
+    }
+}
+
+/// What one solve works with: the boundary in fixed-size form, the Hamiltonian evaluators of the
+/// forward (all components pinned) and backward (free components as given) sweeps, the settings and
+/// the step capacity of each integration (`None`: the buffers grow).
+struct Work<'a, const N: usize, const M: usize> {
+    t0: f64,
+    tf: f64,
+    x0: SVector<f64, N>,
+    xf: SVector<f64, N>,
+    mask: [bool; N],
+    ham_f: HamEval<'a, N, M>,
+    ham_b: HamEval<'a, N, M>,
+    settings: &'a RiccatiSettings,
+    capacity: Option<usize>,
+}
+
+/// The status and the worst condition number of the costate solve met by one method.
+struct Outcome {
+    status: PlanStatus,
+    worst_cond: f64,
+}
+
+impl Outcome {
+    /// Records a non-completed integration (the last one wins, as the status reports one cause).
+    fn note(&mut self, o: IntegrationOutcome) {
+        if o != IntegrationOutcome::Completed {
+            self.status = outcome_status(o);
+        }
+    }
+}
+
+impl<const N: usize, const M: usize> Work<'_, N, M> {
+    fn limit(&self) -> StepLimit {
+        StepLimit {
+            max_steps: self.settings.max_steps,
+            capacity: self.capacity,
+        }
+    }
+
+    /// The solution buffer of `slot`, created (allocating) when the plan has none yet.
+    fn buffer<'s, S: crate::integrator::OdeState>(
+        &self,
+        slot: &'s mut Option<DenseSolution<S>>,
+        span: &Span,
+        y0: S,
+    ) -> &'s mut DenseSolution<S> {
+        slot.get_or_insert_with(|| {
+            let bps = self.ham_f.system.breakpoints();
+            let cap = self
+                .capacity
+                .unwrap_or_else(|| reserve_estimate(span, bps, &self.settings.step));
+            DenseSolution::with_capacity(y0, cap)
+        })
+    }
+
+    /// A Riccati sweep of `(Π, ν)` from `t_start` in `direction` over the horizon, into `slot`.
+    fn sweep(
+        &self,
+        slot: &mut Option<DenseSolution<SweepState<N>>>,
+        backward: bool,
+        y0: SweepState<N>,
+    ) -> IntegrationOutcome {
+        let (ham, t_start, direction) = if backward {
+            (&self.ham_b, self.tf, -1.0)
+        } else {
+            (&self.ham_f, self.t0, 1.0)
+        };
+        let span = Span {
+            t_start,
+            direction,
+            length: self.tf - self.t0,
+        };
+        let sol = self.buffer(slot, &span, y0);
+        integrate_into(
+            sol,
+            |t, t_ref, st: &SweepState<N>| ham.with(t, t_ref, |h, b| sweep_rhs(h, b, st)),
+            &span,
+            y0,
+            ham.system.breakpoints(),
+            &self.settings.step,
+            &self.limit(),
+        );
+        sol.outcome
+    }
+
+    /// Integrates the costate-like variable `w` (with the state quadrature `y`) along a finished
+    /// sweep, from the sweep's unpinned end in the opposite direction, starting from `w0`, into `slot`.
+    fn costate_along(
+        &self,
+        slot: &mut Option<DenseSolution<CostatePair<N>>>,
+        sweep: &DenseSolution<SweepState<N>>,
+        backward_sweep: bool,
+        w0: SVector<f64, N>,
+    ) -> IntegrationOutcome {
+        let (ham, t_start, direction) = if backward_sweep {
+            (&self.ham_b, self.t0, 1.0)
+        } else {
+            (&self.ham_f, self.tf, -1.0)
+        };
+        let span = Span {
+            t_start,
+            direction,
+            length: self.tf - self.t0,
+        };
+        let end = sweep.final_state();
+        let z0 = CostatePair {
+            w: w0,
+            y: end.p * w0 + end.v,
+        };
+        let sol = self.buffer(slot, &span, z0);
+        let mut hint = 0usize;
+        integrate_into(
+            sol,
+            |t, t_ref, z: &CostatePair<N>| {
+                let (st, h) = sweep.eval_t(t, hint);
+                hint = h;
+                ham.with(t, t_ref, |hm, bl| costate_rhs(hm, bl, &st, z))
+            },
+            &span,
+            z0,
+            ham.system.breakpoints(),
+            &self.settings.step,
+            &self.limit(),
+        );
+        sol.outcome
+    }
+
+    fn fwd_init(&self) -> SweepState<N> {
+        SweepState {
+            p: SMatrix::zeros(),
+            v: self.x0,
+        }
+    }
+
+    /// `ν(tf)`: the goal with the free components swapped for their (zero) costates.
+    fn nu_tf(&self) -> SVector<f64, N> {
+        swap(&self.mask, &self.xf, &SVector::zeros()).0
+    }
+
+    fn bwd_init(&self) -> SweepState<N> {
+        SweepState {
+            p: SMatrix::zeros(),
+            v: self.nu_tf(),
+        }
+    }
+
+    /// [`Method::TwoSweep`]: both sweeps, and the conditioning at every node of the forward sweep
+    /// (and at `tf`).
+    fn two_sweep(&self, plan: &mut Plan<N, M>) -> Outcome {
+        let mut out = Outcome {
+            status: PlanStatus::Converged,
+            worst_cond: 0.0,
+        };
+        out.note(self.sweep(&mut plan.forward, false, self.fwd_init()));
+        out.note(self.sweep(&mut plan.backward, true, self.bwd_init()));
+        let (Some(f), Some(b)) = (&plan.forward, &plan.backward) else {
+            return out;
+        };
+        let mut hint = b.steps.len();
+        for st in f
+            .steps
+            .iter()
+            .map(|s| (self.t0 + s.s0, s.eval(0.0)))
+            .chain([(self.tf, f.final_state())])
+        {
+            let (sb, h) = b.eval_t(st.0, hint);
+            hint = h;
+            out.worst_cond = out
+                .worst_cond
+                .max(lambda_condition(&sb.p, &self.mask, &st.1.p));
+        }
+        out
+    }
+
+    /// [`Method::Forward`] (`backward = false`: the goal enters through `λ(tf)`) or
+    /// [`Method::Backward`] (`backward = true`: `λ(t0)` follows from `X0`): one sweep, the costate
+    /// solve at its unpinned end, and the costate integration back along it.
+    fn one_sweep(&self, plan: &mut Plan<N, M>, backward: bool) -> Outcome {
+        let mut out = Outcome {
+            status: PlanStatus::Converged,
+            worst_cond: 0.0,
+        };
+        let mut sweep = if backward {
+            plan.backward.take()
+        } else {
+            plan.forward.take()
+        };
+        let init = if backward {
+            self.bwd_init()
+        } else {
+            self.fwd_init()
+        };
+        out.note(self.sweep(&mut sweep, backward, init));
+        let Some(sw) = &sweep else { return out };
+        let end = sw.final_state();
+        let solved = if backward {
+            solve_lambda(&end.p, &end.v, &self.mask, &SMatrix::zeros(), &self.x0, true)
+                .map(|(lam0, c)| (swap(&self.mask, &self.x0, &lam0).1, c))
+        } else {
+            solve_lambda(&SMatrix::zeros(), &self.nu_tf(), &self.mask, &end.p, &end.v, true)
+        };
+        match solved {
+            Some((w0, c)) => {
+                out.worst_cond = c;
+                out.note(self.costate_along(&mut plan.costate, sw, backward, w0));
+            }
+            None => {
+                out.status = PlanStatus::IllConditioned;
+                out.worst_cond = f64::INFINITY;
+                invalidate(&mut plan.costate);
+            }
+        }
+        if backward {
+            plan.backward = sweep;
+        } else {
+            plan.forward = sweep;
+        }
+        out
+    }
+}
+
+/// Marks a costate buffer as absent without freeing it: no steps, a NaN start (evaluates to NaN).
+fn invalidate<const N: usize>(slot: &mut Option<DenseSolution<CostatePair<N>>>) {
+    if let Some(c) = slot {
+        c.steps.clear();
+        c.rejected = 0;
+        c.rhs_evals = 0;
+        c.outcome = IntegrationOutcome::Completed;
+        let nan = SVector::<f64, N>::from_element(f64::NAN);
+        c.y0 = CostatePair { w: nan, y: nan };
+    }
+}
+
+/// Solves the problem with the given settings.
+///
+/// Returns an error for invalid input (sizes, horizon, settings). A numerical failure is not an error: the
+/// returned plan's [`Plan::status`] says what happened.
+pub fn solve<const N: usize, const M: usize>(
+    problem: &LtvProblem<N, M>,
+    settings: &RiccatiSettings,
+) -> Result<Plan<N, M>, PlanError> {
+    let started = Instant::now();
+    settings.validate()?;
+    problem.boundary.validate(N)?;
+    let mut plan = Plan {
+        system: problem.system.clone(),
+        boundary: problem.boundary.clone(),
+        mask: [false; N],
+        method: settings.method,
+        forward: None,
+        backward: None,
+        costate: None,
+        ham_const: None,
+        status: PlanStatus::Converged,
+        stats: PlanStats::default(),
+        cost: f64::NAN,
+        origin: [0.0; 3],
+    };
+    solve_in_place(&mut plan, settings, None, started);
+    Ok(plan)
+}
+
+/// [`solve`] into an existing plan, reusing its dense-output buffers: with `capacity = Some(n)` each
+/// integration stores at most `n` steps and **nothing is allocated** once the plan holds the buffers
+/// the method needs (a plan from a solve with the same method, or one that reserved them); an
+/// integration that would need more stops, and the plan's status is
+/// [`PlanStatus::CapacityExceeded`]. With `capacity = None` the buffers grow as needed. The plan's
+/// numbers are those of [`solve`] on the same problem, bit for bit (the same code), and its
+/// `origin` ([`crate::AnyPlan::with_origin`]) is kept. The plan's boundary must have `N` components
+/// (it has, when it came from a solve).
+pub fn solve_into<const N: usize, const M: usize>(
+    plan: &mut Plan<N, M>,
+    problem: &LtvProblem<N, M>,
+    settings: &RiccatiSettings,
+    capacity: Option<usize>,
+) -> Result<PlanStatus, PlanError> {
+    let started = Instant::now();
+    settings.validate()?;
+    let bd = &problem.boundary;
+    bd.validate(N)?;
+    let own = &mut plan.boundary;
+    own.t0 = bd.t0;
+    own.tf = bd.tf;
+    own.x0.copy_from(&bd.x0);
+    own.xf.copy_from(&bd.xf);
+    own.free_terminal.copy_from_slice(&bd.free_terminal);
+    plan.system = problem.system.clone();
+    plan.method = settings.method;
+    Ok(solve_in_place(plan, settings, capacity, started))
+}
+
+/// Solves the plan's own boundary and system (validated by the caller) into its buffers with
+/// `settings.method`, and sets its status, statistics and cost. `started` is when the solve began
+/// (for [`PlanStats::solve_time_s`]).
+pub(crate) fn solve_in_place<const N: usize, const M: usize>(
+    plan: &mut Plan<N, M>,
+    settings: &RiccatiSettings,
+    capacity: Option<usize>,
+    started: Instant,
+) -> PlanStatus {
+    let bd = &plan.boundary;
+    let mut mask = [false; N];
+    mask.copy_from_slice(&bd.free_terminal);
+    let system_arc = plan.system.clone();
+    let system = system_arc.as_ref();
+    let w = Work {
+        t0: bd.t0,
+        tf: bd.tf,
+        x0: SVector::<f64, N>::from_column_slice(bd.x0.as_slice()),
+        xf: SVector::<f64, N>::from_column_slice(bd.xf.as_slice()),
+        mask,
+        ham_f: HamEval::new(system, [false; N]),
+        ham_b: HamEval::new(system, mask),
+        settings,
+        capacity,
+    };
+    plan.mask = mask;
+    plan.method = settings.method;
+    let out = match settings.method {
+        Method::TwoSweep => {
+            plan.costate = None;
+            w.two_sweep(plan)
+        }
+        Method::Forward => {
+            plan.backward = None;
+            w.one_sweep(plan, false)
+        }
+        Method::Backward => {
+            plan.forward = None;
+            w.one_sweep(plan, true)
+        }
+    };
+    plan.stats = step_stats(plan);
+    plan.stats.max_condition = out.worst_cond;
+    plan.status = out.status;
+    if plan.status.is_ok() && (out.worst_cond.is_nan() || out.worst_cond > settings.max_condition)
+    {
+        plan.status = PlanStatus::IllConditioned;
+    }
+    plan.ham_const = if system.is_time_invariant() {
+        Some(Hamiltonian::new(&system.coefficients(w.t0, w.t0)))
+    } else {
+        None
+    };
+    endpoints_and_cost(plan, &w.x0, &w.xf);
+    plan.stats.solve_time_s = started.elapsed().as_secs_f64();
+    plan.status
+}
+
+/// The step counts of the plan's integrations.
+fn step_stats<const N: usize, const M: usize>(plan: &Plan<N, M>) -> PlanStats {
+    let mut stats = PlanStats::default();
+    for d in [&plan.forward, &plan.backward].into_iter().flatten() {
+        stats.rejected_steps += d.rejected;
+        stats.rhs_evals += d.rhs_evals;
+    }
+    if let Some(c) = &plan.costate {
+        stats.rejected_steps += c.rejected;
+        stats.rhs_evals += c.rhs_evals;
+        stats.costate_steps = c.steps.len();
+    }
+    stats.forward_steps = plan.forward.as_ref().map_or(0, |d| d.steps.len());
+    stats.backward_steps = plan.backward.as_ref().map_or(0, |d| d.steps.len());
+    stats
+}
+
+/// Endpoint errors and the cost `E = ½ (λ(t0)ᵀ X(t0) − λ(tf)ᵀ X(tf))`; a non-finite one turns a
+/// converged status into [`PlanStatus::NonFinite`].
+fn endpoints_and_cost<const N: usize, const M: usize>(
+    plan: &mut Plan<N, M>,
+    x0: &SVector<f64, N>,
+    xf: &SVector<f64, N>,
+) {
+    let (t0, tf) = plan.horizon();
+    let mut cur = Cursor::default();
+    let p0 = plan.eval(t0, &mut cur);
+    let pf = plan.eval(tf, &mut cur);
+    plan.stats.endpoint_error_start = (p0.x - x0).amax();
+    let mut goal = 0.0f64;
+    let mut free = 0.0f64;
+    for i in 0..N {
+        if plan.mask[i] {
+            free = free.max(pf.lambda[i].abs());
+        } else {
+            goal = goal.max((pf.x[i] - xf[i]).abs());
+        }
+    }
+    plan.stats.endpoint_error_goal = goal;
+    plan.stats.free_costate_max = free;
+    plan.cost = 0.5 * (p0.lambda.dot(&p0.x) - pf.lambda.dot(&pf.x));
+    if plan.status.is_ok()
+        && !(plan.cost.is_finite()
+            && goal.is_finite()
+            && plan.stats.endpoint_error_start.is_finite())
+    {
+        plan.status = PlanStatus::NonFinite;
+    }
+}
