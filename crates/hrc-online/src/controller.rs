@@ -166,12 +166,13 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> OnlineCore<NX, NE,
         } = Endpoints::<NE>::of(b);
         let boundary = goal_boundary(b, t0, &(x0 - goal), &v0, &f0, &vf, &fhf);
         let sys: Arc<dyn LtvSystem<NX, NE>> = system.clone();
-        let mut planner = OnlinePlanner::new(
+        let mut planner = OnlinePlanner::with_capacity(
             &LtvProblem {
                 system: sys,
                 boundary,
             },
             &cfg.planner,
+            cfg.online.resweep_capacity,
         )?;
         planner.max_condition = cfg.online.feedback_max_condition;
         let offline = planner.plan().clone();
@@ -210,7 +211,10 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> OnlineCore<NX, NE,
             vf,
             fhf,
             t_now: t0,
-            stats: ReplanStats::default(),
+            stats: ReplanStats {
+                replan_times: Vec::with_capacity(max_replans(&cfg)),
+                ..ReplanStats::default()
+            },
             cfg,
         })
     }
@@ -551,42 +555,48 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> OnlineCore<NX, NE,
         }
     }
 
-    /// A re-sweep from the current reference to the goal `g_new` (kept only if it converges).
+    /// A re-sweep from the current reference to the goal `g_new` (kept only if it converges), from
+    /// `X = [x_ref − g_new; v_ref; f_m]` to `[0; v_f; f_hf]`, into the planner's reserved buffers:
+    /// allocates nothing (the replan times were reserved at creation, [`max_replans`]).
     fn replan(&mut self, t: f64, g_new: &V<NE>, f_m: &V<NE>) {
         let started = Instant::now();
-        let bd = goal_boundary(
-            &self.cfg.boundary,
-            t,
-            &(self.x_ref - g_new),
-            &self.v_ref,
-            f_m,
-            &self.vf,
-            &self.fhf,
-        );
-        let sys: Arc<dyn LtvSystem<NX, NE>> = self.system.clone();
-        let r = OnlinePlanner::new(
-            &LtvProblem {
-                system: sys,
-                boundary: bd,
-            },
-            &self.cfg.planner,
-        );
+        let mut x0 = SVector::<f64, NX>::zeros();
+        x0.fixed_rows_mut::<NE>(0).copy_from(&(self.x_ref - g_new));
+        x0.fixed_rows_mut::<NE>(NE).copy_from(&self.v_ref);
+        x0.fixed_rows_mut::<NE>(2 * NE).copy_from(f_m);
+        let mut xf = SVector::<f64, NX>::zeros();
+        xf.fixed_rows_mut::<NE>(NE).copy_from(&self.vf);
+        xf.fixed_rows_mut::<NE>(2 * NE).copy_from(&self.fhf);
+        let r = self.planner.resweep_to(t, &x0, &xf);
         self.stats.max_replan_time_s = self
             .stats
             .max_replan_time_s
             .max(started.elapsed().as_secs_f64());
         match r {
-            Ok(mut p) if p.status().is_ok() => {
-                p.max_condition = self.cfg.online.feedback_max_condition;
-                self.planner = p;
+            Ok(st) if st.is_ok() => {
                 self.goal = *g_new;
                 self.goal_ramp = None;
                 self.stats.replans += 1;
-                self.stats.replan_times.push(t);
+                if self.stats.replan_times.len() < self.stats.replan_times.capacity() {
+                    self.stats.replan_times.push(t);
+                }
             }
             _ => self.stats.failed_replans += 1,
         }
     }
+}
+
+/// An upper bound on the re-sweeps of one run, for the capacity of [`ReplanStats::replan_times`]:
+/// they happen in `[t0, tf]` at least `max(min_replan_interval, confidence_time, dt)` apart (times
+/// beyond it are counted in `replans` but not listed).
+fn max_replans(cfg: &OnlineConfig) -> usize {
+    let s = &cfg.online;
+    let gap = s
+        .min_replan_interval
+        .max(s.confidence_time)
+        .max(cfg.sim.dt);
+    let n = ((cfg.boundary.tf - cfg.boundary.t0) / gap).ceil() + 2.0;
+    n.clamp(2.0, 1e6) as usize
 }
 
 struct Limited {

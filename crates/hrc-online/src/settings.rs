@@ -117,6 +117,11 @@ pub struct OnlineSettings {
     /// Condition number of the feedback solve above which the planner uses its open-loop input
     /// (`OnlinePlanner::max_condition`). Default 1e5: the law's gain grows without bound as `t → tf` and would amplify sensor noise.
     pub feedback_max_condition: f64,
+    /// Re-sweep workspace, as a factor of the initial plan's step count: each integration of a
+    /// re-sweep may store up to `⌈resweep_capacity · n₀⌉` dense-output steps (`n₀` the initial plan's),
+    /// reserved at creation, so that a re-sweep allocates nothing; a re-sweep that needs more is not
+    /// used (the old plan is kept, `failed_replans`). At least 1. Default 2.
+    pub resweep_capacity: f64,
     /// A run succeeds when the final end-effector position is within this distance of the human's final
     /// target, m. Default 0.01.
     pub success_tolerance: f64,
@@ -140,6 +145,7 @@ impl Default for OnlineSettings {
             min_remaining_horizon: 0.5,
             max_goal_shift: 0.5,
             feedback_max_condition: 1e5,
+            resweep_capacity: 2.0,
             success_tolerance: 0.01,
             force_limit: 150.0,
             sweep: SweepSettings::default(),
@@ -172,6 +178,13 @@ impl OnlineSettings {
                 "online.feedback_max_condition",
                 "a finite number > 1",
                 self.feedback_max_condition,
+            ));
+        }
+        if !(self.resweep_capacity >= 1.0 && self.resweep_capacity <= 100.0) {
+            return Err(bad(
+                "online.resweep_capacity",
+                "a factor in [1, 100]",
+                self.resweep_capacity,
             ));
         }
         finite_pos("online.success_tolerance", self.success_tolerance, "m")?;

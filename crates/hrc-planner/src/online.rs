@@ -8,14 +8,18 @@
 //! Cost per tick: four evaluations of the feedback law (one per RK4 stage), each a dense-output
 //! evaluation of `(P_b, V_b)` (42 numbers for `n_e = 2`) and one `3n_e × 3n_e` LU solve with its
 //! condition number. Near `tf` the law is singular (`P_b → 0`) and the open-loop `u*(t)` is used.
+//!
+//! A re-sweep solves into a second plan whose buffers were reserved at creation
+//! ([`OnlinePlanner::with_capacity`]) and swaps it in when it converged: it allocates nothing.
 
 use std::sync::Arc;
+use std::time::Instant;
 
 use hrc_model::{Boundary, LtvSystem};
 use nalgebra::SVector;
 
 use crate::plan::{Cursor, LtvProblem, Plan, PlanStatus};
-use crate::solve::solve;
+use crate::solve::{solve, solve_in_place};
 use crate::sweep::Hamiltonian;
 use crate::{Method, PlanError, RiccatiSettings};
 
@@ -40,9 +44,16 @@ pub struct Tick<const N: usize, const M: usize> {
     pub mode: TickMode,
 }
 
-/// An online planner: a backward-sweep plan queried as a feedback law every control tick.
+/// The default re-sweep capacity factor of [`OnlinePlanner::new`]: each integration of a re-sweep may
+/// take up to twice the accepted steps its counterpart in the initial plan took.
+pub const DEFAULT_RESWEEP_CAPACITY: f64 = 2.0;
+
+/// An online planner: a backward-sweep plan queried as a feedback law every control tick, and a
+/// second plan of the same capacity that re-sweeps solve into (double buffering).
 pub struct OnlinePlanner<const N: usize, const M: usize> {
     plan: Plan<N, M>,
+    spare: Plan<N, M>,
+    capacity: usize,
     settings: RiccatiSettings,
     system: Arc<dyn LtvSystem<N, M>>,
     hint: usize,
@@ -52,21 +63,57 @@ pub struct OnlinePlanner<const N: usize, const M: usize> {
 }
 
 impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
-    /// Plans `problem` with the backward convention (the method in `settings` is overridden).
+    /// Plans `problem` with the backward convention (the method in `settings` is overridden), with
+    /// the re-sweep capacity factor [`DEFAULT_RESWEEP_CAPACITY`] (see [`OnlinePlanner::with_capacity`]).
     pub fn new(problem: &LtvProblem<N, M>, settings: &RiccatiSettings) -> Result<Self, PlanError> {
+        Self::with_capacity(problem, settings, DEFAULT_RESWEEP_CAPACITY)
+    }
+
+    /// Plans `problem` with the backward convention and reserves the re-sweep workspace: each of the
+    /// two integrations of a re-sweep (the backward sweep and the costate) may store up to
+    /// `capacity = ⌈factor · n₀⌉` dense-output steps, `n₀` the larger step count of the two in this
+    /// initial plan; both plans reserve that much (memory: `2 · capacity` steps of each kind, e.g.
+    /// `(5·90 + 5·18)·8 B ≈ 4.3 kB` per step pair for `n_e = 3`). A re-sweep that would need more
+    /// stops, keeps the current plan and reports [`PlanStatus::CapacityExceeded`]. `factor` must be
+    /// finite and at least 1 (error naming `resweep_capacity` otherwise).
+    pub fn with_capacity(
+        problem: &LtvProblem<N, M>,
+        settings: &RiccatiSettings,
+        factor: f64,
+    ) -> Result<Self, PlanError> {
+        if !(factor.is_finite() && factor >= 1.0) {
+            return Err(PlanError::InvalidSetting {
+                what: "resweep_capacity".into(),
+                expected: "a finite factor >= 1".into(),
+                found: factor.to_string(),
+            });
+        }
         let settings = RiccatiSettings {
             method: Method::Backward,
             ..*settings
         };
-        let plan = solve(problem, &settings)?;
+        let mut plan = solve(problem, &settings)?;
+        let st = plan.stats();
+        let n0 = st.backward_steps.max(st.costate_steps).max(1);
+        let capacity = (factor * n0 as f64).ceil() as usize;
+        plan.reserve_steps(capacity);
+        let mut spare = plan.clone();
+        spare.reserve_steps(capacity);
         Ok(Self {
             plan,
+            spare,
+            capacity,
             settings,
             system: problem.system.clone(),
             hint: 0,
             cursor: Cursor::default(),
             max_condition: 1e10,
         })
+    }
+
+    /// The step capacity of each re-sweep integration (see [`OnlinePlanner::with_capacity`]).
+    pub fn capacity(&self) -> usize {
+        self.capacity
     }
 
     /// The current plan.
@@ -142,7 +189,12 @@ impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
     }
 
     /// Re-plans from time `t_now` and measured state `x_now` to a new boundary (goal) and/or a new
-    /// system (parameters): one backward sweep over `[t_now, tf]` plus the costate integration.
+    /// system (parameters): one backward sweep over `[t_now, tf]` plus the costate integration, into
+    /// the spare plan's reserved buffers. **Allocates nothing** (the boundary's values are copied).
+    /// The new plan replaces the current one only when it converged; otherwise the current plan (and
+    /// system) stay and the returned status says why ([`PlanStatus::CapacityExceeded`] when the
+    /// reserved capacity was too small). The new plan is bit-identical to
+    /// `solve(&LtvProblem { system, boundary: {t0: t_now, x0: x_now, ..boundary} }, settings)`.
     pub fn resweep(
         &mut self,
         t_now: f64,
@@ -150,23 +202,59 @@ impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
         boundary: &Boundary,
         system: Option<Arc<dyn LtvSystem<N, M>>>,
     ) -> Result<PlanStatus, PlanError> {
-        if let Some(s) = system {
-            self.system = s;
-        }
-        let bd = Boundary {
-            t0: t_now,
-            x0: nalgebra::DVector::from_column_slice(x_now.as_slice()),
-            ..boundary.clone()
-        };
-        self.plan = solve(
-            &LtvProblem {
-                system: self.system.clone(),
-                boundary: bd,
-            },
+        let started = Instant::now();
+        boundary.validate(N)?;
+        let sp = &mut self.spare;
+        sp.boundary.tf = boundary.tf;
+        sp.boundary.xf.copy_from(&boundary.xf);
+        sp.boundary
+            .free_terminal
+            .copy_from_slice(&boundary.free_terminal);
+        sp.system = system.unwrap_or_else(|| self.system.clone());
+        self.resweep_spare(t_now, x_now, started)
+    }
+
+    /// [`OnlinePlanner::resweep`] to the goal state `xf`, keeping the current plan's end time, free
+    /// terminal components and system. Allocates nothing.
+    pub fn resweep_to(
+        &mut self,
+        t_now: f64,
+        x_now: &SVector<f64, N>,
+        xf: &SVector<f64, N>,
+    ) -> Result<PlanStatus, PlanError> {
+        let started = Instant::now();
+        let (cur, sp) = (&self.plan.boundary, &mut self.spare.boundary);
+        sp.tf = cur.tf;
+        sp.xf.copy_from_slice(xf.as_slice());
+        sp.free_terminal.copy_from_slice(&cur.free_terminal);
+        self.spare.system = self.system.clone();
+        self.resweep_spare(t_now, x_now, started)
+    }
+
+    /// Solves the spare plan from `(t_now, x_now)` (its goal and system already set) and swaps it in
+    /// when it converged.
+    fn resweep_spare(
+        &mut self,
+        t_now: f64,
+        x_now: &SVector<f64, N>,
+        started: Instant,
+    ) -> Result<PlanStatus, PlanError> {
+        let bd = &mut self.spare.boundary;
+        bd.t0 = t_now;
+        bd.x0.copy_from_slice(x_now.as_slice());
+        bd.validate(N)?;
+        let status = solve_in_place(
+            &mut self.spare,
             &self.settings,
-        )?;
-        self.hint = 0;
-        self.cursor = Cursor::default();
-        Ok(self.plan.status())
+            Some(self.capacity),
+            started,
+        );
+        if status.is_ok() {
+            std::mem::swap(&mut self.plan, &mut self.spare);
+            self.system = self.plan.system.clone();
+            self.hint = 0;
+            self.cursor = Cursor::default();
+        }
+        Ok(status)
     }
 }

@@ -114,6 +114,35 @@ pub struct Plan<const N: usize, const M: usize> {
 }
 
 impl<const N: usize, const M: usize> Plan<N, M> {
+    /// Makes room for `capacity` steps in each integration buffer of the plan's method (creating an
+    /// empty one where the plan has none, e.g. the costate of an ill-conditioned plan), so that a
+    /// [`crate::solve_into`] with this capacity and method allocates nothing.
+    pub(crate) fn reserve_steps(&mut self, capacity: usize) {
+        fn room<S: crate::integrator::OdeState>(
+            slot: &mut Option<DenseSolution<S>>,
+            y0: S,
+            capacity: usize,
+        ) {
+            let d = slot.get_or_insert_with(|| DenseSolution::with_capacity(y0, capacity));
+            d.steps.reserve(capacity.saturating_sub(d.steps.len()));
+        }
+        let sweep0 = SweepState {
+            p: SMatrix::zeros(),
+            v: SVector::zeros(),
+        };
+        let nan = SVector::<f64, N>::from_element(f64::NAN);
+        let z0 = CostatePair { w: nan, y: nan };
+        if self.method != Method::Backward {
+            room(&mut self.forward, sweep0, capacity);
+        }
+        if self.method != Method::Forward {
+            room(&mut self.backward, sweep0, capacity);
+        }
+        if self.method != Method::TwoSweep {
+            room(&mut self.costate, z0, capacity);
+        }
+    }
+
     /// The numerical outcome.
     pub fn status(&self) -> PlanStatus {
         self.status
