@@ -223,10 +223,55 @@ fn damping_times_five_ramped_keeps_the_torque_step_below_the_rate_limit() {
     assert_eq!(st0, HrcStatus::WarnUnramped);
     assert!(common::last_error().contains("ramp_s = 0"));
     // Inverse-dynamics feed-forward: the step is 8 N·m, far beyond ρ·dt (the limiter engages); the
-    // 0.2 s ramp leaves one over-limit tick, a re-sweep (docs/EMBEDDING.md).
+    // 0.2 s ramp stays far below it, the re-sweep in the window included (online.replan_blend;
+    // without it that re-sweep tick asked for 1.41 N·m, docs/EMBEDDING.md).
     assert!(
-        near(base_id, 0.34) && near(ramped_id, 1.41) && near(stepped_id, 8.19),
+        near(base_id, 0.0135) && near(ramped_id, 0.044) && near(stepped_id, 8.19),
         "{base_id} {ramped_id} {stepped_id}"
     );
-    assert!((lim_id, lim0_id) == (1, 7), "{lim_id} {lim0_id}");
+    assert!(ramped_id < 0.1 * rate_dt, "{ramped_id}");
+    assert!((lim_id, lim0_id) == (0, 7), "{lim_id} {lim0_id}");
+}
+
+/// The largest torque step the controller asks for (before the limiter) in the re-sweep ticks and
+/// the tick after each, over 8 s (to `tf`) of the bundled scenario with inverse-dynamics
+/// feed-forward and `online.replan_blend = blend` s; and the number of re-sweeps.
+fn resweep_steps(blend: f64) -> (f64, usize) {
+    let text = common::scenario_text()
+        .replace(
+            "feedforward = \"gravity\"",
+            "feedforward = \"inverse_dynamics\"",
+        )
+        .replace("adapt = true", &format!("adapt = true\nreplan_blend = {blend}"));
+    let s = hrc_scenario::Scenario::from_toml_str(&text, "<memory>").unwrap();
+    let mut rust =
+        OnlineController::new(&OnlineConfig::from_scenario(&s).unwrap(), Mode::Online).unwrap();
+    let mut plant = common::Plant::new();
+    let mut tau = [0.0; 2];
+    let (mut worst, mut after) = (0.0f64, false);
+    for k in 0..8000 {
+        let t = k as f64 * 1e-3;
+        let before = rust.replan_stats().replans;
+        let f = rust.step(t, &plant.q, &plant.qd, &plant.f, &mut tau).unwrap();
+        let resweep = rust.replan_stats().replans > before;
+        if resweep || after {
+            worst = worst.max(f.raw_step);
+        }
+        after = resweep;
+        plant.step(t, 1e-3, &tau);
+    }
+    (worst, rust.replan_stats().replans)
+}
+
+#[test]
+fn resweeps_do_not_jump_the_requested_torque_with_inverse_dynamics_feedforward() {
+    let _serial = serial();
+    let rate_dt = 1000.0 * 1e-3; // N·m
+    let (blended, n) = resweep_steps(0.05);
+    let (raw, n0) = resweep_steps(0.0);
+    println!("re-sweep ticks, largest requested torque step: blend 0.05 s {blended:.4} N·m ({n} re-sweeps), none {raw:.4} N·m ({n0})");
+    // Measured 0.090 N·m over 9 re-sweeps with the default 50 ms blend, 2.68 N·m without.
+    assert!(n >= 5 && n0 >= 5, "{n} {n0}");
+    assert!(blended < 0.15 * rate_dt, "{blended}");
+    assert!(raw > 2.0 * rate_dt, "{raw}");
 }

@@ -175,6 +175,7 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> OnlineCore<NX, NE,
             cfg.online.resweep_capacity,
         )?;
         planner.max_condition = cfg.online.feedback_max_condition;
+        planner.resweep_blend_s = cfg.online.replan_blend;
         let offline = planner.plan().clone();
         let observer = Observer {
             x_filt: x0,

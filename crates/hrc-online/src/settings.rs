@@ -122,6 +122,12 @@ pub struct OnlineSettings {
     /// reserved at creation, so that a re-sweep allocates nothing; a re-sweep that needs more is not
     /// used (the old plan is kept, `failed_replans`). At least 1. Default 2.
     pub resweep_capacity: f64,
+    /// Duration of the feed-forward blend after a re-sweep, s: the planner input `u` of the
+    /// reference acceleration starts from the last one and fades into the new plan's with the quintic
+    /// smoothstep (`OnlinePlanner::resweep_blend_s`), so that the reference acceleration, and with
+    /// inverse-dynamics feed-forward the torque, does not jump at a re-sweep (the reference position
+    /// and velocity follow the new plan at once). 0 = no blend. Default 0.05.
+    pub replan_blend: f64,
     /// A run succeeds when the final end-effector position is within this distance of the human's final
     /// target, m. Default 0.01.
     pub success_tolerance: f64,
@@ -146,6 +152,7 @@ impl Default for OnlineSettings {
             max_goal_shift: 0.5,
             feedback_max_condition: 1e5,
             resweep_capacity: 2.0,
+            replan_blend: 0.05,
             success_tolerance: 0.01,
             force_limit: 150.0,
             sweep: SweepSettings::default(),
@@ -178,6 +185,13 @@ impl OnlineSettings {
                 "online.feedback_max_condition",
                 "a finite number > 1",
                 self.feedback_max_condition,
+            ));
+        }
+        if !(self.replan_blend.is_finite() && (0.0..=1.0).contains(&self.replan_blend)) {
+            return Err(bad(
+                "online.replan_blend",
+                "a duration in [0, 1] s",
+                self.replan_blend,
             ));
         }
         if !(self.resweep_capacity >= 1.0 && self.resweep_capacity <= 100.0) {

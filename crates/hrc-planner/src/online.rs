@@ -36,8 +36,11 @@ pub enum TickMode {
 /// The result of one online tick.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Tick<const N: usize, const M: usize> {
-    /// Optimal input `u`.
+    /// The input `u` for the acceleration feed-forward: the optimal input, blended for
+    /// `resweep_blend_s` after a re-sweep ([`OnlinePlanner::tick`]).
     pub u: SVector<f64, M>,
+    /// The optimal input `u(t, X)` of the current plan (equal to `u` outside a blend).
+    pub u_plan: SVector<f64, M>,
     /// Reference state at `t + dt`.
     pub next: SVector<f64, N>,
     /// How `u` was obtained.
@@ -60,6 +63,19 @@ pub struct OnlinePlanner<const N: usize, const M: usize> {
     cursor: Cursor,
     /// Largest condition number of the feedback solve accepted before falling back to open loop.
     pub max_condition: f64,
+    /// Duration `T_b` of the input blend after a re-sweep, s (0 = none, the default; see
+    /// [`OnlinePlanner::tick`]).
+    pub resweep_blend_s: f64,
+    last_u: Option<SVector<f64, M>>,
+    blend: Option<InputBlend<M>>,
+    blend_pending: bool,
+}
+
+/// The input offset `δ = u_prev − u_plan(t_s)` of a re-sweep at `t_s`, faded out over `T_b`.
+#[derive(Debug, Clone, Copy)]
+struct InputBlend<const M: usize> {
+    delta: SVector<f64, M>,
+    t_start: f64,
 }
 
 impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
@@ -108,6 +124,10 @@ impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
             hint: 0,
             cursor: Cursor::default(),
             max_condition: 1e10,
+            resweep_blend_s: 0.0,
+            last_u: None,
+            blend: None,
+            blend_pending: false,
         })
     }
 
@@ -155,6 +175,15 @@ impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
     /// re-evaluated at every stage (the continuously re-optimized flow; with no disturbance it reproduces
     /// the offline plan to the RK4 error, `O(dt⁴)`). The coefficients are evaluated once per distinct
     /// stage time (`t`, `t + dt/2`, `t + dt`). Allocation-free.
+    ///
+    /// After a re-sweep the new plan's input differs from the last one applied (a new goal asks for
+    /// a new acceleration at once), and with inverse-dynamics feed-forward the torque would jump.
+    /// With `resweep_blend_s = T_b > 0`, the first tick after the re-sweep (at `t_s`) takes
+    /// `δ = u_prev − u_plan(t_s)` and returns `u = u_plan + δ (1 − σ((t − t_s)/T_b))` (σ the quintic
+    /// smoothstep) for the next `T_b` seconds: `u` is continuous across the re-sweep and changes by at
+    /// most about `1.9 |δ| dt / T_b` per tick more than the plan's own. Only the feed-forward is
+    /// blended: `next` is the re-optimized flow of the new plan, so the reference still ends at the
+    /// goal exactly.
     pub fn tick(&mut self, t: f64, x: &SVector<f64, N>, dt: f64) -> Tick<N, M> {
         let (t0, tf) = self.plan.horizon();
         let t = t.clamp(t0, tf);
@@ -169,7 +198,7 @@ impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
             Hamiltonian::new(&c1),
             Hamiltonian::new(&c2),
         );
-        let (u, mode) = self.input(t, x, self.max_condition, &h0);
+        let (u_plan, mode) = self.input(t, x, self.max_condition, &h0);
         let stage_cond = if mode == TickMode::Feedback {
             f64::INFINITY
         } else {
@@ -178,14 +207,46 @@ impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
         let (cs, hs) = ([&c0, &c1, &c1, &c2], [&h0, &h1, &h1, &h2]);
         let next = hrc_model::rk4::step(x, dt, |s, y| {
             let us = if s == 0 {
-                u
+                u_plan
             } else {
                 let ts = t + hrc_model::rk4::STAGE_OFFSETS[s] * dt;
                 self.input(ts, y, stage_cond, hs[s]).0
             };
             cs[s].A * y + cs[s].B * us
         });
-        Tick { u, next, mode }
+        Tick {
+            u: self.blend(t, dt, &u_plan),
+            u_plan,
+            next,
+            mode,
+        }
+    }
+
+    /// The blended feed-forward input at `t` (see [`OnlinePlanner::tick`]): starts a blend in the
+    /// first tick after a re-sweep, ends it after `resweep_blend_s`, and remembers the input.
+    fn blend(&mut self, t: f64, dt: f64, u_plan: &SVector<f64, M>) -> SVector<f64, M> {
+        if std::mem::take(&mut self.blend_pending) {
+            self.blend = match self.last_u {
+                Some(prev) if self.resweep_blend_s > 0.0 => Some(InputBlend {
+                    delta: prev - u_plan,
+                    t_start: t,
+                }),
+                _ => None,
+            };
+        }
+        let u = match &self.blend {
+            Some(b) => {
+                let r = ((t - b.t_start) / self.resweep_blend_s).clamp(0.0, 1.0);
+                let u = u_plan + b.delta * (1.0 - hrc_model::Interp::Smooth.weight(r));
+                if t + dt >= b.t_start + self.resweep_blend_s {
+                    self.blend = None;
+                }
+                u
+            }
+            None => *u_plan,
+        };
+        self.last_u = Some(u);
+        u
     }
 
     /// Re-plans from time `t_now` and measured state `x_now` to a new boundary (goal) and/or a new
@@ -254,6 +315,7 @@ impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
             self.system = self.plan.system.clone();
             self.hint = 0;
             self.cursor = Cursor::default();
+            self.blend_pending = true;
         }
         Ok(status)
     }
