@@ -151,7 +151,10 @@ fn step_time_p99_is_at_most_5_us() {
         }
     }
     println!("hrc_online_step: {report}");
-    assert!(best <= 5.0, "p99 {best} µs in each of {TRIES} runs: {report}");
+    assert!(
+        best <= 5.0,
+        "p99 {best} µs in each of {TRIES} runs: {report}"
+    );
 }
 
 /// Runs 10 s closed loop through the FFI; at `t = 3 s` sets `impedance.b` to 5× the transport
@@ -242,7 +245,10 @@ fn resweep_steps(blend: f64) -> (f64, usize) {
             "feedforward = \"gravity\"",
             "feedforward = \"inverse_dynamics\"",
         )
-        .replace("adapt = true", &format!("adapt = true\nreplan_blend = {blend}"));
+        .replace(
+            "adapt = true",
+            &format!("adapt = true\nreplan_blend = {blend}"),
+        );
     let s = hrc_scenario::Scenario::from_toml_str(&text, "<memory>").unwrap();
     let mut rust =
         OnlineController::new(&OnlineConfig::from_scenario(&s).unwrap(), Mode::Online).unwrap();
@@ -252,7 +258,9 @@ fn resweep_steps(blend: f64) -> (f64, usize) {
     for k in 0..8000 {
         let t = k as f64 * 1e-3;
         let before = rust.replan_stats().replans;
-        let f = rust.step(t, &plant.q, &plant.qd, &plant.f, &mut tau).unwrap();
+        let f = rust
+            .step(t, &plant.q, &plant.qd, &plant.f, &mut tau)
+            .unwrap();
         let resweep = rust.replan_stats().replans > before;
         if resweep || after {
             worst = worst.max(f.raw_step);

@@ -48,7 +48,44 @@ fn bench_panda(c: &mut Criterion) {
     g.finish();
 }
 
+/// One allocation-free re-sweep of the controller's own planner (`resweep_to`, into the buffers
+/// reserved at creation), from the plan's state at t = 4 s shifted 5 cm, to the goal: planar
+/// `handover_change` and Panda `panda_handover_change` (`n_e = 3`). docs/BENCHMARKS.md.
+fn bench_resweep_in_place(c: &mut Criterion) {
+    fn one<const NX: usize, const NE: usize>(
+        b: &mut criterion::Bencher,
+        planner: &mut OnlinePlanner<NX, NE>,
+    ) {
+        let mut x = planner.plan().eval(4.0, &mut Default::default()).x;
+        x[0] += 0.05;
+        let xf = SVector::<f64, NX>::zeros();
+        b.iter(|| {
+            let st = planner.resweep_to(4.0, &x, &xf).unwrap();
+            assert!(st.is_ok());
+            st
+        })
+    }
+    let mut g = c.benchmark_group("resweep_in_place");
+    let mut planar = OnlineController::new(&config(), Mode::Online).unwrap();
+    if let OnlineController::Planar(p) = &mut planar {
+        g.bench_function("planar, 4 s left (handover_change)", |b| {
+            one(b, p.planner_mut())
+        });
+    }
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenarios/panda_handover_change.toml");
+    let cfg = OnlineConfig::from_scenario(&Scenario::load(&p).unwrap()).unwrap();
+    let mut panda = OnlineController::new(&cfg, Mode::Online).unwrap();
+    if let OnlineController::Spatial(p) = &mut panda {
+        g.bench_function("panda n_e = 3, 4 s left (panda_handover_change)", |b| {
+            one(b, p.planner_mut())
+        });
+    }
+    g.finish();
+}
+
 fn bench(c: &mut Criterion) {
+    bench_resweep_in_place(c);
     bench_panda(c);
     let cfg = config();
     // One whole loop tick: sensor, observer, planner tick, IK, controller, limiter, plant + human RK4.

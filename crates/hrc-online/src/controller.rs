@@ -95,9 +95,9 @@ impl<const NE: usize> Endpoints<NE> {
 
 /// The controller side of the online loop for task dimension `NE` (`NX = 3 NE`) on interaction
 /// system `S`. Create once, then call [`OnlineCore::tick`] every `dt = sim.dt`. For the planar arm
-/// a tick allocates nothing and takes no lock, except in a tick where the observer triggers a
-/// re-sweep (at most once per `online.min_replan_interval`; never with `online.adapt = false`),
-/// which plans anew; the redundancy resolution of a redundant arm allocates its small work buffers.
+/// a tick allocates nothing and takes no lock, the ticks where the observer triggers a re-sweep
+/// included (the planner re-sweeps into buffers reserved at creation, `online.resweep_capacity`);
+/// the redundancy resolution of a redundant arm allocates its small work buffers.
 pub struct OnlineCore<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> {
     cfg: OnlineConfig,
     mode: Mode,
@@ -592,10 +592,7 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> OnlineCore<NX, NE,
 /// beyond it are counted in `replans` but not listed).
 fn max_replans(cfg: &OnlineConfig) -> usize {
     let s = &cfg.online;
-    let gap = s
-        .min_replan_interval
-        .max(s.confidence_time)
-        .max(cfg.sim.dt);
+    let gap = s.min_replan_interval.max(s.confidence_time).max(cfg.sim.dt);
     let n = ((cfg.boundary.tf - cfg.boundary.t0) / gap).ceil() + 2.0;
     n.clamp(2.0, 1e6) as usize
 }

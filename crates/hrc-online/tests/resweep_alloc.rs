@@ -5,8 +5,8 @@
 use std::path::PathBuf;
 
 use hrc_online::{Mode, OnlineConfig, OnlineController, OnlineSim};
-use nalgebra::SVector;
 use hrc_scenario::Scenario;
+use nalgebra::SVector;
 
 fn config(name: &str) -> OnlineConfig {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../../scenarios/{name}.toml"));
@@ -47,7 +47,10 @@ fn run(cfg: &OnlineConfig) -> (Vec<u64>, Vec<usize>) {
 #[test]
 fn planar_resweep_ticks_do_not_allocate() {
     let (allocs, resweeps) = run(&config("handover_change"));
-    println!("handover_change: {} ticks, re-sweeps at {resweeps:?}", allocs.len());
+    println!(
+        "handover_change: {} ticks, re-sweeps at {resweeps:?}",
+        allocs.len()
+    );
     assert!(resweeps.len() >= 3, "{resweeps:?}");
     let allocating: Vec<_> = (0..allocs.len()).filter(|&k| allocs[k] > 0).collect();
     assert!(allocating.is_empty(), "ticks {allocating:?} allocate");
@@ -67,7 +70,9 @@ fn panda_resweep_ticks_allocate_nothing_more_than_other_ticks() {
     assert!(resweeps.len() >= 3, "{resweeps:?}");
     // Every tick, re-sweep or not, allocates the same (the redundancy resolution's buffers).
     let per_tick = allocs[1];
-    let odd: Vec<_> = (1..allocs.len()).filter(|&k| allocs[k] != per_tick).collect();
+    let odd: Vec<_> = (1..allocs.len())
+        .filter(|&k| allocs[k] != per_tick)
+        .collect();
     assert!(odd.is_empty(), "ticks {odd:?} differ from {per_tick}");
     // The n_e = 3 re-sweep itself, driven directly on the controller's planner: 0 allocations.
     let mut ctl = OnlineController::new(&config("panda_handover_change"), Mode::Online).unwrap();
@@ -82,7 +87,10 @@ fn panda_resweep_ticks_allocate_nothing_more_than_other_ticks() {
         for k in 0..10 {
             let mut goal = xf;
             goal[0] = 0.01 * k as f64;
-            ok += planner.resweep_to(1.0 + 0.3 * k as f64, &x, &goal).unwrap().is_ok() as usize;
+            ok += planner
+                .resweep_to(1.0 + 0.3 * k as f64, &x, &goal)
+                .unwrap()
+                .is_ok() as usize;
         }
     });
     assert_eq!((ok, info.count_total), (10, 0), "{info:?}");

@@ -143,7 +143,15 @@ pub(crate) struct Trial<S> {
 
 /// Evaluates the stages 2–7 of a Dormand–Prince step (six right-hand-side evaluations).
 #[inline(always)]
-pub(crate) fn trial<S, G>(g: &mut G, s: f64, s_new: f64, s_ref: f64, h: f64, y: &S, k1: &S) -> Trial<S>
+pub(crate) fn trial<S, G>(
+    g: &mut G,
+    s: f64,
+    s_new: f64,
+    s_ref: f64,
+    h: f64,
+    y: &S,
+    k1: &S,
+) -> Trial<S>
 where
     S: OdeState,
     G: FnMut(f64, f64, &S) -> S,
@@ -162,11 +170,7 @@ where
     let k5 = g(
         s + C5 * h,
         s_ref,
-        &S::lincomb(
-            y,
-            [h * A51, h * A52, h * A53, h * A54],
-            [k1, &k2, &k3, &k4],
-        ),
+        &S::lincomb(y, [h * A51, h * A52, h * A53, h * A54], [k1, &k2, &k3, &k4]),
     );
     let k6 = g(
         s_new,
@@ -223,4 +227,3 @@ impl<S: OdeState> Trial<S> {
         }
     }
 }
-

@@ -277,7 +277,9 @@ where
         StepControl::Adaptive { rtol, atol, .. } => (*rtol, *atol),
         StepControl::Fixed { .. } => (1.0, 1.0),
     };
-    let budget = limit.capacity.map_or(limit.max_steps, |c| c.min(limit.max_steps));
+    let budget = limit
+        .capacity
+        .map_or(limit.max_steps, |c| c.min(limit.max_steps));
     let mut last_rejected = false;
     loop {
         if sol.steps.len() >= budget {
@@ -386,36 +388,36 @@ mod tests {
     use super::*;
     use nalgebra::Vector2;
 
-/// Integrates `dy/dt = f(t, t_ref, y)` from `t_start` over `length` seconds in `direction` (`±1`),
-/// stopping at every breakpoint (given in `t`), into a new step buffer.
-fn integrate<S, F>(
-    f: F,
-    t_start: f64,
-    direction: f64,
-    length: f64,
-    y0: S,
-    breakpoints: &[f64],
-    control: &StepControl,
-    max_steps: usize,
-) -> DenseSolution<S>
-where
-    S: OdeState,
-    F: FnMut(f64, f64, &S) -> S,
-{
-    let span = Span {
-        t_start,
-        direction,
-        length,
-    };
-    let mut sol = DenseSolution::with_capacity(y0, reserve_estimate(&span, breakpoints, control));
-    let limit = StepLimit {
-        max_steps,
-        capacity: None,
-    };
-    integrate_into(&mut sol, f, &span, y0, breakpoints, control, &limit);
-    sol
-}
-
+    /// Integrates `dy/dt = f(t, t_ref, y)` from `t_start` over `length` seconds in `direction` (`±1`),
+    /// stopping at every breakpoint (given in `t`), into a new step buffer.
+    fn integrate<S, F>(
+        f: F,
+        t_start: f64,
+        direction: f64,
+        length: f64,
+        y0: S,
+        breakpoints: &[f64],
+        control: &StepControl,
+        max_steps: usize,
+    ) -> DenseSolution<S>
+    where
+        S: OdeState,
+        F: FnMut(f64, f64, &S) -> S,
+    {
+        let span = Span {
+            t_start,
+            direction,
+            length,
+        };
+        let mut sol =
+            DenseSolution::with_capacity(y0, reserve_estimate(&span, breakpoints, control));
+        let limit = StepLimit {
+            max_steps,
+            capacity: None,
+        };
+        integrate_into(&mut sol, f, &span, y0, breakpoints, control, &limit);
+        sol
+    }
 
     #[test]
     fn harmonic_oscillator_is_accurate_with_dense_output() {

@@ -54,5 +54,5 @@ pub use dynamic::{plan_interaction, AnyPlan, PlanSample, TaskPoint, TaskSeries};
 pub use error::PlanError;
 pub use online::{OnlinePlanner, Tick, TickMode, DEFAULT_RESWEEP_CAPACITY};
 pub use plan::{time_grid, Cursor, LtvProblem, Plan, PlanPoint, PlanStats, PlanStatus};
-pub use solve::{solve, solve_into};
 pub use settings::{Method, RiccatiSettings, StepControl};
+pub use solve::{solve, solve_into};

@@ -279,10 +279,24 @@ impl<const N: usize, const M: usize> Work<'_, N, M> {
         let Some(sw) = &sweep else { return out };
         let end = sw.final_state();
         let solved = if backward {
-            solve_lambda(&end.p, &end.v, &self.mask, &SMatrix::zeros(), &self.x0, true)
-                .map(|(lam0, c)| (swap(&self.mask, &self.x0, &lam0).1, c))
+            solve_lambda(
+                &end.p,
+                &end.v,
+                &self.mask,
+                &SMatrix::zeros(),
+                &self.x0,
+                true,
+            )
+            .map(|(lam0, c)| (swap(&self.mask, &self.x0, &lam0).1, c))
         } else {
-            solve_lambda(&SMatrix::zeros(), &self.nu_tf(), &self.mask, &end.p, &end.v, true)
+            solve_lambda(
+                &SMatrix::zeros(),
+                &self.nu_tf(),
+                &self.mask,
+                &end.p,
+                &end.v,
+                true,
+            )
         };
         match solved {
             Some((w0, c)) => {
@@ -418,8 +432,7 @@ pub(crate) fn solve_in_place<const N: usize, const M: usize>(
     plan.stats = step_stats(plan);
     plan.stats.max_condition = out.worst_cond;
     plan.status = out.status;
-    if plan.status.is_ok() && (out.worst_cond.is_nan() || out.worst_cond > settings.max_condition)
-    {
+    if plan.status.is_ok() && (out.worst_cond.is_nan() || out.worst_cond > settings.max_condition) {
         plan.status = PlanStatus::IllConditioned;
     }
     plan.ham_const = if system.is_time_invariant() {

@@ -93,7 +93,11 @@ fn a_resweep_is_bit_identical_to_a_fresh_solve() {
             .unwrap();
             assert_eq!(op.plan().horizon(), (t, 10.0));
             assert_eq!(op.plan().boundary(), fresh.boundary());
-            assert_eq!(fingerprint(op.plan()), fingerprint(&fresh), "ramp {ramp}, t = {t}");
+            assert_eq!(
+                fingerprint(op.plan()),
+                fingerprint(&fresh),
+                "ramp {ramp}, t = {t}"
+            );
         }
         // solve_into, the public form of the same path, agrees too (into a plan of another method).
         let mut other = solve(
@@ -124,7 +128,14 @@ fn resweeps_do_not_allocate() {
         let info = allocation_counter::measure(|| {
             for k in 0..20 {
                 let t = 1.0 + 0.4 * k as f64;
-                let xf = SVector::<f64, 6>::from_column_slice(&[0.6 + 0.01 * k as f64, -0.6, 0.0, 0.0, 0.0, 0.0]);
+                let xf = SVector::<f64, 6>::from_column_slice(&[
+                    0.6 + 0.01 * k as f64,
+                    -0.6,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                ]);
                 n += op.resweep_to(t, &x, &xf).unwrap().is_ok() as usize;
                 bd.xf[0] = 0.7;
                 n += op.resweep(t, &x, &bd, Some(sys.clone())).unwrap().is_ok() as usize;
@@ -140,7 +151,11 @@ fn resweeps_do_not_allocate() {
 fn a_resweep_beyond_the_capacity_keeps_the_current_plan() {
     let (mut op, _) = planner(true, 1.0);
     let cap = op.capacity();
-    let n0 = op.plan().stats().backward_steps.max(op.plan().stats().costate_steps);
+    let n0 = op
+        .plan()
+        .stats()
+        .backward_steps
+        .max(op.plan().stats().costate_steps);
     assert_eq!(cap, n0);
     let x = SVector::<f64, 6>::from_column_slice(&[-0.3, 0.8, 0.1, -0.2, 0.05, 0.0]);
     let xf = SVector::<f64, 6>::from_column_slice(&[0.6, -0.6, 0.0, 0.0, 0.0, 0.0]);
@@ -176,4 +191,50 @@ fn a_resweep_beyond_the_capacity_keeps_the_current_plan() {
         .to_string();
         assert!(e.contains("resweep_capacity") && e.contains(">= 1"), "{e}");
     }
+}
+
+/// The feed-forward blend after a re-sweep: `u` starts from the last input and reaches the new
+/// plan's after `resweep_blend_s`; the reference (`next`) and `u_plan` are those without a blend.
+#[test]
+fn the_input_blend_makes_u_continuous_and_leaves_the_reference_alone() {
+    let run = |blend: f64| {
+        let (mut op, _) = planner(false, 2.0);
+        op.resweep_blend_s = blend;
+        let mut x = SVector::<f64, 6>::from_column_slice(&[-0.5, 1.0, 0.0, 0.0, 0.0, 0.0]);
+        let xf = SVector::<f64, 6>::from_column_slice(&[0.6, -0.6, 0.0, 0.0, 0.0, 0.0]);
+        let mut ticks = Vec::new();
+        for k in 0..3000 {
+            let t = k as f64 * 1e-3;
+            if k == 2000 {
+                assert!(op.resweep_to(t, &x, &xf).unwrap().is_ok());
+            }
+            let tick = op.tick(t, &x, 1e-3);
+            x = tick.next;
+            ticks.push(tick);
+        }
+        ticks
+    };
+    let (plain, blended) = (run(0.0), run(0.05));
+    for (a, b) in plain.iter().zip(&blended) {
+        assert_eq!((a.next, a.u_plan, a.mode), (b.next, b.u_plan, b.mode));
+        assert_eq!(a.u, a.u_plan);
+    }
+    let jump = |ts: &[Tick<6, 2>]| (ts[2000].u - ts[1999].u).amax();
+    let natural = (plain[1999].u - plain[1998].u).amax();
+    println!(
+        "u step at the re-sweep: {:.3e} plain, {:.3e} blended; natural {natural:.3e}",
+        jump(&plain),
+        jump(&blended)
+    );
+    assert!(jump(&plain) > 100.0 * natural);
+    assert!(jump(&blended) <= 2.0 * natural, "{}", jump(&blended));
+    // Within the blend every step is at most 1.9 |δ| dt / T_b more than the plan's own; after it,
+    // u is the plan's.
+    let delta = (blended[1999].u - blended[2000].u_plan).amax();
+    for k in 2001..2050 {
+        let extra = (blended[k].u - blended[k - 1].u).amax()
+            - (blended[k].u_plan - blended[k - 1].u_plan).amax();
+        assert!(extra <= 1.9 * delta * 1e-3 / 0.05, "k {k}: {extra}");
+    }
+    assert!(blended[2050..].iter().all(|t| t.u == t.u_plan));
 }
