@@ -74,8 +74,8 @@ pub use sim::{
     OnlineStatus,
 };
 pub use sweep::{
-    randomize, summarize, sweep, sweep_config, sweep_config_observed, sweep_run, sweep_table,
-    RandomizedRun, SweepRow, SweepSummary,
+    failure_mode, randomize, summarize, sweep, sweep_config, sweep_config_observed, sweep_run,
+    sweep_table, RandomizedRun, SweepRow, SweepSummary,
 };
 pub use system::{FixedSystem, Gains, TaskSystem};
 pub use tick::{ControlTick, ReplanStats, StepError, TickFlags};

@@ -26,9 +26,11 @@ fn finite_nonneg(what: &str, v: f64, unit: &str) -> Result<(), OnlineError> {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SweepSettings {
-    /// Range of the time at which the human changes intent, s. Default `[2, 5]`.
+    /// Range of the time at which the human changes intent, s; inside `[task.t0, task.tf)`
+    /// ([`SweepSettings::check_horizon`]). Default `[2, 5]`.
     pub intent_time: [f64; 2],
-    /// Range of the magnitude of the intent shift, m (direction uniform on the circle). Default `[0, 0.25]`.
+    /// Range of the magnitude of the intent shift, m (direction uniform on the circle, or on the sphere
+    /// for a 3-D task). Default `[0, 0.25]`.
     pub intent_shift: [f64; 2],
     /// Range of the force-sensor noise standard deviation, N. Default `[0, 1]`.
     pub noise_std: [f64; 2],
@@ -75,6 +77,21 @@ impl SweepSettings {
                 "online.sweep.delay",
                 "a delay of at most 1 s",
                 self.delay[1],
+            ));
+        }
+        Ok(())
+    }
+
+    /// Checks the intent-change range against the task horizon: `t0 ≤ lo ≤ hi < tf` (s). A change at
+    /// or after `tf` is never seen, and one too close to `tf` cannot be reached by any controller, so
+    /// the range is a deliberate scenario choice (docs/ONLINE.md §7.1).
+    pub fn check_horizon(&self, t0: f64, tf: f64) -> Result<(), OnlineError> {
+        let [lo, hi] = self.intent_time;
+        if lo < t0 || hi >= tf {
+            return Err(bad(
+                "online.sweep.intent_time",
+                format!("a range inside the task horizon, {t0} <= lo <= hi < task.tf = {tf} s"),
+                format!("[{lo}, {hi}]"),
             ));
         }
         Ok(())

@@ -8,8 +8,9 @@ use serde::{Deserialize, Serialize};
 use crate::config::OnlineConfig;
 use crate::error::OnlineError;
 use crate::human::Rng;
+use crate::settings::OnlineSettings;
 use crate::shard::{check_runs, scenario_sha256, Shard, SweepMeta, SweepTable};
-use crate::sim::{Mode, OnlineSim};
+use crate::sim::{Mode, OnlineMetrics, OnlineSim, OnlineStatus};
 
 /// One run of a sweep (one CSV row; columns [`crate::SWEEP_HEADER`]). Units: s, m, N, J.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -28,8 +29,8 @@ pub struct SweepRow {
     pub delay: f64,
     /// Plant mass scale (links and payload).
     pub mass_scale: f64,
-    /// True when the run completed within `online.success_tolerance` of the human's final target and
-    /// below `online.force_limit`.
+    /// True when the run completed within `online.success_tolerance` of the human's final target,
+    /// below `online.force_limit`, and with no tick beyond a joint position or effort limit.
     pub success: bool,
     /// `‖x(T) − x*(T)‖`, m.
     pub final_distance: f64,
@@ -43,7 +44,9 @@ pub struct SweepRow {
     pub limiter_ticks: usize,
     /// `completed`, `diverged`, `plan_failed` or `error`.
     pub status: String,
-    /// `none`, `missed_target`, `excess_force`, `diverged`, `plan_failed` or `error: …`.
+    /// `none`, `missed_target`, `excess_force`, `limit_violation` (a plant joint beyond its position
+    /// limit or an applied torque beyond its effort limit in some tick), `diverged`, `plan_failed` or
+    /// `error: …`, the first that applies in this order: status, force, limits, distance.
     pub failure_mode: String,
 }
 
@@ -153,17 +156,27 @@ pub fn sweep_run(base: &OnlineConfig, seed: u64, i: usize) -> SweepRow {
     row.replans = m.replans;
     row.limiter_ticks = m.limiter_ticks;
     row.status = r.status.name().into();
-    row.failure_mode = if !r.status.is_ok() {
-        r.status.name().into()
-    } else if m.max_force > cfg.online.force_limit {
-        "excess_force".into()
-    } else if m.final_distance.is_nan() || m.final_distance > cfg.online.success_tolerance {
-        "missed_target".into()
-    } else {
-        "none".into()
-    };
+    row.failure_mode = failure_mode(&r.status, m, &cfg.online).into();
     row.success = row.failure_mode == "none";
     row
+}
+
+/// The failure mode of a run ([`SweepRow::failure_mode`]): the status when it is not `ok`, then
+/// `excess_force` (`max ‖f_h‖ > online.force_limit`), `limit_violation` (some tick with a plant
+/// joint beyond its position limit or an applied torque beyond its effort limit), `missed_target`
+/// (`‖x(T) − x*(T)‖ > online.success_tolerance`, or NaN), else `none` (success).
+pub fn failure_mode(status: &OnlineStatus, m: &OnlineMetrics, s: &OnlineSettings) -> &'static str {
+    if !status.is_ok() {
+        status.name()
+    } else if m.max_force > s.force_limit {
+        "excess_force"
+    } else if m.joint_limit_ticks > 0 || m.torque_limit_ticks > 0 {
+        "limit_violation"
+    } else if m.final_distance.is_nan() || m.final_distance > s.success_tolerance {
+        "missed_target"
+    } else {
+        "none"
+    }
 }
 
 /// Executes runs `[i·runs/k, (i+1)·runs/k)` of a sweep of `runs` randomized runs of `base` (shard `i`
@@ -191,6 +204,9 @@ pub fn sweep_config_observed(
     let shard = Shard::new(s.index, s.count)?;
     check_runs(runs)?;
     base.validate()?;
+    base.online
+        .sweep
+        .check_horizon(base.boundary.t0, base.boundary.tf)?;
     Ok(shard
         .runs(runs)
         .into_par_iter()
@@ -270,5 +286,55 @@ pub fn summarize(rows: &[SweepRow]) -> SweepSummary {
         } else {
             replans as f64 / n as f64
         },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn failure_modes_follow_status_force_limits_distance() {
+        let s = OnlineSettings::default();
+        let ok = OnlineStatus::Completed;
+        let good = OnlineMetrics {
+            final_distance: 0.5 * s.success_tolerance,
+            max_force: 10.0,
+            ..Default::default()
+        };
+        assert_eq!(failure_mode(&ok, &good, &s), "none");
+        let far = OnlineMetrics {
+            final_distance: 1.5 * s.success_tolerance,
+            ..good.clone()
+        };
+        assert_eq!(failure_mode(&ok, &far, &s), "missed_target");
+        let nan = OnlineMetrics {
+            final_distance: f64::NAN,
+            ..good.clone()
+        };
+        assert_eq!(failure_mode(&ok, &nan, &s), "missed_target");
+        for m in [
+            OnlineMetrics {
+                joint_limit_ticks: 1,
+                ..far.clone()
+            },
+            OnlineMetrics {
+                torque_limit_ticks: 3,
+                ..good.clone()
+            },
+        ] {
+            assert_eq!(failure_mode(&ok, &m, &s), "limit_violation");
+        }
+        let strong = OnlineMetrics {
+            max_force: s.force_limit + 1.0,
+            joint_limit_ticks: 1,
+            ..far.clone()
+        };
+        assert_eq!(failure_mode(&ok, &strong, &s), "excess_force");
+        let d = OnlineStatus::Diverged {
+            t: 1.0,
+            reason: "x".into(),
+        };
+        assert_eq!(failure_mode(&d, &strong, &s), "diverged");
     }
 }

@@ -135,17 +135,19 @@ fn online_panda_reaches_the_moved_handover_point_and_offline_does_not() {
         assert_eq!(m.torque_limit_ticks, 0);
         assert!(m.max_torque_ratio < 1.0 && m.min_limit_margin > 0.0);
     }
-    // The measured numbers of docs/ONLINE.md §7.
+    // The measured numbers of docs/ONLINE.md §7 (3.1 mm / 185.0 mm since the scenario leaves
+    // f_h(tf) free; 8.7 mm / 186.4 mm before, docs/ONLINE.md §7.1).
     assert!(
-        (a.final_distance - 0.0087).abs() < 1.5e-3,
+        (a.final_distance - 0.0031).abs() < 1e-3,
         "{}",
         a.final_distance
     );
     assert!(
-        (b.final_distance - 0.1864).abs() < 5e-3,
+        (b.final_distance - 0.1850).abs() < 2e-3,
         "{}",
         b.final_distance
     );
+    assert_eq!(a.replans, 7, "{:?}", a.replan_times);
     assert!(
         a.final_force < 0.5 && b.final_force > 3.0,
         "{} {}",

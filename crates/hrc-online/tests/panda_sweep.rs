@@ -1,0 +1,70 @@
+//! The Panda sweep of project issue #16 (`hrc sweep scenarios/panda_handover_change.toml --runs 1000
+//! --seed 7`, docs/ONLINE.md §7.1), pinned by its first 100 runs (run `i` depends only on
+//! `(seed, i)`, so these are the same runs as in the full sweep).
+
+use hrc_online::*;
+use hrc_scenario::Scenario;
+
+/// Successes in runs 0..100 of the seed-7 sweep (measured; docs/ONLINE.md §7.1).
+const PINNED_SUCCESSES_OF_100: usize = 99;
+
+fn panda_change() -> Scenario {
+    let p = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenarios/panda_handover_change.toml");
+    Scenario::load(&p).expect("panda_handover_change.toml loads")
+}
+
+#[test]
+fn panda_sweep_100_runs_pin_the_documented_success_rate() {
+    let s = panda_change();
+    let cfg = OnlineConfig::from_scenario(&s).unwrap();
+    // The ranges of the issue: a 15–25 cm change in the middle third of the 6 s task, noise up to
+    // 1 N, delay up to 20 ms, masses ±30 %.
+    let r = &cfg.online.sweep;
+    assert_eq!(r.intent_time, [2.0, 4.0]);
+    assert_eq!(r.intent_shift, [0.15, 0.25]);
+    assert_eq!(r.noise_std, [0.0, 1.0]);
+    assert_eq!(r.delay, [0.0, 0.02]);
+    assert_eq!(r.mass_scale, [0.7, 1.3]);
+    let rows = sweep(&s, 100, 7, (0, 1)).unwrap();
+    let sum = summarize(&rows);
+    eprintln!("{}", serde_json::to_string_pretty(&sum).unwrap());
+    for (i, row) in rows.iter().enumerate() {
+        let off = randomize(&cfg, 7, i).config.human.intent_offset;
+        let mag = off.iter().map(|v| v * v).sum::<f64>().sqrt();
+        assert!((0.15..=0.25).contains(&mag), "run {i}: |offset| = {mag}");
+        assert!((2.0..=4.0).contains(&row.intent_time), "{row:?}");
+        // No NaN and no numerical failure: every run completes.
+        assert_eq!(row.status, "ok", "{row:?}");
+        assert!(
+            row.final_distance.is_finite() && row.max_force.is_finite() && row.energy.is_finite(),
+            "{row:?}"
+        );
+        assert!(
+            row.success || row.failure_mode == "missed_target",
+            "{row:?}"
+        );
+    }
+    let ok = rows.iter().filter(|r| r.success).count();
+    // Stated bound: the issue's 95 %, which the full 1 000-run sweep meets (docs/ONLINE.md §7.1).
+    assert!(sum.success_rate >= 0.95, "{sum:?}");
+    assert_eq!(ok, PINNED_SUCCESSES_OF_100, "{sum:?}");
+    // Median final distance 3.3 mm, worst 10.5 mm, max force 8.8 N (measured).
+    assert!((sum.median_final_distance - 0.0033).abs() < 1e-3, "{sum:?}");
+    assert!(sum.max_final_distance < 0.012, "{sum:?}");
+    assert!(sum.max_force < 10.0, "{sum:?}");
+}
+
+#[test]
+fn an_intent_change_outside_the_horizon_is_an_error_naming_the_key() {
+    let s = panda_change();
+    let mut cfg = OnlineConfig::from_scenario(&s).unwrap();
+    cfg.online.sweep.intent_time = [2.0, 6.0];
+    let e = sweep_config(&cfg, 1, 7, (0, 1)).unwrap_err().to_string();
+    assert!(
+        e.contains("online.sweep.intent_time") && e.contains("[2, 6]") && e.contains("task.tf = 6"),
+        "{e}"
+    );
+    cfg.online.sweep.intent_time = [-1.0, 3.0];
+    assert!(sweep_config(&cfg, 1, 7, (0, 1)).is_err());
+}
