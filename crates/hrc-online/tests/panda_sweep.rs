@@ -68,3 +68,64 @@ fn an_intent_change_outside_the_horizon_is_an_error_naming_the_key() {
     cfg.online.sweep.intent_time = [-1.0, 3.0];
     assert!(sweep_config(&cfg, 1, 7, (0, 1)).is_err());
 }
+
+/// The full sweep of docs/ONLINE.md §7.1 (about 6 min on the shared 2-core machine).
+#[test]
+#[ignore]
+fn panda_sweep_1000_runs() {
+    let s = panda_change();
+    let t = std::time::Instant::now();
+    let rows = sweep(&s, 1000, 7, (0, 1)).unwrap();
+    let sum = summarize(&rows);
+    eprintln!("1000 runs in {:.1} s", t.elapsed().as_secs_f64());
+    eprintln!("{}", serde_json::to_string_pretty(&sum).unwrap());
+    assert_eq!(sum.successes, 992, "{sum:?}");
+    assert_eq!(sum.failure_modes.get("missed_target"), Some(&8), "{sum:?}");
+    assert_eq!(sum.failure_modes.len(), 1, "{sum:?}");
+    assert!(rows
+        .iter()
+        .all(|r| r.status == "ok" && r.final_distance.is_finite()));
+    assert!((sum.median_final_distance - 0.0033).abs() < 5e-4, "{sum:?}");
+    assert!((sum.max_final_distance - 0.0133).abs() < 5e-4, "{sum:?}");
+    assert!((sum.max_force - 9.7).abs() < 0.05, "{sum:?}");
+}
+
+/// The observer's start-up transient (docs/ONLINE.md §7.1, "not fixed"): the force filter starts at
+/// rest while the human's force already rises, so with the 20 Hz filter the target estimate is
+/// millimetres off in the first 0.5 s even without noise, delay or intent change; without the filter
+/// it stays below 0.5 mm.
+#[test]
+fn the_filter_start_up_transient_of_the_intent_observer() {
+    let base = OnlineConfig::from_scenario(&panda_change()).unwrap();
+    let err_at = |filter_hz: f64| {
+        let mut c = base.clone();
+        c.human.noise_std = 0.0;
+        c.human.delay = 0.0;
+        c.human.intent_change_time = None;
+        c.online.filter_hz = filter_hz;
+        c.sim.duration = Some(0.5);
+        let r = run(&c, Mode::Online).unwrap();
+        assert!(r.status.is_ok(), "{:?}", r.status);
+        let d = |s: &OnlineSample| {
+            (0..3)
+                .map(|i| (s.goal_estimate[i] - s.intent[i]).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        };
+        let at_02 = d(&r.series[200]);
+        let max = r.series.iter().map(d).fold(0.0, f64::max);
+        eprintln!(
+            "filter {filter_hz} Hz: |g_hat - x*| = {:.2} mm at 0.2 s, max {:.2} mm",
+            at_02 * 1e3,
+            max * 1e3
+        );
+        (at_02, max)
+    };
+    let (filtered, filtered_max) = err_at(20.0);
+    let (raw, raw_max) = err_at(0.0);
+    assert!(
+        filtered > 5e-3 && filtered_max < 0.015,
+        "{filtered} {filtered_max}"
+    );
+    assert!(raw < 5e-4 && raw_max < 5e-4, "{raw} {raw_max}");
+}

@@ -148,8 +148,18 @@ fn online_panda_reaches_the_moved_handover_point_and_offline_does_not() {
         b.final_distance
     );
     assert_eq!(a.replans, 7, "{:?}", a.replan_times);
+    // The rest of the table: max force, energy, peak torque ratio (online / offline).
+    for (m, force, energy, ratio) in [(a, 8.76, 3.506, 0.396), (b, 8.74, 3.077, 0.478)] {
+        assert!((m.max_force - force).abs() < 0.02, "{}", m.max_force);
+        assert!((m.energy - energy).abs() < 0.01, "{}", m.energy);
+        assert!(
+            (m.max_torque_ratio - ratio).abs() < 0.01,
+            "{}",
+            m.max_torque_ratio
+        );
+    }
     assert!(
-        a.final_force < 0.5 && b.final_force > 3.0,
+        (a.final_force - 0.25).abs() < 0.03 && (b.final_force - 3.79).abs() < 0.03,
         "{} {}",
         a.final_force,
         b.final_force
