@@ -92,8 +92,7 @@ fn panda_sweep_1000_runs() {
 
 /// The observer's start-up transient (docs/ONLINE.md §7.1, "not fixed"): the force filter starts at
 /// rest while the human's force already rises, so with the 20 Hz filter the target estimate is
-/// millimetres off in the first 0.5 s even without noise, delay or intent change; without the filter
-/// it stays below 0.5 mm.
+/// 8.8 mm off at 0.2 s even without noise, delay or intent change; without the filter 0.3 mm.
 #[test]
 fn the_filter_start_up_transient_of_the_intent_observer() {
     let base = OnlineConfig::from_scenario(&panda_change()).unwrap();
@@ -123,9 +122,8 @@ fn the_filter_start_up_transient_of_the_intent_observer() {
     };
     let (filtered, filtered_max) = err_at(20.0);
     let (raw, raw_max) = err_at(0.0);
-    assert!(
-        filtered > 5e-3 && filtered_max < 0.015,
-        "{filtered} {filtered_max}"
-    );
-    assert!(raw < 5e-4 && raw_max < 5e-4, "{raw} {raw_max}");
+    // Measured: 8.79 mm at 0.2 s (max 8.85 mm) filtered, 0.32 mm (max 0.43 mm) unfiltered.
+    assert!((filtered - 8.8e-3).abs() < 3e-4, "{filtered}");
+    assert!(filtered_max < 9.2e-3, "{filtered_max}");
+    assert!(raw < 4e-4 && raw_max < 5e-4, "{raw} {raw_max}");
 }
