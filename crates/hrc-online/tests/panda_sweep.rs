@@ -51,7 +51,7 @@ fn panda_sweep_100_runs_pin_the_documented_success_rate() {
     assert_eq!(ok, PINNED_SUCCESSES_OF_100, "{sum:?}");
     // Median final distance 3.3 mm, worst 10.5 mm, max force 8.8 N (measured).
     assert!((sum.median_final_distance - 0.0033).abs() < 1e-3, "{sum:?}");
-    assert!(sum.max_final_distance < 0.012, "{sum:?}");
+    assert!((sum.max_final_distance - 0.0105).abs() < 3e-4, "{sum:?}");
     assert!(sum.max_force < 10.0, "{sum:?}");
 }
 
@@ -69,7 +69,8 @@ fn an_intent_change_outside_the_horizon_is_an_error_naming_the_key() {
     assert!(sweep_config(&cfg, 1, 7, (0, 1)).is_err());
 }
 
-/// The full sweep of docs/ONLINE.md §7.1 (about 6 min on the shared 2-core machine).
+/// The full sweep of docs/ONLINE.md §7.1 (about 6 min on the shared 2-core machine; run with
+/// `cargo test --release -p hrc-online --test panda_sweep -- --ignored`).
 #[test]
 #[ignore]
 fn panda_sweep_1000_runs() {
@@ -88,6 +89,12 @@ fn panda_sweep_1000_runs() {
     assert!((sum.median_final_distance - 0.0033).abs() < 5e-4, "{sum:?}");
     assert!((sum.max_final_distance - 0.0133).abs() < 5e-4, "{sum:?}");
     assert!((sum.max_force - 9.7).abs() < 0.05, "{sum:?}");
+    assert!((sum.mean_replans - 7.67).abs() < 0.01, "{sum:?}");
+    let missed: Vec<usize> = rows.iter().filter(|r| !r.success).map(|r| r.run).collect();
+    assert_eq!(missed, [37, 177, 442, 444, 653, 724, 747, 972]);
+    let limited = rows.iter().filter(|r| r.limiter_ticks > 100).count();
+    let most = rows.iter().map(|r| r.limiter_ticks).max().unwrap();
+    assert_eq!((limited, most), (183, 2641));
 }
 
 /// The observer's start-up transient (docs/ONLINE.md §7.1, "not fixed"): the force filter starts at
