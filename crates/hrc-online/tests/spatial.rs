@@ -135,19 +135,31 @@ fn online_panda_reaches_the_moved_handover_point_and_offline_does_not() {
         assert_eq!(m.torque_limit_ticks, 0);
         assert!(m.max_torque_ratio < 1.0 && m.min_limit_margin > 0.0);
     }
-    // The measured numbers of docs/ONLINE.md §7.
+    // The measured numbers of docs/ONLINE.md §7 (3.1 mm / 185.0 mm since the scenario leaves
+    // f_h(tf) free; 8.7 mm / 186.4 mm before, docs/ONLINE.md §7.1).
     assert!(
-        (a.final_distance - 0.0087).abs() < 1.5e-3,
+        (a.final_distance - 0.0031).abs() < 1e-3,
         "{}",
         a.final_distance
     );
     assert!(
-        (b.final_distance - 0.1864).abs() < 5e-3,
+        (b.final_distance - 0.1850).abs() < 2e-3,
         "{}",
         b.final_distance
     );
+    assert_eq!(a.replans, 7, "{:?}", a.replan_times);
+    // The rest of the table: max force, energy, peak torque ratio (online / offline).
+    for (m, force, energy, ratio) in [(a, 8.76, 3.506, 0.396), (b, 8.74, 3.077, 0.478)] {
+        assert!((m.max_force - force).abs() < 0.02, "{}", m.max_force);
+        assert!((m.energy - energy).abs() < 0.01, "{}", m.energy);
+        assert!(
+            (m.max_torque_ratio - ratio).abs() < 0.01,
+            "{}",
+            m.max_torque_ratio
+        );
+    }
     assert!(
-        a.final_force < 0.5 && b.final_force > 3.0,
+        (a.final_force - 0.25).abs() < 0.03 && (b.final_force - 3.79).abs() < 0.03,
         "{} {}",
         a.final_force,
         b.final_force
