@@ -1,11 +1,12 @@
 //! The robot side of the online loop: measured task pose `x = FK(q)`, `ẋ = J(q) q̇` and the joint
 //! reference `q_d, q̇_d, q̈_d` from the task reference, for the planar 2-link arm (closed-form IK,
 //! as in `hrc_sim::JointTrajectory`) and for any arm with `n > n_e` (the offline redundancy
-//! resolution of `hrc_robot::resolve_redundancy`, stepped one tick at a time).
+//! resolution of `hrc_robot::resolve_redundancy`, stepped one tick at a time by the
+//! allocation-free `hrc_robot::RedundancyStep`).
 
 use hrc_robot::{
-    ElbowBranch, FrameId, Planar2, RedundancyProblem, RedundancySettings, RedundancyStatus,
-    RobotData, RobotModel, TaskSamples,
+    ElbowBranch, FrameId, Planar2, RedundancySettings, RedundancyStatus, RedundancyStep,
+    RobotData, RobotModel, TaskPoint, TaskStep,
 };
 use hrc_sim::{planar2_params_of, SimSettings};
 use nalgebra::{DVector, Matrix2, SVector, Vector2};
@@ -42,15 +43,15 @@ struct PlanarArm {
 
 /// A redundant arm: `hrc_robot::resolve_redundancy` (damped pseudo-inverse with task-error
 /// feedback, null-space pull toward `q_rest` away from the limits, RK4 of `q`) on the two samples
-/// `[t, t + dt]` of each tick, continued from the `q` it integrated to at the previous tick's end.
+/// `[t, t + dt]` of each tick, continued from the `q` it integrated to at the previous tick's end,
+/// computed by the workspace `step` (the same numbers, no allocation).
 #[derive(Debug, Clone)]
 struct Redundant {
     model: RobotModel,
     data: RobotData,
     frame: FrameId,
     q_next: DVector<f64>,
-    q_rest: DVector<f64>,
-    settings: RedundancySettings,
+    step: RedundancyStep,
     limit_violations: usize,
 }
 
@@ -65,6 +66,15 @@ enum Arm {
 pub struct Kinematics {
     arm: Arm,
     n: usize,
+}
+
+/// The task point `(x, ẋ, ẍ)` of the redundancy step.
+fn point<const NE: usize>(p: [&SVector<f64, NE>; 3]) -> TaskPoint<'_> {
+    TaskPoint {
+        x: p[0].as_slice(),
+        xd: p[1].as_slice(),
+        xdd: p[2].as_slice(),
+    }
 }
 
 fn inv2(m: &Matrix2<f64>) -> Option<Matrix2<f64>> {
@@ -105,13 +115,14 @@ impl Kinematics {
             } else {
                 seed.clone()
             };
+            let frame = model.ee_frame();
+            let settings = RedundancySettings::default();
             Arm::Redundant(Box::new(Redundant {
                 data: model.create_data(),
-                frame: model.ee_frame(),
+                frame,
                 model: model.clone(),
                 q_next: seed,
-                q_rest: rest,
-                settings: RedundancySettings::default(),
+                step: RedundancyStep::new(model, frame, n_e, rest.as_slice(), &settings)?,
                 limit_violations: 0,
             }))
         } else {
@@ -213,24 +224,18 @@ impl Kinematics {
                 out.qdd[..2].copy_from_slice(qdd.as_slice());
             }
             Arm::Redundant(r) => {
-                let d = |s: &SVector<f64, NE>| DVector::from_column_slice(s.as_slice());
-                let problem = RedundancyProblem {
-                    frame: r.frame,
-                    samples: TaskSamples {
-                        t0: t,
-                        dt,
-                        x: vec![d(now[0]), d(next[0])],
-                        xd: vec![d(now[1]), d(next[1])],
-                        xdd: vec![d(now[2]), d(next[2])],
-                    },
-                    q_start: r.q_next.clone(),
-                    q_rest: r.q_rest.clone(),
+                let task = TaskStep {
+                    t,
+                    dt,
+                    now: point(now),
+                    next: point(next),
                 };
-                let res =
-                    hrc_robot::resolve_redundancy(&r.model, &mut r.data, &problem, &r.settings)
-                        .ok()?;
+                let status = r
+                    .step
+                    .step(&r.model, &mut r.data, r.q_next.as_slice(), &task)
+                    .ok()?;
                 if matches!(
-                    res.status,
+                    status,
                     RedundancyStatus::NumericalFailure
                         | RedundancyStatus::InitialIkNotConverged
                         | RedundancyStatus::TaskErrorExceeded
@@ -238,16 +243,16 @@ impl Kinematics {
                     return None;
                 }
                 let n = self.n;
-                let q = &res.q[0];
+                let q = r.step.q();
                 if (0..n)
                     .any(|i| q[i] < r.model.lower_limits()[i] || q[i] > r.model.upper_limits()[i])
                 {
                     r.limit_violations += 1;
                 }
                 out.q[..n].copy_from_slice(q.as_slice());
-                out.qd[..n].copy_from_slice(res.qd[0].as_slice());
-                out.qdd[..n].copy_from_slice(res.qdd[0].as_slice());
-                r.q_next.copy_from(&res.q[1]);
+                out.qd[..n].copy_from_slice(r.step.qd().as_slice());
+                out.qdd[..n].copy_from_slice(r.step.qdd().as_slice());
+                r.q_next.copy_from(r.step.q_next());
             }
         }
         Some(out)

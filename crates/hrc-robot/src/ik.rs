@@ -172,6 +172,36 @@ pub fn ik_position(
     q0: &[f64],
     settings: &IkSettings,
 ) -> Result<IkSolution> {
+    let mut q = DVector::from_column_slice(q0);
+    let mut dq = DVector::zeros(q0.len());
+    let out = ik_position_into(model, data, frame, target, &mut q, &mut dq, settings)?;
+    Ok(IkSolution {
+        q,
+        status: out.status,
+        iterations: out.iterations,
+        residual: out.residual,
+    })
+}
+
+/// How an [`ik_position_into`] solve ended (its `q` is the caller's buffer).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct IkOutcome {
+    pub status: IkStatus,
+    pub iterations: usize,
+    pub residual: f64,
+}
+
+/// [`ik_position`] without allocation: `q` holds the start `q0` on entry and the solution on
+/// return; `dq` (length n) is scratch. The same checks, in the same order (`q` is named `q0`).
+pub(crate) fn ik_position_into(
+    model: &RobotModel,
+    data: &mut RobotData,
+    frame: FrameId,
+    target: &[f64],
+    q: &mut DVector<f64>,
+    dq: &mut DVector<f64>,
+    settings: &IkSettings,
+) -> Result<IkOutcome> {
     settings.validate()?;
     model.frame(frame)?;
     let n_e = target.len();
@@ -185,13 +215,18 @@ pub fn ik_position(
     }
     check_finite("target", target)?;
     let n = model.dof();
-    check_len("q0", q0, n)?;
-    let mut q = DVector::from_column_slice(q0);
-    if settings.respect_limits {
-        project(model, &mut q);
+    check_len("q0", q.as_slice(), n)?;
+    if dq.len() != n {
+        return Err(RobotError::DimensionMismatch {
+            what: "dq",
+            expected: n,
+            found: dq.len(),
+        });
     }
-    let mut dq = DVector::zeros(n);
-    solve(model, data, frame, target, &mut q, &mut dq, settings)
+    if settings.respect_limits {
+        project(model, q);
+    }
+    solve(model, data, frame, target, q, dq, settings)
 }
 
 fn project(model: &RobotModel, q: &mut DVector<f64>) {
@@ -208,7 +243,7 @@ fn solve(
     q: &mut DVector<f64>,
     dq: &mut DVector<f64>,
     s: &IkSettings,
-) -> Result<IkSolution> {
+) -> Result<IkOutcome> {
     let n = model.dof();
     let n_e = target.len();
     let body = model.frames[frame.0].body;
@@ -289,8 +324,7 @@ fn solve(
             break;
         }
     }
-    Ok(IkSolution {
-        q: q.clone(),
+    Ok(IkOutcome {
         status,
         iterations,
         residual,

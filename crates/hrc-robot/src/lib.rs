@@ -33,8 +33,8 @@ pub use planar2::{ElbowBranch, Planar2, Planar2Params};
 pub use reduce::{LockedJoint, ReducedModel};
 pub use redundancy::{
     posture_cost, resolve_redundancy, LimitKind, LimitViolation, RedundancyProblem,
-    RedundancyResult, RedundancySettings, RedundancyStats, RedundancyStatus, TaskSamples,
-    VelocityLimitPolicy,
+    RedundancyResult, RedundancySettings, RedundancyStats, RedundancyStatus, RedundancyStep,
+    TaskPoint, TaskSamples, TaskStep, VelocityLimitPolicy,
 };
 pub use report::{dynamics_report, DynamicsReport};
 pub use sample_models::load_robot;

@@ -1,0 +1,139 @@
+//! One sample of the law and one RK4 step (module documentation of [`super`], "Integration and
+//! consistency"), shared by [`super::resolve_redundancy`] and [`super::RedundancyStep`], and the
+//! final status of a run.
+
+use nalgebra::DVector;
+
+use super::law::{Env, Eval, Law};
+use super::result::RedundancyStatus;
+use crate::data::RobotData;
+use crate::ik::IkStatus;
+
+/// Step `h` (s) of the directional central difference that gives `q̈_d`.
+const QDD_STEP: f64 = 1e-5;
+
+/// The law's outputs at a sample `(t_k, q_k)`: `q̇_d,k = F(t_k, q_k)` and `q̈_d,k` (in
+/// [`Stepper::k1`], [`Stepper::qdd`]) and what the evaluation of `F` measured.
+#[derive(Clone, Copy)]
+pub(super) struct Sample {
+    /// The measurements of `F(t_k, q_k)`.
+    pub ev: Eval,
+    /// `q̇_d,k`, `q̈_d,k` and the task error are all finite.
+    pub finite: bool,
+}
+
+/// Work vectors of the stepping (length n), created once per run or per workspace.
+#[derive(Debug, Clone)]
+pub(super) struct Stepper {
+    /// `q̇_d` at the last sample (the first RK4 stage).
+    pub k1: DVector<f64>,
+    k2: DVector<f64>,
+    k3: DVector<f64>,
+    k4: DVector<f64>,
+    fp: DVector<f64>,
+    fm: DVector<f64>,
+    qtmp: DVector<f64>,
+    /// `q̈_d` at the last sample.
+    pub qdd: DVector<f64>,
+    dt: f64,
+    h: f64,
+}
+
+impl Stepper {
+    /// Buffers for `n` joints at the sample step `dt` (s).
+    pub fn new(n: usize, dt: f64) -> Self {
+        let z = DVector::zeros(n);
+        let mut s = Self {
+            k1: z.clone(),
+            k2: z.clone(),
+            k3: z.clone(),
+            k4: z.clone(),
+            fp: z.clone(),
+            fm: z.clone(),
+            qtmp: z.clone(),
+            qdd: z,
+            dt: 0.0,
+            h: 0.0,
+        };
+        s.set_dt(dt);
+        s
+    }
+
+    /// Sets the sample step `Δt` (s) and the difference step `h = min(10⁻⁵ s, Δt/4)`.
+    pub fn set_dt(&mut self, dt: f64) {
+        self.dt = dt;
+        self.h = QDD_STEP.min(dt / 4.0);
+    }
+
+    /// `k1 = F(t, q)` and `q̈_d = [F(t + h, q + h k1) − F(t − h, q − h k1)] / (2h)` into `qdd`.
+    pub fn sample(
+        &mut self,
+        law: &mut Law,
+        env: Env<'_>,
+        data: &mut RobotData,
+        t: f64,
+        q: &DVector<f64>,
+    ) -> Sample {
+        let h = self.h;
+        let ev = law.eval(env, data, t, q, &mut self.k1, true);
+        self.qtmp.copy_from(q);
+        self.qtmp.axpy(h, &self.k1, 1.0);
+        law.eval(env, data, t + h, &self.qtmp, &mut self.fp, false);
+        self.qtmp.copy_from(q);
+        self.qtmp.axpy(-h, &self.k1, 1.0);
+        law.eval(env, data, t - h, &self.qtmp, &mut self.fm, false);
+        let two_h = 2.0 * h;
+        for i in 0..self.qdd.len() {
+            self.qdd[i] = (self.fp[i] - self.fm[i]) / two_h;
+        }
+        let finite = self.k1.iter().all(|v| v.is_finite())
+            && self.qdd.iter().all(|v| v.is_finite())
+            && ev.task_error.is_finite();
+        Sample { ev, finite }
+    }
+
+    /// The classical RK4 step of `q̇ = F(t, q)` from `t` to `t + Δt`, in place, with the first
+    /// stage `k1` of the last [`Stepper::sample`] at `(t, q)`.
+    pub fn rk4(
+        &mut self,
+        law: &mut Law,
+        env: Env<'_>,
+        data: &mut RobotData,
+        t: f64,
+        q: &mut DVector<f64>,
+    ) {
+        let dt = self.dt;
+        self.qtmp.copy_from(q);
+        self.qtmp.axpy(0.5 * dt, &self.k1, 1.0);
+        law.eval(env, data, t + 0.5 * dt, &self.qtmp, &mut self.k2, false);
+        self.qtmp.copy_from(q);
+        self.qtmp.axpy(0.5 * dt, &self.k2, 1.0);
+        law.eval(env, data, t + 0.5 * dt, &self.qtmp, &mut self.k3, false);
+        self.qtmp.copy_from(q);
+        self.qtmp.axpy(dt, &self.k3, 1.0);
+        law.eval(env, data, t + dt, &self.qtmp, &mut self.k4, false);
+        let (k1, k2, k3, k4) = (&self.k1, &self.k2, &self.k3, &self.k4);
+        for i in 0..q.len() {
+            q[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+    }
+}
+
+/// The status of a run without numerical failure, worst first: the initial IK, then the task
+/// error against `task_tolerance` (m), then the limits.
+pub(super) fn final_status(
+    ik: IkStatus,
+    max_task_error: f64,
+    task_tolerance: f64,
+    limits_violated: bool,
+) -> RedundancyStatus {
+    if ik != IkStatus::Converged {
+        RedundancyStatus::InitialIkNotConverged
+    } else if max_task_error > task_tolerance {
+        RedundancyStatus::TaskErrorExceeded
+    } else if limits_violated {
+        RedundancyStatus::LimitsViolated
+    } else {
+        RedundancyStatus::Tracked
+    }
+}

@@ -1,0 +1,264 @@
+//! [`RedundancyStep`]: the redundancy resolution of one control tick on `[t, t + Δt]`, with its
+//! work buffers created once (no allocation per tick for a 3-D task).
+
+use nalgebra::DVector;
+
+use super::law::{Env, Law};
+use super::resolve::JointCheck;
+use super::result::RedundancyStatus;
+use super::samples::TaskSamples;
+use super::settings::RedundancySettings;
+use super::stepping::{final_status, Stepper};
+use crate::data::RobotData;
+use crate::error::{check_finite, check_len, Result, RobotError};
+use crate::ik::ik_position_into;
+use crate::model::{FrameId, RobotModel};
+
+/// One point of a task reference: `x_d` (m), `ẋ_d` (m/s), `ẍ_d` (m/s²), each of length `n_e`.
+#[derive(Debug, Clone, Copy)]
+pub struct TaskPoint<'a> {
+    /// Position `x_d`, m.
+    pub x: &'a [f64],
+    /// Velocity `ẋ_d`, m/s.
+    pub xd: &'a [f64],
+    /// Acceleration `ẍ_d`, m/s².
+    pub xdd: &'a [f64],
+}
+
+/// The task reference of one tick: the samples at `t` and `t + Δt`.
+#[derive(Debug, Clone, Copy)]
+pub struct TaskStep<'a> {
+    /// Tick start `t`, s.
+    pub t: f64,
+    /// Tick length `Δt`, s (> 0).
+    pub dt: f64,
+    /// The reference at `t`.
+    pub now: TaskPoint<'a>,
+    /// The reference at `t + Δt`.
+    pub next: TaskPoint<'a>,
+}
+
+/// The redundancy resolution of one control tick, allocation-free: [`RedundancyStep::step`] gives
+/// exactly what [`super::resolve_redundancy`] gives on the two-sample problem
+/// `{frame, samples (t, Δt; now, next), q_start, q_rest}` with the same settings: `q_d(t)` (the IK
+/// of `x_d(t)` warm-started at `q_start`), `q̇_d(t) = F(t, q_d)`, `q̈_d(t)` (central difference
+/// along the flow), `q_d(t + Δt)` (one RK4 step) and the status (module documentation of
+/// [`super`]). Sized once by the model's `n` joints and the task dimension `n_e`.
+#[derive(Debug, Clone)]
+pub struct RedundancyStep {
+    n: usize,
+    frame: FrameId,
+    settings: RedundancySettings,
+    samples: TaskSamples,
+    law: Law,
+    st: Stepper,
+    q: DVector<f64>,
+    qd: DVector<f64>,
+    qdd: DVector<f64>,
+    q_next: DVector<f64>,
+    dq: DVector<f64>,
+    max_task_error: f64,
+}
+
+fn dim(what: &'static str, v: &[f64], expected: usize) -> Result<()> {
+    if v.len() != expected {
+        return Err(RobotError::DimensionMismatch {
+            what,
+            expected,
+            found: v.len(),
+        });
+    }
+    Ok(())
+}
+
+/// `m = max(m, e)` as [`super::resolve_redundancy`] records its largest task error.
+fn raise(m: &mut f64, e: f64) {
+    if e > *m {
+        *m = e;
+    }
+}
+
+impl RedundancyStep {
+    /// The workspace for `model`'s task `frame` of dimension `n_e` (1..=3) with the rest posture
+    /// `q_rest` (length n, rad or m) and `settings` (validated here).
+    pub fn new(
+        model: &RobotModel,
+        frame: FrameId,
+        n_e: usize,
+        q_rest: &[f64],
+        settings: &RedundancySettings,
+    ) -> Result<Self> {
+        settings.validate()?;
+        model.frame(frame)?;
+        if !(1..=3).contains(&n_e) {
+            return Err(super::settings::invalid(
+                "n_e",
+                n_e as f64,
+                "position task dimension must be in 1..=3",
+            ));
+        }
+        let n = model.dof();
+        check_len("q_rest", q_rest, n)?;
+        if !settings.posture_weights.is_empty() {
+            check_len("posture_weights", &settings.posture_weights, n)?;
+        }
+        let z = DVector::zeros(n);
+        let ze = DVector::zeros(n_e);
+        Ok(Self {
+            n,
+            frame,
+            settings: settings.clone(),
+            samples: TaskSamples {
+                t0: 0.0,
+                dt: 1.0,
+                x: vec![ze.clone(); 2],
+                xd: vec![ze.clone(); 2],
+                xdd: vec![ze; 2],
+            },
+            law: Law::new(
+                model,
+                settings,
+                frame,
+                n_e,
+                &DVector::from_column_slice(q_rest),
+            ),
+            st: Stepper::new(n, 1.0),
+            q: z.clone(),
+            qd: z.clone(),
+            qdd: z.clone(),
+            q_next: z.clone(),
+            dq: z,
+            max_task_error: 0.0,
+        })
+    }
+
+    /// Resolves the tick `task` from the warm start `q_start` (length n): afterwards
+    /// [`RedundancyStep::q`], [`RedundancyStep::qd`], [`RedundancyStep::qdd`] hold the reference at
+    /// `t` and [`RedundancyStep::q_next`] the integrated `q_d(t + Δt)`. After
+    /// [`RedundancyStatus::NumericalFailure`] at `t` the outputs are `q` held, `q̇_d = q̈_d = 0`.
+    ///
+    /// Errors: `model` or `data` of another size, `q_start` not of length n or not finite, a task
+    /// vector not of length `n_e`, `Δt` not finite and > 0, `t` or `x_d(t)` not finite.
+    pub fn step(
+        &mut self,
+        model: &RobotModel,
+        data: &mut RobotData,
+        q_start: &[f64],
+        task: &TaskStep<'_>,
+    ) -> Result<RedundancyStatus> {
+        self.set_task(model, data, q_start, task)?;
+        self.q.copy_from_slice(q_start);
+        let ik = ik_position_into(
+            model,
+            data,
+            self.frame,
+            self.samples.x[0].as_slice(),
+            &mut self.q,
+            &mut self.dq,
+            &self.settings.ik,
+        )?;
+        check_finite("q_d(t0) from IK", self.q.as_slice())?;
+        let env = Env {
+            model,
+            samples: &self.samples,
+        };
+        let s0 = self.st.sample(&mut self.law, env, data, task.t, &self.q);
+        self.max_task_error = 0.0;
+        if !s0.finite {
+            self.qd.fill(0.0);
+            self.qdd.fill(0.0);
+            self.q_next.copy_from(&self.q);
+            return Ok(RedundancyStatus::NumericalFailure);
+        }
+        raise(&mut self.max_task_error, s0.ev.task_error);
+        let mut violated = self.violated(model, &self.q, s0.ev.scale);
+        self.qd.copy_from(&self.st.k1);
+        self.qdd.copy_from(&self.st.qdd);
+        self.q_next.copy_from(&self.q);
+        self.st
+            .rk4(&mut self.law, env, data, task.t, &mut self.q_next);
+        let t1 = self.samples.time(1);
+        let s1 = self.st.sample(&mut self.law, env, data, t1, &self.q_next);
+        if !s1.finite {
+            return Ok(RedundancyStatus::NumericalFailure);
+        }
+        raise(&mut self.max_task_error, s1.ev.task_error);
+        violated |= self.violated(model, &self.q_next, s1.ev.scale);
+        Ok(final_status(
+            ik.status,
+            self.max_task_error,
+            self.settings.task_tolerance,
+            violated,
+        ))
+    }
+
+    /// Checks the sizes and copies the task into the two samples.
+    fn set_task(
+        &mut self,
+        model: &RobotModel,
+        data: &RobotData,
+        q_start: &[f64],
+        task: &TaskStep<'_>,
+    ) -> Result<()> {
+        if model.dof() != self.n || data.n != self.n {
+            return Err(RobotError::DimensionMismatch {
+                what: "model and data (of the workspace's model)",
+                expected: self.n,
+                found: if model.dof() != self.n {
+                    model.dof()
+                } else {
+                    data.n
+                },
+            });
+        }
+        check_len("q_start", q_start, self.n)?;
+        let n_e = self.samples.x[0].len();
+        let s = &mut self.samples;
+        for (k, p) in [task.now, task.next].iter().enumerate() {
+            dim("task.x", p.x, n_e)?;
+            dim("task.xd", p.xd, n_e)?;
+            dim("task.xdd", p.xdd, n_e)?;
+            s.x[k].copy_from_slice(p.x);
+            s.xd[k].copy_from_slice(p.xd);
+            s.xdd[k].copy_from_slice(p.xdd);
+        }
+        s.t0 = task.t;
+        s.dt = task.dt;
+        s.validate()?;
+        self.st.set_dt(task.dt);
+        Ok(())
+    }
+
+    /// Some joint beyond a position or velocity limit at the sample `q` (with the law's `q̇_d`
+    /// in the stepper, scaled by `scale`).
+    fn violated(&self, model: &RobotModel, q: &DVector<f64>, scale: f64) -> bool {
+        (0..self.n).any(|i| {
+            JointCheck::of(model, &self.law.vmax, i, q[i], self.st.k1[i] / scale).violated()
+        })
+    }
+
+    /// `q_d(t)` of the last step (rad or m).
+    pub fn q(&self) -> &DVector<f64> {
+        &self.q
+    }
+
+    /// `q̇_d(t)` of the last step (rad/s or m/s).
+    pub fn qd(&self) -> &DVector<f64> {
+        &self.qd
+    }
+
+    /// `q̈_d(t)` of the last step (rad/s² or m/s²).
+    pub fn qdd(&self) -> &DVector<f64> {
+        &self.qdd
+    }
+
+    /// `q_d(t + Δt)` of the last step, RK4 from `q_d(t)` (rad or m).
+    pub fn q_next(&self) -> &DVector<f64> {
+        &self.q_next
+    }
+
+    /// `max(‖x_d(t) − p(q_d(t))‖, ‖x_d(t + Δt) − p(q_d(t + Δt))‖)` of the last step (m).
+    pub fn max_task_error(&self) -> f64 {
+        self.max_task_error
+    }
+}
