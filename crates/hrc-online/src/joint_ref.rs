@@ -9,7 +9,7 @@ use hrc_robot::{
     RobotData, RobotModel, TaskPoint, TaskStep,
 };
 use hrc_sim::{planar2_params_of, SimSettings};
-use nalgebra::{DVector, Matrix2, SVector, Vector2};
+use nalgebra::{DVector, Matrix2, SVector, Vector2, Vector3};
 
 use crate::error::OnlineError;
 
@@ -52,6 +52,8 @@ struct Redundant {
     frame: FrameId,
     q_next: DVector<f64>,
     step: RedundancyStep,
+    /// The columns of the 3×n position Jacobian of the measured pose.
+    cols: Vec<Vector3<f64>>,
     limit_violations: usize,
 }
 
@@ -123,6 +125,7 @@ impl Kinematics {
                 model: model.clone(),
                 q_next: seed,
                 step: RedundancyStep::new(model, frame, n_e, rest.as_slice(), &settings)?,
+                cols: vec![Vector3::zeros(); n],
                 limit_violations: 0,
             }))
         } else {
@@ -174,13 +177,18 @@ impl Kinematics {
                 ))
             }
             Arm::Redundant(r) => {
-                let j =
-                    hrc_robot::frame_task_jacobian(&r.model, &mut r.data, q, r.frame, NE).ok()?;
+                let p = hrc_robot::frame_position_jacobian_into(
+                    &r.model,
+                    &mut r.data,
+                    q,
+                    r.frame,
+                    &mut r.cols,
+                )
+                .ok()?;
                 let mut v = SVector::<f64, NE>::zeros();
                 for c in 0..NE {
-                    v[c] = (0..q.len()).map(|i| j[(c, i)] * qd[i]).sum();
+                    v[c] = (0..q.len()).map(|i| r.cols[i][c] * qd[i]).sum();
                 }
-                let p = hrc_robot::frame_position(&r.model, &mut r.data, q, r.frame).ok()?;
                 Some((SVector::from_column_slice(&p.as_slice()[..NE]), v))
             }
         }

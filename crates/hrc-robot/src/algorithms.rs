@@ -143,6 +143,29 @@ pub(crate) fn position_jacobian_cols(
     p
 }
 
+/// The frame position `p_f(q)` (m, [`frame_position`]) and the position rows of
+/// [`frame_jacobian`] as columns `cols[j] = ∂p_f/∂q_j` (m/rad or m/m, [`frame_task_jacobian`]
+/// with `n_e = 3`, transposed) from one kinematics pass, without allocation. `cols` has length n.
+pub fn frame_position_jacobian_into(
+    model: &RobotModel,
+    data: &mut RobotData,
+    q: &[f64],
+    frame: FrameId,
+    cols: &mut [Vector3<f64>],
+) -> Result<Vector3<f64>> {
+    model.frame(frame)?;
+    check_data(model, data)?;
+    check_len("q", q, model.dof())?;
+    if cols.len() != model.dof() {
+        return Err(RobotError::DimensionMismatch {
+            what: "cols",
+            expected: model.dof(),
+            found: cols.len(),
+        });
+    }
+    Ok(position_jacobian_cols(model, data, q, frame, cols))
+}
+
 /// Task-space Jacobian `J ∈ ℝ^{n_e×n}`: the first `n_e` rows of [`frame_jacobian`]
 /// (`n_e = 2` → `ẋ, ẏ`, as for the planar arm; `n_e = 3` → the full linear velocity).
 /// `n_e` must be in `1..=6`.

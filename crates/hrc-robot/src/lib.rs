@@ -20,8 +20,8 @@ pub mod validate;
 
 pub use algorithms::{
     aba, add_task_force, crba, forward_dynamics, forward_dynamics_with_force, forward_kinematics,
-    frame_jacobian, frame_jdot_qdot, frame_placement, frame_position, frame_task_jacobian, gravity,
-    nonlinear_effects, rnea,
+    frame_jacobian, frame_jdot_qdot, frame_placement, frame_position, frame_position_jacobian_into,
+    frame_task_jacobian, gravity, nonlinear_effects, rnea,
 };
 pub use coriolis::coriolis_matrix;
 pub use data::RobotData;

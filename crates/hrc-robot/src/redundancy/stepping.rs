@@ -65,7 +65,22 @@ impl Stepper {
         self.h = QDD_STEP.min(dt / 4.0);
     }
 
-    /// `k1 = F(t, q)` and `q̈_d = [F(t + h, q + h k1) − F(t − h, q − h k1)] / (2h)` into `qdd`.
+    /// `k1 = F(t, q)` only; `finite` covers `k1` and the task error.
+    pub fn rate(
+        &mut self,
+        law: &mut Law,
+        env: Env<'_>,
+        data: &mut RobotData,
+        t: f64,
+        q: &DVector<f64>,
+    ) -> Sample {
+        let ev = law.eval(env, data, t, q, &mut self.k1, true);
+        let finite = self.k1.iter().all(|v| v.is_finite()) && ev.task_error.is_finite();
+        Sample { ev, finite }
+    }
+
+    /// `k1 = F(t, q)` and `q̈_d = [F(t + h, q + h k1) − F(t − h, q − h k1)] / (2h)` into `qdd`;
+    /// `finite` covers `k1`, `q̈_d` and the task error.
     pub fn sample(
         &mut self,
         law: &mut Law,
@@ -75,7 +90,7 @@ impl Stepper {
         q: &DVector<f64>,
     ) -> Sample {
         let h = self.h;
-        let ev = law.eval(env, data, t, q, &mut self.k1, true);
+        let Sample { ev, finite } = self.rate(law, env, data, t, q);
         self.qtmp.copy_from(q);
         self.qtmp.axpy(h, &self.k1, 1.0);
         law.eval(env, data, t + h, &self.qtmp, &mut self.fp, false);
@@ -86,9 +101,7 @@ impl Stepper {
         for i in 0..self.qdd.len() {
             self.qdd[i] = (self.fp[i] - self.fm[i]) / two_h;
         }
-        let finite = self.k1.iter().all(|v| v.is_finite())
-            && self.qdd.iter().all(|v| v.is_finite())
-            && ev.task_error.is_finite();
+        let finite = finite && self.qdd.iter().all(|v| v.is_finite());
         Sample { ev, finite }
     }
 

@@ -178,7 +178,10 @@ impl RedundancyStep {
         self.st
             .rk4(&mut self.law, env, data, task.t, &mut self.q_next);
         let t1 = self.samples.time(1);
-        let s1 = self.st.sample(&mut self.law, env, data, t1, &self.q_next);
+        // Sample 1 needs only its rate: its task error and velocity enter the status, its q̈_d is
+        // not returned (F is finite wherever it is evaluated at finite arguments, so the finiteness
+        // of q̈_d that resolve_redundancy also checks there follows from that of q_d and q̇_d).
+        let s1 = self.st.rate(&mut self.law, env, data, t1, &self.q_next);
         if !s1.finite {
             return Ok(RedundancyStatus::NumericalFailure);
         }
