@@ -240,7 +240,7 @@ impl Kinematics {
                 };
                 let status = r
                     .step
-                    .step(&r.model, &mut r.data, r.q_next.as_slice(), &task)
+                    .step(r.q_next.as_slice(), &task)
                     .ok()?;
                 if matches!(
                     status,

@@ -81,8 +81,6 @@ fn compare(
         let (a, b) = (point(&now), point(&next));
         let status = step
             .step(
-                model,
-                &mut data,
                 q_next.as_slice(),
                 &TaskStep {
                     t,
@@ -104,6 +102,10 @@ fn compare(
             seen.push(status);
         }
         q_next.copy_from(&res.q[1]);
+        if k % 7 == 3 {
+            // A warm start that is not the last q_next (the kinematics pass is not reused).
+            q_next[0] += 1e-7;
+        }
     }
     seen
 }
@@ -135,7 +137,6 @@ fn redundancy_step_rejects_bad_sizes_by_name() {
     let e = RedundancyStep::new(&panda, panda.ee_frame(), 3, &Q_PANDA[..6], &s).unwrap_err();
     assert!(e.to_string().contains("q_rest"), "{e}");
     let mut step = RedundancyStep::new(&panda, panda.ee_frame(), 3, &Q_PANDA, &s).unwrap();
-    let mut data = panda.create_data();
     let x = [0.45, -0.25, 0.35];
     let z = [0.0; 3];
     let ok = TaskPoint {
@@ -151,23 +152,18 @@ fn redundancy_step_rejects_bad_sizes_by_name() {
         next,
     };
     let e = step
-        .step(&panda, &mut data, &Q_PANDA, &task(short))
+        .step(&Q_PANDA, &task(short))
         .unwrap_err();
     assert!(e.to_string().contains("task.x"), "{e}");
     let e = step
-        .step(&panda, &mut data, &Q_PANDA[..5], &task(ok))
+        .step(&Q_PANDA[..5], &task(ok))
         .unwrap_err();
     assert!(e.to_string().contains("q_start"), "{e}");
     let bad_dt = TaskStep { dt: 0.0, ..task(ok) };
-    let e = step.step(&panda, &mut data, &Q_PANDA, &bad_dt).unwrap_err();
+    let e = step.step(&Q_PANDA, &bad_dt).unwrap_err();
     assert!(e.to_string().contains("dt"), "{e}");
-    let ur5 = load_robot("ur5").unwrap();
-    let e = step
-        .step(&ur5, &mut data, &Q_PANDA, &task(ok))
-        .unwrap_err();
-    assert!(e.to_string().contains("model"), "{e}");
     assert_eq!(
-        step.step(&panda, &mut data, &Q_PANDA, &task(ok)).unwrap(),
+        step.step(&Q_PANDA, &task(ok)).unwrap(),
         RedundancyStatus::Tracked
     );
 }

@@ -133,6 +133,16 @@ pub(crate) fn position_jacobian_cols(
     cols: &mut [Vector3<f64>],
 ) -> Vector3<f64> {
     fk_pass(model, data, q);
+    position_jacobian_cols_after_fk(model, data, frame, cols)
+}
+
+/// [`position_jacobian_cols`] with `data` already holding the kinematics pass of `q`.
+pub(crate) fn position_jacobian_cols_after_fk(
+    model: &RobotModel,
+    data: &RobotData,
+    frame: FrameId,
+    cols: &mut [Vector3<f64>],
+) -> Vector3<f64> {
     let p = frame_placement_after_fk(model, data, frame).trans;
     cols.fill(Vector3::zeros());
     let mut b = model.frames[frame.0].body.unwrap_or(NO_PARENT);

@@ -172,18 +172,21 @@ pub fn ik_position(
     q0: &[f64],
     settings: &IkSettings,
 ) -> Result<IkSolution> {
-    let mut q = DVector::from_column_slice(q0);
-    let mut dq = DVector::zeros(q0.len());
-    let out = ik_position_into(model, data, frame, target, &mut q, &mut dq, settings)?;
+    let mut ws = IkWork {
+        q: DVector::from_column_slice(q0),
+        dq: DVector::zeros(q0.len()),
+        kinematics_current: false,
+    };
+    let out = ik_position_into(model, data, frame, target, &mut ws, settings)?;
     Ok(IkSolution {
-        q,
+        q: ws.q,
         status: out.status,
         iterations: out.iterations,
         residual: out.residual,
     })
 }
 
-/// How an [`ik_position_into`] solve ended (its `q` is the caller's buffer).
+/// How an [`ik_position_into`] solve ended (its `q` is in the [`IkWork`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct IkOutcome {
     pub status: IkStatus,
@@ -191,15 +194,26 @@ pub(crate) struct IkOutcome {
     pub residual: f64,
 }
 
-/// [`ik_position`] without allocation: `q` holds the start `q0` on entry and the solution on
-/// return; `dq` (length n) is scratch. The same checks, in the same order (`q` is named `q0`).
+/// The buffers of [`ik_position_into`].
+#[derive(Debug, Clone)]
+pub(crate) struct IkWork {
+    /// The start `q0` on entry, the solution on return (length n).
+    pub q: DVector<f64>,
+    /// Scratch (length n).
+    pub dq: DVector<f64>,
+    /// `data` already holds the kinematics pass of `q` on entry (the first pass is skipped).
+    pub kinematics_current: bool,
+}
+
+/// [`ik_position`] without allocation, in the buffers `ws`. The same checks, in the same order
+/// (`ws.q` is named `q0`). On return `data` holds the kinematics pass of `ws.q` unless the
+/// status is [`IkStatus::Stalled`].
 pub(crate) fn ik_position_into(
     model: &RobotModel,
     data: &mut RobotData,
     frame: FrameId,
     target: &[f64],
-    q: &mut DVector<f64>,
-    dq: &mut DVector<f64>,
+    ws: &mut IkWork,
     settings: &IkSettings,
 ) -> Result<IkOutcome> {
     settings.validate()?;
@@ -215,24 +229,24 @@ pub(crate) fn ik_position_into(
     }
     check_finite("target", target)?;
     let n = model.dof();
-    check_len("q0", q.as_slice(), n)?;
-    if dq.len() != n {
+    check_len("q0", ws.q.as_slice(), n)?;
+    if ws.dq.len() != n {
         return Err(RobotError::DimensionMismatch {
             what: "dq",
             expected: n,
-            found: dq.len(),
+            found: ws.dq.len(),
         });
     }
     if settings.respect_limits {
-        project(model, q);
+        for i in 0..n {
+            let c = ws.q[i].clamp(model.lower[i], model.upper[i]);
+            if c != ws.q[i] {
+                ws.q[i] = c;
+                ws.kinematics_current = false;
+            }
+        }
     }
-    solve(model, data, frame, target, q, dq, settings)
-}
-
-fn project(model: &RobotModel, q: &mut DVector<f64>) {
-    for i in 0..q.len() {
-        q[i] = q[i].clamp(model.lower[i], model.upper[i]);
-    }
+    solve(model, data, frame, target, ws, settings)
 }
 
 fn solve(
@@ -240,10 +254,11 @@ fn solve(
     data: &mut RobotData,
     frame: FrameId,
     target: &[f64],
-    q: &mut DVector<f64>,
-    dq: &mut DVector<f64>,
+    ws: &mut IkWork,
     s: &IkSettings,
 ) -> Result<IkOutcome> {
+    let (q, dq) = (&mut ws.q, &mut ws.dq);
+    let mut current = std::mem::take(&mut ws.kinematics_current);
     let n = model.dof();
     let n_e = target.len();
     let body = model.frames[frame.0].body;
@@ -251,7 +266,9 @@ fn solve(
     let mut status = IkStatus::MaxIterations;
     let mut residual;
     loop {
-        forward_kinematics(model, data, q.as_slice())?;
+        if !std::mem::take(&mut current) {
+            forward_kinematics(model, data, q.as_slice())?;
+        }
         let p = frame_pos(model, data, frame);
         let mut e = Vector3::zeros();
         for r in 0..n_e {

@@ -5,9 +5,9 @@
 
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
-use super::samples::TaskSamples;
+use super::samples::{Quintic, TaskSamples};
 use super::settings::{RedundancySettings, VelocityLimitPolicy};
-use crate::algorithms::{frame_jacobian, position_jacobian_cols};
+use crate::algorithms::{frame_jacobian, position_jacobian_cols, position_jacobian_cols_after_fk};
 use crate::data::RobotData;
 use crate::error::{check_len, Result};
 use crate::model::{FrameId, RobotModel};
@@ -103,11 +103,13 @@ struct Gains {
     velocity_policy: VelocityLimitPolicy,
 }
 
-/// What an evaluation of the law reads besides its own buffers: the robot and the task reference.
+/// What an evaluation of the law reads besides its own buffers: the robot and the task reference
+/// (with, for two samples, the coefficients of its one piece).
 #[derive(Clone, Copy)]
 pub(super) struct Env<'a> {
     pub model: &'a RobotModel,
     pub samples: &'a TaskSamples,
+    pub piece: Option<&'a [Quintic]>,
 }
 
 /// Scratch and constants of the velocity law, sized once by `n` and `n_e` (no allocation per
@@ -129,6 +131,8 @@ pub(super) struct Law {
     cols: Vec<Vector3<f64>>,
     /// Right-hand-side evaluations so far.
     pub evaluations: usize,
+    /// `data` holds the kinematics pass of the `q` of the next evaluation (which then skips it).
+    pub kinematics_current: bool,
 }
 
 /// What one evaluation of `F` measured.
@@ -179,6 +183,7 @@ impl Law {
             null_terms: NullTerm::all(model, settings, q_rest),
             cols: vec![Vector3::zeros(); n],
             evaluations: 0,
+            kinematics_current: false,
         }
     }
 
@@ -197,9 +202,19 @@ impl Law {
     ) -> Eval {
         self.evaluations += 1;
         let n_e = self.n_e;
-        env.samples.eval(t, &mut self.x, &mut self.xd);
+        if n_e != 3 {
+            self.kinematics_current = false;
+        }
+        match env.piece {
+            Some(p) => env.samples.eval_first_piece(p, t, &mut self.x, &mut self.xd),
+            None => env.samples.eval(t, &mut self.x, &mut self.xd),
+        }
         let p = if n_e == 3 {
-            position_jacobian_cols(env.model, data, q.as_slice(), self.frame, &mut self.cols)
+            if std::mem::take(&mut self.kinematics_current) {
+                position_jacobian_cols_after_fk(env.model, data, self.frame, &mut self.cols)
+            } else {
+                position_jacobian_cols(env.model, data, q.as_slice(), self.frame, &mut self.cols)
+            }
         } else {
             let jac = frame_jacobian(env.model, data, q.as_slice(), self.frame)
                 .expect("sizes checked at the boundary");

@@ -44,7 +44,11 @@ pub fn resolve_redundancy(
     let mut q = ik.q.clone();
     check_finite("q_d(t0) from IK", q.as_slice())?;
 
-    let env = Env { model, samples };
+    let env = Env {
+        model,
+        samples,
+        piece: None,
+    };
     let mut law = Law::new(
         model,
         settings,
@@ -139,6 +143,8 @@ pub(super) fn check_inputs(
 
 /// Limit check of joint `i` at one sample: position `q_i` and raw (unscaled) velocity `v_raw`.
 pub(super) struct JointCheck {
+    /// `v_raw = q̇_i / scale`.
+    pub v_raw: f64,
     /// Distance to the nearer position limit (negative = beyond).
     pub margin: f64,
     /// The nearer position limit.
@@ -148,10 +154,21 @@ pub(super) struct JointCheck {
 }
 
 impl JointCheck {
-    /// The check of joint `i` of `model` with velocity limits `vmax`.
-    pub fn of(model: &RobotModel, vmax: &DVector<f64>, i: usize, q: f64, v_raw: f64) -> Self {
+    /// The check of joint `i` of `model` with velocity limits `vmax` at position `q` and the
+    /// velocity `qd` after scaling by `scale`.
+    pub fn of(
+        model: &RobotModel,
+        vmax: &DVector<f64>,
+        i: usize,
+        q: f64,
+        qd: f64,
+        scale: f64,
+    ) -> Self {
         let (lo, hi) = (model.lower[i], model.upper[i]);
+        // x / 1 = x exactly: skip the division when nothing was scaled.
+        let v_raw = if scale == 1.0 { qd } else { qd / scale };
         Self {
+            v_raw,
             margin: (q - lo).min(hi - q),
             limit: if q - lo < hi - q { lo } else { hi },
             too_fast: v_raw.abs() > vmax[i],
@@ -231,8 +248,8 @@ impl Recorder {
     ) {
         let stats = &mut self.stats;
         for i in 0..q.len() {
-            let v_raw = qd[i] / scale;
-            let c = JointCheck::of(model, vmax, i, q[i], v_raw);
+            let c = JointCheck::of(model, vmax, i, q[i], qd[i], scale);
+            let v_raw = c.v_raw;
             if c.margin < stats.min_limit_margin {
                 stats.min_limit_margin = c.margin;
                 stats.min_limit_margin_joint = i;

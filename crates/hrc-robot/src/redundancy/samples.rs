@@ -116,27 +116,89 @@ impl TaskSamples {
         Ok(())
     }
 
+    /// The piece `k` and the local coordinate `s = (t − t_k)/Δt` of time `t` (the end pieces
+    /// extrapolate).
+    fn locate(&self, t: f64) -> (usize, f64) {
+        let u = (t - self.t0) / self.dt;
+        let k = (u.floor().max(0.0) as usize).min(self.len() - 2);
+        (k, u - k as f64)
+    }
+
     /// Quintic Hermite interpolant `(x_d, ẋ_d)` at `t` (extrapolated by the end pieces).
     pub(super) fn eval(&self, t: f64, x: &mut DVector<f64>, xd: &mut DVector<f64>) {
-        let n = self.len();
-        let u = (t - self.t0) / self.dt;
-        let k = (u.floor().max(0.0) as usize).min(n - 2);
-        let s = u - k as f64;
-        let h = self.dt;
+        let (k, s) = self.locate(t);
         for r in 0..x.len() {
-            let p0 = self.x[k][r];
-            let p1 = self.x[k + 1][r];
-            let v0 = self.xd[k][r] * h;
-            let v1 = self.xd[k + 1][r] * h;
-            let a0 = self.xdd[k][r] * h * h;
-            let a1 = self.xdd[k + 1][r] * h * h;
-            let dp = p1 - p0;
-            let c3 = 10.0 * dp - 6.0 * v0 - 4.0 * v1 - 0.5 * (3.0 * a0 - a1);
-            let c4 = -15.0 * dp + 8.0 * v0 + 7.0 * v1 + 0.5 * (3.0 * a0 - 2.0 * a1);
-            let c5 = 6.0 * dp - 3.0 * v0 - 3.0 * v1 - 0.5 * (a0 - a1);
-            let c2 = 0.5 * a0;
-            x[r] = p0 + s * (v0 + s * (c2 + s * (c3 + s * (c4 + s * c5))));
-            xd[r] = (v0 + s * (2.0 * c2 + s * (3.0 * c3 + s * (4.0 * c4 + s * 5.0 * c5)))) / h;
+            (x[r], xd[r]) = Quintic::of(self, k, r).at(s);
         }
+    }
+
+    /// [`TaskSamples::eval`] with the coefficients of piece 0 given (`pieces[r]` =
+    /// `Quintic::of(self, 0, r)`), for two samples.
+    pub(super) fn eval_first_piece(
+        &self,
+        pieces: &[Quintic],
+        t: f64,
+        x: &mut DVector<f64>,
+        xd: &mut DVector<f64>,
+    ) {
+        let (k, s) = self.locate(t);
+        debug_assert_eq!(k, 0);
+        for r in 0..x.len() {
+            (x[r], xd[r]) = pieces[r].at(s);
+        }
+    }
+}
+
+/// One row of one piece of the quintic Hermite interpolant: the polynomial
+/// `x(s) = p0 + v0 s + c2 s² + … + c5 s⁵` in `s = (t − t_k)/Δt` (velocities scaled by `Δt`).
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct Quintic {
+    p0: f64,
+    v0: f64,
+    c2: f64,
+    c3: f64,
+    c4: f64,
+    c5: f64,
+    h: f64,
+}
+
+impl Quintic {
+    /// Row `r` of piece `k` of `samples`, matching `(x, ẋ, ẍ)` at both ends.
+    pub fn of(samples: &TaskSamples, k: usize, r: usize) -> Self {
+        let h = samples.dt;
+        let p0 = samples.x[k][r];
+        let p1 = samples.x[k + 1][r];
+        let v0 = samples.xd[k][r] * h;
+        let v1 = samples.xd[k + 1][r] * h;
+        let a0 = samples.xdd[k][r] * h * h;
+        let a1 = samples.xdd[k + 1][r] * h * h;
+        let dp = p1 - p0;
+        Self {
+            p0,
+            v0,
+            c2: 0.5 * a0,
+            c3: 10.0 * dp - 6.0 * v0 - 4.0 * v1 - 0.5 * (3.0 * a0 - a1),
+            c4: -15.0 * dp + 8.0 * v0 + 7.0 * v1 + 0.5 * (3.0 * a0 - 2.0 * a1),
+            c5: 6.0 * dp - 3.0 * v0 - 3.0 * v1 - 0.5 * (a0 - a1),
+            h,
+        }
+    }
+
+    /// `(x, ẋ)` at the local coordinate `s`.
+    #[inline]
+    fn at(&self, s: f64) -> (f64, f64) {
+        let Self {
+            p0,
+            v0,
+            c2,
+            c3,
+            c4,
+            c5,
+            h,
+        } = *self;
+        (
+            p0 + s * (v0 + s * (c2 + s * (c3 + s * (c4 + s * c5)))),
+            (v0 + s * (2.0 * c2 + s * (3.0 * c3 + s * (4.0 * c4 + s * 5.0 * c5)))) / h,
+        )
     }
 }

@@ -6,12 +6,12 @@ use nalgebra::DVector;
 use super::law::{Env, Law};
 use super::resolve::JointCheck;
 use super::result::RedundancyStatus;
-use super::samples::TaskSamples;
+use super::samples::{Quintic, TaskSamples};
 use super::settings::RedundancySettings;
 use super::stepping::{final_status, Stepper};
 use crate::data::RobotData;
 use crate::error::{check_finite, check_len, Result, RobotError};
-use crate::ik::ik_position_into;
+use crate::ik::{ik_position_into, IkStatus, IkWork};
 use crate::model::{FrameId, RobotModel};
 
 /// One point of a task reference: `x_d` (m), `ẋ_d` (m/s), `ẍ_d` (m/s²), each of length `n_e`.
@@ -43,20 +43,32 @@ pub struct TaskStep<'a> {
 /// `{frame, samples (t, Δt; now, next), q_start, q_rest}` with the same settings: `q_d(t)` (the IK
 /// of `x_d(t)` warm-started at `q_start`), `q̇_d(t) = F(t, q_d)`, `q̈_d(t)` (central difference
 /// along the flow), `q_d(t + Δt)` (one RK4 step) and the status (module documentation of
-/// [`super`]). Sized once by the model's `n` joints and the task dimension `n_e`.
+/// [`super`]). Created once for a model (kept, with its own [`RobotData`]), its task dimension
+/// `n_e` and the rest posture.
+///
+/// Work it saves without changing a bit: the interpolant's coefficients are computed once per
+/// tick, the kinematics pass at `q_start` is reused when `q_start` is the previous step's
+/// `q_next` (the last pass of that step), and so is the IK's last pass at `q_d(t)`; at `t + Δt`
+/// only the rate `F` is evaluated (its `q̈_d` is not returned; `resolve_redundancy` also checks
+/// that it is finite, which it is wherever `F` is evaluated at finite arguments).
 #[derive(Debug, Clone)]
 pub struct RedundancyStep {
     n: usize,
+    model: RobotModel,
+    data: RobotData,
     frame: FrameId,
     settings: RedundancySettings,
     samples: TaskSamples,
+    pieces: [Quintic; 3],
     law: Law,
     st: Stepper,
+    ik: IkWork,
     q: DVector<f64>,
     qd: DVector<f64>,
     qdd: DVector<f64>,
     q_next: DVector<f64>,
-    dq: DVector<f64>,
+    /// `data` holds the kinematics pass at `q_next` (from the end of the last step).
+    kinematics_at_q_next: bool,
     max_task_error: f64,
 }
 
@@ -69,6 +81,11 @@ fn dim(what: &'static str, v: &[f64], expected: usize) -> Result<()> {
         });
     }
     Ok(())
+}
+
+/// Some joint beyond a position or velocity limit at the sample `(q, q̇ = qd / scale)`.
+fn violated(model: &RobotModel, law: &Law, q: &DVector<f64>, qd: &DVector<f64>, scale: f64) -> bool {
+    (0..q.len()).any(|i| JointCheck::of(model, &law.vmax, i, q[i], qd[i], scale).violated())
 }
 
 /// `m = max(m, e)` as [`super::resolve_redundancy`] records its largest task error.
@@ -106,6 +123,15 @@ impl RedundancyStep {
         let ze = DVector::zeros(n_e);
         Ok(Self {
             n,
+            model: model.clone(),
+            data: model.create_data(),
+            pieces: [Quintic::default(); 3],
+            ik: IkWork {
+                q: z.clone(),
+                dq: z.clone(),
+                kinematics_current: false,
+            },
+            kinematics_at_q_next: false,
             frame,
             settings: settings.clone(),
             samples: TaskSamples {
@@ -126,8 +152,7 @@ impl RedundancyStep {
             q: z.clone(),
             qd: z.clone(),
             qdd: z.clone(),
-            q_next: z.clone(),
-            dq: z,
+            q_next: z,
             max_task_error: 0.0,
         })
     }
@@ -137,31 +162,35 @@ impl RedundancyStep {
     /// `t` and [`RedundancyStep::q_next`] the integrated `q_d(t + Δt)`. After
     /// [`RedundancyStatus::NumericalFailure`] at `t` the outputs are `q` held, `q̇_d = q̈_d = 0`.
     ///
-    /// Errors: `model` or `data` of another size, `q_start` not of length n or not finite, a task
-    /// vector not of length `n_e`, `Δt` not finite and > 0, `t` or `x_d(t)` not finite.
-    pub fn step(
-        &mut self,
-        model: &RobotModel,
-        data: &mut RobotData,
-        q_start: &[f64],
-        task: &TaskStep<'_>,
-    ) -> Result<RedundancyStatus> {
-        self.set_task(model, data, q_start, task)?;
-        self.q.copy_from_slice(q_start);
+    /// Errors: `q_start` not of length n or not finite, a task vector not of length `n_e`, `Δt`
+    /// not finite and > 0, `t` or `x_d(t)` not finite.
+    pub fn step(&mut self, q_start: &[f64], task: &TaskStep<'_>) -> Result<RedundancyStatus> {
+        self.set_task(q_start, task)?;
+        let model = &self.model;
+        let data = &mut self.data;
+        self.ik.q.copy_from_slice(q_start);
+        let same = q_start
+            .iter()
+            .zip(self.q_next.iter())
+            .all(|(a, b)| a.to_bits() == b.to_bits());
+        self.ik.kinematics_current = std::mem::take(&mut self.kinematics_at_q_next) && same;
         let ik = ik_position_into(
             model,
             data,
             self.frame,
             self.samples.x[0].as_slice(),
-            &mut self.q,
-            &mut self.dq,
+            &mut self.ik,
             &self.settings.ik,
         )?;
+        self.q.copy_from(&self.ik.q);
         check_finite("q_d(t0) from IK", self.q.as_slice())?;
         let env = Env {
             model,
             samples: &self.samples,
+            piece: Some(&self.pieces[..self.samples.x[0].len()]),
         };
+        // A converged IK ends with the kinematics pass of its solution.
+        self.law.kinematics_current = ik.status == IkStatus::Converged;
         let s0 = self.st.sample(&mut self.law, env, data, task.t, &self.q);
         self.max_task_error = 0.0;
         if !s0.finite {
@@ -171,49 +200,30 @@ impl RedundancyStep {
             return Ok(RedundancyStatus::NumericalFailure);
         }
         raise(&mut self.max_task_error, s0.ev.task_error);
-        let mut violated = self.violated(model, &self.q, s0.ev.scale);
+        let mut beyond = violated(model, &self.law, &self.q, &self.st.k1, s0.ev.scale);
         self.qd.copy_from(&self.st.k1);
         self.qdd.copy_from(&self.st.qdd);
         self.q_next.copy_from(&self.q);
         self.st
             .rk4(&mut self.law, env, data, task.t, &mut self.q_next);
         let t1 = self.samples.time(1);
-        // Sample 1 needs only its rate: its task error and velocity enter the status, its q̈_d is
-        // not returned (F is finite wherever it is evaluated at finite arguments, so the finiteness
-        // of q̈_d that resolve_redundancy also checks there follows from that of q_d and q̇_d).
         let s1 = self.st.rate(&mut self.law, env, data, t1, &self.q_next);
+        self.kinematics_at_q_next = true;
         if !s1.finite {
             return Ok(RedundancyStatus::NumericalFailure);
         }
         raise(&mut self.max_task_error, s1.ev.task_error);
-        violated |= self.violated(model, &self.q_next, s1.ev.scale);
+        beyond |= violated(model, &self.law, &self.q_next, &self.st.k1, s1.ev.scale);
         Ok(final_status(
             ik.status,
             self.max_task_error,
             self.settings.task_tolerance,
-            violated,
+            beyond,
         ))
     }
 
-    /// Checks the sizes and copies the task into the two samples.
-    fn set_task(
-        &mut self,
-        model: &RobotModel,
-        data: &RobotData,
-        q_start: &[f64],
-        task: &TaskStep<'_>,
-    ) -> Result<()> {
-        if model.dof() != self.n || data.n != self.n {
-            return Err(RobotError::DimensionMismatch {
-                what: "model and data (of the workspace's model)",
-                expected: self.n,
-                found: if model.dof() != self.n {
-                    model.dof()
-                } else {
-                    data.n
-                },
-            });
-        }
+    /// Checks the sizes and copies the task into the two samples and their piece.
+    fn set_task(&mut self, q_start: &[f64], task: &TaskStep<'_>) -> Result<()> {
         check_len("q_start", q_start, self.n)?;
         let n_e = self.samples.x[0].len();
         let s = &mut self.samples;
@@ -228,16 +238,11 @@ impl RedundancyStep {
         s.t0 = task.t;
         s.dt = task.dt;
         s.validate()?;
+        for r in 0..n_e {
+            self.pieces[r] = Quintic::of(s, 0, r);
+        }
         self.st.set_dt(task.dt);
         Ok(())
-    }
-
-    /// Some joint beyond a position or velocity limit at the sample `q` (with the law's `q̇_d`
-    /// in the stepper, scaled by `scale`).
-    fn violated(&self, model: &RobotModel, q: &DVector<f64>, scale: f64) -> bool {
-        (0..self.n).any(|i| {
-            JointCheck::of(model, &self.law.vmax, i, q[i], self.st.k1[i] / scale).violated()
-        })
     }
 
     /// `q_d(t)` of the last step (rad or m).
