@@ -119,12 +119,16 @@ impl Kinematics {
             };
             let frame = model.ee_frame();
             let settings = RedundancySettings::default();
+            let mut step = RedundancyStep::new(model, frame, n_e, rest.as_slice(), &settings)?;
+            // LimitsViolated is not a failure here, so the velocity limits at t + dt need not be
+            // checked (they are at the next tick's t).
+            step.set_end_rate(false);
             Arm::Redundant(Box::new(Redundant {
                 data: model.create_data(),
                 frame,
                 model: model.clone(),
                 q_next: seed,
-                step: RedundancyStep::new(model, frame, n_e, rest.as_slice(), &settings)?,
+                step,
                 cols: vec![Vector3::zeros(); n],
                 limit_violations: 0,
             }))

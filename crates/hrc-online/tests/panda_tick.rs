@@ -1,6 +1,7 @@
 //! The online Panda tick (issue #16): the allocation-free redundancy step gives the numbers of the
-//! per-tick `resolve_redundancy` call it replaces, a tick allocates nothing with adaptation off,
-//! and (release builds) a 10 s online run costs at most twice the offline run.
+//! per-tick `resolve_redundancy` call it replaces, and a tick allocates nothing with adaptation
+//! off. The run-time ratio is in `panda_ratio.rs` (its own process, so that no other test runs
+//! beside it).
 
 mod panda_common;
 
@@ -10,7 +11,7 @@ use hrc_robot::{
     RedundancyStep, RobotModel, TaskPoint, TaskSamples, TaskStep,
 };
 use nalgebra::DVector;
-use panda_common::{online_panda10_config, panda_change_config, run_ratio, Recorded};
+use panda_common::{panda_change_config, Recorded};
 
 fn tp(p: &[Vec<f64>; 3]) -> TaskPoint<'_> {
     TaskPoint {
@@ -55,6 +56,9 @@ fn compare(
     let frame = model.ee_frame();
     let mut data = model.create_data();
     let mut step = RedundancyStep::new(model, frame, n_e, q0, &settings).unwrap();
+    // As the online loop uses it: no rate at t + dt (statuses equal up to LimitsViolated).
+    let mut fast = RedundancyStep::new(model, frame, n_e, q0, &settings).unwrap();
+    fast.set_end_rate(false);
     let dt = 1e-3;
     let mut q_next = DVector::from_column_slice(q0);
     let mut seen = Vec::new();
@@ -98,6 +102,14 @@ fn compare(
             assert_eq!(step.qdd(), &res.qdd[0], "qdd_d, tick {k}");
             assert!(step.max_task_error() == res.stats.max_task_error, "tick {k}");
         }
+        let status_fast = fast.step(q_next.as_slice(), &TaskStep { t, dt, now: tp(&a), next: tp(&b) }).unwrap();
+        let limits = |s| if s == RedundancyStatus::LimitsViolated { RedundancyStatus::Tracked } else { s };
+        assert_eq!(limits(status_fast), limits(status), "tick {k}");
+        assert_eq!(fast.q(), step.q(), "tick {k}");
+        assert_eq!(fast.q_next(), step.q_next(), "tick {k}");
+        assert_eq!(fast.qd(), step.qd(), "tick {k}");
+        assert_eq!(fast.qdd(), step.qdd(), "tick {k}");
+        assert!(fast.max_task_error() == step.max_task_error(), "tick {k}");
         if !seen.contains(&status) {
             seen.push(status);
         }
@@ -203,13 +215,4 @@ fn a_panda_tick_does_not_allocate_without_adaptation() {
         }
     });
     assert_eq!(info.count_total, 0, "{info:?}");
-}
-
-/// Issue #16: "A 10 s online Panda run ≤ 2× the offline Panda run, measured in the same bench".
-/// Timing: release builds only.
-#[test]
-#[cfg_attr(debug_assertions, ignore = "timing: release builds only")]
-fn a_10_s_online_panda_run_costs_at_most_twice_the_offline_run() {
-    let ratio = run_ratio(&online_panda10_config(), 7);
-    assert!(ratio <= 2.0, "online / offline = {ratio:.3}");
 }

@@ -7,7 +7,9 @@ use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
 use super::samples::{Quintic, TaskSamples};
 use super::settings::{RedundancySettings, VelocityLimitPolicy};
-use crate::algorithms::{frame_jacobian, position_jacobian_cols, position_jacobian_cols_after_fk};
+use crate::algorithms::{
+    frame_jacobian, frame_position, position_jacobian_cols, position_jacobian_cols_after_fk,
+};
 use crate::data::RobotData;
 use crate::error::{check_len, Result};
 use crate::model::{FrameId, RobotModel};
@@ -205,10 +207,7 @@ impl Law {
         if n_e != 3 {
             self.kinematics_current = false;
         }
-        match env.piece {
-            Some(p) => env.samples.eval_first_piece(p, t, &mut self.x, &mut self.xd),
-            None => env.samples.eval(t, &mut self.x, &mut self.xd),
-        }
+        self.reference_at(env, t);
         let p = if n_e == 3 {
             if std::mem::take(&mut self.kinematics_current) {
                 position_jacobian_cols_after_fk(env.model, data, self.frame, &mut self.cols)
@@ -226,11 +225,7 @@ impl Law {
                 Some(b) => data.o_m_i[b].act_point(&f.placement.trans),
             }
         };
-        let mut e3 = Vector3::zeros();
-        for r in 0..n_e {
-            e3[r] = self.x[r] - p[r];
-        }
-        let task_error = e3.norm();
+        let (e3, task_error) = self.error_to(&p);
         if n_e == 3 {
             return self.eval_3d(q, &e3, task_error, out, stats);
         }
@@ -271,6 +266,41 @@ impl Law {
             null_task_velocity,
             velocity_ratio,
             scale,
+        }
+    }
+
+    /// `x_d(t), ẋ_d(t)` into the law's buffers.
+    fn reference_at(&mut self, env: Env<'_>, t: f64) {
+        match env.piece {
+            Some(p) => env.samples.eval_first_piece(p, t, &mut self.x, &mut self.xd),
+            None => env.samples.eval(t, &mut self.x, &mut self.xd),
+        }
+    }
+
+    /// The task error `e = x_d − p` (first `n_e` rows, the rest 0) and `‖e‖` (m) for the frame
+    /// position `p`, with `x_d` from [`Law::reference_at`].
+    fn error_to(&self, p: &Vector3<f64>) -> (Vector3<f64>, f64) {
+        let mut e3 = Vector3::zeros();
+        for r in 0..self.n_e {
+            e3[r] = self.x[r] - p[r];
+        }
+        (e3, e3.norm())
+    }
+
+    /// The task error `‖x_d(t) − p(q)‖` (m) alone, from one kinematics pass (NaN for a
+    /// non-finite `q`).
+    pub fn task_error(
+        &mut self,
+        env: Env<'_>,
+        data: &mut RobotData,
+        t: f64,
+        q: &DVector<f64>,
+    ) -> f64 {
+        self.kinematics_current = false;
+        self.reference_at(env, t);
+        match frame_position(env.model, data, q.as_slice(), self.frame) {
+            Ok(p) => self.error_to(&p).1,
+            Err(_) => f64::NAN,
         }
     }
 

@@ -37,6 +37,8 @@ pub(super) struct Stepper {
     pub qdd: DVector<f64>,
     dt: f64,
     h: f64,
+    /// Exact measurements at the samples ([`Law::eval`]'s `stats`; default true).
+    pub exact_stats: bool,
 }
 
 impl Stepper {
@@ -54,6 +56,7 @@ impl Stepper {
             qdd: z,
             dt: 0.0,
             h: 0.0,
+            exact_stats: true,
         };
         s.set_dt(dt);
         s
@@ -74,7 +77,7 @@ impl Stepper {
         t: f64,
         q: &DVector<f64>,
     ) -> Sample {
-        let ev = law.eval(env, data, t, q, &mut self.k1, true);
+        let ev = law.eval(env, data, t, q, &mut self.k1, self.exact_stats);
         let finite = self.k1.iter().all(|v| v.is_finite()) && ev.task_error.is_finite();
         Sample { ev, finite }
     }

@@ -48,9 +48,11 @@ pub struct TaskStep<'a> {
 ///
 /// Work it saves without changing a bit: the interpolant's coefficients are computed once per
 /// tick, the kinematics pass at `q_start` is reused when `q_start` is the previous step's
-/// `q_next` (the last pass of that step), and so is the IK's last pass at `q_d(t)`; at `t + Δt`
-/// only the rate `F` is evaluated (its `q̈_d` is not returned; `resolve_redundancy` also checks
-/// that it is finite, which it is wherever `F` is evaluated at finite arguments).
+/// `q_next` (the last pass of that step), and so is the IK's last pass at `q_d(t)`; the exact
+/// `σ_min` (not reported) is skipped where the rate does not depend on it; at `t + Δt` only the
+/// rate `F` is evaluated (its `q̈_d` is not returned; `resolve_redundancy` also checks that it is
+/// finite, which it is wherever `F` is evaluated at finite arguments), or with
+/// [`RedundancyStep::set_end_rate`]`(false)` only the task error and the position limits.
 #[derive(Debug, Clone)]
 pub struct RedundancyStep {
     n: usize,
@@ -69,6 +71,8 @@ pub struct RedundancyStep {
     q_next: DVector<f64>,
     /// `data` holds the kinematics pass at `q_next` (from the end of the last step).
     kinematics_at_q_next: bool,
+    /// Evaluate the rate `F` at `t + Δt` ([`RedundancyStep::set_end_rate`]).
+    end_rate: bool,
     max_task_error: f64,
 }
 
@@ -121,6 +125,10 @@ impl RedundancyStep {
         }
         let z = DVector::zeros(n);
         let ze = DVector::zeros(n_e);
+        let mut st = Stepper::new(n, 1.0);
+        // Only the task error and the velocity scale of the samples are used, and the rate does
+        // not depend on the exact σ_min when ε² > 1e-14 (see `Law::eval_3d`).
+        st.exact_stats = settings.singular_threshold * settings.singular_threshold <= 1e-14;
         Ok(Self {
             n,
             model: model.clone(),
@@ -132,6 +140,7 @@ impl RedundancyStep {
                 kinematics_current: false,
             },
             kinematics_at_q_next: false,
+            end_rate: true,
             frame,
             settings: settings.clone(),
             samples: TaskSamples {
@@ -148,7 +157,7 @@ impl RedundancyStep {
                 n_e,
                 &DVector::from_column_slice(q_rest),
             ),
-            st: Stepper::new(n, 1.0),
+            st,
             q: z.clone(),
             qd: z.clone(),
             qdd: z.clone(),
@@ -207,13 +216,22 @@ impl RedundancyStep {
         self.st
             .rk4(&mut self.law, env, data, task.t, &mut self.q_next);
         let t1 = self.samples.time(1);
-        let s1 = self.st.rate(&mut self.law, env, data, t1, &self.q_next);
+        let (e1, finite) = if self.end_rate {
+            let s1 = self.st.rate(&mut self.law, env, data, t1, &self.q_next);
+            beyond |= violated(model, &self.law, &self.q_next, &self.st.k1, s1.ev.scale);
+            (s1.ev.task_error, s1.finite)
+        } else {
+            let e1 = self.law.task_error(env, data, t1, &self.q_next);
+            beyond |= (0..self.n).any(|i| {
+                JointCheck::of(model, &self.law.vmax, i, self.q_next[i], 0.0, 1.0).violated()
+            });
+            (e1, e1.is_finite())
+        };
         self.kinematics_at_q_next = true;
-        if !s1.finite {
+        if !finite {
             return Ok(RedundancyStatus::NumericalFailure);
         }
-        raise(&mut self.max_task_error, s1.ev.task_error);
-        beyond |= violated(model, &self.law, &self.q_next, &self.st.k1, s1.ev.scale);
+        raise(&mut self.max_task_error, e1);
         Ok(final_status(
             ik.status,
             self.max_task_error,
@@ -243,6 +261,15 @@ impl RedundancyStep {
         }
         self.st.set_dt(task.dt);
         Ok(())
+    }
+
+    /// With `on = false` (default true) the rate `F` is not evaluated at `t + Δt`: the task error
+    /// there comes from one kinematics pass and only the position limits are checked there, so
+    /// a velocity above its limit at `t + Δt` alone no longer gives
+    /// [`RedundancyStatus::LimitsViolated`] (it is seen at `t` of the next tick). Every other
+    /// output is unchanged.
+    pub fn set_end_rate(&mut self, on: bool) {
+        self.end_rate = on;
     }
 
     /// `q_d(t)` of the last step (rad or m).
