@@ -41,6 +41,17 @@ fn bench_tick(c: &mut Criterion) {
             total
         })
     });
+    // The load of the (shared) machine, for scale: one Panda ABA call (0.65 µs in
+    // docs/BENCHMARKS.md, measured on a quieter machine).
+    let model = hrc_robot::load_robot("panda").unwrap();
+    let mut data = model.create_data();
+    let q = rec.at(0).q.to_vec();
+    g.bench_function("reference: one Panda ABA call", |b| {
+        b.iter(|| {
+            hrc_robot::aba(&model, &mut data, black_box(&q), &[0.1; 7], &[1.0; 7])
+                .unwrap()[0]
+        })
+    });
     g.finish();
 }
 

@@ -192,7 +192,7 @@ impl Law {
     /// `out = F(t, q)`. Returns the measurements; with `stats = false` (the RK stages and the
     /// difference points, whose measurements are discarded) the exact `σ_min` is only computed
     /// where the damping needs it (`σ_min < ε`), and `Eval::sigma_min` is otherwise a lower
-    /// bound (`ε`).
+    /// bound (`ε`); under [`VelocityLimitPolicy::Report`] `Eval::velocity_ratio` is then 0.
     pub fn eval(
         &mut self,
         env: Env<'_>,
@@ -258,7 +258,7 @@ impl Law {
             qd += proj;
         }
         out.copy_from(&qd);
-        let (velocity_ratio, scale) = self.velocity_policy(out);
+        let (velocity_ratio, scale) = self.velocity_policy(out, stats);
         Eval {
             task_error,
             sigma_min,
@@ -326,8 +326,12 @@ impl Law {
     }
 
     /// The largest `|q̇_i| / q̇_max,i`, and the scale applied to `qd` under
-    /// [`VelocityLimitPolicy::Scale`] (1 otherwise).
-    fn velocity_policy(&self, qd: &mut DVector<f64>) -> (f64, f64) {
+    /// [`VelocityLimitPolicy::Scale`] (1 otherwise). Under [`VelocityLimitPolicy::Report`]
+    /// without `stats` the ratio is not needed and is returned as 0.
+    fn velocity_policy(&self, qd: &mut DVector<f64>, stats: bool) -> (f64, f64) {
+        if !stats && self.s.velocity_policy == VelocityLimitPolicy::Report {
+            return (0.0, 1.0);
+        }
         let ratio = qd
             .iter()
             .zip(self.vmax.iter())
@@ -435,7 +439,7 @@ impl Law {
             }
             null_task_velocity = jp.norm();
         }
-        let (velocity_ratio, scale) = self.velocity_policy(out);
+        let (velocity_ratio, scale) = self.velocity_policy(out, stats);
         Eval {
             task_error,
             sigma_min,
