@@ -23,24 +23,27 @@ fn bench_tick(c: &mut Criterion) {
     let mut tau = [0.0; 7];
     let mut k = 0;
     let mut g = c.benchmark_group("online_panda");
-    g.bench_function("tick (observer + planner + redundancy + controller + limiter)", |b| {
-        b.iter_custom(|iters| {
-            let mut total = Duration::ZERO;
-            for _ in 0..iters {
-                if k == rec.len() {
-                    ctl.reset().unwrap();
-                    k = 0;
+    g.bench_function(
+        "tick (observer + planner + redundancy + controller + limiter)",
+        |b| {
+            b.iter_custom(|iters| {
+                let mut total = Duration::ZERO;
+                for _ in 0..iters {
+                    if k == rec.len() {
+                        ctl.reset().unwrap();
+                        k = 0;
+                    }
+                    let s = rec.at(k);
+                    let started = Instant::now();
+                    let r = ctl.step(s.t, s.q, s.qd, s.f, &mut tau);
+                    total += started.elapsed();
+                    black_box(r.unwrap());
+                    k += 1;
                 }
-                let s = rec.at(k);
-                let started = Instant::now();
-                let r = ctl.step(s.t, s.q, s.qd, s.f, &mut tau);
-                total += started.elapsed();
-                black_box(r.unwrap());
-                k += 1;
-            }
-            total
-        })
-    });
+                total
+            })
+        },
+    );
     // The load of the (shared) machine, for scale: one Panda ABA call (0.65 µs in
     // docs/BENCHMARKS.md, measured on a quieter machine).
     let model = hrc_robot::load_robot("panda").unwrap();
@@ -48,8 +51,7 @@ fn bench_tick(c: &mut Criterion) {
     let q = rec.at(0).q.to_vec();
     g.bench_function("reference: one Panda ABA call", |b| {
         b.iter(|| {
-            hrc_robot::aba(&model, &mut data, black_box(&q), &[0.1; 7], &[1.0; 7])
-                .unwrap()[0]
+            hrc_robot::aba(&model, &mut data, black_box(&q), &[0.1; 7], &[1.0; 7]).unwrap()[0]
         })
     });
     g.finish();

@@ -5,8 +5,8 @@
 //! allocation-free `hrc_robot::RedundancyStep`).
 
 use hrc_robot::{
-    ElbowBranch, FrameId, Planar2, RedundancySettings, RedundancyStatus, RedundancyStep,
-    RobotData, RobotModel, TaskPoint, TaskStep,
+    ElbowBranch, FrameId, Planar2, RedundancySettings, RedundancyStatus, RedundancyStep, RobotData,
+    RobotModel, TaskPoint, TaskStep,
 };
 use hrc_sim::{planar2_params_of, SimSettings};
 use nalgebra::{DVector, Matrix2, SVector, Vector2, Vector3};
@@ -242,10 +242,7 @@ impl Kinematics {
                     now: point(now),
                     next: point(next),
                 };
-                let status = r
-                    .step
-                    .step(r.q_next.as_slice(), &task)
-                    .ok()?;
+                let status = r.step.step(r.q_next.as_slice(), &task).ok()?;
                 if matches!(
                     status,
                     RedundancyStatus::NumericalFailure

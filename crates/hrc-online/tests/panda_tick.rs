@@ -21,7 +21,10 @@ fn tp(p: &[Vec<f64>; 3]) -> TaskPoint<'_> {
     }
 }
 
-const Q_PANDA: [f64; 7] = [0.0, -0.785398, 0.0, -2.356194, 0.0, 1.570796, 0.785398];
+/// The Panda's start `sim.q0` of the hand-over scenarios.
+fn q_panda() -> Vec<f64> {
+    panda_change_config(false).sim.q0
+}
 
 /// A smooth task `x(t) = c + a ⊙ sin(ω t)` (first `n_e` axes) and its two derivatives.
 fn task(c: &[f64; 3], a: f64, n_e: usize, t: f64) -> [DVector<f64>; 3] {
@@ -83,27 +86,32 @@ fn compare(
             [0, 1, 2].map(|i| p[i].as_slice().to_vec())
         };
         let (a, b) = (point(&now), point(&next));
-        let status = step
-            .step(
-                q_next.as_slice(),
-                &TaskStep {
-                    t,
-                    dt,
-                    now: tp(&a),
-                    next: tp(&b),
-                },
-            )
-            .unwrap();
+        let tick = TaskStep {
+            t,
+            dt,
+            now: tp(&a),
+            next: tp(&b),
+        };
+        let status = step.step(q_next.as_slice(), &tick).unwrap();
         assert_eq!(status, res.status, "tick {k}");
         assert_eq!(step.q(), &res.q[0], "q_d, tick {k}");
         assert_eq!(step.q_next(), &res.q[1], "q_d(t + dt), tick {k}");
         if status != RedundancyStatus::NumericalFailure {
             assert_eq!(step.qd(), &res.qd[0], "qd_d, tick {k}");
             assert_eq!(step.qdd(), &res.qdd[0], "qdd_d, tick {k}");
-            assert!(step.max_task_error() == res.stats.max_task_error, "tick {k}");
+            assert!(
+                step.max_task_error() == res.stats.max_task_error,
+                "tick {k}"
+            );
         }
-        let status_fast = fast.step(q_next.as_slice(), &TaskStep { t, dt, now: tp(&a), next: tp(&b) }).unwrap();
-        let limits = |s| if s == RedundancyStatus::LimitsViolated { RedundancyStatus::Tracked } else { s };
+        let status_fast = fast.step(q_next.as_slice(), &tick).unwrap();
+        let limits = |s| {
+            if s == RedundancyStatus::LimitsViolated {
+                RedundancyStatus::Tracked
+            } else {
+                s
+            }
+        };
         assert_eq!(limits(status_fast), limits(status), "tick {k}");
         assert_eq!(fast.q(), step.q(), "tick {k}");
         assert_eq!(fast.q_next(), step.q_next(), "tick {k}");
@@ -126,13 +134,13 @@ fn compare(
 fn the_redundancy_step_gives_the_numbers_of_resolve_redundancy() {
     let panda = load_robot("panda").unwrap();
     // A reachable 3-D task near the hand-over start: tracked, bit for bit.
-    let seen = compare(&panda, 3, [0.45, -0.25, 0.35], 0.1, &Q_PANDA, 400);
+    let seen = compare(&panda, 3, [0.45, -0.25, 0.35], 0.1, &q_panda(), 400);
     assert_eq!(seen, vec![RedundancyStatus::Tracked]);
     // Out of reach (1.5 m away): the initial IK fails (the same status both ways).
-    let seen = compare(&panda, 3, [1.5, 0.0, 0.4], 0.05, &Q_PANDA, 50);
+    let seen = compare(&panda, 3, [1.5, 0.0, 0.4], 0.05, &q_panda(), 50);
     assert_eq!(seen, vec![RedundancyStatus::InitialIkNotConverged]);
     // The general-dimension path (n_e = 2) and another arm (UR5, n_e = 3).
-    let seen = compare(&panda, 2, [0.45, -0.25, 0.0], 0.1, &Q_PANDA, 100);
+    let seen = compare(&panda, 2, [0.45, -0.25, 0.0], 0.1, &q_panda(), 100);
     assert_eq!(seen, vec![RedundancyStatus::Tracked]);
     let ur5 = load_robot("ur5").unwrap();
     let q_ur5 = [0.0, -1.2, 1.5, -1.9, -1.57, 0.0];
@@ -144,11 +152,11 @@ fn the_redundancy_step_gives_the_numbers_of_resolve_redundancy() {
 fn redundancy_step_rejects_bad_sizes_by_name() {
     let panda = load_robot("panda").unwrap();
     let s = RedundancySettings::default();
-    let e = RedundancyStep::new(&panda, panda.ee_frame(), 4, &Q_PANDA, &s).unwrap_err();
+    let e = RedundancyStep::new(&panda, panda.ee_frame(), 4, &q_panda(), &s).unwrap_err();
     assert!(e.to_string().contains("n_e"), "{e}");
-    let e = RedundancyStep::new(&panda, panda.ee_frame(), 3, &Q_PANDA[..6], &s).unwrap_err();
+    let e = RedundancyStep::new(&panda, panda.ee_frame(), 3, &q_panda()[..6], &s).unwrap_err();
     assert!(e.to_string().contains("q_rest"), "{e}");
-    let mut step = RedundancyStep::new(&panda, panda.ee_frame(), 3, &Q_PANDA, &s).unwrap();
+    let mut step = RedundancyStep::new(&panda, panda.ee_frame(), 3, &q_panda(), &s).unwrap();
     let x = [0.45, -0.25, 0.35];
     let z = [0.0; 3];
     let ok = TaskPoint {
@@ -163,19 +171,18 @@ fn redundancy_step_rejects_bad_sizes_by_name() {
         now: ok,
         next,
     };
-    let e = step
-        .step(&Q_PANDA, &task(short))
-        .unwrap_err();
+    let e = step.step(&q_panda(), &task(short)).unwrap_err();
     assert!(e.to_string().contains("task.x"), "{e}");
-    let e = step
-        .step(&Q_PANDA[..5], &task(ok))
-        .unwrap_err();
+    let e = step.step(&q_panda()[..5], &task(ok)).unwrap_err();
     assert!(e.to_string().contains("q_start"), "{e}");
-    let bad_dt = TaskStep { dt: 0.0, ..task(ok) };
-    let e = step.step(&Q_PANDA, &bad_dt).unwrap_err();
+    let bad_dt = TaskStep {
+        dt: 0.0,
+        ..task(ok)
+    };
+    let e = step.step(&q_panda(), &bad_dt).unwrap_err();
     assert!(e.to_string().contains("dt"), "{e}");
     assert_eq!(
-        step.step(&Q_PANDA, &task(ok)).unwrap(),
+        step.step(&q_panda(), &task(ok)).unwrap(),
         RedundancyStatus::Tracked
     );
 }

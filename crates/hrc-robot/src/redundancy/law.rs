@@ -247,32 +247,26 @@ impl Law {
         let v_task = &self.xd + e * self.s.task_gain;
         let mut qd = self.J.transpose() * solve(&v_task);
         // Secondary objective q̇_0 = −k_null Λ ∇H.
-        let mut null_task_velocity = 0.0;
+        let mut null_v = 0.0;
         if self.s.null_gain > 0.0 {
             self.null_objective_velocity(q);
             let qd0 = &self.qd0;
             // (I − J⁺J) q̇_0
             let jq0 = &self.J * qd0;
             let proj = qd0 - self.J.transpose() * solve(&jq0);
-            null_task_velocity = (&self.J * &proj).norm();
+            null_v = (&self.J * &proj).norm();
             qd += proj;
         }
         out.copy_from(&qd);
-        let (velocity_ratio, scale) = self.velocity_policy(out, stats);
-        Eval {
-            task_error,
-            sigma_min,
-            damped: lambda2 > 0.0,
-            null_task_velocity,
-            velocity_ratio,
-            scale,
-        }
+        self.finish(out, stats, task_error, sigma_min, lambda2 > 0.0, null_v)
     }
 
     /// `x_d(t), ẋ_d(t)` into the law's buffers.
     fn reference_at(&mut self, env: Env<'_>, t: f64) {
         match env.piece {
-            Some(p) => env.samples.eval_first_piece(p, t, &mut self.x, &mut self.xd),
+            Some(p) => env
+                .samples
+                .eval_first_piece(p, t, &mut self.x, &mut self.xd),
             None => env.samples.eval(t, &mut self.x, &mut self.xd),
         }
     }
@@ -322,6 +316,27 @@ impl Law {
                 v += c.limit * (q[i] - c.band_lo);
             }
             self.qd0[i] = v;
+        }
+    }
+
+    /// Applies the velocity policy to `out = F` and collects the measurements.
+    fn finish(
+        &self,
+        out: &mut DVector<f64>,
+        stats: bool,
+        task_error: f64,
+        sigma_min: f64,
+        damped: bool,
+        null_task_velocity: f64,
+    ) -> Eval {
+        let (velocity_ratio, scale) = self.velocity_policy(out, stats);
+        Eval {
+            task_error,
+            sigma_min,
+            damped,
+            null_task_velocity,
+            velocity_ratio,
+            scale,
         }
     }
 
@@ -424,7 +439,7 @@ impl Law {
         for (o, c) in out.iter_mut().zip(cols) {
             *o = c.dot(&y);
         }
-        let mut null_task_velocity = 0.0;
+        let mut null_v = 0.0;
         if self.s.null_gain > 0.0 {
             let mut jq0 = Vector3::<f64>::zeros();
             for (c, q0) in cols.iter().zip(self.qd0.iter()) {
@@ -437,17 +452,9 @@ impl Law {
                 *o += p;
                 jp += c * p;
             }
-            null_task_velocity = jp.norm();
+            null_v = jp.norm();
         }
-        let (velocity_ratio, scale) = self.velocity_policy(out, stats);
-        Eval {
-            task_error,
-            sigma_min,
-            damped: lambda2 > 0.0,
-            null_task_velocity,
-            velocity_ratio,
-            scale,
-        }
+        self.finish(out, stats, task_error, sigma_min, lambda2 > 0.0, null_v)
     }
 }
 

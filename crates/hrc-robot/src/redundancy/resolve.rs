@@ -71,7 +71,7 @@ pub fn resolve_redundancy(
             out.push_held(t, &q);
             continue;
         }
-        let sample = st.sample(&mut law, env, data, t, &q);
+        let sample = st.sample(&mut law, env, data, t, &q, true);
         if !sample.finite {
             out.status = RedundancyStatus::NumericalFailure;
             out.push_held(t, &q);

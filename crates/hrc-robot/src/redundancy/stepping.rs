@@ -68,22 +68,9 @@ impl Stepper {
         self.h = QDD_STEP.min(dt / 4.0);
     }
 
-    /// `k1 = F(t, q)` only; `finite` covers `k1` and the task error.
-    pub fn rate(
-        &mut self,
-        law: &mut Law,
-        env: Env<'_>,
-        data: &mut RobotData,
-        t: f64,
-        q: &DVector<f64>,
-    ) -> Sample {
-        let ev = law.eval(env, data, t, q, &mut self.k1, self.exact_stats);
-        let finite = self.k1.iter().all(|v| v.is_finite()) && ev.task_error.is_finite();
-        Sample { ev, finite }
-    }
-
-    /// `k1 = F(t, q)` and `q̈_d = [F(t + h, q + h k1) − F(t − h, q − h k1)] / (2h)` into `qdd`;
-    /// `finite` covers `k1`, `q̈_d` and the task error.
+    /// `k1 = F(t, q)` and, with `with_qdd`,
+    /// `q̈_d = [F(t + h, q + h k1) − F(t − h, q − h k1)] / (2h)` into `qdd`; `finite` covers `k1`,
+    /// the task error and `q̈_d` if computed.
     pub fn sample(
         &mut self,
         law: &mut Law,
@@ -91,9 +78,14 @@ impl Stepper {
         data: &mut RobotData,
         t: f64,
         q: &DVector<f64>,
+        with_qdd: bool,
     ) -> Sample {
+        let ev = law.eval(env, data, t, q, &mut self.k1, self.exact_stats);
+        let finite = self.k1.iter().all(|v| v.is_finite()) && ev.task_error.is_finite();
+        if !with_qdd {
+            return Sample { ev, finite };
+        }
         let h = self.h;
-        let Sample { ev, finite } = self.rate(law, env, data, t, q);
         self.qtmp.copy_from(q);
         self.qtmp.axpy(h, &self.k1, 1.0);
         law.eval(env, data, t + h, &self.qtmp, &mut self.fp, false);

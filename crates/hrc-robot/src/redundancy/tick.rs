@@ -88,7 +88,13 @@ fn dim(what: &'static str, v: &[f64], expected: usize) -> Result<()> {
 }
 
 /// Some joint beyond a position or velocity limit at the sample `(q, q̇ = qd / scale)`.
-fn violated(model: &RobotModel, law: &Law, q: &DVector<f64>, qd: &DVector<f64>, scale: f64) -> bool {
+fn violated(
+    model: &RobotModel,
+    law: &Law,
+    q: &DVector<f64>,
+    qd: &DVector<f64>,
+    scale: f64,
+) -> bool {
     (0..q.len()).any(|i| JointCheck::of(model, &law.vmax, i, q[i], qd[i], scale).violated())
 }
 
@@ -200,7 +206,9 @@ impl RedundancyStep {
         };
         // A converged IK ends with the kinematics pass of its solution.
         self.law.kinematics_current = ik.status == IkStatus::Converged;
-        let s0 = self.st.sample(&mut self.law, env, data, task.t, &self.q);
+        let s0 = self
+            .st
+            .sample(&mut self.law, env, data, task.t, &self.q, true);
         self.max_task_error = 0.0;
         if !s0.finite {
             self.qd.fill(0.0);
@@ -217,7 +225,9 @@ impl RedundancyStep {
             .rk4(&mut self.law, env, data, task.t, &mut self.q_next);
         let t1 = self.samples.time(1);
         let (e1, finite) = if self.end_rate {
-            let s1 = self.st.rate(&mut self.law, env, data, t1, &self.q_next);
+            let s1 = self
+                .st
+                .sample(&mut self.law, env, data, t1, &self.q_next, false);
             beyond |= violated(model, &self.law, &self.q_next, &self.st.k1, s1.ev.scale);
             (s1.ev.task_error, s1.finite)
         } else {
