@@ -133,6 +133,16 @@ pub(crate) fn position_jacobian_cols(
     cols: &mut [Vector3<f64>],
 ) -> Vector3<f64> {
     fk_pass(model, data, q);
+    position_jacobian_cols_after_fk(model, data, frame, cols)
+}
+
+/// [`position_jacobian_cols`] with `data` already holding the kinematics pass of `q`.
+pub(crate) fn position_jacobian_cols_after_fk(
+    model: &RobotModel,
+    data: &RobotData,
+    frame: FrameId,
+    cols: &mut [Vector3<f64>],
+) -> Vector3<f64> {
     let p = frame_placement_after_fk(model, data, frame).trans;
     cols.fill(Vector3::zeros());
     let mut b = model.frames[frame.0].body.unwrap_or(NO_PARENT);
@@ -141,6 +151,29 @@ pub(crate) fn position_jacobian_cols(
         b = model.parents[b];
     }
     p
+}
+
+/// The frame position `p_f(q)` (m, [`frame_position`]) and the position rows of
+/// [`frame_jacobian`] as columns `cols[j] = ∂p_f/∂q_j` (m/rad or m/m, [`frame_task_jacobian`]
+/// with `n_e = 3`, transposed) from one kinematics pass, without allocation. `cols` has length n.
+pub fn frame_position_jacobian_into(
+    model: &RobotModel,
+    data: &mut RobotData,
+    q: &[f64],
+    frame: FrameId,
+    cols: &mut [Vector3<f64>],
+) -> Result<Vector3<f64>> {
+    model.frame(frame)?;
+    check_data(model, data)?;
+    check_len("q", q, model.dof())?;
+    if cols.len() != model.dof() {
+        return Err(RobotError::DimensionMismatch {
+            what: "cols",
+            expected: model.dof(),
+            found: cols.len(),
+        });
+    }
+    Ok(position_jacobian_cols(model, data, q, frame, cols))
 }
 
 /// Task-space Jacobian `J ∈ ℝ^{n_e×n}`: the first `n_e` rows of [`frame_jacobian`]
