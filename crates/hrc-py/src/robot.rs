@@ -4,12 +4,12 @@
 use std::path::PathBuf;
 use std::sync::Mutex;
 
-use numpy::PyArrayDyn;
+use numpy::{PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use rayon::prelude::*;
 
-use hrc_robot::{FrameId, Planar2Params, RobotData, RobotError, RobotModel};
+use hrc_robot::{BatchStates, FrameId, Planar2Params, RobotData, RobotError, RobotModel};
 
 use crate::arrays::{batch_rows, f64_array, to_numpy, Arg};
 
@@ -111,6 +111,97 @@ impl Robot {
             }
         }
     }
+}
+
+impl Robot {
+    /// [`Robot::eval`] for the methods of `q` alone: `f(model, data, q, out)`.
+    fn eval_q<'py, F>(
+        &self,
+        py: Python<'py>,
+        what: &str,
+        q: &Bound<'py, PyAny>,
+        out: &[usize],
+        f: F,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>>
+    where
+        F: Fn(&RobotModel, &mut RobotData, &[f64], &mut [f64]) -> Result<(), RobotError> + Sync,
+    {
+        let q = f64_array(q, "q")?;
+        self.eval(py, what, [&q], out, |m, d, _, [q], o| f(m, d, q, o))
+    }
+
+    /// RNEA of `rows` states given as `(name, N × n values)` for q, q̇, q̈, by
+    /// `hrc_robot::rnea_batch` on rayon chunks with the GIL released. `check` = the values still
+    /// need their finiteness check (borrowed numpy buffers), done per chunk in the same pass.
+    fn rnea_rows<'py>(
+        &self,
+        py: Python<'py>,
+        args: [(&'static str, &[f64]); 3],
+        rows: usize,
+        check: bool,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let n = self.model.dof();
+        let model = &self.model;
+        let mut tau = vec![0.0; rows * n];
+        // A few chunks per thread for balance under load; each a multiple of the kernel's lanes.
+        let per = rows
+            .div_ceil(4 * rayon::current_num_threads())
+            .max(64)
+            .next_multiple_of(8);
+        let res = py.detach(|| {
+            tau.par_chunks_mut((per * n).max(1))
+                .enumerate()
+                .try_for_each(|(c, t)| {
+                    let r = c * per * n..c * per * n + t.len();
+                    if check
+                        && args
+                            .iter()
+                            .any(|(_, x)| x[r.clone()].iter().any(|v| !v.is_finite()))
+                    {
+                        return Err(String::new());
+                    }
+                    let [q, qd, qdd] = args.map(|(_, x)| &x[r.clone()]);
+                    hrc_robot::rnea_batch(model, BatchStates { q, qd, qdd }, t)
+                        .map_err(|e| e.to_string())
+                })
+        });
+        if let Err(e) = res {
+            return Err(first_non_finite(&args).unwrap_or_else(|| value_error("rnea", e)));
+        }
+        to_numpy(py, tau, &[rows, n])
+    }
+}
+
+/// The first non-finite value among `args`, as `f64_array`'s error.
+fn first_non_finite(args: &[(&'static str, &[f64])]) -> Option<PyErr> {
+    args.iter().find_map(|(name, x)| {
+        let k = x.iter().position(|v| !v.is_finite())?;
+        Some(PyValueError::new_err(format!(
+            "{name}: element {k} (flat index) is {}; expected finite numbers",
+            x[k]
+        )))
+    })
+}
+
+/// `args` as borrowed (not copied) float64 numpy buffers when all are C-contiguous `(N, n)`
+/// arrays of the same shape; `None` sends the caller to the general (copying) conversion.
+fn borrowed_batch<'py, const K: usize>(
+    args: [&Bound<'py, PyAny>; K],
+    n: usize,
+) -> Option<[PyReadonlyArrayDyn<'py, f64>; K]> {
+    let shape = args[0].cast::<PyArrayDyn<f64>>().ok()?.shape().to_vec();
+    if shape.len() != 2 || shape[1] != n {
+        return None;
+    }
+    let ro: Vec<_> = args
+        .iter()
+        .map(|a| {
+            let a = a.cast::<PyArrayDyn<f64>>().ok()?;
+            let ok = a.shape() == shape.as_slice() && a.is_c_contiguous();
+            ok.then(|| a.try_readonly().ok()).flatten()
+        })
+        .collect::<Option<_>>()?;
+    ro.try_into().ok()
 }
 
 fn copy_matrix(m: &nalgebra::DMatrix<f64>, out: &mut [f64]) {
@@ -244,12 +335,21 @@ impl Robot {
         qd: &Bound<'py, PyAny>,
         qdd: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let n = self.model.dof();
+        if let Some(ro) = borrowed_batch([q, qd, qdd], n) {
+            let [q, qd, qdd] = ro.each_ref().map(|a| a.as_slice().unwrap_or(&[]));
+            let rows = q.len() / n.max(1);
+            return self.rnea_rows(py, [("q", q), ("qd", qd), ("qdd", qdd)], rows, true);
+        }
         let (q, qd, qdd) = (
             f64_array(q, "q")?,
             f64_array(qd, "qd")?,
             f64_array(qdd, "qdd")?,
         );
-        let n = self.model.dof();
+        if let Some(rows) = batch_rows(&[&q, &qd, &qdd], n)? {
+            let args = [("q", &q.data[..]), ("qd", &qd.data), ("qdd", &qdd.data)];
+            return self.rnea_rows(py, args, rows, false);
+        }
         self.eval(
             py,
             "rnea",
@@ -268,9 +368,8 @@ impl Robot {
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let q = f64_array(q, "q")?;
         let n = self.model.dof();
-        self.eval(py, "crba", [&q], &[n, n], |m, d, _, [q], o| {
+        self.eval_q(py, "crba", q, &[n, n], |m, d, q, o| {
             copy_matrix(hrc_robot::crba(m, d, q)?, o);
             Ok(())
         })
@@ -336,9 +435,8 @@ impl Robot {
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let q = f64_array(q, "q")?;
         let n = self.model.dof();
-        self.eval(py, "gravity", [&q], &[n], |m, d, _, [q], o| {
+        self.eval_q(py, "gravity", q, &[n], |m, d, q, o| {
             o.copy_from_slice(hrc_robot::gravity(m, d, q)?.as_slice());
             Ok(())
         })
@@ -369,9 +467,8 @@ impl Robot {
         frame: Option<&str>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let fid = self.frame(frame)?;
-        let q = f64_array(q, "q")?;
         let n = self.model.dof();
-        self.eval(py, "jacobian", [&q], &[6, n], move |m, d, _, [q], o| {
+        self.eval_q(py, "jacobian", q, &[6, n], move |m, d, q, o| {
             copy_matrix(hrc_robot::frame_jacobian(m, d, q, fid)?, o);
             Ok(())
         })
@@ -386,8 +483,7 @@ impl Robot {
         frame: Option<&str>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let fid = self.frame(frame)?;
-        let q = f64_array(q, "q")?;
-        self.eval(py, "fk", [&q], &[4, 4], move |m, d, _, [q], o| {
+        self.eval_q(py, "fk", q, &[4, 4], move |m, d, q, o| {
             let p = hrc_robot::frame_placement(m, d, q, fid)?;
             o.fill(0.0);
             for i in 0..3 {

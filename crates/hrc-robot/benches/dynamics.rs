@@ -1,4 +1,5 @@
-//! Criterion benches: Panda RNEA / CRBA / ABA / Coriolis, planar2 closed form.
+//! Criterion benches: Panda RNEA / CRBA / ABA / Coriolis, planar2 closed form, and the batch
+//! RNEA (`rnea_batch`, one thread) against a loop over the scalar `rnea` on 10 000 Panda states.
 #![allow(missing_docs)] // criterion_group! generates an undocumented fn
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
@@ -97,5 +98,47 @@ fn benches(c: &mut Criterion) {
     });
 }
 
-criterion_group!(dynamics, benches);
+/// 10 000 Panda states (deterministic, within ±π, ±2 rad/s, ±3 rad/s²): `rnea_batch` on one
+/// thread against a loop over `rnea`.
+fn batch(c: &mut Criterion) {
+    let model = sample_models::panda().unwrap();
+    let (rows, n) = (10_000, model.dof());
+    let val = |k: usize, s: f64| s * ((k as f64) * 0.618_034).fract().mul_add(2.0, -1.0);
+    let q: Vec<f64> = (0..rows * n).map(|k| val(k, 3.1)).collect();
+    let qd: Vec<f64> = (0..rows * n).map(|k| val(k + 7, 2.0)).collect();
+    let qdd: Vec<f64> = (0..rows * n).map(|k| val(k + 13, 3.0)).collect();
+    let mut tau = vec![0.0; rows * n];
+    let mut g = c.benchmark_group("panda_rnea_10000");
+    g.bench_function("batch", |b| {
+        b.iter(|| {
+            let st = BatchStates {
+                q: black_box(&q),
+                qd: black_box(&qd),
+                qdd: black_box(&qdd),
+            };
+            rnea_batch(&model, st, &mut tau).unwrap();
+            tau[0]
+        })
+    });
+    let mut data = model.create_data();
+    g.bench_function("scalar_loop", |b| {
+        b.iter(|| {
+            for k in 0..rows {
+                let r = k * n..(k + 1) * n;
+                let t = rnea(
+                    &model,
+                    &mut data,
+                    &q[r.clone()],
+                    &qd[r.clone()],
+                    &qdd[r.clone()],
+                );
+                tau[r].copy_from_slice(t.unwrap().as_slice());
+            }
+            tau[0]
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(dynamics, benches, batch);
 criterion_main!(dynamics);

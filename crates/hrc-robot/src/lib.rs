@@ -2,6 +2,7 @@
 #![deny(missing_docs)]
 
 pub mod algorithms;
+pub mod batch;
 pub mod coriolis;
 pub mod data;
 pub mod dls;
@@ -23,6 +24,7 @@ pub use algorithms::{
     frame_jacobian, frame_jdot_qdot, frame_placement, frame_position, frame_task_jacobian, gravity,
     nonlinear_effects, rnea,
 };
+pub use batch::{rnea_batch, BatchStates};
 pub use coriolis::coriolis_matrix;
 pub use data::RobotData;
 pub use energy::{kinetic_energy, mechanical_energy, potential_energy};

@@ -1,0 +1,276 @@
+//! Batch inverse dynamics: the recursive Newton–Euler algorithm (RNEA) over many states at once.
+//!
+//! [`rnea_batch`] computes, for each of `N` states `(q, q̇, q̈)` (rows of `N × n` row-major
+//! arrays; rad or m, rad/s or m/s, rad/s² or m/s²), the joint torques
+//! `τ = M(q) q̈ + C(q, q̇) q̇ + G(q)` (N·m or N) — the same numbers as [`crate::rnea`] to rounding
+//! (≤ 1e-12 relative, pinned by `tests/batch.rs`), several times faster per state.
+//!
+//! How: the states are taken [`L`] at a time in lanes (structure of arrays: one `[f64; L]` per
+//! scalar of the algorithm), so every multiply and add of Featherstone's recursion is one SIMD
+//! instruction for `L` states. The spatial algebra is written in 3×3-rotation + 3-vector form
+//! (no 6×6 matrices): the joint placements are `JointCache`'s precomputed
+//! `P`, `P[a]×`, `P[a]×²`, so a revolute joint's rotation is `P + sin q · P[a]× + (1 − cos q) · P[a]×²`;
+//! revolute and prismatic subspaces are applied as their axis, not as a product with `S`.
+//! `sin`/`cos` are a branch-free lane version of fdlibm's (within 2 ulp of `f64::sin_cos`).
+//! The block kernel runs inside [`pulp::Arch::dispatch`], which compiles it for AVX-512, AVX2+FMA
+//! or the baseline SSE2 and picks one at run time — the build needs no `target-cpu` and no
+//! `unsafe` in this crate.
+//!
+//! Parallelism across states is left to the caller (the Python bindings split the rows over
+//! rayon threads and call [`rnea_batch`] on each chunk).
+
+mod lanes;
+
+use crate::error::{Result, RobotError};
+use crate::model::{JointKind, RobotModel, NO_PARENT};
+use crate::spatial::Inertia;
+use lanes::{sin_cos, F, L, M3, SIN_COS_MAX, V3};
+
+/// A spatial vector per lane, linear part first (motion `(v, ω)` or force `(f, n)`).
+#[derive(Debug, Clone, Copy)]
+struct S6 {
+    lin: V3,
+    ang: V3,
+}
+
+impl S6 {
+    const ZERO: S6 = S6 {
+        lin: V3::ZERO,
+        ang: V3::ZERO,
+    };
+}
+
+/// Work buffers of one block: per body its rotation `ᵖᵃʳᵉⁿᵗR_i`, translation `ᵖᵃʳᵉⁿᵗp_i`,
+/// velocity, acceleration and force (body frame), and its joint torque, `L` states each.
+struct Scratch {
+    rot: Vec<M3>,
+    pos: Vec<V3>,
+    v: Vec<S6>,
+    a: Vec<S6>,
+    f: Vec<S6>,
+    tau: Vec<F>,
+}
+
+impl Scratch {
+    fn new(n: usize) -> Self {
+        Scratch {
+            rot: vec![M3::IDENTITY; n],
+            pos: vec![V3::ZERO; n],
+            v: vec![S6::ZERO; n],
+            a: vec![S6::ZERO; n],
+            f: vec![S6::ZERO; n],
+            tau: vec![F::splat(0.0); n],
+        }
+    }
+}
+
+/// The input states of [`rnea_batch`]: `N` rows of `n` values each, row-major (`q[k n + i]` is
+/// joint `i` of state `k`).
+#[derive(Debug, Clone, Copy)]
+pub struct BatchStates<'a> {
+    /// Joint positions `q` (rad or m), `N × n`.
+    pub q: &'a [f64],
+    /// Joint velocities `q̇` (rad/s or m/s), `N × n`.
+    pub qd: &'a [f64],
+    /// Joint accelerations `q̈` (rad/s² or m/s²), `N × n`.
+    pub qdd: &'a [f64],
+}
+
+/// Inverse dynamics of `N` states: `tau[k n..(k+1) n] = rnea(q_k, q̇_k, q̈_k)` (N·m or N), the
+/// paper's `robot_joint` equation `τ = M(q) q̈ + C(q, q̇) q̇ + G(q)` by Featherstone's RNEA
+/// (*Rigid Body Dynamics Algorithms*, 2008, Table 5.1, eqs. 5.7–5.9 in body coordinates:
+/// `v_i = ⁱX_λ v_λ + S_i q̇_i`, `a_i = ⁱX_λ a_λ + S_i q̈_i + v_i × S_i q̇_i`,
+/// `f_i = I_i a_i + v_i ×* I_i v_i`, then `τ_i = S_iᵀ f_i`, `f_λ += λX*_i f_i`), gravity entering
+/// as the base acceleration `a₀ = −g`.
+///
+/// `states.q`, `states.qd`, `states.qdd` and `tau` must all have the same length, a multiple of
+/// `n = model.dof()`; otherwise [`RobotError::DimensionMismatch`] names the argument. Values are
+/// not checked for finiteness (a NaN gives NaN torques for its state only). Allocates six
+/// `n`-long work buffers per call.
+pub fn rnea_batch(model: &RobotModel, states: BatchStates<'_>, tau: &mut [f64]) -> Result<()> {
+    let n = model.dof();
+    let len = tau.len();
+    if n == 0 || len % n != 0 {
+        return Err(RobotError::DimensionMismatch {
+            what: "tau (rnea_batch: N × dof values)",
+            expected: n * len.div_ceil(n.max(1)),
+            found: len,
+        });
+    }
+    for (what, s) in [
+        ("q (rnea_batch: as tau)", states.q),
+        ("qd (rnea_batch: as tau)", states.qd),
+        ("qdd (rnea_batch: as tau)", states.qdd),
+    ] {
+        if s.len() != len {
+            return Err(RobotError::DimensionMismatch {
+                what,
+                expected: len,
+                found: s.len(),
+            });
+        }
+    }
+    pulp::Arch::new().dispatch(Blocks {
+        model,
+        st: states,
+        tau,
+        sc: Scratch::new(n),
+    });
+    Ok(())
+}
+
+/// All blocks of `L` states, the last one padded with zero states (whose torques are dropped);
+/// a [`pulp::WithSimd`] so that the whole kernel is inlined into pulp's function compiled with
+/// the target features of the machine.
+struct Blocks<'a, 'b> {
+    model: &'a RobotModel,
+    st: BatchStates<'b>,
+    tau: &'b mut [f64],
+    sc: Scratch,
+}
+
+impl pulp::WithSimd for Blocks<'_, '_> {
+    type Output = ();
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _: S) {
+        let Blocks {
+            model,
+            st,
+            tau,
+            mut sc,
+        } = self;
+        let n = model.dof();
+        let rows = tau.len() / n;
+        for b in (0..rows).step_by(L) {
+            let m = (rows - b).min(L);
+            forward(model, &mut sc, &st, b);
+            let t = backward(model, &mut sc);
+            for (l, row) in tau[b * n..(b + m) * n].chunks_exact_mut(n).enumerate() {
+                for (i, x) in row.iter_mut().enumerate() {
+                    *x = t[i].0[l];
+                }
+            }
+        }
+    }
+}
+
+/// Joint `i` of the states `b..b + L` (zero past the end).
+#[inline(always)]
+fn lanes_of(x: &[f64], n: usize, b: usize, i: usize) -> F {
+    F(std::array::from_fn(|l| {
+        x.get((b + l) * n + i).copied().unwrap_or(0.0)
+    }))
+}
+
+/// Momentum `h = I v` of a constant inertia: `h_lin = m (v − c × ω)`, `h_ang = I_c ω + c × h_lin`
+/// (as `Inertia::apply`).
+#[inline(always)]
+fn apply_inertia(y: &Inertia, v: &S6) -> S6 {
+    let lin = v
+        .lin
+        .sub(&V3::const_cross(&y.com, &v.ang))
+        .scale(F::splat(y.mass));
+    let ang = V3::const_mul(&y.inertia, &v.ang).add(&V3::const_cross(&y.com, &lin));
+    S6 { lin, ang }
+}
+
+/// Forward pass (Featherstone eqs. 5.7–5.9) for the states `b..b + L`: transforms, velocities,
+/// accelerations and body forces.
+#[inline(always)]
+fn forward(model: &RobotModel, sc: &mut Scratch, st: &BatchStates<'_>, b: usize) {
+    let n = model.dof();
+    let a0 = S6 {
+        lin: V3::splat(&-model.gravity),
+        ang: V3::ZERO,
+    };
+    for (i, jc) in model.cache.iter().enumerate() {
+        let [q, qd, qdd] = [st.q, st.qd, st.qdd].map(|x| lanes_of(x, n, b, i));
+        let (rot, pos) = match jc.kind {
+            JointKind::Revolute => {
+                let (s, c) = if q.0.iter().all(|x| x.abs() <= SIN_COS_MAX) {
+                    sin_cos(q)
+                } else {
+                    let sc = q.0.map(f64::sin_cos);
+                    (F(sc.map(|p| p.0)), F(sc.map(|p| p.1)))
+                };
+                let t = F::splat(1.0) - c;
+                (
+                    M3::affine(&jc.rot0, &jc.rot1, &jc.rot2, s, t),
+                    V3::splat(&jc.trans),
+                )
+            }
+            JointKind::Prismatic => (
+                M3::splat(&jc.rot0),
+                V3::of_axis(&jc.trans_axis, q).add(&V3::splat(&jc.trans)),
+            ),
+        };
+        let p = model.parents[i];
+        let (vp, ap) = if p == NO_PARENT {
+            (S6::ZERO, a0)
+        } else {
+            (sc.v[p], sc.a[p])
+        };
+        let mut v = act_inv(&rot, &pos, &vp);
+        let mut a = act_inv(&rot, &pos, &ap);
+        let axis = &jc.axis;
+        match jc.kind {
+            JointKind::Revolute => {
+                // S = (0, a): v_J = (0, a q̇), v × v_J = (v_lin × a q̇, ω × a q̇)
+                v.ang = v.ang.add(&V3::of_axis(axis, qd));
+                let wj = V3::of_axis(axis, qd);
+                a.lin = a.lin.add(&v.lin.cross(&wj));
+                a.ang = a.ang.add(&v.ang.cross(&wj)).add(&V3::of_axis(axis, qdd));
+            }
+            JointKind::Prismatic => {
+                // S = (a, 0): v_J = (a q̇, 0), v × v_J = (ω × a q̇, 0)
+                let vj = V3::of_axis(axis, qd);
+                v.lin = v.lin.add(&vj);
+                a.lin = a.lin.add(&v.ang.cross(&vj)).add(&V3::of_axis(axis, qdd));
+            }
+        }
+        let y = &model.joints[i].inertia;
+        let h = apply_inertia(y, &v);
+        let ia = apply_inertia(y, &a);
+        // f = I a + v ×* h, with v ×* h = (ω × h_lin, ω × h_ang + v_lin × h_lin)
+        sc.f[i] = S6 {
+            lin: ia.lin.add(&v.ang.cross(&h.lin)),
+            ang: ia.ang.add(&v.ang.cross(&h.ang)).add(&v.lin.cross(&h.lin)),
+        };
+        sc.rot[i] = rot;
+        sc.pos[i] = pos;
+        sc.v[i] = v;
+        sc.a[i] = a;
+    }
+}
+
+/// Motion from the parent to the body frame: `ⁱX_λ m = (Rᵀ (m_lin − p × m_ang), Rᵀ m_ang)`.
+#[inline(always)]
+fn act_inv(rot: &M3, pos: &V3, m: &S6) -> S6 {
+    S6 {
+        lin: rot.tr_mul(&m.lin.sub(&pos.cross(&m.ang))),
+        ang: rot.tr_mul(&m.ang),
+    }
+}
+
+/// Backward pass: `τ_i = S_iᵀ f_i` (into `sc.tau[i]`, returned), and `f_λ += λX*_i f_i =
+/// (R f_lin, R f_ang + p × R f_lin)`.
+#[inline(always)]
+fn backward<'s>(model: &RobotModel, sc: &'s mut Scratch) -> &'s [F] {
+    for i in (0..model.dof()).rev() {
+        let f = sc.f[i];
+        let jc = &model.cache[i];
+        let t = match jc.kind {
+            JointKind::Revolute => f.ang.dot_const(&jc.axis),
+            JointKind::Prismatic => f.lin.dot_const(&jc.axis),
+        };
+        sc.tau[i] = t;
+        let p = model.parents[i];
+        if p != NO_PARENT {
+            let fl = sc.rot[i].mul(&f.lin);
+            let fa = sc.rot[i].mul(&f.ang).add(&sc.pos[i].cross(&fl));
+            sc.f[p].lin = sc.f[p].lin.add(&fl);
+            sc.f[p].ang = sc.f[p].ang.add(&fa);
+        }
+    }
+    &sc.tau
+}
