@@ -1,7 +1,9 @@
 //! Lane arithmetic for the batch kernels: `L` independent states side by side, each operation a
-//! plain loop over `[f64; L]` that LLVM turns into SIMD instructions (SSE2 by default, AVX2 or
-//! AVX-512 inside [`pulp::Arch::dispatch`]). Every function is `#[inline(always)]` so that it is
-//! compiled with the target features of the dispatching function.
+//! plain loop over `[f64; L]` that LLVM turns into SIMD instructions (AVX2 or AVX-512 inside
+//! [`pulp::Arch::dispatch`]). Every function is `#[inline(always)]` so that it is compiled with
+//! the target features of the dispatching function. Products are summed with fused
+//! multiply-adds ([`F::madd`]): only call these where the target has FMA (pulp's x86 V3/V4,
+//! aarch64 NEON), never on pulp's `Scalar` arch, where `f64::mul_add` is a libm call.
 
 // The fdlibm constants below are kept with the digits of their source.
 #![allow(clippy::excessive_precision)]
@@ -23,14 +25,22 @@ macro_rules! lane_op {
             type Output = F;
             #[inline(always)]
             fn $f(self, o: F) -> F {
-                F(std::array::from_fn(|l| self.0[l] $op o.0[l]))
+                let mut r = self.0;
+                for l in 0..L {
+                    r[l] = r[l] $op o.0[l];
+                }
+                F(r)
             }
         }
         impl $tr<f64> for F {
             type Output = F;
             #[inline(always)]
             fn $f(self, o: f64) -> F {
-                F(std::array::from_fn(|l| self.0[l] $op o))
+                let mut r = self.0;
+                for x in &mut r {
+                    *x = *x $op o;
+                }
+                F(r)
             }
         }
     };
@@ -43,7 +53,11 @@ impl Neg for F {
     type Output = F;
     #[inline(always)]
     fn neg(self) -> F {
-        F(self.0.map(|x| -x))
+        let mut r = self.0;
+        for x in &mut r {
+            *x = -*x;
+        }
+        F(r)
     }
 }
 
@@ -52,6 +66,24 @@ impl F {
     #[inline(always)]
     pub(crate) fn splat(x: f64) -> F {
         F([x; L])
+    }
+    /// `self · b + c`, fused (one rounding).
+    #[inline(always)]
+    pub(crate) fn madd(self, b: F, c: F) -> F {
+        let mut r = self.0;
+        for l in 0..L {
+            r[l] = r[l].mul_add(b.0[l], c.0[l]);
+        }
+        F(r)
+    }
+    /// `self · b + c` with a constant `b`, fused.
+    #[inline(always)]
+    pub(crate) fn madd_c(self, b: f64, c: F) -> F {
+        let mut r = self.0;
+        for l in 0..L {
+            r[l] = r[l].mul_add(b, c.0[l]);
+        }
+        F(r)
     }
 }
 
@@ -117,32 +149,35 @@ impl V3 {
     #[inline(always)]
     pub(crate) fn cross(&self, o: &V3) -> V3 {
         V3 {
-            x: self.y * o.z - self.z * o.y,
-            y: self.z * o.x - self.x * o.z,
-            z: self.x * o.y - self.y * o.x,
+            x: self.y.madd(o.z, -(self.z * o.y)),
+            y: self.z.madd(o.x, -(self.x * o.z)),
+            z: self.x.madd(o.y, -(self.y * o.x)),
         }
     }
     /// Cross product `c × self` with a constant `c`.
     #[inline(always)]
     pub(crate) fn const_cross(c: &Vector3<f64>, o: &V3) -> V3 {
         V3 {
-            x: o.z * c.y - o.y * c.z,
-            y: o.x * c.z - o.z * c.x,
-            z: o.y * c.x - o.x * c.y,
+            x: o.z.madd_c(c.y, -(o.y * c.z)),
+            y: o.x.madd_c(c.z, -(o.z * c.x)),
+            z: o.y.madd_c(c.x, -(o.x * c.y)),
         }
     }
     /// Dot product with a constant vector.
     #[inline(always)]
     pub(crate) fn dot_const(&self, a: &Vector3<f64>) -> F {
-        self.x * a.x + self.y * a.y + self.z * a.z
+        self.z.madd_c(a.z, self.y.madd_c(a.y, self.x * a.x))
     }
     /// `A v` with a constant 3×3 matrix `A`.
     #[inline(always)]
     pub(crate) fn const_mul(m: &Matrix3<f64>, v: &V3) -> V3 {
+        let row = |i: usize| {
+            v.z.madd_c(m[(i, 2)], v.y.madd_c(m[(i, 1)], v.x * m[(i, 0)]))
+        };
         V3 {
-            x: v.x * m[(0, 0)] + v.y * m[(0, 1)] + v.z * m[(0, 2)],
-            y: v.x * m[(1, 0)] + v.y * m[(1, 1)] + v.z * m[(1, 2)],
-            z: v.x * m[(2, 0)] + v.y * m[(2, 1)] + v.z * m[(2, 2)],
+            x: row(0),
+            y: row(1),
+            z: row(2),
         }
     }
 }
@@ -171,37 +206,45 @@ impl M3 {
         s: F,
         t: F,
     ) -> M3 {
-        M3 {
-            r: std::array::from_fn(|i| {
-                std::array::from_fn(|j| s * a1[(i, j)] + t * a2[(i, j)] + a0[(i, j)])
-            }),
+        let mut m = M3::IDENTITY;
+        for i in 0..3 {
+            for j in 0..3 {
+                m.r[i][j] = s.madd_c(a1[(i, j)], t.madd_c(a2[(i, j)], F::splat(a0[(i, j)])));
+            }
         }
+        m
     }
     /// A constant matrix in every lane.
     #[inline(always)]
     pub(crate) fn splat(a: &Matrix3<f64>) -> M3 {
-        M3 {
-            r: std::array::from_fn(|i| std::array::from_fn(|j| F::splat(a[(i, j)]))),
+        let mut m = M3::IDENTITY;
+        for i in 0..3 {
+            for j in 0..3 {
+                m.r[i][j] = F::splat(a[(i, j)]);
+            }
         }
+        m
     }
     /// `R v`.
     #[inline(always)]
     pub(crate) fn mul(&self, v: &V3) -> V3 {
         let r = &self.r;
+        let row = |i: usize| r[i][2].madd(v.z, r[i][1].madd(v.y, r[i][0] * v.x));
         V3 {
-            x: r[0][0] * v.x + r[0][1] * v.y + r[0][2] * v.z,
-            y: r[1][0] * v.x + r[1][1] * v.y + r[1][2] * v.z,
-            z: r[2][0] * v.x + r[2][1] * v.y + r[2][2] * v.z,
+            x: row(0),
+            y: row(1),
+            z: row(2),
         }
     }
     /// `Rᵀ v`.
     #[inline(always)]
     pub(crate) fn tr_mul(&self, v: &V3) -> V3 {
         let r = &self.r;
+        let col = |j: usize| r[2][j].madd(v.z, r[1][j].madd(v.y, r[0][j] * v.x));
         V3 {
-            x: r[0][0] * v.x + r[1][0] * v.y + r[2][0] * v.z,
-            y: r[0][1] * v.x + r[1][1] * v.y + r[2][1] * v.z,
-            z: r[0][2] * v.x + r[1][2] * v.y + r[2][2] * v.z,
+            x: col(0),
+            y: col(1),
+            z: col(2),
         }
     }
 }
@@ -246,14 +289,15 @@ pub(crate) fn sin_cos(x: F) -> (F, F) {
         let v = x.0[l];
         let kr = (v * TWO_OVER_PI + ROUND) - ROUND;
         let quadrant = (v * TWO_OVER_PI + ROUND).to_bits() & 3;
-        let r = (v - kr * PIO2_1) - kr * PIO2_2 - kr * PIO2_2T;
+        // kr·PIO2_1 and kr·PIO2_2 are exact (33-bit constants), so fusing changes nothing there.
+        let r = (-kr).mul_add(PIO2_2T, (-kr).mul_add(PIO2_2, (-kr).mul_add(PIO2_1, v)));
         let z = r * r;
-        let ps = S[1] + z * (S[2] + z * (S[3] + z * (S[4] + z * S[5])));
-        let sr = r + z * r * (S[0] + z * ps);
-        let pc = z * (C[0] + z * (C[1] + z * (C[2] + z * (C[3] + z * (C[4] + z * C[5])))));
+        let horner = |c: &[f64]| c.iter().rev().fold(0.0, |acc: f64, &k| acc.mul_add(z, k));
+        let sr = (z * r).mul_add(z.mul_add(horner(&S[1..]), S[0]), r);
+        let pc = z * horner(&C);
         let hz = 0.5 * z;
         let w = 1.0 - hz;
-        let cr = w + (((1.0 - w) - hz) + z * pc);
+        let cr = w + z.mul_add(pc, (1.0 - w) - hz);
         let swap = quadrant & 1 == 1;
         let (a, b) = if swap { (cr, sr) } else { (sr, cr) };
         // quadrant 0: (s, c); 1: (c, −s); 2: (−s, −c); 3: (−c, s)

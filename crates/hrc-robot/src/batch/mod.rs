@@ -12,9 +12,10 @@
 //! `P`, `P[a]×`, `P[a]×²`, so a revolute joint's rotation is `P + sin q · P[a]× + (1 − cos q) · P[a]×²`;
 //! revolute and prismatic subspaces are applied as their axis, not as a product with `S`.
 //! `sin`/`cos` are a branch-free lane version of fdlibm's (within 2 ulp of `f64::sin_cos`).
-//! The block kernel runs inside [`pulp::Arch::dispatch`], which compiles it for AVX-512, AVX2+FMA
-//! or the baseline SSE2 and picks one at run time — the build needs no `target-cpu` and no
-//! `unsafe` in this crate.
+//! Products are summed with fused multiply-adds. The block kernel runs inside
+//! [`pulp::Arch::dispatch`], which compiles it for AVX-512 and for AVX2+FMA (x86-64; NEON on
+//! aarch64) and picks one at run time — the build needs no `target-cpu` and no `unsafe` in this
+//! crate; a machine with neither runs the scalar [`crate::rnea`] state by state.
 //!
 //! Parallelism across states is left to the caller (the Python bindings split the rows over
 //! rayon threads and call [`rnea_batch`] on each chunk).
@@ -115,11 +116,29 @@ pub fn rnea_batch(model: &RobotModel, states: BatchStates<'_>, tau: &mut [f64]) 
         st: states,
         tau,
         sc: Scratch::new(n),
-    });
+    })
+}
+
+/// The states one by one through the scalar [`crate::rnea`]: the kernel of a machine without
+/// SIMD fused multiply-add (pulp's `Scalar` arch).
+fn scalar_loop(model: &RobotModel, st: &BatchStates<'_>, tau: &mut [f64]) -> Result<()> {
+    let n = model.dof();
+    let mut data = model.create_data();
+    for (k, t) in tau.chunks_exact_mut(n).enumerate() {
+        let r = k * n..(k + 1) * n;
+        let x = crate::rnea(
+            model,
+            &mut data,
+            &st.q[r.clone()],
+            &st.qd[r.clone()],
+            &st.qdd[r],
+        )?;
+        t.copy_from_slice(x.as_slice());
+    }
     Ok(())
 }
 
-/// All blocks of `L` states, the last one padded with zero states (whose torques are dropped);
+/// All blocks of `L` states, the last one padded;
 /// a [`pulp::WithSimd`] so that the whole kernel is inlined into pulp's function compiled with
 /// the target features of the machine.
 struct Blocks<'a, 'b> {
@@ -130,36 +149,63 @@ struct Blocks<'a, 'b> {
 }
 
 impl pulp::WithSimd for Blocks<'_, '_> {
-    type Output = ();
+    type Output = Result<()>;
     #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, _: S) {
+    fn with_simd<S: pulp::Simd>(self, _: S) -> Result<()> {
         let Blocks {
             model,
             st,
             tau,
             mut sc,
         } = self;
+        if S::IS_SCALAR {
+            return scalar_loop(model, &st, tau);
+        }
         let n = model.dof();
         let rows = tau.len() / n;
-        for b in (0..rows).step_by(L) {
-            let m = (rows - b).min(L);
-            forward(model, &mut sc, &st, b);
+        let full = rows / L * L;
+        for b in (0..full).step_by(L) {
+            let r = b * n..(b + L) * n;
+            let block = [&st.q[r.clone()], &st.qd[r.clone()], &st.qdd[r.clone()]];
+            forward(model, &mut sc, block);
             let t = backward(model, &mut sc);
-            for (l, row) in tau[b * n..(b + m) * n].chunks_exact_mut(n).enumerate() {
-                for (i, x) in row.iter_mut().enumerate() {
-                    *x = t[i].0[l];
-                }
-            }
+            scatter(t, &mut tau[r], n);
         }
+        if full < rows {
+            // The last, partial block: padded with zero states whose torques are dropped.
+            let r = full * n..rows * n;
+            let mut pad = [vec![0.0; L * n], vec![0.0; L * n], vec![0.0; L * n]];
+            for (p, x) in pad.iter_mut().zip([st.q, st.qd, st.qdd]) {
+                p[..r.len()].copy_from_slice(&x[r.clone()]);
+            }
+            forward(model, &mut sc, [&pad[0], &pad[1], &pad[2]]);
+            let t = backward(model, &mut sc);
+            let mut out = vec![0.0; L * n];
+            scatter(t, &mut out, n);
+            tau[r.clone()].copy_from_slice(&out[..r.len()]);
+        }
+        Ok(())
     }
 }
 
-/// Joint `i` of the states `b..b + L` (zero past the end).
+/// Joint `i` of the `L` states of a block (`L × n` values, row-major).
 #[inline(always)]
-fn lanes_of(x: &[f64], n: usize, b: usize, i: usize) -> F {
-    F(std::array::from_fn(|l| {
-        x.get((b + l) * n + i).copied().unwrap_or(0.0)
-    }))
+fn lanes_of(x: &[f64], n: usize, i: usize) -> F {
+    let mut r = [0.0; L];
+    for l in 0..L {
+        r[l] = x[l * n + i];
+    }
+    F(r)
+}
+
+/// The block's torques `t[i]` (lanes) into its `L × n` row-major output.
+#[inline(always)]
+fn scatter(t: &[F], out: &mut [f64], n: usize) {
+    for (l, row) in out.chunks_exact_mut(n).enumerate() {
+        for (i, x) in row.iter_mut().enumerate() {
+            *x = t[i].0[l];
+        }
+    }
 }
 
 /// Momentum `h = I v` of a constant inertia: `h_lin = m (v − c × ω)`, `h_ang = I_c ω + c × h_lin`
@@ -174,17 +220,19 @@ fn apply_inertia(y: &Inertia, v: &S6) -> S6 {
     S6 { lin, ang }
 }
 
-/// Forward pass (Featherstone eqs. 5.7–5.9) for the states `b..b + L`: transforms, velocities,
-/// accelerations and body forces.
+/// Forward pass (Featherstone eqs. 5.7–5.9) for one block of `L` states (`[q, q̇, q̈]`, each
+/// `L × n` row-major): transforms, velocities, accelerations and body forces.
 #[inline(always)]
-fn forward(model: &RobotModel, sc: &mut Scratch, st: &BatchStates<'_>, b: usize) {
+fn forward(model: &RobotModel, sc: &mut Scratch, block: [&[f64]; 3]) {
     let n = model.dof();
     let a0 = S6 {
         lin: V3::splat(&-model.gravity),
         ang: V3::ZERO,
     };
     for (i, jc) in model.cache.iter().enumerate() {
-        let [q, qd, qdd] = [st.q, st.qd, st.qdd].map(|x| lanes_of(x, n, b, i));
+        let q = lanes_of(block[0], n, i);
+        let qd = lanes_of(block[1], n, i);
+        let qdd = lanes_of(block[2], n, i);
         let (rot, pos) = match jc.kind {
             JointKind::Revolute => {
                 let (s, c) = if q.0.iter().all(|x| x.abs() <= SIN_COS_MAX) {
@@ -273,4 +321,48 @@ fn backward<'s>(model: &RobotModel, sc: &'s mut Scratch) -> &'s [F] {
         }
     }
     &sc.tau
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every arch this machine has gives the dispatched result to rounding (scalar: exactly the
+    /// scalar `rnea`).
+    #[test]
+    fn each_simd_arch_agrees() {
+        let model = crate::sample_models::panda().unwrap();
+        let n = model.dof();
+        let rows = 21;
+        let val = |k: usize, s: f64| s * (((k as f64) * 0.618_034).fract() * 2.0 - 1.0);
+        let q: Vec<f64> = (0..rows * n).map(|k| val(k, 3.0)).collect();
+        let qd: Vec<f64> = (0..rows * n).map(|k| val(k + 3, 2.0)).collect();
+        let st = BatchStates {
+            q: &q,
+            qd: &qd,
+            qdd: &qd,
+        };
+        let mut want = vec![0.0; rows * n];
+        rnea_batch(&model, st, &mut want).unwrap();
+        let run = |arch: &dyn Fn(Blocks<'_, '_>) -> Result<()>| {
+            let mut tau = vec![0.0; rows * n];
+            let b = Blocks {
+                model: &model,
+                st,
+                tau: &mut tau,
+                sc: Scratch::new(n),
+            };
+            arch(b).unwrap();
+            tau.iter()
+                .zip(&want)
+                .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs() / b.abs().max(1.0)))
+        };
+        assert!(run(&|b| pulp::WithSimd::with_simd(b, pulp::Scalar::new())) <= 1e-14);
+        #[cfg(target_arch = "x86_64")]
+        {
+            if let Some(v3) = pulp::x86::V3::try_new() {
+                assert!(run(&|b| pulp::Simd::vectorize(v3, b)) <= 1e-14);
+            }
+        }
+    }
 }
