@@ -4,7 +4,8 @@
 
 1. one `robot.rnea(q, qd, qdd)` call from Python against one `pin.rnea(model, data, q, qd, qdd)`
    call (Pinocchio's Python bindings, the same vendored Panda URDF);
-2. `robot.rnea` on a batch of 10 000 Panda states against a Python loop over `pin.rnea`;
+2. `robot.rnea` on a batch of 10 000 Panda states (`hrc_robot::rnea_batch` on rayon chunks, the
+   numpy buffers read in place) against a Python loop over `pin.rnea`;
 3. `hrc.plan(sc)` wall time from Python against the in-process solve time the plan reports
    (`Plan.solve_time_s`: the Rust wall time of the solve and the sampling).
 
@@ -13,6 +14,7 @@ the noise of other processes. Usage: python benches/python/bench_overhead.py [--
 """
 import argparse
 import json
+import os
 import pathlib
 import time
 import timeit
@@ -80,6 +82,8 @@ def measure(repeat=7, batch=10_000):
         "plan_python_ms": min(walls) * 1e3,
         "plan_in_process_ms": min(solves) * 1e3,
         "plan_ratio": min(walls) / min(solves),
+        "load_average_1min": os.getloadavg()[0],
+        "cpus": os.cpu_count(),
         "pinocchio": pin.__version__,
         "numpy": np.__version__,
     }

@@ -23,9 +23,9 @@ def test_single_rnea_call_no_slower_than_pinocchio(numbers):
 
 
 def test_batch_rnea_faster_than_a_python_loop_over_pinocchio(numbers):
-    # The issue asks for 20x; measured 1.8x-2.4x on the loaded 2-core machine, bounded by the Rust
-    # RNEA itself (0.56 us quiet) against 1.4-2.4 us per loop iteration: see docs/BENCHMARKS.md.
-    assert numbers["rnea_batch_speedup"] >= 1.3, numbers
+    # The issue's 20x. Measured 32x-43x on the loaded 2-core machine (batch 0.87-0.97 ms: the lane
+    # kernel hrc_robot::rnea_batch on 2 threads, numpy buffers read in place): docs/BENCHMARKS.md.
+    assert numbers["rnea_batch_speedup"] >= 20.0, numbers
 
 
 def test_plan_from_python_within_1_2x_of_the_in_process_solve(numbers):

@@ -41,8 +41,10 @@ def test_batch_equals_single_calls(name):
     qdd = np.array([s["qdd"] for s in fx["samples"]])
     tau = robot.rnea(q, qd, qdd)
     assert tau.shape == q.shape and tau.dtype == np.float64
+    # A batch runs hrc_robot::rnea_batch (lanes, fused multiply-adds), one state the scalar RNEA:
+    # equal to rounding (measured ≤ 2e-15, crates/hrc-robot/tests/batch.rs).
     for k in range(len(q)):
-        assert np.array_equal(tau[k], robot.rnea(q[k], qd[k], qdd[k]))
+        assert rel(tau[k], robot.rnea(q[k], qd[k], qdd[k])) <= 1e-14
     n = robot.dof
     assert robot.crba(q).shape == (len(q), n, n)
     assert robot.coriolis(q, qd).shape == (len(q), n, n)
@@ -55,6 +57,27 @@ def test_batch_equals_single_calls(name):
     assert rel(C, s["C"]) <= 1e-12
     assert rel(robot.jacobian(np.array(s["q"]))[:3], s["ee_jacobian"]) <= 1e-12
     assert rel(robot.fk(np.array(s["q"]))[:3, 3], s["ee_position"]) <= 1e-12
+
+
+def test_batch_rnea_borrowed_and_copied_inputs_agree():
+    """C-contiguous float64 batches are read in place; lists, other dtypes and strided views are
+    copied first. Same numbers, and a NaN is reported with its argument and flat index either way."""
+    robot = hrc.Robot.panda()
+    rng = np.random.default_rng(5)
+    q, qd, qdd = (rng.uniform(-2, 2, (45, 7)) for _ in range(3))
+    tau = robot.rnea(q, qd, qdd)
+    assert np.array_equal(tau, robot.rnea(q.tolist(), qd.tolist(), qdd.tolist()))
+    assert np.array_equal(tau, robot.rnea(np.asfortranarray(q), qd, qdd))
+    wide = np.zeros((45, 14))
+    wide[:, ::2] = qd
+    assert np.array_equal(tau, robot.rnea(q, wide[:, ::2], qdd))
+    for k in (0, 7, 44):
+        assert rel(tau[k], robot.rnea(q[k], qd[k], qdd[k])) <= 1e-14
+    bad = qdd.copy()
+    bad[40, 3] = np.nan
+    for arg in (bad, bad.tolist()):
+        with pytest.raises(ValueError, match=r"qdd: element 283 \(flat index\) is NaN"):
+            robot.rnea(q, qd, arg)
 
 
 def test_aba_inverts_rnea_with_an_end_effector_force():
