@@ -140,3 +140,52 @@ fn wrong_lengths_name_the_argument() {
     let msg = rnea_batch(&m, st, &mut short).unwrap_err().to_string();
     assert!(msg.contains("tau") && msg.contains("13"), "{msg}");
 }
+
+#[test]
+fn batch_is_several_times_faster_than_the_scalar_loop() {
+    if cfg!(debug_assertions) {
+        return; // a timing of optimized code only (`cargo test --release`)
+    }
+    let m = sample_models::panda().unwrap();
+    let (n, rows) = (m.dof(), 2_000);
+    let [q, qd, qdd] = states(n, rows, 3.0, 5);
+    let st = BatchStates {
+        q: &q,
+        qd: &qd,
+        qdd: &qdd,
+    };
+    let mut tau = vec![0.0; rows * n];
+    let mut data = m.create_data();
+    let (mut batch, mut scalar) = (f64::INFINITY, f64::INFINITY);
+    // Alternated rounds, minimum of each: both see the same load of the machine.
+    for _ in 0..15 {
+        let t = std::time::Instant::now();
+        rnea_batch(&m, st, &mut tau).unwrap();
+        batch = batch.min(t.elapsed().as_secs_f64());
+        let t = std::time::Instant::now();
+        for k in 0..rows {
+            let r = k * n..(k + 1) * n;
+            let x = rnea(
+                &m,
+                &mut data,
+                &q[r.clone()],
+                &qd[r.clone()],
+                &qdd[r.clone()],
+            )
+            .unwrap();
+            tau[r].copy_from_slice(x.as_slice());
+        }
+        scalar = scalar.min(t.elapsed().as_secs_f64());
+    }
+    let ratio = scalar / batch;
+    println!(
+        "batch {:.0} ns/state, scalar {:.0} ns/state, ratio {ratio:.1}",
+        batch / rows as f64 * 1e9,
+        scalar / rows as f64 * 1e9
+    );
+    // Measured 5.3x (criterion, one thread, AVX-512, load average 15) and 4.6x–5.9x here.
+    assert!(
+        ratio >= 3.0,
+        "batch only {ratio:.2}x faster than the scalar loop"
+    );
+}

@@ -27,7 +27,7 @@ macro_rules! lane_op {
             fn $f(self, o: F) -> F {
                 let mut r = self.0;
                 for l in 0..L {
-                    r[l] = r[l] $op o.0[l];
+                    r[l] $op o.0[l];
                 }
                 F(r)
             }
@@ -38,16 +38,16 @@ macro_rules! lane_op {
             fn $f(self, o: f64) -> F {
                 let mut r = self.0;
                 for x in &mut r {
-                    *x = *x $op o;
+                    *x $op o;
                 }
                 F(r)
             }
         }
     };
 }
-lane_op!(Add, add, +);
-lane_op!(Sub, sub, -);
-lane_op!(Mul, mul, *);
+lane_op!(Add, add, +=);
+lane_op!(Sub, sub, -=);
+lane_op!(Mul, mul, *=);
 
 impl Neg for F {
     type Output = F;

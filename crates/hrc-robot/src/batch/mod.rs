@@ -79,7 +79,7 @@ pub struct BatchStates<'a> {
 
 /// Inverse dynamics of `N` states: `tau[k n..(k+1) n] = rnea(q_k, q̇_k, q̈_k)` (N·m or N), the
 /// paper's `robot_joint` equation `τ = M(q) q̈ + C(q, q̇) q̇ + G(q)` by Featherstone's RNEA
-/// (*Rigid Body Dynamics Algorithms*, 2008, Table 5.1, eqs. 5.7–5.9 in body coordinates:
+/// (*Rigid Body Dynamics Algorithms*, 2008, §5.3 and Table 5.1, in body coordinates:
 /// `v_i = ⁱX_λ v_λ + S_i q̇_i`, `a_i = ⁱX_λ a_λ + S_i q̈_i + v_i × S_i q̇_i`,
 /// `f_i = I_i a_i + v_i ×* I_i v_i`, then `τ_i = S_iᵀ f_i`, `f_λ += λX*_i f_i`), gravity entering
 /// as the base acceleration `a₀ = −g`.
@@ -91,7 +91,7 @@ pub struct BatchStates<'a> {
 pub fn rnea_batch(model: &RobotModel, states: BatchStates<'_>, tau: &mut [f64]) -> Result<()> {
     let n = model.dof();
     let len = tau.len();
-    if n == 0 || len % n != 0 {
+    if len % n.max(1) != 0 || (n == 0 && len != 0) {
         return Err(RobotError::DimensionMismatch {
             what: "tau (rnea_batch: N × dof values)",
             expected: n * len.div_ceil(n.max(1)),
@@ -110,6 +110,9 @@ pub fn rnea_batch(model: &RobotModel, states: BatchStates<'_>, tau: &mut [f64]) 
                 found: s.len(),
             });
         }
+    }
+    if len == 0 {
+        return Ok(());
     }
     pulp::Arch::new().dispatch(Blocks {
         model,
@@ -220,7 +223,7 @@ fn apply_inertia(y: &Inertia, v: &S6) -> S6 {
     S6 { lin, ang }
 }
 
-/// Forward pass (Featherstone eqs. 5.7–5.9) for one block of `L` states (`[q, q̇, q̈]`, each
+/// Forward pass (Featherstone §5.3) for one block of `L` states (`[q, q̇, q̈]`, each
 /// `L × n` row-major): transforms, velocities, accelerations and body forces.
 #[inline(always)]
 fn forward(model: &RobotModel, sc: &mut Scratch, block: [&[f64]; 3]) {
