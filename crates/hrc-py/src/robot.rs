@@ -198,7 +198,8 @@ fn borrowed_batch<'py, const K: usize>(
         .map(|a| {
             let a = a.cast::<PyArrayDyn<f64>>().ok()?;
             let ok = a.shape() == shape.as_slice() && a.is_c_contiguous();
-            ok.then(|| a.try_readonly().ok()).flatten()
+            let ro = ok.then(|| a.try_readonly().ok()).flatten()?;
+            ro.as_slice().is_ok().then_some(ro)
         })
         .collect::<Option<_>>()?;
     ro.try_into().ok()
@@ -337,6 +338,7 @@ impl Robot {
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let n = self.model.dof();
         if let Some(ro) = borrowed_batch([q, qd, qdd], n) {
+            // as_slice() succeeded in borrowed_batch; the empty fallback is never taken.
             let [q, qd, qdd] = ro.each_ref().map(|a| a.as_slice().unwrap_or(&[]));
             let rows = q.len() / n.max(1);
             return self.rnea_rows(py, [("q", q), ("qd", qd), ("qdd", qdd)], rows, true);
