@@ -1,5 +1,6 @@
 //! Criterion benches: Panda RNEA / CRBA / ABA / Coriolis, planar2 closed form, and the batch
-//! RNEA (`rnea_batch`, one thread) against a loop over the scalar `rnea` on 10 000 Panda states.
+//! RNEA (`rnea_batch`, one thread) against a loop over the scalar `rnea` (`rnea_batch_scalar`) on
+//! 10 000 Panda states.
 #![allow(missing_docs)] // criterion_group! generates an undocumented fn
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};

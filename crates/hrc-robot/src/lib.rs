@@ -24,7 +24,7 @@ pub use algorithms::{
     frame_jacobian, frame_jdot_qdot, frame_placement, frame_position, frame_task_jacobian, gravity,
     nonlinear_effects, rnea,
 };
-pub use batch::{rnea_batch, BatchStates};
+pub use batch::{rnea_batch, rnea_batch_scalar, BatchStates};
 pub use coriolis::coriolis_matrix;
 pub use data::RobotData;
 pub use energy::{kinetic_energy, mechanical_energy, potential_energy};

@@ -1,4 +1,4 @@
-//! `rnea_batch` against the scalar `rnea` (issue #14 "Overhead"): ≤ 1e-12 relative on random
+//! `rnea_batch` against the scalar `rnea` (`rnea_batch_scalar`, issue #14 "Overhead"): ≤ 1e-12 relative on random
 //! states of the Panda, the UR5 and branched URDF trees with prismatic joints
 //! (fixtures/robot/trees), including a batch size that is not a multiple of the lane count and
 //! joint angles beyond the lane sine's range.
@@ -155,7 +155,6 @@ fn batch_is_several_times_faster_than_the_scalar_loop() {
         qdd: &qdd,
     };
     let mut tau = vec![0.0; rows * n];
-    let mut data = m.create_data();
     let (mut batch, mut scalar) = (f64::INFINITY, f64::INFINITY);
     // Alternated rounds, minimum of each: both see the same load of the machine.
     for _ in 0..15 {
@@ -163,18 +162,7 @@ fn batch_is_several_times_faster_than_the_scalar_loop() {
         rnea_batch(&m, st, &mut tau).unwrap();
         batch = batch.min(t.elapsed().as_secs_f64());
         let t = std::time::Instant::now();
-        for k in 0..rows {
-            let r = k * n..(k + 1) * n;
-            let x = rnea(
-                &m,
-                &mut data,
-                &q[r.clone()],
-                &qd[r.clone()],
-                &qdd[r.clone()],
-            )
-            .unwrap();
-            tau[r].copy_from_slice(x.as_slice());
-        }
+        rnea_batch_scalar(&m, st, &mut tau).unwrap();
         scalar = scalar.min(t.elapsed().as_secs_f64());
     }
     let ratio = scalar / batch;
@@ -183,9 +171,10 @@ fn batch_is_several_times_faster_than_the_scalar_loop() {
         batch / rows as f64 * 1e9,
         scalar / rows as f64 * 1e9
     );
-    // Measured 5.3x (criterion, one thread, AVX-512, load average 15) and 4.6x–5.9x here.
+    // Measured here 6.5x-6.8x (64-68 vs 415-443 ns/state, AVX-512, one thread, five runs at load
+    // 15), 5.3x with criterion; 4.0 leaves room for a machine with AVX2 only (half the lanes).
     assert!(
-        ratio >= 3.0,
+        ratio >= 4.0,
         "batch only {ratio:.2}x faster than the scalar loop"
     );
 }

@@ -89,6 +89,21 @@ pub struct BatchStates<'a> {
 /// not checked for finiteness (a NaN gives NaN torques for its state only). Allocates six
 /// `n`-long work buffers per call.
 pub fn rnea_batch(model: &RobotModel, states: BatchStates<'_>, tau: &mut [f64]) -> Result<()> {
+    check_lengths(model, &states, tau)?;
+    let n = model.dof();
+    if tau.is_empty() {
+        return Ok(());
+    }
+    pulp::Arch::new().dispatch(Blocks {
+        model,
+        st: states,
+        tau,
+        sc: Scratch::new(n),
+    })
+}
+
+/// The lengths [`rnea_batch`] requires: all equal, a multiple of `n`.
+fn check_lengths(model: &RobotModel, states: &BatchStates<'_>, tau: &[f64]) -> Result<()> {
     let n = model.dof();
     let len = tau.len();
     if len % n.max(1) != 0 || (n == 0 && len != 0) {
@@ -111,21 +126,18 @@ pub fn rnea_batch(model: &RobotModel, states: BatchStates<'_>, tau: &mut [f64]) 
             });
         }
     }
-    if len == 0 {
-        return Ok(());
-    }
-    pulp::Arch::new().dispatch(Blocks {
-        model,
-        st: states,
-        tau,
-        sc: Scratch::new(n),
-    })
+    Ok(())
 }
 
-/// The states one by one through the scalar [`crate::rnea`]: the kernel of a machine without
-/// SIMD fused multiply-add (pulp's `Scalar` arch).
-fn scalar_loop(model: &RobotModel, st: &BatchStates<'_>, tau: &mut [f64]) -> Result<()> {
+/// [`rnea_batch`] state by state through the scalar [`crate::rnea`] (same arguments, same
+/// errors): the reference the batch kernel is tested and benchmarked against, and the kernel of a
+/// machine without SIMD fused multiply-add (pulp's `Scalar` arch). Allocates one [`crate::RobotData`].
+pub fn rnea_batch_scalar(model: &RobotModel, st: BatchStates<'_>, tau: &mut [f64]) -> Result<()> {
+    check_lengths(model, &st, tau)?;
     let n = model.dof();
+    if tau.is_empty() {
+        return Ok(());
+    }
     let mut data = model.create_data();
     for (k, t) in tau.chunks_exact_mut(n).enumerate() {
         let r = k * n..(k + 1) * n;
@@ -162,7 +174,7 @@ impl pulp::WithSimd for Blocks<'_, '_> {
             mut sc,
         } = self;
         if S::IS_SCALAR {
-            return scalar_loop(model, &st, tau);
+            return rnea_batch_scalar(model, st, tau);
         }
         let n = model.dof();
         let rows = tau.len() / n;
