@@ -26,6 +26,7 @@ mod error;
 mod neuro_pid;
 mod rbf;
 mod settings;
+mod task_impedance;
 
 pub use baselines::{ComputedTorque, FixedGainPid, PdGravity};
 pub use controller::{Controller, Diagnostics, ErrorSignals, JointReference, StepInfo};
@@ -33,6 +34,7 @@ pub use error::{ControlError, Result};
 pub use neuro_pid::NeuroAdaptivePid;
 pub use rbf::RbfNetwork;
 pub use settings::{ControllerKind, ControllerSettings, Feedforward, RbfLayout, RbfSettings};
+pub use task_impedance::{TaskGains, TaskImpedance, TaskReference, TaskStep};
 
 use hrc_robot::RobotModel;
 

@@ -1,0 +1,496 @@
+//! Task-space impedance / inverse-dynamics control (project issue #16 item 2), the form of Franka's
+//! `cartesian_impedance_example` and of most pHRC papers, on a position task of dimension `NE`
+//! (2: the planar `x, y`; 3: the spatial position of the end-effector frame):
+//!
+//! ```text
+//! τ = Jᵀ(K_x (x_ref − x) + D_x (ẋ_ref − ẋ) + Λ (ẍ_ref − J̇q̇) − f_c) + C(q, q̇) q̇ + G(q) + τ_null
+//! x = FK(q), ẋ = J q̇                          measured, on the controller's model (m, m/s)
+//! Λ = (J M⁻¹ Jᵀ + λ² I)⁻¹                      task-space inertia (kg), damped near singularities
+//! τ_null = (I − Jᵀ J̄ᵀ)(−K_n (q − q_rest) − D_n q̇),   J̄ = M⁻¹ Jᵀ Λ   (dynamically consistent)
+//! ```
+//!
+//! With the controller's model equal to the plant's, `λ = 0` and no external force, the closed loop
+//! is `Λ ë + D_x ė + K_x e = 0` in the task (`e = x_ref − x`; Khatib 1987, Ott 2008 §3): the
+//! `J̇q̇` term (absent from the short form in the issue) makes the linearisation exact, and costs one
+//! forward pass ([`hrc_robot::frame_jdot_qdot`]). `f_c` (N) is an optional force compensation: when
+//! `ẍ_ref` already contains the measured human force (an admittance reference re-anchored on the
+//! measured pose, `hrc-online`'s `reanchor`), passing `f_c = f_m` keeps the human's force from
+//! accelerating the arm a second time (`ẍ = ẍ_ref + Λ⁻¹(f_h − f_c)`).
+//!
+//! The null-space torque uses the dynamically consistent generalised inverse `J̄ = M⁻¹JᵀΛ` (Khatib
+//! 1987): `J M⁻¹ τ_null = J M⁻¹ τ₀ − (J M⁻¹ Jᵀ) Λ J M⁻¹ τ₀ = 0` for `λ = 0`, so the posture
+//! torque produces no task acceleration. For `n = NE` (the planar arm) it vanishes.
+//!
+//! **Damping** (`hrc_robot::dls`): `σ_min` is the smallest singular value of the mass-weighted
+//! Jacobian `J M^{−1/2}` (= √ of the smallest eigenvalue of `J M⁻¹ Jᵀ`, units kg^{−1/2}); the
+//! damping is `λ² = dls::damping2(σ_min, ε, λ_max)` (kg⁻¹), 0 away from singularities.
+//!
+//! Allocation-free after [`TaskImpedance::new`]: every algorithm writes into the controller's own
+//! `RobotData` and buffers (the mass-matrix Cholesky factor is computed in a reused buffer).
+
+use hrc_robot::{FrameId, RobotData, RobotModel};
+use nalgebra::{Cholesky, DMatrix, DVector, Dyn, SMatrix, SVector};
+
+use crate::controller::check_len;
+use crate::error::{bad, ControlError, Result};
+
+type V<const NE: usize> = SVector<f64, NE>;
+type M<const NE: usize> = SMatrix<f64, NE, NE>;
+
+/// The gains of [`TaskImpedance`] (diagonal task stiffness and damping, scalar null-space gains).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TaskGains<const NE: usize> {
+    /// Task stiffness `K_x = diag(kx)`, N/m.
+    pub kx: V<NE>,
+    /// Task damping `D_x = diag(dx)`, N·s/m.
+    pub dx: V<NE>,
+    /// Null-space posture stiffness `K_n`, N·m/rad.
+    pub kn: f64,
+    /// Null-space damping `D_n`, N·m·s/rad.
+    pub dn: f64,
+    /// Threshold `ε` of the damping on `σ_min(J M^{−1/2})`, kg^{−1/2} (0: never damped).
+    pub singular_threshold: f64,
+    /// Largest damping `λ_max`, kg^{−1/2}.
+    pub max_damping: f64,
+}
+
+/// The task reference of one sample: `x_ref` (m), `ẋ_ref` (m/s), `ẍ_ref` (m/s²), world axes, and
+/// the force compensation `f_c` (N; `None` = 0).
+#[derive(Debug, Clone, Copy)]
+pub struct TaskReference<'a, const NE: usize> {
+    /// `x_ref`, m.
+    pub x: &'a V<NE>,
+    /// `ẋ_ref`, m/s.
+    pub xd: &'a V<NE>,
+    /// `ẍ_ref`, m/s².
+    pub xdd: &'a V<NE>,
+    /// `f_c`, N.
+    pub force: Option<&'a V<NE>>,
+}
+
+/// What one [`TaskImpedance::output`] computed besides the torque.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TaskStep<const NE: usize> {
+    /// Measured `x = FK(q)`, m.
+    pub x: V<NE>,
+    /// Measured `ẋ = J q̇`, m/s.
+    pub xd: V<NE>,
+    /// Task-space inertia `Λ` used, kg.
+    pub lambda: M<NE>,
+    /// Damping `λ²` added to `J M⁻¹ Jᵀ`, kg⁻¹ (0 away from singularities).
+    pub damping2: f64,
+}
+
+/// The task-space impedance / inverse-dynamics law of the module documentation for the
+/// end-effector frame of the controller's `model` (which may differ from the plant).
+#[derive(Debug, Clone)]
+pub struct TaskImpedance<const NE: usize> {
+    model: RobotModel,
+    data: RobotData,
+    frame: FrameId,
+    gains: TaskGains<NE>,
+    q_rest: DVector<f64>,
+    /// `Jᵀ` (n×NE).
+    jt: DMatrix<f64>,
+    /// `M⁻¹Jᵀ` (n×NE).
+    minv_jt: DMatrix<f64>,
+    /// The mass matrix, then its Cholesky factor (reused buffer).
+    chol: DMatrix<f64>,
+    /// `τ₀ = −K_n(q − q_rest) − D_n q̇`.
+    tau0: DVector<f64>,
+}
+
+fn check_gain(what: &str, v: f64, unit: &str) -> Result<()> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(bad(what, v, format!("a finite value >= 0 {unit}")))
+    }
+}
+
+/// The smallest eigenvalue of a symmetric `NE×NE` matrix, `NE ∈ 1..=3` (2: the closed form of
+/// `hrc_robot::dls::min_singular_value2`, which equals it for a positive semi-definite matrix).
+fn min_eigenvalue<const NE: usize>(m: &M<NE>) -> f64 {
+    match NE {
+        1 => m[(0, 0)],
+        2 => hrc_robot::dls::min_singular_value2(&nalgebra::Matrix2::from_fn(|i, j| m[(i, j)])),
+        _ => nalgebra::Matrix3::from_fn(|i, j| m[(i, j)])
+            .symmetric_eigenvalues()
+            .min(),
+    }
+}
+
+impl<const NE: usize> TaskGains<NE> {
+    /// Checks every gain (finite, ≥ 0); the error names it (`kx[i]`, `dx[i]`, `kn`, …).
+    pub fn validate(&self) -> Result<()> {
+        for i in 0..NE {
+            check_gain(&format!("kx[{i}]"), self.kx[i], "(N/m)")?;
+            check_gain(&format!("dx[{i}]"), self.dx[i], "(N·s/m)")?;
+        }
+        check_gain("kn", self.kn, "(N·m/rad)")?;
+        check_gain("dn", self.dn, "(N·m·s/rad)")?;
+        check_gain("singular_threshold", self.singular_threshold, "(kg^-1/2)")?;
+        check_gain("max_damping", self.max_damping, "(kg^-1/2)")
+    }
+}
+
+impl<const NE: usize> TaskImpedance<NE> {
+    /// The law for the end-effector frame of `model` with `gains` and the null-space rest posture
+    /// `q_rest` (rad, length n). Errors: a gain out of range (named), a wrong `q_rest` length, or
+    /// `NE` outside `1..=3`.
+    pub fn new(model: &RobotModel, gains: TaskGains<NE>, q_rest: &[f64]) -> Result<Self> {
+        gains.validate()?;
+        let n = model.dof();
+        check_len("q_rest", q_rest.len(), n)?;
+        if !(1..=3).contains(&NE) {
+            return Err(bad("n_e", NE, "a position task dimension in 1..=3"));
+        }
+        Ok(Self {
+            model: model.clone(),
+            data: model.create_data(),
+            frame: model.ee_frame(),
+            gains,
+            q_rest: DVector::from_column_slice(q_rest),
+            jt: DMatrix::zeros(n, NE),
+            minv_jt: DMatrix::zeros(n, NE),
+            chol: DMatrix::zeros(n, n),
+            tau0: DVector::zeros(n),
+        })
+    }
+
+    /// Number of joints n.
+    pub fn dof(&self) -> usize {
+        self.model.dof()
+    }
+
+    /// The gains in use.
+    pub fn gains(&self) -> &TaskGains<NE> {
+        &self.gains
+    }
+
+    /// Computes `τ` (N·m, written to `tau_out`, length n) for the measured `q` (rad), `q̇` (rad/s)
+    /// and the task reference `r`. Stateless: there is nothing to advance.
+    ///
+    /// # Errors
+    /// [`ControlError::DimensionMismatch`] for a slice whose length is not n; [`ControlError::Robot`]
+    /// when the model rejects `q` or the mass matrix is not positive definite (non-finite `q`).
+    pub fn output(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        r: &TaskReference<'_, NE>,
+        tau_out: &mut [f64],
+    ) -> Result<TaskStep<NE>> {
+        let n = self.dof();
+        check_len("q", q.len(), n)?;
+        check_len("qd", qd.len(), n)?;
+        check_len("tau_out", tau_out.len(), n)?;
+        let (x, xd, lambda, damping2) = self.task_terms(q, qd)?;
+        let g = &self.gains;
+        let jdqd = hrc_robot::frame_jdot_qdot(&self.model, &mut self.data, q, qd, self.frame)?.lin;
+        let mut f = g.kx.component_mul(&(r.x - x)) + g.dx.component_mul(&(r.xd - xd));
+        let mut a = *r.xdd;
+        for i in 0..NE {
+            a[i] -= jdqd[i];
+        }
+        f += lambda * a;
+        if let Some(fc) = r.force {
+            f -= fc;
+        }
+        // τ₀ and its task-space image J M⁻¹ τ₀ = (M⁻¹Jᵀ)ᵀ τ₀ (M symmetric).
+        for i in 0..n {
+            self.tau0[i] = -g.kn * (q[i] - self.q_rest[i]) - g.dn * qd[i];
+        }
+        let mut w = V::<NE>::zeros();
+        for c in 0..NE {
+            w[c] = self.minv_jt.column(c).dot(&self.tau0);
+        }
+        // τ = Jᵀ(f − Λ J M⁻¹ τ₀) + τ₀ + C q̇ + G.
+        let f = f - lambda * w;
+        let h = hrc_robot::nonlinear_effects(&self.model, &mut self.data, q, qd)?;
+        for i in 0..n {
+            let mut s = self.tau0[i] + h[i];
+            for c in 0..NE {
+                s += self.jt[(i, c)] * f[c];
+            }
+            tau_out[i] = s;
+        }
+        Ok(TaskStep {
+            x,
+            xd,
+            lambda,
+            damping2,
+        })
+    }
+
+    /// `x`, `ẋ`, `Λ`, `λ²` at `q, q̇`; fills `jt` and `minv_jt`.
+    fn task_terms(&mut self, q: &[f64], qd: &[f64]) -> Result<(V<NE>, V<NE>, M<NE>, f64)> {
+        let n = self.dof();
+        let p = hrc_robot::frame_position(&self.model, &mut self.data, q, self.frame)?;
+        let j = hrc_robot::frame_jacobian(&self.model, &mut self.data, q, self.frame)?;
+        let mut x = V::<NE>::zeros();
+        let mut xd = V::<NE>::zeros();
+        for c in 0..NE {
+            x[c] = p[c];
+            for i in 0..n {
+                self.jt[(i, c)] = j[(c, i)];
+                xd[c] += j[(c, i)] * qd[i];
+            }
+        }
+        let m = hrc_robot::crba(&self.model, &mut self.data, q)?;
+        self.chol.copy_from(m);
+        let buf = std::mem::replace(&mut self.chol, DMatrix::zeros(0, 0));
+        let Some(ch) = Cholesky::<f64, Dyn>::new(buf) else {
+            self.chol = DMatrix::zeros(n, n);
+            return Err(ControlError::Robot(hrc_robot::RobotError::InvalidParameter {
+                name: "q",
+                value: q.iter().copied().fold(0.0, f64::max),
+                reason: "the mass matrix M(q) is not positive definite",
+            }));
+        };
+        self.minv_jt.copy_from(&self.jt);
+        ch.solve_mut(&mut self.minv_jt);
+        self.chol = ch.unpack();
+        let mut mob = M::<NE>::zeros();
+        for a in 0..NE {
+            for b in 0..NE {
+                mob[(a, b)] = self.jt.column(a).dot(&self.minv_jt.column(b));
+            }
+        }
+        mob = (mob + mob.transpose()) * 0.5;
+        let mu_min = min_eigenvalue(&mob).max(0.0);
+        let g = &self.gains;
+        let damping2 = hrc_robot::dls::damping2(mu_min.sqrt(), g.singular_threshold, g.max_damping);
+        let lambda = (mob + M::<NE>::identity() * damping2)
+            .try_inverse()
+            .ok_or_else(|| bad("q", q[0], "a configuration with J M⁻¹ Jᵀ + λ²I invertible"))?;
+        Ok((x, xd, lambda, damping2))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn panda() -> (RobotModel, Vec<f64>) {
+        let m = hrc_robot::load_robot("panda").unwrap();
+        let q = vec![0.1, -0.6, 0.2, -2.0, 0.1, 1.6, 0.7];
+        (m, q)
+    }
+
+    fn gains<const NE: usize>(kx: f64, dx: f64, kn: f64, dn: f64) -> TaskGains<NE> {
+        TaskGains {
+            kx: V::<NE>::from_element(kx),
+            dx: V::<NE>::from_element(dx),
+            kn,
+            dn,
+            singular_threshold: 0.0,
+            max_damping: 0.0,
+        }
+    }
+
+    fn run<const NE: usize>(
+        c: &mut TaskImpedance<NE>,
+        q: &[f64],
+        qd: &[f64],
+        x: &V<NE>,
+        xd: &V<NE>,
+        xdd: &V<NE>,
+    ) -> (Vec<f64>, TaskStep<NE>) {
+        let mut tau = vec![0.0; q.len()];
+        let r = TaskReference {
+            x,
+            xd,
+            xdd,
+            force: None,
+        };
+        let s = c.output(q, qd, &r, &mut tau).unwrap();
+        (tau, s)
+    }
+
+    #[test]
+    fn at_rest_on_the_reference_the_torque_is_gravity() {
+        let (m, q) = panda();
+        let mut c = TaskImpedance::<3>::new(&m, gains(1000.0, 80.0, 10.0, 2.0), &q).unwrap();
+        let qd = vec![0.0; 7];
+        let mut data = m.create_data();
+        let p = hrc_robot::frame_position(&m, &mut data, &q, m.ee_frame()).unwrap();
+        let x = V::<3>::from_column_slice(p.as_slice());
+        let z = V::<3>::zeros();
+        let (tau, s) = run(&mut c, &q, &qd, &x, &z, &z);
+        let g = hrc_robot::gravity(&m, &mut data, &q).unwrap();
+        for i in 0..7 {
+            assert!((tau[i] - g[i]).abs() < 1e-9, "joint {i}: {} vs {}", tau[i], g[i]);
+        }
+        assert!((s.x - x).norm() < 1e-15 && s.xd.norm() == 0.0 && s.damping2 == 0.0);
+    }
+
+    #[test]
+    fn a_pure_position_error_gives_jt_kx_e() {
+        let (m, q) = panda();
+        let mut c = TaskImpedance::<3>::new(&m, gains(700.0, 50.0, 0.0, 0.0), &q).unwrap();
+        let qd = vec![0.0; 7];
+        let mut data = m.create_data();
+        let p = hrc_robot::frame_position(&m, &mut data, &q, m.ee_frame()).unwrap();
+        let e = V::<3>::new(0.01, -0.02, 0.005);
+        let x = V::<3>::from_column_slice(p.as_slice()) + e;
+        let z = V::<3>::zeros();
+        let (tau, _) = run(&mut c, &q, &qd, &x, &z, &z);
+        let g = hrc_robot::gravity(&m, &mut data, &q).unwrap().clone();
+        let j = hrc_robot::frame_task_jacobian(&m, &mut data, &q, m.ee_frame(), 3).unwrap();
+        let want = j.transpose() * DVector::from_column_slice((e * 700.0).as_slice());
+        for i in 0..7 {
+            assert!((tau[i] - g[i] - want[i]).abs() < 1e-9, "joint {i}");
+        }
+    }
+
+    #[test]
+    fn the_null_space_torque_produces_no_task_acceleration() {
+        let (m, q) = panda();
+        let q_rest = vec![0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
+        let mut c = TaskImpedance::<3>::new(&m, gains(0.0, 0.0, 10.0, 2.0), &q_rest).unwrap();
+        let qd = vec![0.3, -0.2, 0.1, 0.4, -0.5, 0.2, 0.6];
+        let z = V::<3>::zeros();
+        let (tau, _) = run(&mut c, &q, &qd, &z, &z, &z);
+        let mut data = m.create_data();
+        let h = hrc_robot::nonlinear_effects(&m, &mut data, &q, &qd)
+            .unwrap()
+            .clone();
+        let mass = hrc_robot::crba(&m, &mut data, &q).unwrap().clone();
+        let j = hrc_robot::frame_task_jacobian(&m, &mut data, &q, m.ee_frame(), 3)
+            .unwrap()
+            .clone_owned();
+        let jdqd = hrc_robot::frame_jdot_qdot(&m, &mut data, &q, &qd, m.ee_frame())
+            .unwrap()
+            .lin;
+        // With zero task gains and ẍ_ref = 0, τ − h = Jᵀ(−Λ J̇q̇) + τ_null: the task acceleration
+        // ẍ = J M⁻¹(τ − h) + J̇q̇ must be 0, i.e. τ_null adds none.
+        let null = DVector::from_column_slice(&tau) - h;
+        let acc = &j * mass.clone().cholesky().unwrap().solve(&null)
+            + DVector::from_column_slice(jdqd.as_slice());
+        // The posture torque itself is not small (it is what moves the elbow).
+        let tau0: DVector<f64> = DVector::from_iterator(
+            7,
+            (0..7).map(|i| -10.0 * (q[i] - q_rest[i]) - 2.0 * qd[i]),
+        );
+        assert!(null.norm() > 1.0, "{}", null.norm());
+        assert!(acc.norm() < 1e-12 * tau0.norm(), "J M⁻¹ τ_null = {acc}");
+    }
+
+    #[test]
+    fn with_an_exact_model_the_task_acceleration_follows_the_law() {
+        // ẍ = J q̈ + J̇q̇ with q̈ = M⁻¹(τ − C q̇ − G) must equal ẍ_ref + Λ⁻¹(K_x e + D_x ė).
+        let (m, q) = panda();
+        let mut c = TaskImpedance::<3>::new(&m, gains(400.0, 30.0, 5.0, 1.0), &q).unwrap();
+        let qd = vec![0.3, -0.2, 0.1, 0.4, -0.5, 0.2, 0.6];
+        let mut data = m.create_data();
+        let p = hrc_robot::frame_position(&m, &mut data, &q, m.ee_frame()).unwrap();
+        let x = V::<3>::from_column_slice(p.as_slice()) + V::<3>::new(0.01, 0.0, -0.01);
+        let (xd, xdd) = (V::<3>::new(0.1, 0.2, 0.0), V::<3>::new(1.0, -0.5, 0.3));
+        let (tau, s) = run(&mut c, &q, &qd, &x, &xd, &xdd);
+        let qdd = hrc_robot::aba(&m, &mut data, &q, &qd, &tau).unwrap().clone();
+        let j = hrc_robot::frame_task_jacobian(&m, &mut data, &q, m.ee_frame(), 3)
+            .unwrap()
+            .clone_owned();
+        let jdqd = hrc_robot::frame_jdot_qdot(&m, &mut data, &q, &qd, m.ee_frame())
+            .unwrap()
+            .lin;
+        let acc = &j * qdd;
+        let f = (x - s.x) * 400.0 + (xd - s.xd) * 30.0;
+        let want = xdd + s.lambda.try_inverse().unwrap() * f;
+        for k in 0..3 {
+            assert!((acc[k] + jdqd[k] - want[k]).abs() < 1e-8, "axis {k}");
+        }
+    }
+
+    #[test]
+    fn planar_arm_has_no_null_space_and_the_force_compensation_is_jt_f() {
+        let m = hrc_robot::load_robot("planar2").unwrap();
+        let q = [0.4, 1.2];
+        let mut c = TaskImpedance::<2>::new(&m, gains(0.0, 0.0, 50.0, 5.0), &q).unwrap();
+        let qd = [0.5, -0.3];
+        let z = V::<2>::zeros();
+        let fc = V::<2>::new(3.0, -2.0);
+        let mut tau = [0.0; 2];
+        let r = TaskReference {
+            x: &z,
+            xd: &z,
+            xdd: &z,
+            force: Some(&fc),
+        };
+        c.output(&[0.9, 1.0], &qd, &r, &mut tau).unwrap();
+        let mut data = m.create_data();
+        let (qq, qqd) = ([0.9, 1.0], qd);
+        let h = hrc_robot::nonlinear_effects(&m, &mut data, &qq, &qqd)
+            .unwrap()
+            .clone();
+        let jdqd = hrc_robot::frame_jdot_qdot(&m, &mut data, &qq, &qqd, m.ee_frame())
+            .unwrap()
+            .lin;
+        let j = hrc_robot::frame_task_jacobian(&m, &mut data, &qq, m.ee_frame(), 2)
+            .unwrap()
+            .clone_owned();
+        let mass = hrc_robot::crba(&m, &mut data, &qq).unwrap().clone();
+        let lam = (&j * mass.try_inverse().unwrap() * j.transpose())
+            .try_inverse()
+            .unwrap();
+        // Zero gains on the task, posture torque projected out entirely (n = n_e):
+        // τ = Jᵀ(−Λ J̇q̇ − f_c) + h.
+        let f = -(&lam * DVector::from_column_slice(&jdqd.as_slice()[..2]))
+            - DVector::from_column_slice(fc.as_slice());
+        let want = j.transpose() * f + h;
+        for i in 0..2 {
+            assert!((tau[i] - want[i]).abs() < 1e-9, "joint {i}: {} vs {}", tau[i], want[i]);
+        }
+    }
+
+    #[test]
+    fn damping_turns_on_near_a_singularity_only() {
+        let m = hrc_robot::load_robot("planar2").unwrap();
+        let mut g = gains::<2>(100.0, 10.0, 0.0, 0.0);
+        g.singular_threshold = 0.2;
+        g.max_damping = 0.3;
+        let mut c = TaskImpedance::<2>::new(&m, g, &[0.0, 0.0]).unwrap();
+        let z = V::<2>::zeros();
+        let (_, bent) = run(&mut c, &[0.3, 1.5], &[0.0, 0.0], &z, &z, &z);
+        let (_, straight) = run(&mut c, &[0.3, 1e-4], &[0.0, 0.0], &z, &z, &z);
+        assert_eq!(bent.damping2, 0.0);
+        assert!(
+            (straight.damping2 - 0.09).abs() < 1e-6,
+            "{}",
+            straight.damping2
+        );
+        assert!(straight.lambda.iter().all(|v| v.is_finite()));
+    }
+
+    #[test]
+    fn bad_input_is_an_error_naming_it() {
+        let (m, q) = panda();
+        let mut g = gains::<3>(1.0, 1.0, 1.0, 1.0);
+        g.dx[1] = -1.0;
+        let e = TaskImpedance::<3>::new(&m, g, &q).unwrap_err().to_string();
+        assert!(e.contains("dx[1]") && e.contains("-1"), "{e}");
+        g.dx[1] = 1.0;
+        g.kn = f64::NAN;
+        let e = TaskImpedance::<3>::new(&m, g, &q).unwrap_err().to_string();
+        assert!(e.contains("kn"), "{e}");
+        g.kn = 1.0;
+        let e = TaskImpedance::<3>::new(&m, g, &q[..3]).unwrap_err().to_string();
+        assert!(e.contains("q_rest"), "{e}");
+        let mut c = TaskImpedance::<3>::new(&m, g, &q).unwrap();
+        let z = V::<3>::zeros();
+        let r = TaskReference {
+            x: &z,
+            xd: &z,
+            xdd: &z,
+            force: None,
+        };
+        let mut tau = [0.0; 7];
+        let e = c.output(&q[..6], &q, &r, &mut tau).unwrap_err().to_string();
+        assert!(e.contains("`q`"), "{e}");
+        let e = c.output(&q, &q, &r, &mut tau[..3]).unwrap_err().to_string();
+        assert!(e.contains("tau_out"), "{e}");
+        assert_eq!(c.dof(), 7);
+        assert_eq!(c.gains().kn, 1.0);
+    }
+}
