@@ -144,6 +144,7 @@ impl OnlineConfig {
             )));
         }
         self.online.validate()?;
+        self.online.validate_inner_loop(n_e)?;
         self.human.validate(n_e)?;
         self.sim.validate()?;
         self.controller.validate()?;

@@ -1,26 +1,36 @@
 //! The controller side of the online loop, with no plant: measured state and force in, torque out
 //! (project issue #15). [`OnlineCore::tick`] runs observe → re-plan (rarely) → feedback tick →
 //! joint reference (planar IK, or the redundancy resolution of a redundant arm) → joint controller →
-//! torque-rate limiter, for a task dimension `NE` (2 planar, 3 spatial; `NX = 3 NE`).
-//! [`OnlineController`] dispatches over the two; [`crate::OnlineSim`] closes the loop on the
-//! plant and human; `hrc-ffi` calls the same code from C.
+//! torque-rate limiter, for a task dimension `NE` (2 planar, 3 spatial; `NX = 3 NE`); or, with
+//! `online.inner_loop = "task_impedance"`, observe → re-anchor → re-plan → feedback tick →
+//! task-space impedance law → limiter. [`OnlineController`] dispatches over the two; [`crate::OnlineSim`]
+//! closes the loop on the plant and human; `hrc-ffi` calls the same code from C.
+//!
+//! Files: this one (state, construction, observer and re-sweep), `controller/step.rs` (the tick),
+//! `controller/dispatch.rs` ([`OnlineController`], runtime parameter changes).
 #![allow(non_snake_case)]
+
+mod dispatch;
+mod step;
+
+pub use dispatch::OnlineController;
 
 use std::sync::Arc;
 use std::time::Instant;
 
-use hrc_control::{build_controller, Controller, JointReference};
+use hrc_control::{build_controller, Controller, TaskGains, TaskImpedance};
 use hrc_model::{Boundary, LtvSystem};
-use hrc_planner::{Cursor, LtvProblem, OnlinePlanner, Plan, PlanStatus, TickMode};
+use hrc_planner::{Cursor, LtvProblem, OnlinePlanner, Plan, PlanStatus};
 use nalgebra::{DVector, SMatrix, SVector};
 
 use crate::config::OnlineConfig;
-use crate::error::{bad, OnlineError};
+use crate::error::OnlineError;
 use crate::joint_ref::{Joints, Kinematics, MAX_DOF};
+use crate::settings::InnerLoop;
 use crate::sim::Mode;
 use crate::system::{FixedSystem, TaskSystem};
-use crate::tick::{check, ControlTick, ReplanStats, StepError, TickFlags};
-use crate::tuning::{Param, ParamChange, Ramp, TunedSystem};
+use crate::tick::ReplanStats;
+use crate::tuning::{Ramp, TunedSystem};
 
 type V<const NE: usize> = SVector<f64, NE>;
 type M<const NE: usize> = SMatrix<f64, NE, NE>;
@@ -103,6 +113,8 @@ pub struct OnlineCore<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> {
     mode: Mode,
     kin: Kinematics,
     controller: Box<dyn Controller + Send>,
+    task: Option<Box<TaskImpedance<NE>>>,
+    reanchor: bool,
     system: Arc<S>,
     planner: OnlinePlanner<NX, NE>,
     offline: Plan<NX, NE>,
@@ -153,6 +165,10 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> OnlineCore<NX, NE,
         let mut controller = build_controller(&cfg.controller, &model, dt)?;
         controller.set_period(dt)?;
         controller.reset();
+        let task = match cfg.online.inner_loop {
+            InnerLoop::JointPid => None,
+            InnerLoop::TaskImpedance => Some(Box::new(task_law::<NE>(&cfg, &model)?)),
+        };
         let system = Arc::new(make(&cfg)?);
         let b = &cfg.boundary;
         let (t0, tf) = (b.t0, b.tf);
@@ -191,6 +207,8 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> OnlineCore<NX, NE,
             mode,
             kin,
             controller,
+            task,
+            reanchor: cfg.online.reanchored(),
             system,
             planner,
             offline,
@@ -285,228 +303,6 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> OnlineCore<NX, NE,
         &self.system
     }
 
-    /// The torque-rate limit `ρ` in effect at `t`, N·m/s.
-    fn rate_limit(&self, t: f64) -> f64 {
-        self.rate_ramp
-            .map_or(self.cfg.online.torque_rate_limit, |r| r.at(t)[0])
-    }
-
-    /// Changes parameter `name` ([`Param::ALL`]) to `values` from the current time on, blended over
-    /// `ramp_s` seconds (module `tuning`). Model parameters take 1 value (all axes) or `n_e` (planar
-    /// only); the rate limit 1; the goal `n_e`. Allocation-free on success.
-    pub fn set_param(
-        &mut self,
-        name: &str,
-        values: &[f64],
-        ramp_s: f64,
-    ) -> Result<ParamChange, OnlineError> {
-        let p = Param::from_name(name)?;
-        if !(ramp_s.is_finite() && ramp_s >= 0.0) {
-            return Err(bad("ramp_s", "a finite duration >= 0 s", ramp_s));
-        }
-        let lens: &[usize] = match p {
-            Param::TorqueRateLimit => &[1],
-            Param::Goal => &[NE],
-            _ => &[1, 2],
-        };
-        if !lens.contains(&values.len()) {
-            return Err(OnlineError::DimensionMismatch {
-                what: p.name().into(),
-                expected: lens[lens.len() - 1],
-                found: values.len(),
-            });
-        }
-        for v in values {
-            p.check_value(*v)?;
-        }
-        let v = [values[0], values[values.len() - 1]];
-        let t = self.t_now;
-        match p {
-            Param::TorqueRateLimit => {
-                self.rate_ramp = Some(Ramp {
-                    from: [self.rate_limit(t)].into(),
-                    to: [v[0]].into(),
-                    t_start: t,
-                    duration: ramp_s,
-                })
-            }
-            Param::Goal => {
-                let to = V::<NE>::from_column_slice(values);
-                self.goal_ramp = Some(Ramp {
-                    from: self.goal,
-                    to,
-                    t_start: t,
-                    duration: ramp_s,
-                });
-                self.original_goal = to;
-            }
-            _ => {
-                if !self.system.tune(p, &v, t, ramp_s) {
-                    return Err(OnlineError::Unsupported(format!(
-                        "runtime change of {} for n_e = {NE} (planar arm only)",
-                        p.name()
-                    )));
-                }
-            }
-        }
-        Ok(if ramp_s > 0.0 {
-            ParamChange::Ramped
-        } else {
-            ParamChange::Step
-        })
-    }
-
-    /// One control tick at time `t` (s, scenario time from `task.t0`, advancing by `dt`): measured
-    /// joint positions `q` (rad) and velocities `qd` (rad/s), measured (filtered) human force
-    /// `f_m` (N, world axes) in; the rate-limited torque (N·m) in [`ControlTick::tau`].
-    pub fn tick(
-        &mut self,
-        t: f64,
-        q: &[f64],
-        qd: &[f64],
-        f_m: &V<NE>,
-    ) -> Result<ControlTick<NE>, StepError> {
-        let dt = self.dt;
-        let n = self.kin.dof();
-        self.t_now = t;
-        if let Some(r) = self.goal_ramp {
-            self.goal = r.at(t);
-            if t >= r.t_start + r.duration {
-                self.goal_ramp = None;
-            }
-        }
-        let Some((x_m, v_m)) = self.kin.pose::<NE>(q, qd) else {
-            return Err(StepError::NonFiniteTorque);
-        };
-        if self.mode == Mode::Online && self.cfg.online.adapt {
-            self.adapt(t, &x_m, &v_m, f_m);
-        }
-        // Task reference now (x_ref, v_ref, a_ref) and at t + dt.
-        let hold = t >= self.tf;
-        let z = V::<NE>::zeros();
-        let (a_ref, next_x, next_v, next_a, u, feedback) = if hold {
-            (z, self.x_ref, z, z, z, false)
-        } else {
-            match self.mode {
-                Mode::Online => {
-                    let mut X = SVector::<f64, NX>::zeros();
-                    X.fixed_rows_mut::<NE>(0)
-                        .copy_from(&(self.x_ref - self.goal));
-                    X.fixed_rows_mut::<NE>(NE).copy_from(&self.v_ref);
-                    X.fixed_rows_mut::<NE>(2 * NE).copy_from(f_m);
-                    let tick = self.planner.tick(t, &X, dt);
-                    let c = self.system.coefficients(t, t);
-                    let xdot = c.A * X + c.B * tick.u;
-                    let nx = tick.next;
-                    let a: V<NE> = xdot.fixed_rows::<NE>(NE).into_owned();
-                    (
-                        a,
-                        nx.fixed_rows::<NE>(0) + self.goal,
-                        nx.fixed_rows::<NE>(NE).into_owned(),
-                        a,
-                        tick.u,
-                        tick.mode == TickMode::Feedback,
-                    )
-                }
-                Mode::Offline => {
-                    let (p, d) = self.offline.eval_with_rate(t, &mut self.cursor);
-                    self.x_ref = p.x.fixed_rows::<NE>(0) + self.goal;
-                    self.v_ref = p.x.fixed_rows::<NE>(NE).into_owned();
-                    let mut c2 = self.cursor;
-                    let (pn, dn) = self.offline.eval_with_rate(t + dt, &mut c2);
-                    (
-                        d.fixed_rows::<NE>(NE).into_owned(),
-                        pn.x.fixed_rows::<NE>(0) + self.goal,
-                        pn.x.fixed_rows::<NE>(NE).into_owned(),
-                        dn.fixed_rows::<NE>(NE).into_owned(),
-                        p.u,
-                        false,
-                    )
-                }
-            }
-        };
-        let (x_ref, v_ref) = (self.x_ref, self.v_ref);
-        let Some(r) =
-            self.kin
-                .reference::<NE>(t, dt, [&x_ref, &v_ref, &a_ref], [&next_x, &next_v, &next_a])
-        else {
-            let mut x = [0.0; 3];
-            x[..NE].copy_from_slice(x_ref.as_slice());
-            return Err(StepError::Unreachable { x_ref: x });
-        };
-        let mut tau_raw = [0.0; MAX_DOF];
-        {
-            let jr = JointReference {
-                q_d: &r.q[..n],
-                qd_d: &r.qd[..n],
-                qdd_d: &r.qdd[..n],
-            };
-            self.controller
-                .output(t, q, qd, &jr, &mut tau_raw[..n])
-                .map_err(|_| StepError::Length {
-                    what: "controller dof",
-                    expected: n,
-                    found: self.controller.dof(),
-                })?;
-        }
-        if !tau_raw[..n].iter().all(|v| v.is_finite()) {
-            return Err(StepError::NonFiniteTorque);
-        }
-        let lim = self.limit(t, &tau_raw, n);
-        self.controller.advance(dt);
-        self.x_ref = next_x;
-        self.v_ref = next_v;
-        Ok(ControlTick {
-            x: x_m,
-            xd: v_m,
-            x_ref,
-            v_ref,
-            next_x,
-            next_v,
-            q_d: r.q,
-            tau_raw,
-            tau: self.tau,
-            u,
-            goal: self.goal,
-            goal_estimate: self.observer.g_hat,
-            raw_step: lim.raw_step,
-            step: lim.step,
-            feedback,
-            hold,
-            limited: lim.limited,
-        })
-    }
-
-    /// The torque-rate limiter `τ = τ_prev + clamp(τ_raw − τ_prev, ±ρ dt)` (first tick: `τ_raw`).
-    fn limit(&mut self, t: f64, tau_raw: &Joints, n: usize) -> Limited {
-        let (mut limited, mut raw_step, mut step) = (false, 0.0f64, 0.0f64);
-        if self.tau_started {
-            let step_max = self.rate_limit(t) * self.dt;
-            for i in 0..n {
-                raw_step = raw_step.max((tau_raw[i] - self.tau[i]).abs());
-            }
-            let clamp = step_max > 0.0 && raw_step > step_max;
-            limited = clamp;
-            for i in 0..n {
-                let new = if clamp {
-                    self.tau[i] + (tau_raw[i] - self.tau[i]).clamp(-step_max, step_max)
-                } else {
-                    tau_raw[i]
-                };
-                step = step.max((new - self.tau[i]).abs());
-                self.tau[i] = new;
-            }
-        } else {
-            self.tau_started = true;
-            self.tau[..n].copy_from_slice(&tau_raw[..n]);
-        }
-        Limited {
-            limited,
-            raw_step,
-            step,
-        }
-    }
-
     /// Observer update and, when confident, a re-sweep to the estimated target.
     fn adapt(&mut self, t: f64, x_m: &V<NE>, v_m: &V<NE>, f_m: &V<NE>) {
         let h = self.system.gains(t);
@@ -589,12 +385,6 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> OnlineCore<NX, NE,
     }
 }
 
-struct Limited {
-    limited: bool,
-    raw_step: f64,
-    step: f64,
-}
-
 /// The goal-centred boundary of a (re-)plan from time `t`: `x0 = [x − g; ẋ; f]`, `xf = [0; v_f; f_f]`.
 pub(crate) fn goal_boundary<const NE: usize>(
     b: &Boundary,
@@ -617,6 +407,32 @@ pub(crate) fn goal_boundary<const NE: usize>(
     }
 }
 
+/// The task-space law of `online.inner_loop = "task_impedance"` for the controller's `model`: gains
+/// from `[online]` (1 value or `n_e` per diagonal), null-space rest posture `sim.q_rest` (else
+/// `sim.q0`, else zeros), as the redundancy resolution uses.
+fn task_law<const NE: usize>(
+    cfg: &OnlineConfig,
+    model: &hrc_robot::RobotModel,
+) -> Result<TaskImpedance<NE>, OnlineError> {
+    let s = &cfg.online;
+    let d = |v: &[f64]| V::<NE>::from_fn(|i, _| v[i.min(v.len() - 1)]);
+    let gains = TaskGains {
+        kx: d(&s.task_kx),
+        dx: d(&s.task_dx),
+        kn: s.null_kn,
+        dn: s.null_dn,
+        singular_threshold: s.task_singular_threshold,
+        max_damping: s.task_max_damping,
+    };
+    let n = model.dof();
+    let rest = [&cfg.sim.q_rest, &cfg.sim.q0]
+        .into_iter()
+        .find(|v| v.len() == n)
+        .cloned()
+        .unwrap_or_else(|| vec![0.0; n]);
+    Ok(TaskImpedance::new(model, gains, &rest)?)
+}
+
 /// The planar system of a configuration, with runtime overrides.
 pub(crate) fn planar_system(cfg: &OnlineConfig) -> Result<TunedSystem, OnlineError> {
     Ok(TunedSystem::new(Arc::new(cfg.model.system::<6, 2>()?)))
@@ -625,150 +441,4 @@ pub(crate) fn planar_system(cfg: &OnlineConfig) -> Result<TunedSystem, OnlineErr
 /// The spatial system of a configuration.
 pub(crate) fn spatial_system(cfg: &OnlineConfig) -> Result<FixedSystem<9, 3>, OnlineError> {
     Ok(FixedSystem(Arc::new(cfg.model.system::<9, 3>()?)))
-}
-
-/// The controller side of the online loop for any supported robot: the planar 2-link arm
-/// (`n_e = 2`) or a redundant arm on a 3-D position task (`n_e = 3`). Create once, then call
-/// [`OnlineController::step`] every `dt = sim.dt`.
-pub enum OnlineController {
-    /// `n_e = 2`.
-    Planar(Box<PlanarController>),
-    /// `n_e = 3`.
-    Spatial(Box<SpatialController>),
-}
-
-macro_rules! each {
-    ($s:expr, $c:ident => $e:expr) => {
-        match $s {
-            OnlineController::Planar($c) => $e,
-            OnlineController::Spatial($c) => $e,
-        }
-    };
-}
-
-impl OnlineController {
-    /// Builds the controller for the configuration's task dimension (see [`OnlineCore::with_system`]).
-    pub fn new(cfg: &OnlineConfig, mode: Mode) -> Result<Self, OnlineError> {
-        cfg.validate()?;
-        Ok(match cfg.model.task_dim() {
-            2 => Self::Planar(Box::new(OnlineCore::with_system(cfg, mode, planar_system)?)),
-            3 => Self::Spatial(Box::new(OnlineCore::with_system(
-                cfg,
-                mode,
-                spatial_system,
-            )?)),
-            n => {
-                return Err(OnlineError::Unsupported(format!(
-                    "task dimension n_e = {n}: the online stage supports 2 and 3"
-                )))
-            }
-        })
-    }
-
-    /// Back to the state right after [`OnlineController::new`]. Plans anew (allocates; call it
-    /// outside the real-time loop).
-    pub fn reset(&mut self) -> Result<(), OnlineError> {
-        let mode = each!(self, c => c.mode);
-        *self = Self::new(self.config(), mode)?;
-        Ok(())
-    }
-
-    /// The configuration it was built from.
-    pub fn config(&self) -> &OnlineConfig {
-        each!(self, c => &c.cfg)
-    }
-
-    /// Number of joints.
-    pub fn dof(&self) -> usize {
-        each!(self, c => c.dof())
-    }
-
-    /// Task dimension `n_e`: the length of the measured force.
-    pub fn task_dim(&self) -> usize {
-        match self {
-            Self::Planar(_) => 2,
-            Self::Spatial(_) => 3,
-        }
-    }
-
-    /// The control period `dt = sim.dt`, s.
-    pub fn dt(&self) -> f64 {
-        each!(self, c => c.dt)
-    }
-
-    /// Start and end of the plan `(t0, tf)`, s.
-    pub fn horizon(&self) -> [f64; 2] {
-        each!(self, c => c.horizon())
-    }
-
-    /// Status of the initial (or latest) plan.
-    pub fn plan_status(&self) -> PlanStatus {
-        each!(self, c => c.plan_status())
-    }
-
-    /// Re-sweep bookkeeping.
-    pub fn replan_stats(&self) -> &ReplanStats {
-        each!(self, c => c.replan_stats())
-    }
-
-    /// The planner's goal `g` (m, world; the first `n_e` entries, the rest 0).
-    pub fn goal(&self) -> [f64; 3] {
-        let mut g = [0.0; 3];
-        each!(self, c => g[..c.goal().len()].copy_from_slice(c.goal().as_slice()));
-        g
-    }
-
-    /// The observer's target estimate `ĝ` (m; as [`OnlineController::goal`]).
-    pub fn goal_estimate(&self) -> [f64; 3] {
-        let mut g = [0.0; 3];
-        each!(self, c => g[..c.goal_estimate().len()].copy_from_slice(c.goal_estimate().as_slice()));
-        g
-    }
-
-    /// See [`OnlineCore::set_param`].
-    pub fn set_param(
-        &mut self,
-        name: &str,
-        values: &[f64],
-        ramp_s: f64,
-    ) -> Result<ParamChange, OnlineError> {
-        each!(self, c => c.set_param(name, values, ramp_s))
-    }
-
-    /// One control tick at time `t` (s): measured joint positions `q` (rad, length n) and velocities
-    /// `qd` (rad/s), measured (filtered) human force `f_measured` (N, `n_e` values, world axes) in;
-    /// the rate-limited torque (N·m, length n) written to `tau_out`. Bad input is rejected before
-    /// any state changes.
-    pub fn step(
-        &mut self,
-        t: f64,
-        q: &[f64],
-        qd: &[f64],
-        f_measured: &[f64],
-        tau_out: &mut [f64],
-    ) -> Result<TickFlags, StepError> {
-        let (n, ne) = (self.dof(), self.task_dim());
-        for (what, s, len) in [("q", q, n), ("qd", qd, n), ("f_measured", f_measured, ne)] {
-            check(what, s, len)?;
-        }
-        if tau_out.len() != n {
-            return Err(StepError::Length {
-                what: "tau_out",
-                expected: n,
-                found: tau_out.len(),
-            });
-        }
-        if !t.is_finite() {
-            return Err(StepError::NonFinite {
-                what: "t",
-                index: 0,
-            });
-        }
-        let flags = each!(self, c => {
-            let tick = c.tick(t, q, qd, &V::from_column_slice(f_measured))?;
-            tau_out.copy_from_slice(&tick.tau[..n]);
-            tick.flags()
-        });
-        Ok(flags)
-    }
 }

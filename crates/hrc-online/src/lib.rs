@@ -63,7 +63,7 @@ pub use output::{
     online_csv, online_header, sweep_csv, write_online_csv, write_sweep_csv, ONLINE_HEADER,
 };
 pub use settings::{
-    HumanAgentSettings, HumanDrive, OnlineSettings, Phase, PhaseSettings, SweepSettings,
+    HumanAgentSettings, HumanDrive, InnerLoop, OnlineSettings, Phase, PhaseSettings, SweepSettings,
 };
 pub use shard::{
     check_runs, merge_shard_files, merge_shards, parse_sweep_csv, scenario_sha256, Shard,

@@ -81,6 +81,20 @@ impl SweepSettings {
     }
 }
 
+/// The inner loop of the online stage (`online.inner_loop`), docs/ONLINE.md §1 and §7.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum InnerLoop {
+    /// Joint reference (planar IK or redundancy resolution) tracked by the `[controller]` joint law
+    /// (the neuro-adaptive PID in the scenarios). Default.
+    #[default]
+    JointPid,
+    /// The task-space impedance / inverse-dynamics law [`hrc_control::TaskImpedance`] on the
+    /// measured pose, `τ = Jᵀ(K_x(x_ref − x) + D_x(ẋ_ref − ẋ) + Λ(ẍ_ref − J̇q̇) − f_c) + Cq̇ + G +
+    /// τ_null`, with the gains `task_kx`, `task_dx`, `null_kn`, `null_dn`.
+    TaskImpedance,
+}
+
 /// The robot side of the online loop (`[online]`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -124,6 +138,25 @@ pub struct OnlineSettings {
     pub force_limit: f64,
     /// Randomization of [`crate::sweep`].
     pub sweep: SweepSettings,
+    /// The inner loop: `"joint_pid"` (default) or `"task_impedance"`.
+    pub inner_loop: InnerLoop,
+    /// Re-anchor the planner's position and velocity on the measured `x = FK(q)`, `ẋ = J q̇` every
+    /// tick (docs/ONLINE.md §1); the task-space law then realizes the planner's acceleration with
+    /// the measured force compensated (`f_c = f_m`). Default: true with `task_impedance`; `true`
+    /// with `joint_pid` is an error (a joint PID would see one tick of motion as its error).
+    pub reanchor: Option<bool>,
+    /// Task stiffness `K_x` of `task_impedance`, N/m: 1 value (all axes) or `n_e`. Default 1000.
+    pub task_kx: Vec<f64>,
+    /// Task damping `D_x` of `task_impedance`, N·s/m: 1 value or `n_e`. Default 100.
+    pub task_dx: Vec<f64>,
+    /// Null-space posture stiffness `K_n` toward `sim.q_rest` (or `sim.q0`), N·m/rad. Default 10.
+    pub null_kn: f64,
+    /// Null-space damping `D_n`, N·m·s/rad. Default 1.
+    pub null_dn: f64,
+    /// Damping threshold `ε` on `σ_min(J M^{−1/2})` of the task inertia `Λ`, kg^{−1/2}. Default 0.05.
+    pub task_singular_threshold: f64,
+    /// Largest damping `λ_max` of `Λ = (J M⁻¹ Jᵀ + λ²I)⁻¹`, kg^{−1/2}. Default 0.05.
+    pub task_max_damping: f64,
 }
 
 impl Default for OnlineSettings {
@@ -143,6 +176,14 @@ impl Default for OnlineSettings {
             success_tolerance: 0.01,
             force_limit: 150.0,
             sweep: SweepSettings::default(),
+            inner_loop: InnerLoop::JointPid,
+            reanchor: None,
+            task_kx: vec![1000.0],
+            task_dx: vec![100.0],
+            null_kn: 10.0,
+            null_dn: 1.0,
+            task_singular_threshold: 0.05,
+            task_max_damping: 0.05,
         }
     }
 }
@@ -177,6 +218,47 @@ impl OnlineSettings {
         finite_pos("online.success_tolerance", self.success_tolerance, "m")?;
         finite_pos("online.force_limit", self.force_limit, "N")?;
         self.sweep.validate()
+    }
+
+    /// Whether the planner is re-anchored on the measured pose (`reanchor`, default per
+    /// `inner_loop`).
+    pub fn reanchored(&self) -> bool {
+        self.reanchor
+            .unwrap_or(self.inner_loop == InnerLoop::TaskImpedance)
+    }
+
+    /// Checks the inner-loop keys against the task dimension `n_e`; the error names the key.
+    pub fn validate_inner_loop(&self, n_e: usize) -> Result<(), OnlineError> {
+        if self.reanchor == Some(true) && self.inner_loop == InnerLoop::JointPid {
+            return Err(bad(
+                "online.reanchor",
+                "false with online.inner_loop = \"joint_pid\" (re-anchoring needs \"task_impedance\")",
+                "true",
+            ));
+        }
+        for (key, v, unit) in [
+            ("online.task_kx", &self.task_kx, "N/m"),
+            ("online.task_dx", &self.task_dx, "N·s/m"),
+        ] {
+            if v.len() != 1 && v.len() != n_e {
+                return Err(OnlineError::DimensionMismatch {
+                    what: format!("{key} (1 or n_e entries)"),
+                    expected: n_e,
+                    found: v.len(),
+                });
+            }
+            for (i, x) in v.iter().enumerate() {
+                finite_nonneg(&format!("{key}[{i}]"), *x, unit)?;
+            }
+        }
+        finite_nonneg("online.null_kn", self.null_kn, "N·m/rad")?;
+        finite_nonneg("online.null_dn", self.null_dn, "N·m·s/rad")?;
+        finite_nonneg(
+            "online.task_singular_threshold",
+            self.task_singular_threshold,
+            "kg^-1/2",
+        )?;
+        finite_nonneg("online.task_max_damping", self.task_max_damping, "kg^-1/2")
     }
 }
 
