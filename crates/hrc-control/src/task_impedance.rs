@@ -242,11 +242,13 @@ impl<const NE: usize> TaskImpedance<NE> {
         let buf = std::mem::replace(&mut self.chol, DMatrix::zeros(0, 0));
         let Some(ch) = Cholesky::<f64, Dyn>::new(buf) else {
             self.chol = DMatrix::zeros(n, n);
-            return Err(ControlError::Robot(hrc_robot::RobotError::InvalidParameter {
-                name: "q",
-                value: q.iter().copied().fold(0.0, f64::max),
-                reason: "the mass matrix M(q) is not positive definite",
-            }));
+            return Err(ControlError::Robot(
+                hrc_robot::RobotError::InvalidParameter {
+                    name: "q",
+                    value: q.iter().copied().fold(0.0, f64::max),
+                    reason: "the mass matrix M(q) is not positive definite",
+                },
+            ));
         };
         self.minv_jt.copy_from(&self.jt);
         ch.solve_mut(&mut self.minv_jt);
@@ -320,7 +322,12 @@ mod tests {
         let (tau, s) = run(&mut c, &q, &qd, &x, &z, &z);
         let g = hrc_robot::gravity(&m, &mut data, &q).unwrap();
         for i in 0..7 {
-            assert!((tau[i] - g[i]).abs() < 1e-9, "joint {i}: {} vs {}", tau[i], g[i]);
+            assert!(
+                (tau[i] - g[i]).abs() < 1e-9,
+                "joint {i}: {} vs {}",
+                tau[i],
+                g[i]
+            );
         }
         assert!((s.x - x).norm() < 1e-15 && s.xd.norm() == 0.0 && s.damping2 == 0.0);
     }
@@ -369,10 +376,8 @@ mod tests {
         let acc = &j * mass.clone().cholesky().unwrap().solve(&null)
             + DVector::from_column_slice(jdqd.as_slice());
         // The posture torque itself is not small (it is what moves the elbow).
-        let tau0: DVector<f64> = DVector::from_iterator(
-            7,
-            (0..7).map(|i| -10.0 * (q[i] - q_rest[i]) - 2.0 * qd[i]),
-        );
+        let tau0: DVector<f64> =
+            DVector::from_iterator(7, (0..7).map(|i| -10.0 * (q[i] - q_rest[i]) - 2.0 * qd[i]));
         assert!(null.norm() > 1.0, "{}", null.norm());
         assert!(acc.norm() < 1e-12 * tau0.norm(), "J M⁻¹ τ_null = {acc}");
     }
@@ -388,7 +393,9 @@ mod tests {
         let x = V::<3>::from_column_slice(p.as_slice()) + V::<3>::new(0.01, 0.0, -0.01);
         let (xd, xdd) = (V::<3>::new(0.1, 0.2, 0.0), V::<3>::new(1.0, -0.5, 0.3));
         let (tau, s) = run(&mut c, &q, &qd, &x, &xd, &xdd);
-        let qdd = hrc_robot::aba(&m, &mut data, &q, &qd, &tau).unwrap().clone();
+        let qdd = hrc_robot::aba(&m, &mut data, &q, &qd, &tau)
+            .unwrap()
+            .clone();
         let j = hrc_robot::frame_task_jacobian(&m, &mut data, &q, m.ee_frame(), 3)
             .unwrap()
             .clone_owned();
@@ -440,7 +447,12 @@ mod tests {
             - DVector::from_column_slice(fc.as_slice());
         let want = j.transpose() * f + h;
         for i in 0..2 {
-            assert!((tau[i] - want[i]).abs() < 1e-9, "joint {i}: {} vs {}", tau[i], want[i]);
+            assert!(
+                (tau[i] - want[i]).abs() < 1e-9,
+                "joint {i}: {} vs {}",
+                tau[i],
+                want[i]
+            );
         }
     }
 
@@ -475,7 +487,9 @@ mod tests {
         let e = TaskImpedance::<3>::new(&m, g, &q).unwrap_err().to_string();
         assert!(e.contains("kn"), "{e}");
         g.kn = 1.0;
-        let e = TaskImpedance::<3>::new(&m, g, &q[..3]).unwrap_err().to_string();
+        let e = TaskImpedance::<3>::new(&m, g, &q[..3])
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("q_rest"), "{e}");
         let mut c = TaskImpedance::<3>::new(&m, g, &q).unwrap();
         let z = V::<3>::zeros();

@@ -141,8 +141,8 @@ pub struct OnlineSettings {
     /// The inner loop: `"joint_pid"` (default) or `"task_impedance"`.
     pub inner_loop: InnerLoop,
     /// Re-anchor the planner's position and velocity on the measured `x = FK(q)`, `ẋ = J q̇` every
-    /// tick (docs/ONLINE.md §1); the task-space law then realizes the planner's acceleration with
-    /// the measured force compensated (`f_c = f_m`). Default: true with `task_impedance`; `true`
+    /// tick (docs/ONLINE.md §1); the task-space law then realizes the planner's acceleration, with
+    /// the unmodelled task force estimated (`disturbance_hz`) and compensated. Default: true with `task_impedance`; `true`
     /// with `joint_pid` is an error (a joint PID would see one tick of motion as its error).
     pub reanchor: Option<bool>,
     /// Task stiffness `K_x` of `task_impedance`, N/m: 1 value (all axes) or `n_e`. Default 1000.
@@ -157,6 +157,9 @@ pub struct OnlineSettings {
     pub task_singular_threshold: f64,
     /// Largest damping `λ_max` of `Λ = (J M⁻¹ Jᵀ + λ²I)⁻¹`, kg^{−1/2}. Default 0.05.
     pub task_max_damping: f64,
+    /// Bandwidth of the task-force disturbance observer of the re-anchored loop, Hz; 0 = off
+    /// (docs/ONLINE.md §1). Default 5.
+    pub disturbance_hz: f64,
 }
 
 impl Default for OnlineSettings {
@@ -184,6 +187,7 @@ impl Default for OnlineSettings {
             null_dn: 1.0,
             task_singular_threshold: 0.05,
             task_max_damping: 0.05,
+            disturbance_hz: 5.0,
         }
     }
 }
@@ -258,7 +262,8 @@ impl OnlineSettings {
             self.task_singular_threshold,
             "kg^-1/2",
         )?;
-        finite_nonneg("online.task_max_damping", self.task_max_damping, "kg^-1/2")
+        finite_nonneg("online.task_max_damping", self.task_max_damping, "kg^-1/2")?;
+        finite_nonneg("online.disturbance_hz", self.disturbance_hz, "Hz")
     }
 }
 

@@ -65,6 +65,34 @@ fn print(name: &str, what: &str, r: &Row) {
     );
 }
 
+/// `(value, measured, relative tolerance)`: asserts `|value − measured| ≤ tol · measured`.
+fn near(what: &str, v: f64, want: f64, rel: f64) {
+    assert!(
+        (v - want).abs() <= rel * want.abs(),
+        "{what}: {v} (measured {want})"
+    );
+}
+
+/// Pins a row to the measured numbers of docs/ONLINE.md §1 (distances and RMS in mm).
+fn pin(what: &str, r: &Row, want: [f64; 6]) {
+    near(
+        &format!("{what} final distance"),
+        r.final_distance * 1e3,
+        want[0],
+        0.02,
+    );
+    near(&format!("{what} max force"), r.max_force, want[1], 0.01);
+    near(&format!("{what} final force"), r.final_force, want[2], 0.03);
+    near(
+        &format!("{what} RMS tracking"),
+        r.rms_tracking * 1e3,
+        want[3],
+        0.03,
+    );
+    near(&format!("{what} peak torque"), r.peak_torque, want[4], 0.01);
+    near(&format!("{what} energy"), r.energy, want[5], 0.01);
+}
+
 fn compare(name: &str) -> [Row; 3] {
     let base = config(name);
     let mut out = Vec::new();
@@ -92,14 +120,174 @@ fn compare(name: &str) -> [Row; 3] {
     [out[0], out[1], out[2]]
 }
 
-#[test]
-fn compare_inner_loops_on_handover_change() {
-    let [j, a, t] = compare("handover_change.toml");
-    let _ = (j, a, t);
+fn quiet(mut c: OnlineConfig) -> OnlineConfig {
+    c.human.intent_change_time = None;
+    c.human.noise_std = 0.0;
+    c.human.delay = 0.0;
+    c.human.drive = HumanDrive::Reference;
+    c.online.filter_hz = 0.0;
+    c.online.adapt = false;
+    c
 }
 
+/// Largest `|x_a − x_ref,b|`, `|x_ref,a − x_ref,b|`, `|f_a − f_b|` over two runs of equal length.
+fn max_diff(a: &OnlineResult, b: &OnlineResult) -> [f64; 3] {
+    assert_eq!(a.series.len(), b.series.len());
+    let mut d = [0.0f64; 3];
+    for (p, r) in a.series.iter().zip(&b.series) {
+        for i in 0..a.task_dim {
+            d[0] = d[0].max((p.x[i] - r.x_ref[i]).abs());
+            d[1] = d[1].max((p.x_ref[i] - r.x_ref[i]).abs());
+            d[2] = d[2].max((p.f_true[i] - r.f_true[i]).abs());
+        }
+    }
+    d
+}
+
+/// docs/ONLINE.md §1, planar `handover_change` (intent shift at 4 s, noise, delay, filter, unknown
+/// payload): the three inner loops.
 #[test]
-fn compare_inner_loops_on_panda_handover_change() {
+fn inner_loops_compared_on_handover_change() {
+    let [j, a, t] = compare("handover_change.toml");
+    pin("joint_pid", &j, [3.81, 13.86, 0.149, 16.16, 89.82, 7.787]);
+    pin(
+        "re-anchored",
+        &a,
+        [3.09, 14.37, 0.122, 0.0114, 83.78, 7.899],
+    );
+    pin("tracking", &t, [10.38, 14.23, 0.414, 9.75, 83.83, 7.824]);
+    for r in [j, a, t] {
+        assert_eq!(r.replans, 4);
+    }
+}
+
+/// docs/ONLINE.md §1, `panda_handover_change` (18.5 cm shift at 2 s, noise, delay, filter, unknown
+/// 1 kg payload).
+#[test]
+fn inner_loops_compared_on_panda_handover_change() {
     let [j, a, t] = compare("panda_handover_change.toml");
-    let _ = (j, a, t);
+    pin("joint_pid", &j, [8.68, 8.48, 0.042, 11.54, 58.17, 3.485]);
+    pin("re-anchored", &a, [14.47, 8.92, 0.067, 1.529, 44.94, 3.531]);
+    pin("tracking", &t, [10.71, 9.01, 0.058, 10.01, 46.27, 3.585]);
+    for r in [j, a, t] {
+        assert_eq!(r.replans, 4);
+    }
+}
+
+/// Without noise, delay, filter or intent change (`drive = "reference"`, adaptation off), the
+/// task-space loop without re-anchoring reproduces the offline replay of its plan (as the joint
+/// loop does), and the re-anchored loop (without the unknown payload) follows the offline plan.
+#[test]
+fn task_space_loop_is_consistent_with_the_offline_plan() {
+    for (name, d_track, d_anchor) in [
+        ("handover_change.toml", 2.4e-8, 4.9e-5),
+        ("panda_handover.toml", 4.0e-10, 4.35e-5),
+    ] {
+        let c = quiet(with_loop(
+            config(name),
+            InnerLoop::TaskImpedance,
+            Some(false),
+        ));
+        let on = run(&c, Mode::Online).unwrap();
+        let off = run(&c, Mode::Offline).unwrap();
+        assert!(on.status.is_ok() && off.status.is_ok());
+        let [_, dx, df] = max_diff(&on, &off);
+        eprintln!(
+            "{name} tracking: online vs offline max |Δx_ref| = {dx:.2e} m, |Δf_h| = {df:.2e} N"
+        );
+        assert!(dx <= 1.2 * d_track && df <= 1e-6, "{name}: {dx:e} {df:e}");
+        let mut c = quiet(with_loop(config(name), InnerLoop::TaskImpedance, None));
+        c.sim.payload_kg = 0.0;
+        let on = run(&c, Mode::Online).unwrap();
+        let off = run(&c, Mode::Offline).unwrap();
+        assert!(on.status.is_ok() && off.status.is_ok());
+        let [dx, _, _] = max_diff(&on, &off);
+        eprintln!("{name} re-anchored: max |x_online − x_ref,offline| = {dx:.2e} m");
+        assert!(
+            dx <= 1.1 * d_anchor && dx >= 0.5 * d_anchor,
+            "{name}: {dx:e}"
+        );
+        assert!(
+            on.metrics.final_distance < 1e-4,
+            "{}",
+            on.metrics.final_distance
+        );
+    }
+}
+
+/// `[online]` inner-loop keys: errors name the key and the value.
+#[test]
+fn inner_loop_settings_errors_name_the_key() {
+    let base = config("handover_change.toml");
+    let mut c = base.clone();
+    c.online.reanchor = Some(true);
+    let e = c.validate().unwrap_err().to_string();
+    assert!(
+        e.contains("online.reanchor") && e.contains("joint_pid"),
+        "{e}"
+    );
+    let mut c = with_loop(base.clone(), InnerLoop::TaskImpedance, None);
+    c.online.task_kx = vec![1.0, 2.0, 3.0];
+    let e = c.validate().unwrap_err().to_string();
+    assert!(e.contains("online.task_kx"), "{e}");
+    c.online.task_kx = vec![1.0, 2.0];
+    c.online.task_dx = vec![-4.0];
+    let e = c.validate().unwrap_err().to_string();
+    assert!(e.contains("online.task_dx[0]") && e.contains("-4"), "{e}");
+    c.online.task_dx = vec![1.0];
+    for (key, set) in [
+        (
+            "online.null_kn",
+            (|c: &mut OnlineConfig| c.online.null_kn = f64::NAN) as fn(&mut _),
+        ),
+        ("online.null_dn", |c| c.online.null_dn = -1.0),
+        ("online.disturbance_hz", |c| c.online.disturbance_hz = -2.0),
+        ("online.task_max_damping", |c| {
+            c.online.task_max_damping = f64::INFINITY
+        }),
+        ("online.task_singular_threshold", |c| {
+            c.online.task_singular_threshold = -1.0
+        }),
+    ] {
+        let mut d = c.clone();
+        set(&mut d);
+        let e = d.validate().unwrap_err().to_string();
+        assert!(e.contains(key), "{key}: {e}");
+    }
+    assert!(!base.online.reanchored() && c.online.reanchored());
+    // From TOML: the two names, and a wrong one.
+    let text = std::fs::read_to_string(
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/handover_change.toml"),
+    )
+    .unwrap();
+    let with = |v: &str| text.replace("[online]\n", &format!("[online]\ninner_loop = {v}\n"));
+    let s = hrc_scenario::Scenario::from_toml_str(&with("\"task_impedance\""), "t.toml").unwrap();
+    let c = OnlineConfig::from_scenario(&s).unwrap();
+    assert_eq!(c.online.inner_loop, InnerLoop::TaskImpedance);
+    let bad = hrc_scenario::Scenario::from_toml_str(&with("\"cartesian\""), "t.toml")
+        .map_err(|e| e.to_string())
+        .and_then(|s| OnlineConfig::from_scenario(&s).map_err(|e| e.to_string()));
+    let e = bad.err().expect("an unknown inner_loop is an error");
+    assert!(e.contains("inner_loop") || e.contains("cartesian"), "{e}");
+}
+
+/// The planar and the Panda task-space ticks (re-anchored, with noise, delay, filter and the
+/// observer) allocate nothing: the Panda's, unlike its joint loop, needs no redundancy resolution.
+#[test]
+fn task_space_ticks_do_not_allocate() {
+    for name in ["handover_change.toml", "panda_handover_change.toml"] {
+        let mut c = with_loop(config(name), InnerLoop::TaskImpedance, None);
+        c.online.replan_threshold = 100.0; // observer runs, never re-plans
+        let mut sim = OnlineSim::new(&c, Mode::Online).unwrap();
+        sim.set_logging(false);
+        for _ in 0..10 {
+            sim.step();
+        }
+        let info = allocation_counter::measure(|| {
+            for _ in 0..2000 {
+                sim.step();
+            }
+        });
+        assert_eq!(info.count_total, 0, "{name}: {info:?}");
+    }
 }

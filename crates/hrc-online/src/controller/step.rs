@@ -7,7 +7,7 @@ use hrc_control::{JointReference, TaskReference};
 use hrc_planner::TickMode;
 use nalgebra::SVector;
 
-use super::{OnlineCore, V};
+use super::{OnlineCore, M, V};
 use crate::joint_ref::{Joints, MAX_DOF};
 use crate::sim::Mode;
 use crate::system::TaskSystem;
@@ -31,6 +31,33 @@ struct Inner {
     q_d: Joints,
 }
 
+/// The task-force disturbance observer of the re-anchored loop: with the arm realizing `ẍ_ref` and
+/// the compensation `f_c = f_m + d̂`, the velocity it reaches differs from the planner's prediction
+/// `ẋ_pred` by the uncompensated force, `ẋ − ẋ_pred ≈ dt Λ⁻¹ (d − d̂)` (`d`: payload, friction,
+/// model error, `f_h − f_m`). The estimate integrates it, `d̂ ← d̂ + a Λ (ẋ − ẋ_pred) / dt` with
+/// `a = 1 − e^{−2π f_d dt}`, `f_d = online.disturbance_hz`: first-order convergence of `d̂` to a
+/// constant `d` with bandwidth `f_d` (integral action on the one-tick prediction error). It is
+/// updated on re-anchored ticks and applied (frozen) after them.
+pub(super) struct Dob<const NE: usize> {
+    d_hat: V<NE>,
+    lambda: M<NE>,
+    alpha: f64,
+}
+
+impl<const NE: usize> Dob<NE> {
+    pub(super) fn new(hz: f64, dt: f64) -> Self {
+        Self {
+            d_hat: V::<NE>::zeros(),
+            lambda: M::<NE>::zeros(),
+            alpha: 1.0 - (-std::f64::consts::TAU * hz * dt).exp(),
+        }
+    }
+
+    fn update(&mut self, v_m: &V<NE>, v_pred: &V<NE>, dt: f64) {
+        self.d_hat += self.lambda * (v_m - v_pred) * (self.alpha / dt);
+    }
+}
+
 pub(super) struct Limited {
     limited: bool,
     raw_step: f64,
@@ -50,7 +77,8 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> OnlineCore<NX, NE,
     ///
     /// With `online.inner_loop = "task_impedance"` and re-anchoring (docs/ONLINE.md §1), the
     /// planner's position and velocity are set to the measured `x = FK(q)`, `ẋ = J q̇` before the
-    /// feedback tick (not in the hold after `tf`); [`ControlTick::x_ref`] and `v_ref` are then the
+    /// feedback tick (not in the last `online.min_remaining_horizon` before `tf`, nor after it);
+    /// [`ControlTick::x_ref`] and `v_ref` are then the
     /// planner's prediction of this tick from the previous one, so `x − x_ref` is the inner loop's
     /// one-tick tracking error.
     pub fn tick(
@@ -76,14 +104,25 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> OnlineCore<NX, NE,
         }
         let hold = t >= self.tf;
         let predicted = (self.x_ref, self.v_ref);
-        let anchored = self.reanchor && self.mode == Mode::Online && !hold;
+        // Not in the last `min_remaining_horizon` either: there the feedback law's gain grows
+        // without bound and would act on the measured (noisy) state; the task law then tracks the
+        // planner's own state.
+        let anchored = self.reanchor
+            && self.mode == Mode::Online
+            && t < self.tf - self.cfg.online.min_remaining_horizon;
         if anchored {
+            self.dob.update(&v_m, &self.v_ref, self.dt);
             self.x_ref = x_m;
             self.v_ref = v_m;
         }
         let r = self.task_reference(t, hold, f_m);
         let (x_ref, v_ref) = (self.x_ref, self.v_ref);
-        let inner = self.inner_loop(t, q, qd, &r, anchored.then_some(f_m))?;
+        let f_c = if self.reanchor {
+            f_m + self.dob.d_hat
+        } else {
+            *f_m
+        };
+        let inner = self.inner_loop(t, q, qd, &r, &f_c)?;
         let tau_raw = inner.tau_raw;
         if !tau_raw[..n].iter().all(|v| v.is_finite()) {
             return Err(StepError::NonFiniteTorque);
@@ -173,14 +212,14 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> OnlineCore<NX, NE,
 
     /// The raw torque for the task reference `(self.x_ref, self.v_ref, r.a)`: the joint reference
     /// (planar IK or redundancy resolution) tracked by the joint controller, or the task-space
-    /// impedance law with the force compensation `f_c` (re-anchored ticks only).
+    /// impedance law with the force compensation `f_c` (N).
     fn inner_loop(
         &mut self,
         t: f64,
         q: &[f64],
         qd: &[f64],
         r: &TaskRef<NE>,
-        f_c: Option<&V<NE>>,
+        f_c: &V<NE>,
     ) -> Result<Inner, StepError> {
         let n = self.kin.dof();
         let (x_ref, v_ref) = (self.x_ref, self.v_ref);
@@ -190,10 +229,12 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> OnlineCore<NX, NE,
                 x: &x_ref,
                 xd: &v_ref,
                 xdd: &r.a,
-                force: f_c,
+                force: Some(f_c),
             };
-            task.output(q, qd, &tr, &mut tau_raw[..n])
+            let st = task
+                .output(q, qd, &tr, &mut tau_raw[..n])
                 .map_err(|_| StepError::NonFiniteTorque)?;
+            self.dob.lambda = st.lambda;
             let mut q_d = [0.0; MAX_DOF];
             q_d[..n].copy_from_slice(q);
             return Ok(Inner { tau_raw, q_d });
