@@ -291,3 +291,24 @@ fn task_space_ticks_do_not_allocate() {
         assert_eq!(info.count_total, 0, "{name}: {info:?}");
     }
 }
+
+/// docs/ONLINE.md §1a: why the re-anchored loop has a disturbance observer and stops re-anchoring
+/// in the last `min_remaining_horizon`.
+#[test]
+fn reanchoring_needs_the_disturbance_observer_and_the_end_cutoff() {
+    let final_mm = |name: &str, set: &dyn Fn(&mut OnlineConfig)| {
+        let mut c = with_loop(config(name), InnerLoop::TaskImpedance, None);
+        set(&mut c);
+        let r = run(&c, Mode::Online).unwrap();
+        r.metrics.final_distance * 1e3
+    };
+    let no_dob = final_mm("handover_change.toml", &|c| c.online.disturbance_hz = 0.0);
+    let no_cutoff = final_mm("panda_handover_change.toml", &|c| {
+        c.online.min_remaining_horizon = 0.0
+    });
+    let no_noise = final_mm("panda_handover_change.toml", &|c| c.human.noise_std = 0.0);
+    eprintln!("planar without observer {no_dob:.1} mm; Panda without the end cutoff {no_cutoff:.1} mm, without noise {no_noise:.2} mm");
+    near("planar, disturbance_hz = 0", no_dob, 860.5, 0.02);
+    near("Panda, min_remaining_horizon = 0", no_cutoff, 120.6, 0.02);
+    near("Panda, no noise", no_noise, 2.68, 0.03);
+}
