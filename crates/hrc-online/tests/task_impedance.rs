@@ -267,8 +267,9 @@ fn inner_loop_settings_errors_name_the_key() {
     let bad = hrc_scenario::Scenario::from_toml_str(&with("\"cartesian\""), "t.toml")
         .map_err(|e| e.to_string())
         .and_then(|s| OnlineConfig::from_scenario(&s).map_err(|e| e.to_string()));
-    let e = bad.err().expect("an unknown inner_loop is an error");
-    assert!(e.contains("inner_loop") || e.contains("cartesian"), "{e}");
+    let e = bad.unwrap_err();
+    eprintln!("{e}");
+    assert!(e.contains("cartesian") && e.contains("task_impedance"), "{e}");
 }
 
 /// The planar and the Panda task-space ticks (re-anchored, with noise, delay, filter and the
