@@ -310,23 +310,55 @@ mod tests {
         (tau, s)
     }
 
+    /// The model's terms at `(q, q̇)`, computed independently of the law (hrc-robot's algorithms).
+    struct Terms {
+        x: DVector<f64>,
+        g: DVector<f64>,
+        h: DVector<f64>,
+        mass: DMatrix<f64>,
+        j: DMatrix<f64>,
+        jdqd: DVector<f64>,
+    }
+
+    fn terms(m: &RobotModel, q: &[f64], qd: &[f64], ne: usize) -> Terms {
+        let mut d = m.create_data();
+        let f = m.ee_frame();
+        let p = hrc_robot::frame_position(m, &mut d, q, f).unwrap();
+        let a = hrc_robot::frame_jdot_qdot(m, &mut d, q, qd, f).unwrap().lin;
+        Terms {
+            x: DVector::from_column_slice(&p.as_slice()[..ne]),
+            g: hrc_robot::gravity(m, &mut d, q).unwrap().clone(),
+            h: hrc_robot::nonlinear_effects(m, &mut d, q, qd)
+                .unwrap()
+                .clone(),
+            mass: hrc_robot::crba(m, &mut d, q).unwrap().clone(),
+            j: hrc_robot::frame_task_jacobian(m, &mut d, q, f, ne)
+                .unwrap()
+                .clone_owned(),
+            jdqd: DVector::from_column_slice(&a.as_slice()[..ne]),
+        }
+    }
+
+    fn v3(d: &DVector<f64>) -> V<3> {
+        V::<3>::from_column_slice(d.as_slice())
+    }
+
+    const QD: [f64; 7] = [0.3, -0.2, 0.1, 0.4, -0.5, 0.2, 0.6];
+
     #[test]
     fn at_rest_on_the_reference_the_torque_is_gravity() {
         let (m, q) = panda();
         let mut c = TaskImpedance::<3>::new(&m, gains(1000.0, 80.0, 10.0, 2.0), &q).unwrap();
-        let qd = vec![0.0; 7];
-        let mut data = m.create_data();
-        let p = hrc_robot::frame_position(&m, &mut data, &q, m.ee_frame()).unwrap();
-        let x = V::<3>::from_column_slice(p.as_slice());
-        let z = V::<3>::zeros();
+        let qd = [0.0; 7];
+        let k = terms(&m, &q, &qd, 3);
+        let (x, z) = (v3(&k.x), V::<3>::zeros());
         let (tau, s) = run(&mut c, &q, &qd, &x, &z, &z);
-        let g = hrc_robot::gravity(&m, &mut data, &q).unwrap();
         for i in 0..7 {
             assert!(
-                (tau[i] - g[i]).abs() < 1e-9,
+                (tau[i] - k.g[i]).abs() < 1e-9,
                 "joint {i}: {} vs {}",
                 tau[i],
-                g[i]
+                k.g[i]
             );
         }
         assert!((s.x - x).norm() < 1e-15 && s.xd.norm() == 0.0 && s.damping2 == 0.0);
@@ -336,18 +368,14 @@ mod tests {
     fn a_pure_position_error_gives_jt_kx_e() {
         let (m, q) = panda();
         let mut c = TaskImpedance::<3>::new(&m, gains(700.0, 50.0, 0.0, 0.0), &q).unwrap();
-        let qd = vec![0.0; 7];
-        let mut data = m.create_data();
-        let p = hrc_robot::frame_position(&m, &mut data, &q, m.ee_frame()).unwrap();
+        let qd = [0.0; 7];
+        let k = terms(&m, &q, &qd, 3);
         let e = V::<3>::new(0.01, -0.02, 0.005);
-        let x = V::<3>::from_column_slice(p.as_slice()) + e;
         let z = V::<3>::zeros();
-        let (tau, _) = run(&mut c, &q, &qd, &x, &z, &z);
-        let g = hrc_robot::gravity(&m, &mut data, &q).unwrap().clone();
-        let j = hrc_robot::frame_task_jacobian(&m, &mut data, &q, m.ee_frame(), 3).unwrap();
-        let want = j.transpose() * DVector::from_column_slice((e * 700.0).as_slice());
+        let (tau, _) = run(&mut c, &q, &qd, &(v3(&k.x) + e), &z, &z);
+        let want = k.j.transpose() * DVector::from_column_slice((e * 700.0).as_slice());
         for i in 0..7 {
-            assert!((tau[i] - g[i] - want[i]).abs() < 1e-9, "joint {i}");
+            assert!((tau[i] - k.g[i] - want[i]).abs() < 1e-9, "joint {i}");
         }
     }
 
@@ -356,28 +384,16 @@ mod tests {
         let (m, q) = panda();
         let q_rest = vec![0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
         let mut c = TaskImpedance::<3>::new(&m, gains(0.0, 0.0, 10.0, 2.0), &q_rest).unwrap();
-        let qd = vec![0.3, -0.2, 0.1, 0.4, -0.5, 0.2, 0.6];
         let z = V::<3>::zeros();
-        let (tau, _) = run(&mut c, &q, &qd, &z, &z, &z);
-        let mut data = m.create_data();
-        let h = hrc_robot::nonlinear_effects(&m, &mut data, &q, &qd)
-            .unwrap()
-            .clone();
-        let mass = hrc_robot::crba(&m, &mut data, &q).unwrap().clone();
-        let j = hrc_robot::frame_task_jacobian(&m, &mut data, &q, m.ee_frame(), 3)
-            .unwrap()
-            .clone_owned();
-        let jdqd = hrc_robot::frame_jdot_qdot(&m, &mut data, &q, &qd, m.ee_frame())
-            .unwrap()
-            .lin;
+        let (tau, _) = run(&mut c, &q, &QD, &z, &z, &z);
+        let k = terms(&m, &q, &QD, 3);
         // With zero task gains and ẍ_ref = 0, τ − h = Jᵀ(−Λ J̇q̇) + τ_null: the task acceleration
         // ẍ = J M⁻¹(τ − h) + J̇q̇ must be 0, i.e. τ_null adds none.
-        let null = DVector::from_column_slice(&tau) - h;
-        let acc = &j * mass.clone().cholesky().unwrap().solve(&null)
-            + DVector::from_column_slice(jdqd.as_slice());
+        let null = DVector::from_column_slice(&tau) - &k.h;
+        let acc = &k.j * k.mass.clone().cholesky().unwrap().solve(&null) + &k.jdqd;
         // The posture torque itself is not small (it is what moves the elbow).
         let tau0: DVector<f64> =
-            DVector::from_iterator(7, (0..7).map(|i| -10.0 * (q[i] - q_rest[i]) - 2.0 * qd[i]));
+            DVector::from_iterator(7, (0..7).map(|i| -10.0 * (q[i] - q_rest[i]) - 2.0 * QD[i]));
         assert!(null.norm() > 1.0, "{}", null.norm());
         assert!(acc.norm() < 1e-12 * tau0.norm(), "J M⁻¹ τ_null = {acc}");
     }
@@ -387,35 +403,27 @@ mod tests {
         // ẍ = J q̈ + J̇q̇ with q̈ = M⁻¹(τ − C q̇ − G) must equal ẍ_ref + Λ⁻¹(K_x e + D_x ė).
         let (m, q) = panda();
         let mut c = TaskImpedance::<3>::new(&m, gains(400.0, 30.0, 5.0, 1.0), &q).unwrap();
-        let qd = vec![0.3, -0.2, 0.1, 0.4, -0.5, 0.2, 0.6];
-        let mut data = m.create_data();
-        let p = hrc_robot::frame_position(&m, &mut data, &q, m.ee_frame()).unwrap();
-        let x = V::<3>::from_column_slice(p.as_slice()) + V::<3>::new(0.01, 0.0, -0.01);
+        let k = terms(&m, &q, &QD, 3);
+        let x = v3(&k.x) + V::<3>::new(0.01, 0.0, -0.01);
         let (xd, xdd) = (V::<3>::new(0.1, 0.2, 0.0), V::<3>::new(1.0, -0.5, 0.3));
-        let (tau, s) = run(&mut c, &q, &qd, &x, &xd, &xdd);
-        let qdd = hrc_robot::aba(&m, &mut data, &q, &qd, &tau)
+        let (tau, s) = run(&mut c, &q, &QD, &x, &xd, &xdd);
+        let mut data = m.create_data();
+        let qdd = hrc_robot::aba(&m, &mut data, &q, &QD, &tau)
             .unwrap()
             .clone();
-        let j = hrc_robot::frame_task_jacobian(&m, &mut data, &q, m.ee_frame(), 3)
-            .unwrap()
-            .clone_owned();
-        let jdqd = hrc_robot::frame_jdot_qdot(&m, &mut data, &q, &qd, m.ee_frame())
-            .unwrap()
-            .lin;
-        let acc = &j * qdd;
+        let acc = &k.j * qdd + &k.jdqd;
         let f = (x - s.x) * 400.0 + (xd - s.xd) * 30.0;
         let want = xdd + s.lambda.try_inverse().unwrap() * f;
-        for k in 0..3 {
-            assert!((acc[k] + jdqd[k] - want[k]).abs() < 1e-8, "axis {k}");
+        for a in 0..3 {
+            assert!((acc[a] - want[a]).abs() < 1e-8, "axis {a}");
         }
     }
 
     #[test]
     fn planar_arm_has_no_null_space_and_the_force_compensation_is_jt_f() {
         let m = hrc_robot::load_robot("planar2").unwrap();
-        let q = [0.4, 1.2];
-        let mut c = TaskImpedance::<2>::new(&m, gains(0.0, 0.0, 50.0, 5.0), &q).unwrap();
-        let qd = [0.5, -0.3];
+        let mut c = TaskImpedance::<2>::new(&m, gains(0.0, 0.0, 50.0, 5.0), &[0.4, 1.2]).unwrap();
+        let (q, qd) = ([0.9, 1.0], [0.5, -0.3]);
         let z = V::<2>::zeros();
         let fc = V::<2>::new(3.0, -2.0);
         let mut tau = [0.0; 2];
@@ -425,27 +433,15 @@ mod tests {
             xdd: &z,
             force: Some(&fc),
         };
-        c.output(&[0.9, 1.0], &qd, &r, &mut tau).unwrap();
-        let mut data = m.create_data();
-        let (qq, qqd) = ([0.9, 1.0], qd);
-        let h = hrc_robot::nonlinear_effects(&m, &mut data, &qq, &qqd)
-            .unwrap()
-            .clone();
-        let jdqd = hrc_robot::frame_jdot_qdot(&m, &mut data, &qq, &qqd, m.ee_frame())
-            .unwrap()
-            .lin;
-        let j = hrc_robot::frame_task_jacobian(&m, &mut data, &qq, m.ee_frame(), 2)
-            .unwrap()
-            .clone_owned();
-        let mass = hrc_robot::crba(&m, &mut data, &qq).unwrap().clone();
-        let lam = (&j * mass.try_inverse().unwrap() * j.transpose())
+        c.output(&q, &qd, &r, &mut tau).unwrap();
+        let k = terms(&m, &q, &qd, 2);
+        let lam = (&k.j * k.mass.try_inverse().unwrap() * k.j.transpose())
             .try_inverse()
             .unwrap();
         // Zero gains on the task, posture torque projected out entirely (n = n_e):
         // τ = Jᵀ(−Λ J̇q̇ − f_c) + h.
-        let f = -(&lam * DVector::from_column_slice(&jdqd.as_slice()[..2]))
-            - DVector::from_column_slice(fc.as_slice());
-        let want = j.transpose() * f + h;
+        let f = -(&lam * &k.jdqd) - DVector::from_column_slice(fc.as_slice());
+        let want = k.j.transpose() * f + &k.h;
         for i in 0..2 {
             assert!(
                 (tau[i] - want[i]).abs() < 1e-9,

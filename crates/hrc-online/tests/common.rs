@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 use std::path::PathBuf;
 
-use hrc_online::OnlineConfig;
+use hrc_online::{HumanDrive, Mode, OnlineConfig, OnlineSim};
 use hrc_scenario::Scenario;
 
 /// The bundled scenario.
@@ -18,4 +18,39 @@ pub fn handover() -> Scenario {
 /// Its online configuration.
 pub fn handover_config() -> OnlineConfig {
     OnlineConfig::from_scenario(&handover()).unwrap()
+}
+
+/// A bundled scenario (`scenarios/<name>`), as an online configuration.
+pub fn scenario_config(name: &str) -> OnlineConfig {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenarios")
+        .join(name);
+    OnlineConfig::from_scenario(&Scenario::load(&p).unwrap()).unwrap()
+}
+
+/// `c` without disturbances: no intent change, noise, delay or filter, `drive = "reference"`,
+/// adaptation off (the consistency tests).
+pub fn quiet_config(mut c: OnlineConfig) -> OnlineConfig {
+    c.human.intent_change_time = None;
+    c.human.noise_std = 0.0;
+    c.human.delay = 0.0;
+    c.human.drive = HumanDrive::Reference;
+    c.online.filter_hz = 0.0;
+    c.online.adapt = false;
+    c
+}
+
+/// Asserts that 2000 online ticks of `c` (after 10 warm-up ticks, logging off) allocate nothing.
+pub fn assert_ticks_do_not_allocate(c: &OnlineConfig, what: &str) {
+    let mut sim = OnlineSim::new(c, Mode::Online).unwrap();
+    sim.set_logging(false);
+    for _ in 0..10 {
+        sim.step();
+    }
+    let info = allocation_counter::measure(|| {
+        for _ in 0..2000 {
+            sim.step();
+        }
+    });
+    assert_eq!(info.count_total, 0, "{what}: {info:?}");
 }

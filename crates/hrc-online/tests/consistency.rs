@@ -5,14 +5,7 @@ use common::*;
 use hrc_online::*;
 
 fn quiet() -> OnlineConfig {
-    let mut c = handover_config();
-    c.human.intent_change_time = None;
-    c.human.noise_std = 0.0;
-    c.human.delay = 0.0;
-    c.human.drive = HumanDrive::Reference;
-    c.online.filter_hz = 0.0;
-    c.online.adapt = false;
-    c
+    quiet_config(handover_config())
 }
 
 #[test]
@@ -72,17 +65,7 @@ fn ticks_do_not_allocate() {
     c.online.filter_hz = 20.0;
     c.online.adapt = true;
     c.online.replan_threshold = 100.0; // observer runs, never re-plans
-    let mut sim = OnlineSim::new(&c, Mode::Online).unwrap();
-    sim.set_logging(false);
-    for _ in 0..10 {
-        sim.step();
-    }
-    let info = allocation_counter::measure(|| {
-        for _ in 0..2000 {
-            sim.step();
-        }
-    });
-    assert_eq!(info.count_total, 0, "{info:?}");
+    assert_ticks_do_not_allocate(&c, "handover_change");
 }
 
 #[test]

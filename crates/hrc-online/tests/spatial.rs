@@ -1,25 +1,9 @@
 //! The online loop on redundant arms with a 3-D task (`n_e = 3`): the Panda and the UR5.
 
-use std::path::PathBuf;
+mod common;
+use common::{quiet_config as quiet, scenario_config as config};
 
 use hrc_online::*;
-
-fn config(name: &str) -> OnlineConfig {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../scenarios")
-        .join(name);
-    OnlineConfig::from_scenario(&hrc_scenario::Scenario::load(&p).unwrap()).unwrap()
-}
-
-fn quiet(mut c: OnlineConfig) -> OnlineConfig {
-    c.human.intent_change_time = None;
-    c.human.noise_std = 0.0;
-    c.human.delay = 0.0;
-    c.human.drive = HumanDrive::Reference;
-    c.online.filter_hz = 0.0;
-    c.online.adapt = false;
-    c
-}
 
 /// Largest differences `(x_ref, q, f_h)` between two runs.
 fn max_diff(a: &OnlineResult, b: &OnlineResult) -> [f64; 3] {

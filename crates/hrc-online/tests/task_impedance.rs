@@ -4,14 +4,10 @@
 
 use std::path::PathBuf;
 
-use hrc_online::*;
+mod common;
+use common::{assert_ticks_do_not_allocate, quiet_config as quiet, scenario_config as config};
 
-fn config(name: &str) -> OnlineConfig {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../scenarios")
-        .join(name);
-    OnlineConfig::from_scenario(&hrc_scenario::Scenario::load(&p).unwrap()).unwrap()
-}
+use hrc_online::*;
 
 fn with_loop(mut c: OnlineConfig, inner: InnerLoop, reanchor: Option<bool>) -> OnlineConfig {
     c.online.inner_loop = inner;
@@ -75,22 +71,17 @@ fn near(what: &str, v: f64, want: f64, rel: f64) {
 
 /// Pins a row to the measured numbers of docs/ONLINE.md §1 (distances and RMS in mm).
 fn pin(what: &str, r: &Row, want: [f64; 6]) {
-    near(
-        &format!("{what} final distance"),
-        r.final_distance * 1e3,
-        want[0],
-        0.02,
-    );
-    near(&format!("{what} max force"), r.max_force, want[1], 0.01);
-    near(&format!("{what} final force"), r.final_force, want[2], 0.03);
-    near(
-        &format!("{what} RMS tracking"),
-        r.rms_tracking * 1e3,
-        want[3],
-        0.03,
-    );
-    near(&format!("{what} peak torque"), r.peak_torque, want[4], 0.01);
-    near(&format!("{what} energy"), r.energy, want[5], 0.01);
+    let got = [
+        ("final distance", r.final_distance * 1e3, 0.02),
+        ("max force", r.max_force, 0.01),
+        ("final force", r.final_force, 0.03),
+        ("RMS tracking", r.rms_tracking * 1e3, 0.03),
+        ("peak torque", r.peak_torque, 0.01),
+        ("energy", r.energy, 0.01),
+    ];
+    for ((key, v, rel), w) in got.into_iter().zip(want) {
+        near(&format!("{what} {key}"), v, w, rel);
+    }
 }
 
 fn compare(name: &str) -> [Row; 3] {
@@ -118,16 +109,6 @@ fn compare(name: &str) -> [Row; 3] {
         out.push(w);
     }
     [out[0], out[1], out[2]]
-}
-
-fn quiet(mut c: OnlineConfig) -> OnlineConfig {
-    c.human.intent_change_time = None;
-    c.human.noise_std = 0.0;
-    c.human.delay = 0.0;
-    c.human.drive = HumanDrive::Reference;
-    c.online.filter_hz = 0.0;
-    c.online.adapt = false;
-    c
 }
 
 /// Largest `|x_a − x_ref,b|`, `|x_ref,a − x_ref,b|`, `|f_a − f_b|` over two runs of equal length.
@@ -269,7 +250,10 @@ fn inner_loop_settings_errors_name_the_key() {
         .and_then(|s| OnlineConfig::from_scenario(&s).map_err(|e| e.to_string()));
     let e = bad.unwrap_err();
     eprintln!("{e}");
-    assert!(e.contains("cartesian") && e.contains("task_impedance"), "{e}");
+    assert!(
+        e.contains("cartesian") && e.contains("task_impedance"),
+        "{e}"
+    );
 }
 
 /// The planar and the Panda task-space ticks (re-anchored, with noise, delay, filter and the
@@ -279,17 +263,7 @@ fn task_space_ticks_do_not_allocate() {
     for name in ["handover_change.toml", "panda_handover_change.toml"] {
         let mut c = with_loop(config(name), InnerLoop::TaskImpedance, None);
         c.online.replan_threshold = 100.0; // observer runs, never re-plans
-        let mut sim = OnlineSim::new(&c, Mode::Online).unwrap();
-        sim.set_logging(false);
-        for _ in 0..10 {
-            sim.step();
-        }
-        let info = allocation_counter::measure(|| {
-            for _ in 0..2000 {
-                sim.step();
-            }
-        });
-        assert_eq!(info.count_total, 0, "{name}: {info:?}");
+        assert_ticks_do_not_allocate(&c, name);
     }
 }
 
