@@ -78,9 +78,8 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> OnlineCore<NX, NE,
     /// With `online.inner_loop = "task_impedance"` and re-anchoring (docs/ONLINE.md §1), the
     /// planner's position and velocity are set to the measured `x = FK(q)`, `ẋ = J q̇` before the
     /// feedback tick (not in the last `online.min_remaining_horizon` before `tf`, nor after it);
-    /// [`ControlTick::x_ref`] and `v_ref` are then the
-    /// planner's prediction of this tick from the previous one, so `x − x_ref` is the inner loop's
-    /// one-tick tracking error.
+    /// [`ControlTick::x_ref`] and `v_ref` are then the planner's prediction of this tick from the
+    /// previous one, so `x − x_ref` is the inner loop's one-tick tracking error.
     pub fn tick(
         &mut self,
         t: f64,
