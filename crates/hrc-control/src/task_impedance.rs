@@ -396,6 +396,21 @@ mod tests {
             DVector::from_iterator(7, (0..7).map(|i| -10.0 * (q[i] - q_rest[i]) - 2.0 * QD[i]));
         assert!(null.norm() > 1.0, "{}", null.norm());
         assert!(acc.norm() < 1e-12 * tau0.norm(), "J M⁻¹ τ_null = {acc}");
+        // And it is the projected posture torque: τ − h = Jᵀ(−Λ J̇q̇) + (I − Jᵀ Λ J M⁻¹) τ₀.
+        let minv = k.mass.clone().try_inverse().unwrap();
+        let lam = (&k.j * &minv * k.j.transpose()).try_inverse().unwrap();
+        let p = DMatrix::<f64>::identity(7, 7) - k.j.transpose() * &lam * &k.j * &minv;
+        let want = k.j.transpose() * (-(&lam * &k.jdqd)) + p * &tau0;
+        assert!((&null - &want).norm() < 1e-9, "{}", (&null - &want).norm());
+    }
+
+    #[test]
+    fn smallest_eigenvalue_for_one_two_and_three_axes() {
+        assert_eq!(min_eigenvalue(&M::<1>::new(0.5)), 0.5);
+        let m2 = M::<2>::new(2.0, 1.0, 1.0, 2.0);
+        assert!((min_eigenvalue(&m2) - 1.0).abs() < 1e-12);
+        let m3 = M::<3>::from_diagonal(&V::<3>::new(3.0, 0.25, 2.0));
+        assert!((min_eigenvalue(&m3) - 0.25).abs() < 1e-12);
     }
 
     #[test]
