@@ -64,7 +64,7 @@ pub use output::{
     ONLINE_HEADER,
 };
 pub use settings::{
-    HumanAgentSettings, HumanDrive, OnlineSettings, Phase, PhaseSettings, SweepSettings,
+    HumanAgentSettings, HumanDrive, InnerLoop, OnlineSettings, Phase, PhaseSettings, SweepSettings,
 };
 pub use shard::{
     check_runs, merge_shard_files, merge_shards, parse_sweep_csv, scenario_sha256, Shard,
