@@ -451,8 +451,9 @@ fn peak_rss_by_duration(src: &str, extra: &[&str], csv: &str) -> [f64; 2] {
 
 /// `--online --no-report`: the online run and its replay are written one after the other, so one
 /// run's series (one `OnlineSample` per tick, preallocated by the online loop) is in memory at a
-/// time. Measured 13.5 / 56.0 MiB at 10 / 100 s (before: 23.5 / 148 MiB, both series and the CSV
-/// text): 0.48 KiB per tick, the size of the sample.
+/// time. Measured 15.6 / 69.5 MiB at 10 / 100 s (before: 23.5 / 148 MiB, both series and the CSV
+/// text): 0.61 KiB per tick, the size of the sample (with the joint velocities and the stage forces
+/// of the MuJoCo replay, docs/ONLINE.md §7.2).
 #[test]
 fn online_runs_without_report_hold_one_series_at_a_time() {
     let src = include_str!("../../../scenarios/handover_change.toml");
@@ -464,7 +465,7 @@ fn online_runs_without_report_hold_one_series_at_a_time() {
         (per_tick - sample).abs() < 0.1 * sample,
         "{per_tick} KiB per tick, a sample is {sample} KiB"
     );
-    assert!(peak[1] < 64.0 * 1024.0, "{peak:?}");
+    assert!(peak[1] < 76.0 * 1024.0, "{peak:?}");
 }
 
 /// A redundant arm still holds its redundancy-resolution knots (one per step past `tf`): the

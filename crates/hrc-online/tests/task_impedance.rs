@@ -49,8 +49,8 @@ fn row(r: &OnlineResult) -> Row {
 
 fn print(name: &str, what: &str, r: &Row) {
     eprintln!(
-        "{name} {what}: final distance {:.2} mm, max force {:.2} N, final force {:.3} N, \
-         RMS tracking {:.3} mm, peak torque {:.2} N·m, energy {:.3} J, replans {}",
+        "{name} {what}: final distance {:.3} mm, max force {:.3} N, final force {:.4} N, \
+         RMS tracking {:.4} mm, peak torque {:.3} N·m, energy {:.4} J, replans {}",
         r.final_distance * 1e3,
         r.max_force,
         r.final_force,
@@ -147,11 +147,15 @@ fn inner_loops_compared_on_handover_change() {
 #[test]
 fn inner_loops_compared_on_panda_handover_change() {
     let [j, a, t] = compare("panda_handover_change.toml");
-    pin("joint_pid", &j, [8.68, 8.48, 0.042, 11.54, 58.17, 3.485]);
-    pin("re-anchored", &a, [14.47, 8.92, 0.067, 1.529, 44.94, 3.531]);
-    pin("tracking", &t, [10.71, 9.01, 0.058, 10.01, 46.27, 3.585]);
+    pin("joint_pid", &j, [3.107, 8.762, 0.2502, 6.726, 34.47, 3.506]);
+    pin(
+        "re-anchored",
+        &a,
+        [2.399, 8.956, 0.2179, 0.0438, 34.59, 3.531],
+    );
+    pin("tracking", &t, [9.965, 9.046, 0.3213, 9.724, 34.95, 3.583]);
     for r in [j, a, t] {
-        assert_eq!(r.replans, 4);
+        assert_eq!(r.replans, 7);
     }
 }
 
@@ -267,10 +271,14 @@ fn task_space_ticks_do_not_allocate() {
     }
 }
 
-/// docs/ONLINE.md §1a: why the re-anchored loop has a disturbance observer and stops re-anchoring
-/// in the last `min_remaining_horizon`.
+/// Panda re-anchored without the end cutoff, and without noise (mm; measured, docs/ONLINE.md §1a).
+const NO_CUTOFF_MM: f64 = 2.1;
+const NO_NOISE_MM: f64 = 1.39;
+
+/// docs/ONLINE.md §1a: why the re-anchored loop has a disturbance observer, and what the end cutoff
+/// (no re-anchoring in the last `min_remaining_horizon`) and the noise cost on the Panda.
 #[test]
-fn reanchoring_needs_the_disturbance_observer_and_the_end_cutoff() {
+fn reanchoring_needs_the_disturbance_observer() {
     let final_mm = |name: &str, set: &dyn Fn(&mut OnlineConfig)| {
         let mut c = with_loop(config(name), InnerLoop::TaskImpedance, None);
         set(&mut c);
@@ -282,8 +290,15 @@ fn reanchoring_needs_the_disturbance_observer_and_the_end_cutoff() {
         c.online.min_remaining_horizon = 0.0
     });
     let no_noise = final_mm("panda_handover_change.toml", &|c| c.human.noise_std = 0.0);
-    eprintln!("planar without observer {no_dob:.1} mm; Panda without the end cutoff {no_cutoff:.1} mm, without noise {no_noise:.2} mm");
-    near("planar, disturbance_hz = 0", no_dob, 860.5, 0.02);
-    near("Panda, min_remaining_horizon = 0", no_cutoff, 120.6, 0.02);
-    near("Panda, no noise", no_noise, 2.68, 0.03);
+    eprintln!("planar without observer {no_dob:.1} mm; Panda without the end cutoff {no_cutoff:.3} mm, without noise {no_noise:.3} mm");
+    near("planar, disturbance_hz = 0", no_dob, 878.2, 0.02);
+    // With f_h(tf) free (docs/ONLINE.md §7.1) the end cutoff no longer matters on the Panda (it
+    // did with f_h(tf) pinned: 121 mm without it).
+    near(
+        "Panda, min_remaining_horizon = 0",
+        no_cutoff,
+        NO_CUTOFF_MM,
+        0.03,
+    );
+    near("Panda, no noise", no_noise, NO_NOISE_MM, 0.03);
 }
