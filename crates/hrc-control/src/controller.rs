@@ -3,7 +3,7 @@
 use hrc_robot::{RobotData, RobotModel};
 
 use crate::error::{bad, ControlError, Result};
-use crate::settings::ControllerSettings;
+use crate::settings::{ControllerSettings, Feedforward};
 
 /// The desired joint motion at one sample: `q_d` (rad), `q̇_d` (rad/s), `q̈_d` (rad/s²), each of
 /// length n. Borrowed slices, so a real-time loop passes its own buffers without copying.
@@ -282,6 +282,22 @@ impl ModelTerms {
         match hrc_robot::rnea(&self.model, &mut self.data, q, qd, a) {
             Ok(g) => tau.iter_mut().zip(g.iter()).for_each(|(t, g)| *t += g),
             Err(_) => tau.fill(f64::NAN),
+        }
+    }
+    /// `τ +=` the feed-forward `ff`: nothing, `G(q)`, or `M(q) q̈_d + C(q, q̇) q̇ + G(q)`.
+    #[inline]
+    pub fn add_feedforward(
+        &mut self,
+        ff: Feedforward,
+        q: &[f64],
+        qd: &[f64],
+        qdd_d: &[f64],
+        tau: &mut [f64],
+    ) {
+        match ff {
+            Feedforward::None => {}
+            Feedforward::Gravity => self.add_gravity(q, tau),
+            Feedforward::InverseDynamics => self.add_inverse_dynamics(q, qd, qdd_d, tau),
         }
     }
 }

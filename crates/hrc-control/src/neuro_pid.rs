@@ -8,7 +8,7 @@ use crate::controller::{
 };
 use crate::error::Result;
 use crate::rbf::RbfNetwork;
-use crate::settings::{ControllerSettings, Feedforward};
+use crate::settings::ControllerSettings;
 
 /// Neuro-adaptive PID, exactly as the paper defines it:
 ///
@@ -19,7 +19,7 @@ use crate::settings::{ControllerSettings, Feedforward};
 /// θ̂'  = α ‖e_c‖² φ(z) − σ θ̂                                           (eq:hat{theta})
 /// ```
 ///
-/// plus an optional feed-forward ([`Feedforward`], off by default) and saturation to the torque
+/// plus an optional feed-forward ([`crate::Feedforward`], off by default) and saturation to the torque
 /// limits. `k_R` is a scalar shared by all joints, as in the paper.
 ///
 /// **Discretization** (sample period `h`, signals held over the period): `∫e ← ∫e + h e` and the
@@ -30,9 +30,7 @@ use crate::settings::{ControllerSettings, Feedforward};
 pub struct NeuroAdaptivePid {
     s: ControllerSettings,
     err: ErrorState,
-    net: RbfNetwork,
-    z: Vec<f64>,
-    phi: Vec<f64>,
+    law: LawParts,
     theta: Vec<f64>,
     ec2: f64,
     h: f64,
@@ -40,7 +38,6 @@ pub struct NeuroAdaptivePid {
     gamma: f64,
     sat: Saturation,
     terms: ModelTerms,
-    scale: Vec<f64>,
 }
 
 impl NeuroAdaptivePid {
@@ -52,27 +49,31 @@ impl NeuroAdaptivePid {
         let n = model.dof();
         let net = RbfNetwork::new(&settings.rbf, 3 * n)?;
         let m = net.nodes();
+        let sat = Saturation::new(settings, model)?;
+        let scale = crate::settings::joint_scale(settings, n)?;
         let mut c = Self {
             s: settings.clone(),
             err: ErrorState::new(n, settings.zeta),
-            z: vec![0.0; 3 * n],
-            phi: vec![0.0; m],
             theta: vec![settings.theta0; m],
-            net,
+            law: LawParts {
+                net,
+                scale,
+                z: vec![0.0; 3 * n],
+                phi: vec![0.0; m],
+            },
             ec2: 0.0,
             h,
             decay: 1.0,
             gamma: h,
-            sat: Saturation::new(settings, model)?,
+            sat,
             terms: ModelTerms::new(model),
-            scale: crate::settings::joint_scale(settings, n)?,
         };
         c.set_period(h)?;
         Ok(c)
     }
     /// The RBF network `φ`.
     pub fn network(&self) -> &RbfNetwork {
-        &self.net
+        &self.law.net
     }
     /// The settings in use.
     pub fn settings(&self) -> &ControllerSettings {
@@ -80,7 +81,7 @@ impl NeuroAdaptivePid {
     }
     /// `φ(z)` of the last `output`.
     pub fn phi(&self) -> &[f64] {
-        &self.phi
+        &self.law.phi
     }
     /// The torque law without saturation and feed-forward, from given signals (for replay and
     /// tests): `τ_i = s_i (k_rc + α θ̂ᵀ φ([e; ė; e_c])) e_c,i` (`s_i = 1` unless `joint_scale`). Writes `tau` (length n) and returns `k_R`.
@@ -93,51 +94,53 @@ impl NeuroAdaptivePid {
         theta: &[f64],
         tau: &mut [f64],
     ) -> f64 {
-        let mut parts = LawParts {
-            s: &self.s,
-            net: &self.net,
-            scale: &self.scale,
-            z: &mut self.z,
-            phi: &mut self.phi,
+        let signals = ErrorSignals {
+            e,
+            e_dot,
+            e_int: &[],
+            e_c,
         };
-        parts.torque(e, e_dot, e_c, theta, tau)
+        self.law.torque(&self.s, &signals, theta, tau)
     }
 }
 
-/// The fields the torque law reads, borrowed apart from the error state and the weights so that
-/// [`NeuroAdaptivePid::law`] and [`Controller::output`] share one implementation.
-struct LawParts<'a> {
-    s: &'a ControllerSettings,
-    net: &'a RbfNetwork,
-    scale: &'a [f64],
-    z: &'a mut [f64],
-    phi: &'a mut [f64],
+/// The network and the buffers the torque law uses, kept apart from the error state and the
+/// weights so that [`NeuroAdaptivePid::law`] and [`Controller::output`] share one implementation.
+#[derive(Debug, Clone)]
+struct LawParts {
+    net: RbfNetwork,
+    /// Per-joint torque scale `s_i`.
+    scale: Vec<f64>,
+    /// `z = [e; ė; e_c]`.
+    z: Vec<f64>,
+    /// `φ(z)` of the last evaluation.
+    phi: Vec<f64>,
 }
 
-impl LawParts<'_> {
+impl LawParts {
     /// `z = [e; ė; e_c]`, `φ = φ(z)`, `k_R = α θ̂ᵀφ` (eq. `kappa`), `τ_i = s_i (k_rc + k_R) e_c,i`
     /// (eq. `eq_tau1`). Writes `tau` and returns `k_R`.
+    /// Reads `e`, `ė` and `e_c` of `sig` (not `∫e`).
     #[inline]
     fn torque(
         &mut self,
-        e: &[f64],
-        e_dot: &[f64],
-        e_c: &[f64],
+        s: &ControllerSettings,
+        sig: &ErrorSignals<'_>,
         theta: &[f64],
         tau: &mut [f64],
     ) -> f64 {
-        let n = e.len();
-        self.z[..n].copy_from_slice(e);
-        self.z[n..2 * n].copy_from_slice(e_dot);
-        self.z[2 * n..].copy_from_slice(e_c);
-        self.net.eval(self.z, self.phi);
+        let n = sig.e.len();
+        self.z[..n].copy_from_slice(sig.e);
+        self.z[n..2 * n].copy_from_slice(sig.e_dot);
+        self.z[2 * n..].copy_from_slice(sig.e_c);
+        self.net.eval(&self.z, &mut self.phi);
         let mut dot = 0.0;
         for (t, p) in theta.iter().zip(self.phi.iter()) {
             dot += t * p;
         }
-        let k_r = self.s.alpha * dot;
-        for ((t, ec), sc) in tau.iter_mut().zip(e_c).zip(self.scale) {
-            *t = sc * (self.s.k_rc + k_r) * ec;
+        let k_r = s.alpha * dot;
+        for ((t, ec), sc) in tau.iter_mut().zip(sig.e_c).zip(&self.scale) {
+            *t = sc * (s.k_rc + k_r) * ec;
         }
         k_r
     }
@@ -154,7 +157,7 @@ impl Controller for NeuroAdaptivePid {
         self.err.reset();
         self.theta.fill(self.s.theta0);
         self.ec2 = 0.0;
-        self.phi.fill(0.0);
+        self.law.phi.fill(0.0);
     }
     fn set_period(&mut self, h: f64) -> Result<()> {
         check_period(h)?;
@@ -179,21 +182,13 @@ impl Controller for NeuroAdaptivePid {
         tau: &mut [f64],
     ) -> Result<StepInfo> {
         self.err.compute(q, qd, r, tau.len())?;
-        let mut parts = LawParts {
-            s: &self.s,
-            net: &self.net,
-            scale: &self.scale,
-            z: &mut self.z,
-            phi: &mut self.phi,
-        };
-        let k_r = parts.torque(&self.err.e, &self.err.ed, &self.err.ec, &self.theta, tau);
+        let k_r = self
+            .law
+            .torque(&self.s, &self.err.signals(), &self.theta, tau);
         self.ec2 = self.err.ec.iter().map(|ec| ec * ec).sum();
         let th2: f64 = self.theta.iter().map(|t| t * t).sum();
-        match self.s.feedforward {
-            Feedforward::None => {}
-            Feedforward::Gravity => self.terms.add_gravity(q, tau),
-            Feedforward::InverseDynamics => self.terms.add_inverse_dynamics(q, qd, r.qdd_d, tau),
-        }
+        self.terms
+            .add_feedforward(self.s.feedforward, q, qd, r.qdd_d, tau);
         let (saturated_mask, saturated) = self.sat.apply(tau);
         Ok(StepInfo {
             k_r,
@@ -218,7 +213,7 @@ impl Controller for NeuroAdaptivePid {
             )
         };
         let g = gamma * self.s.alpha * self.ec2;
-        for (t, p) in self.theta.iter_mut().zip(&self.phi) {
+        for (t, p) in self.theta.iter_mut().zip(&self.law.phi) {
             *t = decay * *t + g * p;
         }
     }
