@@ -18,9 +18,11 @@
 #   BENCH_DIR     where the exported trees and their targets live (default /tmp/hrc-bench-compare);
 #                 kept between runs, so a second comparison only re-runs the benches
 #   WARM_TARGET   a target directory to copy (its release/ part) into a fresh build folder first,
-#                 so that registry dependencies are not rebuilt (default: none, build from scratch)
+#                 so that registry dependencies are not rebuilt (default: none; the first commit
+#                 builds from scratch and AFTER's folder starts as a copy of BEFORE's)
 #   BENCHES       the benches, one "package|bench-target|criterion id" per line; the criterion id is
-#                 matched exactly (default: the paper closed loop, the Panda run, the online tick)
+#                 matched exactly (default: the paper closed loop with and without its plan, the
+#                 Panda hand-over run, the online planner tick + controller and the whole loop tick)
 #   NICE          niceness of builds and runs (default 0; e.g. 10 on a shared machine)
 #
 # Output: one line per bench and round as it runs, then a table
@@ -38,7 +40,9 @@ MEASURE_S=${MEASURE_S:-5}
 BENCH_DIR=${BENCH_DIR:-/tmp/hrc-bench-compare}
 NICE=${NICE:-0}
 DEFAULT_BENCHES='hrc-sim|sim|sim/paper_scenario_10s_1kHz_with_plan
+hrc-sim|sim|sim/paper_scenario_10s_1kHz_plan_given
 hrc-sim|sim|panda/handover_10s_1kHz_with_plan
+hrc-online|online|online/planner tick + controller (2 joints)
 hrc-online|online|online/loop tick (full: planner + observer + IK + controller + plant)'
 BENCHES=${BENCHES:-$DEFAULT_BENCHES}
 
@@ -50,10 +54,12 @@ mkdir -p "$BENCH_DIR"
 # Regex-escape a criterion id for an exact match (criterion's filter is a regex).
 exact() { printf '^%s$' "$(printf '%s' "$1" | sed 's/[][\.*^$()+?{}|]/\\&/g')"; }
 
-# prepare SHA: export the tree, build the bench binaries; prints nothing, leaves
-# $BENCH_DIR/<sha>/exe-<bench-target> (the executable's path) behind.
+# prepare SHA [SEED]: export the tree, build the bench binaries; prints nothing, leaves
+# $BENCH_DIR/<sha>/exe-<bench-target> (the executable's path) behind. A fresh build folder is seeded
+# with WARM_TARGET's release/ if given, else with SEED's (the other commit's, already built: the
+# registry dependencies are the same artifacts, only the workspace crates are rebuilt).
 prepare() {
-    local sha=$1 dir="$BENCH_DIR/$1"
+    local sha=$1 dir="$BENCH_DIR/$1" seed=${2:-}
     if [[ ! -f "$dir/src/.exported" ]]; then
         rm -rf "$dir/src"
         mkdir -p "$dir/src"
@@ -64,6 +70,10 @@ prepare() {
         echo "[$sha] copying warm target $WARM_TARGET/release" >&2
         mkdir -p "$dir/target"
         cp -r "$WARM_TARGET/release" "$dir/target/"
+    elif [[ -n "$seed" && ! -d "$dir/target/release" && -d "$BENCH_DIR/$seed/target/release" ]]; then
+        echo "[$sha] seeding the build folder with $seed's" >&2
+        mkdir -p "$dir/target"
+        cp -r "$BENCH_DIR/$seed/target/release" "$dir/target/"
     fi
     local pkg target
     while IFS='|' read -r pkg target _; do
@@ -99,7 +109,7 @@ median() { python3 -c 'import statistics,sys; print(statistics.median(float(x) f
 fmt() { python3 -c 'import sys; v=float(sys.argv[1]); print(f"{v/1e6:.3f} ms" if v>=1e6 else f"{v/1e3:.2f} µs")' "$1"; }
 
 prepare "$before"
-prepare "$after"
+prepare "$after" "$before"
 
 echo "load before the runs: $(uptime)"
 short_b=${before:0:7}

@@ -373,6 +373,12 @@ fn q_must_be_symmetric_positive_semidefinite_with_relative_tolerances() {
         }
         e => panic!("{e}"),
     }
+    // An asymmetry of exactly the tolerance passes.
+    let mut q = diag3([1.0, 1.0, 1.0]);
+    q[1] = 1e-12;
+    model(1, |_, _, c| c.Q = cm(3, 3, &q))
+        .validate(0.0, 1.0)
+        .unwrap();
     let mut q = diag3([1e6, 1e6, 1e6]);
     q[1] = 1e-7;
     model(1, |_, _, c| c.Q = cm(3, 3, &q))
@@ -398,6 +404,13 @@ fn the_cross_weight_keeps_q_minus_s_rinv_st_semidefinite() {
         // s² rounds: 1 − s²/2 is within one ulp of 0.
         panic!("{e}")
     });
+    // Q̃ = Q with a zero S: its eigenvalue −tol (1e-12) is accepted, as it is for Q.
+    model(1, |_, _, c| {
+        c.Q = cm(3, 3, &diag3([1.0, -1e-12, 0.0]));
+        c.S = Some(cm(3, 1, &[0.0; 3]));
+    })
+    .validate(0.0, 1.0)
+    .unwrap();
     match err(&with_s(2.0), 0.0, 1.0) {
         ModelError::NotDefinite {
             what,
@@ -465,6 +478,19 @@ fn controllability_pbh_shortcut_and_kalman_rank() {
     });
     match stiff.check_controllability(0.0, &[false; 6]).unwrap_err() {
         ModelError::Uncontrollable { rank, .. } => assert_eq!(rank, 5),
+        e => panic!("{e}"),
+    }
+    // B_imp = K_imp = k_e = 0: A²B = 0, a zero block that is not normalized (no 0/0); rank 2 of 3.
+    let m = model(1, |i, h, _| {
+        i.B = eye(1, 0.0);
+        i.K = eye(1, 0.0);
+        h.ke = eye(1, 0.0);
+    });
+    match m.check_controllability(0.0, &[false; 3]).unwrap_err() {
+        ModelError::Uncontrollable { rank, hint, .. } => {
+            assert_eq!(rank, 2);
+            assert!(!hint.contains("did not converge"), "{hint}");
+        }
         e => panic!("{e}"),
     }
     // An invertible k_e needs no rank test.
@@ -585,4 +611,31 @@ fn every_error_names_its_key() {
     for (err, key) in cases {
         assert_eq!(err.key(), key);
     }
+}
+
+#[test]
+fn an_ltv_system_is_time_varying_unless_it_says_otherwise() {
+    struct Scalar;
+    impl LtvSystem<1, 1> for Scalar {
+        fn coefficients(&self, t: f64, _t_ref: f64) -> hrc_model::Coefficients<1, 1> {
+            let one = nalgebra::Matrix1::new(1.0);
+            hrc_model::Coefficients {
+                A: one * t,
+                B: one,
+                Q: one,
+                R: one,
+                S: one * 0.0,
+            }
+        }
+        fn breakpoints(&self) -> &[f64] {
+            &[]
+        }
+    }
+    assert!(!Scalar.is_time_invariant());
+    assert_eq!(Scalar.coefficients(2.0, 2.0).A[0], 2.0);
+    assert!(Scalar.breakpoints().is_empty());
+    assert!(model(1, |_, _, _| {})
+        .system::<3, 1>()
+        .unwrap()
+        .is_time_invariant());
 }
