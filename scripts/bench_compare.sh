@@ -75,14 +75,31 @@ prepare() {
         mkdir -p "$dir/target"
         cp -r "$BENCH_DIR/$seed/target/release" "$dir/target/"
     fi
-    local pkg target
+    # One cargo invocation for all benches: one feature resolution, each crate built once.
+    local args=() pkg target missing=0
     while IFS='|' read -r pkg target _; do
-        [[ -z "$pkg" || -f "$dir/exe-$target" ]] && continue
-        echo "[$sha] building $pkg --bench $target" >&2
+        [[ -z "$pkg" ]] && continue
+        [[ -f "$dir/exe-$target" ]] || missing=1
+        args+=(-p "$pkg" --bench "$target")
+    done <<<"$BENCHES"
+    [[ $missing -eq 0 ]] && return 0
+    echo "[$sha] building the benches (${args[*]})" >&2
+    (cd "$dir/src" && CARGO_TARGET_DIR="$dir/target" nice -n "$NICE" \
+        cargo bench "${args[@]}" --no-run --message-format=json >"$dir/build.json")
+    while IFS='|' read -r pkg target _; do
+        [[ -z "$pkg" ]] && continue
         local exe
-        exe=$(cd "$dir/src" && CARGO_TARGET_DIR="$dir/target" nice -n "$NICE" \
-            cargo bench -p "$pkg" --bench "$target" --no-run --message-format=json \
-            | sed -n 's/.*"executable":"\([^"]*\)".*/\1/p' | tail -1)
+        exe=$(python3 -c '
+import json, sys
+for line in open(sys.argv[1]):
+    try:
+        m = json.loads(line)
+    except ValueError:
+        continue
+    t = m.get("target") or {}
+    if m.get("executable") and t.get("name") == sys.argv[2] and "bench" in t.get("kind", []):
+        print(m["executable"])
+' "$dir/build.json" "$target" | tail -1)
         [[ -x "$exe" ]] || { echo "[$sha] no executable for $pkg/$target" >&2; exit 1; }
         printf '%s\n%s\n' "$exe" "$dir/src/crates/$pkg" >"$dir/exe-$target"
     done <<<"$BENCHES"

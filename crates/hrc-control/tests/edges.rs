@@ -18,17 +18,22 @@ fn every_law_reports_its_name() {
     }
 }
 
+/// The default diagonal layout (20 nodes, centres ±1) on `z ∈ ℝ⁶` with width `b`.
+fn diagonal_net(b: f64) -> RbfNetwork {
+    let s = RbfSettings {
+        width: b,
+        ..Default::default()
+    };
+    RbfNetwork::new(&s, 6).unwrap()
+}
+
 /// Narrow nodes (b = 0.05, `1/(2b²)` = 200) and `z` on the last centre `c_20 = 1`: the first node's
 /// exponent is `−6 · 2² · 200 = −4800` (φ₁ underflows to 0), the last node's is 0 (φ₂₀ = 1). The
 /// recurrence would start from φ₁ = 0, so the network must evaluate every node directly:
 /// `φ_j = exp(−6 (1 − c_j)² · 200)` with `c_j = −1 + 2 (j−1)/19`.
 #[test]
 fn the_diagonal_recurrence_is_not_used_when_its_first_term_underflows() {
-    let s = RbfSettings {
-        width: 0.05,
-        ..Default::default()
-    };
-    let net = RbfNetwork::new(&s, 6).unwrap();
+    let net = diagonal_net(0.05);
     for z in [[1.0; 6], [-1.0; 6]] {
         let mut phi = vec![0.0; 20];
         net.eval(&z, &mut phi);
@@ -118,11 +123,7 @@ fn joint_scales_and_explicit_centres_are_validated() {
 /// and every node is the direct formula, bit for bit (the recurrence rounds differently).
 #[test]
 fn the_diagonal_recurrence_is_not_used_when_its_last_term_underflows() {
-    let s = RbfSettings {
-        width: 0.2,
-        ..Default::default()
-    };
-    let net = RbfNetwork::new(&s, 6).unwrap();
+    let net = diagonal_net(0.2);
     let z = [-2.5; 6];
     let mut phi = vec![0.0; 20];
     net.eval(&z, &mut phi);
