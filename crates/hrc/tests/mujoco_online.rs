@@ -1,6 +1,6 @@
 //! The MuJoCo replay of an online Panda run (fixtures/mujoco/panda_online_run, project issue #16):
 //! the committed log is what the current code writes (the online run of
-//! `scenarios/panda_handover_change.toml`, regenerated here), and the committed replay result
+//! `scenarios/panda_handover.toml`, regenerated here), and the committed replay result
 //! (made by fixtures/mujoco/replay_mujoco.py with MuJoCo; the Python suite reruns it) meets the
 //! bound: MuJoCo, driven by the logged torques and the logged human force at every RK4 stage,
 //! follows the logged joint trajectory to ≤ 1e-3 rad over 4 s.
@@ -10,7 +10,7 @@
 
 use std::path::{Path, PathBuf};
 
-/// The first `REPLAY_S` seconds of the 6 s run are replayed.
+/// The whole 4 s run is replayed (`t = 0 … REPLAY_S`).
 const REPLAY_S: f64 = 4.0;
 /// The columns of online.csv the replay reads (`x` only for its end-effector check).
 fn columns() -> Vec<String> {
@@ -37,7 +37,7 @@ fn fixture() -> PathBuf {
 /// The replay log as the current code makes it: `hrc run --online` of the scenario, online.csv
 /// restricted to [`columns`] and the rows with `t ≤ REPLAY_S`.
 fn regenerate() -> String {
-    let sc = hrc::load(Some(&root().join("scenarios/panda_handover_change.toml"))).unwrap();
+    let sc = hrc::load(Some(&root().join("scenarios/panda_handover.toml"))).unwrap();
     let opts = hrc::RunOptions {
         online: true,
         ..Default::default()
@@ -83,9 +83,16 @@ fn committed_online_log_is_what_the_code_writes() {
     assert_eq!(a.len(), b.len(), "rows");
     assert_eq!(a.len(), 4002, "header and 4001 rows (t = 0 … 4 s at 1 ms)");
     let mut worst = 0.0f64;
+    let head: Vec<&str> = a[0].split(',').collect();
+    let last = a.len() - 1;
     for (k, (ra, rb)) in a.iter().zip(&b).enumerate().skip(1) {
-        for (x, y) in ra.split(',').zip(rb.split(',')) {
+        for (c, (x, y)) in ra.split(',').zip(rb.split(',')).enumerate() {
             let (x, y): (f64, f64) = (x.parse().unwrap(), y.parse().unwrap());
+            // The run ends at t = 4 s: its last row takes no step, so stages 2–4 are NaN there.
+            if k == last && head[c].starts_with("f_s") {
+                assert!(x.is_nan() && y.is_nan(), "row {k} {}: {x} {y}", head[c]);
+                continue;
+            }
             assert!(x.is_finite() && y.is_finite(), "row {k}: {x} {y}");
             let d = (x - y).abs() / y.abs().max(1.0);
             worst = worst.max(d);
@@ -107,32 +114,31 @@ fn committed_mujoco_result_meets_the_bound() {
     assert_eq!(num("/samples"), 4001.0);
     assert_eq!(num("/duration_s"), REPLAY_S);
     let dev = num("/max_joint_deviation_rad");
-    // The bound of issue #16, and the value docs/PANDA.md and the README quote (8.8e-4 rad).
+    // The bound of issue #16 (the value itself is pinned with the quoted numbers below).
     assert!(dev <= 1e-3, "{dev}");
-    assert!((dev - 8.8e-4).abs() < 0.05e-4, "{dev}");
-    assert!(num("/max_joint_deviation_first_1s_rad") < 1e-12);
-    assert!(num("/max_joint_deviation_first_2s_rad") < 1e-8);
+    assert!(num("/max_joint_deviation_first_1s_rad") < 1e-13);
+    assert!(num("/max_joint_deviation_first_2s_rad") < 1e-10);
     // Reset to the logged state every 0.5 s: rounding only (the model mismatch per window).
     assert!(num("/resync_0.5s/max_joint_deviation_rad") < 1e-14);
-    // Exactly the plant's RK4 stages, and the logged force and payload matter.
+    // Exactly the plant's RK4 stages, and the logged force and its per-stage values matter.
     assert_eq!(num("/rk4_stage_callback/control_callback_calls"), 16000.0);
     assert_eq!(num("/rk4_stage_callback/calls_per_step"), 4.0);
-    for k in ["without_force", "force_held_per_step", "without_payload"] {
+    for k in ["without_force", "force_held_per_step"] {
         let d = num(&format!("/{k}/max_joint_deviation_first_1s_rad"));
         assert!(d > 1e-2, "{k}: {d}");
     }
     // The numbers fixtures/mujoco/README.md, docs/PANDA.md §3 and docs/ONLINE.md quote (2 digits).
     for (p, quoted) in [
-        ("/max_joint_deviation_first_1s_rad", 3.8e-13),
-        ("/max_joint_deviation_first_2s_rad", 3.1e-9),
-        ("/resync_0.5s/max_joint_deviation_rad", 3.2e-15),
-        ("/without_force/max_joint_deviation_first_1s_rad", 9.0),
+        ("/max_joint_deviation_rad", 5.7e-8),
+        ("/max_joint_deviation_first_1s_rad", 4.0e-15),
+        ("/max_joint_deviation_first_2s_rad", 2.8e-12),
+        ("/resync_0.5s/max_joint_deviation_rad", 2.4e-15),
+        ("/without_force/max_joint_deviation_first_1s_rad", 13.0),
         (
             "/force_held_per_step/max_joint_deviation_first_1s_rad",
-            2.6e-2,
+            4.8e-2,
         ),
-        ("/without_payload/max_joint_deviation_first_1s_rad", 3.5),
-        ("/human_force/max_abs_component_N", 8.1),
+        ("/human_force/max_abs_component_N", 8.0),
     ] {
         let v = num(p);
         assert!(
@@ -142,8 +148,8 @@ fn committed_mujoco_result_meets_the_bound() {
     }
     assert!(num("/ee_check/max_abs_err_position_vs_logged_x_m") < 1e-14);
     assert!(num("/ee_check/max_abs_err_position_vs_pinocchio_frame_m") < 1e-14);
-    // The payload the replay put at the end effector is the scenario's.
-    let sc = hrc::load(Some(&root().join("scenarios/panda_handover_change.toml"))).unwrap();
+    // The payload the replay put at the end effector is the scenario's (none).
+    let sc = hrc::load(Some(&root().join("scenarios/panda_handover.toml"))).unwrap();
     let cfg = hrc_online::OnlineConfig::from_scenario(&sc).unwrap();
     assert_eq!(num("/payload_kg"), cfg.sim.payload_kg);
     assert_eq!(r["versions"]["mujoco"].as_str(), Some("4.0.1"));
