@@ -14,7 +14,7 @@ use crate::reference::{JointTrajectory, ReferenceOptions};
 use crate::reference_stream::ReferenceStream;
 use crate::settings::SimSettings;
 use crate::sim::{SimResult, SimStatus, TimeSeries};
-use crate::sink::{MetricsAcc, Sample, SampleSink};
+use crate::sink::{MetricsAcc, Sample, SampleSink, SeriesShape};
 
 /// The logged error signals of a controller without [`hrc_control::Diagnostics`]: `e = q_d − q`,
 /// `ė = q̇_d − q̇`, and `∫e = e_c = 0` (not defined by the law).
@@ -194,6 +194,12 @@ pub fn run_closed_loop_into(
     } else {
         0
     };
+    sink.begin(&SeriesShape {
+        samples: steps / m + 1,
+        n,
+        nodes,
+        n_e: ne,
+    });
     let mut lp = Loop {
         settings,
         plant: Plant::new(&plant_model),

@@ -40,4 +40,4 @@ pub use reference_stream::ReferenceStream;
 pub use run::{run_algorithm1, run_algorithm1_into, RobotSettings};
 pub use settings::{SimSettings, Unreachable};
 pub use sim::{metrics, run_closed_loop, Metrics, SimResult, SimStatus, TimeSeries};
-pub use sink::{MetricsAcc, Sample, SampleSink};
+pub use sink::{MetricsAcc, Sample, SampleSink, SeriesShape};

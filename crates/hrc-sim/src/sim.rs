@@ -211,14 +211,18 @@ pub fn run_closed_loop(
     ts.n = r.series.n;
     ts.nodes = r.series.nodes;
     ts.n_e = r.series.n_e;
-    // From the stored series: exact "second half" also for a run that ended early.
-    r.metrics = metrics(
-        &ts,
-        r.sample_period,
-        &r.metrics.controller,
-        &r.status,
-        r.metrics.sim_time_s,
-    );
+    // A completed run's streamed metrics are those of the stored series (same samples, same
+    // t_end); for a run that ended early, recompute them from the series for the exact
+    // "second half".
+    if r.status != SimStatus::Completed {
+        r.metrics = metrics(
+            &ts,
+            r.sample_period,
+            &r.metrics.controller,
+            &r.status,
+            r.metrics.sim_time_s,
+        );
+    }
     r.series = ts;
     Ok(r)
 }

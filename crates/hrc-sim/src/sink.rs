@@ -41,13 +41,52 @@ pub struct Sample<'a> {
     pub fh_rate: &'a [f64],
 }
 
+/// The size of a run, told to a [`SampleSink`] before its first sample.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SeriesShape {
+    /// Samples the run logs when it completes (`steps / m + 1`).
+    pub samples: usize,
+    /// Joints `n` (width of `q`, `e`, `τ`, …).
+    pub n: usize,
+    /// Width of `θ̂`.
+    pub nodes: usize,
+    /// Width of `f_h` and `ḟ_h` (0 when the human force is off).
+    pub n_e: usize,
+}
+
 /// Receives the samples of a run in time order.
 pub trait SampleSink {
+    /// Called once before the first sample with the run's size (e.g. to reserve memory); the
+    /// default does nothing.
+    fn begin(&mut self, _shape: &SeriesShape) {}
     /// Takes sample `s`; an error (e.g. a full disk) ends the run with that error.
     fn push(&mut self, s: &Sample<'_>) -> Result<(), SimError>;
 }
 
 impl SampleSink for TimeSeries {
+    fn begin(&mut self, shape: &SeriesShape) {
+        let (cap, n) = (shape.samples, shape.n);
+        for v in [&mut self.t, &mut self.k_r, &mut self.theta_norm] {
+            v.reserve(cap);
+        }
+        self.saturated.reserve(cap);
+        for v in [
+            &mut self.q,
+            &mut self.q_d,
+            &mut self.dq,
+            &mut self.dq_d,
+            &mut self.e,
+            &mut self.e_dot,
+            &mut self.e_c,
+            &mut self.tau,
+        ] {
+            v.reserve(cap * n);
+        }
+        self.theta.reserve(cap * shape.nodes);
+        self.fh.reserve(cap * shape.n_e);
+        self.fh_rate.reserve(cap * shape.n_e);
+    }
+
     fn push(&mut self, s: &Sample<'_>) -> Result<(), SimError> {
         self.t.push(s.t);
         self.q.extend_from_slice(s.q);
