@@ -183,10 +183,14 @@ impl Plant {
             Dyn::Planar(p) => {
                 let qv = Vector2::new(q[0], q[1]);
                 let qdv = Vector2::new(qd[0], qd[1]);
+                // J is evaluated unconditionally, ahead of the branch: its sin_cos(q₁), sin_cos(q₁+q₂)
+                // are then shared with G(q) (one sincos each instead of separate sin and cos calls
+                // in each term; the values, and so the result, are the same).
+                let j = p.jacobian(&qv);
                 let mut rhs =
                     Vector2::new(tau[0], tau[1]) - p.coriolis(&qv, &qdv) * qdv - p.gravity(&qv);
                 if fh.len() == 2 {
-                    rhs += p.jacobian(&qv).transpose() * Vector2::new(fh[0], fh[1]);
+                    rhs += j.transpose() * Vector2::new(fh[0], fh[1]);
                 }
                 let m = p.mass_matrix(&qv);
                 let det = m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)];
