@@ -100,3 +100,31 @@ fn streamed_redundant_reference_with_interpolated_knots_is_the_whole_one() {
     let long = assert_stream_matches(&plan, &r, ss.dt, samples, &opts, 1);
     assert_eq!(long.stats.redundancy_knot_every, 1);
 }
+
+/// The in-memory run (issue #11, not slower): a completed run keeps its streamed metrics, which
+/// are those recomputed from its stored series, and the series is reserved up front (no regrowth:
+/// capacity = length = steps / m + 1 samples).
+#[test]
+fn completed_run_metrics_are_the_series_ones_and_the_series_is_reserved() {
+    let plan = paper_plan(2.0);
+    let robot = hrc_robot::load_robot("planar2").unwrap();
+    let ss = SimSettings::default();
+    let mut ctl =
+        hrc_control::build_controller(&hrc_control::ControllerSettings::default(), &robot, 1e-3)
+            .unwrap();
+    let r = run_closed_loop(&plan, &robot, &robot, ctl.as_mut(), &ss).unwrap();
+    assert_eq!(r.status, SimStatus::Completed);
+    let again = metrics(
+        &r.series,
+        r.sample_period,
+        &r.metrics.controller,
+        &r.status,
+        r.metrics.sim_time_s,
+    );
+    assert_eq!(r.metrics, again);
+    let samples = r.series.t.len();
+    assert_eq!(samples, 2001);
+    assert_eq!(r.series.t.capacity(), samples);
+    assert_eq!(r.series.q.capacity(), 2 * samples);
+    assert_eq!(r.series.theta.capacity(), r.series.theta.len());
+}
