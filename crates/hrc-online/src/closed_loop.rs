@@ -36,8 +36,8 @@ struct Plantside {
 }
 
 /// A run in progress for task dimension `NE`: [`OnlineCore`] closed on the plant, human and
-/// force sensor. [`ClosedLoop::step`] allocates nothing for the planar arm except when a re-sweep
-/// happens (and when the log grows past its preallocated capacity, which it does not).
+/// force sensor. [`ClosedLoop::step`] allocates nothing, re-sweeps included (and the log does not
+/// grow past its preallocated capacity).
 pub struct ClosedLoop<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> {
     cfg: OnlineConfig,
     mode: Mode,

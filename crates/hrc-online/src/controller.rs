@@ -104,10 +104,10 @@ impl<const NE: usize> Endpoints<NE> {
 }
 
 /// The controller side of the online loop for task dimension `NE` (`NX = 3 NE`) on interaction
-/// system `S`. Create once, then call [`OnlineCore::tick`] every `dt = sim.dt`. For the planar arm
-/// a tick allocates nothing and takes no lock, the ticks where the observer triggers a re-sweep
-/// included (the planner re-sweeps into buffers reserved at creation, `online.resweep_capacity`);
-/// the redundancy resolution of a redundant arm allocates its small work buffers.
+/// system `S`. Create once, then call [`OnlineCore::tick`] every `dt = sim.dt`. A tick allocates
+/// nothing and takes no lock, the ticks where the observer triggers a re-sweep included (the
+/// planner re-sweeps into buffers reserved at creation, `online.resweep_capacity`; a redundant
+/// arm's reference stage steps `hrc_robot::RedundancyStep`, whose buffers are made once).
 pub struct OnlineCore<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> {
     cfg: OnlineConfig,
     mode: Mode,
