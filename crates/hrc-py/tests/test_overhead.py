@@ -23,11 +23,11 @@ def test_single_rnea_call_no_slower_than_pinocchio(numbers):
 
 
 def test_batch_rnea_faster_than_a_python_loop_over_pinocchio(numbers):
-    # The 20x. Measured 19.9x-43x in seven runs on the loaded 2-core machine and 21.7x at
-    # load 5 (batch 0.62-0.97 ms: the lane kernel hrc_robot::rnea_batch on 2 threads, numpy buffers
-    # read in place; the loop 13.4-42 ms): docs/BENCHMARKS.md. The batch uses both cores, so another
-    # job on the machine slows it more than the one-thread loop: up to two more measurements are
-    # taken when the first falls short, and the best counts.
+    # The 20x. Measured 24-27x on the quiet machine (batch 0.50-0.55 ms warm: the lane
+    # kernel hrc_robot::rnea_batch on 2 threads, numpy buffers read in place; the loop 13.1-13.2 ms);
+    # a cold batch call (first after the loop) takes 0.67-0.85 ms, 15-20x: docs/BENCHMARKS.md. The
+    # batch uses both cores, so another job on the machine slows it more than the one-thread loop:
+    # up to two more measurements are taken when the first falls short, and the best counts.
     best = numbers["rnea_batch_speedup"]
     for _ in range(2):
         if best >= 20.0:
