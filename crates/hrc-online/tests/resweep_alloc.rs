@@ -56,11 +56,10 @@ fn planar_resweep_ticks_do_not_allocate() {
     assert!(allocating.is_empty(), "ticks {allocating:?} allocate");
 }
 
-/// The Panda's per-tick redundancy resolution allocates its work buffers in `joint_ref.rs`
-/// (docs/ONLINE.md §7, a separate issue), the same number in every tick (41 when written); the
-/// re-sweep adds none.
+/// The Panda with adaptation on: no tick allocates, re-sweep ticks included (the redundancy step is
+/// `hrc_robot::RedundancyStep`, made once; before it every tick allocated 41 times).
 #[test]
-fn panda_resweep_ticks_allocate_nothing_more_than_other_ticks() {
+fn panda_ticks_allocate_nothing_resweeps_included() {
     let (allocs, resweeps) = run(&config("panda_handover_change"));
     println!(
         "panda_handover_change: {} ticks, re-sweeps at {resweeps:?}, allocations per tick {:?}",
@@ -68,12 +67,9 @@ fn panda_resweep_ticks_allocate_nothing_more_than_other_ticks() {
         allocs.iter().min().zip(allocs.iter().max())
     );
     assert!(resweeps.len() >= 3, "{resweeps:?}");
-    // Every tick, re-sweep or not, allocates the same (the redundancy resolution's buffers).
-    let per_tick = allocs[1];
-    let odd: Vec<_> = (1..allocs.len())
-        .filter(|&k| allocs[k] != per_tick)
-        .collect();
-    assert!(odd.is_empty(), "ticks {odd:?} differ from {per_tick}");
+    // No tick after the first allocates, re-sweep or not.
+    let odd: Vec<_> = (1..allocs.len()).filter(|&k| allocs[k] != 0).collect();
+    assert!(odd.is_empty(), "ticks {odd:?} allocate");
     // The n_e = 3 re-sweep itself, driven directly on the controller's planner: 0 allocations.
     let mut ctl = OnlineController::new(&config("panda_handover_change"), Mode::Online).unwrap();
     let OnlineController::Spatial(c) = &mut ctl else {
