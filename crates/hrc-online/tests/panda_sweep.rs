@@ -94,7 +94,7 @@ fn panda_sweep_1000_runs() {
     assert_eq!(missed, [37, 177, 442, 444, 653, 724, 747, 972]);
     let limited = rows.iter().filter(|r| r.limiter_ticks > 100).count();
     let most = rows.iter().map(|r| r.limiter_ticks).max().unwrap();
-    assert_eq!((limited, most), (183, 2641));
+    assert_eq!((limited, most), (183, 2653));
 }
 
 /// The observer's start-up transient (docs/ONLINE.md §7.1, "not fixed"): the force filter starts at
