@@ -3,7 +3,7 @@
 
 use nalgebra::{DMatrix, Vector3};
 
-use super::check_data;
+use super::{check_data, check_q};
 use crate::data::RobotData;
 use crate::error::{check_len, Result, RobotError};
 use crate::model::{FrameId, RobotModel, NO_PARENT};
@@ -11,8 +11,7 @@ use crate::spatial::{Motion, Se3};
 
 /// Forward kinematics: fills `data.li_m_i` and `data.o_m_i` (world placements `ᵒM_i(q)` of all bodies).
 pub fn forward_kinematics(model: &RobotModel, data: &mut RobotData, q: &[f64]) -> Result<()> {
-    check_data(model, data)?;
-    check_len("q", q, model.dof())?;
+    check_q(model, data, q)?;
     fk_pass(model, data, q);
     Ok(())
 }
@@ -72,8 +71,7 @@ pub fn frame_jacobian<'a>(
     frame: FrameId,
 ) -> Result<&'a DMatrix<f64>> {
     model.frame(frame)?;
-    check_data(model, data)?;
-    check_len("q", q, model.dof())?;
+    check_q(model, data, q)?;
     jacobian_pass(model, data, q, frame);
     Ok(&data.jacobian)
 }
@@ -149,8 +147,7 @@ pub fn frame_position_jacobian_into(
     cols: &mut [Vector3<f64>],
 ) -> Result<Vector3<f64>> {
     model.frame(frame)?;
-    check_data(model, data)?;
-    check_len("q", q, model.dof())?;
+    check_q(model, data, q)?;
     if cols.len() != model.dof() {
         return Err(RobotError::DimensionMismatch {
             what: "cols",

@@ -15,6 +15,13 @@ use crate::spatial::{Force, Motion, Se3, Sym6};
 
 mod kinematics;
 
+/// [`check_data`] and the length of `q`: the checks of every entry point that takes one
+/// configuration.
+pub(crate) fn check_q(model: &RobotModel, data: &RobotData, q: &[f64]) -> Result<()> {
+    check_data(model, data)?;
+    check_len("q", q, model.dof())
+}
+
 pub(crate) fn check_data(model: &RobotModel, data: &RobotData) -> Result<()> {
     if data.n != model.dof() {
         return Err(RobotError::DimensionMismatch {
@@ -100,8 +107,7 @@ pub fn gravity<'a>(
     data: &'a mut RobotData,
     q: &[f64],
 ) -> Result<&'a DVector<f64>> {
-    check_data(model, data)?;
-    check_len("q", q, model.dof())?;
+    check_q(model, data, q)?;
     gravity_pass(model, data, q);
     Ok(&data.g)
 }
@@ -153,8 +159,7 @@ pub fn crba<'a>(
     data: &'a mut RobotData,
     q: &[f64],
 ) -> Result<&'a DMatrix<f64>> {
-    check_data(model, data)?;
-    check_len("q", q, model.dof())?;
+    check_q(model, data, q)?;
     crba_pass(model, data, q);
     Ok(&data.mass)
 }
