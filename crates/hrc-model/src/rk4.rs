@@ -31,6 +31,68 @@ where
     *y + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0)
 }
 
+/// Work buffers of [`step_slice`] for a state of length `len`: the four stage rates and the stage
+/// state, allocated once so that a step allocates nothing.
+#[derive(Debug, Clone)]
+pub struct Scratch {
+    k: [Vec<f64>; 4],
+    ys: Vec<f64>,
+}
+
+impl Scratch {
+    /// Buffers for a state of `len` components.
+    pub fn new(len: usize) -> Self {
+        Self {
+            k: std::array::from_fn(|_| vec![0.0; len]),
+            ys: vec![0.0; len],
+        }
+    }
+
+    /// The state length these buffers serve.
+    pub fn len(&self) -> usize {
+        self.ys.len()
+    }
+
+    /// True for a zero-length state.
+    pub fn is_empty(&self) -> bool {
+        self.ys.is_empty()
+    }
+
+    /// The rate `k_{s+1}` of stage `s ∈ 0..4` of the last [`step_slice`].
+    pub fn rate(&self, stage: usize) -> &[f64] {
+        &self.k[stage]
+    }
+}
+
+/// [`step`] in place for a state slice `y` (length [`Scratch::len`]): `f(s, y_s, k)` writes the
+/// rate `k = ẏ` at stage `s ∈ 0..4` (time `t + STAGE_OFFSETS[s] · h`) and stage state `y_s`; the
+/// first stage is evaluated at `y` itself. Same operation order as [`step`], so a state split
+/// into slices integrates bit for bit as the `Copy` form. An error from `f` stops the step and
+/// leaves `y` unchanged. No allocation.
+#[inline]
+pub fn step_slice<E, F>(y: &mut [f64], h: f64, w: &mut Scratch, mut f: F) -> Result<(), E>
+where
+    F: FnMut(usize, &[f64], &mut [f64]) -> Result<(), E>,
+{
+    debug_assert_eq!(y.len(), w.ys.len(), "rk4 scratch size");
+    let Scratch { k, ys } = w;
+    f(0, y, &mut k[0])?;
+    for s in 1..4 {
+        let c = if s == 3 { h } else { 0.5 * h };
+        let (done, rest) = k.split_at_mut(s);
+        let prev = &done[s - 1];
+        for i in 0..y.len() {
+            ys[i] = y[i] + prev[i] * c;
+        }
+        f(s, ys, &mut rest[0])?;
+    }
+    let w6 = h / 6.0;
+    for i in 0..y.len() {
+        y[i] = y[i] + (k[0][i] + k[1][i] * 2.0 + k[2][i] * 2.0 + k[3][i]) * w6;
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -47,5 +109,39 @@ mod tests {
             let err = (y - f64::exp(h)).abs();
             assert!((err / h.powi(5) - 1.0 / 120.0).abs() < 1e-3, "{h}: {err}");
         }
+    }
+
+    #[test]
+    fn the_slice_form_is_the_copy_form_bit_for_bit() {
+        // A damped pendulum q̈ = −sin q − 0.3 q̇ with a stage-dependent forcing, as [q, q̇].
+        let rate = |s: usize, q: f64, v: f64| [v, -q.sin() - 0.3 * v + 0.1 * STAGE_OFFSETS[s]];
+        let h = 0.013;
+        let mut y = [0.7, -0.2];
+        let mut w = Scratch::new(2);
+        let mut yc = nalgebra::Vector2::new(0.7, -0.2);
+        for _ in 0..200 {
+            let start = y;
+            step_slice::<(), _>(&mut y, h, &mut w, |s, ys, k| {
+                k.copy_from_slice(&rate(s, ys[0], ys[1]));
+                Ok(())
+            })
+            .unwrap();
+            yc = step(&yc, h, |s, y| nalgebra::Vector2::from(rate(s, y[0], y[1])));
+            assert_eq!(y[0].to_bits(), yc[0].to_bits());
+            assert_eq!(y[1].to_bits(), yc[1].to_bits());
+            assert_eq!(w.rate(0), rate(0, start[0], start[1]));
+        }
+        // An error from a stage leaves the state as it was.
+        let before = y;
+        let r = step_slice(&mut y, h, &mut w, |s, _, k| {
+            k.fill(1.0);
+            if s == 2 {
+                Err("stage 2")
+            } else {
+                Ok(())
+            }
+        });
+        assert_eq!(r, Err("stage 2"));
+        assert_eq!(y, before);
     }
 }

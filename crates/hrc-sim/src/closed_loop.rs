@@ -46,16 +46,33 @@ impl FallbackErrors {
     }
 }
 
-/// Scratch state of the RK4 integrator.
-struct Rk4 {
-    q: Vec<f64>,
-    qd: Vec<f64>,
-    qs: Vec<f64>,
-    q0: Vec<f64>,
-    qd0: Vec<f64>,
-    kq: [Vec<f64>; 4],
-    kv: [Vec<f64>; 4],
+/// The plant state `y = [q; q̇]` (rad, rad/s), the held torque and the integrator's buffers.
+struct PlantState {
+    n: usize,
+    y: Vec<f64>,
+    /// `y` at the start of the current step (continuous mode).
+    y0: Vec<f64>,
     tau: Vec<f64>,
+    rk: hrc_model::rk4::Scratch,
+}
+
+impl PlantState {
+    fn new(q: &[f64], qd: &[f64]) -> Self {
+        let n = q.len();
+        Self {
+            n,
+            y: [q, qd].concat(),
+            y0: vec![0.0; 2 * n],
+            tau: vec![0.0; n],
+            rk: hrc_model::rk4::Scratch::new(2 * n),
+        }
+    }
+    fn q(&self) -> &[f64] {
+        &self.y[..self.n]
+    }
+    fn qd(&self) -> &[f64] {
+        &self.y[self.n..]
+    }
 }
 
 /// The state of a running closed loop, advanced one plant step at a time by [`Loop::step`].
@@ -66,7 +83,7 @@ struct Loop<'a> {
     stream: ReferenceStream<'a>,
     fallback: FallbackErrors,
     fmid: Vec<f64>,
-    s: Rk4,
+    s: PlantState,
     acc: MetricsAcc,
     final_q: Vec<f64>,
     logged: bool,
@@ -207,16 +224,7 @@ pub fn run_closed_loop_into(
         reference,
         stream,
         fallback: FallbackErrors::new(n),
-        s: Rk4 {
-            q,
-            qd,
-            qs: vec![0.0; n],
-            q0: vec![0.0; n],
-            qd0: vec![0.0; n],
-            kq: std::array::from_fn(|_| vec![0.0; n]),
-            kv: std::array::from_fn(|_| vec![0.0; n]),
-            tau: vec![0.0; n],
-        },
+        s: PlantState::new(&q, &qd),
         acc: MetricsAcc::new(n, h, ((steps / m) * m) as f64 * dt),
         final_q: vec![0.0; n],
         logged: false,
@@ -277,7 +285,8 @@ impl Loop<'_> {
         let continuous = self.settings.continuous;
         if k % self.m == 0 || continuous {
             let s = &mut self.s;
-            let info = controller.output(t, &s.q, &s.qd, &self.reference.at(g), &mut s.tau)?;
+            let (q, qd) = s.y.split_at(s.n);
+            let info = controller.output(t, q, qd, &self.reference.at(g), &mut s.tau)?;
             if let Some(i) = s.tau.iter().position(|v| !v.is_finite()) {
                 return Ok(Some(SimStatus::Diverged {
                     t,
@@ -298,7 +307,8 @@ impl Loop<'_> {
         if continuous {
             // Advance ∫e, θ̂ with the signals at the step start (explicit Euler / ZOH rule).
             let s = &mut self.s;
-            controller.output(t, &s.q0, &s.qd0, &self.reference.at(g), &mut s.tau)?;
+            let (q0, qd0) = s.y0.split_at(s.n);
+            controller.output(t, q0, qd0, &self.reference.at(g), &mut s.tau)?;
             controller.advance(dt);
         }
         Ok(self.check_state((k + 1) as f64 * dt))
@@ -318,7 +328,7 @@ impl Loop<'_> {
         let diag = controller.diagnostics();
         let err = match diag {
             Some(d) => d.errors(),
-            None => self.fallback.signals(&r, &s.q, &s.qd),
+            None => self.fallback.signals(&r, s.q(), s.qd()),
         };
         let (fh, fh_rate): (&[f64], &[f64]) = if self.ne > 0 {
             (reference.force(g), reference.force_rate(g))
@@ -327,9 +337,9 @@ impl Loop<'_> {
         };
         let sample = Sample {
             t,
-            q: &s.q,
+            q: s.q(),
             q_d: r.q_d,
-            dq: &s.qd,
+            dq: s.qd(),
             dq_d: r.qd_d,
             e: err.e,
             e_dot: err.e_dot,
@@ -344,33 +354,36 @@ impl Loop<'_> {
         };
         self.acc.add_sample(&sample);
         sink.push(&sample)?;
-        self.final_q.copy_from_slice(&s.q);
+        self.final_q.copy_from_slice(s.q());
         self.logged = true;
         Ok(())
     }
 
-    /// RK4 over `[t, t + dt]` from grid sample `g`, the torque held (or, continuous, recomputed at
-    /// every stage).
+    /// RK4 ([`hrc_model::rk4::step_slice`] of `y = [q; q̇]`) over `[t, t + dt]` from grid sample
+    /// `g`, the torque held (or, continuous, recomputed at every stage). The human force at a stage
+    /// is the reference's at that stage's grid point (the Hermite midpoint when the grid is the
+    /// step).
     fn rk4(&mut self, t: f64, g: usize, controller: &mut dyn Controller) -> Result<(), SimError> {
         let (dt, per_step, ne) = (self.settings.dt, self.per_step, self.ne);
         let continuous = self.settings.continuous;
-        let n = self.s.q.len();
-        let hdt = 0.5 * dt;
-        let (reference, s, fmid) = (&self.reference, &mut self.s, &mut self.fmid);
+        let (reference, s, fmid, plant) = (
+            &self.reference,
+            &mut self.s,
+            &mut self.fmid,
+            &mut self.plant,
+        );
         if per_step == 1 {
             reference.force_mid(g, fmid);
         }
-        // Stage velocities are written straight into kq (kq[s] is the velocity at stage s), so the
-        // stages copy nothing: stage 0 is evaluated at (q, q̇) themselves.
         if continuous {
-            s.q0.copy_from_slice(&s.q);
-            s.qd0.copy_from_slice(&s.qd);
+            s.y0.copy_from_slice(&s.y);
         }
-        for stage in 0..4 {
-            let (c, gi) = match stage {
-                0 => (0.0, g),
-                1 | 2 => (hdt, g + 1),
-                _ => (dt, g + per_step),
+        let (n, tau) = (s.n, &mut s.tau);
+        hrc_model::rk4::step_slice(&mut s.y, dt, &mut s.rk, |stage, ys, k| {
+            let gi = match stage {
+                0 => g,
+                1 | 2 => g + 1,
+                _ => g + per_step,
             };
             let f: &[f64] = if ne == 0 {
                 &[]
@@ -379,38 +392,23 @@ impl Loop<'_> {
             } else {
                 reference.force(gi)
             };
-            let (kq_lo, kq_hi) = s.kq.split_at_mut(stage);
-            let (kv_lo, kv_hi) = s.kv.split_at_mut(stage);
-            if stage == 0 {
-                self.plant
-                    .acceleration(&s.q, &s.qd, &s.tau, f, &mut kv_hi[0]);
-                continue;
+            let (q, qd) = ys.split_at(n);
+            if continuous && stage > 0 {
+                let ts = t + hrc_model::rk4::STAGE_OFFSETS[stage] * dt;
+                controller.output(ts, q, qd, &reference.at(gi), tau)?;
             }
-            let (kq_prev, kv_prev) = (&kq_lo[stage - 1], &kv_lo[stage - 1]);
-            let qd_prev: &[f64] = if stage == 1 { &s.qd } else { kq_prev };
-            let kq_s = &mut kq_hi[0];
-            for i in 0..n {
-                s.qs[i] = s.q[i] + c * qd_prev[i];
-                kq_s[i] = s.qd[i] + c * kv_prev[i];
-            }
-            if continuous {
-                controller.output(t + c, &s.qs, kq_s, &reference.at(gi), &mut s.tau)?;
-            }
-            self.plant
-                .acceleration(&s.qs, kq_s, &s.tau, f, &mut kv_hi[0]);
-        }
-        for i in 0..n {
-            s.q[i] += dt / 6.0 * (s.qd[i] + 2.0 * s.kq[1][i] + 2.0 * s.kq[2][i] + s.kq[3][i]);
-            s.qd[i] += dt / 6.0 * (s.kv[0][i] + 2.0 * s.kv[1][i] + 2.0 * s.kv[2][i] + s.kv[3][i]);
-        }
-        Ok(())
+            let (kq, kv) = k.split_at_mut(n);
+            kq.copy_from_slice(qd);
+            plant.acceleration(q, qd, tau, f, kv);
+            Ok(())
+        })
     }
 
     /// Divergence after a step ending at `tn`: a non-finite state, or (`sim.stop_on_limits`) a
     /// joint outside its position limits.
     fn check_state(&self, tn: f64) -> Option<SimStatus> {
         let s = &self.s;
-        if let Some(i) = s.q.iter().chain(&s.qd).position(|v| !v.is_finite()) {
+        if let Some(i) = s.y.iter().position(|v| !v.is_finite()) {
             return Some(SimStatus::Diverged {
                 t: tn,
                 reason: format!("non-finite state component {i}"),
@@ -420,13 +418,14 @@ impl Loop<'_> {
             return None;
         }
         let (lo, hi) = (&self.lower, &self.upper);
-        let i = (0..s.q.len()).find(|&i| s.q[i] < lo[i] || s.q[i] > hi[i])?;
+        let q = s.q();
+        let i = (0..q.len()).find(|&i| q[i] < lo[i] || q[i] > hi[i])?;
         Some(SimStatus::Diverged {
             t: tn,
             reason: format!(
                 "joint {} at {} rad outside [{}, {}]",
                 i + 1,
-                s.q[i],
+                q[i],
                 lo[i],
                 hi[i]
             ),
