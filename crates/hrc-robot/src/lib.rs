@@ -11,6 +11,7 @@ pub mod error;
 pub mod ik;
 pub mod model;
 pub mod planar2;
+pub mod planar_reference;
 pub mod reduce;
 mod redundancy;
 pub mod report;
@@ -32,6 +33,7 @@ pub use error::{Result, RobotError};
 pub use ik::{ik_path, ik_position, IkPath, IkSettings, IkSolution, IkStatus};
 pub use model::{Frame, FrameId, Joint, JointKind, RobotModel, DEFAULT_GRAVITY};
 pub use planar2::{ElbowBranch, Planar2, Planar2Params};
+pub use planar_reference::{planar_point, PlanarDamping, PlanarPoint};
 pub use reduce::{LockedJoint, ReducedModel};
 pub use redundancy::{
     posture_cost, resolve_redundancy, LimitKind, LimitViolation, RedundancyProblem,
