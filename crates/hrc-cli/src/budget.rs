@@ -75,8 +75,8 @@ pub fn check_plan(sc: &hrc::Scenario, dt: f64) -> Result<(), Failure> {
     if !(dt.is_finite() && dt > 0.0) {
         return Ok(()); // the planner names --dt
     }
-    let n = samples(sc.boundary.tf - sc.boundary.t0, dt);
-    let cols = 1.0 + 4.0 * sc.model.task_dim() as f64;
+    let n = samples(sc.boundary().tf - sc.boundary().t0, dt);
+    let cols = 1.0 + 4.0 * sc.model().task_dim() as f64;
     check(
         &format!("--dt {dt}: {n:.3e} plan samples"),
         n * cols * (8.0 + CSV_NUMBER),
@@ -106,9 +106,9 @@ pub fn check_run(sc: &hrc::Scenario, dt: f64, streamed: bool) -> Result<(), Fail
 fn run_estimate(sc: &hrc::Scenario, streamed: bool) -> Option<(String, f64)> {
     let cfg = hrc::resolve(sc).ok()?;
     let robot = cfg.robot.build().ok()?;
-    let (n, ne) = (robot.dof() as f64, sc.model.task_dim() as f64);
+    let (n, ne) = (robot.dof() as f64, sc.model().task_dim() as f64);
     let sim = &cfg.sim;
-    let horizon = sc.boundary.tf - sc.boundary.t0;
+    let horizon = sc.boundary().tf - sc.boundary().t0;
     let duration = sim.duration.unwrap_or(horizon);
     let steps = (duration / sim.dt).round().max(1.0);
     let per_step = if sim.continuous { 2.0 } else { 1.0 };
@@ -181,7 +181,7 @@ mod tests {
     }
 
     fn with_duration(sc: &hrc::Scenario, duration: f64) -> hrc::Scenario {
-        let text = format!("{}\n[sim]\nduration = {duration}\n", sc.source);
+        let text = format!("{}\n[sim]\nduration = {duration}\n", sc.source());
         hrc::Scenario::from_toml_str(&text, "long.toml").unwrap()
     }
 

@@ -26,7 +26,7 @@ pub fn cmd_plan(
     crate::budget::check_plan(&sc, dt)?;
     let p = hrc::plan(&sc, &hrc::PlanOptions { dt })?;
     let dir = out.unwrap_or_else(|| default_out(scenario));
-    hrc::write_plan(&p, &sc.name, &dir)?;
+    hrc::write_plan(&p, sc.name(), &dir)?;
     if !p.status().is_ok() {
         return Err(Failure::Runtime(format!(
             "planning did not converge (status {}); summary in {}",
@@ -35,7 +35,7 @@ pub fn cmd_plan(
         )));
     }
     ui.log(1, print::plan_stats(&p.summary));
-    ui.info(print::plan_line(&sc.name, &p.summary, &dir));
+    ui.info(print::plan_line(sc.name(), &p.summary, &dir));
     Ok(())
 }
 

@@ -381,8 +381,8 @@ fn cmd_check(path: &Path, format: Format) -> Result<(), Failure> {
             match format {
                 Format::Json => outln!(
                     "{}",
-                    json!({"ok": true, "file": file, "name": sc.name, "warnings": warnings,
-                           "task_dim": sc.model.task_dim(), "t0": sc.boundary.t0, "tf": sc.boundary.tf})
+                    json!({"ok": true, "file": file, "name": sc.name(), "warnings": warnings,
+                           "task_dim": sc.model().task_dim(), "t0": sc.boundary().t0, "tf": sc.boundary().tf})
                 ),
                 Format::Text => {
                     for w in &warnings {
@@ -391,10 +391,10 @@ fn cmd_check(path: &Path, format: Format) -> Result<(), Failure> {
                     outln!(
                         "{}: ok ({}, n_e = {}, horizon {} to {} s)",
                         file,
-                        sc.name,
-                        sc.model.task_dim(),
-                        sc.boundary.t0,
-                        sc.boundary.tf
+                        sc.name(),
+                        sc.model().task_dim(),
+                        sc.boundary().t0,
+                        sc.boundary().tf
                     )
                 }
             }

@@ -87,11 +87,11 @@ impl OnlineConfig {
         let robot: RobotSettings = s.section_as("robot")?;
         let controller: ControllerSettings = s.section_as("controller")?;
         let sim: SimSettings = s.section_as("sim")?;
-        let n_e = s.model.task_dim();
-        let (t0, tf) = (s.boundary.t0, s.boundary.tf);
+        let n_e = s.model().task_dim();
+        let (t0, tf) = (s.boundary().t0, s.boundary().tf);
         phases.validate(n_e, t0, tf)?;
         let model = if phases.phase.is_empty() {
-            s.model.clone()
+            s.model().clone()
         } else {
             let sch = |w: &str, f: &dyn Fn(&crate::settings::Phase) -> DMatrix<f64>| {
                 phase_schedule(w, &phases, t0, n_e, f)
@@ -106,23 +106,23 @@ impl OnlineConfig {
                 Kp: sch("phases.kp", &|p| diag(&p.kp, n_e, 1.0))?,
                 ke: sch("phases.kh", &|p| diag(&p.kh, n_e, -1.0))?,
             };
-            let m = InteractionModel::new(n_e, imp, hum, s.model.cost.clone())?;
+            let m = InteractionModel::new(n_e, imp, hum, s.model().cost.clone())?;
             m.validate(t0, tf)?;
             m
         };
         // The online stage plans in its own goal-centred frame (docs/ONLINE.md §2) and works in
         // world coordinates: `task.origin` is added to the start and goal positions here, where the
         // plan meets the robot.
-        let mut boundary = s.boundary.clone();
-        for (i, o) in s.task_origin.iter().enumerate().take(n_e) {
+        let mut boundary = s.boundary().clone();
+        for (i, o) in s.task_origin().iter().enumerate().take(n_e) {
             boundary.x0[i] += o;
             boundary.xf[i] += o;
         }
         let cfg = Self {
-            name: s.name.clone(),
+            name: s.name().to_owned(),
             model,
             boundary,
-            planner: s.planner,
+            planner: *s.planner(),
             online,
             human,
             phases,

@@ -119,10 +119,10 @@ pub fn check_runs(runs: usize) -> Result<(), OnlineError> {
 /// SHA-256 (lower-case hex) of a scenario's canonical text: the TOML parsed and printed again, so
 /// comments, blank lines and spacing do not change it, while any value does.
 pub fn scenario_sha256(s: &hrc_scenario::Scenario) -> String {
-    let canonical = toml::from_str::<toml::Table>(&s.source)
+    let canonical = toml::from_str::<toml::Table>(s.source())
         .ok()
         .and_then(|t| toml::to_string(&t).ok())
-        .unwrap_or_else(|| s.source.clone());
+        .unwrap_or_else(|| s.source().to_owned());
     format!("{:x}", Sha256::digest(canonical.as_bytes()))
 }
 

@@ -82,12 +82,12 @@ fn the_scenario_hash_ignores_comments_and_spacing_but_not_values() {
     assert_eq!(h.len(), 64);
     let spaced = format!(
         "# a comment\n\n{}\n# trailing\n",
-        s.source.replace(" = ", "   =   ")
+        s.source().replace(" = ", "   =   ")
     );
     let s2 = hrc_scenario::Scenario::from_toml_str(&spaced, "x.toml").unwrap();
     assert_eq!(scenario_sha256(&s2), h);
-    let tf = s.source.replace("tf = 8.0", "tf = 8.5");
-    assert_ne!(tf, s.source, "the test edits the task's end time");
+    let tf = s.source().replace("tf = 8.0", "tf = 8.5");
+    assert_ne!(tf, s.source(), "the test edits the task's end time");
     let s4 = hrc_scenario::Scenario::from_toml_str(&tf, "x.toml").unwrap();
     assert_ne!(scenario_sha256(&s4), h);
 }
@@ -156,7 +156,7 @@ fn merge_of_three_shards_is_the_unsharded_sweep_and_bad_sets_are_named() {
     );
     // Shard 0 swapped for one of another scenario (an edited value), and for another run count.
     let edited = hrc_scenario::Scenario::from_toml_str(
-        &s.source.replace("tf = 8.0", "tf = 8.5"),
+        &s.source().replace("tf = 8.0", "tf = 8.5"),
         "edited.toml",
     )
     .unwrap();

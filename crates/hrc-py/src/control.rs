@@ -128,14 +128,14 @@ struct TickOut {
 impl<const N: usize, const M: usize> Online<N, M> {
     fn new(sc: &hrc_scenario::Scenario) -> Result<Self, String> {
         let system: Arc<dyn LtvSystem<N, M>> =
-            Arc::new(sc.model.system::<N, M>().map_err(|e| e.to_string())?);
-        let boundary = sc.boundary.clone();
+            Arc::new(sc.model().system::<N, M>().map_err(|e| e.to_string())?);
+        let boundary = sc.boundary().clone();
         let planner = Planner::new(
             &LtvProblem {
                 system: system.clone(),
                 boundary: boundary.clone(),
             },
-            &sc.planner,
+            sc.planner(),
         )
         .map_err(|e| e.to_string())?;
         let x = SVector::from_column_slice(boundary.x0.as_slice());
@@ -224,7 +224,7 @@ impl OnlinePlanner {
             ));
         }
         let s = &sc.inner;
-        let n_e = s.boundary.x0.len() / 3;
+        let n_e = s.boundary().x0.len() / 3;
         let inner = match n_e {
             1 => Online::<3, 1>::new(s).map(AnyOnline::E1),
             2 => Online::<6, 2>::new(s).map(AnyOnline::E2),
@@ -233,7 +233,7 @@ impl OnlinePlanner {
         .map_err(|e| value_error("OnlinePlanner", e))?;
         Ok(OnlinePlanner {
             inner: Mutex::new(inner),
-            origin: s.task_origin.as_slice().to_vec(),
+            origin: s.task_origin().as_slice().to_vec(),
             n_e,
             dt,
         })

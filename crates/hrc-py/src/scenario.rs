@@ -157,12 +157,12 @@ impl Scenario {
 
     /// The scenario's TOML text (the source it was read from).
     fn to_toml(&self) -> String {
-        self.inner.source.clone()
+        self.inner.source().to_owned()
     }
 
     /// The scenario as nested dicts (TOML tables), lists, floats, ints, bools and strs.
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let t: toml::Table = toml::from_str(&self.inner.source)
+        let t: toml::Table = toml::from_str(self.inner.source())
             .map_err(|e| crate::errors::value_error("to_dict", e))?;
         table_to_py(py, &t)
     }
@@ -170,41 +170,41 @@ impl Scenario {
     /// Scenario name (`name`; the CLI's default output folder is `out/<slug>/`).
     #[getter]
     fn name(&self) -> String {
-        self.inner.name.clone()
+        self.inner.name().to_owned()
     }
 
     /// File name used in messages (`<paper>`, `<string>`, `<dict>` or the path).
     #[getter]
     fn file(&self) -> String {
-        self.inner.file.clone()
+        self.inner.file().to_owned()
     }
 
     /// Task-space dimension n_e (1, 2 or 3).
     #[getter]
     fn n_e(&self) -> usize {
-        self.inner.boundary.x0.len() / 3
+        self.inner.boundary().x0.len() / 3
     }
 
     /// Start time t0 (s).
     #[getter]
     fn t0(&self) -> f64 {
-        self.inner.boundary.t0
+        self.inner.boundary().t0
     }
 
     /// Final time tf (s).
     #[getter]
     fn tf(&self) -> f64 {
-        self.inner.boundary.tf
+        self.inner.boundary().tf
     }
 
     fn __repr__(&self) -> String {
         format!(
             "Scenario(name={:?}, file={:?}, n_e={}, t=[{}, {}] s)",
-            self.inner.name,
-            self.inner.file,
+            self.inner.name(),
+            self.inner.file(),
             self.n_e(),
-            self.inner.boundary.t0,
-            self.inner.boundary.tf
+            self.inner.boundary().t0,
+            self.inner.boundary().tf
         )
     }
 }

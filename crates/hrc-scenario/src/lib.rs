@@ -13,8 +13,8 @@
 //!
 //! ```
 //! let s = hrc_scenario::Scenario::paper();
-//! assert_eq!(s.name, "paper");
-//! assert_eq!(s.model.task_dim(), 2);
+//! assert_eq!(s.name(), "paper");
+//! assert_eq!(s.model().task_dim(), 2);
 //! let e = hrc_scenario::Scenario::from_toml_str("name = 1", "bad.toml").unwrap_err();
 //! assert!(e.to_string().starts_with("bad.toml:1:"));
 //! ```
@@ -47,22 +47,22 @@ pub const PAPER_TOML: &str = include_str!("../scenarios/paper.toml");
 #[derive(Debug, Clone)]
 pub struct Scenario {
     /// Scenario name (used for the default output folder `out/<name>/`).
-    pub name: String,
+    name: String,
     /// The interaction model.
-    pub model: InteractionModel,
+    model: InteractionModel,
     /// Start and goal, in the task frame (positions relative to [`Scenario::task_origin`]).
-    pub boundary: Boundary,
+    boundary: Boundary,
     /// World position of the task frame's origin (`task.origin`, m; zeros by default): the planner
     /// and the human model (eq. 4) work in the task frame, everything downstream in world
     /// coordinates. `task.origin = "goal"` puts it at the goal, so that the human's force vanishes
     /// at rest there.
-    pub task_origin: DVector<f64>,
+    task_origin: DVector<f64>,
     /// Planner settings (`[planner]`).
-    pub planner: RiccatiSettings,
+    planner: RiccatiSettings,
     /// The source text.
-    pub source: String,
+    source: String,
     /// The file name used in messages.
-    pub file: String,
+    file: String,
     /// Every key of the source with its span.
     keys: KeyIndex,
     /// Warnings about valid but doubtful values.
@@ -104,6 +104,34 @@ impl<'de, T: serde::Deserialize<'de>> Visitor<'de> for Pick<'_, T> {
 }
 
 impl Scenario {
+    /// Scenario name (used for the default output folder `out/<name>/`).
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    /// The interaction model.
+    pub fn model(&self) -> &InteractionModel {
+        &self.model
+    }
+    /// Start and goal, in the task frame (positions relative to [`Scenario::task_origin`]).
+    pub fn boundary(&self) -> &Boundary {
+        &self.boundary
+    }
+    /// World position of the task frame's origin (`task.origin`, m).
+    pub fn task_origin(&self) -> &DVector<f64> {
+        &self.task_origin
+    }
+    /// Planner settings (`[planner]`).
+    pub fn planner(&self) -> &RiccatiSettings {
+        &self.planner
+    }
+    /// The source text.
+    pub fn source(&self) -> &str {
+        &self.source
+    }
+    /// The file name used in messages.
+    pub fn file(&self) -> &str {
+        &self.file
+    }
     /// The paper's scenario (embedded; see [`PAPER_TOML`]).
     pub fn paper() -> Self {
         Self::from_toml_str(PAPER_TOML, "paper.toml").expect("the embedded paper scenario is valid")

@@ -30,14 +30,14 @@ fn with(section_key: &str, replacement: &str) -> String {
 #[test]
 fn the_paper_scenario_is_the_default() {
     let s = Scenario::paper();
-    assert_eq!(s.name, "paper");
-    assert_eq!(s.boundary.tf, 10.0);
-    assert_eq!(s.boundary.x0.as_slice(), &[-0.5, 1.0, 0.0, 0.0, 0.0, 0.0]);
-    assert_eq!(s.boundary.xf.as_slice(), &[0.8, -0.6, 0.0, 0.0, 0.0, 0.0]);
-    assert_eq!(s.model.impedance.M.eval_dyn(0.0)[(1, 1)], -3.0);
-    assert_eq!(s.model.human.Kd.eval_dyn(0.0)[(0, 0)], 10.0);
-    assert_eq!(s.model.human.Kd.eval_dyn(0.0)[(0, 1)], 0.0);
-    assert_eq!(s.model.cost.Q.shape(), (6, 6));
+    assert_eq!(s.name(), "paper");
+    assert_eq!(s.boundary().tf, 10.0);
+    assert_eq!(s.boundary().x0.as_slice(), &[-0.5, 1.0, 0.0, 0.0, 0.0, 0.0]);
+    assert_eq!(s.boundary().xf.as_slice(), &[0.8, -0.6, 0.0, 0.0, 0.0, 0.0]);
+    assert_eq!(s.model().impedance.M.eval_dyn(0.0)[(1, 1)], -3.0);
+    assert_eq!(s.model().human.Kd.eval_dyn(0.0)[(0, 0)], 10.0);
+    assert_eq!(s.model().human.Kd.eval_dyn(0.0)[(0, 1)], 0.0);
+    assert_eq!(s.model().cost.Q.shape(), (6, 6));
     assert_eq!(s.slug(), "paper");
 }
 
@@ -46,21 +46,21 @@ fn matrix_forms_and_schedules() {
     let src = with("K =", "K = { times = [0.0, 5.0], values = [[[1.0, 0.5], [0.0, 0.0]], { diag = [3, 1] }], interp = \"smooth\" }");
     let src = src.replace("Q = 1.0", "Q = { diag = [1, 1, 2, 2, 0, 0] }");
     let s = Scenario::from_toml_str(&src, "s.toml").unwrap();
-    assert_eq!(s.model.impedance.K.interp(), Interp::Smooth);
-    assert_eq!(s.model.impedance.K.eval_dyn(5.0)[(0, 0)], 3.0);
-    assert_eq!(s.model.impedance.K.eval_dyn(2.5)[(0, 0)], 2.0);
-    assert_eq!(s.model.cost.Q.eval_dyn(0.0)[(3, 3)], 2.0);
+    assert_eq!(s.model().impedance.K.interp(), Interp::Smooth);
+    assert_eq!(s.model().impedance.K.eval_dyn(5.0)[(0, 0)], 3.0);
+    assert_eq!(s.model().impedance.K.eval_dyn(2.5)[(0, 0)], 2.0);
+    assert_eq!(s.model().cost.Q.eval_dyn(0.0)[(3, 3)], 2.0);
     let src = with(
         "free_terminal",
         "free_terminal = [\"fh\"]\nfhf = [1.0, 2.0]\nv0 = [0.1, 0]",
     );
     let s = Scenario::from_toml_str(&src, "s.toml").unwrap();
     assert_eq!(
-        s.boundary.free_terminal,
+        s.boundary().free_terminal,
         vec![false, false, false, false, true, true]
     );
-    assert_eq!(s.boundary.xf[4], 1.0);
-    assert_eq!(s.boundary.x0[2], 0.1);
+    assert_eq!(s.boundary().xf[4], 1.0);
+    assert_eq!(s.boundary().x0[2], 0.1);
 }
 
 #[test]
@@ -179,16 +179,16 @@ fn task_origin_shifts_the_planner_frame_and_the_plan_back() {
     let paper = Scenario::paper();
     let src = with("free_terminal", "origin = [0.3, -0.2]");
     let s = Scenario::from_toml_str(&src, "s.toml").unwrap();
-    assert_eq!(s.task_origin.as_slice(), &[0.3, -0.2]);
+    assert_eq!(s.task_origin().as_slice(), &[0.3, -0.2]);
     let close = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-15);
-    assert!(close(&s.boundary.x0.as_slice()[..2], &[-0.8, 1.2]));
-    assert!(close(&s.boundary.xf.as_slice()[..2], &[0.5, -0.4]));
+    assert!(close(&s.boundary().x0.as_slice()[..2], &[-0.8, 1.2]));
+    assert!(close(&s.boundary().xf.as_slice()[..2], &[0.5, -0.4]));
     // The paper's human model is written in absolute coordinates, so a new origin is a different
     // problem; the plan's positions are world positions, and the endpoints are the same points.
     let p = s.plan().unwrap();
     assert_eq!(p.origin(), &[0.3, -0.2]);
     let x0 = p.eval(0.0).x;
-    let xf = p.eval(paper.boundary.tf).x;
+    let xf = p.eval(paper.boundary().tf).x;
     assert!(
         (x0[0] + 0.5).abs() < 1e-8 && (x0[1] - 1.0).abs() < 1e-8,
         "{x0}"
@@ -220,8 +220,8 @@ fn task_origin_shifts_the_planner_frame_and_the_plan_back() {
     // with f_h(tf) pinned.
     let src = with("free_terminal", "origin = \"goal\"").replace("ke = 1.0", "ke = -1.0");
     let s = Scenario::from_toml_str(&src, "s.toml").unwrap();
-    assert_eq!(s.task_origin.as_slice(), &[0.8, -0.6]);
-    assert_eq!(s.boundary.xf.as_slice()[..2], [0.0, 0.0]);
+    assert_eq!(s.task_origin().as_slice(), &[0.8, -0.6]);
+    assert_eq!(s.boundary().xf.as_slice()[..2], [0.0, 0.0]);
     let xf = s.plan().unwrap().eval(10.0).x;
     assert!((xf[0] - 0.8).abs() < 1e-8 && xf[4].abs() < 1e-8, "{xf}");
     // Bad input is located.

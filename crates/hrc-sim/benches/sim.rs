@@ -16,7 +16,7 @@ mod panda10;
 fn bench(cr: &mut Criterion) {
     // The paper scenario (embedded): tf = 10 s.
     let paper = hrc_scenario::Scenario::paper();
-    let (model, boundary) = (paper.model, paper.boundary);
+    let (model, boundary) = (paper.model(), paper.boundary());
     let robot = hrc_robot::load_robot("planar2").unwrap();
     let ss = SimSettings::default();
     let cs = ControllerSettings::default();
@@ -24,12 +24,12 @@ fn bench(cr: &mut Criterion) {
     g.sample_size(30);
     g.bench_function("paper_scenario_10s_1kHz_with_plan", |b| {
         b.iter(|| {
-            let plan = plan_interaction(&model, &boundary, &RiccatiSettings::default()).unwrap();
+            let plan = plan_interaction(model, boundary, &RiccatiSettings::default()).unwrap();
             let mut ctl = build_controller(&cs, &robot, 1e-3).unwrap();
             run_closed_loop(&plan, &robot, &robot, ctl.as_mut(), &ss).unwrap()
         })
     });
-    let plan = plan_interaction(&model, &boundary, &RiccatiSettings::default()).unwrap();
+    let plan = plan_interaction(model, boundary, &RiccatiSettings::default()).unwrap();
     g.bench_function("paper_scenario_10s_1kHz_plan_given", |b| {
         b.iter(|| {
             let mut ctl = build_controller(&cs, &robot, 1e-3).unwrap();

@@ -67,7 +67,7 @@ pub fn compare_with(sc: &Scenario, progress: &dyn Fn(&str)) -> Result<CompareRep
         runs.push(ClosedLoop { model, result: r });
     }
     Ok(CompareReport {
-        scenario: sc.name.clone(),
+        scenario: sc.name().to_owned(),
         rows,
         runs,
         plan: planned,

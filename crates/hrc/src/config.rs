@@ -29,7 +29,7 @@ pub struct ResolvedConfig {
 pub fn resolve(sc: &Scenario) -> Result<ResolvedConfig> {
     let stages = crate::validate::resolve(sc)?;
     Ok(ResolvedConfig {
-        planner: sc.planner,
+        planner: *sc.planner(),
         robot: stages.robot,
         controller: stages.controller,
         sim: stages.sim,

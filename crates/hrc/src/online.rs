@@ -141,7 +141,7 @@ pub(crate) fn online_pair_report(
             offline,
             model,
         }),
-        scenario_name: sc.name.clone(),
-        scenario_toml: sc.source.clone(),
+        scenario_name: sc.name().to_owned(),
+        scenario_toml: sc.source().to_owned(),
     })
 }

@@ -135,7 +135,7 @@ impl PlanReport {
 /// bad input (the sample period, the planner settings).
 pub fn plan(sc: &Scenario, opts: &PlanOptions) -> Result<PlanReport> {
     let started = Instant::now();
-    let (t0, tf) = (sc.boundary.t0, sc.boundary.tf);
+    let (t0, tf) = (sc.boundary().t0, sc.boundary().tf);
     let times = time_grid(t0, tf, opts.dt)?;
     let plan = sc.plan()?;
     let rows = plan.sample(&times);
@@ -161,7 +161,7 @@ pub fn plan(sc: &Scenario, opts: &PlanOptions) -> Result<PlanReport> {
         dt: opts.dt,
         t0,
         tf,
-        method: sc.planner.method,
+        method: sc.planner().method,
         stats: PlanCounters {
             forward_steps: st.forward_steps,
             backward_steps: st.backward_steps,

@@ -82,7 +82,7 @@ pub struct RunSummary {
 impl RunSummary {
     pub(crate) fn empty(sc: &Scenario, status: Status) -> Self {
         Self {
-            scenario: sc.name.clone(),
+            scenario: sc.name().to_owned(),
             status,
             status_detail: None,
             plan: None,
@@ -197,8 +197,8 @@ pub(crate) fn track_into(
         plan: Some(planned.clone()),
         closed_loop: None,
         online: None,
-        scenario_name: sc.name.clone(),
-        scenario_toml: sc.source.clone(),
+        scenario_name: sc.name().to_owned(),
+        scenario_toml: sc.source().to_owned(),
     };
     if !planned.status().is_ok() {
         report.summary.status = Status::PlanFailed;
@@ -228,7 +228,7 @@ pub(crate) fn track_into(
     s.warnings.extend(robot_notes(&model, &result));
     // The scenario's own warnings (e.g. an indefinite apparent mass), after the run's.
     s.warnings
-        .extend(sc.warnings().iter().map(|w| format!("{}:{w}", sc.file)));
+        .extend(sc.warnings().iter().map(|w| format!("{}:{w}", sc.file())));
     s.total_time_s = started.elapsed().as_secs_f64();
     report.closed_loop = Some(ClosedLoop { model, result });
     Ok(report)

@@ -110,14 +110,14 @@ impl ReferenceSummary {
 /// Where the end effector really ended, against the goal of the plan, in world coordinates:
 /// `‖FK(q(T))[..n_e] − (x_f + task.origin)‖`, m. NaN for an empty run or a failed FK.
 pub fn final_ee_error(sc: &Scenario, model: &RobotModel, r: &SimResult) -> f64 {
-    let n_e = sc.model.task_dim();
+    let n_e = sc.model().task_dim();
     let mut data = model.create_data();
     match r.final_q.len() {
         0 => f64::NAN,
         _ => hrc_robot::frame_position(model, &mut data, &r.final_q, model.ee_frame())
             .map(|p| {
                 (0..n_e)
-                    .map(|i| (p[i] - sc.boundary.xf[i] - sc.task_origin[i]).powi(2))
+                    .map(|i| (p[i] - sc.boundary().xf[i] - sc.task_origin()[i]).powi(2))
                     .sum::<f64>()
                     .sqrt()
             })

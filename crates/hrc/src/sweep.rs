@@ -84,7 +84,7 @@ pub fn sweep_with(
     progress: &(dyn Fn() + Sync),
 ) -> Result<SweepReport> {
     let t = hrc_online::sweep_table(sc, opts.runs, opts.seed, opts.shard, progress)?;
-    Ok(SweepReport::from_table(sc.name.clone(), t))
+    Ok(SweepReport::from_table(sc.name().to_owned(), t))
 }
 
 /// [`sweep_with`] without progress reports.

@@ -147,7 +147,7 @@ fn check_task_dim(
     robot: &RobotSettings,
     model: &RobotModel,
 ) -> Result<(), ScenarioError> {
-    let n_e = sc.model.task_dim();
+    let n_e = sc.model().task_dim();
     let name = robot.model.trim();
     if matches!(name, "panda" | "ur5") && n_e != 3 {
         return Err(sc.error_at(
@@ -185,7 +185,7 @@ pub(crate) fn resolve(sc: &Scenario) -> Result<Stages, ScenarioError> {
         .map_err(|e| sim_error(sc, &e))?;
     let h = sim.steps_per_sample() as f64 * sim.dt;
     hrc_control::build_controller(&controller, &model, h).map_err(|e| control_error(sc, &e))?;
-    let duration = sim.duration.unwrap_or(sc.boundary.tf - sc.boundary.t0);
+    let duration = sim.duration.unwrap_or(sc.boundary().tf - sc.boundary().t0);
     if duration / sim.dt > MAX_STEPS {
         let key = if sim.duration.is_some() {
             "sim.duration"

@@ -33,9 +33,9 @@ fn check(sc: &hrc::Scenario, joints: usize, planar: bool) {
             .collect()
     };
     let (t, xyz, goal) = (f("t"), f("joints"), f("goal"));
-    assert_eq!(t.len(), hrc_report::MAX_VIEWER_FRAMES, "{}", sc.name);
-    assert_eq!(d["n_joints"].as_u64(), Some(joints as u64), "{}", sc.name);
-    assert_eq!(d["planar"].as_bool(), Some(planar), "{}", sc.name);
+    assert_eq!(t.len(), hrc_report::MAX_VIEWER_FRAMES, "{}", sc.name());
+    assert_eq!(d["n_joints"].as_u64(), Some(joints as u64), "{}", sc.name());
+    assert_eq!(d["planar"].as_bool(), Some(planar), "{}", sc.name());
     assert_eq!(t[0], 0.0);
     // The last frame's end effector (the last point) is as far from the goal as the summary's
     // final end-effector error (both from forward kinematics of the last logged q; the page
@@ -49,12 +49,12 @@ fn check(sc: &hrc::Scenario, joints: usize, planar: bool) {
     assert!(
         (dist - summary).abs() < 3e-5,
         "{}: {dist} vs {summary}",
-        sc.name
+        sc.name()
     );
     // Every frame's base is the origin.
     for k in 0..t.len() {
         let b = &xyz[3 * joints * k..3 * joints * k + 3];
-        assert!(b.iter().all(|v| *v == 0.0), "{}: base {b:?}", sc.name);
+        assert!(b.iter().all(|v| *v == 0.0), "{}: base {b:?}", sc.name());
     }
 }
 

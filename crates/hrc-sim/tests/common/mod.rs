@@ -9,14 +9,14 @@ use hrc_sim::{run_closed_loop, SimResult, SimSettings};
 
 /// The paper's interaction model, from the embedded paper scenario (`hrc_scenario::Scenario::paper`).
 pub fn paper_model() -> InteractionModel {
-    hrc_scenario::Scenario::paper().model
+    hrc_scenario::Scenario::paper().model().clone()
 }
 
 /// The paper's start and goal with horizon `tf` (s).
 pub fn paper_boundary(tf: f64) -> Boundary {
     Boundary {
         tf,
-        ..hrc_scenario::Scenario::paper().boundary
+        ..hrc_scenario::Scenario::paper().boundary().clone()
     }
 }
 
