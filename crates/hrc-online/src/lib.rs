@@ -43,7 +43,8 @@ mod closed_loop;
 mod config;
 mod controller;
 mod error;
-pub mod human;
+/// The simulated human's measurement chain, from `hrc-sim` (re-exported under its old path).
+pub use hrc_sim::human;
 mod joint_ref;
 mod output;
 mod settings;

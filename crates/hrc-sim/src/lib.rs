@@ -16,6 +16,7 @@
 
 mod closed_loop;
 mod error;
+pub mod human;
 mod output;
 mod plant;
 mod reach;
@@ -29,6 +30,7 @@ mod sink;
 
 pub use closed_loop::run_closed_loop_into;
 pub use error::SimError;
+pub use human::{ForceSensor, Rng};
 pub use output::{
     compare, human_force_csv, tracking_csv, tracking_header, write_tracking_csv, CompareTable,
     CsvSink,
