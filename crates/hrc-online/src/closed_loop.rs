@@ -14,7 +14,7 @@ use crate::error::OnlineError;
 use crate::human::{ForceSensor, Rng};
 use crate::joint_ref::{Joints, Kinematics, MAX_DOF};
 use crate::settings::HumanDrive;
-use crate::sim::{Mode, OnlineMetrics, OnlineResult, OnlineSample, OnlineStatus};
+use crate::sim::{Mode, OnlineMetrics, OnlineResult, OnlineSample, OnlineSink, OnlineStatus};
 use crate::system::TaskSystem;
 use crate::tick::ControlTick;
 
@@ -37,7 +37,8 @@ struct Plantside {
 
 /// A run in progress for task dimension `NE`: [`OnlineCore`] closed on the plant, human and
 /// force sensor. [`ClosedLoop::step`] allocates nothing, re-sweeps included (and the log does not
-/// grow past its preallocated capacity).
+/// grow past its preallocated capacity); [`ClosedLoop::step_into`] hands each tick's sample to a
+/// sink instead of the log.
 pub struct ClosedLoop<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> {
     cfg: OnlineConfig,
     mode: Mode,
@@ -59,8 +60,14 @@ pub struct ClosedLoop<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> {
     t_change: f64,
     gain_scale: f64,
     blends: Vec<(f64, f64)>,
+    /// The samples of the ticks so far, complete ([`OnlineResult::series`]).
     log: Vec<OnlineSample>,
+    /// Build a sample per tick (off: none is built, the log stays empty).
     logging: bool,
+    /// The current tick's sample, held from [`ClosedLoop::record`] until `integrate` has filled
+    /// its `f_stages`; then it goes to the log (at the next tick or at [`ClosedLoop::finish`]) or,
+    /// with [`ClosedLoop::step_into`], to a sink.
+    held: Option<OnlineSample>,
     status: Option<OnlineStatus>,
     m: OnlineMetrics,
     wall: Instant,
@@ -181,6 +188,7 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
             blends,
             log: Vec::with_capacity(if logging { steps + 1 } else { 0 }),
             logging,
+            held: None,
             status,
             m,
             wall: Instant::now(),
@@ -191,10 +199,50 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
 
     /// Turns per-tick logging on or off (on by default; off for sweeps and benchmarks).
     pub fn set_logging(&mut self, on: bool) {
+        self.settle();
         self.logging = on;
         if on {
             self.log.reserve(self.steps + 1);
         }
+    }
+
+    /// Moves the held sample (complete) to the log.
+    fn settle(&mut self) {
+        if let Some(s) = self.held.take() {
+            self.log.push(s);
+        }
+    }
+
+    /// Number of joints `n` (the used length of the joint vectors of a sample).
+    pub fn dof(&self) -> usize {
+        self.n
+    }
+
+    /// [`ClosedLoop::step`], with the tick's sample, complete (its `f_stages` filled), handed to
+    /// `sink` instead of the log: memory then does not grow with the duration. Returns false once
+    /// the run has ended; an error of `sink` is returned at once (the run can go on or be
+    /// [`finish`](ClosedLoop::finish)ed). With logging off no sample is built and `sink` is not
+    /// called.
+    pub fn step_into(&mut self, sink: &mut dyn OnlineSink) -> std::io::Result<bool> {
+        self.settle();
+        let more = self.step();
+        match self.held.take() {
+            Some(s) => sink.push(&s).map(|()| more),
+            None => Ok(more),
+        }
+    }
+
+    /// Runs to the end with every sample handed to `sink` ([`ClosedLoop::step_into`]) and returns
+    /// the result, whose series is empty (the log's reserve is released first); the first error
+    /// of `sink` ends the run.
+    pub fn run_into(mut self, sink: &mut dyn OnlineSink) -> std::io::Result<OnlineResult> {
+        self.settle();
+        for s in &self.log {
+            sink.push(s)?;
+        }
+        self.log = Vec::new();
+        while self.step_into(sink)? {}
+        Ok(self.finish())
     }
 
     /// The human's intended target `x*(t)`, m.
@@ -291,10 +339,11 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
         m.torque_limit_ticks += over as usize;
         m.open_loop_ticks += (self.mode == Mode::Online && !c.feedback && !c.hold) as usize;
         if self.logging {
+            self.settle();
             let (mut q, mut qd) = ([0.0; MAX_DOF], [0.0; MAX_DOF]);
             q[..n].copy_from_slice(&self.q[..n]);
             qd[..n].copy_from_slice(&self.qd[..n]);
-            self.log.push(OnlineSample {
+            self.held = Some(OnlineSample {
                 t,
                 x: arr(&c.x),
                 xd: arr(&c.xd),
@@ -400,7 +449,7 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
         let (g3, p3) = self.rhs(t + h2, &q2, &qd2, &f2, &tau, drive(2).as_ref(), &mut a3);
         let (q3, qd3, f3) = (axpy(&q0, &qd2, dt), axpy(&qd0, &a3, dt), f0 + g3 * dt);
         let (g4, p4) = self.rhs(t + dt, &q3, &qd3, &f3, &tau, drive(3).as_ref(), &mut a4);
-        if let (true, Some(s)) = (self.logging, self.log.last_mut()) {
+        if let Some(s) = self.held.as_mut() {
             s.f_stages = [arr(&f1), arr(&f2), arr(&f3)];
         }
         let w = dt / 6.0;
@@ -422,6 +471,7 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
 
     /// The result so far (ends the run).
     pub fn finish(mut self) -> OnlineResult {
+        self.settle();
         let status = self.status.clone().unwrap_or(OnlineStatus::Completed);
         let t = self.time().min(self.t0 + self.steps as f64 * self.dt);
         let x = self.last_x;

@@ -30,7 +30,9 @@
 //! - [`sweep`] / [`sweep_config`] → [`SweepRow`]s; [`sweep_table`] → [`SweepTable`] (rows with their
 //!   [`SweepMeta`]); [`sweep_csv`] / [`write_sweep_csv`], [`summarize`]; [`Shard`] arithmetic and the
 //!   checked [`merge_shards`] of shard CSVs (`docs/CLUSTER.md`).
-//! - [`OnlineSim`]: the loop one tick at a time (allocation-free per tick).
+//! - [`OnlineSim`]: the loop one tick at a time (allocation-free per tick); [`OnlineSim::run_into`]
+//!   hands each tick's sample to an [`OnlineSink`] (e.g. [`OnlineCsvSink`], rows streamed to disk)
+//!   instead of storing the series.
 //! - [`OnlineController`]: the controller side alone (measured `q, q̇, f` in, torque out; no plant),
 //!   which `OnlineSim` closes on its plant and `hrc-ffi` exposes to C; runtime parameter changes
 //!   with ramps ([`OnlineController::set_param`], [`Param`]).
@@ -61,7 +63,7 @@ pub use error::OnlineError;
 pub use joint_ref::{JointRef, Joints, Kinematics, MAX_DOF};
 pub use output::{
     online_csv, online_header, sweep_csv, write_online_csv, write_online_csv_to, write_sweep_csv,
-    ONLINE_HEADER,
+    OnlineCsvSink, ONLINE_HEADER,
 };
 pub use settings::{
     HumanAgentSettings, HumanDrive, InnerLoop, OnlineSettings, Phase, PhaseSettings, SweepSettings,
@@ -72,7 +74,7 @@ pub use shard::{
 };
 pub use sim::{
     run, run_offline, run_online, Mode, OnlineMetrics, OnlineResult, OnlineSample, OnlineSim,
-    OnlineStatus,
+    OnlineSink, OnlineStatus,
 };
 pub use sweep::{
     failure_mode, randomize, summarize, sweep, sweep_config, sweep_config_observed, sweep_run,

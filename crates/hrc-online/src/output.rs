@@ -4,7 +4,7 @@ use std::path::Path;
 
 use crate::error::OnlineError;
 use crate::shard::{SweepMeta, SWEEP_HEADER};
-use crate::sim::OnlineResult;
+use crate::sim::{OnlineResult, OnlineSample, OnlineSink};
 use crate::sweep::SweepRow;
 
 fn io(path: &Path, e: impl ToString) -> OnlineError {
@@ -64,9 +64,39 @@ pub fn online_csv(r: &OnlineResult) -> String {
 
 /// [`online_csv`] written row by row to `w` (the same bytes, without the text in memory).
 pub fn write_online_csv_to(w: &mut dyn std::io::Write, r: &OnlineResult) -> std::io::Result<()> {
-    let (ne, n) = (r.task_dim, r.dof);
-    writeln!(w, "{}", online_header(ne, n))?;
+    let mut sink = OnlineCsvSink::new(w, r.task_dim, r.dof)?;
     for p in &r.series {
+        sink.push(p)?;
+    }
+    Ok(())
+}
+
+/// Streams [`online_csv`] to `W` as the samples arrive ([`OnlineSink`]): the header when made, then
+/// one row per sample, the same bytes as [`write_online_csv_to`] of the stored series. Give it a
+/// buffered writer (e.g. `hrc_io::StagedWriter`): a row is some 80 small writes.
+pub struct OnlineCsvSink<W: std::io::Write> {
+    w: W,
+    n_e: usize,
+    n: usize,
+}
+
+impl<W: std::io::Write> OnlineCsvSink<W> {
+    /// Writes the header ([`online_header`]) for task dimension `n_e` and `n` joints (as
+    /// [`crate::OnlineSim::task_dim`] and [`crate::OnlineSim::dof`] tell).
+    pub fn new(mut w: W, n_e: usize, n: usize) -> std::io::Result<Self> {
+        writeln!(w, "{}", online_header(n_e, n))?;
+        Ok(Self { w, n_e, n })
+    }
+
+    /// The writer, with every row written to it (not flushed).
+    pub fn into_inner(self) -> W {
+        self.w
+    }
+}
+
+impl<W: std::io::Write> OnlineSink for OnlineCsvSink<W> {
+    fn push(&mut self, p: &OnlineSample) -> std::io::Result<()> {
+        let (w, ne, n) = (&mut self.w, self.n_e, self.n);
         write!(w, "{}", p.t)?;
         for a in [
             p.x,
@@ -99,9 +129,8 @@ pub fn write_online_csv_to(w: &mut dyn std::io::Write, r: &OnlineResult) -> std:
                 write!(w, ",{x}")?;
             }
         }
-        writeln!(w)?;
+        writeln!(w)
     }
-    Ok(())
 }
 
 /// Writes [`online_csv`] to `path` atomically.

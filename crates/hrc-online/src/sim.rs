@@ -115,6 +115,23 @@ pub struct OnlineSample {
     pub f_stages: [[f64; 3]; 3],
 }
 
+/// Receives the samples of an online run in time order, each complete (its
+/// [`OnlineSample::f_stages`] filled after the plant step): [`OnlineSim::run_into`],
+/// [`ClosedLoop::step_into`]. A `Vec<OnlineSample>` is one (the in-memory series); a CSV writer that
+/// streams rows to disk ([`crate::OnlineCsvSink`]) is another, so that memory does not grow with the
+/// duration.
+pub trait OnlineSink {
+    /// Takes sample `s`; an error (e.g. a full disk) ends [`OnlineSim::run_into`] with that error.
+    fn push(&mut self, s: &OnlineSample) -> std::io::Result<()>;
+}
+
+impl OnlineSink for Vec<OnlineSample> {
+    fn push(&mut self, s: &OnlineSample) -> std::io::Result<()> {
+        Vec::push(self, *s);
+        Ok(())
+    }
+}
+
 /// Summary of a run.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct OnlineMetrics {
@@ -268,6 +285,30 @@ impl OnlineSim {
     /// Runs to the end and returns the result.
     pub fn run(self) -> OnlineResult {
         each_sim!(self, s => s.run())
+    }
+
+    /// Advances one tick and hands its sample to `sink` (see [`ClosedLoop::step_into`]).
+    pub fn step_into(&mut self, sink: &mut dyn OnlineSink) -> std::io::Result<bool> {
+        each_sim!(self, s => s.step_into(sink))
+    }
+
+    /// Runs to the end with every sample handed to `sink`, and returns the result with an empty
+    /// series (see [`ClosedLoop::run_into`]); the first error of `sink` ends the run.
+    pub fn run_into(self, sink: &mut dyn OnlineSink) -> std::io::Result<OnlineResult> {
+        each_sim!(self, s => s.run_into(sink))
+    }
+
+    /// Task dimension `n_e` (the used length of the task vectors of a sample).
+    pub fn task_dim(&self) -> usize {
+        match self {
+            Self::Planar(_) => 2,
+            Self::Spatial(_) => 3,
+        }
+    }
+
+    /// Number of joints `n` (the used length of the joint vectors of a sample).
+    pub fn dof(&self) -> usize {
+        each_sim!(self, s => s.dof())
     }
 
     /// The result so far (ends the run).

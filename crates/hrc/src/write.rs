@@ -75,6 +75,21 @@ impl<'a> Out<'a> {
         hrc_online::write_online_csv_to(&mut w, r).map_err(Error::io(self.dir))?;
         w.finish().map_err(Error::io(self.dir))
     }
+    /// Runs `sim` to the end with its rows streamed into the staged CSV `name` as they are computed
+    /// ([`hrc_online::OnlineCsvSink`]: the same bytes as [`Out::online_csv`] of the stored series),
+    /// and returns the result, with an empty series.
+    fn online_run_csv(
+        &mut self,
+        name: &str,
+        sim: hrc_online::OnlineSim,
+    ) -> Result<hrc_online::OnlineResult> {
+        let w = self.writer(name)?;
+        let mut sink = hrc_online::OnlineCsvSink::new(w, sim.task_dim(), sim.dof())
+            .map_err(Error::io(self.dir))?;
+        let r = sim.run_into(&mut sink).map_err(Error::io(self.dir))?;
+        sink.into_inner().finish().map_err(Error::io(self.dir))?;
+        Ok(r)
+    }
     pub(crate) fn commit(self) -> Result<Vec<PathBuf>> {
         self.staged.commit().map_err(Error::io(self.dir))
     }
@@ -122,9 +137,10 @@ pub fn write_run(r: &RunReport, dir: &Path, opts: &WriteOptions) -> Result<Vec<P
 /// `summary.json` are written as by [`write_run`], and the streamed files are dropped when the loop
 /// did not complete. The returned report has an empty series.
 ///
-/// With `opts.online`: the online run, its `online.csv`, then the offline replay and its
-/// `offline.csv` (as [`write_run`] without figures), each series dropped once written, so that one
-/// run's series is in memory at a time; the returned runs have empty series.
+/// With `opts.online`: the online run with its rows streamed into `online.csv`, then the offline
+/// replay streamed into `offline.csv` (the same bytes as [`write_run`] without figures; both left out
+/// when the online run did not complete), so that no series is held: memory does not grow with
+/// `sim.duration` either. The returned runs have empty series.
 pub fn run_streamed(sc: &Scenario, opts: &RunOptions, dir: &Path) -> Result<RunReport> {
     let started = std::time::Instant::now();
     let mut out = Out::new(dir)?;
@@ -173,17 +189,18 @@ fn online_streamed(
     mut out: Out<'_>,
     started: std::time::Instant,
 ) -> Result<RunReport> {
-    let mut online = hrc_online::run_online(sc)?;
-    let ok = online.status.is_ok();
-    if ok {
-        out.online_csv("online.csv", &online)?;
-    }
-    online.series = Vec::new();
-    let mut offline = hrc_online::run_offline(sc)?;
-    if ok {
-        out.online_csv("offline.csv", &offline)?;
-    }
-    offline.series = Vec::new();
+    use hrc_online::{Mode, OnlineSim};
+    let cfg = hrc_online::OnlineConfig::from_scenario(sc)?;
+    let online = out.online_run_csv("online.csv", OnlineSim::new(&cfg, Mode::Online)?)?;
+    let mut replay = OnlineSim::new(&cfg, Mode::Offline)?;
+    // As write_run: both files when the online run completed (whatever the replay's outcome).
+    let offline = if online.status.is_ok() {
+        out.online_run_csv("offline.csv", replay)?
+    } else {
+        out.staged.remove("online.csv");
+        replay.set_logging(false);
+        replay.run()
+    };
     let report = crate::online::online_pair_report(sc, online, offline, started)?;
     out.json("summary.json", &report.summary)?;
     out.commit()?;
