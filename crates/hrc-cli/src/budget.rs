@@ -137,8 +137,8 @@ fn run_estimate(sc: &hrc::Scenario, streamed: bool) -> Option<(String, f64)> {
     ))
 }
 
-/// `hrc run --online`: the series of the online run and its offline replay (one at a time when
-/// `streamed`, i.e. `--no-report`); their CSV text is written row by row.
+/// `hrc run --online`: the series of the online run and its offline replay, none when `streamed`
+/// (`--no-report`: the rows go to disk as they are computed); their CSV text is written row by row.
 pub fn check_online(sc: &hrc::Scenario, streamed: bool) -> Result<(), Failure> {
     let Ok(cfg) = hrc_online::OnlineConfig::from_scenario(sc) else {
         return Ok(()); // the run names the key
@@ -146,7 +146,7 @@ pub fn check_online(sc: &hrc::Scenario, streamed: bool) -> Result<(), Failure> {
     let sim = &cfg.sim;
     let duration = sim.duration.unwrap_or(cfg.boundary.tf - cfg.boundary.t0);
     let ticks = (duration / sim.dt).round().max(1.0) + 1.0;
-    let runs = if streamed { 1.0 } else { 2.0 };
+    let runs = if streamed { 0.0 } else { 2.0 };
     let per_tick = std::mem::size_of::<hrc_online::OnlineSample>() as f64;
     check(
         &format!(

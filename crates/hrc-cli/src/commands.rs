@@ -75,8 +75,7 @@ pub fn cmd_run(ui: Ui, a: RunArgs) -> Result<(), Failure> {
         hrc::write_run(&r, &dir, &hrc::WriteOptions { figures })?;
         r
     } else {
-        // No figures: the rows stream to disk, memory stays flat in sim.duration (online: one
-        // run's series at a time).
+        // No figures: the rows stream to disk, memory stays flat in sim.duration (online too).
         hrc::run_streamed(&sc, &opts, &dir)?
     };
     bar.finish_and_clear();

@@ -427,11 +427,16 @@ fn peak_rss_without_report_does_not_grow_with_the_duration() {
     assert!(growth < 1024, "100 s → 1000 s: {growth} KiB");
 }
 
-/// Peak RSS (KiB) of `hrc run <src with [sim] duration = T> --no-report <extra>` at T = 10 and
-/// 100 s; the output's `csv` must have a row per millisecond.
-fn peak_rss_by_duration(src: &str, extra: &[&str], csv: &str) -> [f64; 2] {
+/// Peak RSS (KiB) of `hrc run <src with [sim] duration = T> --no-report <extra>` at each T of
+/// `durations` (s); the output's `csv` must have a row per millisecond.
+fn peak_rss_by_duration<const N: usize>(
+    src: &str,
+    extra: &[&str],
+    csv: &str,
+    durations: [usize; N],
+) -> [f64; N] {
     let dir = tempfile::tempdir().unwrap();
-    [10, 100].map(|duration| {
+    durations.map(|duration| {
         let file = format!("d_{duration}.toml");
         let text = src.replacen("[sim]\n", &format!("[sim]\nduration = {duration}.0\n"), 1);
         std::fs::write(dir.path().join(&file), text).unwrap();
@@ -440,32 +445,87 @@ fn peak_rss_by_duration(src: &str, extra: &[&str], csv: &str) -> [f64; 2] {
         args.extend_from_slice(extra);
         let (st, kib) = run_peak_rss_kib(dir.path(), &args);
         assert!(st.success(), "{args:?}");
-        let rows = std::fs::read_to_string(dir.path().join(&out).join(csv))
-            .unwrap()
-            .lines()
-            .count();
+        let path = dir.path().join(&out).join(csv);
+        let rows =
+            std::io::BufRead::lines(std::io::BufReader::new(std::fs::File::open(path).unwrap()))
+                .count();
         assert_eq!(rows, duration * 1000 + 2, "{args:?}: {csv}");
+        std::fs::remove_dir_all(dir.path().join(&out)).unwrap();
         kib as f64
     })
 }
 
-/// `--online --no-report`: the online run and its replay are written one after the other, so one
-/// run's series (one `OnlineSample` per tick, preallocated by the online loop) is in memory at a
-/// time. Measured 15.6 / 69.5 MiB at 10 / 100 s (before: 23.5 / 148 MiB, both series and the CSV
-/// text): 0.61 KiB per tick, the size of the sample (with the joint velocities and the stage forces
-/// of the MuJoCo replay, docs/ONLINE.md §7.2).
+/// `--online --no-report`: the online run and its replay stream their rows into `online.csv` and
+/// `offline.csv` as they go (`hrc_online::OnlineCsvSink`), so no series is held. Measured 9.4 / 9.3
+/// / 9.4 MiB at 10 / 100 / 300 s, 28 KiB apart from 100 to 300 s (docs/BENCHMARKS.md; before: 16.3
+/// / 70.4 / 191 MiB, one run's series of 0.61 KiB per tick at a time).
 #[test]
-fn online_runs_without_report_hold_one_series_at_a_time() {
+fn online_runs_without_report_do_not_grow_with_the_duration() {
     let src = include_str!("../../../scenarios/handover_change.toml");
-    let peak = peak_rss_by_duration(src, &["--online"], "offline.csv");
-    println!("online peak RSS at 10 / 100 s: {peak:?} KiB");
-    let per_tick = (peak[1] - peak[0]) / 90_000.0;
-    let sample = std::mem::size_of::<hrc_online::OnlineSample>() as f64 / 1024.0;
-    assert!(
-        (per_tick - sample).abs() < 0.1 * sample,
-        "{per_tick} KiB per tick, a sample is {sample} KiB"
-    );
-    assert!(peak[1] < 76.0 * 1024.0, "{peak:?}");
+    let peak = peak_rss_by_duration(src, &["--online"], "online.csv", [10, 100, 300]);
+    println!("online peak RSS at 10 / 100 / 300 s: {peak:?} KiB");
+    for &kib in &peak {
+        assert!(kib > 0.0 && kib < 12.0 * 1024.0, "{peak:?} KiB");
+    }
+    let growth = (peak[2] - peak[1]).abs();
+    assert!(growth < 1024.0, "100 s → 300 s: {growth} KiB");
+}
+
+/// The streamed `online.csv` and `offline.csv` are the bytes of the stored series (with the report),
+/// the summary's metrics the same; a diverged online run leaves neither file, nor a staging file.
+#[test]
+fn streamed_online_csvs_match_the_stored_ones_and_a_failed_run_leaves_none() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenarios = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
+    let run = |scen: &Path, out: &str, extra: &[&str]| {
+        let mut args = vec![
+            "run",
+            "--online",
+            scen.to_str().unwrap(),
+            "--out",
+            out,
+            "-q",
+        ];
+        args.extend_from_slice(extra);
+        hrc_within(dir.path(), &args, Duration::from_secs(300)).unwrap()
+    };
+    let summary = |d: &str| -> serde_json::Value {
+        let text = std::fs::read_to_string(dir.path().join(d).join("summary.json")).unwrap();
+        let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        v["total_time_s"] = 0.into();
+        for r in ["online", "offline"] {
+            v[r]["max_replan_time_s"] = 0.into();
+        }
+        v
+    };
+    for name in ["handover_change", "panda_handover_change"] {
+        let scen = scenarios.join(format!("{name}.toml"));
+        assert!(run(&scen, "stored", &[]).status.success(), "{name}");
+        assert!(run(&scen, "streamed", &["--no-report"]).status.success());
+        for f in ["online.csv", "offline.csv"] {
+            let a = std::fs::read(dir.path().join("stored").join(f)).unwrap();
+            let b = std::fs::read(dir.path().join("streamed").join(f)).unwrap();
+            assert!(a == b, "{name}: {f} differs");
+        }
+        assert_eq!(summary("stored"), summary("streamed"), "{name}");
+    }
+    // A 100 t payload: the joints run away at 0.75 s.
+    let src = std::fs::read_to_string(scenarios.join("handover_change.toml")).unwrap();
+    let heavy = replace_key(&src, "sim", "payload_kg", "payload_kg = 1e5");
+    let scen = dir.path().join("heavy.toml");
+    std::fs::write(&scen, heavy).unwrap();
+    let o = run(&scen, "diverged", &["--no-report"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("runaway joint velocity"));
+    let out = dir.path().join("diverged");
+    let mut files: Vec<_> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .filter(|n| !n.starts_with('.'))
+        .collect();
+    files.sort();
+    assert_eq!(files, ["summary.json"]);
+    assert!(staging_files(&out).is_empty());
 }
 
 /// A redundant arm still holds its redundancy-resolution knots (one per step past `tf`): the
@@ -474,7 +534,7 @@ fn online_runs_without_report_hold_one_series_at_a_time() {
 #[test]
 fn a_redundant_arm_grows_by_its_redundancy_knots_only() {
     let src = include_str!("../../../scenarios/panda_handover.toml");
-    let peak = peak_rss_by_duration(src, &[], "tracking.csv");
+    let peak = peak_rss_by_duration(src, &[], "tracking.csv", [10, 100]);
     println!("Panda peak RSS at 10 / 100 s: {peak:?} KiB");
     let per_step = (peak[1] - peak[0]) / 90_000.0;
     assert!((0.4..0.6).contains(&per_step), "{per_step} KiB per step");

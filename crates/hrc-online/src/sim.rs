@@ -332,3 +332,76 @@ pub fn run_online(s: &hrc_scenario::Scenario) -> Result<OnlineResult, OnlineErro
 pub fn run_offline(s: &hrc_scenario::Scenario) -> Result<OnlineResult, OnlineError> {
     run(&OnlineConfig::from_scenario(s)?, Mode::Offline)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn handover() -> OnlineConfig {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../scenarios/handover_change.toml");
+        OnlineConfig::from_scenario(&hrc_scenario::Scenario::load(&path).unwrap()).unwrap()
+    }
+
+    /// Streamed through a sink, even after some ticks stepped into the log, a run gives the CSV
+    /// bytes and the metrics of the stored series, and keeps no series itself.
+    #[test]
+    fn a_sink_gets_the_stored_series_with_the_stage_forces_filled() {
+        let cfg = handover();
+        let stored = run(&cfg, Mode::Online).unwrap();
+        let mut sim = OnlineSim::new(&cfg, Mode::Online).unwrap();
+        for _ in 0..100 {
+            sim.step();
+        }
+        let (n_e, n) = (sim.task_dim(), sim.dof());
+        let mut sink = crate::OnlineCsvSink::new(Vec::new(), n_e, n).unwrap();
+        let streamed = sim.run_into(&mut sink).unwrap();
+        let text = String::from_utf8(sink.into_inner()).unwrap();
+        assert_eq!(text, crate::online_csv(&stored));
+        assert_eq!(text.lines().count(), 8001 + 1, "header and 8001 ticks");
+        assert!(streamed.series.is_empty());
+        let (a, b) = (&stored.metrics, &streamed.metrics);
+        assert_eq!(
+            (a.energy, a.max_force, a.replans),
+            (b.energy, b.max_force, b.replans)
+        );
+        assert_eq!(a.replan_times, b.replan_times);
+        assert_eq!(stored.status, streamed.status);
+        // Every tick but the last takes a plant step: its stage forces are filled.
+        let mut samples = Vec::new();
+        OnlineSim::new(&cfg, Mode::Offline)
+            .unwrap()
+            .run_into(&mut samples)
+            .unwrap();
+        let filled = samples.iter().filter(|s| s.f_stages[2][0].is_finite());
+        assert_eq!((samples.len(), filled.count()), (8001, 8000));
+    }
+
+    /// The in-memory log and a preallocated sink allocate nothing per tick; with logging off the
+    /// sink is not called.
+    #[test]
+    fn logging_and_a_preallocated_sink_allocate_nothing_per_tick() {
+        let cfg = handover();
+        let mut logged = OnlineSim::new(&cfg, Mode::Online).unwrap();
+        let mut into = OnlineSim::new(&cfg, Mode::Online).unwrap();
+        let mut sink: Vec<OnlineSample> = Vec::with_capacity(8001);
+        let (mut a, mut b) = (0, 0);
+        while !logged.is_finished() {
+            a += allocation_counter::measure(|| {
+                logged.step();
+            })
+            .count_total;
+            b += allocation_counter::measure(|| {
+                into.step_into(&mut sink).unwrap();
+            })
+            .count_total;
+        }
+        assert_eq!((a, b), (0, 0));
+        assert_eq!((logged.run().series.len(), sink.len()), (8001, 8001));
+        let mut off = OnlineSim::new(&cfg, Mode::Online).unwrap();
+        off.set_logging(false);
+        let mut none: Vec<OnlineSample> = Vec::new();
+        assert!(off.run_into(&mut none).unwrap().status.is_ok());
+        assert!(none.is_empty());
+    }
+}
