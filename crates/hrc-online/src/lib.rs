@@ -26,9 +26,9 @@
 //! - [`OnlineConfig::from_scenario`] reads `[online]` ([`OnlineSettings`]), `[human_agent]`
 //!   ([`HumanAgentSettings`]), `[phases]` ([`PhaseSettings`]), `[robot]`, `[controller]`, `[sim]`.
 //! - [`run_online`] / [`run_offline`] / [`run`] → [`OnlineResult`] (series, [`OnlineMetrics`],
-//!   [`OnlineStatus`]); [`write_online_csv`].
+//!   [`OnlineStatus`]); [`online_csv`].
 //! - [`sweep`] / [`sweep_config`] → [`SweepRow`]s; [`sweep_table`] → [`SweepTable`] (rows with their
-//!   [`SweepMeta`]); [`sweep_csv`] / [`write_sweep_csv`], [`summarize`]; [`Shard`] arithmetic and the
+//!   [`SweepMeta`]); [`sweep_csv`], [`summarize`]; [`Shard`] arithmetic and the
 //!   checked [`merge_shards`] of shard CSVs (`docs/CLUSTER.md`).
 //! - [`OnlineSim`]: the loop one tick at a time (allocation-free per tick); [`OnlineSim::run_into`]
 //!   hands each tick's sample to an [`OnlineSink`] (e.g. [`OnlineCsvSink`], rows streamed to disk)
@@ -63,8 +63,7 @@ pub use controller::{OnlineController, OnlineCore, PlanarController, SpatialCont
 pub use error::OnlineError;
 pub use joint_ref::{JointRef, Joints, Kinematics, MAX_DOF};
 pub use output::{
-    online_csv, online_header, sweep_csv, write_online_csv, write_online_csv_to, write_sweep_csv,
-    OnlineCsvSink, ONLINE_HEADER,
+    online_csv, online_header, sweep_csv, write_online_csv_to, OnlineCsvSink, ONLINE_HEADER,
 };
 pub use settings::{
     HumanAgentSettings, HumanDrive, InnerLoop, OnlineSettings, Phase, PhaseSettings, SweepSettings,

@@ -1,22 +1,9 @@
-//! CSV text of online runs and sweeps; files are written through `hrc_io` (atomic, staged).
-
-use std::path::Path;
+//! CSV text of online runs and sweeps (this crate returns data; the `hrc` facade writes files).
 
 use crate::error::OnlineError;
 use crate::shard::{SweepMeta, SWEEP_HEADER};
 use crate::sim::{OnlineResult, OnlineSample, OnlineSink};
 use crate::sweep::SweepRow;
-
-fn io(path: &Path, e: impl ToString) -> OnlineError {
-    OnlineError::Io {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    }
-}
-
-fn atomic(path: &Path, body: &[u8]) -> Result<(), OnlineError> {
-    hrc_io::write_file_atomic(path, body).map_err(|e| io(path, e))
-}
 
 /// The header of [`online_csv`] for the planar arm (`n_e = 2`, 2 joints); [`online_header`] in
 /// general.
@@ -133,11 +120,6 @@ impl<W: std::io::Write> OnlineSink for OnlineCsvSink<W> {
     }
 }
 
-/// Writes [`online_csv`] to `path` atomically.
-pub fn write_online_csv(path: &Path, r: &OnlineResult) -> Result<(), OnlineError> {
-    atomic(path, online_csv(r).as_bytes())
-}
-
 /// The text of a sweep CSV: the metadata line ([`SweepMeta::line`]), [`SWEEP_HEADER`] and one row per
 /// run (see [`SweepRow`] for the columns). No rows (an empty shard) gives the two header lines only.
 pub fn sweep_csv(meta: &SweepMeta, rows: &[SweepRow]) -> Result<String, OnlineError> {
@@ -157,15 +139,6 @@ pub fn sweep_csv(meta: &SweepMeta, rows: &[SweepRow]) -> Result<String, OnlineEr
     }
     let text = w.into_inner().map_err(|e| fail(e.to_string()))?;
     String::from_utf8(text).map_err(|e| fail(e.to_string()))
-}
-
-/// Writes [`sweep_csv`] to `path` atomically.
-pub fn write_sweep_csv(
-    path: &Path,
-    meta: &SweepMeta,
-    rows: &[SweepRow],
-) -> Result<(), OnlineError> {
-    atomic(path, sweep_csv(meta, rows)?.as_bytes())
 }
 
 #[cfg(test)]

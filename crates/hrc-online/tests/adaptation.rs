@@ -40,9 +40,9 @@ fn online_reaches_the_new_target_and_offline_does_not() {
 fn dump_handover_csv() {
     let s = handover();
     let on = run_online(&s).unwrap();
-    write_online_csv(std::path::Path::new("/tmp/online.csv"), &on).unwrap();
+    std::fs::write("/tmp/online.csv", online_csv(&on)).unwrap();
     let off = run_offline(&s).unwrap();
-    write_online_csv(std::path::Path::new("/tmp/offline.csv"), &off).unwrap();
+    std::fs::write("/tmp/offline.csv", online_csv(&off)).unwrap();
 }
 
 #[test]

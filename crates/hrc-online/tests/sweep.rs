@@ -39,7 +39,7 @@ fn small_sweep_is_reproducible_and_shards_concatenate() {
         },
         rows: all.clone(),
     };
-    write_sweep_csv(&p, &table.meta, &table.rows).unwrap();
+    std::fs::write(&p, sweep_csv(&table.meta, &table.rows).unwrap()).unwrap();
     let text = std::fs::read_to_string(&p).unwrap();
     assert_eq!(text.lines().count(), 22);
     assert!(text.lines().nth(1).unwrap().starts_with(
@@ -77,10 +77,9 @@ fn sweep_1000_runs() {
         },
         rows,
     };
-    write_sweep_csv(
-        std::path::Path::new("/tmp/sweep.csv"),
-        &table.meta,
-        &table.rows,
+    std::fs::write(
+        "/tmp/sweep.csv",
+        sweep_csv(&table.meta, &table.rows).unwrap(),
     )
     .unwrap();
 }

@@ -34,7 +34,7 @@ pub use html::{
 };
 pub use input::{NonFinitePolicy, PlanSeries, TrackingSeries};
 pub use viewer::{frame_picks, ArmFrame, ArmTrace, MAX_VIEWER_FRAMES};
-pub use write::{figure_files, report_files, write_report_files, ReportFile};
+pub use write::{figure_files, report_files, ReportFile};
 
 /// The data a full report is drawn from; every part is optional.
 #[derive(Debug, Clone, Copy, Default)]
@@ -52,7 +52,7 @@ pub struct ReportSources<'a> {
 /// The whole report stage in one call: renders [`standard_figures`] and the animation (the GIF on
 /// one thread while the figures render on the other), fills `meta.figures` and
 /// `meta.animation_gif` (appending to any figures already there), and returns the files of
-/// [`report_files`] ready for [`write_report_files`], together with the completed input.
+/// [`report_files`], ready for the `hrc` facade to write, together with the completed input.
 pub fn build_report(
     src: &ReportSources<'_>,
     mut meta: ReportInput,

@@ -55,11 +55,10 @@ fn gif_decodes_with_100_frames_and_is_small() {
             e.set_color(png::ColorType::Rgb);
             e.write_header().unwrap().write_image_data(&snap).unwrap();
         }
-        write_report_files(
-            std::path::Path::new(&dir),
-            &[("arm.gif".into(), gif), ("arm_frame60.png".into(), png)],
-        )
-        .unwrap();
+        std::fs::create_dir_all(&dir).unwrap();
+        let dir = std::path::Path::new(&dir);
+        std::fs::write(dir.join("arm.gif"), gif).unwrap();
+        std::fs::write(dir.join("arm_frame60.png"), png).unwrap();
     }
 }
 

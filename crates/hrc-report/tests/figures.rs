@@ -108,9 +108,16 @@ fn check_svg(f: &Figure, texts: &[&str]) {
     assert!(drawn > 10, "{}: only {drawn} drawn elements", f.name);
 }
 
+fn dump_files(dir: &str, files: &[ReportFile]) {
+    std::fs::create_dir_all(dir).unwrap();
+    for (name, bytes) in files {
+        std::fs::write(std::path::Path::new(dir).join(name), bytes).unwrap();
+    }
+}
+
 fn dump(figs: &[Figure]) {
     if let Ok(dir) = std::env::var("HRC_REPORT_DUMP") {
-        write_report_files(std::path::Path::new(&dir), &figure_files(figs)).unwrap();
+        dump_files(&dir, &figure_files(figs));
     }
 }
 

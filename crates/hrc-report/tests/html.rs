@@ -85,7 +85,10 @@ fn report_contains_everything_and_loads_nothing_external() {
     assert!(html.contains("goal = [0.8, 0.6]"));
     assert_no_external(&html);
     if let Ok(dir) = std::env::var("HRC_REPORT_DUMP") {
-        write_report_files(std::path::Path::new(&dir), &files).unwrap();
+        std::fs::create_dir_all(&dir).unwrap();
+        for (name, bytes) in &files {
+            std::fs::write(std::path::Path::new(&dir).join(name), bytes).unwrap();
+        }
     }
 }
 

@@ -9,7 +9,7 @@
 //! 2. [`Plant`]: `M(q) q̈ + C(q, q̇) q̇ + G(q) = τ + Jᵀ f_h` (eq. `robot_joint`), `f_h` from the plan,
 //!    optionally with a payload / link-mass mismatch ([`perturbed_model`]).
 //! 3. [`run_closed_loop`]: RK4 at `dt`, any [`hrc_control::Controller`] at its own rate with
-//!    zero-order hold, logging ([`TimeSeries`]) and [`Metrics`]; [`write_tracking_csv`];
+//!    zero-order hold, logging ([`TimeSeries`]) and [`Metrics`]; [`tracking_csv`];
 //!    [`compare`] runs all four controllers.
 //!
 //! The simulator is one plant among possible others: controllers know nothing of it.
@@ -31,10 +31,7 @@ mod sink;
 pub use closed_loop::run_closed_loop_into;
 pub use error::SimError;
 pub use human::{ForceSensor, Rng};
-pub use output::{
-    compare, human_force_csv, tracking_csv, tracking_header, write_tracking_csv, CompareTable,
-    CsvSink,
-};
+pub use output::{compare, human_force_csv, tracking_csv, tracking_header, CompareTable, CsvSink};
 pub use plant::{perturbed_model, planar2_params_of, Plant};
 pub use reach::TimeSpan;
 pub use reference::{JointTrajectory, ReferenceOptions, ReferenceStats};

@@ -1,7 +1,5 @@
 //! `tracking.csv`, the four-controller comparison and `compare.csv`.
 
-use std::path::Path;
-
 use hrc_control::{build_controller, ControllerKind, ControllerSettings};
 use hrc_planner::AnyPlan;
 use hrc_robot::RobotModel;
@@ -10,23 +8,6 @@ use serde::Serialize;
 use crate::error::SimError;
 use crate::settings::SimSettings;
 use crate::sim::{run_closed_loop, Metrics, SimResult};
-
-fn io(path: &Path, e: impl std::fmt::Display) -> SimError {
-    SimError::Io {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    }
-}
-
-/// Writes `rows` (with `header`) to `path` atomically through [`hrc_io::write_file_atomic`].
-fn write_atomic(
-    path: &Path,
-    header: &[String],
-    rows: impl Iterator<Item = Vec<String>>,
-) -> Result<(), SimError> {
-    let body = csv_text(&path.display().to_string(), header, rows)?;
-    hrc_io::write_file_atomic(path, body.as_bytes()).map_err(|e| io(path, e))
-}
 
 /// Header of `tracking.csv` for `n` joints. For n = 2 exactly
 /// `t,q1,q2,qd1,qd2,dq1,dq2,dqd1,dqd2,e1,e2,ec1,ec2,tau1,tau2,kR`
@@ -38,18 +19,6 @@ pub fn tracking_header(n: usize) -> Vec<String> {
     }
     h.push("kR".into());
     h
-}
-
-/// Writes `tracking.csv` (header [`tracking_header`], one row per controller sample; numbers in
-/// shortest round-trip form) to `path`, atomically. A run that did not complete is refused with
-/// [`SimError::NotCompleted`], so a diverged run is never written out as if it were valid.
-pub fn write_tracking_csv(result: &SimResult, path: impl AsRef<Path>) -> Result<(), SimError> {
-    completed(result)?;
-    write_atomic(
-        path.as_ref(),
-        &tracking_header(result.series.n),
-        tracking_rows(result),
-    )
 }
 
 fn tracking_rows(result: &SimResult) -> impl Iterator<Item = Vec<String>> + '_ {
@@ -66,8 +35,9 @@ fn tracking_rows(result: &SimResult) -> impl Iterator<Item = Vec<String>> + '_ {
     })
 }
 
-/// The text of `tracking.csv` (see [`write_tracking_csv`]), for callers that stage their own files.
-/// Refuses a run that did not complete.
+/// The text of `tracking.csv`: header [`tracking_header`], one row per controller sample, numbers in
+/// shortest round-trip form. A run that did not complete is refused with
+/// [`SimError::NotCompleted`], so a diverged run is never written out as if it were valid.
 pub fn tracking_csv(result: &SimResult) -> Result<String, SimError> {
     completed(result)?;
     csv_text(

@@ -175,12 +175,7 @@ fn tracking_csv_header_and_atomic_write() {
         &ControllerSettings::default(),
         &SimSettings::default(),
     );
-    let dir = std::env::temp_dir().join(format!("hrc-sim-test-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let p = dir.join("tracking.csv");
-    write_tracking_csv(&res, &p).unwrap();
-    assert!(!dir.join("tracking.csv.tmp").exists());
-    let text = std::fs::read_to_string(&p).unwrap();
+    let text = tracking_csv(&res).unwrap();
     let mut lines = text.lines();
     assert_eq!(
         lines.next().unwrap(),
@@ -195,7 +190,6 @@ fn tracking_csv_header_and_atomic_write() {
     assert_eq!(rows[k][1], res.series.q[2 * k]);
     assert_eq!(rows[k][14], res.series.tau[2 * k + 1]);
     assert_eq!(rows[k][15], res.series.k_r[k]);
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
@@ -219,9 +213,7 @@ fn divergence_stops_with_a_status_and_is_not_written() {
         .iter()
         .chain(&res.series.tau)
         .all(|v| v.is_finite()));
-    let err = write_tracking_csv(&res, std::env::temp_dir().join("never.csv"))
-        .unwrap_err()
-        .to_string();
+    let err = tracking_csv(&res).unwrap_err().to_string();
     assert!(err.contains("did not complete"), "{err}");
     assert!(res.metrics.status.starts_with("diverged"));
 }
