@@ -18,9 +18,16 @@ import hrc
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 from ray_sweep import SCENARIO, init_local_ray, sharded_sweep  # noqa: E402
 
-# The defaults of hrc_online::SweepSettings (used when the scenario does not set [online.sweep]).
-DEFAULT_RANGES = {"intent_time": [2.0, 5.0], "noise_std": [0.0, 1.0]}
 REFINED = ("intent_time", "noise_std")
+
+
+def default_range(d, key):
+    """The default of hrc_online::SweepSettings for `key` (used when [online.sweep] does not set it):
+    noise U[0, 1] N, the intent change in the middle third of the task's horizon."""
+    if key == "noise_std":
+        return [0.0, 1.0]
+    t0, tf = d["task"].get("t0", 0.0), d["task"]["tf"]
+    return [t0 + (tf - t0) / 3.0, t0 + 2.0 * (tf - t0) / 3.0]
 
 
 def failure_box(rows, full, pad=0.1):
@@ -42,7 +49,7 @@ def refine(toml_text, runs, seed, count):
     """Both stages; returns a dict with the rows, ranges and failure rates of each."""
     d = hrc.Scenario.from_toml(toml_text, "adaptive.toml").to_dict()
     sweep = d.setdefault("online", {}).setdefault("sweep", {})
-    full = {k: list(sweep.get(k, DEFAULT_RANGES[k])) for k in REFINED}
+    full = {k: list(sweep.get(k, default_range(d, k))) for k in REFINED}
     coarse, t1 = sharded_sweep(toml_text, runs, seed, count)
     box = failure_box(coarse, full)
     out = {"full": full, "coarse": coarse, "coarse_s": t1, "box": box}

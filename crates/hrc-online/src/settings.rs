@@ -26,9 +26,10 @@ fn finite_nonneg(what: &str, v: f64, unit: &str) -> Result<(), OnlineError> {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SweepSettings {
-    /// Range of the time at which the human changes intent, s; inside `[task.t0, task.tf)`
-    /// ([`SweepSettings::check_horizon`]). Default `[2, 5]`.
-    pub intent_time: [f64; 2],
+    /// Range of the time at which the human changes intent, s; an explicit range must lie inside
+    /// `[task.t0, task.tf)` ([`SweepSettings::check_horizon`]). Default (`None`): the middle third of
+    /// the task's own horizon, [`SweepSettings::intent_time_range`] (docs/ONLINE.md §7.1).
+    pub intent_time: Option<[f64; 2]>,
     /// Range of the magnitude of the intent shift, m (direction uniform on the circle, or on the sphere
     /// for a 3-D task). Default `[0, 0.25]`.
     pub intent_shift: [f64; 2],
@@ -44,7 +45,7 @@ pub struct SweepSettings {
 impl Default for SweepSettings {
     fn default() -> Self {
         Self {
-            intent_time: [2.0, 5.0],
+            intent_time: None,
             intent_shift: [0.0, 0.25],
             noise_std: [0.0, 1.0],
             delay: [0.0, 0.02],
@@ -56,13 +57,15 @@ impl Default for SweepSettings {
 impl SweepSettings {
     /// Checks every range (`lo ≤ hi`, finite, physically meaningful).
     pub fn validate(&self) -> Result<(), OnlineError> {
-        let ranges = [
-            ("online.sweep.intent_time", self.intent_time, 0.0),
+        let time = self
+            .intent_time
+            .map(|r| ("online.sweep.intent_time", r, 0.0));
+        let ranges = time.into_iter().chain([
             ("online.sweep.intent_shift", self.intent_shift, 0.0),
             ("online.sweep.noise_std", self.noise_std, 0.0),
             ("online.sweep.delay", self.delay, 0.0),
             ("online.sweep.mass_scale", self.mass_scale, 1e-6),
-        ];
+        ]);
         for (what, [lo, hi], min) in ranges {
             if !(lo.is_finite() && hi.is_finite() && lo >= min && lo <= hi) {
                 return Err(bad(
@@ -82,11 +85,29 @@ impl SweepSettings {
         Ok(())
     }
 
-    /// Checks the intent-change range against the task horizon: `t0 ≤ lo ≤ hi < tf` (s). A change at
-    /// or after `tf` is never seen, and one too close to `tf` cannot be reached by any controller, so
-    /// the range is a deliberate scenario choice (docs/ONLINE.md §7.1).
+    /// The range of the intent-change time for the task horizon `[t0, tf]`, s: the explicit
+    /// `intent_time`, or by default the middle third
+    ///
+    /// ```text
+    /// [t0 + (tf − t0)/3,  t0 + 2 (tf − t0)/3]
+    /// ```
+    ///
+    /// so that the change happens in the middle of the task whatever its length, and at least a third
+    /// of the horizon remains for the observer, the re-sweeps and the final approach (a fixed range
+    /// fits one horizon only: the former `[2, 5]` s default left the 4 s hand-overs entirely).
+    pub fn intent_time_range(&self, t0: f64, tf: f64) -> [f64; 2] {
+        self.intent_time.unwrap_or_else(|| {
+            let third = (tf - t0) / 3.0;
+            [t0 + third, t0 + 2.0 * third]
+        })
+    }
+
+    /// Checks an explicit intent-change range against the task horizon: `t0 ≤ lo ≤ hi < tf` (s). A
+    /// change at or after `tf` is never seen, and one too close to `tf` cannot be reached by any
+    /// controller, so the range is a deliberate scenario choice (docs/ONLINE.md §7.1). The default
+    /// (the middle third, [`SweepSettings::intent_time_range`]) is always inside.
     pub fn check_horizon(&self, t0: f64, tf: f64) -> Result<(), OnlineError> {
-        let [lo, hi] = self.intent_time;
+        let [lo, hi] = self.intent_time_range(t0, tf);
         if lo < t0 || hi >= tf {
             return Err(bad(
                 "online.sweep.intent_time",
@@ -536,5 +557,41 @@ impl PhaseSettings {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_default_intent_time_range_is_the_middle_third_and_an_explicit_one_is_checked() {
+        let d = SweepSettings::default();
+        assert_eq!(d.intent_time_range(0.0, 6.0), [2.0, 4.0]);
+        let [lo, hi] = d.intent_time_range(1.0, 5.0);
+        assert!((lo - 7.0 / 3.0).abs() < 1e-15 && (hi - 11.0 / 3.0).abs() < 1e-15);
+        for (t0, tf) in [(0.0, 4.0), (0.0, 8.0), (-1.0, 0.5)] {
+            assert!(d.check_horizon(t0, tf).is_ok());
+        }
+        let explicit = SweepSettings {
+            intent_time: Some([2.0, 5.0]),
+            ..d
+        };
+        assert_eq!(explicit.intent_time_range(0.0, 8.0), [2.0, 5.0]);
+        assert!(explicit.check_horizon(0.0, 8.0).is_ok());
+        let e = explicit.check_horizon(0.0, 4.0).unwrap_err().to_string();
+        assert!(
+            e.contains("online.sweep.intent_time") && e.contains("[2, 5]") && e.contains("4 s"),
+            "{e}"
+        );
+        let negative = SweepSettings {
+            intent_time: Some([-1.0, 2.0]),
+            ..SweepSettings::default()
+        };
+        assert!(negative
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("online.sweep.intent_time"));
     }
 }

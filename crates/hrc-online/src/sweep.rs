@@ -86,7 +86,8 @@ pub struct RandomizedRun {
 pub fn randomize(base: &OnlineConfig, seed: u64, i: usize) -> RandomizedRun {
     let r = &base.online.sweep;
     let mut rng = Rng::new(seed, i as u64);
-    let t_change = rng.range(r.intent_time[0], r.intent_time[1]);
+    let [t_lo, t_hi] = r.intent_time_range(base.boundary.t0, base.boundary.tf);
+    let t_change = rng.range(t_lo, t_hi);
     let mag = rng.range(r.intent_shift[0], r.intent_shift[1]);
     let ang = rng.range(0.0, std::f64::consts::TAU);
     let noise = rng.range(r.noise_std[0], r.noise_std[1]);

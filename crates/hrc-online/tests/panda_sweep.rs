@@ -21,7 +21,7 @@ fn panda_sweep_100_runs_pin_the_documented_success_rate() {
     // The ranges of the issue: a 15–25 cm change in the middle third of the 6 s task, noise up to
     // 1 N, delay up to 20 ms, masses ±30 %.
     let r = &cfg.online.sweep;
-    assert_eq!(r.intent_time, [2.0, 4.0]);
+    assert_eq!(r.intent_time, Some([2.0, 4.0]));
     assert_eq!(r.intent_shift, [0.15, 0.25]);
     assert_eq!(r.noise_std, [0.0, 1.0]);
     assert_eq!(r.delay, [0.0, 0.02]);
@@ -59,13 +59,13 @@ fn panda_sweep_100_runs_pin_the_documented_success_rate() {
 fn an_intent_change_outside_the_horizon_is_an_error_naming_the_key() {
     let s = panda_change();
     let mut cfg = OnlineConfig::from_scenario(&s).unwrap();
-    cfg.online.sweep.intent_time = [2.0, 6.0];
+    cfg.online.sweep.intent_time = Some([2.0, 6.0]);
     let e = sweep_config(&cfg, 1, 7, (0, 1)).unwrap_err().to_string();
     assert!(
         e.contains("online.sweep.intent_time") && e.contains("[2, 6]") && e.contains("task.tf = 6"),
         "{e}"
     );
-    cfg.online.sweep.intent_time = [-1.0, 3.0];
+    cfg.online.sweep.intent_time = Some([-1.0, 3.0]);
     assert!(sweep_config(&cfg, 1, 7, (0, 1)).is_err());
 }
 
