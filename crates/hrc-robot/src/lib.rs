@@ -30,7 +30,7 @@ pub use data::RobotData;
 pub use energy::{kinetic_energy, mechanical_energy, potential_energy};
 pub use error::{Result, RobotError};
 pub use ik::{ik_path, ik_position, IkPath, IkSettings, IkSolution, IkStatus};
-pub use model::{Frame, FrameId, Joint, JointKind, RobotModel, DEFAULT_GRAVITY};
+pub use model::{Frame, FrameId, Joint, JointKind, JointLimits, RobotModel, DEFAULT_GRAVITY};
 pub use planar2::{ElbowBranch, Planar2, Planar2Params};
 pub use reduce::{LockedJoint, ReducedModel};
 pub use redundancy::{

@@ -143,6 +143,32 @@ fn rotation_about(a: &Vector3<f64>, q: f64) -> Matrix3<f64> {
     )
 }
 
+/// The limits of one moving joint (URDF `<limit>`), in the joint's units: rad, N·m and rad/s for a
+/// revolute joint, m, N and m/s for a prismatic one. Checked by [`RobotModel::from_parts`]:
+/// `lower ≤ upper` (both may be infinite: a continuous joint has `(−∞, +∞)`), `effort > 0`,
+/// `velocity > 0` (`+∞` = no limit given), no NaN.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointLimits {
+    /// Lower position limit `q_min`, rad or m.
+    pub lower: f64,
+    /// Upper position limit `q_max`, rad or m.
+    pub upper: f64,
+    /// Largest joint torque or force `|τ| ≤ τ_max`, N·m or N.
+    pub effort: f64,
+    /// Largest joint speed `|q̇| ≤ q̇_max`, rad/s or m/s.
+    pub velocity: f64,
+}
+
+impl JointLimits {
+    /// No limit at all: `(−∞, +∞)` position, infinite effort and velocity (the paper's planar arm).
+    pub const UNLIMITED: Self = Self {
+        lower: f64::NEG_INFINITY,
+        upper: f64::INFINITY,
+        effort: f64::INFINITY,
+        velocity: f64::INFINITY,
+    };
+}
+
 /// Identifier of a frame of a [`RobotModel`] (index into [`RobotModel::frames`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct FrameId(pub usize);
@@ -195,12 +221,12 @@ pub const DEFAULT_GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
 impl RobotModel {
     /// Builds a model from its parts (used by the URDF loader and the built-in models).
     ///
-    /// `limits[i] = (lower, upper, effort, velocity)` for joint `i`, in rad or m, N·m or N, rad/s or m/s.
+    /// `limits[i]` are the limits of joint `i` ([`JointLimits`]: rad or m, N·m or N, rad/s or m/s).
     pub fn from_parts(
         name: impl Into<String>,
         joints: Vec<Joint>,
         frames: Vec<Frame>,
-        limits: Vec<(f64, f64, f64, f64)>,
+        limits: Vec<JointLimits>,
         gravity: Vector3<f64>,
         ee_frame: FrameId,
     ) -> Result<Self> {
@@ -234,7 +260,8 @@ impl RobotModel {
                 }
             }
         }
-        for (j, &(lo, hi, effort, velocity)) in joints.iter().zip(&limits) {
+        for (j, l) in joints.iter().zip(&limits) {
+            let (lo, hi, effort, velocity) = (l.lower, l.upper, l.effort, l.velocity);
             // NaN is refused too (`partial_cmp` gives `None`).
             use std::cmp::Ordering::{Equal, Greater, Less};
             let positive = |x: f64| x.partial_cmp(&0.0) == Some(Greater);
@@ -275,10 +302,10 @@ impl RobotModel {
                 .enumerate()
                 .all(|(i, j)| j.parent == i.checked_sub(1)),
             name: name.into(),
-            lower: DVector::from_iterator(n, limits.iter().map(|l| l.0)),
-            upper: DVector::from_iterator(n, limits.iter().map(|l| l.1)),
-            effort: DVector::from_iterator(n, limits.iter().map(|l| l.2)),
-            velocity: DVector::from_iterator(n, limits.iter().map(|l| l.3)),
+            lower: DVector::from_iterator(n, limits.iter().map(|l| l.lower)),
+            upper: DVector::from_iterator(n, limits.iter().map(|l| l.upper)),
+            effort: DVector::from_iterator(n, limits.iter().map(|l| l.effort)),
+            velocity: DVector::from_iterator(n, limits.iter().map(|l| l.velocity)),
             cache: joints.iter().map(JointCache::new).collect(),
             joints,
             frames,
@@ -424,6 +451,17 @@ impl RobotModel {
     pub fn velocity_limits(&self) -> &DVector<f64> {
         &self.velocity
     }
+    /// The limits of every joint, in joint order (what [`RobotModel::from_parts`] takes).
+    pub fn joint_limits(&self) -> Vec<JointLimits> {
+        (0..self.dof())
+            .map(|i| JointLimits {
+                lower: self.lower[i],
+                upper: self.upper[i],
+                effort: self.effort[i],
+                velocity: self.velocity[i],
+            })
+            .collect()
+    }
     /// Total mass of the moving bodies (kg).
     pub fn total_mass(&self) -> f64 {
         self.joints.iter().map(|j| j.inertia.mass).sum()
@@ -461,5 +499,70 @@ mod cache_tests {
         let c = JointCache::new(&j);
         let (a, b) = (j.transform(0.37), c.transform(0.37));
         assert!((a.rot - b.rot).amax() < 1e-15 && (a.trans - b.trans).amax() < 1e-15);
+    }
+
+    #[test]
+    fn joint_limits_round_trip_through_from_parts_and_bad_ones_name_the_joint() {
+        let panda = crate::sample_models::panda().unwrap();
+        let limits = panda.joint_limits();
+        assert_eq!(limits.len(), 7);
+        // panda_joint1 of the shipped URDF: ±2.8973 rad, 87 N·m, 2.175 rad/s.
+        assert_eq!(
+            limits[0],
+            JointLimits {
+                lower: -2.8973,
+                upper: 2.8973,
+                effort: 87.0,
+                velocity: 2.175
+            }
+        );
+        let rebuilt = RobotModel::from_parts(
+            panda.name(),
+            panda.joints.clone(),
+            panda.frames.clone(),
+            limits.clone(),
+            panda.gravity,
+            panda.ee_frame,
+        )
+        .unwrap();
+        assert_eq!(rebuilt.joint_limits(), limits);
+        for (bad, what) in [
+            (
+                JointLimits {
+                    lower: 1.0,
+                    upper: -1.0,
+                    ..limits[3]
+                },
+                "lower limit 1",
+            ),
+            (
+                JointLimits {
+                    effort: 0.0,
+                    ..limits[3]
+                },
+                "effort limit 0",
+            ),
+            (
+                JointLimits {
+                    velocity: f64::NAN,
+                    ..limits[3]
+                },
+                "velocity limit NaN",
+            ),
+        ] {
+            let mut l = limits.clone();
+            l[3] = bad;
+            let e = RobotModel::from_parts(
+                "p",
+                panda.joints.clone(),
+                panda.frames.clone(),
+                l,
+                panda.gravity,
+                panda.ee_frame,
+            )
+            .unwrap_err()
+            .to_string();
+            assert!(e.contains("panda_joint4") && e.contains(what), "{e}");
+        }
     }
 }

@@ -17,7 +17,7 @@
 use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
 
 use crate::error::{Result, RobotError};
-use crate::model::{Frame, FrameId, Joint, JointKind, RobotModel};
+use crate::model::{Frame, FrameId, Joint, JointKind, JointLimits, RobotModel};
 use crate::spatial::{Inertia, Se3};
 
 /// Parameters of the planar 2-link arm (paper §Simulation Study). Checked by [`Planar2Params::validate`].
@@ -173,12 +173,11 @@ pub fn planar2_model(p: &Planar2Params) -> Result<RobotModel> {
             placement: Se3::new(Matrix3::identity(), Vector3::new(p.l2, 0.0, 0.0)),
         },
     ];
-    let inf = f64::INFINITY;
     RobotModel::from_parts(
         "planar2",
         joints,
         frames,
-        vec![(-inf, inf, inf, inf); 2],
+        vec![JointLimits::UNLIMITED; 2],
         Vector3::new(0.0, -p.gravity, 0.0),
         FrameId(3),
     )

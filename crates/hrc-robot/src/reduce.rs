@@ -8,7 +8,7 @@
 //! order equals Pinocchio's.
 
 use crate::error::{Result, RobotError};
-use crate::model::{Frame, FrameId, Joint, RobotModel};
+use crate::model::{Frame, FrameId, Joint, JointLimits, RobotModel};
 
 /// A joint held at a fixed value (rad or m).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -88,7 +88,8 @@ impl RobotModel {
         }
         let mut new_index = vec![usize::MAX; n];
         let mut kept = Vec::new();
-        let mut limits = Vec::new();
+        let all_limits = self.joint_limits();
+        let mut limits: Vec<JointLimits> = Vec::new();
         let mut locked = Vec::new();
         for (i, j) in joints.into_iter().enumerate() {
             if let Some(v) = value[i] {
@@ -99,12 +100,7 @@ impl RobotModel {
                 continue;
             }
             new_index[i] = kept.len();
-            limits.push((
-                self.lower[i],
-                self.upper[i],
-                self.effort[i],
-                self.velocity[i],
-            ));
+            limits.push(all_limits[i]);
             kept.push(j);
         }
         for j in &mut kept {

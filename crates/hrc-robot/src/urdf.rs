@@ -23,7 +23,7 @@ use std::path::Path;
 use nalgebra::{Matrix3, Vector3};
 
 use crate::error::{Result, RobotError};
-use crate::model::{Frame, FrameId, Joint, JointKind, RobotModel, DEFAULT_GRAVITY};
+use crate::model::{Frame, FrameId, Joint, JointKind, JointLimits, RobotModel, DEFAULT_GRAVITY};
 use crate::spatial::{Inertia, Se3};
 use crate::validate;
 
@@ -246,7 +246,7 @@ fn build(robot: &urdf_rs::Robot, path: &str) -> Result<RobotModel> {
     }
     let topo = topology(robot, &link_index, path)?;
     let mut joints: Vec<Joint> = Vec::new();
-    let mut limits: Vec<(f64, f64, f64, f64)> = Vec::new();
+    let mut limits: Vec<JointLimits> = Vec::new();
     let mut frames: Vec<Frame> = Vec::new();
     let mut frame_link: Vec<usize> = Vec::new();
     let mut mimic: Vec<String> = Vec::new();

@@ -15,7 +15,7 @@
 use nalgebra::{Matrix3, SymmetricEigen};
 
 use crate::error::{Result, RobotError};
-use crate::model::RobotModel;
+use crate::model::{JointLimits, RobotModel};
 
 /// Relative tolerance of the triangle inequality on principal moments.
 pub const TRIANGLE_TOL: f64 = 1e-9;
@@ -159,8 +159,8 @@ pub(crate) fn joint(j: &urdf_rs::Joint) -> Result<()> {
     Ok(())
 }
 
-/// The `(lower, upper, effort, velocity)` limits of a moving joint, checked.
-pub(crate) fn limits(j: &urdf_rs::Joint) -> Result<(f64, f64, f64, f64)> {
+/// The limits of a moving joint, checked.
+pub(crate) fn limits(j: &urdf_rs::Joint) -> Result<JointLimits> {
     let l = &j.limit;
     if let Some(v) = finite(&[l.lower, l.upper, l.effort, l.velocity]) {
         return Err(bad_joint(
@@ -185,7 +185,11 @@ pub(crate) fn limits(j: &urdf_rs::Joint) -> Result<(f64, f64, f64, f64)> {
         ));
     }
     if continuous {
-        return Ok((f64::NEG_INFINITY, f64::INFINITY, effort, velocity));
+        return Ok(JointLimits {
+            effort,
+            velocity,
+            ..JointLimits::UNLIMITED
+        });
     }
     if l.lower > l.upper {
         return Err(bad_joint(
@@ -193,7 +197,12 @@ pub(crate) fn limits(j: &urdf_rs::Joint) -> Result<(f64, f64, f64, f64)> {
             format!("lower limit {} is above upper limit {}", l.lower, l.upper),
         ));
     }
-    Ok((l.lower, l.upper, effort, velocity))
+    Ok(JointLimits {
+        lower: l.lower,
+        upper: l.upper,
+        effort,
+        velocity,
+    })
 }
 
 /// Every moving joint moves some mass: `M_ii(0) > 0` (else `M` is singular and ABA divides by 0).

@@ -42,21 +42,11 @@ pub fn perturbed_model(
         let p = Inertia::new(payload_kg, ee.placement.trans, Matrix3::zeros());
         joints[b].inertia = joints[b].inertia.add(&p);
     }
-    let limits = (0..n)
-        .map(|i| {
-            (
-                model.lower_limits()[i],
-                model.upper_limits()[i],
-                model.effort_limits()[i],
-                model.velocity_limits()[i],
-            )
-        })
-        .collect();
     Ok(RobotModel::from_parts(
         model.name(),
         joints,
         model.frames().to_vec(),
-        limits,
+        model.joint_limits(),
         model.gravity(),
         model.ee_frame(),
     )?)
