@@ -36,22 +36,27 @@ fn every_shipped_scenario_checks_and_runs() {
         );
         for extra in modes {
             let o = out.path().join(format!("{stem}{}", extra.join("")));
-            let r = Command::new(env!("CARGO_BIN_EXE_hrc"))
-                .arg("run")
-                .arg(f)
-                .args(&extra)
-                .args(["--no-report", "-q", "--out"])
-                .arg(&o)
-                .output()
-                .unwrap();
-            let err = String::from_utf8_lossy(&r.stderr);
-            assert_eq!(r.status.code(), Some(0), "run {stem} {extra:?}: {err}");
-            let summary = std::fs::read_to_string(o.join("summary.json")).unwrap();
-            let v: serde_json::Value = serde_json::from_str(&summary).unwrap();
-            assert_eq!(v["status"], "ok", "run {stem} {extra:?}: {summary}");
+            run_ok(f, &extra, &o);
         }
     }
     assert!(online_runs >= 1);
+}
+
+/// `hrc run FILE EXTRA --no-report -q --out OUT`: exit 0 and summary status ok.
+fn run_ok(f: &Path, extra: &[&str], o: &Path) {
+    let r = Command::new(env!("CARGO_BIN_EXE_hrc"))
+        .arg("run")
+        .arg(f)
+        .args(extra)
+        .args(["--no-report", "-q", "--out"])
+        .arg(o)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(0), "run {f:?} {extra:?}: {err}");
+    let summary = std::fs::read_to_string(o.join("summary.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&summary).unwrap();
+    assert_eq!(v["status"], "ok", "run {f:?} {extra:?}: {summary}");
 }
 
 /// `hrc sweep --runs 4` and `hrc run --online` work on every shipped scenario with a 3-D task
@@ -111,18 +116,7 @@ fn every_shipped_3d_scenario_sweeps_and_runs_online() {
     }
     for stem in ["panda_handover", "ur5_handover"] {
         let o = out.path().join(format!("online_{stem}"));
-        let r = Command::new(env!("CARGO_BIN_EXE_hrc"))
-            .arg("run")
-            .arg(dir.join(format!("{stem}.toml")))
-            .args(["--online", "--no-report", "-q", "--out"])
-            .arg(&o)
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&r.stderr);
-        assert_eq!(r.status.code(), Some(0), "run --online {stem}: {err}");
-        let summary = std::fs::read_to_string(o.join("summary.json")).unwrap();
-        let v: serde_json::Value = serde_json::from_str(&summary).unwrap();
-        assert_eq!(v["status"], "ok", "run --online {stem}: {summary}");
+        run_ok(&dir.join(format!("{stem}.toml")), &["--online"], &o);
     }
     assert_eq!(names.len(), 3);
 }
