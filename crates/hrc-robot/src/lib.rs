@@ -34,9 +34,10 @@ pub use model::{Frame, FrameId, Joint, JointKind, RobotModel, DEFAULT_GRAVITY};
 pub use planar2::{ElbowBranch, Planar2, Planar2Params};
 pub use reduce::{LockedJoint, ReducedModel};
 pub use redundancy::{
-    posture_cost, resolve_redundancy, LimitKind, LimitViolation, RedundancyProblem,
-    RedundancyResult, RedundancySettings, RedundancyStats, RedundancyStatus, RedundancyStep,
-    TaskPoint, TaskSamples, TaskStep, VelocityLimitPolicy,
+    posture_cost, resolve_redundancy, KnotSeries, LimitKind, LimitViolation, RedundancyProblem,
+    RedundancyResolver, RedundancyResult, RedundancySettings, RedundancyStats, RedundancyStatus,
+    RedundancyStep, RedundancySummary, ResolverProblem, TaskPoint, TaskSamples, TaskStep,
+    VelocityLimitPolicy,
 };
 pub use report::{dynamics_report, DynamicsReport};
 pub use sample_models::load_robot;

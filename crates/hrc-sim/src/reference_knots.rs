@@ -1,14 +1,19 @@
-//! The reference of a redundant arm (`n > n_e`): [`hrc_robot::resolve_redundancy`] at the knots
-//! (every `k`-th grid sample), the quintic Hermite interpolant of the knots' `(q_d, q̇_d, q̈_d)` in
-//! between, and the task error and limit margins of the interpolated samples.
+//! The reference of a redundant arm (`n > n_e`): the redundancy resolution at the knots (every
+//! `k`-th grid sample; [`hrc_robot::RedundancyResolver`], fed the knots' task samples a chunk at a
+//! time), the quintic Hermite interpolant of the knots' `(q_d, q̇_d, q̈_d)` in between, and the task
+//! error and limit margins of the interpolated samples. Only the knots of the current window are
+//! kept, so the memory does not grow with the grid.
 
 use hrc_planner::{AnyPlan, Cursor, TaskSeries};
-use hrc_robot::{FrameId, RobotData, RobotModel};
+use hrc_robot::{
+    FrameId, KnotSeries, RedundancyResolver, RedundancySettings, RedundancyStatus,
+    RedundancySummary, ResolverProblem, RobotData, RobotModel,
+};
 use nalgebra::DVector;
 
 use crate::error::SimError;
 use crate::reference::{JointTrajectory, ReferenceStats};
-use crate::reference_stream::task_samples_into;
+use crate::reference_stream::{task_samples_into, CHUNK};
 
 /// The grid of a reference: `samples` points spaced `spacing` s, knots every `knot_every` samples.
 #[derive(Debug, Clone, Copy)]
@@ -18,15 +23,26 @@ pub(crate) struct Grid {
     pub knot_every: usize,
 }
 
-/// The resolved knots, flat (`n` values per knot), and the state of the interpolation checks.
-pub(crate) struct Knots {
+/// The redundancy resolution in progress, the knots resolved and not yet consumed, and the state
+/// of the interpolation checks.
+pub(crate) struct Knots<'a> {
+    plan: &'a AnyPlan,
     /// Samples per knot actually used.
     k: usize,
     /// Knot spacing `k·spacing` (s).
     h: f64,
-    q: Vec<f64>,
-    qd: Vec<f64>,
-    qdd: Vec<f64>,
+    /// Grid spacing (s).
+    spacing: f64,
+    /// The resolution in progress (`None` once finished).
+    resolver: Option<RedundancyResolver<'a>>,
+    /// The knots `first …` resolved so far (the earlier ones are dropped).
+    knots: KnotSeries,
+    first: usize,
+    /// Knots whose task samples were pushed to the resolver.
+    pushed: usize,
+    cursor: Cursor,
+    times: Vec<f64>,
+    task: TaskSeries,
     data: RobotData,
     ee: FrameId,
     /// Interpolated samples with a joint beyond a limit.
@@ -50,16 +66,16 @@ fn quintic_hermite(a: [f64; 3], b: [f64; 3], h: f64, s: f64) -> (f64, f64, f64) 
     (p, v / h, acc / (h * h))
 }
 
-impl Knots {
-    /// Resolves the redundancy at the knots of `grid` ([`hrc_robot::resolve_redundancy`]: damped
-    /// pseudo-inverse with task-error feedback and a null-space pull toward `q_rest`, empty =
-    /// `seed`) and records its statistics in `stats`. Knots every `grid.knot_every` samples only
-    /// when the last knot is the last sample and the grid ends at or before `tf`: after `tf` the
-    /// held plan has a kink in `ẍ`, which a knot's `q̈` (a central difference) and the
-    /// interpolant would smear over a whole knot interval. Otherwise every sample is a knot.
-    pub fn resolve(
-        plan: &AnyPlan,
-        robot: &RobotModel,
+impl<'a> Knots<'a> {
+    /// Starts the redundancy resolution at the knots of `grid` (damped pseudo-inverse with
+    /// task-error feedback and a null-space pull toward `q_rest`, empty = `seed`; default
+    /// [`RedundancySettings`]). Knots every `grid.knot_every` samples only when the last knot is
+    /// the last sample and the grid ends at or before `tf`: after `tf` the held plan has a kink
+    /// in `ẍ`, which a knot's `q̈` (a central difference) and the interpolant would smear over a
+    /// whole knot interval. Otherwise every sample is a knot.
+    pub fn new(
+        plan: &'a AnyPlan,
+        robot: &'a RobotModel,
         grid: &Grid,
         seed: Vec<f64>,
         q_rest: &[f64],
@@ -86,72 +102,92 @@ impl Knots {
         };
         stats.redundancy_knot_every = k;
         // The knots are the grid samples 0, k, 2k, … (all of them for k = 1).
-        let times: Vec<f64> = (0..samples)
-            .step_by(k)
-            .map(|j| t0 + j as f64 * spacing)
-            .collect();
-        let mut task = TaskSeries::with_capacity(times.len() * ne);
-        task_samples_into(plan, &times, &mut Cursor::default(), &mut task)?;
-        let knots = |v: &[f64]| {
-            v.chunks_exact(ne)
-                .map(DVector::from_column_slice)
-                .collect::<Vec<_>>()
-        };
-        let problem = hrc_robot::RedundancyProblem {
+        let problem = ResolverProblem {
             frame: robot.ee_frame(),
-            samples: hrc_robot::TaskSamples {
-                t0,
-                dt: spacing * k as f64,
-                x: knots(&task.x),
-                xd: knots(&task.xd),
-                xdd: knots(&task.xdd),
-            },
+            t0,
+            dt: spacing * k as f64,
+            samples: (0..samples).step_by(k).len(),
+            task_dim: ne,
             q_start: DVector::from_vec(seed),
             q_rest: DVector::from_vec(rest),
         };
-        drop(task);
-        let mut data = robot.create_data();
-        let res = hrc_robot::resolve_redundancy(
-            robot,
-            &mut data,
-            &problem,
-            &hrc_robot::RedundancySettings::default(),
-        )?;
-        drop(problem);
-        use hrc_robot::RedundancyStatus as R;
-        if matches!(
-            res.status,
-            R::NumericalFailure | R::InitialIkNotConverged | R::TaskErrorExceeded
-        ) {
-            return Err(SimError::Reference {
-                t: res.stats.max_task_error_t,
-                message: format!(
-                    "redundancy resolution failed ({:?}): task error {:.3e} m, smallest singular value {:.3e}",
-                    res.status, res.stats.max_task_error, res.stats.min_singular_value
-                ),
-            });
-        }
-        stats.min_singular_value = res.stats.min_singular_value;
-        stats.damped_samples = res.stats.damped_samples;
-        stats.max_ik_residual = res.stats.max_task_error;
-        stats.limit_violations = res.stats.limit_violations.len();
-        stats.min_limit_margin = res.stats.min_limit_margin;
-        let flat = |v: &[DVector<f64>]| v.iter().flat_map(|r| r.iter().copied()).collect();
+        let resolver = RedundancyResolver::new(robot, &problem, &RedundancySettings::default())?;
         Ok(Self {
+            plan,
             k,
             h: spacing * k as f64,
-            q: flat(&res.q),
-            qd: flat(&res.qd),
-            qdd: flat(&res.qdd),
-            data,
+            spacing,
+            resolver: Some(resolver),
+            knots: KnotSeries::default(),
+            first: 0,
+            pushed: 0,
+            cursor: Cursor::default(),
+            times: Vec::new(),
+            task: TaskSeries::with_capacity(0),
+            data: robot.create_data(),
             ee: robot.ee_frame(),
             interpolated_beyond: 0,
         })
     }
 
+    /// Resolves the knots up to `last` (clamped to the grid), pushing the task samples of
+    /// [`CHUNK`] knots at a time. Errors as soon as the resolution has failed, with the
+    /// statistics of the whole resolution (the remaining knots are resolved for them).
+    fn resolve_to(&mut self, last: usize) -> Result<(), SimError> {
+        let Some(resolver) = self.resolver.as_mut() else {
+            return Ok(());
+        };
+        let total = resolver.samples();
+        while self.first + self.knots.len() <= last.min(total - 1) {
+            self.push_chunk()?;
+            if failed(self.resolver().status()) {
+                while self.pushed < total {
+                    self.knots = KnotSeries::default();
+                    self.push_chunk()?;
+                }
+                let summary = self.take_resolver()?.finish(&mut self.data)?;
+                return Err(failure(&summary));
+            }
+        }
+        Ok(())
+    }
+
+    fn resolver(&mut self) -> &mut RedundancyResolver<'a> {
+        self.resolver.as_mut().expect("resolver taken only by finish")
+    }
+
+    fn take_resolver(&mut self) -> Result<RedundancyResolver<'a>, SimError> {
+        self.resolver.take().ok_or_else(|| SimError::Reference {
+            t: self.plan.horizon().0,
+            message: "the redundancy resolution has already ended".into(),
+        })
+    }
+
+    /// Pushes the task samples of the next [`CHUNK`] knots to the resolver.
+    fn push_chunk(&mut self) -> Result<(), SimError> {
+        let t0 = self.plan.horizon().0;
+        let (k, spacing) = (self.k, self.spacing);
+        let end = (self.pushed + CHUNK).min(self.resolver().samples());
+        self.times.clear();
+        self.times
+            .extend((self.pushed..end).map(|j| t0 + (j * k) as f64 * spacing));
+        task_samples_into(self.plan, &self.times, &mut self.cursor, &mut self.task)?;
+        let Self {
+            resolver,
+            data,
+            task,
+            knots,
+            ..
+        } = self;
+        let r = resolver.as_mut().expect("resolver taken only by finish");
+        r.push(data, &task.x, &task.xd, &task.xdd, knots)?;
+        self.pushed = end;
+        Ok(())
+    }
+
     /// Appends the samples `first …` (one per task sample of `task`) to `out`: knot samples are
     /// copied, the ones in between (k > 1) interpolated, and their task error and limit margins
-    /// recorded in `out`'s statistics.
+    /// recorded in `stats`.
     pub fn fill(
         &mut self,
         robot: &RobotModel,
@@ -162,22 +198,32 @@ impl Knots {
     ) -> Result<(), SimError> {
         let (n, ne, k) = (robot.dof(), out.n_e, self.k);
         let count = task.x.len() / ne.max(1);
+        if count == 0 {
+            return Ok(());
+        }
+        // The knots first/k … ⌈(first + count − 1)/k⌉.
+        let drop = (first / k).saturating_sub(self.first);
+        self.knots.drop_front(drop, n);
+        self.first += drop;
+        self.resolve_to((first + count - 1).div_ceil(k))?;
+        let base = self.first;
+        let (kq, kqd, kqdd) = (&self.knots.q, &self.knots.qd, &self.knots.qdd);
         let mut q = vec![0.0; n];
         for (row, j) in (first..first + count).enumerate() {
-            let (kn, r) = (j / k, j % k);
+            let (kn, r) = (j / k - base, j % k);
             if r == 0 {
                 let knot = kn * n..(kn + 1) * n;
-                out.q_d.extend_from_slice(&self.q[knot.clone()]);
-                out.qd_d.extend_from_slice(&self.qd[knot.clone()]);
-                out.qdd_d.extend_from_slice(&self.qdd[knot]);
+                out.q_d.extend_from_slice(&kq[knot.clone()]);
+                out.qd_d.extend_from_slice(&kqd[knot.clone()]);
+                out.qdd_d.extend_from_slice(&kqdd[knot]);
                 continue;
             }
             let s = r as f64 / k as f64;
             for (i, qi) in q.iter_mut().enumerate() {
                 let (a, b) = (kn * n + i, (kn + 1) * n + i);
                 let (p, v, acc) = quintic_hermite(
-                    [self.q[a], self.qd[a], self.qdd[a]],
-                    [self.q[b], self.qd[b], self.qdd[b]],
+                    [kq[a], kqd[a], kqdd[a]],
+                    [kq[b], kqd[b], kqdd[b]],
                     self.h,
                     s,
                 );
@@ -205,11 +251,23 @@ impl Knots {
         Ok(())
     }
 
-    /// Adds the interpolated samples beyond a limit to `stats` and errors when the interpolated
-    /// reference left the path by more than the resolution's task tolerance (`t0`: plan start).
-    pub fn finish(&self, stats: &mut ReferenceStats, t0: f64) -> Result<(), SimError> {
-        stats.limit_violations += self.interpolated_beyond;
-        let tol = hrc_robot::RedundancySettings::default().task_tolerance;
+    /// Ends the resolution (every grid sample filled): adds its statistics and the interpolated
+    /// samples beyond a limit to `stats`, and errors when the resolution failed or the
+    /// interpolated reference left the path by more than the resolution's task tolerance
+    /// (`t0`: plan start).
+    pub fn finish(mut self, stats: &mut ReferenceStats, t0: f64) -> Result<(), SimError> {
+        self.resolve_to(usize::MAX)?;
+        let summary = self.take_resolver()?.finish(&mut self.data)?;
+        if failed(summary.status) {
+            return Err(failure(&summary));
+        }
+        let res = &summary.stats;
+        stats.min_singular_value = res.min_singular_value;
+        stats.damped_samples = res.damped_samples;
+        stats.max_ik_residual = res.max_task_error.max(stats.max_ik_residual);
+        stats.limit_violations = res.limit_violations.len() + self.interpolated_beyond;
+        stats.min_limit_margin = res.min_limit_margin.min(stats.min_limit_margin);
+        let tol = RedundancySettings::default().task_tolerance;
         if stats.max_ik_residual > tol {
             return Err(SimError::Reference {
                 t: t0,
@@ -220,5 +278,27 @@ impl Knots {
             });
         }
         Ok(())
+    }
+}
+
+/// A status that fails the reference: a non-finite value, the initial IK not converged or the
+/// task error above the tolerance (limits are only reported).
+fn failed(status: RedundancyStatus) -> bool {
+    use RedundancyStatus as R;
+    matches!(
+        status,
+        R::NumericalFailure | R::InitialIkNotConverged | R::TaskErrorExceeded
+    )
+}
+
+/// The error of a failed resolution, with its statistics.
+fn failure(summary: &RedundancySummary) -> SimError {
+    let s = &summary.stats;
+    SimError::Reference {
+        t: s.max_task_error_t,
+        message: format!(
+            "redundancy resolution failed ({:?}): task error {:.3e} m, smallest singular value {:.3e}",
+            summary.status, s.max_task_error, s.min_singular_value
+        ),
     }
 }

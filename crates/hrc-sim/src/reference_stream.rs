@@ -3,9 +3,8 @@
 //! bounded window of the reference however long the run (issue #12).
 //!
 //! Every sample is computed by the same operations as a whole-grid build, so a streamed reference
-//! is bit-identical to [`JointTrajectory::build`]'s. Memory that still grows with the grid: the
-//! redundancy-resolution knots of a redundant arm ([`hrc_robot::resolve_redundancy`] integrates
-//! over all of them in one call), `3 n` numbers per knot.
+//! is bit-identical to [`JointTrajectory::build`]'s. A redundant arm's knots are resolved a chunk
+//! at a time too ([`hrc_robot::RedundancyResolver`]), so nothing grows with the grid.
 
 use hrc_planner::{AnyPlan, Cursor, TaskSeries};
 use hrc_robot::dls::{damping2, min_singular_value2};
@@ -22,7 +21,7 @@ use crate::reference_knots::Knots;
 pub(crate) const CHUNK: usize = 4096;
 
 /// How `q_d` is obtained from `x*`.
-enum Solver {
+enum Solver<'a> {
     /// Closed-form planar IK on one elbow branch, unwrapped against the previous sample.
     Planar {
         arm: Planar2,
@@ -36,7 +35,7 @@ enum Solver {
         seed: Vec<f64>,
     },
     /// Redundancy resolution at the knots, quintic Hermite interpolation in between.
-    Redundant(Box<Knots>),
+    Redundant(Box<Knots<'a>>),
 }
 
 /// A generator of the reference samples `0 … samples−1` of the grid `s_k = k·spacing`, in order
@@ -53,7 +52,7 @@ pub struct ReferenceStream<'a> {
     task: TaskSeries,
     times: Vec<f64>,
     targets: Vec<Vector2<f64>>,
-    solver: Solver,
+    solver: Solver<'a>,
     stats: ReferenceStats,
     held: HeldSamples,
     last_q: Vec<f64>,
@@ -106,8 +105,9 @@ pub(crate) fn task_samples_into(
 
 impl<'a> ReferenceStream<'a> {
     /// Prepares the stream of `samples` grid points spaced `spacing` s from the plan start, with
-    /// [`ReferenceOptions`] (as [`JointTrajectory::build`]). A redundant arm's knots are resolved
-    /// here; errors on a task dimension that does not fit the robot or a failed resolution.
+    /// [`ReferenceOptions`] (as [`JointTrajectory::build`]). Errors on a task dimension that does
+    /// not fit the robot or invalid redundancy-resolution inputs (a failed resolution is an error
+    /// of [`ReferenceStream::fill`] once the knot that fails is resolved).
     pub fn new(
         plan: &'a AnyPlan,
         robot: &'a RobotModel,
@@ -147,7 +147,7 @@ impl<'a> ReferenceStream<'a> {
                 samples,
                 knot_every: options.knot_every,
             };
-            let knots = Knots::resolve(plan, robot, &grid, seed, options.q_rest, &mut stats)?;
+            let knots = Knots::new(plan, robot, &grid, seed, options.q_rest, &mut stats)?;
             Solver::Redundant(Box::new(knots))
         } else {
             Solver::Numeric {
@@ -338,8 +338,8 @@ impl<'a> ReferenceStream<'a> {
     }
 
     /// Produces the samples not yet consumed (without keeping them) and returns the statistics of
-    /// the whole grid; errors when a redundant arm's interpolated reference leaves the path by
-    /// more than the redundancy resolution's task tolerance.
+    /// the whole grid; errors when a redundant arm's resolution failed or its interpolated
+    /// reference leaves the path by more than the resolution's task tolerance.
     pub fn finish(mut self) -> Result<ReferenceStats, SimError> {
         let mut scratch = self.window();
         while self.next < self.samples {
@@ -347,8 +347,9 @@ impl<'a> ReferenceStream<'a> {
             let end = self.next + CHUNK;
             self.fill(&mut scratch, end)?;
         }
-        if let Solver::Redundant(k) = &self.solver {
-            k.finish(&mut self.stats, self.plan.horizon().0)?;
+        let t0 = self.plan.horizon().0;
+        if let Solver::Redundant(k) = self.solver {
+            k.finish(&mut self.stats, t0)?;
         }
         Ok(self.stats)
     }

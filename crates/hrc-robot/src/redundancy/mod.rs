@@ -39,6 +39,7 @@
 
 mod law;
 mod resolve;
+mod resolver;
 mod result;
 mod samples;
 mod settings;
@@ -47,6 +48,7 @@ mod tick;
 
 pub use law::posture_cost;
 pub use resolve::resolve_redundancy;
+pub use resolver::{KnotSeries, RedundancyResolver, RedundancySummary, ResolverProblem};
 pub use result::{
     LimitKind, LimitViolation, RedundancyProblem, RedundancyResult, RedundancyStats,
     RedundancyStatus,

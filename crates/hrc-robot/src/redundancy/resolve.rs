@@ -2,22 +2,20 @@
 
 use nalgebra::DVector;
 
-use super::law::{posture_cost, Env, Eval, Law};
+use super::law::Eval;
+use super::resolver::{check_data, KnotSeries, RedundancyResolver, RedundancySummary, ResolverProblem};
 use super::result::{
     LimitKind, LimitViolation, RedundancyProblem, RedundancyResult, RedundancyStats,
-    RedundancyStatus,
 };
 use super::settings::RedundancySettings;
-use super::stepping::{final_status, Stepper};
-use crate::algorithms::forward_kinematics;
 use crate::data::RobotData;
-use crate::error::{check_finite, check_len, Result, RobotError};
-use crate::ik::ik_position;
-use crate::model::RobotModel;
+use crate::error::{check_len, Result};
+use crate::model::{FrameId, RobotModel};
 
 /// Resolves the redundancy of a position task: returns `q_d, q̇_d, q̈_d` at every sample time
 /// (see the module documentation for the equations). `q_d(t0)` is the numeric IK of `x_d(t0)`
-/// warm-started at `problem.q_start`.
+/// warm-started at `problem.q_start`. The samples are fed one by one to a
+/// [`RedundancyResolver`], which gives the same knots from any chunking.
 ///
 /// Errors (bad input): wrong sizes (`q_start`, `q_rest`: n; every sample: `n_e` in 1..=3;
 /// at least 2 samples), non-finite values, invalid settings, unknown frame. Numerical outcomes
@@ -28,113 +26,59 @@ pub fn resolve_redundancy(
     problem: &RedundancyProblem,
     settings: &RedundancySettings,
 ) -> Result<RedundancyResult> {
-    check_inputs(model, data, problem, settings)?;
+    let (q_start, q_rest) = (&problem.q_start, &problem.q_rest);
+    check_inputs(model, Some(data), problem.frame, q_start, q_rest, settings)?;
     let samples = &problem.samples;
     samples.validate()?;
     let n = model.dof();
     let n_s = samples.len();
-    let ik = ik_position(
+    let mut resolver = RedundancyResolver::new(
         model,
-        data,
-        problem.frame,
-        samples.x[0].as_slice(),
-        problem.q_start.as_slice(),
-        &settings.ik,
-    )?;
-    let mut q = ik.q.clone();
-    check_finite("q_d(t0) from IK", q.as_slice())?;
-
-    let env = Env {
-        model,
-        samples,
-        piece: None,
-    };
-    let mut law = Law::new(
-        model,
+        &ResolverProblem {
+            frame: problem.frame,
+            t0: samples.t0,
+            dt: samples.dt,
+            samples: n_s,
+            task_dim: samples.task_dim(),
+            q_start: q_start.clone(),
+            q_rest: q_rest.clone(),
+        },
         settings,
-        problem.frame,
-        samples.task_dim(),
-        &problem.q_rest,
-    );
-    let mut rec = Recorder::new(n, samples.t0, ik.residual);
-    let mut out = Traj {
-        t: Vec::with_capacity(n_s),
-        q: Vec::with_capacity(n_s),
-        qd: Vec::with_capacity(n_s),
-        qdd: Vec::with_capacity(n_s),
-        status: RedundancyStatus::Tracked,
-    };
-    let mut st = Stepper::new(n, samples.dt);
+    )?;
+    let mut out = KnotSeries::default();
     for k in 0..n_s {
-        let t = samples.time(k);
-        if out.status == RedundancyStatus::NumericalFailure {
-            out.push_held(t, &q);
-            continue;
-        }
-        let sample = st.sample(&mut law, env, data, t, &q, true);
-        if !sample.finite {
-            out.status = RedundancyStatus::NumericalFailure;
-            out.push_held(t, &q);
-            continue;
-        }
-        rec.stats_at(t, &sample.ev);
-        rec.posture_sum += posture_cost(
-            model,
-            q.as_slice(),
-            problem.q_rest.as_slice(),
-            &settings.posture_weights,
-        )?;
-        rec.limits_at(model, &law.vmax, t, &q, &st.k1, sample.ev.scale);
-        out.t.push(t);
-        out.q.push(q.clone());
-        out.qd.push(st.k1.clone());
-        out.qdd.push(st.qdd.clone());
-        if k + 1 < n_s {
-            st.rk4(&mut law, env, data, t, &mut q);
-        }
+        let [x, xd, xdd] = [&samples.x[k], &samples.xd[k], &samples.xdd[k]].map(|v| v.as_slice());
+        resolver.push(data, x, xd, xdd, &mut out)?;
     }
-    let mut stats = rec.stats;
-    stats.mean_posture_cost = rec.posture_sum / n_s as f64;
-    stats.evaluations = law.evaluations;
-    // Final FK so that `data` reflects the last sample.
-    forward_kinematics(model, data, q.as_slice())?;
-    if out.status != RedundancyStatus::NumericalFailure {
-        out.status = final_status(
-            ik.status,
-            stats.max_task_error,
-            settings.task_tolerance,
-            !stats.limit_violations.is_empty(),
-        );
-    }
+    let RedundancySummary { status, stats } = resolver.finish(data)?;
+    let rows = |v: &[f64]| v.chunks_exact(n).map(DVector::from_column_slice).collect();
     Ok(RedundancyResult {
+        q: rows(&out.q),
+        qd: rows(&out.qd),
+        qdd: rows(&out.qdd),
         t: out.t,
-        q: out.q,
-        qd: out.qd,
-        qdd: out.qdd,
-        status: out.status,
+        status,
         stats,
     })
 }
 
-/// The input checks of [`resolve_redundancy`] other than those of the samples.
+/// The input checks of a resolution other than those of the samples (`data` when given).
 pub(super) fn check_inputs(
     model: &RobotModel,
-    data: &RobotData,
-    problem: &RedundancyProblem,
+    data: Option<&RobotData>,
+    frame: FrameId,
+    q_start: &DVector<f64>,
+    q_rest: &DVector<f64>,
     settings: &RedundancySettings,
 ) -> Result<()> {
     settings.validate()?;
-    model.frame(problem.frame)?;
-    let n = model.dof();
-    if data.n != n {
-        return Err(RobotError::DimensionMismatch {
-            what: "data (RobotData from another model)",
-            expected: n,
-            found: data.n,
-        });
+    model.frame(frame)?;
+    if let Some(data) = data {
+        check_data(model, data)?;
     }
-    check_len("q_start", problem.q_start.as_slice(), n)?;
-    check_len("q_rest", problem.q_rest.as_slice(), n)?;
+    let n = model.dof();
+    check_len("q_start", q_start.as_slice(), n)?;
+    check_len("q_rest", q_rest.as_slice(), n)?;
     if !settings.posture_weights.is_empty() {
         check_len("posture_weights", &settings.posture_weights, n)?;
     }
@@ -181,17 +125,17 @@ impl JointCheck {
     }
 }
 
-/// The running statistics of [`resolve_redundancy`] and its open violation episodes.
-struct Recorder {
-    stats: RedundancyStats,
+/// The running statistics of a resolution and its open violation episodes.
+pub(super) struct Recorder {
+    pub stats: RedundancyStats,
     /// Open episodes: index into `stats.limit_violations` per joint, position and velocity.
     open_pos: Vec<Option<usize>>,
     open_vel: Vec<Option<usize>>,
-    posture_sum: f64,
+    pub posture_sum: f64,
 }
 
 impl Recorder {
-    fn new(n: usize, t0: f64, initial_ik_residual: f64) -> Self {
+    pub fn new(n: usize, t0: f64, initial_ik_residual: f64) -> Self {
         Self {
             stats: RedundancyStats {
                 max_task_error: 0.0,
@@ -217,7 +161,7 @@ impl Recorder {
     }
 
     /// The measurements of `F` at the sample at `t`.
-    fn stats_at(&mut self, t: f64, ev: &Eval) {
+    pub fn stats_at(&mut self, t: f64, ev: &Eval) {
         let stats = &mut self.stats;
         if ev.task_error > stats.max_task_error {
             stats.max_task_error = ev.task_error;
@@ -237,7 +181,7 @@ impl Recorder {
     }
 
     /// Margins and violation episodes at the sample `(t, q, q̇ = qd)`, `qd` scaled by `scale`.
-    fn limits_at(
+    pub fn limits_at(
         &mut self,
         model: &RobotModel,
         vmax: &DVector<f64>,
@@ -281,25 +225,6 @@ impl Recorder {
                 vel,
             );
         }
-    }
-}
-
-/// The output series of [`resolve_redundancy`] while it is built.
-struct Traj {
-    t: Vec<f64>,
-    q: Vec<DVector<f64>>,
-    qd: Vec<DVector<f64>>,
-    qdd: Vec<DVector<f64>>,
-    status: RedundancyStatus,
-}
-
-impl Traj {
-    /// A sample after a numerical failure: `q` held, `q̇_d = q̈_d = 0`.
-    fn push_held(&mut self, t: f64, q: &DVector<f64>) {
-        self.t.push(t);
-        self.q.push(q.clone());
-        self.qd.push(DVector::zeros(q.len()));
-        self.qdd.push(DVector::zeros(q.len()));
     }
 }
 

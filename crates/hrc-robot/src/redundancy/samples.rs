@@ -116,24 +116,28 @@ impl TaskSamples {
         Ok(())
     }
 
-    /// The piece `k` and the local coordinate `s = (t − t_k)/Δt` of time `t` (the end pieces
-    /// extrapolate).
-    fn locate(&self, t: f64) -> (usize, f64) {
+    /// The piece `k ∈ [lo, hi]` and the local coordinate `s = (t − t_k)/Δt` of time `t`
+    /// (`k = ⌊(t − t0)/Δt⌋` clamped; the end pieces extrapolate).
+    fn locate(&self, t: f64, lo: usize, hi: usize) -> (usize, f64) {
         let u = (t - self.t0) / self.dt;
-        let k = (u.floor().max(0.0) as usize).min(self.len() - 2);
+        let k = (u.floor().max(0.0) as usize).clamp(lo, hi);
         (k, u - k as f64)
     }
 
     /// Quintic Hermite interpolant `(x_d, ẋ_d)` at `t` (extrapolated by the end pieces).
     pub(super) fn eval(&self, t: f64, x: &mut DVector<f64>, xd: &mut DVector<f64>) {
-        let (k, s) = self.locate(t);
+        let (k, s) = self.locate(t, 0, self.len() - 2);
         for r in 0..x.len() {
             (x[r], xd[r]) = Quintic::of(self, k, r).at(s);
         }
     }
 
-    /// [`TaskSamples::eval`] with the coefficients of piece 0 given (`pieces[r]` =
-    /// `Quintic::of(self, 0, r)`), for two samples.
+    /// [`TaskSamples::eval`] with the coefficients of the pieces given: `pieces` holds the rows
+    /// (`n_e` = `x.len()` per piece) of the consecutive pieces `k_a … k_b` of the grid
+    /// `t0 + k Δt` of `self` (whose samples are not read), and `t` is located among them,
+    /// `k = ⌊(t − t0)/Δt⌋` clamped to `[k_a, k_b]`. With the pieces `max(0, j−1) … min(j+1, N−2)`
+    /// this equals [`TaskSamples::eval`] bit for bit at every `t` within a quarter step of
+    /// `[t_j, t_{j+1}]` (with a single piece 0 of two samples, at every `t`).
     pub(super) fn eval_first_piece(
         &self,
         pieces: &[Quintic],
@@ -141,10 +145,12 @@ impl TaskSamples {
         x: &mut DVector<f64>,
         xd: &mut DVector<f64>,
     ) {
-        let (k, s) = self.locate(t);
-        debug_assert_eq!(k, 0);
-        for r in 0..x.len() {
-            (x[r], xd[r]) = pieces[r].at(s);
+        let n_e = x.len();
+        let (lo, hi) = (pieces[0].k, pieces[pieces.len() - n_e].k);
+        let (k, s) = self.locate(t, lo, hi);
+        let row = (k - lo) * n_e;
+        for r in 0..n_e {
+            (x[r], xd[r]) = pieces[row + r].at(s);
         }
     }
 }
@@ -160,18 +166,25 @@ pub(super) struct Quintic {
     c4: f64,
     c5: f64,
     h: f64,
+    /// The piece index `k`.
+    pub k: usize,
 }
 
 impl Quintic {
     /// Row `r` of piece `k` of `samples`, matching `(x, ẋ, ẍ)` at both ends.
     pub fn of(samples: &TaskSamples, k: usize, r: usize) -> Self {
-        let h = samples.dt;
-        let p0 = samples.x[k][r];
-        let p1 = samples.x[k + 1][r];
-        let v0 = samples.xd[k][r] * h;
-        let v1 = samples.xd[k + 1][r] * h;
-        let a0 = samples.xdd[k][r] * h * h;
-        let a1 = samples.xdd[k + 1][r] * h * h;
+        let end = |j: usize| [samples.x[j][r], samples.xd[j][r], samples.xdd[j][r]];
+        Self::between(k, samples.dt, end(k), end(k + 1))
+    }
+
+    /// Piece `k` of step `h` (s) between the samples `a = (x, ẋ, ẍ)(t_k)` and
+    /// `b = (x, ẋ, ẍ)(t_{k+1})` of one row.
+    pub fn between(k: usize, h: f64, a: [f64; 3], b: [f64; 3]) -> Self {
+        let (p0, p1) = (a[0], b[0]);
+        let v0 = a[1] * h;
+        let v1 = b[1] * h;
+        let a0 = a[2] * h * h;
+        let a1 = b[2] * h * h;
         let dp = p1 - p0;
         Self {
             p0,
@@ -181,6 +194,7 @@ impl Quintic {
             c4: -15.0 * dp + 8.0 * v0 + 7.0 * v1 + 0.5 * (3.0 * a0 - 2.0 * a1),
             c5: 6.0 * dp - 3.0 * v0 - 3.0 * v1 - 0.5 * (a0 - a1),
             h,
+            k,
         }
     }
 
@@ -195,6 +209,7 @@ impl Quintic {
             c4,
             c5,
             h,
+            ..
         } = *self;
         (
             p0 + s * (v0 + s * (c2 + s * (c3 + s * (c4 + s * c5)))),
