@@ -123,6 +123,8 @@ pub struct Metrics {
     pub max_error_second_half: Vec<f64>,
     /// `max |τ_i|` (N·m).
     pub peak_torque: Vec<f64>,
+    /// `max |q̇_i|` (rad/s or m/s): compared with the URDF velocity limits.
+    pub peak_velocity: Vec<f64>,
     /// Control effort `∫ ‖τ‖² dt` (N²·m²·s), `τ` held over each period.
     pub effort: f64,
     /// Samples with at least one saturated joint.
@@ -177,6 +179,7 @@ pub fn metrics(
         acc.add(
             series.t[k],
             series.row(&series.e, k),
+            series.row(&series.dq, k),
             series.row(&series.tau, k),
             series.row(&series.e_c, k),
             [series.k_r[k], series.theta_norm[k]],

@@ -130,6 +130,7 @@ impl MetricsAcc {
                 rms_error_second_half: vec![0.0; n],
                 max_error_second_half: vec![0.0; n],
                 peak_torque: vec![0.0; n],
+                peak_velocity: vec![0.0; n],
                 t_end,
                 ..Default::default()
             },
@@ -140,8 +141,18 @@ impl MetricsAcc {
         }
     }
 
-    /// Adds one sample.
-    pub fn add(&mut self, t: f64, e: &[f64], tau: &[f64], e_c: &[f64], extra: [f64; 2], sat: u64) {
+    /// Adds one sample: time `t` (s), `e`, `q̇` (`dq`), `τ`, `e_c`, `[k_R, ‖θ̂‖]` and the
+    /// saturation mask (units as in [`Sample`]).
+    pub fn add(
+        &mut self,
+        t: f64,
+        e: &[f64],
+        dq: &[f64],
+        tau: &[f64],
+        e_c: &[f64],
+        extra: [f64; 2],
+        sat: u64,
+    ) {
         let m = &mut self.m;
         let second = t >= 0.5 * m.t_end;
         self.half += second as usize;
@@ -153,6 +164,7 @@ impl MetricsAcc {
                 m.max_error_second_half[i] = m.max_error_second_half[i].max(e[i].abs());
             }
             m.peak_torque[i] = m.peak_torque[i].max(tau[i].abs());
+            m.peak_velocity[i] = m.peak_velocity[i].max(dq[i].abs());
             m.final_error[i] = e[i];
         }
         // ∫‖τ‖² dt with τ held over each period: the last sample's period is not run.
@@ -173,7 +185,8 @@ impl MetricsAcc {
 
     /// Adds [`Sample`] `s`.
     pub fn add_sample(&mut self, s: &Sample<'_>) {
-        self.add(s.t, s.e, s.tau, s.e_c, [s.k_r, s.theta_norm], s.saturated);
+        let extra = [s.k_r, s.theta_norm];
+        self.add(s.t, s.e, s.dq, s.tau, s.e_c, extra, s.saturated);
     }
 
     /// The metrics (`t_end` becomes the last sample's time when `last_t` is given).

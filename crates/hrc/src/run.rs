@@ -246,13 +246,11 @@ fn robot_notes(model: &RobotModel, result: &SimResult) -> Vec<String> {
             .collect();
         w.push(format!("locked joints (not controlled): {}", l.join(", ")));
     }
-    let ts = &result.series;
     let names = model.joint_names();
     for (i, name) in names.iter().enumerate() {
         let limit = model.velocity_limits()[i];
-        let peak = (0..ts.t.len())
-            .map(|k| ts.row(&ts.dq, k)[i].abs())
-            .fold(0.0_f64, f64::max);
+        // Accumulated on the way (hrc_sim::MetricsAcc): the same for a stored and a streamed run.
+        let peak = result.metrics.peak_velocity.get(i).copied().unwrap_or(0.0);
         if peak > limit {
             w.push(format!(
                 "joint {name} reached {peak:.3} (rad/s or m/s), above its velocity limit {limit}"
