@@ -4,7 +4,7 @@
 //! The budget is half of the physical memory (`MemTotal` in `/proc/meminfo`), or the value of the
 //! environment variable `HRC_MEMORY_BUDGET` (bytes, with an optional `K`, `M`, `G` suffix, powers
 //! of 1024, e.g. `HRC_MEMORY_BUDGET=8G`). The estimates count the data a command holds at its peak
-//! (samples, redundancy knots, logged series, CSV text) per sample, measured on the paper scenario
+//! (samples, logged series, CSV text) per sample, measured on the paper scenario
 //! and the Panda hand-over (see docs/BENCHMARKS.md); they are deliberately on the high side.
 
 use crate::Failure;
@@ -83,16 +83,9 @@ pub fn check_plan(sc: &hrc::Scenario, dt: f64) -> Result<(), Failure> {
     )
 }
 
-/// Bytes per redundancy-resolution knot of a redundant arm (`n` joints, task dimension `n_e`): the
-/// task samples and the resolved `q, q̇, q̈` as heap vectors (48 bytes of header and allocation
-/// each), their time, and the flat copy of `q, q̇, q̈` (measured ≈ 0.5 KiB for the Panda, 0.7 KiB here).
-fn knot_bytes(n: f64, ne: f64) -> f64 {
-    3.0 * (48.0 + 8.0 * ne) + 3.0 * (48.0 + 8.0 * n) + 8.0 + 24.0 * n
-}
-
-/// `hrc run` (offline): the plan, a redundant arm's redundancy-resolution knots (the rest of the
-/// reference is streamed in windows of a few thousand samples, docs/BENCHMARKS.md "Memory of long
-/// runs") and, unless the rows are `streamed` to disk, the logged series and the CSV text.
+/// `hrc run` (offline): the plan and, unless the rows are `streamed` to disk, the logged series and
+/// the CSV text (the reference, a redundant arm's knots included, is streamed in windows of a few
+/// thousand samples, docs/BENCHMARKS.md "Memory of long runs").
 pub fn check_run(sc: &hrc::Scenario, dt: f64, streamed: bool) -> Result<(), Failure> {
     check_plan(sc, dt)?;
     match run_estimate(sc, streamed) {
@@ -108,23 +101,10 @@ fn run_estimate(sc: &hrc::Scenario, streamed: bool) -> Option<(String, f64)> {
     let robot = cfg.robot.build().ok()?;
     let (n, ne) = (robot.dof() as f64, sc.model.task_dim() as f64);
     let sim = &cfg.sim;
-    let horizon = sc.boundary.tf - sc.boundary.t0;
-    let duration = sim.duration.unwrap_or(horizon);
+    let duration = sim.duration.unwrap_or(sc.boundary.tf - sc.boundary.t0);
     let steps = (duration / sim.dt).round().max(1.0);
-    let per_step = if sim.continuous { 2.0 } else { 1.0 };
     let logged = steps / sim.steps_per_sample() as f64 + 1.0;
     let nodes = cfg.controller.rbf.nodes as f64;
-    // Knots every k samples only up to tf (hrc_sim's reference stage), else every sample.
-    let knot_every = if duration > horizon {
-        1.0
-    } else {
-        sim.steps_per_redundancy_knot() as f64
-    };
-    let knots = if n > ne {
-        (per_step * steps / knot_every + 1.0) * knot_bytes(n, ne)
-    } else {
-        0.0
-    };
     let held = if streamed { 0.0 } else { 1.0 };
     let series = held * logged * (4.0 + 8.0 * n + nodes + 2.0 * ne) * 8.0;
     let text = held * logged * (2.0 + 7.0 * n + 1.0 + 2.0 * ne) * CSV_NUMBER;
@@ -133,7 +113,7 @@ fn run_estimate(sc: &hrc::Scenario, streamed: bool) -> Option<(String, f64)> {
             "sim.duration = {duration} s at sim.dt = {} s: {steps:.3e} steps",
             sim.dt
         ),
-        knots + series + text,
+        series + text,
     ))
 }
 
@@ -195,5 +175,11 @@ mod tests {
         let (what, stored) = run_estimate(&sc, false).unwrap();
         assert!(what.contains("1.000e8 steps"), "{what}");
         assert!((stored / 1e8 - 856.0).abs() < 1e-3, "{stored}");
+        // A redundant arm's knots are streamed too (measured 13.7 MiB in all at 1e6 steps).
+        let src = include_str!("../../../scenarios/panda_handover.toml");
+        let src = src.replacen("[sim]\n", "[sim]\nduration = 1e5\n", 1);
+        let panda = hrc::Scenario::from_toml_str(&src, "panda.toml").unwrap();
+        let (_, streamed) = run_estimate(&panda, true).unwrap();
+        assert_eq!(streamed, 0.0);
     }
 }

@@ -427,11 +427,16 @@ fn peak_rss_without_report_does_not_grow_with_the_duration() {
     assert!(growth < 1024, "100 s → 1000 s: {growth} KiB");
 }
 
-/// Peak RSS (KiB) of `hrc run <src with [sim] duration = T> --no-report <extra>` at T = 10 and
-/// 100 s; the output's `csv` must have a row per millisecond.
-fn peak_rss_by_duration(src: &str, extra: &[&str], csv: &str) -> [f64; 2] {
+/// Peak RSS (KiB) of `hrc run <src with [sim] duration = T> --no-report <extra>` at each T of
+/// `durations` (s); the output's `csv` must have a row per millisecond.
+fn peak_rss_by_duration<const N: usize>(
+    src: &str,
+    extra: &[&str],
+    csv: &str,
+    durations: [usize; N],
+) -> [f64; N] {
     let dir = tempfile::tempdir().unwrap();
-    [10, 100].map(|duration| {
+    durations.map(|duration| {
         let file = format!("d_{duration}.toml");
         let text = src.replacen("[sim]\n", &format!("[sim]\nduration = {duration}.0\n"), 1);
         std::fs::write(dir.path().join(&file), text).unwrap();
@@ -457,7 +462,7 @@ fn peak_rss_by_duration(src: &str, extra: &[&str], csv: &str) -> [f64; 2] {
 #[test]
 fn online_runs_without_report_hold_one_series_at_a_time() {
     let src = include_str!("../../../scenarios/handover_change.toml");
-    let peak = peak_rss_by_duration(src, &["--online"], "offline.csv");
+    let peak = peak_rss_by_duration(src, &["--online"], "offline.csv", [10, 100]);
     println!("online peak RSS at 10 / 100 s: {peak:?} KiB");
     let per_tick = (peak[1] - peak[0]) / 90_000.0;
     let sample = std::mem::size_of::<hrc_online::OnlineSample>() as f64 / 1024.0;
@@ -468,18 +473,61 @@ fn online_runs_without_report_hold_one_series_at_a_time() {
     assert!(peak[1] < 76.0 * 1024.0, "{peak:?}");
 }
 
-/// A redundant arm still holds its redundancy-resolution knots (one per step past `tf`): the
-/// Panda hand-over at 10 / 100 s, measured 15.1 / 58.6 MiB (before 17.0 / 84.3 MiB), 0.50 KiB per
-/// step, under the budget's estimate per knot.
+/// A redundant arm's knots are resolved a chunk at a time with the reference window
+/// (`hrc_robot::RedundancyResolver`), so its memory no longer grows with the duration either:
+/// the Panda hand-over at 10 / 100 / 1000 s measured 13.6 / 13.7 / 13.7 MiB (before 15.2 / 59.9 /
+/// — MiB, 0.50 KiB per step past `tf`), the UR5 at 10 / 100 s 13.2 / 13.4 MiB (before 15.0 / 58.5).
 #[test]
-fn a_redundant_arm_grows_by_its_redundancy_knots_only() {
+fn a_redundant_arm_no_longer_grows_with_the_duration() {
+    let panda = include_str!("../../../scenarios/panda_handover.toml");
+    let peak = peak_rss_by_duration(panda, &[], "tracking.csv", [10, 100, 1000]);
+    println!("Panda peak RSS at 10 / 100 / 1000 s: {peak:?} KiB");
+    let ur5 = include_str!("../../../scenarios/ur5_handover.toml");
+    let peak_ur5 = peak_rss_by_duration(ur5, &[], "tracking.csv", [10, 100]);
+    println!("UR5 peak RSS at 10 / 100 s: {peak_ur5:?} KiB");
+    for &kib in peak.iter().chain(&peak_ur5) {
+        assert!(kib > 0.0 && kib < 16.0 * 1024.0, "peak RSS {kib} KiB");
+    }
+    let growth = (peak[2] - peak[1]).abs();
+    assert!(growth < 1024.0, "Panda 100 s → 1000 s: {growth} KiB");
+    let growth = (peak_ur5[1] - peak_ur5[0]).abs();
+    assert!(growth < 1024.0, "UR5 10 s → 100 s: {growth} KiB");
+}
+
+/// The "above its velocity limit" warning comes from the peak |q̇_i| accumulated on the way
+/// (`Metrics::peak_velocity`), so a streamed run (`--no-report`, no stored series) shows it too:
+/// the Panda hand-over in 0.5 s instead of 4 s drives five joints past their limits.
+#[test]
+fn a_streamed_run_warns_of_joints_above_their_velocity_limit() {
+    let dir = tempfile::tempdir().unwrap();
     let src = include_str!("../../../scenarios/panda_handover.toml");
-    let peak = peak_rss_by_duration(src, &[], "tracking.csv");
-    println!("Panda peak RSS at 10 / 100 s: {peak:?} KiB");
-    let per_step = (peak[1] - peak[0]) / 90_000.0;
-    assert!((0.4..0.6).contains(&per_step), "{per_step} KiB per step");
-    // budget::knot_bytes for n = 7, n_e = 3: 704 B.
-    assert!(per_step * 1024.0 < 704.0, "{per_step} KiB per step");
+    let fast = replace_key(src, "task", "tf", "tf = 0.5");
+    std::fs::write(dir.path().join("fast.toml"), fast).unwrap();
+    let warnings = |extra: &[&str]| -> Vec<String> {
+        let out = format!("o{}", extra.len());
+        let mut args = vec!["run", "fast.toml", "--out", &out, "-q"];
+        args.extend_from_slice(extra);
+        let o = hrc_within(dir.path(), &args, Duration::from_secs(120)).unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let text = std::fs::read_to_string(dir.path().join(&out).join("summary.json")).unwrap();
+        let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        v["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|w| w.as_str().unwrap().to_string())
+            .filter(|w| w.contains("above its velocity limit"))
+            .collect()
+    };
+    let stored = warnings(&[]);
+    let streamed = warnings(&["--no-report"]);
+    assert_eq!(stored, streamed);
+    // Measured: joints 1, 2, 3, 4 and 6 (2.630 / 3.675 / 2.370 / 2.817 / 3.492 rad/s).
+    assert_eq!(streamed.len(), 5, "{streamed:?}");
+    assert!(
+        streamed[1].starts_with("joint panda_joint2 reached 3.675 (rad/s or m/s)"),
+        "{streamed:?}"
+    );
 }
 
 #[test]

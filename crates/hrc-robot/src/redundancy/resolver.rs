@@ -229,8 +229,8 @@ impl<'a> RedundancyResolver<'a> {
     /// Appends the task samples `x_d, ẋ_d, ẍ_d` (m, m/s, m/s²; flat, `n_e` per sample, the same
     /// count in each) and every knot they complete to `out`. The first sample starts the
     /// resolution with `q_d(t0)` = the numeric IK of `x_d(t0)` warm-started at `q_start`.
-    /// Errors: lengths not a multiple of `n_e` or unequal, more than `N` samples in all, `data`
-    /// of another model, a non-finite IK result (a non-finite sample is a numerical failure).
+    /// Errors: lengths not a multiple of `n_e` or unequal, more than `N` samples in all, a
+    /// non-finite value, `data` of another model, a non-finite IK result.
     pub fn push(
         &mut self,
         data: &mut RobotData,
@@ -250,6 +250,7 @@ impl<'a> RedundancyResolver<'a> {
                     found: v.len(),
                 });
             }
+            check_finite(what, v)?;
         }
         if self.received + m > self.len {
             return Err(RobotError::DimensionMismatch {
