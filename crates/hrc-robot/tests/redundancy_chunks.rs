@@ -3,6 +3,8 @@
 //! (`resolve_redundancy`) bit for bit, on tracked, unreachable (IK not converged / damped) and
 //! velocity-scaled paths; and it refuses misuse with named errors.
 
+use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
+
 use hrc_robot::*;
 use nalgebra::DVector;
 
@@ -38,8 +40,16 @@ fn problem(model: &RobotModel, samples: TaskSamples, q0: &[f64]) -> RedundancyPr
     }
 }
 
-const PANDA_Q0: [f64; 7] = [0.0, -0.785398, 0.0, -2.356194, 0.0, 1.570796, 0.785398];
-const UR5_Q0: [f64; 6] = [0.0, -1.570796, 1.570796, -1.570796, -1.570796, 0.0];
+const PANDA_Q0: [f64; 7] = [
+    0.0,
+    -FRAC_PI_4,
+    0.0,
+    -3.0 * FRAC_PI_4,
+    0.0,
+    FRAC_PI_2,
+    FRAC_PI_4,
+];
+const UR5_Q0: [f64; 6] = [0.0, -FRAC_PI_2, FRAC_PI_2, -FRAC_PI_2, -FRAC_PI_2, 0.0];
 
 /// The resolution of `p` pushed `sizes[0], sizes[1], …` samples at a time (cycling), as a
 /// [`RedundancyResult`], and the largest number of knots that were ever waiting in `out`.
@@ -64,8 +74,13 @@ fn chunked(
         s,
     )
     .unwrap();
-    let flat = |v: &[DVector<f64>]| -> Vec<f64> { v.iter().flat_map(|r| r.iter().copied()).collect() };
-    let (x, xd, xdd) = (flat(&p.samples.x), flat(&p.samples.xd), flat(&p.samples.xdd));
+    let flat =
+        |v: &[DVector<f64>]| -> Vec<f64> { v.iter().flat_map(|r| r.iter().copied()).collect() };
+    let (x, xd, xdd) = (
+        flat(&p.samples.x),
+        flat(&p.samples.xd),
+        flat(&p.samples.xdd),
+    );
     let mut all = KnotSeries::default();
     let (mut k, mut c) = (0, 0);
     while k < p.samples.len() {
@@ -108,10 +123,14 @@ fn chunked(
 fn assert_bitwise(a: &RedundancyResult, b: &RedundancyResult, what: &str) {
     assert_eq!(a.t.len(), b.t.len(), "{what}: knots");
     let bits = |v: &[DVector<f64>]| -> Vec<u64> {
-        v.iter().flat_map(|r| r.iter().map(|x| x.to_bits())).collect()
+        v.iter()
+            .flat_map(|r| r.iter().map(|x| x.to_bits()))
+            .collect()
     };
     assert!(
-        a.t.iter().map(|x| x.to_bits()).eq(b.t.iter().map(|x| x.to_bits())),
+        a.t.iter()
+            .map(|x| x.to_bits())
+            .eq(b.t.iter().map(|x| x.to_bits())),
         "{what}: t"
     );
     assert!(bits(&a.q) == bits(&b.q), "{what}: q");
@@ -133,7 +152,13 @@ fn check_chunkings(
 ) -> RedundancyResult {
     let mut data = model.create_data();
     let whole = resolve_redundancy(model, &mut data, p, s).unwrap();
-    for sizes in [&[1][..], &[2], &[3, 1, 4096], &[7, 1, 1, 250], &[usize::MAX]] {
+    for sizes in [
+        &[1][..],
+        &[2],
+        &[3, 1, 4096],
+        &[7, 1, 1, 250],
+        &[usize::MAX],
+    ] {
         let c = chunked(model, p, s, sizes);
         assert_bitwise(&whole, &c, &format!("chunks {sizes:?}"));
     }
@@ -210,8 +235,17 @@ fn misuse_is_a_named_error() {
         q_rest: DVector::from_column_slice(&PANDA_Q0),
     };
     let s = RedundancySettings::default();
-    let err = |p: ResolverProblem| RedundancyResolver::new(&panda, &p, &s).err().unwrap().to_string();
-    assert!(err(rp(1, 1e-3, 3)).contains("at least 2"), "{}", err(rp(1, 1e-3, 3)));
+    let err = |p: ResolverProblem| {
+        RedundancyResolver::new(&panda, &p, &s)
+            .err()
+            .unwrap()
+            .to_string()
+    };
+    assert!(
+        err(rp(1, 1e-3, 3)).contains("at least 2"),
+        "{}",
+        err(rp(1, 1e-3, 3))
+    );
     assert!(err(rp(10, 0.0, 3)).contains("samples.dt"));
     assert!(err(rp(10, 1e-3, 4)).contains("n_e"));
     let mut short = rp(10, 1e-3, 3);
@@ -237,7 +271,8 @@ fn misuse_is_a_named_error() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("another model"), "{e}");
-    r.push(&mut data, &x, &[0.0; 3], &[0.0; 3], &mut out).unwrap();
+    r.push(&mut data, &x, &[0.0; 3], &[0.0; 3], &mut out)
+        .unwrap();
     assert!(out.is_empty(), "knot 0 waits for sample 1");
     let three = [x, x, x].concat();
     let e = r
@@ -251,7 +286,11 @@ fn misuse_is_a_named_error() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("before finish"), "{e}");
-    r.push(&mut data, &x, &[0.0; 3], &[0.0; 3], &mut out).unwrap();
+    r.push(&mut data, &x, &[0.0; 3], &[0.0; 3], &mut out)
+        .unwrap();
     assert_eq!(out.len(), 2);
-    assert_eq!(r.finish(&mut data).unwrap().status, RedundancyStatus::Tracked);
+    assert_eq!(
+        r.finish(&mut data).unwrap().status,
+        RedundancyStatus::Tracked
+    );
 }

@@ -153,7 +153,9 @@ impl<'a> Knots<'a> {
     }
 
     fn resolver(&mut self) -> &mut RedundancyResolver<'a> {
-        self.resolver.as_mut().expect("resolver taken only by finish")
+        self.resolver
+            .as_mut()
+            .expect("resolver taken only by finish")
     }
 
     fn take_resolver(&mut self) -> Result<RedundancyResolver<'a>, SimError> {

@@ -79,7 +79,11 @@ fn assert_knots_are_whole(file: &str, robot: &str, samples: usize, knot_every: u
         // No interpolated samples: the statistics are the resolution's.
         assert_eq!(s.max_ik_residual, res.stats.max_task_error, "{file}");
         assert_eq!(s.min_limit_margin, res.stats.min_limit_margin, "{file}");
-        assert_eq!(s.limit_violations, res.stats.limit_violations.len(), "{file}");
+        assert_eq!(
+            s.limit_violations,
+            res.stats.limit_violations.len(),
+            "{file}"
+        );
     } else {
         assert!(s.max_ik_residual >= res.stats.max_task_error, "{file}");
         assert!(s.min_limit_margin <= res.stats.min_limit_margin, "{file}");

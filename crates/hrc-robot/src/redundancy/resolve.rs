@@ -3,7 +3,9 @@
 use nalgebra::DVector;
 
 use super::law::Eval;
-use super::resolver::{check_data, KnotSeries, RedundancyResolver, RedundancySummary, ResolverProblem};
+use super::resolver::{
+    check_data, KnotSeries, RedundancyResolver, RedundancySummary, ResolverProblem,
+};
 use super::result::{
     LimitKind, LimitViolation, RedundancyProblem, RedundancyResult, RedundancyStats,
 };
