@@ -3,7 +3,7 @@
 //! (`resolve_redundancy`) bit for bit, on tracked, unreachable (IK not converged / damped) and
 //! velocity-scaled paths; and it refuses misuse with named errors.
 
-use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
+use std::f64::consts::{FRAC_PI_2 as P2, FRAC_PI_4 as P4};
 
 use hrc_robot::*;
 use nalgebra::DVector;
@@ -40,16 +40,8 @@ fn problem(model: &RobotModel, samples: TaskSamples, q0: &[f64]) -> RedundancyPr
     }
 }
 
-const PANDA_Q0: [f64; 7] = [
-    0.0,
-    -FRAC_PI_4,
-    0.0,
-    -3.0 * FRAC_PI_4,
-    0.0,
-    FRAC_PI_2,
-    FRAC_PI_4,
-];
-const UR5_Q0: [f64; 6] = [0.0, -FRAC_PI_2, FRAC_PI_2, -FRAC_PI_2, -FRAC_PI_2, 0.0];
+const PANDA_Q0: [f64; 7] = [0.0, -P4, 0.0, -3.0 * P4, 0.0, P2, P4];
+const UR5_Q0: [f64; 6] = [0.0, -P2, P2, -P2, -P2, 0.0];
 
 /// The resolution of `p` pushed `sizes[0], sizes[1], …` samples at a time (cycling), as a
 /// [`RedundancyResult`], and the largest number of knots that were ever waiting in `out`.
@@ -144,6 +136,19 @@ fn assert_bitwise(a: &RedundancyResult, b: &RedundancyResult, what: &str) {
     );
 }
 
+/// [`check_chunkings`] of the line `a → b` ([`line`]) from the posture `q0`.
+fn check_line(
+    model: &RobotModel,
+    ends: [[f64; 3]; 2],
+    times: [f64; 3],
+    q0: &[f64],
+    s: &RedundancySettings,
+) -> RedundancyResult {
+    let [a, b] = ends;
+    let [tf, end, dt] = times;
+    check_chunkings(model, &problem(model, line(a, b, tf, end, dt), q0), s)
+}
+
 /// Resolves `p` whole and in several chunkings; returns the whole result.
 fn check_chunkings(
     model: &RobotModel,
@@ -169,21 +174,14 @@ fn check_chunkings(
 fn panda_and_ur5_chunked_are_the_whole_resolution_also_past_tf() {
     let panda = sample_models::panda().unwrap();
     // 2 s of motion, held to 3 s (the knots past tf of a long run), 1 ms.
-    let p = problem(
-        &panda,
-        line([0.45, -0.25, 0.35], [0.55, 0.25, 0.25], 2.0, 3.0, 1e-3),
-        &PANDA_Q0,
-    );
-    let r = check_chunkings(&panda, &p, &RedundancySettings::default());
+    let ends = [[0.45, -0.25, 0.35], [0.55, 0.25, 0.25]];
+    let default = RedundancySettings::default();
+    let r = check_line(&panda, ends, [2.0, 3.0, 1e-3], &PANDA_Q0, &default);
     assert_eq!(r.status, RedundancyStatus::Tracked, "{:?}", r.stats);
     assert_eq!(r.q.len(), 3001);
     let ur5 = sample_models::ur5().unwrap();
-    let p = problem(
-        &ur5,
-        line([0.40, -0.25, 0.30], [0.50, 0.25, 0.20], 2.0, 2.5, 4e-3),
-        &UR5_Q0,
-    );
-    let r = check_chunkings(&ur5, &p, &RedundancySettings::default());
+    let ends = [[0.40, -0.25, 0.30], [0.50, 0.25, 0.20]];
+    let r = check_line(&ur5, ends, [2.0, 2.5, 4e-3], &UR5_Q0, &default);
     assert_eq!(r.status, RedundancyStatus::Tracked, "{:?}", r.stats);
 }
 
@@ -207,17 +205,13 @@ fn failing_and_scaled_paths_chunked_are_the_whole_resolution() {
     let r = check_chunkings(&panda, &start, &RedundancySettings::default());
     assert_eq!(r.status, RedundancyStatus::InitialIkNotConverged);
     // Velocities scaled to 5 % of the limits (limit episodes open across chunks).
-    let fast = problem(
-        &panda,
-        line([0.45, -0.25, 0.35], [0.55, 0.25, 0.25], 1.0, 1.2, 1e-3),
-        &PANDA_Q0,
-    );
+    let ends = [[0.45, -0.25, 0.35], [0.55, 0.25, 0.25]];
     let scaled = RedundancySettings {
         velocity_limit_fraction: 0.05,
         velocity_policy: VelocityLimitPolicy::Scale,
         ..Default::default()
     };
-    let r = check_chunkings(&panda, &fast, &scaled);
+    let r = check_line(&panda, ends, [1.0, 1.2, 1e-3], &PANDA_Q0, &scaled);
     assert!(r.stats.velocity_limit_hits > 100, "{:?}", r.stats);
     assert!(r.stats.min_velocity_scale < 0.5, "{:?}", r.stats);
 }

@@ -36,6 +36,11 @@
 //! are recorded, or — with [`VelocityLimitPolicy::Scale`] — `F` is scaled uniformly by
 //! `s = min(1, min_i v_max,i / |F_i|)` (a continuous map, so consistency holds), at the price of
 //! task error, which is then reported.
+//!
+//! **Resumable.** [`RedundancyResolver`] takes the task samples a chunk at a time and returns each
+//! knot as soon as the samples it reads are in (up to two samples ahead), keeping only those task
+//! pieces, `q_d` and the running statistics: a long reference in bounded memory, bit-identical to
+//! [`resolve_redundancy`] (which is the resolver fed sample by sample).
 
 mod law;
 mod resolve;

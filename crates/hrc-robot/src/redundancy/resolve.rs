@@ -3,13 +3,12 @@
 use nalgebra::DVector;
 
 use super::law::Eval;
-use super::resolver::{
-    check_data, KnotSeries, RedundancyResolver, RedundancySummary, ResolverProblem,
-};
+use super::resolver::{KnotSeries, RedundancyResolver, RedundancySummary, ResolverProblem};
 use super::result::{
     LimitKind, LimitViolation, RedundancyProblem, RedundancyResult, RedundancyStats,
 };
 use super::settings::RedundancySettings;
+use crate::algorithms::check_data;
 use crate::data::RobotData;
 use crate::error::{check_len, Result};
 use crate::model::{FrameId, RobotModel};

@@ -15,7 +15,7 @@ use super::result::{RedundancyStats, RedundancyStatus};
 use super::samples::{Quintic, TaskSamples};
 use super::settings::{invalid, RedundancySettings};
 use super::stepping::{final_status, Stepper};
-use crate::algorithms::forward_kinematics;
+use crate::algorithms::{check_data, forward_kinematics};
 use crate::data::RobotData;
 use crate::error::{check_finite, Result, RobotError};
 use crate::ik::{ik_position, IkStatus};
@@ -388,16 +388,4 @@ impl<'a> RedundancyResolver<'a> {
         forward_kinematics(self.model, data, self.q.as_slice())?;
         Ok(RedundancySummary { status, stats })
     }
-}
-
-/// `data` must be of `model` (`n` joints).
-pub(super) fn check_data(model: &RobotModel, data: &RobotData) -> Result<()> {
-    if data.n != model.dof() {
-        return Err(RobotError::DimensionMismatch {
-            what: "data (RobotData from another model)",
-            expected: model.dof(),
-            found: data.n,
-        });
-    }
-    Ok(())
 }
