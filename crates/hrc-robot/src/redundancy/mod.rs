@@ -36,9 +36,15 @@
 //! are recorded, or — with [`VelocityLimitPolicy::Scale`] — `F` is scaled uniformly by
 //! `s = min(1, min_i v_max,i / |F_i|)` (a continuous map, so consistency holds), at the price of
 //! task error, which is then reported.
+//!
+//! **Resumable.** [`RedundancyResolver`] takes the task samples a chunk at a time and returns each
+//! knot as soon as the samples it reads are in (up to two samples ahead), keeping only those task
+//! pieces, `q_d` and the running statistics: a long reference in bounded memory, bit-identical to
+//! [`resolve_redundancy`] (which is the resolver fed sample by sample).
 
 mod law;
 mod resolve;
+mod resolver;
 mod result;
 mod samples;
 mod settings;
@@ -47,6 +53,7 @@ mod tick;
 
 pub use law::posture_cost;
 pub use resolve::resolve_redundancy;
+pub use resolver::{KnotSeries, RedundancyResolver, RedundancySummary, ResolverProblem};
 pub use result::{
     LimitKind, LimitViolation, RedundancyProblem, RedundancyResult, RedundancyStats,
     RedundancyStatus,
