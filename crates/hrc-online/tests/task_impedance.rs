@@ -111,6 +111,22 @@ fn compare(name: &str) -> [Row; 3] {
     [out[0], out[1], out[2]]
 }
 
+/// [`compare`] on `name`, each row pinned to `want` (joint PID, re-anchored task loop, tracking
+/// task loop, in that order), every loop with `replans` re-plans.
+fn compare_and_pin(name: &str, want: [[f64; 6]; 3], replans: usize) {
+    let rows = compare(name);
+    for ((what, r), w) in ["joint_pid", "re-anchored", "tracking"]
+        .iter()
+        .zip(&rows)
+        .zip(want)
+    {
+        pin(what, r, w);
+    }
+    for r in rows {
+        assert_eq!(r.replans, replans);
+    }
+}
+
 /// Largest `|x_a − x_ref,b|`, `|x_ref,a − x_ref,b|`, `|f_a − f_b|` over two runs of equal length.
 fn max_diff(a: &OnlineResult, b: &OnlineResult) -> [f64; 3] {
     assert_eq!(a.series.len(), b.series.len());
@@ -129,34 +145,30 @@ fn max_diff(a: &OnlineResult, b: &OnlineResult) -> [f64; 3] {
 /// payload): the three inner loops.
 #[test]
 fn inner_loops_compared_on_handover_change() {
-    let [j, a, t] = compare("handover_change.toml");
-    pin("joint_pid", &j, [3.81, 13.86, 0.149, 16.16, 89.82, 7.787]);
-    pin(
-        "re-anchored",
-        &a,
-        [3.09, 14.37, 0.122, 0.0114, 83.78, 7.899],
+    compare_and_pin(
+        "handover_change.toml",
+        [
+            [3.81, 13.86, 0.149, 16.16, 89.82, 7.787],
+            [3.09, 14.37, 0.122, 0.0114, 83.78, 7.899],
+            [10.38, 14.23, 0.414, 9.75, 83.83, 7.824],
+        ],
+        4,
     );
-    pin("tracking", &t, [10.38, 14.23, 0.414, 9.75, 83.83, 7.824]);
-    for r in [j, a, t] {
-        assert_eq!(r.replans, 4);
-    }
 }
 
 /// docs/ONLINE.md §1, `panda_handover_change` (18.5 cm shift at 2 s, noise, delay, filter, unknown
 /// 1 kg payload).
 #[test]
 fn inner_loops_compared_on_panda_handover_change() {
-    let [j, a, t] = compare("panda_handover_change.toml");
-    pin("joint_pid", &j, [3.107, 8.762, 0.2502, 6.726, 34.47, 3.506]);
-    pin(
-        "re-anchored",
-        &a,
-        [2.399, 8.956, 0.2179, 0.0438, 34.59, 3.531],
+    compare_and_pin(
+        "panda_handover_change.toml",
+        [
+            [3.107, 8.762, 0.2502, 6.726, 34.47, 3.506],
+            [2.399, 8.956, 0.2179, 0.0438, 34.59, 3.531],
+            [9.965, 9.046, 0.3213, 9.724, 34.95, 3.583],
+        ],
+        7,
     );
-    pin("tracking", &t, [9.965, 9.046, 0.3213, 9.724, 34.95, 3.583]);
-    for r in [j, a, t] {
-        assert_eq!(r.replans, 7);
-    }
 }
 
 /// Without noise, delay, filter or intent change (`drive = "reference"`, adaptation off), the
