@@ -2,66 +2,51 @@
 
 use thiserror::Error;
 
-/// Every way a public function of `hrc-sim` can reject its input.
-///
-/// Divergence of a run is not an error: it is a [`crate::SimStatus`] in the result.
-#[non_exhaustive]
-#[derive(Debug, Error)]
-pub enum SimError {
-    /// A settings field is out of its valid range. `field` is the full path, e.g. `sim.dt`.
-    #[error("invalid setting `{field}` = {value}: expected {expected}")]
-    InvalidSetting {
-        /// Full field path, e.g. `"sim.dt"`.
-        field: String,
-        /// The value found, printed.
-        value: String,
-        /// The valid range or rule.
-        expected: String,
-    },
-    /// Sizes that do not fit together (robot dof, task dimension, controller dof, …).
-    #[error("dimension mismatch for `{what}`: expected {expected}, found {found}")]
-    DimensionMismatch {
-        /// What was checked.
-        what: String,
-        /// Expected size.
-        expected: usize,
-        /// Size found.
-        found: usize,
-    },
-    /// The plan did not converge, so there is no trustworthy reference.
-    #[error("the plan is not usable: status {status}")]
-    PlanNotConverged {
-        /// The plan's status, printed.
-        status: String,
-    },
-    /// The reference could not be computed (e.g. an unreachable plan point).
-    #[error("reference at t = {t} s: {message}")]
-    Reference {
-        /// Time of the failing sample (s).
-        t: f64,
-        /// What went wrong.
-        message: String,
-    },
-    /// A result that did not complete was passed to a writer.
-    #[error("refusing to write a run that did not complete: {status}")]
-    NotCompleted {
-        /// The run's status, printed.
-        status: String,
-    },
-    /// A robot-model call failed.
-    #[error("robot model: {0}")]
-    Robot(#[from] hrc_robot::RobotError),
-    /// A controller could not be built.
-    #[error("controller: {0}")]
-    Control(#[from] hrc_control::ControlError),
-    /// Writing a file failed.
-    #[error("cannot write {path}: {message}")]
-    Io {
-        /// The file.
-        path: String,
-        /// The OS or CSV message.
-        message: String,
-    },
+hrc_control::input_error_enum! {
+    /// Every way a public function of `hrc-sim` can reject its input: a setting out of range
+    /// (`sim.dt`, …) or sizes that do not fit together (robot dof, task dimension, controller
+    /// dof, …), the two variants it shares with `hrc_control::ControlError`
+    /// (`hrc_control::input_error_enum!`), and the run's own failures below.
+    ///
+    /// Divergence of a run is not an error: it is a [`crate::SimStatus`] in the result.
+    #[non_exhaustive]
+    #[derive(Debug, Error)]
+    pub enum SimError {
+        /// The plan did not converge, so there is no trustworthy reference.
+        #[error("the plan is not usable: status {status}")]
+        PlanNotConverged {
+            /// The plan's status, printed.
+            status: String,
+        },
+        /// The reference could not be computed (e.g. an unreachable plan point).
+        #[error("reference at t = {t} s: {message}")]
+        Reference {
+            /// Time of the failing sample (s).
+            t: f64,
+            /// What went wrong.
+            message: String,
+        },
+        /// A result that did not complete was passed to a writer.
+        #[error("refusing to write a run that did not complete: {status}")]
+        NotCompleted {
+            /// The run's status, printed.
+            status: String,
+        },
+        /// A robot-model call failed.
+        #[error("robot model: {0}")]
+        Robot(#[from] hrc_robot::RobotError),
+        /// A controller could not be built.
+        #[error("controller: {0}")]
+        Control(#[from] hrc_control::ControlError),
+        /// Writing a file failed.
+        #[error("cannot write {path}: {message}")]
+        Io {
+            /// The file.
+            path: String,
+            /// The OS or CSV message.
+            message: String,
+        },
+    }
 }
 
 pub(crate) fn bad(
