@@ -333,4 +333,21 @@ mod tests {
         assert_eq!(off.apply(&mut big), (0, 0));
         assert_eq!(big, [5.0]);
     }
+
+    /// The mask documents the first 64 joints: a 65th that saturates is counted and clipped but
+    /// sets no bit (`1 << 64` would overflow, or wrap to bit 0 without overflow checks).
+    #[test]
+    fn a_joint_beyond_the_64th_is_counted_but_not_in_the_mask() {
+        let sat = Saturation {
+            limits: vec![1.0; 65],
+            enabled: true,
+        };
+        let mut tau = [0.5; 65];
+        tau[64] = -4.0;
+        assert_eq!(sat.apply(&mut tau), (0, 1));
+        assert_eq!(tau[64], -1.0);
+        tau[63] = 2.0;
+        tau[64] = 2.0;
+        assert_eq!(sat.apply(&mut tau), (1 << 63, 2));
+    }
 }
