@@ -49,6 +49,11 @@ impl PlanStatus {
 }
 
 /// Solver statistics.
+///
+/// Serialized (as `plan.stats` of `summary.json`), only the solver's counters: the steps, the
+/// right-hand-side evaluations and the worst condition number. The endpoint errors, the free
+/// costate and the time are written at the summary's top level (the time there includes the
+/// sampling).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
 pub struct PlanStats {
     /// Accepted steps of the forward sweep (0 if not run).
@@ -64,12 +69,16 @@ pub struct PlanStats {
     /// Worst 1-norm condition number of the costate solve met at the integration nodes.
     pub max_condition: f64,
     /// `max_i |X_i(t0) − X0_i|` of the solution.
+    #[serde(skip_serializing)]
     pub endpoint_error_start: f64,
     /// `max |X_i(tf) − Xf_i|` over the fixed terminal components.
+    #[serde(skip_serializing)]
     pub endpoint_error_goal: f64,
     /// `max |λ_i(tf)|` over the free terminal components (0 when none).
+    #[serde(skip_serializing)]
     pub free_costate_max: f64,
     /// Wall time of the solve, s.
+    #[serde(skip_serializing)]
     pub solve_time_s: f64,
 }
 
@@ -264,14 +273,7 @@ impl<const N: usize, const M: usize> Plan<N, M> {
         hint: &mut usize,
         max_condition: f64,
     ) -> Option<SVector<f64, M>> {
-        let b = self.backward.as_ref()?;
-        let (sb, h) = b.eval_t(t, *hint);
-        *hint = h;
-        let check = max_condition.is_finite();
-        let (lambda, cond) = solve_lambda(&sb.p, &sb.v, &self.mask, &SMatrix::zeros(), x, check)?;
-        if check && (cond.is_nan() || cond > max_condition) {
-            return None;
-        }
+        let lambda = self.feedback_costate(t, x, hint, max_condition)?;
         Some(self.with_ham(t, |h| h.input(x, &lambda)))
     }
 
@@ -285,6 +287,20 @@ impl<const N: usize, const M: usize> Plan<N, M> {
         max_condition: f64,
         ham: &Hamiltonian<N, M>,
     ) -> Option<SVector<f64, M>> {
+        let lambda = self.feedback_costate(t, x, hint, max_condition)?;
+        Some(ham.input(x, &lambda))
+    }
+
+    /// The costate `λ` of [`Plan::feedback`] at `(t, x)` from the backward sweep's `P_b(t)`,
+    /// `v_b(t)`, or `None` (no backward sweep, singular, or condition number over
+    /// `max_condition`).
+    fn feedback_costate(
+        &self,
+        t: f64,
+        x: &SVector<f64, N>,
+        hint: &mut usize,
+        max_condition: f64,
+    ) -> Option<SVector<f64, N>> {
         let b = self.backward.as_ref()?;
         let (sb, h) = b.eval_t(t, *hint);
         *hint = h;
@@ -293,7 +309,7 @@ impl<const N: usize, const M: usize> Plan<N, M> {
         if check && (cond.is_nan() || cond > max_condition) {
             return None;
         }
-        Some(ham.input(x, &lambda))
+        Some(lambda)
     }
 
     /// The cost by composite Simpson quadrature of the integrand on `2k` intervals (for checks).

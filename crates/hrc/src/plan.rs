@@ -22,22 +22,10 @@ impl Default for PlanOptions {
     }
 }
 
-/// The planner's counters, as in `summary.json` (`plan.stats`).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct PlanCounters {
-    /// Accepted steps of the forward sweep.
-    pub forward_steps: usize,
-    /// Accepted steps of the backward sweep.
-    pub backward_steps: usize,
-    /// Accepted steps of the costate integration.
-    pub costate_steps: usize,
-    /// Rejected steps, all sweeps.
-    pub rejected_steps: usize,
-    /// Right-hand-side evaluations, all sweeps.
-    pub rhs_evals: usize,
-    /// Largest condition number met in a linear solve.
-    pub max_condition: f64,
-}
+/// The planner's counters, as in `summary.json` (`plan.stats`): the planner's
+/// [`hrc_planner::PlanStats`], which serializes only its counters (steps, right-hand-side
+/// evaluations, worst condition number).
+pub type PlanCounters = hrc_planner::PlanStats;
 
 /// The plan part of `summary.json`. Non-finite numbers are written as `null`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -162,14 +150,7 @@ pub fn plan(sc: &Scenario, opts: &PlanOptions) -> Result<PlanReport> {
         t0,
         tf,
         method: sc.planner.method,
-        stats: PlanCounters {
-            forward_steps: st.forward_steps,
-            backward_steps: st.backward_steps,
-            costate_steps: st.costate_steps,
-            rejected_steps: st.rejected_steps,
-            rhs_evals: st.rhs_evals,
-            max_condition: st.max_condition,
-        },
+        stats: *st,
     };
     Ok(PlanReport {
         plan,
