@@ -35,27 +35,51 @@ pub struct Force {
     pub ang: Vector3<f64>,
 }
 
+/// The methods [`Motion`] and [`Force`] share, both being a pair `(lin, ang)` of [`Vector3`]s,
+/// `[lin; ang]` as a 6-vector: `zero`, `new`, `scale`, `add`, `to_vector`, `from_vector`.
+/// Arguments: the type's name in the docs, its parts, and its 6-vector.
+macro_rules! pair_methods {
+    ($what:literal, $parts:literal, $six:literal) => {
+        #[doc = concat!("The zero ", $what, ".")]
+        #[inline]
+        pub fn zero() -> Self {
+            Self::default()
+        }
+        #[doc = concat!("Builds a ", $what, " from ", $parts, " parts.")]
+        #[inline]
+        pub fn new(lin: Vector3<f64>, ang: Vector3<f64>) -> Self {
+            Self { lin, ang }
+        }
+        /// Scales by `s`.
+        #[inline]
+        pub fn scale(&self, s: f64) -> Self {
+            Self::new(self.lin * s, self.ang * s)
+        }
+        /// Sum `self + o`.
+        #[inline]
+        pub fn add(&self, o: &Self) -> Self {
+            Self::new(self.lin + o.lin, self.ang + o.ang)
+        }
+        #[doc = concat!("As a 6-vector `", $six, "`.")]
+        #[inline]
+        pub fn to_vector(&self) -> Vector6<f64> {
+            Vector6::new(
+                self.lin.x, self.lin.y, self.lin.z, self.ang.x, self.ang.y, self.ang.z,
+            )
+        }
+        #[doc = concat!("From a 6-vector `", $six, "`.")]
+        #[inline]
+        pub fn from_vector(v: &Vector6<f64>) -> Self {
+            Self::new(
+                Vector3::new(v[0], v[1], v[2]),
+                Vector3::new(v[3], v[4], v[5]),
+            )
+        }
+    };
+}
+
 impl Motion {
-    /// The zero motion.
-    #[inline]
-    pub fn zero() -> Self {
-        Self::default()
-    }
-    /// Builds a motion from linear and angular parts.
-    #[inline]
-    pub fn new(lin: Vector3<f64>, ang: Vector3<f64>) -> Self {
-        Self { lin, ang }
-    }
-    /// Scales by `s`.
-    #[inline]
-    pub fn scale(&self, s: f64) -> Self {
-        Self::new(self.lin * s, self.ang * s)
-    }
-    /// Sum `self + o`.
-    #[inline]
-    pub fn add(&self, o: &Motion) -> Self {
-        Self::new(self.lin + o.lin, self.ang + o.ang)
-    }
+    pair_methods!("motion", "linear and angular", "[v; ω]");
     /// Spatial cross product of motions `m₁ × m₂ = (ω₁×v₂ + v₁×ω₂, ω₁×ω₂)`.
     #[inline]
     pub fn cross(&self, o: &Motion) -> Motion {
@@ -77,21 +101,6 @@ impl Motion {
     pub fn dot(&self, f: &Force) -> f64 {
         self.lin.dot(&f.lin) + self.ang.dot(&f.ang)
     }
-    /// As a 6-vector `[v; ω]`.
-    #[inline]
-    pub fn to_vector(&self) -> Vector6<f64> {
-        Vector6::new(
-            self.lin.x, self.lin.y, self.lin.z, self.ang.x, self.ang.y, self.ang.z,
-        )
-    }
-    /// From a 6-vector `[v; ω]`.
-    #[inline]
-    pub fn from_vector(v: &Vector6<f64>) -> Self {
-        Self::new(
-            Vector3::new(v[0], v[1], v[2]),
-            Vector3::new(v[3], v[4], v[5]),
-        )
-    }
     /// The 6×6 matrix of `m ×` acting on motions (`[v;ω]` order).
     pub fn cross_matrix(&self) -> Matrix6<f64> {
         let mut x = Matrix6::zeros();
@@ -105,45 +114,11 @@ impl Motion {
 }
 
 impl Force {
-    /// The zero force.
-    #[inline]
-    pub fn zero() -> Self {
-        Self::default()
-    }
-    /// Builds a force from force and moment parts.
-    #[inline]
-    pub fn new(lin: Vector3<f64>, ang: Vector3<f64>) -> Self {
-        Self { lin, ang }
-    }
-    /// Sum `self + o`.
-    #[inline]
-    pub fn add(&self, o: &Force) -> Self {
-        Self::new(self.lin + o.lin, self.ang + o.ang)
-    }
-    /// Scales by `s`.
-    #[inline]
-    pub fn scale(&self, s: f64) -> Self {
-        Self::new(self.lin * s, self.ang * s)
-    }
+    pair_methods!("force", "force and moment", "[f; n]");
     /// Difference `self − o`.
     #[inline]
     pub fn sub(&self, o: &Force) -> Self {
         Self::new(self.lin - o.lin, self.ang - o.ang)
-    }
-    /// As a 6-vector `[f; n]`.
-    #[inline]
-    pub fn to_vector(&self) -> Vector6<f64> {
-        Vector6::new(
-            self.lin.x, self.lin.y, self.lin.z, self.ang.x, self.ang.y, self.ang.z,
-        )
-    }
-    /// From a 6-vector `[f; n]`.
-    #[inline]
-    pub fn from_vector(v: &Vector6<f64>) -> Self {
-        Self::new(
-            Vector3::new(v[0], v[1], v[2]),
-            Vector3::new(v[3], v[4], v[5]),
-        )
     }
 }
 
