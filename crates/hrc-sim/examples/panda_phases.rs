@@ -9,13 +9,9 @@ use hrc_sim::{run_closed_loop, JointTrajectory, ReferenceOptions};
 mod panda10;
 
 fn main() {
-    let panda10::Panda10 {
-        scenario: sc,
-        robot: rs,
-        controller: cs,
-        sim: ss,
-    } = panda10::panda10();
-    let robot = rs.build().unwrap();
+    let p = panda10::panda10();
+    let (sc, cs, ss) = (&p.scenario, &p.controller, &p.sim);
+    let robot = p.robot.build().unwrap();
     let reps = 30;
     let (mut tp, mut tr, mut tl) = (vec![], vec![], vec![]);
     for _ in 0..reps {
@@ -28,14 +24,14 @@ fn main() {
             &robot,
             ss.dt,
             10_001,
-            &ReferenceOptions::from_sim(&ss),
+            &ReferenceOptions::from_sim(ss),
         )
         .unwrap();
         tr.push(t.elapsed().as_secs_f64());
         std::hint::black_box(r);
         let t = Instant::now();
-        let mut ctl = build_controller(&cs, &robot, ss.dt).unwrap();
-        let res = run_closed_loop(&plan, &robot, &robot, ctl.as_mut(), &ss).unwrap();
+        let mut ctl = build_controller(cs, &robot, ss.dt).unwrap();
+        let res = run_closed_loop(&plan, &robot, &robot, ctl.as_mut(), ss).unwrap();
         tl.push(t.elapsed().as_secs_f64());
         std::hint::black_box(res);
     }
