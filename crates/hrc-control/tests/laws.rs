@@ -227,6 +227,23 @@ fn saturation_is_applied_and_reported() {
     }
 }
 
+/// `θ̂` after one update over `h` of the weight ODE `θ̂' = α‖e_c‖²φ − σθ̂` with the signals held
+/// (σ, α of `s`, `‖e_c‖²` = `ec2`, `φ` = `phi`), from `theta`: `e^{−σh}θ̂ + (1 − e^{−σh})/σ · α‖e_c‖²φ`,
+/// and `θ̂ + hα‖e_c‖²φ` for σ = 0.
+fn weights_after(s: &ControllerSettings, h: f64, theta: &[f64], ec2: f64, phi: &[f64]) -> Vec<f64> {
+    let sigma = s.sigma;
+    let (decay, gamma) = if sigma == 0.0 {
+        (1.0, h)
+    } else {
+        ((-sigma * h).exp(), (1.0 - (-sigma * h).exp()) / sigma)
+    };
+    theta
+        .iter()
+        .zip(phi)
+        .map(|(th, p)| decay * th + gamma * s.alpha * ec2 * p)
+        .collect()
+}
+
 #[test]
 fn sigma_zero_integrates_without_leakage() {
     // θ̂' = α‖e_c‖²φ(z) − σθ̂ held over one period h: exactly θ̂ + hα‖e_c‖²φ for σ = 0 (no decay),
@@ -252,20 +269,15 @@ fn sigma_zero_integrates_without_leakage() {
         assert!(ec2 > 0.1, "{ec:?}");
         let phi = c.phi().to_vec();
         assert!(phi.iter().any(|&p| p > 1e-3), "{phi:?}");
-        let (decay, gamma) = if sigma == 0.0 {
-            (1.0, h)
-        } else {
-            ((-sigma * h).exp(), (1.0 - (-sigma * h).exp()) / sigma)
-        };
-        for (i, (&t, &p)) in c
+        let want = weights_after(&s, h, &vec![1.0; phi.len()], ec2, &phi);
+        for (i, (&t, &want)) in c
             .diagnostics()
             .unwrap()
             .theta()
             .iter()
-            .zip(&phi)
+            .zip(&want)
             .enumerate()
         {
-            let want = decay * 1.0 + gamma * s.alpha * ec2 * p;
             assert!(
                 (t - want).abs() <= 1e-12 * want.abs(),
                 "sigma {sigma}, node {i}: {t} vs {want}"
@@ -350,20 +362,15 @@ fn advance_by_another_period_and_law_match_the_closed_forms() {
         let ec2: f64 = ecv.iter().map(|v| v * v).sum();
         let h2 = 2.5e-4;
         c.advance(h2);
-        let (decay, gamma) = if sigma == 0.0 {
-            (1.0, h2)
-        } else {
-            ((-sigma * h2).exp(), (1.0 - (-sigma * h2).exp()) / sigma)
-        };
-        for (i, (&t, &p)) in c
+        let want = weights_after(&s, h2, &theta, ec2, &phi);
+        for (i, (&t, &want)) in c
             .diagnostics()
             .unwrap()
             .theta()
             .iter()
-            .zip(&phi)
+            .zip(&want)
             .enumerate()
         {
-            let want = decay * theta[i] + gamma * s.alpha * ec2 * p;
             assert!(
                 (t - want).abs() <= 1e-13 * want.abs().max(1e-12),
                 "sigma {sigma}, node {i}: {t} vs {want}"
