@@ -270,14 +270,8 @@ fn sigma_zero_integrates_without_leakage() {
         let phi = c.phi().to_vec();
         assert!(phi.iter().any(|&p| p > 1e-3), "{phi:?}");
         let want = weights_after(&s, h, &vec![1.0; phi.len()], ec2, &phi);
-        for (i, (&t, &want)) in c
-            .diagnostics()
-            .unwrap()
-            .theta()
-            .iter()
-            .zip(&want)
-            .enumerate()
-        {
+        let now = c.diagnostics().unwrap().theta().to_vec();
+        for (i, (&t, &want)) in now.iter().zip(&want).enumerate() {
             assert!(
                 (t - want).abs() <= 1e-12 * want.abs(),
                 "sigma {sigma}, node {i}: {t} vs {want}"
@@ -363,14 +357,8 @@ fn advance_by_another_period_and_law_match_the_closed_forms() {
         let h2 = 2.5e-4;
         c.advance(h2);
         let want = weights_after(&s, h2, &theta, ec2, &phi);
-        for (i, (&t, &want)) in c
-            .diagnostics()
-            .unwrap()
-            .theta()
-            .iter()
-            .zip(&want)
-            .enumerate()
-        {
+        let now = c.diagnostics().unwrap().theta().to_vec();
+        for (i, (&t, &want)) in now.iter().zip(&want).enumerate() {
             assert!(
                 (t - want).abs() <= 1e-13 * want.abs().max(1e-12),
                 "sigma {sigma}, node {i}: {t} vs {want}"
