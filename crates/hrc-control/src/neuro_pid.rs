@@ -121,7 +121,11 @@ impl LawParts {
     /// `z = [e; ė; e_c]`, `φ = φ(z)`, `k_R = α θ̂ᵀφ` (eq. `kappa`), `τ_i = s_i (k_rc + k_R) e_c,i`
     /// (eq. `eq_tau1`). Writes `tau` and returns `k_R`.
     /// Reads `e`, `ė` and `e_c` of `sig` (not `∫e`).
-    #[inline]
+    /// `inline(always)`: with two callers (`output`, `law`) it was compiled as its own function
+    /// with `RbfNetwork::eval` inlined into it: 930 instructions an `output` call in the
+    /// `neuro_pid_2dof_20nodes` bench, against 896 inlined into `output` (callgrind; 856 before
+    /// `LawParts`).
+    #[inline(always)]
     fn torque(
         &mut self,
         s: &ControllerSettings,
