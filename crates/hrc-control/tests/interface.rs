@@ -50,7 +50,8 @@ fn no_allocation_per_step() {
 fn bad_settings_name_the_field() {
     let model = planar();
     // Each case changes one field of the defaults.
-    let cases: [(fn(&mut ControllerSettings), &str); 14] = [
+    type Change = fn(&mut ControllerSettings);
+    let cases: [(Change, &str); 14] = [
         (|s| s.zeta = 0.0, "controller.zeta"),
         (|s| s.zeta = f64::NAN, "controller.zeta"),
         (|s| s.k_rc = -1.0, "controller.k_rc"),
