@@ -7,9 +7,9 @@
 //! at a time too ([`hrc_robot::RedundancyResolver`]), so nothing grows with the grid.
 
 use hrc_planner::{AnyPlan, Cursor, TaskSeries};
-use hrc_robot::dls::{damping2, min_singular_value2};
-use hrc_robot::{FrameId, IkSettings, Planar2, RobotData, RobotModel};
-use nalgebra::{DMatrix, DVector, Matrix2, Vector2};
+use hrc_robot::dls::damping2;
+use hrc_robot::{planar_point, FrameId, IkSettings, Planar2, PlanarDamping, RobotData, RobotModel};
+use nalgebra::{DMatrix, DVector, Vector2};
 
 use crate::error::SimError;
 use crate::plant::planar2_params_of;
@@ -258,33 +258,24 @@ impl<'a> ReferenceStream<'a> {
         }
         let stats = &mut self.stats;
         for (k, target) in self.targets.iter().enumerate() {
-            // Planar2::ik_path's unwrapping, one sample at a time.
-            let mut q = arm
-                .inverse_kinematics(target, elbow)
-                .map_err(|e| SimError::Reference {
-                    t: self.times[k],
-                    message: e.to_string(),
+            let damping = PlanarDamping {
+                threshold: singular_threshold,
+                max_damping,
+            };
+            let x_dot = Vector2::new(xd[2 * k], xd[2 * k + 1]);
+            let x_ddot = Vector2::new(xdd[2 * k], xdd[2 * k + 1]);
+            let p =
+                planar_point(arm, elbow, prev, damping, target, &x_dot, &x_ddot).map_err(|e| {
+                    SimError::Reference {
+                        t: self.times[k],
+                        message: e.to_string(),
+                    }
                 })?;
-            if let Some(prev) = prev {
-                for c in 0..2 {
-                    let two_pi = std::f64::consts::TAU;
-                    q[c] += ((prev[c] - q[c]) / two_pi).round() * two_pi;
-                }
-            }
-            *prev = Some(q);
-            let j = arm.jacobian(&q);
-            let s = min_singular_value2(&j);
-            stats.min_singular_value = stats.min_singular_value.min(s);
-            let l2 = damping2(s, singular_threshold, max_damping);
-            if l2 > 0.0 {
+            let (q, v, a) = (p.q, p.qd, p.qdd);
+            stats.min_singular_value = stats.min_singular_value.min(p.sigma_min);
+            if p.damping > 0.0 {
                 stats.damped_samples += 1;
             }
-            let jinv = j.transpose()
-                * (j * j.transpose() + Matrix2::identity() * l2)
-                    .try_inverse()
-                    .unwrap_or(Matrix2::zeros());
-            let v = jinv * Vector2::new(xd[2 * k], xd[2 * k + 1]);
-            let a = jinv * (Vector2::new(xdd[2 * k], xdd[2 * k + 1]) - arm.jdot_qdot(&q, &v));
             stats.max_ik_residual = stats
                 .max_ik_residual
                 .max((arm.forward_kinematics(&q) - target).norm());
