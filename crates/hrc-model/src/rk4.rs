@@ -9,6 +9,8 @@
 
 use std::ops::{Add, Mul};
 
+use nalgebra::DVector;
+
 /// Stage time offsets `c_s` (as fractions of `h`) of the four stages.
 pub const STAGE_OFFSETS: [f64; 4] = [0.0, 0.5, 0.5, 1.0];
 
@@ -31,20 +33,20 @@ where
     *y + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0)
 }
 
-/// Work buffers of [`step_slice`] for a state of length `len`: the four stage rates and the stage
-/// state, allocated once so that a step allocates nothing.
+/// Work buffers of [`step_in_place`] for a state of length `len`: the four stage rates and the
+/// stage state, allocated once so that a step allocates nothing.
 #[derive(Debug, Clone)]
 pub struct Scratch {
-    k: [Vec<f64>; 4],
-    ys: Vec<f64>,
+    k: [DVector<f64>; 4],
+    ys: DVector<f64>,
 }
 
 impl Scratch {
     /// Buffers for a state of `len` components.
     pub fn new(len: usize) -> Self {
         Self {
-            k: std::array::from_fn(|_| vec![0.0; len]),
-            ys: vec![0.0; len],
+            k: std::array::from_fn(|_| DVector::zeros(len)),
+            ys: DVector::zeros(len),
         }
     }
 
@@ -58,37 +60,75 @@ impl Scratch {
         self.ys.is_empty()
     }
 
-    /// The rate `k_{s+1}` of stage `s ∈ 0..4` of the last [`step_slice`].
-    pub fn rate(&self, stage: usize) -> &[f64] {
+    /// The rate `k_{s+1}` of stage `s ∈ 0..4` of the last step (stage 0 only when the step
+    /// evaluated it: [`step_in_place`]).
+    pub fn rate(&self, stage: usize) -> &DVector<f64> {
         &self.k[stage]
     }
 }
 
-/// [`step`] in place for a state slice `y` (length [`Scratch::len`]): `f(s, y_s, k)` writes the
-/// rate `k = ẏ` at stage `s ∈ 0..4` (time `t + STAGE_OFFSETS[s] · h`) and stage state `y_s`; the
-/// first stage is evaluated at `y` itself. Same operation order as [`step`], so a state split
-/// into slices integrates bit for bit as the `Copy` form. An error from `f` stops the step and
+/// [`step`] in place for a dynamically sized state `y` (length [`Scratch::len`]): `f(s, y_s, k)`
+/// writes the rate `k = ẏ` at stage `s ∈ 0..4` (time `t + STAGE_OFFSETS[s] · h`) and stage state
+/// `y_s`; the first stage is evaluated at `y` itself. Same operation order as [`step`], so a state
+/// kept in a vector integrates bit for bit as the `Copy` form. An error from `f` stops the step and
 /// leaves `y` unchanged. No allocation.
 #[inline]
-pub fn step_slice<E, F>(y: &mut [f64], h: f64, w: &mut Scratch, mut f: F) -> Result<(), E>
+pub fn step_in_place<E, F>(y: &mut DVector<f64>, h: f64, w: &mut Scratch, mut f: F) -> Result<(), E>
 where
-    F: FnMut(usize, &[f64], &mut [f64]) -> Result<(), E>,
+    F: FnMut(usize, &DVector<f64>, &mut DVector<f64>) -> Result<(), E>,
 {
-    debug_assert_eq!(y.len(), w.ys.len(), "rk4 scratch size");
-    let Scratch { k, ys } = w;
-    f(0, y, &mut k[0])?;
-    for s in 1..4 {
-        let c = if s == 3 { h } else { 0.5 * h };
-        let (done, rest) = k.split_at_mut(s);
-        let prev = &done[s - 1];
-        for i in 0..y.len() {
-            ys[i] = y[i] + prev[i] * c;
-        }
-        f(s, ys, &mut rest[0])?;
+    let [k1, k2, k3, k4] = &mut w.k;
+    f(0, y, k1)?;
+    later_stages(y, h, k1, [k2, k3, k4], &mut w.ys, f)
+}
+
+/// [`step_in_place`] with the first stage's rate `k1 = f(0, y)` already known (a caller that
+/// evaluates the rate at the step's start for its own use); `f` is called for stages 1–3 only.
+#[inline]
+pub fn step_in_place_given_first<E, F>(
+    y: &mut DVector<f64>,
+    h: f64,
+    k1: &DVector<f64>,
+    w: &mut Scratch,
+    f: F,
+) -> Result<(), E>
+where
+    F: FnMut(usize, &DVector<f64>, &mut DVector<f64>) -> Result<(), E>,
+{
+    let [_, k2, k3, k4] = &mut w.k;
+    later_stages(y, h, k1, [k2, k3, k4], &mut w.ys, f)
+}
+
+/// Stages 1–3 from `k1`, then `y ← y + h/6 (k₁ + 2k₂ + 2k₃ + k₄)`.
+#[inline(always)]
+fn later_stages<E, F>(
+    y: &mut DVector<f64>,
+    h: f64,
+    k1: &DVector<f64>,
+    [k2, k3, k4]: [&mut DVector<f64>; 3],
+    ys: &mut DVector<f64>,
+    mut f: F,
+) -> Result<(), E>
+where
+    F: FnMut(usize, &DVector<f64>, &mut DVector<f64>) -> Result<(), E>,
+{
+    debug_assert_eq!(y.len(), ys.len(), "rk4 scratch size");
+    let n = y.len();
+    for i in 0..n {
+        ys[i] = y[i] + k1[i] * (0.5 * h);
     }
+    f(1, ys, k2)?;
+    for i in 0..n {
+        ys[i] = y[i] + k2[i] * (0.5 * h);
+    }
+    f(2, ys, k3)?;
+    for i in 0..n {
+        ys[i] = y[i] + k3[i] * h;
+    }
+    f(3, ys, k4)?;
     let w6 = h / 6.0;
-    for i in 0..y.len() {
-        y[i] += (k[0][i] + k[1][i] * 2.0 + k[2][i] * 2.0 + k[3][i]) * w6;
+    for i in 0..n {
+        y[i] += (k1[i] + k2[i] * 2.0 + k3[i] * 2.0 + k4[i]) * w6;
     }
     Ok(())
 }
@@ -116,12 +156,12 @@ mod tests {
         // A damped pendulum q̈ = −sin q − 0.3 q̇ with a stage-dependent forcing, as [q, q̇].
         let rate = |s: usize, q: f64, v: f64| [v, -q.sin() - 0.3 * v + 0.1 * STAGE_OFFSETS[s]];
         let h = 0.013;
-        let mut y = [0.7, -0.2];
+        let mut y = DVector::from_vec(vec![0.7, -0.2]);
         let mut w = Scratch::new(2);
         let mut yc = nalgebra::Vector2::new(0.7, -0.2);
         for _ in 0..200 {
-            let start = y;
-            step_slice::<(), _>(&mut y, h, &mut w, |s, ys, k| {
+            let start = y.clone();
+            step_in_place::<(), _>(&mut y, h, &mut w, |s, ys, k| {
                 k.copy_from_slice(&rate(s, ys[0], ys[1]));
                 Ok(())
             })
@@ -129,11 +169,21 @@ mod tests {
             yc = step(&yc, h, |s, y| nalgebra::Vector2::from(rate(s, y[0], y[1])));
             assert_eq!(y[0].to_bits(), yc[0].to_bits());
             assert_eq!(y[1].to_bits(), yc[1].to_bits());
-            assert_eq!(w.rate(0), rate(0, start[0], start[1]));
+            assert_eq!(w.rate(0).as_slice(), rate(0, start[0], start[1]));
+            // Given the first stage, the same step.
+            let mut y2 = start.clone();
+            let k1 = w.rate(0).clone();
+            step_in_place_given_first::<(), _>(&mut y2, h, &k1, &mut w, |s, ys, k| {
+                assert!(s > 0);
+                k.copy_from_slice(&rate(s, ys[0], ys[1]));
+                Ok(())
+            })
+            .unwrap();
+            assert_eq!(y2, y);
         }
         // An error from a stage leaves the state as it was.
-        let before = y;
-        let r = step_slice(&mut y, h, &mut w, |s, _, k| {
+        let before = y.clone();
+        let r = step_in_place(&mut y, h, &mut w, |s, _, k| {
             k.fill(1.0);
             if s == 2 {
                 Err("stage 2")

@@ -49,9 +49,9 @@ impl FallbackErrors {
 /// The plant state `y = [q; q̇]` (rad, rad/s), the held torque and the integrator's buffers.
 struct PlantState {
     n: usize,
-    y: Vec<f64>,
+    y: nalgebra::DVector<f64>,
     /// `y` at the start of the current step (continuous mode).
-    y0: Vec<f64>,
+    y0: nalgebra::DVector<f64>,
     tau: Vec<f64>,
     rk: hrc_model::rk4::Scratch,
 }
@@ -61,17 +61,17 @@ impl PlantState {
         let n = q.len();
         Self {
             n,
-            y: [q, qd].concat(),
-            y0: vec![0.0; 2 * n],
+            y: nalgebra::DVector::from_vec([q, qd].concat()),
+            y0: nalgebra::DVector::zeros(2 * n),
             tau: vec![0.0; n],
             rk: hrc_model::rk4::Scratch::new(2 * n),
         }
     }
     fn q(&self) -> &[f64] {
-        &self.y[..self.n]
+        &self.y.as_slice()[..self.n]
     }
     fn qd(&self) -> &[f64] {
-        &self.y[self.n..]
+        &self.y.as_slice()[self.n..]
     }
 }
 
@@ -285,7 +285,7 @@ impl Loop<'_> {
         let continuous = self.settings.continuous;
         if k % self.m == 0 || continuous {
             let s = &mut self.s;
-            let (q, qd) = s.y.split_at(s.n);
+            let (q, qd) = s.y.as_slice().split_at(s.n);
             let info = controller.output(t, q, qd, &self.reference.at(g), &mut s.tau)?;
             if let Some(i) = s.tau.iter().position(|v| !v.is_finite()) {
                 return Ok(Some(SimStatus::Diverged {
@@ -307,7 +307,7 @@ impl Loop<'_> {
         if continuous {
             // Advance ∫e, θ̂ with the signals at the step start (explicit Euler / ZOH rule).
             let s = &mut self.s;
-            let (q0, qd0) = s.y0.split_at(s.n);
+            let (q0, qd0) = s.y0.as_slice().split_at(s.n);
             controller.output(t, q0, qd0, &self.reference.at(g), &mut s.tau)?;
             controller.advance(dt);
         }
@@ -359,7 +359,7 @@ impl Loop<'_> {
         Ok(())
     }
 
-    /// RK4 ([`hrc_model::rk4::step_slice`] of `y = [q; q̇]`) over `[t, t + dt]` from grid sample
+    /// RK4 ([`hrc_model::rk4::step_in_place`] of `y = [q; q̇]`) over `[t, t + dt]` from grid sample
     /// `g`, the torque held (or, continuous, recomputed at every stage). The human force at a stage
     /// is the reference's at that stage's grid point (the Hermite midpoint when the grid is the
     /// step).
@@ -376,10 +376,10 @@ impl Loop<'_> {
             reference.force_mid(g, fmid);
         }
         if continuous {
-            s.y0.copy_from_slice(&s.y);
+            s.y0.copy_from(&s.y);
         }
         let (n, tau) = (s.n, &mut s.tau);
-        hrc_model::rk4::step_slice(&mut s.y, dt, &mut s.rk, |stage, ys, k| {
+        hrc_model::rk4::step_in_place(&mut s.y, dt, &mut s.rk, |stage, ys, k| {
             let gi = match stage {
                 0 => g,
                 1 | 2 => g + 1,
@@ -392,12 +392,12 @@ impl Loop<'_> {
             } else {
                 reference.force(gi)
             };
-            let (q, qd) = ys.split_at(n);
+            let (q, qd) = ys.as_slice().split_at(n);
             if continuous && stage > 0 {
                 let ts = t + hrc_model::rk4::STAGE_OFFSETS[stage] * dt;
                 controller.output(ts, q, qd, &reference.at(gi), tau)?;
             }
-            let (kq, kv) = k.split_at_mut(n);
+            let (kq, kv) = k.as_mut_slice().split_at_mut(n);
             kq.copy_from_slice(qd);
             plant.acceleration(q, qd, tau, f, kv);
             Ok(())

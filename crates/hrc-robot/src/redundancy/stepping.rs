@@ -27,9 +27,8 @@ pub(super) struct Sample {
 pub(super) struct Stepper {
     /// `q̇_d` at the last sample (the first RK4 stage).
     pub k1: DVector<f64>,
-    k2: DVector<f64>,
-    k3: DVector<f64>,
-    k4: DVector<f64>,
+    /// The RK4 stages 2–4.
+    rk: hrc_model::rk4::Scratch,
     fp: DVector<f64>,
     fm: DVector<f64>,
     qtmp: DVector<f64>,
@@ -47,9 +46,7 @@ impl Stepper {
         let z = DVector::zeros(n);
         let mut s = Self {
             k1: z.clone(),
-            k2: z.clone(),
-            k3: z.clone(),
-            k4: z.clone(),
+            rk: hrc_model::rk4::Scratch::new(n),
             fp: z.clone(),
             fm: z.clone(),
             qtmp: z.clone(),
@@ -100,8 +97,9 @@ impl Stepper {
         Sample { ev, finite }
     }
 
-    /// The classical RK4 step of `q̇ = F(t, q)` from `t` to `t + Δt`, in place, with the first
-    /// stage `k1` of the last [`Stepper::sample`] at `(t, q)`.
+    /// The classical RK4 step of `q̇ = F(t, q)` from `t` to `t + Δt`, in place
+    /// ([`hrc_model::rk4::step_in_place_given_first`]), with the first stage `k1` of the last
+    /// [`Stepper::sample`] at `(t, q)`.
     pub fn rk4(
         &mut self,
         law: &mut Law,
@@ -111,19 +109,18 @@ impl Stepper {
         q: &mut DVector<f64>,
     ) {
         let dt = self.dt;
-        self.qtmp.copy_from(q);
-        self.qtmp.axpy(0.5 * dt, &self.k1, 1.0);
-        law.eval(env, data, t + 0.5 * dt, &self.qtmp, &mut self.k2, false);
-        self.qtmp.copy_from(q);
-        self.qtmp.axpy(0.5 * dt, &self.k2, 1.0);
-        law.eval(env, data, t + 0.5 * dt, &self.qtmp, &mut self.k3, false);
-        self.qtmp.copy_from(q);
-        self.qtmp.axpy(dt, &self.k3, 1.0);
-        law.eval(env, data, t + dt, &self.qtmp, &mut self.k4, false);
-        let (k1, k2, k3, k4) = (&self.k1, &self.k2, &self.k3, &self.k4);
-        for i in 0..q.len() {
-            q[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-        }
+        let stage = |s: usize| t + hrc_model::rk4::STAGE_OFFSETS[s] * dt;
+        let never = hrc_model::rk4::step_in_place_given_first::<std::convert::Infallible, _>(
+            q,
+            dt,
+            &self.k1,
+            &mut self.rk,
+            |s, qs, k| {
+                law.eval(env, data, stage(s), qs, k, false);
+                Ok(())
+            },
+        );
+        let Ok(()) = never;
     }
 }
 
