@@ -30,9 +30,57 @@ fn arr<const NE: usize>(v: &V<NE>) -> [f64; 3] {
 struct Plantside {
     plant: Plant,
     kin: Kinematics,
+    /// The plant's end-effector motion ([`Plant::acceleration_and_tip`]) is bit for bit `kin`'s
+    /// pose: both closed-form planar, or both the general algorithms on the same kinematic tree
+    /// (the plant's model differs from the controller's in its inertias only).
+    tip_from_plant: bool,
     lower: Joints,
     upper: Joints,
     effort: Joints,
+}
+
+impl Plantside {
+    fn new(
+        plant_model: &hrc_robot::RobotModel,
+        model: &hrc_robot::RobotModel,
+        kin: Kinematics,
+    ) -> Self {
+        let plant = Plant::new(plant_model);
+        Self {
+            tip_from_plant: plant.is_closed_form() == kin.planar().is_some(),
+            plant,
+            kin,
+            lower: joints(model.lower_limits()),
+            upper: joints(model.upper_limits()),
+            effort: joints(model.effort_limits()),
+        }
+    }
+
+    /// `q̈` of the plant, and the end-effector `x = FK(q)`, `ẋ = J q̇` (m, m/s): `known` when
+    /// given (the tick's measured pose at the same state), else the plant's own when it is `kin`'s
+    /// bit for bit, else `kin`'s (NaN when it fails).
+    #[inline]
+    fn evaluate<const NE: usize>(
+        &mut self,
+        state: [&[f64]; 3],
+        f: &V<NE>,
+        known: Option<(V<NE>, V<NE>)>,
+        qdd: &mut [f64],
+    ) -> (V<NE>, V<NE>) {
+        let [q, qd, tau] = state;
+        let tip = if known.is_none() && self.tip_from_plant {
+            self.plant
+                .acceleration_and_tip(q, qd, tau, f.as_slice(), qdd)
+        } else {
+            self.plant.acceleration(q, qd, tau, f.as_slice(), qdd);
+            None
+        };
+        let v3 = |a: &[f64; 3]| V::<NE>::from_column_slice(&a[..NE]);
+        known
+            .or_else(|| tip.map(|m| (v3(&m.x), v3(&m.v))))
+            .or_else(|| self.kin.pose::<NE>(q, qd))
+            .unwrap_or((V::from_element(f64::NAN), V::from_element(f64::NAN)))
+    }
 }
 
 /// A run in progress for task dimension `NE`: [`OnlineCore`] closed on the plant, human and
@@ -83,13 +131,7 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
         let model = cfg.robot.build()?;
         let n = model.dof();
         let plant_model = perturbed_model(&model, cfg.sim.payload_kg, &cfg.sim.link_mass_scale)?;
-        let side = Plantside {
-            plant: Plant::new(&plant_model),
-            kin: ctl.kinematics().clone(),
-            lower: joints(model.lower_limits()),
-            upper: joints(model.upper_limits()),
-            effort: joints(model.effort_limits()),
-        };
+        let side = Plantside::new(&plant_model, &model, ctl.kinematics().clone());
         let dt = cfg.sim.dt;
         let b = &cfg.boundary;
         let (t0, tf) = (b.t0, b.tf);
@@ -232,7 +274,8 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
     }
 
     /// Plant + human right-hand side: `q̈ = M⁻¹(τ + Jᵀf − C q̇ − G)` (hrc-sim's plant),
-    /// `ḟ = K_d⁻¹(k_h (x* − x_drive) − K_p f)`, and the power `fᵀ J q̇`.
+    /// `ḟ = K_d⁻¹(k_h (x* − x_drive) − K_p f)`, and the power `fᵀ J q̇`; `pose`: the end-effector
+    /// `(x, ẋ)` at `(q, q̇)` when already known.
     #[inline]
     #[allow(clippy::too_many_arguments)]
     fn rhs(
@@ -243,17 +286,13 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
         f: &V<NE>,
         tau: &Joints,
         x_drive: Option<&V<NE>>,
+        pose: Option<(V<NE>, V<NE>)>,
         qdd: &mut Joints,
     ) -> (V<NE>, f64) {
         let n = self.n;
         let (x, v) = self
             .side
-            .kin
-            .pose::<NE>(&q[..n], &qd[..n])
-            .unwrap_or((V::from_element(f64::NAN), V::from_element(f64::NAN)));
-        self.side
-            .plant
-            .acceleration(&q[..n], &qd[..n], &tau[..n], f.as_slice(), &mut qdd[..n]);
+            .evaluate([&q[..n], &qd[..n], &tau[..n]], f, pose, &mut qdd[..n]);
         let g = self.ctl.system().gains(t);
         let x_drive = x_drive.copied().unwrap_or(x);
         let fd = inv_small(&g.kd).map_or(V::from_element(f64::NAN), |kdi| {
@@ -393,13 +432,42 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
             }
             o
         };
-        let (g1, p1) = self.rhs(t, &q0, &qd0, &f0, &tau, drive(0).as_ref(), &mut a1);
+        // Stage 0 is at the tick's state: its pose is the tick's measured one.
+        let pose0 = Some((c.x, c.xd));
+        let (g1, p1) = self.rhs(t, &q0, &qd0, &f0, &tau, drive(0).as_ref(), pose0, &mut a1);
         let (q1, qd1, f1) = (axpy(&q0, &qd0, h2), axpy(&qd0, &a1, h2), f0 + g1 * h2);
-        let (g2, p2) = self.rhs(t + h2, &q1, &qd1, &f1, &tau, drive(1).as_ref(), &mut a2);
+        let (g2, p2) = self.rhs(
+            t + h2,
+            &q1,
+            &qd1,
+            &f1,
+            &tau,
+            drive(1).as_ref(),
+            None,
+            &mut a2,
+        );
         let (q2, qd2, f2) = (axpy(&q0, &qd1, h2), axpy(&qd0, &a2, h2), f0 + g2 * h2);
-        let (g3, p3) = self.rhs(t + h2, &q2, &qd2, &f2, &tau, drive(2).as_ref(), &mut a3);
+        let (g3, p3) = self.rhs(
+            t + h2,
+            &q2,
+            &qd2,
+            &f2,
+            &tau,
+            drive(2).as_ref(),
+            None,
+            &mut a3,
+        );
         let (q3, qd3, f3) = (axpy(&q0, &qd2, dt), axpy(&qd0, &a3, dt), f0 + g3 * dt);
-        let (g4, p4) = self.rhs(t + dt, &q3, &qd3, &f3, &tau, drive(3).as_ref(), &mut a4);
+        let (g4, p4) = self.rhs(
+            t + dt,
+            &q3,
+            &qd3,
+            &f3,
+            &tau,
+            drive(3).as_ref(),
+            None,
+            &mut a4,
+        );
         if let (true, Some(s)) = (self.logging, self.log.last_mut()) {
             s.f_stages = [arr(&f1), arr(&f2), arr(&f3)];
         }

@@ -20,9 +20,10 @@ pub mod urdf;
 pub mod validate;
 
 pub use algorithms::{
-    aba, add_task_force, crba, forward_dynamics, forward_dynamics_with_force, forward_kinematics,
-    frame_jacobian, frame_jdot_qdot, frame_placement, frame_position, frame_position_jacobian_into,
-    frame_task_jacobian, gravity, nonlinear_effects, rnea,
+    aba, add_task_force, crba, forward_dynamics, forward_dynamics_with_force,
+    forward_dynamics_with_force_and_jacobian, forward_kinematics, frame_jacobian, frame_jdot_qdot,
+    frame_placement, frame_position, frame_position_jacobian_into, frame_task_jacobian, gravity,
+    nonlinear_effects, rnea, DynamicsAndPosition,
 };
 pub use batch::{rnea_batch, rnea_batch_scalar, BatchStates};
 pub use coriolis::coriolis_matrix;

@@ -33,7 +33,7 @@ pub use output::{
     compare, human_force_csv, tracking_csv, tracking_header, write_tracking_csv, CompareTable,
     CsvSink,
 };
-pub use plant::{perturbed_model, planar2_params_of, Plant};
+pub use plant::{perturbed_model, planar2_params_of, Plant, TipMotion};
 pub use reach::TimeSpan;
 pub use reference::{JointTrajectory, ReferenceOptions, ReferenceStats};
 pub use reference_stream::ReferenceStream;

@@ -116,10 +116,41 @@ pub fn planar2_params_of(model: &RobotModel) -> Option<Planar2Params> {
     Some(p)
 }
 
+/// The general plant: its model, workspace, end-effector frame and the position Jacobian columns
+/// of its last evaluation ([`Plant::acceleration_and_tip`]).
+#[derive(Debug, Clone)]
+struct General {
+    model: RobotModel,
+    data: RobotData,
+    ee: FrameId,
+    cols: Vec<Vector3<f64>>,
+}
+
+impl General {
+    fn new(model: &RobotModel) -> Box<Self> {
+        Box::new(Self {
+            model: model.clone(),
+            data: model.create_data(),
+            ee: model.ee_frame(),
+            cols: vec![Vector3::zeros(); model.dof()],
+        })
+    }
+}
+
 #[derive(Debug, Clone)]
 enum Dyn {
     Planar(Planar2),
-    General(Box<(RobotModel, RobotData, FrameId)>),
+    General(Box<General>),
+}
+
+/// The end-effector position `x = FK(q)` (m) and velocity `ẋ = J(q) q̇` (m/s) of the plant, in
+/// world axes (x, y, z; the planar arm's z is 0).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TipMotion {
+    /// `x`, m.
+    pub x: [f64; 3],
+    /// `ẋ`, m/s.
+    pub v: [f64; 3],
 }
 
 /// Forward dynamics of the plant, `q̈ = M⁻¹ (τ + Jᵀ f_h − C q̇ − G)` (eq. `robot_joint`): the
@@ -137,11 +168,7 @@ impl Plant {
     pub fn new(model: &RobotModel) -> Self {
         let dynamics = match planar2_params_of(model).and_then(|p| Planar2::new(p).ok()) {
             Some(p) => Dyn::Planar(p),
-            None => Dyn::General(Box::new((
-                model.clone(),
-                model.create_data(),
-                model.ee_frame(),
-            ))),
+            None => Dyn::General(General::new(model)),
         };
         Self {
             dynamics,
@@ -156,11 +183,7 @@ impl Plant {
     /// closed form applies (to check one against the other).
     pub fn with_aba(model: &RobotModel) -> Self {
         Self {
-            dynamics: Dyn::General(Box::new((
-                model.clone(),
-                model.create_data(),
-                model.ee_frame(),
-            ))),
+            dynamics: Dyn::General(General::new(model)),
             model: model.clone(),
         }
     }
@@ -179,6 +202,34 @@ impl Plant {
         fh: &[f64],
         qdd: &mut [f64],
     ) {
+        self.evaluate(q, qd, tau, fh, qdd, false);
+    }
+    /// [`Plant::acceleration`] and the end-effector motion `x = FK(q)`, `ẋ = J(q) q̇` from the same
+    /// kinematics (the closed form's `J`, the ABA pass's placements): bit for bit the closed-form
+    /// `Planar2::forward_kinematics` and `J q̇`, or `hrc_robot::frame_position_jacobian_into` and
+    /// `Σ_j cols[j] q̇_j`. `None` when the general plant has no force (`f_h` empty) or failed.
+    #[inline]
+    pub fn acceleration_and_tip(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        fh: &[f64],
+        qdd: &mut [f64],
+    ) -> Option<TipMotion> {
+        self.evaluate(q, qd, tau, fh, qdd, true)
+    }
+
+    #[inline(always)]
+    fn evaluate(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        fh: &[f64],
+        qdd: &mut [f64],
+        tip: bool,
+    ) -> Option<TipMotion> {
         match &mut self.dynamics {
             Dyn::Planar(p) => {
                 let qv = Vector2::new(q[0], q[1]);
@@ -196,9 +247,39 @@ impl Plant {
                 let det = m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)];
                 qdd[0] = (m[(1, 1)] * rhs[0] - m[(0, 1)] * rhs[1]) / det;
                 qdd[1] = (m[(0, 0)] * rhs[1] - m[(1, 0)] * rhs[0]) / det;
+                // J = [[−L1 s1 − L2 s12, ·], [L1 c1 + L2 c12, ·]] holds FK(q) = (J₁₀, −J₀₀) exactly
+                // (negation is exact).
+                let v = j * qdv;
+                tip.then_some(TipMotion {
+                    x: [j[(1, 0)], -j[(0, 0)], 0.0],
+                    v: [v[0], v[1], 0.0],
+                })
             }
             Dyn::General(g) => {
-                let (model, data, ee) = &mut **g;
+                let General {
+                    model,
+                    data,
+                    ee,
+                    cols,
+                } = &mut **g;
+                if tip && !fh.is_empty() {
+                    let r = hrc_robot::forward_dynamics_with_force_and_jacobian(
+                        model, data, q, qd, tau, *ee, fh, cols,
+                    );
+                    let Ok(r) = r else {
+                        qdd.fill(f64::NAN);
+                        return None;
+                    };
+                    qdd.copy_from_slice(r.qdd.as_slice());
+                    let mut v = [0.0; 3];
+                    for (c, vc) in v.iter_mut().enumerate() {
+                        *vc = (0..q.len()).map(|i| cols[i][c] * qd[i]).sum();
+                    }
+                    return Some(TipMotion {
+                        x: [r.position.x, r.position.y, r.position.z],
+                        v,
+                    });
+                }
                 let r = if fh.is_empty() {
                     hrc_robot::forward_dynamics(model, data, q, qd, tau)
                 } else {
@@ -208,6 +289,7 @@ impl Plant {
                     Ok(a) => qdd.copy_from_slice(a.as_slice()),
                     Err(_) => qdd.fill(f64::NAN),
                 }
+                None
             }
         }
     }

@@ -373,6 +373,61 @@ pub fn forward_dynamics_with_force<'a>(
     frame: FrameId,
     f: &[f64],
 ) -> Result<&'a DVector<f64>> {
+    force_pass(model, data, q, qd, tau, frame, f)?;
+    Ok(&data.qdd)
+}
+
+/// What [`forward_dynamics_with_force_and_jacobian`] returns besides the Jacobian columns.
+#[derive(Debug, Clone, Copy)]
+pub struct DynamicsAndPosition<'a> {
+    /// `q̈` (rad/s² or m/s²), `data.qdd`.
+    pub qdd: &'a DVector<f64>,
+    /// The frame position `p_f(q)` (m, world), as [`frame_position`].
+    pub position: Vector3<f64>,
+}
+
+/// [`forward_dynamics_with_force`] and, from its kinematics pass, the frame position `p_f(q)` (m)
+/// and the position Jacobian columns `cols[j] = ∂p_f/∂q_j` (m/rad or m/m) of
+/// [`frame_position_jacobian_into`]: bit for bit the numbers of the two calls, with one
+/// forward-kinematics pass fewer (the end-effector pose and velocity `ẋ = J q̇` of a simulated
+/// plant at each integration stage). `cols` has length n.
+#[allow(clippy::too_many_arguments)]
+pub fn forward_dynamics_with_force_and_jacobian<'a>(
+    model: &RobotModel,
+    data: &'a mut RobotData,
+    q: &[f64],
+    qd: &[f64],
+    tau: &[f64],
+    frame: FrameId,
+    f: &[f64],
+    cols: &mut [Vector3<f64>],
+) -> Result<DynamicsAndPosition<'a>> {
+    if cols.len() != model.dof() {
+        return Err(RobotError::DimensionMismatch {
+            what: "cols",
+            expected: model.dof(),
+            found: cols.len(),
+        });
+    }
+    force_pass(model, data, q, qd, tau, frame, f)?;
+    // The ABA pass leaves `data.o_m_i` as the forward-kinematics pass does (the same products).
+    let position = kinematics::position_jacobian_cols_after_fk(model, data, frame, cols);
+    Ok(DynamicsAndPosition {
+        qdd: &data.qdd,
+        position,
+    })
+}
+
+/// The checks and the ABA pass of [`forward_dynamics_with_force`].
+fn force_pass(
+    model: &RobotModel,
+    data: &mut RobotData,
+    q: &[f64],
+    qd: &[f64],
+    tau: &[f64],
+    frame: FrameId,
+    f: &[f64],
+) -> Result<()> {
     let fr = model.frame(frame)?;
     check_data(model, data)?;
     check_task_dim(f.len())?;
@@ -384,5 +439,5 @@ pub fn forward_dynamics_with_force<'a>(
     // A frame fixed to the base takes the force without moving any joint.
     let ext = fr.body.map(|b| (b, fr.placement.trans, f));
     aba_pass(model, data, q, qd, tau, ext);
-    Ok(&data.qdd)
+    Ok(())
 }
