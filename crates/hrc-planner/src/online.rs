@@ -15,7 +15,7 @@
 use std::sync::Arc;
 use std::time::Instant;
 
-use hrc_model::{Boundary, LtvSystem};
+use hrc_model::{Boundary, Coefficients, LtvSystem};
 use nalgebra::SVector;
 
 use crate::plan::{Cursor, LtvProblem, Plan, PlanStatus};
@@ -61,6 +61,7 @@ pub struct OnlinePlanner<const N: usize, const M: usize> {
     system: Arc<dyn LtvSystem<N, M>>,
     hint: usize,
     cursor: Cursor,
+    stages: Box<StageData<N, M>>,
     /// Largest condition number of the feedback solve accepted before falling back to open loop.
     pub max_condition: f64,
     /// Duration `T_b` of the input blend after a re-sweep, s (0 = none, the default; see
@@ -69,6 +70,61 @@ pub struct OnlinePlanner<const N: usize, const M: usize> {
     last_u: Option<SVector<f64, M>>,
     blend: Option<InputBlend<M>>,
     blend_pending: bool,
+}
+
+/// The coefficients and Hamiltonian data of the last tick's three stage times (`t`, `t + dt/2`,
+/// `t + dt`). [`Hamiltonian::new`] is a function of the coefficients alone, so a stage whose
+/// coefficients equal those of the same stage of the previous tick (a constant phase) keeps its
+/// Hamiltonian data: the same numbers, without the `R⁻¹`, `B R⁻¹ Bᵀ` products.
+struct StageData<const N: usize, const M: usize> {
+    c: [Coefficients<N, M>; 3],
+    h: [Hamiltonian<N, M>; 3],
+}
+
+impl<const N: usize, const M: usize> StageData<N, M> {
+    /// No stage known yet (NaN coefficients equal nothing).
+    fn empty() -> Box<Self> {
+        let nan = Coefficients {
+            A: nalgebra::SMatrix::from_element(f64::NAN),
+            B: nalgebra::SMatrix::from_element(f64::NAN),
+            Q: nalgebra::SMatrix::from_element(f64::NAN),
+            R: nalgebra::SMatrix::from_element(f64::NAN),
+            S: nalgebra::SMatrix::from_element(f64::NAN),
+        };
+        let h = Hamiltonian::new(&nan);
+        Box::new(Self {
+            c: [nan; 3],
+            h: [h; 3],
+        })
+    }
+
+    /// Stage `k`'s data for coefficients `c` (rebuilt only when they changed).
+    #[inline]
+    fn update(&mut self, k: usize, c: &Coefficients<N, M>) {
+        if !same_bits(&self.c[k], c) {
+            self.c[k] = *c;
+            self.h[k] = Hamiltonian::new(c);
+        }
+    }
+}
+
+/// True when `a` and `b` hold the same bits (so `-0.0` differs from `0.0`, and a NaN equals itself).
+fn same_bits<const N: usize, const M: usize>(
+    a: &Coefficients<N, M>,
+    b: &Coefficients<N, M>,
+) -> bool {
+    // The OR of the XORs, without an early exit (vectorizes; equal is the common case).
+    let diff = |x: &[f64], y: &[f64]| {
+        x.iter()
+            .zip(y)
+            .fold(0u64, |d, (p, q)| d | (p.to_bits() ^ q.to_bits()))
+    };
+    (diff(a.A.as_slice(), b.A.as_slice())
+        | diff(a.B.as_slice(), b.B.as_slice())
+        | diff(a.Q.as_slice(), b.Q.as_slice())
+        | diff(a.R.as_slice(), b.R.as_slice())
+        | diff(a.S.as_slice(), b.S.as_slice()))
+        == 0
 }
 
 /// The input offset `δ = u_prev − u_plan(t_s)` of a re-sweep at `t_s`, faded out over `T_b`.
@@ -123,6 +179,7 @@ impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
             system: problem.system.clone(),
             hint: 0,
             cursor: Cursor::default(),
+            stages: StageData::empty(),
             max_condition: 1e10,
             resweep_blend_s: 0.0,
             last_u: None,
@@ -151,22 +208,22 @@ impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
     /// tick pass `f64::INFINITY` (no check) and inherit the tick's decision.
     #[inline]
     fn input(
-        &mut self,
+        plan: &Plan<N, M>,
+        (hint, cursor): (&mut usize, &mut Cursor),
         t: f64,
         x: &SVector<f64, N>,
         max_condition: f64,
         ham: &Hamiltonian<N, M>,
     ) -> (SVector<f64, M>, TickMode) {
-        let tf = self.plan.horizon().1;
+        let tf = plan.horizon().1;
         let fb = if t < tf {
-            self.plan
-                .feedback_with(t, x, &mut self.hint, max_condition, ham)
+            plan.feedback_with(t, x, hint, max_condition, ham)
         } else {
             None
         };
         match fb {
             Some(u) => (u, TickMode::Feedback),
-            None => (self.plan.eval(t, &mut self.cursor).u, TickMode::OpenLoop),
+            None => (plan.eval(t, cursor).u, TickMode::OpenLoop),
         }
     }
 
@@ -188,29 +245,34 @@ impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
         let (t0, tf) = self.plan.horizon();
         let t = t.clamp(t0, tf);
         let t_ref = t + 0.5 * dt;
-        let (c0, c1, c2) = (
-            self.system.coefficients(t, t_ref),
-            self.system.coefficients(t + 0.5 * dt, t_ref),
-            self.system.coefficients(t + dt, t_ref),
+        let st = &mut self.stages;
+        st.update(0, &self.system.coefficients(t, t_ref));
+        st.update(1, &self.system.coefficients(t + 0.5 * dt, t_ref));
+        st.update(2, &self.system.coefficients(t + dt, t_ref));
+        let (cs, hs) = (
+            [&st.c[0], &st.c[1], &st.c[1], &st.c[2]],
+            [&st.h[0], &st.h[1], &st.h[1], &st.h[2]],
         );
-        let (h0, h1, h2) = (
-            Hamiltonian::new(&c0),
-            Hamiltonian::new(&c1),
-            Hamiltonian::new(&c2),
+        let (plan, hint, cursor) = (&self.plan, &mut self.hint, &mut self.cursor);
+        let (u_plan, mode) = Self::input(
+            plan,
+            (&mut *hint, &mut *cursor),
+            t,
+            x,
+            self.max_condition,
+            hs[0],
         );
-        let (u_plan, mode) = self.input(t, x, self.max_condition, &h0);
         let stage_cond = if mode == TickMode::Feedback {
             f64::INFINITY
         } else {
             0.0
         };
-        let (cs, hs) = ([&c0, &c1, &c1, &c2], [&h0, &h1, &h1, &h2]);
         let next = hrc_model::rk4::step(x, dt, |s, y| {
             let us = if s == 0 {
                 u_plan
             } else {
                 let ts = t + hrc_model::rk4::STAGE_OFFSETS[s] * dt;
-                self.input(ts, y, stage_cond, hs[s]).0
+                Self::input(plan, (&mut *hint, &mut *cursor), ts, y, stage_cond, hs[s]).0
             };
             cs[s].A * y + cs[s].B * us
         });
