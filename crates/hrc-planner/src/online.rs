@@ -18,7 +18,7 @@ use std::time::Instant;
 use hrc_model::{Boundary, Coefficients, LtvSystem};
 use nalgebra::SVector;
 
-use crate::plan::{Cursor, LtvProblem, Plan, PlanStatus};
+use crate::plan::{Cursor, FeedbackLaw, LtvProblem, Plan, PlanStatus};
 use crate::solve::{solve, solve_in_place};
 use crate::sweep::Hamiltonian;
 use crate::{Method, PlanError, RiccatiSettings};
@@ -203,25 +203,34 @@ impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
         self.plan.status()
     }
 
-    /// The optimal input at `(t, x)`: the feedback law, or the open-loop `u*(t)` near the goal. The
+    /// The feedback law at `t` (`None` at or after `tf`, or see [`Plan::feedback_law`]). The
     /// conditioning is checked against `max_condition` at the start of a tick; the stages inside the
     /// tick pass `f64::INFINITY` (no check) and inherit the tick's decision.
     #[inline]
-    fn input(
+    fn law_at(
         plan: &Plan<N, M>,
-        (hint, cursor): (&mut usize, &mut Cursor),
+        hint: &mut usize,
         t: f64,
-        x: &SVector<f64, N>,
         max_condition: f64,
-        ham: &Hamiltonian<N, M>,
-    ) -> (SVector<f64, M>, TickMode) {
-        let tf = plan.horizon().1;
-        let fb = if t < tf {
-            plan.feedback_with(t, x, hint, max_condition, ham)
+    ) -> Option<FeedbackLaw<N>> {
+        if t < plan.horizon().1 {
+            plan.feedback_law(t, hint, max_condition)
         } else {
             None
-        };
-        match fb {
+        }
+    }
+
+    /// The optimal input at `(t, x)`: the feedback law `law` at `t`, or the open-loop `u*(t)` near
+    /// the goal.
+    #[inline]
+    fn input(
+        plan: &Plan<N, M>,
+        cursor: &mut Cursor,
+        (t, x): (f64, &SVector<f64, N>),
+        law: Option<&FeedbackLaw<N>>,
+        ham: &Hamiltonian<N, M>,
+    ) -> (SVector<f64, M>, TickMode) {
+        match law.and_then(|l| l.input(x, ham)) {
             Some(u) => (u, TickMode::Feedback),
             None => (plan.eval(t, cursor).u, TickMode::OpenLoop),
         }
@@ -254,25 +263,25 @@ impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
             [&st.h[0], &st.h[1], &st.h[1], &st.h[2]],
         );
         let (plan, hint, cursor) = (&self.plan, &mut self.hint, &mut self.cursor);
-        let (u_plan, mode) = Self::input(
-            plan,
-            (&mut *hint, &mut *cursor),
-            t,
-            x,
-            self.max_condition,
-            hs[0],
-        );
+        let law = Self::law_at(plan, hint, t, self.max_condition);
+        let (u_plan, mode) = Self::input(plan, cursor, (t, x), law.as_ref(), hs[0]);
         let stage_cond = if mode == TickMode::Feedback {
             f64::INFINITY
         } else {
             0.0
         };
+        // Stages 1 and 2 are both at t + dt/2: one law (one evaluation of (P_b, V_b) and one LU)
+        // serves both.
+        let mut law = None;
         let next = hrc_model::rk4::step(x, dt, |s, y| {
             let us = if s == 0 {
                 u_plan
             } else {
                 let ts = t + hrc_model::rk4::STAGE_OFFSETS[s] * dt;
-                Self::input(plan, (&mut *hint, &mut *cursor), ts, y, stage_cond, hs[s]).0
+                if s != 2 {
+                    law = Self::law_at(plan, hint, ts, stage_cond);
+                }
+                Self::input(plan, cursor, (ts, y), law.as_ref(), hs[s]).0
             };
             cs[s].A * y + cs[s].B * us
         });

@@ -2,13 +2,16 @@
 
 use std::sync::Arc;
 
+use hrc_model::linalg::{norm1, Lu};
 use hrc_model::{Boundary, LtvSystem};
 use nalgebra::{SMatrix, SVector};
 use serde::Serialize;
 
 use crate::integrator::DenseSolution;
 use crate::settings::Method;
-use crate::sweep::{solve_lambda, unswap, CostatePair, Hamiltonian, SweepState};
+use crate::sweep::{
+    lambda_matrix, lambda_rhs, solve_lambda, unswap, CostatePair, Hamiltonian, SweepState,
+};
 use crate::PlanError;
 
 /// A fixed-end-point LQ problem on an LTV system with `N` states and `M` inputs: minimize
@@ -285,15 +288,36 @@ impl<const N: usize, const M: usize> Plan<N, M> {
         max_condition: f64,
         ham: &Hamiltonian<N, M>,
     ) -> Option<SVector<f64, M>> {
+        self.feedback_law(t, hint, max_condition)?.input(x, ham)
+    }
+
+    /// The feedback law of [`Plan::feedback`] at `t`, for any number of states at that instant:
+    /// `(P_b(t), V_b(t))` and the LU factors of its costate system (which does not depend on the
+    /// state). `None` as [`Plan::feedback`]: no backward sweep, or a singular system or a condition
+    /// number above `max_condition` (not computed for `f64::INFINITY`). Allocation-free.
+    pub fn feedback_law(
+        &self,
+        t: f64,
+        hint: &mut usize,
+        max_condition: f64,
+    ) -> Option<FeedbackLaw<N>> {
         let b = self.backward.as_ref()?;
         let (sb, h) = b.eval_t(t, *hint);
         *hint = h;
-        let check = max_condition.is_finite();
-        let (lambda, cond) = solve_lambda(&sb.p, &sb.v, &self.mask, &SMatrix::zeros(), x, check)?;
-        if check && (cond.is_nan() || cond > max_condition) {
-            return None;
+        let a = lambda_matrix(&sb.p, &self.mask, &SMatrix::zeros());
+        let lu = Lu::new(a)?;
+        if max_condition.is_finite() {
+            let cond = norm1(&a) * norm1(&lu.inverse());
+            if cond.is_nan() || cond > max_condition {
+                return None;
+            }
         }
-        Some(ham.input(x, &lambda))
+        Some(FeedbackLaw {
+            lu,
+            p: sb.p,
+            v: sb.v,
+            mask: self.mask,
+        })
     }
 
     /// The cost by composite Simpson quadrature of the integrand on `2k` intervals (for checks).
@@ -319,6 +343,33 @@ impl<const N: usize, const M: usize> Plan<N, M> {
             s += w * l;
         }
         0.5 * s * h / 3.0
+    }
+}
+
+/// The feedback law of a plan at one instant ([`Plan::feedback_law`]): `X = P_b λ + V_b` solved
+/// for the costate `λ` of any state `X` with the factors of its (state-independent) system.
+#[derive(Debug, Clone, Copy)]
+pub struct FeedbackLaw<const N: usize> {
+    lu: Lu<N>,
+    p: SMatrix<f64, N, N>,
+    v: SVector<f64, N>,
+    mask: [bool; N],
+}
+
+impl<const N: usize> FeedbackLaw<N> {
+    /// The optimal input `u = −R⁻¹(Bᵀλ + SᵀX)` at state `x` (the Hamiltonian data `ham` at the
+    /// law's instant): bit for bit [`Plan::feedback_with`]. `None` when `λ` is not finite.
+    #[inline]
+    pub fn input<const M: usize>(
+        &self,
+        x: &SVector<f64, N>,
+        ham: &Hamiltonian<N, M>,
+    ) -> Option<SVector<f64, M>> {
+        let lambda = self.lu.solve(&lambda_rhs(&self.p, &self.v, &self.mask, x));
+        lambda
+            .iter()
+            .all(|v| v.is_finite())
+            .then(|| ham.input(x, &lambda))
     }
 }
 

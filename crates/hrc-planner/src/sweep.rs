@@ -359,30 +359,60 @@ fn lambda_system<const N: usize>(
     px: &SMatrix<f64, N, N>,
     vx: &SVector<f64, N>,
 ) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+    (lambda_matrix(pi, mask, px), lambda_rhs(pi, nu, mask, vx))
+}
+
+/// The matrix `Y − Π W` of [`lambda_system`] (`Pₓ − Π` without a free component): it does not
+/// depend on `ν`, `vₓ`, so one factorization serves every state at one instant.
+#[inline(always)]
+pub(crate) fn lambda_matrix<const N: usize>(
+    pi: &SMatrix<f64, N, N>,
+    mask: &[bool; N],
+    px: &SMatrix<f64, N, N>,
+) -> SMatrix<f64, N, N> {
     if !mask.iter().any(|&m| m) {
         // No free component: (Pₓ − Π) λ = ν − vₓ.
-        return (px - pi, nu - vx);
+        return px - pi;
     }
     let mut ymat = SMatrix::<f64, N, N>::zeros();
-    let mut y0 = SVector::<f64, N>::zeros();
     let mut wmat = SMatrix::<f64, N, N>::zeros();
-    let mut w0 = SVector::<f64, N>::zeros();
     for i in 0..N {
         if mask[i] {
             ymat[(i, i)] = 1.0;
             for j in 0..N {
                 wmat[(i, j)] = -px[(i, j)];
             }
-            w0[i] = -vx[i];
         } else {
             for j in 0..N {
                 ymat[(i, j)] = px[(i, j)];
             }
-            y0[i] = vx[i];
             wmat[(i, i)] = 1.0;
         }
     }
-    (ymat - pi * wmat, pi * w0 + nu - y0)
+    ymat - pi * wmat
+}
+
+/// The right-hand side `Π w0 + ν − y0` of [`lambda_system`] (`ν − vₓ` without a free component).
+#[inline(always)]
+pub(crate) fn lambda_rhs<const N: usize>(
+    pi: &SMatrix<f64, N, N>,
+    nu: &SVector<f64, N>,
+    mask: &[bool; N],
+    vx: &SVector<f64, N>,
+) -> SVector<f64, N> {
+    if !mask.iter().any(|&m| m) {
+        return nu - vx;
+    }
+    let mut y0 = SVector::<f64, N>::zeros();
+    let mut w0 = SVector::<f64, N>::zeros();
+    for i in 0..N {
+        if mask[i] {
+            w0[i] = -vx[i];
+        } else {
+            y0[i] = vx[i];
+        }
+    }
+    pi * w0 + nu - y0
 }
 
 /// Solves for the costate `λ` at one instant from two relations: the pinned-end relation
