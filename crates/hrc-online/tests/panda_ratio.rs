@@ -14,15 +14,16 @@ fn alone() -> std::sync::MutexGuard<'static, ()> {
 }
 
 /// Issue #16: "A 10 s online Panda run ≤ 2× the offline Panda run, measured in the same bench".
-/// Measured 2.00–2.26 (median of 7 alternating rounds) on the shared 2-core machine at load
-/// 11–15 (docs/BENCHMARKS.md, "Online Panda tick"): the issue's 2 is not reliably met there, so
-/// this asserts 2.5. Timing: release builds only.
+/// Measured RATIO_MEASURED (median of 7 alternating rounds) on the shared 2-core machine; by
+/// instruction count (callgrind, one run each) 1137 M / 647 M = 1.76 (docs/BENCHMARKS.md, "Online
+/// Panda tick"). Asserts the issue's 2. Timing: release builds only.
 #[test]
 #[cfg_attr(debug_assertions, ignore = "timing: release builds only")]
 fn a_10_s_online_panda_run_costs_at_most_twice_the_offline_run() {
     let _alone = alone();
     let ratio = run_ratio(&online_panda10_config(), 7);
-    assert!(ratio <= 2.5, "online / offline = {ratio:.3}");
+    eprintln!("online / offline = {ratio:.3}");
+    assert!(ratio <= 2.0, "online / offline = {ratio:.3}");
 }
 
 /// Median wall time of `f` over `n` calls, the best of `tries` attempts (s): timing under a shared

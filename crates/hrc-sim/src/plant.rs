@@ -294,3 +294,71 @@ impl Plant {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn bits(v: &[f64]) -> Vec<u64> {
+        v.iter().map(|x| x.to_bits()).collect()
+    }
+
+    /// The plant's tip motion is bit for bit the closed-form FK and `J q̇` (planar) or
+    /// `frame_position_jacobian_into` and `Σ cols[j] q̇_j` (ABA), and its `q̈` that of
+    /// [`Plant::acceleration`].
+    #[test]
+    fn the_tip_motion_is_the_kinematics_bit_for_bit() {
+        let planar = hrc_robot::planar2::planar2_model(&Planar2Params::default()).unwrap();
+        for model in [hrc_robot::load_robot("panda").unwrap(), planar] {
+            let n = model.dof();
+            let mut plant = Plant::new(&model);
+            let mut data = model.create_data();
+            let mut cols = vec![Vector3::zeros(); n];
+            for k in 0..3 {
+                let q: Vec<f64> = (0..n).map(|i| 0.4 - 0.37 * (i + k) as f64).collect();
+                let qd: Vec<f64> = (0..n).map(|i| 0.3 * i as f64 - 0.6).collect();
+                let tau: Vec<f64> = (0..n).map(|i| 2.0 - i as f64).collect();
+                let f = [1.5, -2.0, 0.7][..if n == 2 { 2 } else { 3 }].to_vec();
+                let (mut a, mut want) = (vec![0.0; n], vec![0.0; n]);
+                let tip = plant
+                    .acceleration_and_tip(&q, &qd, &tau, &f, &mut a)
+                    .unwrap();
+                plant.acceleration(&q, &qd, &tau, &f, &mut want);
+                assert_eq!(bits(&a), bits(&want));
+                let (x, v) = match &plant.dynamics {
+                    Dyn::Planar(p) => {
+                        let qv = Vector2::new(q[0], q[1]);
+                        let x = p.forward_kinematics(&qv);
+                        let v = p.jacobian(&qv) * Vector2::new(qd[0], qd[1]);
+                        ([x[0], x[1], 0.0], [v[0], v[1], 0.0])
+                    }
+                    Dyn::General(_) => {
+                        let p = hrc_robot::frame_position_jacobian_into(
+                            &model,
+                            &mut data,
+                            &q,
+                            model.ee_frame(),
+                            &mut cols,
+                        )
+                        .unwrap();
+                        let v: [f64; 3] =
+                            std::array::from_fn(|c| (0..n).map(|i| cols[i][c] * qd[i]).sum());
+                        ([p.x, p.y, p.z], v)
+                    }
+                };
+                assert_eq!(bits(&tip.x), bits(&x), "{}", model.name());
+                assert_eq!(bits(&tip.v), bits(&v), "{}", model.name());
+            }
+            // No force on the general plant: no tip motion (the caller computes it).
+            let mut a = vec![0.0; n];
+            let none = plant.acceleration_and_tip(
+                &vec![0.1; n],
+                &vec![0.0; n],
+                &vec![0.0; n],
+                &[],
+                &mut a,
+            );
+            assert_eq!(none.is_none(), !plant.is_closed_form());
+        }
+    }
+}

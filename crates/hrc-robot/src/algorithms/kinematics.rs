@@ -256,4 +256,60 @@ mod tests {
             }
         }
     }
+
+    #[test]
+    fn dynamics_with_jacobian_are_the_two_calls_bit_for_bit() {
+        use crate::algorithms::{
+            forward_dynamics_with_force, forward_dynamics_with_force_and_jacobian,
+        };
+        for model in [
+            crate::sample_models::panda().unwrap(),
+            crate::sample_models::ur5().unwrap(),
+        ] {
+            let (mut d1, mut d2) = (model.create_data(), model.create_data());
+            let n = model.dof();
+            let (mut cols, mut want_cols) = (vec![Vector3::zeros(); n], vec![Vector3::zeros(); n]);
+            let frame = model.ee_frame();
+            for k in 0..3 {
+                let q: Vec<f64> = (0..n).map(|i| 0.3 - 0.41 * (i + k) as f64).collect();
+                let qd: Vec<f64> = (0..n).map(|i| 0.2 * i as f64 - 0.5).collect();
+                let tau: Vec<f64> = (0..n).map(|i| 1.5 - i as f64).collect();
+                let f = [2.0, -1.0, 0.5 * k as f64];
+                let r = forward_dynamics_with_force_and_jacobian(
+                    &model, &mut d1, &q, &qd, &tau, frame, &f, &mut cols,
+                )
+                .unwrap();
+                let qdd = r.qdd.clone();
+                let p = r.position;
+                let want = forward_dynamics_with_force(&model, &mut d2, &q, &qd, &tau, frame, &f)
+                    .unwrap()
+                    .clone();
+                let want_p =
+                    frame_position_jacobian_into(&model, &mut d2, &q, frame, &mut want_cols)
+                        .unwrap();
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(qdd.as_slice()), bits(want.as_slice()));
+                assert_eq!(bits(p.as_slice()), bits(want_p.as_slice()));
+                for (c, w) in cols.iter().zip(&want_cols) {
+                    assert_eq!(bits(c.as_slice()), bits(w.as_slice()));
+                }
+            }
+            let mut short = vec![Vector3::zeros(); n - 1];
+            let e = forward_dynamics_with_force_and_jacobian(
+                &model,
+                &mut d1,
+                &vec![0.0; n],
+                &vec![0.0; n],
+                &vec![0.0; n],
+                frame,
+                &[0.0; 3],
+                &mut short,
+            )
+            .unwrap_err();
+            assert!(
+                matches!(e, RobotError::DimensionMismatch { what: "cols", .. }),
+                "{e:?}"
+            );
+        }
+    }
 }
