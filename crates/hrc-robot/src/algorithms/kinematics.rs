@@ -148,6 +148,12 @@ pub fn frame_position_jacobian_into(
 ) -> Result<Vector3<f64>> {
     model.frame(frame)?;
     check_q(model, data, q)?;
+    check_cols(model, cols)?;
+    Ok(position_jacobian_cols(model, data, q, frame, cols))
+}
+
+/// `cols` has one column per joint.
+pub(crate) fn check_cols(model: &RobotModel, cols: &[Vector3<f64>]) -> Result<()> {
     if cols.len() != model.dof() {
         return Err(RobotError::DimensionMismatch {
             what: "cols",
@@ -155,7 +161,7 @@ pub fn frame_position_jacobian_into(
             found: cols.len(),
         });
     }
-    Ok(position_jacobian_cols(model, data, q, frame, cols))
+    Ok(())
 }
 
 /// Task-space Jacobian `J ∈ ℝ^{n_e×n}`: the first `n_e` rows of [`frame_jacobian`]

@@ -402,13 +402,7 @@ pub fn forward_dynamics_with_force_and_jacobian<'a>(
     f: &[f64],
     cols: &mut [Vector3<f64>],
 ) -> Result<DynamicsAndPosition<'a>> {
-    if cols.len() != model.dof() {
-        return Err(RobotError::DimensionMismatch {
-            what: "cols",
-            expected: model.dof(),
-            found: cols.len(),
-        });
-    }
+    kinematics::check_cols(model, cols)?;
     force_pass(model, data, q, qd, tau, frame, f)?;
     // The ABA pass leaves `data.o_m_i` as the forward-kinematics pass does (the same products).
     let position = kinematics::position_jacobian_cols_after_fk(model, data, frame, cols);
