@@ -62,6 +62,9 @@ pub struct OnlinePlanner<const N: usize, const M: usize> {
     hint: usize,
     cursor: Cursor,
     stages: Box<StageData<N, M>>,
+    /// The last tick's law at its last stage time `t + dt` (the time's bits): the next tick's first
+    /// law when its `t` has the same bits (the same plan: cleared when a re-sweep swaps it).
+    carry: Option<(u64, FeedbackLaw<N>)>,
     /// Largest condition number of the feedback solve accepted before falling back to open loop.
     pub max_condition: f64,
     /// Duration `T_b` of the input blend after a re-sweep, s (0 = none, the default; see
@@ -180,6 +183,7 @@ impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
             hint: 0,
             cursor: Cursor::default(),
             stages: StageData::empty(),
+            carry: None,
             max_condition: 1e10,
             resweep_blend_s: 0.0,
             last_u: None,
@@ -263,7 +267,10 @@ impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
             [&st.h[0], &st.h[1], &st.h[1], &st.h[2]],
         );
         let (plan, hint, cursor) = (&self.plan, &mut self.hint, &mut self.cursor);
-        let law = Self::law_at(plan, hint, t, self.max_condition);
+        let law = match self.carry.take() {
+            Some((bits, law)) if bits == t.to_bits() => law.within(self.max_condition),
+            _ => Self::law_at(plan, hint, t, self.max_condition),
+        };
         let (u_plan, mode) = Self::input(plan, cursor, (t, x), law.as_ref(), hs[0]);
         let stage_cond = if mode == TickMode::Feedback {
             f64::INFINITY
@@ -285,6 +292,8 @@ impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
             };
             cs[s].A * y + cs[s].B * us
         });
+        let t3 = t + hrc_model::rk4::STAGE_OFFSETS[3] * dt;
+        self.carry = law.map(|l| (t3.to_bits(), l));
         Tick {
             u: self.blend(t, dt, &u_plan),
             u_plan,
@@ -383,6 +392,7 @@ impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
         );
         if status.is_ok() {
             std::mem::swap(&mut self.plan, &mut self.spare);
+            self.carry = None;
             self.system = self.plan.system.clone();
             self.hint = 0;
             self.cursor = Cursor::default();
@@ -467,8 +477,9 @@ mod tests {
     }
 
     /// The shared stage data (Hamiltonians kept while the coefficients keep their bits, one law for
-    /// the two mid stages) give the ticks of the stage-by-stage evaluation bit for bit, through
-    /// constant and ramped phases, with a free terminal component, to past `tf` (open loop).
+    /// the two mid stages, the last stage's law carried to the next tick) give the ticks of the
+    /// stage-by-stage evaluation bit for bit, through constant and ramped phases, with a free
+    /// terminal component, across a re-sweep, to past `tf` (open loop).
     #[test]
     fn shared_stage_data_give_the_stage_by_stage_ticks_bit_for_bit() {
         let sys = ramped();
@@ -485,13 +496,20 @@ mod tests {
             },
         };
         let mut op = OnlinePlanner::new(&problem, &RiccatiSettings::default()).unwrap();
-        let plan = op.plan().clone();
+        let mut plan = op.plan().clone();
         let (mut hint, mut cursor) = (0, Cursor::default());
         let dt = 1e-3;
         let mut x = SVector::<f64, 6>::from_column_slice(&[-0.5, 1.0, 0.0, 0.0, 0.0, 0.0]);
         let mut open_loop = 0;
         for k in 0..8_100 {
             let t = k as f64 * dt;
+            if k == 4_000 {
+                // A re-sweep to a new goal: the next ticks are the new plan's.
+                let xf = SVector::<f64, 6>::from_column_slice(&[0.6, -0.4, 0.0, 0.0, 0.0, 0.0]);
+                assert!(op.resweep_to(t, &x, &xf).unwrap().is_ok());
+                plan = op.plan().clone();
+                (hint, cursor) = (0, Cursor::default());
+            }
             let tick = op.tick(t, &x, dt);
             let (u, next, mode) = reference_tick(
                 &plan,

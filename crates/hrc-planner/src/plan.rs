@@ -304,20 +304,14 @@ impl<const N: usize, const M: usize> Plan<N, M> {
         let b = self.backward.as_ref()?;
         let (sb, h) = b.eval_t(t, *hint);
         *hint = h;
-        let a = lambda_matrix(&sb.p, &self.mask, &SMatrix::zeros());
-        let lu = Lu::new(a)?;
-        if max_condition.is_finite() {
-            let cond = norm1(&a) * norm1(&lu.inverse());
-            if cond.is_nan() || cond > max_condition {
-                return None;
-            }
-        }
-        Some(FeedbackLaw {
+        let lu = Lu::new(lambda_matrix(&sb.p, &self.mask, &SMatrix::zeros()))?;
+        FeedbackLaw {
             lu,
             p: sb.p,
             v: sb.v,
             mask: self.mask,
-        })
+        }
+        .within(max_condition)
     }
 
     /// The cost by composite Simpson quadrature of the integrand on `2k` intervals (for checks).
@@ -357,6 +351,20 @@ pub struct FeedbackLaw<const N: usize> {
 }
 
 impl<const N: usize> FeedbackLaw<N> {
+    /// The law, or `None` when the 1-norm condition number of its system exceeds `max_condition`
+    /// or is NaN (not computed for `f64::INFINITY`).
+    #[inline]
+    pub fn within(self, max_condition: f64) -> Option<Self> {
+        if max_condition.is_finite() {
+            let a = lambda_matrix(&self.p, &self.mask, &SMatrix::zeros());
+            let cond = norm1(&a) * norm1(&self.lu.inverse());
+            if cond.is_nan() || cond > max_condition {
+                return None;
+            }
+        }
+        Some(self)
+    }
+
     /// The optimal input `u = −R⁻¹(Bᵀλ + SᵀX)` at state `x` (the Hamiltonian data `ham` at the
     /// law's instant): bit for bit [`Plan::feedback_with`]. `None` when `λ` is not finite.
     #[inline]
