@@ -15,10 +15,10 @@
 use std::sync::Arc;
 use std::time::Instant;
 
-use hrc_model::{Boundary, LtvSystem};
+use hrc_model::{Boundary, Coefficients, LtvSystem};
 use nalgebra::SVector;
 
-use crate::plan::{Cursor, LtvProblem, Plan, PlanStatus};
+use crate::plan::{Cursor, FeedbackLaw, LtvProblem, Plan, PlanStatus};
 use crate::solve::{solve, solve_in_place};
 use crate::sweep::Hamiltonian;
 use crate::{Method, PlanError, RiccatiSettings};
@@ -61,6 +61,10 @@ pub struct OnlinePlanner<const N: usize, const M: usize> {
     system: Arc<dyn LtvSystem<N, M>>,
     hint: usize,
     cursor: Cursor,
+    stages: Box<StageData<N, M>>,
+    /// The last tick's law at its last stage time `t + dt` (the time's bits): the next tick's first
+    /// law when its `t` has the same bits (the same plan: cleared when a re-sweep swaps it).
+    carry: Option<(u64, FeedbackLaw<N>)>,
     /// Largest condition number of the feedback solve accepted before falling back to open loop.
     pub max_condition: f64,
     /// Duration `T_b` of the input blend after a re-sweep, s (0 = none, the default; see
@@ -69,6 +73,61 @@ pub struct OnlinePlanner<const N: usize, const M: usize> {
     last_u: Option<SVector<f64, M>>,
     blend: Option<InputBlend<M>>,
     blend_pending: bool,
+}
+
+/// The coefficients and Hamiltonian data of the last tick's three stage times (`t`, `t + dt/2`,
+/// `t + dt`). [`Hamiltonian::new`] is a function of the coefficients alone, so a stage whose
+/// coefficients equal those of the same stage of the previous tick (a constant phase) keeps its
+/// Hamiltonian data: the same numbers, without the `R⁻¹`, `B R⁻¹ Bᵀ` products.
+struct StageData<const N: usize, const M: usize> {
+    c: [Coefficients<N, M>; 3],
+    h: [Hamiltonian<N, M>; 3],
+}
+
+impl<const N: usize, const M: usize> StageData<N, M> {
+    /// No stage known yet (NaN coefficients equal nothing).
+    fn empty() -> Box<Self> {
+        let nan = Coefficients {
+            A: nalgebra::SMatrix::from_element(f64::NAN),
+            B: nalgebra::SMatrix::from_element(f64::NAN),
+            Q: nalgebra::SMatrix::from_element(f64::NAN),
+            R: nalgebra::SMatrix::from_element(f64::NAN),
+            S: nalgebra::SMatrix::from_element(f64::NAN),
+        };
+        let h = Hamiltonian::new(&nan);
+        Box::new(Self {
+            c: [nan; 3],
+            h: [h; 3],
+        })
+    }
+
+    /// Stage `k`'s data for coefficients `c` (rebuilt only when they changed).
+    #[inline]
+    fn update(&mut self, k: usize, c: &Coefficients<N, M>) {
+        if !same_bits(&self.c[k], c) {
+            self.c[k] = *c;
+            self.h[k] = Hamiltonian::new(c);
+        }
+    }
+}
+
+/// True when `a` and `b` hold the same bits (so `-0.0` differs from `0.0`, and a NaN equals itself).
+fn same_bits<const N: usize, const M: usize>(
+    a: &Coefficients<N, M>,
+    b: &Coefficients<N, M>,
+) -> bool {
+    // The OR of the XORs, without an early exit (vectorizes; equal is the common case).
+    let diff = |x: &[f64], y: &[f64]| {
+        x.iter()
+            .zip(y)
+            .fold(0u64, |d, (p, q)| d | (p.to_bits() ^ q.to_bits()))
+    };
+    (diff(a.A.as_slice(), b.A.as_slice())
+        | diff(a.B.as_slice(), b.B.as_slice())
+        | diff(a.Q.as_slice(), b.Q.as_slice())
+        | diff(a.R.as_slice(), b.R.as_slice())
+        | diff(a.S.as_slice(), b.S.as_slice()))
+        == 0
 }
 
 /// The input offset `δ = u_prev − u_plan(t_s)` of a re-sweep at `t_s`, faded out over `T_b`.
@@ -123,6 +182,8 @@ impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
             system: problem.system.clone(),
             hint: 0,
             cursor: Cursor::default(),
+            stages: StageData::empty(),
+            carry: None,
             max_condition: 1e10,
             resweep_blend_s: 0.0,
             last_u: None,
@@ -146,27 +207,36 @@ impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
         self.plan.status()
     }
 
-    /// The optimal input at `(t, x)`: the feedback law, or the open-loop `u*(t)` near the goal. The
+    /// The feedback law at `t` (`None` at or after `tf`, or see [`Plan::feedback_law`]). The
     /// conditioning is checked against `max_condition` at the start of a tick; the stages inside the
     /// tick pass `f64::INFINITY` (no check) and inherit the tick's decision.
     #[inline]
-    fn input(
-        &mut self,
+    fn law_at(
+        plan: &Plan<N, M>,
+        hint: &mut usize,
         t: f64,
-        x: &SVector<f64, N>,
         max_condition: f64,
-        ham: &Hamiltonian<N, M>,
-    ) -> (SVector<f64, M>, TickMode) {
-        let tf = self.plan.horizon().1;
-        let fb = if t < tf {
-            self.plan
-                .feedback_with(t, x, &mut self.hint, max_condition, ham)
+    ) -> Option<FeedbackLaw<N>> {
+        if t < plan.horizon().1 {
+            plan.feedback_law(t, hint, max_condition)
         } else {
             None
-        };
-        match fb {
+        }
+    }
+
+    /// The optimal input at `(t, x)`: the feedback law `law` at `t`, or the open-loop `u*(t)` near
+    /// the goal.
+    #[inline]
+    fn input(
+        plan: &Plan<N, M>,
+        cursor: &mut Cursor,
+        (t, x): (f64, &SVector<f64, N>),
+        law: Option<&FeedbackLaw<N>>,
+        ham: &Hamiltonian<N, M>,
+    ) -> (SVector<f64, M>, TickMode) {
+        match law.and_then(|l| l.input(x, ham)) {
             Some(u) => (u, TickMode::Feedback),
-            None => (self.plan.eval(t, &mut self.cursor).u, TickMode::OpenLoop),
+            None => (plan.eval(t, cursor).u, TickMode::OpenLoop),
         }
     }
 
@@ -188,32 +258,42 @@ impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
         let (t0, tf) = self.plan.horizon();
         let t = t.clamp(t0, tf);
         let t_ref = t + 0.5 * dt;
-        let (c0, c1, c2) = (
-            self.system.coefficients(t, t_ref),
-            self.system.coefficients(t + 0.5 * dt, t_ref),
-            self.system.coefficients(t + dt, t_ref),
+        let st = &mut self.stages;
+        st.update(0, &self.system.coefficients(t, t_ref));
+        st.update(1, &self.system.coefficients(t + 0.5 * dt, t_ref));
+        st.update(2, &self.system.coefficients(t + dt, t_ref));
+        let (cs, hs) = (
+            [&st.c[0], &st.c[1], &st.c[1], &st.c[2]],
+            [&st.h[0], &st.h[1], &st.h[1], &st.h[2]],
         );
-        let (h0, h1, h2) = (
-            Hamiltonian::new(&c0),
-            Hamiltonian::new(&c1),
-            Hamiltonian::new(&c2),
-        );
-        let (u_plan, mode) = self.input(t, x, self.max_condition, &h0);
+        let (plan, hint, cursor) = (&self.plan, &mut self.hint, &mut self.cursor);
+        let law = match self.carry.take() {
+            Some((bits, law)) if bits == t.to_bits() => law.within(self.max_condition),
+            _ => Self::law_at(plan, hint, t, self.max_condition),
+        };
+        let (u_plan, mode) = Self::input(plan, cursor, (t, x), law.as_ref(), hs[0]);
         let stage_cond = if mode == TickMode::Feedback {
             f64::INFINITY
         } else {
             0.0
         };
-        let (cs, hs) = ([&c0, &c1, &c1, &c2], [&h0, &h1, &h1, &h2]);
+        // Stages 1 and 2 are both at t + dt/2: one law (one evaluation of (P_b, V_b) and one LU)
+        // serves both.
+        let mut law = None;
         let next = hrc_model::rk4::step(x, dt, |s, y| {
             let us = if s == 0 {
                 u_plan
             } else {
                 let ts = t + hrc_model::rk4::STAGE_OFFSETS[s] * dt;
-                self.input(ts, y, stage_cond, hs[s]).0
+                if s != 2 {
+                    law = Self::law_at(plan, hint, ts, stage_cond);
+                }
+                Self::input(plan, cursor, (ts, y), law.as_ref(), hs[s]).0
             };
             cs[s].A * y + cs[s].B * us
         });
+        let t3 = t + hrc_model::rk4::STAGE_OFFSETS[3] * dt;
+        self.carry = law.map(|l| (t3.to_bits(), l));
         Tick {
             u: self.blend(t, dt, &u_plan),
             u_plan,
@@ -312,11 +392,155 @@ impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
         );
         if status.is_ok() {
             std::mem::swap(&mut self.plan, &mut self.spare);
+            self.carry = None;
             self.system = self.plan.system.clone();
             self.hint = 0;
             self.cursor = Cursor::default();
             self.blend_pending = true;
         }
         Ok(status)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use hrc_model::{Cost, Human, Impedance, InteractionModel, Interp, MatrixSchedule};
+    use nalgebra::DMatrix;
+
+    /// A planar system whose impedance stiffness ramps over `[2, 6]` s (constant before and after).
+    fn ramped() -> Arc<dyn LtvSystem<6, 2>> {
+        let k = |a: f64| DMatrix::from_row_slice(2, 2, &[a, 0.5, 0.0, 0.2]);
+        let id = |s: f64| MatrixSchedule::constant(DMatrix::identity(2, 2) * s);
+        let model = InteractionModel::new(
+            2,
+            Impedance {
+                M: id(4.0),
+                B: id(18.0),
+                K: MatrixSchedule::new("K", vec![2.0, 6.0], vec![k(1.0), k(3.0)], Interp::Linear)
+                    .unwrap(),
+            },
+            Human {
+                Kd: id(10.0),
+                Kp: id(2.0),
+                ke: id(1.0),
+            },
+            Cost {
+                Q: MatrixSchedule::constant(DMatrix::identity(6, 6)),
+                R: id(1.0),
+                S: None,
+            },
+        )
+        .unwrap();
+        Arc::new(model.system::<6, 2>().unwrap())
+    }
+
+    /// The tick as it was before the per-stage sharing: coefficients and Hamiltonian data built at
+    /// every stage time, the feedback law evaluated at each of the four stages.
+    fn reference_tick(
+        plan: &Plan<6, 2>,
+        sys: &dyn LtvSystem<6, 2>,
+        (hint, cursor): (&mut usize, &mut Cursor),
+        (t, x, dt): (f64, &SVector<f64, 6>, f64),
+        max_condition: f64,
+    ) -> (SVector<f64, 2>, SVector<f64, 6>, TickMode) {
+        let (t0, tf) = plan.horizon();
+        let t = t.clamp(t0, tf);
+        let t_ref = t + 0.5 * dt;
+        let c = [t, t + 0.5 * dt, t + dt].map(|ts| sys.coefficients(ts, t_ref));
+        let h = c.each_ref().map(Hamiltonian::new);
+        let mut input = |ts: f64, y: &SVector<f64, 6>, mc: f64, h: &Hamiltonian<6, 2>| {
+            let fb = (ts < tf)
+                .then(|| plan.feedback_with(ts, y, hint, mc, h))
+                .flatten();
+            match fb {
+                Some(u) => (u, TickMode::Feedback),
+                None => (plan.eval(ts, cursor).u, TickMode::OpenLoop),
+            }
+        };
+        let (u, mode) = input(t, x, max_condition, &h[0]);
+        let mc = if mode == TickMode::Feedback {
+            f64::INFINITY
+        } else {
+            0.0
+        };
+        let k = [0, 1, 1, 2];
+        let next = hrc_model::rk4::step(x, dt, |s, y| {
+            let us = if s == 0 {
+                u
+            } else {
+                input(t + hrc_model::rk4::STAGE_OFFSETS[s] * dt, y, mc, &h[k[s]]).0
+            };
+            c[k[s]].A * y + c[k[s]].B * us
+        });
+        (u, next, mode)
+    }
+
+    /// The shared stage data (Hamiltonians kept while the coefficients keep their bits, one law for
+    /// the two mid stages, the last stage's law carried to the next tick) give the ticks of the
+    /// stage-by-stage evaluation bit for bit, through constant and ramped phases, with a free
+    /// terminal component, across a re-sweep, to past `tf` (open loop).
+    #[test]
+    fn shared_stage_data_give_the_stage_by_stage_ticks_bit_for_bit() {
+        let sys = ramped();
+        let mut free_terminal = vec![false; 6];
+        free_terminal[4] = true;
+        let problem = LtvProblem {
+            system: sys.clone(),
+            boundary: Boundary {
+                t0: 0.0,
+                tf: 8.0,
+                x0: nalgebra::DVector::from_vec(vec![-0.5, 1.0, 0.0, 0.0, 0.0, 0.0]),
+                xf: nalgebra::DVector::from_vec(vec![0.8, -0.6, 0.0, 0.0, 0.0, 0.0]),
+                free_terminal,
+            },
+        };
+        let mut op = OnlinePlanner::new(&problem, &RiccatiSettings::default()).unwrap();
+        let mut plan = op.plan().clone();
+        let (mut hint, mut cursor) = (0, Cursor::default());
+        let dt = 1e-3;
+        let mut x = SVector::<f64, 6>::from_column_slice(&[-0.5, 1.0, 0.0, 0.0, 0.0, 0.0]);
+        let mut open_loop = 0;
+        for k in 0..8_100 {
+            let t = k as f64 * dt;
+            if k == 4_000 {
+                // A re-sweep to a new goal: the next ticks are the new plan's.
+                let xf = SVector::<f64, 6>::from_column_slice(&[0.6, -0.4, 0.0, 0.0, 0.0, 0.0]);
+                assert!(op.resweep_to(t, &x, &xf).unwrap().is_ok());
+                plan = op.plan().clone();
+                (hint, cursor) = (0, Cursor::default());
+            }
+            let tick = op.tick(t, &x, dt);
+            let (u, next, mode) = reference_tick(
+                &plan,
+                &*sys,
+                (&mut hint, &mut cursor),
+                (t, &x, dt),
+                op.max_condition,
+            );
+            let bits = |v: &[f64]| v.iter().map(|a| a.to_bits()).collect::<Vec<_>>();
+            assert_eq!(
+                bits(tick.u_plan.as_slice()),
+                bits(u.as_slice()),
+                "u at t = {t}"
+            );
+            assert_eq!(
+                bits(tick.next.as_slice()),
+                bits(next.as_slice()),
+                "X at t = {t}"
+            );
+            assert_eq!(tick.mode, mode, "t = {t}");
+            open_loop += (mode == TickMode::OpenLoop) as usize;
+            // A small disturbance every 100 ticks, so the law acts on states off the plan.
+            x = next;
+            if k % 100 == 50 {
+                x[4] += 0.01;
+            }
+        }
+        // Measured 193: the 100 ticks from tf on and the last ~0.09 s before it.
+        assert!(
+            (150..250).contains(&open_loop),
+            "{open_loop} open-loop ticks"
+        );
     }
 }

@@ -32,7 +32,7 @@ pub use closed_loop::run_closed_loop_into;
 pub use error::SimError;
 pub use human::{ForceSensor, Rng};
 pub use output::{compare, human_force_csv, tracking_csv, tracking_header, CompareTable, CsvSink};
-pub use plant::{perturbed_model, planar2_params_of, Plant};
+pub use plant::{perturbed_model, planar2_params_of, Plant, TipMotion};
 pub use reach::TimeSpan;
 pub use reference::{JointTrajectory, ReferenceOptions, ReferenceStats};
 pub use reference_stream::ReferenceStream;

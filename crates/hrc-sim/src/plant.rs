@@ -106,10 +106,41 @@ pub fn planar2_params_of(model: &RobotModel) -> Option<Planar2Params> {
     Some(p)
 }
 
+/// The general plant: its model, workspace, end-effector frame and the position Jacobian columns
+/// of its last evaluation ([`Plant::acceleration_and_tip`]).
+#[derive(Debug, Clone)]
+struct General {
+    model: RobotModel,
+    data: RobotData,
+    ee: FrameId,
+    cols: Vec<Vector3<f64>>,
+}
+
+impl General {
+    fn new(model: &RobotModel) -> Box<Self> {
+        Box::new(Self {
+            model: model.clone(),
+            data: model.create_data(),
+            ee: model.ee_frame(),
+            cols: vec![Vector3::zeros(); model.dof()],
+        })
+    }
+}
+
 #[derive(Debug, Clone)]
 enum Dyn {
     Planar(Planar2),
-    General(Box<(RobotModel, RobotData, FrameId)>),
+    General(Box<General>),
+}
+
+/// The end-effector position `x = FK(q)` (m) and velocity `ẋ = J(q) q̇` (m/s) of the plant, in
+/// world axes (x, y, z; the planar arm's z is 0).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TipMotion {
+    /// `x`, m.
+    pub x: [f64; 3],
+    /// `ẋ`, m/s.
+    pub v: [f64; 3],
 }
 
 /// Forward dynamics of the plant, `q̈ = M⁻¹ (τ + Jᵀ f_h − C q̇ − G)` (eq. `robot_joint`): the
@@ -127,11 +158,7 @@ impl Plant {
     pub fn new(model: &RobotModel) -> Self {
         let dynamics = match planar2_params_of(model).and_then(|p| Planar2::new(p).ok()) {
             Some(p) => Dyn::Planar(p),
-            None => Dyn::General(Box::new((
-                model.clone(),
-                model.create_data(),
-                model.ee_frame(),
-            ))),
+            None => Dyn::General(General::new(model)),
         };
         Self {
             dynamics,
@@ -146,11 +173,7 @@ impl Plant {
     /// closed form applies (to check one against the other).
     pub fn with_aba(model: &RobotModel) -> Self {
         Self {
-            dynamics: Dyn::General(Box::new((
-                model.clone(),
-                model.create_data(),
-                model.ee_frame(),
-            ))),
+            dynamics: Dyn::General(General::new(model)),
             model: model.clone(),
         }
     }
@@ -169,6 +192,34 @@ impl Plant {
         fh: &[f64],
         qdd: &mut [f64],
     ) {
+        self.evaluate(q, qd, tau, fh, qdd, false);
+    }
+    /// [`Plant::acceleration`] and the end-effector motion `x = FK(q)`, `ẋ = J(q) q̇` from the same
+    /// kinematics (the closed form's `J`, the ABA pass's placements): bit for bit the closed-form
+    /// `Planar2::forward_kinematics` and `J q̇`, or `hrc_robot::frame_position_jacobian_into` and
+    /// `Σ_j cols[j] q̇_j`. `None` when the general plant has no force (`f_h` empty) or failed.
+    #[inline]
+    pub fn acceleration_and_tip(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        fh: &[f64],
+        qdd: &mut [f64],
+    ) -> Option<TipMotion> {
+        self.evaluate(q, qd, tau, fh, qdd, true)
+    }
+
+    #[inline(always)]
+    fn evaluate(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        fh: &[f64],
+        qdd: &mut [f64],
+        tip: bool,
+    ) -> Option<TipMotion> {
         match &mut self.dynamics {
             Dyn::Planar(p) => {
                 let qv = Vector2::new(q[0], q[1]);
@@ -186,9 +237,39 @@ impl Plant {
                 let det = m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)];
                 qdd[0] = (m[(1, 1)] * rhs[0] - m[(0, 1)] * rhs[1]) / det;
                 qdd[1] = (m[(0, 0)] * rhs[1] - m[(1, 0)] * rhs[0]) / det;
+                // J = [[−L1 s1 − L2 s12, ·], [L1 c1 + L2 c12, ·]] holds FK(q) = (J₁₀, −J₀₀) exactly
+                // (negation is exact).
+                let v = j * qdv;
+                tip.then_some(TipMotion {
+                    x: [j[(1, 0)], -j[(0, 0)], 0.0],
+                    v: [v[0], v[1], 0.0],
+                })
             }
             Dyn::General(g) => {
-                let (model, data, ee) = &mut **g;
+                let General {
+                    model,
+                    data,
+                    ee,
+                    cols,
+                } = &mut **g;
+                if tip && !fh.is_empty() {
+                    let r = hrc_robot::forward_dynamics_with_force_and_jacobian(
+                        model, data, q, qd, tau, *ee, fh, cols,
+                    );
+                    let Ok(r) = r else {
+                        qdd.fill(f64::NAN);
+                        return None;
+                    };
+                    qdd.copy_from_slice(r.qdd.as_slice());
+                    let mut v = [0.0; 3];
+                    for (c, vc) in v.iter_mut().enumerate() {
+                        *vc = (0..q.len()).map(|i| cols[i][c] * qd[i]).sum();
+                    }
+                    return Some(TipMotion {
+                        x: [r.position.x, r.position.y, r.position.z],
+                        v,
+                    });
+                }
                 let r = if fh.is_empty() {
                     hrc_robot::forward_dynamics(model, data, q, qd, tau)
                 } else {
@@ -198,7 +279,76 @@ impl Plant {
                     Ok(a) => qdd.copy_from_slice(a.as_slice()),
                     Err(_) => qdd.fill(f64::NAN),
                 }
+                None
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn bits(v: &[f64]) -> Vec<u64> {
+        v.iter().map(|x| x.to_bits()).collect()
+    }
+
+    /// The plant's tip motion is bit for bit the closed-form FK and `J q̇` (planar) or
+    /// `frame_position_jacobian_into` and `Σ cols[j] q̇_j` (ABA), and its `q̈` that of
+    /// [`Plant::acceleration`].
+    #[test]
+    fn the_tip_motion_is_the_kinematics_bit_for_bit() {
+        let planar = hrc_robot::planar2::planar2_model(&Planar2Params::default()).unwrap();
+        for model in [hrc_robot::load_robot("panda").unwrap(), planar] {
+            let n = model.dof();
+            let mut plant = Plant::new(&model);
+            let mut data = model.create_data();
+            let mut cols = vec![Vector3::zeros(); n];
+            for k in 0..3 {
+                let q: Vec<f64> = (0..n).map(|i| 0.4 - 0.37 * (i + k) as f64).collect();
+                let qd: Vec<f64> = (0..n).map(|i| 0.3 * i as f64 - 0.6).collect();
+                let tau: Vec<f64> = (0..n).map(|i| 2.0 - i as f64).collect();
+                let f = [1.5, -2.0, 0.7][..if n == 2 { 2 } else { 3 }].to_vec();
+                let (mut a, mut want) = (vec![0.0; n], vec![0.0; n]);
+                let tip = plant
+                    .acceleration_and_tip(&q, &qd, &tau, &f, &mut a)
+                    .unwrap();
+                plant.acceleration(&q, &qd, &tau, &f, &mut want);
+                assert_eq!(bits(&a), bits(&want));
+                let (x, v) = match &plant.dynamics {
+                    Dyn::Planar(p) => {
+                        let qv = Vector2::new(q[0], q[1]);
+                        let x = p.forward_kinematics(&qv);
+                        let v = p.jacobian(&qv) * Vector2::new(qd[0], qd[1]);
+                        ([x[0], x[1], 0.0], [v[0], v[1], 0.0])
+                    }
+                    Dyn::General(_) => {
+                        let p = hrc_robot::frame_position_jacobian_into(
+                            &model,
+                            &mut data,
+                            &q,
+                            model.ee_frame(),
+                            &mut cols,
+                        )
+                        .unwrap();
+                        let v: [f64; 3] =
+                            std::array::from_fn(|c| (0..n).map(|i| cols[i][c] * qd[i]).sum());
+                        ([p.x, p.y, p.z], v)
+                    }
+                };
+                assert_eq!(bits(&tip.x), bits(&x), "{}", model.name());
+                assert_eq!(bits(&tip.v), bits(&v), "{}", model.name());
+            }
+            // No force on the general plant: no tip motion (the caller computes it).
+            let mut a = vec![0.0; n];
+            let none = plant.acceleration_and_tip(
+                &vec![0.1; n],
+                &vec![0.0; n],
+                &vec![0.0; n],
+                &[],
+                &mut a,
+            );
+            assert_eq!(none.is_none(), !plant.is_closed_form());
         }
     }
 }
