@@ -113,22 +113,26 @@ where
     F: FnMut(usize, &DVector<f64>, &mut DVector<f64>) -> Result<(), E>,
 {
     debug_assert_eq!(y.len(), ys.len(), "rk4 scratch size");
-    let n = y.len();
-    for i in 0..n {
-        ys[i] = y[i] + k1[i] * (0.5 * h);
-    }
+    // ys = y + c k, by iterators (no bounds checks in the loop).
+    let stage = |ys: &mut DVector<f64>, y: &DVector<f64>, k: &DVector<f64>, c: f64| {
+        let (y, k) = (y.as_slice(), k.as_slice());
+        for ((s, y), k) in ys.as_mut_slice().iter_mut().zip(y).zip(k) {
+            *s = y + k * c;
+        }
+    };
+    stage(ys, y, k1, 0.5 * h);
     f(1, ys, k2)?;
-    for i in 0..n {
-        ys[i] = y[i] + k2[i] * (0.5 * h);
-    }
+    stage(ys, y, k2, 0.5 * h);
     f(2, ys, k3)?;
-    for i in 0..n {
-        ys[i] = y[i] + k3[i] * h;
-    }
+    stage(ys, y, k3, h);
     f(3, ys, k4)?;
     let w6 = h / 6.0;
-    for i in 0..n {
-        y[i] += (k1[i] + k2[i] * 2.0 + k3[i] * 2.0 + k4[i]) * w6;
+    let ks = (k1.as_slice().iter())
+        .zip(k2.as_slice())
+        .zip(k3.as_slice())
+        .zip(k4.as_slice());
+    for (y, (((a, b), c), d)) in y.as_mut_slice().iter_mut().zip(ks) {
+        *y += (a + b * 2.0 + c * 2.0 + d) * w6;
     }
     Ok(())
 }

@@ -83,6 +83,21 @@ impl Plantside {
     }
 }
 
+/// The state vector and buffers of one RK4 step ([`hrc_model::rk4::step_in_place`]), allocated once.
+struct StepWork {
+    y: nalgebra::DVector<f64>,
+    rk: hrc_model::rk4::Scratch,
+}
+
+impl StepWork {
+    fn new(len: usize) -> Self {
+        Self {
+            y: nalgebra::DVector::zeros(len),
+            rk: hrc_model::rk4::Scratch::new(len),
+        }
+    }
+}
+
 /// A run in progress for task dimension `NE`: [`OnlineCore`] closed on the plant, human and
 /// force sensor. [`ClosedLoop::step`] allocates nothing, re-sweeps included (and the log does not
 /// grow past its preallocated capacity); [`ClosedLoop::step_into`] hands each tick's sample to a
@@ -120,6 +135,8 @@ pub struct ClosedLoop<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> {
     m: OnlineMetrics,
     wall: Instant,
     last_x: V<NE>,
+    /// The integrator's state `[q, q̇, f_h, E]` and buffers (taken out while a step runs).
+    work: Option<StepWork>,
 }
 
 fn joints(v: &nalgebra::DVector<f64>) -> Joints {
@@ -235,6 +252,7 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
             m,
             wall: Instant::now(),
             last_x: x0,
+            work: Some(StepWork::new(2 * n + NE + 1)),
             cfg,
         })
     }
@@ -329,18 +347,15 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
     fn rhs(
         &mut self,
         t: f64,
-        q: &Joints,
-        qd: &Joints,
+        q: &[f64],
+        qd: &[f64],
         f: &V<NE>,
-        tau: &Joints,
+        tau: &[f64],
         x_drive: Option<&V<NE>>,
         pose: Option<(V<NE>, V<NE>)>,
-        qdd: &mut Joints,
+        qdd: &mut [f64],
     ) -> (V<NE>, f64) {
-        let n = self.n;
-        let (x, v) = self
-            .side
-            .evaluate([&q[..n], &qd[..n], &tau[..n]], f, pose, &mut qdd[..n]);
+        let (x, v) = self.side.evaluate([q, qd, tau], f, pose, qdd);
         let g = self.ctl.system().gains(t);
         let x_drive = x_drive.copied().unwrap_or(x);
         let fd = inv_small(&g.kd).map_or(V::from_element(f64::NAN), |kdi| {
@@ -470,63 +485,57 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
                 _ => next_x,
             })
         };
-        let (q0, qd0, f0) = (self.q, self.qd, self.f);
-        let h2 = 0.5 * dt;
-        let z = [0.0; MAX_DOF];
-        let (mut a1, mut a2, mut a3, mut a4) = (z, z, z, z);
-        let axpy = |a: &Joints, b: &Joints, h: f64| {
-            let mut o = z;
-            for i in 0..n {
-                o[i] = a[i] + b[i] * h;
-            }
-            o
+        // y = [q, q̇, f_h, E], E from 0: the step's increment of ∫ f_hᵀ ẋ dt.
+        let Some(mut work) = self.work.take() else {
+            return;
         };
-        // Stage 0 is at the tick's state: its pose is the tick's measured one.
-        let pose0 = Some((c.x, c.xd));
-        let (g1, p1) = self.rhs(t, &q0, &qd0, &f0, &tau, drive(0).as_ref(), pose0, &mut a1);
-        let (q1, qd1, f1) = (axpy(&q0, &qd0, h2), axpy(&qd0, &a1, h2), f0 + g1 * h2);
-        let (g2, p2) = self.rhs(
-            t + h2,
-            &q1,
-            &qd1,
-            &f1,
-            &tau,
-            drive(1).as_ref(),
-            None,
-            &mut a2,
+        let (iv, if_, ie) = (n, 2 * n, 2 * n + NE);
+        let y = &mut work.y;
+        y.as_mut_slice()[..n].copy_from_slice(&self.q[..n]);
+        y.as_mut_slice()[iv..if_].copy_from_slice(&self.qd[..n]);
+        y.as_mut_slice()[if_..ie].copy_from_slice(self.f.as_slice());
+        y[ie] = 0.0;
+        let mut stage_forces = [[f64::NAN; 3]; 3];
+        let never = hrc_model::rk4::step_in_place::<std::convert::Infallible, _>(
+            y,
+            dt,
+            &mut work.rk,
+            |stage, ys, k| {
+                let ts = t + hrc_model::rk4::STAGE_OFFSETS[stage] * dt;
+                let f = V::<NE>::from_column_slice(&ys.as_slice()[if_..ie]);
+                if stage > 0 {
+                    stage_forces[stage - 1] = arr(&f);
+                }
+                // Stage 0 is at the tick's state: its pose is the tick's measured one.
+                let pose = (stage == 0).then_some((c.x, c.xd));
+                let (q, qd) = (&ys.as_slice()[..n], &ys.as_slice()[iv..if_]);
+                let k = k.as_mut_slice();
+                k[..n].copy_from_slice(qd);
+                let (fd, power) = self.rhs(
+                    ts,
+                    q,
+                    qd,
+                    &f,
+                    &tau[..n],
+                    drive(stage).as_ref(),
+                    pose,
+                    &mut k[iv..if_],
+                );
+                k[if_..ie].copy_from_slice(fd.as_slice());
+                k[ie] = power;
+                Ok(())
+            },
         );
-        let (q2, qd2, f2) = (axpy(&q0, &qd1, h2), axpy(&qd0, &a2, h2), f0 + g2 * h2);
-        let (g3, p3) = self.rhs(
-            t + h2,
-            &q2,
-            &qd2,
-            &f2,
-            &tau,
-            drive(2).as_ref(),
-            None,
-            &mut a3,
-        );
-        let (q3, qd3, f3) = (axpy(&q0, &qd2, dt), axpy(&qd0, &a3, dt), f0 + g3 * dt);
-        let (g4, p4) = self.rhs(
-            t + dt,
-            &q3,
-            &qd3,
-            &f3,
-            &tau,
-            drive(3).as_ref(),
-            None,
-            &mut a4,
-        );
+        let Ok(()) = never;
+        let y = work.y.as_slice();
+        self.q[..n].copy_from_slice(&y[..n]);
+        self.qd[..n].copy_from_slice(&y[iv..if_]);
+        self.f = V::<NE>::from_column_slice(&y[if_..ie]);
+        let pw = y[ie];
+        self.work = Some(work);
         if let Some(s) = self.held.as_mut() {
-            s.f_stages = [arr(&f1), arr(&f2), arr(&f3)];
+            s.f_stages = stage_forces;
         }
-        let w = dt / 6.0;
-        for i in 0..n {
-            self.q[i] = q0[i] + (qd0[i] + qd1[i] * 2.0 + qd2[i] * 2.0 + qd3[i]) * w;
-            self.qd[i] = qd0[i] + (a1[i] + a2[i] * 2.0 + a3[i] * 2.0 + a4[i]) * w;
-        }
-        self.f = f0 + (g1 + g2 * 2.0 + g3 * 2.0 + g4) * w;
-        let pw = (p1 + 2.0 * p2 + 2.0 * p3 + p4) * w;
         self.energy += pw;
         self.energy_abs += pw.abs();
     }
