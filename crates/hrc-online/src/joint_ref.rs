@@ -5,11 +5,11 @@
 //! allocation-free `hrc_robot::RedundancyStep`).
 
 use hrc_robot::{
-    ElbowBranch, FrameId, Planar2, RedundancySettings, RedundancyStatus, RedundancyStep, RobotData,
-    RobotModel, TaskPoint, TaskStep,
+    planar_point, ElbowBranch, FrameId, Planar2, PlanarDamping, RedundancySettings,
+    RedundancyStatus, RedundancyStep, RobotData, RobotModel, TaskPoint, TaskStep,
 };
 use hrc_sim::{planar2_params_of, SimSettings};
-use nalgebra::{DVector, Matrix2, SVector, Vector2, Vector3};
+use nalgebra::{DVector, SVector, Vector2, Vector3};
 
 use crate::error::OnlineError;
 
@@ -77,10 +77,6 @@ fn point<const NE: usize>(p: [&SVector<f64, NE>; 3]) -> TaskPoint<'_> {
         xd: p[1].as_slice(),
         xdd: p[2].as_slice(),
     }
-}
-
-fn inv2(m: &Matrix2<f64>) -> Option<Matrix2<f64>> {
-    crate::controller::inv_small(m)
 }
 
 impl Kinematics {
@@ -281,7 +277,8 @@ impl Kinematics {
 }
 
 impl PlanarArm {
-    /// `q_d = IK(x)`, `q̇_d = J⁺ẋ`, `q̈_d = J⁺(ẍ − J̇q̇_d)`.
+    /// `q_d = IK(x)`, `q̇_d = J⁺ẋ`, `q̈_d = J⁺(ẍ − J̇q̇_d)` ([`hrc_robot::planar_point`], as the
+    /// offline reference stage); `None` for an unreachable target or a singular `J Jᵀ + λ² I`.
     #[inline]
     fn reference(
         &mut self,
@@ -289,31 +286,11 @@ impl PlanarArm {
         v: &Vector2<f64>,
         a: &Vector2<f64>,
     ) -> Option<(Vector2<f64>, Vector2<f64>, Vector2<f64>)> {
-        let mut q = self.arm.inverse_kinematics(x, self.branch).ok()?;
-        if let Some(p) = self.q_prev {
-            for i in 0..2 {
-                q[i] += ((p[i] - q[i]) / std::f64::consts::TAU).round() * std::f64::consts::TAU;
-            }
-        }
-        self.q_prev = Some(q);
-        let j = self.arm.jacobian(&q);
-        let f2 = j.norm_squared();
-        let det = j.determinant();
-        let smax2 = 0.5 * (f2 + (f2 * f2 - 4.0 * det * det).max(0.0).sqrt());
-        let smin = if smax2 > 0.0 {
-            det.abs() / smax2.sqrt()
-        } else {
-            0.0
+        let damping = PlanarDamping {
+            threshold: self.threshold,
+            max_damping: self.max_damping,
         };
-        let (th, lm) = (self.threshold, self.max_damping);
-        let l2 = if smin < th {
-            lm * lm * (1.0 - (smin / th).powi(2))
-        } else {
-            0.0
-        };
-        let jinv = j.transpose() * inv2(&(j * j.transpose() + Matrix2::identity() * l2))?;
-        let qd = jinv * v;
-        let qdd = jinv * (a - self.arm.jdot_qdot(&q, &qd));
-        Some((q, qd, qdd))
+        let p = planar_point(&self.arm, self.branch, &mut self.q_prev, damping, x, v, a).ok()?;
+        p.inverted.then_some((p.q, p.qd, p.qdd))
     }
 }
