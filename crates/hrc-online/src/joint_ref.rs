@@ -267,9 +267,9 @@ impl Kinematics {
     pub fn reachable<const NE: usize>(&self, x: &SVector<f64, NE>) -> bool {
         match &self.arm {
             Arm::Planar(p) => {
-                let (rmin, rmax) = p.arm.params.reach();
+                let reach = p.arm.params.reach();
                 let r = x.norm();
-                r > rmin + 0.02 && r < rmax - 0.02
+                r > reach.min + 0.02 && r < reach.max - 0.02
             }
             Arm::Redundant(_) => true,
         }

@@ -109,8 +109,8 @@ impl AnyPlan {
     pub fn cost(&self) -> f64 {
         each!(self, p => p.cost())
     }
-    /// `(t0, tf)`, s.
-    pub fn horizon(&self) -> (f64, f64) {
+    /// The plan's time span `[t0, tf]`, s.
+    pub fn horizon(&self) -> crate::Horizon {
         each!(self, p => p.horizon())
     }
     /// The plan expressed in a world frame in which the task frame's origin sits at `origin`
@@ -161,7 +161,7 @@ impl AnyPlan {
         });
         let o = DVector::from_column_slice(self.origin());
         TaskPoint {
-            t: t.clamp(self.horizon().0, self.horizon().1),
+            t: t.clamp(self.horizon().t0, self.horizon().tf),
             x: DVector::from_column_slice(&x[..n]) + o,
             xd: DVector::from_column_slice(&x[n..2 * n]),
             xdd: DVector::from_column_slice(&xdot[n..2 * n]),

@@ -217,7 +217,7 @@ impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
         t: f64,
         max_condition: f64,
     ) -> Option<FeedbackLaw<N>> {
-        if t < plan.horizon().1 {
+        if t < plan.horizon().tf {
             plan.feedback_law(t, hint, max_condition)
         } else {
             None
@@ -255,7 +255,7 @@ impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
     /// blended: `next` is the re-optimized flow of the new plan, so the reference still ends at the
     /// goal exactly.
     pub fn tick(&mut self, t: f64, x: &SVector<f64, N>, dt: f64) -> Tick<N, M> {
-        let (t0, tf) = self.plan.horizon();
+        let crate::Horizon { t0, tf } = self.plan.horizon();
         let t = t.clamp(t0, tf);
         let t_ref = t + 0.5 * dt;
         let st = &mut self.stages;
@@ -444,7 +444,7 @@ mod tests {
         (t, x, dt): (f64, &SVector<f64, 6>, f64),
         max_condition: f64,
     ) -> (SVector<f64, 2>, SVector<f64, 6>, TickMode) {
-        let (t0, tf) = plan.horizon();
+        let crate::Horizon { t0, tf } = plan.horizon();
         let t = t.clamp(t0, tf);
         let t_ref = t + 0.5 * dt;
         let c = [t, t + 0.5 * dt, t + dt].map(|ts| sys.coefficients(ts, t_ref));

@@ -51,6 +51,15 @@ impl PlanStatus {
     }
 }
 
+/// A plan's time span `[t0, tf]` (s).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Horizon {
+    /// Start time `t0` (s).
+    pub t0: f64,
+    /// End time `tf` (s).
+    pub tf: f64,
+}
+
 /// Solver statistics.
 ///
 /// Serialized (as `plan.stats` of `summary.json`), only the solver's counters: the steps, the
@@ -181,9 +190,12 @@ impl<const N: usize, const M: usize> Plan<N, M> {
         self.method
     }
 
-    /// Start and end time `(t0, tf)`, s.
-    pub fn horizon(&self) -> (f64, f64) {
-        (self.boundary.t0, self.boundary.tf)
+    /// The plan's time span `[t0, tf]`, s.
+    pub fn horizon(&self) -> crate::Horizon {
+        crate::Horizon {
+            t0: self.boundary.t0,
+            tf: self.boundary.tf,
+        }
     }
 
     /// Calls `f` with the Hamiltonian data at `t` (no copy for time-invariant systems).
@@ -325,7 +337,7 @@ impl<const N: usize, const M: usize> Plan<N, M> {
 
     /// The cost by composite Simpson quadrature of the integrand on `2k` intervals (for checks).
     pub fn cost_quadrature(&self, k: usize) -> f64 {
-        let (t0, tf) = self.horizon();
+        let crate::Horizon { t0, tf } = self.horizon();
         let n = 2 * k.max(1);
         let h = (tf - t0) / n as f64;
         let mut cur = Cursor::default();

@@ -469,7 +469,7 @@ fn endpoints_and_cost<const N: usize, const M: usize>(
     x0: &SVector<f64, N>,
     xf: &SVector<f64, N>,
 ) {
-    let (t0, tf) = plan.horizon();
+    let crate::Horizon { t0, tf } = plan.horizon();
     let mut cur = Cursor::default();
     let p0 = plan.eval(t0, &mut cur);
     let pf = plan.eval(tf, &mut cur);

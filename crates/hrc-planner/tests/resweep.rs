@@ -32,7 +32,7 @@ fn planner(ramp: bool, factor: f64) -> (OnlinePlanner<6, 2>, Arc<dyn hrc_model::
 
 /// Every number a plan exposes, at 401 times and in its statistics (except the wall time), as bits.
 fn fingerprint(plan: &Plan<6, 2>) -> Vec<u64> {
-    let (t0, tf) = plan.horizon();
+    let hrc_planner::Horizon { t0, tf } = plan.horizon();
     let mut out = Vec::new();
     let mut cur = Cursor::default();
     for k in 0..=400 {
@@ -91,7 +91,10 @@ fn a_resweep_is_bit_identical_to_a_fresh_solve() {
                 &settings(),
             )
             .unwrap();
-            assert_eq!(op.plan().horizon(), (t, 10.0));
+            assert_eq!(
+                op.plan().horizon(),
+                hrc_planner::Horizon { t0: t, tf: 10.0 }
+            );
             assert_eq!(op.plan().boundary(), fresh.boundary());
             assert_eq!(
                 fingerprint(op.plan()),
@@ -170,7 +173,10 @@ fn a_resweep_beyond_the_capacity_keeps_the_current_plan() {
     });
     assert_eq!(info.count_total, 0);
     assert_eq!(fingerprint(op.plan()), before);
-    assert_eq!(op.plan().horizon(), (3.0, 10.0));
+    assert_eq!(
+        op.plan().horizon(),
+        hrc_planner::Horizon { t0: 3.0, tf: 10.0 }
+    );
     // Bad input is an error, and the plan stays as well.
     let bad = SVector::<f64, 6>::from_element(f64::NAN);
     assert!(op.resweep_to(4.0, &bad, &xf).is_err());

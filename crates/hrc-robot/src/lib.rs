@@ -33,7 +33,7 @@ pub use energy::{kinetic_energy, mechanical_energy, potential_energy};
 pub use error::{Result, RobotError};
 pub use ik::{ik_path, ik_position, IkPath, IkSettings, IkSolution, IkStatus};
 pub use model::{Frame, FrameId, Joint, JointKind, JointLimits, RobotModel, DEFAULT_GRAVITY};
-pub use planar2::{ElbowBranch, Planar2, Planar2Params};
+pub use planar2::{ElbowBranch, Planar2, Planar2Params, Reach};
 pub use planar_reference::{planar_point, PlanarDamping, PlanarPoint};
 pub use reduce::{LockedJoint, ReducedModel};
 pub use redundancy::{

@@ -104,10 +104,22 @@ impl Planar2Params {
         Ok(())
     }
 
-    /// Reach annulus `(|L1 − L2|, L1 + L2)` (m).
-    pub fn reach(&self) -> (f64, f64) {
-        ((self.l1 - self.l2).abs(), self.l1 + self.l2)
+    /// Reach annulus `|L1 − L2| ≤ ‖x‖ ≤ L1 + L2` (m).
+    pub fn reach(&self) -> Reach {
+        Reach {
+            min: (self.l1 - self.l2).abs(),
+            max: self.l1 + self.l2,
+        }
     }
+}
+
+/// The annulus of tip distances from the base that a planar 2-link arm reaches (m).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Reach {
+    /// Smallest reachable distance `|L1 − L2|` (m).
+    pub min: f64,
+    /// Largest reachable distance `L1 + L2` (m).
+    pub max: f64,
 }
 
 /// Elbow branch of the analytic IK.
@@ -278,7 +290,10 @@ impl Planar2 {
         crate::error::check_finite("target", target.as_slice())?;
         let p = &self.params;
         let r = target.norm();
-        let (rmin, rmax) = p.reach();
+        let Reach {
+            min: rmin,
+            max: rmax,
+        } = p.reach();
         let slack = 1e-12;
         if r > rmax + slack || r < rmin - slack {
             return Err(RobotError::Unreachable {

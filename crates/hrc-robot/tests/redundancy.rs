@@ -43,7 +43,7 @@ fn case(name: &str) -> Case {
     let plan = sc.plan().expect("plans");
     assert!(plan.status().is_ok(), "{:?}", plan.status());
     assert_eq!(plan.task_dim(), 3);
-    let (t0, tf) = plan.horizon();
+    let hrc_planner::Horizon { t0, tf } = plan.horizon();
     let samples = TaskSamples::from_fn(t0, tf, 1e-3, |t| {
         let p = plan.task_point(t);
         (p.x, p.xd, p.xdd)

@@ -139,7 +139,7 @@ fn plant_steps(
             });
         }
     }
-    let (t0, tf) = plan.horizon();
+    let hrc_planner::Horizon { t0, tf } = plan.horizon();
     let duration = settings.duration.unwrap_or(tf - t0);
     let dt = settings.dt;
     let steps = (duration / dt).round().max(1.0) as usize;

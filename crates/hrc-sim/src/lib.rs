@@ -36,7 +36,7 @@ pub use plant::{perturbed_model, planar2_params_of, Plant, TipMotion};
 pub use reach::TimeSpan;
 pub use reference::{JointTrajectory, ReferenceOptions, ReferenceStats};
 pub use reference_stream::ReferenceStream;
-pub use run::{run_algorithm1, run_algorithm1_into, RobotSettings};
+pub use run::{run_algorithm1, run_algorithm1_into, Algorithm1Run, RobotSettings};
 pub use settings::{SimSettings, Unreachable};
 pub use sim::{metrics, run_closed_loop, Metrics, SimResult, SimStatus, TimeSeries};
 pub use sink::{MetricsAcc, Sample, SampleSink, SeriesShape};

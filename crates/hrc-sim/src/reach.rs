@@ -45,12 +45,12 @@ impl HeldSamples {
 /// or folded), where the damped inverse of the reference stage takes over. Returns what was held.
 pub(crate) fn hold_in_reach(
     times: &[f64],
-    reach: (f64, f64),
+    reach: hrc_robot::Reach,
     targets: &mut [Vector2<f64>],
     xd: &mut [f64],
     xdd: &mut [f64],
 ) -> HeldSamples {
-    let (r_min, r_max) = reach;
+    let (r_min, r_max) = (reach.min, reach.max);
     let mut held = HeldSamples::default();
     for (k, x) in targets.iter_mut().enumerate() {
         let r = x.norm();
@@ -101,7 +101,13 @@ mod tests {
         ];
         let mut xd = vec![1.0, 1.0, 2.0, 3.0, 0.5, 0.5, 4.0, -1.0];
         let mut xdd = xd.clone();
-        let held = hold_in_reach(&times, (0.2, 2.0), &mut targets, &mut xd, &mut xdd);
+        let held = hold_in_reach(
+            &times,
+            hrc_robot::Reach { min: 0.2, max: 2.0 },
+            &mut targets,
+            &mut xd,
+            &mut xdd,
+        );
         assert_eq!(held.count, 3);
         assert_eq!(
             held.span,

@@ -87,7 +87,7 @@ impl<'a> Knots<'a> {
             knot_every,
         } = *grid;
         let (n, ne) = (robot.dof(), plan.task_dim());
-        let (t0, tf) = plan.horizon();
+        let hrc_planner::Horizon { t0, tf } = plan.horizon();
         let rest: Vec<f64> = if q_rest.len() == n {
             q_rest.to_vec()
         } else {
@@ -160,14 +160,14 @@ impl<'a> Knots<'a> {
 
     fn take_resolver(&mut self) -> Result<RedundancyResolver<'a>, SimError> {
         self.resolver.take().ok_or_else(|| SimError::Reference {
-            t: self.plan.horizon().0,
+            t: self.plan.horizon().t0,
             message: "the redundancy resolution has already ended".into(),
         })
     }
 
     /// Pushes the task samples of the next [`CHUNK`] knots to the resolver.
     fn push_chunk(&mut self) -> Result<(), SimError> {
-        let t0 = self.plan.horizon().0;
+        let t0 = self.plan.horizon().t0;
         let (k, spacing) = (self.k, self.spacing);
         let end = (self.pushed + CHUNK).min(self.resolver().samples());
         self.times.clear();

@@ -25,7 +25,7 @@ enum Solver<'a> {
     /// Closed-form planar IK on one elbow branch, unwrapped against the previous sample.
     Planar {
         arm: Planar2,
-        reach: (f64, f64),
+        reach: hrc_robot::Reach,
         prev: Option<Vector2<f64>>,
     },
     /// Numeric IK of a non-redundant arm, warm-started at the previous sample.
@@ -67,7 +67,7 @@ pub(crate) fn task_samples_into(
     out: &mut TaskSeries,
 ) -> Result<(), SimError> {
     let ne = plan.task_dim();
-    let (_, tf) = plan.horizon();
+    let tf = plan.horizon().tf;
     for v in [
         &mut out.x,
         &mut out.xd,
@@ -197,7 +197,7 @@ impl<'a> ReferenceStream<'a> {
             return Ok(());
         }
         debug_assert_eq!(out.first() + out.len(), self.next);
-        let t0 = self.plan.horizon().0;
+        let t0 = self.plan.horizon().t0;
         self.times.clear();
         self.times
             .extend((self.next..end).map(|k| t0 + k as f64 * self.spacing));
@@ -338,7 +338,7 @@ impl<'a> ReferenceStream<'a> {
             let end = self.next + CHUNK;
             self.fill(&mut scratch, end)?;
         }
-        let t0 = self.plan.horizon().0;
+        let t0 = self.plan.horizon().t0;
         if let Solver::Redundant(k) = self.solver {
             k.finish(&mut self.stats, t0)?;
         }

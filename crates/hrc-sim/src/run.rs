@@ -125,6 +125,16 @@ impl RobotSettings {
     }
 }
 
+/// What [`run_algorithm1`] returns: the controller's robot model (after locked joints and the
+/// control chain) and the closed-loop result.
+#[derive(Debug, Clone)]
+pub struct Algorithm1Run {
+    /// The robot model the controller used.
+    pub robot: RobotModel,
+    /// The closed loop's status, series (empty when streamed), metrics and reference statistics.
+    pub result: SimResult,
+}
+
 /// Algorithm 1, Phase 2, on a plan: builds the robot, the plant (with the mismatch of `sim`), the
 /// controller of `controller`, and runs the closed loop.
 pub fn run_algorithm1(
@@ -132,7 +142,7 @@ pub fn run_algorithm1(
     robot: &RobotSettings,
     controller: &ControllerSettings,
     sim: &SimSettings,
-) -> Result<(RobotModel, SimResult), SimError> {
+) -> Result<Algorithm1Run, SimError> {
     algorithm1(plan, robot, controller, sim, None)
 }
 
@@ -144,7 +154,7 @@ pub fn run_algorithm1_into(
     controller: &ControllerSettings,
     sim: &SimSettings,
     sink: &mut dyn crate::SampleSink,
-) -> Result<(RobotModel, SimResult), SimError> {
+) -> Result<Algorithm1Run, SimError> {
     algorithm1(plan, robot, controller, sim, Some(sink))
 }
 
@@ -154,7 +164,7 @@ fn algorithm1(
     controller: &ControllerSettings,
     sim: &SimSettings,
     sink: Option<&mut dyn crate::SampleSink>,
-) -> Result<(RobotModel, SimResult), SimError> {
+) -> Result<Algorithm1Run, SimError> {
     sim.validate()?;
     let model = robot.build()?;
     let plant = perturbed_model(&model, sim.payload_kg, &sim.link_mass_scale)?;
@@ -164,5 +174,8 @@ fn algorithm1(
         Some(sink) => crate::run_closed_loop_into(plan, &model, &plant, c.as_mut(), sim, sink)?,
         None => run_closed_loop(plan, &model, &plant, c.as_mut(), sim)?,
     };
-    Ok((model, r))
+    Ok(Algorithm1Run {
+        robot: model,
+        result: r,
+    })
 }

@@ -20,7 +20,7 @@ fn whole(
     knots: usize,
     k: usize,
 ) -> hrc_robot::RedundancyResult {
-    let (t0, tf) = plan.horizon();
+    let hrc_planner::Horizon { t0, tf } = plan.horizon();
     let (mut cur, mut ts) = (Cursor::default(), TaskSeries::with_capacity(3 * knots));
     let ne = plan.task_dim();
     for j in 0..knots {

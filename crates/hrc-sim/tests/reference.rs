@@ -251,7 +251,7 @@ fn interpolated_redundancy_reference_matches_the_full_resolution() {
     let ss: hrc_sim::SimSettings = sc.section_as("sim").unwrap();
     let knot = ss.steps_per_redundancy_knot();
     assert_eq!(knot, 4, "the shipped scenario resolves at 250 Hz");
-    let (t0, tf) = plan.horizon();
+    let hrc_planner::Horizon { t0, tf } = plan.horizon();
     let samples = ((tf - t0) / ss.dt).round() as usize + 1;
     let build = |k| {
         JointTrajectory::build(

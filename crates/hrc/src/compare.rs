@@ -59,7 +59,8 @@ pub fn compare_with(sc: &Scenario, progress: &dyn Fn(&str)) -> Result<CompareRep
             kind,
             ..cfg.controller.clone()
         };
-        let (model, r) = hrc_sim::run_algorithm1(&planned.plan, &cfg.robot, &c, &cfg.sim)?;
+        let run = hrc_sim::run_algorithm1(&planned.plan, &cfg.robot, &c, &cfg.sim)?;
+        let (model, r) = (run.robot, run.result);
         rows.push(CompareRow {
             tracking: TrackingSummary::new(&r),
             final_ee_error_mm: 1e3 * final_ee_error(sc, &model, &r),

@@ -205,7 +205,10 @@ pub(crate) fn track_into(
         report.summary.status_detail = Some(format!("plan status {}", planned.summary.status));
         return Ok(report);
     }
-    let (model, result) = match sink {
+    let hrc_sim::Algorithm1Run {
+        robot: model,
+        result,
+    } = match sink {
         Some(sink) => hrc_sim::run_algorithm1_into(
             &planned.plan,
             &cfg.robot,

@@ -15,7 +15,7 @@ pub fn plan_series(plan: &AnyPlan, times: &[f64], rows: &[f64]) -> PlanSeries {
             .map(|k| rows[k * w + j])
             .collect::<Vec<f64>>()
     };
-    let (t0, tf) = plan.horizon();
+    let hrc_planner::Horizon { t0, tf } = plan.horizon();
     let x0 = plan.eval(t0).x;
     let xf = plan.eval(tf).x;
     PlanSeries {
@@ -61,7 +61,7 @@ pub fn arm_frames(
 ) -> Option<Result<ArmFrames, hrc_report::ReportError>> {
     let n_e = plan.task_dim();
     let ts = tracking_series(r);
-    let (t0, _) = plan.horizon();
+    let t0 = plan.horizon().t0;
     if let (Some(p), 2) = (hrc_sim::planar2_params_of(model), n_e) {
         let path: Vec<(f64, f64)> =
             ts.t.iter()
@@ -133,7 +133,7 @@ pub fn arm_frames(
 /// planned path (2000 samples of `x_imp`) and its goal. Planar when every point has z = 0.
 pub fn arm_trace(plan: &AnyPlan, model: &RobotModel, r: &SimResult) -> Result<ArmTrace, String> {
     let (s, n_e) = (&r.series, plan.task_dim());
-    let (t0, tf) = plan.horizon();
+    let hrc_planner::Horizon { t0, tf } = plan.horizon();
     let at = |x: &[f64]| [0, 1, 2].map(|k| if k < n_e { x[k] } else { 0.0 });
     let mut data = model.create_data();
     let mut frames = Vec::new();

@@ -40,14 +40,14 @@ pub fn online_panda10_config() -> OnlineConfig {
 pub fn offline_panda10() -> usize {
     let sc = panda10();
     let plan = sc.plan().unwrap();
-    let (_, r) = hrc_sim::run_algorithm1(
+    let r = hrc_sim::run_algorithm1(
         &plan,
         &sc.section_as("robot").unwrap(),
         &sc.section_as("controller").unwrap(),
         &sc.section_as("sim").unwrap(),
     )
     .unwrap();
-    r.series.t.len()
+    r.result.series.t.len()
 }
 
 /// A 10 s online Panda run of [`online_panda10_config`] (logging off); returns the ticks run.
