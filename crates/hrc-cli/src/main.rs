@@ -1,6 +1,9 @@
 //! `hrc`: task-specific physical human–robot collaboration from the command line.
 //!
 //! Exit codes: 0 success, 1 runtime failure (numerical failure, divergence, I/O), 2 bad input.
+// The argument structs' doc comments are clap's `--help` text, where `<scenario>` is a placeholder,
+// not HTML.
+#![allow(rustdoc::invalid_html_tags)]
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;

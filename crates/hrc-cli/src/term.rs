@@ -52,12 +52,12 @@ fn fail(stream: Stream, e: &io::Error) -> ! {
     std::process::exit(1);
 }
 
-/// `println!` through [`line`].
+/// `println!` through [`line()`].
 macro_rules! outln {
     ($($arg:tt)*) => { $crate::term::line($crate::term::Stream::Out, format_args!($($arg)*)) };
 }
 
-/// `eprintln!` through [`line`].
+/// `eprintln!` through [`line()`].
 macro_rules! errln {
     ($($arg:tt)*) => { $crate::term::line($crate::term::Stream::Err, format_args!($($arg)*)) };
 }

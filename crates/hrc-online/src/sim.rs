@@ -208,7 +208,7 @@ pub struct OnlineResult {
 
 /// A run in progress: the [`crate::OnlineController`] closed on a simulated plant (`hrc_sim::Plant`:
 /// closed-form planar or ABA, with `sim.payload_kg` and `sim.link_mass_scale`), human and force
-/// sensor; see [`crate::closed_loop`]. [`OnlineSim::step`] advances one tick.
+/// sensor; see [`crate::ClosedLoop`]. [`OnlineSim::step`] advances one tick.
 pub enum OnlineSim {
     /// `n_e = 2`.
     Planar(Box<ClosedLoop<6, 2, crate::tuning::TunedSystem>>),

@@ -9,7 +9,7 @@ type V<const NE: usize> = SVector<f64, NE>;
 
 /// A tick that could not produce a torque. The controller's state is unchanged by a rejected input
 /// (`Length`, `NonFinite`); after `Unreachable` or `NonFiniteTorque` the caller should stop or
-/// [`OnlineController::reset`].
+/// [`crate::OnlineController::reset`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum StepError {
     /// A buffer has the wrong length.

@@ -25,7 +25,7 @@ pub struct ResolvedConfig {
 /// Reads and checks `[robot]`, `[controller]` and `[sim]` of `sc` exactly as a run uses them
 /// (sizes against the robot's DOF, the task dimension, the plant and the controller as built, and
 /// the online sections when present; see `validate.rs`). An invalid value is an
-/// [`Error::Scenario`] located at the key as written (`file:line:column: key: …`).
+/// [`crate::Error::Scenario`] located at the key as written (`file:line:column: key: …`).
 pub fn resolve(sc: &Scenario) -> Result<ResolvedConfig> {
     let stages = crate::validate::resolve(sc)?;
     Ok(ResolvedConfig {

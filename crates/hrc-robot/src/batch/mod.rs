@@ -5,7 +5,7 @@
 //! `τ = M(q) q̈ + C(q, q̇) q̇ + G(q)` (N·m or N) — the same numbers as [`crate::rnea`] to rounding
 //! (≤ 1e-12 relative, pinned by `tests/batch.rs`), several times faster per state.
 //!
-//! How: the states are taken [`L`] at a time in lanes (structure of arrays: one `[f64; L]` per
+//! How: the states are taken `L` at a time in lanes (structure of arrays: one `[f64; L]` per
 //! scalar of the algorithm), so every multiply and add of Featherstone's recursion is one SIMD
 //! instruction for `L` states. The spatial algebra is written in 3×3-rotation + 3-vector form
 //! (no 6×6 matrices): the joint placements are `JointCache`'s precomputed

@@ -20,7 +20,7 @@ use crate::model::{FrameId, RobotModel};
 ///
 /// Errors (bad input): wrong sizes (`q_start`, `q_rest`: n; every sample: `n_e` in 1..=3;
 /// at least 2 samples), non-finite values, invalid settings, unknown frame. Numerical outcomes
-/// (unreachable path, limits, IK failure) are a [`RedundancyStatus`]; no output is ever NaN.
+/// (unreachable path, limits, IK failure) are a [`crate::RedundancyStatus`]; no output is ever NaN.
 pub fn resolve_redundancy(
     model: &RobotModel,
     data: &mut RobotData,

@@ -95,7 +95,7 @@ pub struct RedundancySummary {
 }
 
 /// The resumable form of [`super::resolve_redundancy`]: the same knots, bit for bit, from task
-/// samples pushed in chunks of any size (module documentation of [`super`] for the equations).
+/// samples pushed in chunks of any size (the equations: [`crate::resolve_redundancy`]).
 pub struct RedundancyResolver<'a> {
     model: &'a RobotModel,
     settings: RedundancySettings,

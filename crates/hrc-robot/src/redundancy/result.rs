@@ -8,7 +8,7 @@ use crate::model::FrameId;
 /// The redundancy-resolution problem: a task frame, its reference samples and the postures.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RedundancyProblem {
-    /// Task frame (e.g. [`RobotModel::ee_frame`]); its origin follows `x_d` (first `n_e` world axes).
+    /// Task frame (e.g. [`crate::RobotModel::ee_frame`]); its origin follows `x_d` (first `n_e` world axes).
     pub frame: FrameId,
     /// Task reference.
     pub samples: TaskSamples,
@@ -18,7 +18,7 @@ pub struct RedundancyProblem {
     pub q_rest: DVector<f64>,
 }
 
-/// Numerical outcome of [`resolve_redundancy`], worst first.
+/// Numerical outcome of [`crate::resolve_redundancy`], worst first.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum RedundancyStatus {
@@ -96,7 +96,7 @@ pub struct RedundancyStats {
     pub evaluations: usize,
 }
 
-/// Joint reference produced by [`resolve_redundancy`].
+/// Joint reference produced by [`crate::resolve_redundancy`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct RedundancyResult {
     /// Sample times `t_k` (s).

@@ -7,7 +7,7 @@ use crate::ik::IkSettings;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum VelocityLimitPolicy {
-    /// Keep the velocity law unchanged; count the samples in [`RedundancyStats::velocity_limit_hits`]
+    /// Keep the velocity law unchanged; count the samples in [`crate::RedundancyStats::velocity_limit_hits`]
     /// and record the violations.
     Report,
     /// Scale `q̇_d` uniformly so that no joint exceeds its limit (task error then grows and is
@@ -15,7 +15,7 @@ pub enum VelocityLimitPolicy {
     Scale,
 }
 
-/// Settings of [`resolve_redundancy`]. Checked by [`RedundancySettings::validate`].
+/// Settings of [`crate::resolve_redundancy`]. Checked by [`RedundancySettings::validate`].
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct RedundancySettings {

@@ -42,8 +42,8 @@ pub struct TaskStep<'a> {
 /// exactly what [`super::resolve_redundancy`] gives on the two-sample problem
 /// `{frame, samples (t, Δt; now, next), q_start, q_rest}` with the same settings: `q_d(t)` (the IK
 /// of `x_d(t)` warm-started at `q_start`), `q̇_d(t) = F(t, q_d)`, `q̈_d(t)` (central difference
-/// along the flow), `q_d(t + Δt)` (one RK4 step) and the status (module documentation of
-/// [`super`]). Created once for a model (kept, with its own [`RobotData`]), its task dimension
+/// along the flow), `q_d(t + Δt)` (one RK4 step) and the status (equations of
+/// [`crate::resolve_redundancy`]). Created once for a model (kept, with its own [`RobotData`]), its task dimension
 /// `n_e` and the rest posture.
 ///
 /// Work it saves without changing a bit: the interpolant's coefficients are computed once per
