@@ -84,3 +84,39 @@ fn observer_bias_before_the_change() {
         eprintln!("noise {noise} delay {delay} filter {filt}: max |ĝ − g| before 4 s = {worst:.4} m at {at}");
     }
 }
+
+/// The exchanged energy `E = ∫ f_hᵀ ẋ dt` and `∫ |f_hᵀ ẋ| dt`, integrated with the plant (RK4
+/// stage powers), against the trapezoid rule over the logged samples (true force, measured pose
+/// velocity): they agree to the trapezoid's O(dt²) error (measured 1.3e-6 relative for both). The
+/// human both pushes and brakes the arm (the power changes sign), so `∫|p|` is larger than `|∫p|`
+/// (measured 7.8134 J against 7.7869 J).
+#[test]
+fn the_exchanged_energy_is_the_integral_of_the_interaction_power() {
+    let on = run_online(&handover()).unwrap();
+    let s = &on.series;
+    let power = |k: usize| -> f64 { (0..2).map(|i| s[k].f_true[i] * s[k].xd[i]).sum() };
+    let (mut e, mut e_abs) = (0.0, 0.0);
+    for k in 1..s.len() {
+        let dt = s[k].t - s[k - 1].t;
+        let (p0, p1) = (power(k - 1), power(k));
+        e += 0.5 * (p0 + p1) * dt;
+        // |p| integrated by pieces: a sign change inside a step is split at its zero.
+        e_abs += if p0 * p1 >= 0.0 {
+            0.5 * (p0.abs() + p1.abs()) * dt
+        } else {
+            0.5 * (p0 * p0 + p1 * p1) / (p0.abs() + p1.abs()) * dt
+        };
+    }
+    let m = &on.metrics;
+    eprintln!(
+        "E {} (trapezoid {e}), ∫|p| {} (trapezoid {e_abs})",
+        m.energy, m.energy_abs
+    );
+    assert!((m.energy - e).abs() < 1e-5 * e.abs(), "{} vs {e}", m.energy);
+    assert!(
+        (m.energy_abs - e_abs).abs() < 1e-5 * e_abs,
+        "{} vs {e_abs}",
+        m.energy_abs
+    );
+    assert!(m.energy_abs - m.energy.abs() > 0.02, "{m:?}");
+}

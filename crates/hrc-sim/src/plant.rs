@@ -239,10 +239,12 @@ impl Plant {
                 qdd[1] = (m[(0, 0)] * rhs[1] - m[(1, 0)] * rhs[0]) / det;
                 // J = [[−L1 s1 − L2 s12, ·], [L1 c1 + L2 c12, ·]] holds FK(q) = (J₁₀, −J₀₀) exactly
                 // (negation is exact).
-                let v = j * qdv;
-                tip.then_some(TipMotion {
-                    x: [j[(1, 0)], -j[(0, 0)], 0.0],
-                    v: [v[0], v[1], 0.0],
+                tip.then(|| {
+                    let v = j * qdv;
+                    TipMotion {
+                        x: [j[(1, 0)], -j[(0, 0)], 0.0],
+                        v: [v[0], v[1], 0.0],
+                    }
                 })
             }
             Dyn::General(g) => {

@@ -257,11 +257,11 @@ impl<'a> ReferenceStream<'a> {
             self.stats.max_unreachable_excess = self.held.max_excess;
         }
         let stats = &mut self.stats;
+        let damping = PlanarDamping {
+            threshold: singular_threshold,
+            max_damping,
+        };
         for (k, target) in self.targets.iter().enumerate() {
-            let damping = PlanarDamping {
-                threshold: singular_threshold,
-                max_damping,
-            };
             let x_dot = Vector2::new(xd[2 * k], xd[2 * k + 1]);
             let x_ddot = Vector2::new(xdd[2 * k], xdd[2 * k + 1]);
             let p =
