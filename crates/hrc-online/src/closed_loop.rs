@@ -135,8 +135,8 @@ pub struct ClosedLoop<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> {
     m: OnlineMetrics,
     wall: Instant,
     last_x: V<NE>,
-    /// The integrator's state `[q, q̇, f_h, E]` and buffers (taken out while a step runs).
-    work: Option<StepWork>,
+    /// The integrator's state `[q, q̇, f_h, E]` and buffers (moved out while a step runs).
+    work: StepWork,
 }
 
 fn joints(v: &nalgebra::DVector<f64>) -> Joints {
@@ -252,7 +252,7 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
             m,
             wall: Instant::now(),
             last_x: x0,
-            work: Some(StepWork::new(2 * n + NE + 1)),
+            work: StepWork::new(2 * n + NE + 1),
             cfg,
         })
     }
@@ -486,9 +486,9 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
             })
         };
         // y = [q, q̇, f_h, E], E from 0: the step's increment of ∫ f_hᵀ ẋ dt.
-        let Some(mut work) = self.work.take() else {
-            return;
-        };
+        // Moved out for the step (the right-hand side borrows `self`); an empty placeholder
+        // allocates nothing.
+        let mut work = std::mem::replace(&mut self.work, StepWork::new(0));
         let (iv, if_, ie) = (n, 2 * n, 2 * n + NE);
         let y = &mut work.y;
         y.as_mut_slice()[..n].copy_from_slice(&self.q[..n]);
@@ -532,7 +532,7 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
         self.qd[..n].copy_from_slice(&y[iv..if_]);
         self.f = V::<NE>::from_column_slice(&y[if_..ie]);
         let pw = y[ie];
-        self.work = Some(work);
+        self.work = work;
         if let Some(s) = self.held.as_mut() {
             s.f_stages = stage_forces;
         }

@@ -137,7 +137,13 @@ mod tests {
         .unwrap();
         assert!(p.sigma_min < 0.05 && p.damping > 0.0, "{p:?}");
         assert_eq!(p.damping, damping2(p.sigma_min, 0.05, 0.04));
-        assert!(p.qd.norm().is_finite());
+        // The damped least-squares normal equation (JᵀJ + λ²I) q̇ = Jᵀẋ (the push-through form of
+        // Jᵀ(JJᵀ + λ²I)⁻¹): an undamped inverse would not satisfy it.
+        let j = arm.jacobian(&p.q);
+        let xd = Vector2::new(0.0, 1.0);
+        let normal =
+            (j.transpose() * j + Matrix2::identity() * p.damping) * p.qd - j.transpose() * xd;
+        assert!(normal.norm() < 1e-9 * xd.norm(), "{normal}");
         let (far, zero) = (Vector2::new(10.0, 0.0), Vector2::zeros());
         let r = planar_point(&arm, ElbowBranch::Down, &mut None, d, &far, &zero, &zero);
         assert!(r.is_err());
