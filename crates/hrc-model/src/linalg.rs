@@ -114,6 +114,25 @@ pub fn cond1<const N: usize>(a: &SMatrix<f64, N, N>) -> f64 {
     }
 }
 
+/// The inverse of a small square matrix: the closed form `[[d, −b], [−c, a]] / (ad − bc)` for 2×2
+/// (`None` for `|det| ≤ 1e-300` or a non-finite determinant), nalgebra's `try_inverse` otherwise.
+#[inline]
+pub fn inv_small<const N: usize>(m: &SMatrix<f64, N, N>) -> Option<SMatrix<f64, N, N>> {
+    if N == 2 {
+        let det = m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)];
+        if det.abs() <= 1e-300 || !det.is_finite() {
+            return None;
+        }
+        let mut r = SMatrix::<f64, N, N>::zeros();
+        r[(0, 0)] = m[(1, 1)] / det;
+        r[(0, 1)] = -m[(0, 1)] / det;
+        r[(1, 0)] = -m[(1, 0)] / det;
+        r[(1, 1)] = m[(0, 0)] / det;
+        return Some(r);
+    }
+    m.try_inverse()
+}
+
 /// Inverse of `a`, or `None` when it is singular.
 pub fn try_inverse<const N: usize>(a: &SMatrix<f64, N, N>) -> Option<SMatrix<f64, N, N>> {
     Lu::new(*a).map(|lu| lu.inverse())

@@ -1,15 +1,24 @@
-//! The simulated online loop for task dimension `NE`: the controller side ([`OnlineCore`]) closed on
-//! hrc-sim's plant ([`hrc_sim::Plant`]: closed-form planar or ABA), the human and the force sensor,
-//! one RK4 step of `(q, q̇, f_h, ∫f_hᵀẋ dt)` per tick with the torque held.
+//! The simulated online loop for task dimension `NE`: hrc-sim's one loop ([`Simulation`]) with the
+//! controller side ([`OnlineCore`]: observer, re-sweep, feedback law, reference, joint controller,
+//! rate limiter) as its torque source ([`OnlineDrive`]) and the simulated human's force dynamics
+//! with the force sensor ([`ImpedanceHuman`]) as its human agent, on hrc-sim's plant
+//! ([`hrc_sim::Plant`]: closed-form planar or ABA).
 #![allow(non_snake_case)]
 
+use std::sync::Arc;
 use std::time::Instant;
 
-use hrc_sim::{perturbed_model, Plant};
+use hrc_sim::human::{
+    Gains, HumanDriveFrom, HumanImpedance, ImpedanceHuman, ImpedanceSettings, PoseSource,
+};
+use hrc_sim::{
+    perturbed_model, AppliedForces, Command, HumanReading, LoopState, Plant, SimStatus, Simulation,
+    StepInputs, TipMotion, TorqueSource,
+};
 use nalgebra::SVector;
 
 use crate::config::OnlineConfig;
-use crate::controller::{inv_small, Endpoints, OnlineCore};
+use crate::controller::{Endpoints, OnlineCore};
 use crate::error::OnlineError;
 use crate::human::{ForceSensor, Rng};
 use crate::joint_ref::{Joints, Kinematics, MAX_DOF};
@@ -26,123 +35,127 @@ fn arr<const NE: usize>(v: &V<NE>) -> [f64; 3] {
     a
 }
 
-/// The plant, human and sensor state of a run.
-struct Plantside {
-    plant: Plant,
-    kin: Kinematics,
-    /// The plant's end-effector motion ([`Plant::acceleration_and_tip`]) is bit for bit `kin`'s
-    /// pose: both closed-form planar, or both the general algorithms on the same kinematic tree
-    /// (the plant's model differs from the controller's in its inertias only).
-    tip_from_plant: bool,
-    lower: Joints,
-    upper: Joints,
-    effort: Joints,
-}
+/// The simulated human's impedance: the gains of the interaction system the planner uses, with
+/// its runtime changes (shared, so that a ramp reaches both).
+pub struct SystemGains<const NX: usize, S>(Arc<S>);
 
-impl Plantside {
-    fn new(
-        plant_model: &hrc_robot::RobotModel,
-        model: &hrc_robot::RobotModel,
-        kin: Kinematics,
-    ) -> Self {
-        let plant = Plant::new(plant_model);
-        Self {
-            tip_from_plant: plant.is_closed_form() == kin.planar().is_some(),
-            plant,
-            kin,
-            lower: joints(model.lower_limits()),
-            upper: joints(model.upper_limits()),
-            effort: joints(model.effort_limits()),
-        }
-    }
-
-    /// `q̈` of the plant, and the end-effector `x = FK(q)`, `ẋ = J q̇` (m, m/s): `known` when
-    /// given (the tick's measured pose at the same state), else the plant's own when it is `kin`'s
-    /// bit for bit, else `kin`'s (NaN when it fails).
+impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> HumanImpedance<NE>
+    for SystemGains<NX, S>
+{
     #[inline]
-    fn evaluate<const NE: usize>(
-        &mut self,
-        state: [&[f64]; 3],
-        f: &V<NE>,
-        known: Option<(V<NE>, V<NE>)>,
-        qdd: &mut [f64],
-    ) -> (V<NE>, V<NE>) {
-        let [q, qd, tau] = state;
-        let tip = if known.is_none() && self.tip_from_plant {
-            self.plant
-                .acceleration_and_tip(q, qd, tau, f.as_slice(), qdd)
-        } else {
-            self.plant.acceleration(q, qd, tau, f.as_slice(), qdd);
-            None
-        };
-        let v3 = |a: &[f64; 3]| V::<NE>::from_column_slice(&a[..NE]);
-        known
-            .or_else(|| tip.map(|m| (v3(&m.x), v3(&m.v))))
-            .or_else(|| self.kin.pose::<NE>(q, qd))
-            .unwrap_or((V::from_element(f64::NAN), V::from_element(f64::NAN)))
+    fn gains(&self, t: f64) -> Gains<NE> {
+        self.0.gains(t)
     }
 }
 
-/// The state vector and buffers of one RK4 step ([`hrc_model::rk4::step_in_place`]), allocated once.
-struct StepWork {
-    y: nalgebra::DVector<f64>,
-    rk: hrc_model::rk4::Scratch,
-}
+/// The controller's kinematic model as the human's fallback for the end-effector motion.
+pub struct KinematicPose<const NE: usize>(Kinematics);
 
-impl StepWork {
-    fn new(len: usize) -> Self {
-        Self {
-            y: nalgebra::DVector::zeros(len),
-            rk: hrc_model::rk4::Scratch::new(len),
-        }
+impl<const NE: usize> PoseSource for KinematicPose<NE> {
+    #[inline]
+    fn pose(&mut self, q: &[f64], qd: &[f64]) -> Option<TipMotion> {
+        self.0.pose::<NE>(q, qd).map(|(x, v)| TipMotion {
+            x: arr(&x),
+            v: arr(&v),
+        })
     }
 }
 
-/// A run in progress for task dimension `NE`: [`OnlineCore`] closed on the plant, human and
-/// force sensor. [`ClosedLoop::step`] allocates nothing, re-sweeps included (and the log does not
-/// grow past its preallocated capacity); [`ClosedLoop::step_into`] hands each tick's sample to a
-/// sink instead of the log.
-pub struct ClosedLoop<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> {
+/// The simulated human of an online run.
+pub type OnlineHuman<const NX: usize, const NE: usize, S> =
+    ImpedanceHuman<NE, SystemGains<NX, S>, KinematicPose<NE>>;
+
+/// The online torque source: the controller side of the loop ([`OnlineCore`]), its metrics and
+/// its per-tick samples.
+pub struct OnlineDrive<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> {
     cfg: OnlineConfig,
     mode: Mode,
-    side: Plantside,
     ctl: OnlineCore<NX, NE, S>,
     n: usize,
     dt: f64,
-    t0: f64,
-    k: usize,
-    steps: usize,
-    q: Joints,
-    qd: Joints,
-    f: V<NE>,
-    energy: f64,
-    energy_abs: f64,
-    sensor: ForceSensor<NE>,
-    intent0: V<NE>,
-    intent1: V<NE>,
-    t_change: f64,
-    gain_scale: f64,
+    lower: Joints,
+    upper: Joints,
+    effort: Joints,
     blends: Vec<(f64, f64)>,
     /// The samples of the ticks so far, complete ([`OnlineResult::series`]).
     log: Vec<OnlineSample>,
     /// Build a sample per tick (off: none is built, the log stays empty).
     logging: bool,
-    /// The current tick's sample, held from [`ClosedLoop::record`] until `integrate` has filled
-    /// its `f_stages`; then it goes to the log (at the next tick or at [`ClosedLoop::finish`]) or,
-    /// with [`ClosedLoop::step_into`], to a sink.
+    /// The current tick's sample, held from `record` until the step has filled its `f_stages`;
+    /// then it goes to the log (at the next tick or at [`ClosedLoop::finish`]) or, with
+    /// [`ClosedLoop::step_into`], to a sink.
     held: Option<OnlineSample>,
-    status: Option<OnlineStatus>,
     m: OnlineMetrics,
-    wall: Instant,
     last_x: V<NE>,
-    /// The integrator's state `[q, q̇, f_h, E]` and buffers (moved out while a step runs).
-    work: StepWork,
+    /// The tick's `X(t + dt)` position and velocity and the true force, for the checks after the
+    /// step.
+    next_x: V<NE>,
+    next_v: V<NE>,
+    f_true: V<NE>,
+}
+
+/// A run in progress for task dimension `NE`: [`OnlineCore`] closed on the plant, human and
+/// force sensor by hrc-sim's loop. [`ClosedLoop::step`] allocates nothing, re-sweeps included (and
+/// the log does not grow past its preallocated capacity); [`ClosedLoop::step_into`] hands each
+/// tick's sample to a sink instead of the log.
+pub struct ClosedLoop<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> {
+    sim: Simulation<OnlineDrive<NX, NE, S>, OnlineHuman<NX, NE, S>>,
+    /// Set when the initial plan did not converge (the run does not start).
+    plan_failed: Option<OnlineStatus>,
+    wall: Instant,
 }
 
 fn joints(v: &nalgebra::DVector<f64>) -> Joints {
     let mut a = [f64::INFINITY; MAX_DOF];
     a[..v.len()].copy_from_slice(v.as_slice());
     a
+}
+
+/// The simulated human of `cfg` (`[human_agent]`, `[online] filter_hz`) with the impedance of `ctl`'s
+/// system; `tip_from_plant`: the plant's end-effector motion is bit for bit `ctl`'s kinematics'.
+fn human_of<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>>(
+    cfg: &OnlineConfig,
+    ctl: &OnlineCore<NX, NE, S>,
+    tip_from_plant: bool,
+) -> OnlineHuman<NX, NE, S> {
+    let Endpoints { goal, f0, .. } = Endpoints::<NE>::of(&cfg.boundary);
+    let h = &cfg.human;
+    let dt = cfg.sim.dt;
+    let intent = h
+        .target
+        .as_ref()
+        .map_or(goal, |t| V::<NE>::from_column_slice(&t[..NE]));
+    let offset = if h.intent_offset.is_empty() {
+        V::<NE>::zeros()
+    } else {
+        V::<NE>::from_column_slice(&h.intent_offset[..NE])
+    };
+    let delay_ticks = (h.delay / dt).round() as usize;
+    let sensor = ForceSensor::new(
+        delay_ticks,
+        h.noise_std,
+        cfg.online.filter_hz,
+        dt,
+        Rng::new(h.seed, 0x5e11_5013),
+    );
+    let settings = ImpedanceSettings {
+        intent,
+        intent_after: intent + offset,
+        t_change: h.intent_change_time.unwrap_or(f64::INFINITY),
+        gain_scale: h.gain_scale,
+        drive: match h.drive {
+            HumanDrive::Reference => HumanDriveFrom::Reference,
+            HumanDrive::Actual => HumanDriveFrom::Actual,
+        },
+        f0,
+    };
+    ImpedanceHuman::new(
+        SystemGains(ctl.system().clone()),
+        KinematicPose(ctl.kinematics().clone()),
+        tip_from_plant,
+        sensor,
+        settings,
+    )
 }
 
 impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE, S> {
@@ -155,13 +168,16 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
         let model = cfg.robot.build()?;
         let n = model.dof();
         let plant_model = perturbed_model(&model, cfg.sim.payload_kg, &cfg.sim.link_mass_scale)?;
-        let side = Plantside::new(&plant_model, &model, ctl.kinematics().clone());
+        let plant = Plant::new(&plant_model);
+        // The plant's end-effector motion (`Plant::acceleration_and_tip`) is bit for bit the
+        // controller's kinematics' pose: both closed-form planar, or both the general algorithms on
+        // the same kinematic tree (the plant's model differs from the controller's in its inertias
+        // only).
+        let tip_from_plant = plant.is_closed_form() == ctl.kinematics().planar().is_some();
         let dt = cfg.sim.dt;
         let b = &cfg.boundary;
         let (t0, tf) = (b.t0, b.tf);
-        let Endpoints {
-            goal, x0, v0, f0, ..
-        } = Endpoints::<NE>::of(b);
+        let Endpoints { x0, v0, .. } = Endpoints::<NE>::of(b);
         let duration = cfg.sim.duration.unwrap_or(tf - t0);
         let steps = (duration / dt).round().max(1.0) as usize;
         if steps > 10_000_000 {
@@ -171,28 +187,10 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
                 duration,
             ));
         }
-        let h = &cfg.human;
-        let intent0 = h
-            .target
-            .as_ref()
-            .map_or(goal, |t| V::<NE>::from_column_slice(&t[..NE]));
-        let offset = if h.intent_offset.is_empty() {
-            V::<NE>::zeros()
-        } else {
-            V::<NE>::from_column_slice(&h.intent_offset[..NE])
-        };
-        let delay_ticks = (h.delay / dt).round() as usize;
-        let sensor = ForceSensor::new(
-            delay_ticks,
-            h.noise_std,
-            cfg.online.filter_hz,
-            dt,
-            Rng::new(h.seed, 0x5e11_5013),
-        );
         let (mut q, mut qd) = ([0.0; MAX_DOF], [0.0; MAX_DOF]);
         if cfg.sim.start_on_reference {
-            let (qs, qds) = side
-                .kin
+            let (qs, qds) = ctl
+                .kinematics()
                 .start::<NE>(t0, dt, &x0, &v0)
                 .ok_or_else(|| crate::error::bad("task.x0", "a reachable start", x0[0]))?;
             q = qs;
@@ -213,69 +211,62 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
                 )
             })
             .collect();
-        let logging = true;
-        let status = if ctl.plan_status().is_ok() {
+        let plan_failed = if ctl.plan_status().is_ok() {
             None
         } else {
             Some(OnlineStatus::PlanFailed {
                 status: format!("{:?}", ctl.plan_status()),
             })
         };
-        let m = OnlineMetrics {
-            min_limit_margin: f64::INFINITY,
-            ..Default::default()
-        };
-        Ok(Self {
-            t_change: h.intent_change_time.unwrap_or(f64::INFINITY),
-            gain_scale: h.gain_scale,
+        let human = human_of(&cfg, &ctl, tip_from_plant);
+        let drive = OnlineDrive {
             mode,
-            side,
-            ctl,
             n,
             dt,
-            t0,
-            k: 0,
-            steps,
-            q,
-            qd,
-            f: f0,
-            energy: 0.0,
-            energy_abs: 0.0,
-            sensor,
-            intent0,
-            intent1: intent0 + offset,
+            lower: joints(model.lower_limits()),
+            upper: joints(model.upper_limits()),
+            effort: joints(model.effort_limits()),
             blends,
-            log: Vec::with_capacity(if logging { steps + 1 } else { 0 }),
-            logging,
+            log: Vec::with_capacity(steps + 1),
+            logging: true,
             held: None,
-            status,
-            m,
-            wall: Instant::now(),
+            m: OnlineMetrics {
+                min_limit_margin: f64::INFINITY,
+                ..Default::default()
+            },
             last_x: x0,
-            work: StepWork::new(2 * n + NE + 1),
+            next_x: x0,
+            next_v: v0,
+            f_true: V::zeros(),
+            ctl,
             cfg,
+        };
+        let start = LoopState {
+            q: &q[..n],
+            qd: &qd[..n],
+            z: &[],
+        };
+        Ok(Self {
+            sim: Simulation::new(plant, drive, human, &start, t0, dt, steps),
+            plan_failed,
+            wall: Instant::now(),
         })
     }
 
     /// Turns per-tick logging on or off (on by default; off for sweeps and benchmarks).
     pub fn set_logging(&mut self, on: bool) {
-        self.settle();
-        self.logging = on;
+        let steps = self.sim.steps();
+        let d = self.sim.source_mut();
+        d.settle();
+        d.logging = on;
         if on {
-            self.log.reserve(self.steps + 1);
-        }
-    }
-
-    /// Moves the held sample (complete) to the log.
-    fn settle(&mut self) {
-        if let Some(s) = self.held.take() {
-            self.log.push(s);
+            d.log.reserve(steps + 1);
         }
     }
 
     /// Number of joints `n` (the used length of the joint vectors of a sample).
     pub fn dof(&self) -> usize {
-        self.n
+        self.sim.source().n
     }
 
     /// [`ClosedLoop::step`], with the tick's sample, complete (its `f_stages` filled), handed to
@@ -284,9 +275,9 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
     /// [`finish`](ClosedLoop::finish)ed). With logging off no sample is built and `sink` is not
     /// called.
     pub fn step_into(&mut self, sink: &mut dyn OnlineSink) -> std::io::Result<bool> {
-        self.settle();
+        self.sim.source_mut().settle();
         let more = self.step();
-        match self.held.take() {
+        match self.sim.source_mut().held.take() {
             Some(s) => sink.push(&s).map(|()| more),
             None => Ok(more),
         }
@@ -296,11 +287,12 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
     /// the result, whose series is empty (the log's reserve is released first); the first error
     /// of `sink` ends the run.
     pub fn run_into(mut self, sink: &mut dyn OnlineSink) -> std::io::Result<OnlineResult> {
-        self.settle();
-        for s in &self.log {
+        let d = self.sim.source_mut();
+        d.settle();
+        for s in &d.log {
             sink.push(s)?;
         }
-        self.log = Vec::new();
+        d.log = Vec::new();
         while self.step_into(sink)? {}
         Ok(self.finish())
     }
@@ -308,65 +300,196 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
     /// The human's intended target `x*(t)`, m.
     #[inline]
     pub fn intent(&self, t: f64) -> V<NE> {
-        if t >= self.t_change {
-            self.intent1
-        } else {
-            self.intent0
-        }
+        self.sim.human().intent(t)
     }
 
     /// The current time, s.
     pub fn time(&self) -> f64 {
-        self.t0 + self.k as f64 * self.dt
+        self.sim.time()
     }
 
     /// True once the run has ended (duration reached, divergence, or a failed initial plan).
     pub fn is_finished(&self) -> bool {
-        self.status.is_some()
+        self.plan_failed.is_some() || self.sim.status().is_some()
     }
 
     /// The controller side of the loop.
     pub fn controller(&self) -> &OnlineCore<NX, NE, S> {
-        &self.ctl
+        &self.sim.source().ctl
     }
 
     /// The online planner (for benchmarks and diagnostics).
     pub fn controller_mut(&mut self) -> &mut OnlineCore<NX, NE, S> {
-        &mut self.ctl
+        &mut self.sim.source_mut().ctl
     }
 
-    fn diverge(&mut self, t: f64, reason: String) {
-        self.status = Some(OnlineStatus::Diverged { t, reason });
+    /// Advances one control tick (1/`sim.dt`). Returns false once the run has ended.
+    pub fn step(&mut self) -> bool {
+        if self.plan_failed.is_some() {
+            return false;
+        }
+        let Ok(more) = self.sim.step();
+        more
     }
 
-    /// Plant + human right-hand side: `q̈ = M⁻¹(τ + Jᵀf − C q̇ − G)` (hrc-sim's plant),
-    /// `ḟ = K_d⁻¹(k_h (x* − x_drive) − K_p f)`, and the power `fᵀ J q̇`; `pose`: the end-effector
-    /// `(x, ẋ)` at `(q, q̇)` when already known.
-    #[inline]
-    #[allow(clippy::too_many_arguments)]
-    fn rhs(
+    /// Runs to the end and returns the result.
+    pub fn run(mut self) -> OnlineResult {
+        while self.step() {}
+        self.finish()
+    }
+
+    /// The result so far (ends the run).
+    pub fn finish(self) -> OnlineResult {
+        let status = match (&self.plan_failed, self.sim.status()) {
+            (Some(s), _) => s.clone(),
+            (None, Some(SimStatus::Diverged { t, reason })) => OnlineStatus::Diverged {
+                t: *t,
+                reason: reason.clone(),
+            },
+            _ => OnlineStatus::Completed,
+        };
+        let sim = &self.sim;
+        let t = sim.time().min(sim.t0() + sim.steps() as f64 * sim.dt());
+        let human = sim.human();
+        let intent = human.intent(t);
+        let (energy, energy_abs) = (human.energy(), human.energy_abs());
+        let final_force = OnlineHuman::<NX, NE, S>::force(sim.state().z).norm();
+        let mut d = self.sim.into_source();
+        d.settle();
+        let x = d.last_x;
+        let s = d.ctl.replan_stats().clone();
+        let m = &mut d.m;
+        m.replans = s.replans;
+        m.replan_times = s.replan_times;
+        m.max_replan_time_s = s.max_replan_time_s;
+        m.failed_replans = s.failed_replans;
+        m.final_distance = (x - intent).norm();
+        m.final_distance_to_goal = (x - d.ctl.goal()).norm();
+        m.final_distance_to_original_goal = (x - d.ctl.original_goal()).norm();
+        m.final_force = final_force;
+        m.energy = energy;
+        m.energy_abs = energy_abs;
+        m.final_goal_estimate = d.ctl.goal_estimate().as_slice().to_vec();
+        m.t_end = t;
+        m.wall_time_s = self.wall.elapsed().as_secs_f64();
+        for v in [
+            &mut m.final_distance,
+            &mut m.final_distance_to_goal,
+            &mut m.final_distance_to_original_goal,
+            &mut m.final_force,
+            &mut m.energy,
+            &mut m.energy_abs,
+            &mut m.min_limit_margin,
+        ] {
+            if !v.is_finite() {
+                *v = f64::MAX;
+            }
+        }
+        OnlineResult {
+            mode: d.mode,
+            status,
+            task_dim: NE,
+            dof: d.n,
+            series: d.log,
+            metrics: d.m,
+        }
+    }
+}
+
+impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> TorqueSource
+    for OnlineDrive<NX, NE, S>
+{
+    type Error = std::convert::Infallible;
+
+    /// The controller tick at `t` on the measured state and force ([`OnlineCore::tick`]; its
+    /// failure ends the run as a divergence), its metrics and sample; the torque held over the step,
+    /// the tick's measured pose (stage 0) and the commanded task points (for a human that follows
+    /// the reference: `x_imp(t)`, the Hermite midpoint, `X(t + dt)`).
+    fn command(
         &mut self,
+        _k: usize,
         t: f64,
-        q: &[f64],
-        qd: &[f64],
-        f: &V<NE>,
-        tau: &[f64],
-        x_drive: Option<&V<NE>>,
-        pose: Option<(V<NE>, V<NE>)>,
-        qdd: &mut [f64],
-    ) -> (V<NE>, f64) {
-        let (x, v) = self.side.evaluate([q, qd, tau], f, pose, qdd);
-        let g = self.ctl.system().gains(t);
-        let x_drive = x_drive.copied().unwrap_or(x);
-        let fd = inv_small(&g.kd).map_or(V::from_element(f64::NAN), |kdi| {
-            kdi * (g.kh * (self.intent(t) - x_drive) * self.gain_scale - g.kp * f)
+        last: bool,
+        state: &LoopState<'_>,
+        human: &HumanReading,
+        inputs: &mut StepInputs,
+    ) -> Result<Command, Self::Error> {
+        let f_m = V::<NE>::from_column_slice(&human.measured[..NE]);
+        let c = match self.ctl.tick(t, state.q, state.qd, &f_m) {
+            Ok(c) => c,
+            Err(e) => {
+                return Ok(Command::Stop(SimStatus::Diverged {
+                    t,
+                    reason: e.to_string(),
+                }))
+            }
+        };
+        self.last_x = c.x;
+        self.record(t, &c, state, human);
+        if last {
+            return Ok(Command::Step);
+        }
+        let n = self.n;
+        inputs.tau.copy_from_slice(&c.tau[..n]);
+        inputs.tip_at_start = Some(TipMotion {
+            x: arr(&c.x),
+            v: arr(&c.xd),
         });
-        (fd, f.dot(&v))
+        let x_mid = (c.x_ref + c.next_x) * 0.5 + (c.v_ref - c.next_v) * (self.dt / 8.0);
+        inputs.task_point = [arr(&c.x_ref), arr(&x_mid), arr(&x_mid), arr(&c.next_x)];
+        self.next_x = c.next_x;
+        self.next_v = c.next_v;
+        self.f_true = V::<NE>::from_column_slice(&human.true_force[..NE]);
+        Ok(Command::Step)
     }
 
-    /// Metrics and log of tick `t` (true force `f_true`, measured `f_m`).
-    fn record(&mut self, t: f64, c: &ControlTick<NE>, f_true: &V<NE>, f_m: &V<NE>) {
+    /// The forces of the step's stages into the held sample; then divergence: a non-finite state,
+    /// a runaway joint velocity (> 100 rad/s) or interaction force (> 1e5 N).
+    fn stepped(
+        &mut self,
+        _k: usize,
+        t: f64,
+        state: &LoopState<'_>,
+        applied: &AppliedForces,
+    ) -> Result<Option<SimStatus>, Self::Error> {
+        if let Some(s) = self.held.as_mut() {
+            s.f_stages = [applied.0[1], applied.0[2], applied.0[3]];
+        }
+        let tn = t + self.dt;
+        let diverged = |reason: String| Ok(Some(SimStatus::Diverged { t: tn, reason }));
+        let finite = (state.q.iter())
+            .chain(state.qd)
+            .chain(&state.z[..NE])
+            .chain(self.next_x.iter())
+            .chain(self.next_v.iter())
+            .all(|v| v.is_finite());
+        if !finite {
+            return diverged("non-finite state".into());
+        }
+        let vmax = state.qd.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        if vmax > 100.0 {
+            return diverged(format!("runaway joint velocity {vmax:.1} rad/s"));
+        }
+        let fn_ = self.f_true.norm();
+        if fn_ > 1e5 {
+            return diverged(format!("runaway interaction force {fn_:.1} N"));
+        }
+        Ok(None)
+    }
+}
+
+impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> OnlineDrive<NX, NE, S> {
+    /// Moves the held sample (complete) to the log.
+    fn settle(&mut self) {
+        if let Some(s) = self.held.take() {
+            self.log.push(s);
+        }
+    }
+
+    /// Metrics and log of tick `t` at `state` (true and measured force, intent: `human`).
+    fn record(&mut self, t: f64, c: &ControlTick<NE>, state: &LoopState<'_>, human: &HumanReading) {
         let n = self.n;
+        let f_true = V::<NE>::from_column_slice(&human.true_force[..NE]);
         let m = &mut self.m;
         m.max_raw_torque_step = m.max_raw_torque_step.max(c.raw_step);
         if self.blends.iter().any(|(a, b)| t >= *a && t <= *b) {
@@ -379,12 +502,11 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
         let (mut beyond, mut over) = (false, false);
         for i in 0..n {
             m.peak_torque = m.peak_torque.max(c.tau[i].abs());
-            let s = &self.side;
-            let margin = (self.q[i] - s.lower[i]).min(s.upper[i] - self.q[i]);
+            let margin = (state.q[i] - self.lower[i]).min(self.upper[i] - state.q[i]);
             m.min_limit_margin = m.min_limit_margin.min(margin);
             beyond |= margin < 0.0;
-            if s.effort[i].is_finite() && s.effort[i] > 0.0 {
-                let r = c.tau[i].abs() / s.effort[i];
+            if self.effort[i].is_finite() && self.effort[i] > 0.0 {
+                let r = c.tau[i].abs() / self.effort[i];
                 m.max_torque_ratio = m.max_torque_ratio.max(r);
                 over |= r > 1.0;
             }
@@ -395,16 +517,16 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
         if self.logging {
             self.settle();
             let (mut q, mut qd) = ([0.0; MAX_DOF], [0.0; MAX_DOF]);
-            q[..n].copy_from_slice(&self.q[..n]);
-            qd[..n].copy_from_slice(&self.qd[..n]);
+            q[..n].copy_from_slice(state.q);
+            qd[..n].copy_from_slice(state.qd);
             self.held = Some(OnlineSample {
                 t,
                 x: arr(&c.x),
                 xd: arr(&c.xd),
                 x_ref: arr(&c.x_ref),
-                f_true: arr(f_true),
-                f_meas: arr(f_m),
-                intent: arr(&self.intent(t)),
+                f_true: human.true_force,
+                f_meas: human.measured,
+                intent: human.intent,
                 goal: arr(&c.goal),
                 goal_estimate: arr(&c.goal_estimate),
                 q,
@@ -418,174 +540,6 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
                 limited: c.limited,
                 f_stages: [[f64::NAN; 3]; 3],
             });
-        }
-    }
-
-    /// Advances one control tick (1/`sim.dt`). Returns false once the run has ended.
-    pub fn step(&mut self) -> bool {
-        if self.status.is_some() {
-            return false;
-        }
-        let (dt, n) = (self.dt, self.n);
-        let t = self.t0 + self.k as f64 * dt;
-        let f_true = self.f;
-        let f_m = self.sensor.measure(&f_true);
-        let (q, qd) = (self.q, self.qd);
-        let c = match self.ctl.tick(t, &q[..n], &qd[..n], &f_m) {
-            Ok(c) => c,
-            Err(e) => {
-                self.diverge(t, e.to_string());
-                return false;
-            }
-        };
-        self.last_x = c.x;
-        self.record(t, &c, &f_true, &f_m);
-        if self.k >= self.steps {
-            self.status = Some(OnlineStatus::Completed);
-            return false;
-        }
-        self.integrate(t, &c);
-        self.k += 1;
-        let tn = t + dt;
-        let finite = self.q[..n]
-            .iter()
-            .chain(self.qd[..n].iter())
-            .chain(self.f.iter())
-            .chain(c.next_x.iter())
-            .chain(c.next_v.iter())
-            .all(|v| v.is_finite());
-        if !finite {
-            self.diverge(tn, "non-finite state".into());
-            return false;
-        }
-        let vmax = self.qd[..n].iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        if vmax > 100.0 {
-            self.diverge(tn, format!("runaway joint velocity {vmax:.1} rad/s"));
-            return false;
-        }
-        let fn_ = f_true.norm();
-        if fn_ > 1e5 {
-            self.diverge(tn, format!("runaway interaction force {fn_:.1} N"));
-            return false;
-        }
-        true
-    }
-
-    /// RK4 of `(q, q̇, f_h, E)` over `[t, t + dt]` with the torque of tick `c` held.
-    fn integrate(&mut self, t: f64, c: &ControlTick<NE>) {
-        let (dt, n) = (self.dt, self.n);
-        let tau = c.tau;
-        let (x_ref, next_x) = (c.x_ref, c.next_x);
-        let drive_ref = self.cfg.human.drive == HumanDrive::Reference;
-        let x_mid = (x_ref + next_x) * 0.5 + (c.v_ref - c.next_v) * (dt / 8.0);
-        let drive = |stage: usize| -> Option<V<NE>> {
-            drive_ref.then_some(match stage {
-                0 => x_ref,
-                1 | 2 => x_mid,
-                _ => next_x,
-            })
-        };
-        // y = [q, q̇, f_h, E], E from 0: the step's increment of ∫ f_hᵀ ẋ dt.
-        // Moved out for the step (the right-hand side borrows `self`); an empty placeholder
-        // allocates nothing.
-        let mut work = std::mem::replace(&mut self.work, StepWork::new(0));
-        let (iv, if_, ie) = (n, 2 * n, 2 * n + NE);
-        let y = &mut work.y;
-        y.as_mut_slice()[..n].copy_from_slice(&self.q[..n]);
-        y.as_mut_slice()[iv..if_].copy_from_slice(&self.qd[..n]);
-        y.as_mut_slice()[if_..ie].copy_from_slice(self.f.as_slice());
-        y[ie] = 0.0;
-        let mut stage_forces = [[f64::NAN; 3]; 3];
-        let never = hrc_model::rk4::step_in_place::<std::convert::Infallible, _>(
-            y,
-            dt,
-            &mut work.rk,
-            |stage, ys, k| {
-                let ts = t + hrc_model::rk4::STAGE_OFFSETS[stage] * dt;
-                let f = V::<NE>::from_column_slice(&ys.as_slice()[if_..ie]);
-                if stage > 0 {
-                    stage_forces[stage - 1] = arr(&f);
-                }
-                // Stage 0 is at the tick's state: its pose is the tick's measured one.
-                let pose = (stage == 0).then_some((c.x, c.xd));
-                let (q, qd) = (&ys.as_slice()[..n], &ys.as_slice()[iv..if_]);
-                let k = k.as_mut_slice();
-                k[..n].copy_from_slice(qd);
-                let (fd, power) = self.rhs(
-                    ts,
-                    q,
-                    qd,
-                    &f,
-                    &tau[..n],
-                    drive(stage).as_ref(),
-                    pose,
-                    &mut k[iv..if_],
-                );
-                k[if_..ie].copy_from_slice(fd.as_slice());
-                k[ie] = power;
-                Ok(())
-            },
-        );
-        let Ok(()) = never;
-        let y = work.y.as_slice();
-        self.q[..n].copy_from_slice(&y[..n]);
-        self.qd[..n].copy_from_slice(&y[iv..if_]);
-        self.f = V::<NE>::from_column_slice(&y[if_..ie]);
-        let pw = y[ie];
-        self.work = work;
-        if let Some(s) = self.held.as_mut() {
-            s.f_stages = stage_forces;
-        }
-        self.energy += pw;
-        self.energy_abs += pw.abs();
-    }
-
-    /// Runs to the end and returns the result.
-    pub fn run(mut self) -> OnlineResult {
-        while self.step() {}
-        self.finish()
-    }
-
-    /// The result so far (ends the run).
-    pub fn finish(mut self) -> OnlineResult {
-        self.settle();
-        let status = self.status.clone().unwrap_or(OnlineStatus::Completed);
-        let t = self.time().min(self.t0 + self.steps as f64 * self.dt);
-        let x = self.last_x;
-        let s = self.ctl.replan_stats().clone();
-        self.m.replans = s.replans;
-        self.m.replan_times = s.replan_times;
-        self.m.max_replan_time_s = s.max_replan_time_s;
-        self.m.failed_replans = s.failed_replans;
-        self.m.final_distance = (x - self.intent(t)).norm();
-        self.m.final_distance_to_goal = (x - self.ctl.goal()).norm();
-        self.m.final_distance_to_original_goal = (x - self.ctl.original_goal()).norm();
-        self.m.final_force = self.f.norm();
-        self.m.energy = self.energy;
-        self.m.energy_abs = self.energy_abs;
-        self.m.final_goal_estimate = self.ctl.goal_estimate().as_slice().to_vec();
-        self.m.t_end = t;
-        self.m.wall_time_s = self.wall.elapsed().as_secs_f64();
-        for v in [
-            &mut self.m.final_distance,
-            &mut self.m.final_distance_to_goal,
-            &mut self.m.final_distance_to_original_goal,
-            &mut self.m.final_force,
-            &mut self.m.energy,
-            &mut self.m.energy_abs,
-            &mut self.m.min_limit_margin,
-        ] {
-            if !v.is_finite() {
-                *v = f64::MAX;
-            }
-        }
-        OnlineResult {
-            mode: self.mode,
-            status,
-            task_dim: NE,
-            dof: self.n,
-            series: self.log,
-            metrics: self.m,
         }
     }
 }

@@ -19,6 +19,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use hrc_control::{build_controller, Controller, TaskGains, TaskImpedance};
+use hrc_model::linalg::inv_small;
 use hrc_model::{Boundary, LtvSystem};
 use hrc_planner::{Cursor, LtvProblem, OnlinePlanner, Plan, PlanStatus};
 use nalgebra::{DVector, SMatrix, SVector};
@@ -34,25 +35,6 @@ use crate::tuning::{Ramp, TunedSystem};
 
 type V<const NE: usize> = SVector<f64, NE>;
 type M<const NE: usize> = SMatrix<f64, NE, NE>;
-
-/// The inverse of a small square matrix: the closed form for 2×2 (`None` for `|det| ≤ 1e-300`),
-/// nalgebra's otherwise.
-#[inline]
-pub(crate) fn inv_small<const N: usize>(m: &SMatrix<f64, N, N>) -> Option<SMatrix<f64, N, N>> {
-    if N == 2 {
-        let det = m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)];
-        if det.abs() <= 1e-300 || !det.is_finite() {
-            return None;
-        }
-        let mut r = SMatrix::<f64, N, N>::zeros();
-        r[(0, 0)] = m[(1, 1)] / det;
-        r[(0, 1)] = -m[(0, 1)] / det;
-        r[(1, 0)] = -m[(1, 0)] / det;
-        r[(1, 1)] = m[(0, 0)] / det;
-        return Some(r);
-    }
-    m.try_inverse()
-}
 
 /// The intent observer (see the crate documentation, "Adaptation"): a Luenberger observer of the
 /// human model with the target as a constant unknown,

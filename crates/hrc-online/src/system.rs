@@ -5,20 +5,12 @@
 use std::sync::Arc;
 
 use hrc_model::{InteractionSystem, LtvSystem};
-use nalgebra::SMatrix;
 
 use crate::tuning::{Param, TunedSystem};
 
-/// The human gains the robot believes at a time: `K_d` (s), `K_p` (1), `k_h = −k_e` (N/m).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Gains<const NE: usize> {
-    /// `K_d`.
-    pub kd: SMatrix<f64, NE, NE>,
-    /// `K_p`.
-    pub kp: SMatrix<f64, NE, NE>,
-    /// `k_h`.
-    pub kh: SMatrix<f64, NE, NE>,
-}
+/// The human gains the robot believes at a time: `K_d` (s), `K_p` (1), `k_h = −k_e` (N/m); the
+/// simulated human's own ([`hrc_sim::human::Gains`]).
+pub use hrc_sim::human::Gains;
 
 /// What the online loop needs of its interaction system (`X = [x − g; ẋ; f_h] ∈ ℝ^{NX}`,
 /// `NX = 3 NE`): the coefficients (via [`LtvSystem`]), the believed human gains, the base system

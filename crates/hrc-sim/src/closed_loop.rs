@@ -1,6 +1,8 @@
-//! The closed loop itself: RK4 plant steps, the controller at its rate (zero-order hold) or at
-//! every RK stage, logging to a [`SampleSink`], with the reference streamed window by window
-//! ([`ReferenceStream`]) so that memory does not grow with the horizon.
+//! The offline run: the one loop ([`Simulation`]) with the plan's reference stream and any
+//! controller as its torque source ([`PlanTracking`]: the controller at its rate with zero-order
+//! hold, or at every RK stage; logging to a [`SampleSink`]; the reference streamed window by window,
+//! [`ReferenceStream`], so that memory does not grow with the horizon) and the plan's human force
+//! applied as planned ([`PrescribedHuman`]).
 
 use std::time::Instant;
 
@@ -9,12 +11,16 @@ use hrc_planner::AnyPlan;
 use hrc_robot::RobotModel;
 
 use crate::error::{bad, SimError};
+use crate::human::PrescribedHuman;
 use crate::plant::{perturbed_model, Plant};
 use crate::reference::{JointTrajectory, ReferenceOptions};
 use crate::reference_stream::ReferenceStream;
 use crate::settings::SimSettings;
 use crate::sim::{SimResult, SimStatus, TimeSeries};
 use crate::sink::{MetricsAcc, Sample, SampleSink, SeriesShape};
+use crate::stepper::{
+    AppliedForces, Command, HumanReading, LoopState, Simulation, StepInputs, TorqueSource,
+};
 
 /// The logged error signals of a controller without [`hrc_control::Diagnostics`]: `e = q_d − q`,
 /// `ė = q̇_d − q̇`, and `∫e = e_c = 0` (not defined by the law).
@@ -46,44 +52,20 @@ impl FallbackErrors {
     }
 }
 
-/// The plant state `y = [q; q̇]` (rad, rad/s), the held torque and the integrator's buffers.
-struct PlantState {
-    n: usize,
-    y: nalgebra::DVector<f64>,
-    /// `y` at the start of the current step (continuous mode).
-    y0: nalgebra::DVector<f64>,
-    tau: Vec<f64>,
-    rk: hrc_model::rk4::Scratch,
-}
-
-impl PlantState {
-    fn new(q: &[f64], qd: &[f64]) -> Self {
-        let n = q.len();
-        Self {
-            n,
-            y: nalgebra::DVector::from_vec([q, qd].concat()),
-            y0: nalgebra::DVector::zeros(2 * n),
-            tau: vec![0.0; n],
-            rk: hrc_model::rk4::Scratch::new(2 * n),
-        }
-    }
-    fn q(&self) -> &[f64] {
-        &self.y.as_slice()[..self.n]
-    }
-    fn qd(&self) -> &[f64] {
-        &self.y.as_slice()[self.n..]
-    }
-}
-
-/// The state of a running closed loop, advanced one plant step at a time by [`Loop::step`].
-struct Loop<'a> {
+/// The offline torque source: the plan's reference (streamed) and the controller, logging each
+/// controller sample to a sink and the metrics.
+struct PlanTracking<'a> {
     settings: &'a SimSettings,
-    plant: Plant,
+    controller: &'a mut dyn Controller,
+    sink: &'a mut dyn SampleSink,
     reference: JointTrajectory,
     stream: ReferenceStream<'a>,
     fallback: FallbackErrors,
     fmid: Vec<f64>,
-    s: PlantState,
+    /// `[q; q̇]` at the start of the current step (continuous mode).
+    y0: Vec<f64>,
+    /// The torque of the continuous mode's end-of-step evaluation (not applied).
+    tau_scratch: Vec<f64>,
     acc: MetricsAcc,
     final_q: Vec<f64>,
     logged: bool,
@@ -96,6 +78,8 @@ struct Loop<'a> {
     /// Plant steps per controller sample.
     m: usize,
     steps: usize,
+    /// Grid index of the current step's start.
+    g: usize,
 }
 
 /// Checks the sizes of the robot, plant, controller and `[sim]` vectors and returns the number of
@@ -217,14 +201,16 @@ pub fn run_closed_loop_into(
         nodes,
         n_e: ne,
     });
-    let mut lp = Loop {
+    let source = PlanTracking {
         settings,
-        plant: Plant::new(&plant_model),
+        controller,
+        sink,
         fmid: vec![0.0; reference.n_e],
         reference,
         stream,
         fallback: FallbackErrors::new(n),
-        s: PlantState::new(&q, &qd),
+        y0: vec![0.0; 2 * n],
+        tau_scratch: vec![0.0; n],
         acc: MetricsAcc::new(n, h, ((steps / m) * m) as f64 * dt),
         final_q: vec![0.0; n],
         logged: false,
@@ -234,18 +220,23 @@ pub fn run_closed_loop_into(
         per_step,
         m,
         steps,
+        g: 0,
     };
-    let mut status = SimStatus::Completed;
-    for k in 0..=steps {
-        if let Some(end) = lp.step(k, controller, sink)? {
-            status = end;
-            break;
-        }
-    }
+    let start = LoopState {
+        q: &q,
+        qd: &qd,
+        z: &[],
+    };
+    let plant = Plant::new(&plant_model);
+    let closed_form = plant.is_closed_form();
+    let human = PrescribedHuman::new(ne);
+    let mut sim = Simulation::new(plant, source, human, &start, 0.0, dt, steps);
+    let status = sim.run()?;
+    let lp = sim.into_source();
     // The statistics cover the whole grid, also when the loop stopped early.
     let reference = lp.stream.finish()?;
     let metrics = lp.acc.finish(
-        controller.name(),
+        lp.controller.name(),
         &status,
         wall.elapsed().as_secs_f64(),
         None,
@@ -261,74 +252,134 @@ pub fn run_closed_loop_into(
         metrics,
         reference,
         start_mismatch,
-        plant_closed_form: lp.plant.is_closed_form(),
+        plant_closed_form: closed_form,
         sample_period: h,
         final_q: if lp.logged { lp.final_q } else { Vec::new() },
     })
 }
 
-impl Loop<'_> {
-    /// Plant step `k` (time `k·dt`): the controller (and the logged sample) when due, then RK4 over
-    /// `[t, t + dt]`. Returns the final status when the run ends here (`k = steps`, or divergence).
-    fn step(
+impl TorqueSource for PlanTracking<'_> {
+    type Error = SimError;
+
+    /// Plant step `k` (time `k·dt`): slides the reference window; when a controller sample is due
+    /// (every `m` steps, or every step in continuous mode), the controller's torque and the logged
+    /// sample; the plan's human force at the step's RK stages (the Hermite midpoint when the grid is
+    /// the step).
+    fn command(
         &mut self,
         k: usize,
-        controller: &mut dyn Controller,
-        sink: &mut dyn SampleSink,
-    ) -> Result<Option<SimStatus>, SimError> {
-        let (dt, per_step) = (self.settings.dt, self.per_step);
-        let t = k as f64 * dt;
+        t: f64,
+        last: bool,
+        state: &LoopState<'_>,
+        _human: &HumanReading,
+        inputs: &mut StepInputs,
+    ) -> Result<Command, SimError> {
+        let per_step = self.per_step;
         let g = per_step * k; // grid index of t
-        let last = per_step * self.steps;
+        self.g = g;
+        let end = per_step * self.steps;
         self.reference
-            .slide(&mut self.stream, g, (g + per_step).min(last))?;
+            .slide(&mut self.stream, g, (g + per_step).min(end))?;
         let continuous = self.settings.continuous;
         if k % self.m == 0 || continuous {
-            let s = &mut self.s;
-            let (q, qd) = s.y.as_slice().split_at(s.n);
-            let info = controller.output(t, q, qd, &self.reference.at(g), &mut s.tau)?;
-            if let Some(i) = s.tau.iter().position(|v| !v.is_finite()) {
-                return Ok(Some(SimStatus::Diverged {
+            let r = self.reference.at(g);
+            let info = self
+                .controller
+                .output(t, state.q, state.qd, &r, &mut inputs.tau)?;
+            if let Some(i) = inputs.tau.iter().position(|v| !v.is_finite()) {
+                return Ok(Command::Stop(SimStatus::Diverged {
                     t,
                     reason: format!("non-finite torque tau[{i}]"),
                 }));
             }
             if k % self.m == 0 {
-                self.log(t, g, &info, controller, sink)?;
+                self.log(t, &info, state, &inputs.tau)?;
             }
-            if k == self.steps {
-                return Ok(Some(SimStatus::Completed));
+            if last {
+                return Ok(Command::Step);
             }
             if !continuous {
-                controller.advance(self.m as f64 * dt);
+                self.controller.advance(self.m as f64 * self.settings.dt);
             }
         }
-        self.rk4(t, g, controller)?;
         if continuous {
-            // Advance ∫e, θ̂ with the signals at the step start (explicit Euler / ZOH rule).
-            let s = &mut self.s;
-            let (q0, qd0) = s.y0.as_slice().split_at(s.n);
-            controller.output(t, q0, qd0, &self.reference.at(g), &mut s.tau)?;
-            controller.advance(dt);
+            self.y0[..state.q.len()].copy_from_slice(state.q);
+            self.y0[state.q.len()..].copy_from_slice(state.qd);
         }
-        Ok(self.check_state((k + 1) as f64 * dt))
+        if self.ne > 0 && !last {
+            let ne = self.ne;
+            let f = &mut inputs.planned_force;
+            f[0][..ne].copy_from_slice(self.reference.force(g));
+            if per_step == 1 {
+                self.reference.force_mid(g, &mut self.fmid);
+                f[1][..ne].copy_from_slice(&self.fmid);
+            } else {
+                f[1][..ne].copy_from_slice(self.reference.force(g + 1));
+            }
+            f[2] = f[1];
+            f[3][..ne].copy_from_slice(self.reference.force(g + per_step));
+        }
+        Ok(Command::Step)
     }
 
-    /// Hands the controller sample at `t` (grid index `g`) to the metrics and `sink`.
+    /// Continuous mode: the controller's torque at the stage (`q_d` at the stage's grid point).
+    #[inline]
+    fn stage_torque(
+        &mut self,
+        stage: usize,
+        ts: f64,
+        q: &[f64],
+        qd: &[f64],
+        tau: &mut [f64],
+    ) -> Result<(), SimError> {
+        if self.settings.continuous {
+            let gi = if stage == 3 {
+                self.g + self.per_step
+            } else {
+                self.g + 1
+            };
+            self.controller
+                .output(ts, q, qd, &self.reference.at(gi), tau)?;
+        }
+        Ok(())
+    }
+
+    /// Continuous mode: advances `∫e`, `θ̂` with the signals at the step start (explicit Euler /
+    /// ZOH rule); then the divergence checks.
+    fn stepped(
+        &mut self,
+        k: usize,
+        t: f64,
+        state: &LoopState<'_>,
+        _applied: &AppliedForces,
+    ) -> Result<Option<SimStatus>, SimError> {
+        let dt = self.settings.dt;
+        if self.settings.continuous {
+            let (q0, qd0) = self.y0.split_at(state.q.len());
+            let r = self.reference.at(self.g);
+            self.controller
+                .output(t, q0, qd0, &r, &mut self.tau_scratch)?;
+            self.controller.advance(dt);
+        }
+        Ok(self.check_state((k + 1) as f64 * dt, state))
+    }
+}
+
+impl PlanTracking<'_> {
+    /// Hands the controller sample at `t` (grid index `self.g`) to the metrics and the sink.
     fn log(
         &mut self,
         t: f64,
-        g: usize,
         info: &hrc_control::StepInfo,
-        controller: &dyn Controller,
-        sink: &mut dyn SampleSink,
+        state: &LoopState<'_>,
+        tau: &[f64],
     ) -> Result<(), SimError> {
-        let (s, reference) = (&self.s, &self.reference);
+        let (g, reference) = (self.g, &self.reference);
         let r = reference.at(g);
-        let diag = controller.diagnostics();
+        let diag = self.controller.diagnostics();
         let err = match diag {
             Some(d) => d.errors(),
-            None => self.fallback.signals(&r, s.q(), s.qd()),
+            None => self.fallback.signals(&r, state.q, state.qd),
         };
         let (fh, fh_rate): (&[f64], &[f64]) = if self.ne > 0 {
             (reference.force(g), reference.force_rate(g))
@@ -337,14 +388,14 @@ impl Loop<'_> {
         };
         let sample = Sample {
             t,
-            q: s.q(),
+            q: state.q,
             q_d: r.q_d,
-            dq: s.qd(),
+            dq: state.qd,
             dq_d: r.qd_d,
             e: err.e,
             e_dot: err.e_dot,
             e_c: err.e_c,
-            tau: &s.tau,
+            tau,
             k_r: info.k_r,
             theta_norm: info.theta_norm,
             theta: diag.map_or(&[][..], |d| d.theta()),
@@ -353,62 +404,17 @@ impl Loop<'_> {
             fh_rate,
         };
         self.acc.add_sample(&sample);
-        sink.push(&sample)?;
-        self.final_q.copy_from_slice(s.q());
+        self.sink.push(&sample)?;
+        self.final_q.copy_from_slice(state.q);
         self.logged = true;
         Ok(())
     }
 
-    /// RK4 ([`hrc_model::rk4::step_in_place`] of `y = [q; q̇]`) over `[t, t + dt]` from grid sample
-    /// `g`, the torque held (or, continuous, recomputed at every stage). The human force at a stage
-    /// is the reference's at that stage's grid point (the Hermite midpoint when the grid is the
-    /// step).
-    fn rk4(&mut self, t: f64, g: usize, controller: &mut dyn Controller) -> Result<(), SimError> {
-        let (dt, per_step, ne) = (self.settings.dt, self.per_step, self.ne);
-        let continuous = self.settings.continuous;
-        let (reference, s, fmid, plant) = (
-            &self.reference,
-            &mut self.s,
-            &mut self.fmid,
-            &mut self.plant,
-        );
-        if per_step == 1 {
-            reference.force_mid(g, fmid);
-        }
-        if continuous {
-            s.y0.copy_from(&s.y);
-        }
-        let (n, tau) = (s.n, &mut s.tau);
-        hrc_model::rk4::step_in_place(&mut s.y, dt, &mut s.rk, |stage, ys, k| {
-            let gi = match stage {
-                0 => g,
-                1 | 2 => g + 1,
-                _ => g + per_step,
-            };
-            let f: &[f64] = if ne == 0 {
-                &[]
-            } else if per_step == 1 && (stage == 1 || stage == 2) {
-                fmid
-            } else {
-                reference.force(gi)
-            };
-            let (q, qd) = ys.as_slice().split_at(n);
-            if continuous && stage > 0 {
-                let ts = t + hrc_model::rk4::STAGE_OFFSETS[stage] * dt;
-                controller.output(ts, q, qd, &reference.at(gi), tau)?;
-            }
-            let (kq, kv) = k.as_mut_slice().split_at_mut(n);
-            kq.copy_from_slice(qd);
-            plant.acceleration(q, qd, tau, f, kv);
-            Ok(())
-        })
-    }
-
     /// Divergence after a step ending at `tn`: a non-finite state, or (`sim.stop_on_limits`) a
     /// joint outside its position limits.
-    fn check_state(&self, tn: f64) -> Option<SimStatus> {
-        let s = &self.s;
-        if let Some(i) = s.y.iter().position(|v| !v.is_finite()) {
+    fn check_state(&self, tn: f64, state: &LoopState<'_>) -> Option<SimStatus> {
+        let (q, qd) = (state.q, state.qd);
+        if let Some(i) = q.iter().chain(qd).position(|v| !v.is_finite()) {
             return Some(SimStatus::Diverged {
                 t: tn,
                 reason: format!("non-finite state component {i}"),
@@ -418,7 +424,6 @@ impl Loop<'_> {
             return None;
         }
         let (lo, hi) = (&self.lower, &self.upper);
-        let q = s.q();
         let i = (0..q.len()).find(|&i| q[i] < lo[i] || q[i] > hi[i])?;
         Some(SimStatus::Diverged {
             t: tn,

@@ -1,7 +1,15 @@
 //! The simulated human's measurement chain: reaction/sensor delay (ring buffer), white Gaussian noise
-//! (seeded), and the robot's first-order filter. All allocation-free after construction.
+//! (seeded), and the robot's first-order filter. All allocation-free after construction. And the
+//! human agents of the closed loop ([`PrescribedHuman`], [`ImpedanceHuman`]).
 
 use nalgebra::SVector;
+
+mod agents;
+
+pub use agents::{
+    Gains, HumanDriveFrom, HumanImpedance, ImpedanceHuman, ImpedanceSettings, PoseSource,
+    PrescribedHuman,
+};
 
 /// A small seeded pseudo-random generator: xoshiro256** (Blackman & Vigna), seeded by SplitMix64.
 /// Deterministic on every platform; `stream` separates independent sequences from one seed (the sweep

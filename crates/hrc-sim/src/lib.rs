@@ -27,6 +27,7 @@ mod run;
 mod settings;
 mod sim;
 mod sink;
+mod stepper;
 
 pub use closed_loop::run_closed_loop_into;
 pub use error::SimError;
@@ -40,3 +41,7 @@ pub use run::{run_algorithm1, run_algorithm1_into, Algorithm1Run, RobotSettings}
 pub use settings::{SimSettings, Unreachable};
 pub use sim::{metrics, run_closed_loop, Metrics, SimResult, SimStatus, TimeSeries};
 pub use sink::{MetricsAcc, Sample, SampleSink, SeriesShape};
+pub use stepper::{
+    AppliedForces, Command, HumanAgent, HumanReading, LoopState, Simulation, StepInputs,
+    TorqueSource,
+};
