@@ -37,7 +37,7 @@ fn arr<const NE: usize>(v: &V<NE>) -> [f64; 3] {
 
 /// The simulated human's impedance: the gains of the interaction system the planner uses, with
 /// its runtime changes (shared, so that a ramp reaches both).
-pub struct SystemGains<const NX: usize, S>(Arc<S>);
+pub(crate) struct SystemGains<const NX: usize, S>(Arc<S>);
 
 impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> HumanImpedance<NE>
     for SystemGains<NX, S>
@@ -49,7 +49,7 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> HumanImpedance<NE>
 }
 
 /// The controller's kinematic model as the human's fallback for the end-effector motion.
-pub struct KinematicPose<const NE: usize>(Kinematics);
+pub(crate) struct KinematicPose<const NE: usize>(Kinematics);
 
 impl<const NE: usize> PoseSource for KinematicPose<NE> {
     #[inline]
@@ -62,12 +62,12 @@ impl<const NE: usize> PoseSource for KinematicPose<NE> {
 }
 
 /// The simulated human of an online run.
-pub type OnlineHuman<const NX: usize, const NE: usize, S> =
+pub(crate) type OnlineHuman<const NX: usize, const NE: usize, S> =
     ImpedanceHuman<NE, SystemGains<NX, S>, KinematicPose<NE>>;
 
 /// The online torque source: the controller side of the loop ([`OnlineCore`]), its metrics and
 /// its per-tick samples.
-pub struct OnlineDrive<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> {
+pub(crate) struct OnlineDrive<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> {
     cfg: OnlineConfig,
     mode: Mode,
     ctl: OnlineCore<NX, NE, S>,

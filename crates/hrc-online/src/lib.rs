@@ -30,7 +30,9 @@
 //! - [`sweep`] / [`sweep_config`] → [`SweepRow`]s; [`sweep_table`] → [`SweepTable`] (rows with their
 //!   [`SweepMeta`]); [`sweep_csv`], [`summarize`]; [`Shard`] arithmetic and the
 //!   checked [`merge_shards`] of shard CSVs (`docs/CLUSTER.md`).
-//! - [`OnlineSim`]: the loop one tick at a time (allocation-free per tick); [`OnlineSim::run_into`]
+//! - [`OnlineSim`] / [`ClosedLoop`]: the run one tick at a time (allocation-free per tick): hrc-sim's
+//!   one loop ([`hrc_sim::Simulation`]) with `OnlineDrive` (the controller side) as its torque
+//!   source and [`hrc_sim::human::ImpedanceHuman`] as its human agent; [`OnlineSim::run_into`]
 //!   hands each tick's sample to an [`OnlineSink`] (e.g. [`OnlineCsvSink`], rows streamed to disk)
 //!   instead of storing the series.
 //! - [`OnlineController`]: the controller side alone (measured `q, q̇, f` in, torque out; no plant),

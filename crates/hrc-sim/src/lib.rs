@@ -8,9 +8,13 @@
 //!    window (bit-identical), so that a run's memory does not grow with its duration.
 //! 2. [`Plant`]: `M(q) q̈ + C(q, q̇) q̇ + G(q) = τ + Jᵀ f_h` (eq. `robot_joint`), `f_h` from the plan,
 //!    optionally with a payload / link-mass mismatch ([`perturbed_model`]).
-//! 3. [`run_closed_loop`]: RK4 at `dt`, any [`hrc_control::Controller`] at its own rate with
-//!    zero-order hold, logging ([`TimeSeries`]) and [`Metrics`]; [`tracking_csv`];
-//!    [`compare`] runs all four controllers.
+//! 3. [`Simulation`]: the one closed loop: the plant, a [`TorqueSource`] (reference source +
+//!    controller) and a [`HumanAgent`] ([`human::PrescribedHuman`], [`human::ImpedanceHuman`]),
+//!    one RK4 of `[q; q̇; z]` at `dt`. The online mode (`hrc_online::ClosedLoop`) is this loop with
+//!    its own torque source and the impedance human.
+//! 4. [`run_closed_loop`]: the offline run: [`Simulation`] with the plan's reference stream and any
+//!    [`hrc_control::Controller`] at its own rate with zero-order hold, logging ([`TimeSeries`])
+//!    and [`Metrics`]; [`tracking_csv`]; [`compare`] runs all four controllers.
 //!
 //! The simulator is one plant among possible others: controllers know nothing of it.
 

@@ -1,0 +1,205 @@
+//! The one closed loop ([`hrc_sim::Simulation`]) with parts of a user's own: a torque source and the
+//! impedance human, checked against the work–energy identity of the plant.
+
+use hrc_sim::human::{
+    Gains, HumanDriveFrom, HumanImpedance, ImpedanceHuman, ImpedanceSettings, PoseSource,
+};
+use hrc_sim::{
+    AppliedForces, Command, ForceSensor, HumanReading, LoopState, Plant, Rng, SimStatus,
+    Simulation, StepInputs, TipMotion, TorqueSource,
+};
+use nalgebra::{SMatrix, SVector};
+
+/// A limp robot: `τ = 0`; it records what the loop showed it.
+#[derive(Default)]
+struct Limp {
+    commands: usize,
+    max_measurement_error: f64,
+    stop_at: Option<usize>,
+}
+
+impl TorqueSource for Limp {
+    type Error = String;
+    fn command(
+        &mut self,
+        k: usize,
+        t: f64,
+        _last: bool,
+        _state: &LoopState<'_>,
+        human: &HumanReading,
+        inputs: &mut StepInputs,
+    ) -> Result<Command, String> {
+        self.commands += 1;
+        for i in 0..3 {
+            let e = (human.measured[i] - human.true_force[i]).abs();
+            self.max_measurement_error = self.max_measurement_error.max(e);
+        }
+        inputs.tau.fill(0.0);
+        if self.stop_at == Some(k) {
+            return Ok(Command::Stop(SimStatus::Diverged {
+                t,
+                reason: "stopped by the source".into(),
+            }));
+        }
+        Ok(Command::Step)
+    }
+    fn stepped(
+        &mut self,
+        _k: usize,
+        _t: f64,
+        state: &LoopState<'_>,
+        _applied: &AppliedForces,
+    ) -> Result<Option<SimStatus>, String> {
+        if state.q.iter().any(|v| !v.is_finite()) {
+            return Err("non-finite".into());
+        }
+        Ok(None)
+    }
+}
+
+/// Constant human gains.
+struct Constant<const NE: usize>;
+
+impl<const NE: usize> HumanImpedance<NE> for Constant<NE> {
+    fn gains(&self, _t: f64) -> Gains<NE> {
+        Gains {
+            kd: SMatrix::identity() * 0.2,
+            kp: SMatrix::identity(),
+            kh: SMatrix::identity() * 300.0,
+        }
+    }
+}
+
+/// No kinematics of its own: every stage must take the plant's tip motion.
+struct PlantTipOnly;
+
+impl PoseSource for PlantTipOnly {
+    fn pose(&mut self, _q: &[f64], _qd: &[f64]) -> Option<TipMotion> {
+        None
+    }
+}
+
+fn human<const NE: usize>(x0: [f64; 3], dt: f64) -> ImpedanceHuman<NE, Constant<NE>, PlantTipOnly> {
+    let x = SVector::<f64, NE>::from_column_slice(&x0[..NE]);
+    let target = x + SVector::<f64, NE>::from_element(0.05);
+    ImpedanceHuman::new(
+        Constant,
+        PlantTipOnly,
+        true,
+        ForceSensor::new(0, 0.0, 0.0, dt, Rng::new(1, 0)),
+        ImpedanceSettings {
+            intent: target,
+            intent_after: target,
+            t_change: f64::INFINITY,
+            gain_scale: 1.0,
+            drive: HumanDriveFrom::Actual,
+            f0: SVector::zeros(),
+        },
+    )
+}
+
+/// Runs the limp robot pulled by the human for 0.5 s and returns (ΔH, E): the change of the
+/// plant's mechanical energy `T + V` and the human's work `∫ f_hᵀ ẋ dt`.
+fn energy_balance<const NE: usize>(model: &hrc_robot::RobotModel, q0: &[f64]) -> (f64, f64) {
+    let dt = 1e-3;
+    let n = model.dof();
+    let qd0 = vec![0.0; n];
+    let mut data = model.create_data();
+    let x0 = hrc_robot::frame_position(model, &mut data, q0, model.ee_frame()).unwrap();
+    let h0 = hrc_robot::mechanical_energy(model, &mut data, q0, &qd0).unwrap();
+    let start = LoopState {
+        q: q0,
+        qd: &qd0,
+        z: &[],
+    };
+    let mut sim = Simulation::new(
+        Plant::new(model),
+        Limp::default(),
+        human::<NE>([x0.x, x0.y, x0.z], dt),
+        &start,
+        0.0,
+        dt,
+        500,
+    );
+    assert_eq!(sim.run(), Ok(SimStatus::Completed));
+    assert_eq!(sim.steps_taken(), 500);
+    assert_eq!(sim.source().commands, 501);
+    // No delay, noise or filter: the robot measures the true force.
+    assert_eq!(sim.source().max_measurement_error, 0.0);
+    let s = sim.state();
+    let h1 = hrc_robot::mechanical_energy(model, &mut data, s.q, s.qd).unwrap();
+    (h1 - h0, sim.human().energy())
+}
+
+#[test]
+fn the_human_work_is_the_plants_energy_change_planar_closed_form() {
+    let model = hrc_robot::sample_models::planar2(hrc_robot::Planar2Params::default()).unwrap();
+    assert!(Plant::new(&model).is_closed_form());
+    let (dh, work) = energy_balance::<2>(&model, &[0.4, 1.1]);
+    println!("planar: ΔH = {dh:.12} J, work = {work:.12} J");
+    assert!(work.abs() > 1.0, "the human did work: {work}");
+    // Measured: 1.9e-9 J of 51.2 J (3.8e-11 relative), RK4's error at dt = 1 ms; a wrong sign or
+    // a missing Jᵀ f_h term is off by the whole work.
+    assert!((dh - work).abs() < 2e-10 * work.abs(), "{dh} vs {work}");
+}
+
+#[test]
+fn the_human_work_is_the_plants_energy_change_panda_aba() {
+    let model = hrc_robot::sample_models::panda().unwrap();
+    assert!(!Plant::new(&model).is_closed_form());
+    let q0 = [0.0, -0.5, 0.0, -2.0, 0.0, 1.5, 0.8];
+    let (dh, work) = energy_balance::<3>(&model, &q0);
+    println!("panda: ΔH = {dh:.12} J, work = {work:.12} J");
+    assert!(work.abs() > 1.0, "the human did work: {work}");
+    // Measured: 1.7e-8 J of 14.75 J (1.2e-9 relative): the limp Panda falls under gravity, a
+    // faster motion than the planar arm's.
+    assert!((dh - work).abs() < 6e-9 * work.abs(), "{dh} vs {work}");
+}
+
+#[test]
+fn a_source_can_stop_the_run_and_its_error_is_returned() {
+    let model = hrc_robot::sample_models::planar2(hrc_robot::Planar2Params::default()).unwrap();
+    let (q, qd) = ([0.4, 1.1], [0.0, 0.0]);
+    let start = LoopState {
+        q: &q,
+        qd: &qd,
+        z: &[],
+    };
+    let source = Limp {
+        stop_at: Some(7),
+        ..Default::default()
+    };
+    let mut sim = Simulation::new(
+        Plant::new(&model),
+        source,
+        human::<2>([0.5, 0.5, 0.0], 1e-3),
+        &start,
+        0.0,
+        1e-3,
+        100,
+    );
+    let status = sim.run().unwrap();
+    assert!(
+        matches!(status, SimStatus::Diverged { t, .. } if t == 7e-3),
+        "{status:?}"
+    );
+    assert_eq!(sim.steps_taken(), 7);
+    assert!(!sim.step().unwrap(), "an ended run stays ended");
+    // A non-finite start: the source's error comes back from `step`.
+    let bad = [f64::NAN, 0.0];
+    let start = LoopState {
+        q: &bad,
+        qd: &qd,
+        z: &[],
+    };
+    let mut sim = Simulation::new(
+        Plant::new(&model),
+        Limp::default(),
+        human::<2>([0.5, 0.5, 0.0], 1e-3),
+        &start,
+        0.0,
+        1e-3,
+        100,
+    );
+    assert_eq!(sim.step(), Err("non-finite".to_string()));
+}
