@@ -12,8 +12,8 @@ use hrc_sim::human::{
     Gains, HumanDriveFrom, HumanImpedance, ImpedanceHuman, ImpedanceSettings, PoseSource,
 };
 use hrc_sim::{
-    perturbed_model, AppliedForces, Command, HumanReading, LoopState, Plant, SimStatus, Simulation,
-    StepInputs, TipMotion, TorqueSource,
+    perturbed_model, AppliedForces, Command, HumanReading, LoopState, Plant, Schedule, SimStatus,
+    Simulation, StepInputs, TipMotion, TorqueSource,
 };
 use nalgebra::SVector;
 
@@ -241,13 +241,9 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
             ctl,
             cfg,
         };
-        let start = LoopState {
-            q: &q[..n],
-            qd: &qd[..n],
-            z: &[],
-        };
+        let schedule = Schedule { t0, dt, steps };
         Ok(Self {
-            sim: Simulation::new(plant, drive, human, &start, t0, dt, steps),
+            sim: Simulation::new(plant, drive, human, &q[..n], &qd[..n], schedule)?,
             plan_failed,
             wall: Instant::now(),
         })

@@ -19,7 +19,7 @@ use crate::settings::SimSettings;
 use crate::sim::{SimResult, SimStatus, TimeSeries};
 use crate::sink::{MetricsAcc, Sample, SampleSink, SeriesShape};
 use crate::stepper::{
-    AppliedForces, Command, HumanReading, LoopState, Simulation, StepInputs, TorqueSource,
+    AppliedForces, Command, HumanReading, LoopState, Schedule, Simulation, StepInputs, TorqueSource,
 };
 
 /// The logged error signals of a controller without [`hrc_control::Diagnostics`]: `e = q_d − q`,
@@ -222,15 +222,11 @@ pub fn run_closed_loop_into(
         steps,
         g: 0,
     };
-    let start = LoopState {
-        q: &q,
-        qd: &qd,
-        z: &[],
-    };
     let plant = Plant::new(&plant_model);
     let closed_form = plant.is_closed_form();
     let human = PrescribedHuman::new(ne);
-    let mut sim = Simulation::new(plant, source, human, &start, 0.0, dt, steps);
+    let schedule = Schedule { t0: 0.0, dt, steps };
+    let mut sim = Simulation::new(plant, source, human, &q, &qd, schedule)?;
     let status = sim.run()?;
     let lp = sim.into_source();
     // The statistics cover the whole grid, also when the loop stopped early.

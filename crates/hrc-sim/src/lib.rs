@@ -46,6 +46,6 @@ pub use settings::{SimSettings, Unreachable};
 pub use sim::{metrics, run_closed_loop, Metrics, SimResult, SimStatus, TimeSeries};
 pub use sink::{MetricsAcc, Sample, SampleSink, SeriesShape};
 pub use stepper::{
-    AppliedForces, Command, HumanAgent, HumanReading, LoopState, Simulation, StepInputs,
+    AppliedForces, Command, HumanAgent, HumanReading, LoopState, Schedule, Simulation, StepInputs,
     TorqueSource,
 };

@@ -24,6 +24,7 @@
 use hrc_model::rk4::{self, Scratch};
 use nalgebra::DVector;
 
+use crate::error::{bad, SimError};
 use crate::plant::{Plant, TipMotion};
 use crate::sim::SimStatus;
 
@@ -176,6 +177,17 @@ pub trait HumanAgent {
     fn end_step(&mut self, _z: &mut [f64]) {}
 }
 
+/// The time grid of a run: plant steps `k = 0 … steps` at `t = t0 + k·dt`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Schedule {
+    /// Start time `t₀`, s.
+    pub t0: f64,
+    /// Plant step `dt`, s.
+    pub dt: f64,
+    /// Number of plant steps (the run ends at `t0 + steps·dt`).
+    pub steps: usize,
+}
+
 /// A run in progress: plant, torque source and human agent closed by one RK4 at `dt`, advanced one
 /// plant step at a time ([`Simulation::step`]) or to the end ([`Simulation::run`]).
 pub struct Simulation<S, H> {
@@ -195,24 +207,41 @@ pub struct Simulation<S, H> {
 }
 
 impl<S: TorqueSource, H: HumanAgent> Simulation<S, H> {
-    /// A run of `steps` plant steps of `dt` (s) from time `t0` (s) and `q`, `q̇` (rad, rad/s, `n`
-    /// values each, `n` = the plant's dof), the human agent at its initial state.
+    /// A run on `schedule` from `q0`, `q̇0` (rad, rad/s, one value per joint of the plant), the
+    /// human agent at its initial state. Errors name what does not fit: a length against the
+    /// plant's dof, or `dt` not finite and positive.
     pub fn new(
         plant: Plant,
         source: S,
         human: H,
-        start: &LoopState<'_>,
-        t0: f64,
-        dt: f64,
-        steps: usize,
-    ) -> Self {
-        let n = start.q.len();
+        q0: &[f64],
+        qd0: &[f64],
+        schedule: Schedule,
+    ) -> Result<Self, SimError> {
+        let n = plant.model().dof();
+        for (what, found) in [("q0", q0.len()), ("qd0", qd0.len())] {
+            if found != n {
+                return Err(SimError::DimensionMismatch {
+                    what: what.into(),
+                    expected: n,
+                    found,
+                });
+            }
+        }
+        let Schedule { t0, dt, steps } = schedule;
+        if !(dt.is_finite() && dt > 0.0 && t0.is_finite()) {
+            return Err(bad(
+                "sim.dt",
+                dt,
+                "a finite step > 0 s from a finite start time",
+            ));
+        }
         let len = 2 * n + human.state_len();
         let mut y = DVector::zeros(len);
-        y.as_mut_slice()[..n].copy_from_slice(start.q);
-        y.as_mut_slice()[n..2 * n].copy_from_slice(start.qd);
+        y.as_mut_slice()[..n].copy_from_slice(q0);
+        y.as_mut_slice()[n..2 * n].copy_from_slice(qd0);
         human.initial_state(&mut y.as_mut_slice()[2 * n..]);
-        Self {
+        Ok(Self {
             plant,
             source,
             human,
@@ -225,7 +254,7 @@ impl<S: TorqueSource, H: HumanAgent> Simulation<S, H> {
             k: 0,
             steps,
             status: None,
-        }
+        })
     }
 
     /// Advances one plant step (see the module documentation). Returns false once the run has

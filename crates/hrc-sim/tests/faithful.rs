@@ -162,6 +162,24 @@ fn continuous_mode_and_controller_rate() {
     }
 }
 
+/// A duration whose plant steps are not a multiple of the controller's period: the run ends at the
+/// last plant step without integrating past the reference (the loop before the one `Simulation`
+/// took a step there and indexed past the reference window: a panic).
+#[test]
+fn a_duration_off_the_controller_grid_ends_at_the_last_step() {
+    let plan = paper_plan(2.0);
+    let ss = SimSettings {
+        controller_rate_hz: 250.0,
+        duration: Some(1.0015), // 1002 plant steps, 4 per controller sample
+        ..Default::default()
+    };
+    let res = run(&plan, &recommended(), &ss);
+    assert!(res.status.is_ok(), "{:?}", res.status);
+    // Samples at k = 0, 4, …, 1000: the last plant step (1002) takes none.
+    assert_eq!(res.series.len(), 251);
+    assert_eq!(res.series.t[250], 1.0);
+}
+
 #[test]
 fn tracking_csv_header_and_atomic_write() {
     assert_eq!(

@@ -5,7 +5,7 @@ use hrc_sim::human::{
     Gains, HumanDriveFrom, HumanImpedance, ImpedanceHuman, ImpedanceSettings, PoseSource,
 };
 use hrc_sim::{
-    AppliedForces, Command, ForceSensor, HumanReading, LoopState, Plant, Rng, SimStatus,
+    AppliedForces, Command, ForceSensor, HumanReading, LoopState, Plant, Rng, Schedule, SimStatus,
     Simulation, StepInputs, TipMotion, TorqueSource,
 };
 use nalgebra::{SMatrix, SVector};
@@ -107,20 +107,15 @@ fn energy_balance<const NE: usize>(model: &hrc_robot::RobotModel, q0: &[f64]) ->
     let mut data = model.create_data();
     let x0 = hrc_robot::frame_position(model, &mut data, q0, model.ee_frame()).unwrap();
     let h0 = hrc_robot::mechanical_energy(model, &mut data, q0, &qd0).unwrap();
-    let start = LoopState {
-        q: q0,
-        qd: &qd0,
-        z: &[],
-    };
     let mut sim = Simulation::new(
         Plant::new(model),
         Limp::default(),
         human::<NE>([x0.x, x0.y, x0.z], dt),
-        &start,
-        0.0,
-        dt,
-        500,
-    );
+        q0,
+        &qd0,
+        schedule(dt, 500),
+    )
+    .unwrap();
     assert_eq!(sim.run(), Ok(SimStatus::Completed));
     assert_eq!(sim.steps_taken(), 500);
     assert_eq!(sim.source().commands, 501);
@@ -160,11 +155,6 @@ fn the_human_work_is_the_plants_energy_change_panda_aba() {
 fn a_source_can_stop_the_run_and_its_error_is_returned() {
     let model = hrc_robot::sample_models::planar2(hrc_robot::Planar2Params::default()).unwrap();
     let (q, qd) = ([0.4, 1.1], [0.0, 0.0]);
-    let start = LoopState {
-        q: &q,
-        qd: &qd,
-        z: &[],
-    };
     let source = Limp {
         stop_at: Some(7),
         ..Default::default()
@@ -173,11 +163,11 @@ fn a_source_can_stop_the_run_and_its_error_is_returned() {
         Plant::new(&model),
         source,
         human::<2>([0.5, 0.5, 0.0], 1e-3),
-        &start,
-        0.0,
-        1e-3,
-        100,
-    );
+        &q,
+        &qd,
+        schedule(1e-3, 100),
+    )
+    .unwrap();
     let status = sim.run().unwrap();
     assert!(
         matches!(status, SimStatus::Diverged { t, .. } if t == 7e-3),
@@ -187,19 +177,47 @@ fn a_source_can_stop_the_run_and_its_error_is_returned() {
     assert!(!sim.step().unwrap(), "an ended run stays ended");
     // A non-finite start: the source's error comes back from `step`.
     let bad = [f64::NAN, 0.0];
-    let start = LoopState {
-        q: &bad,
-        qd: &qd,
-        z: &[],
-    };
     let mut sim = Simulation::new(
         Plant::new(&model),
         Limp::default(),
         human::<2>([0.5, 0.5, 0.0], 1e-3),
-        &start,
-        0.0,
-        1e-3,
-        100,
-    );
+        &bad,
+        &qd,
+        schedule(1e-3, 100),
+    )
+    .unwrap();
     assert_eq!(sim.step(), Err("non-finite".to_string()));
+}
+
+#[test]
+fn parts_that_do_not_fit_are_errors_that_name_them() {
+    let model = hrc_robot::sample_models::planar2(hrc_robot::Planar2Params::default()).unwrap();
+    let make = |q: &[f64], qd: &[f64], dt: f64| {
+        Simulation::new(
+            Plant::new(&model),
+            Limp::default(),
+            human::<2>([0.5, 0.5, 0.0], 1e-3),
+            q,
+            qd,
+            schedule(dt, 10),
+        )
+        .err()
+        .map(|e| e.to_string())
+    };
+    let e = make(&[0.1, 0.2, 0.3], &[0.0, 0.0], 1e-3).unwrap();
+    assert!(
+        e.contains("q0") && e.contains('3') && e.contains('2'),
+        "{e}"
+    );
+    let e = make(&[0.1, 0.2], &[0.0], 1e-3).unwrap();
+    assert!(e.contains("qd0"), "{e}");
+    for dt in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
+        let e = make(&[0.1, 0.2], &[0.0, 0.0], dt).unwrap();
+        assert!(e.contains("sim.dt"), "{dt}: {e}");
+    }
+    assert_eq!(make(&[0.1, 0.2], &[0.0, 0.0], 1e-3), None);
+}
+
+fn schedule(dt: f64, steps: usize) -> Schedule {
+    Schedule { t0: 0.0, dt, steps }
 }
