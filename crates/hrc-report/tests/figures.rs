@@ -110,8 +110,8 @@ fn check_svg(f: &Figure, texts: &[&str]) {
 
 fn dump_files(dir: &str, files: &[ReportFile]) {
     std::fs::create_dir_all(dir).unwrap();
-    for (name, bytes) in files {
-        std::fs::write(std::path::Path::new(dir).join(name), bytes).unwrap();
+    for f in files {
+        std::fs::write(std::path::Path::new(dir).join(&f.name), &f.bytes).unwrap();
     }
 }
 

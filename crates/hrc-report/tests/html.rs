@@ -36,7 +36,7 @@ fn report_contains_everything_and_loads_nothing_external() {
         ("PD".to_string(), common::scaled(&tr, 2.0)),
     ];
     let files = common::full_report(&p, &tr, &compare, &a);
-    let names: Vec<&str> = files.iter().map(|(n, _)| n.as_str()).collect();
+    let names: Vec<&str> = files.iter().map(|f| f.name.as_str()).collect();
     for stem in [
         "fig1_xy",
         "fig2_positions",
@@ -57,7 +57,7 @@ fn report_contains_everything_and_loads_nothing_external() {
     }
     assert!(names.contains(&"arm.gif"));
     assert_eq!(names.last(), Some(&"report.html"));
-    let html = String::from_utf8(files.last().unwrap().1.clone()).unwrap();
+    let html = String::from_utf8(files.last().unwrap().bytes.clone()).unwrap();
     assert!(html.starts_with("<!DOCTYPE html>"));
     // Every figure inline, by id and by its title text.
     for t in [
@@ -86,8 +86,8 @@ fn report_contains_everything_and_loads_nothing_external() {
     assert_no_external(&html);
     if let Ok(dir) = std::env::var("HRC_REPORT_DUMP") {
         std::fs::create_dir_all(&dir).unwrap();
-        for (name, bytes) in &files {
-            std::fs::write(std::path::Path::new(&dir).join(name), bytes).unwrap();
+        for f in &files {
+            std::fs::write(std::path::Path::new(&dir).join(&f.name), &f.bytes).unwrap();
         }
     }
 }

@@ -34,7 +34,7 @@ fn report_stage_for_10k_samples_is_fast() {
     let t3 = Instant::now();
     let files = common::full_report(&p, &tr, &compare, &a);
     let t_full = t3.elapsed();
-    let total: usize = files.iter().map(|(_, b)| b.len()).sum();
+    let total: usize = files.iter().map(|f| f.bytes.len()).sum();
     println!(
         "report timing (10001 samples, {} figures): figures sequential {:.0} ms, gif {:.0} ms ({} kB), html {:.1} ms ({} kB); \
          build_report with compare figure (parallel) {:.0} ms, {} files, {} kB",

@@ -61,8 +61,8 @@ impl<'a> Out<'a> {
         self.file(name, text.as_bytes())
     }
     fn files(&mut self, files: &[hrc_report::ReportFile]) -> Result<()> {
-        for (name, bytes) in files {
-            self.file(name, bytes)?;
+        for f in files {
+            self.file(&f.name, &f.bytes)?;
         }
         Ok(())
     }

@@ -152,7 +152,7 @@ pub fn full_report(
     tr: &TrackingSeries,
     compare: &[(String, TrackingSeries)],
     a: &ArmFrames,
-) -> Vec<(String, Vec<u8>)> {
+) -> Vec<ReportFile> {
     let src = ReportSources {
         plan: Some(p),
         tracking: Some(tr),
