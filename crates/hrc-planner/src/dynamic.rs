@@ -156,8 +156,8 @@ impl AnyPlan {
         let n = self.task_dim();
         let mut c = Cursor::default();
         let (x, xdot) = each!(self, p => {
-            let (q, d) = p.eval_with_rate(t, &mut c);
-            (q.x.as_slice().to_vec(), d.as_slice().to_vec())
+            let r = p.eval_with_rate(t, &mut c);
+            (r.point.x.as_slice().to_vec(), r.x_dot.as_slice().to_vec())
         });
         let o = DVector::from_column_slice(self.origin());
         TaskPoint {
@@ -175,9 +175,9 @@ impl AnyPlan {
     pub fn task_sample_into(&self, t: f64, cur: &mut Cursor, out: &mut TaskSeries) {
         let n = self.task_dim();
         each!(self, p => {
-            let (q, d) = p.eval_with_rate(t, cur);
-            let x = q.x.as_slice();
-            let d = d.as_slice();
+            let r = p.eval_with_rate(t, cur);
+            let x = r.point.x.as_slice();
+            let d = r.x_dot.as_slice();
             out.x.extend(x[..n].iter().zip(&p.origin).map(|(a, b)| a + b));
             out.xd.extend_from_slice(&x[n..2 * n]);
             out.xdd.extend_from_slice(&d[n..2 * n]);

@@ -54,7 +54,8 @@ pub use dynamic::{plan_interaction, AnyPlan, PlanSample, TaskPoint, TaskSeries};
 pub use error::PlanError;
 pub use online::{OnlinePlanner, Tick, TickMode, DEFAULT_RESWEEP_CAPACITY};
 pub use plan::{
-    time_grid, Cursor, FeedbackLaw, Horizon, LtvProblem, Plan, PlanPoint, PlanStats, PlanStatus,
+    time_grid, Cursor, FeedbackLaw, Horizon, LtvProblem, Plan, PlanPoint, PlanPointWithRate,
+    PlanStats, PlanStatus,
 };
 pub use settings::{Method, RiccatiSettings, StepControl};
 pub use solve::{solve, solve_into};

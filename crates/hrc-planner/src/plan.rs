@@ -107,6 +107,17 @@ pub struct PlanPoint<const N: usize, const M: usize> {
     pub u: SVector<f64, M>,
 }
 
+/// One point of the optimal solution together with the state derivative there
+/// ([`Plan::eval_with_rate`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlanPointWithRate<const N: usize, const M: usize> {
+    /// The point `(t, X*, λ, u*)`.
+    pub point: PlanPoint<N, M>,
+    /// State derivative `Ẋ*(t) = A(t) X*(t) + B(t) u*(t)` (eq. `xdot`), in the state's units per
+    /// second.
+    pub x_dot: SVector<f64, N>,
+}
+
 /// Search hints for evaluating a plan at increasing (or nearby) times without bisection.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Cursor {
@@ -251,14 +262,13 @@ impl<const N: usize, const M: usize> Plan<N, M> {
     /// The state derivative `Ẋ*(t) = A(t) X*(t) + B(t) u*(t)` together with the point (eq. `xdot`):
     /// for the interaction model this gives the task-space velocity and acceleration
     /// `ẋ_imp, ẍ_imp` and the force rate `ḟ_h` analytically, with no finite differences.
-    pub fn eval_with_rate(
-        &self,
-        t: f64,
-        cursor: &mut Cursor,
-    ) -> (PlanPoint<N, M>, SVector<f64, N>) {
+    pub fn eval_with_rate(&self, t: f64, cursor: &mut Cursor) -> PlanPointWithRate<N, M> {
         let p = self.eval(t, cursor);
         let c = self.system.coefficients(p.t, p.t);
-        (p, c.A * p.x + c.B * p.u)
+        PlanPointWithRate {
+            point: p,
+            x_dot: c.A * p.x + c.B * p.u,
+        }
     }
 
     /// Evaluates the plan at each time of `times` and appends one row `[X(N), u(M)]` per time to `out`.

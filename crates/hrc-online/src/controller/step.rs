@@ -192,16 +192,18 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> OnlineCore<NX, NE,
                 }
             }
             Mode::Offline => {
-                let (p, d) = self.offline.eval_with_rate(t, &mut self.cursor);
+                let now = self.offline.eval_with_rate(t, &mut self.cursor);
+                let p = now.point;
                 self.x_ref = p.x.fixed_rows::<NE>(0) + self.goal;
                 self.v_ref = p.x.fixed_rows::<NE>(NE).into_owned();
                 let mut c2 = self.cursor;
-                let (pn, dn) = self.offline.eval_with_rate(t + dt, &mut c2);
+                let next = self.offline.eval_with_rate(t + dt, &mut c2);
+                let pn = next.point;
                 TaskRef {
-                    a: d.fixed_rows::<NE>(NE).into_owned(),
+                    a: now.x_dot.fixed_rows::<NE>(NE).into_owned(),
                     next_x: pn.x.fixed_rows::<NE>(0) + self.goal,
                     next_v: pn.x.fixed_rows::<NE>(NE).into_owned(),
-                    next_a: dn.fixed_rows::<NE>(NE).into_owned(),
+                    next_a: next.x_dot.fixed_rows::<NE>(NE).into_owned(),
                     u: p.u,
                     feedback: false,
                 }
