@@ -100,15 +100,15 @@ pub unsafe extern "C" fn hrc_online_info(
         non_null(info, "info")?;
         // SAFETY: a live handle by contract.
         let c = unsafe { &(*h).ctl };
-        let [t0, tf] = c.horizon();
+        let horizon = c.horizon();
         // SAFETY: `info` is non-NULL and writable by contract.
         unsafe {
             *info = HrcOnlineInfo {
                 dof: c.dof(),
                 task_dim: c.task_dim(),
                 dt: c.dt(),
-                t0,
-                tf,
+                t0: horizon.t0,
+                tf: horizon.tf,
             }
         };
         Ok(HrcStatus::Ok)

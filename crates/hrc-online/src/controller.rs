@@ -20,7 +20,7 @@ use std::time::Instant;
 
 use hrc_control::{build_controller, Controller, TaskGains, TaskImpedance};
 use hrc_model::{Boundary, LtvSystem};
-use hrc_planner::{Cursor, LtvProblem, OnlinePlanner, Plan, PlanStatus};
+use hrc_planner::{Cursor, Horizon, LtvProblem, OnlinePlanner, Plan, PlanStatus};
 use nalgebra::{DVector, SMatrix, SVector};
 
 use crate::config::OnlineConfig;
@@ -265,9 +265,12 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> OnlineCore<NX, NE,
         self.dt
     }
 
-    /// Start and end of the plan `(t0, tf)`, s.
-    pub fn horizon(&self) -> [f64; 2] {
-        [self.t0, self.tf]
+    /// Start and end of the plan `[t0, tf]`, s.
+    pub fn horizon(&self) -> Horizon {
+        Horizon {
+            t0: self.t0,
+            tf: self.tf,
+        }
     }
 
     /// Status of the initial (or latest) plan.

@@ -1,7 +1,7 @@
 //! [`OnlineController`]: the two-variant dispatch over the planar and the spatial
 //! [`OnlineCore`], with slice-based calls for the C ABI and Python, and runtime parameter changes.
 
-use hrc_planner::PlanStatus;
+use hrc_planner::{Horizon, PlanStatus};
 
 use super::{planar_system, spatial_system, OnlineCore, PlanarController, SpatialController, V};
 use crate::config::OnlineConfig;
@@ -80,8 +80,8 @@ impl OnlineController {
         each!(self, c => c.dt)
     }
 
-    /// Start and end of the plan `(t0, tf)`, s.
-    pub fn horizon(&self) -> [f64; 2] {
+    /// Start and end of the plan `[t0, tf]`, s.
+    pub fn horizon(&self) -> Horizon {
         each!(self, c => c.horizon())
     }
 
