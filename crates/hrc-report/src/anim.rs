@@ -11,6 +11,7 @@ use crate::font;
 use crate::input::NonFinitePolicy;
 use crate::legend::{place_legend, LegendData};
 pub use crate::plane::{force_legend, nice_force_scale, planar_chain, project, Plane};
+use crate::point::Point;
 use plotters::prelude::*;
 
 /// Precomputed frames of a planar arm: for each sample, the chain of joint points base → tip.
@@ -18,12 +19,14 @@ use plotters::prelude::*;
 pub struct ArmFrames {
     /// Time of each sample \[s\], length `N ≥ 1`.
     pub t: Vec<f64>,
-    /// For each sample, the joint positions `(x, y)` \[m\] from the base to the tip (≥ 2 points).
-    pub joints: Vec<Vec<(f64, f64)>>,
-    /// The desired tip path `(x, y)` \[m\] (any length, may be empty).
-    pub desired_path: Vec<(f64, f64)>,
-    /// Human force at the tip `(f_x, f_y)` \[N\] per sample, length `N`, or empty for none.
-    pub tip_force: Vec<(f64, f64)>,
+    /// For each sample, the joint positions \[m\] in the plane from the base to the tip (≥ 2
+    /// points).
+    pub joints: Vec<Vec<Point>>,
+    /// The desired tip path \[m\] in the plane (any length, may be empty).
+    pub desired_path: Vec<Point>,
+    /// Human force at the tip per sample, its components along the plane's axes `(f_x, f_y)` as
+    /// `x` and `y` \[N\]; length `N`, or empty for none.
+    pub tip_force: Vec<Point>,
     /// The plane the points lie in, which names the axes (x–y for a planar arm).
     #[serde(default)]
     pub plane: Plane,
@@ -94,14 +97,15 @@ impl AnimationOptions {
 
 impl ArmFrames {
     /// Builds frames of a planar arm from joint-angle columns `q[j][i]` \[rad\] (joint `j`, sample
-    /// `i`) with [`planar_chain`]; `tip_force` is `(f_x, f_y)` \[N\] per sample or empty.
+    /// `i`) with [`planar_chain`] from `base` \[m\]; `desired_path` \[m\]; `tip_force` is
+    /// `(f_x, f_y)` \[N\] per sample or empty.
     pub fn from_planar(
         t: &[f64],
         q: &[Vec<f64>],
         link_lengths: &[f64],
-        base: (f64, f64),
-        desired_path: Vec<(f64, f64)>,
-        tip_force: Vec<(f64, f64)>,
+        base: Point,
+        desired_path: Vec<Point>,
+        tip_force: Vec<Point>,
     ) -> Result<Self> {
         if q.len() != link_lengths.len() {
             return Err(ReportError::DimensionMismatch {
@@ -169,15 +173,11 @@ impl ArmFrames {
     }
 }
 
-fn finite2(p: (f64, f64)) -> bool {
-    p.0.is_finite() && p.1.is_finite()
-}
-
-fn nonfinite(what: &str, index: usize, p: (f64, f64)) -> ReportError {
+fn nonfinite(what: &str, index: usize, p: Point) -> ReportError {
     ReportError::NonFinite {
         what: what.to_string(),
         index,
-        value: if p.0.is_finite() { p.1 } else { p.0 },
+        value: if p.x.is_finite() { p.y } else { p.x },
     }
 }
 
@@ -202,9 +202,9 @@ struct View {
     /// Indices of the samples drawn (finite ones, picked evenly).
     kept: Vec<usize>,
     /// The desired path, finite points, decimated.
-    path: Vec<(f64, f64)>,
+    path: Vec<Point>,
     /// End of the force arrow per kept frame (data units).
-    tips: Vec<Option<(f64, f64)>>,
+    tips: Vec<Option<Point>>,
     /// Arrow length per newton \[m/N\].
     scale: f64,
     /// Data ranges drawn, equal scale on both axes, moved for the legend.
@@ -242,18 +242,17 @@ fn kept_frames(arm: &ArmFrames, o: &AnimationOptions) -> Result<Vec<usize>> {
             .collect()
     };
     picked.dedup();
-    let zero = (0.0, 0.0);
     let mut kept = Vec::with_capacity(picked.len());
     for &i in &picked {
-        let f = arm.tip_force.get(i).copied().unwrap_or(zero);
-        let bad = arm.joints[i].iter().position(|p| !finite2(*p));
+        let f = arm.tip_force.get(i).copied().unwrap_or_default();
+        let bad = arm.joints[i].iter().position(|p| !p.is_finite());
         let bad_t = !arm.t[i].is_finite();
-        if bad.is_some() || !finite2(f) || bad_t {
+        if bad.is_some() || !f.is_finite() || bad_t {
             if o.non_finite == NonFinitePolicy::Error {
                 return Err(if let Some(k) = bad {
                     nonfinite(&format!("ArmFrames::joints[{i}]"), k, arm.joints[i][k])
                 } else if bad_t {
-                    nonfinite("ArmFrames::t", i, (arm.t[i], 0.0))
+                    nonfinite("ArmFrames::t", i, Point::new(arm.t[i], 0.0))
                 } else {
                     nonfinite("ArmFrames::tip_force", i, f)
                 });
@@ -272,10 +271,10 @@ fn kept_frames(arm: &ArmFrames, o: &AnimationOptions) -> Result<Vec<usize>> {
 
 /// The finite points of the desired path (a non-finite one is an error under
 /// [`NonFinitePolicy::Error`]), decimated to 1500.
-fn finite_path(arm: &ArmFrames, policy: NonFinitePolicy) -> Result<Vec<(f64, f64)>> {
+fn finite_path(arm: &ArmFrames, policy: NonFinitePolicy) -> Result<Vec<Point>> {
     let mut path = Vec::with_capacity(arm.desired_path.len());
     for (i, &p) in arm.desired_path.iter().enumerate() {
-        if finite2(p) {
+        if p.is_finite() {
             path.push(p);
         } else if policy == NonFinitePolicy::Error {
             return Err(nonfinite("ArmFrames::desired_path", i, p));
@@ -285,19 +284,13 @@ fn finite_path(arm: &ArmFrames, policy: NonFinitePolicy) -> Result<Vec<(f64, f64
 }
 
 /// Bounds of arm, path and arrows, the arrow scale, equal axis scales and the legend's corner.
-fn view(
-    arm: &ArmFrames,
-    o: &AnimationOptions,
-    kept: Vec<usize>,
-    path: Vec<(f64, f64)>,
-) -> Result<View> {
-    let zero = (0.0, 0.0);
+fn view(arm: &ArmFrames, o: &AnimationOptions, kept: Vec<usize>, path: Vec<Point>) -> Result<View> {
     let mut bx = [f64::MAX, f64::MIN, f64::MAX, f64::MIN];
-    let grow = |b: &mut [f64; 4], p: (f64, f64)| {
-        b[0] = b[0].min(p.0);
-        b[1] = b[1].max(p.0);
-        b[2] = b[2].min(p.1);
-        b[3] = b[3].max(p.1);
+    let grow = |b: &mut [f64; 4], p: Point| {
+        b[0] = b[0].min(p.x);
+        b[1] = b[1].max(p.x);
+        b[2] = b[2].min(p.y);
+        b[3] = b[3].max(p.y);
     };
     for &i in &kept {
         arm.joints[i].iter().for_each(|&p| grow(&mut bx, p));
@@ -307,17 +300,17 @@ fn view(
     let fmax = kept
         .iter()
         .filter_map(|&i| arm.tip_force.get(i))
-        .map(|f| f.0.hypot(f.1))
+        .map(|f| f.x.hypot(f.y))
         .fold(0.0, f64::max);
     let scale = o
         .force_scale
         .unwrap_or_else(|| nice_force_scale(fmax, extent).map_or(0.0, |n_per_m| 1.0 / n_per_m));
-    let tips: Vec<Option<(f64, f64)>> = kept
+    let tips: Vec<Option<Point>> = kept
         .iter()
         .map(|&i| {
             arm.tip_force.get(i).map(|f| {
-                let tip = *arm.joints[i].last().unwrap_or(&zero);
-                (tip.0 + scale * f.0, tip.1 + scale * f.1)
+                let tip = arm.joints[i].last().copied().unwrap_or_default();
+                Point::new(tip.x + scale * f.x, tip.y + scale * f.y)
             })
         })
         .collect();
@@ -420,7 +413,7 @@ fn background(
         if v.path.len() >= 2 {
             chart
                 .draw_series(DashedLineSeries::new(
-                    v.path.iter().copied(),
+                    v.path.iter().map(|&p| p.into()),
                     6,
                     4,
                     PATH.stroke_width(2),
@@ -449,7 +442,7 @@ fn background(
             .label_font(("sans-serif", 12).into_font().color(&BLACK))
             .draw()
             .map_err(draw_err)?;
-        let px = |p: (f64, f64)| chart.backend_coord(&p);
+        let px = |p: Point| chart.backend_coord(&p.into());
         let frames = v
             .kept
             .iter()
@@ -529,13 +522,13 @@ fn encode(bg: &[u8], frames: &[PixelFrame], w: u32, h: u32) -> Result<Vec<u8>> {
 fn drawn_points(
     arm: &ArmFrames,
     kept: &[usize],
-    force_ends: &[Option<(f64, f64)>],
-    path: &[(f64, f64)],
-) -> Vec<(f64, f64)> {
-    let along = |a: (f64, f64), b: (f64, f64)| {
+    force_ends: &[Option<Point>],
+    path: &[Point],
+) -> Vec<Point> {
+    let along = |a: Point, b: Point| {
         (0..=8).map(move |k| {
             let s = k as f64 / 8.0;
-            (a.0 + s * (b.0 - a.0), a.1 + s * (b.1 - a.1))
+            Point::new(a.x + s * (b.x - a.x), a.y + s * (b.y - a.y))
         })
     };
     let mut out = path.to_vec();

@@ -3,19 +3,20 @@
 
 use crate::error::{ReportError, Result};
 use crate::input::NonFinitePolicy;
+use crate::point::Point;
 
 /// Splits `points` into runs of finite points, then decimates each run.
 pub(crate) fn prepare_points(
     what: &str,
-    points: &[(f64, f64)],
+    points: &[Point],
     policy: NonFinitePolicy,
     max_points: usize,
-) -> Result<Vec<Vec<(f64, f64)>>> {
+) -> Result<Vec<Vec<Point>>> {
     let mut runs = Vec::new();
     let mut cur = Vec::new();
-    for (i, &(x, y)) in points.iter().enumerate() {
+    for (i, &Point { x, y }) in points.iter().enumerate() {
         if x.is_finite() && y.is_finite() {
-            cur.push((x, y));
+            cur.push(Point { x, y });
         } else {
             if policy == NonFinitePolicy::Error {
                 return Err(ReportError::NonFinite {
@@ -48,7 +49,7 @@ pub(crate) fn prepare_points(
 
 /// Min–max decimation: keeps the first and last point, and for each of `max_points / 2` buckets the
 /// points of minimum and maximum `y`, in their original order. Peaks and the envelope survive.
-pub fn decimate_min_max(points: &[(f64, f64)], max_points: usize) -> Vec<(f64, f64)> {
+pub fn decimate_min_max(points: &[Point], max_points: usize) -> Vec<Point> {
     if points.len() <= max_points.max(4) {
         return points.to_vec();
     }
@@ -67,10 +68,10 @@ pub fn decimate_min_max(points: &[(f64, f64)], max_points: usize) -> Vec<(f64, f
         let chunk = &inner[lo..hi];
         let (mut imin, mut imax) = (0, 0);
         for (i, p) in chunk.iter().enumerate() {
-            if p.1 < chunk[imin].1 {
+            if p.y < chunk[imin].y {
                 imin = i;
             }
-            if p.1 > chunk[imax].1 {
+            if p.y > chunk[imax].y {
                 imax = i;
             }
         }
@@ -86,12 +87,12 @@ pub fn decimate_min_max(points: &[(f64, f64)], max_points: usize) -> Vec<(f64, f
 
 /// Stride decimation of a path (keeps every k-th point and the last), for curves in the plane
 /// where min–max on `y` has no meaning.
-pub fn decimate_path(points: &[(f64, f64)], max_points: usize) -> Vec<(f64, f64)> {
+pub fn decimate_path(points: &[Point], max_points: usize) -> Vec<Point> {
     if max_points < 2 || points.len() <= max_points {
         return points.to_vec();
     }
     let stride = points.len().div_ceil(max_points - 1);
-    let mut out: Vec<(f64, f64)> = points.iter().step_by(stride).copied().collect();
+    let mut out: Vec<Point> = points.iter().step_by(stride).copied().collect();
     if let Some(&last) = points.last() {
         if out.last() != Some(&last) {
             out.push(last);

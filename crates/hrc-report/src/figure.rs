@@ -10,6 +10,7 @@ use crate::error::{draw_err, ReportError, Result};
 use crate::font;
 use crate::input::NonFinitePolicy;
 use crate::legend::{place_legend, LegendData};
+use crate::point::Point;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -57,8 +58,8 @@ pub enum LineStyle {
 pub struct Series {
     /// Legend text.
     pub label: String,
-    /// Points `(x, y)` in data units, in drawing order.
-    pub points: Vec<(f64, f64)>,
+    /// Points in data units of the panel's axes, in drawing order.
+    pub points: Vec<Point>,
     /// Line colour.
     pub color: Rgb,
     /// Solid or dashed.
@@ -81,8 +82,8 @@ pub enum MarkerShape {
 pub struct Marker {
     /// Legend text.
     pub label: String,
-    /// Position in data units.
-    pub at: (f64, f64),
+    /// Position in data units of the panel's axes.
+    pub at: Point,
     /// Colour.
     pub color: Rgb,
     /// Shape.
@@ -161,7 +162,7 @@ pub struct Figure {
 
 struct PreparedSeries<'a> {
     src: &'a Series,
-    runs: Vec<Vec<(f64, f64)>>,
+    runs: Vec<Vec<Point>>,
 }
 
 struct PreparedPanel<'a> {
@@ -281,7 +282,7 @@ impl FigureSpec {
                 if runs.is_empty() {
                     return Err(ReportError::NoFiniteData { what });
                 }
-                for &(x, y) in runs.iter().flatten() {
+                for &Point { x, y } in runs.iter().flatten() {
                     x0 = x0.min(x);
                     x1 = x1.max(x);
                     y0 = y0.min(y);
@@ -291,7 +292,7 @@ impl FigureSpec {
             }
             let mut markers = Vec::new();
             for m in &panel.markers {
-                let (x, y) = m.at;
+                let Point { x, y } = m.at;
                 if !(x.is_finite() && y.is_finite()) {
                     if self.non_finite == NonFinitePolicy::Error {
                         return Err(ReportError::NonFinite {
@@ -328,11 +329,11 @@ impl FigureSpec {
             {
                 return Err(ReportError::RangeOverflow { what: pname });
             }
-            let runs: Vec<&[(f64, f64)]> = series
+            let runs: Vec<&[Point]> = series
                 .iter()
                 .flat_map(|s| s.runs.iter().map(Vec::as_slice))
                 .collect();
-            let mpts: Vec<(f64, f64)> = markers.iter().map(|m| m.at).collect();
+            let mpts: Vec<Point> = markers.iter().map(|m| m.at).collect();
             let labels: Vec<&str> = panel
                 .series
                 .iter()
@@ -419,10 +420,15 @@ fn draw_panel<DB: DrawingBackend>(
         for run in &s.runs {
             let anno = match s.src.style {
                 LineStyle::Solid => chart
-                    .draw_series(LineSeries::new(run.iter().copied(), style))
+                    .draw_series(LineSeries::new(run.iter().map(|&p| p.into()), style))
                     .map_err(draw_err)?,
                 LineStyle::Dashed => chart
-                    .draw_series(DashedLineSeries::new(run.iter().copied(), 8, 5, style))
+                    .draw_series(DashedLineSeries::new(
+                        run.iter().map(|&p| p.into()),
+                        8,
+                        5,
+                        style,
+                    ))
                     .map_err(draw_err)?,
             };
             if !labelled {
@@ -441,7 +447,7 @@ fn draw_panel<DB: DrawingBackend>(
     for m in &p.markers {
         let color: RGBColor = m.color.into();
         let shape = m.shape;
-        let at = m.at;
+        let at: (f64, f64) = m.at.into();
         let anno = match shape {
             MarkerShape::Circle => chart
                 .draw_series(std::iter::once(Circle::new(at, 6, color.filled())))

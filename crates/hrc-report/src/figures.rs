@@ -17,6 +17,7 @@ use crate::figure::{
     palette, FigureSpec, LineStyle, Marker, MarkerShape, Panel, PanelLayout, Rgb, Series,
 };
 use crate::input::{NonFinitePolicy, PlanSeries, TrackingSeries};
+use crate::point::Point;
 
 /// Options shared by all figure builders.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -82,11 +83,11 @@ fn spec(
     }
 }
 
-fn zip(a: &[f64], b: &[f64]) -> Vec<(f64, f64)> {
-    a.iter().copied().zip(b.iter().copied()).collect()
+fn zip(a: &[f64], b: &[f64]) -> Vec<Point> {
+    a.iter().zip(b).map(|(&x, &y)| Point::new(x, y)).collect()
 }
 
-fn line(label: String, points: Vec<(f64, f64)>, color: Rgb, style: LineStyle) -> Series {
+fn line(label: String, points: Vec<Point>, color: Rgb, style: LineStyle) -> Series {
     Series {
         label,
         points,
@@ -125,13 +126,13 @@ pub fn fig1_xy(plan: &PlanSeries, o: &FigureOptions) -> Result<FigureSpec> {
         markers: vec![
             Marker {
                 label: "start".into(),
-                at: (plan.start[i], plan.start[j]),
+                at: Point::new(plan.start[i], plan.start[j]),
                 color: START,
                 shape: MarkerShape::Circle,
             },
             Marker {
                 label: "goal".into(),
-                at: (plan.goal[i], plan.goal[j]),
+                at: Point::new(plan.goal[i], plan.goal[j]),
                 color: GOAL,
                 shape: MarkerShape::Cross,
             },
@@ -146,8 +147,8 @@ pub fn fig1_xy(plan: &PlanSeries, o: &FigureOptions) -> Result<FigureSpec> {
             p.y_label = "x [m]".into();
             p.equal_aspect = false;
             p.series[0].points = zip(&plan.t, &plan.x[0]);
-            p.markers[0].at = (t0, plan.start[0]);
-            p.markers[1].at = (tf, plan.goal[0]);
+            p.markers[0].at = Point::new(t0, plan.start[0]);
+            p.markers[1].at = Point::new(tf, plan.goal[0]);
             vec![p]
         }
         2 => vec![path_panel(0, 1)],
@@ -172,7 +173,7 @@ pub fn fig2_positions(plan: &PlanSeries, o: &FigureOptions) -> Result<FigureSpec
         ));
         series.push(line(
             format!("{} goal", AXES[i]),
-            vec![(t0, plan.goal[i]), (tf, plan.goal[i])],
+            vec![Point::new(t0, plan.goal[i]), Point::new(tf, plan.goal[i])],
             c,
             LineStyle::Dashed,
         ));

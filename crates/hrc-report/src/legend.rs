@@ -5,6 +5,7 @@
 //! some, the axis range is extended on that corner's side (more headroom above, or more room
 //! below) until the data lies clear of the box.
 
+use crate::point::Point;
 use plotters::prelude::SeriesLabelPosition;
 
 /// A legend placement: the corner and the (possibly extended) axis ranges.
@@ -21,9 +22,9 @@ pub(crate) struct LegendPlacement {
 /// The data of one panel as the legend sees it.
 pub(crate) struct LegendData<'a> {
     /// Line runs (data units).
-    pub runs: &'a [&'a [(f64, f64)]],
+    pub runs: &'a [&'a [Point]],
     /// Marker positions (data units); a marker counts as 50 points.
-    pub markers: &'a [(f64, f64)],
+    pub markers: &'a [Point],
     /// Legend labels.
     pub labels: &'a [&'a str],
     /// The upper-left corner holds something else (the animation's time stamp).
@@ -60,7 +61,7 @@ fn hits(
     f: (f64, f64),
 ) -> usize {
     let (_, right, top) = *corner;
-    let hit = |&(x, y): &(f64, f64)| {
+    let hit = |&Point { x, y }: &Point| {
         let u = (x - xr.0) / (xr.1 - xr.0);
         let v = (y - yr.0) / (yr.1 - yr.0);
         let inx = if right {
@@ -147,7 +148,7 @@ fn data_y_range(d: &LegendData<'_>, yr: (f64, f64)) -> (f64, f64) {
         .iter()
         .flat_map(|r| r.iter())
         .chain(d.markers.iter())
-        .map(|p| p.1);
+        .map(|p| p.y);
     let (lo, hi) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
         (a.min(y), b.max(y))
     });
@@ -181,9 +182,9 @@ mod tests {
     #[test]
     fn legend_clears_data_in_every_corner_case() {
         let t: Vec<f64> = (0..=200).map(|i| i as f64 / 20.0).collect();
-        let rising: Vec<(f64, f64)> = t.iter().map(|&t| (t, t / 10.0)).collect();
-        let falling: Vec<(f64, f64)> = t.iter().map(|&t| (t, 1.0 - t / 10.0)).collect();
-        let runs: Vec<&[(f64, f64)]> = vec![&rising, &falling];
+        let rising: Vec<Point> = t.iter().map(|&t| Point::new(t, t / 10.0)).collect();
+        let falling: Vec<Point> = t.iter().map(|&t| Point::new(t, 1.0 - t / 10.0)).collect();
+        let runs: Vec<&[Point]> = vec![&rising, &falling];
         let labels = ["rising line", "falling line", "goal", "start"];
         let d = LegendData {
             runs: &runs,
@@ -210,8 +211,8 @@ mod tests {
 
     #[test]
     fn free_corner_keeps_the_range() {
-        let line: Vec<(f64, f64)> = (0..100).map(|i| (i as f64, 0.0)).collect();
-        let runs: Vec<&[(f64, f64)]> = vec![&line];
+        let line: Vec<Point> = (0..100).map(|i| Point::new(i as f64, 0.0)).collect();
+        let runs: Vec<&[Point]> = vec![&line];
         let d = LegendData {
             runs: &runs,
             markers: &[],

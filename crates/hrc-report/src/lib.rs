@@ -11,6 +11,7 @@ pub mod html;
 pub mod input;
 mod legend;
 mod plane;
+mod point;
 pub mod viewer;
 pub mod write;
 
@@ -33,6 +34,7 @@ pub use html::{
     ReportInput, SideBySide, SideBySideRow,
 };
 pub use input::{NonFinitePolicy, PlanSeries, TrackingSeries};
+pub use point::Point;
 pub use viewer::{frame_picks, ArmFrame, ArmTrace, MAX_VIEWER_FRAMES};
 pub use write::{figure_files, report_files, ReportFile};
 

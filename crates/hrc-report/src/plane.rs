@@ -2,6 +2,7 @@
 //! forward kinematics, and the round scale of the force arrow.
 
 use crate::error::{ReportError, Result};
+use crate::point::Point;
 
 /// A projection plane for a 3-D arm.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
@@ -95,23 +96,25 @@ pub fn force_legend(m_per_n: f64) -> String {
     }
 }
 
-/// Orthogonal projection of 3-D points `[x, y, z]` \[m\] onto `plane`.
-pub fn project(points: &[[f64; 3]], plane: Plane) -> Vec<(f64, f64)> {
+/// Orthogonal projection of 3-D points `[x, y, z]` onto `plane`: each point's coordinates along
+/// the plane's horizontal and vertical axes ([`Plane::axes`]), in the input's units (m for
+/// positions, N for forces).
+pub fn project(points: &[[f64; 3]], plane: Plane) -> Vec<Point> {
     points
         .iter()
         .map(|p| match plane {
-            Plane::XY => (p[0], p[1]),
-            Plane::XZ => (p[0], p[2]),
-            Plane::YZ => (p[1], p[2]),
+            Plane::XY => Point::new(p[0], p[1]),
+            Plane::XZ => Point::new(p[0], p[2]),
+            Plane::YZ => Point::new(p[1], p[2]),
         })
         .collect()
 }
 
 /// Forward kinematics of a planar serial arm with revolute joints: joint points base → tip,
 /// `p_0 = base`, `p_k = p_{k−1} + l_k (cos φ_k, sin φ_k)` with `φ_k = q_1 + … + q_k` \[rad\]
-/// (relative angles, measured from the x axis). `link_lengths` \[m\] and `q` must have the same
-/// length `n ≥ 1`.
-pub fn planar_chain(base: (f64, f64), link_lengths: &[f64], q: &[f64]) -> Result<Vec<(f64, f64)>> {
+/// (relative angles, measured from the x axis). `base` and the returned points are in metres;
+/// `link_lengths` \[m\] and `q` must have the same length `n ≥ 1`.
+pub fn planar_chain(base: Point, link_lengths: &[f64], q: &[f64]) -> Result<Vec<Point>> {
     if link_lengths.is_empty() {
         return Err(ReportError::Empty {
             what: "planar_chain link_lengths".to_string(),
@@ -125,13 +128,13 @@ pub fn planar_chain(base: (f64, f64), link_lengths: &[f64], q: &[f64]) -> Result
         });
     }
     let mut pts = Vec::with_capacity(q.len() + 1);
-    let (mut x, mut y, mut phi) = (base.0, base.1, 0.0);
-    pts.push((x, y));
+    let (mut x, mut y, mut phi) = (base.x, base.y, 0.0);
+    pts.push(Point::new(x, y));
     for (l, qi) in link_lengths.iter().zip(q) {
         phi += qi;
         x += l * phi.cos();
         y += l * phi.sin();
-        pts.push((x, y));
+        pts.push(Point::new(x, y));
     }
     Ok(pts)
 }

@@ -80,7 +80,7 @@ fn few_samples_give_one_frame_each_and_custom_size() {
 #[test]
 fn three_link_arm_and_projection() {
     let t: Vec<f64> = (0..50).map(|i| i as f64 * 0.1).collect();
-    let joints: Vec<Vec<(f64, f64)>> = t
+    let joints: Vec<Vec<Point>> = t
         .iter()
         .map(|&t| {
             let c = [
@@ -106,15 +106,15 @@ fn three_link_arm_and_projection() {
 #[test]
 fn planar_chain_is_forward_kinematics() {
     let p = planar_chain(
-        (0.0, 0.0),
+        Point::new(0.0, 0.0),
         &[1.0, 0.5],
         &[std::f64::consts::FRAC_PI_2, -std::f64::consts::FRAC_PI_2],
     )
     .unwrap();
-    assert!((p[1].0).abs() < 1e-12 && (p[1].1 - 1.0).abs() < 1e-12);
-    assert!((p[2].0 - 0.5).abs() < 1e-12 && (p[2].1 - 1.0).abs() < 1e-12);
+    assert!((p[1].x).abs() < 1e-12 && (p[1].y - 1.0).abs() < 1e-12);
+    assert!((p[2].x - 0.5).abs() < 1e-12 && (p[2].y - 1.0).abs() < 1e-12);
     assert!(matches!(
-        planar_chain((0.0, 0.0), &[1.0], &[0.0, 1.0]),
+        planar_chain(Point::new(0.0, 0.0), &[1.0], &[0.0, 1.0]),
         Err(ReportError::DimensionMismatch {
             expected: 1,
             found: 2,
@@ -141,7 +141,7 @@ fn bad_animation_inputs_are_errors() {
             ..
         })
     ));
-    a.joints[5][1].0 = f64::NAN;
+    a.joints[5][1].x = f64::NAN;
     assert!(matches!(
         arm_gif(&a, &AnimationOptions::default()),
         Err(ReportError::NonFinite { index: 1, .. })

@@ -231,9 +231,9 @@ fn one_d_plan_draws_against_time() {
 
 #[test]
 fn decimation_keeps_extremes() {
-    let pts: Vec<(f64, f64)> = (0..10_001)
+    let pts: Vec<Point> = (0..10_001)
         .map(|i| {
-            (
+            Point::new(
                 i as f64,
                 if i == 4321 {
                     9.0
@@ -249,6 +249,6 @@ fn decimation_keeps_extremes() {
     assert!(d.len() <= 2000);
     assert_eq!(d.first(), pts.first());
     assert_eq!(d.last(), pts.last());
-    assert!(d.contains(&(4321.0, 9.0)) && d.contains(&(777.0, -9.0)));
-    assert!(d.windows(2).all(|w| w[0].0 < w[1].0), "time order kept");
+    assert!(d.contains(&Point::new(4321.0, 9.0)) && d.contains(&Point::new(777.0, -9.0)));
+    assert!(d.windows(2).all(|w| w[0].x < w[1].x), "time order kept");
 }

@@ -227,13 +227,13 @@ fn huge_finite_values_are_an_error_not_a_panic() {
     }
     let tr = common::tracking(&common::plan(20), 0.1);
     let mut a = common::arm(&common::plan(20), &tr);
-    a.joints[2][1] = (f64::MAX, -f64::MAX);
+    a.joints[2][1] = Point::new(f64::MAX, -f64::MAX);
     assert!(matches!(
         arm_gif(&a, &AnimationOptions::default()),
         Err(ReportError::RangeOverflow { .. })
     ));
-    a.joints[2][1] = (0.5, 0.5);
-    a.tip_force[3] = (f64::MAX, 0.0);
+    a.joints[2][1] = Point::new(0.5, 0.5);
+    a.tip_force[3] = Point::new(f64::MAX, 0.0);
     let _ = arm_gif(&a, &AnimationOptions::default()); // must not panic
 }
 
@@ -312,10 +312,15 @@ proptest! {
         let arm = ArmFrames {
             t: t.clone(),
             joints: (0..t.len())
-                .map(|i| vec![(0.0, 0.0), (a[i], b.get(i).copied().unwrap_or(0.5))])
+                .map(|i| {
+                    vec![
+                        Point::new(0.0, 0.0),
+                        Point::new(a[i], b.get(i).copied().unwrap_or(0.5)),
+                    ]
+                })
                 .collect(),
-            desired_path: a.iter().copied().zip(b.iter().copied()).collect(),
-            tip_force: b.iter().map(|v| (*v, 1.0)).collect(),
+            desired_path: a.iter().zip(&b).map(|(&x, &y)| Point::new(x, y)).collect(),
+            tip_force: b.iter().map(|v| Point::new(*v, 1.0)).collect(),
             plane: Plane::XY,
         };
         let anim = AnimationOptions {

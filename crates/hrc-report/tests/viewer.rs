@@ -14,14 +14,14 @@ fn trace(n: usize) -> ArmTrace {
             .zip(&a.tip_force)
             .map(|((&t, ch), f)| ArmFrame {
                 t,
-                joints: ch.iter().map(|&(x, y)| [x, y, 0.0]).collect(),
+                joints: ch.iter().map(|p| [p.x, p.y, 0.0]).collect(),
                 ee_rotation: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
-                force: [f.0, f.1, 0.0],
+                force: [f.x, f.y, 0.0],
             })
             .collect();
     ArmTrace {
         frames,
-        path: a.desired_path.iter().map(|&(x, y)| [x, y, 0.0]).collect(),
+        path: a.desired_path.iter().map(|p| [p.x, p.y, 0.0]).collect(),
         goal: [p.goal[0], p.goal[1], 0.0],
         planar: true,
     }

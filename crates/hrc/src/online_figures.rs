@@ -6,7 +6,7 @@
 use hrc_online::{OnlineResult, OnlineSample};
 use hrc_report::{
     ArmFrames, ArmTrace, FigureSpec, LineStyle, Marker, MarkerShape, Panel, PanelLayout, Plane,
-    Series, PALETTE,
+    Point, Series, PALETTE,
 };
 use hrc_robot::RobotModel;
 
@@ -23,17 +23,17 @@ fn decimated(r: &OnlineResult) -> impl Iterator<Item = &OnlineSample> {
 }
 
 /// The projection of `f` (a task vector) onto `plane`, decimated.
-fn path(r: &OnlineResult, plane: Plane, f: impl Fn(&OnlineSample) -> [f64; 3]) -> Vec<(f64, f64)> {
+fn path(r: &OnlineResult, plane: Plane, f: impl Fn(&OnlineSample) -> [f64; 3]) -> Vec<Point> {
     let (a, b) = plane.axes();
     decimated(r)
         .map(|s| {
             let p = f(s);
-            (p[a], p[b])
+            Point::new(p[a], p[b])
         })
         .collect()
 }
 
-fn series(label: &str, points: Vec<(f64, f64)>, color: usize, style: LineStyle) -> Series {
+fn series(label: &str, points: Vec<Point>, color: usize, style: LineStyle) -> Series {
     Series {
         label: label.into(),
         points,
@@ -52,7 +52,7 @@ fn over_time(
 ) -> Series {
     series(
         label,
-        decimated(r).map(|s| (s.t, f(s))).collect(),
+        decimated(r).map(|s| Point::new(s.t, f(s))).collect(),
         color,
         style,
     )
@@ -130,7 +130,7 @@ pub fn path_figures(online: &OnlineResult, offline: &OnlineResult) -> Vec<Figure
             let (na, nb) = plane.axis_names();
             let target = |label: &str, p: [f64; 3], color: usize, shape| Marker {
                 label: label.into(),
-                at: (p[a], p[b]),
+                at: Point::new(p[a], p[b]),
                 color: PALETTE[color],
                 shape,
             };

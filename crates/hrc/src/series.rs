@@ -2,7 +2,7 @@
 //! and the arm animation's frames.
 
 use hrc_planner::AnyPlan;
-use hrc_report::{ArmFrame, ArmFrames, ArmTrace, PlanSeries, TrackingSeries};
+use hrc_report::{ArmFrame, ArmFrames, ArmTrace, PlanSeries, Point, TrackingSeries};
 use hrc_robot::RobotModel;
 use hrc_sim::SimResult;
 
@@ -63,25 +63,25 @@ pub fn arm_frames(
     let ts = tracking_series(r);
     let t0 = plan.horizon().t0;
     if let (Some(p), 2) = (hrc_sim::planar2_params_of(model), n_e) {
-        let path: Vec<(f64, f64)> =
+        let path: Vec<Point> =
             ts.t.iter()
                 .map(|&t| {
                     let x = plan.eval(t0 + t).x;
-                    (x[0], x[1])
+                    Point::new(x[0], x[1])
                 })
                 .collect();
-        let force: Vec<(f64, f64)> =
+        let force: Vec<Point> =
             ts.t.iter()
                 .map(|&t| {
                     let x = plan.eval(t0 + t).x;
-                    (x[4], x[5])
+                    Point::new(x[4], x[5])
                 })
                 .collect();
         return Some(ArmFrames::from_planar(
             &ts.t,
             &ts.q,
             &[p.l1, p.l2],
-            (0.0, 0.0),
+            Point::new(0.0, 0.0),
             path,
             force,
         ));
@@ -111,18 +111,28 @@ pub fn arm_frames(
         if hrc_robot::forward_kinematics(model, &mut data, q).is_err() {
             return None;
         }
-        let mut chain = vec![(0.0, 0.0)];
-        chain.extend(data.o_m_i.iter().map(|m| (m.trans[a], m.trans[b])));
+        let mut chain = vec![Point::new(0.0, 0.0)];
+        chain.extend(
+            data.o_m_i
+                .iter()
+                .map(|m| Point::new(m.trans[a], m.trans[b])),
+        );
         if let Ok(p) = hrc_robot::frame_position(model, &mut data, q, model.ee_frame()) {
-            chain.push((p[a], p[b]));
+            chain.push(Point::new(p[a], p[b]));
         }
         joints.push(chain);
     }
     Some(Ok(ArmFrames {
         t: ts.t.clone(),
         joints,
-        desired_path: samples.iter().map(|(x, _)| (x[a], x[b])).collect(),
-        tip_force: samples.iter().map(|(_, f)| (f[a], f[b])).collect(),
+        desired_path: samples
+            .iter()
+            .map(|(x, _)| Point::new(x[a], x[b]))
+            .collect(),
+        tip_force: samples
+            .iter()
+            .map(|(_, f)| Point::new(f[a], f[b]))
+            .collect(),
         plane,
     }))
 }

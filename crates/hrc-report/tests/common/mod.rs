@@ -120,9 +120,11 @@ pub fn scaled(tr: &TrackingSeries, k: f64) -> TrackingSeries {
 }
 
 pub fn arm(p: &PlanSeries, tr: &TrackingSeries) -> ArmFrames {
-    let path: Vec<(f64, f64)> = p.x[0].iter().copied().zip(p.x[1].iter().copied()).collect();
-    let force: Vec<(f64, f64)> = p.f[0].iter().copied().zip(p.f[1].iter().copied()).collect();
-    ArmFrames::from_planar(&tr.t, &tr.q, &L, (0.0, 0.0), path, force).unwrap()
+    let zip = |a: &[f64], b: &[f64]| -> Vec<Point> {
+        a.iter().zip(b).map(|(&x, &y)| Point::new(x, y)).collect()
+    };
+    let (path, force) = (zip(&p.x[0], &p.x[1]), zip(&p.f[0], &p.f[1]));
+    ArmFrames::from_planar(&tr.t, &tr.q, &L, Point::new(0.0, 0.0), path, force).unwrap()
 }
 
 pub fn big_inputs(n: usize) -> (PlanSeries, TrackingSeries, ArmFrames) {
