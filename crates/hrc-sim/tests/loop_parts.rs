@@ -57,6 +57,38 @@ impl TorqueSource for Limp {
     }
 }
 
+/// A limp robot that commands the task point `x* − d` at every stage: the impedance human driven by
+/// the reference then pulls with `K_d ḟ + K_p f = k_h d`, whatever the arm does.
+struct Commanding {
+    point: [f64; 3],
+}
+
+impl TorqueSource for Commanding {
+    type Error = String;
+    fn command(
+        &mut self,
+        _k: usize,
+        _t: f64,
+        _last: bool,
+        _state: &LoopState<'_>,
+        _human: &HumanReading,
+        inputs: &mut StepInputs,
+    ) -> Result<Command, String> {
+        inputs.tau.fill(0.0);
+        inputs.task_point = [self.point; 4];
+        Ok(Command::Step)
+    }
+    fn stepped(
+        &mut self,
+        _k: usize,
+        _t: f64,
+        _state: &LoopState<'_>,
+        _applied: &AppliedForces,
+    ) -> Result<Option<SimStatus>, String> {
+        Ok(None)
+    }
+}
+
 /// Constant human gains.
 struct Constant<const NE: usize>;
 
@@ -149,6 +181,35 @@ fn the_human_work_is_the_plants_energy_change_panda_aba() {
     // Measured: 1.7e-8 J of 14.75 J (1.2e-9 relative): the limp Panda falls under gravity, a
     // faster motion than the planar arm's.
     assert!((dh - work).abs() < 6e-9 * work.abs(), "{dh} vs {work}");
+}
+
+#[test]
+fn a_human_driven_by_the_reference_follows_its_closed_form() {
+    // K_d = 0.2 s, K_p = 1, k_h = 300 N/m, x* − x_ref = d = 5 cm on each axis:
+    // f(t) = (k_h d / K_p)(1 − e^{−K_p t / K_d}) = 15 (1 − e^{−5t}) N.
+    let model = hrc_robot::sample_models::planar2(hrc_robot::Planar2Params::default()).unwrap();
+    let (q, qd) = ([0.4, 1.1], [0.0, 0.0]);
+    // The human's target is 5 cm from x0 on each axis (`human`); the robot commands x0.
+    let x0 = [0.3, 0.2, 0.0];
+    let mut h = human::<2>(x0, 1e-3);
+    h.set_drive(HumanDriveFrom::Reference);
+    let point = x0;
+    let mut sim = Simulation::new(
+        Plant::new(&model),
+        Commanding { point },
+        h,
+        &q,
+        &qd,
+        schedule(1e-3, 500),
+    )
+    .unwrap();
+    assert_eq!(sim.run(), Ok(SimStatus::Completed));
+    let f = sim.state().z;
+    let exact = 15.0 * (1.0 - (-2.5f64).exp());
+    for (i, fi) in f[..2].iter().enumerate() {
+        // Measured: 1.6e-11 N of 13.77 N (RK4's global error at 1 ms).
+        assert!((fi - exact).abs() < 1e-10, "f[{i}] = {fi} vs {exact}");
+    }
 }
 
 #[test]
