@@ -335,9 +335,7 @@ impl<S: TorqueSource, H: HumanAgent> Simulation<S, H> {
                     known
                 }
             };
-            if tip_mode.is_some() || !kz.is_empty() {
-                human.rate(stage, ts, &state, fh, tip, inputs, kz);
-            }
+            human.rate(stage, ts, &state, fh, tip, inputs, kz);
             Ok(())
         })?;
         self.human.end_step(&mut self.y.as_mut_slice()[2 * n..]);

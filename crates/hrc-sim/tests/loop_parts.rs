@@ -25,11 +25,16 @@ impl TorqueSource for Limp {
         k: usize,
         t: f64,
         _last: bool,
-        _state: &LoopState<'_>,
+        state: &LoopState<'_>,
         human: &HumanReading,
         inputs: &mut StepInputs,
     ) -> Result<Command, String> {
         self.commands += 1;
+        // The reading is the force state z = [f_h; E] of the tick.
+        let ne = state.z.len() - 1;
+        if human.true_force[..ne] != state.z[..ne] {
+            return Err(format!("read {:?} of {:?}", human.true_force, state.z));
+        }
         for i in 0..3 {
             let e = (human.measured[i] - human.true_force[i]).abs();
             self.max_measurement_error = self.max_measurement_error.max(e);
@@ -281,4 +286,142 @@ fn parts_that_do_not_fit_are_errors_that_name_them() {
 
 fn schedule(dt: f64, steps: usize) -> Schedule {
     Schedule { t0: 0.0, dt, steps }
+}
+
+/// A source that holds `τ` and records the stages at which the loop asks it for a torque.
+struct ProbeSource {
+    tip_at_start: Option<TipMotion>,
+    stage_calls: Vec<(usize, f64)>,
+}
+
+impl TorqueSource for ProbeSource {
+    type Error = String;
+    fn command(
+        &mut self,
+        _k: usize,
+        _t: f64,
+        _last: bool,
+        _state: &LoopState<'_>,
+        _human: &HumanReading,
+        inputs: &mut StepInputs,
+    ) -> Result<Command, String> {
+        inputs.tau.copy_from_slice(&[0.1, -0.2]);
+        inputs.tip_at_start = self.tip_at_start;
+        Ok(Command::Step)
+    }
+    fn stage_torque(
+        &mut self,
+        stage: usize,
+        ts: f64,
+        _q: &[f64],
+        _qd: &[f64],
+        _tau: &mut [f64],
+    ) -> Result<(), String> {
+        self.stage_calls.push((stage, ts));
+        Ok(())
+    }
+    fn stepped(
+        &mut self,
+        _k: usize,
+        _t: f64,
+        _state: &LoopState<'_>,
+        _applied: &AppliedForces,
+    ) -> Result<Option<SimStatus>, String> {
+        Ok(None)
+    }
+}
+
+/// A human with one state `ż = 1` and no force, recording what each stage showed it.
+#[derive(Default)]
+struct ProbeHuman {
+    calls: Vec<(usize, f64, Option<TipMotion>, Vec<f64>)>,
+}
+
+impl hrc_sim::HumanAgent for ProbeHuman {
+    fn state_len(&self) -> usize {
+        1
+    }
+    fn force_len(&self) -> usize {
+        0
+    }
+    fn initial_state(&self, z: &mut [f64]) {
+        z[0] = 0.0;
+    }
+    fn read(&mut self, _t: f64, _z: &[f64]) -> HumanReading {
+        HumanReading::default()
+    }
+    fn stage_force(&self, _stage: usize, _z: &[f64], _inputs: &StepInputs) -> [f64; 3] {
+        [0.0; 3]
+    }
+    fn tip_from_plant(&self) -> Option<bool> {
+        Some(true)
+    }
+    fn rate(
+        &mut self,
+        stage: usize,
+        ts: f64,
+        state: &LoopState<'_>,
+        _f: &[f64],
+        tip: Option<TipMotion>,
+        _inputs: &StepInputs,
+        z_dot: &mut [f64],
+    ) {
+        self.calls.push((stage, ts, tip, state.q.to_vec()));
+        z_dot[0] = 1.0;
+    }
+}
+
+#[test]
+fn each_stage_sees_its_time_state_and_tip() {
+    let model = hrc_robot::sample_models::planar2(hrc_robot::Planar2Params::default()).unwrap();
+    let mut data = model.create_data();
+    let (q, qd) = ([0.4, 1.1], [0.3, -0.2]);
+    let (t0, dt) = (0.25, 0.01);
+    let bogus = TipMotion {
+        x: [9.0, 8.0, 7.0],
+        v: [1.0, 2.0, 3.0],
+    };
+    for known in [None, Some(bogus)] {
+        let source = ProbeSource {
+            tip_at_start: known,
+            stage_calls: Vec::new(),
+        };
+        let schedule = Schedule { t0, dt, steps: 2 };
+        let mut sim = Simulation::new(
+            Plant::new(&model),
+            source,
+            ProbeHuman::default(),
+            &q,
+            &qd,
+            schedule,
+        )
+        .unwrap();
+        assert_eq!(sim.steps(), 2);
+        assert!(sim.step().unwrap());
+        assert_eq!((sim.steps_taken(), sim.time()), (1, t0 + dt));
+        // ż = 1 integrates to dt exactly enough.
+        assert!((sim.state().z[0] - dt).abs() < 1e-17);
+        let times = [t0, t0 + 0.5 * dt, t0 + 0.5 * dt, t0 + dt];
+        // The source is asked for the torque at stages 1–3 only (stage 0 is the tick's).
+        let expected: Vec<(usize, f64)> = (1..4).map(|s| (s, times[s])).collect();
+        assert_eq!(sim.source().stage_calls, expected);
+        let calls = &sim.human().calls;
+        assert_eq!(calls.len(), 4);
+        for (s, (stage, ts, tip, q_s)) in calls.iter().enumerate() {
+            assert_eq!((*stage, *ts), (s, times[s]));
+            let tip = tip.expect("every stage has the tip motion");
+            match (s, known) {
+                (0, Some(b)) => assert_eq!(tip, b, "stage 0 takes the source's measured tip"),
+                _ => {
+                    // The plant's own: FK at the stage state.
+                    let x = hrc_robot::frame_position(&model, &mut data, q_s, model.ee_frame())
+                        .unwrap();
+                    assert!((tip.x[0] - x.x).abs() < 1e-12 && (tip.x[1] - x.y).abs() < 1e-12);
+                }
+            }
+        }
+        // The stage states differ (q moves with q̇ ≠ 0): stage 0 is the start.
+        assert_eq!(calls[0].3, q.to_vec());
+        assert_ne!(calls[1].3, calls[0].3);
+    }
 }
