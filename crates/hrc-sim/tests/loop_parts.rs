@@ -396,7 +396,7 @@ fn each_stage_sees_its_time_state_and_tip() {
             schedule,
         )
         .unwrap();
-        assert_eq!(sim.steps(), 2);
+        assert_eq!((sim.steps(), sim.t0(), sim.dt(), sim.time()), (2, t0, dt, t0));
         assert!(sim.step().unwrap());
         assert_eq!((sim.steps_taken(), sim.time()), (1, t0 + dt));
         // ż = 1 integrates to dt exactly enough.
