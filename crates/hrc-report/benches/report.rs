@@ -2,6 +2,7 @@
 #![allow(missing_docs)]
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use hrc_report::NamedTracking;
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -9,8 +10,8 @@ mod common;
 fn bench(c: &mut Criterion) {
     let (plan, tr, arm) = common::big_inputs(10_001);
     let compare = vec![
-        ("neuro-PID".to_string(), tr.clone()),
-        ("PD".to_string(), common::scaled(&tr, 1.7)),
+        NamedTracking::new("neuro-PID", tr.clone()),
+        NamedTracking::new("PD", common::scaled(&tr, 1.7)),
     ];
     let mut g = c.benchmark_group("report");
     g.sample_size(10);

@@ -10,7 +10,9 @@ use crate::error::{draw_err, ReportError, Result};
 use crate::font;
 use crate::input::NonFinitePolicy;
 use crate::legend::{place_legend, LegendData};
-pub use crate::plane::{force_legend, nice_force_scale, planar_chain, project, Plane};
+pub use crate::plane::{
+    force_legend, nice_force_scale, planar_chain, project, Plane, PlaneAxes, PlaneAxisNames,
+};
 use crate::point::Point;
 use plotters::prelude::*;
 
@@ -400,8 +402,8 @@ fn background(
             .map_err(draw_err)?;
         chart
             .configure_mesh()
-            .x_desc(format!("{} [m]", arm.plane.axis_names().0))
-            .y_desc(format!("{} [m]", arm.plane.axis_names().1))
+            .x_desc(format!("{} [m]", arm.plane.axis_names().horizontal))
+            .y_desc(format!("{} [m]", arm.plane.axis_names().vertical))
             .x_labels(6)
             .y_labels(6)
             .label_style(("sans-serif", 12).into_font().color(&BLACK))

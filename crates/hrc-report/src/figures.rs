@@ -16,7 +16,7 @@ use crate::error::{ReportError, Result};
 use crate::figure::{
     palette, FigureSpec, LineStyle, Marker, MarkerShape, Panel, PanelLayout, Rgb, Series,
 };
-use crate::input::{NonFinitePolicy, PlanSeries, TrackingSeries};
+use crate::input::{NamedTracking, NonFinitePolicy, PlanSeries, TrackingSeries};
 use crate::point::Point;
 
 /// Options shared by all figure builders.
@@ -313,11 +313,9 @@ fn norms(cols: &[Vec<f64>], len: usize) -> Vec<f64> {
 }
 
 /// Controller comparison (two panels side by side): tracking-error norm ‖e‖ \[rad\] and torque norm
-/// ‖τ‖ \[N·m\] against t \[s\], one colour per `(label, run)`. Named `compare_tracking`.
-pub fn compare_tracking(
-    runs: &[(String, TrackingSeries)],
-    o: &FigureOptions,
-) -> Result<FigureSpec> {
+/// ‖τ‖ \[N·m\] against t \[s\], one colour per run, labelled with its [`NamedTracking::name`].
+/// Named `compare_tracking`.
+pub fn compare_tracking(runs: &[NamedTracking], o: &FigureOptions) -> Result<FigureSpec> {
     o.validate()?;
     if runs.is_empty() {
         return Err(ReportError::Empty {
@@ -325,7 +323,14 @@ pub fn compare_tracking(
         });
     }
     let (mut es, mut ts) = (Vec::new(), Vec::new());
-    for (i, (label, tr)) in runs.iter().enumerate() {
+    for (
+        i,
+        NamedTracking {
+            name: label,
+            series: tr,
+        },
+    ) in runs.iter().enumerate()
+    {
         tr.validate(o.non_finite)?;
         let n = tr.t.len();
         es.push(line(
@@ -373,7 +378,7 @@ pub fn compare_tracking(
 pub fn standard_figures(
     plan: Option<&PlanSeries>,
     tracking: Option<&TrackingSeries>,
-    compare: &[(String, TrackingSeries)],
+    compare: &[NamedTracking],
     o: &FigureOptions,
 ) -> Result<Vec<FigureSpec>> {
     let mut out = Vec::new();

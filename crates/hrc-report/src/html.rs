@@ -13,8 +13,8 @@ pub struct ReportInput {
     pub scenario_name: String,
     /// The scenario file's text (shown verbatim, escaped).
     pub scenario_toml: String,
-    /// Metrics as `(name, value)` rows, in display order (see [`metrics_from_json`]).
-    pub metrics: Vec<(String, String)>,
+    /// Metrics as rows, in display order (see [`metrics_from_json`]).
+    pub metrics: Vec<MetricRow>,
     /// The run's outcome, e.g. `"converged"` or `"diverged"`.
     pub status: String,
     /// Warnings to list (may be empty).
@@ -27,6 +27,25 @@ pub struct ReportInput {
     pub arm_trace: Option<ArmTrace>,
     /// Configurations side by side, shown above the metrics (optional).
     pub side_by_side: Option<SideBySide>,
+}
+
+/// One row of the report's metrics table.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct MetricRow {
+    /// The metric's name, e.g. a dotted summary key (`tracking.peak_torque`).
+    pub name: String,
+    /// Its value, formatted with its unit when it has one (e.g. `"85.92, 27.95 N·m"`).
+    pub value: String,
+}
+
+impl MetricRow {
+    /// The row `name`: `value`.
+    pub fn new(name: impl Into<String>, value: impl Into<String>) -> Self {
+        Self {
+            name: name.into(),
+            value: value.into(),
+        }
+    }
 }
 
 /// A table of a few configurations side by side: one column per configuration, one row per
@@ -86,14 +105,14 @@ pub fn escape_html(s: &str) -> String {
     o
 }
 
-/// Flattens a JSON value into `(dotted.key, value)` rows for the report's metrics table: objects
+/// Flattens a JSON value into [`MetricRow`]s (name `dotted.key`) for the report's metrics table: objects
 /// recurse with `a.b` keys, arrays of numbers become one row (`a, b, …`), other arrays recurse with
 /// `a[0]` keys, strings are shown without quotes, `null` as `none`. Numbers are rounded to four
 /// significant digits ([`round_sig4`]) and get the unit their key names (`…_m` m, `…_mm` mm, `…_s`
 /// s, `…_rad` rad, `peak_torque` N·m, …; [`unit_of`]). A scalar at the top level becomes one row
 /// named `value`.
-pub fn metrics_from_json(v: &serde_json::Value) -> Vec<(String, String)> {
-    fn walk(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, String)>) {
+pub fn metrics_from_json(v: &serde_json::Value) -> Vec<MetricRow> {
+    fn walk(prefix: &str, v: &serde_json::Value, out: &mut Vec<MetricRow>) {
         use serde_json::Value;
         match v {
             Value::Object(m) => {
@@ -108,17 +127,22 @@ pub fn metrics_from_json(v: &serde_json::Value) -> Vec<(String, String)> {
             }
             Value::Array(a) if !a.is_empty() && a.iter().all(Value::is_number) => {
                 let vals: Vec<String> = a.iter().map(number).collect();
-                out.push((name(prefix), with_unit(prefix, vals.join(", "))));
+                out.push(MetricRow::new(
+                    name(prefix),
+                    with_unit(prefix, vals.join(", ")),
+                ));
             }
             Value::Array(a) => {
                 for (i, x) in a.iter().enumerate() {
                     walk(&format!("{prefix}[{i}]"), x, out);
                 }
             }
-            Value::String(s) => out.push((name(prefix), s.clone())),
-            Value::Null => out.push((name(prefix), "none".into())),
-            Value::Number(_) => out.push((name(prefix), with_unit(prefix, number(v)))),
-            other => out.push((name(prefix), other.to_string())),
+            Value::String(s) => out.push(MetricRow::new(name(prefix), s.clone())),
+            Value::Null => out.push(MetricRow::new(name(prefix), "none")),
+            Value::Number(_) => {
+                out.push(MetricRow::new(name(prefix), with_unit(prefix, number(v))))
+            }
+            other => out.push(MetricRow::new(name(prefix), other.to_string())),
         }
     }
     fn number(v: &serde_json::Value) -> String {
@@ -284,11 +308,11 @@ pub fn report_html(input: &ReportInput) -> Result<String> {
         h.push_str("<p>No metrics.</p>\n");
     } else {
         h.push_str("<table>\n<tr><th>metric</th><th>value</th></tr>\n");
-        for (k, v) in &input.metrics {
+        for MetricRow { name, value } in &input.metrics {
             h.push_str(&format!(
                 "<tr><td>{}</td><td class=\"v\">{}</td></tr>\n",
-                e(k),
-                e(v)
+                e(name),
+                e(value)
             ));
         }
         h.push_str("</table>\n");

@@ -57,6 +57,26 @@ pub struct TrackingSeries {
     pub k_r: Vec<f64>,
 }
 
+/// A tracking run with the name it is shown under, e.g. the controller (`"neuro-PID"`): one run of
+/// the [`compare_tracking`](crate::compare_tracking) figure, its legend entry and colour.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct NamedTracking {
+    /// The legend label of the run.
+    pub name: String,
+    /// The run.
+    pub series: TrackingSeries,
+}
+
+impl NamedTracking {
+    /// The run `series` shown as `name`.
+    pub fn new(name: impl Into<String>, series: TrackingSeries) -> Self {
+        Self {
+            name: name.into(),
+            series,
+        }
+    }
+}
+
 pub(crate) fn check_finite(what: &str, data: &[f64], policy: NonFinitePolicy) -> Result<()> {
     if policy == NonFinitePolicy::Error {
         if let Some((index, &value)) = data.iter().enumerate().find(|(_, v)| !v.is_finite()) {

@@ -17,7 +17,7 @@ pub mod write;
 
 pub use anim::{
     arm_gif, force_legend, nice_force_scale, planar_chain, project, AnimationOptions, ArmFrames,
-    Plane,
+    Plane, PlaneAxes, PlaneAxisNames,
 };
 pub use error::{ReportError, Result};
 pub use figure::{
@@ -31,9 +31,9 @@ pub use figures::{
 pub use font::DEJAVU_SANS;
 pub use html::{
     data_uri, escape_html, inline_svg, metrics_from_json, report_html, round_sig4, unit_of,
-    ReportInput, SideBySide, SideBySideRow,
+    MetricRow, ReportInput, SideBySide, SideBySideRow,
 };
-pub use input::{NonFinitePolicy, PlanSeries, TrackingSeries};
+pub use input::{NamedTracking, NonFinitePolicy, PlanSeries, TrackingSeries};
 pub use point::Point;
 pub use viewer::{frame_picks, ArmFrame, ArmTrace, MAX_VIEWER_FRAMES};
 pub use write::{figure_files, report_files, ReportFile};
@@ -45,22 +45,32 @@ pub struct ReportSources<'a> {
     pub plan: Option<&'a PlanSeries>,
     /// The main tracking run (joint figures and `fig6_ec`).
     pub tracking: Option<&'a TrackingSeries>,
-    /// Labelled runs for `compare_tracking` (skipped when empty).
-    pub compare: &'a [(String, TrackingSeries)],
+    /// Named runs for `compare_tracking` (skipped when empty).
+    pub compare: &'a [NamedTracking],
     /// Arm frames for `arm.gif` (skipped when `None`).
     pub arm: Option<&'a ArmFrames>,
+}
+
+/// What [`build_report`] returns: the completed report input and the files to write.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BuiltReport {
+    /// The input with `figures` and `animation_gif` filled in.
+    pub input: ReportInput,
+    /// The files of [`report_files`] for that input (figures, `arm.gif`, `report.html`).
+    pub files: Vec<ReportFile>,
 }
 
 /// The whole report stage in one call: renders [`standard_figures`] and the animation (the GIF on
 /// one thread while the figures render on the other), fills `meta.figures` and
 /// `meta.animation_gif` (appending to any figures already there), and returns the files of
-/// [`report_files`], ready for the `hrc` facade to write, together with the completed input.
+/// [`report_files`], ready for the `hrc` facade to write, together with the completed input
+/// ([`BuiltReport`]).
 pub fn build_report(
     src: &ReportSources<'_>,
     mut meta: ReportInput,
     fig: &FigureOptions,
     anim: &AnimationOptions,
-) -> Result<(ReportInput, Vec<ReportFile>)> {
+) -> Result<BuiltReport> {
     let specs = standard_figures(src.plan, src.tracking, src.compare, fig)?;
     let (figs, gif) = std::thread::scope(|s| {
         let h = src.arm.map(|a| s.spawn(move || arm_gif(a, anim)));
@@ -76,5 +86,5 @@ pub fn build_report(
         meta.animation_gif = Some(g?);
     }
     let files = report_files(&meta)?;
-    Ok((meta, files))
+    Ok(BuiltReport { input: meta, files })
 }

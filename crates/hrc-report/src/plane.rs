@@ -4,6 +4,24 @@
 use crate::error::{ReportError, Result};
 use crate::point::Point;
 
+/// The task-axis indices (0 = x, 1 = y, 2 = z) of a [`Plane`]'s two picture axes ([`Plane::axes`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct PlaneAxes {
+    /// The task axis drawn horizontally.
+    pub horizontal: usize,
+    /// The task axis drawn vertically.
+    pub vertical: usize,
+}
+
+/// The names (`"x"`, `"y"` or `"z"`) of a [`Plane`]'s two picture axes ([`Plane::axis_names`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct PlaneAxisNames {
+    /// The name of the horizontal axis.
+    pub horizontal: &'static str,
+    /// The name of the vertical axis.
+    pub vertical: &'static str,
+}
+
 /// A projection plane for a 3-D arm.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum Plane {
@@ -29,11 +47,15 @@ impl Plane {
     }
 
     /// The task-axis indices (0 = x, 1 = y, 2 = z) of the horizontal and vertical axes.
-    pub fn axes(self) -> (usize, usize) {
-        match self {
+    pub fn axes(self) -> PlaneAxes {
+        let (horizontal, vertical) = match self {
             Plane::XY => (0, 1),
             Plane::XZ => (0, 2),
             Plane::YZ => (1, 2),
+        };
+        PlaneAxes {
+            horizontal,
+            vertical,
         }
     }
 
@@ -58,11 +80,12 @@ impl Plane {
     }
 
     /// The names of the horizontal and vertical axes of a picture of this plane.
-    pub fn axis_names(self) -> (&'static str, &'static str) {
-        match self {
-            Plane::XY => ("x", "y"),
-            Plane::XZ => ("x", "z"),
-            Plane::YZ => ("y", "z"),
+    pub fn axis_names(self) -> PlaneAxisNames {
+        const NAMES: [&str; 3] = ["x", "y", "z"];
+        let a = self.axes();
+        PlaneAxisNames {
+            horizontal: NAMES[a.horizontal],
+            vertical: NAMES[a.vertical],
         }
     }
 }
@@ -146,17 +169,19 @@ mod tests {
     #[test]
     fn plane_of_two_axes_names_its_axes() {
         assert_eq!(Plane::from_axes(2, 1), Some(Plane::YZ));
-        assert_eq!(Plane::YZ.axis_names(), ("y", "z"));
-        assert_eq!(
-            Plane::from_axes(0, 2).map(Plane::axis_names),
-            Some(("x", "z"))
-        );
+        let names = |p: Plane| {
+            let n = p.axis_names();
+            (n.horizontal, n.vertical)
+        };
+        assert_eq!(names(Plane::YZ), ("y", "z"));
+        assert_eq!(Plane::from_axes(0, 2).map(names), Some(("x", "z")));
+        assert_eq!(names(Plane::XY), ("x", "y"));
         assert_eq!(Plane::from_axes(0, 1), Some(Plane::XY));
         assert_eq!(Plane::from_axes(1, 1), None);
         assert_eq!(Plane::from_axes(0, 3), None);
         for p in [Plane::XY, Plane::XZ, Plane::YZ] {
-            let (a, b) = p.axes();
-            assert_eq!(Plane::from_axes(a, b), Some(p));
+            let a = p.axes();
+            assert_eq!(Plane::from_axes(a.horizontal, a.vertical), Some(p));
         }
         // Spread 0.1 m in x, 0.5 m in y, 0.2 m in z: the y–z plane.
         let pts = [[0.4, -0.25, 0.35], [0.5, 0.25, 0.15]];

@@ -174,9 +174,9 @@ fn three_d_plan_and_three_joints_and_comparison() {
         c.push(extra);
     }
     let compare = vec![
-        ("neuro-PID".to_string(), tr.clone()),
-        ("PID".to_string(), common::scaled(&tr, 2.0)),
-        ("PD".to_string(), common::scaled(&tr, 3.0)),
+        NamedTracking::new("neuro-PID", tr.clone()),
+        NamedTracking::new("PID", common::scaled(&tr, 2.0)),
+        NamedTracking::new("PD", common::scaled(&tr, 3.0)),
     ];
     let o = FigureOptions {
         width: 900,

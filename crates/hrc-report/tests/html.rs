@@ -32,8 +32,8 @@ fn strip_data_uris(s: &str) -> String {
 fn report_contains_everything_and_loads_nothing_external() {
     let (p, tr, a) = common::big_inputs(2001);
     let compare = vec![
-        ("neuro-PID".to_string(), tr.clone()),
-        ("PD".to_string(), common::scaled(&tr, 2.0)),
+        NamedTracking::new("neuro-PID", tr.clone()),
+        NamedTracking::new("PD", common::scaled(&tr, 2.0)),
     ];
     let files = common::full_report(&p, &tr, &compare, &a);
     let names: Vec<&str> = files.iter().map(|f| f.name.as_str()).collect();
@@ -100,24 +100,24 @@ fn metrics_from_json_flattens() {
         "tiny": 1.23456e-7, "runs": [{"a": "x"}]
     });
     let m = metrics_from_json(&v);
-    assert!(m.contains(&("cost".into(), "7.708".into())), "{m:?}");
-    assert!(m.contains(&("status".into(), "ok".into())));
-    assert!(m.contains(&("rms.e".into(), "0.1, 0.2".into())), "{m:?}");
-    assert!(m.contains(&("n".into(), "none".into())));
+    assert!(m.contains(&MetricRow::new("cost", "7.708")), "{m:?}");
+    assert!(m.contains(&MetricRow::new("status", "ok")));
+    assert!(m.contains(&MetricRow::new("rms.e", "0.1, 0.2")), "{m:?}");
+    assert!(m.contains(&MetricRow::new("n", "none")));
     assert!(
-        m.contains(&("final_ee_error_m".into(), "0.1175 m".into())),
+        m.contains(&MetricRow::new("final_ee_error_m", "0.1175 m")),
         "{m:?}"
     );
     assert!(
-        m.contains(&("tracking.peak_torque".into(), "85.92, 27.95 N·m".into())),
+        m.contains(&MetricRow::new("tracking.peak_torque", "85.92, 27.95 N·m")),
         "{m:?}"
     );
-    assert!(m.contains(&("steps".into(), "10001".into())));
-    assert!(m.contains(&("tiny".into(), "1.235e-7".into())), "{m:?}");
-    assert!(m.contains(&("runs[0].a".into(), "x".into())));
+    assert!(m.contains(&MetricRow::new("steps", "10001")));
+    assert!(m.contains(&MetricRow::new("tiny", "1.235e-7")), "{m:?}");
+    assert!(m.contains(&MetricRow::new("runs[0].a", "x")));
     assert!(m
         .iter()
-        .all(|(_, v)| !v.contains("null") && !v.contains("NaN")));
+        .all(|r| !r.value.contains("null") && !r.value.contains("NaN")));
 }
 
 #[test]

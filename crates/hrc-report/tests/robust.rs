@@ -303,7 +303,7 @@ proptest! {
             tau: cols(2),
             k_r: vec![],
         };
-        for spec in [fig_joint(&tr, 1, &o), fig6_ec(&tr, &o), compare_tracking(&[("c".into(), tr.clone())], &o)]
+        for spec in [fig_joint(&tr, 1, &o), fig6_ec(&tr, &o), compare_tracking(&[NamedTracking::new("c", tr.clone())], &o)]
             .into_iter()
             .flatten()
         {

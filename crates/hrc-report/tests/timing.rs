@@ -9,8 +9,8 @@ use std::time::Instant;
 fn report_stage_for_10k_samples_is_fast() {
     let (p, tr, a) = common::big_inputs(10_001);
     let compare = vec![
-        ("neuro-PID".to_string(), tr.clone()),
-        ("PD".to_string(), common::scaled(&tr, 1.7)),
+        NamedTracking::new("neuro-PID", tr.clone()),
+        NamedTracking::new("PD", common::scaled(&tr, 1.7)),
     ];
     // Warm-up (font registration, page faults).
     let _ = render(&fig1_xy(&p, &FigureOptions::default()).unwrap()).unwrap();

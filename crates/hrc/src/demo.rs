@@ -94,9 +94,13 @@ fn side_by_side(d: &DemoReport) -> hrc_report::SideBySide {
     let (ca, cb) = (flat(&d.literal.summary), flat(&d.recommended.summary));
     let mut rows: Vec<hrc_report::SideBySideRow> = ca
         .iter()
-        .filter_map(|(k, a)| {
-            let b = cb.iter().find(|(kb, _)| kb == k).map(|(_, b)| b.clone());
-            (b.as_ref() != Some(a)).then(|| row(k.clone(), a.clone(), b.unwrap_or_default()))
+        .filter_map(|a| {
+            let b = cb
+                .iter()
+                .find(|b| b.name == a.name)
+                .map(|b| b.value.clone());
+            (b.as_ref() != Some(&a.value))
+                .then(|| row(a.name.clone(), a.value.clone(), b.unwrap_or_default()))
         })
         .collect();
     let b = key_numbers(&d.recommended.summary);
@@ -133,7 +137,7 @@ pub fn write_demo(d: &DemoReport, dir: &Path, opts: &WriteOptions) -> Result<Vec
             .iter()
             .filter_map(|(r, name)| r.closed_loop.as_ref().map(|c| (name, c)))
             .filter(|(_, c)| c.result.status.is_ok())
-            .map(|(name, c)| (name.to_string(), tracking_series(&c.result)))
+            .map(|(name, c)| hrc_report::NamedTracking::new(*name, tracking_series(&c.result)))
             .collect(),
         side_by_side: Some(side_by_side(d)),
     };

@@ -6,7 +6,7 @@
 use hrc_online::{OnlineResult, OnlineSample};
 use hrc_report::{
     ArmFrames, ArmTrace, FigureSpec, LineStyle, Marker, MarkerShape, Panel, PanelLayout, Plane,
-    Point, Series, PALETTE,
+    PlaneAxes, PlaneAxisNames, Point, Series, PALETTE,
 };
 use hrc_robot::RobotModel;
 
@@ -24,7 +24,10 @@ fn decimated(r: &OnlineResult) -> impl Iterator<Item = &OnlineSample> {
 
 /// The projection of `f` (a task vector) onto `plane`, decimated.
 fn path(r: &OnlineResult, plane: Plane, f: impl Fn(&OnlineSample) -> [f64; 3]) -> Vec<Point> {
-    let (a, b) = plane.axes();
+    let PlaneAxes {
+        horizontal: a,
+        vertical: b,
+    } = plane.axes();
     decimated(r)
         .map(|s| {
             let p = f(s);
@@ -113,8 +116,8 @@ fn planes(task_dim: usize) -> Vec<Plane> {
 
 /// The file stem of the path figure in `plane`: `online_vs_offline_xy`, `_xz` or `_yz`.
 pub fn path_figure_name(plane: Plane) -> String {
-    let (a, b) = plane.axis_names();
-    format!("online_vs_offline_{a}{b}")
+    let n = plane.axis_names();
+    format!("online_vs_offline_{}{}", n.horizontal, n.vertical)
 }
 
 /// One figure per plane of [`planes`]: the online and offline end-effector paths `x = FK(q)` [m]
@@ -126,8 +129,14 @@ pub fn path_figures(online: &OnlineResult, offline: &OnlineResult) -> Vec<Figure
     planes(online.task_dim)
         .into_iter()
         .map(|plane| {
-            let (a, b) = plane.axes();
-            let (na, nb) = plane.axis_names();
+            let PlaneAxes {
+                horizontal: a,
+                vertical: b,
+            } = plane.axes();
+            let PlaneAxisNames {
+                horizontal: na,
+                vertical: nb,
+            } = plane.axis_names();
             let target = |label: &str, p: [f64; 3], color: usize, shape| Marker {
                 label: label.into(),
                 at: Point::new(p[a], p[b]),
@@ -287,11 +296,20 @@ fn joint_figure(online: &OnlineResult) -> FigureSpec {
     )
 }
 
-/// The online run's arm: the 3-D viewer's trace (at most `MAX_VIEWER_FRAMES` samples, forward
+/// The online run's arm, as drawn by the report: the 3-D viewer's trace and the animation's frames.
+#[derive(Debug, Clone)]
+pub struct OnlineArm {
+    /// The 3-D viewer's trace, in the world frame \[m\], \[N\].
+    pub trace: ArmTrace,
+    /// The `arm.gif` frames, projected onto [`ArmFrames::plane`] \[m\], \[N\].
+    pub frames: ArmFrames,
+}
+
+/// The online run's arm ([`OnlineArm`]): the 3-D viewer's trace (at most `MAX_VIEWER_FRAMES` samples, forward
 /// kinematics of the logged `q`, the true human force, the online task reference `x_imp` as the
 /// path and the planner's final goal) and the animation's frames, projected onto the plane in
 /// which the end effector moves most ([`Plane::widest`], axes named by it).
-pub fn online_arm(model: &RobotModel, r: &OnlineResult) -> Result<(ArmTrace, ArmFrames), String> {
+pub fn online_arm(model: &RobotModel, r: &OnlineResult) -> Result<OnlineArm, String> {
     let s = &r.series;
     let last = s.last().ok_or("the online run has no samples")?;
     let mut data = model.create_data();
@@ -326,5 +344,5 @@ pub fn online_arm(model: &RobotModel, r: &OnlineResult) -> Result<(ArmTrace, Arm
         goal: last.goal,
         planar,
     };
-    Ok((trace, gif))
+    Ok(OnlineArm { trace, frames: gif })
 }

@@ -102,7 +102,10 @@ pub fn arm_frames(
             .collect();
     let at = |x: &[f64]| [0, 1, 2].map(|k| x.get(k).copied().unwrap_or(0.0));
     let plane = hrc_report::Plane::widest(&samples.iter().map(|(x, _)| at(x)).collect::<Vec<_>>());
-    let (a, b) = plane.axes();
+    let hrc_report::PlaneAxes {
+        horizontal: a,
+        vertical: b,
+    } = plane.axes();
     let s = &r.series;
     let mut data = model.create_data();
     let mut joints = Vec::with_capacity(s.len());

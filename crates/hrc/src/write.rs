@@ -211,7 +211,7 @@ fn online_streamed(
 /// side-by-side table.
 #[derive(Default)]
 pub(crate) struct Extras {
-    pub compare: Vec<(String, hrc_report::TrackingSeries)>,
+    pub compare: Vec<hrc_report::NamedTracking>,
     pub side_by_side: Option<hrc_report::SideBySide>,
 }
 
@@ -301,7 +301,7 @@ pub(crate) fn offline_report(
         arm_trace,
         ..report_input(r, &summary)?
     };
-    let (_, files) = hrc_report::build_report(
+    let built = hrc_report::build_report(
         &hrc_report::ReportSources {
             plan: Some(&ps),
             tracking: Some(&ts),
@@ -315,7 +315,7 @@ pub(crate) fn offline_report(
             ..Default::default()
         },
     )?;
-    Ok(files)
+    Ok(built.files)
 }
 
 /// The overlay figures and `report.html` of an online run.
@@ -331,8 +331,9 @@ fn online_report(
     let mut summary = r.summary.clone();
     summary.warnings.clear();
     let (arm_trace, animation_gif) = match crate::online_figures::online_arm(&o.model, &o.online) {
-        Ok((trace, frames)) => {
-            let (a, b) = frames.plane.axis_names();
+        Ok(crate::online_figures::OnlineArm { trace, frames }) => {
+            let names = frames.plane.axis_names();
+            let (a, b) = (names.horizontal, names.vertical);
             let opts = hrc_report::AnimationOptions {
                 title: format!("{}: arm, online run ({a}–{b} plane)", r.scenario_name),
                 ..Default::default()
@@ -359,12 +360,12 @@ fn online_report(
 pub fn write_compare(c: &CompareReport, dir: &Path, opts: &WriteOptions) -> Result<Vec<PathBuf>> {
     let mut out = Out::new(dir)?;
     out.file("compare.csv", compare_csv(c)?.as_bytes())?;
-    let series: Vec<(String, hrc_report::TrackingSeries)> = c
+    let series: Vec<hrc_report::NamedTracking> = c
         .runs
         .iter()
         .filter(|cl| cl.result.status.is_ok())
         .map(|cl| {
-            (
+            hrc_report::NamedTracking::new(
                 cl.result.metrics.controller.clone(),
                 tracking_series(&cl.result),
             )

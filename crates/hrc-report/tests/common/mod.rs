@@ -139,8 +139,8 @@ pub fn meta() -> ReportInput {
         scenario_name: "paper <planar2> & co".into(),
         scenario_toml: "[task]\ndim = 2\nstart = [0.4, 0.2]\ngoal = [0.8, 0.6]\n".into(),
         metrics: vec![
-            ("cost E".into(), "12.5".into()),
-            ("rms_e_joint1 [rad]".into(), "0.0123".into()),
+            MetricRow::new("cost E", "12.5"),
+            MetricRow::new("rms_e_joint1 [rad]", "0.0123"),
         ],
         status: "converged".into(),
         warnings: vec!["torque saturated <5 ms".into()],
@@ -152,7 +152,7 @@ pub fn meta() -> ReportInput {
 pub fn full_report(
     p: &PlanSeries,
     tr: &TrackingSeries,
-    compare: &[(String, TrackingSeries)],
+    compare: &[NamedTracking],
     a: &ArmFrames,
 ) -> Vec<ReportFile> {
     let src = ReportSources {
@@ -168,7 +168,7 @@ pub fn full_report(
         &AnimationOptions::default(),
     )
     .unwrap()
-    .1
+    .files
 }
 
 /// Every value of the attributes `attrs` (e.g. `src="`) in `lower` (lower-cased HTML) is a
