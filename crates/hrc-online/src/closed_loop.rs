@@ -54,9 +54,9 @@ pub(crate) struct KinematicPose<const NE: usize>(Kinematics);
 impl<const NE: usize> PoseSource for KinematicPose<NE> {
     #[inline]
     fn pose(&mut self, q: &[f64], qd: &[f64]) -> Option<TipMotion> {
-        self.0.pose::<NE>(q, qd).map(|(x, v)| TipMotion {
-            x: arr(&x),
-            v: arr(&v),
+        self.0.pose::<NE>(q, qd).map(|m| TipMotion {
+            x: arr(&m.x),
+            v: arr(&m.v),
         })
     }
 }
@@ -189,12 +189,12 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
         }
         let (mut q, mut qd) = ([0.0; MAX_DOF], [0.0; MAX_DOF]);
         if cfg.sim.start_on_reference {
-            let (qs, qds) = ctl
+            let start = ctl
                 .kinematics()
                 .start::<NE>(t0, dt, &x0, &v0)
                 .ok_or_else(|| crate::error::bad("task.x0", "a reachable start", x0[0]))?;
-            q = qs;
-            qd = qds;
+            q = start.q;
+            qd = start.qd;
         } else {
             q[..n].copy_from_slice(&cfg.sim.q0[..n]);
             qd[..n].copy_from_slice(&cfg.sim.qd0[..n]);

@@ -30,6 +30,24 @@ pub struct JointRef {
     pub qdd: Joints,
 }
 
+/// The end-effector motion in the first `NE` world axes: `x = FK(q)` (m), `ẋ = J(q) q̇` (m/s).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TaskMotion<const NE: usize> {
+    /// `x`, m.
+    pub x: SVector<f64, NE>,
+    /// `ẋ`, m/s.
+    pub v: SVector<f64, NE>,
+}
+
+/// A joint state (first `n` entries): `q` (rad), `q̇` (rad/s).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointState {
+    /// `q`, rad.
+    pub q: Joints,
+    /// `q̇`, rad/s.
+    pub qd: Joints,
+}
+
 /// The planar arm's closed-form IK on one elbow branch (unwrapped to stay continuous) with the
 /// damped inverse `J⁺ = Jᵀ(JJᵀ + λ²I)⁻¹` below `σ_min = sim.singular_threshold`.
 #[derive(Debug, Clone)]
@@ -161,20 +179,16 @@ impl Kinematics {
 
     /// `x = FK(q)` and `ẋ = J(q) q̇` of the end effector (first `NE` world axes), m and m/s.
     #[inline]
-    pub fn pose<const NE: usize>(
-        &mut self,
-        q: &[f64],
-        qd: &[f64],
-    ) -> Option<(SVector<f64, NE>, SVector<f64, NE>)> {
+    pub fn pose<const NE: usize>(&mut self, q: &[f64], qd: &[f64]) -> Option<TaskMotion<NE>> {
         match &mut self.arm {
             Arm::Planar(p) => {
                 let qv = Vector2::new(q[0], q[1]);
                 let x = p.arm.forward_kinematics(&qv);
                 let v = p.arm.jacobian(&qv) * Vector2::new(qd[0], qd[1]);
-                Some((
-                    SVector::from_column_slice(x.as_slice()),
-                    SVector::from_column_slice(v.as_slice()),
-                ))
+                Some(TaskMotion {
+                    x: SVector::from_column_slice(x.as_slice()),
+                    v: SVector::from_column_slice(v.as_slice()),
+                })
             }
             Arm::Redundant(r) => {
                 let p = hrc_robot::frame_position_jacobian_into(
@@ -189,7 +203,10 @@ impl Kinematics {
                 for c in 0..NE {
                     v[c] = (0..q.len()).map(|i| r.cols[i][c] * qd[i]).sum();
                 }
-                Some((SVector::from_column_slice(&p.as_slice()[..NE]), v))
+                Some(TaskMotion {
+                    x: SVector::from_column_slice(&p.as_slice()[..NE]),
+                    v,
+                })
             }
         }
     }
@@ -202,11 +219,11 @@ impl Kinematics {
         dt: f64,
         x0: &SVector<f64, NE>,
         v0: &SVector<f64, NE>,
-    ) -> Option<(Joints, Joints)> {
+    ) -> Option<JointState> {
         let mut c = self.clone();
         let z = SVector::<f64, NE>::zeros();
         let r = c.reference(t0, dt, [x0, v0, &z], [&(x0 + v0 * dt), v0, &z])?;
-        Some((r.q, r.qd))
+        Some(JointState { q: r.q, qd: r.qd })
     }
 
     /// The joint reference at `t` for the task reference `(x, ẋ, ẍ)` at `t` and `t + dt` (m, m/s,

@@ -63,7 +63,7 @@ pub use closed_loop::ClosedLoop;
 pub use config::OnlineConfig;
 pub use controller::{OnlineController, OnlineCore, PlanarController, SpatialController};
 pub use error::OnlineError;
-pub use joint_ref::{JointRef, Joints, Kinematics, MAX_DOF};
+pub use joint_ref::{JointRef, JointState, Joints, Kinematics, TaskMotion, MAX_DOF};
 pub use output::{
     online_csv, online_header, sweep_csv, write_online_csv_to, OnlineCsvSink, ONLINE_HEADER,
 };

@@ -5,8 +5,8 @@ use hrc_sim::human::{
     Gains, HumanDriveFrom, HumanImpedance, ImpedanceHuman, ImpedanceSettings, PoseSource,
 };
 use hrc_sim::{
-    AppliedForces, Command, ForceSensor, HumanReading, LoopState, Plant, Rng, Schedule, SimStatus,
-    Simulation, StepInputs, TipMotion, TorqueSource,
+    AppliedForces, Command, ForceSensor, HumanAgent, HumanReading, LoopState, Plant, Rng, Schedule,
+    SimStatus, Simulation, StepInputs, TipMotion, TorqueSource,
 };
 use nalgebra::{SMatrix, SVector};
 
@@ -190,18 +190,26 @@ fn the_human_work_is_the_plants_energy_change_panda_aba() {
 
 #[test]
 fn a_human_driven_by_the_reference_follows_its_closed_form() {
-    // K_d = 0.2 s, K_p = 1, k_h = 300 N/m, x* − x_ref = d = 5 cm on each axis:
-    // f(t) = (k_h d / K_p)(1 − e^{−K_p t / K_d}) = 15 (1 − e^{−5t}) N.
+    // K_d = 0.2 s, K_p = 1, k_h = 300 N/m scaled by s = 2, x* − x_ref = d = 5 cm on each axis,
+    // f(0) = f0 = 2 N: f(t) = f∞ + (f0 − f∞) e^{−K_p t / K_d},  f∞ = s k_h d / K_p = 30 N.
     let model = hrc_robot::sample_models::planar2(hrc_robot::Planar2Params::default()).unwrap();
     let (q, qd) = ([0.4, 1.1], [0.0, 0.0]);
-    // The human's target is 5 cm from x0 on each axis (`human`); the robot commands x0.
+    // The robot commands x0; the human's target is 5 cm from it on each axis.
     let x0 = [0.3, 0.2, 0.0];
-    let mut h = human::<2>(x0, 1e-3);
-    h.set_drive(HumanDriveFrom::Reference);
-    let point = x0;
+    let target = SVector::<f64, 2>::new(x0[0] + 0.05, x0[1] + 0.05);
+    let settings = ImpedanceSettings {
+        intent: target,
+        intent_after: target,
+        t_change: f64::INFINITY,
+        gain_scale: 2.0,
+        drive: HumanDriveFrom::Reference,
+        f0: SVector::from_element(2.0),
+    };
+    let sensor = ForceSensor::new(0, 0.0, 0.0, 1e-3, Rng::new(1, 0));
+    let h = ImpedanceHuman::new(Constant, PlantTipOnly, true, sensor, settings);
     let mut sim = Simulation::new(
         Plant::new(&model),
-        Commanding { point },
+        Commanding { point: x0 },
         h,
         &q,
         &qd,
@@ -210,11 +218,38 @@ fn a_human_driven_by_the_reference_follows_its_closed_form() {
     .unwrap();
     assert_eq!(sim.run(), Ok(SimStatus::Completed));
     let f = sim.state().z;
-    let exact = 15.0 * (1.0 - (-2.5f64).exp());
+    let exact = 30.0 + (2.0 - 30.0) * (-2.5f64).exp();
     for (i, fi) in f[..2].iter().enumerate() {
-        // Measured: 1.6e-11 N of 13.77 N (RK4's global error at 1 ms).
-        assert!((fi - exact).abs() < 1e-10, "f[{i}] = {fi} vs {exact}");
+        // Measured: 3.0e-11 N of 27.7 N (RK4's global error at 1 ms).
+        assert!((fi - exact).abs() < 2e-10, "f[{i}] = {fi} vs {exact}");
     }
+    // The arm moves, so the human exchanges energy with it; ∫|p| ≥ |∫p|.
+    let (e, e_abs) = (sim.human().energy(), sim.human().energy_abs());
+    assert!(e.abs() > 1e-3 && e_abs >= e.abs(), "{e} {e_abs}");
+}
+
+#[test]
+fn the_human_target_changes_at_its_time_and_a_prescribed_human_has_no_state() {
+    let target = SVector::<f64, 2>::new(0.1, 0.2);
+    let after = SVector::<f64, 2>::new(-0.3, 0.4);
+    let settings = ImpedanceSettings {
+        intent: target,
+        intent_after: after,
+        t_change: 1.5,
+        gain_scale: 1.0,
+        drive: HumanDriveFrom::Actual,
+        f0: SVector::zeros(),
+    };
+    let sensor = ForceSensor::new(0, 0.0, 0.0, 1e-3, Rng::new(1, 0));
+    let h = ImpedanceHuman::new(Constant, PlantTipOnly, false, sensor, settings);
+    assert_eq!(h.intent(1.5 - 1e-12), target);
+    assert_eq!(h.intent(1.5), after);
+    assert_eq!(h.tip_from_plant(), Some(false));
+    let p = hrc_sim::human::PrescribedHuman::new(3);
+    assert_eq!(
+        (p.state_len(), p.force_len(), p.tip_from_plant()),
+        (0, 3, None)
+    );
 }
 
 #[test]
@@ -396,7 +431,10 @@ fn each_stage_sees_its_time_state_and_tip() {
             schedule,
         )
         .unwrap();
-        assert_eq!((sim.steps(), sim.t0(), sim.dt(), sim.time()), (2, t0, dt, t0));
+        assert_eq!(
+            (sim.steps(), sim.t0(), sim.dt(), sim.time()),
+            (2, t0, dt, t0)
+        );
         assert!(sim.step().unwrap());
         assert_eq!((sim.steps_taken(), sim.time()), (1, t0 + dt));
         // ż = 1 integrates to dt exactly enough.

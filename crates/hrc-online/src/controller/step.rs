@@ -95,7 +95,8 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> OnlineCore<NX, NE,
                 self.goal_ramp = None;
             }
         }
-        let Some((x_m, v_m)) = self.kin.pose::<NE>(q, qd) else {
+        let Some(crate::joint_ref::TaskMotion { x: x_m, v: v_m }) = self.kin.pose::<NE>(q, qd)
+        else {
             return Err(StepError::NonFiniteTorque);
         };
         if self.mode == Mode::Online && self.cfg.online.adapt {
