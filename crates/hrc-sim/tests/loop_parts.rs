@@ -275,6 +275,7 @@ fn a_source_can_stop_the_run_and_its_error_is_returned() {
         "{status:?}"
     );
     assert_eq!(sim.steps_taken(), 7);
+    assert_eq!(sim.status(), Some(&status));
     assert!(!sim.step().unwrap(), "an ended run stays ended");
     // A non-finite start: the source's error comes back from `step`.
     let bad = [f64::NAN, 0.0];
@@ -436,6 +437,7 @@ fn each_stage_sees_its_time_state_and_tip() {
             (2, t0, dt, t0)
         );
         assert!(sim.step().unwrap());
+        assert_eq!(sim.status(), None);
         assert_eq!((sim.steps_taken(), sim.time()), (1, t0 + dt));
         // ż = 1 integrates to dt exactly enough.
         assert!((sim.state().z[0] - dt).abs() < 1e-17);

@@ -170,11 +170,6 @@ impl<const NE: usize, G: HumanImpedance<NE>, P: PoseSource> ImpedanceHuman<NE, G
         }
     }
 
-    /// Changes what `x` in the human model is (see [`ImpedanceSettings::drive`]).
-    pub fn set_drive(&mut self, drive: HumanDriveFrom) {
-        self.s.drive = drive;
-    }
-
     /// `∫ f_hᵀ ẋ dt` so far, J.
     pub fn energy(&self) -> f64 {
         self.energy
