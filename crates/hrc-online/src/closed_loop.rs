@@ -449,7 +449,8 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> TorqueSource
         applied: &AppliedForces,
     ) -> Result<Option<SimStatus>, Self::Error> {
         if let Some(s) = self.held.as_mut() {
-            s.f_stages = [applied.0[1], applied.0[2], applied.0[3]];
+            let [_, f1, f2, f3] = applied.stages;
+            s.f_stages = [f1, f2, f3];
         }
         let tn = t + self.dt;
         let diverged = |reason: String| Ok(Some(SimStatus::Diverged { t: tn, reason }));

@@ -86,7 +86,10 @@ impl StepInputs {
 /// The human force the plant's RK4 step applied at its four stages (N, world axes; the first `n_e`
 /// components used).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct AppliedForces(pub [[f64; 3]; 4]);
+pub struct AppliedForces {
+    /// `f_h` at stage `s ∈ 0..4` (time `t + c_s·dt`).
+    pub stages: [[f64; 3]; 4],
+}
 
 /// What a torque source answers at a plant step.
 #[derive(Debug, Clone, PartialEq)]
@@ -318,7 +321,7 @@ impl<S: TorqueSource, H: HumanAgent> Simulation<S, H> {
                 source.stage_torque(stage, ts, state.q, state.qd, &mut inputs.tau)?;
             }
             let f = human.stage_force(stage, state.z, inputs);
-            applied.0[stage] = f;
+            applied.stages[stage] = f;
             let (kq, rest) = kk.as_mut_slice().split_at_mut(n);
             let (kv, kz) = rest.split_at_mut(n);
             kq.copy_from_slice(state.qd);
