@@ -9,7 +9,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use hrc_sim::human::{
-    Gains, HumanDriveFrom, HumanImpedance, ImpedanceHuman, ImpedanceSettings, PoseSource,
+    xyz, Gains, HumanDriveFrom, HumanImpedance, ImpedanceHuman, ImpedanceSettings, PoseSource,
 };
 use hrc_sim::{
     perturbed_model, AppliedForces, Command, HumanReading, LoopState, Plant, Schedule, SimStatus,
@@ -28,12 +28,6 @@ use crate::system::TaskSystem;
 use crate::tick::ControlTick;
 
 type V<const NE: usize> = SVector<f64, NE>;
-
-fn arr<const NE: usize>(v: &V<NE>) -> [f64; 3] {
-    let mut a = [0.0; 3];
-    a[..NE].copy_from_slice(v.as_slice());
-    a
-}
 
 /// The simulated human's impedance: the gains of the interaction system the planner uses, with
 /// its runtime changes (shared, so that a ramp reaches both).
@@ -55,8 +49,8 @@ impl<const NE: usize> PoseSource for KinematicPose<NE> {
     #[inline]
     fn pose(&mut self, q: &[f64], qd: &[f64]) -> Option<TipMotion> {
         self.0.pose::<NE>(q, qd).map(|m| TipMotion {
-            x: arr(&m.x),
-            v: arr(&m.v),
+            x: xyz(&m.x),
+            v: xyz(&m.v),
         })
     }
 }
@@ -428,11 +422,11 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> TorqueSource
         let n = self.n;
         inputs.tau.copy_from_slice(&c.tau[..n]);
         inputs.tip_at_start = Some(TipMotion {
-            x: arr(&c.x),
-            v: arr(&c.xd),
+            x: xyz(&c.x),
+            v: xyz(&c.xd),
         });
         let x_mid = (c.x_ref + c.next_x) * 0.5 + (c.v_ref - c.next_v) * (self.dt / 8.0);
-        inputs.task_point = [arr(&c.x_ref), arr(&x_mid), arr(&x_mid), arr(&c.next_x)];
+        inputs.task_point = [xyz(&c.x_ref), xyz(&x_mid), xyz(&x_mid), xyz(&c.next_x)];
         self.next_x = c.next_x;
         self.next_v = c.next_v;
         self.f_true = V::<NE>::from_column_slice(&human.true_force[..NE]);
@@ -518,20 +512,20 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> OnlineDrive<NX, NE
             qd[..n].copy_from_slice(state.qd);
             self.held = Some(OnlineSample {
                 t,
-                x: arr(&c.x),
-                xd: arr(&c.xd),
-                x_ref: arr(&c.x_ref),
+                x: xyz(&c.x),
+                xd: xyz(&c.xd),
+                x_ref: xyz(&c.x_ref),
                 f_true: human.true_force,
                 f_meas: human.measured,
                 intent: human.intent,
-                goal: arr(&c.goal),
-                goal_estimate: arr(&c.goal_estimate),
+                goal: xyz(&c.goal),
+                goal_estimate: xyz(&c.goal_estimate),
                 q,
                 qd,
                 q_d: c.q_d,
                 tau_raw: c.tau_raw,
                 tau: c.tau,
-                u: arr(&c.u),
+                u: xyz(&c.u),
                 phase: self.cfg.phase_at(t),
                 feedback: c.feedback,
                 limited: c.limited,

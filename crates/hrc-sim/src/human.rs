@@ -7,7 +7,7 @@ use nalgebra::SVector;
 mod agents;
 
 pub use agents::{
-    Gains, HumanDriveFrom, HumanImpedance, ImpedanceHuman, ImpedanceSettings, PoseSource,
+    xyz, Gains, HumanDriveFrom, HumanImpedance, ImpedanceHuman, ImpedanceSettings, PoseSource,
     PrescribedHuman,
 };
 

@@ -158,10 +158,11 @@ pub trait HumanAgent {
     /// The force `f_h` applied at RK stage `stage` with stage state `z` (N, `force_len` values
     /// used).
     fn stage_force(&self, stage: usize, z: &[f64], inputs: &StepInputs) -> [f64; 3];
-    /// Whether [`HumanAgent::rate`] needs the end-effector motion; `Some(true)`: take the plant's
-    /// own (bit for bit the agent's kinematics), `Some(false)`: the agent computes it itself,
-    /// `None`: not needed.
-    fn tip_from_plant(&self) -> Option<bool>;
+    /// True: the loop asks the plant for the end-effector motion of its own pass (bit for bit the
+    /// agent's kinematics) and hands it to [`HumanAgent::rate`]; false: `rate` gets only the
+    /// source's measured tip at stage 0 ([`StepInputs::tip_at_start`]) and otherwise `None`
+    /// (an agent that needs the motion then computes it itself).
+    fn tip_from_plant(&self) -> bool;
     /// `ż` at RK stage `stage` (time `ts`, stage state), given the applied force `f` and the tip
     /// motion when known.
     #[allow(clippy::too_many_arguments)]
@@ -313,7 +314,7 @@ impl<S: TorqueSource, H: HumanAgent> Simulation<S, H> {
             &mut self.inputs,
         );
         let ne = human.force_len();
-        let tip_mode = human.tip_from_plant();
+        let plant_tip = human.tip_from_plant();
         rk4::step_in_place(&mut self.y, dt, &mut self.rk, |stage, ys, kk| {
             let ts = t + rk4::STAGE_OFFSETS[stage] * dt;
             let state = split(ys.as_slice(), n);
@@ -331,12 +332,11 @@ impl<S: TorqueSource, H: HumanAgent> Simulation<S, H> {
             } else {
                 None
             };
-            let tip = match tip_mode {
-                Some(true) if known.is_none() => plant.acceleration_and_tip(q, qd, tau, fh, kv),
-                _ => {
-                    plant.acceleration(q, qd, tau, fh, kv);
-                    known
-                }
+            let tip = if plant_tip && known.is_none() {
+                plant.acceleration_and_tip(q, qd, tau, fh, kv)
+            } else {
+                plant.acceleration(q, qd, tau, fh, kv);
+                known
             };
             human.rate(stage, ts, &state, fh, tip, inputs, kz);
             Ok(())

@@ -244,11 +244,11 @@ fn the_human_target_changes_at_its_time_and_a_prescribed_human_has_no_state() {
     let h = ImpedanceHuman::new(Constant, PlantTipOnly, false, sensor, settings);
     assert_eq!(h.intent(1.5 - 1e-12), target);
     assert_eq!(h.intent(1.5), after);
-    assert_eq!(h.tip_from_plant(), Some(false));
+    assert!(!h.tip_from_plant());
     let p = hrc_sim::human::PrescribedHuman::new(3);
     assert_eq!(
         (p.state_len(), p.force_len(), p.tip_from_plant()),
-        (0, 3, None)
+        (0, 3, false)
     );
 }
 
@@ -389,8 +389,8 @@ impl hrc_sim::HumanAgent for ProbeHuman {
     fn stage_force(&self, _stage: usize, _z: &[f64], _inputs: &StepInputs) -> [f64; 3] {
         [0.0; 3]
     }
-    fn tip_from_plant(&self) -> Option<bool> {
-        Some(true)
+    fn tip_from_plant(&self) -> bool {
+        true
     }
     fn rate(
         &mut self,

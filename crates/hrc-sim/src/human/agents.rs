@@ -12,7 +12,10 @@ use crate::stepper::{HumanAgent, HumanReading, LoopState, StepInputs};
 
 type V<const NE: usize> = SVector<f64, NE>;
 
-fn arr<const NE: usize>(v: &V<NE>) -> [f64; 3] {
+/// `v ∈ ℝ^NE` in the three world axes `(x, y, z)` of the loop's task vectors: the first `NE`
+/// components, the rest 0 (a planar task has `z = 0`).
+#[inline]
+pub fn xyz<const NE: usize>(v: &V<NE>) -> [f64; 3] {
     let mut a = [0.0; 3];
     a[..NE].copy_from_slice(v.as_slice());
     a
@@ -48,8 +51,8 @@ impl HumanAgent for PrescribedHuman {
     fn stage_force(&self, stage: usize, _z: &[f64], inputs: &StepInputs) -> [f64; 3] {
         inputs.planned_force[stage]
     }
-    fn tip_from_plant(&self) -> Option<bool> {
-        None
+    fn tip_from_plant(&self) -> bool {
+        false
     }
     #[inline]
     fn rate(
@@ -204,9 +207,9 @@ impl<const NE: usize, G: HumanImpedance<NE>, P: PoseSource> HumanAgent
         let f = Self::force(z);
         let m = self.sensor.measure(&f);
         HumanReading {
-            true_force: arr(&f),
-            measured: arr(&m),
-            intent: arr(&self.intent(t)),
+            true_force: xyz(&f),
+            measured: xyz(&m),
+            intent: xyz(&self.intent(t)),
         }
     }
     #[inline]
@@ -215,10 +218,10 @@ impl<const NE: usize, G: HumanImpedance<NE>, P: PoseSource> HumanAgent
     }
     #[inline]
     fn stage_force(&self, _stage: usize, z: &[f64], _inputs: &StepInputs) -> [f64; 3] {
-        arr(&Self::force(z))
+        xyz(&Self::force(z))
     }
-    fn tip_from_plant(&self) -> Option<bool> {
-        Some(self.tip_from_plant)
+    fn tip_from_plant(&self) -> bool {
+        self.tip_from_plant
     }
     #[inline]
     fn rate(
