@@ -61,7 +61,7 @@ if [[ ! -x "$pin_bin" || benches/pinocchio/twin.cpp -nt "$pin_bin" ]]; then
     nice -n "$NICE" "$CXX" $COMMON -DPINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION benches/pinocchio/twin.cpp \
         -o "$pin_bin" $LIBS
 fi
-nice -n "$NICE" cargo build --release -q -p hrc-robot --example twin
+nice -n "$NICE" cargo build --release -q --workspace --example twin
 # A copy, so that a rebuild during the run does not change what runs.
 cp "$CARGO_TARGET_DIR/release/examples/twin" "$out/twin_hrc"
 hrc_bin=$out/twin_hrc

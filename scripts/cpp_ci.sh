@@ -14,7 +14,7 @@ if [ ${#missing[@]} -gt 0 ]; then
   apt-get update -qq
   apt-get install -y -qq "${missing[@]/readelf/binutils}"
 fi
-cargo build --release -p hrc-ffi
+cargo build --release -p hrc-cli -p hrc-ffi   # the feature set of the other steps (scripts/feature_sets.sh)
 out=target/cpp
 for link in static shared; do
   cmake -S examples/cpp -B "$out/$link" -DHRC_LINK="$link" >/dev/null

@@ -23,8 +23,8 @@ case "${1:-}" in
 esac
 command -v valgrind >/dev/null || { echo "instructions.sh: valgrind not found (apt-get install valgrind)" >&2; exit 2; }
 export CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-$PWD/target}
-cargo build --release -q -p hrc-online --example instructions
-cargo build --release -q -p hrc-robot --example dyn_instructions
+# --workspace: the feature set of `cargo test --workspace`, whose build this reuses (scripts/feature_sets.sh)
+cargo build --release -q --workspace --example instructions --example dyn_instructions
 bin="$CARGO_TARGET_DIR/release/examples/instructions"
 robot_bin="$CARGO_TARGET_DIR/release/examples/dyn_instructions"
 out="$CARGO_TARGET_DIR/instructions"

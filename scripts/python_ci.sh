@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The Python package's CI (issue #14), called by .ci/run after the cargo steps:
-# creates a virtual environment, installs the pinned test dependencies, builds and installs
-# crates/hrc-py reusing cargo's release target, prints the overhead measurements of benches/python
+# creates a virtual environment, installs the pinned test dependencies, builds the abi3 wheel of
+# crates/hrc-py reusing cargo's release target (scripts/python_wheel.sh, which also checks it in a
+# venv without a Rust toolchain) and installs it, prints the overhead measurements of benches/python
 # (a report, not a check: no test asserts a speed), and runs the pytest suite (which also runs the
 # examples in examples/python).
 #
@@ -21,12 +22,16 @@ start=$(date +%s)
 
 # One cargo target for everything: the CLI and the C library (libhrc_ffi.so, called through ctypes)
 # that the bit-identity tests compare against, and the extension module (maturin builds hrc-py
-# with the workspace's release profile into the same dir).
+# with the workspace's release profile and feature set into the same dir, so only hrc-py and pyo3
+# compile here: scripts/feature_sets.sh).
 export CARGO_TARGET_DIR="$ROOT/target"
 export PATH="$VENV/bin:$PATH"   # the maturin backend runs the maturin executable
 cargo build --release -p hrc-cli -p hrc-ffi
-"$VENV/bin/pip" install -q --disable-pip-version-check --no-build-isolation --force-reinstall \
-    --no-deps "$ROOT/crates/hrc-py"
+# The abi3 wheel, built once: checked in a fresh venv with no Rust toolchain on PATH (the README's
+# Python line), then installed here for the tests.
+HRC_PY_VENV="$VENV" bash "$ROOT/scripts/python_wheel.sh"
+"$VENV/bin/pip" install -q --disable-pip-version-check --force-reinstall --no-deps \
+    "$ROOT"/target/wheels/hrc-*.whl
 built=$(date +%s)
 
 cd "$ROOT"

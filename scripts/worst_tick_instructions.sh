@@ -15,7 +15,7 @@ runs=${1:-3}
 shift || true
 command -v valgrind >/dev/null || { echo "worst_tick_instructions.sh: valgrind not found" >&2; exit 2; }
 export CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-$PWD/target}
-cargo build --release -q -p hrc-online --example worst_tick
+cargo build --release -q --workspace --example worst_tick   # the workspace feature set
 bin="$CARGO_TARGET_DIR/release/examples/worst_tick"
 out="$CARGO_TARGET_DIR/worst_tick_callgrind"
 rm -rf "$out" && mkdir -p "$out"
