@@ -11,7 +11,7 @@ export FUZZ_CASES="${FUZZ_CASES:-100000}" FUZZ_HANG_S="${FUZZ_HANG_S:-5}"
 log="${FUZZ_LOG:-target/fuzz.log}"
 mkdir -p "$(dirname "$log")"
 start=$(date +%s)
-cargo test --release -p hrc-cli --test fuzz -- --test-threads=1 >"$log" 2>&1
+cargo test --release -p hrc-cli --test suite fuzz:: -- --test-threads=1 >"$log" 2>&1
 rc=$?
 secs=$(( $(date +%s) - start ))
 panics=$(grep -c "panicked" "$log" || true)

@@ -1,6 +1,6 @@
 //! `include/hrc.h` is what cbindgen 0.29 generates from this crate: regenerated to a string and
 //! compared, so that CI needs no cbindgen binary. `HRC_UPDATE_HEADER=1 cargo test --release -p
-//! hrc-ffi --test header` rewrites it.
+//! hrc-ffi --test suite header::` rewrites it.
 
 use std::path::PathBuf;
 
@@ -28,7 +28,7 @@ fn committed_header_is_up_to_date() {
     let committed = std::fs::read_to_string(&path).unwrap_or_default();
     assert!(
         committed == fresh,
-        "include/hrc.h is out of date: run `HRC_UPDATE_HEADER=1 cargo test --release -p hrc-ffi --test header`"
+        "include/hrc.h is out of date: run `HRC_UPDATE_HEADER=1 cargo test --release -p hrc-ffi --test suite header::`"
     );
     for f in ["hrc_online_free(", "hrc_robot_free(", "hrc_scenario_free("] {
         assert_eq!(fresh.matches(f).count(), 1, "{f} declared more than once");

@@ -72,7 +72,7 @@ fn an_intent_change_outside_the_horizon_is_an_error_naming_the_key() {
 }
 
 /// The full sweep of docs/ONLINE.md §7.1 (about 6 min on the shared 2-core machine; run with
-/// `cargo test --release -p hrc-online --test panda_sweep -- --ignored`).
+/// `cargo test --release -p hrc-online --test suite panda_sweep:: -- --ignored`).
 #[test]
 #[ignore]
 fn panda_sweep_1000_runs() {

@@ -5,7 +5,7 @@
 //! bound: MuJoCo, driven by the logged torques and the logged human force at every RK4 stage,
 //! follows the logged joint trajectory to ≤ 1e-3 rad over 4 s.
 //!
-//! `HRC_UPDATE_MUJOCO_FIXTURE=1 cargo test --release -p hrc --test mujoco_online` rewrites the log
+//! `HRC_UPDATE_MUJOCO_FIXTURE=1 cargo test --release -p hrc --test suite mujoco_online::` rewrites the log
 //! (then rerun the replay, see fixtures/mujoco/README.md).
 
 use std::path::{Path, PathBuf};

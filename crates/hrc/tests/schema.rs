@@ -135,7 +135,7 @@ fn the_reference_table_in_docs_is_current() {
     let (table, tail) = rest.split_once(end).expect("the END marker");
     let generated = hrc::scenario_reference_markdown();
     if std::env::var_os("HRC_BLESS_DOCS").is_some() {
-        // `HRC_BLESS_DOCS=1 cargo test -p hrc --test schema` rewrites the table.
+        // `HRC_BLESS_DOCS=1 cargo test -p hrc --test suite schema::` rewrites the table.
         let text = format!("{head}{begin}{}\n{end}{tail}", generated.trim());
         std::fs::write(path, text).unwrap();
         return;

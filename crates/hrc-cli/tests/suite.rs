@@ -1,0 +1,26 @@
+//! Every integration test of this crate, in one test binary (docs/TESTING.md, "One test
+//! binary per crate"): each file below stays a test file of its own, and compiles as a module
+//! here, so the crate's tests link once. `cargo test -p <crate> --test suite <file>::` runs one
+//! file's tests. A new file in tests/ must be added here: `crates/hrc/tests/test_binaries.rs`
+//! fails on a file that no test target compiles.
+
+#[path = "check_run.rs"]
+mod check_run;
+#[path = "cli.rs"]
+mod cli;
+#[path = "fuzz.rs"]
+mod fuzz;
+#[path = "harden.rs"]
+mod harden;
+#[path = "harden_memory.rs"]
+mod harden_memory;
+#[path = "mismatch.rs"]
+mod mismatch;
+#[path = "robot_trees.rs"]
+mod robot_trees;
+#[path = "schema.rs"]
+mod schema;
+#[path = "shipped.rs"]
+mod shipped;
+#[path = "sweep_merge.rs"]
+mod sweep_merge;

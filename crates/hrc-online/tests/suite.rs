@@ -1,0 +1,36 @@
+//! Every integration test of this crate, in one test binary (docs/TESTING.md, "One test
+//! binary per crate"): each file below stays a test file of its own, and compiles as a module
+//! here, so the crate's tests link once. `cargo test -p <crate> --test suite <file>::` runs one
+//! file's tests. A new file in tests/ must be added here: `crates/hrc/tests/test_binaries.rs`
+//! fails on a file that no test target compiles.
+
+#[path = "adaptation.rs"]
+mod adaptation;
+#[path = "consistency.rs"]
+mod consistency;
+#[path = "controller_config.rs"]
+mod controller_config;
+#[path = "conventions.rs"]
+mod conventions;
+#[path = "init_template.rs"]
+mod init_template;
+#[path = "panda_sweep.rs"]
+mod panda_sweep;
+#[path = "panda_tick.rs"]
+mod panda_tick;
+#[path = "replan_modes.rs"]
+mod replan_modes;
+#[path = "resweep_alloc.rs"]
+mod resweep_alloc;
+#[path = "shard.rs"]
+mod shard;
+#[path = "smoothness.rs"]
+mod smoothness;
+#[path = "spatial.rs"]
+mod spatial;
+#[path = "sweep.rs"]
+mod sweep;
+#[path = "sweep_settings.rs"]
+mod sweep_settings;
+#[path = "task_impedance.rs"]
+mod task_impedance;

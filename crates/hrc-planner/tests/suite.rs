@@ -1,0 +1,18 @@
+//! Every integration test of this crate, in one test binary (docs/TESTING.md, "One test
+//! binary per crate"): each file below stays a test file of its own, and compiles as a module
+//! here, so the crate's tests link once. `cargo test -p <crate> --test suite <file>::` runs one
+//! file's tests. A new file in tests/ must be added here: `crates/hrc/tests/test_binaries.rs`
+//! fails on a file that no test target compiles.
+
+#[path = "errors.rs"]
+mod errors;
+#[path = "online.rs"]
+mod online;
+#[path = "properties.rs"]
+mod properties;
+#[path = "reference.rs"]
+mod reference;
+#[path = "resweep.rs"]
+mod resweep;
+#[path = "resweep_sliced.rs"]
+mod resweep_sliced;

@@ -1,0 +1,20 @@
+//! Every integration test of this crate, in one test binary (docs/TESTING.md, "One test
+//! binary per crate"): each file below stays a test file of its own, and compiles as a module
+//! here, so the crate's tests link once. `cargo test -p <crate> --test suite <file>::` runs one
+//! file's tests. A new file in tests/ must be added here: `crates/hrc/tests/test_binaries.rs`
+//! fails on a file that no test target compiles.
+
+#[path = "claims.rs"]
+mod claims;
+#[path = "experiments.rs"]
+mod experiments;
+#[path = "faithful.rs"]
+mod faithful;
+#[path = "loop_parts.rs"]
+mod loop_parts;
+#[path = "redundant_knots.rs"]
+mod redundant_knots;
+#[path = "reference.rs"]
+mod reference;
+#[path = "stream.rs"]
+mod stream;
