@@ -7,7 +7,9 @@
 //! `cargo run --release -p hrc-robot --example dyn_instructions -- <workload>` prints the
 //! iteration count and a checksum. Workloads: `panda_crba`, `panda_aba` (Panda, 1 000 varying
 //! states; `panda_rnea` is the `rnea` workload of hrc-online's example), `tree_rnea`, `tree_crba`,
-//! `tree_aba` (the 33-DOF `fixtures/robot/trees/urdf/tree100.urdf`, 200 varying states).
+//! `tree_aba` (the 33-DOF `fixtures/robot/trees/urdf/tree100.urdf`, 200 varying states), and
+//! `<model>_rnea`, `<model>_crba`, `<model>_aba` for the generated scaling models
+//! `chainN` / `branchN`, N in 7, 15, 30, 45, 60 (`fixtures/robot/scaling/urdf`, 100 varying states).
 
 use std::hint::black_box;
 use std::process::ExitCode;
@@ -67,6 +69,35 @@ fn dump(models: &[(&str, RobotModel)]) {
     }
 }
 
+const WORKLOADS: &str = "expected MODEL_ALG with MODEL one of panda, tree, chainN, branchN \
+    (N in 7, 15, 30, 45, 60) and ALG one of rnea, crba, aba";
+
+/// The model and state count of a workload `MODEL_ALG`, `None` for an unknown name.
+fn workload_model(w: &str) -> Option<(RobotModel, usize)> {
+    let (name, alg) = w.rsplit_once('_')?;
+    if !matches!(alg, "rnea" | "crba" | "aba") {
+        return None;
+    }
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/robot");
+    match name {
+        "panda" => Some((hrc_robot::sample_models::panda().expect("panda"), 1000)),
+        "tree" => Some((
+            RobotModel::from_urdf_file(format!("{dir}/trees/urdf/tree100.urdf")).expect("tree100"),
+            200,
+        )),
+        _ => {
+            let size = name
+                .strip_prefix("chain")
+                .or_else(|| name.strip_prefix("branch"))?;
+            if !["7", "15", "30", "45", "60"].contains(&size) {
+                return None;
+            }
+            let path = format!("{dir}/scaling/urdf/{name}.urdf");
+            Some((RobotModel::from_urdf_file(&path).expect("scaling model"), 100))
+        }
+    }
+}
+
 fn main() -> ExitCode {
     let w = std::env::args().nth(1).unwrap_or_default();
     if w == "dump" {
@@ -80,28 +111,18 @@ fn main() -> ExitCode {
         ]);
         return ExitCode::SUCCESS;
     }
-    let (model, count) = match w.split('_').next() {
-        Some("panda") => (hrc_robot::sample_models::panda().expect("panda"), 1000),
-        Some("tree") => {
-            let path = concat!(
-                env!("CARGO_MANIFEST_DIR"),
-                "/../../fixtures/robot/trees/urdf/tree100.urdf"
-            );
-            (RobotModel::from_urdf_file(path).expect("tree100"), 200)
-        }
-        _ => (hrc_robot::sample_models::panda().expect("panda"), 0),
+    let Some((model, count)) = workload_model(&w) else {
+        eprintln!("dyn_instructions: unknown workload {w:?}; {WORKLOADS}");
+        return ExitCode::from(2);
     };
     let st = states(model.dof(), count);
     let mut d = model.create_data();
-    let sum = match w.as_str() {
-        "panda_rnea" | "tree_rnea" => measured_rnea(&model, &mut d, &st),
-        "panda_crba" | "tree_crba" => measured_crba(&model, &mut d, &st),
-        "panda_aba" | "tree_aba" => measured_aba(&model, &mut d, &st),
+    let sum = match w.rsplit('_').next() {
+        Some("rnea") => measured_rnea(&model, &mut d, &st),
+        Some("crba") => measured_crba(&model, &mut d, &st),
+        Some("aba") => measured_aba(&model, &mut d, &st),
         _ => {
-            eprintln!(
-                "dyn_instructions: unknown workload {w:?}; expected one of panda_rnea, \
-                 panda_crba, panda_aba, tree_rnea, tree_crba, tree_aba"
-            );
+            eprintln!("dyn_instructions: unknown workload {w:?}; {WORKLOADS}");
             return ExitCode::from(2);
         }
     };

@@ -8,6 +8,7 @@ pub mod data;
 pub mod dls;
 pub mod energy;
 pub mod error;
+mod lanes;
 pub mod ik;
 pub mod model;
 pub mod planar2;

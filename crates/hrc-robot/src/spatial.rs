@@ -159,7 +159,11 @@ impl Se3 {
     /// Composition `ᴬM_C = ᴬM_B · ᴮM_C`.
     #[inline]
     pub fn compose(&self, o: &Se3) -> Se3 {
-        Se3::new(self.rot * o.rot, self.rot * o.trans + self.trans)
+        // Bit for bit `self.rot * o.rot` and `self.rot * o.trans + self.trans` (crate::lanes).
+        Se3::new(
+            crate::lanes::mat3_mul(&self.rot, &o.rot),
+            crate::lanes::mat3_vec_add(&self.rot, &o.trans, &self.trans),
+        )
     }
     /// Inverse `ᴮM_A`.
     #[inline]
@@ -243,19 +247,12 @@ impl Inertia {
     /// (self in B): `c' = R c + p`, `I_c' = R I_c Rᵀ`, `I_O' = I_c' + m (‖c'‖² 1 − c' c'ᵀ)`.
     #[inline(always)]
     pub fn to_origin_form_in(&self, x: &Se3) -> InertiaO {
-        let c = x.rot * self.com + x.trans;
-        let m = self.mass;
-        let mut io = sym_sandwich(&x.rot, &self.inertia);
-        let c2 = c.norm_squared();
-        for i in 0..3 {
-            io[(i, i)] += m * c2;
-            for j in 0..3 {
-                io[(i, j)] -= m * c[i] * c[j];
-            }
-        }
+        // The scalar form's numbers (`to_origin_form_scalar`), in column-lane form.
+        let (mc, io) =
+            crate::lanes::origin_form(&x.rot, &x.trans, &self.com, self.mass, &self.inertia);
         InertiaO {
-            mass: m,
-            mc: c * m,
+            mass: self.mass,
+            mc,
             io,
         }
     }
@@ -371,9 +368,30 @@ impl Default for Sym6 {
     }
 }
 
-/// `R M Rᵀ` for a symmetric `M` (only the upper triangle of the product is computed).
-#[inline(always)]
-pub(crate) fn sym_sandwich(r: &Matrix3<f64>, m: &Matrix3<f64>) -> Matrix3<f64> {
+/// The scalar form of [`Inertia::to_origin_form_in`] (the reference of its lane form).
+#[cfg(test)]
+pub(crate) fn to_origin_form_scalar(this: &Inertia, x: &Se3) -> InertiaO {
+    let c = x.rot * this.com + x.trans;
+    let m = this.mass;
+    let mut io = sym_sandwich_scalar(&x.rot, &this.inertia);
+    let c2 = c.norm_squared();
+    for i in 0..3 {
+        io[(i, i)] += m * c2;
+        for j in 0..3 {
+            io[(i, j)] -= m * c[i] * c[j];
+        }
+    }
+    InertiaO {
+        mass: m,
+        mc: c * m,
+        io,
+    }
+}
+
+/// `R M Rᵀ` for a symmetric `M` (only the upper triangle of the product is computed): the scalar
+/// reference of `crate::lanes::sym_sandwich`.
+#[cfg(test)]
+pub(crate) fn sym_sandwich_scalar(r: &Matrix3<f64>, m: &Matrix3<f64>) -> Matrix3<f64> {
     let t = r * m;
     let mut o = Matrix3::zeros();
     for i in 0..3 {
