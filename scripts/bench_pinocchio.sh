@@ -23,8 +23,13 @@
 # being preempted. With HRC_BASELINE=<another build of the hrc twin> (e.g. one built at an older
 # commit) that binary runs interleaved too, as "hrc-base", and the table gains its columns.
 #
+# With SCALING=1 the generated chains and branched trees of 7-60 DOF (fixtures/robot/scaling, the
+# models of crates/hrc-robot/benches/scaling.rs) run too, at the tree state, 12000/DOF calls per
+# sample, and a second table gives ns per DOF (issue #29 item 2).
+#
 # Environment: PIN_VENV, ROUNDS (default 5), SAMPLES (default 100), CALLS_PANDA (default 2000),
-# CALLS_TREE (default 200), NICE (default 0), CXX (default g++), HRC_BASELINE (default none).
+# CALLS_TREE (default 200), NICE (default 0), CXX (default g++), HRC_BASELINE (default none),
+# SCALING (default 0).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-$PWD/target}
@@ -37,6 +42,15 @@ NICE=${NICE:-0}
 CXX=${CXX:-g++}
 PANDA=crates/hrc-robot/models/panda.urdf
 TREE=fixtures/robot/trees/urdf/tree100.urdf
+# label, URDF, calls per sample, the twins' MODEL argument (the state formula).
+models=("panda $PANDA $CALLS_PANDA panda" "tree $TREE $CALLS_TREE tree")
+if [[ "${SCALING:-0}" == 1 ]]; then
+    for kind in chain branch; do
+        for n in 7 15 30 45 60; do
+            models+=("$kind$n fixtures/robot/scaling/urdf/$kind$n.urdf $((12000 / n)) tree")
+        done
+    done
+fi
 
 if [[ ! -x "$V/bin/python" ]]; then
     python3 -m venv "$V"
@@ -74,13 +88,13 @@ for ((r = 1; r <= ROUNDS; r++)); do
     order=("$pin_bin" "$hrc_bin" ${base:+"$base"})
     ((r % 2)) || order=(${base:+"$base"} "$hrc_bin" "$pin_bin")
     for b in "${order[@]}"; do
-        for m in "panda $PANDA $CALLS_PANDA" "tree $TREE $CALLS_TREE"; do
-            read -r name urdf calls <<<"$m"
-            if [[ "$b" == "$base" ]]; then
-                nice -n "$NICE" "$b" "$name" "$urdf" "$SAMPLES" "$calls" | sed 's/^\(SAMPLE\|CHECK\) hrc /\1 hrc-base /' >>"$log"
-            else
-                nice -n "$NICE" "$b" "$name" "$urdf" "$SAMPLES" "$calls" >>"$log"
-            fi
+        for m in "${models[@]}"; do
+            read -r name urdf calls mode <<<"$m"
+            side=
+            [[ "$b" == "$base" ]] && side=hrc-base
+            nice -n "$NICE" "$b" "$mode" "$urdf" "$SAMPLES" "$calls" |
+                sed "s/^\(SAMPLE\|CHECK\) \([a-z]*\) $mode /\1 \2 $name /" |
+                if [[ -n "$side" ]]; then sed 's/^\(SAMPLE\|CHECK\) hrc /\1 hrc-base /'; else cat; fi >>"$log"
         done
     done
     echo "round $r of $ROUNDS done" >&2
@@ -96,7 +110,8 @@ for line in open(sys.argv[1]):
     elif w and w[0] == "CHECK":
         checks[(w[2], w[1])] = [float(x) for x in w[3:]]
 bad = []
-for model in ("panda", "tree"):
+models = list(dict.fromkeys(k[0] for k in samples))
+for model in models:
     a, b = checks.get((model, "hrc")), checks.get((model, "pinocchio"))
     if a is None or b is None:
         bad.append(f"{model}: a side printed no CHECK line")
@@ -110,17 +125,34 @@ if has_base:
     head += " | hrc-base min | hrc-base median | hrc/hrc-base (min) | hrc/hrc-base (median)"
 print(head)
 print("|".join(["---"] * 2 + ["---:"] * (10 if has_base else 6)))
-for model in ("panda", "tree"):
+def label(model):
+    if model in ("panda", "tree"):
+        return "Panda (7 DOF)" if model == "panda" else "tree100 (33 DOF)"
+    return f"{model} ({model.lstrip('chainbr')} DOF)"
+for model in models:
     for alg in ("rnea", "crba", "aba"):
         p, h = samples[(model, alg, "pinocchio")], samples[(model, alg, "hrc")]
         pm, pmed, hm, hmed = min(p), statistics.median(p), min(h), statistics.median(h)
-        name = "Panda (7 DOF)" if model == "panda" else "tree100 (33 DOF)"
+        name = label(model)
         row = (f"{name} | {alg.upper()} | {pm:.0f} ns | {pmed:.0f} ns | {hm:.0f} ns | {hmed:.0f} ns | "
                f"{hm / pm:.2f} | {hmed / pmed:.2f}")
         if has_base:
             b = samples[(model, alg, "hrc-base")]
             bm, bmed = min(b), statistics.median(b)
             row += f" | {bm:.0f} ns | {bmed:.0f} ns | {hm / bm:.2f} | {hmed / bmed:.2f}"
+        print(row)
+scaling = [m for m in models if m not in ("panda", "tree")]
+if scaling:
+    print()
+    print("model | DOF | " + " | ".join(f"{a} Pinocchio ns/DOF | {a} hrc ns/DOF | {a} hrc/Pinocchio"
+                                      for a in ("RNEA", "CRBA", "ABA")))
+    print("|".join(["---"] + ["---:"] * 10))
+    for model in scaling:
+        dof = int(model.lstrip("chainbr"))
+        row = f"{model} | {dof}"
+        for alg in ("rnea", "crba", "aba"):
+            pm, hm = min(samples[(model, alg, "pinocchio")]), min(samples[(model, alg, "hrc")])
+            row += f" | {pm / dof:.1f} | {hm / dof:.1f} | {hm / pm:.2f}"
         print(row)
 n = len(next(iter(samples.values())))
 print(f"({n} samples of each; results of both sides agree to 1e-9)" if not bad else "")

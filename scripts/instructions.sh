@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Instruction-count regression check (issue #25): runs the fixed workloads of
 # crates/hrc-online/examples/instructions.rs and crates/hrc-robot/examples/dyn_instructions.rs
-# (Panda CRBA and ABA, 33-DOF tree RNEA, CRBA and ABA; issue #29) under valgrind's callgrind, counting only the
+# (Panda CRBA and ABA, 33-DOF tree RNEA, CRBA and ABA, the 60-DOF chain and branched tree of
+# fixtures/robot/scaling; issue #29) under valgrind's callgrind, counting only the
 # instructions inside their `measured_*` functions (--toggle-collect), and compares the count per
 # iteration with benches/instructions.json. Fails when a workload costs more than the baseline's
 # tolerance (3 %) above it, and says so when one got cheaper by more than that (then --update).
@@ -30,7 +31,7 @@ robot_bin="$CARGO_TARGET_DIR/release/examples/dyn_instructions"
 out="$CARGO_TARGET_DIR/instructions"
 mkdir -p "$out"
 online_workloads=(rnea panda_tick planar_tick panda_resweep_tick paper_plan panda_online_10s panda_offline_10s)
-robot_workloads=(panda_crba panda_aba tree_rnea tree_crba tree_aba)
+robot_workloads=(panda_crba panda_aba tree_rnea tree_crba tree_aba chain60_rnea chain60_crba chain60_aba branch60_rnea branch60_crba branch60_aba)
 workloads=("${online_workloads[@]}" "${robot_workloads[@]}")
 for w in "${workloads[@]}"; do
   b=$bin

@@ -6,7 +6,10 @@
    call (Pinocchio's Python bindings, the same vendored Panda URDF);
 2. `robot.rnea` on a batch of 10 000 Panda states (`hrc_robot::rnea_batch` on rayon chunks, the
    numpy buffers read in place) against a Python loop over `pin.rnea`;
-3. `hrc.plan(sc)` wall time from Python against the in-process solve time the plan reports
+3. `robot.rnea` on the same (10 000, 7) batch against `pin.rneaInParallel` (Pinocchio's C++
+   thread pool over a `ModelPool`) with the same thread count (`RAYON_NUM_THREADS`, default the
+   CPU count; issue #29 item 6), both writing into preallocated outputs, timed alternately;
+4. `hrc.plan(sc)` wall time from Python against the in-process solve time the plan reports
    (`Plan.solve_time_s`: the Rust wall time of the solve and the sampling).
 
 Each figure is the minimum over `repeat` timings (timeit), the usual estimate of the cost without
@@ -80,6 +83,20 @@ def measure(repeat=7, batch=10_000):
 
     batch_hrc, batch_pin = best_pair_timed(batch_warm, loop, repeat)
 
+    # Pinocchio's batch API takes (nq, N) column-major matrices: the transposes of the C-ordered
+    # (N, 7) arrays are exactly that, without a copy; the output is preallocated the same way.
+    threads = int(os.environ.get("RAYON_NUM_THREADS", os.cpu_count()))
+    pool = pin.ModelPool(model, threads)
+    QT, VT, AT = Q.T, V.T, A.T
+    tau_pin = np.zeros((batch, 7)).T
+    tau_hrc = np.zeros((batch, 7))
+    pin.rneaInParallel(threads, pool, QT, VT, AT, tau_pin)
+    robot.rnea(Q, V, A, out=tau_hrc)
+    assert np.allclose(tau_hrc, tau_pin.T, rtol=1e-12, atol=1e-9)
+    par_hrc, par_pin = best_pair(lambda: robot.rnea(Q, V, A, out=tau_hrc),
+                                 lambda: pin.rneaInParallel(threads, pool, QT, VT, AT, tau_pin),
+                                 20, 3 * repeat)
+
     sc = hrc.Scenario.paper()
     walls, solves = [], []
     for _ in range(3 * repeat):
@@ -95,6 +112,10 @@ def measure(repeat=7, batch=10_000):
         "rnea_batch_hrc_ms": batch_hrc * 1e3,
         "rnea_loop_pin_ms": batch_pin * 1e3,
         "rnea_batch_speedup": batch_pin / batch_hrc,
+        "rnea_parallel_threads": threads,
+        "rnea_batch_out_hrc_ms": par_hrc * 1e3,
+        "rnea_in_parallel_pin_ms": par_pin * 1e3,
+        "rnea_batch_ratio_hrc_over_pin_parallel": par_hrc / par_pin,
         "plan_python_ms": min(walls) * 1e3,
         "plan_in_process_ms": min(solves) * 1e3,
         "plan_ratio": min(walls) / min(solves),

@@ -8,7 +8,7 @@ pub mod data;
 pub mod dls;
 pub mod energy;
 pub mod error;
-mod lanes;
+mod col3;
 pub mod ik;
 pub mod model;
 pub mod planar2;

@@ -159,10 +159,10 @@ impl Se3 {
     /// Composition `ᴬM_C = ᴬM_B · ᴮM_C`.
     #[inline]
     pub fn compose(&self, o: &Se3) -> Se3 {
-        // Bit for bit `self.rot * o.rot` and `self.rot * o.trans + self.trans` (crate::lanes).
+        // Bit for bit `self.rot * o.rot` and `self.rot * o.trans + self.trans` (crate::col3).
         Se3::new(
-            crate::lanes::mat3_mul(&self.rot, &o.rot),
-            crate::lanes::mat3_vec_add(&self.rot, &o.trans, &self.trans),
+            crate::col3::mat3_mul(&self.rot, &o.rot),
+            crate::col3::mat3_vec_add(&self.rot, &o.trans, &self.trans),
         )
     }
     /// Inverse `ᴮM_A`.
@@ -249,7 +249,7 @@ impl Inertia {
     pub fn to_origin_form_in(&self, x: &Se3) -> InertiaO {
         // The scalar form's numbers (`to_origin_form_scalar`), in column-lane form.
         let (mc, io) =
-            crate::lanes::origin_form(&x.rot, &x.trans, &self.com, self.mass, &self.inertia);
+            crate::col3::origin_form(&x.rot, &x.trans, &self.com, self.mass, &self.inertia);
         InertiaO {
             mass: self.mass,
             mc,
@@ -389,7 +389,7 @@ pub(crate) fn to_origin_form_scalar(this: &Inertia, x: &Se3) -> InertiaO {
 }
 
 /// `R M Rᵀ` for a symmetric `M` (only the upper triangle of the product is computed): the scalar
-/// reference of `crate::lanes::sym_sandwich`.
+/// reference of `crate::col3::sym_sandwich`.
 #[cfg(test)]
 pub(crate) fn sym_sandwich_scalar(r: &Matrix3<f64>, m: &Matrix3<f64>) -> Matrix3<f64> {
     let t = r * m;
