@@ -93,7 +93,10 @@ fn workload_model(w: &str) -> Option<(RobotModel, usize)> {
                 return None;
             }
             let path = format!("{dir}/scaling/urdf/{name}.urdf");
-            Some((RobotModel::from_urdf_file(&path).expect("scaling model"), 100))
+            Some((
+                RobotModel::from_urdf_file(&path).expect("scaling model"),
+                100,
+            ))
         }
     }
 }

@@ -138,7 +138,10 @@ mod tests {
             assert_eq!(bits(&mat3_mul(&a, &b)), bits(&(a * b)));
             let mv = mat3_vec_add(&a, &v, &t);
             let want = a * v + t;
-            assert!(mv.iter().zip(want.iter()).all(|(x, y)| x.to_bits() == y.to_bits()));
+            assert!(mv
+                .iter()
+                .zip(want.iter())
+                .all(|(x, y)| x.to_bits() == y.to_bits()));
             let rot = *nalgebra::Rotation3::from_euler_angles(
                 6.0 * rnd(&mut seed),
                 6.0 * rnd(&mut seed),
@@ -154,7 +157,10 @@ mod tests {
             let (mc, io) = origin_form(&rot, &t, &body.com, body.mass, &body.inertia);
             let want = crate::spatial::to_origin_form_scalar(&body, &x);
             assert_eq!(bits(&io), bits(&want.io));
-            assert!(mc.iter().zip(want.mc.iter()).all(|(x, y)| x.to_bits() == y.to_bits()));
+            assert!(mc
+                .iter()
+                .zip(want.mc.iter())
+                .all(|(x, y)| x.to_bits() == y.to_bits()));
         }
     }
 }

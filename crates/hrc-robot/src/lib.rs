@@ -3,12 +3,12 @@
 
 pub mod algorithms;
 pub mod batch;
+mod col3;
 pub mod coriolis;
 pub mod data;
 pub mod dls;
 pub mod energy;
 pub mod error;
-mod col3;
 pub mod ik;
 pub mod model;
 pub mod planar2;

@@ -22,12 +22,20 @@ fn scaling_models_have_their_dof_and_consistent_dynamics() {
             let back = aba(&m, &mut d, &q, &qd, tau.as_slice()).unwrap().clone();
             let scale = tau.amax().max(1.0);
             for i in 0..n {
-                assert!((back[i] - qdd[i]).abs() < 1e-8, "{kind}{n}: qdd[{i}] {}", back[i]);
+                assert!(
+                    (back[i] - qdd[i]).abs() < 1e-8,
+                    "{kind}{n}: qdd[{i}] {}",
+                    back[i]
+                );
             }
             let h = nonlinear_effects(&m, &mut d, &q, &qd).unwrap().clone();
             let mass = crba(&m, &mut d, &q).unwrap().clone();
             let r = &mass * nalgebra::DVector::from_column_slice(&qdd) + h - &tau;
-            assert!(r.amax() < 1e-11 * scale, "{kind}{n}: |M qdd + h - tau| = {}", r.amax());
+            assert!(
+                r.amax() < 1e-11 * scale,
+                "{kind}{n}: |M qdd + h - tau| = {}",
+                r.amax()
+            );
             assert_eq!(mass, mass.transpose(), "{kind}{n}: M symmetric");
         }
     }
