@@ -3,6 +3,7 @@
 
 pub mod algorithms;
 pub mod batch;
+mod col3;
 pub mod coriolis;
 pub mod data;
 pub mod dls;
