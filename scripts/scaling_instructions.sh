@@ -11,7 +11,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 command -v valgrind >/dev/null || { echo "scaling_instructions.sh: valgrind not found" >&2; exit 2; }
 export CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-$PWD/target}
-cargo build --release -q -p hrc-robot --example dyn_instructions
+cargo build --release -q --workspace --example dyn_instructions   # the workspace feature set
 bin="$CARGO_TARGET_DIR/release/examples/dyn_instructions"
 out="$CARGO_TARGET_DIR/instructions-scaling"
 mkdir -p "$out"

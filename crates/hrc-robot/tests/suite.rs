@@ -28,3 +28,5 @@ mod properties;
 mod redundancy;
 #[path = "redundancy_chunks.rs"]
 mod redundancy_chunks;
+#[path = "scaling_models.rs"]
+mod scaling_models;
