@@ -18,6 +18,38 @@
 // Patch version of hrc.
 #define HRC_VERSION_PATCH 0
 
+// `HrcSensorSettings::frame`: the wrench is in the robot's base axes (libfranka's `O_F_ext_hat_K`).
+#define HRC_WRENCH_FRAME_BASE 0
+
+// `HrcSensorSettings::frame`: the wrench is in the end-effector (tool) frame `robot.ee_frame`.
+#define HRC_WRENCH_FRAME_TOOL 1
+
+// `HrcSensorSettings::frame`: the wrench is in a sensor frame fixed to the tool frame by
+// `sensor_xyz`, `sensor_rpy`.
+#define HRC_WRENCH_FRAME_SENSOR 2
+
+// `HrcSensorSettings::sign`: the wrench the human applies on the robot (hrc's convention, a wrist
+// F/T sensor's).
+#define HRC_WRENCH_SIGN_APPLIED 0
+
+// `HrcSensorSettings::sign`: the reaction, the negative of the applied wrench (libfranka's
+// `O_F_ext_hat_K`).
+#define HRC_WRENCH_SIGN_REACTION 1
+
+// The length of the joint arrays of [`HrcOnlineState`] (the online controller's largest number of
+// joints); the first `dof` entries are used.
+#define HRC_MAX_DOF 8
+
+// `HrcOnlineState::phase`: no tick since `hrc_online_new` or `hrc_online_reset` (the tick values
+// are zero).
+#define HRC_PHASE_NOT_STARTED 0
+
+// `HrcOnlineState::phase`: the last tick was before `tf`: the arm follows the plan.
+#define HRC_PHASE_TRACKING 1
+
+// `HrcOnlineState::phase`: the last tick was at or after `tf`: the reference holds the goal.
+#define HRC_PHASE_HOLDING 2
+
 // `online.replan_mode = "time_sliced"` (the default): each `hrc_online_step` does a bounded slice
 // of the re-sweep; the plan takes effect a fixed number of ticks after the decision.
 #define HRC_REPLAN_TIME_SLICED 0
@@ -131,6 +163,75 @@ typedef struct HrcSafety {
   // True when some region's transient or quasi-static margin is negative at this tick.
   bool violated;
 } HrcSafety;
+
+// `[online.sensor]` as a C struct (docs/SENSORS.md): how the wrench passed to `hrc_online_step` is
+// to be read. The caller sets `struct_size` to `sizeof(HrcSensorSettings)`; fill it with
+// `hrc_online_sensor` and change the fields needed.
+typedef struct HrcSensorSettings {
+  // `sizeof(HrcSensorSettings)` as the caller was compiled (set by the caller, checked by hrc).
+  size_t struct_size;
+  // `HRC_WRENCH_FRAME_BASE`, `HRC_WRENCH_FRAME_TOOL` or `HRC_WRENCH_FRAME_SENSOR` (`frame`).
+  int32_t frame;
+  // `HRC_WRENCH_SIGN_APPLIED` or `HRC_WRENCH_SIGN_REACTION` (`sign`).
+  int32_t sign;
+  // Position of the sensor frame in the tool frame, m (`sensor_xyz`; with the sensor frame).
+  double sensor_xyz[3];
+  // Orientation of the sensor frame in the tool frame, rad, URDF roll-pitch-yaw (`sensor_rpy`).
+  double sensor_rpy[3];
+  // Bias tare over the first N samples; 0: none (`tare_samples`, at most 1000000).
+  size_t tare_samples;
+  // Mass of the tool beyond the sensor, kg ≥ 0: its weight is subtracted (`tool_mass_kg`).
+  double tool_mass_kg;
+  // Centre of mass of the tool in the measurement frame, m (`tool_com`).
+  double tool_com[3];
+  // Cut-off of the force low-pass, Hz ≥ 0; 0: no filter (`cutoff_hz`; replaces the old
+  // `online.filter_hz`).
+  double cutoff_hz;
+} HrcSensorSettings;
+
+// The online controller's telemetry (`hrc_online_state`): the last tick's values, as Python's
+// `hrc.OnlineController.state()` gives them (`last.x_ref`, `last.q_d`, …, the same numbers bit for
+// bit). The caller sets `struct_size` to `sizeof(HrcOnlineState)`. Task vectors have 3 entries of
+// which the first `task_dim` are used (the rest 0); joint arrays `HRC_MAX_DOF`, the first `dof`
+// used. Units: m, m/s, rad, rad/s, s.
+typedef struct HrcOnlineState {
+  // `sizeof(HrcOnlineState)` as the caller was compiled (set by the caller, checked by hrc).
+  size_t struct_size;
+  // Successful `hrc_online_step` calls since `hrc_online_new` or `hrc_online_reset`.
+  uint64_t ticks;
+  // Time of the last tick (s; 0 before the first).
+  double t;
+  // Number of joints (the used length of `q_d`, `dq_d`).
+  size_t dof;
+  // Task dimension `n_e` (the used length of the task vectors).
+  size_t task_dim;
+  // Measured end-effector position `x = FK(q)` of the last tick (controller's model), m.
+  double x[3];
+  // Task reference `x_ref` of the last tick, m (world).
+  double x_ref[3];
+  // Task reference velocity of the last tick, m/s.
+  double v_ref[3];
+  // Joint reference `q_d` of the last tick, rad (the measured `q` with
+  // `online.inner_loop = "task_impedance"`).
+  double q_d[HRC_MAX_DOF];
+  // Joint reference velocity `q̇_d` of the last tick, rad/s.
+  double dq_d[HRC_MAX_DOF];
+  // The planner's goal `g` now, m (world).
+  double goal[3];
+  // The intent observer's estimate `ĝ` of the human's target now, m (world).
+  double goal_estimate[3];
+  // Re-sweeps that took effect since creation or reset.
+  size_t replans;
+  // Re-sweeps that did not converge (the old plan was kept).
+  size_t failed_replans;
+  // Index of the task phase (`[phases]` table; 0 without one) at the last tick.
+  size_t task_phase;
+  // `HRC_PHASE_NOT_STARTED`, `HRC_PHASE_TRACKING` or `HRC_PHASE_HOLDING`.
+  int32_t phase;
+  // True while a re-plan has been decided and is not yet in effect (time-sliced or background;
+  // `hrc_online_replan_in_progress`).
+  bool resweep_in_progress;
+} HrcOnlineState;
 
 #ifdef __cplusplus
 extern "C" {
@@ -261,6 +362,78 @@ enum HrcStatus hrc_online_reset(struct HrcOnline *h);
 // a writable `HrcSafety` whose `struct_size` is set.
 enum HrcStatus hrc_online_safety(struct HrcOnline *h,
                                  struct HrcSafety *out);
+
+// Writes the handle's sensor settings to `*out` (whose `struct_size` the caller has set to
+// `sizeof(HrcSensorSettings)`): the scenario's `[online.sensor]`, or what `hrc_online_set_sensor`
+// set; `cutoff_hz` is the force filter's cut-off in effect (`online.sensor.cutoff_hz`, else the
+// old `online.filter_hz`). Errors (nothing written): `ERR_NULL`, `ERR_STRUCT_SIZE`.
+//
+// # Safety
+// `h` is NULL or a live handle; `out` is NULL or points to a writable `HrcSensorSettings` whose
+// `struct_size` is set.
+enum HrcStatus hrc_online_sensor(const struct HrcOnline *h, struct HrcSensorSettings *out);
+
+// Replaces the handle's sensor settings (`[online.sensor]`, docs/SENSORS.md) with `*settings`,
+// validated as the TOML keys are: the error names the field (`settings->tool_mass_kg`) and the
+// key. `cutoff_hz` becomes the one force filter (the scenario's `online.filter_hz` no longer
+// applies). Takes effect at the first tick: the tare counts its samples from there. A setup call
+// (allocates): only before the first `hrc_online_step` after `hrc_online_new` or
+// `hrc_online_reset`; `hrc_online_reset` keeps the new settings.
+//
+// Errors (nothing changed): `ERR_NULL`, `ERR_STRUCT_SIZE`, `ERR_INVALID_VALUE` (a field out of
+// range, or called after the first tick).
+//
+// # Safety
+// `h` is NULL or a live handle used by no other thread during the call; `settings` is NULL or
+// points to a readable `HrcSensorSettings` whose `struct_size` is set.
+enum HrcStatus hrc_online_set_sensor(struct HrcOnline *h, const struct HrcSensorSettings *settings);
+
+// Sets `[controller] robot_compensates_gravity` (docs/SENSORS.md): with `true` the torque
+// `hrc_online_step` writes excludes `G(q)` (the controller's model), for torque interfaces that
+// add gravity themselves (libfranka's `Robot::control`, UR direct torque). A setup call: only
+// before the first `hrc_online_step` after `hrc_online_new` or `hrc_online_reset`;
+// `hrc_online_reset` keeps it.
+//
+// Errors (nothing changed): `ERR_NULL`, `ERR_INVALID_VALUE` (called after the first tick).
+//
+// # Safety
+// `h` is NULL or a live handle used by no other thread during the call.
+enum HrcStatus hrc_online_set_robot_compensates_gravity(struct HrcOnline *h, bool on);
+
+// Writes the handle's telemetry to `*out`, whose `struct_size` the caller has set to
+// `sizeof(HrcOnlineState)`: the last tick's `x`, `x_ref`, `v_ref`, `q_d`, `dq_d` (zeros and
+// `HRC_PHASE_NOT_STARTED` before the first tick), the goal and its estimate now, the re-sweep
+// counts, the task phase and whether a re-sweep is in progress. Allocation-free and lock-free:
+// it may be called every tick, from the control thread, after `hrc_online_step`.
+//
+// Errors (nothing written): `ERR_NULL`, `ERR_STRUCT_SIZE`.
+//
+// # Safety
+// `h` is NULL or a live handle used by no other thread during the call; `out` is NULL or points to
+// a writable `HrcOnlineState` whose `struct_size` is set.
+enum HrcStatus hrc_online_state(const struct HrcOnline *h, struct HrcOnlineState *out);
+
+// Creates the online controller of scenario text `scenario_toml` (as `hrc_scenario_from_toml`
+// reads it) on the robot of URDF text `urdf_xml` (XML, not a path) and writes the handle to
+// `*out`. The URDF replaces the scenario's `robot.model`; the scenario's other `[robot]` keys
+// apply (`locked_joints`; the planar-arm keys `m1` … are refused). `ee_frame` names the
+// end-effector frame; NULL takes the scenario's `robot.ee_frame`, else the URDF's last link. The
+// model is reduced to the root→`ee_frame` chain as for a scenario's URDF. Plans the initial
+// trajectory (allocates; call before the real-time loop). The same URDF text as the built-in
+// `panda` gives the same controller as `robot.model = "panda"`, torques bit for bit.
+//
+// Errors (the message names the argument): `ERR_NULL`, `ERR_UTF8`, `ERR_SCENARIO`
+// (`scenario_toml`: TOML or a section's keys), `ERR_ROBOT` (`urdf_xml`: invalid URDF;
+// `ee_frame`: no such frame), `ERR_UNSUPPORTED` (the task and the robot do not fit the online
+// controller), `ERR_PLAN_FAILED`.
+//
+// # Safety
+// `scenario_toml` and `urdf_xml` are NULL or NUL-terminated strings; `ee_frame` is NULL or a
+// NUL-terminated string; `out` is NULL or writable.
+enum HrcStatus hrc_online_new_with_urdf(const char *scenario_toml,
+                                        const char *urdf_xml,
+                                        const char *ee_frame,
+                                        struct HrcOnline **out);
 
 // Sets how the handle's re-plans run from now on: `HRC_REPLAN_TIME_SLICED`, `HRC_REPLAN_IN_TICK`
 // or `HRC_REPLAN_BACKGROUND` (the scenario's `online.replan_mode` sets it at creation). Switching to

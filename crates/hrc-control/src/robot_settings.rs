@@ -84,7 +84,7 @@ impl RobotSettings {
             self.i2,
             self.gravity,
         ];
-        let mut model = if self.model.trim() == "planar2" {
+        let model = if self.model.trim() == "planar2" {
             let d = Planar2Params::default();
             let l1 = self.l1.unwrap_or(d.l1);
             let l2 = self.l2.unwrap_or(d.l2);
@@ -110,6 +110,45 @@ impl RobotSettings {
             }
             sample_models::load_robot(&self.model)?
         };
+        self.reduce(model)
+    }
+
+    /// The robot of these settings on a model the caller built (e.g. from URDF text instead of
+    /// `model`'s path): the planar-arm keys are refused, then `ee_frame` and `locked_joints` are
+    /// applied and the model is reduced to the control chain, as [`RobotSettings::build`] does.
+    /// `self.model` is not read.
+    pub fn build_with(&self, model: RobotModel) -> Result<RobotModel, ControlError> {
+        BUILDS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        if let Some(k) = self.planar_key() {
+            return Err(bad(
+                k,
+                "set with a URDF robot",
+                "the planar-arm parameters (m1, m2, l1, l2, lc1, lc2, i1, i2, gravity) only with model = \"planar2\"",
+            ));
+        }
+        self.reduce(model)
+    }
+
+    /// The first planar-arm key that is set (`robot.m1`, …).
+    fn planar_key(&self) -> Option<&'static str> {
+        [
+            ("robot.m1", self.m1),
+            ("robot.m2", self.m2),
+            ("robot.l1", self.l1),
+            ("robot.l2", self.l2),
+            ("robot.lc1", self.lc1),
+            ("robot.lc2", self.lc2),
+            ("robot.i1", self.i1),
+            ("robot.i2", self.i2),
+            ("robot.gravity", self.gravity),
+        ]
+        .into_iter()
+        .find(|(_, v)| v.is_some())
+        .map(|(k, _)| k)
+    }
+
+    /// `ee_frame`, then `locked_joints` and the reduction to the root→`ee_frame` chain.
+    fn reduce(&self, mut model: RobotModel) -> Result<RobotModel, ControlError> {
         if let Some(f) = &self.ee_frame {
             model = model.with_ee_frame(f)?;
         }

@@ -18,6 +18,9 @@ use std::ffi::{c_char, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 mod online;
+mod online_sensor;
+mod online_state;
+mod online_urdf;
 mod replan;
 mod robot;
 mod safety;
@@ -27,6 +30,16 @@ pub use online::{
     hrc_online_free, hrc_online_info, hrc_online_new, hrc_online_reset, hrc_online_safety,
     hrc_online_set_param, hrc_online_step, HrcOnline, HrcOnlineInfo,
 };
+pub use online_sensor::{
+    hrc_online_sensor, hrc_online_set_robot_compensates_gravity, hrc_online_set_sensor,
+    HrcSensorSettings, HRC_WRENCH_FRAME_BASE, HRC_WRENCH_FRAME_SENSOR, HRC_WRENCH_FRAME_TOOL,
+    HRC_WRENCH_SIGN_APPLIED, HRC_WRENCH_SIGN_REACTION,
+};
+pub use online_state::{
+    hrc_online_state, HrcOnlineState, HRC_MAX_DOF, HRC_PHASE_HOLDING, HRC_PHASE_NOT_STARTED,
+    HRC_PHASE_TRACKING,
+};
+pub use online_urdf::hrc_online_new_with_urdf;
 pub use replan::{
     hrc_online_replan_in_progress, hrc_online_set_replan_mode, HRC_REPLAN_BACKGROUND,
     HRC_REPLAN_IN_TICK, HRC_REPLAN_TIME_SLICED,

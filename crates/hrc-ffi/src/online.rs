@@ -14,6 +14,8 @@ pub struct HrcOnline {
     pub(crate) ctl: OnlineController,
     /// The ISO/TS 15066 check of the last tick (`hrc_online_safety`).
     pub(crate) safety: crate::safety::SafetyState,
+    /// The last tick's telemetry (`hrc_online_state`).
+    pub(crate) telemetry: crate::online_state::Telemetry,
 }
 
 /// Sizes and timing of an online handle. The caller sets `struct_size` to `sizeof(HrcOnlineInfo)`
@@ -49,7 +51,7 @@ impl Default for HrcOnlineInfo {
     }
 }
 
-fn online_failure(e: OnlineError) -> Failure {
+pub(crate) fn online_failure(e: OnlineError) -> Failure {
     let status = match &e {
         OnlineError::Unsupported(_) => HrcStatus::ErrUnsupported,
         OnlineError::UnknownParameter { .. } => HrcStatus::ErrUnknownParameter,
@@ -79,18 +81,31 @@ pub unsafe extern "C" fn hrc_online_new(
         // SAFETY: a live handle by contract.
         let s = unsafe { &(*scenario).scenario };
         let cfg = ControllerConfig::from_scenario(s).map_err(online_failure)?;
-        let ctl = OnlineController::new(&cfg, Mode::Online).map_err(online_failure)?;
-        let safety = crate::safety::SafetyState::new(s, &cfg)?;
+        let h = HrcOnline::build(s, &cfg)?;
+        // SAFETY: `out` is non-NULL and writable by contract.
+        unsafe { emit(out, h) };
+        Ok(HrcStatus::Ok)
+    })
+}
+
+impl HrcOnline {
+    /// The handle of a resolved configuration `cfg` of scenario `s`: the controller with its
+    /// initial plan, the safety check, empty telemetry.
+    pub(crate) fn build(s: &hrc_scenario::Scenario, cfg: &ControllerConfig) -> Result<Self, Failure> {
+        let ctl = OnlineController::new(cfg, Mode::Online).map_err(online_failure)?;
+        let safety = crate::safety::SafetyState::new(s, cfg)?;
         if !ctl.plan_status().is_ok() {
             return Err(Failure::new(
                 HrcStatus::ErrPlanFailed,
                 format!("the initial plan did not converge: {:?}", ctl.plan_status()),
             ));
         }
-        // SAFETY: `out` is non-NULL and writable by contract.
-        unsafe { emit(out, HrcOnline { ctl, safety }) };
-        Ok(HrcStatus::Ok)
-    })
+        Ok(HrcOnline {
+            ctl,
+            safety,
+            telemetry: Default::default(),
+        })
+    }
 }
 
 /// Frees an online handle (NULL is a no-op).
@@ -214,7 +229,9 @@ pub unsafe extern "C" fn hrc_online_step(
                 output(tau_out, n),
             )
         };
-        let tick = c.step(t, q, dq, &w[..ne], tau).map_err(step_failure)?;
+        let tick = c.step_tick(t, q, dq, &w[..ne], tau);
+        hh.telemetry.record(t, &tick);
+        let tick = tick.map_err(step_failure)?;
         hh.safety.record(t, q, dq, &w[..ne]);
         Ok(if tick.limited {
             HrcStatus::WarnRateLimited
@@ -295,6 +312,7 @@ pub unsafe extern "C" fn hrc_online_reset(h: *mut HrcOnline) -> HrcStatus {
         // SAFETY: a live handle, not shared during the call, by contract.
         let hh = unsafe { &mut *h };
         hh.safety.reset();
+        hh.telemetry = Default::default();
         let c = &mut hh.ctl;
         c.reset()
             .map_err(|e| Failure::new(HrcStatus::ErrPlanFailed, e.to_string()))?;

@@ -13,6 +13,7 @@
 mod dispatch;
 mod replan;
 mod robot_gravity;
+mod setup;
 mod step;
 
 pub use dispatch::OnlineController;
