@@ -3,7 +3,8 @@
 # (staticlib and cdylib), runs them, and runs both under valgrind memcheck; then installs the
 # library (crates/hrc-ffi/cmake) to a temporary prefix and builds examples/cpp/consumer outside the
 # tree against it: find_package(hrc) shared and static, and pkg-config (issue #26).
-# Installs cmake, g++, valgrind and pkg-config from Debian when missing. Writes target/cpp/rt_loop.json.
+# Installs cmake, g++, valgrind and pkg-config from Debian when missing. Writes target/cpp/rt_loop.json
+# and target/cpp/rt_panda.json.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 missing=()
@@ -23,6 +24,10 @@ for link in static shared; do
 done
 # The paced 1 kHz loop (jitter depends on the machine's load; recorded, not asserted).
 "$out/static/rt_loop" scenarios/handover_change.toml 10 "$out/rt_loop.json"
+# The Panda with background re-plans in a paced 1 kHz loop (clock_nanosleep to absolute deadlines;
+# docs/BENCHMARKS.md): step-time percentiles printed and written to JSON, never checked (it fails
+# only when a call fails, no re-sweep completes or the tool misses the moved target by > 5 cm).
+"$out/static/rt_panda" scenarios/panda_handover_change.toml "$out/rt_panda.json" --mode background
 vg=(valgrind --tool=memcheck --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite,indirect -q)
 "${vg[@]}" "$out/static/rt_loop" scenarios/handover_change.toml 2 "$out/rt_loop_valgrind.json" --no-sleep
 "${vg[@]}" "$out/shared/franka_style"

@@ -30,7 +30,7 @@ else()
 endif()
 target_include_directories(hrc INTERFACE "${HRC_ROOT}/include")
 
-foreach(ex rt_loop franka_style)
+foreach(ex rt_loop franka_style rt_panda)
   add_executable(${ex} ${ex}.cpp)
   target_link_libraries(${ex} PRIVATE hrc)
   target_compile_options(${ex} PRIVATE -Wall -Wextra -Werror)

@@ -4,6 +4,17 @@
 // Duration below are stand-ins with the fields used (libfranka is not linked); with libfranka, the
 // lambda is passed to robot.control() unchanged, with q, dq and O_F_ext_hat_K of the real state.
 //
+// libfranka's conventions, which the controller is told about before the loop (docs/SENSORS.md):
+// - O_F_ext_hat_K is the "estimated external wrench (force, torque) acting on stiffness frame,
+//   expressed relative to the base frame" (libfranka include/franka/robot_state.h): base frame "O",
+//   so frame = base. Its sign is that of the reaction, the negative of the force the human applies
+//   (https://github.com/frankaemika/libfranka/issues/26,
+//   https://github.com/frankaemika/franka_ros/issues/254): sign = reaction.
+// - franka::Torques "stores joint-level torque commands without gravity and friction"
+//   (https://github.com/frankaemika/libfranka/blob/master/include/franka/control_types.h): the
+//   robot adds gravity itself, so the controller's output must exclude G(q):
+//   [controller] robot_compensates_gravity = true.
+//
 //   franka_style [scenario.toml]
 #include <array>
 #include <cmath>
@@ -19,7 +30,8 @@ namespace stand_in {
 struct RobotState {              // franka::RobotState (the fields used; 2 joints here, 7 on a Panda)
   std::array<double, 2> q{};     // measured joint positions, rad
   std::array<double, 2> dq{};    // measured joint velocities, rad/s
-  std::array<double, 6> O_F_ext_hat_K{};  // estimated external wrench on the end effector, N, N m
+  // Estimated external wrench, base frame, reaction sign (the negative of what the human applies).
+  std::array<double, 6> O_F_ext_hat_K{};
 };
 
 struct Duration {  // franka::Duration: time since the previous callback
@@ -27,7 +39,7 @@ struct Duration {  // franka::Duration: time since the previous callback
   double toSec() const { return s; }
 };
 
-struct Torques {  // franka::Torques
+struct Torques {  // franka::Torques: joint torques without gravity (the robot adds G(q))
   std::array<double, 2> tau_J{};
   bool motion_finished = false;
 };
@@ -35,7 +47,8 @@ struct Torques {  // franka::Torques
 using Callback = std::function<Torques(const RobotState&, Duration)>;
 
 // franka::Robot::control stand-in: calls the callback every millisecond with the plant's state and
-// applies the torques, until the callback reports motion_finished.
+// applies the torques plus the robot's own gravity compensation, until the callback reports
+// motion_finished. Like libfranka, it reports the external wrench with the reaction sign.
 inline size_t control(example::Plant& plant, const Callback& cb) {
   RobotState state;
   Duration period{0.0};  // libfranka passes 0 on the first call
@@ -44,11 +57,13 @@ inline size_t control(example::Plant& plant, const Callback& cb) {
   for (;;) {
     state.q = plant.q;
     state.dq = plant.qd;
-    state.O_F_ext_hat_K = plant.wrench;
+    for (size_t i = 0; i < 6; ++i) state.O_F_ext_hat_K[i] = -plant.wrench[i];
     const Torques tau = cb(state, period);
     ++calls;
     if (tau.motion_finished) return calls;
-    plant.step(t, 1e-3, tau.tau_J);
+    std::array<double, 2> g{};  // the robot's gravity compensation, added to the command
+    example::check(hrc_robot_gravity(plant.robot, plant.q.data(), g.data(), 2), "hrc_robot_gravity");
+    plant.step(t, 1e-3, {tau.tau_J[0] + g[0], tau.tau_J[1] + g[1]});
     t += 1e-3;
     period.s = 1e-3;
   }
@@ -60,6 +75,15 @@ int main(int argc, char** argv) {
   const std::string path = argc > 1 ? argv[1] : "scenarios/handover_change.toml";
   HrcOnlineInfo info{};
   HrcOnline* ctl = example::open_controller(path, info);
+  // libfranka's conventions (see the top of this file), set before the first tick.
+  HrcSensorSettings sensor{};
+  sensor.struct_size = sizeof(HrcSensorSettings);
+  example::check(hrc_online_sensor(ctl, &sensor), "hrc_online_sensor");  // the scenario's, e.g. its filter
+  sensor.frame = HRC_WRENCH_FRAME_BASE;
+  sensor.sign = HRC_WRENCH_SIGN_REACTION;
+  example::check(hrc_online_set_sensor(ctl, &sensor), "hrc_online_set_sensor");
+  example::check(hrc_online_set_robot_compensates_gravity(ctl, true),
+                 "hrc_online_set_robot_compensates_gravity");
 
   example::Plant plant(example::inverse_kinematics(0.5, 0.8));
   double time = info.t0;

@@ -206,7 +206,8 @@ impl OnlineController {
 
     /// The controller's telemetry: `ticks` (steps since creation or `reset`), `goal` (the planner's
     /// goal g, m, world), `goal_estimate` (the intent observer's ĝ, m), `original_goal` (m),
-    /// `replans`, `failed_replans`, `replan_times` (s), `plan_status`, and `last` — the last tick's
+    /// `replans`, `failed_replans`, `replan_times` (s), `plan_status`, `replan_in_progress` (a
+    /// re-plan decided and not yet in effect), and `last` — the last tick's
     /// values (None before the first `step`): `t` (s), `x`, `dx` (measured end-effector position m,
     /// velocity m/s), `x_ref`, `v_ref` (task reference now), `next_x_ref`, `next_v_ref` (at t + dt),
     /// `q_d` (rad), `dq_d` (rad/s; the joint reference), `tau_raw`, `tau` (N·m, before and after the
@@ -235,6 +236,7 @@ impl OnlineController {
             .and_then(|v| v.as_str().map(String::from))
             .unwrap_or_default();
         d.set_item("plan_status", status)?;
+        d.set_item("replan_in_progress", s.ctl.replan_in_progress())?;
         let Some((t, c)) = &s.last else {
             d.set_item("last", py.None())?;
             return Ok(d);

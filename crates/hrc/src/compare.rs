@@ -50,6 +50,7 @@ pub fn compare_with(sc: &Scenario, progress: &dyn Fn(&str)) -> Result<CompareRep
 
 /// [`compare_with`] of an already [`resolve`]d scenario.
 pub fn compare_resolved(res: &Resolved, progress: &dyn Fn(&str)) -> Result<CompareReport> {
+    crate::validate::refuse_offline_robot_gravity(res)?;
     let (sc, cfg) = (&res.scenario, &res.config);
     let planned = plan(sc, &PlanOptions::default())?;
     if !planned.status().is_ok() {

@@ -180,6 +180,7 @@ pub fn run_resolved(res: &Resolved, opts: &RunOptions) -> Result<RunReport> {
     if opts.online {
         return run_online_pair(res);
     }
+    crate::validate::refuse_offline_robot_gravity(res)?;
     if res.safety.as_ref().is_some_and(|s| s.enforce) {
         return run_enforced(res, opts);
     }
@@ -207,6 +208,7 @@ pub(crate) fn track_into(
     res: &Resolved,
     sink: Option<&mut dyn hrc_sim::SampleSink>,
 ) -> Result<RunReport> {
+    crate::validate::refuse_offline_robot_gravity(res)?;
     let (sc, cfg) = (&res.scenario, &res.config);
     let started = Instant::now();
     let mut summary = RunSummary::empty(sc, Status::Ok);

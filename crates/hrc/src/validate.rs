@@ -242,3 +242,23 @@ fn resolve_stages(sc: &Scenario) -> Result<Resolved, ScenarioError> {
 pub fn check(sc: &Scenario) -> crate::Result<()> {
     resolve(sc).map(|_| ())
 }
+
+/// The offline closed loop (`hrc run` without `--online`, `hrc compare`) refuses `[controller]
+/// robot_compensates_gravity = true`: only the online controller's output (the C ABI, Python,
+/// ROS 2, `hrc replay`, `hrc run --online`) excludes `G(q)`; the offline controllers command the
+/// whole torque to a plant that adds no gravity of its own (docs/SENSORS.md). Bad input (exit 2)
+/// naming the key.
+pub(crate) fn refuse_offline_robot_gravity(res: &Resolved) -> crate::Result<()> {
+    if !res.config.controller.robot_compensates_gravity {
+        return Ok(());
+    }
+    Err(res
+        .scenario
+        .error_at(
+            "controller.robot_compensates_gravity",
+            "robot_compensates_gravity = true is read by the online controller only (hrc run \
+             --online, hrc replay, the C ABI, Python, ROS 2): the offline run commands the whole \
+             torque, gravity included; expected false (or no key) for an offline run or compare",
+        )
+        .into())
+}

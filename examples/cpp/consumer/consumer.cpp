@@ -58,7 +58,17 @@ bool run(HrcOnline* ctl, HrcRobot* arm, const HrcOnlineInfo& info, std::vector<d
       }
     }
   }
-  std::printf("1000 ticks, dof %zu, peak |tau| %.2f N m\n", n, peak);
+  // The telemetry of the last tick through the installed header (struct_size checked by hrc).
+  HrcOnlineState st{};
+  st.struct_size = sizeof st;
+  if (!ok(hrc_online_state(ctl, &st), "hrc_online_state")) return false;
+  if (st.ticks != 1000 || st.dof != n || st.phase != HRC_PHASE_TRACKING) {
+    std::fprintf(stderr, "hrc_online_state: %llu ticks, dof %zu, phase %d\n",
+                 static_cast<unsigned long long>(st.ticks), st.dof, st.phase);
+    return false;
+  }
+  std::printf("1000 ticks, dof %zu, peak |tau| %.2f N m, x_ref (%.3f, %.3f, %.3f) m\n", n, peak,
+              st.x_ref[0], st.x_ref[1], st.x_ref[2]);
   return true;
 }
 

@@ -341,6 +341,7 @@ class OnlineState(TypedDict):
     failed_replans: int
     replan_times: F64
     plan_status: str
+    replan_in_progress: bool
     last: Optional[TickState]
 
 class OnlineController:

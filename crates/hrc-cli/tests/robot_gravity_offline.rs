@@ -1,0 +1,52 @@
+//! `[controller] robot_compensates_gravity = true` is the online controller's (issue #26): the
+//! offline run and compare refuse it as bad input (exit 2) naming the key at its line and column,
+//! through the CLI and the library (docs/SENSORS.md).
+
+use std::process::Command;
+
+/// The paper's scenario on a 0.3 s horizon with the key set.
+fn scenario() -> String {
+    let base = hrc_scenario::PAPER_TOML.replace("\ntf = 10.0", "\ntf = 0.3");
+    assert!(!base.contains("[controller]"));
+    base + "\n[controller]\nrobot_compensates_gravity = true\n"
+}
+
+#[test]
+fn offline_run_and_compare_refuse_robot_compensates_gravity_with_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("g.toml");
+    let text = scenario();
+    std::fs::write(&path, &text).unwrap();
+    let line = text
+        .lines()
+        .position(|l| l.starts_with("robot_compensates_gravity"))
+        .unwrap()
+        + 1;
+    for cmd in ["run", "compare"] {
+        let out = Command::new(env!("CARGO_BIN_EXE_hrc"))
+            .args([cmd, path.to_str().unwrap(), "--out", dir.path().join(cmd).to_str().unwrap()])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{cmd}: {err}");
+        assert!(err.contains("controller.robot_compensates_gravity"), "{cmd}: {err}");
+        assert!(err.contains(&format!("g.toml:{line}:")), "{cmd}: {err}");
+        assert!(!dir.path().join(cmd).join("tracking.csv").exists());
+    }
+    // Without the key the same run succeeds (the refusal is the key's).
+    std::fs::write(&path, text.replace("robot_compensates_gravity = true", "")).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_hrc"))
+        .args(["run", path.to_str().unwrap(), "--out", dir.path().join("ok").to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+}
+
+#[test]
+fn the_library_refuses_it_offline_as_bad_input() {
+    let sc = hrc_scenario::Scenario::from_toml_str(&scenario(), "<memory>").unwrap();
+    let res = hrc::resolve(&sc).unwrap();
+    assert!(res.config.controller.robot_compensates_gravity);
+    let e = hrc::run_resolved(&res, &hrc::RunOptions::default()).unwrap_err();
+    assert!(e.is_input() && e.to_string().contains("robot_compensates_gravity"), "{e}");
+}
