@@ -7,7 +7,7 @@ use std::process::Command;
 /// The paper's scenario on a 0.3 s horizon with the key set.
 fn scenario() -> String {
     let base = hrc_scenario::PAPER_TOML.replace("\ntf = 10.0", "\ntf = 0.3");
-    assert!(!base.contains("[controller]"));
+    assert!(!base.lines().any(|l| l.trim() == "[controller]"));
     base + "\n[controller]\nrobot_compensates_gravity = true\n"
 }
 
