@@ -36,7 +36,7 @@
 // `O_F_ext_hat_K`).
 #define HRC_WRENCH_SIGN_REACTION 1
 
-// The length of the joint arrays of [`HrcOnlineState`] (the online controller's largest number of
+// The length of the joint arrays of `HrcOnlineState` (the online controller's largest number of
 // joints); the first `dof` entries are used.
 #define HRC_MAX_DOF 8
 

@@ -24,22 +24,40 @@ fn offline_run_and_compare_refuse_robot_compensates_gravity_with_exit_2() {
         + 1;
     for cmd in ["run", "compare"] {
         let out = Command::new(env!("CARGO_BIN_EXE_hrc"))
-            .args([cmd, path.to_str().unwrap(), "--out", dir.path().join(cmd).to_str().unwrap()])
+            .args([
+                cmd,
+                path.to_str().unwrap(),
+                "--out",
+                dir.path().join(cmd).to_str().unwrap(),
+            ])
             .output()
             .unwrap();
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{cmd}: {err}");
-        assert!(err.contains("controller.robot_compensates_gravity"), "{cmd}: {err}");
+        assert!(
+            err.contains("controller.robot_compensates_gravity"),
+            "{cmd}: {err}"
+        );
         assert!(err.contains(&format!("g.toml:{line}:")), "{cmd}: {err}");
         assert!(!dir.path().join(cmd).join("tracking.csv").exists());
     }
     // Without the key the same run succeeds (the refusal is the key's).
     std::fs::write(&path, text.replace("robot_compensates_gravity = true", "")).unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_hrc"))
-        .args(["run", path.to_str().unwrap(), "--out", dir.path().join("ok").to_str().unwrap()])
+        .args([
+            "run",
+            path.to_str().unwrap(),
+            "--out",
+            dir.path().join("ok").to_str().unwrap(),
+        ])
         .output()
         .unwrap();
-    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }
 
 #[test]
@@ -48,5 +66,8 @@ fn the_library_refuses_it_offline_as_bad_input() {
     let res = hrc::resolve(&sc).unwrap();
     assert!(res.config.controller.robot_compensates_gravity);
     let e = hrc::run_resolved(&res, &hrc::RunOptions::default()).unwrap_err();
-    assert!(e.is_input() && e.to_string().contains("robot_compensates_gravity"), "{e}");
+    assert!(
+        e.is_input() && e.to_string().contains("robot_compensates_gravity"),
+        "{e}"
+    );
 }

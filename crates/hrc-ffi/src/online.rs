@@ -91,7 +91,10 @@ pub unsafe extern "C" fn hrc_online_new(
 impl HrcOnline {
     /// The handle of a resolved configuration `cfg` of scenario `s`: the controller with its
     /// initial plan, the safety check, empty telemetry.
-    pub(crate) fn build(s: &hrc_scenario::Scenario, cfg: &ControllerConfig) -> Result<Self, Failure> {
+    pub(crate) fn build(
+        s: &hrc_scenario::Scenario,
+        cfg: &ControllerConfig,
+    ) -> Result<Self, Failure> {
         let ctl = OnlineController::new(cfg, Mode::Online).map_err(online_failure)?;
         let safety = crate::safety::SafetyState::new(s, cfg)?;
         if !ctl.plan_status().is_ok() {

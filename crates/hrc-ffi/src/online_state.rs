@@ -128,7 +128,11 @@ impl Default for HrcOnlineState {
 ///
 /// # Safety
 /// `p` is non-NULL (checked by the caller) and points to a struct that starts with a `size_t`.
-pub(crate) unsafe fn check_struct_size<T>(p: *const T, what: &str, want: usize) -> Result<(), Failure> {
+pub(crate) unsafe fn check_struct_size<T>(
+    p: *const T,
+    what: &str,
+    want: usize,
+) -> Result<(), Failure> {
     // SAFETY: the function's contract: only the first field is read.
     let size = unsafe { std::ptr::read(p.cast::<usize>()) };
     if size == want {

@@ -12,8 +12,8 @@ use hrc_ffi::*;
 use hrc_rt::{ControllerConfig, Mode, OnlineController};
 
 fn panda_text() -> String {
-    let p =
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/panda_handover_change.toml");
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenarios/panda_handover_change.toml");
     std::fs::read_to_string(p).expect("panda_handover_change.toml")
 }
 
@@ -66,22 +66,48 @@ fn state_equals_the_controllers_own_telemetry_bit_for_bit_every_tick() {
     for k in 0..ticks {
         let t = k as f64 * 1e-3;
         let (mut a, mut b) = ([0.0; 2], [0.0; 2]);
-        let tick = rust.step_tick(t, &plant.q, &plant.qd, &plant.f, &mut a).unwrap();
+        let tick = rust
+            .step_tick(t, &plant.q, &plant.qd, &plant.f, &mut a)
+            .unwrap();
         assert!(step(h, t, &plant.q, &plant.qd, &plant.f, &mut b) as i32 >= 0);
         let st = state(h);
         assert_eq!(st.ticks, k as u64 + 1);
         assert_eq!(st.t.to_bits(), t.to_bits());
-        assert_eq!(bits(&st.x_ref[..2]), bits(&tick.x_ref.as_slice()[..2]), "x_ref at tick {k}");
-        assert_eq!(bits(&st.v_ref[..2]), bits(&tick.v_ref.as_slice()[..2]), "v_ref at tick {k}");
-        assert_eq!(bits(&st.x[..2]), bits(&tick.x.as_slice()[..2]), "x at tick {k}");
+        assert_eq!(
+            bits(&st.x_ref[..2]),
+            bits(&tick.x_ref.as_slice()[..2]),
+            "x_ref at tick {k}"
+        );
+        assert_eq!(
+            bits(&st.v_ref[..2]),
+            bits(&tick.v_ref.as_slice()[..2]),
+            "v_ref at tick {k}"
+        );
+        assert_eq!(
+            bits(&st.x[..2]),
+            bits(&tick.x.as_slice()[..2]),
+            "x at tick {k}"
+        );
         assert_eq!(bits(&st.q_d[..2]), bits(&tick.q_d[..2]), "q_d at tick {k}");
-        assert_eq!(bits(&st.dq_d[..2]), bits(&tick.qd_d[..2]), "dq_d at tick {k}");
+        assert_eq!(
+            bits(&st.dq_d[..2]),
+            bits(&tick.qd_d[..2]),
+            "dq_d at tick {k}"
+        );
         assert_eq!(bits(&st.goal), bits(&rust.goal()), "goal at tick {k}");
-        assert_eq!(bits(&st.goal_estimate), bits(&rust.goal_estimate()), "ĝ at tick {k}");
+        assert_eq!(
+            bits(&st.goal_estimate),
+            bits(&rust.goal_estimate()),
+            "ĝ at tick {k}"
+        );
         assert_eq!(st.resweep_in_progress, rust.replan_in_progress());
         assert_eq!(st.replans, rust.replan_stats().replans);
         assert_eq!(st.task_phase, cfg.phase_at(t));
-        let want = if tick.hold { HRC_PHASE_HOLDING } else { HRC_PHASE_TRACKING };
+        let want = if tick.hold {
+            HRC_PHASE_HOLDING
+        } else {
+            HRC_PHASE_TRACKING
+        };
         assert_eq!(st.phase, want);
         assert_eq!((st.x_ref[2], st.q_d[2]), (0.0, 0.0), "unused entries are 0");
         in_progress += usize::from(st.resweep_in_progress);
@@ -116,16 +142,27 @@ fn state_refuses_null_and_another_struct_size() {
     }
     s.struct_size = 8;
     // SAFETY: a live handle and a writable struct.
-    assert_eq!(unsafe { hrc_online_state(h, &mut s) }, HrcStatus::ErrStructSize);
+    assert_eq!(
+        unsafe { hrc_online_state(h, &mut s) },
+        HrcStatus::ErrStructSize
+    );
     let e = common::last_error();
-    assert!(e.contains("struct_size") && e.contains(&format!("{}", std::mem::size_of::<HrcOnlineState>())), "{e}");
+    assert!(
+        e.contains("struct_size")
+            && e.contains(&format!("{}", std::mem::size_of::<HrcOnlineState>())),
+        "{e}"
+    );
     assert_eq!(s.ticks, 0, "nothing written");
     // SAFETY: the handle made above.
     unsafe { hrc_online_free(h) };
 }
 
 /// `hrc_online_new_with_urdf` of `toml`, `urdf`, `ee` (None: NULL): the status and the handle.
-fn with_urdf(toml: Option<&str>, urdf: Option<&str>, ee: Option<&str>) -> (HrcStatus, *mut HrcOnline) {
+fn with_urdf(
+    toml: Option<&str>,
+    urdf: Option<&str>,
+    ee: Option<&str>,
+) -> (HrcStatus, *mut HrcOnline) {
     let c = |s: Option<&str>| s.map(|s| CString::new(s).unwrap());
     let (t, u, e) = (c(toml), c(urdf), c(ee));
     let p = |s: &Option<CString>| s.as_ref().map_or(null(), |s| s.as_ptr());
@@ -139,9 +176,17 @@ fn with_urdf(toml: Option<&str>, urdf: Option<&str>, ee: Option<&str>) -> (HrcSt
 fn new_with_urdf_on_the_panda_urdf_gives_the_builtin_pandas_torques_bit_for_bit() {
     let text = panda_text();
     let builtin = common::online(&text);
-    let (st, urdf) = with_urdf(Some(&text), Some(hrc_robot::sample_models::PANDA_URDF), None);
+    let (st, urdf) = with_urdf(
+        Some(&text),
+        Some(hrc_robot::sample_models::PANDA_URDF),
+        None,
+    );
     assert_eq!(st, HrcStatus::Ok, "{}", common::last_error());
-    let (st, named) = with_urdf(Some(&text), Some(hrc_robot::sample_models::PANDA_URDF), Some("panda_hand_tcp"));
+    let (st, named) = with_urdf(
+        Some(&text),
+        Some(hrc_robot::sample_models::PANDA_URDF),
+        Some("panda_hand_tcp"),
+    );
     assert_eq!(st, HrcStatus::Ok, "{}", common::last_error());
     let mut info = HrcOnlineInfo::default();
     // SAFETY: a live handle and a valid output.
@@ -173,11 +218,35 @@ fn new_with_urdf_errors_name_the_argument() {
     let text = panda_text();
     let urdf = hrc_robot::sample_models::PANDA_URDF;
     let cases: [(Option<&str>, Option<&str>, Option<&str>, HrcStatus, &str); 6] = [
-        (None, Some(urdf), None, HrcStatus::ErrNull, "`scenario_toml`"),
+        (
+            None,
+            Some(urdf),
+            None,
+            HrcStatus::ErrNull,
+            "`scenario_toml`",
+        ),
         (Some(&text), None, None, HrcStatus::ErrNull, "`urdf_xml`"),
-        (Some("[task\n"), Some(urdf), None, HrcStatus::ErrScenario, "`scenario_toml`"),
-        (Some(&text), Some("<robot name='x'>"), None, HrcStatus::ErrRobot, "`urdf_xml`"),
-        (Some(&text), Some(urdf), Some("no_such_frame"), HrcStatus::ErrRobot, "`ee_frame` = \"no_such_frame\""),
+        (
+            Some("[task\n"),
+            Some(urdf),
+            None,
+            HrcStatus::ErrScenario,
+            "`scenario_toml`",
+        ),
+        (
+            Some(&text),
+            Some("<robot name='x'>"),
+            None,
+            HrcStatus::ErrRobot,
+            "`urdf_xml`",
+        ),
+        (
+            Some(&text),
+            Some(urdf),
+            Some("no_such_frame"),
+            HrcStatus::ErrRobot,
+            "`ee_frame` = \"no_such_frame\"",
+        ),
         (
             Some(&text.replace("[robot]\n", "[robot]\nm1 = 3.0\n")),
             Some(urdf),
@@ -225,7 +294,10 @@ fn set_sensor_validates_every_field_and_names_it() {
     let h = common::online(&common::scenario_text());
     let base = sensor(h);
     // The scenario's old online.filter_hz = 20 is the filter in effect.
-    assert_eq!((base.frame, base.sign, base.cutoff_hz), (HRC_WRENCH_FRAME_BASE, HRC_WRENCH_SIGN_APPLIED, 20.0));
+    assert_eq!(
+        (base.frame, base.sign, base.cutoff_hz),
+        (HRC_WRENCH_FRAME_BASE, HRC_WRENCH_SIGN_APPLIED, 20.0)
+    );
     let bad: [(&str, fn(&mut HrcSensorSettings)); 9] = [
         ("settings->frame", |s| s.frame = 7),
         ("settings->sign", |s| s.sign = -1),
@@ -271,20 +343,33 @@ fn set_sensor_is_a_setup_call_kept_by_reset() {
     let mut tau = [0.0; 2];
     // A rejected input changes nothing: still before the first tick.
     let nan = [f64::NAN, 0.0];
-    assert_eq!(step(h, 0.0, &plant.q, &plant.qd, &nan, &mut tau), HrcStatus::ErrNonFinite);
+    assert_eq!(
+        step(h, 0.0, &plant.q, &plant.qd, &nan, &mut tau),
+        HrcStatus::ErrNonFinite
+    );
     assert_eq!(set_sensor(h, &s), HrcStatus::Ok);
     assert!(step(h, 0.0, &plant.q, &plant.qd, &plant.f, &mut tau) as i32 >= 0);
     assert_eq!(set_sensor(h, &s), HrcStatus::ErrInvalidValue);
     let e = common::last_error();
-    assert!(e.contains("hrc_online_set_sensor") && e.contains("before the first tick"), "{e}");
+    assert!(
+        e.contains("hrc_online_set_sensor") && e.contains("before the first tick"),
+        "{e}"
+    );
     // SAFETY: a live handle.
     unsafe {
-        assert_eq!(hrc_online_set_robot_compensates_gravity(h, true), HrcStatus::ErrInvalidValue);
+        assert_eq!(
+            hrc_online_set_robot_compensates_gravity(h, true),
+            HrcStatus::ErrInvalidValue
+        );
         assert!(common::last_error().contains("hrc_online_set_robot_compensates_gravity"));
         assert_eq!(hrc_online_reset(h), HrcStatus::Ok);
     }
     assert_eq!(sensor(h), s, "reset keeps the settings");
-    assert_eq!(set_sensor(h, &s), HrcStatus::Ok, "allowed again after reset");
+    assert_eq!(
+        set_sensor(h, &s),
+        HrcStatus::Ok,
+        "allowed again after reset"
+    );
     // SAFETY: the handle made above.
     unsafe { hrc_online_free(h) };
 }
@@ -305,7 +390,12 @@ fn set_sensor_gives_the_torques_of_the_same_toml_keys_bit_for_bit() {
     s.tool_mass_kg = 0.7;
     s.tool_com = [0.02, 0.0, 0.0];
     s.cutoff_hz = 15.0;
-    assert_eq!(set_sensor(set, &s), HrcStatus::Ok, "{}", common::last_error());
+    assert_eq!(
+        set_sensor(set, &s),
+        HrcStatus::Ok,
+        "{}",
+        common::last_error()
+    );
     assert_eq!(sensor(toml), s);
     let mut plant = common::Plant::new();
     let mut differs = false;
@@ -320,7 +410,10 @@ fn set_sensor_gives_the_torques_of_the_same_toml_keys_bit_for_bit() {
         differs |= bits(&a) != bits(&c);
         plant.step(t, 1e-3, &a);
     }
-    assert!(differs, "the settings change the torques (the test can fail)");
+    assert!(
+        differs,
+        "the settings change the torques (the test can fail)"
+    );
     // SAFETY: the handles made above.
     unsafe {
         hrc_online_free(toml);
@@ -335,11 +428,17 @@ fn set_robot_compensates_gravity_removes_g_of_q() {
     let full = common::online(&text);
     let without = common::online(&text);
     // SAFETY: a live handle.
-    assert_eq!(unsafe { hrc_online_set_robot_compensates_gravity(without, true) }, HrcStatus::Ok);
+    assert_eq!(
+        unsafe { hrc_online_set_robot_compensates_gravity(without, true) },
+        HrcStatus::Ok
+    );
     let mut robot = null_mut();
     let name = CString::new("panda").unwrap();
     // SAFETY: a valid string and output.
-    assert_eq!(unsafe { hrc_robot_new(name.as_ptr(), &mut robot) }, HrcStatus::Ok);
+    assert_eq!(
+        unsafe { hrc_robot_new(name.as_ptr(), &mut robot) },
+        HrcStatus::Ok
+    );
     let mut worst = 0.0f64;
     let mut q = PANDA_Q0;
     for k in 0..200 {
@@ -350,7 +449,10 @@ fn set_robot_compensates_gravity_removes_g_of_q() {
         assert!(step(full, t, &q, &qd, &f, &mut a) as i32 >= 0);
         assert!(step(without, t, &q, &qd, &f, &mut b) as i32 >= 0);
         // SAFETY: a live robot handle and buffers of 7.
-        assert_eq!(unsafe { hrc_robot_gravity(robot, q.as_ptr(), g.as_mut_ptr(), 7) }, HrcStatus::Ok);
+        assert_eq!(
+            unsafe { hrc_robot_gravity(robot, q.as_ptr(), g.as_mut_ptr(), 7) },
+            HrcStatus::Ok
+        );
         for i in 0..7 {
             worst = worst.max((a[i] - g[i] - b[i]).abs());
         }
