@@ -81,7 +81,9 @@ typedef enum HrcStatus {
   HRC_STATUS_ERR_NON_FINITE = -3,
   // `hrc_online_set_param`: no parameter has this name.
   HRC_STATUS_ERR_UNKNOWN_PARAMETER = -4,
-  // A value out of its range (`hrc_online_set_param` values or `ramp_s`).
+  // A value out of its range (`hrc_online_set_param` values or `ramp_s`, an `HrcSensorSettings`
+  // field), or a setup call after the first tick (`hrc_online_set_sensor`,
+  // `hrc_online_set_robot_compensates_gravity`).
   HRC_STATUS_ERR_INVALID_VALUE = -5,
   // The scenario could not be read or is invalid (file, TOML, a section's keys).
   HRC_STATUS_ERR_SCENARIO = -6,

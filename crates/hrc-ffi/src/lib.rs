@@ -74,7 +74,9 @@ pub enum HrcStatus {
     ErrNonFinite = -3,
     /// `hrc_online_set_param`: no parameter has this name.
     ErrUnknownParameter = -4,
-    /// A value out of its range (`hrc_online_set_param` values or `ramp_s`).
+    /// A value out of its range (`hrc_online_set_param` values or `ramp_s`, an `HrcSensorSettings`
+    /// field), or a setup call after the first tick (`hrc_online_set_sensor`,
+    /// `hrc_online_set_robot_compensates_gravity`).
     ErrInvalidValue = -5,
     /// The scenario could not be read or is invalid (file, TOML, a section's keys).
     ErrScenario = -6,

@@ -88,10 +88,12 @@ fn from_c(c: &HrcSensorSettings) -> Result<SensorSettings, Failure> {
         HRC_WRENCH_FRAME_BASE => WrenchFrame::Base,
         HRC_WRENCH_FRAME_TOOL => WrenchFrame::Tool,
         HRC_WRENCH_FRAME_SENSOR => WrenchFrame::Sensor,
-        v => return Err(invalid(format!(
+        v => {
+            return Err(invalid(format!(
             "`settings->frame` = {v}: expected HRC_WRENCH_FRAME_BASE (0), HRC_WRENCH_FRAME_TOOL \
                  (1) or HRC_WRENCH_FRAME_SENSOR (2)"
-        ))),
+        )))
+        }
     };
     let sign = match c.sign {
         HRC_WRENCH_SIGN_APPLIED => WrenchSign::Applied,

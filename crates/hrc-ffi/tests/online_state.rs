@@ -17,7 +17,27 @@ fn panda_text() -> String {
     std::fs::read_to_string(p).expect("panda_handover_change.toml")
 }
 
-const PANDA_Q0: [f64; 7] = [0.0, -0.785398, 0.0, -2.356194, 0.0, 1.570796, 0.785398];
+const PANDA_Q0: [f64; 7] = [
+    0.0,
+    -std::f64::consts::FRAC_PI_4,
+    0.0,
+    -2.356194,
+    0.0,
+    std::f64::consts::FRAC_PI_2,
+    std::f64::consts::FRAC_PI_4,
+];
+
+/// A `hrc_online_new_with_urdf` case: scenario text, URDF text, `ee_frame`, the status expected and
+/// what the message names.
+type UrdfCase<'a> = (
+    Option<&'a str>,
+    Option<&'a str>,
+    Option<&'a str>,
+    HrcStatus,
+    &'a str,
+);
+/// A bad sensor field: its name and how to break it.
+type BadField = (&'static str, fn(&mut HrcSensorSettings));
 
 fn state(h: *const HrcOnline) -> HrcOnlineState {
     let mut s = HrcOnlineState::default();
@@ -142,10 +162,8 @@ fn state_refuses_null_and_another_struct_size() {
     }
     s.struct_size = 8;
     // SAFETY: a live handle and a writable struct.
-    assert_eq!(
-        unsafe { hrc_online_state(h, &mut s) },
-        HrcStatus::ErrStructSize
-    );
+    let st = unsafe { hrc_online_state(h, &mut s) };
+    assert_eq!(st, HrcStatus::ErrStructSize);
     let e = common::last_error();
     assert!(
         e.contains("struct_size")
@@ -217,7 +235,7 @@ fn new_with_urdf_on_the_panda_urdf_gives_the_builtin_pandas_torques_bit_for_bit(
 fn new_with_urdf_errors_name_the_argument() {
     let text = panda_text();
     let urdf = hrc_robot::sample_models::PANDA_URDF;
-    let cases: [(Option<&str>, Option<&str>, Option<&str>, HrcStatus, &str); 6] = [
+    let cases: [UrdfCase; 6] = [
         (
             None,
             Some(urdf),
@@ -298,7 +316,7 @@ fn set_sensor_validates_every_field_and_names_it() {
         (base.frame, base.sign, base.cutoff_hz),
         (HRC_WRENCH_FRAME_BASE, HRC_WRENCH_SIGN_APPLIED, 20.0)
     );
-    let bad: [(&str, fn(&mut HrcSensorSettings)); 9] = [
+    let bad: [BadField; 9] = [
         ("settings->frame", |s| s.frame = 7),
         ("settings->sign", |s| s.sign = -1),
         ("settings->tool_mass_kg", |s| s.tool_mass_kg = -0.5),
@@ -428,17 +446,13 @@ fn set_robot_compensates_gravity_removes_g_of_q() {
     let full = common::online(&text);
     let without = common::online(&text);
     // SAFETY: a live handle.
-    assert_eq!(
-        unsafe { hrc_online_set_robot_compensates_gravity(without, true) },
-        HrcStatus::Ok
-    );
+    let st = unsafe { hrc_online_set_robot_compensates_gravity(without, true) };
+    assert_eq!(st, HrcStatus::Ok);
     let mut robot = null_mut();
     let name = CString::new("panda").unwrap();
     // SAFETY: a valid string and output.
-    assert_eq!(
-        unsafe { hrc_robot_new(name.as_ptr(), &mut robot) },
-        HrcStatus::Ok
-    );
+    let st = unsafe { hrc_robot_new(name.as_ptr(), &mut robot) };
+    assert_eq!(st, HrcStatus::Ok);
     let mut worst = 0.0f64;
     let mut q = PANDA_Q0;
     for k in 0..200 {
@@ -449,10 +463,8 @@ fn set_robot_compensates_gravity_removes_g_of_q() {
         assert!(step(full, t, &q, &qd, &f, &mut a) as i32 >= 0);
         assert!(step(without, t, &q, &qd, &f, &mut b) as i32 >= 0);
         // SAFETY: a live robot handle and buffers of 7.
-        assert_eq!(
-            unsafe { hrc_robot_gravity(robot, q.as_ptr(), g.as_mut_ptr(), 7) },
-            HrcStatus::Ok
-        );
+        let st = unsafe { hrc_robot_gravity(robot, q.as_ptr(), g.as_mut_ptr(), 7) };
+        assert_eq!(st, HrcStatus::Ok);
         for i in 0..7 {
             worst = worst.max((a[i] - g[i] - b[i]).abs());
         }
