@@ -24,3 +24,5 @@ mod schema;
 mod shipped;
 #[path = "sweep_merge.rs"]
 mod sweep_merge;
+#[path = "robot_gravity_offline.rs"]
+mod robot_gravity_offline;

@@ -16,3 +16,5 @@ mod replan_mode;
 mod safety;
 #[path = "same_numbers.rs"]
 mod same_numbers;
+#[path = "online_state.rs"]
+mod online_state;
