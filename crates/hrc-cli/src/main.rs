@@ -16,7 +16,6 @@ mod budget;
 mod commands;
 mod print;
 mod robot_cmd;
-mod robot_init;
 #[cfg(feature = "ros2")]
 mod ros2_cmd;
 mod safety_cmd;
@@ -189,9 +188,11 @@ enum Command {
         #[arg(long)]
         markdown: bool,
     },
-    /// Print the rigid-body dynamics terms of a robot at one state as JSON.
+    /// Print the rigid-body dynamics terms of a robot at one state as JSON. A URDF tree is loaded
+    /// whole (every moving joint, as Python's `hrc.Robot.from_urdf` and C's `hrc_robot_new`);
+    /// `--ee` or `--lock` reduce it to the control chain of the end effector.
     #[command(
-        after_help = "Example:\n  hrc dynamics --robot planar2 --q 0.5,1.0 --qd 0,0 --qdd 0,0\n  hrc dynamics --robot panda --q 0,0,0,-1.5,0,1.5,0.7"
+        after_help = "Example:\n  hrc dynamics --robot planar2 --q 0.5,1.0 --qd 0,0 --qdd 0,0\n  hrc dynamics --robot panda --q 0,0,0,-1.5,0,1.5,0.7\n  hrc dynamics --robot panda_fingers.urdf --q 0,0,0,-1.5,0,1.5,0.7 --ee panda_hand_tcp"
     )]
     Dynamics {
         /// planar2, panda, ur5, or a path to a URDF file.
@@ -211,10 +212,12 @@ enum Command {
         /// Joint accelerations, rad/s² (default zeros).
         #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
         qdd: Option<Vec<f64>>,
-        /// Lock joints at values: NAME=VALUE,… (rad or m; Pinocchio's buildReducedModel).
+        /// Lock joints at values: NAME=VALUE,… (rad or m; Pinocchio's buildReducedModel), and
+        /// reduce the tree to the control chain of the end effector (other joints held at 0).
         #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
         lock: Vec<String>,
-        /// End-effector frame: only the joints on the root→FRAME path stay free.
+        /// End-effector frame: reduce the tree to the control chain to FRAME (only the joints on
+        /// the root→FRAME path stay free; the others are held at 0). Default: the full tree.
         #[arg(long)]
         ee: Option<String>,
     },

@@ -4,9 +4,7 @@
 use crate::term::{errln, outln};
 use std::path::PathBuf;
 
-use hrc_robot::{JointKind, LockedJoint, RobotModel};
-use serde::Serialize;
-use serde_json::json;
+use hrc_robot::{LockedJoint, Reduction, RobotInfo, RobotModel};
 
 use crate::{Failure, Format, Ui};
 
@@ -34,66 +32,6 @@ pub(crate) fn run(cmd: RobotCommand) -> Result<(), Failure> {
     }
 }
 
-/// One joint of `hrc robot info --format json`. Infinite limits are left out (no limit).
-#[derive(Serialize)]
-struct JointInfo {
-    name: String,
-    #[serde(rename = "type")]
-    kind: &'static str,
-    parent: Option<String>,
-    axis: [f64; 3],
-    #[serde(skip_serializing_if = "Option::is_none")]
-    lower: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    upper: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    velocity: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    effort: Option<f64>,
-    body_mass: f64,
-    frames: Vec<String>,
-    mimic: bool,
-}
-
-fn finite(x: f64) -> Option<f64> {
-    x.is_finite().then_some(x)
-}
-
-fn kind_name(model: &RobotModel, i: usize) -> &'static str {
-    match model.joints()[i].kind {
-        JointKind::Prismatic => "prismatic",
-        JointKind::Revolute if model.lower_limits()[i].is_infinite() => "continuous",
-        JointKind::Revolute => "revolute",
-    }
-}
-
-fn joint_infos(model: &RobotModel) -> Vec<JointInfo> {
-    let names = model.joint_names();
-    model
-        .joints()
-        .iter()
-        .enumerate()
-        .map(|(i, j)| JointInfo {
-            name: j.name.clone(),
-            kind: kind_name(model, i),
-            parent: j.parent.map(|p| names[p].clone()),
-            axis: [j.axis.x, j.axis.y, j.axis.z],
-            lower: finite(model.lower_limits()[i]),
-            upper: finite(model.upper_limits()[i]),
-            velocity: finite(model.velocity_limits()[i]),
-            effort: finite(model.effort_limits()[i]),
-            body_mass: j.inertia.mass,
-            frames: model
-                .frames()
-                .iter()
-                .filter(|f| f.body == Some(i))
-                .map(|f| f.name.clone())
-                .collect(),
-            mimic: model.mimic_joints().contains(&j.name),
-        })
-        .collect()
-}
-
 fn limit_text(lo: Option<f64>, hi: Option<f64>, unit: &str) -> String {
     match (lo, hi) {
         (Some(l), Some(h)) => format!("[{l}, {h}] {unit}"),
@@ -101,48 +39,42 @@ fn limit_text(lo: Option<f64>, hi: Option<f64>, unit: &str) -> String {
     }
 }
 
+/// Indentation depth of each joint of `info` (parents come before their children).
+fn depths(info: &RobotInfo) -> Vec<usize> {
+    let mut depth: Vec<usize> = Vec::with_capacity(info.joints.len());
+    for j in &info.joints {
+        let parent = j
+            .parent
+            .as_ref()
+            .and_then(|p| info.joints.iter().position(|k| &k.name == p));
+        let d = parent.map_or(0, |p| depth[p] + 1);
+        depth.push(d);
+    }
+    depth
+}
+
 fn info(robot: &str, format: Format) -> Result<(), Failure> {
     let model = hrc_robot::load_robot(robot).map_err(Failure::input)?;
-    let joints = joint_infos(&model);
-    let ee = model.ee_frame();
-    let chain: Vec<String> = model
-        .support(ee)
-        .map_err(Failure::input)?
-        .iter()
-        .map(|&i| model.joints()[i].name.clone())
-        .collect();
-    let ee_name = model.frames()[ee.0].name.clone();
-    let base: Vec<String> = model
-        .frames()
-        .iter()
-        .filter(|f| f.body.is_none())
-        .map(|f| f.name.clone())
-        .collect();
-    let g = model.gravity();
+    let info = hrc_robot::robot_info(&model).map_err(Failure::input)?;
     if format == Format::Json {
-        let v = json!({
-            "name": model.name(), "dof": model.dof(), "total_mass": model.total_mass(),
-            "gravity": [g.x, g.y, g.z], "joints": joints, "base_frames": base,
-            "ee_frame": ee_name, "ee_chain": chain, "mimic_joints": model.mimic_joints(),
-        });
+        // Through a `serde_json::Value`: the keys print sorted, as they always have.
+        let v = serde_json::to_value(&info).map_err(Failure::runtime)?;
         outln!("{v}");
         return Ok(());
     }
+    let g = info.gravity;
     outln!(
         "robot {} — {} DOF, total moving mass {:.4} kg, gravity [{}, {}, {}] m/s²",
-        model.name(),
-        model.dof(),
-        model.total_mass(),
-        g.x,
-        g.y,
-        g.z
+        info.name,
+        info.dof,
+        info.total_mass,
+        g[0],
+        g[1],
+        g[2]
     );
-    outln!("base frames: {}", base.join(", "));
-    let mut depth = vec![0usize; joints.len()];
-    for (i, j) in model.joints().iter().enumerate() {
-        depth[i] = j.parent.map_or(0, |p| depth[p] + 1);
-    }
-    for (i, j) in joints.iter().enumerate() {
+    outln!("base frames: {}", info.base_frames.join(", "));
+    let depth = depths(&info);
+    for (i, j) in info.joints.iter().enumerate() {
         let unit = if j.kind == "prismatic" { "m" } else { "rad" };
         let vel = j
             .velocity
@@ -172,7 +104,11 @@ fn info(robot: &str, format: Format) -> Result<(), Failure> {
             j.frames.join(", ")
         );
     }
-    outln!("end effector {ee_name}: chain {}", chain.join(" → "));
+    outln!(
+        "end effector {}: chain {}",
+        info.ee_frame,
+        info.ee_chain.join(" → ")
+    );
     Ok(())
 }
 
@@ -198,24 +134,21 @@ pub(crate) fn parse_locks(items: &[String]) -> Result<Vec<LockedJoint>, Failure>
         .collect()
 }
 
-/// The model for `--lock`/`--ee`: the control chain to `ee` (default: the model's end effector),
-/// the given joints locked, every joint off the chain locked at 0. Unchanged for a plain chain.
+/// The model of `hrc dynamics`: the full model (every joint of a tree), or with `--ee` or
+/// `--lock` the control chain to `ee` (default: the model's end effector) with the given joints
+/// locked and every joint off the chain locked at 0 (`hrc_robot::RobotModel::reduce`).
 pub(crate) fn reduced_model(
     robot: &str,
     lock: &[String],
     ee: Option<&str>,
 ) -> Result<RobotModel, Failure> {
-    let mut model = hrc_robot::load_robot(robot).map_err(Failure::input)?;
-    if let Some(f) = ee {
-        model = model.with_ee_frame(f).map_err(Failure::input)?;
-    }
+    let model = hrc_robot::load_robot(robot).map_err(Failure::input)?;
     let locks = parse_locks(lock)?;
-    let ee = model.ee_frame();
-    let on_path = model.support(ee).map_err(Failure::input)?.len();
-    if locks.is_empty() && on_path == model.dof() {
-        return Ok(model);
-    }
-    let r = model.control_chain(ee, &locks).map_err(Failure::input)?;
+    let reduction = Reduction {
+        ee_frame: ee.map(str::to_string),
+        locked_joints: (!locks.is_empty()).then_some(locks),
+    };
+    let r = model.reduce(&reduction).map_err(Failure::input)?;
     if !r.locked.is_empty() {
         let l: Vec<String> = r
             .locked
@@ -257,16 +190,12 @@ pub(crate) fn init(ui: Ui, robot: &str, file: Option<PathBuf>, force: bool) -> R
             path.display()
         )));
     }
-    // A URDF path is written absolute so the scenario runs from any working directory.
-    let spec = if robot.to_ascii_lowercase().ends_with(".urdf") {
-        std::fs::canonicalize(robot)
-            .map_err(|e| Failure::Input(format!("--robot {robot}: {e}")))?
-            .display()
-            .to_string()
-    } else {
-        robot.to_string()
-    };
-    let text = crate::robot_init::scenario_text(&spec).map_err(Failure::input)?;
+    let text = hrc::robot_scenario(robot)
+        .map_err(|e| match e {
+            hrc::Error::InvalidOption { found, .. } => Failure::Input(format!("--robot {found}")),
+            e => Failure::input(e),
+        })?
+        .toml;
     let (dir, name) = crate::init_target(&path);
     let mut staged = hrc_io::Staged::new(dir).map_err(Failure::runtime)?;
     staged

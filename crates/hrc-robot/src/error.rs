@@ -130,6 +130,12 @@ pub enum RobotError {
         /// Why it stopped (`"max iterations"` or `"stalled"`).
         status: &'static str,
     },
+    /// `handover_poses`: no goal direction from the start pose is reachable by IK.
+    #[error("no reachable goal {reach} m from the start pose was found")]
+    NoHandoverGoal {
+        /// The start-to-goal distance searched (m).
+        reach: f64,
+    },
 }
 
 /// `Result` with [`RobotError`].

@@ -8,7 +8,9 @@ pub mod data;
 pub mod dls;
 pub mod energy;
 pub mod error;
+mod handover;
 pub mod ik;
+mod info;
 pub mod model;
 pub mod planar2;
 mod planar2_detect;
@@ -33,12 +35,14 @@ pub use coriolis::coriolis_matrix;
 pub use data::RobotData;
 pub use energy::{kinetic_energy, mechanical_energy, potential_energy};
 pub use error::{Result, RobotError};
+pub use handover::{handover_poses, position_sigma_min, HandoverPoses, HANDOVER_REACH};
+pub use info::{robot_info, JointInfo, RobotInfo};
 pub use ik::{ik_path, ik_position, IkPath, IkSettings, IkSolution, IkStatus};
 pub use model::{Frame, FrameId, Joint, JointKind, JointLimits, RobotModel, DEFAULT_GRAVITY};
 pub use planar2::{ElbowBranch, Planar2, Planar2Params, Reach};
 pub use planar2_detect::planar2_params_of;
 pub use planar_reference::{planar_point, PlanarDamping, PlanarPoint};
-pub use reduce::{LockedJoint, ReducedModel};
+pub use reduce::{LockedJoint, ReducedModel, Reduction};
 pub use redundancy::{
     posture_cost, resolve_redundancy, KnotSeries, LimitKind, LimitViolation, RedundancyProblem,
     RedundancyResolver, RedundancyResult, RedundancySettings, RedundancyStats, RedundancyStatus,

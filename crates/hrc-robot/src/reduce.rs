@@ -23,7 +23,44 @@ pub struct ReducedModel {
     pub locked: Vec<LockedJoint>,
 }
 
+/// What a door (the CLI's `--ee`/`--lock`, Python's `ee_frame`/`locked_joints`) asks of a
+/// loaded model. The default asks nothing: the full model (every joint of a tree) is kept.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Reduction {
+    /// The end-effector frame; given, the model is reduced to the control chain to it.
+    pub ee_frame: Option<String>,
+    /// Joints to lock at values; given (even empty), the model is reduced to the control chain of
+    /// its end effector with these joints locked.
+    pub locked_joints: Option<Vec<LockedJoint>>,
+}
+
+impl Reduction {
+    /// True when nothing is asked: [`RobotModel::reduce`] keeps the full model.
+    pub fn is_none(&self) -> bool {
+        self.ee_frame.is_none() && self.locked_joints.is_none()
+    }
+}
+
 impl RobotModel {
+    /// The model a door hands out for `r`: unchanged (the full tree) when `r` asks nothing;
+    /// otherwise the end effector set to `r.ee_frame` (default: the model's) and
+    /// [`RobotModel::control_chain`] to it with `r.locked_joints`. A serial chain whose end
+    /// effector is its last body, with no locks, comes back unchanged either way.
+    pub fn reduce(self, r: &Reduction) -> Result<ReducedModel> {
+        if r.is_none() {
+            return Ok(ReducedModel {
+                model: self,
+                locked: Vec::new(),
+            });
+        }
+        let model = match &r.ee_frame {
+            Some(f) => self.with_ee_frame(f)?,
+            None => self,
+        };
+        let locks = r.locked_joints.as_deref().unwrap_or(&[]);
+        model.control_chain(model.ee_frame(), locks)
+    }
+
     /// The model with `locks` turned into fixed joints (Pinocchio's `buildReducedModel`).
     ///
     /// Every name must be a moving joint of the model and every value finite and within the

@@ -22,6 +22,10 @@ pub enum Error {
         /// `file:line:column: what is wrong`.
         message: String,
     },
+    /// A robot could not be loaded or reduced, or a robot computation refused its input
+    /// (`robot_scenario`: an unknown name, an invalid URDF, no reachable hand-over goal).
+    #[error(transparent)]
+    Robot(#[from] hrc_robot::RobotError),
     /// The planner rejected its input (settings, sizes, the sample period).
     #[error(transparent)]
     Plan(#[from] hrc_planner::PlanError),
@@ -83,7 +87,7 @@ impl Error {
     /// (exit code 1: I/O, drawing, a writer refusing a run that did not complete).
     pub fn is_input(&self) -> bool {
         match self {
-            Error::Scenario(_) | Error::Section { .. } => true,
+            Error::Scenario(_) | Error::Section { .. } | Error::Robot(_) => true,
             // An allocation the allocator refused is a runtime failure; the rest is bad input.
             Error::Plan(e) => !e.is_out_of_memory(),
             Error::InvalidOption { .. } | Error::OverBudget { .. } => true,

@@ -13,6 +13,7 @@
 //! | [`sweep`] (`&Scenario`, [`SweepOptions`]) | randomized online runs in parallel, shardable → [`SweepReport`] | [`write_sweep`]: `sweep.csv` |
 //! | [`merge_sweep`] (shard CSV paths) | the checked merge of shard CSVs → [`SweepReport`] of the whole sweep | [`write_sweep_file`] |
 //! | [`run_bag`] (`&Scenario`, `&RunReport`) | the ROS 2 bag of a completed run (rosbag2 MCAP, `hrc-ros`) | [`write_run_with_bag`], [`write_demo_with_bag`]: as `write_run` / `write_demo`, plus `run.mcap` |
+//! | [`robot_scenario`] (a robot name or URDF path) | the 3-D hand-over scenario of `hrc init --robot`: start and goal poses (`hrc_robot::handover_poses`), gain scaling and the TOML text → [`RobotScenario`] | — (the CLI writes `toml`) |
 //! | [`check`] (`&Scenario`) | everything a run validates, without running | — |
 //! | [`memory_budget`] | the smallest memory limit that applies (cgroup, `RLIMIT_AS`, `RLIMIT_DATA`, half the physical memory, or `HRC_MEMORY_BUDGET`) → [`MemoryBudget`]; [`plan_memory`], [`run_memory`], [`online_memory`], [`sweep_memory`] estimate a request and [`MemoryRequest::check`] refuses it up front ([`Error::OverBudget`]) | — |
 //!
@@ -52,6 +53,7 @@ mod online;
 mod online_figures;
 mod plan;
 mod replay;
+mod robot_scenario;
 mod run;
 mod safety;
 mod safety_enforce;
@@ -85,6 +87,7 @@ pub use mcap::{run_bag, write_demo_with_bag, write_run_with_bag, MAX_PLAN_POSES,
 pub use online::{OnlineRuns, OnlineSummary};
 pub use plan::{plan, PlanCounters, PlanOptions, PlanReport, PlanSummary};
 pub use replay::{replay, write_replay, MAX_REPLAY_LOG_BYTES};
+pub use robot_scenario::{robot_scenario, RobotScenario};
 pub use run::{run, run_resolved, track, ClosedLoop, RunOptions, RunReport, RunSummary};
 pub use safety::{
     worst_margin, Enforcement, EnforcementCandidate, EnforcementOutcome, ResolvedSafety,
