@@ -285,12 +285,33 @@ enum HrcStatus hrc_online_set_replan_mode(struct HrcOnline *h,
 enum HrcStatus hrc_online_replan_in_progress(const struct HrcOnline *h, bool *out);
 
 // Builds a robot from `name_or_urdf`: `"planar2"` (the paper's 2-link arm), `"panda"`, `"ur5"`, a
-// path ending in `.urdf`, or URDF XML text (starting with `<`). Writes the handle to `*out`.
+// path ending in `.urdf`, or URDF XML text (starting with `<`). A kinematic tree is kept whole
+// (every moving joint: the model of `hrc dynamics` and Python's `hrc.Robot.from_urdf`); use
+// `hrc_robot_new_reduced` for the control chain of an end effector. Writes the handle to `*out`.
 // Errors: `ERR_NULL`, `ERR_UTF8`, `ERR_ROBOT` (unknown name, unreadable or invalid URDF).
 //
 // # Safety
 // `name_or_urdf` is NULL or a NUL-terminated string; `out` is NULL or writable.
 enum HrcStatus hrc_robot_new(const char *name_or_urdf, struct HrcRobot **out);
+
+// Builds a robot as `hrc_robot_new`, reduced to the control chain of an end effector (the CLI's
+// `hrc dynamics --ee FRAME --lock NAME=VALUE,…`, Python's `ee_frame=`, `locked_joints=`):
+// `ee_frame` names the end-effector frame (NULL: the model's default); the `n_locks` joints
+// `lock_names[i]` are locked at `lock_values[i]` (rad or m; both may be NULL when `n_locks` is 0)
+// and every other moving joint off the root→`ee_frame` path at 0 (clamped into its limits).
+// Errors: `ERR_NULL`, `ERR_UTF8`, `ERR_NON_FINITE` (a lock value), `ERR_ROBOT` (as
+// `hrc_robot_new`, an unknown frame or joint, a lock value outside the limits).
+//
+// # Safety
+// `name_or_urdf` and a non-NULL `ee_frame` are NUL-terminated strings; when `n_locks` > 0,
+// `lock_names` holds `n_locks` NUL-terminated strings and `lock_values` `n_locks` doubles; `out`
+// is NULL or writable.
+enum HrcStatus hrc_robot_new_reduced(const char *name_or_urdf,
+                                     const char *ee_frame,
+                                     const char *const *lock_names,
+                                     const double *lock_values,
+                                     size_t n_locks,
+                                     struct HrcRobot **out);
 
 // Frees a robot handle (NULL is a no-op).
 //
@@ -303,6 +324,20 @@ void hrc_robot_free(struct HrcRobot *r);
 // # Safety
 // `r` is NULL or a live handle; `dof` is NULL or writable.
 enum HrcStatus hrc_robot_dof(const struct HrcRobot *r, size_t *dof);
+
+// Writes the name of joint `index` (0-based, in the order of `q`) into `buf` as a NUL-terminated
+// UTF-8 string of at most `capacity` bytes, and its length in bytes (without the NUL) to
+// `*len_out`. Errors: `ERR_NULL`, `ERR_INVALID_VALUE` (`index` ≥ dof), `ERR_LENGTH` (`capacity`
+// ≤ the length; `*len_out` is still written, so the caller can retry with `*len_out + 1`).
+//
+// # Safety
+// `r` is NULL or a live handle; `buf` is NULL or holds `capacity` writable bytes; `len_out` is
+// NULL or writable.
+enum HrcStatus hrc_robot_joint_name(const struct HrcRobot *r,
+                                    size_t index,
+                                    char *buf,
+                                    size_t capacity,
+                                    size_t *len_out);
 
 // Inverse dynamics (RNEA) `τ = M(q)q̈ + C(q,q̇)q̇ + G(q)`: `q` (rad), `dq` (rad/s), `ddq` (rad/s²)
 // of length `n` (= dof) in, `tau_out` (N·m) of length `n` out. Allocation-free.

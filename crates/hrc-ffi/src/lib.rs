@@ -33,7 +33,8 @@ pub use replan::{
 };
 pub use robot::{
     hrc_robot_dof, hrc_robot_ee_position, hrc_robot_forward_dynamics, hrc_robot_free,
-    hrc_robot_gravity, hrc_robot_jacobian, hrc_robot_new, hrc_robot_rnea, HrcRobot,
+    hrc_robot_gravity, hrc_robot_jacobian, hrc_robot_joint_name, hrc_robot_new,
+    hrc_robot_new_reduced, hrc_robot_rnea, HrcRobot,
 };
 pub use safety::HrcSafety;
 pub use scenario::{

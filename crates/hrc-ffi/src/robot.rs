@@ -3,8 +3,8 @@
 use std::ffi::c_char;
 
 use hrc_robot::{
-    forward_dynamics, frame_jacobian, frame_position, gravity, load_robot, rnea, RobotData,
-    RobotModel,
+    forward_dynamics, frame_jacobian, frame_position, gravity, load_robot, rnea, LockedJoint,
+    Reduction, RobotData, RobotModel,
 };
 
 use crate::scenario::catch;
@@ -21,8 +21,30 @@ fn robot_failure(e: hrc_robot::RobotError) -> Failure {
     Failure::new(HrcStatus::ErrRobot, e.to_string())
 }
 
+/// The model of `spec`: a built-in name, a `.urdf` path or URDF XML text (starting with `<`).
+fn load(spec: &str) -> Result<RobotModel, Failure> {
+    if spec.trim_start().starts_with('<') {
+        RobotModel::from_urdf_str(spec)
+    } else {
+        load_robot(spec)
+    }
+    .map_err(robot_failure)
+}
+
+/// Writes a new handle of `model` to `*out`.
+///
+/// # Safety
+/// `out` is non-NULL (checked by the caller) and writable.
+unsafe fn emit_robot(out: *mut *mut HrcRobot, model: RobotModel) {
+    let data = RobotData::new(model.dof());
+    // SAFETY: the function's contract.
+    unsafe { emit(out, HrcRobot { model, data }) };
+}
+
 /// Builds a robot from `name_or_urdf`: `"planar2"` (the paper's 2-link arm), `"panda"`, `"ur5"`, a
-/// path ending in `.urdf`, or URDF XML text (starting with `<`). Writes the handle to `*out`.
+/// path ending in `.urdf`, or URDF XML text (starting with `<`). A kinematic tree is kept whole
+/// (every moving joint: the model of `hrc dynamics` and Python's `hrc.Robot.from_urdf`); use
+/// `hrc_robot_new_reduced` for the control chain of an end effector. Writes the handle to `*out`.
 /// Errors: `ERR_NULL`, `ERR_UTF8`, `ERR_ROBOT` (unknown name, unreadable or invalid URDF).
 ///
 /// # Safety
@@ -37,15 +59,72 @@ pub unsafe extern "C" fn hrc_robot_new(
         non_null(out, "out")?;
         // SAFETY: non-NULL, NUL-terminated by contract.
         let spec = unsafe { string(name_or_urdf, "name_or_urdf") }?;
-        let model = if spec.trim_start().starts_with('<') {
-            RobotModel::from_urdf_str(spec)
-        } else {
-            load_robot(spec)
-        }
-        .map_err(robot_failure)?;
-        let data = RobotData::new(model.dof());
+        let model = load(spec)?;
         // SAFETY: `out` is non-NULL and writable by contract.
-        unsafe { emit(out, HrcRobot { model, data }) };
+        unsafe { emit_robot(out, model) };
+        Ok(HrcStatus::Ok)
+    })
+}
+
+/// Builds a robot as `hrc_robot_new`, reduced to the control chain of an end effector (the CLI's
+/// `hrc dynamics --ee FRAME --lock NAME=VALUE,…`, Python's `ee_frame=`, `locked_joints=`):
+/// `ee_frame` names the end-effector frame (NULL: the model's default); the `n_locks` joints
+/// `lock_names[i]` are locked at `lock_values[i]` (rad or m; both may be NULL when `n_locks` is 0)
+/// and every other moving joint off the root→`ee_frame` path at 0 (clamped into its limits).
+/// Errors: `ERR_NULL`, `ERR_UTF8`, `ERR_NON_FINITE` (a lock value), `ERR_ROBOT` (as
+/// `hrc_robot_new`, an unknown frame or joint, a lock value outside the limits).
+///
+/// # Safety
+/// `name_or_urdf` and a non-NULL `ee_frame` are NUL-terminated strings; when `n_locks` > 0,
+/// `lock_names` holds `n_locks` NUL-terminated strings and `lock_values` `n_locks` doubles; `out`
+/// is NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn hrc_robot_new_reduced(
+    name_or_urdf: *const c_char,
+    ee_frame: *const c_char,
+    lock_names: *const *const c_char,
+    lock_values: *const f64,
+    n_locks: usize,
+    out: *mut *mut HrcRobot,
+) -> HrcStatus {
+    guard(|| {
+        non_null(name_or_urdf, "name_or_urdf")?;
+        non_null(out, "out")?;
+        // SAFETY: non-NULL, NUL-terminated by contract.
+        let spec = unsafe { string(name_or_urdf, "name_or_urdf") }?;
+        let ee_frame = if ee_frame.is_null() {
+            None
+        } else {
+            // SAFETY: non-NULL, NUL-terminated by contract.
+            Some(unsafe { string(ee_frame, "ee_frame") }?.to_string())
+        };
+        let mut locks = Vec::with_capacity(n_locks);
+        if n_locks > 0 {
+            non_null(lock_names, "lock_names")?;
+            non_null(lock_values, "lock_values")?;
+            // SAFETY: `n_locks` doubles and `n_locks` string pointers by contract.
+            let (names, values) = unsafe {
+                (
+                    std::slice::from_raw_parts(lock_names, n_locks),
+                    input(lock_values, n_locks),
+                )
+            };
+            finite("lock_values", values)?;
+            for (i, (&p, &value)) in names.iter().zip(values).enumerate() {
+                let what = format!("lock_names[{i}]");
+                non_null(p, &what)?;
+                // SAFETY: non-NULL, NUL-terminated by contract.
+                let name = unsafe { string(p, &what) }?.to_string();
+                locks.push(LockedJoint { name, value });
+            }
+        }
+        let reduction = Reduction {
+            ee_frame,
+            locked_joints: Some(locks),
+        };
+        let model = load(spec)?.reduce(&reduction).map_err(robot_failure)?;
+        // SAFETY: `out` is non-NULL and writable by contract.
+        unsafe { emit_robot(out, model.model) };
         Ok(HrcStatus::Ok)
     })
 }
@@ -74,6 +153,57 @@ pub unsafe extern "C" fn hrc_robot_dof(r: *const HrcRobot, dof: *mut usize) -> H
         non_null(dof, "dof")?;
         // SAFETY: live handle and writable output by contract.
         unsafe { *dof = (*r).model.dof() };
+        Ok(HrcStatus::Ok)
+    })
+}
+
+/// Writes the name of joint `index` (0-based, in the order of `q`) into `buf` as a NUL-terminated
+/// UTF-8 string of at most `capacity` bytes, and its length in bytes (without the NUL) to
+/// `*len_out`. Errors: `ERR_NULL`, `ERR_INVALID_VALUE` (`index` ≥ dof), `ERR_LENGTH` (`capacity`
+/// ≤ the length; `*len_out` is still written, so the caller can retry with `*len_out + 1`).
+///
+/// # Safety
+/// `r` is NULL or a live handle; `buf` is NULL or holds `capacity` writable bytes; `len_out` is
+/// NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn hrc_robot_joint_name(
+    r: *const HrcRobot,
+    index: usize,
+    buf: *mut c_char,
+    capacity: usize,
+    len_out: *mut usize,
+) -> HrcStatus {
+    guard(|| {
+        non_null(r, "r")?;
+        non_null(buf, "buf")?;
+        non_null(len_out, "len_out")?;
+        // SAFETY: a live handle by contract.
+        let model = unsafe { &(*r).model };
+        let Some(joint) = model.joints().get(index) else {
+            return Err(Failure::new(
+                HrcStatus::ErrInvalidValue,
+                format!(
+                    "`index` = {index}: expected a joint index below the dof {}",
+                    model.dof()
+                ),
+            ));
+        };
+        let name = joint.name.as_bytes();
+        // SAFETY: `len_out` is non-NULL and writable by contract.
+        unsafe { *len_out = name.len() };
+        if capacity <= name.len() {
+            return Err(Failure::new(
+                HrcStatus::ErrLength,
+                format!(
+                    "`capacity` = {capacity}: expected at least {} (the name and its NUL)",
+                    name.len() + 1
+                ),
+            ));
+        }
+        // SAFETY: `buf` holds `capacity` > name.len() writable bytes by contract.
+        let out = unsafe { std::slice::from_raw_parts_mut(buf.cast::<u8>(), capacity) };
+        out[..name.len()].copy_from_slice(name);
+        out[name.len()] = 0;
         Ok(HrcStatus::Ok)
     })
 }

@@ -15,6 +15,7 @@
 //! | `hrc.OnlinePlanner` | `hrc_planner::OnlinePlanner` |
 //! | `hrc.OnlineController` | `hrc_rt::OnlineController` (the C ABI's online handle) |
 //! | `hrc.memory_budget` | `hrc::memory_budget` |
+//! | `hrc.robot_scenario`, `hrc.Robot.info` | `hrc::robot_scenario`, `hrc_robot::robot_info` |
 //! | `hrc.ScenarioError`, `hrc.HrcError` | the crates' error enums |
 
 mod arrays;
@@ -48,6 +49,7 @@ fn hrc_native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
     m.add_function(wrap_pyfunction!(plan::memory_budget, m)?)?;
     m.add_function(wrap_pyfunction!(plan::scenario_schema, m)?)?;
+    m.add_function(wrap_pyfunction!(plan::robot_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
     m.add_function(wrap_pyfunction!(run::compare, m)?)?;
     m.add_function(wrap_pyfunction!(run::sweep, m)?)?;

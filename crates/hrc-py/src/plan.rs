@@ -231,3 +231,15 @@ pub fn memory_budget(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
 pub fn scenario_schema(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
     json_to_py(py, &hrc::scenario_schema())
 }
+
+/// The 3-D hand-over scenario of `hrc init --robot ROBOT` for `robot` (a built-in name or a URDF
+/// path, `hrc::robot_scenario`): `{"robot", "ee_frame", "joint_names", "locked_joints": [{"name",
+/// "value"}], "poses": {"q0", "x0", "xf", "sigma_min_q0", "joint_scale"}, "toml"}`; `toml` is the
+/// text `hrc init --robot` writes, byte for byte.
+#[pyfunction]
+pub fn robot_scenario<'py>(py: Python<'py>, robot: &str) -> PyResult<Bound<'py, PyAny>> {
+    let s = py
+        .detach(|| hrc::robot_scenario(robot))
+        .map_err(|e| facade_error(py, "robot", e))?;
+    json_to_py(py, &s)
+}

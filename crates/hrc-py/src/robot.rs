@@ -11,7 +11,7 @@ use pyo3::prelude::*;
 
 use numpy::PyArrayDyn;
 
-use hrc_robot::{LockedJoint, Planar2Params, RobotData, RobotModel};
+use hrc_robot::{LockedJoint, Planar2Params, Reduction, RobotData, RobotModel};
 
 use crate::arrays::{batch_rows, f64_array, to_numpy};
 use crate::arrays::{borrowed_batch, copy_matrix};
@@ -38,15 +38,16 @@ impl Robot {
     }
 }
 
-/// The model of `from_urdf`: XML text (starting with `<`) or a file path, then the end effector and
-/// the control chain as a scenario's `[robot]` section makes them (`hrc_control::RobotSettings`).
+/// The model of `from_urdf`: XML text (starting with `<`) or a file path, kept whole unless
+/// `ee_frame` or `locked_joints` asks for the control chain (`RobotModel::reduce`, as the CLI's
+/// `--ee`/`--lock`).
 fn load_urdf(
     source: &Bound<'_, PyAny>,
     ee_frame: Option<&str>,
     locked_joints: Option<BTreeMap<String, f64>>,
 ) -> PyResult<RobotModel> {
     let text: Option<String> = source.extract().ok();
-    let mut m = match text.as_deref().map(str::trim_start) {
+    let m = match text.as_deref().map(str::trim_start) {
         Some(xml) if xml.starts_with('<') => {
             RobotModel::from_urdf_str(xml).map_err(|e| value_error("urdf", e))?
         }
@@ -66,26 +67,29 @@ fn load_urdf(
             RobotModel::from_urdf_file(&path).map_err(|e| value_error(&p, e))?
         }
     };
-    if let Some(f) = ee_frame {
-        m = m.with_ee_frame(f).map_err(|e| value_error("ee_frame", e))?;
-    }
-    if let Some(locks) = locked_joints {
-        let locks: Vec<LockedJoint> = locks
+    let locks: Option<Vec<LockedJoint>> = locked_joints.map(|locks| {
+        locks
             .into_iter()
             .map(|(name, value)| LockedJoint { name, value })
-            .collect();
-        if let Some(l) = locks.iter().find(|l| !l.value.is_finite()) {
-            return Err(PyValueError::new_err(format!(
-                "locked_joints: {} = {}; expected a finite joint value",
-                l.name, l.value
-            )));
-        }
-        m = m
-            .control_chain(m.ee_frame(), &locks)
-            .map_err(|e| value_error("locked_joints", e))?
-            .model;
+            .collect()
+    });
+    if let Some(l) = locks.iter().flatten().find(|l| !l.value.is_finite()) {
+        return Err(PyValueError::new_err(format!(
+            "locked_joints: {} = {}; expected a finite joint value",
+            l.name, l.value
+        )));
     }
-    Ok(m)
+    let reduction = Reduction {
+        ee_frame: ee_frame.map(str::to_string),
+        locked_joints: locks,
+    };
+    m.reduce(&reduction).map(|r| r.model).map_err(|e| {
+        let arg = match e {
+            hrc_robot::RobotError::UnknownFrame { .. } => "ee_frame",
+            _ => "locked_joints",
+        };
+        value_error(arg, e)
+    })
 }
 
 #[pymethods]
@@ -141,13 +145,13 @@ impl Robot {
     }
 
     /// Loads a robot from a URDF: `path_or_xml` is a file path, or the XML text itself when it is a
-    /// str starting with `<`. Kinematic trees (branches, fixed, revolute, continuous and prismatic
-    /// joints) are kept whole. `ee_frame` names the end-effector frame (default: the last-declared
-    /// leaf link on the last moving body). `locked_joints` (`{joint: value}`, rad or m) reduces the
-    /// model to the control chain of the end effector as a scenario's `[robot]` section does: the
-    /// listed joints are fixed at their values (Pinocchio's `buildReducedModel`) and every other
-    /// moving joint off the root→`ee_frame` path at 0 (clamped into its limits); `{}` reduces with
-    /// no explicit values.
+    /// str starting with `<`. By default the kinematic tree (branches, fixed, revolute, continuous
+    /// and prismatic joints) is kept whole — the model of `hrc dynamics` and of C's `hrc_robot_new`.
+    /// `ee_frame` (the end-effector frame; default: the leaf link with the most revolute joints on
+    /// its path) or `locked_joints` (`{joint: value}`, rad or m) reduces the model to the control
+    /// chain of the end effector, as the CLI's `--ee`/`--lock`: the listed joints are fixed at
+    /// their values (Pinocchio's `buildReducedModel`) and every other moving joint off the
+    /// root→`ee_frame` path at 0 (clamped into its limits); `{}` reduces with no explicit values.
     #[staticmethod]
     #[pyo3(signature = (path_or_xml, ee_frame=None, locked_joints=None))]
     fn from_urdf(
@@ -501,6 +505,14 @@ impl Robot {
             .ensure_converged(tolerance)
             .map_err(|e| runtime_error("ik", e))?;
         to_numpy(py, q.as_slice().to_vec(), &[n])
+    }
+
+    /// The kinematic tree as a dict, the same as `hrc robot info --format json`: name, dof,
+    /// total_mass (kg), gravity (m/s²), joints (name, type, parent, axis, limits when finite,
+    /// body_mass, frames, mimic), base_frames, ee_frame, ee_chain, mimic_joints.
+    fn info<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let info = hrc_robot::robot_info(&self.model).map_err(|e| value_error("info", e))?;
+        crate::plan::json_to_py(py, &info)
     }
 
     fn __repr__(&self) -> String {

@@ -187,6 +187,11 @@ def memory_budget() -> Dict[str, Any]:
 def scenario_schema() -> Dict[str, Any]:
     """The JSON Schema (draft 2020-12) of the scenario format, as `hrc schema` prints it."""
 
+def robot_scenario(robot: Union[PathLike, str]) -> Dict[str, Any]:
+    """The 3-D hand-over scenario of `hrc init --robot` for a built-in name or a URDF path:
+    {"robot", "ee_frame", "joint_names", "locked_joints", "poses": {"q0", "x0", "xf",
+    "sigma_min_q0", "joint_scale"}, "toml"} ("toml": the file's text, byte for byte)."""
+
 class Run:
     """A closed-loop run: plan, tracking series and summary.json."""
     @property
@@ -239,9 +244,10 @@ class Robot:
     @staticmethod
     def from_urdf(path_or_xml: Union[PathLike, str], ee_frame: Optional[str] = None,
                   locked_joints: Optional[Mapping[str, float]] = None) -> Robot:
-        """A URDF file, or its XML text (a str starting with '<'); trees are kept whole.
-        locked_joints reduces to the control chain of ee_frame (the listed joints fixed at their
-        values, other joints off the chain at 0), as a scenario's [robot] section."""
+        """A URDF file, or its XML text (a str starting with '<'); trees are kept whole (as
+        `hrc dynamics` and C's hrc_robot_new). ee_frame or locked_joints reduces to the control
+        chain of the end effector (the listed joints fixed at their values, other joints off the
+        chain at 0), as the CLI's --ee/--lock."""
     @property
     def frames(self) -> List[str]:
         """All frame names (one per URDF link)."""
@@ -259,6 +265,8 @@ class Robot:
         """(n,) upper joint limits, rad or m."""
     @property
     def ee_frame(self) -> str: ...
+    def info(self) -> Dict[str, Any]:
+        """The kinematic tree, the same dict as `hrc robot info --format json` prints."""
     # out=: a writeable C-contiguous float64 array of the result's shape, filled and returned.
     def rnea(self, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike, out: Optional[F64] = None) -> F64:
         """τ = M q̈ + C q̇ + G, N·m."""
