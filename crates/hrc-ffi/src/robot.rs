@@ -31,14 +31,24 @@ fn load(spec: &str) -> Result<RobotModel, Failure> {
     .map_err(robot_failure)
 }
 
-/// Writes a new handle of `model` to `*out`.
+/// Loads `name_or_urdf`, reduces it by `reduction` and writes a new handle to `*out`.
 ///
 /// # Safety
-/// `out` is non-NULL (checked by the caller) and writable.
-unsafe fn emit_robot(out: *mut *mut HrcRobot, model: RobotModel) {
+/// `name_or_urdf` is NULL or a NUL-terminated string; `out` is NULL or writable.
+unsafe fn new_robot(
+    name_or_urdf: *const c_char,
+    out: *mut *mut HrcRobot,
+    reduction: &Reduction,
+) -> Result<HrcStatus, Failure> {
+    non_null(name_or_urdf, "name_or_urdf")?;
+    non_null(out, "out")?;
+    // SAFETY: non-NULL, NUL-terminated by the function's contract.
+    let spec = unsafe { string(name_or_urdf, "name_or_urdf") }?;
+    let model = load(spec)?.reduce(reduction).map_err(robot_failure)?.model;
     let data = RobotData::new(model.dof());
-    // SAFETY: the function's contract.
+    // SAFETY: `out` is non-NULL and writable by the function's contract.
     unsafe { emit(out, HrcRobot { model, data }) };
+    Ok(HrcStatus::Ok)
 }
 
 /// Builds a robot from `name_or_urdf`: `"planar2"` (the paper's 2-link arm), `"panda"`, `"ur5"`, a
@@ -54,16 +64,8 @@ pub unsafe extern "C" fn hrc_robot_new(
     name_or_urdf: *const c_char,
     out: *mut *mut HrcRobot,
 ) -> HrcStatus {
-    guard(|| {
-        non_null(name_or_urdf, "name_or_urdf")?;
-        non_null(out, "out")?;
-        // SAFETY: non-NULL, NUL-terminated by contract.
-        let spec = unsafe { string(name_or_urdf, "name_or_urdf") }?;
-        let model = load(spec)?;
-        // SAFETY: `out` is non-NULL and writable by contract.
-        unsafe { emit_robot(out, model) };
-        Ok(HrcStatus::Ok)
-    })
+    // SAFETY: the arguments as this function's contract.
+    guard(|| unsafe { new_robot(name_or_urdf, out, &Reduction::default()) })
 }
 
 /// Builds a robot as `hrc_robot_new`, reduced to the control chain of an end effector (the CLI's
@@ -88,10 +90,6 @@ pub unsafe extern "C" fn hrc_robot_new_reduced(
     out: *mut *mut HrcRobot,
 ) -> HrcStatus {
     guard(|| {
-        non_null(name_or_urdf, "name_or_urdf")?;
-        non_null(out, "out")?;
-        // SAFETY: non-NULL, NUL-terminated by contract.
-        let spec = unsafe { string(name_or_urdf, "name_or_urdf") }?;
         let ee_frame = if ee_frame.is_null() {
             None
         } else {
@@ -122,10 +120,8 @@ pub unsafe extern "C" fn hrc_robot_new_reduced(
             ee_frame,
             locked_joints: Some(locks),
         };
-        let model = load(spec)?.reduce(&reduction).map_err(robot_failure)?;
-        // SAFETY: `out` is non-NULL and writable by contract.
-        unsafe { emit_robot(out, model.model) };
-        Ok(HrcStatus::Ok)
+        // SAFETY: the arguments as this function's contract.
+        unsafe { new_robot(name_or_urdf, out, &reduction) }
     })
 }
 

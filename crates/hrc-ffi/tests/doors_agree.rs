@@ -198,7 +198,11 @@ fn joint_name_and_reduced_refuse_bad_arguments() {
     // SAFETY: a live handle, a 4-byte buffer, a valid output.
     let st = unsafe { hrc_robot_joint_name(r, 0, buf.as_mut_ptr(), buf.len(), &mut len) };
     assert_eq!(st, HrcStatus::ErrLength);
-    assert_eq!(len, "panda_joint1".len(), "the length is written for a retry");
+    assert_eq!(
+        len,
+        "panda_joint1".len(),
+        "the length is written for a retry"
+    );
     // SAFETY: as above.
     let st = unsafe { hrc_robot_joint_name(r, 7, buf.as_mut_ptr(), buf.len(), &mut len) };
     assert_eq!(st, HrcStatus::ErrInvalidValue);
