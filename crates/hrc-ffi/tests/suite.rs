@@ -18,3 +18,5 @@ mod safety;
 mod same_numbers;
 #[path = "online_state.rs"]
 mod online_state;
+#[path = "doors_agree.rs"]
+mod doors_agree;
