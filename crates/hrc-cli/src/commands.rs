@@ -60,7 +60,12 @@ pub fn cmd_replay(
     });
     hrc::write_replay(&r, sc.name(), &dir)?;
     match &r.status {
-        hrc_online::ReplayStatus::Completed => {
+        hrc::RunStatus::Diverged { t, reason } => Err(Failure::Runtime(format!(
+            "the controller stopped at t = {t} s after {} ticks: {reason}; rows so far in {}",
+            r.ticks,
+            dir.join("replay.csv").display()
+        ))),
+        _ => {
             ui.info(format!(
                 "replayed {} ticks into {}",
                 r.ticks,
@@ -68,11 +73,6 @@ pub fn cmd_replay(
             ));
             Ok(())
         }
-        hrc_online::ReplayStatus::Stopped { t, reason } => Err(Failure::Runtime(format!(
-            "the controller stopped at t = {t} s after {} ticks: {reason}; rows so far in {}",
-            r.ticks,
-            dir.join("replay.csv").display()
-        ))),
     }
 }
 

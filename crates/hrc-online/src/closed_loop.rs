@@ -12,14 +12,14 @@ use hrc_sim::human::{
     xyz, HumanDriveFrom, HumanImpedance, ImpedanceHuman, ImpedanceSettings, PoseSource,
 };
 use hrc_sim::{
-    plant_model, AppliedForces, Command, HumanReading, LoopState, Plant, Schedule, SimStatus,
-    Simulation, StepInputs, TipMotion, TorqueSource,
+    plant_model, AppliedForces, Command, DivergenceReason, DivergenceState, HumanReading,
+    LoopState, Plant, RunStatus, Schedule, Simulation, StepInputs, TipMotion, TorqueSource,
 };
 use nalgebra::SVector;
 
 use crate::config::{sim_error, OnlineConfig};
 use crate::human_settings::HumanDrive;
-use crate::sim::{OnlineMetrics, OnlineResult, OnlineSample, OnlineSink, OnlineStatus};
+use crate::sim::{OnlineMetrics, OnlineResult, OnlineSample, OnlineSink};
 use hrc_model::Gains;
 use hrc_rt::ControlTick;
 use hrc_rt::Mode;
@@ -30,6 +30,9 @@ use hrc_rt::{Joints, Kinematics, MAX_DOF};
 use hrc_sim::human::{ForceSensor, Rng};
 
 type V<const NE: usize> = SVector<f64, NE>;
+
+/// The most ticks of one online run (its log is preallocated).
+const MAX_TICKS: usize = 10_000_000;
 
 /// The simulated human's impedance: the gains of the interaction system the planner uses, with
 /// its runtime changes (shared, so that a ramp reaches both).
@@ -97,7 +100,7 @@ pub(crate) struct OnlineDrive<const NX: usize, const NE: usize, S: TaskSystem<NX
 pub struct ClosedLoop<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> {
     sim: Simulation<OnlineDrive<NX, NE, S>, OnlineHuman<NX, NE, S>>,
     /// Set when the initial plan did not converge (the run does not start).
-    plan_failed: Option<OnlineStatus>,
+    plan_failed: Option<RunStatus>,
     wall: Instant,
 }
 
@@ -160,7 +163,7 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
     /// Prepares a run of controller `ctl`: the plant ([`hrc_sim::plant_model`] of the
     /// configuration's robot: `sim.payload_kg`, `sim.link_mass_scale`, applied here once), human
     /// and sensor. A non-converged initial plan is reported by
-    /// [`ClosedLoop::finish`] as [`OnlineStatus::PlanFailed`].
+    /// [`ClosedLoop::finish`] as [`RunStatus::PlanFailed`].
     pub fn new(cfg: &OnlineConfig, ctl: OnlineCore<NX, NE, S>) -> Result<Self, OnlineError> {
         let cfg = cfg.clone();
         let mode = ctl.mode();
@@ -176,13 +179,13 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
         let b = &cfg.boundary;
         let (t0, tf) = (b.t0, b.tf);
         let Endpoints { x0, v0, .. } = Endpoints::<NE>::of(b);
-        let duration = cfg.sim.duration.unwrap_or(tf - t0);
-        let steps = (duration / dt).round().max(1.0) as usize;
-        if steps > 10_000_000 {
+        let schedule = Schedule::of(&cfg.sim, t0, tf - t0).map_err(sim_error)?;
+        let steps = schedule.steps;
+        if steps > MAX_TICKS {
             return Err(hrc_rt::invalid_setting(
                 "sim.duration",
                 format!("at most 1e7 ticks of sim.dt = {dt} s"),
-                duration,
+                cfg.sim.duration.unwrap_or(tf - t0),
             ));
         }
         let (mut q, mut qd) = ([0.0; MAX_DOF], [0.0; MAX_DOF]);
@@ -212,7 +215,7 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
         let plan_failed = if ctl.plan_status().is_ok() {
             None
         } else {
-            Some(OnlineStatus::PlanFailed {
+            Some(RunStatus::PlanFailed {
                 status: format!("{:?}", ctl.plan_status()),
             })
         };
@@ -239,7 +242,6 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
             ctl,
             cfg,
         };
-        let schedule = Schedule { t0, dt, steps };
         Ok(Self {
             sim: Simulation::new(plant, drive, human, &q[..n], &qd[..n], schedule)
                 .map_err(sim_error)?,
@@ -337,13 +339,11 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
     pub fn finish(self) -> OnlineResult {
         let status = match (&self.plan_failed, self.sim.status()) {
             (Some(s), _) => s.clone(),
-            (None, Some(SimStatus::Diverged { t, reason })) => OnlineStatus::Diverged {
-                t: *t,
-                reason: reason.clone(),
-            },
-            _ => OnlineStatus::Completed,
+            (None, Some(s)) => s.clone(),
+            (None, None) => RunStatus::Completed,
         };
         let sim = &self.sim;
+        let schedule = sim.schedule();
         let t = sim.time().min(sim.t0() + sim.steps() as f64 * sim.dt());
         let human = sim.human();
         let intent = human.intent(t);
@@ -383,6 +383,7 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
         OnlineResult {
             mode: d.mode,
             status,
+            schedule,
             task_dim: NE,
             dof: d.n,
             series: d.log,
@@ -413,9 +414,11 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> TorqueSource
         let c = match self.ctl.tick(t, state.q, state.qd, &f_m) {
             Ok(c) => c,
             Err(e) => {
-                return Ok(Command::Stop(SimStatus::Diverged {
+                return Ok(Command::Stop(RunStatus::Diverged {
                     t,
-                    reason: e.to_string(),
+                    reason: DivergenceReason::Controller {
+                        message: e.to_string(),
+                    },
                 }))
             }
         };
@@ -438,39 +441,33 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> TorqueSource
         Ok(Command::Step)
     }
 
-    /// The forces of the step's stages into the held sample; then divergence: a non-finite state,
-    /// a runaway joint velocity (> 100 rad/s) or interaction force (> 1e5 N).
+    /// The forces of the step's stages into the held sample; then the run's divergence policy
+    /// (`[sim.divergence]`, [`hrc_sim::DivergencePolicy::check`]) on the new state, the human's
+    /// force state and the controller's next task reference (finite), the tick's true force.
     fn stepped(
         &mut self,
         _k: usize,
         t: f64,
         state: &LoopState<'_>,
         applied: &AppliedForces,
-    ) -> Result<Option<SimStatus>, Self::Error> {
+    ) -> Result<Option<RunStatus>, Self::Error> {
         if let Some(s) = self.held.as_mut() {
             let [_, f1, f2, f3] = applied.stages;
             s.f_stages = [f1, f2, f3];
         }
-        let tn = t + self.dt;
-        let diverged = |reason: String| Ok(Some(SimStatus::Diverged { t: tn, reason }));
-        let finite = (state.q.iter())
-            .chain(state.qd)
-            .chain(&state.z[..NE])
-            .chain(self.next_x.iter())
-            .chain(self.next_v.iter())
-            .all(|v| v.is_finite());
-        if !finite {
-            return diverged("non-finite state".into());
-        }
-        let vmax = state.qd.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        if vmax > 100.0 {
-            return diverged(format!("runaway joint velocity {vmax:.1} rad/s"));
-        }
-        let fn_ = self.f_true.norm();
-        if fn_ > 1e5 {
-            return diverged(format!("runaway interaction force {fn_:.1} N"));
-        }
-        Ok(None)
+        let n = self.n;
+        let reason = self.cfg.sim.divergence.check(&DivergenceState {
+            q: state.q,
+            dq: state.qd,
+            other: &[&state.z[..NE], self.next_x.as_slice(), self.next_v.as_slice()],
+            force: self.f_true.as_slice(),
+            lower: &self.lower[..n],
+            upper: &self.upper[..n],
+        });
+        Ok(reason.map(|reason| RunStatus::Diverged {
+            t: t + self.dt,
+            reason,
+        }))
     }
 }
 

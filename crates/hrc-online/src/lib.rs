@@ -27,7 +27,7 @@
 //!   ([`HumanAgentSettings`]), `[phases]` ([`hrc_rt::PhaseSettings`]), `[robot]`, `[controller]`,
 //!   `[sim]`.
 //! - [`run_online`] / [`run_offline`] / [`run`] → [`OnlineResult`] (series, [`OnlineMetrics`],
-//!   [`OnlineStatus`]); [`online_csv`].
+//!   [`hrc_sim::RunStatus`]); [`online_csv`].
 //! - [`sweep`] / [`sweep_config`] → [`SweepRow`]s; [`sweep_table`] → [`SweepTable`] (rows with their
 //!   [`SweepMeta`]); [`sweep_csv`], [`summarize`]; [`Shard`] arithmetic and the
 //!   checked [`merge_shards`] of shard CSVs (`docs/CLUSTER.md`).
@@ -61,7 +61,7 @@ pub use output::{
 };
 pub use replay::{
     parse_replay_log, replay, replay_header, replay_log, LogRow, ReplayError, ReplayLog,
-    ReplayResult, ReplayStatus,
+    ReplayResult,
 };
 pub use shard::{
     check_runs, merge_shard_files, merge_shards, parse_sweep_csv, scenario_sha256, sidecar_path,
@@ -70,7 +70,6 @@ pub use shard::{
 };
 pub use sim::{
     run, run_offline, run_online, OnlineMetrics, OnlineResult, OnlineSample, OnlineSim, OnlineSink,
-    OnlineStatus,
 };
 pub use sweep::{
     failure_mode, randomize, summarize, sweep, sweep_config, sweep_config_observed, sweep_run,

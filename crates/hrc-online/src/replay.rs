@@ -14,6 +14,7 @@ use hrc_rt::Mode;
 use hrc_rt::OnlineController;
 use hrc_rt::OnlineError;
 use hrc_rt::MAX_DOF;
+use hrc_sim::{DivergenceReason, RunStatus};
 
 /// A log that cannot be replayed: a missing column, a value that is not a finite number, or a bad
 /// configuration. `line` is 1-based (the header is line 1), `column` 1-based (the CSV field).
@@ -59,20 +60,6 @@ pub struct ReplayLog {
     pub rows: Vec<LogRow>,
 }
 
-/// How the replay ended.
-#[derive(Debug, Clone, PartialEq)]
-pub enum ReplayStatus {
-    /// Every row was stepped.
-    Completed,
-    /// The controller rejected the row at time `t` (its message); the rows before it are written.
-    Stopped {
-        /// Time of the rejected row, s.
-        t: f64,
-        /// The controller's message.
-        reason: String,
-    },
-}
-
 /// What [`replay`] returns.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReplayResult {
@@ -80,8 +67,10 @@ pub struct ReplayResult {
     pub csv: String,
     /// Rows stepped.
     pub ticks: usize,
-    /// How it ended.
-    pub status: ReplayStatus,
+    /// How it ended: [`RunStatus::Completed`] (every row stepped), or
+    /// [`RunStatus::Diverged`] with [`DivergenceReason::Controller`] at the time of the row the
+    /// controller rejected (its message; the rows before it are written).
+    pub status: RunStatus,
 }
 
 /// The header of `replay.csv` for task dimension `n_e` and `n` joints.
@@ -199,15 +188,17 @@ pub fn replay_log(ctl: &mut OnlineController, log: &ReplayLog) -> ReplayResult {
     let mut csv = replay_header(ne, n);
     csv.push('\n');
     let mut tau = [0.0; MAX_DOF];
-    let mut status = ReplayStatus::Completed;
+    let mut status = RunStatus::Completed;
     let mut ticks = 0;
     for r in &log.rows {
         let tick = match ctl.step_tick(r.t, &r.q[..n], &r.dq[..n], &r.f_meas[..ne], &mut tau[..n]) {
             Ok(tick) => tick,
             Err(e) => {
-                status = ReplayStatus::Stopped {
+                status = RunStatus::Diverged {
                     t: r.t,
-                    reason: e.to_string(),
+                    reason: DivergenceReason::Controller {
+                        message: e.to_string(),
+                    },
                 };
                 break;
             }

@@ -6,55 +6,11 @@
 use serde::Serialize;
 
 use crate::closed_loop::ClosedLoop;
+use hrc_sim::{RunStatus, Schedule};
 use crate::config::OnlineConfig;
 use hrc_rt::OnlineError;
 use hrc_rt::{planar_system, spatial_system, OnlineCore};
 use hrc_rt::{Joints, Mode};
-
-/// The numerical outcome of a run.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
-pub enum OnlineStatus {
-    /// The run reached its duration with a finite state.
-    Completed,
-    /// Stopped: non-finite state or torque, runaway velocity, or an unreachable reference.
-    Diverged {
-        /// Time of detection, s.
-        t: f64,
-        /// What was detected.
-        reason: String,
-    },
-    /// The initial plan did not converge (no reference); the series is empty.
-    PlanFailed {
-        /// The planner's status, printed.
-        status: String,
-    },
-}
-
-impl OnlineStatus {
-    /// True for [`OnlineStatus::Completed`].
-    pub fn is_ok(&self) -> bool {
-        matches!(self, OnlineStatus::Completed)
-    }
-    /// A short snake-case name: `completed`, `diverged`, `plan_failed`.
-    pub fn name(&self) -> &'static str {
-        match self {
-            OnlineStatus::Completed => "ok",
-            OnlineStatus::Diverged { .. } => "diverged",
-            OnlineStatus::PlanFailed { .. } => "plan_failed",
-        }
-    }
-}
-
-impl std::fmt::Display for OnlineStatus {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            OnlineStatus::Completed => write!(f, "ok"),
-            OnlineStatus::Diverged { t, reason } => write!(f, "diverged at t = {t} s: {reason}"),
-            OnlineStatus::PlanFailed { status } => write!(f, "plan failed: {status}"),
-        }
-    }
-}
 
 /// One logged tick (values at the tick time `t`, before the plant step). Units: m, m/s, N, rad, N·m.
 /// Task vectors hold `n_e` = [`OnlineResult::task_dim`] values (the rest 0), joint vectors
@@ -184,7 +140,9 @@ pub struct OnlineResult {
     /// Online or offline replay.
     pub mode: Mode,
     /// Outcome.
-    pub status: OnlineStatus,
+    pub status: RunStatus,
+    /// The run's time grid (`steps + 1` ticks from `t0`; the controller every step).
+    pub schedule: Schedule,
     /// Task dimension `n_e` (the used length of the task vectors of a sample).
     pub task_dim: usize,
     /// Number of joints (the used length of the joint vectors of a sample).

@@ -7,7 +7,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::OnlineConfig;
 use crate::shard::{check_runs, scenario_sha256, Shard, SweepMeta, SweepTable};
-use crate::sim::{OnlineMetrics, OnlineSim, OnlineStatus};
+use crate::sim::{OnlineMetrics, OnlineSim};
+use hrc_sim::RunStatus;
 use hrc_rt::Mode;
 use hrc_rt::OnlineError;
 use hrc_rt::OnlineSettings;
@@ -167,7 +168,7 @@ pub fn sweep_run(base: &OnlineConfig, seed: u64, i: usize) -> SweepRow {
 /// `excess_force` (`max ‖f_h‖ > online.force_limit`), `limit_violation` (some tick with a plant
 /// joint beyond its position limit or an applied torque beyond its effort limit), `missed_target`
 /// (`‖x(T) − x*(T)‖ > online.success_tolerance`, or NaN), else `none` (success).
-pub fn failure_mode(status: &OnlineStatus, m: &OnlineMetrics, s: &OnlineSettings) -> &'static str {
+pub fn failure_mode(status: &RunStatus, m: &OnlineMetrics, s: &OnlineSettings) -> &'static str {
     if !status.is_ok() {
         status.name()
     } else if m.max_force > s.force_limit {
@@ -300,7 +301,7 @@ mod tests {
     #[test]
     fn failure_modes_follow_status_force_limits_distance() {
         let s = OnlineSettings::default();
-        let ok = OnlineStatus::Completed;
+        let ok = RunStatus::Completed;
         let good = OnlineMetrics {
             final_distance: 0.5 * s.success_tolerance,
             max_force: 10.0,
@@ -335,9 +336,9 @@ mod tests {
             ..far.clone()
         };
         assert_eq!(failure_mode(&ok, &strong, &s), "excess_force");
-        let d = OnlineStatus::Diverged {
+        let d = RunStatus::Diverged {
             t: 1.0,
-            reason: "x".into(),
+            reason: hrc_sim::DivergenceReason::NonFinite { component: 0 },
         };
         assert_eq!(failure_mode(&d, &strong, &s), "diverged");
     }

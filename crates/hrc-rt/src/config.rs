@@ -81,7 +81,7 @@ struct SimKeys {
     payload_kg: IgnoredAny,
     link_mass_scale: IgnoredAny,
     human_force: IgnoredAny,
-    stop_on_limits: IgnoredAny,
+    divergence: IgnoredAny,
 }
 
 /// The `[sim]` keys only the simulator reads (the controller accepts and ignores them).
@@ -94,7 +94,7 @@ pub const SIMULATOR_SIM_KEYS: [&str; 9] = [
     "payload_kg",
     "link_mass_scale",
     "human_force",
-    "stop_on_limits",
+    "divergence",
 ];
 
 impl Default for SimKeys {
@@ -110,7 +110,7 @@ impl Default for SimKeys {
             payload_kg: IgnoredAny,
             link_mass_scale: IgnoredAny,
             human_force: IgnoredAny,
-            stop_on_limits: IgnoredAny,
+            divergence: IgnoredAny,
         }
     }
 }
@@ -118,7 +118,7 @@ impl Default for SimKeys {
 impl LoopSettings {
     /// A key that moved from `[sim]` to `[reference]` (issue #24: `elbow`, `singular_threshold`,
     /// `max_damping`, `unreachable`, `q_rest`, `redundancy_rate_hz`) is an error that names its new
-    /// place, and so is a damped-inverse key inside `[reference.redundancy]` (it is `[reference]`'s
+    /// place, and so is `sim.stop_on_limits` (now `sim.divergence.joint_limits`) and a damped-inverse key inside `[reference.redundancy]` (it is `[reference]`'s
     /// own). Checked before `[sim]` is read, by the controller and the simulator alike.
     pub fn check_moved_keys(s: &Scenario) -> Result<(), hrc_scenario::ScenarioError> {
         for key in MOVED_FROM_SIM {
@@ -131,6 +131,14 @@ impl LoopSettings {
                     ),
                 ));
             }
+        }
+        if s.writes("sim.stop_on_limits") {
+            return Err(s.error_at(
+                "sim.stop_on_limits",
+                "this key moved to the [sim.divergence] section: write `joint_limits = …` under \
+                 [sim.divergence] (docs/SCENARIO.md)"
+                    .to_string(),
+            ));
         }
         for key in ["singular_threshold", "max_damping"] {
             let path = format!("reference.redundancy.{key}");

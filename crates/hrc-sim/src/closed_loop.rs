@@ -10,16 +10,18 @@ use hrc_control::{Controller, ErrorSignals, JointReference};
 use hrc_planner::AnyPlan;
 use hrc_robot::RobotModel;
 
-use crate::error::{bad, SimError};
+use crate::error::SimError;
 use crate::human::PrescribedHuman;
 use crate::plant::Plant;
 use crate::reference::{JointTrajectory, ReferenceOptions};
 use crate::reference_stream::ReferenceStream;
 use crate::settings::SimSettings;
-use crate::sim::{SimResult, SimStatus, TimeSeries};
+use crate::schedule::Schedule;
+use crate::sim::{SimResult, TimeSeries};
+use crate::status::{DivergenceReason, DivergenceState, RunStatus};
 use crate::sink::{MetricsAcc, Sample, SampleSink, SeriesShape};
 use crate::stepper::{
-    AppliedForces, Command, HumanReading, LoopState, Schedule, Simulation, StepInputs, TorqueSource,
+    AppliedForces, Command, HumanReading, LoopState, Simulation, StepInputs, TorqueSource,
 };
 
 /// The logged error signals of a controller without [`hrc_control::Diagnostics`]: `e = q_d − q`,
@@ -82,15 +84,15 @@ struct PlanTracking<'a> {
     g: usize,
 }
 
-/// Checks the sizes of the robot, plant, controller and `[sim]` vectors and returns the number of
-/// plant steps `round(duration / dt)` (at least 1, at most 10⁸).
-fn plant_steps(
+/// Checks the sizes of the robot, plant, controller and `[sim]` vectors and returns the run's
+/// [`Schedule`] (from time 0 over `sim.duration` or the plan's horizon).
+fn schedule_of(
     plan: &AnyPlan,
     robot: &RobotModel,
     plant: &RobotModel,
     controller: &dyn Controller,
     settings: &SimSettings,
-) -> Result<usize, SimError> {
+) -> Result<Schedule, SimError> {
     settings.validate()?;
     if !plan.status().is_ok() {
         return Err(SimError::PlanNotConverged {
@@ -124,17 +126,7 @@ fn plant_steps(
         }
     }
     let hrc_planner::Horizon { t0, tf } = plan.horizon();
-    let duration = settings.duration.unwrap_or(tf - t0);
-    let dt = settings.dt;
-    let steps = (duration / dt).round().max(1.0) as usize;
-    if steps > 100_000_000 {
-        return Err(bad(
-            "sim.duration",
-            duration,
-            format!("at most 1e8 steps of sim.dt = {dt} s"),
-        ));
-    }
-    Ok(steps)
+    Schedule::of(settings, 0.0, tf - t0)
 }
 
 /// [`crate::run_closed_loop`] with every controller sample handed to `sink` instead of stored: the
@@ -152,10 +144,10 @@ pub fn run_closed_loop_into(
     sink: &mut dyn SampleSink,
 ) -> Result<SimResult, SimError> {
     let wall = Instant::now();
-    let steps = plant_steps(plan, robot, plant, controller, settings)?;
+    let schedule = schedule_of(plan, robot, plant, controller, settings)?;
     let n = robot.dof();
-    let (dt, m) = (settings.dt, settings.steps_per_sample());
-    let h = m as f64 * dt;
+    let (dt, m, steps) = (schedule.dt, schedule.decimation, schedule.steps);
+    let h = schedule.period();
     // Reference grid: every step (zero-order hold; the force at the RK midpoints is Hermite
     // interpolated from the plan's exact f_h and ḟ_h), or every half step (continuous: the
     // controller needs q_d at every RK stage).
@@ -195,7 +187,7 @@ pub fn run_closed_loop_into(
         0
     };
     sink.begin(&SeriesShape {
-        samples: steps / m + 1,
+        samples: schedule.samples(),
         n,
         nodes,
         n_e: ne,
@@ -210,7 +202,7 @@ pub fn run_closed_loop_into(
         fallback: FallbackErrors::new(n),
         y0: vec![0.0; 2 * n],
         tau_scratch: vec![0.0; n],
-        acc: MetricsAcc::new(n, h, ((steps / m) * m) as f64 * dt),
+        acc: MetricsAcc::new(n, h, schedule.last_sample_time()),
         final_q: vec![0.0; n],
         logged: false,
         lower: plant.lower_limits().iter().copied().collect(),
@@ -224,7 +216,6 @@ pub fn run_closed_loop_into(
     let plant = Plant::new(plant);
     let closed_form = plant.is_closed_form();
     let human = PrescribedHuman::new(ne);
-    let schedule = Schedule { t0: 0.0, dt, steps };
     let mut sim = Simulation::new(plant, source, human, &q, &qd, schedule)?;
     let status = sim.run()?;
     let lp = sim.into_source();
@@ -249,6 +240,7 @@ pub fn run_closed_loop_into(
         start_mismatch,
         plant_closed_form: closed_form,
         sample_period: h,
+        schedule,
         final_q: if lp.logged { lp.final_q } else { Vec::new() },
     })
 }
@@ -282,9 +274,9 @@ impl TorqueSource for PlanTracking<'_> {
                 .controller
                 .output(t, state.q, state.qd, &r, &mut inputs.tau)?;
             if let Some(i) = inputs.tau.iter().position(|v| !v.is_finite()) {
-                return Ok(Command::Stop(SimStatus::Diverged {
+                return Ok(Command::Stop(RunStatus::Diverged {
                     t,
-                    reason: format!("non-finite torque tau[{i}]"),
+                    reason: DivergenceReason::NonFiniteTorque { joint: i },
                 }));
             }
             if k % self.m == 0 {
@@ -346,8 +338,8 @@ impl TorqueSource for PlanTracking<'_> {
         k: usize,
         t: f64,
         state: &LoopState<'_>,
-        _applied: &AppliedForces,
-    ) -> Result<Option<SimStatus>, SimError> {
+        applied: &AppliedForces,
+    ) -> Result<Option<RunStatus>, SimError> {
         let dt = self.settings.dt;
         if self.settings.continuous {
             let (q0, qd0) = self.y0.split_at(state.q.len());
@@ -356,7 +348,18 @@ impl TorqueSource for PlanTracking<'_> {
                 .output(t, q0, qd0, &r, &mut self.tau_scratch)?;
             self.controller.advance(dt);
         }
-        Ok(self.check_state((k + 1) as f64 * dt, state))
+        let reason = self.settings.divergence.check(&DivergenceState {
+            q: state.q,
+            dq: state.qd,
+            other: &[],
+            force: &applied.stages[0][..self.ne],
+            lower: &self.lower,
+            upper: &self.upper,
+        });
+        Ok(reason.map(|reason| RunStatus::Diverged {
+            t: (k + 1) as f64 * dt,
+            reason,
+        }))
     }
 }
 
@@ -403,32 +406,5 @@ impl PlanTracking<'_> {
         self.final_q.copy_from_slice(state.q);
         self.logged = true;
         Ok(())
-    }
-
-    /// Divergence after a step ending at `tn`: a non-finite state, or (`sim.stop_on_limits`) a
-    /// joint outside its position limits.
-    fn check_state(&self, tn: f64, state: &LoopState<'_>) -> Option<SimStatus> {
-        let (q, qd) = (state.q, state.qd);
-        if let Some(i) = q.iter().chain(qd).position(|v| !v.is_finite()) {
-            return Some(SimStatus::Diverged {
-                t: tn,
-                reason: format!("non-finite state component {i}"),
-            });
-        }
-        if !self.settings.stop_on_limits {
-            return None;
-        }
-        let (lo, hi) = (&self.lower, &self.upper);
-        let i = (0..q.len()).find(|&i| q[i] < lo[i] || q[i] > hi[i])?;
-        Some(SimStatus::Diverged {
-            t: tn,
-            reason: format!(
-                "joint {} at {} rad outside [{}, {}]",
-                i + 1,
-                q[i],
-                lo[i],
-                hi[i]
-            ),
-        })
     }
 }

@@ -28,9 +28,11 @@ mod reference;
 mod reference_knots;
 mod reference_stream;
 mod run;
+mod schedule;
 mod settings;
 mod sim;
 mod sink;
+mod status;
 mod stepper;
 
 pub use closed_loop::run_closed_loop_into;
@@ -45,10 +47,11 @@ pub use reach::TimeSpan;
 pub use reference::{JointTrajectory, ReferenceOptions, ReferenceStats};
 pub use reference_stream::ReferenceStream;
 pub use run::{run_algorithm1, run_algorithm1_into};
+pub use schedule::{Schedule, MAX_STEPS};
 pub use settings::SimSettings;
-pub use sim::{metrics, run_closed_loop, Metrics, SimResult, SimStatus, TimeSeries};
+pub use sim::{metrics, run_closed_loop, Metrics, SimResult, TimeSeries};
 pub use sink::{MetricsAcc, Sample, SampleSink, SeriesShape};
+pub use status::{DivergencePolicy, DivergenceReason, DivergenceState, RunStatus};
 pub use stepper::{
-    AppliedForces, Command, HumanAgent, HumanReading, LoopState, Schedule, Simulation, StepInputs,
-    TorqueSource,
+    AppliedForces, Command, HumanAgent, HumanReading, LoopState, Simulation, StepInputs, TorqueSource,
 };

@@ -210,7 +210,7 @@ pub fn compare(
     sim: &SimSettings,
 ) -> Result<CompareTable, SimError> {
     sim.validate()?;
-    let h = sim.steps_per_sample() as f64 * sim.dt;
+    let h = sim.controller_period();
     let mut rows = Vec::with_capacity(4);
     for kind in ControllerKind::ALL {
         let s = ControllerSettings {

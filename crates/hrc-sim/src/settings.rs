@@ -4,6 +4,8 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{bad, SimError};
+use crate::schedule::Schedule;
+use crate::status::DivergencePolicy;
 use hrc_control::ReferenceSettings;
 
 /// Settings of [`crate::run_closed_loop`]. Defaults follow the paper's Simulation Study.
@@ -41,9 +43,10 @@ pub struct SimSettings {
     pub link_mass_scale: Vec<f64>,
     /// Apply the planned human force to the plant, `Jᵀ f_h` (eq. `robot_joint`). Default true.
     pub human_force: bool,
-    /// Stop with [`crate::SimStatus::Diverged`] when a joint leaves its position limits (if finite).
-    /// Default true.
-    pub stop_on_limits: bool,
+    /// `[sim.divergence]`: when the run stops as [`crate::RunStatus::Diverged`] (joint limits,
+    /// joint velocity and interaction force bounds; a non-finite state always), offline and
+    /// online alike.
+    pub divergence: DivergencePolicy,
     /// The reference stage's settings: the scenario's `[reference]` section (read there, not in
     /// `[sim]`; carried here because the closed loop builds the reference).
     #[serde(skip)]
@@ -63,7 +66,7 @@ impl Default for SimSettings {
             payload_kg: 0.0,
             link_mass_scale: Vec::new(),
             human_force: true,
-            stop_on_limits: true,
+            divergence: DivergencePolicy::default(),
             reference: Default::default(),
         }
     }
@@ -73,24 +76,7 @@ impl SimSettings {
     /// Checks every field on its own; the error names the field (`sim.dt`, …), its value and the
     /// expected range. Sizes against the robot are checked by [`crate::run_closed_loop`].
     pub fn validate(&self) -> Result<(), SimError> {
-        if !(self.dt.is_finite() && self.dt > 0.0 && self.dt <= 0.1) {
-            return Err(bad("sim.dt", self.dt, "a value in (0, 0.1] s"));
-        }
-        if !(self.controller_rate_hz.is_finite() && self.controller_rate_hz > 0.0) {
-            return Err(bad(
-                "sim.controller_rate_hz",
-                self.controller_rate_hz,
-                "a finite value > 0 Hz",
-            ));
-        }
-        let ratio = 1.0 / (self.controller_rate_hz * self.dt);
-        if ratio < 1.0 - 1e-9 || (ratio - ratio.round()).abs() > 1e-6 * ratio {
-            return Err(bad(
-                "sim.controller_rate_hz",
-                self.controller_rate_hz,
-                format!("a rate whose period is an integer multiple of sim.dt = {} s (e.g. 1/dt = {} Hz)", self.dt, 1.0 / self.dt),
-            ));
-        }
+        Schedule::check_rate(self.dt, self.controller_rate_hz)?;
         if let Some((i, v)) = self.q0.iter().enumerate().find(|(_, v)| !v.is_finite()) {
             return Err(bad(format!("sim.q0[{i}]"), v, "a finite value (rad)"));
         }
@@ -121,6 +107,7 @@ impl SimSettings {
                 "a finite value > 0",
             ));
         }
+        self.divergence.validate()?;
         self.reference
             .validate(self.dt)
             .map_err(SimError::from_input)?;
@@ -142,8 +129,8 @@ impl SimSettings {
         self.steps_per_sample() as f64 * self.dt
     }
 
-    /// Controller period in plant steps, `round(1 / (rate · dt))` (valid settings only).
+    /// Controller period in plant steps ([`Schedule::decimation_of`]; valid settings only).
     pub fn steps_per_sample(&self) -> usize {
-        (1.0 / (self.controller_rate_hz * self.dt)).round().max(1.0) as usize
+        Schedule::decimation_of(self.dt, self.controller_rate_hz)
     }
 }

@@ -11,37 +11,7 @@ use crate::error::SimError;
 use crate::reference::ReferenceStats;
 use crate::settings::SimSettings;
 use crate::sink::MetricsAcc;
-
-/// The numerical outcome of a run.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(tag = "status", rename_all = "snake_case")]
-pub enum SimStatus {
-    /// The run reached its duration with a finite state inside the limits.
-    Completed,
-    /// The run was stopped: non-finite state or torque, or a joint past its position limit.
-    Diverged {
-        /// Simulation time at which it was detected (s).
-        t: f64,
-        /// What was detected.
-        reason: String,
-    },
-}
-
-impl SimStatus {
-    /// True for [`SimStatus::Completed`].
-    pub fn is_ok(&self) -> bool {
-        matches!(self, SimStatus::Completed)
-    }
-}
-
-impl std::fmt::Display for SimStatus {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            SimStatus::Completed => write!(f, "ok"),
-            SimStatus::Diverged { t, reason } => write!(f, "diverged at t = {t} s: {reason}"),
-        }
-    }
-}
+use crate::status::RunStatus;
 
 /// Time series sampled once per controller period (the samples the controller saw). Vector
 /// quantities are flat, `n` values per sample (`nodes` for `theta`). Only finite values are ever
@@ -109,7 +79,7 @@ impl TimeSeries {
 pub struct Metrics {
     /// Controller name.
     pub controller: String,
-    /// `"completed"` or the divergence message.
+    /// `ok` or the divergence message ([`RunStatus`], printed).
     pub status: String,
     /// RMS of `e_i` over all samples (rad).
     pub rms_error: Vec<f64>,
@@ -147,7 +117,7 @@ pub struct Metrics {
 #[derive(Debug, Clone, Serialize)]
 pub struct SimResult {
     /// Outcome.
-    pub status: SimStatus,
+    pub status: RunStatus,
     /// The logged samples.
     pub series: TimeSeries,
     /// Summary.
@@ -160,6 +130,8 @@ pub struct SimResult {
     pub plant_closed_form: bool,
     /// Controller sample period (s).
     pub sample_period: f64,
+    /// The run's time grid: plant steps, `dt`, the controller's decimation.
+    pub schedule: crate::Schedule,
     /// `q` at the last logged sample (rad; empty when nothing was logged), also for a streamed run.
     pub final_q: Vec<f64>,
 }
@@ -170,7 +142,7 @@ pub fn metrics(
     series: &TimeSeries,
     h: f64,
     controller: &str,
-    status: &SimStatus,
+    status: &RunStatus,
     sim_time_s: f64,
 ) -> Metrics {
     let t_end = series.t.last().copied().unwrap_or(0.0);
@@ -203,7 +175,7 @@ pub fn metrics(
 /// RK4 at `settings.dt`; the controller runs every `1 / controller_rate_hz` (zero-order hold), or
 /// at every RK stage when `settings.continuous` (its internal states then advance once per step,
 /// from the signals at the step start). Divergence ends the run early with
-/// [`SimStatus::Diverged`]; the samples up to it are kept (all finite).
+/// [`RunStatus::Diverged`]; the samples up to it are kept (all finite).
 pub fn run_closed_loop(
     plan: &AnyPlan,
     robot: &RobotModel,
@@ -219,7 +191,7 @@ pub fn run_closed_loop(
     // A completed run's streamed metrics are those of the stored series (same samples, same
     // t_end); for a run that ended early, recompute them from the series for the exact
     // "second half".
-    if r.status != SimStatus::Completed {
+    if r.status != RunStatus::Completed {
         r.metrics = metrics(
             &ts,
             r.sample_period,

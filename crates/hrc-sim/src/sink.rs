@@ -4,7 +4,8 @@
 //! [`MetricsAcc`] computes the summary [`Metrics`] in one pass, for both.
 
 use crate::error::SimError;
-use crate::sim::{Metrics, SimStatus, TimeSeries};
+use crate::sim::{Metrics, TimeSeries};
+use crate::status::RunStatus;
 
 /// One logged sample, borrowed from the simulation loop (units as in [`TimeSeries`]).
 #[derive(Debug, Clone, Copy)]
@@ -193,7 +194,7 @@ impl MetricsAcc {
     pub fn finish(
         mut self,
         controller: &str,
-        status: &SimStatus,
+        status: &RunStatus,
         sim_time_s: f64,
         last_t: Option<f64>,
     ) -> Metrics {

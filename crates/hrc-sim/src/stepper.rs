@@ -26,7 +26,8 @@ use nalgebra::DVector;
 
 use crate::error::{bad, SimError};
 use crate::plant::{Plant, TipMotion};
-use crate::sim::SimStatus;
+use crate::schedule::Schedule;
+use crate::status::RunStatus;
 
 /// A view of the loop's state `y = [q; q̇; z]` at one time: joint positions (rad), velocities
 /// (rad/s) and the human agent's state.
@@ -97,7 +98,7 @@ pub enum Command {
     /// Integrate the step with the torque in [`StepInputs::tau`].
     Step,
     /// End the run here with this status (e.g. a non-finite torque).
-    Stop(SimStatus),
+    Stop(RunStatus),
 }
 
 /// The reference source and the controller (and, online, the torque-rate limiter): everything
@@ -138,7 +139,7 @@ pub trait TorqueSource {
         t: f64,
         state: &LoopState<'_>,
         applied: &AppliedForces,
-    ) -> Result<Option<SimStatus>, Self::Error>;
+    ) -> Result<Option<RunStatus>, Self::Error>;
 }
 
 /// The simulated human as the loop sees it: an own state `z` integrated with the plant (possibly
@@ -181,17 +182,6 @@ pub trait HumanAgent {
     fn end_step(&mut self, _z: &mut [f64]) {}
 }
 
-/// The time grid of a run: plant steps `k = 0 … steps` at `t = t0 + k·dt`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Schedule {
-    /// Start time `t₀`, s.
-    pub t0: f64,
-    /// Plant step `dt`, s.
-    pub dt: f64,
-    /// Number of plant steps (the run ends at `t0 + steps·dt`).
-    pub steps: usize,
-}
-
 /// A run in progress: plant, torque source and human agent closed by one RK4 at `dt`, advanced one
 /// plant step at a time ([`Simulation::step`]) or to the end ([`Simulation::run`]).
 pub struct Simulation<S, H> {
@@ -207,7 +197,8 @@ pub struct Simulation<S, H> {
     dt: f64,
     k: usize,
     steps: usize,
-    status: Option<SimStatus>,
+    schedule: Schedule,
+    status: Option<RunStatus>,
 }
 
 impl<S: TorqueSource, H: HumanAgent> Simulation<S, H> {
@@ -232,7 +223,7 @@ impl<S: TorqueSource, H: HumanAgent> Simulation<S, H> {
                 });
             }
         }
-        let Schedule { t0, dt, steps } = schedule;
+        let Schedule { t0, dt, steps, .. } = schedule;
         if !(dt.is_finite() && dt > 0.0 && t0.is_finite()) {
             return Err(bad(
                 "sim.dt",
@@ -257,6 +248,7 @@ impl<S: TorqueSource, H: HumanAgent> Simulation<S, H> {
             dt,
             k: 0,
             steps,
+            schedule,
             status: None,
         })
     }
@@ -281,7 +273,7 @@ impl<S: TorqueSource, H: HumanAgent> Simulation<S, H> {
                 return Ok(false);
             }
             Command::Step if last => {
-                self.status = Some(SimStatus::Completed);
+                self.status = Some(RunStatus::Completed);
                 return Ok(false);
             }
             Command::Step => {}
@@ -297,9 +289,9 @@ impl<S: TorqueSource, H: HumanAgent> Simulation<S, H> {
     }
 
     /// Runs to the end and returns the final status.
-    pub fn run(&mut self) -> Result<SimStatus, S::Error> {
+    pub fn run(&mut self) -> Result<RunStatus, S::Error> {
         while self.step()? {}
-        Ok(self.status.clone().unwrap_or(SimStatus::Completed))
+        Ok(self.status.clone().unwrap_or(RunStatus::Completed))
     }
 
     /// RK4 of `y` over `[t, t + dt]`; returns the forces applied at the stages.
@@ -353,6 +345,10 @@ impl<S: TorqueSource, H: HumanAgent> Simulation<S, H> {
     pub fn steps_taken(&self) -> usize {
         self.k
     }
+    /// The run's time grid, as given to [`Simulation::new`].
+    pub fn schedule(&self) -> Schedule {
+        self.schedule
+    }
     /// The plant steps of the whole run.
     pub fn steps(&self) -> usize {
         self.steps
@@ -370,7 +366,7 @@ impl<S: TorqueSource, H: HumanAgent> Simulation<S, H> {
         self.dt
     }
     /// The final status once the run has ended.
-    pub fn status(&self) -> Option<&SimStatus> {
+    pub fn status(&self) -> Option<&RunStatus> {
         self.status.as_ref()
     }
     /// The plant.

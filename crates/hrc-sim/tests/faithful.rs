@@ -220,7 +220,7 @@ fn divergence_stops_with_a_status_and_is_not_written() {
         ..Default::default()
     };
     let res = run(&plan, &cs, &SimSettings::default());
-    let SimStatus::Diverged { t, reason } = &res.status else {
+    let RunStatus::Diverged { t, reason } = &res.status else {
         panic!("expected divergence, got {:?}", res.status)
     };
     assert!(*t < 10.0, "{t} {reason}");

@@ -7,7 +7,7 @@ use hrc_sim::human::{
 };
 use hrc_sim::{
     AppliedForces, Command, ForceSensor, HumanAgent, HumanReading, LoopState, Plant, Rng, Schedule,
-    SimStatus, Simulation, StepInputs, TipMotion, TorqueSource,
+    RunStatus, Simulation, StepInputs, TipMotion, TorqueSource,
 };
 use nalgebra::{SMatrix, SVector};
 
@@ -42,9 +42,11 @@ impl TorqueSource for Limp {
         }
         inputs.tau.fill(0.0);
         if self.stop_at == Some(k) {
-            return Ok(Command::Stop(SimStatus::Diverged {
+            return Ok(Command::Stop(RunStatus::Diverged {
                 t,
-                reason: "stopped by the source".into(),
+                reason: hrc_sim::DivergenceReason::Controller {
+                    message: "stopped by the source".into(),
+                },
             }));
         }
         Ok(Command::Step)
@@ -55,7 +57,7 @@ impl TorqueSource for Limp {
         _t: f64,
         state: &LoopState<'_>,
         _applied: &AppliedForces,
-    ) -> Result<Option<SimStatus>, String> {
+    ) -> Result<Option<RunStatus>, String> {
         if state.q.iter().any(|v| !v.is_finite()) {
             return Err("non-finite".into());
         }
@@ -90,7 +92,7 @@ impl TorqueSource for Commanding {
         _t: f64,
         _state: &LoopState<'_>,
         _applied: &AppliedForces,
-    ) -> Result<Option<SimStatus>, String> {
+    ) -> Result<Option<RunStatus>, String> {
         Ok(None)
     }
 }
@@ -154,7 +156,7 @@ fn energy_balance<const NE: usize>(model: &hrc_robot::RobotModel, q0: &[f64]) ->
         schedule(dt, 500),
     )
     .unwrap();
-    assert_eq!(sim.run(), Ok(SimStatus::Completed));
+    assert_eq!(sim.run(), Ok(RunStatus::Completed));
     assert_eq!(sim.steps_taken(), 500);
     assert_eq!(sim.source().commands, 501);
     // No delay, noise or filter: the robot measures the true force.
@@ -217,7 +219,7 @@ fn a_human_driven_by_the_reference_follows_its_closed_form() {
         schedule(1e-3, 500),
     )
     .unwrap();
-    assert_eq!(sim.run(), Ok(SimStatus::Completed));
+    assert_eq!(sim.run(), Ok(RunStatus::Completed));
     let f = sim.state().z;
     let exact = 30.0 + (2.0 - 30.0) * (-2.5f64).exp();
     for (i, fi) in f[..2].iter().enumerate() {
@@ -272,7 +274,7 @@ fn a_source_can_stop_the_run_and_its_error_is_returned() {
     .unwrap();
     let status = sim.run().unwrap();
     assert!(
-        matches!(status, SimStatus::Diverged { t, .. } if t == 7e-3),
+        matches!(status, RunStatus::Diverged { t, .. } if t == 7e-3),
         "{status:?}"
     );
     assert_eq!(sim.steps_taken(), 7);
@@ -322,7 +324,12 @@ fn parts_that_do_not_fit_are_errors_that_name_them() {
 }
 
 fn schedule(dt: f64, steps: usize) -> Schedule {
-    Schedule { t0: 0.0, dt, steps }
+    Schedule {
+        t0: 0.0,
+        dt,
+        steps,
+        decimation: 1,
+    }
 }
 
 /// A source that holds `τ` and records the stages at which the loop asks it for a torque.
@@ -363,7 +370,7 @@ impl TorqueSource for ProbeSource {
         _t: f64,
         _state: &LoopState<'_>,
         _applied: &AppliedForces,
-    ) -> Result<Option<SimStatus>, String> {
+    ) -> Result<Option<RunStatus>, String> {
         Ok(None)
     }
 }
@@ -423,7 +430,12 @@ fn each_stage_sees_its_time_state_and_tip() {
             tip_at_start: known,
             stage_calls: Vec::new(),
         };
-        let schedule = Schedule { t0, dt, steps: 2 };
+        let schedule = Schedule {
+            t0,
+            dt,
+            steps: 2,
+            decimation: 1,
+        };
         let mut sim = Simulation::new(
             Plant::new(&model),
             source,

@@ -114,7 +114,7 @@ fn completed_run_metrics_are_the_series_ones_and_the_series_is_reserved() {
         hrc_control::build_controller(&hrc_control::ControllerSettings::default(), &robot, 1e-3)
             .unwrap();
     let r = run_closed_loop(&plan, &robot, &robot, ctl.as_mut(), &ss).unwrap();
-    assert_eq!(r.status, SimStatus::Completed);
+    assert_eq!(r.status, RunStatus::Completed);
     let again = metrics(
         &r.series,
         r.sample_period,

@@ -94,7 +94,7 @@ pub fn run_memory(res: &crate::Resolved, streamed: bool) -> MemoryRequest {
     let sim = &cfg.sim;
     let horizon = sc.boundary().tf - sc.boundary().t0;
     let duration = sim.duration.unwrap_or(horizon);
-    let steps = (duration / sim.dt).round().max(1.0);
+    let steps = hrc_sim::Schedule::step_count(duration, sim.dt);
     let logged = steps / sim.steps_per_sample() as f64 + 1.0;
     let nodes = cfg.controller.rbf.nodes as f64;
     let held = if streamed { 0.0 } else { 1.0 };
@@ -123,7 +123,7 @@ pub fn online_memory(res: &crate::Resolved, streamed: bool) -> Option<MemoryRequ
     let cfg = res.online_config().ok()?;
     let sim = &cfg.sim;
     let duration = sim.duration.unwrap_or(cfg.boundary.tf - cfg.boundary.t0);
-    let ticks = (duration / sim.dt).round().max(1.0) + 1.0;
+    let ticks = hrc_sim::Schedule::step_count(duration, sim.dt) + 1.0;
     let runs = if streamed { 0.0 } else { 2.0 };
     let per_tick = std::mem::size_of::<hrc_online::OnlineSample>() as f64;
     let solve = solve_memory(sc);

@@ -109,7 +109,9 @@ pub use write::{
 pub use hrc_control::ControllerKind;
 pub use hrc_online::{SweepRow, SweepSummary};
 pub use hrc_scenario::Scenario;
-pub use hrc_sim::{ReferenceStats, SimResult, SimStatus};
+pub use hrc_sim::{
+    DivergencePolicy, DivergenceReason, ReferenceStats, RunStatus, Schedule, SimResult,
+};
 
 /// Loads a scenario file, or the built-in paper scenario for `None`.
 pub fn load(path: Option<&std::path::Path>) -> Result<Scenario> {

@@ -89,13 +89,13 @@ impl OnlineSummary {
     }
 }
 
-fn detail(s: &hrc_online::OnlineStatus) -> Option<String> {
+/// The `status_detail` of a run's status: `None` when it completed; the divergence as printed; the
+/// planner's status (`plan status …`, the words of the offline mode's failed plan).
+pub(crate) fn detail(s: &hrc_sim::RunStatus) -> Option<String> {
     match s {
-        hrc_online::OnlineStatus::Completed => None,
-        hrc_online::OnlineStatus::Diverged { t, reason } => {
-            Some(format!("diverged at t = {t} s: {reason}"))
-        }
-        hrc_online::OnlineStatus::PlanFailed { status } => Some(format!("plan status {status}")),
+        hrc_sim::RunStatus::Completed => None,
+        hrc_sim::RunStatus::Diverged { .. } => Some(s.to_string()),
+        hrc_sim::RunStatus::PlanFailed { status } => Some(format!("plan status {status}")),
     }
 }
 
@@ -133,6 +133,7 @@ pub(crate) fn online_pair_report(
     let status = Status::from(&online.status);
     let mut summary = RunSummary::empty(sc, status);
     summary.status_detail = detail(&online.status);
+    summary.schedule = Some(online.schedule);
     summary.online = Some(OnlineSummary::new(&online));
     summary.offline = Some(OnlineSummary::new(&offline));
     let mut safety_trace = None;

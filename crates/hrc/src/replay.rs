@@ -3,7 +3,8 @@
 
 use std::path::{Path, PathBuf};
 
-use hrc_online::{ReplayError, ReplayResult, ReplayStatus};
+use hrc_online::{ReplayError, ReplayResult};
+use hrc_sim::RunStatus;
 use serde::Serialize;
 
 use crate::error::{Error, Result};
@@ -54,8 +55,8 @@ pub fn write_replay(r: &ReplayResult, scenario: &str, dir: &Path) -> Result<Vec<
     let mut out = Out::new(dir)?;
     out.file("replay.csv", r.csv.as_bytes())?;
     let status = match &r.status {
-        ReplayStatus::Completed => "ok".to_string(),
-        ReplayStatus::Stopped { t, reason } => format!("stopped at t = {t} s: {reason}"),
+        RunStatus::Diverged { t, reason } => format!("stopped at t = {t} s: {reason}"),
+        other => other.to_string(),
     };
     out.json(
         "summary.json",

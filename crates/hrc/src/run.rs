@@ -54,6 +54,10 @@ pub struct RunSummary {
     /// Why the status is not `ok` (the divergence time and reason, the planner's status).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub status_detail: Option<String>,
+    /// The closed loop's time grid: `t0` and `dt` (s), plant `steps` and the controller's
+    /// `decimation` (plant steps per controller period); the online run's in online mode.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub schedule: Option<hrc_sim::Schedule>,
     /// The plan (offline mode).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub plan: Option<PlanSummary>,
@@ -93,6 +97,7 @@ impl RunSummary {
             scenario: sc.name().to_owned(),
             status,
             status_detail: None,
+            schedule: None,
             plan: None,
             tracking: None,
             start_mismatch_m: None,
@@ -276,9 +281,8 @@ pub(crate) fn track_into(
     let model = model.clone();
     let s = &mut report.summary;
     s.status = Status::from(&result.status);
-    if !result.status.is_ok() {
-        s.status_detail = Some(result.status.to_string());
-    }
+    s.status_detail = crate::online::detail(&result.status);
+    s.schedule = Some(result.schedule);
     s.tracking = Some(TrackingSummary::new(&result));
     s.start_mismatch_m = Some(result.start_mismatch);
     s.final_ee_error_m = Some(crate::summary::final_ee_error(sc, &model, &result));

@@ -12,7 +12,8 @@ pub enum Status {
     Ok,
     /// The plan did not converge or sampled to a non-finite value; nothing downstream ran.
     PlanFailed,
-    /// The closed loop stopped early (non-finite state, joint limits, unreachable reference).
+    /// The closed loop stopped early (`[sim.divergence]`: non-finite state, joint limits, velocity
+    /// or force runaway; or a torque the controller could not compute).
     Diverged,
 }
 
@@ -38,22 +39,12 @@ impl std::fmt::Display for Status {
     }
 }
 
-impl From<&hrc_sim::SimStatus> for Status {
-    fn from(s: &hrc_sim::SimStatus) -> Self {
-        if s.is_ok() {
-            Status::Ok
-        } else {
-            Status::Diverged
-        }
-    }
-}
-
-impl From<&hrc_online::OnlineStatus> for Status {
-    fn from(s: &hrc_online::OnlineStatus) -> Self {
+impl From<&hrc_sim::RunStatus> for Status {
+    fn from(s: &hrc_sim::RunStatus) -> Self {
         match s {
-            hrc_online::OnlineStatus::Completed => Status::Ok,
-            hrc_online::OnlineStatus::Diverged { .. } => Status::Diverged,
-            hrc_online::OnlineStatus::PlanFailed { .. } => Status::PlanFailed,
+            hrc_sim::RunStatus::Completed => Status::Ok,
+            hrc_sim::RunStatus::Diverged { .. } => Status::Diverged,
+            hrc_sim::RunStatus::PlanFailed { .. } => Status::PlanFailed,
         }
     }
 }

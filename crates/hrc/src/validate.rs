@@ -14,9 +14,6 @@ use hrc_robot::RobotModel;
 use hrc_scenario::{Scenario, ScenarioError};
 use hrc_sim::{SimError, SimSettings};
 
-/// The largest number of plant steps a run accepts (as `hrc_sim::run_closed_loop`).
-const MAX_STEPS: f64 = 1e8;
-
 /// The scenario's sections, in file order: the tables a scenario may have and a stage's error may
 /// name.
 pub const SCENARIO_SECTIONS: [&str; 13] = [
@@ -191,7 +188,7 @@ fn resolve_stages(sc: &Scenario) -> Result<Resolved, ScenarioError> {
     hrc_control::build_controller(&controller, &model, sim.controller_period())
         .map_err(|e| control_error(sc, &e))?;
     let duration = sim.duration.unwrap_or(sc.boundary().tf - sc.boundary().t0);
-    if duration / sim.dt > MAX_STEPS {
+    if hrc_sim::Schedule::step_count(duration, sim.dt) > hrc_sim::MAX_STEPS as f64 {
         let key = if sim.duration.is_some() {
             "sim.duration"
         } else {

@@ -120,11 +120,20 @@ class OnlineRunSummary(TypedDict):
     torque_limit_ticks: int
     joint_limit_ticks: int
 
+class Schedule(TypedDict):
+    """The closed loop's time grid (summary.json `schedule`): start t0 and plant step dt (s), plant
+    steps, and the controller's decimation (plant steps per controller period)."""
+    t0: float
+    dt: float
+    steps: int
+    decimation: int
+
 class RunSummary(TypedDict, total=False):
     """Run.summary (= summary.json): the keys that apply to the run's mode are present (plan,
     tracking, reference, config offline; online, offline for an online run)."""
     scenario: str
     status: str
+    schedule: Schedule
     plan: PlanSummary
     tracking: TrackingSummary
     start_mismatch_m: float
