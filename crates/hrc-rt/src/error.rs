@@ -1,10 +1,10 @@
 //! The error type of the online controller and its simulation (`hrc-online` returns it too): bad
-//! input. Numerical outcomes are statuses (`hrc_online::OnlineStatus`, [`crate::StepError`]).
+//! input. Numerical outcomes are statuses (`hrc_sim::RunStatus`, [`crate::StepError`]).
 
 use thiserror::Error;
 
 /// Bad input to the online stage (settings, sizes, files). A run that diverges or whose plan fails is
-/// not an error but a status (`hrc_online::OnlineStatus`).
+/// not an error but a status (`hrc_sim::RunStatus`).
 #[derive(Debug, Clone, PartialEq, Error)]
 #[non_exhaustive]
 pub enum OnlineError {

@@ -8,7 +8,7 @@ hrc_control::input_error_enum! {
     /// dof, …), the two variants it shares with `hrc_control::ControlError`
     /// (`hrc_control::input_error_enum!`), and the run's own failures below.
     ///
-    /// Divergence of a run is not an error: it is a [`crate::SimStatus`] in the result.
+    /// Divergence of a run is not an error: it is a [`crate::RunStatus`] in the result.
     #[non_exhaustive]
     #[derive(Debug, Error)]
     pub enum SimError {

@@ -67,7 +67,7 @@ fn bad_bounds_and_the_old_key_name_their_key() {
         (
             "[sim.divergence]\njoint_limits = 1",
             "joint_limits",
-            "bool",
+            "true or false",
         ),
     ] {
         let e = match Scenario::from_toml_str(
@@ -86,5 +86,27 @@ fn bad_bounds_and_the_old_key_name_their_key() {
     assert!(
         e.contains("sim.stop_on_limits") && e.contains("[sim.divergence]") && e.contains("joint_limits"),
         "{e}"
+    );
+}
+
+/// The schedule of `summary.json` is the grid the run used: at 250 Hz every 4th plant step is a
+/// sample, `steps / 4 + 1` of them.
+#[test]
+fn the_summary_schedule_is_the_grid_of_the_series() {
+    let r = hrc::run(
+        &paper_with("[sim]\ncontroller_rate_hz = 250.0"),
+        &RunOptions::default(),
+    )
+    .unwrap();
+    let sched = r.summary.schedule.unwrap();
+    assert_eq!((sched.steps, sched.decimation, sched.dt), (10_000, 4, 1e-3));
+    let res = &r.closed_loop.as_ref().unwrap().result;
+    assert_eq!(res.series.len(), sched.samples());
+    assert_eq!(res.series.len(), 2501);
+    assert_eq!(res.sample_period, sched.period());
+    let json = serde_json::to_value(&r.summary).unwrap();
+    assert_eq!(
+        json["schedule"],
+        serde_json::json!({"t0": 0.0, "dt": 0.001, "steps": 10000, "decimation": 4})
     );
 }
