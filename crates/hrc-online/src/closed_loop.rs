@@ -459,7 +459,11 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> TorqueSource
         let reason = self.cfg.sim.divergence.check(&DivergenceState {
             q: state.q,
             dq: state.qd,
-            other: &[&state.z[..NE], self.next_x.as_slice(), self.next_v.as_slice()],
+            other: &[
+                &state.z[..NE],
+                self.next_x.as_slice(),
+                self.next_v.as_slice(),
+            ],
             force: self.f_true.as_slice(),
             lower: &self.lower[..n],
             upper: &self.upper[..n],

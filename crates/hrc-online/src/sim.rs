@@ -6,11 +6,11 @@
 use serde::Serialize;
 
 use crate::closed_loop::ClosedLoop;
-use hrc_sim::{RunStatus, Schedule};
 use crate::config::OnlineConfig;
 use hrc_rt::OnlineError;
 use hrc_rt::{planar_system, spatial_system, OnlineCore};
 use hrc_rt::{Joints, Mode};
+use hrc_sim::{RunStatus, Schedule};
 
 /// One logged tick (values at the tick time `t`, before the plant step). Units: m, m/s, N, rad, N·m.
 /// Task vectors hold `n_e` = [`OnlineResult::task_dim`] values (the rest 0), joint vectors

@@ -8,11 +8,11 @@ use serde::{Deserialize, Serialize};
 use crate::config::OnlineConfig;
 use crate::shard::{check_runs, scenario_sha256, Shard, SweepMeta, SweepTable};
 use crate::sim::{OnlineMetrics, OnlineSim};
-use hrc_sim::RunStatus;
 use hrc_rt::Mode;
 use hrc_rt::OnlineError;
 use hrc_rt::OnlineSettings;
 use hrc_sim::human::Rng;
+use hrc_sim::RunStatus;
 
 /// One run of a sweep (one CSV row; columns [`crate::SWEEP_HEADER`]). Units: s, m, N, J.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -13,10 +13,7 @@ use hrc_sim::{DivergenceReason, RunStatus};
 fn with_upper_limit(cfg: &OnlineConfig, upper: f64) -> OnlineConfig {
     let m = &cfg.robot_model;
     let mut limits = m.joint_limits();
-    limits[1] = JointLimits {
-        upper,
-        ..limits[1]
-    };
+    limits[1] = JointLimits { upper, ..limits[1] };
     let limited = RobotModel::from_parts(
         m.name(),
         m.joints().to_vec(),
@@ -38,9 +35,11 @@ fn an_online_run_stops_where_joint_two_first_passes_its_limit() {
     assert!(free.status.is_ok(), "{:?}", free.status);
     assert_eq!(free.schedule.steps + 1, free.series.len());
     let q2: Vec<f64> = free.series.iter().map(|s| s.q[1]).collect();
-    let (lo, hi) = q2.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-        (a.min(*v), b.max(*v))
-    });
+    let (lo, hi) = q2
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(*v), b.max(*v))
+        });
     assert!(hi - lo > 0.1, "joint 2 moves: [{lo}, {hi}]");
     let upper = 0.5 * (lo + hi);
     // The check runs after each plant step: the first tick j ≥ 1 whose q2 is beyond the limit.
@@ -62,7 +61,10 @@ fn an_online_run_stops_where_joint_two_first_passes_its_limit() {
     assert_eq!(limited.series.len(), j, "the ticks before it are kept");
     assert_eq!(
         limited.status.to_string(),
-        format!("diverged at t = {t} s: joint 2 at {} rad outside [-inf, {upper}]", q2[j])
+        format!(
+            "diverged at t = {t} s: joint 2 at {} rad outside [-inf, {upper}]",
+            q2[j]
+        )
     );
     // Off, the same limited arm runs to the end (and counts the ticks beyond the limit).
     let mut off = with_upper_limit(&cfg, upper);
@@ -77,11 +79,17 @@ fn an_online_run_stops_where_joint_two_first_passes_its_limit() {
 fn the_online_velocity_bound_is_the_settings_one() {
     let cfg = common::handover_config();
     let free = run(&cfg, Mode::Online).unwrap();
-    let speed = |k: usize| free.series[k].qd[..2].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let speed = |k: usize| {
+        free.series[k].qd[..2]
+            .iter()
+            .fold(0.0f64, |m, v| m.max(v.abs()))
+    };
     let peak = (0..free.series.len()).map(speed).fold(0.0, f64::max);
     let mut c = cfg.clone();
     c.sim.divergence.max_joint_velocity = 0.5 * peak;
-    let j = (1..free.series.len()).find(|&k| speed(k) > 0.5 * peak).unwrap();
+    let j = (1..free.series.len())
+        .find(|&k| speed(k) > 0.5 * peak)
+        .unwrap();
     let r = run(&c, Mode::Online).unwrap();
     let RunStatus::Diverged { t, reason } = &r.status else {
         panic!("{:?}", r.status)

@@ -15,11 +15,11 @@ use crate::human::PrescribedHuman;
 use crate::plant::Plant;
 use crate::reference::{JointTrajectory, ReferenceOptions};
 use crate::reference_stream::ReferenceStream;
-use crate::settings::SimSettings;
 use crate::schedule::Schedule;
+use crate::settings::SimSettings;
 use crate::sim::{SimResult, TimeSeries};
-use crate::status::{DivergenceReason, DivergenceState, RunStatus};
 use crate::sink::{MetricsAcc, Sample, SampleSink, SeriesShape};
+use crate::status::{DivergenceReason, DivergenceState, RunStatus};
 use crate::stepper::{
     AppliedForces, Command, HumanReading, LoopState, Simulation, StepInputs, TorqueSource,
 };

@@ -53,5 +53,6 @@ pub use sim::{metrics, run_closed_loop, Metrics, SimResult, TimeSeries};
 pub use sink::{MetricsAcc, Sample, SampleSink, SeriesShape};
 pub use status::{DivergencePolicy, DivergenceReason, DivergenceState, RunStatus};
 pub use stepper::{
-    AppliedForces, Command, HumanAgent, HumanReading, LoopState, Simulation, StepInputs, TorqueSource,
+    AppliedForces, Command, HumanAgent, HumanReading, LoopState, Simulation, StepInputs,
+    TorqueSource,
 };

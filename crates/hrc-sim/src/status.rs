@@ -200,12 +200,11 @@ impl DivergencePolicy {
     /// (always), a joint outside its limits (`joint_limits`), the fastest joint above
     /// `max_joint_velocity`, the force above `max_interaction_force`. `None`: go on.
     pub fn check(&self, s: &DivergenceState<'_>) -> Option<DivergenceReason> {
-        let values = s
-            .q
-            .iter()
-            .chain(s.dq)
-            .chain(s.other.iter().flat_map(|v| v.iter()))
-            .chain(s.force);
+        let values =
+            s.q.iter()
+                .chain(s.dq)
+                .chain(s.other.iter().flat_map(|v| v.iter()))
+                .chain(s.force);
         if let Some(component) = values.into_iter().position(|v| !v.is_finite()) {
             return Some(DivergenceReason::NonFinite { component });
         }
@@ -263,7 +262,10 @@ mod tests {
     #[test]
     fn each_bound_in_its_order_with_its_values() {
         let p = DivergencePolicy::default();
-        assert_eq!(p.check(&state(&[0.0, 0.5], &[1.0, -2.0], &[3.0, 4.0])), None);
+        assert_eq!(
+            p.check(&state(&[0.0, 0.5], &[1.0, -2.0], &[3.0, 4.0])),
+            None
+        );
         assert_eq!(
             p.check(&state(&[0.0, f64::NAN], &[1.0, 2.0], &[])),
             Some(DivergenceReason::NonFinite { component: 1 })
@@ -274,7 +276,9 @@ mod tests {
             joint_limits: false,
             ..p
         };
-        let r = off.check(&state(&[0.0, 1.5], &[-150.0, 120.0], &[])).unwrap();
+        let r = off
+            .check(&state(&[0.0, 1.5], &[-150.0, 120.0], &[]))
+            .unwrap();
         assert_eq!(
             r,
             DivergenceReason::VelocityRunaway {
@@ -286,7 +290,9 @@ mod tests {
         assert_eq!(r.to_string(), "runaway joint velocity 150.0 rad/s");
         // At the bound is not above it.
         assert_eq!(p.check(&state(&[0.0; 2], &[0.0; 2], &[6e4, 8e4])), None);
-        let r = p.check(&state(&[0.0; 2], &[0.0; 2], &[0.0, 1.5e5])).unwrap();
+        let r = p
+            .check(&state(&[0.0; 2], &[0.0; 2], &[0.0, 1.5e5]))
+            .unwrap();
         assert_eq!(
             r,
             DivergenceReason::ForceRunaway {
@@ -299,7 +305,12 @@ mod tests {
 
     #[test]
     fn bad_bounds_name_the_key() {
-        for (v, ok) in [(0.0, false), (-1.0, false), (f64::NAN, false), (f64::INFINITY, true)] {
+        for (v, ok) in [
+            (0.0, false),
+            (-1.0, false),
+            (f64::NAN, false),
+            (f64::INFINITY, true),
+        ] {
             let p = DivergencePolicy {
                 max_joint_velocity: v,
                 ..Default::default()
@@ -307,7 +318,10 @@ mod tests {
             let r = p.validate();
             assert_eq!(r.is_ok(), ok, "{v}");
             if let Err(e) = r {
-                assert!(e.to_string().contains("sim.divergence.max_joint_velocity"), "{e}");
+                assert!(
+                    e.to_string().contains("sim.divergence.max_joint_velocity"),
+                    "{e}"
+                );
             }
         }
     }

@@ -6,8 +6,8 @@ use hrc_sim::human::{
     HumanDriveFrom, HumanImpedance, ImpedanceHuman, ImpedanceSettings, PoseSource,
 };
 use hrc_sim::{
-    AppliedForces, Command, ForceSensor, HumanAgent, HumanReading, LoopState, Plant, Rng, Schedule,
-    RunStatus, Simulation, StepInputs, TipMotion, TorqueSource,
+    AppliedForces, Command, ForceSensor, HumanAgent, HumanReading, LoopState, Plant, Rng,
+    RunStatus, Schedule, Simulation, StepInputs, TipMotion, TorqueSource,
 };
 use nalgebra::{SMatrix, SVector};
 

@@ -22,7 +22,9 @@ fn the_paper_run_diverges_offline_where_a_joint_first_passes_the_velocity_bound(
     let bound = 0.5 * peak;
     // Checked after each plant step (= each sample here): the first sample k ≥ 1 beyond it.
     let k = (1..s.len()).find(|&k| speed(k) > bound).unwrap();
-    let joint = (0..2).find(|&i| s.row(&s.dq, k)[i].abs() == speed(k)).unwrap();
+    let joint = (0..2)
+        .find(|&i| s.row(&s.dq, k)[i].abs() == speed(k))
+        .unwrap();
     let sc = paper_with(&format!("[sim.divergence]\nmax_joint_velocity = {bound:?}"));
     let r = hrc::run(&sc, &RunOptions::default()).unwrap();
     let res = &r.closed_loop.as_ref().unwrap().result;
@@ -42,7 +44,13 @@ fn the_paper_run_diverges_offline_where_a_joint_first_passes_the_velocity_bound(
     assert_eq!(r.summary.status.as_str(), "diverged");
     assert_eq!(
         r.summary.status_detail.as_deref(),
-        Some(format!("diverged at t = {t} s: runaway joint velocity {:.1} rad/s", speed(k)).as_str())
+        Some(
+            format!(
+                "diverged at t = {t} s: runaway joint velocity {:.1} rad/s",
+                speed(k)
+            )
+            .as_str()
+        )
     );
 }
 
@@ -84,7 +92,9 @@ fn bad_bounds_and_the_old_key_name_their_key() {
         .unwrap_err()
         .to_string();
     assert!(
-        e.contains("sim.stop_on_limits") && e.contains("[sim.divergence]") && e.contains("joint_limits"),
+        e.contains("sim.stop_on_limits")
+            && e.contains("[sim.divergence]")
+            && e.contains("joint_limits"),
         "{e}"
     );
 }
