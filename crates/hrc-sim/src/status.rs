@@ -185,7 +185,7 @@ impl DivergencePolicy {
             ("max_joint_velocity", self.max_joint_velocity, "rad/s"),
             ("max_interaction_force", self.max_interaction_force, "N"),
         ] {
-            if !(v > 0.0) {
+            if v.is_nan() || v <= 0.0 {
                 return Err(bad(
                     format!("sim.divergence.{key}"),
                     v,
