@@ -13,7 +13,7 @@ use hrc_sim::human::{
 };
 use hrc_sim::{
     plant_model, AppliedForces, Command, DivergenceReason, DivergenceState, HumanReading,
-    LoopState, Plant, RunStatus, Schedule, Simulation, StepInputs, TipMotion, TorqueSource,
+    LoopState, Plant, RunStatus, Simulation, StepInputs, TipMotion, TorqueSource,
 };
 use nalgebra::SVector;
 
@@ -179,7 +179,7 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
         let b = &cfg.boundary;
         let (t0, tf) = (b.t0, b.tf);
         let Endpoints { x0, v0, .. } = Endpoints::<NE>::of(b);
-        let schedule = Schedule::of(&cfg.sim, t0, tf - t0).map_err(sim_error)?;
+        let schedule = cfg.sim.schedule(t0, tf - t0).map_err(sim_error)?;
         let steps = schedule.steps;
         if steps > MAX_TICKS {
             return Err(hrc_rt::invalid_setting(

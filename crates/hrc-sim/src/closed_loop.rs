@@ -126,7 +126,7 @@ fn schedule_of(
         }
     }
     let hrc_planner::Horizon { t0, tf } = plan.horizon();
-    Schedule::of(settings, 0.0, tf - t0)
+    settings.schedule(0.0, tf - t0)
 }
 
 /// [`crate::run_closed_loop`] with every controller sample handed to `sink` instead of stored: the

@@ -5,7 +5,6 @@
 use serde::Serialize;
 
 use crate::error::{bad, SimError};
-use crate::settings::SimSettings;
 
 /// The most plant steps of one run (`sim.duration / sim.dt`).
 pub const MAX_STEPS: usize = 100_000_000;
@@ -91,12 +90,6 @@ impl Schedule {
             steps: steps as usize,
             decimation: Self::decimation_of(dt, controller_rate_hz),
         })
-    }
-
-    /// The grid of `settings` from `t0`: `sim.duration`, or `horizon` s when it is not set.
-    pub fn of(settings: &SimSettings, t0: f64, horizon: f64) -> Result<Self, SimError> {
-        let duration = settings.duration.unwrap_or(horizon);
-        Self::new(t0, duration, settings.dt, settings.controller_rate_hz)
     }
 
     /// Controller samples of the run: `steps / decimation + 1` (the first at `t0`).

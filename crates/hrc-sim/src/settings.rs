@@ -129,6 +129,13 @@ impl SimSettings {
         self.steps_per_sample() as f64 * self.dt
     }
 
+    /// The run's time grid from `t0` ([`Schedule::new`]): over `sim.duration`, or `horizon` s when
+    /// it is not set.
+    pub fn schedule(&self, t0: f64, horizon: f64) -> Result<Schedule, SimError> {
+        let duration = self.duration.unwrap_or(horizon);
+        Schedule::new(t0, duration, self.dt, self.controller_rate_hz)
+    }
+
     /// Controller period in plant steps ([`Schedule::decimation_of`]; valid settings only).
     pub fn steps_per_sample(&self) -> usize {
         Schedule::decimation_of(self.dt, self.controller_rate_hz)
