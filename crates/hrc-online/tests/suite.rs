@@ -34,3 +34,5 @@ mod sweep;
 mod sweep_settings;
 #[path = "task_impedance.rs"]
 mod task_impedance;
+#[path = "divergence.rs"]
+mod divergence;

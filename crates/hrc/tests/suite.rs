@@ -30,3 +30,5 @@ mod schema_bounds;
 mod test_binaries;
 #[path = "viewer_trace.rs"]
 mod viewer_trace;
+#[path = "divergence.rs"]
+mod divergence;
