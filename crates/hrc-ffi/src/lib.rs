@@ -17,12 +17,18 @@ use std::cell::RefCell;
 use std::ffi::{c_char, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
+mod budget;
 mod online;
 mod replan;
 mod robot;
 mod safety;
 mod scenario;
 
+pub use budget::{
+    hrc_memory_budget, HrcMemoryBudget, HRC_MEMORY_LIMIT_CGROUP_V1, HRC_MEMORY_LIMIT_CGROUP_V2,
+    HRC_MEMORY_LIMIT_OVERRIDE, HRC_MEMORY_LIMIT_PHYSICAL, HRC_MEMORY_LIMIT_RLIMIT_AS,
+    HRC_MEMORY_LIMIT_RLIMIT_DATA, limit_code, limit_name,
+};
 pub use online::{
     hrc_online_free, hrc_online_info, hrc_online_new, hrc_online_reset, hrc_online_safety,
     hrc_online_set_param, hrc_online_step, HrcOnline, HrcOnlineInfo,

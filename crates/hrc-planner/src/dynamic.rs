@@ -152,6 +152,13 @@ impl AnyPlan {
         self.shift_rows(&mut out);
         Ok(out)
     }
+    /// The row of [`AnyPlan::sample`] at `t` written into `row` (length `4 n_e`: `X(3n_e)`, then
+    /// `u(n_e)`, positions in world coordinates), bit for bit, without allocating; `cur` speeds up
+    /// increasing times (any cursor gives the same row).
+    pub fn sample_row(&self, t: f64, cur: &mut Cursor, row: &mut [f64]) {
+        each!(self, p => p.sample_row(t, cur, row));
+        self.shift_rows(row);
+    }
     fn shift_rows(&self, out: &mut [f64]) {
         let (n, o) = (self.task_dim(), self.origin());
         for row in out.chunks_exact_mut(4 * n) {

@@ -43,6 +43,7 @@
 mod dopri5;
 mod dynamic;
 mod error;
+mod grid;
 mod integrator;
 mod memory;
 mod online;
@@ -55,6 +56,7 @@ mod work;
 
 pub use dynamic::{plan_interaction, AnyPlan, PlanSample, TaskPoint, TaskSeries};
 pub use error::PlanError;
+pub use grid::SampleGrid;
 pub use memory::{solve_memory, SolveMemory};
 pub use online::{OnlinePlanner, ResweepProgress, Tick, TickMode, DEFAULT_RESWEEP_CAPACITY};
 pub use plan::{

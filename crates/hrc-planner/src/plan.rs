@@ -297,6 +297,14 @@ impl<const N: usize, const M: usize> Plan<N, M> {
         }
     }
 
+    /// One row `[X(N), u(M)]` at `t` written into `row` (length `N + M`): the row
+    /// [`Plan::sample_into`] appends for `t`, bit for bit, without allocating.
+    pub fn sample_row(&self, t: f64, cursor: &mut Cursor, row: &mut [f64]) {
+        let p = self.eval(t, cursor);
+        row[..N].copy_from_slice(p.x.as_slice());
+        row[N..N + M].copy_from_slice(p.u.as_slice());
+    }
+
     /// The state-feedback law of the backward convention,
     /// `u(t, X) = −R⁻¹ (Bᵀ λ + Sᵀ X)` with `λ` from `X = P_b(t) λ + V_b(t)` (eq. `X_optimal`), i.e.
     /// `u = −R⁻¹ Bᵀ P_b⁻¹ (X − V_b)` without cross term and free components.
@@ -430,31 +438,9 @@ impl<const N: usize> FeedbackLaw<N> {
 /// The sample times `t0, t0 + dt, …, tf` (the last one exactly `tf`; a last interval shorter than `dt`
 /// is kept). `dt` must be finite and positive, and give at most 10⁸ samples.
 pub fn time_grid(t0: f64, tf: f64, dt: f64) -> Result<Vec<f64>, PlanError> {
-    if !(dt > 0.0 && dt.is_finite()) {
-        return Err(PlanError::InvalidSampling {
-            what: "--dt".into(),
-            expected: "a finite sample period > 0 s".into(),
-            found: dt.to_string(),
-        });
-    }
-    let span = tf - t0;
-    let n = (span / dt * (1.0 + 1e-12)).floor();
-    if n > 1e8 {
-        return Err(PlanError::InvalidSampling {
-            what: "--dt".into(),
-            expected: format!("at most 1e8 samples over {span} s"),
-            found: format!("{dt} s ({n:.0} samples)"),
-        });
-    }
-    let n = n as usize;
+    let grid = crate::SampleGrid::new(t0, tf, dt)?;
     let mut ts: Vec<f64> = Vec::new();
-    crate::error::try_reserve(&mut ts, n + 2, "--dt: the sample times")?;
-    ts.extend((0..=n).map(|k| t0 + k as f64 * dt));
-    let last = *ts.last().unwrap_or(&t0);
-    if tf - last > 1e-9 * dt {
-        ts.push(tf);
-    } else if let Some(l) = ts.last_mut() {
-        *l = tf;
-    }
+    crate::error::try_reserve(&mut ts, grid.len(), "--dt: the sample times")?;
+    ts.extend(grid.iter());
     Ok(ts)
 }

@@ -27,10 +27,10 @@ pub fn json_to_py<'py>(py: Python<'py>, v: &impl serde::Serialize) -> PyResult<B
 impl Plan {
     fn block<'py>(&self, py: Python<'py>, b: usize) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let n = self.report.task_dim();
-        let rows = self.report.times.len();
+        let rows = self.report.samples();
         to_numpy(
             py,
-            column_block(&self.report.rows, 4 * n, b * n, n),
+            column_block(&self.report.rows(), 4 * n, b * n, n),
             &[rows, n],
         )
     }
@@ -41,7 +41,7 @@ impl Plan {
     /// Sample times t, shape (N,), s.
     #[getter]
     fn t<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        to_numpy(py, self.report.times.clone(), &[self.report.times.len()])
+        to_numpy(py, self.report.times(), &[self.report.samples()])
     }
     /// Impedance position x (world frame), shape (N, n_e), m.
     #[getter]
@@ -156,12 +156,13 @@ impl Plan {
         let mut names = names.split(',');
         let mut cols = vec![hrc::Column {
             name: names.next().unwrap_or("t").to_string(),
-            values: self.report.times.clone(),
+            values: self.report.times(),
         }];
+        let rows = self.report.rows();
         for (j, name) in names.enumerate() {
             cols.push(hrc::Column {
                 name: name.to_string(),
-                values: column_block(&self.report.rows, 4 * n, j, 1),
+                values: column_block(&rows, 4 * n, j, 1),
             });
         }
         columns_dict(py, cols)
@@ -172,14 +173,14 @@ impl Plan {
         pd.call_method1("DataFrame", (self.columns(py)?,))
     }
     fn __len__(&self) -> usize {
-        self.report.times.len()
+        self.report.samples()
     }
     fn __repr__(&self) -> String {
         format!(
             "Plan(status={:?}, n_e={}, samples={}, cost={})",
             self.report.summary.status,
             self.report.task_dim(),
-            self.report.times.len(),
+            self.report.samples(),
             self.report.summary.cost
         )
     }

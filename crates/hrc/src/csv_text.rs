@@ -29,13 +29,14 @@ fn fmt_num(buf: &mut ryu::Buffer, x: f64) -> &str {
 /// m/s, N, m/s².
 pub fn plan_csv(p: &PlanReport) -> String {
     let w = 4 * p.task_dim();
-    let mut bytes = Vec::with_capacity(p.times.len() * (w + 1) * 22);
+    let mut bytes = Vec::with_capacity(p.samples() * (w + 1) * 22);
     // Writing into a Vec cannot fail, and every byte written is ASCII.
     let _ = write_plan_csv_to(&mut bytes, p);
     String::from_utf8(bytes).unwrap_or_default()
 }
 
-/// [`plan_csv`] written row by row into `out` (the same bytes; no text of the whole plan is held).
+/// [`plan_csv`] written row by row into `out` (the same bytes; neither the text nor the samples of
+/// the whole plan are held: each row is evaluated from the plan as it is written).
 pub fn write_plan_csv_to(out: &mut impl std::io::Write, p: &PlanReport) -> std::io::Result<()> {
     let n_e = p.task_dim();
     let w = 4 * n_e;
@@ -43,17 +44,16 @@ pub fn write_plan_csv_to(out: &mut impl std::io::Write, p: &PlanReport) -> std::
     out.write_all(b"\n")?;
     let mut buf = ryu::Buffer::new();
     let mut line = String::with_capacity((w + 1) * 24);
-    for (k, t) in p.times.iter().enumerate() {
+    p.for_each_row(|_, t, row| {
         line.clear();
-        line.push_str(fmt_num(&mut buf, *t));
-        for v in &p.rows[k * w..(k + 1) * w] {
+        line.push_str(fmt_num(&mut buf, t));
+        for v in row {
             line.push(',');
             line.push_str(fmt_num(&mut buf, *v));
         }
         line.push('\n');
-        out.write_all(line.as_bytes())?;
-    }
-    Ok(())
+        out.write_all(line.as_bytes())
+    })
 }
 
 /// An error of the CSV writer for file `name`.

@@ -48,16 +48,15 @@ pub fn run_bag(sc: &Scenario, r: &RunReport) -> Result<Vec<u8>> {
         let n_e = p.task_dim();
         let w = 4 * n_e;
         let origin = |i: usize| sc.task_origin().get(i).copied().unwrap_or(0.0);
-        let plan: Vec<PlanPoint> = picks(p.times.len())
-            .map(|k| PlanPoint {
-                t: p.times[k] - p.times[0],
-                position: [0, 1, 2].map(|i| {
-                    if i < n_e {
-                        p.rows[k * w + i] + origin(i)
-                    } else {
-                        0.0
-                    }
-                }),
+        let mut cur = hrc_planner::Cursor::default();
+        let mut row = vec![0.0; w];
+        let plan: Vec<PlanPoint> = picks(p.samples())
+            .map(|k| {
+                p.plan.sample_row(p.grid.time(k), &mut cur, &mut row);
+                PlanPoint {
+                    t: p.grid.time(k) - p.grid.time(0),
+                    position: [0, 1, 2].map(|i| if i < n_e { row[i] + origin(i) } else { 0.0 }),
+                }
             })
             .collect();
         let force: Vec<[f64; 3]> = (0..s.len())

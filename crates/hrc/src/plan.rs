@@ -2,7 +2,7 @@
 
 use std::time::Instant;
 
-use hrc_planner::{time_grid, AnyPlan};
+use hrc_planner::{AnyPlan, Cursor, SampleGrid};
 use hrc_scenario::Scenario;
 use serde::Serialize;
 
@@ -57,16 +57,15 @@ pub struct PlanSummary {
     pub stats: PlanCounters,
 }
 
-/// A solved and sampled plan: what `hrc plan` prints and writes.
+/// A solved plan and its sample grid: what `hrc plan` prints and writes. The samples are not held:
+/// each row is evaluated from the plan's dense solution when asked for ([`PlanReport::for_each_row`],
+/// [`PlanReport::rows`]), so the memory of a report does not grow with the number of samples.
 #[derive(Clone)]
 pub struct PlanReport {
     /// The plan itself (evaluate it anywhere in its horizon).
     pub plan: AnyPlan,
-    /// Sample times, s.
-    pub times: Vec<f64>,
-    /// Sampled rows, flat: per time `X = [x, ẋ, f_h]` (`3 n_e`) then `u` (`n_e`), as in
-    /// `plan.csv` without the time column.
-    pub rows: Vec<f64>,
+    /// The sample times `t0, t0 + dt, …, tf` of the rows (`plan.csv`), s.
+    pub grid: SampleGrid,
     /// The serializable summary.
     pub summary: PlanSummary,
 }
@@ -74,7 +73,7 @@ pub struct PlanReport {
 impl std::fmt::Debug for PlanReport {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("PlanReport")
-            .field("samples", &self.times.len())
+            .field("samples", &self.grid.len())
             .field("summary", &self.summary)
             .finish_non_exhaustive()
     }
@@ -95,25 +94,63 @@ impl PlanReport {
         self.plan.task_dim()
     }
 
+    /// Number of samples (rows of `plan.csv`).
+    pub fn samples(&self) -> usize {
+        self.grid.len()
+    }
+
+    /// The sample times, s (collected: `samples()` values).
+    pub fn times(&self) -> Vec<f64> {
+        self.grid.iter().collect()
+    }
+
+    /// Calls `f(k, t, row)` for every sample `k` in order, with the row `X = [x, ẋ, f_h]`
+    /// (`3 n_e`) then `u` (`n_e`) of `plan.csv` without the time column, evaluated from the plan
+    /// (positions in world coordinates); stops at the first error of `f`. Allocation-free.
+    pub fn for_each_row<E>(
+        &self,
+        mut f: impl FnMut(usize, f64, &[f64]) -> std::result::Result<(), E>,
+    ) -> std::result::Result<(), E> {
+        let mut row = [0.0; 12];
+        let row = &mut row[..4 * self.task_dim()];
+        let mut cur = Cursor::default();
+        for (k, t) in self.grid.iter().enumerate() {
+            self.plan.sample_row(t, &mut cur, row);
+            f(k, t, row)?;
+        }
+        Ok(())
+    }
+
+    /// The rows of [`PlanReport::for_each_row`], flat (`4 n_e` values per sample; collected, so
+    /// `32 n_e` bytes per sample: prefer [`PlanReport::for_each_row`] for long plans).
+    pub fn rows(&self) -> Vec<f64> {
+        let mut out = Vec::with_capacity(self.samples() * 4 * self.task_dim());
+        let _ = self.for_each_row(|_, _, r| {
+            out.extend_from_slice(r);
+            Ok::<(), ()>(())
+        });
+        out
+    }
+
     /// The columns of `plan.csv` ([`crate::plan_header`]): `t`, then positions `x1..` (m),
     /// velocities `dx1..` (m/s), human force `f_h1..` (N) and input `u1..` (m/s²), task axes
-    /// `1..=n_e`.
+    /// `1..=n_e` (collected).
     pub fn columns(&self) -> Vec<crate::Column> {
-        let w = 4 * self.task_dim();
         let header = crate::plan_header(self.task_dim());
-        let mut names = header.split(',');
-        let mut out = vec![crate::Column {
-            name: names.next().unwrap_or("t").to_string(),
-            values: self.times.clone(),
-        }];
-        out.extend(names.enumerate().map(|(j, name)| {
-            crate::Column {
+        let mut out: Vec<crate::Column> = header
+            .split(',')
+            .map(|name| crate::Column {
                 name: name.to_string(),
-                values: (0..self.times.len())
-                    .map(|k| self.rows[k * w + j])
-                    .collect(),
+                values: Vec::with_capacity(self.samples()),
+            })
+            .collect();
+        let _ = self.for_each_row(|_, t, r| {
+            out[0].values.push(t);
+            for (c, v) in out[1..].iter_mut().zip(r) {
+                c.values.push(*v);
             }
-        }));
+            Ok::<(), ()>(())
+        });
         out
     }
 }
@@ -124,12 +161,33 @@ impl PlanReport {
 pub fn plan(sc: &Scenario, opts: &PlanOptions) -> Result<PlanReport> {
     let started = Instant::now();
     let (t0, tf) = (sc.boundary().t0, sc.boundary().tf);
-    let times = time_grid(t0, tf, opts.dt)?;
+    let grid = SampleGrid::new(t0, tf, opts.dt)?;
     let plan = sc.plan()?;
-    let rows = plan.try_sample(&times)?;
+    let mut report = PlanReport {
+        plan,
+        grid,
+        summary: PlanSummary {
+            status: String::new(),
+            cost: f64::NAN,
+            endpoint_error_start: f64::NAN,
+            endpoint_error_goal: f64::NAN,
+            free_costate_max: f64::NAN,
+            solve_time_s: 0.0,
+            samples: grid.len(),
+            dt: opts.dt,
+            t0,
+            tf,
+            method: sc.planner().method,
+            stats: PlanCounters::default(),
+        },
+    };
+    // Every sample evaluated once (none held): a converged plan with a non-finite sample fails.
+    let finite = report
+        .for_each_row(|_, _, r| if r.iter().all(|v| v.is_finite()) { Ok(()) } else { Err(()) })
+        .is_ok();
     let elapsed = started.elapsed().as_secs_f64();
+    let plan = &report.plan;
     let st = plan.stats();
-    let finite = rows.iter().all(|v| v.is_finite());
     let status = if plan.status().is_ok() && !finite {
         "non_finite".to_string()
     } else {
@@ -138,24 +196,15 @@ pub fn plan(sc: &Scenario, opts: &PlanOptions) -> Result<PlanReport> {
             .and_then(|v| v.as_str().map(String::from))
             .unwrap_or_default()
     };
-    let summary = PlanSummary {
+    report.summary = PlanSummary {
         status,
         cost: plan.cost(),
         endpoint_error_start: st.endpoint_error_start,
         endpoint_error_goal: st.endpoint_error_goal,
         free_costate_max: st.free_costate_max,
         solve_time_s: elapsed,
-        samples: times.len(),
-        dt: opts.dt,
-        t0,
-        tf,
-        method: sc.planner().method,
         stats: *st,
+        ..report.summary
     };
-    Ok(PlanReport {
-        plan,
-        times,
-        rows,
-        summary,
-    })
+    Ok(report)
 }

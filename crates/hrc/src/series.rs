@@ -6,25 +6,44 @@ use hrc_report::{ArmFrame, ArmFrames, ArmTrace, PlanSeries, Point, TrackingSerie
 use hrc_robot::RobotModel;
 use hrc_sim::SimResult;
 
-/// The plan sampled at `times` as report input.
-pub fn plan_series(plan: &AnyPlan, times: &[f64], rows: &[f64]) -> PlanSeries {
+use crate::plan::PlanReport;
+
+/// Most samples of a plan drawn in the figures: a plan with more (a horizon over 200 s at the
+/// default 1 kHz) is drawn from evenly spread samples, its first and last included, so that figure
+/// data stays bounded; the figures decimate further for drawing.
+pub const MAX_PLAN_FIGURE_SAMPLES: usize = 200_001;
+
+/// The plan's samples as report input (every sample up to [`MAX_PLAN_FIGURE_SAMPLES`], evenly
+/// spread ones beyond).
+pub fn plan_series(p: &PlanReport) -> PlanSeries {
+    let plan = &p.plan;
     let n = plan.task_dim();
-    let w = 4 * n;
-    let col = |j: usize| {
-        (0..times.len())
-            .map(|k| rows[k * w + j])
-            .collect::<Vec<f64>>()
-    };
+    let picks: Vec<usize> = p.grid.picks(MAX_PLAN_FIGURE_SAMPLES).collect();
+    let mut cols = vec![Vec::with_capacity(picks.len()); 4 * n];
+    let mut t = Vec::with_capacity(picks.len());
+    let mut cur = hrc_planner::Cursor::default();
+    let mut row = vec![0.0; 4 * n];
+    for &k in &picks {
+        let tk = p.grid.time(k);
+        plan.sample_row(tk, &mut cur, &mut row);
+        t.push(tk);
+        for (c, v) in cols.iter_mut().zip(&row) {
+            c.push(*v);
+        }
+    }
     let hrc_planner::Horizon { t0, tf } = plan.horizon();
     let x0 = plan.eval(t0).x;
     let xf = plan.eval(tf).x;
+    let u = cols.split_off(3 * n);
+    let f = cols.split_off(2 * n);
+    let v = cols.split_off(n);
     PlanSeries {
-        t: times.to_vec(),
+        t,
         n_e: n,
-        x: (0..n).map(col).collect(),
-        v: (n..2 * n).map(col).collect(),
-        f: (2 * n..3 * n).map(col).collect(),
-        u: (3 * n..4 * n).map(col).collect(),
+        x: cols,
+        v,
+        f,
+        u,
         start: x0.as_slice()[..n].to_vec(),
         goal: xf.as_slice()[..n].to_vec(),
     }

@@ -399,7 +399,7 @@ pub(crate) fn offline_report(
     extras: &Extras,
     warnings: &mut Vec<String>,
 ) -> Result<Vec<hrc_report::ReportFile>> {
-    let ps = plan_series(&p.plan, &p.times, &p.rows);
+    let ps = plan_series(p);
     let ts = tracking_series(&cl.result);
     let arm = match arm_frames(&p.plan, &cl.model, &cl.result) {
         Some(Ok(a)) => Some(a),

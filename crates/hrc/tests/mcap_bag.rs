@@ -47,7 +47,7 @@ fn panda_bag_is_written_with_the_run() {
     let u32_at = |i: usize| u32::from_le_bytes(plan.data[i..i + 4].try_into().unwrap()) as usize;
     let frame_len = u32_at(12);
     let count_at = 4 + (12 + frame_len).div_ceil(4) * 4;
-    let planned = r.plan.as_ref().unwrap().times.len();
+    let planned = r.plan.as_ref().unwrap().samples();
     assert!(planned > hrc::MAX_PLAN_POSES);
     assert_eq!(u32_at(count_at), hrc::MAX_PLAN_POSES);
     assert_eq!(&plan.data[16..16 + frame_len - 1], b"panda_link0");

@@ -185,7 +185,7 @@ fn enforce_slows_the_fast_handover_until_every_margin_is_non_negative() {
     assert_margins(s, &[("hand", 0.0097, 0.336), ("lower_arm", 0.2616, 0.341)]);
     // The reported run is re-planned with the new horizon.
     let plan = r.plan.as_ref().unwrap();
-    assert!((plan.times.last().unwrap() - 0.890625).abs() < 2e-3);
+    assert!((plan.grid.tf - 0.890625).abs() < 2e-3);
     assert!(r.summary.warnings.iter().any(|w| w.contains("0.8906")));
     // A scenario that already passes is left alone.
     let r = offline(&variant("panda_handover.toml", "4.0", "enforce = true\n"));
