@@ -40,6 +40,7 @@
 //! ```
 #![allow(non_snake_case)]
 
+mod checkpoint;
 mod dopri5;
 mod dynamic;
 mod error;

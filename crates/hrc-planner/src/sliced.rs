@@ -77,6 +77,7 @@ impl<const N: usize> SolveJob<N> {
             out: Outcome {
                 status: PlanStatus::Converged,
                 worst_cond: 0.0,
+                forward_steps: None,
             },
             busy_s: started.elapsed().as_secs_f64(),
             units: 0,

@@ -4,6 +4,7 @@
 
 use nalgebra::{SMatrix, SVector};
 
+use crate::checkpoint::Checkpointed;
 use crate::integrator::{
     integrate_into, reserve_estimate, DenseSolution, IntegrationOutcome, Span, StepLimit,
 };
@@ -102,6 +103,8 @@ pub(crate) struct Work<'a, const N: usize, const M: usize> {
 pub(crate) struct Outcome {
     pub(crate) status: PlanStatus,
     pub(crate) worst_cond: f64,
+    /// Accepted steps of a forward sweep kept as checkpoints (its plan holds no steps of it).
+    pub(crate) forward_steps: Option<usize>,
 }
 
 impl Outcome {
@@ -195,11 +198,13 @@ impl<'a, const N: usize, const M: usize> Work<'a, N, M> {
     }
 
     /// Integrates the costate-like variable `w` (with the state quadrature `y`) along a finished
-    /// forward sweep, from `tf` backward, starting from `w0`, into `slot`.
+    /// forward sweep (evaluated by `sweep`, ending at `end`), from `tf` backward, starting from
+    /// `w0`, into `slot`.
     fn costate_along(
         &self,
         slot: &mut Option<DenseSolution<CostatePair<N>>>,
-        sweep: &DenseSolution<SweepState<N>>,
+        mut sweep: impl FnMut(f64, usize) -> (SweepState<N>, usize),
+        end: SweepState<N>,
         w0: SVector<f64, N>,
     ) -> IntegrationOutcome {
         let (ham, t_start, direction) = (&self.ham_f, self.tf, -1.0);
@@ -208,7 +213,6 @@ impl<'a, const N: usize, const M: usize> Work<'a, N, M> {
             direction,
             length: self.tf - self.t0,
         };
-        let end = sweep.final_state();
         let z0 = CostatePair {
             w: w0,
             y: end.p * w0 + end.v,
@@ -218,7 +222,7 @@ impl<'a, const N: usize, const M: usize> Work<'a, N, M> {
         integrate_into(
             sol,
             |t, t_ref, z: &CostatePair<N>| {
-                let (st, h) = sweep.eval_t(t, hint);
+                let (st, h) = sweep(t, hint);
                 hint = h;
                 ham.with(t, t_ref, |hm, bl| costate_rhs(hm, bl, &st, z))
             },
@@ -256,6 +260,7 @@ impl<'a, const N: usize, const M: usize> Work<'a, N, M> {
         let mut out = Outcome {
             status: PlanStatus::Converged,
             worst_cond: 0.0,
+            forward_steps: None,
         };
         out.note(self.sweep(&mut plan.forward, false, self.fwd_init()));
         out.note(self.sweep(&mut plan.backward, true, self.bwd_init()));
@@ -282,26 +287,22 @@ impl<'a, const N: usize, const M: usize> Work<'a, N, M> {
     /// at `tf` and the costate integration back along it. ([`Method::Backward`] is the resumable
     /// `crate::sliced::SolveJob`.)
     pub(crate) fn forward_sweep(&self, plan: &mut Plan<N, M>) -> Outcome {
+        if self.capacity.is_none() {
+            return self.forward_checkpointed(plan);
+        }
         let mut out = Outcome {
             status: PlanStatus::Converged,
             worst_cond: 0.0,
+            forward_steps: None,
         };
         let mut sweep = plan.forward.take();
         out.note(self.sweep(&mut sweep, false, self.fwd_init()));
         let Some(sw) = &sweep else { return out };
         let end = sw.final_state();
-        let solved = solve_lambda(
-            &SMatrix::zeros(),
-            &self.nu_tf(),
-            &self.mask,
-            &end.p,
-            &end.v,
-            true,
-        );
-        match solved {
+        match self.goal_costate(&end) {
             Some((w0, c)) => {
                 out.worst_cond = c;
-                out.note(self.costate_along(&mut plan.costate, sw, w0));
+                out.note(self.costate_along(&mut plan.costate, |t, h| sw.eval_t(t, h), end, w0));
             }
             None => {
                 out.status = PlanStatus::IllConditioned;
@@ -310,6 +311,65 @@ impl<'a, const N: usize, const M: usize> Work<'a, N, M> {
             }
         }
         plan.forward = sweep;
+        out
+    }
+
+    /// The costate at `tf` from the end of the forward sweep, and the condition number.
+    fn goal_costate(&self, end: &SweepState<N>) -> Option<(SVector<f64, N>, f64)> {
+        solve_lambda(
+            &SMatrix::zeros(),
+            &self.nu_tf(),
+            &self.mask,
+            &end.p,
+            &end.v,
+            true,
+        )
+    }
+
+    /// [`Work::forward_sweep`] with growing buffers: the same numbers, bit for bit, with the forward
+    /// sweep kept as checkpoints while the costate is integrated along it (recomputed a chunk at a
+    /// time, [`Checkpointed`]) and dropped after, so that a plan's memory is its costate's steps.
+    /// The plan keeps the sweep's header (counters, outcome) without steps.
+    fn forward_checkpointed(&self, plan: &mut Plan<N, M>) -> Outcome {
+        let mut out = Outcome {
+            status: PlanStatus::Converged,
+            worst_cond: 0.0,
+            forward_steps: None,
+        };
+        let ham = &self.ham_f;
+        let mut f = |t: f64, t_ref: f64, st: &SweepState<N>| {
+            ham.with(t, t_ref, |h, b| sweep_rhs(h, b, st))
+        };
+        let span = Span {
+            t_start: self.t0,
+            direction: 1.0,
+            length: self.tf - self.t0,
+        };
+        let (bps, control) = (ham.system.breakpoints(), &self.settings.step);
+        let mut sw = Checkpointed::integrate(
+            &mut f,
+            &span,
+            self.fwd_init(),
+            bps,
+            control,
+            self.settings.max_steps,
+        );
+        out.note(sw.header.outcome);
+        out.forward_steps = Some(sw.steps());
+        let end = sw.final_state();
+        match self.goal_costate(&end) {
+            Some((w0, c)) => {
+                out.worst_cond = c;
+                let eval = |t, h| sw.eval_t(t, h, &mut f, bps, control);
+                out.note(self.costate_along(&mut plan.costate, eval, end, w0));
+            }
+            None => {
+                out.status = PlanStatus::IllConditioned;
+                out.worst_cond = f64::INFINITY;
+                invalidate(&mut plan.costate);
+            }
+        }
+        plan.forward = Some(sw.header);
         out
     }
 }
@@ -337,6 +397,9 @@ pub(crate) fn finish<const N: usize, const M: usize>(
 ) -> PlanStatus {
     let system = w.ham_f.system;
     plan.stats = step_stats(plan);
+    if let Some(n) = out.forward_steps {
+        plan.stats.forward_steps = n;
+    }
     plan.stats.max_condition = out.worst_cond;
     plan.status = out.status;
     if plan.status.is_ok() && (out.worst_cond.is_nan() || out.worst_cond > settings.max_condition) {
