@@ -241,9 +241,15 @@ fn requests_over_the_memory_budget_are_refused_up_front_with_the_estimate() {
     .unwrap();
     let sweep = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/handover_change.toml");
     let sweep = sweep.to_str().unwrap();
+    // The planner's steps are held (1e8 per integration); the samples of `--dt` are not (plan.csv
+    // is written as they are evaluated).
+    let fixed = paper
+        .replacen("rtol = 1e-10\n", "fixed_step = 1e-7\n", 1)
+        .replacen("atol = 1e-12\n", "", 1);
+    std::fs::write(dir.path().join("fixed.toml"), fixed).unwrap();
     for args in [
-        vec!["plan", "paper.toml", "--dt", "1e-7", "--out", "o"],
-        vec!["run", "--dt", "1e-7", "--out", "o"],
+        vec!["plan", "fixed.toml", "--out", "o"],
+        vec!["run", "fixed.toml", "--out", "o"],
         // With the report the series is held (1e8 samples); streamed (--no-report) nothing grows.
         vec!["run", "huge.toml", "--out", "o"],
     ] {

@@ -449,11 +449,11 @@ fn a_tiny_fixed_step_under_ulimit_v_exits_2_with_the_estimate_not_an_abort() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(
-        err.contains("1.000e8 planner steps per integration (planner.fixed_step = 0.0000001 s): needs an estimated 209048 MiB of memory, over the budget of"),
+        err.contains("1.000e8 planner steps per integration (planner.fixed_step = 0.0000001 s): needs an estimated 49133 MiB of memory, over the budget of"),
         "{err}"
     );
     assert!(err.contains("RLIMIT_AS (ulimit -v) = 6144 MiB"), "{err}");
-    // Override the budget: the solve runs to max_steps = 1e6 (1.7 GB of steps) and stops.
+    // Override the budget: the solve runs to max_steps = 1e6 (0.5 GB of steps) and stops.
     let o = Command::new("bash")
         .arg("-c")
         .arg("ulimit -v 6291456 && exec \"$@\"")
@@ -492,10 +492,11 @@ fn a_tiny_fixed_step_under_ulimit_v_exits_2_with_the_estimate_not_an_abort() {
     );
 }
 
-/// Issue #30, part 3 (partly done): `plan.csv` is written row by row, so `hrc plan` no longer holds
-/// the CSV text of the whole plan. At tf = 1000 s (10⁶ samples, 191 MB of CSV) the peak RSS
-/// measured 80 MiB (the times and rows, 72 MB, are still held: docs/BENCHMARKS.md); holding the
-/// text as before it would be above 250 MiB. The streamed file is the bytes of `hrc::plan_csv`.
+/// Issue #30, part 3: `plan.csv` is written row by row, each row evaluated from the plan as it is
+/// written, so `hrc plan` holds neither the CSV text nor the samples. At tf = 1000 s (10⁶ samples,
+/// 191 MB of CSV) the peak RSS measured 8.2 MiB (81 MiB with the samples held, above 250 MiB with
+/// the text; docs/BENCHMARKS.md; `tests/plan_memory.rs` pins the horizons up to 10 000 s). The
+/// streamed file is the bytes of `hrc::plan_csv`.
 #[test]
 fn plan_csv_is_streamed_row_by_row_and_byte_identical() {
     let dir = tempfile::tempdir().unwrap();

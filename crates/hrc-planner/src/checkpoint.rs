@@ -8,11 +8,22 @@
 //! for bit (the same integrator from the same state), and a step is located by the same search as
 //! [`DenseSolution::eval_t`], so the costate, and the plan, are those of the stored sweep.
 
-use crate::integrator::{DenseSolution, DenseStep, OdeState, Span, StepLimit, Stepper};
+use crate::integrator::{
+    DenseSolution, DenseStep, IntegrationOutcome, OdeState, Span, StepLimit, Stepper,
+};
 use crate::settings::StepControl;
 
 /// Accepted steps between two checkpoints.
 pub(crate) const CHUNK: usize = 256;
+
+/// Bytes of one checkpoint ([`Checkpointed`] keeps one per [`CHUNK`] steps) and of one step's span
+/// (one per step) of a forward sweep with `N` states (the memory estimate, `memory.rs`).
+pub(crate) fn sizes<const N: usize>() -> (usize, usize) {
+    (
+        std::mem::size_of::<Mark<crate::sweep::SweepState<N>>>(),
+        std::mem::size_of::<StepSpan>(),
+    )
+}
 
 /// The span of one accepted step.
 #[derive(Debug, Clone, Copy)]
@@ -90,6 +101,11 @@ impl<S: OdeState> Checkpointed<S> {
                 max_steps: max_steps.saturating_sub(spans.len()),
                 capacity: None,
             };
+            // Fallible growth, as the stored steps' (an allocation refused is the outcome).
+            if marks.try_reserve(1).is_err() || spans.try_reserve(CHUNK).is_err() {
+                sol.outcome = IntegrationOutcome::OutOfMemory;
+                break;
+            }
             marks.push(Mark { stepper: st, limit });
             let ended = advance_to(&mut st, &mut sol, f, breakpoints, control, &limit, CHUNK);
             spans.extend(sol.steps.iter().map(|d| StepSpan { s0: d.s0, h: d.h }));

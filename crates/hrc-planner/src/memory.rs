@@ -1,6 +1,9 @@
 //! What a solve holds at its peak, estimated before it runs: the dense-output steps of its two
-//! integrations (a Riccati sweep, and the costate or the second sweep). The caller's memory budget
-//! refuses a request whose estimate does not fit (`hrc::memory_budget`).
+//! integrations (a Riccati sweep, and the costate or the second sweep) when both are stored (a
+//! solve into buffers with a capacity: the online planner), or, for [`crate::solve`] with the
+//! default [`Method::Forward`], the costate's steps and the forward sweep's checkpoints
+//! (`checkpoint.rs`). The caller's memory budget refuses a request whose estimate does not fit
+//! (`hrc::memory_budget`).
 
 use crate::dopri5::DenseStep;
 use crate::settings::{Method, RiccatiSettings, StepControl};
@@ -13,8 +16,13 @@ pub struct SolveMemory {
     /// breakpoint); with adaptive steps the count reserved up front (one per 10 ms, at most 10⁵,
     /// and the budget `max_steps`), which the adaptive steps of the shipped scenarios stay below.
     pub steps_per_integration: f64,
-    /// Bytes of both integrations' steps.
+    /// Bytes of both integrations' steps (the layout of a solve into buffers with a capacity,
+    /// [`crate::solve_into`], and of [`Method::TwoSweep`] and [`Method::Backward`]).
     pub bytes: f64,
+    /// Bytes [`crate::solve`] holds at its peak: for [`Method::Forward`] the costate's steps, 16
+    /// bytes per forward step, a checkpoint per 256 forward steps and three chunks of 257 forward
+    /// steps; for the other methods [`SolveMemory::bytes`].
+    pub plan_bytes: f64,
 }
 
 /// Bytes of one stored step of the Riccati sweep and of the costate integration, for `n_e`.
@@ -54,9 +62,30 @@ pub fn solve_memory(
         Method::TwoSweep => sweep,
         Method::Forward | Method::Backward => costate,
     };
+    let bytes = steps * (sweep + second) as f64;
+    let plan_bytes = match settings.method {
+        Method::Forward => {
+            let chunk = crate::checkpoint::CHUNK as f64;
+            let (mark, span) = checkpoint_bytes(n_e);
+            steps * (costate + span) as f64
+                + (steps / chunk).ceil() * mark as f64
+                + 3.0 * (chunk + 1.0) * sweep as f64
+        }
+        Method::TwoSweep | Method::Backward => bytes,
+    };
     SolveMemory {
         steps_per_integration: steps,
-        bytes: steps * (sweep + second) as f64,
+        bytes,
+        plan_bytes,
+    }
+}
+
+/// Bytes of one checkpoint of the forward sweep and of one step's span, for `n_e`.
+fn checkpoint_bytes(n_e: usize) -> (usize, usize) {
+    match n_e {
+        1 => crate::checkpoint::sizes::<3>(),
+        2 => crate::checkpoint::sizes::<6>(),
+        _ => crate::checkpoint::sizes::<9>(),
     }
 }
 
@@ -83,5 +112,19 @@ mod tests {
         assert_eq!(m.bytes, (1e8 + 1.0) * per);
         let adaptive = solve_memory(&RiccatiSettings::default(), 10.0, 2, 3);
         assert_eq!(adaptive.steps_per_integration, 1004.0);
+        // The default forward method holds the costate's steps and 16 bytes per forward step.
+        assert_eq!(checkpoint_bytes(2).1, 16);
+        let per = (step_bytes(2).1 + 16) as f64;
+        assert!(m.plan_bytes > (1e8 + 1.0) * per && m.plan_bytes < (1e8 + 1.0) * (per + 4.0));
+    }
+
+    #[test]
+    fn the_plan_estimate_bounds_the_paper_plan_at_ten_thousand_seconds() {
+        // Measured (docs/BENCHMARKS.md): 28 785 forward and 15 485 costate steps at tf = 10 000 s,
+        // under the 10⁵ steps per integration the estimate reserves: 59 MB ≥ what is held, 8.3 MB.
+        let m = solve_memory(&RiccatiSettings::default(), 1e4, 2, 0);
+        assert_eq!(m.steps_per_integration, 1e5 + 1.0);
+        let held = 15_485.0 * step_bytes(2).1 as f64 + 28_785.0 * 16.0;
+        assert!(m.plan_bytes > held && m.plan_bytes < 6e7, "{}", m.plan_bytes);
     }
 }

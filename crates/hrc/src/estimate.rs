@@ -45,11 +45,6 @@ impl MemoryRequest {
     }
 }
 
-/// Samples of a grid over `span` s with period `dt` (inclusive ends).
-fn samples(span: f64, dt: f64) -> f64 {
-    (span / dt).floor() + 1.0
-}
-
 /// The planner's steps of `sc` per integration and their bytes ([`hrc_planner::solve_memory`]).
 fn solve_memory(sc: &Scenario) -> hrc_planner::SolveMemory {
     let b = sc.boundary();
@@ -57,22 +52,22 @@ fn solve_memory(sc: &Scenario) -> hrc_planner::SolveMemory {
     hrc_planner::solve_memory(sc.planner(), b.tf - b.t0, sc.model().task_dim(), knots)
 }
 
-/// `hrc plan` / the plan of `hrc run`: the solve's steps, the sample times, rows `t, X, u` and their
-/// CSV text. `None` for a sample period the planner refuses (it names `--dt`).
+/// `hrc plan` / the plan of `hrc run`: what the solve holds at its peak
+/// ([`hrc_planner::SolveMemory::plan_bytes`]; the samples are not held: `plan.csv` and the figures
+/// evaluate them from the plan as they go). `None` for a sample period the planner refuses (it
+/// names `--dt`).
 pub fn plan_memory(sc: &Scenario, dt: f64) -> Option<MemoryRequest> {
     if !(dt.is_finite() && dt > 0.0) {
         return None;
     }
-    let n = samples(sc.boundary().tf - sc.boundary().t0, dt);
-    let cols = 1.0 + 4.0 * sc.model().task_dim() as f64;
     let solve = solve_memory(sc);
     Some(MemoryRequest {
         what: format!(
-            "--dt {dt}: {n:.3e} plan samples, {:.3e} planner steps per integration (planner.{})",
+            "{:.3e} planner steps per integration (planner.{})",
             solve.steps_per_integration,
             step_key(sc)
         ),
-        bytes: n * cols * (8.0 + CSV_NUMBER) + solve.bytes,
+        bytes: solve.plan_bytes,
     })
 }
 
@@ -221,10 +216,12 @@ mod tests {
             "{}",
             r.what
         );
-        assert!((r.bytes / 2.192e11 - 1.0).abs() < 1e-2, "{}", r.bytes);
-        // The paper plan: 10001 samples of 9 columns (2.88 MB) and the default adaptive steps'
-        // reservation, one step per 10 ms over 10 s (about 1000 steps, 2.2 MB): 5.07 MB.
+        // 1e8 costate steps of 496 bytes, 16 bytes per forward step and the checkpoints: 51.5 GB.
+        assert!(r.bytes > 5.12e10 && r.bytes < 5.16e10, "{}", r.bytes);
+        // The paper plan: the default adaptive steps' reservation, one step per 10 ms over 10 s
+        // (about 1000 costate steps, 0.5 MB), and three chunks of forward steps (1.3 MB); no
+        // samples (plan.csv is written as the rows are evaluated).
         let paper = plan_memory(&Scenario::paper(), 1e-3).unwrap();
-        assert!((paper.bytes / 5.07e6 - 1.0).abs() < 0.01, "{}", paper.bytes);
+        assert!(paper.bytes > 1.8e6 && paper.bytes < 1.85e6, "{}", paper.bytes);
     }
 }
