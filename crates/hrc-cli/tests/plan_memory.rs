@@ -82,5 +82,8 @@ fn hrc_plan_peak_rss_is_flat_in_the_horizon() {
     // or the samples again is far above.
     assert!(peaks[3] < 24 * 1024, "tf = 10 000 s: {} KiB", peaks[3]);
     let growth = peaks[3].saturating_sub(peaks[2]);
-    assert!(growth < 8 * 1024, "growth 1 000 → 10 000 s: {growth} KiB ({peaks:?})");
+    assert!(
+        growth < 8 * 1024,
+        "growth 1 000 → 10 000 s: {growth} KiB ({peaks:?})"
+    );
 }

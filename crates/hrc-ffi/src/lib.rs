@@ -25,9 +25,9 @@ mod safety;
 mod scenario;
 
 pub use budget::{
-    hrc_memory_budget, HrcMemoryBudget, HRC_MEMORY_LIMIT_CGROUP_V1, HRC_MEMORY_LIMIT_CGROUP_V2,
-    HRC_MEMORY_LIMIT_OVERRIDE, HRC_MEMORY_LIMIT_PHYSICAL, HRC_MEMORY_LIMIT_RLIMIT_AS,
-    HRC_MEMORY_LIMIT_RLIMIT_DATA, limit_code, limit_name,
+    hrc_memory_budget, limit_code, limit_name, HrcMemoryBudget, HRC_MEMORY_LIMIT_CGROUP_V1,
+    HRC_MEMORY_LIMIT_CGROUP_V2, HRC_MEMORY_LIMIT_OVERRIDE, HRC_MEMORY_LIMIT_PHYSICAL,
+    HRC_MEMORY_LIMIT_RLIMIT_AS, HRC_MEMORY_LIMIT_RLIMIT_DATA,
 };
 pub use online::{
     hrc_online_free, hrc_online_info, hrc_online_new, hrc_online_reset, hrc_online_safety,

@@ -70,7 +70,11 @@ fn a_wrong_struct_size_or_null_writes_nothing() {
     // SAFETY: a writable struct.
     let st = unsafe { hrc_memory_budget(&mut b) };
     assert_eq!(st, HrcStatus::ErrStructSize);
-    assert!(last_error().contains("sizeof(HrcMemoryBudget)"), "{}", last_error());
+    assert!(
+        last_error().contains("sizeof(HrcMemoryBudget)"),
+        "{}",
+        last_error()
+    );
     assert_eq!((b.bytes, b.limit), (0, 0));
     // SAFETY: NULL is checked.
     let st = unsafe { hrc_memory_budget(std::ptr::null_mut()) };
@@ -138,5 +142,8 @@ fn under_hrc_memory_budget_in_a_child_process() {
         .unwrap_or_else(|| panic!("{line}"));
     let (lib, ffi) = rest.split_once(" error=").unwrap();
     assert_eq!(lib, ffi);
-    assert!(lib.contains("HRC_MEMORY_BUDGET") && lib.contains("lots"), "{lib}");
+    assert!(
+        lib.contains("HRC_MEMORY_BUDGET") && lib.contains("lots"),
+        "{lib}"
+    );
 }

@@ -118,7 +118,10 @@ mod tests {
     fn picks_cover_the_ends_and_stay_bounded() {
         let g = SampleGrid::new(0.0, 10.0, 1e-3).unwrap();
         assert_eq!(g.picks(20_000).count(), 10_001);
-        let p: Vec<usize> = SampleGrid::new(0.0, 1e4, 1e-3).unwrap().picks(1000).collect();
+        let p: Vec<usize> = SampleGrid::new(0.0, 1e4, 1e-3)
+            .unwrap()
+            .picks(1000)
+            .collect();
         assert!(p.len() <= 1001 && p.len() >= 999, "{}", p.len());
         assert_eq!((p[0], *p.last().unwrap()), (0, 10_000_000));
     }

@@ -125,6 +125,10 @@ mod tests {
         let m = solve_memory(&RiccatiSettings::default(), 1e4, 2, 0);
         assert_eq!(m.steps_per_integration, 1e5 + 1.0);
         let held = 15_485.0 * step_bytes(2).1 as f64 + 28_785.0 * 16.0;
-        assert!(m.plan_bytes > held && m.plan_bytes < 6e7, "{}", m.plan_bytes);
+        assert!(
+            m.plan_bytes > held && m.plan_bytes < 6e7,
+            "{}",
+            m.plan_bytes
+        );
     }
 }

@@ -337,9 +337,8 @@ impl<'a, const N: usize, const M: usize> Work<'a, N, M> {
             forward_steps: None,
         };
         let ham = &self.ham_f;
-        let mut f = |t: f64, t_ref: f64, st: &SweepState<N>| {
-            ham.with(t, t_ref, |h, b| sweep_rhs(h, b, st))
-        };
+        let mut f =
+            |t: f64, t_ref: f64, st: &SweepState<N>| ham.with(t, t_ref, |h, b| sweep_rhs(h, b, st));
         let span = Span {
             t_start: self.t0,
             direction: 1.0,

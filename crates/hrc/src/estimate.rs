@@ -222,6 +222,10 @@ mod tests {
         // (about 1000 costate steps, 0.5 MB), and three chunks of forward steps (1.3 MB); no
         // samples (plan.csv is written as the rows are evaluated).
         let paper = plan_memory(&Scenario::paper(), 1e-3).unwrap();
-        assert!(paper.bytes > 1.8e6 && paper.bytes < 1.85e6, "{}", paper.bytes);
+        assert!(
+            paper.bytes > 1.8e6 && paper.bytes < 1.85e6,
+            "{}",
+            paper.bytes
+        );
     }
 }

@@ -183,7 +183,13 @@ pub fn plan(sc: &Scenario, opts: &PlanOptions) -> Result<PlanReport> {
     };
     // Every sample evaluated once (none held): a converged plan with a non-finite sample fails.
     let finite = report
-        .for_each_row(|_, _, r| if r.iter().all(|v| v.is_finite()) { Ok(()) } else { Err(()) })
+        .for_each_row(|_, _, r| {
+            if r.iter().all(|v| v.is_finite()) {
+                Ok(())
+            } else {
+                Err(())
+            }
+        })
         .is_ok();
     let elapsed = started.elapsed().as_secs_f64();
     let plan = &report.plan;
