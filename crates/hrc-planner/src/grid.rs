@@ -89,7 +89,7 @@ impl SampleGrid {
         let stride = if n <= max { 1 } else { stride };
         (0..n)
             .step_by(stride)
-            .chain((!(n - 1).is_multiple_of(stride)).then_some(n - 1))
+            .chain(((n - 1) % stride != 0).then_some(n - 1))
     }
 }
 
