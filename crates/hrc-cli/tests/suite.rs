@@ -16,6 +16,10 @@ mod harden;
 mod harden_memory;
 #[path = "mismatch.rs"]
 mod mismatch;
+#[path = "plan_memory.rs"]
+mod plan_memory;
+#[path = "robot_gravity_offline.rs"]
+mod robot_gravity_offline;
 #[path = "robot_trees.rs"]
 mod robot_trees;
 #[path = "schema.rs"]
@@ -24,5 +28,3 @@ mod schema;
 mod shipped;
 #[path = "sweep_merge.rs"]
 mod sweep_merge;
-#[path = "robot_gravity_offline.rs"]
-mod robot_gravity_offline;

@@ -4,10 +4,16 @@
 //! file's tests. A new file in tests/ must be added here: `crates/hrc/tests/test_binaries.rs`
 //! fails on a file that no test target compiles.
 
+#[path = "budget.rs"]
+mod budget;
+#[path = "doors_agree.rs"]
+mod doors_agree;
 #[path = "header.rs"]
 mod header;
 #[path = "misuse.rs"]
 mod misuse;
+#[path = "online_state.rs"]
+mod online_state;
 #[path = "realtime.rs"]
 mod realtime;
 #[path = "replan_mode.rs"]
@@ -16,7 +22,3 @@ mod replan_mode;
 mod safety;
 #[path = "same_numbers.rs"]
 mod same_numbers;
-#[path = "online_state.rs"]
-mod online_state;
-#[path = "doors_agree.rs"]
-mod doors_agree;

@@ -17,8 +17,13 @@
 //!
 //! A rename is atomic on one file system, so a final name never holds a half-written file.
 
+mod budget;
 mod set;
 mod staging;
 
+pub use budget::{
+    memory_budget, parse_size, BadBudgetEnv, BudgetSources, MemoryBudget, MemoryLimit,
+    MemoryLimitKind, BUDGET_ENV,
+};
 pub use set::{check_file_name, Staged, StagedWriter, LOCK_FILE, LOCK_WAIT_ENV, MANIFEST_FILE};
 pub use staging::{install_signal_cleanup, remove_all_staging, write_file_atomic, STAGING_SUFFIX};

@@ -12,6 +12,8 @@ mod consistency;
 mod controller_config;
 #[path = "conventions.rs"]
 mod conventions;
+#[path = "divergence.rs"]
+mod divergence;
 #[path = "init_template.rs"]
 mod init_template;
 #[path = "panda_sweep.rs"]
@@ -34,5 +36,3 @@ mod sweep;
 mod sweep_settings;
 #[path = "task_impedance.rs"]
 mod task_impedance;
-#[path = "divergence.rs"]
-mod divergence;

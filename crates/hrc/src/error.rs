@@ -122,3 +122,13 @@ impl Error {
 
 /// `Result` with [`enum@Error`].
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+impl From<hrc_io::BadBudgetEnv> for Error {
+    fn from(e: hrc_io::BadBudgetEnv) -> Self {
+        Error::InvalidOption {
+            option: hrc_io::BUDGET_ENV.into(),
+            expected: "a positive size in bytes with an optional K, M or G suffix".into(),
+            found: e.found,
+        }
+    }
+}

@@ -40,7 +40,6 @@
 //! # Ok::<(), hrc::Error>(())
 //! ```
 
-mod budget;
 mod columns;
 mod compare;
 mod config;
@@ -67,9 +66,6 @@ mod sweep;
 mod validate;
 mod write;
 
-pub use budget::{
-    memory_budget, BudgetSources, MemoryBudget, MemoryLimit, MemoryLimitKind, BUDGET_ENV,
-};
 pub use columns::{
     column_unit, describe_columns, split_index, ColumnName, ColumnUnit, FileColumns, Unit,
     COLUMN_NAMES,
@@ -79,10 +75,12 @@ pub use config::{build_counts, BuildCounts, Resolved, ResolvedConfig};
 pub use csv_text::{compare_csv, plan_csv, plan_header, write_plan_csv_to};
 pub use demo::{demo, write_demo, DemoReport, DEMO_COLUMNS, RECOMMENDED_TOML};
 pub use error::{Error, Result};
+pub use estimate::memory_budget;
 pub use estimate::{
     check_online_memory, check_plan_memory, check_run_memory, check_sweep_memory, online_memory,
     plan_memory, run_memory, sweep_memory, MemoryRequest,
 };
+pub use hrc_io::{BudgetSources, MemoryBudget, MemoryLimit, MemoryLimitKind, BUDGET_ENV};
 pub use mcap::{run_bag, write_demo_with_bag, write_run_with_bag, MAX_PLAN_POSES, MCAP_FILE};
 pub use online::{OnlineRuns, OnlineSummary};
 pub use plan::{plan, PlanCounters, PlanOptions, PlanReport, PlanSummary};

@@ -10,6 +10,8 @@ mod api;
 mod budget;
 #[path = "column_names.rs"]
 mod column_names;
+#[path = "divergence.rs"]
+mod divergence;
 #[path = "mcap_bag.rs"]
 mod mcap_bag;
 #[path = "module_graph.rs"]
@@ -30,5 +32,3 @@ mod schema_bounds;
 mod test_binaries;
 #[path = "viewer_trace.rs"]
 mod viewer_trace;
-#[path = "divergence.rs"]
-mod divergence;

@@ -19,7 +19,26 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
-use crate::error::{Error, Result};
+/// `HRC_MEMORY_BUDGET` holds something that is not a size.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct BadBudgetEnv {
+    /// The value found.
+    pub found: String,
+}
+
+impl std::fmt::Display for BadBudgetEnv {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{BUDGET_ENV}: expected a positive size in bytes with an optional K, M or G suffix, found `{}`",
+            self.found
+        )
+    }
+}
+
+impl std::error::Error for BadBudgetEnv {}
+
+type Result<T> = std::result::Result<T, BadBudgetEnv>;
 
 /// Environment variable overriding the budget.
 pub const BUDGET_ENV: &str = "HRC_MEMORY_BUDGET";
@@ -125,11 +144,7 @@ impl MemoryBudget {
         limits.sort_by_key(|l| l.budget_bytes);
         let winner = match &sources.env {
             Some(v) => {
-                let bytes = parse_size(v).ok_or_else(|| Error::InvalidOption {
-                    option: BUDGET_ENV.into(),
-                    expected: "a positive size in bytes with an optional K, M or G suffix".into(),
-                    found: v.clone(),
-                })?;
+                let bytes = parse_size(v).ok_or_else(|| BadBudgetEnv { found: v.clone() })?;
                 MemoryLimit {
                     kind: MemoryLimitKind::Override,
                     source: v.clone(),
@@ -180,7 +195,7 @@ pub fn memory_budget() -> Result<MemoryBudget> {
 }
 
 /// A size in bytes with an optional `K`, `M`, `G` suffix (powers of 1024); `None` unless positive.
-pub(crate) fn parse_size(s: &str) -> Option<u64> {
+pub fn parse_size(s: &str) -> Option<u64> {
     let s = s.trim();
     let (num, mult) = match s.chars().last()?.to_ascii_uppercase() {
         'K' => (&s[..s.len() - 1], 1024.0),
