@@ -18,6 +18,24 @@
 // Patch version of hrc.
 #define HRC_VERSION_PATCH 0
 
+// The budget was set by a cgroup v2 `memory.max` (of the process's cgroup or an ancestor).
+#define HRC_MEMORY_LIMIT_CGROUP_V2 1
+
+// The budget was set by a cgroup v1 `memory.limit_in_bytes`.
+#define HRC_MEMORY_LIMIT_CGROUP_V1 2
+
+// The budget was set by `RLIMIT_AS` (`ulimit -v`), less what the process already maps.
+#define HRC_MEMORY_LIMIT_RLIMIT_AS 3
+
+// The budget was set by `RLIMIT_DATA` (`ulimit -d`), less the process's data segment.
+#define HRC_MEMORY_LIMIT_RLIMIT_DATA 4
+
+// The budget is half of the physical memory (`MemTotal`).
+#define HRC_MEMORY_LIMIT_PHYSICAL 5
+
+// The budget was set by the environment variable `HRC_MEMORY_BUDGET`.
+#define HRC_MEMORY_LIMIT_OVERRIDE 6
+
 // `HrcSensorSettings::frame`: the wrench is in the robot's base axes (libfranka's `O_F_ext_hat_K`).
 #define HRC_WRENCH_FRAME_BASE 0
 
@@ -118,6 +136,22 @@ typedef struct HrcRobot HrcRobot;
 // An opaque, parsed scenario. Create with `hrc_scenario_from_file` or `hrc_scenario_from_toml`,
 // free with `hrc_scenario_free`. Read-only after creation: it may be shared between threads.
 typedef struct HrcScenario HrcScenario;
+
+// The memory budget of the process. The caller sets `struct_size` to `sizeof(HrcMemoryBudget)`
+// before `hrc_memory_budget`; the library refuses another size with `HRC_STATUS_ERR_STRUCT_SIZE`.
+typedef struct HrcMemoryBudget {
+  // `sizeof(HrcMemoryBudget)` as the caller was compiled (set by the caller, checked by hrc).
+  size_t struct_size;
+  // The budget, bytes.
+  uint64_t bytes;
+  // The limit the budget comes from, as set (bytes; `MemTotal` for the physical memory).
+  uint64_t limit_bytes;
+  // Which limit won: one of `HRC_MEMORY_LIMIT_*`.
+  int32_t limit;
+  // That limit's name (`"cgroup memory.max"`, `"RLIMIT_AS (ulimit -v)"`, …, as `hrc info`
+  // prints it): a static NUL-terminated string owned by hrc, never freed.
+  const char *limit_name;
+} HrcMemoryBudget;
 
 // Sizes and timing of an online handle. The caller sets `struct_size` to `sizeof(HrcOnlineInfo)`
 // before `hrc_online_info`; the library refuses another size with `HRC_STATUS_ERR_STRUCT_SIZE`.
@@ -255,6 +289,17 @@ uint32_t hrc_abi_version(void);
 
 // The version of hrc (`"0.1.0"`), a static string.
 const char *hrc_version(void);
+
+// Writes the process's memory budget to `*out`, whose `struct_size` the caller has set to
+// `sizeof(HrcMemoryBudget)`: the number `hrc info` prints, from the same library call. Reads files
+// under `/proc` and `/sys/fs/cgroup` (allocates; not for the real-time loop).
+//
+// Errors: `ERR_NULL`, `ERR_STRUCT_SIZE` (another size: nothing written), `ERR_INVALID_VALUE`
+// (`HRC_MEMORY_BUDGET` is set to something that is not a size; the message names it).
+//
+// # Safety
+// `out` is NULL or points to a writable `HrcMemoryBudget` whose `struct_size` is set.
+enum HrcStatus hrc_memory_budget(struct HrcMemoryBudget *out);
 
 // Creates the online controller of `scenario` (its `[online]`, `[robot]`, `[controller]`, `[sim]`,
 // `[phases]` sections; `docs/ONLINE.md`) and writes the handle to `*out`. Plans the initial

@@ -163,7 +163,7 @@ fn the_override_is_the_budget_even_above_a_limit_and_a_bad_one_is_named() {
     assert_eq!(b.describe(), "HRC_MEMORY_BUDGET = 1G");
     assert!(b.limits.iter().any(|l| l.kind == MemoryLimitKind::CgroupV2));
     src.env = Some("lots".into());
-    let e = MemoryBudget::detect(&src).unwrap_err();
+    let e = hrc::Error::from(MemoryBudget::detect(&src).unwrap_err());
     assert!(e.is_input());
     assert_eq!(
         e.to_string(),
