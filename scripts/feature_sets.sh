@@ -9,6 +9,7 @@
 # crates/hrc-model/Cargo.toml.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+cargo tree --locked --workspace -e normal >/dev/null || { echo "feature_sets: cargo tree --locked failed (is Cargo.lock current?)" >&2; exit 1; }
 tree() { cargo tree --locked -e normal,build,dev -f "{p} {f}" --prefix none "$@" 2>/dev/null | sed 's/ (\*)$//' | sort -u; }
 ws=$(mktemp); sel=$(mktemp); trap 'rm -f "$ws" "$sel"' EXIT
 tree --workspace >"$ws"

@@ -40,7 +40,11 @@ fn child_runs_one_hrc_command() {
 /// in KiB.
 fn peak_rss_kib(dir: &Path, args: &[&str]) -> (bool, u64) {
     let o = Command::new(std::env::current_exe().unwrap())
-        .args(["--exact", "child_runs_one_hrc_command", "--nocapture"])
+        .args([
+            "--exact",
+            &test_name("child_runs_one_hrc_command"),
+            "--nocapture",
+        ])
         .arg("--test-threads=1")
         .env(RUN_ONE, args.join("\u{1f}"))
         .current_dir(dir)
@@ -86,4 +90,13 @@ fn hrc_plan_peak_rss_is_flat_in_the_horizon() {
         growth < 8 * 1024,
         "growth 1 000 → 10 000 s: {growth} KiB ({peaks:?})"
     );
+}
+
+/// The name the test harness gives test `f` of this file: `file::f` inside the crate's one test
+/// binary (`tests/suite.rs`), `f` where the file is a binary of its own.
+fn test_name(f: &str) -> String {
+    match module_path!().split_once("::") {
+        Some((_, m)) => format!("{m}::{f}"),
+        None => f.to_string(),
+    }
 }

@@ -26,6 +26,7 @@ mod replan;
 mod robot;
 mod safety;
 mod scenario;
+mod telemetry;
 
 pub use budget::{
     hrc_memory_budget, limit_code, limit_name, HrcMemoryBudget, HRC_MEMORY_LIMIT_CGROUP_V1,

@@ -15,7 +15,7 @@ pub struct HrcOnline {
     /// The ISO/TS 15066 check of the last tick (`hrc_online_safety`).
     pub(crate) safety: crate::safety::SafetyState,
     /// The last tick's telemetry (`hrc_online_state`).
-    pub(crate) telemetry: crate::online_state::Telemetry,
+    pub(crate) telemetry: crate::telemetry::Telemetry,
 }
 
 /// Sizes and timing of an online handle. The caller sets `struct_size` to `sizeof(HrcOnlineInfo)`

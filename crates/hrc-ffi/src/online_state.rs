@@ -3,7 +3,7 @@
 //! progress into a caller-owned [`HrcOnlineState`] — the values of Python's
 //! `hrc.OnlineController.state()`.
 
-use hrc_rt::{ControlTick, StepError, MAX_DOF};
+use hrc_rt::MAX_DOF;
 
 use crate::online::HrcOnline;
 use crate::{guard, non_null, Failure, HrcStatus};
@@ -20,38 +20,6 @@ pub const HRC_PHASE_NOT_STARTED: i32 = 0;
 pub const HRC_PHASE_TRACKING: i32 = 1;
 /// `HrcOnlineState::phase`: the last tick was at or after `tf`: the reference holds the goal.
 pub const HRC_PHASE_HOLDING: i32 = 2;
-
-/// What the handle keeps of its ticks (copied by `hrc_online_step`, no allocation).
-#[derive(Debug, Clone, Copy, Default)]
-pub(crate) struct Telemetry {
-    /// The last successful tick and its time.
-    last: Option<(f64, ControlTick<3>)>,
-    /// Successful ticks since creation or reset.
-    ticks: u64,
-    /// True once a tick got past the input checks (the controller's state has changed).
-    started: bool,
-}
-
-impl Telemetry {
-    /// Keeps the outcome of the tick at `t`. A rejected input (length, non-finite) changed nothing
-    /// and is not counted.
-    pub(crate) fn record(&mut self, t: f64, r: &Result<ControlTick<3>, StepError>) {
-        match r {
-            Ok(tick) => {
-                self.last = Some((t, *tick));
-                self.ticks += 1;
-                self.started = true;
-            }
-            Err(StepError::Unreachable { .. } | StepError::NonFiniteTorque) => self.started = true,
-            Err(StepError::Length { .. } | StepError::NonFinite { .. }) => {}
-        }
-    }
-
-    /// True once the controller has ticked (its state is no longer the initial one).
-    pub(crate) fn started(&self) -> bool {
-        self.started
-    }
-}
 
 /// The online controller's telemetry (`hrc_online_state`): the last tick's values, as Python's
 /// `hrc.OnlineController.state()` gives them (`last.x_ref`, `last.q_d`, …, the same numbers bit for

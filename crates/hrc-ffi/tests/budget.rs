@@ -113,7 +113,11 @@ fn child_prints_the_budget() {
 
 fn child(budget: &str) -> String {
     let o = Command::new(std::env::current_exe().unwrap())
-        .args(["--exact", "child_prints_the_budget", "--nocapture"])
+        .args([
+            "--exact",
+            &test_name("child_prints_the_budget"),
+            "--nocapture",
+        ])
         .env(CHILD, "1")
         .env("HRC_MEMORY_BUDGET", budget)
         .output()
@@ -146,4 +150,13 @@ fn under_hrc_memory_budget_in_a_child_process() {
         lib.contains("HRC_MEMORY_BUDGET") && lib.contains("lots"),
         "{lib}"
     );
+}
+
+/// The name the test harness gives test `f` of this file: `file::f` inside the crate's one test
+/// binary (`tests/suite.rs`), `f` where the file is a binary of its own.
+fn test_name(f: &str) -> String {
+    match module_path!().split_once("::") {
+        Some((_, m)) => format!("{m}::{f}"),
+        None => f.to_string(),
+    }
 }
