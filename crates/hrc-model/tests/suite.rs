@@ -4,6 +4,10 @@
 //! file's tests. A new file in tests/ must be added here: `crates/hrc/tests/test_binaries.rs`
 //! fails on a file that no test target compiles.
 
+// Test files keep their own `mod common;` (as when each was a binary of its own), so the
+// helpers compile once per file that uses them.
+#![allow(clippy::duplicate_mod)]
+
 #[path = "interaction.rs"]
 mod interaction;
 #[path = "numerics.rs"]
