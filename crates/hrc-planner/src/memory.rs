@@ -50,13 +50,7 @@ pub fn solve_memory(
     n_e: usize,
     breakpoints: usize,
 ) -> SolveMemory {
-    let cuts = 1.0 + breakpoints as f64;
-    let steps = match settings.step {
-        StepControl::Fixed { h } => (span / h).ceil() + cuts,
-        StepControl::Adaptive { .. } => {
-            ((span / 1e-2).min(1e5).floor() + cuts).min(settings.max_steps as f64)
-        }
-    };
+    let steps = estimated_steps(settings, span, breakpoints);
     let (sweep, costate) = step_bytes(n_e);
     let second = match settings.method {
         Method::TwoSweep => sweep,
@@ -64,20 +58,45 @@ pub fn solve_memory(
     };
     let bytes = steps * (sweep + second) as f64;
     let plan_bytes = match settings.method {
-        Method::Forward => {
+        Method::Forward if !holds_forward_sweep(steps, sweep) => {
             let chunk = crate::checkpoint::CHUNK as f64;
             let (mark, span) = checkpoint_bytes(n_e);
             steps * (costate + span) as f64
                 + (steps / chunk).ceil() * mark as f64
                 + 3.0 * (chunk + 1.0) * sweep as f64
         }
-        Method::TwoSweep | Method::Backward => bytes,
+        Method::Forward | Method::TwoSweep | Method::Backward => bytes,
     };
     SolveMemory {
         steps_per_integration: steps,
         bytes,
         plan_bytes,
     }
+}
+
+/// A forward sweep whose estimated steps take at most this many bytes is held whole, as the
+/// costate integration reads it (one integration); a longer one is kept as checkpoints and
+/// recomputed a chunk at a time while the costate is integrated (`crate::checkpoint`: flat memory,
+/// one more forward integration). 16 MiB: the paper scenario (tf = 10 s, about 10³ steps of
+/// 1.7 kB) is held, so its solve costs what it did; tf ≥ 100 s is checkpointed.
+pub(crate) const HOLD_SWEEP_BYTES: f64 = 16.0 * 1024.0 * 1024.0;
+
+/// The steps an integration over `span` seconds (with `breakpoints` knots) is estimated to take:
+/// exact for a fixed step, one per 10 ms (at most 10⁵ and `max_steps`) for the adaptive one.
+pub(crate) fn estimated_steps(settings: &RiccatiSettings, span: f64, breakpoints: usize) -> f64 {
+    let cuts = 1.0 + breakpoints as f64;
+    match settings.step {
+        StepControl::Fixed { h } => (span / h).ceil() + cuts,
+        StepControl::Adaptive { .. } => {
+            ((span / 1e-2).min(1e5).floor() + cuts).min(settings.max_steps as f64)
+        }
+    }
+}
+
+/// True when a forward sweep of `steps` estimated steps of `step_bytes` each is held whole
+/// ([`HOLD_SWEEP_BYTES`]).
+pub(crate) fn holds_forward_sweep(steps: f64, step_bytes: usize) -> bool {
+    steps * step_bytes as f64 <= HOLD_SWEEP_BYTES
 }
 
 /// Bytes of one checkpoint of the forward sweep and of one step's span, for `n_e`.

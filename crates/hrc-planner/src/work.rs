@@ -288,7 +288,15 @@ impl<'a, const N: usize, const M: usize> Work<'a, N, M> {
     /// `crate::sliced::SolveJob`.)
     pub(crate) fn forward_sweep(&self, plan: &mut Plan<N, M>) -> Outcome {
         if self.capacity.is_none() {
-            return self.forward_checkpointed(plan);
+            let steps = crate::memory::estimated_steps(
+                self.settings,
+                self.tf - self.t0,
+                self.ham_f.system.breakpoints().len(),
+            );
+            let step_bytes = std::mem::size_of::<crate::dopri5::DenseStep<SweepState<N>>>();
+            if !crate::memory::holds_forward_sweep(steps, step_bytes) {
+                return self.forward_checkpointed(plan);
+            }
         }
         let mut out = Outcome {
             status: PlanStatus::Converged,
