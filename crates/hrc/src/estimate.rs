@@ -227,12 +227,12 @@ mod tests {
         );
         // 1e8 costate steps of 496 bytes, 16 bytes per forward step and the checkpoints: 51.5 GB.
         assert!(r.bytes > 5.12e10 && r.bytes < 5.16e10, "{}", r.bytes);
-        // The paper plan: the default adaptive steps' reservation, one step per 10 ms over 10 s
-        // (about 1000 costate steps, 0.5 MB), and three chunks of forward steps (1.3 MB); no
-        // samples (plan.csv is written as the rows are evaluated).
+        // The paper plan: the default adaptive steps' reservation, one step per 10 ms over 10 s,
+        // about 1000 steps of the forward sweep (1696 bytes, held whole: under 16 MiB) and of the
+        // costate (496 bytes): 2.19 MB; no samples (plan.csv is written as the rows are evaluated).
         let paper = plan_memory(&Scenario::paper(), 1e-3).unwrap();
         assert!(
-            paper.bytes > 1.8e6 && paper.bytes < 1.85e6,
+            paper.bytes > 2.15e6 && paper.bytes < 2.25e6,
             "{}",
             paper.bytes
         );
