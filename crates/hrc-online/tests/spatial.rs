@@ -120,10 +120,11 @@ fn online_panda_reaches_the_moved_handover_point_and_offline_does_not() {
         assert_eq!(m.torque_limit_ticks, 0);
         assert!(m.max_torque_ratio < 1.0 && m.min_limit_margin > 0.0);
     }
-    // The measured numbers of docs/ONLINE.md §7 (3.1 mm / 185.0 mm since the scenario leaves
-    // f_h(tf) free; 8.7 mm / 186.4 mm before, docs/ONLINE.md §7.1).
+    // The measured numbers of docs/ONLINE.md §7 (3.2 mm / 185.0 mm since the scenario leaves
+    // f_h(tf) free; 8.7 mm / 186.4 mm before, docs/ONLINE.md §7.1). 3.15 mm since the time-sliced
+    // re-plan became the default and the filter moved into the controller (3.1 mm before).
     assert!(
-        (a.final_distance - 0.0031).abs() < 1e-3,
+        (a.final_distance - 0.00315).abs() < 2e-4,
         "{}",
         a.final_distance
     );
