@@ -145,29 +145,8 @@ impl<S: OdeState> Checkpointed<S> {
 
     /// Index of the step containing `s`, from `hint`: [`DenseSolution::locate`] on the spans.
     fn locate(&self, s: f64, hint: usize) -> usize {
-        let n = self.spans.len();
-        if n == 0 {
-            return 0;
-        }
-        let mut i = hint.min(n - 1);
-        for _ in 0..4 {
-            let st = &self.spans[i];
-            if s < st.s0 {
-                if i == 0 {
-                    return 0;
-                }
-                i -= 1;
-            } else if s > st.s0 + st.h {
-                if i + 1 >= n {
-                    return n - 1;
-                }
-                i += 1;
-            } else {
-                return i;
-            }
-        }
-        let p = self.spans.partition_point(|st| st.s0 + st.h < s);
-        p.min(n - 1)
+        let spans = &self.spans;
+        crate::integrator::locate_span(spans.len(), hint, s, |i| (spans[i].s0, spans[i].h))
     }
 
     /// Step `i`, recomputing its chunk from the checkpoint when neither cached chunk holds it.

@@ -51,30 +51,9 @@ impl<S: OdeState> DenseSolution<S> {
     /// Index of the step containing `s`, starting the search from `hint`.
     #[inline]
     pub fn locate(&self, s: f64, hint: usize) -> usize {
-        let n = self.steps.len();
-        if n == 0 {
-            return 0;
-        }
-        let mut i = hint.min(n - 1);
-        // Walk a few steps from the hint (monotone sampling), else bisect.
-        for _ in 0..4 {
-            let st = &self.steps[i];
-            if s < st.s0 {
-                if i == 0 {
-                    return 0;
-                }
-                i -= 1;
-            } else if s > st.s0 + st.h {
-                if i + 1 >= n {
-                    return n - 1;
-                }
-                i += 1;
-            } else {
-                return i;
-            }
-        }
-        let p = self.steps.partition_point(|st| st.s0 + st.h < s);
-        p.min(n - 1)
+        locate_span(self.steps.len(), hint, s, |i| {
+            (self.steps[i].s0, self.steps[i].h)
+        })
     }
 
     /// The state at time `t` (clamped to the covered interval), with a search hint; returns the step
@@ -518,6 +497,51 @@ where
         (0.01 / d1.max(d2)).powf(0.2)
     };
     (100.0 * h0).min(h1).min(seg)
+}
+
+/// Index of the step `[s0, s0 + h]` (`span(i)`, of `n` steps in order) containing `s`: a walk of a
+/// few steps from `hint` (monotone sampling), else bisection; the first or last step outside the
+/// covered interval, 0 when there are none. The one search of [`DenseSolution::locate`] and of the
+/// checkpointed sweep (`crate::checkpoint`), so both find the same step.
+#[inline]
+pub(crate) fn locate_span(
+    n: usize,
+    hint: usize,
+    s: f64,
+    span: impl Fn(usize) -> (f64, f64),
+) -> usize {
+    if n == 0 {
+        return 0;
+    }
+    let mut i = hint.min(n - 1);
+    for _ in 0..4 {
+        let (s0, h) = span(i);
+        if s < s0 {
+            if i == 0 {
+                return 0;
+            }
+            i -= 1;
+        } else if s > s0 + h {
+            if i + 1 >= n {
+                return n - 1;
+            }
+            i += 1;
+        } else {
+            return i;
+        }
+    }
+    // The first step whose end is not before `s`.
+    let (mut lo, mut hi) = (0, n);
+    while lo < hi {
+        let mid = lo + (hi - lo) / 2;
+        let (s0, h) = span(mid);
+        if s0 + h < s {
+            lo = mid + 1;
+        } else {
+            hi = mid;
+        }
+    }
+    lo.min(n - 1)
 }
 
 #[cfg(test)]
