@@ -14,11 +14,10 @@ VENV=${HRC_PY_VENV:-$ROOT/target/python-venv}
 PY=${PYTHON:-python3}
 start=$(date +%s)
 
-"$PY" -m venv "$VENV"
-# Pinned: the versions the fixtures and docs/BENCHMARKS.md were made with.
-"$VENV/bin/pip" install -q --disable-pip-version-check \
-    maturin==1.16.0 numpy==2.4.6 pytest==9.2.0 pin==4.1.0 mujoco==4.0.1 matplotlib==3.11.2 ray==2.61.0 \
-    pandas==2.3.3 jsonschema==4.26.0 nbclient==0.10.2 ipykernel==7.4.0
+[ -x "$VENV/bin/python" ] || "$PY" -m venv "$VENV"
+# Pinned (crates/hrc-py/requirements-ci.txt): the versions the fixtures and docs/BENCHMARKS.md were
+# made with. Already installed when .ci/run's scripts/ci_prefetch.sh ran; then this is a no-op.
+"$VENV/bin/pip" install -q --disable-pip-version-check -r "$ROOT/crates/hrc-py/requirements-ci.txt"
 
 # One cargo target for everything: the CLI and the C library (libhrc_ffi.so, called through ctypes)
 # that the bit-identity tests compare against, and the extension module (maturin builds hrc-py

@@ -178,12 +178,14 @@ fn streamed_online_csvs_match_the_stored_ones_and_a_failed_run_leaves_none() {
 /// A redundant arm's knots are resolved a chunk at a time with the reference window
 /// (`hrc_robot::RedundancyResolver`), so its memory no longer grows with the duration either:
 /// the Panda hand-over at 10 / 100 / 1000 s measured 13.6 / 13.7 / 13.7 MiB (before 15.2 / 59.9 /
-/// — MiB, 0.50 KiB per step past `tf`), the UR5 at 10 / 100 s 13.2 / 13.4 MiB (before 15.0 / 58.5).
+/// — MiB, 0.50 KiB per step past `tf`; the test runs 10 / 100 / 300 s), the UR5 at 10 / 100 s 13.2 / 13.4 MiB (before 15.0 / 58.5).
 #[test]
 fn a_redundant_arm_no_longer_grows_with_the_duration() {
     let panda = include_str!("../../../scenarios/panda_handover.toml");
-    let peak = peak_rss_by_duration(panda, &[], "tracking.csv", [10, 100, 1000]);
-    println!("Panda peak RSS at 10 / 100 / 1000 s: {peak:?} KiB");
+    // 300 s, not 1000 s: the knots resolved whole grew by 0.58 MiB/s (59.9 → 176.3 MiB from 100
+    // to 300 s), so the 1 MiB bound below catches that at a third of the CI time.
+    let peak = peak_rss_by_duration(panda, &[], "tracking.csv", [10, 100, 300]);
+    println!("Panda peak RSS at 10 / 100 / 300 s: {peak:?} KiB");
     let ur5 = include_str!("../../../scenarios/ur5_handover.toml");
     let peak_ur5 = peak_rss_by_duration(ur5, &[], "tracking.csv", [10, 100]);
     println!("UR5 peak RSS at 10 / 100 s: {peak_ur5:?} KiB");
@@ -191,7 +193,7 @@ fn a_redundant_arm_no_longer_grows_with_the_duration() {
         assert!(kib > 0.0 && kib < 16.0 * 1024.0, "peak RSS {kib} KiB");
     }
     let growth = (peak[2] - peak[1]).abs();
-    assert!(growth < 1024.0, "Panda 100 s → 1000 s: {growth} KiB");
+    assert!(growth < 1024.0, "Panda 100 s → 300 s: {growth} KiB");
     let growth = (peak_ur5[1] - peak_ur5[0]).abs();
     assert!(growth < 1024.0, "UR5 10 s → 100 s: {growth} KiB");
 }
@@ -467,7 +469,8 @@ fn a_tiny_fixed_step_under_ulimit_v_exits_2_with_the_estimate_not_an_abort() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(err.contains("status max-steps-reached"), "{err}");
-    // 1e7 allowed steps under 1 GiB of address space: the allocator refuses the steps.
+    // 1e7 allowed steps under 96 MiB of address space: the allocator refuses the steps (after
+    // about 6 s of solving; under 1 GiB it took 23 s to get there, for the same status).
     let big = fixed.replacen(
         "fixed_step = 1e-7\n",
         "fixed_step = 1e-6\nmax_steps = 100000000\n",
@@ -476,7 +479,7 @@ fn a_tiny_fixed_step_under_ulimit_v_exits_2_with_the_estimate_not_an_abort() {
     std::fs::write(dir.path().join("big.toml"), big).unwrap();
     let o = Command::new("bash")
         .arg("-c")
-        .arg("ulimit -v 1048576 && exec \"$@\"")
+        .arg("ulimit -v 98304 && exec \"$@\"")
         .arg("bash")
         .arg(HRC)
         .args(["plan", "big.toml", "--out", "o3", "-q"])

@@ -64,18 +64,31 @@ fn hrc_plan_peak_rss_is_flat_in_the_horizon() {
     let dir = tempfile::tempdir().unwrap();
     let paper = paper_toml(dir.path());
     let mut peaks = Vec::new();
-    for tf in [10, 100, 1000, 10_000] {
+    // The 10 000 s plan is sampled at 100 Hz: its 10⁶ rows are as many as the 1 000 s plan's at
+    // 1 kHz, so what grows from 1 000 to 10 000 s is the plan's own storage alone (the streaming of
+    // 10⁶ rows is the same). At 1 kHz the 1.94 GB file took 30 s to write and measured the same
+    // 15.0 MiB (docs/BENCHMARKS.md).
+    for (tf, dt) in [
+        (10, "0.001"),
+        (100, "0.001"),
+        (1000, "0.001"),
+        (10_000, "0.01"),
+    ] {
         let name = format!("tf{tf}.toml");
         let text = replace_key(&paper, "task", "tf", &format!("tf = {tf}.0"));
         std::fs::write(dir.path().join(&name), text).unwrap();
         let out = format!("o{tf}");
-        let (ok, kib) = peak_rss_kib(dir.path(), &["plan", &name, "--out", &out, "-q"]);
+        let args = ["plan", &name, "--out", &out, "--dt", dt, "-q"];
+        let (ok, kib) = peak_rss_kib(dir.path(), &args);
         assert!(ok, "hrc plan at tf = {tf} s failed");
         let csv = dir.path().join(&out).join("plan.csv");
         let bytes = std::fs::metadata(&csv).unwrap().len();
-        println!("hrc plan at tf = {tf} s: peak RSS {kib} KiB, plan.csv {bytes} bytes");
-        // The file is the whole plan at 1 kHz (about 190 bytes a row).
-        assert!(bytes > tf * 1000 * 150, "{bytes} bytes");
+        println!(
+            "hrc plan at tf = {tf} s, dt = {dt} s: peak RSS {kib} KiB, plan.csv {bytes} bytes"
+        );
+        // The file is the whole plan at `dt` (about 190 bytes a row).
+        let rows = (tf as f64 / dt.parse::<f64>().unwrap()) as u64;
+        assert!(bytes > rows * 150, "{bytes} bytes");
         std::fs::remove_file(csv).unwrap();
         peaks.push(kib);
     }

@@ -12,7 +12,10 @@ use hrc_rt::{Mode, OnlineController};
 
 #[path = "../tests/panda_common/mod.rs"]
 mod panda_common;
-use panda_common::{offline_panda10, online_panda10_config, panda_change_config, Recorded};
+use hrc_online::OnlineConfig;
+use panda_common::{
+    offline_panda10, online_panda10, online_panda10_config, panda_change_config, Recorded,
+};
 
 /// (a) One tick of [`OnlineController::step`] on the Panda with `online.adapt = false` (no
 /// re-sweep), at the states of a closed-loop run of `panda_handover_change`; the controller is
@@ -76,7 +79,7 @@ fn bench_runs(c: &mut Criterion) {
         b.iter(|| black_box(offline_panda10()))
     });
     g.finish();
-    let ratio = panda_common::run_ratio(&cfg, 15);
+    let ratio = run_ratio(&cfg, 15);
     println!("panda_10s ratio online / offline (median of 15 alternating rounds): {ratio:.3}");
 }
 
@@ -87,3 +90,20 @@ mod group {
 }
 use group::benches;
 criterion_main!(benches);
+
+/// Median over `rounds` alternating rounds of the wall time of [`online_panda10`] over that of
+/// [`offline_panda10`] (one warm-up round first).
+fn run_ratio(cfg: &OnlineConfig, rounds: usize) -> f64 {
+    let time = |f: &mut dyn FnMut() -> usize| {
+        let started = Instant::now();
+        std::hint::black_box(f());
+        started.elapsed().as_secs_f64()
+    };
+    time(&mut || online_panda10(cfg));
+    time(&mut offline_panda10);
+    let mut ratios: Vec<f64> = (0..rounds)
+        .map(|_| time(&mut || online_panda10(cfg)) / time(&mut offline_panda10))
+        .collect();
+    ratios.sort_by(f64::total_cmp);
+    ratios[rounds / 2]
+}

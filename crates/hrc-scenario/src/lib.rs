@@ -176,7 +176,9 @@ impl Scenario {
         let task = build::task(&cx, raw.task.get_ref())?;
         let model = build::model(&cx, &raw, &task.boundary)?;
         let planner = build::planner(&cx, raw.planner.as_ref().map(|p| p.get_ref()))?;
-        let warnings = warn::mass_warnings(&cx, &model);
+        let mut warnings = warn::mass_warnings(&cx, &model);
+        let goal = task.boundary.xf.rows(0, model.task_dim()).into_owned();
+        warnings.extend(warn::origin_warnings(&cx, &model, &goal));
         let name = raw
             .name
             .map_or_else(|| "scenario".to_string(), |n| n.into_inner());

@@ -68,3 +68,47 @@ pub(crate) fn mass_warnings(cx: &Ctx, model: &InteractionModel) -> Vec<ScenarioW
     }
     out
 }
+
+/// A warning when the human pulls toward the world origin without saying so: `k_e` is negative
+/// definite at some knot (paper eq. 4, `K_d ḟ_h + K_p f_h = k_e x_d`, is then a human pulling
+/// toward `x_d = 0`), `task.origin` is not written (so the task frame's origin is the world's),
+/// and the goal is away from it. The online model's human pulls toward the goal
+/// (docs/ONLINE.md §2); the offline pipeline says so with `task.origin = "goal"`.
+pub(crate) fn origin_warnings(
+    cx: &Ctx,
+    model: &InteractionModel,
+    goal: &nalgebra::DVector<f64>,
+) -> Vec<ScenarioWarning> {
+    let written = |path: &str| cx.keys.find(path).is_some_and(|k| k.path == path);
+    if written("task.origin") || goal.norm() == 0.0 {
+        return Vec::new();
+    }
+    let pulls = model
+        .human
+        .ke
+        .values()
+        .iter()
+        .any(|k| symmetric_eigenvalues(k).is_some_and(|ev| ev[ev.len() - 1] < 0.0));
+    if !pulls {
+        return Vec::new();
+    }
+    let key = if written("human.ke") {
+        "human.ke"
+    } else {
+        "phases.phase"
+    };
+    let at = cx.keys.find(key).map_or(0, |k| k.key.start);
+    let xf: Vec<String> = goal.iter().map(|v| format!("{v}")).collect();
+    vec![ScenarioWarning {
+        key: key.into(),
+        location: location(cx.src, at),
+        message: format!(
+            "k_e is negative definite, so the human of eq. 4 (K_d ḟ_h + K_p f_h = k_e x) pulls \
+             toward the task frame's origin, and with no task.origin that is the world origin, \
+             {:.3} m from the goal task.xf = [{}]. A human pulling toward the goal (the online \
+             model, docs/ONLINE.md §2) needs task.origin = \"goal\"",
+            goal.norm(),
+            xf.join(", ")
+        ),
+    }]
+}

@@ -289,3 +289,43 @@ fn a_negative_apparent_mass_is_a_warning_and_a_positive_one_is_not() {
     let pos = Scenario::from_toml_str(&with("M =", "M = 2.0"), "s.toml").unwrap();
     assert!(pos.warnings().is_empty());
 }
+
+/// A human pulling toward a target (`k_e ≺ 0`) with no `task.origin` pulls toward the world
+/// origin, not the goal: `scenarios/handover_change.toml` had exactly that, and its offline plan
+/// swung 2.2 m away and drove the arm out of reach at 11 m/s (the online model pulls toward the
+/// goal). The warning names the key and the goal's distance; `origin = "goal"` or an explicit
+/// origin silences it, and so does a `k_e` that is not negative definite.
+#[test]
+fn a_human_pulling_toward_the_world_origin_is_a_warning() {
+    let change = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/handover_change.toml"
+    ))
+    .unwrap();
+    let origin_line = change
+        .lines()
+        .find(|l| l.starts_with("origin = \"goal\""))
+        .expect("the shipped file sets origin = \"goal\"");
+    let shipped = Scenario::from_toml_str(&change, "h.toml").unwrap();
+    assert!(shipped.warnings().is_empty(), "{:?}", shipped.warnings());
+    let without = change.replace(origin_line, "");
+    let w = Scenario::from_toml_str(&without, "h.toml").unwrap();
+    let w = w.warnings();
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert_eq!(w[0].key, "human.ke");
+    let line = without.lines().position(|l| l.starts_with("ke =")).unwrap() + 1;
+    assert_eq!(w[0].location.line, line);
+    assert!(
+        w[0].message
+            .contains("1.237 m from the goal task.xf = [1.2, 0.3]")
+            && w[0].message.contains("task.origin = \"goal\""),
+        "{}",
+        w[0].message
+    );
+    let explicit = change.replace(origin_line, "origin = [0.0, 0.0]");
+    let explicit = Scenario::from_toml_str(&explicit, "h.toml").unwrap();
+    assert!(explicit.warnings().is_empty());
+    let pushing = without.replace("ke = -20.0", "ke = 20.0");
+    let pushing = Scenario::from_toml_str(&pushing, "h.toml").unwrap();
+    assert!(pushing.warnings().iter().all(|w| w.key != "human.ke"));
+}

@@ -106,6 +106,23 @@ fn shipped_scenarios_report_hand_and_lower_arm_margins() {
     }
 }
 
+/// `handover_change` offline (docs/ONLINE.md §2, docs/SAFETY.md): with `task.origin = "goal"` its
+/// human pulls toward the hand-over point as the online model's does, so the offline run stays in
+/// reach and slow. Without the origin (the file until 2026-12-24) the plan left the reach and the
+/// tip reached 11.4 m/s, a hand margin of −9.98 m/s.
+#[test]
+fn handover_change_offline_stays_in_reach_and_within_the_limits() {
+    let r = offline(&scenario("handover_change.toml"));
+    assert!(r.summary.warnings.is_empty(), "{:?}", r.summary.warnings);
+    let e = r.summary.final_ee_error_m.unwrap();
+    assert!((e - 7.03e-4).abs() < 2e-5, "final error {e} m");
+    let s = safety(&r);
+    let v = s.report.max_speed_mps.unwrap();
+    assert!((v - 0.5666).abs() < 5e-4, "max speed {v} m/s");
+    assert_eq!(s.report.status, SafetyStatus::Pass);
+    assert_margins(s, &[("hand", 0.8550, 0.358), ("lower_arm", 0.8338, 0.352)]);
+}
+
 #[test]
 fn the_paper_arms_violation_is_the_catch_up_not_the_plan() {
     // paper_recommended starts 1.5 m off its plan (sim.q0 is not IK of task.x0): the closed loop

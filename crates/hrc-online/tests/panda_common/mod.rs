@@ -1,8 +1,7 @@
 //! Shared by the Panda tick tests and `benches/panda.rs`: the Panda scenarios, the recorded states
-//! of a closed-loop run, and the online/offline run-time ratio that the bench prints (issue #16).
+//! of a closed-loop run, and the two 10 s runs whose time ratio the bench prints (issue #16; the
+//! timing itself is the bench's: no test times anything).
 #![allow(dead_code)]
-
-use std::time::Instant;
 
 use hrc_rt::Mode;
 
@@ -60,23 +59,6 @@ pub fn online_panda10(cfg: &OnlineConfig) -> usize {
         ticks += 1;
     }
     ticks
-}
-
-/// Median over `rounds` alternating rounds of the wall time of [`online_panda10`] over that of
-/// [`offline_panda10`] (one warm-up round first).
-pub fn run_ratio(cfg: &OnlineConfig, rounds: usize) -> f64 {
-    let time = |f: &mut dyn FnMut() -> usize| {
-        let started = Instant::now();
-        std::hint::black_box(f());
-        started.elapsed().as_secs_f64()
-    };
-    time(&mut || online_panda10(cfg));
-    time(&mut offline_panda10);
-    let mut ratios: Vec<f64> = (0..rounds)
-        .map(|_| time(&mut || online_panda10(cfg)) / time(&mut offline_panda10))
-        .collect();
-    ratios.sort_by(f64::total_cmp);
-    ratios[rounds / 2]
 }
 
 /// One recorded tick input: time (s), joint positions (rad) and velocities (rad/s), measured
