@@ -20,6 +20,8 @@ mod conventions;
 mod divergence;
 #[path = "init_template.rs"]
 mod init_template;
+#[path = "online_drive.rs"]
+mod online_drive;
 #[path = "panda_sweep.rs"]
 mod panda_sweep;
 #[path = "panda_tick.rs"]

@@ -16,6 +16,8 @@ mod experiments;
 mod faithful;
 #[path = "loop_parts.rs"]
 mod loop_parts;
+#[path = "plan_tracking.rs"]
+mod plan_tracking;
 #[path = "redundant_knots.rs"]
 mod redundant_knots;
 #[path = "reference.rs"]
