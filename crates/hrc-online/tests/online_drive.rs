@@ -11,8 +11,8 @@ use common::*;
 
 use hrc_online::{run, OnlineConfig, OnlineResult};
 use hrc_robot::{JointLimits, RobotModel};
-use hrc_rt::{planar_system, ControlTick, ControllerConfig, Mode, OnlineCore, TaskSystem};
 use hrc_rt::TunedSystem;
+use hrc_rt::{planar_system, ControlTick, ControllerConfig, Mode, OnlineCore, TaskSystem};
 use nalgebra::SVector;
 
 type V2 = SVector<f64, 2>;
@@ -33,7 +33,10 @@ fn twin(cfg: &OnlineConfig, mode: Mode, r: &OnlineResult) -> (Core, Vec<ControlT
     let ticks = r
         .series
         .iter()
-        .map(|s| core.tick(s.t, &s.q[..2], &s.qd[..2], &v2(s.f_meas)).unwrap())
+        .map(|s| {
+            core.tick(s.t, &s.q[..2], &s.qd[..2], &v2(s.f_meas))
+                .unwrap()
+        })
         .collect();
     (core, ticks)
 }
@@ -42,6 +45,8 @@ fn twin(cfg: &OnlineConfig, mode: Mode, r: &OnlineResult) -> (Core, Vec<ControlT
 struct Seen {
     limited: usize,
     clipped_at_effort: usize,
+    /// Joint samples exactly on a position limit (margin 0: neither beyond nor inside).
+    on_limit: usize,
     hermite: f64,
     max_raw_outside_blends: f64,
 }
@@ -68,6 +73,7 @@ fn check(cfg: &OnlineConfig, mode: Mode) -> (OnlineResult, Seen) {
     let (mut force, mut track, mut peak, mut ratio) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     let mut margin = f64::INFINITY;
     let (mut limited, mut open, mut beyond_ticks, mut over_ticks, mut clipped) = (0, 0, 0, 0, 0);
+    let mut on_limit = 0;
     for (s, c) in r.series.iter().zip(&ticks) {
         // The sample is the tick's.
         assert_eq!(
@@ -76,7 +82,10 @@ fn check(cfg: &OnlineConfig, mode: Mode) -> (OnlineResult, Seen) {
             "t = {}",
             s.t
         );
-        assert_eq!((s.goal, s.goal_estimate), (xyz(&c.goal), xyz(&c.goal_estimate)));
+        assert_eq!(
+            (s.goal, s.goal_estimate),
+            (xyz(&c.goal), xyz(&c.goal_estimate))
+        );
         assert_eq!((s.q_d, s.tau_raw, s.tau), (c.q_d, c.tau_raw, c.tau));
         assert_eq!((s.feedback, s.limited), (c.feedback, c.limited));
         assert_eq!(s.phase, cfg.phase_at(s.t));
@@ -94,9 +103,11 @@ fn check(cfg: &OnlineConfig, mode: Mode) -> (OnlineResult, Seen) {
         let (mut beyond, mut over) = (false, false);
         for i in 0..2 {
             peak = peak.max(c.tau[i].abs());
-            let m = (s.q[i] - lim(model.lower_limits(), i)).min(lim(model.upper_limits(), i) - s.q[i]);
+            let m =
+                (s.q[i] - lim(model.lower_limits(), i)).min(lim(model.upper_limits(), i) - s.q[i]);
             margin = margin.min(m);
             beyond |= m < 0.0;
+            on_limit += (m == 0.0) as usize;
             let e = lim(model.effort_limits(), i);
             if e.is_finite() {
                 let r = c.tau[i].abs() / e;
@@ -129,6 +140,7 @@ fn check(cfg: &OnlineConfig, mode: Mode) -> (OnlineResult, Seen) {
         Seen {
             limited,
             clipped_at_effort: clipped,
+            on_limit,
             hermite,
             max_raw_outside_blends: raw_out,
         },
@@ -146,7 +158,12 @@ fn drive_point(core: &Core, ts: f64, x_star: V2, s: f64, k: V2, f: V2) -> V2 {
 /// tick's `x_imp(t)`, the Hermite midpoint `(x_imp + X)/2 + (ẋ_imp − Ẋ)·dt/8` (twice) and
 /// `X(t + dt)`, and each sample's `f_stages` are those stages' forces (NaN on the last tick).
 /// Returns the largest Hermite correction `|(ẋ_imp − Ẋ)·dt/8|` of the run.
-fn check_task_points(cfg: &OnlineConfig, core: &Core, r: &OnlineResult, ticks: &[ControlTick<2>]) -> f64 {
+fn check_task_points(
+    cfg: &OnlineConfig,
+    core: &Core,
+    r: &OnlineResult,
+    ticks: &[ControlTick<2>],
+) -> f64 {
     let dt = cfg.sim.dt;
     let sc = cfg.human.gain_scale;
     let (mut worst, mut hermite) = (0.0f64, 0.0f64);
@@ -186,7 +203,7 @@ fn check_task_points(cfg: &OnlineConfig, core: &Core, r: &OnlineResult, ticks: &
 #[test]
 fn online_ticks_metrics_and_task_points_are_the_cores() {
     let mut c = quiet_config(handover_config());
-    c.online.torque_rate_limit = 20.0;
+    c.online.torque_rate_limit = 100.0;
     let (r, seen) = check(&c, Mode::Online);
     eprintln!(
         "limited {} of {} ticks, open loop {}, raw step {} (blends {}, elsewhere {})",
@@ -200,7 +217,10 @@ fn online_ticks_metrics_and_task_points_are_the_cores() {
     assert!(seen.limited > 0 && seen.limited < r.series.len());
     assert!(r.metrics.open_loop_ticks > 0 && r.metrics.open_loop_ticks < r.series.len());
     assert!(seen.hermite > 1e-7, "{}", seen.hermite);
-    assert_ne!(r.metrics.max_raw_torque_step_in_blends, seen.max_raw_outside_blends);
+    assert_ne!(
+        r.metrics.max_raw_torque_step_in_blends,
+        seen.max_raw_outside_blends
+    );
 }
 
 /// `model` with joint 2's upper limit at `upper` and effort limits `effort`.
@@ -227,7 +247,9 @@ fn limited_model(m: &RobotModel, upper: f64, effort: [f64; 2]) -> RobotModel {
 /// The quiet scenario offline on an arm whose joint 2 passes its upper limit (the divergence check
 /// off) and whose effort limits are below the torques the controller may apply (joint 1 clipped
 /// at exactly its effort limit, joint 2 allowed 10 times its own): margins, ratios and the counts
-/// of ticks beyond a limit are the twin's, and no tick of an offline replay is open loop.
+/// of ticks beyond a limit are the twin's, and no tick of an offline replay is open loop. Then the
+/// limit is moved onto a joint position of that run: the motion is the same (the limits act on the
+/// metrics only), and the tick exactly on the limit is not counted as beyond it.
 #[test]
 fn offline_limit_margins_and_torque_ratios_are_the_cores() {
     let base = quiet_config(handover_config());
@@ -249,7 +271,10 @@ fn offline_limit_margins_and_torque_ratios_are_the_cores() {
     let m = &r.metrics;
     eprintln!(
         "joint-limit ticks {}, margin {}, torque-limit ticks {}, ratio {}, clipped {}",
-        m.joint_limit_ticks, m.min_limit_margin, m.torque_limit_ticks, m.max_torque_ratio,
+        m.joint_limit_ticks,
+        m.min_limit_margin,
+        m.torque_limit_ticks,
+        m.max_torque_ratio,
         seen.clipped_at_effort
     );
     assert!(m.joint_limit_ticks > 0 && m.min_limit_margin < 0.0);
@@ -257,4 +282,18 @@ fn offline_limit_margins_and_torque_ratios_are_the_cores() {
     assert!(seen.clipped_at_effort > 0);
     assert_eq!(m.open_loop_ticks, 0);
     assert!(r.series.iter().all(|s| !s.feedback));
+    let upper = 0.5 * (lo + hi);
+    let on = r
+        .series
+        .iter()
+        .map(|s| s.q[1])
+        .find(|q| *q > upper)
+        .unwrap();
+    let mut c2 = c.clone();
+    c2.robot_model = limited_model(&base.robot_model, on, effort);
+    let (r2, seen2) = check(&c2, Mode::Offline);
+    assert!(r2.series.iter().zip(&r.series).all(|(a, b)| a.q == b.q));
+    assert!(seen2.on_limit >= 1);
+    let beyond = r.series.iter().filter(|s| s.q[1] > on).count();
+    assert_eq!(r2.metrics.joint_limit_ticks, beyond);
 }

@@ -263,13 +263,18 @@ fn held_samples_every_fourth_step_match_the_schedule_reference_and_replay() {
     }
     assert_eq!(rest.next(), None, "no call after the last sample");
     eprintln!("held periods replayed within {worst_q:.1e} rad, {worst_v:.1e} rad/s");
-    assert!(worst_q <= 1e-12 && worst_v <= 1e-11, "{worst_q:e} {worst_v:e}");
+    assert!(
+        worst_q <= 1e-12 && worst_v <= 1e-11,
+        "{worst_q:e} {worst_v:e}"
+    );
     // The saturation words cover all three cases, and the planned force moves within a step
     // (by 5e-5 N a step: a force taken at the wrong grid point moves q̇ by ~1e-8 rad/s, far beyond
     // the replay's tolerance).
     assert!(s.saturated.contains(&0) && s.saturated.contains(&((1 << 63) | 0b10)));
     assert!(s.saturated.contains(&(1 << 63)));
-    let rate = (0..=steps).map(|k| reference.force_rate(k)[0].abs()).fold(0.0, f64::max);
+    let rate = (0..=steps)
+        .map(|k| reference.force_rate(k)[0].abs())
+        .fold(0.0, f64::max);
     eprintln!("max |dfh/dt| = {rate}");
     assert!(rate > 0.01, "max |dfh/dt| = {rate}");
     assert_eq!(res.final_q, s.row(&s.q, s.len() - 1));
@@ -304,7 +309,10 @@ fn continuous_mode_evaluates_every_stage_at_its_half_step_point() {
         if k % m == 0 {
             let j = k / m;
             assert_eq!(s.t[j], t);
-            assert_eq!((s.row(&s.q, j), s.row(&s.dq, j)), (&start.q[..], &start.qd[..]));
+            assert_eq!(
+                (s.row(&s.q, j), s.row(&s.dq, j)),
+                (&start.q[..], &start.qd[..])
+            );
             let r = reference.at(2 * k);
             let mut tau = [0.0; 2];
             law(t, &start.q, &start.qd, &r, &mut tau);
@@ -337,7 +345,10 @@ fn continuous_mode_evaluates_every_stage_at_its_half_step_point() {
     }
     assert_eq!(rest.next(), None);
     eprintln!("continuous steps replayed within {worst_q:.1e} rad, {worst_v:.1e} rad/s");
-    assert!(worst_q <= 1e-12 && worst_v <= 1e-11, "{worst_q:e} {worst_v:e}");
+    assert!(
+        worst_q <= 1e-12 && worst_v <= 1e-11,
+        "{worst_q:e} {worst_v:e}"
+    );
 }
 
 /// A non-finite torque stops the run at once with its joint and time; the sample is not logged.
@@ -356,7 +367,10 @@ fn a_nan_torque_stops_the_run_at_its_sample() {
         }
     );
     assert_eq!(res.series.len(), 21);
-    let outputs = calls.iter().filter(|c| matches!(c, Call::Output(_))).count();
+    let outputs = calls
+        .iter()
+        .filter(|c| matches!(c, Call::Output(_)))
+        .count();
     assert_eq!(outputs, 22);
 }
 
