@@ -375,7 +375,7 @@ fn a_nan_torque_stops_the_run_at_its_sample() {
 }
 
 /// A divergence found after plant step `k` is reported at the step's end `(k + 1)·dt`: here the
-/// velocity bound, crossed by the arm falling under gravity with no torque before `t = 2 s`.
+/// velocity bound of 2 rad/s, crossed by the limp arm (zero torque) falling under gravity.
 #[test]
 fn a_divergence_is_reported_at_the_end_of_its_step() {
     let plan = paper_plan(2.0);
