@@ -1,4 +1,4 @@
-//! `hrc ros2 SCENARIO`: the ROS 2 node (`hrc_ros_node::run`); this module only turns flags into
+//! `hrc ros2 SCENARIO`: the ROS 2 node (`hrc_ros_node::run_node`); this module only turns flags into
 //! [`hrc_ros_node::NodeSettings`] (docs/ROS2.md, "The node").
 
 use std::net::IpAddr;
@@ -163,7 +163,7 @@ pub fn run(ui: Ui, a: Ros2Args) -> Result<(), Failure> {
             errln!("hrc ros2: {line}");
         }
     };
-    let report = hrc_ros_node::run(&sc, &s, &mut log).map_err(flag_error)?;
+    let report = hrc_ros_node::run_node(&sc, &s, &mut log).map_err(flag_error)?;
     ui.log(
         1,
         format!(

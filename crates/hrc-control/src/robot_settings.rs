@@ -2,7 +2,7 @@
 //! from it: the controller's model (the simulator's plant is built from that model, with its own
 //! mismatch, in `hrc-sim`).
 
-use hrc_robot::{sample_models, Planar2Params, RobotModel};
+use hrc_robot::{load_robot, sample_models, Planar2Params, RobotModel};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{bad_debug as bad, ControlError};
@@ -108,7 +108,7 @@ impl RobotSettings {
                     "the planar-arm parameters (m1, m2, l1, l2, lc1, lc2, i1, i2, gravity) only with model = \"planar2\"",
                 ));
             }
-            sample_models::load_robot(&self.model)?
+            load_robot(&self.model)?
         };
         self.reduce(model)
     }

@@ -109,11 +109,11 @@ fn check_gain(what: &str, v: f64, unit: &str) -> Result<()> {
 }
 
 /// The smallest eigenvalue of a symmetric `NE×NE` matrix, `NE ∈ 1..=3` (2: the closed form of
-/// `hrc_robot::dls::min_singular_value2`, which equals it for a positive semi-definite matrix).
+/// `hrc_robot::min_singular_value2`, which equals it for a positive semi-definite matrix).
 fn min_eigenvalue<const NE: usize>(m: &M<NE>) -> f64 {
     match NE {
         1 => m[(0, 0)],
-        2 => hrc_robot::dls::min_singular_value2(&nalgebra::Matrix2::from_fn(|i, j| m[(i, j)])),
+        2 => hrc_robot::min_singular_value2(&nalgebra::Matrix2::from_fn(|i, j| m[(i, j)])),
         _ => nalgebra::Matrix3::from_fn(|i, j| m[(i, j)])
             .symmetric_eigenvalues()
             .min(),
@@ -262,7 +262,7 @@ impl<const NE: usize> TaskImpedance<NE> {
         mob = (mob + mob.transpose()) * 0.5;
         let mu_min = min_eigenvalue(&mob).max(0.0);
         let g = &self.gains;
-        let damping2 = hrc_robot::dls::damping2(mu_min.sqrt(), g.singular_threshold, g.max_damping);
+        let damping2 = hrc_robot::damping2(mu_min.sqrt(), g.singular_threshold, g.max_damping);
         let lambda = (mob + M::<NE>::identity() * damping2)
             .try_inverse()
             .ok_or_else(|| bad("q", q[0], "a configuration with J M⁻¹ Jᵀ + λ²I invertible"))?;

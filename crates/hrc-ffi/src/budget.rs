@@ -1,5 +1,5 @@
 //! `hrc_memory_budget`: the memory budget of the calling process, as `hrc info` reports it (the
-//! library's `hrc_io::memory_budget`: the smallest of the cgroup limit, `RLIMIT_AS`, `RLIMIT_DATA` and
+//! library's `hrc_io::read_memory_budget`: the smallest of the cgroup limit, `RLIMIT_AS`, `RLIMIT_DATA` and
 //! half the physical memory, or `HRC_MEMORY_BUDGET` when set), so that a C caller sizes its own
 //! requests against the same number.
 
@@ -100,7 +100,7 @@ pub unsafe extern "C" fn hrc_memory_budget(out: *mut HrcMemoryBudget) -> HrcStat
                 format!("`out->struct_size` = {size}: expected sizeof(HrcMemoryBudget) = {want}"),
             ));
         }
-        let b = hrc_io::memory_budget()
+        let b = hrc_io::read_memory_budget()
             .map_err(|e| Failure::new(HrcStatus::ErrInvalidValue, e.to_string()))?;
         let kind = b.winner.kind;
         // SAFETY: `out` is non-NULL and writable by contract.

@@ -190,7 +190,7 @@ impl BudgetSources {
 
 /// The memory budget of this process ([`MemoryBudget::detect`] on [`BudgetSources::system`]).
 /// The one function the CLI, Python (`hrc.memory_budget()`) and the checks call.
-pub fn memory_budget() -> Result<MemoryBudget> {
+pub fn read_memory_budget() -> Result<MemoryBudget> {
     MemoryBudget::detect(&BudgetSources::system())
 }
 

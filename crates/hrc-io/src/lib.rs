@@ -22,7 +22,7 @@ mod set;
 mod staging;
 
 pub use budget::{
-    memory_budget, parse_size, BadBudgetEnv, BudgetSources, MemoryBudget, MemoryLimit,
+    parse_size, read_memory_budget, BadBudgetEnv, BudgetSources, MemoryBudget, MemoryLimit,
     MemoryLimitKind, BUDGET_ENV,
 };
 pub use set::{check_file_name, Staged, StagedWriter, LOCK_FILE, LOCK_WAIT_ENV, MANIFEST_FILE};

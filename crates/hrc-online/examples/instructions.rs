@@ -32,7 +32,7 @@ struct Recorded {
 }
 
 fn record(cfg: &OnlineConfig) -> Recorded {
-    let r = hrc_online::run(cfg, Mode::Online).expect("the recorded run");
+    let r = hrc_online::run_mode(cfg, Mode::Online).expect("the recorded run");
     let (n, ne, dt) = (r.dof, r.task_dim, cfg.sim.dt);
     let q: Vec<Vec<f64>> = r.series.iter().map(|s| s.q[..n].to_vec()).collect();
     let qd = (0..q.len())

@@ -155,7 +155,7 @@ fn main() {
     let started = Instant::now();
     for i in a.first..a.first + a.runs {
         let cfg = hrc_online::randomize(&base, seed, i).config;
-        let r = hrc_online::run(&cfg, Mode::Online).expect("a run");
+        let r = hrc_online::run_mode(&cfg, Mode::Online).expect("a run");
         ok += (hrc_online::failure_mode(&r.status, &r.metrics, &cfg.online) == "none") as usize;
         dist.push(r.metrics.final_distance);
         let n = r.dof;

@@ -8,8 +8,8 @@
 use std::sync::Arc;
 use std::time::Instant;
 
-use hrc_sim::human::{
-    xyz, HumanDriveFrom, HumanImpedance, ImpedanceHuman, ImpedanceSettings, PoseSource,
+use hrc_sim::{
+    world_xyz, HumanDriveFrom, HumanImpedance, ImpedanceHuman, ImpedanceSettings, PoseSource,
 };
 use hrc_sim::{
     plant_model, AppliedForces, Command, DivergenceReason, DivergenceState, HumanReading,
@@ -27,7 +27,7 @@ use hrc_rt::OnlineError;
 use hrc_rt::TaskSystem;
 use hrc_rt::{Endpoints, OnlineCore};
 use hrc_rt::{Joints, Kinematics, MAX_DOF};
-use hrc_sim::human::{ForceSensor, Rng};
+use hrc_sim::{ForceSensor, Rng};
 
 type V<const NE: usize> = SVector<f64, NE>;
 
@@ -54,8 +54,8 @@ impl<const NE: usize> PoseSource for KinematicPose<NE> {
     #[inline]
     fn pose(&mut self, q: &[f64], qd: &[f64]) -> Option<TipMotion> {
         self.0.pose::<NE>(q, qd).map(|m| TipMotion {
-            x: xyz(&m.x),
-            v: xyz(&m.v),
+            x: world_xyz(&m.x),
+            v: world_xyz(&m.v),
         })
     }
 }
@@ -81,8 +81,8 @@ pub(crate) struct OnlineDrive<const NX: usize, const NE: usize, S: TaskSystem<NX
     /// Build a sample per tick (off: none is built, the log stays empty).
     logging: bool,
     /// The current tick's sample, held from `record` until the step has filled its `f_stages`;
-    /// then it goes to the log (at the next tick or at [`ClosedLoop::finish`]) or, with
-    /// [`ClosedLoop::step_into`], to a sink.
+    /// then it goes to the log (at the next tick or at [`OnlineLoop::finish`]) or, with
+    /// [`OnlineLoop::step_into`], to a sink.
     held: Option<OnlineSample>,
     m: OnlineMetrics,
     last_x: V<NE>,
@@ -94,10 +94,10 @@ pub(crate) struct OnlineDrive<const NX: usize, const NE: usize, S: TaskSystem<NX
 }
 
 /// A run in progress for task dimension `NE`: [`OnlineCore`] closed on the plant, human and
-/// force sensor by hrc-sim's loop. [`ClosedLoop::step`] allocates nothing, re-sweeps included (and
-/// the log does not grow past its preallocated capacity); [`ClosedLoop::step_into`] hands each
+/// force sensor by hrc-sim's loop. [`OnlineLoop::step`] allocates nothing, re-sweeps included (and
+/// the log does not grow past its preallocated capacity); [`OnlineLoop::step_into`] hands each
 /// tick's sample to a sink instead of the log.
-pub struct ClosedLoop<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> {
+pub struct OnlineLoop<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> {
     sim: Simulation<OnlineDrive<NX, NE, S>, OnlineHuman<NX, NE, S>>,
     /// Set when the initial plan did not converge (the run does not start).
     plan_failed: Option<RunStatus>,
@@ -159,11 +159,11 @@ fn human_of<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>>(
     )
 }
 
-impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE, S> {
+impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> OnlineLoop<NX, NE, S> {
     /// Prepares a run of controller `ctl`: the plant ([`hrc_sim::plant_model`] of the
     /// configuration's robot: `sim.payload_kg`, `sim.link_mass_scale`, applied here once), human
     /// and sensor. A non-converged initial plan is reported by
-    /// [`ClosedLoop::finish`] as [`RunStatus::PlanFailed`].
+    /// [`OnlineLoop::finish`] as [`RunStatus::PlanFailed`].
     pub fn new(cfg: &OnlineConfig, ctl: OnlineCore<NX, NE, S>) -> Result<Self, OnlineError> {
         let cfg = cfg.clone();
         let mode = ctl.mode();
@@ -266,10 +266,10 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
         self.sim.source().n
     }
 
-    /// [`ClosedLoop::step`], with the tick's sample, complete (its `f_stages` filled), handed to
+    /// [`OnlineLoop::step`], with the tick's sample, complete (its `f_stages` filled), handed to
     /// `sink` instead of the log: memory then does not grow with the duration. Returns false once
     /// the run has ended; an error of `sink` is returned at once (the run can go on or be
-    /// [`finish`](ClosedLoop::finish)ed). With logging off no sample is built and `sink` is not
+    /// [`finish`](OnlineLoop::finish)ed). With logging off no sample is built and `sink` is not
     /// called.
     pub fn step_into(&mut self, sink: &mut dyn OnlineSink) -> std::io::Result<bool> {
         self.sim.source_mut().settle();
@@ -280,7 +280,7 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> ClosedLoop<NX, NE,
         }
     }
 
-    /// Runs to the end with every sample handed to `sink` ([`ClosedLoop::step_into`]) and returns
+    /// Runs to the end with every sample handed to `sink` ([`OnlineLoop::step_into`]) and returns
     /// the result, whose series is empty (the log's reserve is released first); the first error
     /// of `sink` ends the run.
     pub fn run_into(mut self, sink: &mut dyn OnlineSink) -> std::io::Result<OnlineResult> {
@@ -430,11 +430,11 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> TorqueSource
         let n = self.n;
         inputs.tau.copy_from_slice(&c.tau[..n]);
         inputs.tip_at_start = Some(TipMotion {
-            x: xyz(&c.x),
-            v: xyz(&c.xd),
+            x: world_xyz(&c.x),
+            v: world_xyz(&c.xd),
         });
         let x_mid = (c.x_ref + c.next_x) * 0.5 + (c.v_ref - c.next_v) * (self.dt / 8.0);
-        inputs.task_point = [xyz(&c.x_ref), xyz(&x_mid), xyz(&x_mid), xyz(&c.next_x)];
+        inputs.task_point = [world_xyz(&c.x_ref), world_xyz(&x_mid), world_xyz(&x_mid), world_xyz(&c.next_x)];
         self.next_x = c.next_x;
         self.next_v = c.next_v;
         self.f_true = V::<NE>::from_column_slice(&human.true_force[..NE]);
@@ -518,20 +518,20 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> OnlineDrive<NX, NE
             qd[..n].copy_from_slice(state.qd);
             self.held = Some(OnlineSample {
                 t,
-                x: xyz(&c.x),
-                xd: xyz(&c.xd),
-                x_ref: xyz(&c.x_ref),
+                x: world_xyz(&c.x),
+                xd: world_xyz(&c.xd),
+                x_ref: world_xyz(&c.x_ref),
                 f_true: human.true_force,
                 f_meas: human.measured,
                 intent: human.intent,
-                goal: xyz(&c.goal),
-                goal_estimate: xyz(&c.goal_estimate),
+                goal: world_xyz(&c.goal),
+                goal_estimate: world_xyz(&c.goal_estimate),
                 q,
                 qd,
                 q_d: c.q_d,
                 tau_raw: c.tau_raw,
                 tau: c.tau,
-                u: xyz(&c.u),
+                u: world_xyz(&c.u),
                 phase: self.cfg.phase_at(t),
                 feedback: c.feedback,
                 limited: c.limited,

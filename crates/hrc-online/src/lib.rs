@@ -26,14 +26,14 @@
 //! - [`OnlineConfig::from_scenario`] reads `[online]` ([`hrc_rt::OnlineSettings`]), `[human_agent]`
 //!   ([`HumanAgentSettings`]), `[phases]` ([`hrc_rt::PhaseSettings`]), `[robot]`, `[controller]`,
 //!   `[sim]`.
-//! - [`run_online`] / [`run_offline`] / [`run`] → [`OnlineResult`] (series, [`OnlineMetrics`],
+//! - [`run_online`] / [`run_offline`] / [`run_mode`] → [`OnlineResult`] (series, [`OnlineMetrics`],
 //!   [`hrc_sim::RunStatus`]); [`online_csv`].
-//! - [`sweep`] / [`sweep_config`] → [`SweepRow`]s; [`sweep_table`] → [`SweepTable`] (rows with their
+//! - [`sweep_scenario`] / [`sweep_config`] → [`SweepRow`]s; [`sweep_table`] → [`SweepTable`] (rows with their
 //!   [`SweepMeta`]); [`sweep_csv`], [`summarize`]; [`Shard`] arithmetic and the
 //!   checked [`merge_shards`] of shard CSVs (`docs/CLUSTER.md`).
-//! - [`OnlineSim`] / [`ClosedLoop`]: the run one tick at a time (allocation-free per tick): hrc-sim's
+//! - [`OnlineSim`] / [`OnlineLoop`]: the run one tick at a time (allocation-free per tick): hrc-sim's
 //!   one loop ([`hrc_sim::Simulation`]) with `OnlineDrive` (the controller side) as its torque
-//!   source and [`hrc_sim::human::ImpedanceHuman`] as its human agent; [`OnlineSim::run_into`]
+//!   source and [`hrc_sim::ImpedanceHuman`] as its human agent; [`OnlineSim::run_into`]
 //!   hands each tick's sample to an [`OnlineSink`] (e.g. [`OnlineCsvSink`], rows streamed to disk)
 //!   instead of storing the series.
 //! - [`hrc_rt::OnlineController`]: the controller side alone (measured `q, q̇, f` in, torque out; no
@@ -53,15 +53,15 @@ mod shard;
 mod sim;
 mod sweep;
 
-pub use closed_loop::ClosedLoop;
+pub use closed_loop::OnlineLoop;
 pub use config::{sim_settings, OnlineConfig, RobotParts};
 pub use human_settings::{HumanAgentSettings, HumanDrive};
 pub use output::{
     online_csv, online_header, sweep_csv, write_online_csv_to, OnlineCsvSink, ONLINE_HEADER,
 };
 pub use replay::{
-    parse_replay_log, replay, replay_header, replay_log, LogRow, ReplayError, ReplayLog,
-    ReplayResult,
+    parse_replay_log, replay_header, replay_log, replay_text, LogRow, ReplayError,
+    ReplayLog, ReplayResult,
 };
 pub use shard::{
     check_runs, merge_shard_files, merge_shards, parse_sweep_csv, scenario_sha256, sidecar_path,
@@ -69,9 +69,9 @@ pub use shard::{
     SWEEP_HEADER,
 };
 pub use sim::{
-    run, run_offline, run_online, OnlineMetrics, OnlineResult, OnlineSample, OnlineSim, OnlineSink,
+    run_mode, run_offline, run_online, OnlineMetrics, OnlineResult, OnlineSample, OnlineSim, OnlineSink,
 };
 pub use sweep::{
-    failure_mode, randomize, summarize, sweep, sweep_config, sweep_config_observed, sweep_run,
-    sweep_table, RandomizedRun, SweepRow, SweepSummary,
+    failure_mode, randomize, summarize, sweep_config, sweep_config_observed, sweep_run,
+    sweep_scenario, sweep_table, RandomizedRun, SweepRow, SweepSummary,
 };

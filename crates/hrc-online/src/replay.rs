@@ -60,7 +60,7 @@ pub struct ReplayLog {
     pub rows: Vec<LogRow>,
 }
 
-/// What [`replay`] returns.
+/// What [`replay_text`] returns.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReplayResult {
     /// `replay.csv`: header [`replay_header`], one row per stepped tick.
@@ -167,7 +167,7 @@ pub fn parse_replay_log(text: &str, n: usize, n_e: usize) -> Result<ReplayLog, R
 
 /// Replays the log text `log` on the online controller of `cfg` (online mode, created once):
 /// each row is one [`OnlineController::step_tick`].
-pub fn replay(cfg: &OnlineConfig, log: &str) -> Result<ReplayResult, ReplayError> {
+pub fn replay_text(cfg: &OnlineConfig, log: &str) -> Result<ReplayResult, ReplayError> {
     let mut ctl = OnlineController::new(cfg, Mode::Online)?;
     let (n, ne) = (ctl.dof(), ctl.task_dim());
     if n > MAX_DOF {
@@ -182,7 +182,7 @@ pub fn replay(cfg: &OnlineConfig, log: &str) -> Result<ReplayResult, ReplayError
     Ok(replay_log(&mut ctl, &parsed))
 }
 
-/// [`replay`] of a parsed log on a controller (stepped from its current state).
+/// [`replay_text`] of a parsed log on a controller (stepped from its current state).
 pub fn replay_log(ctl: &mut OnlineController, log: &ReplayLog) -> ReplayResult {
     let (n, ne) = (ctl.dof(), ctl.task_dim());
     let mut csv = replay_header(ne, n);

@@ -5,7 +5,7 @@
 
 use serde::Serialize;
 
-use crate::closed_loop::ClosedLoop;
+use crate::closed_loop::OnlineLoop;
 use crate::config::OnlineConfig;
 use hrc_rt::OnlineError;
 use hrc_rt::{planar_system, spatial_system, OnlineCore};
@@ -62,7 +62,7 @@ pub struct OnlineSample {
 
 /// Receives the samples of an online run in time order, each complete (its
 /// [`OnlineSample::f_stages`] filled after the plant step): [`OnlineSim::run_into`],
-/// [`ClosedLoop::step_into`]. A `Vec<OnlineSample>` is one (the in-memory series); a CSV writer that
+/// [`OnlineLoop::step_into`]. A `Vec<OnlineSample>` is one (the in-memory series); a CSV writer that
 /// streams rows to disk ([`crate::OnlineCsvSink`]) is another, so that memory does not grow with the
 /// duration.
 pub trait OnlineSink {
@@ -155,12 +155,12 @@ pub struct OnlineResult {
 
 /// A run in progress: the [`hrc_rt::OnlineController`] closed on a simulated plant (`hrc_sim::Plant`:
 /// closed-form planar or ABA, with `sim.payload_kg` and `sim.link_mass_scale`), human and force
-/// sensor; see [`crate::ClosedLoop`]. [`OnlineSim::step`] advances one tick.
+/// sensor; see [`crate::OnlineLoop`]. [`OnlineSim::step`] advances one tick.
 pub enum OnlineSim {
     /// `n_e = 2`.
-    Planar(Box<ClosedLoop<6, 2, hrc_rt::TunedSystem>>),
+    Planar(Box<OnlineLoop<6, 2, hrc_rt::TunedSystem>>),
     /// `n_e = 3`.
-    Spatial(Box<ClosedLoop<9, 3, hrc_rt::FixedSystem<9, 3>>>),
+    Spatial(Box<OnlineLoop<9, 3, hrc_rt::FixedSystem<9, 3>>>),
 }
 
 macro_rules! each_sim {
@@ -173,16 +173,16 @@ macro_rules! each_sim {
 }
 
 impl OnlineSim {
-    /// Prepares a run (see [`ClosedLoop::new`]).
+    /// Prepares a run (see [`OnlineLoop::new`]).
     pub fn new(cfg: &OnlineConfig, mode: Mode) -> Result<Self, OnlineError> {
         cfg.validate()?;
         let ctl = hrc_rt::ControllerConfig::from(cfg);
         Ok(match cfg.model.task_dim() {
-            2 => Self::Planar(Box::new(ClosedLoop::new(
+            2 => Self::Planar(Box::new(OnlineLoop::new(
                 cfg,
                 OnlineCore::with_system(&ctl, mode, planar_system)?,
             )?)),
-            3 => Self::Spatial(Box::new(ClosedLoop::new(
+            3 => Self::Spatial(Box::new(OnlineLoop::new(
                 cfg,
                 OnlineCore::with_system(&ctl, mode, spatial_system)?,
             )?)),
@@ -195,7 +195,7 @@ impl OnlineSim {
     }
 
     /// The planar loop, if this is one.
-    pub fn planar(&self) -> Option<&ClosedLoop<6, 2, hrc_rt::TunedSystem>> {
+    pub fn planar(&self) -> Option<&OnlineLoop<6, 2, hrc_rt::TunedSystem>> {
         match self {
             Self::Planar(s) => Some(s),
             Self::Spatial(_) => None,
@@ -203,7 +203,7 @@ impl OnlineSim {
     }
 
     /// The spatial loop, if this is one.
-    pub fn spatial(&self) -> Option<&ClosedLoop<9, 3, hrc_rt::FixedSystem<9, 3>>> {
+    pub fn spatial(&self) -> Option<&OnlineLoop<9, 3, hrc_rt::FixedSystem<9, 3>>> {
         match self {
             Self::Spatial(s) => Some(s),
             Self::Planar(_) => None,
@@ -235,13 +235,13 @@ impl OnlineSim {
         each_sim!(self, s => s.run())
     }
 
-    /// Advances one tick and hands its sample to `sink` (see [`ClosedLoop::step_into`]).
+    /// Advances one tick and hands its sample to `sink` (see [`OnlineLoop::step_into`]).
     pub fn step_into(&mut self, sink: &mut dyn OnlineSink) -> std::io::Result<bool> {
         each_sim!(self, s => s.step_into(sink))
     }
 
     /// Runs to the end with every sample handed to `sink`, and returns the result with an empty
-    /// series (see [`ClosedLoop::run_into`]); the first error of `sink` ends the run.
+    /// series (see [`OnlineLoop::run_into`]); the first error of `sink` ends the run.
     pub fn run_into(self, sink: &mut dyn OnlineSink) -> std::io::Result<OnlineResult> {
         each_sim!(self, s => s.run_into(sink))
     }
@@ -266,19 +266,19 @@ impl OnlineSim {
 }
 
 /// Runs `cfg` in `mode` to the end.
-pub fn run(cfg: &OnlineConfig, mode: Mode) -> Result<OnlineResult, OnlineError> {
+pub fn run_mode(cfg: &OnlineConfig, mode: Mode) -> Result<OnlineResult, OnlineError> {
     Ok(OnlineSim::new(cfg, mode)?.run())
 }
 
 /// Reads the scenario and runs it online ([`Mode::Online`]).
 pub fn run_online(s: &hrc_scenario::Scenario) -> Result<OnlineResult, OnlineError> {
-    run(&OnlineConfig::from_scenario(s)?, Mode::Online)
+    run_mode(&OnlineConfig::from_scenario(s)?, Mode::Online)
 }
 
 /// Reads the scenario and replays its initial plan offline ([`Mode::Offline`]), with the same human,
 /// plant and controller.
 pub fn run_offline(s: &hrc_scenario::Scenario) -> Result<OnlineResult, OnlineError> {
-    run(&OnlineConfig::from_scenario(s)?, Mode::Offline)
+    run_mode(&OnlineConfig::from_scenario(s)?, Mode::Offline)
 }
 
 #[cfg(test)]
@@ -296,7 +296,7 @@ mod tests {
     #[test]
     fn a_sink_gets_the_stored_series_with_the_stage_forces_filled() {
         let cfg = handover();
-        let stored = run(&cfg, Mode::Online).unwrap();
+        let stored = run_mode(&cfg, Mode::Online).unwrap();
         let mut sim = OnlineSim::new(&cfg, Mode::Online).unwrap();
         for _ in 0..100 {
             sim.step();

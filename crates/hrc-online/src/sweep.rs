@@ -11,7 +11,7 @@ use crate::sim::{OnlineMetrics, OnlineSim};
 use hrc_rt::Mode;
 use hrc_rt::OnlineError;
 use hrc_rt::OnlineSettings;
-use hrc_sim::human::Rng;
+use hrc_sim::Rng;
 use hrc_sim::RunStatus;
 
 /// One run of a sweep (one CSV row; columns [`crate::SWEEP_HEADER`]). Units: s, m, N, J.
@@ -222,7 +222,7 @@ pub fn sweep_config_observed(
 }
 
 /// [`sweep_config`] on a scenario.
-pub fn sweep(
+pub fn sweep_scenario(
     s: &hrc_scenario::Scenario,
     runs: usize,
     seed: u64,

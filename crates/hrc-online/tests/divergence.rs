@@ -4,7 +4,7 @@
 
 mod common;
 
-use hrc_online::{run, OnlineConfig};
+use hrc_online::{run_mode, OnlineConfig};
 use hrc_robot::{JointLimits, RobotModel};
 use hrc_rt::Mode;
 use hrc_sim::{DivergenceReason, RunStatus};
@@ -31,7 +31,7 @@ fn with_upper_limit(cfg: &OnlineConfig, upper: f64) -> OnlineConfig {
 #[test]
 fn an_online_run_stops_where_joint_two_first_passes_its_limit() {
     let cfg = common::handover_config();
-    let free = run(&cfg, Mode::Online).unwrap();
+    let free = run_mode(&cfg, Mode::Online).unwrap();
     assert!(free.status.is_ok(), "{:?}", free.status);
     assert_eq!(free.schedule.steps + 1, free.series.len());
     let q2: Vec<f64> = free.series.iter().map(|s| s.q[1]).collect();
@@ -44,7 +44,7 @@ fn an_online_run_stops_where_joint_two_first_passes_its_limit() {
     let upper = 0.5 * (lo + hi);
     // The check runs after each plant step: the first tick j ≥ 1 whose q2 is beyond the limit.
     let j = (1..q2.len()).find(|&j| q2[j] > upper).unwrap();
-    let limited = run(&with_upper_limit(&cfg, upper), Mode::Online).unwrap();
+    let limited = run_mode(&with_upper_limit(&cfg, upper), Mode::Online).unwrap();
     let RunStatus::Diverged { t, reason } = &limited.status else {
         panic!("expected a divergence, got {:?}", limited.status)
     };
@@ -69,7 +69,7 @@ fn an_online_run_stops_where_joint_two_first_passes_its_limit() {
     // Off, the same limited arm runs to the end (and counts the ticks beyond the limit).
     let mut off = with_upper_limit(&cfg, upper);
     off.sim.divergence.joint_limits = false;
-    let r = run(&off, Mode::Online).unwrap();
+    let r = run_mode(&off, Mode::Online).unwrap();
     assert!(r.status.is_ok(), "{:?}", r.status);
     let beyond = q2.iter().filter(|v| **v > upper).count();
     assert_eq!(r.metrics.joint_limit_ticks, beyond);
@@ -78,7 +78,7 @@ fn an_online_run_stops_where_joint_two_first_passes_its_limit() {
 #[test]
 fn the_online_velocity_bound_is_the_settings_one() {
     let cfg = common::handover_config();
-    let free = run(&cfg, Mode::Online).unwrap();
+    let free = run_mode(&cfg, Mode::Online).unwrap();
     let speed = |k: usize| {
         free.series[k].qd[..2]
             .iter()
@@ -90,7 +90,7 @@ fn the_online_velocity_bound_is_the_settings_one() {
     let j = (1..free.series.len())
         .find(|&k| speed(k) > 0.5 * peak)
         .unwrap();
-    let r = run(&c, Mode::Online).unwrap();
+    let r = run_mode(&c, Mode::Online).unwrap();
     let RunStatus::Diverged { t, reason } = &r.status else {
         panic!("{:?}", r.status)
     };

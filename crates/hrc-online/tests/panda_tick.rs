@@ -10,13 +10,13 @@ use hrc_rt::{Mode, OnlineController};
 use hrc_online::OnlineSim;
 use hrc_robot::{
     load_robot, resolve_redundancy, RedundancyProblem, RedundancySettings, RedundancyStatus,
-    RedundancyStep, RobotModel, TaskPoint, TaskSamples, TaskStep,
+    RedundancyStep, RobotModel, TaskReferencePoint, TaskReferenceSamples, TaskReferenceStep,
 };
 use nalgebra::DVector;
 use panda_common::{panda_change_config, Recorded};
 
-fn tp(p: &[Vec<f64>; 3]) -> TaskPoint<'_> {
-    TaskPoint {
+fn tp(p: &[Vec<f64>; 3]) -> TaskReferencePoint<'_> {
+    TaskReferencePoint {
         x: &p[0],
         xd: &p[1],
         xdd: &p[2],
@@ -73,7 +73,7 @@ fn compare(
         let next = task(&centre, amplitude, n_e, t + dt);
         let problem = RedundancyProblem {
             frame,
-            samples: TaskSamples {
+            samples: TaskReferenceSamples {
                 t0: t,
                 dt,
                 x: vec![now[0].clone(), next[0].clone()],
@@ -88,7 +88,7 @@ fn compare(
             [0, 1, 2].map(|i| p[i].as_slice().to_vec())
         };
         let (a, b) = (point(&now), point(&next));
-        let tick = TaskStep {
+        let tick = TaskReferenceStep {
             t,
             dt,
             now: tp(&a),
@@ -161,13 +161,13 @@ fn redundancy_step_rejects_bad_sizes_by_name() {
     let mut step = RedundancyStep::new(&panda, panda.ee_frame(), 3, &q_panda(), &s).unwrap();
     let x = [0.45, -0.25, 0.35];
     let z = [0.0; 3];
-    let ok = TaskPoint {
+    let ok = TaskReferencePoint {
         x: &x,
         xd: &z,
         xdd: &z,
     };
-    let short = TaskPoint { x: &x[..2], ..ok };
-    let task = |next| TaskStep {
+    let short = TaskReferencePoint { x: &x[..2], ..ok };
+    let task = |next| TaskReferenceStep {
         t: 0.0,
         dt: 1e-3,
         now: ok,
@@ -177,7 +177,7 @@ fn redundancy_step_rejects_bad_sizes_by_name() {
     assert!(e.to_string().contains("task.x"), "{e}");
     let e = step.step(&q_panda()[..5], &task(ok)).unwrap_err();
     assert!(e.to_string().contains("q_start"), "{e}");
-    let bad_dt = TaskStep {
+    let bad_dt = TaskReferenceStep {
         dt: 0.0,
         ..task(ok)
     };

@@ -123,8 +123,8 @@ fn time_sliced_replans_take_effect_a_pinned_number_of_ticks_later_and_allocate_n
 #[test]
 fn time_sliced_runs_are_byte_identical_on_any_thread_count() {
     let cfg = config("panda_handover_change", ReplanMode::TimeSliced);
-    let a = hrc_online::online_csv(&hrc_online::run(&cfg, Mode::Online).unwrap());
-    let b = hrc_online::online_csv(&hrc_online::run(&cfg, Mode::Online).unwrap());
+    let a = hrc_online::online_csv(&hrc_online::run_mode(&cfg, Mode::Online).unwrap());
+    let b = hrc_online::online_csv(&hrc_online::run_mode(&cfg, Mode::Online).unwrap());
     assert!(a == b, "two runs differ");
     let s = scenario("panda_handover_change");
     let rows = |threads: usize| {
@@ -132,7 +132,7 @@ fn time_sliced_runs_are_byte_identical_on_any_thread_count() {
             .num_threads(threads)
             .build()
             .unwrap();
-        let r = pool.install(|| hrc_online::sweep(&s, 4, 7, (0, 1)).unwrap());
+        let r = pool.install(|| hrc_online::sweep_scenario(&s, 4, 7, (0, 1)).unwrap());
         hrc_online::sweep_csv(&r)
     };
     assert!(
@@ -151,7 +151,7 @@ fn background_replans_work_and_the_ticks_allocate_nothing() {
     println!("background: re-plans {:?}", t.replans);
     assert!(t.replans.len() >= 3, "{:?}", t.replans);
     assert!(t.allocating.is_empty(), "ticks {:?} allocate", t.allocating);
-    let r = hrc_online::run(&cfg, Mode::Online).unwrap();
+    let r = hrc_online::run_mode(&cfg, Mode::Online).unwrap();
     assert!(r.status.is_ok(), "{:?}", r.status);
     assert!(
         r.metrics.final_distance < 0.02,

@@ -10,9 +10,7 @@ use crate::error::{draw_err, ReportError, Result};
 use crate::font;
 use crate::input::NonFinitePolicy;
 use crate::legend::{place_legend, LegendData};
-pub use crate::plane::{
-    force_legend, nice_force_scale, planar_chain, project, Plane, PlaneAxes, PlaneAxisNames,
-};
+use crate::plane::{force_legend, nice_force_scale, planar_chain, Plane};
 use crate::point::Point;
 use plotters::prelude::*;
 
@@ -282,7 +280,7 @@ fn finite_path(arm: &ArmFrames, policy: NonFinitePolicy) -> Result<Vec<Point>> {
             return Err(nonfinite("ArmFrames::desired_path", i, p));
         }
     }
-    Ok(crate::figure::decimate_path(&path, 1500))
+    Ok(crate::decimate::decimate_path(&path, 1500))
 }
 
 /// Bounds of arm, path and arrows, the arrow scale, equal axis scales and the legend's corner.

@@ -5,7 +5,6 @@
 //! crate from the RGB buffer.
 
 use crate::decimate::prepare_points;
-pub use crate::decimate::{decimate_min_max, decimate_path};
 use crate::error::{draw_err, ReportError, Result};
 use crate::font;
 use crate::input::NonFinitePolicy;

@@ -109,7 +109,7 @@ pub fn escape_html(s: &str) -> String {
 /// recurse with `a.b` keys, arrays of numbers become one row (`a, b, …`), other arrays recurse with
 /// `a[0]` keys, strings are shown without quotes, `null` as `none`. Numbers are rounded to four
 /// significant digits ([`round_sig4`]) and get the unit their key names (`…_m` m, `…_mm` mm, `…_s`
-/// s, `…_rad` rad, `peak_torque` N·m, …; [`unit_of`]). A scalar at the top level becomes one row
+/// s, `…_rad` rad, `peak_torque` N·m, …; [`unit_by_suffix`]). A scalar at the top level becomes one row
 /// named `value`.
 pub fn metrics_from_json(v: &serde_json::Value) -> Vec<MetricRow> {
     fn walk(prefix: &str, v: &serde_json::Value, out: &mut Vec<MetricRow>) {
@@ -154,7 +154,7 @@ pub fn metrics_from_json(v: &serde_json::Value) -> Vec<MetricRow> {
         }
     }
     fn with_unit(key: &str, text: String) -> String {
-        match unit_of(key) {
+        match unit_by_suffix(key) {
             Some(u) => format!("{text} {u}"),
             None => text,
         }
@@ -193,7 +193,7 @@ pub fn round_sig4(x: f64) -> String {
 /// The unit a summary key names by its last segment: a `_m`, `_mm`, `_s`, `_rad`, `_kg`, `_hz`,
 /// `_j` or `_n` suffix, or a known quantity (`peak_torque` N·m, `rms_error…`/`final_error` rad,
 /// `dt`/`t0`/`tf`/`duration` s). `None` when it names none.
-pub fn unit_of(key: &str) -> Option<&'static str> {
+pub fn unit_by_suffix(key: &str) -> Option<&'static str> {
     let last = key.rsplit('.').next().unwrap_or(key);
     let last = last.split('[').next().unwrap_or(last);
     let by_suffix = [

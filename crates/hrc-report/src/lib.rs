@@ -1,28 +1,26 @@
 #![doc = include_str!("../README.md")]
 
-pub mod anim;
+mod anim;
 mod decimate;
-pub mod error;
-pub mod figure;
-pub mod figures;
+mod error;
+mod figure;
+mod figures;
 mod font;
 mod gif_enc;
-pub mod html;
-pub mod input;
+mod html;
+mod input;
 mod legend;
 mod plane;
 mod point;
-pub mod safety_figure;
-pub mod viewer;
-pub mod write;
+mod safety_figure;
+mod viewer;
+mod write;
 
-pub use anim::{
-    arm_gif, force_legend, nice_force_scale, planar_chain, project, AnimationOptions, ArmFrames,
-    Plane, PlaneAxes, PlaneAxisNames,
-};
+pub use anim::{arm_gif, AnimationOptions, ArmFrames};
 pub use error::{ReportError, Result};
+pub use decimate::{decimate_min_max, decimate_path};
 pub use figure::{
-    decimate_min_max, decimate_path, palette, render, render_all, Figure, FigureSpec, LineStyle,
+    palette, render, render_all, Figure, FigureSpec, LineStyle,
     Marker, MarkerShape, Panel, PanelLayout, Rgb, Series, PALETTE,
 };
 pub use figures::{
@@ -31,13 +29,19 @@ pub use figures::{
 };
 pub use font::DEJAVU_SANS;
 pub use html::{
-    data_uri, escape_html, inline_svg, metrics_from_json, report_html, round_sig4, unit_of,
+    data_uri, escape_html, inline_svg, metrics_from_json, report_html, round_sig4, unit_by_suffix,
     MetricRow, ReportInput, SideBySide, SideBySideRow,
 };
 pub use input::{NamedTracking, NonFinitePolicy, PlanSeries, TrackingSeries};
+pub use plane::{
+    force_legend, nice_force_scale, planar_chain, project, Plane, PlaneAxes, PlaneAxisNames,
+};
 pub use point::Point;
 pub use safety_figure::{safety_speed, SafetySpeedSeries, SpeedLimitSeries};
-pub use viewer::{frame_picks, ArmFrame, ArmTrace, MAX_VIEWER_FRAMES};
+pub use viewer::{
+    frame_picks, viewer_section, ArmFrame, ArmTrace, MAX_VIEWER_FRAMES, MAX_VIEWER_PATH, THREE_JS,
+    VIEWER_JS,
+};
 pub use write::{figure_files, report_files, ReportFile};
 
 /// The data a full report is drawn from; every part is optional.

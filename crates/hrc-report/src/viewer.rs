@@ -8,7 +8,7 @@
 //! controls, a time slider and play/pause. A planar run is shown in its plane (x–y, seen from +z);
 //! a spatial run in 3-D. A URL fragment `#t=SECONDS` or `#t=end` opens it paused at that time.
 
-use crate::anim::nice_force_scale;
+use crate::plane::nice_force_scale;
 use crate::error::{ReportError, Result};
 use crate::figure::fmt_tick;
 

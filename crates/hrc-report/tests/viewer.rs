@@ -2,7 +2,7 @@
 //! page still references no URL.
 
 mod common;
-use hrc_report::viewer::{THREE_JS, VIEWER_JS};
+use hrc_report::{THREE_JS, VIEWER_JS};
 use hrc_report::*;
 
 /// A planar arm trace from the common test arm: joints lifted to z = 0, identity orientation.

@@ -1,29 +1,30 @@
 #![doc = include_str!("../README.md")]
 #![deny(missing_docs)]
 
-pub mod algorithms;
-pub mod batch;
+mod algorithms;
+mod batch;
 mod col3;
-pub mod coriolis;
-pub mod data;
-pub mod dls;
-pub mod energy;
-pub mod error;
+mod coriolis;
+mod data;
+mod dls;
+mod energy;
+mod error;
 mod handover;
-pub mod ik;
+mod ik;
 mod info;
-pub mod model;
-pub mod planar2;
+mod model;
+mod planar2;
 mod planar2_detect;
-pub mod planar_reference;
-pub mod reduce;
+mod planar_reference;
+mod reduce;
 mod redundancy;
-pub mod report;
+mod report;
+mod load;
 pub mod sample_models;
-pub mod spatial;
-pub mod urdf;
+mod spatial;
+mod urdf;
 mod urdf_limits;
-pub mod validate;
+mod validate;
 
 pub use algorithms::{
     aba, add_task_force, crba, forward_dynamics, forward_dynamics_with_force,
@@ -33,24 +34,29 @@ pub use algorithms::{
 };
 pub use batch::{rnea_batch, rnea_batch_scalar, BatchStates};
 pub use coriolis::coriolis_matrix;
+pub use dls::{damping2, min_singular_value2};
 pub use data::RobotData;
 pub use energy::{kinetic_energy, mechanical_energy, potential_energy};
 pub use error::{Result, RobotError};
 pub use handover::{handover_poses, position_sigma_min, HandoverPoses, HANDOVER_REACH};
 pub use ik::{ik_path, ik_position, IkPath, IkSettings, IkSolution, IkStatus};
 pub use info::{robot_info, JointInfo, RobotInfo};
-pub use model::{Frame, FrameId, Joint, JointKind, JointLimits, RobotModel, DEFAULT_GRAVITY};
-pub use planar2::{ElbowBranch, Planar2, Planar2Params, Reach};
+pub use model::{
+    Frame, FrameId, Joint, JointKind, JointLimits, LockedJoint, RobotModel, DEFAULT_GRAVITY,
+};
+pub use planar2::{planar2_model, ElbowBranch, Planar2, Planar2Params, Reach};
 pub use planar2_detect::planar2_params_of;
 pub use planar_reference::{planar_point, PlanarDamping, PlanarPoint};
-pub use reduce::{LockedJoint, ReducedModel, Reduction};
+pub use reduce::{ReducedModel, Reduction};
 pub use redundancy::{
     posture_cost, resolve_redundancy, KnotSeries, LimitKind, LimitViolation, RedundancyProblem,
     RedundancyResolver, RedundancyResult, RedundancySettings, RedundancyStats, RedundancyStatus,
-    RedundancyStep, RedundancySummary, ResolverProblem, TaskPoint, TaskSamples, TaskStep,
+    RedundancyStep, RedundancySummary, ResolverProblem, TaskReferencePoint, TaskReferenceSamples, TaskReferenceStep,
     VelocityLimitPolicy,
 };
 pub use report::{dynamics_report, DynamicsReport};
-pub use sample_models::load_robot;
-pub use spatial::{Force, Inertia, Motion, Se3};
+pub use load::load_robot;
+pub use spatial::{skew, Force, Inertia, InertiaO, Motion, Se3};
+pub use urdf::{MAX_URDF_BYTES, MAX_URDF_DOF, MAX_XML_DEPTH};
 pub use urdf_limits::{UrdfOptions, ZeroLimits};
+pub use validate::TRIANGLE_TOL;

@@ -12,7 +12,7 @@ use crate::model::{Frame, FrameId, Joint, JointLimits, RobotModel};
 
 /// A joint held at a fixed value (defined in [`crate::model`], which records the locks of a
 /// reduced model, so that the model does not depend on this module).
-pub use crate::model::LockedJoint;
+use crate::model::LockedJoint;
 
 /// A reduced model and the joints that were locked to build it.
 #[derive(Debug, Clone)]

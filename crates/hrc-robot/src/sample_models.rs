@@ -4,16 +4,16 @@
 
 use std::sync::OnceLock;
 
-use crate::error::{Result, RobotError};
+use crate::error::Result;
 use crate::model::RobotModel;
-pub use crate::planar2::Planar2Params;
+use crate::planar2::Planar2Params;
 
 /// Vendored Panda URDF text (7 DOF, fingers removed; example-robot-data 6.0.0, Apache-2.0).
 pub const PANDA_URDF: &str = include_str!("../models/panda.urdf");
 /// Vendored UR5 URDF text (6 DOF; example-robot-data 6.0.0 `ur5_robot.urdf`, BSD).
 pub const UR5_URDF: &str = include_str!("../models/ur5.urdf");
 
-/// Names accepted by [`load_robot`] besides `.urdf` paths.
+/// Names accepted by [`crate::load_robot`] besides `.urdf` paths.
 pub const BUILTIN_ROBOTS: [&str; 3] = ["planar2", "panda", "ur5"];
 
 /// The paper's planar 2-link arm as a general model (end effector: frame `tip`).
@@ -37,19 +37,4 @@ pub fn panda() -> Result<RobotModel> {
 pub fn ur5() -> Result<RobotModel> {
     static CELL: OnceLock<Result<RobotModel>> = OnceLock::new();
     cached(&CELL, UR5_URDF)
-}
-
-/// Loads `"planar2"` (default parameters), `"panda"`, `"ur5"`, or a path to a `.urdf` file.
-/// Anything else gives [`RobotError::UnknownRobot`] listing the valid names.
-pub fn load_robot(spec: &str) -> Result<RobotModel> {
-    match spec.trim() {
-        "planar2" => planar2(Planar2Params::default()),
-        "panda" => panda(),
-        "ur5" => ur5(),
-        s if s.to_ascii_lowercase().ends_with(".urdf") => RobotModel::from_urdf_file(s),
-        s => Err(RobotError::UnknownRobot {
-            name: s.to_string(),
-            valid: BUILTIN_ROBOTS.join(", "),
-        }),
-    }
 }

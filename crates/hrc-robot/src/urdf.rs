@@ -10,7 +10,7 @@
 //! - the physical checks of [`crate::validate`]; a `<limit>` attribute `effort` or `velocity` that
 //!   is missing (or no `<limit>` at all) is "no limit", an explicit 0 is refused naming the joint
 //!   unless [`crate::UrdfOptions::zero_limits`] says otherwise (`urdf_limits.rs`);
-//! - at most [`MAX_DOF`] moving joints.
+//! - at most [`MAX_URDF_DOF`] moving joints.
 //!
 //! Joint order is Pinocchio's: depth first from the root link, the children of a link visited in
 //! the order of their joint names (urdfdom keeps joints in a name-sorted map). Fixed joints merge
@@ -36,7 +36,7 @@ pub const MAX_URDF_BYTES: u64 = 64 << 20;
 /// Deepest XML element nesting accepted (URDF needs 4).
 pub const MAX_XML_DEPTH: usize = 64;
 /// Most moving joints accepted (the dense `n × n` buffers of [`crate::RobotData`] grow as `n²`).
-pub const MAX_DOF: usize = 1000;
+pub const MAX_URDF_DOF: usize = 1000;
 
 fn urdf_err(path: &str, message: impl Into<String>) -> RobotError {
     RobotError::Urdf {
@@ -321,11 +321,11 @@ fn build(robot: &urdf_rs::Robot, path: &str, lim: &Limits<'_>) -> Result<RobotMo
                 match kind {
                     None => (step.body, origin),
                     Some(kind) => {
-                        if joints.len() >= MAX_DOF {
+                        if joints.len() >= MAX_URDF_DOF {
                             return Err(RobotError::Urdf {
                                 path: path.to_string(),
                                 message: format!(
-                                    "more than {MAX_DOF} moving joints (at joint `{}`)",
+                                    "more than {MAX_URDF_DOF} moving joints (at joint `{}`)",
                                     j.name
                                 ),
                             });

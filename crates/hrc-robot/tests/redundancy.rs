@@ -50,7 +50,7 @@ fn case(name: &str) -> Case {
     assert!(plan.status().is_ok(), "{:?}", plan.status());
     assert_eq!(plan.task_dim(), 3);
     let hrc_planner::Horizon { t0, tf } = plan.horizon();
-    let samples = TaskSamples::from_fn(t0, tf, 1e-3, |t| {
+    let samples = TaskReferenceSamples::from_fn(t0, tf, 1e-3, |t| {
         let p = plan.task_point(t);
         (p.x, p.xd, p.xdd)
     })
@@ -265,7 +265,7 @@ fn unreachable_path_is_a_status_not_nan() {
     let mut data = model.create_data();
     let a = [0.45, -0.25, 0.35];
     let b = [1.6, 0.0, 0.35];
-    let samples = TaskSamples::from_fn(0.0, 2.0, 1e-3, |t| {
+    let samples = TaskReferenceSamples::from_fn(0.0, 2.0, 1e-3, |t| {
         // Quintic rest-to-rest profile.
         let s = t / 2.0;
         let (p, dp, ddp) = (

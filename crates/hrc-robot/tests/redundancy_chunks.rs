@@ -10,8 +10,8 @@ use nalgebra::DVector;
 
 /// A rest-to-rest quintic line from `a` to `b` over `[0, tf]` s at `dt`, then held until `end`
 /// (the knots past `tf` of a long run).
-fn line(a: [f64; 3], b: [f64; 3], tf: f64, end: f64, dt: f64) -> TaskSamples {
-    TaskSamples::from_fn(0.0, end, dt, |t| {
+fn line(a: [f64; 3], b: [f64; 3], tf: f64, end: f64, dt: f64) -> TaskReferenceSamples {
+    TaskReferenceSamples::from_fn(0.0, end, dt, |t| {
         let s = (t / tf).min(1.0);
         let (p, dp, ddp) = if t > tf {
             (1.0, 0.0, 0.0)
@@ -31,7 +31,7 @@ fn line(a: [f64; 3], b: [f64; 3], tf: f64, end: f64, dt: f64) -> TaskSamples {
     .unwrap()
 }
 
-fn problem(model: &RobotModel, samples: TaskSamples, q0: &[f64]) -> RedundancyProblem {
+fn problem(model: &RobotModel, samples: TaskReferenceSamples, q0: &[f64]) -> RedundancyProblem {
     RedundancyProblem {
         frame: model.ee_frame(),
         samples,

@@ -15,6 +15,6 @@ mod settings;
 mod ticker;
 
 pub use error::NodeError;
-pub use node::{run, NodeReport, StopReason};
+pub use node::{run_node, NodeReport, StopReason};
 pub use settings::{NodeSettings, QosPreset, TimeSource, Trigger};
 pub use ticker::{JointMap, TickOutcome, Ticker};

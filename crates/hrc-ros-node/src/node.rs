@@ -217,7 +217,7 @@ impl Run<'_> {
 
 /// Runs the node on `scenario` with `settings` until a limit of `settings` is reached (or forever
 /// without one). `log` gets every status line (also published on the status topic).
-pub fn run(
+pub fn run_node(
     scenario: &hrc::Scenario,
     settings: &NodeSettings,
     log: &mut dyn FnMut(&str),

@@ -61,7 +61,7 @@ pub struct TfSeries<'a> {
 
 /// One point of the planned end-effector path (world frame).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PlanPoint {
+pub struct PlanPathPoint {
     /// Time, s.
     pub t: f64,
     /// Position, m.
@@ -86,7 +86,7 @@ pub struct RunBag<'a> {
     /// Link frames.
     pub tf: TfSeries<'a>,
     /// The planned end-effector path.
-    pub plan: &'a [PlanPoint],
+    pub plan: &'a [PlanPathPoint],
     /// World frame (URDF root link).
     pub world_frame: &'a str,
     /// End-effector frame.

@@ -1,9 +1,9 @@
 //! The run bag read back with the `mcap` crate's reader: profile, channels, schemas, counts,
 //! message bytes and times; bad input is an error that names the field.
 
-use hrc_ros::msg::{JointState, Message, Time};
+use hrc_ros::msg::{JointState, Message, Pose, Time};
 use hrc_ros::{
-    write_run_bag, JointSeries, PlanPoint, Pose, RosError, RunBag, TfEdge, TfSeries, RUN_TOPICS,
+    write_run_bag, JointSeries, PlanPathPoint, RosError, RunBag, TfEdge, TfSeries, RUN_TOPICS,
 };
 
 struct Data {
@@ -14,7 +14,7 @@ struct Data {
     ee: Vec<Pose>,
     edges: Vec<TfEdge>,
     poses: Vec<Pose>,
-    plan: Vec<PlanPoint>,
+    plan: Vec<PlanPathPoint>,
 }
 
 fn data(k: usize) -> Data {
@@ -29,7 +29,7 @@ fn data(k: usize) -> Data {
             child: "tip".into(),
         }],
         poses: vec![Pose::default(); k],
-        plan: vec![PlanPoint {
+        plan: vec![PlanPathPoint {
             t: 0.0,
             position: [1.0, 2.0, 0.0],
         }],

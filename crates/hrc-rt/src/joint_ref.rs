@@ -7,7 +7,7 @@
 use hrc_robot::planar2_params_of;
 use hrc_robot::{
     planar_point, ElbowBranch, FrameId, Planar2, PlanarDamping, RedundancyStatus, RedundancyStep,
-    RobotData, RobotModel, TaskPoint, TaskStep,
+    RobotData, RobotModel, TaskReferencePoint, TaskReferenceStep,
 };
 
 use crate::config::LoopSettings;
@@ -91,8 +91,8 @@ pub struct Kinematics {
 }
 
 /// The task point `(x, ẋ, ẍ)` of the redundancy step.
-fn point<const NE: usize>(p: [&SVector<f64, NE>; 3]) -> TaskPoint<'_> {
-    TaskPoint {
+fn point<const NE: usize>(p: [&SVector<f64, NE>; 3]) -> TaskReferencePoint<'_> {
+    TaskReferencePoint {
         x: p[0].as_slice(),
         xd: p[1].as_slice(),
         xdd: p[2].as_slice(),
@@ -251,7 +251,7 @@ impl Kinematics {
                 out.qdd[..2].copy_from_slice(qdd.as_slice());
             }
             Arm::Redundant(r) => {
-                let task = TaskStep {
+                let task = TaskReferenceStep {
                     t,
                     dt,
                     now: point(now),

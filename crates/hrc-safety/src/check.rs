@@ -102,7 +102,7 @@ impl SafetySettings {
 /// Joint-space samples of a trajectory (planned or simulated), row-major: sample `k` is
 /// `q[k·n .. (k+1)·n]`, `qd` likewise, `force[3k .. 3k+3]` (world, N).
 #[derive(Debug, Clone, Copy)]
-pub struct JointTrajectory<'a> {
+pub struct JointSamples<'a> {
     /// Sample times (s).
     pub t: &'a [f64],
     /// Joint positions, `n` per sample.
@@ -342,7 +342,7 @@ impl SafetyCheck {
     }
 
     /// Checks every sample of `traj` and summarises the worst margins per region.
-    pub fn check_trajectory(&mut self, traj: &JointTrajectory<'_>) -> Result<SafetyReport> {
+    pub fn check_trajectory(&mut self, traj: &JointSamples<'_>) -> Result<SafetyReport> {
         let n = self.model.dof();
         let len = traj.t.len();
         check_rows("q", traj.q, n, len)?;

@@ -29,7 +29,7 @@ mod report;
 mod sample;
 mod section;
 
-pub use check::{JointTrajectory, SafetyCheck, SafetySettings, DEFAULT_ZERO_SPEED_MPS};
+pub use check::{JointSamples, SafetyCheck, SafetySettings, DEFAULT_ZERO_SPEED_MPS};
 pub use error::{Result, SafetyError};
 pub use limits::{
     half_robot_mass, quasi_static, reduced_mass, transient, MassModel, QuasiStaticMargin,

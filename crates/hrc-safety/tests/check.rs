@@ -3,7 +3,7 @@
 
 use hrc_robot::sample_models;
 use hrc_safety::{
-    BodyRegions, JointTrajectory, MassModel, SafetyCheck, SafetyError, SafetySettings,
+    BodyRegions, JointSamples, MassModel, SafetyCheck, SafetyError, SafetySettings,
 };
 
 fn setting_key(s: SafetySettings) -> String {
@@ -102,7 +102,7 @@ fn bad_samples_name_the_argument_and_index() {
     let mut qs = [q, q, q].concat();
     qs[7 + 3] = f64::INFINITY;
     let qd = vec![0.0; 21];
-    let traj = JointTrajectory {
+    let traj = JointSamples {
         t: &[0.0, 0.1, 0.2],
         q: &qs,
         qd: &qd,
@@ -112,7 +112,7 @@ fn bad_samples_name_the_argument_and_index() {
         SafetyError::Sample { index, .. } => assert_eq!(index, 1),
         e => panic!("{e:?}"),
     }
-    let short = JointTrajectory {
+    let short = JointSamples {
         t: &[0.0, 0.1],
         q: &qs,
         qd: &qd,
@@ -145,7 +145,7 @@ fn mass_models_side_by_side() {
     assert_eq!(a.transient(MassModel::HalfRobotMass), &a.standard);
     assert_eq!(a.transient(MassModel::Dynamics), &a.dynamics.unwrap());
     assert_eq!(dyn_c.standard_mass_kg(), 0.5 * robot.total_mass() + 1.0);
-    let traj = JointTrajectory {
+    let traj = JointSamples {
         t: &[0.0],
         q: &q,
         qd: &qd,

@@ -93,7 +93,7 @@ fn override_replaces_the_hand_and_halves_its_permissible_speed() {
     assert_eq!(hb.quasi_static.unwrap().margin_n, -30.0);
     assert!(!hb.quasi_static.unwrap().ok);
     let n = robot.dof();
-    let traj = hrc_safety::JointTrajectory {
+    let traj = hrc_safety::JointSamples {
         t: &[0.0],
         q: &q,
         qd: &qd,

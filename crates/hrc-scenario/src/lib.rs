@@ -34,12 +34,13 @@ mod doc;
 mod error;
 mod input;
 mod keys;
-pub mod schema;
+mod schema;
 mod warn;
 
 pub use doc::parse_count;
 pub use error::{Location, ScenarioError, ScenarioWarning};
 pub use input::MAX_SCENARIO_BYTES;
+pub use schema::{CostSection, HumanSection, ImpedanceSection, PlannerSection, TaskSection};
 
 use convert::{Ctx, RawScenario};
 use doc::Document;

@@ -150,7 +150,7 @@ enum PlannerMethod {
 
 /// A matrix key: constant (rows, `{ diag = [...] }` or a scalar meaning scalar × I) or
 /// time-varying (`{ times, values, interp }`), as `convert.rs` reads it.
-pub struct Matrix;
+pub(crate) struct Matrix;
 
 impl JsonSchema for Matrix {
     fn schema_name() -> Cow<'static, str> {

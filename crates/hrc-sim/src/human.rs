@@ -7,7 +7,7 @@ use nalgebra::SVector;
 mod agents;
 
 pub use agents::{
-    xyz, HumanDriveFrom, HumanImpedance, ImpedanceHuman, ImpedanceSettings, PoseSource,
+    world_xyz, HumanDriveFrom, HumanImpedance, ImpedanceHuman, ImpedanceSettings, PoseSource,
     PrescribedHuman,
 };
 

@@ -10,17 +10,17 @@
 //!    optionally with a payload / link-mass mismatch ([`plant_model`], applied once per run).
 //! 3. [`Simulation`]: the one closed loop: the plant, a [`TorqueSource`] (reference source +
 //!    controller) and a [`HumanAgent`] ([`human::PrescribedHuman`], [`human::ImpedanceHuman`]),
-//!    one RK4 of `[q; q̇; z]` at `dt`. The online mode (`hrc_online::ClosedLoop`) is this loop with
+//!    one RK4 of `[q; q̇; z]` at `dt`. The online mode (`hrc_online::OnlineLoop`) is this loop with
 //!    its own torque source and the impedance human.
 //! 4. [`run_closed_loop`]: the offline run: [`Simulation`] with the plan's reference stream and any
 //!    [`hrc_control::Controller`] at its own rate with zero-order hold, logging ([`TimeSeries`])
-//!    and [`Metrics`]; [`tracking_csv`]; [`compare`] runs all four controllers.
+//!    and [`Metrics`]; [`tracking_csv`]; [`compare_controllers`] runs all four controllers.
 //!
 //! The simulator is one plant among possible others: controllers know nothing of it.
 
 mod closed_loop;
 mod error;
-pub mod human;
+mod human;
 mod output;
 mod plant;
 mod reach;
@@ -37,9 +37,12 @@ mod stepper;
 
 pub use closed_loop::run_closed_loop_into;
 pub use error::SimError;
-pub use human::{ForceSensor, Rng};
+pub use human::{
+    world_xyz, ForceSensor, HumanDriveFrom, HumanImpedance, ImpedanceHuman, ImpedanceSettings,
+    PoseSource, PrescribedHuman, Rng,
+};
 pub use output::{
-    compare, human_force_csv, human_force_header, tracking_csv, tracking_header, CompareTable,
+    compare_controllers, human_force_csv, human_force_header, tracking_csv, tracking_header, CompareTable,
     CsvSink,
 };
 pub use plant::{plant_model, Plant, TipMotion};

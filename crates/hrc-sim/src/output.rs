@@ -202,7 +202,7 @@ impl CompareTable {
 /// Runs all four controllers ([`ControllerKind::ALL`]) on the same plan, nominal model `robot` and
 /// plant `plant` (simulated as given: [`crate::plant_model`] builds it from `robot` and `sim`), each built from `controller` with only `kind` changed, and
 /// returns their metrics.
-pub fn compare(
+pub fn compare_controllers(
     plan: &AnyPlan,
     robot: &RobotModel,
     plant: &RobotModel,

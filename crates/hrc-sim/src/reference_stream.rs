@@ -7,7 +7,7 @@
 //! at a time too ([`hrc_robot::RedundancyResolver`]), so nothing grows with the grid.
 
 use hrc_planner::{AnyPlan, Cursor, TaskSeries};
-use hrc_robot::dls::damping2;
+use hrc_robot::damping2;
 use hrc_robot::{planar_point, FrameId, IkSettings, Planar2, PlanarDamping, RobotData, RobotModel};
 use nalgebra::{DMatrix, DVector, Vector2};
 

@@ -307,7 +307,7 @@ fn compare_table_nominal_and_payload() {
                 payload_kg: payload,
                 ..Default::default()
             };
-            let t = compare(&plan, &r, &plant_model(&r, &ss).unwrap(), &cs, &ss).unwrap();
+            let t = compare_controllers(&plan, &r, &plant_model(&r, &ss).unwrap(), &cs, &ss).unwrap();
             assert_eq!(t.rows.len(), 4);
             for m in &t.rows {
                 show(&format!("{tag}, payload {payload} kg"), m);
@@ -347,7 +347,7 @@ fn compare_table_nominal_and_payload() {
         link_mass_scale: vec![1.3, 1.3],
         ..Default::default()
     };
-    let t = compare(
+    let t = compare_controllers(
         &plan,
         &r,
         &plant_model(&r, &ss).unwrap(),

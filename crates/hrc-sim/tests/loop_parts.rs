@@ -2,7 +2,7 @@
 //! impedance human, checked against the work–energy identity of the plant.
 
 use hrc_model::Gains;
-use hrc_sim::human::{
+use hrc_sim::{
     HumanDriveFrom, HumanImpedance, ImpedanceHuman, ImpedanceSettings, PoseSource,
 };
 use hrc_sim::{
@@ -248,7 +248,7 @@ fn the_human_target_changes_at_its_time_and_a_prescribed_human_has_no_state() {
     assert_eq!(h.intent(1.5 - 1e-12), target);
     assert_eq!(h.intent(1.5), after);
     assert!(!h.tip_from_plant());
-    let p = hrc_sim::human::PrescribedHuman::new(3);
+    let p = hrc_sim::PrescribedHuman::new(3);
     assert_eq!(
         (p.state_len(), p.force_len(), p.tip_from_plant()),
         (0, 3, false)

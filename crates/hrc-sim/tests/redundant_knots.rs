@@ -6,7 +6,7 @@
 mod common;
 use common::*;
 use hrc_planner::{AnyPlan, Cursor, TaskSeries};
-use hrc_robot::{RedundancyProblem, RobotModel, TaskSamples};
+use hrc_robot::{RedundancyProblem, RobotModel, TaskReferenceSamples};
 use hrc_sim::*;
 use nalgebra::DVector;
 
@@ -35,7 +35,7 @@ fn whole(
     let rows = |v: &[f64]| v.chunks_exact(ne).map(DVector::from_column_slice).collect();
     let problem = RedundancyProblem {
         frame: robot.ee_frame(),
-        samples: TaskSamples {
+        samples: TaskReferenceSamples {
             t0,
             dt: spacing * k as f64,
             x: rows(&ts.x),

@@ -12,13 +12,13 @@ use serde::Serialize;
 use crate::error::{Error, Result};
 use hrc_io::MemoryBudget;
 
-/// The memory budget of this process (`hrc_io::memory_budget`: the smallest of the cgroup
+/// The memory budget of this process (`hrc_io::read_memory_budget`: the smallest of the cgroup
 /// limit, `RLIMIT_AS`, `RLIMIT_DATA`, half the physical memory, or `HRC_MEMORY_BUDGET`), with a bad
 /// `HRC_MEMORY_BUDGET` as [`Error::InvalidOption`]. The one function the CLI, Python
 /// (`hrc.memory_budget()`) and the checks call; the C library calls the same
-/// `hrc_io::memory_budget`.
+/// `hrc_io::read_memory_budget`.
 pub fn memory_budget() -> Result<MemoryBudget> {
-    Ok(hrc_io::memory_budget()?)
+    Ok(hrc_io::read_memory_budget()?)
 }
 
 /// Bytes of text per CSV number (shortest round-trip form and a comma).

@@ -6,7 +6,8 @@
 use std::path::{Path, PathBuf};
 
 use hrc_robot::{RobotModel, Se3};
-use hrc_ros::{JointSeries, PlanPoint, Pose, Quaternion, RunBag, TfEdge, TfSeries};
+use hrc_ros::msg::{Pose, Quaternion};
+use hrc_ros::{JointSeries, PlanPathPoint, RunBag, TfEdge, TfSeries};
 use hrc_scenario::Scenario;
 
 use crate::error::{Error, Result};
@@ -50,10 +51,10 @@ pub fn run_bag(sc: &Scenario, r: &RunReport) -> Result<Vec<u8>> {
         let origin = |i: usize| sc.task_origin().get(i).copied().unwrap_or(0.0);
         let mut cur = hrc_planner::Cursor::default();
         let mut row = vec![0.0; w];
-        let plan: Vec<PlanPoint> = picks(p.samples())
+        let plan: Vec<PlanPathPoint> = picks(p.samples())
             .map(|k| {
                 p.plan.sample_row(p.grid.time(k), &mut cur, &mut row);
-                PlanPoint {
+                PlanPathPoint {
                     t: p.grid.time(k) - p.grid.time(0),
                     position: [0, 1, 2].map(|i| if i < n_e { row[i] + origin(i) } else { 0.0 }),
                 }
@@ -87,8 +88,8 @@ pub fn run_bag(sc: &Scenario, r: &RunReport) -> Result<Vec<u8>> {
             series.iter().flat_map(|x| f(x)[..n].to_vec()).collect()
         };
         let t: Vec<f64> = series.iter().map(|x| x.t).collect();
-        let plan: Vec<PlanPoint> = picks(series.len())
-            .map(|k| PlanPoint {
+        let plan: Vec<PlanPathPoint> = picks(series.len())
+            .map(|k| PlanPathPoint {
                 t: series[k].t,
                 position: series[k].x_ref,
             })
@@ -156,7 +157,7 @@ struct Series<'a> {
     qd_ref: &'a [f64],
     force: &'a [[f64; 3]],
     force_measured: &'a [[f64; 3]],
-    plan: &'a [PlanPoint],
+    plan: &'a [PlanPathPoint],
 }
 
 fn pose_of(m: &Se3) -> Pose {

@@ -10,7 +10,7 @@ use hrc_control::{ReferenceSettings, RobotSettings};
 use hrc_online::HumanAgentSettings;
 use hrc_rt::{OnlineSettings, PhaseSettings};
 use hrc_safety::SafetySection;
-use hrc_scenario::schema::{
+use hrc_scenario::{
     CostSection, HumanSection, ImpedanceSection, PlannerSection, TaskSection,
 };
 use hrc_sim::SimSettings;

@@ -7,7 +7,7 @@ use std::path::Path;
 fn viewer_data(dir: &Path) -> serde_json::Value {
     let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
     assert!(
-        html.contains(hrc_report::viewer::THREE_JS),
+        html.contains(hrc_report::THREE_JS),
         "three.js is inlined"
     );
     let lower = html.to_ascii_lowercase();

@@ -102,7 +102,7 @@ impl Recorded {
     /// early: with `adapt = false`, `panda_handover_change` stops at `tf` with an unreachable
     /// reference, the human having moved the arm elsewhere).
     pub fn of(cfg: &OnlineConfig) -> Self {
-        let r = hrc_online::run(cfg, Mode::Online).unwrap();
+        let r = hrc_online::run_mode(cfg, Mode::Online).unwrap();
         let s = &r.series;
         assert!(s.len() > 1000, "{} ticks, {:?}", s.len(), r.status);
         let dt = cfg.sim.dt;

@@ -5,7 +5,7 @@
 
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
-use super::samples::{Quintic, TaskSamples};
+use super::samples::{Quintic, TaskReferenceSamples};
 use super::settings::{RedundancySettings, VelocityLimitPolicy};
 use crate::algorithms::{
     frame_jacobian, frame_position, position_jacobian_cols, position_jacobian_cols_after_fk,
@@ -110,7 +110,7 @@ struct Gains {
 #[derive(Clone, Copy)]
 pub(super) struct Env<'a> {
     pub model: &'a RobotModel,
-    pub samples: &'a TaskSamples,
+    pub samples: &'a TaskReferenceSamples,
     pub piece: Option<&'a [Quintic]>,
 }
 

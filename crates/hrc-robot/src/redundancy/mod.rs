@@ -59,6 +59,6 @@ pub use result::{
     LimitKind, LimitViolation, RedundancyProblem, RedundancyResult, RedundancyStats,
     RedundancyStatus,
 };
-pub use samples::TaskSamples;
+pub use samples::TaskReferenceSamples;
 pub use settings::{RedundancySettings, VelocityLimitPolicy};
-pub use tick::{RedundancyStep, TaskPoint, TaskStep};
+pub use tick::{RedundancyStep, TaskReferencePoint, TaskReferenceStep};

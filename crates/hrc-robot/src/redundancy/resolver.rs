@@ -12,7 +12,7 @@ use nalgebra::DVector;
 use super::law::{posture_cost, Env, Law};
 use super::record::{check_inputs, Recorder};
 use super::result::{RedundancyStats, RedundancyStatus};
-use super::samples::{Quintic, TaskSamples};
+use super::samples::{Quintic, TaskReferenceSamples};
 use super::settings::{invalid, RedundancySettings};
 use super::stepping::{final_status, Stepper};
 use crate::algorithms::{check_data, forward_kinematics};
@@ -103,7 +103,7 @@ pub struct RedundancyResolver<'a> {
     q_start: DVector<f64>,
     q_rest: DVector<f64>,
     /// The grid `t0`, `Δt` (no samples: the pieces are given to the law).
-    grid: TaskSamples,
+    grid: TaskReferenceSamples,
     len: usize,
     n_e: usize,
     law: Law,
@@ -173,7 +173,7 @@ impl<'a> RedundancyResolver<'a> {
             frame: problem.frame,
             q_start: q_start.clone(),
             q_rest: q_rest.clone(),
-            grid: TaskSamples {
+            grid: TaskReferenceSamples {
                 t0,
                 dt,
                 x: Vec::new(),

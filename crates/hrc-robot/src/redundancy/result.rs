@@ -2,7 +2,7 @@
 
 use nalgebra::DVector;
 
-use super::samples::TaskSamples;
+use super::samples::TaskReferenceSamples;
 use crate::model::FrameId;
 
 /// The redundancy-resolution problem: a task frame, its reference samples and the postures.
@@ -11,7 +11,7 @@ pub struct RedundancyProblem {
     /// Task frame (e.g. [`crate::RobotModel::ee_frame`]); its origin follows `x_d` (first `n_e` world axes).
     pub frame: FrameId,
     /// Task reference.
-    pub samples: TaskSamples,
+    pub samples: TaskReferenceSamples,
     /// Warm start of the numeric IK of `x_d(t0)` that gives `q_d(t0)` (length n, rad or m).
     pub q_start: DVector<f64>,
     /// Comfortable posture `q_rest` of the null-space objective (length n, rad or m).

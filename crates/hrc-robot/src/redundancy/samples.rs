@@ -9,7 +9,7 @@ use crate::error::{check_len, Result, RobotError};
 /// Task-space reference sampled at a fixed rate: `x_d(t_k), ẋ_d(t_k), ẍ_d(t_k)` at
 /// `t_k = t0 + k Δt`, `k = 0 … N−1`, each a vector of length `n_e` (m, m/s, m/s²).
 #[derive(Debug, Clone, PartialEq)]
-pub struct TaskSamples {
+pub struct TaskReferenceSamples {
     /// First sample time `t0` (s).
     pub t0: f64,
     /// Sample step `Δt` (s), > 0.
@@ -22,7 +22,7 @@ pub struct TaskSamples {
     pub xdd: Vec<DVector<f64>>,
 }
 
-impl TaskSamples {
+impl TaskReferenceSamples {
     /// Samples `f(t) = (x_d, ẋ_d, ẍ_d)` at `t0, t0 + dt, …` up to and including `tf` (the last
     /// sample is the first one at or after `tf − dt/2`, so `N = round((tf − t0)/dt) + 1`).
     pub fn from_fn<F>(t0: f64, tf: f64, dt: f64, mut f: F) -> Result<Self>
@@ -132,11 +132,11 @@ impl TaskSamples {
         }
     }
 
-    /// [`TaskSamples::eval`] with the coefficients of the pieces given: `pieces` holds the rows
+    /// [`TaskReferenceSamples::eval`] with the coefficients of the pieces given: `pieces` holds the rows
     /// (`n_e` = `x.len()` per piece) of the consecutive pieces `k_a … k_b` of the grid
     /// `t0 + k Δt` of `self` (whose samples are not read), and `t` is located among them,
     /// `k = ⌊(t − t0)/Δt⌋` clamped to `[k_a, k_b]`. With the pieces `max(0, j−1) … min(j+1, N−2)`
-    /// this equals [`TaskSamples::eval`] bit for bit at every `t` within a quarter step of
+    /// this equals [`TaskReferenceSamples::eval`] bit for bit at every `t` within a quarter step of
     /// `[t_j, t_{j+1}]` (with a single piece 0 of two samples, at every `t`).
     pub(super) fn eval_first_piece(
         &self,
@@ -172,7 +172,7 @@ pub(super) struct Quintic {
 
 impl Quintic {
     /// Row `r` of piece `k` of `samples`, matching `(x, ẋ, ẍ)` at both ends.
-    pub fn of(samples: &TaskSamples, k: usize, r: usize) -> Self {
+    pub fn of(samples: &TaskReferenceSamples, k: usize, r: usize) -> Self {
         let end = |j: usize| [samples.x[j][r], samples.xd[j][r], samples.xdd[j][r]];
         Self::between(k, samples.dt, end(k), end(k + 1))
     }

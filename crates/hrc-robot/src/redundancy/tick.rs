@@ -6,7 +6,7 @@ use nalgebra::DVector;
 use super::law::{Env, Law};
 use super::record::JointCheck;
 use super::result::RedundancyStatus;
-use super::samples::{Quintic, TaskSamples};
+use super::samples::{Quintic, TaskReferenceSamples};
 use super::settings::RedundancySettings;
 use super::stepping::{final_status, Stepper};
 use crate::data::RobotData;
@@ -16,7 +16,7 @@ use crate::model::{FrameId, RobotModel};
 
 /// One point of a task reference: `x_d` (m), `ẋ_d` (m/s), `ẍ_d` (m/s²), each of length `n_e`.
 #[derive(Debug, Clone, Copy)]
-pub struct TaskPoint<'a> {
+pub struct TaskReferencePoint<'a> {
     /// Position `x_d`, m.
     pub x: &'a [f64],
     /// Velocity `ẋ_d`, m/s.
@@ -27,15 +27,15 @@ pub struct TaskPoint<'a> {
 
 /// The task reference of one tick: the samples at `t` and `t + Δt`.
 #[derive(Debug, Clone, Copy)]
-pub struct TaskStep<'a> {
+pub struct TaskReferenceStep<'a> {
     /// Tick start `t`, s.
     pub t: f64,
     /// Tick length `Δt`, s (> 0).
     pub dt: f64,
     /// The reference at `t`.
-    pub now: TaskPoint<'a>,
+    pub now: TaskReferencePoint<'a>,
     /// The reference at `t + Δt`.
-    pub next: TaskPoint<'a>,
+    pub next: TaskReferencePoint<'a>,
 }
 
 /// The redundancy resolution of one control tick, allocation-free: [`RedundancyStep::step`] gives
@@ -60,7 +60,7 @@ pub struct RedundancyStep {
     data: RobotData,
     frame: FrameId,
     settings: RedundancySettings,
-    samples: TaskSamples,
+    samples: TaskReferenceSamples,
     pieces: [Quintic; 3],
     law: Law,
     st: Stepper,
@@ -149,7 +149,7 @@ impl RedundancyStep {
             end_rate: true,
             frame,
             settings: settings.clone(),
-            samples: TaskSamples {
+            samples: TaskReferenceSamples {
                 t0: 0.0,
                 dt: 1.0,
                 x: vec![ze.clone(); 2],
@@ -179,7 +179,7 @@ impl RedundancyStep {
     ///
     /// Errors: `q_start` not of length n or not finite, a task vector not of length `n_e`, `Δt`
     /// not finite and > 0, `t` or `x_d(t)` not finite.
-    pub fn step(&mut self, q_start: &[f64], task: &TaskStep<'_>) -> Result<RedundancyStatus> {
+    pub fn step(&mut self, q_start: &[f64], task: &TaskReferenceStep<'_>) -> Result<RedundancyStatus> {
         self.set_task(q_start, task)?;
         let model = &self.model;
         let data = &mut self.data;
@@ -251,7 +251,7 @@ impl RedundancyStep {
     }
 
     /// Checks the sizes and copies the task into the two samples and their piece.
-    fn set_task(&mut self, q_start: &[f64], task: &TaskStep<'_>) -> Result<()> {
+    fn set_task(&mut self, q_start: &[f64], task: &TaskReferenceStep<'_>) -> Result<()> {
         check_len("q_start", q_start, self.n)?;
         let n_e = self.samples.x[0].len();
         let s = &mut self.samples;

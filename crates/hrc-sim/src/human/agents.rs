@@ -16,7 +16,7 @@ type V<const NE: usize> = SVector<f64, NE>;
 /// `v ∈ ℝ^NE` in the three world axes `(x, y, z)` of the loop's task vectors: the first `NE`
 /// components, the rest 0 (a planar task has `z = 0`).
 #[inline]
-pub fn xyz<const NE: usize>(v: &V<NE>) -> [f64; 3] {
+pub fn world_xyz<const NE: usize>(v: &V<NE>) -> [f64; 3] {
     let mut a = [0.0; 3];
     a[..NE].copy_from_slice(v.as_slice());
     a
@@ -196,9 +196,9 @@ impl<const NE: usize, G: HumanImpedance<NE>, P: PoseSource> HumanAgent
         let f = Self::force(z);
         let m = self.sensor.measure(&f);
         HumanReading {
-            true_force: xyz(&f),
-            measured: xyz(&m),
-            intent: xyz(&self.intent(t)),
+            true_force: world_xyz(&f),
+            measured: world_xyz(&m),
+            intent: world_xyz(&self.intent(t)),
         }
     }
     #[inline]
@@ -207,7 +207,7 @@ impl<const NE: usize, G: HumanImpedance<NE>, P: PoseSource> HumanAgent
     }
     #[inline]
     fn stage_force(&self, _stage: usize, z: &[f64], _inputs: &StepInputs) -> [f64; 3] {
-        xyz(&Self::force(z))
+        world_xyz(&Self::force(z))
     }
     fn tip_from_plant(&self) -> bool {
         self.tip_from_plant
