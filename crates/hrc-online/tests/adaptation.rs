@@ -62,7 +62,7 @@ fn observer_bias_before_the_change() {
         c.online.filter_hz = filt;
         c.online.adapt = true;
         c.online.replan_threshold = 10.0;
-        let r = run(&c, Mode::Online).unwrap();
+        let r = run_mode(&c, Mode::Online).unwrap();
         let worst = r
             .series
             .iter()

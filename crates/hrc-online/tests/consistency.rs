@@ -12,8 +12,8 @@ fn quiet() -> OnlineConfig {
 #[test]
 fn online_reproduces_the_offline_plan_without_disturbance() {
     let c = quiet();
-    let on = run(&c, Mode::Online).unwrap();
-    let off = run(&c, Mode::Offline).unwrap();
+    let on = run_mode(&c, Mode::Online).unwrap();
+    let off = run_mode(&c, Mode::Offline).unwrap();
     assert!(on.status.is_ok() && off.status.is_ok());
     assert_eq!(on.series.len(), off.series.len());
     let (mut dx, mut df, mut dq) = (0.0f64, 0.0f64, 0.0f64);
@@ -48,7 +48,7 @@ fn online_reproduces_the_offline_plan_without_disturbance() {
 #[test]
 fn offline_replay_follows_the_plan_and_ends_at_the_goal() {
     let c = quiet();
-    let off = run(&c, Mode::Offline).unwrap();
+    let off = run_mode(&c, Mode::Offline).unwrap();
     let last = off.series.last().unwrap();
     assert!((last.x_ref[0] - 1.2).abs() < 1e-6 && (last.x_ref[1] - 0.3).abs() < 1e-6);
     assert!(

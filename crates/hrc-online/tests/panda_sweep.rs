@@ -27,7 +27,7 @@ fn panda_sweep_100_runs_pin_the_documented_success_rate() {
     assert_eq!(r.noise_std, [0.0, 1.0]);
     assert_eq!(r.delay, [0.0, 0.02]);
     assert_eq!(r.mass_scale, [0.7, 1.3]);
-    let rows = sweep(&s, 100, 7, (0, 1)).unwrap();
+    let rows = sweep_scenario(&s, 100, 7, (0, 1)).unwrap();
     let sum = summarize(&rows);
     eprintln!("{}", serde_json::to_string_pretty(&sum).unwrap());
     for (i, row) in rows.iter().enumerate() {
@@ -78,7 +78,7 @@ fn an_intent_change_outside_the_horizon_is_an_error_naming_the_key() {
 fn panda_sweep_1000_runs() {
     let s = panda_change();
     let t = std::time::Instant::now();
-    let rows = sweep(&s, 1000, 7, (0, 1)).unwrap();
+    let rows = sweep_scenario(&s, 1000, 7, (0, 1)).unwrap();
     let sum = summarize(&rows);
     eprintln!("1000 runs in {:.1} s", t.elapsed().as_secs_f64());
     eprintln!("{}", serde_json::to_string_pretty(&sum).unwrap());
@@ -112,7 +112,7 @@ fn the_filter_start_up_transient_of_the_intent_observer() {
         c.human.intent_change_time = None;
         c.online.filter_hz = filter_hz;
         c.sim.duration = Some(0.5);
-        let r = run(&c, Mode::Online).unwrap();
+        let r = run_mode(&c, Mode::Online).unwrap();
         assert!(r.status.is_ok(), "{:?}", r.status);
         let d = |s: &OnlineSample| {
             (0..3)

@@ -9,7 +9,7 @@ use hrc_rt::*;
 fn phase_switches_do_not_jump_the_commanded_torque() {
     let c = handover_config();
     let limit_step = c.online.torque_rate_limit * c.sim.dt;
-    let r = run(&c, Mode::Online).unwrap();
+    let r = run_mode(&c, Mode::Online).unwrap();
     let m = &r.metrics;
     eprintln!(
         "largest raw torque step in the phase blends {:.4} N·m (limit × dt = {limit_step} N·m), \
@@ -27,7 +27,7 @@ fn phase_switches_do_not_jump_the_commanded_torque() {
 fn the_rate_limiter_bounds_every_torque_step_and_is_reported() {
     let mut c = handover_config();
     c.online.torque_rate_limit = 20.0; // N·m/s: far below what the controller asks for
-    let r = run(&c, Mode::Online).unwrap();
+    let r = run_mode(&c, Mode::Online).unwrap();
     let step = 20.0 * c.sim.dt;
     let worst = r
         .series

@@ -27,8 +27,8 @@ fn max_diff(a: &OnlineResult, b: &OnlineResult) -> [f64; 3] {
 #[test]
 fn online_panda_reproduces_the_offline_panda_run() {
     let c = quiet(config("panda_handover.toml"));
-    let on = run(&c, Mode::Online).unwrap();
-    let off = run(&c, Mode::Offline).unwrap();
+    let on = run_mode(&c, Mode::Online).unwrap();
+    let off = run_mode(&c, Mode::Offline).unwrap();
     assert!(
         on.status.is_ok() && off.status.is_ok(),
         "{:?} {:?}",
@@ -64,7 +64,7 @@ fn panda_and_ur5_handovers_run_online() {
         ("ur5_handover.toml", 1.7e-3),
     ] {
         let c = config(name);
-        let r = run(&c, Mode::Online).unwrap();
+        let r = run_mode(&c, Mode::Online).unwrap();
         assert!(r.status.is_ok(), "{name}: {:?}", r.status);
         eprintln!(
             "{name}: final distance {:.3} mm",
@@ -95,8 +95,8 @@ fn online_panda_reaches_the_moved_handover_point_and_offline_does_not() {
         .sqrt();
     assert!((0.15..=0.25).contains(&off_by), "{off_by}");
     assert!(c.sim.payload_kg == 1.0 && c.human.delay == 0.01 && c.human.noise_std > 0.0);
-    let on = run(&c, Mode::Online).unwrap();
-    let off = run(&c, Mode::Offline).unwrap();
+    let on = run_mode(&c, Mode::Online).unwrap();
+    let off = run_mode(&c, Mode::Offline).unwrap();
     assert!(
         on.status.is_ok() && off.status.is_ok(),
         "{:?} {:?}",

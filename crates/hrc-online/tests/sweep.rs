@@ -10,13 +10,13 @@ const PINNED_SUCCESSES_OF_100: usize = 96;
 #[test]
 fn small_sweep_is_reproducible_and_shards_concatenate() {
     let s = handover();
-    let all = sweep(&s, 20, 42, (0, 1)).unwrap();
-    let mut shards = sweep(&s, 20, 42, (0, 2)).unwrap();
-    shards.extend(sweep(&s, 20, 42, (1, 2)).unwrap());
+    let all = sweep_scenario(&s, 20, 42, (0, 1)).unwrap();
+    let mut shards = sweep_scenario(&s, 20, 42, (0, 2)).unwrap();
+    shards.extend(sweep_scenario(&s, 20, 42, (1, 2)).unwrap());
     assert_eq!(all.len(), 20);
     assert_eq!(all, shards);
-    assert_eq!(all, sweep(&s, 20, 42, (0, 1)).unwrap());
-    assert_ne!(all, sweep(&s, 20, 43, (0, 1)).unwrap());
+    assert_eq!(all, sweep_scenario(&s, 20, 42, (0, 1)).unwrap());
+    assert_ne!(all, sweep_scenario(&s, 20, 43, (0, 1)).unwrap());
     for r in &all {
         assert!(
             r.final_distance.is_finite() && r.max_force.is_finite() && r.energy.is_finite(),
@@ -51,8 +51,8 @@ fn small_sweep_is_reproducible_and_shards_concatenate() {
 #[test]
 fn bad_shards_are_errors() {
     let s = handover();
-    assert!(sweep(&s, 10, 1, (2, 2)).is_err());
-    assert!(sweep(&s, 10, 1, (0, 0)).is_err());
+    assert!(sweep_scenario(&s, 10, 1, (2, 2)).is_err());
+    assert!(sweep_scenario(&s, 10, 1, (0, 0)).is_err());
 }
 
 #[test]
@@ -60,7 +60,7 @@ fn bad_shards_are_errors() {
 fn sweep_1000_runs() {
     let s = handover();
     // Its wall time is a measurement (`hrc sweep` prints it), not something a test reads.
-    let rows = sweep(&s, 1000, 2024, (0, 1)).unwrap();
+    let rows = sweep_scenario(&s, 1000, 2024, (0, 1)).unwrap();
     let sum = summarize(&rows);
     eprintln!("{}", serde_json::to_string_pretty(&sum).unwrap());
     let worst: Vec<_> = rows.iter().filter(|r| !r.success).take(10).collect();
@@ -86,7 +86,7 @@ fn sweep_1000_runs() {
 #[test]
 fn sweep_100_runs_pins_the_documented_success_rate() {
     let s = handover();
-    let rows = sweep(&s, 100, 2024, (0, 1)).unwrap();
+    let rows = sweep_scenario(&s, 100, 2024, (0, 1)).unwrap();
     let sum = summarize(&rows);
     eprintln!("{}", serde_json::to_string_pretty(&sum).unwrap());
     let ok = rows.iter().filter(|r| r.success).count();

@@ -102,7 +102,7 @@ fn compare(name: &str) -> [Row; 3] {
         ),
     ] {
         let c = with_loop(base.clone(), inner, re);
-        let r = run(&c, Mode::Online).unwrap();
+        let r = run_mode(&c, Mode::Online).unwrap();
         assert!(r.status.is_ok(), "{name} {what}: {:?}", r.status);
         assert_eq!(r.metrics.joint_limit_ticks, 0, "{name} {what}");
         let w = row(&r);
@@ -186,8 +186,8 @@ fn task_space_loop_is_consistent_with_the_offline_plan() {
             InnerLoop::TaskImpedance,
             Some(false),
         ));
-        let on = run(&c, Mode::Online).unwrap();
-        let off = run(&c, Mode::Offline).unwrap();
+        let on = run_mode(&c, Mode::Online).unwrap();
+        let off = run_mode(&c, Mode::Offline).unwrap();
         assert!(on.status.is_ok() && off.status.is_ok());
         let [_, dx, df] = max_diff(&on, &off);
         eprintln!(
@@ -196,8 +196,8 @@ fn task_space_loop_is_consistent_with_the_offline_plan() {
         assert!(dx <= 1.2 * d_track && df <= 1e-6, "{name}: {dx:e} {df:e}");
         let mut c = quiet(with_loop(config(name), InnerLoop::TaskImpedance, None));
         c.sim.payload_kg = 0.0;
-        let on = run(&c, Mode::Online).unwrap();
-        let off = run(&c, Mode::Offline).unwrap();
+        let on = run_mode(&c, Mode::Online).unwrap();
+        let off = run_mode(&c, Mode::Offline).unwrap();
         assert!(on.status.is_ok() && off.status.is_ok());
         let [dx, _, _] = max_diff(&on, &off);
         eprintln!("{name} re-anchored: max |x_online − x_ref,offline| = {dx:.2e} m");
@@ -295,7 +295,7 @@ fn reanchoring_needs_the_disturbance_observer() {
     let final_mm = |name: &str, set: &dyn Fn(&mut OnlineConfig)| {
         let mut c = with_loop(config(name), InnerLoop::TaskImpedance, None);
         set(&mut c);
-        let r = run(&c, Mode::Online).unwrap();
+        let r = run_mode(&c, Mode::Online).unwrap();
         r.metrics.final_distance * 1e3
     };
     let no_dob = final_mm("handover_change.toml", &|c| c.online.disturbance_hz = 0.0);
