@@ -71,19 +71,19 @@ pub struct TaskPoint {
 #[derive(Clone)]
 pub enum AnyPlan {
     /// `n_e = 1`.
-    E1(Plan<3, 1>),
+    OneAxis(Plan<3, 1>),
     /// `n_e = 2`.
-    E2(Plan<6, 2>),
+    Planar(Plan<6, 2>),
     /// `n_e = 3`.
-    E3(Plan<9, 3>),
+    Spatial(Plan<9, 3>),
 }
 
 macro_rules! each {
     ($s:expr, $p:ident => $e:expr) => {
         match $s {
-            AnyPlan::E1($p) => $e,
-            AnyPlan::E2($p) => $e,
-            AnyPlan::E3($p) => $e,
+            AnyPlan::OneAxis($p) => $e,
+            AnyPlan::Planar($p) => $e,
+            AnyPlan::Spatial($p) => $e,
         }
     };
 }
@@ -92,9 +92,9 @@ impl AnyPlan {
     /// Task-space dimension `n_e`.
     pub fn task_dim(&self) -> usize {
         match self {
-            AnyPlan::E1(_) => 1,
-            AnyPlan::E2(_) => 2,
-            AnyPlan::E3(_) => 3,
+            AnyPlan::OneAxis(_) => 1,
+            AnyPlan::Planar(_) => 2,
+            AnyPlan::Spatial(_) => 3,
         }
     }
     /// The numerical outcome.
@@ -233,21 +233,21 @@ pub fn plan_interaction(
     model.validate(boundary.t0, boundary.tf)?;
     model.check_controllability(boundary.t0, &boundary.free_terminal)?;
     Ok(match model.task_dim() {
-        1 => AnyPlan::E1(solve(
+        1 => AnyPlan::OneAxis(solve(
             &LtvProblem {
                 system: Arc::new(model.system::<3, 1>()?),
                 boundary: boundary.clone(),
             },
             settings,
         )?),
-        2 => AnyPlan::E2(solve(
+        2 => AnyPlan::Planar(solve(
             &LtvProblem {
                 system: Arc::new(model.system::<6, 2>()?),
                 boundary: boundary.clone(),
             },
             settings,
         )?),
-        _ => AnyPlan::E3(solve(
+        _ => AnyPlan::Spatial(solve(
             &LtvProblem {
                 system: Arc::new(model.system::<9, 3>()?),
                 boundary: boundary.clone(),

@@ -124,9 +124,12 @@ pub struct PlanPointWithRate<const N: usize, const M: usize> {
 /// Search hints for evaluating a plan at increasing (or nearby) times without bisection.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Cursor {
-    f: usize,
-    b: usize,
-    c: usize,
+    /// Step index of the last hit in the forward sweep's dense solution.
+    forward: usize,
+    /// The same in the backward sweep's.
+    backward: usize,
+    /// The same in the costate solution's.
+    costate: usize,
 }
 
 /// The optimal trajectory, evaluable at any `t ∈ [t0, tf]`, with its cost and statistics.
@@ -232,10 +235,10 @@ impl<const N: usize, const M: usize> Plan<N, M> {
                     self.forward.as_ref().unwrap(),
                     self.backward.as_ref().unwrap(),
                 );
-                let (sf, hf) = f.eval_t(t, cursor.f);
-                let (sb, hb) = b.eval_t(t, cursor.b);
-                cursor.f = hf;
-                cursor.b = hb;
+                let (sf, hf) = f.eval_t(t, cursor.forward);
+                let (sb, hb) = b.eval_t(t, cursor.backward);
+                cursor.forward = hf;
+                cursor.backward = hb;
                 match solve_lambda(&sb.p, &sb.v, &self.mask, &sf.p, &sf.v, false) {
                     Some((l, _)) => (sf.p * l + sf.v, l),
                     None => (nan, nan),
@@ -243,16 +246,16 @@ impl<const N: usize, const M: usize> Plan<N, M> {
             }
             Method::Forward => match &self.costate {
                 Some(c) => {
-                    let (z, hc) = c.eval_t(t, cursor.c);
-                    cursor.c = hc;
+                    let (z, hc) = c.eval_t(t, cursor.costate);
+                    cursor.costate = hc;
                     (z.y, z.w)
                 }
                 _ => (nan, nan),
             },
             Method::Backward => match &self.costate {
                 Some(c) => {
-                    let (z, hc) = c.eval_t(t, cursor.c);
-                    cursor.c = hc;
+                    let (z, hc) = c.eval_t(t, cursor.costate);
+                    cursor.costate = hc;
                     unswap(&self.mask, &z.y, &z.w)
                 }
                 _ => (nan, nan),

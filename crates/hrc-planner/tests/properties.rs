@@ -50,7 +50,7 @@ fn cost_identity_matches_quadrature() {
     )
     .unwrap();
     let q = match &plan {
-        AnyPlan::E2(p) => p.cost_quadrature(20_000),
+        AnyPlan::Planar(p) => p.cost_quadrature(20_000),
         _ => unreachable!(),
     };
     assert!(

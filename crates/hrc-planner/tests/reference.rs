@@ -78,7 +78,7 @@ fn exact_solution_with_cross_term_tf3() {
         assert!(dx <= 1e-7 && du <= 1e-6 && rel_cost <= 1e-7);
         // The cost identity agrees with quadrature of the integrand (which includes 2XᵀSu).
         let q = match &plan {
-            AnyPlan::E2(p) => p.cost_quadrature(4000),
+            AnyPlan::Planar(p) => p.cost_quadrature(4000),
             _ => unreachable!(),
         };
         assert!(

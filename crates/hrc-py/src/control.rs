@@ -183,17 +183,17 @@ impl<const N: usize, const M: usize> Online<N, M> {
 // and boxing would only add an indirection per tick (as hrc_planner::AnyPlan).
 #[allow(clippy::large_enum_variant)]
 enum AnyOnline {
-    E1(Online<3, 1>),
-    E2(Online<6, 2>),
-    E3(Online<9, 3>),
+    OneAxis(Online<3, 1>),
+    Planar(Online<6, 2>),
+    Spatial(Online<9, 3>),
 }
 
 macro_rules! each_online {
     ($s:expr, $p:ident => $e:expr) => {
         match $s {
-            AnyOnline::E1($p) => $e,
-            AnyOnline::E2($p) => $e,
-            AnyOnline::E3($p) => $e,
+            AnyOnline::OneAxis($p) => $e,
+            AnyOnline::Planar($p) => $e,
+            AnyOnline::Spatial($p) => $e,
         }
     };
 }
@@ -226,9 +226,9 @@ impl OnlinePlanner {
         let s = &sc.inner;
         let n_e = s.boundary().x0.len() / 3;
         let inner = match n_e {
-            1 => Online::<3, 1>::new(s).map(AnyOnline::E1),
-            2 => Online::<6, 2>::new(s).map(AnyOnline::E2),
-            _ => Online::<9, 3>::new(s).map(AnyOnline::E3),
+            1 => Online::<3, 1>::new(s).map(AnyOnline::OneAxis),
+            2 => Online::<6, 2>::new(s).map(AnyOnline::Planar),
+            _ => Online::<9, 3>::new(s).map(AnyOnline::Spatial),
         }
         .map_err(|e| value_error("OnlinePlanner", e))?;
         Ok(OnlinePlanner {

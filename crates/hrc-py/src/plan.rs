@@ -136,9 +136,9 @@ impl Plan {
             };
         }
         let u: Option<Vec<f64>> = match p {
-            AnyPlan::E1(p) => law!(p, 3),
-            AnyPlan::E2(p) => law!(p, 6),
-            AnyPlan::E3(p) => law!(p, 9),
+            AnyPlan::OneAxis(p) => law!(p, 3),
+            AnyPlan::Planar(p) => law!(p, 6),
+            AnyPlan::Spatial(p) => law!(p, 9),
         };
         let u = u.ok_or_else(|| {
             runtime_error(

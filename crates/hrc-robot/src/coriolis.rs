@@ -55,15 +55,15 @@ pub fn coriolis_matrix<'a>(
         let i0 = j.inertia.to_origin_form_in(&data.o_m_i[i]);
         let im = i0.matrix();
         let h = i0.apply(&v);
-        data.m6b[i] = (cross_force_matrix(&v) * im - im * v.cross_matrix() + bar_matrix(&h)) * 0.5;
-        data.m6a[i] = im;
+        data.composite_coriolis[i] = (cross_force_matrix(&v) * im - im * v.cross_matrix() + bar_matrix(&h)) * 0.5;
+        data.composite_inertia[i] = im;
     }
     for i in (1..n).rev() {
         let p = model.parents[i];
         if p != NO_PARENT {
-            let (lo, hi) = data.m6a.split_at_mut(i);
+            let (lo, hi) = data.composite_inertia.split_at_mut(i);
             lo[p] += hi[0];
-            let (lo, hi) = data.m6b.split_at_mut(i);
+            let (lo, hi) = data.composite_coriolis.split_at_mut(i);
             lo[p] += hi[0];
         }
     }
@@ -73,8 +73,8 @@ pub fn coriolis_matrix<'a>(
     // With j ⪯ m (j on m's support path): C[j, m] = S_j · (Ic_m Ṡ_m + Bc_m S_m) and
     // C[m, j] = (Ic_mᵀ S_m)·Ṡ_j + (Bc_mᵀ S_m)·S_j; entries of unrelated joints are zero.
     for m in 0..n {
-        let ic = &data.m6a[m];
-        let bc = &data.m6b[m];
+        let ic = &data.composite_inertia[m];
+        let bc = &data.composite_coriolis[m];
         let sm = data.o_s[m].to_vector();
         // Column m above the diagonal: C[j, m] = S_j · (Ic_m Ṡ_m + Bc_m S_m), j < m.
         let fm: Vector6<f64> = ic * data.o_sdot[m].to_vector() + bc * sm;

@@ -29,18 +29,18 @@ pub struct RobotData {
     /// World-frame composite inertias (CRBA).
     pub(crate) o_ycrb: Vec<InertiaO>,
     /// 6×6 scratch: world composite inertias (Coriolis).
-    pub(crate) m6a: Vec<Matrix6<f64>>,
+    pub(crate) composite_inertia: Vec<Matrix6<f64>>,
     /// 6×6 scratch: composite `B` matrices (Coriolis).
-    pub(crate) m6b: Vec<Matrix6<f64>>,
+    pub(crate) composite_coriolis: Vec<Matrix6<f64>>,
     /// ABA articulated-body inertias `I^A_i` (3×3 blocks, world axes).
     pub(crate) ia: Vec<Sym6>,
     /// ABA bias forces.
     pub(crate) pa: Vec<Force>,
     /// ABA `U_i = I^A_i S_i`. `o_s` also holds ABA's world subspaces (about the first joint's origin).
-    pub(crate) uf: Vec<Force>,
+    pub(crate) ia_s: Vec<Force>,
     /// ABA `D_i`, `u_i`.
     pub(crate) d: Vec<f64>,
-    pub(crate) uu: Vec<f64>,
+    pub(crate) bias_torque: Vec<f64>,
     /// ABA velocity-product accelerations `c_i`.
     pub(crate) c: Vec<Motion>,
     /// Joint torques `τ` from [`crate::rnea`] (N·m or N), length n.
@@ -72,13 +72,13 @@ impl RobotData {
             o_s: vec![Motion::zero(); n],
             o_sdot: vec![Motion::zero(); n],
             o_ycrb: vec![InertiaO::default(); n],
-            m6a: vec![Matrix6::zeros(); n],
-            m6b: vec![Matrix6::zeros(); n],
+            composite_inertia: vec![Matrix6::zeros(); n],
+            composite_coriolis: vec![Matrix6::zeros(); n],
             ia: vec![Sym6::default(); n],
             pa: vec![Force::zero(); n],
-            uf: vec![Force::zero(); n],
+            ia_s: vec![Force::zero(); n],
             d: vec![0.0; n],
-            uu: vec![0.0; n],
+            bias_torque: vec![0.0; n],
             c: vec![Motion::zero(); n],
             tau: DVector::zeros(n),
             g: DVector::zeros(n),

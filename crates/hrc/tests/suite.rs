@@ -24,6 +24,8 @@ mod module_graph;
 mod mujoco_online;
 #[path = "online_figures.rs"]
 mod online_figures;
+#[path = "public_paths.rs"]
+mod public_paths;
 #[path = "resolved.rs"]
 mod resolved;
 #[path = "safety.rs"]

@@ -34,7 +34,15 @@ pub(crate) fn check_data(model: &RobotModel, data: &RobotData) -> Result<()> {
     Ok(())
 }
 
-pub use kinematics::*;
+pub use kinematics::{
+    forward_kinematics, frame_jacobian, frame_jdot_qdot, frame_placement, frame_position,
+    frame_position_jacobian_into, frame_task_jacobian,
+};
+pub(crate) use kinematics::{
+    check_task_dim, fk_pass, jacobian_column, position_jacobian_cols,
+    position_jacobian_cols_after_fk,
+};
+use kinematics::jacobian_pass;
 
 /// Recursive Newton–Euler inverse dynamics: `τ = M(q) q̈ + C(q, q̇) q̇ + G(q)` (eq. `robot_joint`
 /// with `f_h = 0`). Returns `data.tau` (length n, N·m or N).
@@ -346,17 +354,17 @@ fn aba_pass_body(
         let s = data.o_s[i];
         let u = data.ia[i].apply(&s);
         let d = s.dot(&u);
-        let uu = tau[i] - s.dot(&data.pa[i]);
-        data.uf[i] = u;
+        let bias = tau[i] - s.dot(&data.pa[i]);
+        data.ia_s[i] = u;
         data.d[i] = d;
-        data.uu[i] = uu;
+        data.bias_torque[i] = bias;
         let p = model.parents[i];
         if p != NO_PARENT {
             // p^a = p^A + I^a c + U u / D with I^a = I^A − U Uᵀ / D, i.e.
             // p^a = p^A + I^A c + U (u − Uᵀc) / D.
             let inv_d = 1.0 / d;
             let c = data.c[i];
-            let z = (uu - c.dot(&u)) * inv_d;
+            let z = (bias - c.dot(&u)) * inv_d;
             let pa = data.pa[i].add(&data.ia[i].apply(&c)).add(&u.scale(z));
             let (lo, hi) = data.ia.split_at_mut(i);
             lo[p].add_downdated(&hi[0], &u, inv_d);
@@ -367,7 +375,7 @@ fn aba_pass_body(
     for i in 0..n {
         let p = model.parents[i];
         let ap = if p == NO_PARENT { a0 } else { data.a[p] }.add(&data.c[i]);
-        let qdd = (data.uu[i] - ap.dot(&data.uf[i])) / data.d[i];
+        let qdd = (data.bias_torque[i] - ap.dot(&data.ia_s[i])) / data.d[i];
         data.qdd[i] = qdd;
         data.a[i] = ap.add(&data.o_s[i].scale(qdd));
     }
