@@ -9,11 +9,11 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use hrc_sim::{
-    world_xyz, HumanDriveFrom, HumanImpedance, ImpedanceHuman, ImpedanceSettings, PoseSource,
-};
-use hrc_sim::{
     plant_model, AppliedForces, Command, DivergenceReason, DivergenceState, HumanReading,
     LoopState, Plant, RunStatus, Simulation, StepInputs, TipMotion, TorqueSource,
+};
+use hrc_sim::{
+    world_xyz, HumanDriveFrom, HumanImpedance, ImpedanceHuman, ImpedanceSettings, PoseSource,
 };
 use nalgebra::SVector;
 
@@ -434,7 +434,12 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> TorqueSource
             v: world_xyz(&c.xd),
         });
         let x_mid = (c.x_ref + c.next_x) * 0.5 + (c.v_ref - c.next_v) * (self.dt / 8.0);
-        inputs.task_point = [world_xyz(&c.x_ref), world_xyz(&x_mid), world_xyz(&x_mid), world_xyz(&c.next_x)];
+        inputs.task_point = [
+            world_xyz(&c.x_ref),
+            world_xyz(&x_mid),
+            world_xyz(&x_mid),
+            world_xyz(&c.next_x),
+        ];
         self.next_x = c.next_x;
         self.next_v = c.next_v;
         self.f_true = V::<NE>::from_column_slice(&human.true_force[..NE]);

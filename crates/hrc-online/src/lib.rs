@@ -60,8 +60,8 @@ pub use output::{
     online_csv, online_header, sweep_csv, write_online_csv_to, OnlineCsvSink, ONLINE_HEADER,
 };
 pub use replay::{
-    parse_replay_log, replay_header, replay_log, replay_text, LogRow, ReplayError,
-    ReplayLog, ReplayResult,
+    parse_replay_log, replay_header, replay_log, replay_text, LogRow, ReplayError, ReplayLog,
+    ReplayResult,
 };
 pub use shard::{
     check_runs, merge_shard_files, merge_shards, parse_sweep_csv, scenario_sha256, sidecar_path,
@@ -69,7 +69,8 @@ pub use shard::{
     SWEEP_HEADER,
 };
 pub use sim::{
-    run_mode, run_offline, run_online, OnlineMetrics, OnlineResult, OnlineSample, OnlineSim, OnlineSink,
+    run_mode, run_offline, run_online, OnlineMetrics, OnlineResult, OnlineSample, OnlineSim,
+    OnlineSink,
 };
 pub use sweep::{
     failure_mode, randomize, summarize, sweep_config, sweep_config_observed, sweep_run,

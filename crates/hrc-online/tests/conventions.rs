@@ -204,7 +204,9 @@ fn a_bad_log_is_an_error_naming_line_column_and_expectation() {
     row[5] = "abc";
     text += &row.join(",");
     text += "\n";
-    let e = hrc_online::replay_text(&cfg, &text).unwrap_err().to_string();
+    let e = hrc_online::replay_text(&cfg, &text)
+        .unwrap_err()
+        .to_string();
     assert!(e.starts_with("2:6:"), "{e}");
     assert!(e.contains("`q5` = `abc`: expected a finite number"), "{e}");
 }

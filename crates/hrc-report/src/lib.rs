@@ -17,11 +17,11 @@ mod viewer;
 mod write;
 
 pub use anim::{arm_gif, AnimationOptions, ArmFrames};
-pub use error::{ReportError, Result};
 pub use decimate::{decimate_min_max, decimate_path};
+pub use error::{ReportError, Result};
 pub use figure::{
-    palette, render, render_all, Figure, FigureSpec, LineStyle,
-    Marker, MarkerShape, Panel, PanelLayout, Rgb, Series, PALETTE,
+    palette, render, render_all, Figure, FigureSpec, LineStyle, Marker, MarkerShape, Panel,
+    PanelLayout, Rgb, Series, PALETTE,
 };
 pub use figures::{
     compare_tracking, fig1_xy, fig2_positions, fig3_force, fig6_ec, fig_joint, joint_figure_name,

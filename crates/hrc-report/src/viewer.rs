@@ -8,9 +8,9 @@
 //! controls, a time slider and play/pause. A planar run is shown in its plane (x–y, seen from +z);
 //! a spatial run in 3-D. A URL fragment `#t=SECONDS` or `#t=end` opens it paused at that time.
 
-use crate::plane::nice_force_scale;
 use crate::error::{ReportError, Result};
 use crate::figure::fmt_tick;
+use crate::plane::nice_force_scale;
 
 /// The three.js bundle (three 0.187.0, MIT; see `assets/three/`).
 pub const THREE_JS: &str = include_str!("../assets/three/three-viewer.min.js");

@@ -2,8 +2,8 @@
 //! page still references no URL.
 
 mod common;
-use hrc_report::{THREE_JS, VIEWER_JS};
 use hrc_report::*;
+use hrc_report::{THREE_JS, VIEWER_JS};
 
 /// A planar arm trace from the common test arm: joints lifted to z = 0, identity orientation.
 fn trace(n: usize) -> ArmTrace {

@@ -55,7 +55,8 @@ pub fn coriolis_matrix<'a>(
         let i0 = j.inertia.to_origin_form_in(&data.o_m_i[i]);
         let im = i0.matrix();
         let h = i0.apply(&v);
-        data.composite_coriolis[i] = (cross_force_matrix(&v) * im - im * v.cross_matrix() + bar_matrix(&h)) * 0.5;
+        data.composite_coriolis[i] =
+            (cross_force_matrix(&v) * im - im * v.cross_matrix() + bar_matrix(&h)) * 0.5;
         data.composite_inertia[i] = im;
     }
     for i in (1..n).rev() {

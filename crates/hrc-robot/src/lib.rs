@@ -12,6 +12,7 @@ mod error;
 mod handover;
 mod ik;
 mod info;
+mod load;
 mod model;
 mod planar2;
 mod planar2_detect;
@@ -19,7 +20,6 @@ mod planar_reference;
 mod reduce;
 mod redundancy;
 mod report;
-mod load;
 pub mod sample_models;
 mod spatial;
 mod urdf;
@@ -34,13 +34,14 @@ pub use algorithms::{
 };
 pub use batch::{rnea_batch, rnea_batch_scalar, BatchStates};
 pub use coriolis::coriolis_matrix;
-pub use dls::{damping2, min_singular_value2};
 pub use data::RobotData;
+pub use dls::{damping2, min_singular_value2};
 pub use energy::{kinetic_energy, mechanical_energy, potential_energy};
 pub use error::{Result, RobotError};
 pub use handover::{handover_poses, position_sigma_min, HandoverPoses, HANDOVER_REACH};
 pub use ik::{ik_path, ik_position, IkPath, IkSettings, IkSolution, IkStatus};
 pub use info::{robot_info, JointInfo, RobotInfo};
+pub use load::load_robot;
 pub use model::{
     Frame, FrameId, Joint, JointKind, JointLimits, LockedJoint, RobotModel, DEFAULT_GRAVITY,
 };
@@ -51,11 +52,10 @@ pub use reduce::{ReducedModel, Reduction};
 pub use redundancy::{
     posture_cost, resolve_redundancy, KnotSeries, LimitKind, LimitViolation, RedundancyProblem,
     RedundancyResolver, RedundancyResult, RedundancySettings, RedundancyStats, RedundancyStatus,
-    RedundancyStep, RedundancySummary, ResolverProblem, TaskReferencePoint, TaskReferenceSamples, TaskReferenceStep,
-    VelocityLimitPolicy,
+    RedundancyStep, RedundancySummary, ResolverProblem, TaskReferencePoint, TaskReferenceSamples,
+    TaskReferenceStep, VelocityLimitPolicy,
 };
 pub use report::{dynamics_report, DynamicsReport};
-pub use load::load_robot;
 pub use spatial::{skew, Force, Inertia, InertiaO, Motion, Se3};
 pub use urdf::{MAX_URDF_BYTES, MAX_URDF_DOF, MAX_XML_DEPTH};
 pub use urdf_limits::{UrdfOptions, ZeroLimits};

@@ -20,4 +20,6 @@ pub mod schema;
 pub use bag::{qos_profile_yaml, BagWriter, Durability, Topic};
 pub use cdr::{CdrWriter, CDR_LE_HEADER};
 pub use error::RosError;
-pub use run::{nanos, write_run_bag, JointSeries, PlanPathPoint, RunBag, TfEdge, TfSeries, RUN_TOPICS};
+pub use run::{
+    nanos, write_run_bag, JointSeries, PlanPathPoint, RunBag, TfEdge, TfSeries, RUN_TOPICS,
+};

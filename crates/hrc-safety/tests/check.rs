@@ -2,9 +2,7 @@
 //! `check_sample` allocates nothing.
 
 use hrc_robot::sample_models;
-use hrc_safety::{
-    BodyRegions, JointSamples, MassModel, SafetyCheck, SafetyError, SafetySettings,
-};
+use hrc_safety::{BodyRegions, JointSamples, MassModel, SafetyCheck, SafetyError, SafetySettings};
 
 fn setting_key(s: SafetySettings) -> String {
     let robot = sample_models::panda().unwrap();

@@ -42,8 +42,8 @@ pub use human::{
     PoseSource, PrescribedHuman, Rng,
 };
 pub use output::{
-    compare_controllers, human_force_csv, human_force_header, tracking_csv, tracking_header, CompareTable,
-    CsvSink,
+    compare_controllers, human_force_csv, human_force_header, tracking_csv, tracking_header,
+    CompareTable, CsvSink,
 };
 pub use plant::{plant_model, Plant, TipMotion};
 pub use reach::TimeSpan;

@@ -249,8 +249,7 @@ mod tests {
     /// [`Plant::acceleration`].
     #[test]
     fn the_tip_motion_is_the_kinematics_bit_for_bit() {
-        let planar =
-            hrc_robot::planar2_model(&hrc_robot::Planar2Params::default()).unwrap();
+        let planar = hrc_robot::planar2_model(&hrc_robot::Planar2Params::default()).unwrap();
         for model in [hrc_robot::load_robot("panda").unwrap(), planar] {
             let n = model.dof();
             let mut plant = Plant::new(&model);

@@ -307,7 +307,8 @@ fn compare_table_nominal_and_payload() {
                 payload_kg: payload,
                 ..Default::default()
             };
-            let t = compare_controllers(&plan, &r, &plant_model(&r, &ss).unwrap(), &cs, &ss).unwrap();
+            let t =
+                compare_controllers(&plan, &r, &plant_model(&r, &ss).unwrap(), &cs, &ss).unwrap();
             assert_eq!(t.rows.len(), 4);
             for m in &t.rows {
                 show(&format!("{tag}, payload {payload} kg"), m);

@@ -3,12 +3,10 @@
 
 use hrc_model::Gains;
 use hrc_sim::{
-    HumanDriveFrom, HumanImpedance, ImpedanceHuman, ImpedanceSettings, PoseSource,
-};
-use hrc_sim::{
     AppliedForces, Command, ForceSensor, HumanAgent, HumanReading, LoopState, Plant, Rng,
     RunStatus, Schedule, Simulation, StepInputs, TipMotion, TorqueSource,
 };
+use hrc_sim::{HumanDriveFrom, HumanImpedance, ImpedanceHuman, ImpedanceSettings, PoseSource};
 use nalgebra::{SMatrix, SVector};
 
 /// A limp robot: `τ = 0`; it records what the loop showed it.

@@ -274,7 +274,13 @@ fn module_text(src: &Path, m: &str) -> Option<String> {
 
 /// The item an export names: `(crate, name)` of its definition. A path into another workspace
 /// crate, directly or through a `pub use` of a private module, resolves to that crate's export.
-fn identity(all: &[Crate], c: &Crate, path: &[String], name: &str, depth: usize) -> (String, String) {
+fn identity(
+    all: &[Crate],
+    c: &Crate,
+    path: &[String],
+    name: &str,
+    depth: usize,
+) -> (String, String) {
     let own = (c.ident.clone(), name.to_string());
     if depth > 8 || path.first().is_some_and(|s| s == "self") {
         return own;
@@ -284,7 +290,9 @@ fn identity(all: &[Crate], c: &Crate, path: &[String], name: &str, depth: usize)
         .map(String::as_str)
         .skip_while(|s| *s == "crate" || *s == "self")
         .collect();
-    let Some(first) = segs.first() else { return own };
+    let Some(first) = segs.first() else {
+        return own;
+    };
     let last = segs.last().copied().unwrap_or(name);
     if let Some(other) = all.iter().find(|o| o.ident == *first && o.ident != c.ident) {
         return match other.exports.iter().find(|e| e.name == last) {
@@ -405,7 +413,8 @@ fn every_public_item_has_one_path_and_no_two_crates_share_a_name() {
     let all = crates();
     assert!(all.len() >= 15, "found only {} library crates", all.len());
     assert!(
-        all.iter().any(|c| c.package == "hrc" && c.exports.len() > 100),
+        all.iter()
+            .any(|c| c.package == "hrc" && c.exports.len() > 100),
         "the facade's root exports were not parsed"
     );
     for (p, n, _) in NAMESPACES {
@@ -455,5 +464,8 @@ fn the_guard_names_the_crate_item_and_file_of_each_break() {
     ] {
         assert!(found.contains(part), "missing `{part}` in:\n{found}");
     }
-    assert!(!found.contains("`Tick`"), "a re-export is the same item:\n{found}");
+    assert!(
+        !found.contains("`Tick`"),
+        "a re-export is the same item:\n{found}"
+    );
 }

@@ -6,10 +6,7 @@ use std::path::Path;
 /// The arm data block of a written report.html (which must reference no URL).
 fn viewer_data(dir: &Path) -> serde_json::Value {
     let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
-    assert!(
-        html.contains(hrc_report::THREE_JS),
-        "three.js is inlined"
-    );
+    assert!(html.contains(hrc_report::THREE_JS), "three.js is inlined");
     let lower = html.to_ascii_lowercase();
     for bad in ["http://", "https://", "//cdn"] {
         assert!(!lower.contains(bad), "found {bad:?} in report.html");

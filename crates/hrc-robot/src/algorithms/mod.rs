@@ -34,15 +34,15 @@ pub(crate) fn check_data(model: &RobotModel, data: &RobotData) -> Result<()> {
     Ok(())
 }
 
-pub use kinematics::{
-    forward_kinematics, frame_jacobian, frame_jdot_qdot, frame_placement, frame_position,
-    frame_position_jacobian_into, frame_task_jacobian,
-};
+use kinematics::jacobian_pass;
 pub(crate) use kinematics::{
     check_task_dim, fk_pass, jacobian_column, position_jacobian_cols,
     position_jacobian_cols_after_fk,
 };
-use kinematics::jacobian_pass;
+pub use kinematics::{
+    forward_kinematics, frame_jacobian, frame_jdot_qdot, frame_placement, frame_position,
+    frame_position_jacobian_into, frame_task_jacobian,
+};
 
 /// Recursive Newton–Euler inverse dynamics: `τ = M(q) q̈ + C(q, q̇) q̇ + G(q)` (eq. `robot_joint`
 /// with `f_h = 0`). Returns `data.tau` (length n, N·m or N).

@@ -179,7 +179,11 @@ impl RedundancyStep {
     ///
     /// Errors: `q_start` not of length n or not finite, a task vector not of length `n_e`, `Δt`
     /// not finite and > 0, `t` or `x_d(t)` not finite.
-    pub fn step(&mut self, q_start: &[f64], task: &TaskReferenceStep<'_>) -> Result<RedundancyStatus> {
+    pub fn step(
+        &mut self,
+        q_start: &[f64],
+        task: &TaskReferenceStep<'_>,
+    ) -> Result<RedundancyStatus> {
         self.set_task(q_start, task)?;
         let model = &self.model;
         let data = &mut self.data;
