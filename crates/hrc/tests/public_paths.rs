@@ -77,9 +77,22 @@ struct Crate {
     /// Its root exports.
     exports: Vec<Export>,
     /// Its `pub mod`s: name and line.
-    pub_mods: Vec<(String, usize)>,
+    pub_mods: Lines,
     /// Its glob re-exports: the path and line.
-    globs: Vec<(String, usize)>,
+    globs: Lines,
+}
+
+/// Names with the line they are on.
+type Lines = Vec<(String, usize)>;
+
+/// An item: the crate (or namespace) that defines it and its name there.
+type ItemId = (String, String);
+
+/// One root export met in the name check, with the item it names.
+struct Seen<'a> {
+    krate: &'a Crate,
+    export: &'a Export,
+    id: ItemId,
 }
 
 /// One name a crate root exports.
@@ -204,7 +217,7 @@ fn pub_item(stmt: &str) -> Option<(String, String)> {
 }
 
 /// Root exports, `pub mod`s and globs of one `lib.rs` text.
-fn parse_root(text: &str) -> (Vec<Export>, Vec<(String, usize)>, Vec<(String, usize)>) {
+fn parse_root(text: &str) -> (Vec<Export>, Lines, Lines) {
     let (mut exports, mut mods, mut globs) = (Vec::new(), Vec::new(), Vec::new());
     for (stmt, line) in top_level_statements(&strip(text)) {
         let s = without_attributes(&stmt);
@@ -371,14 +384,18 @@ fn problems(all: &[Crate]) -> Vec<String> {
             ));
         }
     }
-    let mut by_name: BTreeMap<&str, Vec<(&Crate, &Export, (String, String))>> = BTreeMap::new();
+    let mut by_name: BTreeMap<&str, Vec<Seen<'_>>> = BTreeMap::new();
     for c in all {
         for e in &c.exports {
             if c.pub_mods.iter().any(|(m, _)| *m == e.name) && e.path == ["self"] {
                 continue; // a kept namespace is a module, not an item
             }
             let id = identity(all, c, &e.path, &e.name, 0);
-            by_name.entry(&e.name).or_default().push((c, e, id));
+            by_name.entry(&e.name).or_default().push(Seen {
+                krate: c,
+                export: e,
+                id,
+            });
         }
     }
     for (name, list) in by_name {
@@ -387,20 +404,20 @@ fn problems(all: &[Crate]) -> Vec<String> {
         }
         let first = &list[0];
         for other in &list[1..] {
-            if other.2 != first.2 {
+            if other.id != first.id {
                 out.push(format!(
                     "`{name}` names two different items: crate {} ({}:{}, `{}::{}`) and crate {} \
                      ({}:{}, `{}::{}`): rename one",
-                    first.0.package,
-                    first.0.lib,
-                    first.1.line,
-                    first.2 .0,
-                    first.2 .1,
-                    other.0.package,
-                    other.0.lib,
-                    other.1.line,
-                    other.2 .0,
-                    other.2 .1,
+                    first.krate.package,
+                    first.krate.lib,
+                    first.export.line,
+                    first.id.0,
+                    first.id.1,
+                    other.krate.package,
+                    other.krate.lib,
+                    other.export.line,
+                    other.id.0,
+                    other.id.1,
                 ));
             }
         }
@@ -424,6 +441,11 @@ fn every_public_item_has_one_path_and_no_two_crates_share_a_name() {
             "NAMESPACES names {p}::{n}, which is no longer a `pub mod`: remove it from the list"
         );
     }
+    assert_eq!(
+        NAMESPACES.len(),
+        7,
+        "docs/ARCHITECTURE.md (\"One path per public item\") says seven namespaces: update it"
+    );
     let found = problems(&all);
     assert!(found.is_empty(), "{}", found.join("\n"));
 }
