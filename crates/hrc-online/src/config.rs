@@ -17,7 +17,7 @@ use crate::human_settings::HumanAgentSettings;
 
 /// A validated configuration of an online (or offline-replay) run, from a [`Scenario`]'s `[task]`,
 /// `[cost]`, `[planner]`, `[robot]`, `[controller]`, `[sim]`, `[online]`, `[human_agent]` and
-/// `[phases]` sections. Public fields may be changed before [`crate::run`] (the sweep does); call
+/// `[phases]` sections. Public fields may be changed before [`crate::run_mode`] (the sweep does); call
 /// [`OnlineConfig::validate`] after changing them. The controller of the run is built from
 /// [`ControllerConfig::from`] of it (the controller's fields, with `sim.dt`, `sim.q0` and
 /// `sim.reference`).

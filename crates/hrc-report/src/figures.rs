@@ -27,7 +27,7 @@ pub struct FigureOptions {
     /// Height \[px\], 100–8192. Default 500.
     pub height: u32,
     /// Maximum points drawn per series (min–max decimation, see
-    /// [`crate::figure::decimate_min_max`]); `0` draws all. Default 2000.
+    /// [`crate::decimate_min_max`]); `0` draws all. Default 2000.
     pub max_points: usize,
     /// NaN / ±inf handling. Default [`NonFinitePolicy::Error`].
     pub non_finite: NonFinitePolicy,

@@ -23,7 +23,7 @@ pub struct ReportInput {
     pub figures: Vec<Figure>,
     /// The `arm.gif` bytes, inlined as a `data:image/gif;base64` URI (optional).
     pub animation_gif: Option<Vec<u8>>,
-    /// The arm's motion for the inlined 3-D viewer (optional; see [`crate::viewer`]).
+    /// The arm's motion for the inlined 3-D viewer (optional; see [`crate::ArmTrace`] and [`crate::viewer_section`]).
     pub arm_trace: Option<ArmTrace>,
     /// Configurations side by side, shown above the metrics (optional).
     pub side_by_side: Option<SideBySide>,

@@ -70,7 +70,7 @@ pub enum RobotError {
         /// What is wrong.
         reason: String,
     },
-    /// A URDF link with unphysical inertial data (see [`crate::validate`]).
+    /// A URDF link with unphysical inertial data (the physical checks of `validate.rs`, relative tolerance [`crate::TRIANGLE_TOL`]).
     #[error("invalid link `{link}`: {reason}")]
     InvalidLink {
         /// Link name.

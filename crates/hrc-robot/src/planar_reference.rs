@@ -6,7 +6,7 @@
 //! q̇_d = J⁺ ẋ*,   q̈_d = J⁺ (ẍ* − J̇ q̇_d),   J⁺ = Jᵀ (J Jᵀ + λ² I)⁻¹
 //! ```
 //!
-//! with the damping `λ²` of [`crate::dls::damping2`] below `σ_min = threshold`.
+//! with the damping `λ²` of [`crate::damping2`] below `σ_min = threshold`.
 
 use nalgebra::{Matrix2, Vector2};
 
@@ -34,7 +34,7 @@ pub struct PlanarPoint {
 }
 
 /// The damping settings of [`planar_point`]: `threshold` ε (m) and `max_damping` λ_max (m) of
-/// [`crate::dls::damping2`].
+/// [`crate::damping2`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlanarDamping {
     /// `σ_min` below which the inverse is damped (m).

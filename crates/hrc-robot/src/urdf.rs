@@ -47,7 +47,7 @@ fn urdf_err(path: &str, message: impl Into<String>) -> RobotError {
 
 impl RobotModel {
     /// Loads a URDF file (at most [`MAX_URDF_BYTES`], a regular file). Fixed joints are merged
-    /// into the parent body; every link becomes a frame. See [`crate::urdf`].
+    /// into the parent body; every link becomes a frame. Limits: [`crate::MAX_URDF_BYTES`], [`crate::MAX_XML_DEPTH`], [`crate::MAX_URDF_DOF`].
     /// A missing `effort` or `velocity` limit is "none"; an explicit 0 is refused naming the
     /// joint ([`crate::UrdfOptions`] changes that).
     pub fn from_urdf_file(path: impl AsRef<Path>) -> Result<Self> {

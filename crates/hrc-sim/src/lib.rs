@@ -9,7 +9,7 @@
 //! 2. [`Plant`]: `M(q) q̈ + C(q, q̇) q̇ + G(q) = τ + Jᵀ f_h` (eq. `robot_joint`), `f_h` from the plan,
 //!    optionally with a payload / link-mass mismatch ([`plant_model`], applied once per run).
 //! 3. [`Simulation`]: the one closed loop: the plant, a [`TorqueSource`] (reference source +
-//!    controller) and a [`HumanAgent`] ([`human::PrescribedHuman`], [`human::ImpedanceHuman`]),
+//!    controller) and a [`HumanAgent`] ([`PrescribedHuman`], [`ImpedanceHuman`]),
 //!    one RK4 of `[q; q̇; z]` at `dt`. The online mode (`hrc_online::OnlineLoop`) is this loop with
 //!    its own torque source and the impedance human.
 //! 4. [`run_closed_loop`]: the offline run: [`Simulation`] with the plan's reference stream and any

@@ -65,7 +65,7 @@ pub struct StepInputs {
     /// The plan's human force `f_h*` at the stages (N): what a prescribed human applies.
     pub planned_force: [[f64; 3]; 4],
     /// The task point the robot commands at the stages (m): what a human that follows the
-    /// reference pulls against ([`crate::human::ImpedanceHuman`] with `drive = reference`).
+    /// reference pulls against ([`crate::ImpedanceHuman`] with `drive = reference`).
     pub task_point: [[f64; 3]; 4],
     /// The end-effector motion at the step's start when the source measured it at that very state
     /// (saves stage 0's kinematics; `None`: the plant computes it when the human needs it).
