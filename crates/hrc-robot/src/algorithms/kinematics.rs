@@ -89,7 +89,7 @@ pub(crate) fn jacobian_column(
     Motion::new(s.lin + s.ang.cross(p), s.ang)
 }
 
-pub(super) fn jacobian_pass(model: &RobotModel, data: &mut RobotData, q: &[f64], frame: FrameId) {
+pub(crate) fn jacobian_pass(model: &RobotModel, data: &mut RobotData, q: &[f64], frame: FrameId) {
     fk_pass(model, data, q);
     let p = frame_placement_after_fk(model, data, frame).trans;
     let body = model.frames[frame.0].body;

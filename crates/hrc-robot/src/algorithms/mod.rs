@@ -34,9 +34,8 @@ pub(crate) fn check_data(model: &RobotModel, data: &RobotData) -> Result<()> {
     Ok(())
 }
 
-use kinematics::jacobian_pass;
 pub(crate) use kinematics::{
-    check_task_dim, fk_pass, jacobian_column, position_jacobian_cols,
+    check_task_dim, fk_pass, jacobian_column, jacobian_pass, position_jacobian_cols,
     position_jacobian_cols_after_fk,
 };
 pub use kinematics::{
