@@ -18,7 +18,7 @@
 //! 4. the torque source checks the new state (divergence, limits).
 //!
 //! The offline run (`crate::run_closed_loop_into`) is this loop with the plan's reference stream and a
-//! prescribed human; the online run (`hrc_online::ClosedLoop`) is this loop with the online planner
+//! prescribed human; the online run (`hrc_online::OnlineLoop`) is this loop with the online planner
 //! and the human's force dynamics. A step allocates nothing.
 
 use hrc_model::rk4::{self, Scratch};
@@ -65,7 +65,7 @@ pub struct StepInputs {
     /// The plan's human force `f_h*` at the stages (N): what a prescribed human applies.
     pub planned_force: [[f64; 3]; 4],
     /// The task point the robot commands at the stages (m): what a human that follows the
-    /// reference pulls against ([`crate::human::ImpedanceHuman`] with `drive = reference`).
+    /// reference pulls against ([`crate::ImpedanceHuman`] with `drive = reference`).
     pub task_point: [[f64; 3]; 4],
     /// The end-effector motion at the step's start when the source measured it at that very state
     /// (saves stage 0's kinematics; `None`: the plant computes it when the human needs it).

@@ -2,13 +2,11 @@
 //! impedance human, checked against the work–energy identity of the plant.
 
 use hrc_model::Gains;
-use hrc_sim::human::{
-    HumanDriveFrom, HumanImpedance, ImpedanceHuman, ImpedanceSettings, PoseSource,
-};
 use hrc_sim::{
     AppliedForces, Command, ForceSensor, HumanAgent, HumanReading, LoopState, Plant, Rng,
     RunStatus, Schedule, Simulation, StepInputs, TipMotion, TorqueSource,
 };
+use hrc_sim::{HumanDriveFrom, HumanImpedance, ImpedanceHuman, ImpedanceSettings, PoseSource};
 use nalgebra::{SMatrix, SVector};
 
 /// A limp robot: `τ = 0`; it records what the loop showed it.
@@ -248,7 +246,7 @@ fn the_human_target_changes_at_its_time_and_a_prescribed_human_has_no_state() {
     assert_eq!(h.intent(1.5 - 1e-12), target);
     assert_eq!(h.intent(1.5), after);
     assert!(!h.tip_from_plant());
-    let p = hrc_sim::human::PrescribedHuman::new(3);
+    let p = hrc_sim::PrescribedHuman::new(3);
     assert_eq!(
         (p.state_len(), p.force_len(), p.tip_from_plant()),
         (0, 3, false)
