@@ -9,7 +9,7 @@
 mod common;
 use common::*;
 
-use hrc_online::{run, OnlineConfig, OnlineResult};
+use hrc_online::{run_mode, OnlineConfig, OnlineResult};
 use hrc_robot::{JointLimits, RobotModel};
 use hrc_rt::TunedSystem;
 use hrc_rt::{planar_system, ControlTick, ControllerConfig, Mode, OnlineCore, TaskSystem};
@@ -54,7 +54,7 @@ struct Seen {
 /// Runs `cfg` in `mode` to the end and checks the drive against the twin; returns the result and
 /// what the run exercised.
 fn check(cfg: &OnlineConfig, mode: Mode) -> (OnlineResult, Seen) {
-    let r = run(cfg, mode).unwrap();
+    let r = run_mode(cfg, mode).unwrap();
     assert!(r.status.is_ok(), "{:?}", r.status);
     assert_eq!(r.series.len(), r.schedule.steps + 1);
     let (core, ticks) = twin(cfg, mode, &r);
@@ -253,7 +253,7 @@ fn limited_model(m: &RobotModel, upper: f64, effort: [f64; 2]) -> RobotModel {
 #[test]
 fn offline_limit_margins_and_torque_ratios_are_the_cores() {
     let base = quiet_config(handover_config());
-    let free = run(&base, Mode::Offline).unwrap();
+    let free = run_mode(&base, Mode::Offline).unwrap();
     let (mut lo, mut hi, mut peak) = (f64::INFINITY, f64::NEG_INFINITY, [0.0f64; 2]);
     for s in &free.series {
         lo = lo.min(s.q[1]);
