@@ -107,7 +107,13 @@ fn settings_errors_name_the_field() {
 /// (`origin = "goal"`) is the same online configuration (world coordinates) and run.
 #[test]
 fn task_origin_is_applied_to_the_world_boundary() {
-    let src = std::fs::read_to_string(scenario_path()).unwrap();
+    // The shipped file sets `origin = "goal"`; `src` is the same task without it.
+    let shipped = std::fs::read_to_string(scenario_path()).unwrap();
+    let line = shipped
+        .lines()
+        .find(|l| l.starts_with("origin = \"goal\""))
+        .unwrap();
+    let src = shipped.replace(line, "");
     let shifted = src.replace("[task]", "[task]\norigin = \"goal\"");
     let a = OnlineConfig::from_scenario(
         &hrc_scenario::Scenario::from_toml_str(&src, "a.toml").unwrap(),

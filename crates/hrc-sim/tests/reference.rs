@@ -370,12 +370,13 @@ fn interpolated_redundancy_reference_matches_the_full_resolution() {
     assert_eq!(l4.qdd_d, l1.qdd_d);
 }
 
-/// `scenarios/handover_change.toml` replayed offline: its plan leaves the 2 m reach of the planar
-/// arm for about half a second (up to 2.23 m). With `sim.unreachable = "hold"` (default) the
+/// `scenarios/handover_change.toml` without its `task.origin` replayed offline
+/// ([`common::out_of_reach_plan`]): its plan leaves the 2 m reach of the planar arm for about
+/// 0.66 s (up to 2.23 m). With `sim.unreachable = "hold"` (default) the
 /// reference holds on the reach boundary and reports the span; with `"error"` it refuses.
 #[test]
 fn unreachable_plan_points_are_held_on_the_boundary_and_reported() {
-    let (_, plan) = shipped("handover_change.toml");
+    let plan = out_of_reach_plan();
     let r = robot();
     let dt = 1e-3;
     let samples = 8001;

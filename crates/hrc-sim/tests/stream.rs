@@ -47,7 +47,7 @@ fn assert_stream_matches(
 
 #[test]
 fn streamed_planar_reference_with_held_points_is_the_whole_one() {
-    let (_, plan) = shipped("handover_change.toml");
+    let plan = out_of_reach_plan();
     let r = robot();
     // 12 s at 1 ms (past tf = 8 s), the held span (≈ 6.7–7.4 s) in the second chunk.
     let whole = assert_stream_matches(&plan, &r, 1e-3, 12_001, &ReferenceOptions::default(), 1);

@@ -40,6 +40,24 @@ pub fn shipped(file: &str) -> (hrc_scenario::Scenario, AnyPlan) {
     (sc, plan)
 }
 
+/// A plan that leaves the planar arm's 2 m reach for about 0.66 s (up to 2.23 m):
+/// `scenarios/handover_change.toml` without its `task.origin = "goal"` line (the file before
+/// 2026-12-24), whose human pulls toward the world origin.
+pub fn out_of_reach_plan() -> AnyPlan {
+    let path = format!(
+        "{}/../../scenarios/handover_change.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let src = std::fs::read_to_string(&path).unwrap();
+    let line = src
+        .lines()
+        .find(|l| l.starts_with("origin = \"goal\""))
+        .expect("handover_change.toml sets origin = \"goal\"");
+    let src = src.replace(line, "");
+    let sc = hrc_scenario::Scenario::from_toml_str(&src, "handover_change.toml").unwrap();
+    sc.plan().unwrap()
+}
+
 pub fn robot() -> RobotModel {
     hrc_robot::load_robot("planar2").unwrap()
 }
