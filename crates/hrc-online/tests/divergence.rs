@@ -5,7 +5,7 @@
 mod common;
 
 use hrc_online::{run_mode, OnlineConfig};
-use hrc_robot::{JointLimits, RobotModel};
+use hrc_robot::JointLimits;
 use hrc_rt::Mode;
 use hrc_sim::{DivergenceReason, RunStatus};
 
@@ -14,15 +14,7 @@ fn with_upper_limit(cfg: &OnlineConfig, upper: f64) -> OnlineConfig {
     let m = &cfg.robot_model;
     let mut limits = m.joint_limits();
     limits[1] = JointLimits { upper, ..limits[1] };
-    let limited = RobotModel::from_parts(
-        m.name(),
-        m.joints().to_vec(),
-        m.frames().to_vec(),
-        limits,
-        m.gravity(),
-        m.ee_frame(),
-    )
-    .unwrap();
+    let limited = m.with_joint_limits(limits).unwrap();
     let mut c = cfg.clone();
     c.robot_model = limited;
     c

@@ -233,15 +233,7 @@ fn limited_model(m: &RobotModel, upper: f64, effort: [f64; 2]) -> RobotModel {
             ..limits[i]
         };
     }
-    RobotModel::from_parts(
-        m.name(),
-        m.joints().to_vec(),
-        m.frames().to_vec(),
-        limits,
-        m.gravity(),
-        m.ee_frame(),
-    )
-    .unwrap()
+    m.with_joint_limits(limits).unwrap()
 }
 
 /// The quiet scenario offline on an arm whose joint 2 passes its upper limit (the divergence check

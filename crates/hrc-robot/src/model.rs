@@ -251,6 +251,19 @@ pub(crate) const NO_PARENT: usize = usize::MAX;
 pub const DEFAULT_GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
 
 impl RobotModel {
+    /// The same model with other joint limits (checked as by [`RobotModel::from_parts`]: one
+    /// per joint, ordered bounds, positive effort and velocity limits).
+    pub fn with_joint_limits(&self, limits: Vec<JointLimits>) -> Result<Self> {
+        Self::from_parts(
+            self.name(),
+            self.joints.clone(),
+            self.frames.clone(),
+            limits,
+            self.gravity,
+            self.ee_frame,
+        )
+    }
+
     /// Builds a model from its parts (used by the URDF loader and the built-in models).
     ///
     /// `limits[i]` are the limits of joint `i` ([`JointLimits`]: rad or m, N·m or N, rad/s or m/s).
@@ -537,15 +550,7 @@ mod cache_tests {
                 velocity: 2.175
             }
         );
-        let rebuilt = RobotModel::from_parts(
-            panda.name(),
-            panda.joints.clone(),
-            panda.frames.clone(),
-            limits.clone(),
-            panda.gravity,
-            panda.ee_frame,
-        )
-        .unwrap();
+        let rebuilt = panda.with_joint_limits(limits.clone()).unwrap();
         assert_eq!(rebuilt.joint_limits(), limits);
         for (bad, what) in [
             (
@@ -573,16 +578,7 @@ mod cache_tests {
         ] {
             let mut l = limits.clone();
             l[3] = bad;
-            let e = RobotModel::from_parts(
-                "p",
-                panda.joints.clone(),
-                panda.frames.clone(),
-                l,
-                panda.gravity,
-                panda.ee_frame,
-            )
-            .unwrap_err()
-            .to_string();
+            let e = panda.with_joint_limits(l).unwrap_err().to_string();
             assert!(e.contains("panda_joint4") && e.contains(what), "{e}");
         }
     }
