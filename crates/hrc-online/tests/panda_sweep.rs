@@ -71,32 +71,31 @@ fn an_intent_change_outside_the_horizon_is_an_error_naming_the_key() {
     assert!(sweep_config(&cfg, 1, 7, (0, 1)).is_err());
 }
 
-/// The full sweep of docs/ONLINE.md §7.1 (about 6 min on the shared 2-core machine; run with
+/// The full sweep of docs/ONLINE.md §7.1 (time-sliced re-plans, the default; under a minute on the
+/// idle 2-core machine, 6 min at load ≈ 13; run with
 /// `cargo test --release -p hrc-online --test suite panda_sweep:: -- --ignored`).
 #[test]
 #[ignore]
 fn panda_sweep_1000_runs() {
     let s = panda_change();
-    let t = std::time::Instant::now();
     let rows = sweep_scenario(&s, 1000, 7, (0, 1)).unwrap();
     let sum = summarize(&rows);
-    eprintln!("1000 runs in {:.1} s", t.elapsed().as_secs_f64());
     eprintln!("{}", serde_json::to_string_pretty(&sum).unwrap());
-    assert_eq!(sum.successes, 992, "{sum:?}");
-    assert_eq!(sum.failure_modes.get("missed_target"), Some(&8), "{sum:?}");
+    assert_eq!(sum.successes, 991, "{sum:?}");
+    assert_eq!(sum.failure_modes.get("missed_target"), Some(&9), "{sum:?}");
     assert_eq!(sum.failure_modes.len(), 1, "{sum:?}");
     assert!(rows
         .iter()
         .all(|r| r.status == "ok" && r.final_distance.is_finite()));
     assert!((sum.median_final_distance - 0.0033).abs() < 5e-4, "{sum:?}");
-    assert!((sum.max_final_distance - 0.0133).abs() < 5e-4, "{sum:?}");
+    assert!((sum.max_final_distance - 0.01143).abs() < 5e-4, "{sum:?}");
     assert!((sum.max_force - 9.7).abs() < 0.05, "{sum:?}");
-    assert!((sum.mean_replans - 7.67).abs() < 0.01, "{sum:?}");
+    assert!((sum.mean_replans - 7.689).abs() < 0.01, "{sum:?}");
     let missed: Vec<usize> = rows.iter().filter(|r| !r.success).map(|r| r.run).collect();
-    assert_eq!(missed, [37, 177, 442, 444, 653, 724, 747, 972]);
+    assert_eq!(missed, [37, 137, 442, 517, 618, 724, 747, 895, 947]);
     let limited = rows.iter().filter(|r| r.limiter_ticks > 100).count();
     let most = rows.iter().map(|r| r.limiter_ticks).max().unwrap();
-    assert_eq!((limited, most), (183, 2653));
+    assert_eq!((limited, most), (182, 2660));
 }
 
 /// The observer's start-up transient (docs/ONLINE.md §7.1, "not fixed"): the force filter starts at
