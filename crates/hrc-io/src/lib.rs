@@ -15,9 +15,13 @@
 //! - [`install_signal_cleanup`]: on SIGINT/SIGTERM the live staging files are removed and the
 //!   process exits with 130/143. Every other exit path (errors, disk full) removes them by drop.
 //!
+//! - [`push_f64`] and [`CsvRow`]: the text of the numbers in the result CSVs, exactly as Rust's
+//!   `{}` writes an `f64`, without a `String` per number.
+//!
 //! A rename is atomic on one file system, so a final name never holds a half-written file.
 
 mod budget;
+mod float_text;
 mod set;
 mod staging;
 
@@ -25,5 +29,6 @@ pub use budget::{
     parse_size, read_memory_budget, BadBudgetEnv, BudgetSources, MemoryBudget, MemoryLimit,
     MemoryLimitKind, BUDGET_ENV,
 };
+pub use float_text::{push_f64, CsvRow};
 pub use set::{check_file_name, Staged, StagedWriter, LOCK_FILE, LOCK_WAIT_ENV, MANIFEST_FILE};
 pub use staging::{install_signal_cleanup, remove_all_staging, write_file_atomic, STAGING_SUFFIX};

@@ -8,7 +8,8 @@
 //! iteration count (and a checksum of its outputs, so that nothing is optimized away). Workloads:
 //! `rnea` (Panda RNEA), `panda_tick` and `planar_tick` (one `OnlineController::step` on the
 //! recorded states of a closed-loop run, adaptation off), `panda_resweep_tick` (the heaviest tick
-//! of a time-sliced re-plan, adaptation on), `paper_plan` (the paper scenario's plan),
+//! of a time-sliced re-plan, adaptation on), `paper_plan` (the paper scenario's plan), `csv_rows`
+//! (1000 rows of a 7-joint `tracking.csv` and `human_force.csv`: the numbers' text),
 //! `panda_online_10s` and `panda_offline_10s` (a 10 s online and offline Panda run: their ratio is
 //! docs/ONLINE.md's "online / offline" figure).
 
@@ -130,6 +131,38 @@ fn measured_rnea(model: &hrc_robot::RobotModel, states: &[[[f64; 7]; 3]]) -> f64
     sum
 }
 
+/// `rows` rows of a 7-joint `tracking.csv` and its `human_force.csv` through [`hrc_sim::CsvSink`]
+/// into memory (the numbers' text, `hrc_io::push_f64`, and the CSV writer), from states prepared
+/// outside the measured function; returns the bytes written.
+#[inline(never)]
+fn measured_csv_rows(states: &[[[f64; 7]; 3]]) -> f64 {
+    use hrc_sim::SampleSink;
+    let mut sink = hrc_sim::CsvSink::new(Vec::new(), Vec::new(), 7, 3).expect("the sink");
+    for (k, [q, dq, tau]) in states.iter().enumerate() {
+        let f = [tau[0], tau[1], tau[2]];
+        let s = hrc_sim::Sample {
+            t: k as f64 * 1e-3,
+            q,
+            q_d: dq,
+            dq,
+            dq_d: q,
+            e: tau,
+            e_dot: dq,
+            e_c: q,
+            tau,
+            k_r: 0.5 + q[0],
+            theta_norm: 0.0,
+            theta: &[],
+            saturated: 0,
+            fh: &f,
+            fh_rate: &f,
+        };
+        sink.push(black_box(&s)).expect("into memory");
+    }
+    let (tracking, force) = sink.finish().expect("into memory");
+    (tracking.len() + force.len()) as f64
+}
+
 #[inline(never)]
 fn measured_plan(s: &Scenario) -> f64 {
     black_box(s.plan().expect("the paper plan"));
@@ -163,6 +196,7 @@ fn main() {
         "planar_tick" => ticks(scenario_config("handover_change.toml", false), 4000),
         "panda_resweep_tick" => resweep_tick(scenario_config("panda_handover_change.toml", true)),
         "paper_plan" => (1, measured_plan(&Scenario::paper())),
+        "csv_rows" => (1000, measured_csv_rows(&rnea_states(1000))),
         "panda_online_10s" => (
             1,
             measured_online_run(&panda_common::online_panda10_config()),
@@ -171,7 +205,7 @@ fn main() {
         other => {
             eprintln!(
                 "unknown workload `{other}`: expected rnea, panda_tick, planar_tick, \
-                 panda_resweep_tick, paper_plan, panda_online_10s or panda_offline_10s"
+                 panda_resweep_tick, paper_plan, csv_rows, panda_online_10s or panda_offline_10s"
             );
             std::process::exit(2);
         }

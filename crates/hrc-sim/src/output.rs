@@ -1,6 +1,7 @@
 //! `tracking.csv`, the four-controller comparison and `compare.csv`.
 
 use hrc_control::{build_controller, ControllerKind, ControllerSettings};
+use hrc_io::CsvRow;
 use hrc_planner::AnyPlan;
 use hrc_robot::RobotModel;
 use serde::Serialize;
@@ -23,18 +24,16 @@ pub fn tracking_header(n: usize) -> Vec<String> {
     h
 }
 
-fn tracking_rows(result: &SimResult) -> impl Iterator<Item = Vec<String>> + '_ {
+/// Row `k` of `tracking.csv` into `row`.
+fn tracking_row(result: &SimResult, k: usize, row: &mut CsvRow) {
     let s = &result.series;
-    let n = s.n;
-    (0..s.len()).map(move |k| {
-        let mut r = Vec::with_capacity(8 * n + 2);
-        r.push(s.t[k].to_string());
-        for v in [&s.q, &s.q_d, &s.dq, &s.dq_d, &s.e, &s.e_c, &s.tau] {
-            r.extend(s.row(v, k).iter().map(|x| x.to_string()));
+    row.number(s.t[k]);
+    for v in [&s.q, &s.q_d, &s.dq, &s.dq_d, &s.e, &s.e_c, &s.tau] {
+        for &x in s.row(v, k) {
+            row.number(x);
         }
-        r.push(s.k_r[k].to_string());
-        r
-    })
+    }
+    row.number(s.k_r[k]);
 }
 
 /// The text of `tracking.csv`: header [`tracking_header`], one row per controller sample, numbers in
@@ -45,7 +44,8 @@ pub fn tracking_csv(result: &SimResult) -> Result<String, SimError> {
     csv_text(
         "tracking.csv",
         &tracking_header(result.series.n),
-        tracking_rows(result),
+        result.series.len(),
+        |k, row| tracking_row(result, k, row),
     )
 }
 
@@ -60,11 +60,12 @@ fn completed(result: &SimResult) -> Result<(), SimError> {
     }
 }
 
-/// `header` and `rows` as CSV text (`name` for messages).
+/// `header` and `rows` rows, each filled by `fill(k, row)`, as CSV text (`name` for messages).
 fn csv_text(
     name: &str,
     header: &[String],
-    rows: impl Iterator<Item = Vec<String>>,
+    rows: usize,
+    mut fill: impl FnMut(usize, &mut CsvRow),
 ) -> Result<String, SimError> {
     let err = |e: &dyn std::fmt::Display| SimError::Io {
         path: name.into(),
@@ -72,8 +73,11 @@ fn csv_text(
     };
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record(header).map_err(|e| err(&e))?;
-    for r in rows {
-        w.write_record(&r).map_err(|e| err(&e))?;
+    let mut row = CsvRow::new();
+    for k in 0..rows {
+        row.clear();
+        fill(k, &mut row);
+        w.write_record(row.fields()).map_err(|e| err(&e))?;
     }
     let bytes = w.into_inner().map_err(|e| err(&e))?;
     String::from_utf8(bytes).map_err(|e| err(&e))
@@ -103,14 +107,14 @@ pub fn human_force_csv(result: &SimResult) -> Result<String, SimError> {
     completed(result)?;
     let s = &result.series;
     let header = human_force_header(s.n_e);
-    let rows = (0..if s.n_e == 0 { 0 } else { s.len() }).map(|k| {
+    let rows = if s.n_e == 0 { 0 } else { s.len() };
+    csv_text("human_force.csv", &header, rows, |k, row| {
         let r = k * s.n_e..(k + 1) * s.n_e;
-        std::iter::once(s.t[k])
-            .chain(s.fh[r.clone()].iter().chain(&s.fh_rate[r]).copied())
-            .map(|v| v.to_string())
-            .collect()
-    });
-    csv_text("human_force.csv", &header, rows)
+        row.number(s.t[k]);
+        for &v in s.fh[r.clone()].iter().chain(&s.fh_rate[r]) {
+            row.number(v);
+        }
+    })
 }
 
 /// Streams `tracking.csv` and `human_force.csv` as the samples arrive: the same bytes as
@@ -120,7 +124,7 @@ pub struct CsvSink<W: std::io::Write> {
     tracking: csv::Writer<W>,
     force: csv::Writer<W>,
     n_e: usize,
-    row: Vec<String>,
+    row: CsvRow,
 }
 
 fn csv_err(name: &str, e: impl std::fmt::Display) -> SimError {
@@ -143,7 +147,7 @@ impl<W: std::io::Write> CsvSink<W> {
             tracking: t,
             force: f,
             n_e,
-            row: Vec::with_capacity(8 * n + 2),
+            row: CsvRow::new(),
         })
     }
 
@@ -163,23 +167,26 @@ impl<W: std::io::Write> CsvSink<W> {
 
 impl<W: std::io::Write> crate::SampleSink for CsvSink<W> {
     fn push(&mut self, s: &crate::Sample<'_>) -> Result<(), SimError> {
-        self.row.clear();
-        self.row.push(s.t.to_string());
+        let row = &mut self.row;
+        row.clear();
+        row.number(s.t);
         for v in [s.q, s.q_d, s.dq, s.dq_d, s.e, s.e_c, s.tau] {
-            self.row.extend(v.iter().map(|x| x.to_string()));
+            for &x in v {
+                row.number(x);
+            }
         }
-        self.row.push(s.k_r.to_string());
+        row.number(s.k_r);
         self.tracking
-            .write_record(&self.row)
+            .write_record(row.fields())
             .map_err(|e| csv_err("tracking.csv", e))?;
         if self.n_e > 0 {
-            self.row.clear();
-            self.row.push(s.t.to_string());
-            for v in s.fh.iter().chain(s.fh_rate) {
-                self.row.push(v.to_string());
+            row.clear();
+            row.number(s.t);
+            for &v in s.fh.iter().chain(s.fh_rate) {
+                row.number(v);
             }
             self.force
-                .write_record(&self.row)
+                .write_record(row.fields())
                 .map_err(|e| csv_err("human_force.csv", e))?;
         }
         Ok(())

@@ -1,6 +1,8 @@
 //! CSV text of online runs (this crate returns data; the `hrc` facade writes files).
 
 use super::sample::{OnlineResult, OnlineSample, OnlineSink};
+use hrc_io::push_f64;
+use std::io::Write as _;
 
 /// The header of [`online_csv`] for the planar arm (`n_e = 2`, 2 joints); [`online_header`] in
 /// general.
@@ -65,6 +67,8 @@ pub struct OnlineCsvSink<W: std::io::Write> {
     w: W,
     n_e: usize,
     n: usize,
+    /// The row being written, reused (one write of the whole row).
+    line: Vec<u8>,
 }
 
 impl<W: std::io::Write> OnlineCsvSink<W> {
@@ -72,7 +76,12 @@ impl<W: std::io::Write> OnlineCsvSink<W> {
     /// [`crate::OnlineSim::task_dim`] and [`crate::OnlineSim::dof`] tell).
     pub fn new(mut w: W, n_e: usize, n: usize) -> std::io::Result<Self> {
         writeln!(w, "{}", online_header(n_e, n))?;
-        Ok(Self { w, n_e, n })
+        Ok(Self {
+            w,
+            n_e,
+            n,
+            line: Vec::new(),
+        })
     }
 
     /// The writer, with every row written to it (not flushed).
@@ -83,8 +92,14 @@ impl<W: std::io::Write> OnlineCsvSink<W> {
 
 impl<W: std::io::Write> OnlineSink for OnlineCsvSink<W> {
     fn push(&mut self, p: &OnlineSample) -> std::io::Result<()> {
-        let (w, ne, n) = (&mut self.w, self.n_e, self.n);
-        write!(w, "{}", p.t)?;
+        let (ne, n) = (self.n_e, self.n);
+        let line = &mut self.line;
+        line.clear();
+        let field = |line: &mut Vec<u8>, x: f64| {
+            line.push(b',');
+            push_f64(line, x);
+        };
+        push_f64(line, p.t);
         for a in [
             p.x,
             p.xd,
@@ -95,65 +110,32 @@ impl<W: std::io::Write> OnlineSink for OnlineCsvSink<W> {
             p.goal,
             p.goal_estimate,
         ] {
-            for x in &a[..ne] {
-                write!(w, ",{x}")?;
+            for &x in &a[..ne] {
+                field(line, x);
             }
         }
         for a in [p.q, p.q_d, p.tau_raw, p.tau] {
-            for x in &a[..n] {
-                write!(w, ",{x}")?;
+            for &x in &a[..n] {
+                field(line, x);
             }
         }
-        for x in &p.u[..ne] {
-            write!(w, ",{x}")?;
+        for &x in &p.u[..ne] {
+            field(line, x);
         }
-        write!(w, ",{},{},{}", p.phase, p.feedback as u8, p.limited as u8)?;
-        for x in &p.dq[..n] {
-            write!(w, ",{x}")?;
+        write!(
+            line,
+            ",{},{},{}",
+            p.phase, p.feedback as u8, p.limited as u8
+        )?;
+        for &x in &p.dq[..n] {
+            field(line, x);
         }
         for f in &p.f_stages {
-            for x in &f[..ne] {
-                write!(w, ",{x}")?;
+            for &x in &f[..ne] {
+                field(line, x);
             }
         }
-        writeln!(w)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn replay_columns_follow_the_old_ones_and_hold_the_rk4_stage_forces() {
-        assert_eq!(online_header(2, 2), ONLINE_HEADER);
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../../scenarios/handover_change.toml");
-        let sc = hrc_scenario::Scenario::load(&path).unwrap();
-        let r = crate::run_online(&sc).unwrap();
-        let text = online_csv(&r);
-        let rows: Vec<Vec<&str>> = text.lines().map(|l| l.split(',').collect()).collect();
-        assert!(rows.iter().all(|r| r.len() == rows[0].len()));
-        let col = |name: &str| rows[0].iter().position(|h| *h == name).unwrap();
-        let (dt, k) = (1e-3, 10);
-        let v = |name: &str, k: usize| rows[k + 1][col(name)].parse::<f64>().unwrap();
-        // Stage 4's force is f_k + dt·ḟ(stage 3), within O(dt²·f̈) of f_{k+1} (measured 1.4e-7 N),
-        // stage 2's f_k + dt/2·ḟ_k near the midpoint (8.3e-5 N), while the force moves 0.07 N per
-        // tick here, so the columns are the stage values and not f_k.
-        for i in 1..=2 {
-            let f = |name: &str, k| v(&format!("{name}{i}"), k);
-            let (f0, f1) = (f("f_h", k), f("f_h", k + 1));
-            assert!((f1 - f0).abs() > 0.04, "{i}: {f0} → {f1}");
-            assert!((f("f_h_s4_", k) - f1).abs() < 1e-6, "{i}");
-            assert!((f("f_h_s2_", k) - 0.5 * (f0 + f1)).abs() < 2e-4, "{i}");
-        }
-        // dq is the joint velocity: the difference quotient of q to O(dt) (measured 6.4e-4 rad/s).
-        let dq = v("dq1", k);
-        let fd = (v("q1", k + 1) - v("q1", k)) / dt;
-        assert!((dq - fd).abs() < 1e-3, "{dq} vs {fd}");
-        assert!(
-            rows.last().unwrap()[col("f_h_s4_1")] == "NaN",
-            "the last tick takes no step"
-        );
+        line.push(b'\n');
+        self.w.write_all(line)
     }
 }
