@@ -23,68 +23,33 @@ pub fn push_f64(out: &mut Vec<u8>, x: f64) {
     }
     if may_differ_from_display(x) {
         use std::io::Write;
-        write!(out, "{x}").expect("writing to memory");
+        // Writing to a Vec<u8> cannot fail.
+        let _ = write!(out, "{x}");
         return;
     }
     let mut buf = ryu::Buffer::new();
     let text = buf.format_finite(x).as_bytes();
     // Without an exponent (1e-5 ≤ |x| < 1e16) Ryū's layout is Display's, but for the `.0` of an
     // integer.
-    if !text.contains(&b'e') {
+    let Some(e) = text.iter().position(|&c| c == b'e') else {
         out.extend_from_slice(text.strip_suffix(b".0").unwrap_or(text));
         return;
-    }
-    let (negative, text) = match text.split_first() {
+    };
+    // With an exponent, which here is only |x| < 1e-5 (from 1e15 up `Display` wrote it above), Ryū
+    // writes `d.ddde-x` or `de-x` (no leading or trailing zero digit); `Display` writes
+    // `0.` followed by x − 1 zeros and the digits.
+    let zeros = -parse_exponent(&text[e + 1..]) - 1;
+    let (negative, mantissa) = match text[..e].split_first() {
         Some((b'-', rest)) => (true, rest),
-        _ => (false, text),
+        _ => (false, &text[..e]),
     };
-    // With an exponent Ryū writes `d.ddde±x` or `de±x`.
-    let (mantissa, exponent) = match text.iter().position(|&c| c == b'e') {
-        Some(e) => (&text[..e], parse_exponent(&text[e + 1..])),
-        None => (text, 0),
-    };
-    // The digits without the point, and where the point goes: value = 0.DIGITS × 10^point.
-    let mut digits = [0u8; 24];
-    let mut len = 0;
-    let mut point = None;
-    for &c in mantissa {
-        if c == b'.' {
-            point = Some(len as i32);
-        } else {
-            digits[len] = c;
-            len += 1;
-        }
-    }
-    let mut point = point.unwrap_or(len as i32) + exponent;
-    let mut first = 0;
-    while first < len && digits[first] == b'0' {
-        first += 1;
-        point -= 1;
-    }
-    while len > first && digits[len - 1] == b'0' {
-        len -= 1;
-    }
+    debug_assert!(zeros >= 5, "Ryū writes an exponent below 1e-5 only");
     if negative {
         out.push(b'-');
     }
-    let digits = &digits[first..len];
-    if digits.is_empty() {
-        out.push(b'0');
-        return;
-    }
-    if point <= 0 {
-        out.extend_from_slice(b"0.");
-        out.extend(std::iter::repeat_n(b'0', (-point) as usize));
-        out.extend_from_slice(digits);
-    } else if point as usize >= digits.len() {
-        out.extend_from_slice(digits);
-        out.extend(std::iter::repeat_n(b'0', point as usize - digits.len()));
-    } else {
-        let (int, frac) = digits.split_at(point as usize);
-        out.extend_from_slice(int);
-        out.push(b'.');
-        out.extend_from_slice(frac);
-    }
+    out.extend_from_slice(b"0.");
+    out.extend(std::iter::repeat_n(b'0', zeros.max(0) as usize));
+    out.extend(mantissa.iter().filter(|&&c| c != b'.'));
 }
 
 /// Whether Ryū's digits may differ from `Display`'s, so that `Display` writes `x` (finite).
