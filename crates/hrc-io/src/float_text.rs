@@ -31,7 +31,14 @@ pub fn push_f64(out: &mut Vec<u8>, x: f64) {
     let text = buf.format_finite(x).as_bytes();
     // Without an exponent (1e-5 ≤ |x| < 1e16) Ryū's layout is Display's, but for the `.0` of an
     // integer.
-    let Some(e) = text.iter().position(|&c| c == b'e') else {
+    // (`contains` on bytes is the vectorized search; the position is looked up only for the rare
+    // exponent form.)
+    let e = if text.contains(&b'e') {
+        text.iter().rposition(|&c| c == b'e')
+    } else {
+        None
+    };
+    let Some(e) = e else {
         out.extend_from_slice(text.strip_suffix(b".0").unwrap_or(text));
         return;
     };
@@ -49,7 +56,11 @@ pub fn push_f64(out: &mut Vec<u8>, x: f64) {
     }
     out.extend_from_slice(b"0.");
     out.extend(std::iter::repeat_n(b'0', zeros.max(0) as usize));
-    out.extend(mantissa.iter().filter(|&&c| c != b'.'));
+    // `d` or `d.ddd`: the first digit, then the ones after the point.
+    if let Some((first, rest)) = mantissa.split_first() {
+        out.push(*first);
+        out.extend_from_slice(rest.get(1..).unwrap_or_default());
+    }
 }
 
 /// Whether Ryū's digits may differ from `Display`'s, so that `Display` writes `x` (finite).
