@@ -7,7 +7,9 @@
 //! in any order). Each row is one tick, given to [`OnlineController::step_tick`] as it is: the
 //! `[online.sensor]` chain then reads `f_meas` in its frame and sign.
 
-use std::fmt::Write as _;
+use std::io::Write as _;
+
+use hrc_io::push_f64;
 
 use super::config::OnlineConfig;
 use crate::{DivergenceReason, RunStatus};
@@ -185,11 +187,15 @@ pub fn replay_text(cfg: &OnlineConfig, log: &str) -> Result<ReplayResult, Replay
 /// [`replay_text`] of a parsed log on a controller (stepped from its current state).
 pub fn replay_log(ctl: &mut OnlineController, log: &ReplayLog) -> ReplayResult {
     let (n, ne) = (ctl.dof(), ctl.task_dim());
-    let mut csv = replay_header(ne, n);
-    csv.push('\n');
+    let mut csv = replay_header(ne, n).into_bytes();
+    csv.push(b'\n');
     let mut tau = [0.0; MAX_DOF];
     let mut status = RunStatus::Completed;
     let mut ticks = 0;
+    let field = |csv: &mut Vec<u8>, v: f64| {
+        csv.push(b',');
+        push_f64(csv, v);
+    };
     for r in &log.rows {
         let tick = match ctl.step_tick(r.t, &r.q[..n], &r.dq[..n], &r.f_meas[..ne], &mut tau[..n]) {
             Ok(tick) => tick,
@@ -204,10 +210,10 @@ pub fn replay_log(ctl: &mut OnlineController, log: &ReplayLog) -> ReplayResult {
             }
         };
         ticks += 1;
-        let _ = write!(csv, "{}", r.t);
+        push_f64(&mut csv, r.t);
         for a in [&tick.tau, &tick.tau_raw] {
-            for v in &a[..n] {
-                let _ = write!(csv, ",{v}");
+            for &v in &a[..n] {
+                field(&mut csv, v);
             }
         }
         for a in [
@@ -218,13 +224,13 @@ pub fn replay_log(ctl: &mut OnlineController, log: &ReplayLog) -> ReplayResult {
             &tick.goal,
             &tick.goal_estimate,
         ] {
-            for v in &a.as_slice()[..ne] {
-                let _ = write!(csv, ",{v}");
+            for &v in &a.as_slice()[..ne] {
+                field(&mut csv, v);
             }
         }
         for a in [&tick.q_d, &tick.dq_d] {
-            for v in &a[..n] {
-                let _ = write!(csv, ",{v}");
+            for &v in &a[..n] {
+                field(&mut csv, v);
             }
         }
         let _ = writeln!(
@@ -236,5 +242,8 @@ pub fn replay_log(ctl: &mut OnlineController, log: &ReplayLog) -> ReplayResult {
             tick.hold as u8
         );
     }
+    // Only ASCII (digits, signs, points, commas, the header's names) was written.
+    let csv = String::from_utf8(csv)
+        .unwrap_or_else(|e| String::from_utf8_lossy(e.as_bytes()).into_owned());
     ReplayResult { csv, ticks, status }
 }
