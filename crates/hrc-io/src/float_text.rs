@@ -1,13 +1,15 @@
 //! [`push_f64`]: a number's text in the result files, exactly as Rust's `{}` (`Display`) writes an
 //! `f64`, without `Display`'s formatting machinery or a `String` per number.
 //!
-//! `Display` writes the shortest decimal digits that read back to the same `f64` (ties to the
-//! nearest), laid out without an exponent: `1`, `0.1`, `-0`, `0.0000001`, `100000000000000000000`,
+//! `Display` writes the shortest decimal digits that read back to the same `f64` (the nearest
+//! of them; on an exact tie the upper one), laid out without an exponent: `1`, `0.1`, `-0`, `0.0000001`, `100000000000000000000`,
 //! and `NaN`, `inf`, `-inf`. Ryū (`ryu` crate; Adams, "Ryū: fast float-to-string conversion",
-//! PLDI 2018) computes the same shortest digits; its text (`1.0`, `1e-7`, `1e20`) is re-laid out
-//! here the way `Display` lays them out. The CSVs' bytes do not change:
-//! `crates/hrc-io/tests/float_text.rs` compares the two on every class of value and on millions
-//! of random bit patterns, and every CSV of the test suite is compared with its stored bytes.
+//! PLDI 2018) computes the same shortest digits but for exact ties (it takes the even one); its text (`1.0`, `1e-7`, `1e20`) is re-laid out
+//! here the way `Display` lays them out, and `Display` itself writes the numbers where the two could
+//! differ (`may_differ_from_display`). `crates/hrc-io/tests/float_text.rs` compares the two on
+//! every class of value, on millions of random bit patterns and on the values that could tie; the
+//! CSVs of `hrc run` on the paper, Panda and online scenarios and of `hrc replay` were
+//! `cmp`-identical to the build before (docs/BENCHMARKS.md, "The numbers in the CSVs").
 
 /// Appends `x` as `format!("{x}")` would write it.
 pub fn push_f64(out: &mut Vec<u8>, x: f64) {
