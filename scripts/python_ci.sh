@@ -37,6 +37,8 @@ cd "$ROOT"
 "$VENV/bin/python" -c "import hrc; print('hrc', hrc.__version__, 'from', hrc.__file__)"
 # Measured, not asserted (docs/BENCHMARKS.md "Python"): the numbers go to the log and to JSON.
 "$VENV/bin/python" benches/python/bench_overhead.py --json target/python-overhead.json
-HRC_CLI="$ROOT/target/release/hrc" HRC_FFI_LIB="$ROOT/target/release/libhrc_ffi.so" MPLBACKEND=Agg "$VENV/bin/python" -m pytest -q crates/hrc-py/tests
+# The tests in two worker processes (pytest-xdist; a file's tests stay in one worker, so that its
+# module fixtures, such as the local Ray cluster, start once): 45 s → 32 s here.
+HRC_CLI="$ROOT/target/release/hrc" HRC_FFI_LIB="$ROOT/target/release/libhrc_ffi.so" MPLBACKEND=Agg "$VENV/bin/python" -m pytest -q -n 2 --dist loadfile crates/hrc-py/tests
 end=$(date +%s)
 echo "python CI: install $((built - start)) s, tests $((end - built)) s, total $((end - start)) s"

@@ -30,6 +30,8 @@ pub fn controller_kind(name: &str) -> PyResult<ControllerKind> {
 #[pyclass(module = "hrc", frozen)]
 pub struct Run {
     report: hrc::RunReport,
+    /// `plan`, made on first access and then the same object (its rows evaluated once).
+    plan: std::sync::OnceLock<Option<Py<Plan>>>,
 }
 
 #[pymethods]
@@ -58,8 +60,16 @@ impl Run {
     }
 
     #[getter]
-    fn plan(&self) -> Option<Plan> {
-        self.report.plan.clone().map(|report| Plan { report })
+    fn plan(&self, py: Python<'_>) -> PyResult<Option<Py<Plan>>> {
+        if let Some(p) = self.plan.get() {
+            return Ok(p.as_ref().map(|p| p.clone_ref(py)));
+        }
+        let made = match self.report.plan.clone() {
+            Some(report) => Some(Py::new(py, Plan::new(report))?),
+            None => None,
+        };
+        let kept = self.plan.get_or_init(|| made);
+        Ok(kept.as_ref().map(|p| p.clone_ref(py)))
     }
     /// The columns of `tracking.csv` as float64 arrays: `t` (s), per joint `q1…` (rad), `q_ref1…`
     /// (reference, rad), `dq1…` (rad/s), `dq_ref1…` (rad/s), `e1…` (rad), `ec1…` (rad/s), `tau1…`
@@ -201,7 +211,10 @@ pub fn run(
     let report = py
         .detach(|| hrc::run(&inner, &opts))
         .map_err(|e| facade_error(py, "run", e))?;
-    Ok(Run { report })
+    Ok(Run {
+        report,
+        plan: std::sync::OnceLock::new(),
+    })
 }
 
 /// The four controllers on the scenario's plan: the rows of `compare.csv` as a list of dicts.

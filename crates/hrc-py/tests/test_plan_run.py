@@ -29,6 +29,21 @@ def test_plan_is_bit_identical_to_plan_csv(paper_cli_run):
         assert np.array_equal(p.u[:, j], cli[f"u{i}"])
 
 
+def test_plan_arrays_are_copies_of_rows_evaluated_once():
+    # The rows are kept after the first access (a loop over p.x[k] does not re-evaluate every
+    # sample); each access still returns a fresh array, so writing into one changes no other.
+    p = hrc.plan(hrc.Scenario.paper())
+    x = p.x
+    x[:] = 0.0
+    again = p.x
+    assert again is not x and np.abs(again).max() > 0.1
+    cols = p.columns()
+    assert np.array_equal(cols["x1"], again[:, 0]) and np.array_equal(cols["u2"], p.u[:, 1])
+    # A run's plan is made once too: the same object at every access.
+    r = hrc.run(hrc.Scenario.paper())
+    assert r.plan is r.plan and np.array_equal(r.plan.x, again)
+
+
 def test_run_tracking_is_bit_identical_to_tracking_csv(paper_cli_run):
     cli = read_csv(paper_cli_run / "tracking.csv")
     r = hrc.run(hrc.Scenario.paper())
