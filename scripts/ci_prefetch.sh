@@ -3,13 +3,14 @@
 # their pinned packages while cargo builds, so that the ROS 2 and Python steps find them ready.
 # The steps themselves still create and fill their venvs if this did not run (their `pip install`
 # of what is installed is a no-op), so each script keeps working alone. Only pip runs here, at
-# low priority: it is mostly unpacking and byte-compiling (about 60 CPU-s against 60-160 s of
-# wall time), which the build's two cores absorb.
+# low priority: it is mostly unpacking. Without byte-compiling (--no-compile; Python compiles a
+# module when it is first imported, and only the imported ones): the Python venv's install took
+# 57 CPU-s with it and 35 without (2026-12-24), on the cores the build needs.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 target="${CARGO_TARGET_DIR:-$ROOT/target}"
 mkdir -p "$target"
-PIP="--disable-pip-version-check -q"
+PIP="--disable-pip-version-check -q --no-compile"
 venv() { [ -x "$1/bin/python" ] || python3 -m venv "$1"; }
 # The same pins as scripts/python_ci.sh, scripts/ros_ci.sh and scripts/ros2_node_ci.sh.
 venv "$ROOT/target/python-venv"
