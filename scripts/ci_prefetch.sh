@@ -3,14 +3,15 @@
 # their pinned packages while cargo builds, so that the ROS 2 and Python steps find them ready.
 # The steps themselves still create and fill their venvs if this did not run (their `pip install`
 # of what is installed is a no-op), so each script keeps working alone. Only pip runs here, at
-# low priority: it is mostly unpacking. Without byte-compiling (--no-compile; Python compiles a
-# module when it is first imported, and only the imported ones): the Python venv's install took
-# 57 CPU-s with it and 35 without (2026-12-24), on the cores the build needs.
+# low priority: it is mostly unpacking and byte-compiling (57 CPU-s for the Python venv), which the
+# build's two cores absorb. Byte-compiling stays: this machine sets PYTHONDONTWRITEBYTECODE=1, so
+# without it every process compiles what it imports, every time (pip --no-compile saved 22 CPU-s
+# here and cost the Python tests 4.6 s of their 32 s, 2026-12-24).
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 target="${CARGO_TARGET_DIR:-$ROOT/target}"
 mkdir -p "$target"
-PIP="--disable-pip-version-check -q --no-compile"
+PIP="--disable-pip-version-check -q"
 venv() { [ -x "$1/bin/python" ] || python3 -m venv "$1"; }
 # The same pins as scripts/python_ci.sh, scripts/ros_ci.sh and scripts/ros2_node_ci.sh.
 venv "$ROOT/target/python-venv"
