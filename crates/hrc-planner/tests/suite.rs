@@ -10,6 +10,8 @@
 
 #[path = "errors.rs"]
 mod errors;
+#[path = "flop_floor.rs"]
+mod flop_floor;
 #[path = "online.rs"]
 mod online;
 #[path = "properties.rs"]
