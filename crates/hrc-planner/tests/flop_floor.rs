@@ -6,17 +6,12 @@
 mod common;
 #[path = "common/flops.rs"]
 mod flops;
-use common::{paper_boundary, paper_model};
-use hrc_planner::{plan_interaction, time_grid, RiccatiSettings};
+use common::paper_plan;
+use hrc_planner::{time_grid, Method};
 
 #[test]
 fn the_paper_plans_flop_count_is_the_documented_one() {
-    let plan = plan_interaction(
-        &paper_model(),
-        &paper_boundary(10.0),
-        &RiccatiSettings::default(),
-    )
-    .unwrap();
+    let plan = paper_plan(Method::Forward);
     let st = plan.stats();
     let steps = (st.forward_steps, st.costate_steps, st.rejected_steps);
     assert_eq!(steps, (260, 399, 5), "{st:?}");

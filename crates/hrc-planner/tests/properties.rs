@@ -43,12 +43,7 @@ fn feedback_law_reproduces_the_plan() {
 
 #[test]
 fn cost_identity_matches_quadrature() {
-    let plan = plan_interaction(
-        &paper_model(),
-        &paper_boundary(10.0),
-        &RiccatiSettings::default(),
-    )
-    .unwrap();
+    let plan = paper_plan(Method::Forward);
     let q = match &plan {
         AnyPlan::Planar(p) => p.cost_quadrature(20_000),
         _ => unreachable!(),
@@ -108,12 +103,7 @@ fn one_and_three_dimensional_tasks() {
 
 #[test]
 fn task_point_is_consistent_with_the_state() {
-    let plan = plan_interaction(
-        &paper_model(),
-        &paper_boundary(10.0),
-        &RiccatiSettings::default(),
-    )
-    .unwrap();
+    let plan = paper_plan(Method::Forward);
     // ẋ from task_point agrees with a central difference of x; ẍ with a difference of ẋ.
     let h = 1e-5;
     for t in [0.5, 3.0, 7.5] {
@@ -129,12 +119,7 @@ fn task_point_is_consistent_with_the_state() {
 #[test]
 fn solver_statistics_stay_in_band() {
     // Guards against a silent change to the integrator or its tolerances (STYLE §10).
-    let plan = plan_interaction(
-        &paper_model(),
-        &paper_boundary(10.0),
-        &RiccatiSettings::default(),
-    )
-    .unwrap();
+    let plan = paper_plan(Method::Forward);
     let st = plan.stats();
     eprintln!("{st:?}");
     assert_eq!(st.backward_steps, 0);

@@ -100,3 +100,12 @@ pub fn fixture(name: &str) -> Fixture {
     .unwrap();
     Fixture { t, rows, meta }
 }
+
+/// The paper plan (`tf = 10 s`) with the given method and otherwise default settings.
+pub fn paper_plan(method: hrc_planner::Method) -> hrc_planner::AnyPlan {
+    let settings = hrc_planner::RiccatiSettings {
+        method,
+        ..Default::default()
+    };
+    hrc_planner::plan_interaction(&paper_model(), &paper_boundary(10.0), &settings).unwrap()
+}
