@@ -3,7 +3,9 @@
 
 use std::path::Path;
 
-use hrc::{BudgetSources, MemoryBudget, MemoryLimitKind, MemoryRequest};
+use hrc::{
+    plan_memory, run_memory, BudgetSources, MemoryBudget, MemoryLimitKind, MemoryRequest, Scenario,
+};
 
 const MIB: u64 = 1 << 20;
 
@@ -176,4 +178,62 @@ fn this_process_has_a_budget() {
     let b = hrc::memory_budget().unwrap();
     assert!(b.bytes > 0);
     assert!(b.limits.iter().any(|l| l.kind == MemoryLimitKind::Physical));
+}
+
+// The estimates themselves (moved from a unit test of src/estimate.rs: they use only the
+// public API).
+fn with_duration(sc: &Scenario, duration: f64) -> Scenario {
+    let text = format!("{}\n[sim]\nduration = {duration}\n", sc.source());
+    Scenario::from_toml_str(&text, "long.toml").unwrap()
+}
+
+#[test]
+fn a_streamed_planar_run_needs_no_memory_per_step_and_a_stored_one_does() {
+    // 1e8 steps of the paper scenario: streamed, nothing grows (measured 11 MiB in all at
+    // 1e6 steps); stored, the series and its CSV text (856 B per sample; 0.55 kB measured).
+    let sc = with_duration(&Scenario::paper(), 1e5);
+    let res = hrc::resolve(&sc).unwrap();
+    let streamed = run_memory(&res, true);
+    assert_eq!(streamed.bytes, 0.0);
+    let stored = run_memory(&res, false);
+    assert!(stored.what.contains("1.000e8 steps"), "{}", stored.what);
+    assert!(
+        (stored.bytes / 1e8 - 856.0).abs() < 1e-3,
+        "{}",
+        stored.bytes
+    );
+    // A redundant arm's knots are streamed too (measured 13.7 MiB in all at 1e6 steps).
+    let src = include_str!("../../../scenarios/panda_handover.toml");
+    let src = src.replacen("[sim]\n", "[sim]\nduration = 1e5\n", 1);
+    let panda = Scenario::from_toml_str(&src, "panda.toml").unwrap();
+    assert_eq!(run_memory(&hrc::resolve(&panda).unwrap(), true).bytes, 0.0);
+}
+
+#[test]
+fn a_tiny_fixed_step_counts_the_planner_steps() {
+    // Issue #30: planner.fixed_step = 1e-7 over the paper's 10 s is 1e8 steps of 1696 + 496
+    // bytes per integration pair: 219 GB, refused before the solve allocates anything.
+    let src = Scenario::paper()
+        .source()
+        .replacen("rtol = 1e-10\n", "fixed_step = 1e-7\n", 1)
+        .replacen("atol = 1e-12\n", "", 1);
+    let sc = Scenario::from_toml_str(&src, "fixed.toml").unwrap();
+    let r = plan_memory(&sc, 1e-3).unwrap();
+    assert!(
+        r.what
+            .contains("1.000e8 planner steps per integration (planner.fixed_step = 0.0000001 s)"),
+        "{}",
+        r.what
+    );
+    // 1e8 costate steps of 496 bytes, 16 bytes per forward step and the checkpoints: 51.5 GB.
+    assert!(r.bytes > 5.12e10 && r.bytes < 5.16e10, "{}", r.bytes);
+    // The paper plan: the default adaptive steps' reservation, one step per 10 ms over 10 s,
+    // about 1000 steps of the forward sweep (1696 bytes, held whole: under 16 MiB) and of the
+    // costate (496 bytes): 2.19 MB; no samples (plan.csv is written as the rows are evaluated).
+    let paper = plan_memory(&Scenario::paper(), 1e-3).unwrap();
+    assert!(
+        paper.bytes > 2.15e6 && paper.bytes < 2.25e6,
+        "{}",
+        paper.bytes
+    );
 }
