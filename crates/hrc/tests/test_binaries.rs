@@ -63,3 +63,47 @@ fn every_test_file_is_compiled_by_a_test_target() {
         "test files that no test target compiles (add them to tests/suite.rs): {missing:?}"
     );
 }
+
+/// The `.rs` files under `dir`, recursively.
+fn rust_files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let p = entry.unwrap().path();
+        if p.is_dir() {
+            rust_files(&p, out);
+        } else if p.extension().is_some_and(|e| e == "rs") {
+            out.push(p);
+        }
+    }
+}
+
+/// A crate whose library or binary sets `test = false` (docs/TESTING.md, "CI build cost": no
+/// empty test harness) has no unit test in its sources: one added there would never run.
+#[test]
+fn no_unit_test_hides_in_a_target_that_cargo_test_skips() {
+    let crates = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let (mut checked, mut hidden) = (0, Vec::new());
+    for entry in std::fs::read_dir(&crates).unwrap() {
+        let dir = entry.unwrap().path();
+        let Ok(toml) = std::fs::read_to_string(dir.join("Cargo.toml")) else {
+            continue;
+        };
+        if !toml.lines().any(|l| l.trim() == "test = false") {
+            continue;
+        }
+        checked += 1;
+        let mut files = Vec::new();
+        rust_files(&dir.join("src"), &mut files);
+        for f in files {
+            let text = std::fs::read_to_string(&f).unwrap();
+            if text.contains("#[cfg(test)]") || text.contains("#[test]") {
+                hidden.push(f.display().to_string());
+            }
+        }
+    }
+    // hrc, hrc-ffi, hrc-io, hrc-ros-node and hrc-cli set it today.
+    assert!(checked >= 5, "found {checked} crates with test = false");
+    assert!(
+        hidden.is_empty(),
+        "unit tests that cargo test never runs: {hidden:?}"
+    );
+}
