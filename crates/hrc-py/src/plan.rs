@@ -176,7 +176,7 @@ impl Plan {
                 values: column_block(rows, 4 * n, j, 1),
             });
         }
-        columns_dict(py, cols)
+        columns_dict(py, &cols)
     }
     /// `columns()` as a pandas DataFrame (needs pandas).
     fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
@@ -215,11 +215,10 @@ pub fn plan(
 }
 
 /// A dict of named columns as numpy arrays.
-pub fn columns_dict<'py>(py: Python<'py>, cols: Vec<hrc::Column>) -> PyResult<Bound<'py, PyDict>> {
+pub fn columns_dict<'py>(py: Python<'py>, cols: &[hrc::Column]) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     for c in cols {
-        let n = c.values.len();
-        d.set_item(c.name, to_numpy(py, c.values, &[n])?)?;
+        d.set_item(&c.name, numpy::PyArray1::from_slice(py, &c.values))?;
     }
     Ok(d)
 }

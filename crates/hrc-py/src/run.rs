@@ -32,6 +32,32 @@ pub struct Run {
     report: hrc::RunReport,
     /// `plan`, made on first access and then the same object (its rows evaluated once).
     plan: std::sync::OnceLock<Option<Py<Plan>>>,
+    tables: Tables,
+}
+
+/// The columns of `tracking`, `human_force`, `online` and `offline`, each made on its first access
+/// and kept: `r.tracking["q1"][k]` in a loop costs a copy of the arrays, not the columns made anew
+/// from the series at every access (6.5 ms for the paper run's `tracking`; `online` is the CSV's
+/// text parsed back). Each access still returns new arrays.
+#[derive(Default)]
+struct Tables {
+    tracking: std::sync::OnceLock<Vec<hrc::Column>>,
+    human_force: std::sync::OnceLock<Vec<hrc::Column>>,
+    online: std::sync::OnceLock<Vec<hrc::Column>>,
+    offline: std::sync::OnceLock<Vec<hrc::Column>>,
+}
+
+/// The dict of the table kept in `cell`, made by `make` on first access.
+fn table<'py>(
+    py: Python<'py>,
+    cell: &std::sync::OnceLock<Vec<hrc::Column>>,
+    make: impl FnOnce() -> PyResult<Vec<hrc::Column>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    if let Some(cols) = cell.get() {
+        return columns_dict(py, cols);
+    }
+    let made = make()?;
+    columns_dict(py, cell.get_or_init(|| made))
 }
 
 #[pymethods]
@@ -78,7 +104,9 @@ impl Run {
     #[getter]
     fn tracking<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         match &self.report.closed_loop {
-            Some(c) => columns_dict(py, hrc::tracking_columns(&c.result)),
+            Some(c) => table(py, &self.tables.tracking, || {
+                Ok(hrc::tracking_columns(&c.result))
+            }),
             None => Ok(PyDict::new(py)),
         }
     }
@@ -86,7 +114,9 @@ impl Run {
     #[getter]
     fn human_force<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         match &self.report.closed_loop {
-            Some(c) => columns_dict(py, hrc::human_force_columns(&c.result)),
+            Some(c) => table(py, &self.tables.human_force, || {
+                Ok(hrc::human_force_columns(&c.result))
+            }),
             None => Ok(PyDict::new(py)),
         }
     }
@@ -98,7 +128,7 @@ impl Run {
     #[getter]
     fn online<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         match &self.report.online {
-            Some(o) => columns_dict(py, online_columns(&o.online)?),
+            Some(o) => table(py, &self.tables.online, || online_columns(&o.online)),
             None => Ok(PyDict::new(py)),
         }
     }
@@ -107,7 +137,7 @@ impl Run {
     #[getter]
     fn offline<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         match &self.report.online {
-            Some(o) => columns_dict(py, online_columns(&o.offline)?),
+            Some(o) => table(py, &self.tables.offline, || online_columns(&o.offline)),
             None => Ok(PyDict::new(py)),
         }
     }
@@ -214,6 +244,7 @@ pub fn run(
     Ok(Run {
         report,
         plan: std::sync::OnceLock::new(),
+        tables: Tables::default(),
     })
 }
 

@@ -42,6 +42,12 @@ def test_plan_arrays_are_copies_of_rows_evaluated_once():
     # A run's plan is made once too: the same object at every access.
     r = hrc.run(hrc.Scenario.paper())
     assert r.plan is r.plan and np.array_equal(r.plan.x, again)
+    # Its tables are kept as columns: every access gives new arrays of the same values.
+    q1 = r.tracking["q1"]
+    kept = q1.copy()
+    q1[:] = 0.0
+    assert r.tracking["q1"] is not q1 and np.array_equal(r.tracking["q1"], kept)
+    assert np.array_equal(r.human_force["f_h1"], r.to_pandas("human_force")["f_h1"].to_numpy())
 
 
 def test_run_tracking_is_bit_identical_to_tracking_csv(paper_cli_run):
