@@ -15,6 +15,7 @@ use std::path::{Path, PathBuf};
 
 #[path = "module_graph/lexer.rs"]
 mod lexer;
+use crate::source_files::rust_files;
 use lexer::strip;
 
 /// A kept old name: the file (`*` for any), a snippet of the line that holds it, and why.
@@ -151,21 +152,6 @@ fn problems(file: &str, text: &str, used: &mut [bool]) -> Vec<String> {
         }
     }
     out
-}
-
-fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
-    let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
-        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
-        .map(|e| e.unwrap().path())
-        .collect();
-    entries.sort();
-    for p in entries {
-        if p.is_dir() {
-            rust_files(&p, out);
-        } else if p.extension().is_some_and(|x| x == "rs") {
-            out.push(p);
-        }
-    }
 }
 
 #[test]

@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 
 #[path = "module_graph/lexer.rs"]
 mod lexer;
+use crate::source_files::rust_files;
 use lexer::{ident_char, strip};
 
 /// One module of one crate, `a::b` (the crate root is the empty path).
@@ -61,19 +62,6 @@ fn module_of(src: &Path, file: &Path) -> Module {
         parts.pop();
     }
     parts.join("::")
-}
-
-fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
-    let mut entries: Vec<_> = std::fs::read_dir(dir).unwrap().flatten().collect();
-    entries.sort_by_key(|e| e.path());
-    for e in entries {
-        let p = e.path();
-        if p.is_dir() {
-            rust_files(&p, out);
-        } else if p.extension().is_some_and(|x| x == "rs") {
-            out.push(p);
-        }
-    }
 }
 
 /// Line number (1-based) of byte offset `at` in `text`.

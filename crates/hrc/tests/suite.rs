@@ -36,6 +36,8 @@ mod safety;
 mod schema;
 #[path = "schema_bounds.rs"]
 mod schema_bounds;
+#[path = "source_files.rs"]
+mod source_files;
 #[path = "test_binaries.rs"]
 mod test_binaries;
 #[path = "viewer_trace.rs"]

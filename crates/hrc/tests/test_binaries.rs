@@ -2,6 +2,7 @@
 //! binary per crate"): a crate with `autotests = false` lists its test files as `#[path]` modules of
 //! `tests/suite.rs`, and a file added to `tests/` but not to the suite would silently never run.
 
+use crate::source_files::rust_files;
 use std::path::Path;
 
 /// The `#[path = "..."]` files of a suite, and the `mod x;` helpers that test files include.
@@ -62,18 +63,6 @@ fn every_test_file_is_compiled_by_a_test_target() {
         missing.is_empty(),
         "test files that no test target compiles (add them to tests/suite.rs): {missing:?}"
     );
-}
-
-/// The `.rs` files under `dir`, recursively.
-fn rust_files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
-    for entry in std::fs::read_dir(dir).unwrap() {
-        let p = entry.unwrap().path();
-        if p.is_dir() {
-            rust_files(&p, out);
-        } else if p.extension().is_some_and(|e| e == "rs") {
-            out.push(p);
-        }
-    }
 }
 
 /// A crate whose library or binary sets `test = false` (docs/TESTING.md, "CI build cost": no
