@@ -29,9 +29,14 @@ fn the_paper_plans_flop_count_is_the_documented_one() {
     );
     assert_eq!(flops::trial(flops::COSTATE, 6, flops::costate_rhs()), 5048);
     assert_eq!(flops::sample(), 166);
+    assert_eq!(flops::accepted_extra(flops::SWEEP, 30), 954);
+    assert_eq!(flops::accepted_extra(flops::COSTATE, 0), 264);
     let c = flops::count(260, 399, 5, samples as u64);
     assert_eq!(
         (c.solve_min, c.solve_max, c.sampling),
         (5_258_048, 5_287_808, 1_660_166)
     );
+    // The docs' whole plan, 6.92–6.95 M.
+    let whole = (c.solve_min + c.sampling, c.solve_max + c.sampling);
+    assert_eq!(whole, (6_918_214, 6_947_974));
 }

@@ -29,7 +29,7 @@ def test_plan_is_bit_identical_to_plan_csv(paper_cli_run):
         assert np.array_equal(p.u[:, j], cli[f"u{i}"])
 
 
-def test_plan_arrays_are_copies_of_rows_evaluated_once():
+def test_plan_and_run_arrays_are_fresh_copies_and_run_plan_is_one_object():
     # The rows are kept after the first access (a loop over p.x[k] does not re-evaluate every
     # sample); each access still returns a fresh array, so writing into one changes no other.
     p = hrc.plan(hrc.Scenario.paper())
