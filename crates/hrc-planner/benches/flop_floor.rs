@@ -73,7 +73,10 @@ fn main() {
                 i += 1;
             }
             "--json" => {
-                json = args.get(i + 1).cloned();
+                json = Some(args.get(i + 1).cloned().unwrap_or_else(|| {
+                    eprintln!("flop_floor: --json: expected a file path");
+                    std::process::exit(2)
+                }));
                 i += 1;
             }
             _ => {} // cargo bench passes --bench
