@@ -73,10 +73,16 @@ fn main() {
                 i += 1;
             }
             "--json" => {
-                json = Some(args.get(i + 1).cloned().unwrap_or_else(|| {
-                    eprintln!("flop_floor: --json: expected a file path");
-                    std::process::exit(2)
-                }));
+                // `cargo bench` appends `--bench`: a flag is not a path.
+                json = Some(
+                    args.get(i + 1)
+                        .filter(|v| !v.starts_with("--"))
+                        .cloned()
+                        .unwrap_or_else(|| {
+                            eprintln!("flop_floor: --json: expected a file path");
+                            std::process::exit(2)
+                        }),
+                );
                 i += 1;
             }
             _ => {} // cargo bench passes --bench
