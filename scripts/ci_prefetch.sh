@@ -4,10 +4,13 @@
 # The steps themselves still create and fill their venvs if this did not run (their `pip install`
 # of what is installed is a no-op), so each script keeps working alone. The installer is uv (pinned
 # below, from PyPI), at low priority: the three venvs took pip 87 CPU-s (90 s), uv 52 CPU-s (38 s,
-# its own install included), with the same byte-compiling and the same versions (`pip freeze` of
-# the Python venv equal, 2026-12-24), on the cores the build needs. pip does it when uv cannot be installed. Byte-compiling stays: this machine sets
-# PYTHONDONTWRITEBYTECODE=1, so without it every process compiles what it imports, every time
-# (pip --no-compile saved 22 CPU-s here and cost the Python tests 4.6 s of their 32 s).
+# its own install included), with the same versions (`pip freeze` of the Python venv equal,
+# 2026-12-24), on the cores the build needs. pip does it when uv cannot be installed.
+# No byte-compiling here: compiling every module of the 1.2 GB Python venv took uv 24.7 CPU-s of
+# the build's cores, for the few the tests import. .ci/run lets the lanes' processes write the
+# bytecode of what they import, once, under target/pycache (PYTHONPYCACHEPREFIX). Without that,
+# this machine's PYTHONDONTWRITEBYTECODE=1 would make every process compile its imports again
+# (pip --no-compile alone cost the Python tests 4.6 s of their 32 s).
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 target="${CARGO_TARGET_DIR:-$ROOT/target}"
@@ -22,13 +25,16 @@ if "$target/uv-venv/bin/pip" install $PIP "uv==$UV_VERSION"; then
 else
   echo "ci_prefetch: uv $UV_VERSION could not be installed; pip installs the venvs" >&2
 fi
-# fill VENV REQUIREMENTS: the venv (made if absent) with the pinned packages.
+# fill VENV REQUIREMENTS: the venv (made if absent) with the pinned packages. uv makes it with pip
+# seeded (the scripts' own `pip install -r` then finds everything installed): 0.4 CPU-s against
+# `python3 -m venv`'s 5.4 (ensurepip) here.
 fill() {
-  venv "$1"
   if [ -n "$uv" ]; then
-    nice -n 10 "$uv" pip install -q --python "$1/bin/python" --compile-bytecode -r "$2"
+    [ -x "$1/bin/python" ] || "$uv" venv -q --seed --python python3 "$1"
+    nice -n 10 "$uv" pip install -q --python "$1/bin/python" -r "$2"
   else
-    nice -n 10 "$1/bin/pip" install $PIP -r "$2"
+    venv "$1"
+    nice -n 10 "$1/bin/pip" install $PIP --no-compile -r "$2"
   fi
 }
 # The same pins as scripts/python_ci.sh, scripts/ros_ci.sh and scripts/ros2_node_ci.sh.

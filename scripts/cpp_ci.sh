@@ -15,7 +15,9 @@ if [ ${#missing[@]} -gt 0 ]; then
   apt-get update -qq
   apt-get install -y -qq "${missing[@]/readelf/binutils}"
 fi
-cargo build --release -p hrc-cli -p hrc-ffi   # the feature set of the other steps (scripts/feature_sets.sh)
+# The feature set of the other steps (scripts/feature_sets.sh). HRC_PREBUILT=1: the caller built them
+# (.ci/run: its test build).
+[ "${HRC_PREBUILT:-}" = 1 ] || cargo build --release -p hrc-cli -p hrc-ffi
 out=target/cpp
 for link in static shared; do
   cmake -S examples/cpp -B "$out/$link" -DHRC_LINK="$link" >/dev/null

@@ -25,9 +25,9 @@ esac
 command -v valgrind >/dev/null || { echo "instructions.sh: valgrind not found (apt-get install valgrind)" >&2; exit 2; }
 export CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-$PWD/target}
 # --workspace: the feature set of `cargo test --workspace`, whose build this reuses (scripts/feature_sets.sh)
-# HRC_INSTRUCTIONS_PREBUILT=1: the caller built the two examples (.ci/run does, before running this
+# HRC_PREBUILT=1: the caller built the two examples (.ci/run does, before running this
 # beside the test suite, whose cargo holds the target directory's lock).
-[ "${HRC_INSTRUCTIONS_PREBUILT:-}" = 1 ] ||
+[ "${HRC_PREBUILT:-}" = 1 ] ||
   cargo build --release -q --workspace --example instructions --example dyn_instructions
 bin="$CARGO_TARGET_DIR/release/examples/instructions"
 robot_bin="$CARGO_TARGET_DIR/release/examples/dyn_instructions"

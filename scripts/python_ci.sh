@@ -25,7 +25,8 @@ start=$(date +%s)
 # compile here: scripts/feature_sets.sh).
 export CARGO_TARGET_DIR="$ROOT/target"
 export PATH="$VENV/bin:$PATH"   # the maturin backend runs the maturin executable
-cargo build --release -p hrc-cli -p hrc-ffi
+# HRC_PREBUILT=1: the caller built them (.ci/run: its test build).
+[ "${HRC_PREBUILT:-}" = 1 ] || cargo build --release -p hrc-cli -p hrc-ffi
 # The abi3 wheel, built once: checked in a fresh venv with no Rust toolchain on PATH (the README's
 # Python line), then installed here for the tests.
 HRC_PY_VENV="$VENV" bash "$ROOT/scripts/python_wheel.sh"

@@ -47,7 +47,8 @@ fi
 
 hrc="${HRC_BIN:-}"
 if [ -z "$hrc" ]; then
-  (cd "$root" && cargo build --release --quiet --bin hrc)
+  # HRC_PREBUILT=1: the caller built it (.ci/run: its test build).
+  [ "${HRC_PREBUILT:-}" = 1 ] || (cd "$root" && cargo build --release --quiet --bin hrc)
   hrc="$root/target/release/hrc"
 fi
 (cd "$root" && "$hrc" run --quiet --out "$work/default")
