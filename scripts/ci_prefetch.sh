@@ -4,8 +4,8 @@
 # The steps themselves still create and fill their venvs if this did not run (their `pip install`
 # of what is installed is a no-op), so each script keeps working alone. The installer is uv (pinned
 # below, from PyPI), at low priority: the three venvs took pip 87 CPU-s (90 s), uv 52 CPU-s (38 s,
-# its own install included), with the same versions (`pip freeze` of the Python venv equal,
-# 2026-12-24), on the cores the build needs. pip does it when uv cannot be installed.
+# its own install included), with the same versions (`pip freeze` of the Python venv equal, also
+# with uv's seeded venvs, 2026-12-24), on the cores the build needs. pip does it when uv cannot be installed.
 # No byte-compiling here: compiling every module of the 1.2 GB Python venv took uv 24.7 CPU-s of
 # the build's cores, for the few the tests import. .ci/run lets the lanes' processes write the
 # bytecode of what they import, once, under target/pycache (PYTHONPYCACHEPREFIX). Without that,

@@ -16,7 +16,7 @@ if [ ${#missing[@]} -gt 0 ]; then
   apt-get install -y -qq "${missing[@]/readelf/binutils}"
 fi
 # The feature set of the other steps (scripts/feature_sets.sh). HRC_PREBUILT=1: the caller built them
-# (.ci/run: its test build).
+# (.ci/run does, once, before the lanes).
 [ "${HRC_PREBUILT:-}" = 1 ] || cargo build --release -p hrc-cli -p hrc-ffi
 out=target/cpp
 for link in static shared; do

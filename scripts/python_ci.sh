@@ -25,7 +25,7 @@ start=$(date +%s)
 # compile here: scripts/feature_sets.sh).
 export CARGO_TARGET_DIR="$ROOT/target"
 export PATH="$VENV/bin:$PATH"   # the maturin backend runs the maturin executable
-# HRC_PREBUILT=1: the caller built them (.ci/run: its test build).
+# HRC_PREBUILT=1: the caller built them (.ci/run does, once, before the lanes).
 [ "${HRC_PREBUILT:-}" = 1 ] || cargo build --release -p hrc-cli -p hrc-ffi
 # The abi3 wheel, built once: checked in a fresh venv with no Rust toolchain on PATH (the README's
 # Python line), then installed here for the tests.

@@ -7,7 +7,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 target="${CARGO_TARGET_DIR:-target}"
 case "$target" in /*) ;; *) target="$(pwd)/$target" ;; esac
-# HRC_PREBUILT=1: the caller built them (.ci/run: its test build, the same feature set)
+# HRC_PREBUILT=1: the caller built them (.ci/run does, once, before the lanes)
 [ "${HRC_PREBUILT:-}" = 1 ] || cargo build --release -j 2 -p hrc-cli -p hrc-ffi
 venv="$target/ros2-node-venv"
 if [ ! -x "$venv/bin/python" ]; then

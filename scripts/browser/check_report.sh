@@ -47,7 +47,7 @@ fi
 
 hrc="${HRC_BIN:-}"
 if [ -z "$hrc" ]; then
-  # HRC_PREBUILT=1: the caller built it (.ci/run: its test build).
+  # HRC_PREBUILT=1: the caller built it (.ci/run does, once, before the lanes).
   [ "${HRC_PREBUILT:-}" = 1 ] || (cd "$root" && cargo build --release --quiet --bin hrc)
   hrc="$root/target/release/hrc"
 fi
