@@ -22,6 +22,8 @@ use crate::schedule::MatrixSchedule;
 use crate::system::{Coefficients, LtvSystem};
 use crate::ModelError;
 
+mod regions;
+
 /// Condition number above which a matrix that must be inverted is rejected.
 pub const MAX_CONDITION: f64 = 1e12;
 
@@ -368,9 +370,13 @@ impl InteractionModel {
             model: self.clone(),
             breakpoints: self.breakpoints(f64::NEG_INFINITY, f64::INFINITY),
             cached: None,
+            cache: regions::RegionCache::default(),
         };
-        if self.schedules().iter().all(|(_, s)| s.is_constant()) {
+        let schedules: Vec<&MatrixSchedule> = self.schedules().iter().map(|(_, s)| *s).collect();
+        if schedules.iter().all(|s| s.is_constant()) {
             s.cached = Some(s.compute(0.0, 0.0));
+        } else {
+            s.cache = regions::RegionCache::of(&s, &schedules);
         }
         s
     }
@@ -407,12 +413,15 @@ fn dyn_of<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> DMatrix<f64
 }
 
 /// An [`InteractionModel`] bound to fixed sizes `N = 3 n_e`, `M = n_e`. For constant parameters the
-/// coefficients are computed once.
+/// coefficients are computed once; for time-varying ones, once per region where every schedule is
+/// constant (`interaction/regions.rs`), with the same bits as computing them at every call.
 #[derive(Debug, Clone)]
 pub struct InteractionSystem<const N: usize, const M: usize> {
     model: InteractionModel,
     breakpoints: Vec<f64>,
     cached: Option<Coefficients<N, M>>,
+    /// The coefficients of the regions where every schedule is constant (time-varying models).
+    cache: regions::RegionCache<N, M>,
 }
 
 impl<const N: usize, const M: usize> InteractionSystem<N, M> {
@@ -464,7 +473,10 @@ impl<const N: usize, const M: usize> LtvSystem<N, M> for InteractionSystem<N, M>
     fn coefficients(&self, t: f64, t_ref: f64) -> Coefficients<N, M> {
         match &self.cached {
             Some(c) => *c,
-            None => self.compute(t, t_ref),
+            None => match self.cache.get(t, t_ref) {
+                Some(c) => *c,
+                None => self.compute(t, t_ref),
+            },
         }
     }
 

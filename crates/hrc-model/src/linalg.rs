@@ -91,6 +91,24 @@ impl<const N: usize> Lu<N> {
     pub fn inverse(&self) -> SMatrix<f64, N, N> {
         self.solve(&SMatrix::<f64, N, N>::identity())
     }
+
+    /// `‖A⁻¹‖₁`, bit for bit [`norm1`]`(&self.inverse())`: the same column solves and sums, one
+    /// column at a time, without building the inverse (the condition checks of every control tick).
+    #[inline]
+    pub fn inverse_norm1(&self) -> f64 {
+        let mut best = 0.0f64;
+        for j in 0..N {
+            let mut col = [0.0; N];
+            col[j] = 1.0;
+            self.solve_col(&mut col);
+            let mut s = 0.0;
+            for v in col {
+                s += v.abs();
+            }
+            best = best.max(s);
+        }
+        best
+    }
 }
 
 /// Induced 1-norm (largest absolute column sum).
@@ -109,7 +127,7 @@ pub fn norm1<const R: usize, const C: usize>(a: &SMatrix<f64, R, C>) -> f64 {
 /// 1-norm condition number `‖A‖₁ ‖A⁻¹‖₁`; infinite when `A` is singular.
 pub fn cond1<const N: usize>(a: &SMatrix<f64, N, N>) -> f64 {
     match Lu::new(*a) {
-        Some(lu) => norm1(a) * norm1(&lu.inverse()),
+        Some(lu) => norm1(a) * lu.inverse_norm1(),
         None => f64::INFINITY,
     }
 }
@@ -161,5 +179,34 @@ mod tests {
         assert!(Lu::new(a).is_none() || cond1(&a) > 1e15);
         assert!(Lu::new(Matrix3::<f64>::zeros()).is_none());
         assert_eq!(cond1(&Matrix3::<f64>::zeros()), f64::INFINITY);
+    }
+
+    /// `inverse_norm1` is `norm1(&inverse())` bit for bit, on well- and ill-conditioned 9×9 and
+    /// 6×6 matrices (the sizes of the Panda's and the planar arm's costate systems).
+    #[test]
+    fn inverse_norm1_is_the_norm_of_the_inverse_bit_for_bit() {
+        fn check<const N: usize>(seed: u64) {
+            let mut x = seed;
+            let mut next = move || {
+                x ^= x << 13;
+                x ^= x >> 7;
+                x ^= x << 17;
+                (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+            };
+            for case in 0..200 {
+                let mut m = nalgebra::SMatrix::<f64, N, N>::from_fn(|_, _| next());
+                // Every fourth case nearly singular: one row almost a multiple of another.
+                if case % 4 == 3 {
+                    let r0 = m.row(0).into_owned();
+                    m.set_row(1, &(r0 * 3.0 + r0.map(|_| next() * 1e-12)));
+                }
+                let lu = Lu::new(m).expect("a random matrix has nonzero pivots");
+                let a = lu.inverse_norm1();
+                let b = norm1(&lu.inverse());
+                assert_eq!(a.to_bits(), b.to_bits(), "case {case}: {a} against {b}");
+            }
+        }
+        check::<9>(0x9e37_79b9_7f4a_7c15);
+        check::<6>(0xdead_beef_cafe_f00d);
     }
 }

@@ -170,6 +170,24 @@ impl MatrixSchedule {
         self.times.partition_point(|&k| k <= t_ref)
     }
 
+    /// True when [`MatrixSchedule::eval_on_piece`] gives the same bits for every `t` that is not
+    /// NaN and every `t_ref` of the piece `p` (`p = piece(t_ref)`): before the first knot or after
+    /// the last (the held end values), or an interior piece whose two knot values have the same
+    /// bits, are finite and hold no `−0.0`, so that `a + w (b − a)` is `a + w · 0 = a` exactly
+    /// (`w ≥ 0`; `−0.0 + 0.0` would be `+0.0`).
+    pub fn is_constant_on_piece(&self, p: usize) -> bool {
+        let k = self.times.len();
+        if p == 0 || p >= k {
+            return true;
+        }
+        let n = self.rows * self.cols;
+        let a = &self.values[(p - 1) * n..p * n];
+        let b = &self.values[p * n..(p + 1) * n];
+        a.iter().zip(b).all(|(x, y)| {
+            x.to_bits() == y.to_bits() && x.is_finite() && x.to_bits() != (-0.0f64).to_bits()
+        })
+    }
+
     /// The value at `t`, using the interpolation formula of the piece that contains `t_ref`. Integrators
     /// pass the midpoint of the current step as `t_ref`, so that a jump of a `Hold` schedule at a knot is
     /// never seen from the wrong side.

@@ -67,9 +67,12 @@ pub struct OnlinePlanner<const N: usize, const M: usize> {
     hint: usize,
     cursor: Cursor,
     stages: Box<StageData<N, M>>,
-    /// The last tick's law at its last stage time `t + dt` (the time's bits): the next tick's first
-    /// law when its `t` has the same bits (the same plan: cleared when a re-sweep swaps it).
-    carry: Option<(u64, FeedbackLaw<N>)>,
+    /// The tick's feedback law, evaluated in place at each stage time; after a tick, the law at its
+    /// last stage time `t + dt`: the next tick's first law when its `t` has the bits `law_time`
+    /// (the same plan: cleared when a re-sweep swaps it).
+    law: Option<FeedbackLaw<N>>,
+    /// The bits of the time of `law` when it is carried to the next tick.
+    law_time: Option<u64>,
     /// Largest condition number of the feedback solve accepted before falling back to open loop.
     pub max_condition: f64,
     /// Duration `T_b` of the input blend after a re-sweep, s (0 = none, the default; see
@@ -192,7 +195,8 @@ impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
             hint: 0,
             cursor: Cursor::default(),
             stages: StageData::empty(),
-            carry: None,
+            law: None,
+            law_time: None,
             max_condition: 1e10,
             resweep_blend_s: 0.0,
             last_u: None,
@@ -227,11 +231,12 @@ impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
         hint: &mut usize,
         t: f64,
         max_condition: f64,
-    ) -> Option<FeedbackLaw<N>> {
+        out: &mut Option<FeedbackLaw<N>>,
+    ) {
         if t < plan.horizon().tf {
-            plan.feedback_law(t, hint, max_condition)
+            plan.feedback_law_into(t, hint, max_condition, out);
         } else {
-            None
+            *out = None;
         }
     }
 
@@ -278,10 +283,17 @@ impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
             [&st.h[0], &st.h[1], &st.h[1], &st.h[2]],
         );
         let (plan, hint, cursor) = (&self.plan, &mut self.hint, &mut self.cursor);
-        let law = match self.carry.take() {
-            Some((bits, law)) if bits == t.to_bits() => law.within(self.max_condition),
-            _ => Self::law_at(plan, hint, t, self.max_condition),
-        };
+        let law = &mut self.law;
+        if self.law_time.take() == Some(t.to_bits()) && law.is_some() {
+            if !law
+                .as_ref()
+                .is_some_and(|l| l.is_within(self.max_condition))
+            {
+                *law = None;
+            }
+        } else {
+            Self::law_at(plan, hint, t, self.max_condition, law);
+        }
         let (u_plan, mode) = Self::input(plan, cursor, (t, x), law.as_ref(), hs[0]);
         let stage_cond = if mode == TickMode::Feedback {
             f64::INFINITY
@@ -289,22 +301,21 @@ impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
             0.0
         };
         // Stages 1 and 2 are both at t + dt/2: one law (one evaluation of (P_b, V_b) and one LU)
-        // serves both.
-        let mut law = None;
+        // serves both. The law at t is no longer needed: each stage's law replaces it in place.
         let next = hrc_model::rk4::step(x, dt, |s, y| {
             let us = if s == 0 {
                 u_plan
             } else {
                 let ts = t + hrc_model::rk4::STAGE_OFFSETS[s] * dt;
                 if s != 2 {
-                    law = Self::law_at(plan, hint, ts, stage_cond);
+                    Self::law_at(plan, hint, ts, stage_cond, law);
                 }
                 Self::input(plan, cursor, (ts, y), law.as_ref(), hs[s]).0
             };
             cs[s].A * y + cs[s].B * us
         });
         let t3 = t + hrc_model::rk4::STAGE_OFFSETS[3] * dt;
-        self.carry = law.map(|l| (t3.to_bits(), l));
+        self.law_time = law.is_some().then_some(t3.to_bits());
         Tick {
             u: self.blend(t, dt, &u_plan),
             u_plan,
@@ -404,7 +415,8 @@ impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
     /// The bookkeeping after a new plan replaced `self.plan`: its system, a fresh search position,
     /// no carried law, and the input blend armed.
     fn installed(&mut self) {
-        self.carry = None;
+        self.law = None;
+        self.law_time = None;
         self.system = self.plan.system.clone();
         self.hint = 0;
         self.cursor = Cursor::default();

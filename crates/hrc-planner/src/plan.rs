@@ -358,17 +358,39 @@ impl<const N: usize, const M: usize> Plan<N, M> {
         hint: &mut usize,
         max_condition: f64,
     ) -> Option<FeedbackLaw<N>> {
-        let b = self.backward.as_ref()?;
+        let mut law = None;
+        self.feedback_law_into(t, hint, max_condition, &mut law);
+        law
+    }
+
+    /// [`Plan::feedback_law`] written into `out` (`None` where it gives `None`), so that a caller
+    /// that keeps its law in place (the online planner's tick) does not copy it on return.
+    #[inline]
+    pub fn feedback_law_into(
+        &self,
+        t: f64,
+        hint: &mut usize,
+        max_condition: f64,
+        out: &mut Option<FeedbackLaw<N>>,
+    ) {
+        *out = None;
+        let Some(b) = self.backward.as_ref() else {
+            return;
+        };
         let (sb, h) = b.eval_t(t, *hint);
         *hint = h;
-        let lu = Lu::new(lambda_matrix(&sb.p, &self.mask, &SMatrix::zeros()))?;
-        FeedbackLaw {
+        let Some(lu) = Lu::new(lambda_matrix(&sb.p, &self.mask, &SMatrix::zeros())) else {
+            return;
+        };
+        let law = out.insert(FeedbackLaw {
             lu,
             p: sb.p,
             v: sb.v,
             mask: self.mask,
+        });
+        if !law.is_within(max_condition) {
+            *out = None;
         }
-        .within(max_condition)
     }
 
     /// The cost by composite Simpson quadrature of the integrand on `2k` intervals (for checks).
@@ -412,14 +434,20 @@ impl<const N: usize> FeedbackLaw<N> {
     /// or is NaN (not computed for `f64::INFINITY`).
     #[inline]
     pub fn within(self, max_condition: f64) -> Option<Self> {
+        self.is_within(max_condition).then_some(self)
+    }
+
+    /// False when [`FeedbackLaw::within`] gives `None`.
+    #[inline]
+    pub fn is_within(&self, max_condition: f64) -> bool {
         if max_condition.is_finite() {
             let a = lambda_matrix(&self.p, &self.mask, &SMatrix::zeros());
-            let cond = norm1(&a) * norm1(&self.lu.inverse());
+            let cond = norm1(&a) * self.lu.inverse_norm1();
             if cond.is_nan() || cond > max_condition {
-                return None;
+                return false;
             }
         }
-        Some(self)
+        true
     }
 
     /// The optimal input `u = −R⁻¹(Bᵀλ + SᵀX)` at state `x` (the Hamiltonian data `ham` at the

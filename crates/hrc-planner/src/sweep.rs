@@ -434,7 +434,7 @@ pub fn solve_lambda<const N: usize>(
     let lu = Lu::new(a)?;
     let lambda = lu.solve(&rhs);
     let cond = if want_cond {
-        norm1(&a) * norm1(&lu.inverse())
+        norm1(&a) * lu.inverse_norm1()
     } else {
         0.0
     };
