@@ -13,14 +13,24 @@ use super::{aba_pass_body, crba_pass_body, rnea_pass_body, ExternalForce};
 use crate::data::RobotData;
 use crate::model::RobotModel;
 
-/// Runs `op` with the best of the supported feature levels.
+/// Runs `op` with the best of the supported feature levels: AVX2+FMA first (pulp's own order would
+/// try AVX-512 first, which was no faster here), else pulp's choice (the baseline build at worst).
 #[inline(always)]
 fn dispatch<O: pulp::WithSimd>(op: O) -> O::Output {
     #[cfg(target_arch = "x86_64")]
-    if let Some(v3) = pulp::x86::V3::try_new() {
-        return pulp::Simd::vectorize(v3, op);
+    return dispatch_with(pulp::x86::V3::try_new(), op);
+    #[cfg(not(target_arch = "x86_64"))]
+    pulp::Arch::new().dispatch(op)
+}
+
+/// [`dispatch`] with the AVX2+FMA level given (`None`: the CPU lacks it, so pulp picks).
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn dispatch_with<O: pulp::WithSimd>(v3: Option<pulp::x86::V3>, op: O) -> O::Output {
+    match v3 {
+        Some(v3) => pulp::Simd::vectorize(v3, op),
+        None => pulp::Arch::new().dispatch(op),
     }
-    dispatch(op)
 }
 
 struct Rnea<'a> {
@@ -154,6 +164,43 @@ mod tests {
             aba_pass(&model, d, &q, &dq, &ddq, None);
         });
         assert_eq!(scalar, dispatched);
+        // The path of a CPU without AVX2+FMA (it once called `dispatch` again, without end).
+        #[cfg(target_arch = "x86_64")]
+        {
+            let fallback = run(&|d| {
+                dispatch_with(
+                    None,
+                    Rnea {
+                        model: &model,
+                        data: d,
+                        q: &q,
+                        dq: Some(&dq),
+                        ddq: Some(&ddq),
+                        with_gravity: true,
+                    },
+                );
+                dispatch_with(
+                    None,
+                    Crba {
+                        model: &model,
+                        data: d,
+                        q: &q,
+                    },
+                );
+                dispatch_with(
+                    None,
+                    Aba {
+                        model: &model,
+                        data: d,
+                        q: &q,
+                        dq: &dq,
+                        tau: &ddq,
+                        ext: None,
+                    },
+                );
+            });
+            assert_eq!(scalar, fallback);
+        }
         #[cfg(target_arch = "x86_64")]
         if let Some(v3) = pulp::x86::V3::try_new() {
             let v3_out = run(&|d| {
