@@ -3,7 +3,7 @@
 
 use nalgebra::{DMatrix, Vector3};
 
-use super::{check_data, check_q};
+use super::{check_data, check_q, fk_pass};
 use crate::data::RobotData;
 use crate::error::{check_len, Result, RobotError};
 use crate::model::{FrameId, RobotModel, NO_PARENT};
@@ -14,20 +14,6 @@ pub fn forward_kinematics(model: &RobotModel, data: &mut RobotData, q: &[f64]) -
     check_q(model, data, q)?;
     fk_pass(model, data, q);
     Ok(())
-}
-
-#[inline]
-pub(crate) fn fk_pass(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
-    for (i, jc) in model.cache.iter().enumerate() {
-        let x = jc.transform(q[i]);
-        data.li_m_i[i] = x;
-        let p = model.parents[i];
-        data.o_m_i[i] = if p == NO_PARENT {
-            x
-        } else {
-            data.o_m_i[p].compose(&x)
-        };
-    }
 }
 
 #[inline]

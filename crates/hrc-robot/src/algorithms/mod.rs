@@ -35,13 +35,35 @@ pub(crate) fn check_data(model: &RobotModel, data: &RobotData) -> Result<()> {
 }
 
 pub(crate) use kinematics::{
-    check_task_dim, fk_pass, jacobian_column, jacobian_pass, position_jacobian_cols,
+    check_task_dim, jacobian_column, jacobian_pass, position_jacobian_cols,
     position_jacobian_cols_after_fk,
 };
 pub use kinematics::{
     forward_kinematics, frame_jacobian, frame_jdot_qdot, frame_placement, frame_position,
     frame_position_jacobian_into, frame_task_jacobian,
 };
+
+/// The forward kinematics pass (`li_m_i`, `o_m_i`), dispatched like the dynamics passes
+/// (`simd.rs`: the same bits on every arch).
+#[inline]
+pub(crate) fn fk_pass(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
+    simd::fk_pass(model, data, q)
+}
+
+/// [`fk_pass`]'s body, compiled into each arch of the dispatch.
+#[inline(always)]
+fn fk_pass_body(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
+    for (i, jc) in model.cache.iter().enumerate() {
+        let x = jc.transform(q[i]);
+        data.li_m_i[i] = x;
+        let p = model.parents[i];
+        data.o_m_i[i] = if p == NO_PARENT {
+            x
+        } else {
+            data.o_m_i[p].compose(&x)
+        };
+    }
+}
 
 /// Recursive Newton–Euler inverse dynamics: `τ = M(q) q̈ + C(q, q̇) q̇ + G(q)` (eq. `robot_joint`
 /// with `f_h = 0`). Returns `data.tau` (length n, N·m or N).

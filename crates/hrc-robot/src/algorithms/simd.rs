@@ -9,7 +9,7 @@
 //! register copies than SSE2's two-operand ones (callgrind: 16 % fewer instructions for the Panda
 //! CRBA).
 
-use super::{aba_pass_body, crba_pass_body, rnea_pass_body, ExternalForce};
+use super::{aba_pass_body, crba_pass_body, fk_pass_body, rnea_pass_body, ExternalForce};
 use crate::data::RobotData;
 use crate::model::RobotModel;
 
@@ -74,6 +74,25 @@ pub(super) fn rnea_pass(
         ddq,
         with_gravity,
     })
+}
+
+struct Fk<'a> {
+    model: &'a RobotModel,
+    data: &'a mut RobotData,
+    q: &'a [f64],
+}
+
+impl pulp::WithSimd for Fk<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _: S) {
+        fk_pass_body(self.model, self.data, self.q)
+    }
+}
+
+/// Forward kinematics (see `fk_pass_body`), dispatched.
+pub(super) fn fk_pass(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
+    dispatch(Fk { model, data, q })
 }
 
 struct Crba<'a> {
