@@ -2,9 +2,10 @@
 // (issue #26): clock_nanosleep to absolute deadlines (CLOCK_MONOTONIC), scenarios/
 // panda_handover_change.toml closed on a simulated 7-DOF Panda (the C ABI's robot functions) and a
 // human who changes the hand-over point at t = 2 s, so that re-sweeps run during the loop. Prints
-// the hrc_online_step call time (p50, p99, p99.9, max; all ticks and the ticks while a re-sweep is
-// in progress), the wake-up jitter and the re-sweeps completed, and writes them to JSON. Timing is
-// printed, never checked: the exit status is 1 only when a call fails or the arm misses the target.
+// the hrc_online_step call time (p50, p99, p99.9, max; all ticks, the ticks while a re-sweep is in
+// progress, and the deciding ticks, which hand the plan to the worker), the wake-up jitter and the
+// re-sweeps completed, and writes them to JSON. Timing is printed, never checked: the exit status
+// is 1 only when a call fails or the arm misses the target.
 //
 //   rt_panda [scenario.toml] [out.json] [--mode background|time_sliced|in_tick] [--no-sleep]
 //            [--spin-us N]
@@ -171,8 +172,9 @@ int main(int argc, char** argv) {
   PandaPlant plant(start);
   const double hold_s = 1.0;
   const size_t ticks = static_cast<size_t>((info.tf - info.t0 + hold_s) / info.dt + 0.5);
-  std::vector<double> step_us, resweep_us, jitter_us, cpu_us, resweep_cpu_us;
-  for (auto* v : {&step_us, &resweep_us, &jitter_us, &cpu_us, &resweep_cpu_us}) v->reserve(ticks);
+  std::vector<double> step_us, resweep_us, jitter_us, cpu_us, resweep_cpu_us, decide_us;
+  for (auto* v : {&step_us, &resweep_us, &jitter_us, &cpu_us, &resweep_cpu_us, &decide_us}) v->reserve(ticks);
+  bool was_resweeping = false;
   HrcOnlineState st{};
   st.struct_size = sizeof(HrcOnlineState);
   Joints tau{};
@@ -208,11 +210,15 @@ int main(int argc, char** argv) {
     step_us.push_back(us);
     cpu_us.push_back(cpu);
     if (st.resweep_in_progress) resweep_us.push_back(us), resweep_cpu_us.push_back(cpu);
+    // The deciding tick: the first with a re-sweep in progress (it hands the plan to the worker).
+    if (st.resweep_in_progress && !was_resweeping) decide_us.push_back(us);
+    was_resweeping = st.resweep_in_progress;
     plant.step(t, info.dt, tau);
   }
 
   const auto all = percentiles(step_us), during = percentiles(resweep_us), jit = percentiles(jitter_us);
   const auto all_cpu = percentiles(cpu_us), during_cpu = percentiles(resweep_cpu_us);
+  const auto decide = percentiles(decide_us);
   const auto p = plant.position();
   const auto g = plant.moved_target();
   const double miss = std::sqrt((p[0] - g[0]) * (p[0] - g[0]) + (p[1] - g[1]) * (p[1] - g[1]) +
@@ -226,6 +232,8 @@ int main(int argc, char** argv) {
               all.p99, all.p999, all.max);
   std::printf("hrc_online_step us, during re-sweeps: p50 %.2f  p99 %.2f  p99.9 %.2f  max %.1f\n", during.p50,
               during.p99, during.p999, during.max);
+  std::printf("hrc_online_step us, deciding ticks:   p50 %.2f  max %.1f  (%zu)\n", decide.p50, decide.max,
+              decide.n);
   std::printf("thread CPU time us, all ticks:       p50 %.2f  p99 %.2f  p99.9 %.2f  max %.1f\n", all_cpu.p50,
               all_cpu.p99, all_cpu.p999, all_cpu.max);
   std::printf("thread CPU time us, during re-sweeps: p50 %.2f  p99 %.2f  p99.9 %.2f  max %.1f\n",
@@ -247,6 +255,7 @@ int main(int argc, char** argv) {
     put("step_us_during_resweep", during, ",");
     put("cpu_us", all_cpu, ",");
     put("cpu_us_during_resweep", during_cpu, ",");
+    put("step_us_deciding_tick", decide, ",");
     put("jitter_us", jit, ",");
     std::fprintf(f, "  \"final_miss_m\": %.6f\n}\n", miss);
     std::fclose(f);

@@ -59,7 +59,9 @@ pub use dynamic::{plan_interaction, AnyPlan, PlanSample, TaskPoint, TaskSeries};
 pub use error::PlanError;
 pub use grid::SampleGrid;
 pub use memory::{solve_memory, SolveMemory};
-pub use online::{OnlinePlanner, ResweepProgress, Tick, TickMode, DEFAULT_RESWEEP_CAPACITY};
+pub use online::{
+    BackgroundWake, OnlinePlanner, ResweepProgress, Tick, TickMode, DEFAULT_RESWEEP_CAPACITY,
+};
 pub use plan::{
     time_grid, Cursor, FeedbackLaw, Horizon, LtvProblem, Plan, PlanPoint, PlanPointWithRate,
     PlanStats, PlanStatus,

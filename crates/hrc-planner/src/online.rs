@@ -25,6 +25,8 @@ use crate::sweep::Hamiltonian;
 use crate::{Method, PlanError, RiccatiSettings};
 
 mod background;
+
+pub use background::BackgroundWake;
 mod resume;
 pub use resume::ResweepProgress;
 

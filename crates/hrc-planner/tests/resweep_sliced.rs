@@ -151,6 +151,38 @@ fn time_sliced_resweeps_allocate_nothing_and_leave_the_plan_until_they_finish() 
 
 #[test]
 fn a_background_resweep_gives_the_same_plan_and_its_tick_side_allocates_nothing() {
+    background_resweeps(hrc_planner::BackgroundWake::Notify);
+}
+
+/// The same with a polling worker (the tick makes no system call), and a change of `wake` that
+/// restarts the worker.
+#[test]
+fn a_polling_background_worker_gives_the_same_plan() {
+    let poll = hrc_planner::BackgroundWake::Poll(std::time::Duration::from_micros(200));
+    background_resweeps(poll);
+    let mut op = planner(true);
+    op.start_background(hrc_planner::BackgroundWake::Notify)
+        .unwrap();
+    op.start_background(poll).unwrap();
+    assert!(op.is_background());
+    assert!(op.begin_resweep_to(4.0, &x_now(), &goal()).unwrap());
+    let mut polls = 0u64;
+    let end = loop {
+        match op.advance_resweep(0) {
+            ResweepProgress::Running => std::thread::yield_now(),
+            other => break other,
+        }
+        polls += 1;
+        // A liveness bound, not a timing (see `background_resweeps`).
+        assert!(polls < 1 << 32, "the polling worker never answered");
+    };
+    assert!(
+        matches!(end, ResweepProgress::Finished(PlanStatus::Converged)),
+        "{end:?}"
+    );
+}
+
+fn background_resweeps(wake: hrc_planner::BackgroundWake) {
     let mut reference = planner(true);
     assert!(reference
         .resweep_to(4.0, &x_now(), &goal())
@@ -158,7 +190,7 @@ fn a_background_resweep_gives_the_same_plan_and_its_tick_side_allocates_nothing(
         .is_ok());
     let want = fingerprint(reference.plan());
     let mut op = planner(true);
-    op.start_background().unwrap();
+    op.start_background(wake).unwrap();
     assert!(op.is_background());
     for round in 0..3 {
         let (mut polls, mut status) = (0u64, None);

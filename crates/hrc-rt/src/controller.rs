@@ -189,7 +189,9 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> OnlineCore<NX, NE,
             && cfg.online.adapt
             && cfg.online.replan_mode == crate::ReplanMode::Background
         {
-            planner.start_background()?;
+            planner.start_background(crate::replan::background_wake(
+                cfg.online.background_poll_period,
+            ))?;
         }
         let offline = planner.plan().clone();
         let cutoff = cfg.online.force_cutoff_hz();

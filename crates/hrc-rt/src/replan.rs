@@ -40,3 +40,18 @@ pub enum ReplanMode {
     /// that must repeat.
     Background,
 }
+
+/// The default `online.background_poll_period`, s: the background worker looks for a request every
+/// half cycle of a 1 kHz loop, so the deciding tick makes no system call (docs/ONLINE.md §3.2).
+pub(crate) const DEFAULT_BACKGROUND_POLL_PERIOD: f64 = 5e-4;
+
+/// How the background worker learns of a re-sweep for `online.background_poll_period = period`
+/// (s): 0 is [`hrc_planner::BackgroundWake::Notify`] (the deciding tick wakes it), else polling at
+/// that period.
+pub(crate) fn background_wake(period: f64) -> hrc_planner::BackgroundWake {
+    if period > 0.0 {
+        hrc_planner::BackgroundWake::Poll(std::time::Duration::from_secs_f64(period))
+    } else {
+        hrc_planner::BackgroundWake::Notify
+    }
+}

@@ -202,6 +202,12 @@ pub struct OnlineSettings {
     pub replan_blend: f64,
     /// How a re-plan runs: `"time_sliced"` (default), `"in_tick"` or `"background"` (docs/ONLINE.md §3.2).
     pub replan_mode: ReplanMode,
+    /// With `replan_mode = "background"`: how often the worker looks for a re-sweep, s, so that the
+    /// deciding tick makes no system call; a re-sweep then starts up to one period after the
+    /// decision. 0 = the deciding tick wakes the worker (one futex wake). At most 0.1. Default
+    /// 0.0005 (docs/ONLINE.md §3.2).
+    #[schemars(range(min = 0, max = 0.1))]
+    pub background_poll_period: f64,
     /// Work of a time-sliced re-sweep per tick, in Riccati trial steps (a costate step counts 1/5),
     /// at least 1. Default: `⌈4 · (9 / (3 n_e))³⌉`, 4 for `n_e = 3` and 14 for `n_e = 2` (§3.2).
     #[schemars(range(min = 1))]
@@ -266,6 +272,7 @@ impl Default for OnlineSettings {
             resweep_capacity: 2.0,
             replan_blend: 0.05,
             replan_mode: ReplanMode::TimeSliced,
+            background_poll_period: crate::replan::DEFAULT_BACKGROUND_POLL_PERIOD,
             resweep_slice_steps: None,
             success_tolerance: 0.01,
             force_limit: 150.0,
@@ -323,6 +330,15 @@ impl OnlineSettings {
                 "online.resweep_capacity",
                 "a factor in [1, 100]",
                 self.resweep_capacity,
+            ));
+        }
+        if !(self.background_poll_period.is_finite()
+            && (0.0..=0.1).contains(&self.background_poll_period))
+        {
+            return Err(bad(
+                "online.background_poll_period",
+                "a period in [0, 0.1] s (0: the deciding tick wakes the worker)",
+                self.background_poll_period,
             ));
         }
         if self.resweep_slice_steps == Some(0) {

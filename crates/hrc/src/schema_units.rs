@@ -114,6 +114,7 @@ pub const SCENARIO_UNITS: &[(&str, &str)] = &[
     ("online.resweep_capacity", "1"),
     ("online.replan_blend", "s"),
     ("online.replan_mode", "—"),
+    ("online.background_poll_period", "s"),
     ("online.resweep_slice_steps", "1"),
     ("online.success_tolerance", "m"),
     ("online.force_limit", "N"),

@@ -1,21 +1,35 @@
 //! The background re-sweep: a worker thread owned by the planner solves into its own plan, and two
 //! preallocated single-slot queues (`crossbeam_queue::ArrayQueue`, lock-free) hand the plan back and
 //! forth, so the tick side never waits, never locks and never allocates: it pushes a boxed plan
-//! (its boundary set) and wakes the worker (`Thread::unpark`: an atomic and, when the worker
-//! sleeps, one futex wake), and later pops the finished plan when it is there. Ownership moves
-//! with the box: at any time each of the two plans is either the planner's current one, the one
-//! idle on the tick side, or the one in a queue or on the worker, never two places at once.
+//! (its boundary set) and, with [`BackgroundWake::Notify`], wakes the worker (`Thread::unpark`:
+//! an atomic and, when the worker sleeps, one futex wake, a system call), or with
+//! [`BackgroundWake::Poll`] leaves it to the worker to look (no system call on the tick side),
+//! and later pops the finished plan when it is there. Ownership moves with the box: at any time
+//! each of the two plans is either the planner's current one, the one idle on the tick side, or
+//! the one in a queue or on the worker, never two places at once.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::thread::{JoinHandle, Thread};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use crossbeam_queue::ArrayQueue;
 
 use crate::plan::Plan;
 use crate::solve::solve_in_place;
 use crate::{PlanError, RiccatiSettings};
+
+/// How the background worker learns that the tick side handed it a re-sweep
+/// ([`crate::OnlinePlanner::start_background`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BackgroundWake {
+    /// The deciding tick wakes the worker: one futex wake (a system call, 4–6 µs at the median on
+    /// this project's KVM machine, with a tail), and the re-sweep starts at once.
+    Notify,
+    /// The worker looks for a request every period and the tick makes no system call; the re-sweep
+    /// starts up to one period after the decision, and an idle worker wakes once a period.
+    Poll(Duration),
+}
 
 /// A boxed plan (moved through the queues by pointer).
 type Boxed<const N: usize, const M: usize> = Box<Plan<N, M>>;
@@ -29,16 +43,20 @@ pub(super) struct Background<const N: usize, const M: usize> {
     shutdown: Arc<AtomicBool>,
     worker: Option<JoinHandle<()>>,
     thread: Thread,
+    /// How the worker learns of a request (with `Notify`, `submit` wakes it).
+    wake: BackgroundWake,
     /// A result will be dropped: an in-tick re-sweep made a newer plan meanwhile.
     stale: bool,
 }
 
 impl<const N: usize, const M: usize> Background<N, M> {
-    /// Starts the worker with its own plan `plan` (its buffers reserved for `capacity` steps).
+    /// Starts the worker with its own plan `plan` (its buffers reserved for `capacity` steps),
+    /// woken as `wake` says.
     pub(super) fn spawn(
         plan: Plan<N, M>,
         settings: RiccatiSettings,
         capacity: usize,
+        wake: BackgroundWake,
     ) -> Result<Self, PlanError> {
         let requests = Arc::new(ArrayQueue::<Boxed<N, M>>::new(1));
         let results = Arc::new(ArrayQueue::<Boxed<N, M>>::new(1));
@@ -48,7 +66,7 @@ impl<const N: usize, const M: usize> Background<N, M> {
         let worker = std::thread::Builder::new()
             .name("hrc-resweep".into())
             .stack_size(STACK)
-            .spawn(move || worker_loop(&rq, &rs, &sd, &settings, capacity))
+            .spawn(move || worker_loop(&rq, &rs, &sd, &settings, capacity, wake))
             .map_err(|_| PlanError::OutOfMemory {
                 what: "the background re-sweep thread".into(),
                 bytes: STACK as u64,
@@ -61,8 +79,14 @@ impl<const N: usize, const M: usize> Background<N, M> {
             shutdown,
             worker: Some(worker),
             thread,
+            wake,
             stale: false,
         })
+    }
+
+    /// How the worker learns of a request.
+    pub(super) fn wake(&self) -> BackgroundWake {
+        self.wake
     }
 
     /// True while a re-sweep is on the worker (or its result not yet taken).
@@ -75,7 +99,8 @@ impl<const N: usize, const M: usize> Background<N, M> {
         self.idle.as_deref_mut()
     }
 
-    /// Hands the idle plan to the worker and wakes it. Allocates nothing, never waits.
+    /// Hands the idle plan to the worker and, with [`BackgroundWake::Notify`], wakes it.
+    /// Allocates nothing, never waits.
     pub(super) fn submit(&mut self) {
         if let Some(p) = self.idle.take() {
             self.stale = false;
@@ -84,7 +109,9 @@ impl<const N: usize, const M: usize> Background<N, M> {
                 self.idle = Some(p);
                 return;
             }
-            self.thread.unpark();
+            if self.wake == BackgroundWake::Notify {
+                self.thread.unpark();
+            }
         }
     }
 
@@ -119,13 +146,15 @@ impl<const N: usize, const M: usize> Drop for Background<N, M> {
     }
 }
 
-/// The worker: solve each request into its reserved buffers, hand it back, sleep when idle.
+/// The worker: solve each request into its reserved buffers, hand it back, sleep when idle (until
+/// woken, or for one poll period).
 fn worker_loop<const N: usize, const M: usize>(
     requests: &ArrayQueue<Boxed<N, M>>,
     results: &ArrayQueue<Boxed<N, M>>,
     shutdown: &AtomicBool,
     settings: &RiccatiSettings,
     capacity: usize,
+    wake: BackgroundWake,
 ) {
     loop {
         if let Some(mut p) = requests.pop() {
@@ -137,7 +166,11 @@ fn worker_loop<const N: usize, const M: usize>(
         if shutdown.load(Ordering::Acquire) {
             return;
         }
-        // A wake-up between the pop and here leaves the token set: park returns at once.
-        std::thread::park();
+        // A wake-up between the pop and here leaves the token set: park returns at once (`Drop`
+        // always unparks, so a polling worker stops at once too).
+        match wake {
+            BackgroundWake::Notify => std::thread::park(),
+            BackgroundWake::Poll(period) => std::thread::park_timeout(period),
+        }
     }
 }

@@ -11,7 +11,7 @@ use std::sync::Arc;
 use hrc_model::{Boundary, LtvSystem};
 use nalgebra::SVector;
 
-use super::background::Background;
+use super::background::{Background, BackgroundWake};
 use super::{start_at, target, target_to, OnlinePlanner};
 use crate::plan::PlanStatus;
 use crate::sliced::SolveJob;
@@ -174,13 +174,17 @@ impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
     /// (stopped and joined when the planner is dropped), with its own plan of the same capacity
     /// (allocates it and spawns the thread: call it at setup, outside the real-time loop; on Linux
     /// the thread inherits the calling thread's scheduling policy, so call it from an ordinary
-    /// thread). Drops a time-sliced re-sweep in progress. Idempotent.
-    pub fn start_background(&mut self) -> Result<(), PlanError> {
+    /// thread). The worker learns of each request as `wake` says. Drops a time-sliced re-sweep in
+    /// progress. Idempotent while the worker's `wake` is the same; another `wake` restarts it.
+    pub fn start_background(&mut self, wake: BackgroundWake) -> Result<(), PlanError> {
+        if self.bg.as_ref().is_some_and(|b| b.wake() != wake) {
+            self.bg = None;
+        }
         if self.bg.is_none() {
             self.job = None;
             let mut plan = self.spare.clone();
             plan.reserve_steps(self.capacity);
-            self.bg = Some(Background::spawn(plan, self.settings, self.capacity)?);
+            self.bg = Some(Background::spawn(plan, self.settings, self.capacity, wake)?);
         }
         Ok(())
     }

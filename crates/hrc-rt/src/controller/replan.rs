@@ -90,7 +90,10 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> OnlineCore<NX, NE,
         self.pending = None;
         self.planner.cancel_resweep();
         if mode == ReplanMode::Background {
-            self.planner.start_background()?;
+            self.planner
+                .start_background(crate::replan::background_wake(
+                    self.cfg.online.background_poll_period,
+                ))?;
         } else {
             self.planner.stop_background();
         }
