@@ -29,8 +29,15 @@ fn dispatch<O: pulp::WithSimd>(op: O) -> O::Output {
 fn dispatch_with<O: pulp::WithSimd>(v3: Option<pulp::x86::V3>, op: O) -> O::Output {
     match v3 {
         Some(v3) => pulp::Simd::vectorize(v3, op),
-        None => pulp::Arch::new().dispatch(op),
+        None => fallback(op),
     }
+}
+
+/// pulp's own choice, out of the hot path (a CPU without AVX2+FMA).
+#[cold]
+#[inline(never)]
+fn fallback<O: pulp::WithSimd>(op: O) -> O::Output {
+    pulp::Arch::new().dispatch(op)
 }
 
 struct Rnea<'a> {
