@@ -11,8 +11,8 @@
 //            [--spin-us N]
 //
 // --spin-us N sleeps to N µs before each deadline and spins (reads CLOCK_MONOTONIC) for the rest,
-// so that the tick starts on a core that has not gone idle: after a full 1 ms sleep the tick runs
-// at about 3x its back-to-back time (cold caches, idle states). Default 0: sleep to the deadline.
+// so that the tick starts on a core that has not gone idle (1000: never sleep, spin the whole
+// period). Default 0: sleep to the deadline.
 #include <time.h>
 
 #include <algorithm>
@@ -129,8 +129,8 @@ int main(int argc, char** argv) {
     } else if (std::strcmp(argv[i], "--spin-us") == 0 && i + 1 < argc) {
       char* end = nullptr;
       const long us = std::strtol(argv[++i], &end, 10);
-      if (end == argv[i] || *end != '\0' || us < 0 || us > 900) {
-        std::fprintf(stderr, "--spin-us %s: expected an integer number of microseconds in [0, 900]\n", argv[i]);
+      if (end == argv[i] || *end != '\0' || us < 0 || us > 1000) {
+        std::fprintf(stderr, "--spin-us %s: expected an integer number of microseconds in [0, 1000]\n", argv[i]);
         return 2;
       }
       spin_ns = us * 1000;
