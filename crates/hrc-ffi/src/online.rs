@@ -182,7 +182,8 @@ fn step_failure(e: StepError) -> Failure {
 /// `tau_out` (length `n`). `t` is the scenario time (s): `t0` at the first tick, then `+dt` per tick.
 ///
 /// Real-time safety: no allocation, no lock, no system call (other than reading the clock while a
-/// re-plan runs, and waking the worker once per re-plan in background mode), bounded time. A re-plan
+/// re-plan runs, and, in background mode with `online.background_poll_period = 0`, waking the worker
+/// once per re-plan; by default the worker polls), bounded time. A re-plan
 /// decided by the intent observer runs time-sliced by default (`online.replan_mode`): each tick does
 /// a bounded slice (Panda: worst tick about 6× a plain one, docs/BENCHMARKS.md "Worst-case tick")
 /// and the plan takes effect about 60 ticks later; `HRC_REPLAN_BACKGROUND`

@@ -25,9 +25,8 @@ use crate::sweep::Hamiltonian;
 use crate::{Method, PlanError, RiccatiSettings};
 
 mod background;
-
-pub use background::BackgroundWake;
 mod resume;
+pub use background::BackgroundWake;
 pub use resume::ResweepProgress;
 
 /// How the input of a tick was obtained.
