@@ -204,8 +204,8 @@ pub struct OnlineSettings {
     pub replan_mode: ReplanMode,
     /// With `replan_mode = "background"`: how often the worker looks for a re-sweep, s, so that the
     /// deciding tick makes no system call; a re-sweep then starts up to one period after the
-    /// decision. 0 = the deciding tick wakes the worker (one futex wake). At most 0.1. Default
-    /// 0.0005 (docs/ONLINE.md §3.2).
+    /// decision. 0 = the deciding tick wakes the worker (one futex wake). Else 1e-5 to 0.1 (a
+    /// shorter period would make the worker spin). Default 0.0005 (docs/ONLINE.md §3.2).
     #[schemars(range(min = 0, max = 0.1))]
     pub background_poll_period: f64,
     /// Work of a time-sliced re-sweep per tick, in Riccati trial steps (a costate step counts 1/5),
@@ -332,13 +332,12 @@ impl OnlineSettings {
                 self.resweep_capacity,
             ));
         }
-        if !(self.background_poll_period.is_finite()
-            && (0.0..=0.1).contains(&self.background_poll_period))
-        {
+        let p = self.background_poll_period;
+        if !(p == 0.0 || (1e-5..=0.1).contains(&p)) {
             return Err(bad(
                 "online.background_poll_period",
-                "a period in [0, 0.1] s (0: the deciding tick wakes the worker)",
-                self.background_poll_period,
+                "0 (the deciding tick wakes the worker) or a period in [1e-5, 0.1] s",
+                p,
             ));
         }
         if self.resweep_slice_steps == Some(0) {

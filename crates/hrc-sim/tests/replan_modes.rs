@@ -149,21 +149,22 @@ fn a_zero_slice_is_an_error_naming_the_key() {
     assert!(e.contains("replan_mode"), "{e}");
 }
 
-/// `online.background_poll_period` outside [0, 0.1] s, or not finite, is an error naming the key and
-/// the range; 0 (the tick wakes the worker) and the default are accepted.
+/// `online.background_poll_period` other than 0 or [1e-5, 0.1] s (a shorter period would spin the
+/// worker), or not finite, is an error naming the key and the range; 0 (the tick wakes the worker)
+/// and the default are accepted.
 #[test]
 fn a_background_poll_period_out_of_range_is_an_error_naming_the_key() {
     let mut cfg = config("panda_handover_change", ReplanMode::Background);
     assert_eq!(cfg.online.background_poll_period, 5e-4, "the default");
-    for bad in [-1e-3, 0.5, f64::NAN, f64::INFINITY] {
+    for bad in [-1e-3, 1e-7, 0.5, f64::NAN, f64::INFINITY] {
         cfg.online.background_poll_period = bad;
         let e = cfg.online.validate().unwrap_err().to_string();
         assert!(
-            e.contains("online.background_poll_period") && e.contains("[0, 0.1] s"),
+            e.contains("online.background_poll_period") && e.contains("[1e-5, 0.1] s"),
             "{bad}: {e}"
         );
     }
-    for good in [0.0, 1e-4, 0.1] {
+    for good in [0.0, 1e-5, 1e-4, 0.1] {
         cfg.online.background_poll_period = good;
         cfg.online.validate().unwrap();
     }

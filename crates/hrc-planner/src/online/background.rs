@@ -23,8 +23,9 @@ use crate::{PlanError, RiccatiSettings};
 /// ([`crate::OnlinePlanner::start_background`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BackgroundWake {
-    /// The deciding tick wakes the worker: one futex wake (a system call, 4–6 µs at the median on
-    /// this project's KVM machine, with a tail), and the re-sweep starts at once.
+    /// The deciding tick wakes the worker: one futex wake (a system call: 5.7–9.4 µs at the median
+    /// on this project's KVM machine, and once 2.9 ms; `examples/wake_cost.rs`), and the re-sweep
+    /// starts at once.
     Notify,
     /// The worker looks for a request every period and the tick makes no system call; the re-sweep
     /// starts up to one period after the decision, and an idle worker wakes once a period.
