@@ -91,6 +91,7 @@ mod tests {
             MatrixSchedule::new(what, times, v, i).unwrap()
         };
         let neg0 = DMatrix::from_row_slice(2, 2, &[1.0, -0.0, -0.0, 1.0]);
+        let sym = |a: f64, d: f64| DMatrix::from_row_slice(2, 2, &[a, a, a, d]);
         InteractionModel::new(
             2,
             Impedance {
@@ -99,7 +100,14 @@ mod tests {
                 K: sched("K", vec![5.75, 6.25], vec![k(1.0), k(3.0)], Interp::Smooth),
             },
             Human {
-                Kd: id(2, 0.2),
+                // Equal first entries (column-major [a, a, a, d]), the two knots differing only in
+                // the last: a piece that only a comparison of whole matrices sees varying.
+                Kd: sched(
+                    "Kd",
+                    vec![8.5, 9.0],
+                    vec![sym(0.2, 0.5), sym(0.2, 0.6)],
+                    Interp::Linear,
+                ),
                 Kp: sched(
                     "Kp",
                     vec![0.5, 1.5, 3.0, 3.5],
@@ -131,13 +139,9 @@ mod tests {
         assert!(!sys.is_time_invariant());
         let mut times = vec![-1.0, 0.0, 9.0, 100.0, f64::NEG_INFINITY, f64::INFINITY];
         for &k in &sys.cache.knots {
-            times.extend([
-                k,
-                f64::from_bits(k.to_bits() - 1),
-                f64::from_bits(k.to_bits() + 1),
-            ]);
+            times.extend([k, k.next_down(), k.next_up()]);
         }
-        for i in 0..=180 {
+        for i in 0..=220 {
             times.push(-0.5 + i as f64 * 0.05);
         }
         let (mut cached, mut computed) = (0, 0);
@@ -199,19 +203,35 @@ mod tests {
         );
         assert!(c.get(6.0, 6.0).is_none(), "inside K's blend");
         assert!(c.get(7.5, 7.5).is_none(), "ke's piece holds -0.0");
-        assert!(c.get(9.0, 9.0).is_some(), "after every knot");
+        assert!(
+            c.get(8.7, 8.7).is_none(),
+            "Kd's last entry ramps on [8.5, 9]"
+        );
+        assert!(c.get(9.5, 9.5).is_some(), "after every knot");
         assert!(c.get(f64::NAN, 9.0).is_none());
     }
 
-    /// A model with more knots than the cache takes computes every call (bounded memory).
+    /// A model with more knots than the cache takes (63 in the union of all schedules) computes
+    /// every call (bounded memory); one with exactly 63 is cached.
     #[test]
     fn too_many_knots_leave_the_cache_empty() {
-        let mut model = phased();
-        let times: Vec<f64> = (0..100).map(|i| i as f64 * 0.01).collect();
-        let values = vec![DMatrix::identity(2, 2) * 0.2; 100];
-        model.human.Kd = MatrixSchedule::new("Kd", times, values, Interp::Linear).unwrap();
-        let sys = model.system::<6, 2>().unwrap();
-        assert!(sys.cache.coefficients.is_empty());
-        assert!(sys.cache.get(5.0, 5.0).is_none());
+        let with_kd_knots = |n: usize| {
+            let mut model = phased();
+            model.human.Kd = if n == 0 {
+                id(2, 0.2)
+            } else {
+                let times: Vec<f64> = (0..n).map(|i| 20.0 + i as f64 * 0.01).collect();
+                let values = vec![DMatrix::identity(2, 2) * 0.2; n];
+                MatrixSchedule::new("Kd", times, values, Interp::Linear).unwrap()
+            };
+            model.system::<6, 2>().unwrap()
+        };
+        let others = with_kd_knots(0).cache.knots.len();
+        let at_limit = with_kd_knots(super::MAX_KNOTS - others);
+        assert_eq!(at_limit.cache.knots.len(), super::MAX_KNOTS);
+        assert!(at_limit.cache.get(4.5, 4.5).is_some());
+        let beyond = with_kd_knots(super::MAX_KNOTS - others + 1);
+        assert!(beyond.cache.coefficients.is_empty());
+        assert!(beyond.cache.get(4.5, 4.5).is_none());
     }
 }
