@@ -174,7 +174,7 @@ fn a_polling_background_worker_gives_the_same_plan() {
         }
         polls += 1;
         // A liveness bound, not a timing (see `background_resweeps`).
-        assert!(polls < 1 << 32, "the polling worker never answered");
+        assert!(polls < 1 << 27, "the polling worker never answered");
     };
     assert!(
         matches!(end, ResweepProgress::Finished(PlanStatus::Converged)),
@@ -210,8 +210,10 @@ fn background_resweeps(wake: hrc_planner::BackgroundWake) {
                     }
                     other => panic!("{other:?}"),
                 }
-                // A liveness bound, not a timing: a re-sweep takes about 10^4 polls here.
-                assert!(polls < 1 << 32, "the worker never answered");
+                // A liveness bound, not a timing: a re-sweep takes about 10^4 polls here (each a
+                // yield), so 2^27 is over 10^4 times that, and a worker that never answers fails the
+                // test in seconds instead of hanging it (cargo-mutants found the hang).
+                assert!(polls < 1 << 27, "the worker never answered");
             }
         });
         assert_eq!(status, Some(PlanStatus::Converged));
@@ -221,12 +223,14 @@ fn background_resweeps(wake: hrc_planner::BackgroundWake) {
     // An in-tick re-sweep while a background one is in flight makes the latter's result stale.
     assert!(op.begin_resweep_to(5.0, &x_now(), &goal()).unwrap());
     assert!(op.resweep_to(6.0, &x_now(), &goal()).unwrap().is_ok());
-    loop {
+    for polls in 0.. {
         match op.advance_resweep(0) {
             ResweepProgress::Running => std::thread::yield_now(),
             ResweepProgress::Discarded => break,
             other => panic!("{other:?}"),
         }
+        // The same liveness bound as above.
+        assert!(polls < 1 << 27, "the worker never answered");
     }
     assert_eq!(op.plan().horizon().t0, 6.0);
     drop(op); // joins the worker
