@@ -303,19 +303,48 @@ fn unreachable_path_is_a_status_not_nan() {
     );
     assert_eq!(r.status, RedundancyStatus::TaskErrorExceeded);
     assert!(r.stats.max_task_error > 0.5);
-    // docs/PANDA.md: task error 0.65 m, σ_min 1.1e-4 m, 1088 damped samples (the damped path).
+    // docs/PANDA.md: task error 0.65 m, σ_min 1.1e-4 to 2.9e-4 m, 1088 damped samples (the damped
+    // path). σ_min is the path's closest approach to the stretched-out singularity, and that is
+    // ill-conditioned: a change of one start angle by 1 ulp moves it within that range (so does a
+    // `sin_cos` 1 ulp away from glibc's, tried in issue #29). So the start and its seven 1-ulp
+    // neighbours are all checked against the range, with a 10 % margin.
+    let mut sigmas = vec![r.stats.min_singular_value];
+    for j in 0..7 {
+        let mut p = problem.clone();
+        let v = p.q_start[j];
+        p.q_start[j] = if v == 0.0 {
+            1e-16
+        } else {
+            f64::from_bits(v.to_bits() + 1)
+        };
+        p.q_rest = p.q_start.clone();
+        let rj = resolve_redundancy(&model, &mut data, &p, &RedundancySettings::default()).unwrap();
+        assert_eq!(rj.status, RedundancyStatus::TaskErrorExceeded);
+        near(
+            "unreachable task error",
+            rj.stats.max_task_error,
+            0.654,
+            0.0005,
+        );
+        assert_eq!(rj.stats.damped_samples, 1088);
+        sigmas.push(rj.stats.min_singular_value);
+    }
     near(
         "unreachable task error",
         r.stats.max_task_error,
-        0.65,
-        0.005,
+        0.654,
+        0.0005,
     );
-    near(
-        "unreachable sigma_min",
-        r.stats.min_singular_value,
-        1.1e-4,
-        0.05e-4,
-    );
+    for (j, s) in sigmas.iter().enumerate() {
+        assert!(
+            (1.0e-4..=3.2e-4).contains(s),
+            "sigma_min {s:e} (perturbation {j}) outside docs/PANDA.md's 1.1e-4 to 2.9e-4"
+        );
+    }
+    let spread =
+        sigmas.iter().cloned().fold(0.0, f64::max) / sigmas.iter().cloned().fold(1.0, f64::min);
+    // The range is real: the 1-ulp neighbours do not all agree (else the docs' range is stale).
+    assert!(spread > 1.5, "sigma_min spread {spread} over {sigmas:?}");
     assert_eq!(r.stats.damped_samples, 1088);
     assert!(r.stats.damped_samples > 0);
     assert!(r.stats.min_singular_value < RedundancySettings::default().singular_threshold);
