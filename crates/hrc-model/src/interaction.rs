@@ -480,6 +480,25 @@ impl<const N: usize, const M: usize> LtvSystem<N, M> for InteractionSystem<N, M>
         }
     }
 
+    #[inline]
+    fn coefficients_ref<'a>(
+        &'a self,
+        t: f64,
+        t_ref: f64,
+        scratch: &'a mut Coefficients<N, M>,
+    ) -> &'a Coefficients<N, M> {
+        match &self.cached {
+            Some(c) => c,
+            None => match self.cache.get(t, t_ref) {
+                Some(c) => c,
+                None => {
+                    *scratch = self.compute(t, t_ref);
+                    scratch
+                }
+            },
+        }
+    }
+
     fn breakpoints(&self) -> &[f64] {
         &self.breakpoints
     }

@@ -16,8 +16,33 @@ impl<const N: usize> Lu<N> {
     /// Factorizes `m`. Returns `None` when a pivot is exactly zero or not finite.
     #[inline(always)]
     pub fn new(m: SMatrix<f64, N, N>) -> Option<Self> {
-        let mut a = m.data.0;
-        let mut ipiv = [0usize; N];
+        let mut lu = Self {
+            a: m.data.0,
+            ipiv: [0usize; N],
+        };
+        lu.factor().then_some(lu)
+    }
+
+    /// The factors of the identity (a slot for [`Lu::refactor`]).
+    pub fn identity() -> Self {
+        Self {
+            a: SMatrix::<f64, N, N>::identity().data.0,
+            ipiv: std::array::from_fn(|i| i),
+        }
+    }
+
+    /// [`Lu::new`] in place: `self` becomes the factors of `m` (the same bits). Returns false
+    /// where [`Lu::new`] gives `None`; `self` then holds no valid factors.
+    #[inline(always)]
+    pub fn refactor(&mut self, m: &SMatrix<f64, N, N>) -> bool {
+        self.a = m.data.0;
+        self.factor()
+    }
+
+    /// Gaussian elimination with partial pivoting of `self.a`, in place.
+    #[inline(always)]
+    fn factor(&mut self) -> bool {
+        let Self { a, ipiv } = self;
         for k in 0..N {
             let mut piv = k;
             let mut best = a[k][k].abs();
@@ -29,7 +54,7 @@ impl<const N: usize> Lu<N> {
                 }
             }
             if !(best > 0.0 && best.is_finite()) {
-                return None;
+                return false;
             }
             ipiv[k] = piv;
             if piv != k {
@@ -52,7 +77,7 @@ impl<const N: usize> Lu<N> {
                 }
             }
         }
-        Some(Self { a, ipiv })
+        true
     }
 
     #[inline(always)]
@@ -179,6 +204,39 @@ mod tests {
         assert!(Lu::new(a).is_none() || cond1(&a) > 1e15);
         assert!(Lu::new(Matrix3::<f64>::zeros()).is_none());
         assert_eq!(cond1(&Matrix3::<f64>::zeros()), f64::INFINITY);
+    }
+
+    /// `refactor` writes the factors `new` gives, bit for bit, whatever the slot held before, and
+    /// fails where `new` does.
+    #[test]
+    fn refactor_gives_the_factors_of_new_bit_for_bit() {
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut slot = Lu::<6>::identity();
+        assert_eq!(slot.ipiv, [0, 1, 2, 3, 4, 5]);
+        let b = nalgebra::SVector::<f64, 6>::from_fn(|i, _| i as f64 - 2.5);
+        assert_eq!(slot.solve(&b), b);
+        for case in 0..100 {
+            let m = nalgebra::SMatrix::<f64, 6, 6>::from_fn(|_, _| next());
+            let fresh = Lu::new(m).expect("a random matrix has nonzero pivots");
+            assert!(slot.refactor(&m), "case {case}");
+            let bits = |lu: &Lu<6>| lu.a.map(|c| c.map(f64::to_bits));
+            assert_eq!(bits(&slot), bits(&fresh), "case {case}");
+            assert_eq!(slot.ipiv, fresh.ipiv, "case {case}");
+        }
+        let mut singular = nalgebra::SMatrix::<f64, 6, 6>::from_fn(|_, _| next());
+        singular.set_column(3, &(singular.column(1) * 2.0));
+        singular.set_column(4, &nalgebra::SVector::<f64, 6>::zeros());
+        assert!(Lu::new(singular).is_none());
+        assert!(!slot.refactor(&singular));
+        let mut nan = singular;
+        nan[(0, 0)] = f64::NAN;
+        assert!(Lu::new(nan).is_none() && !slot.refactor(&nan));
     }
 
     /// `inverse_norm1` is `norm1(&inverse())` bit for bit, on well- and ill-conditioned 9×9 and

@@ -31,6 +31,20 @@ pub trait LtvSystem<const N: usize, const M: usize>: Send + Sync {
     /// jumps at a knot is seen from the correct side at the step's end points.
     fn coefficients(&self, t: f64, t_ref: f64) -> Coefficients<N, M>;
 
+    /// [`LtvSystem::coefficients`] by reference: the same values, without returning them by copy
+    /// (800 bytes for `N = 6, M = 2`). A system that holds them (time-invariant, or a cached
+    /// region) returns its own; the default writes them into `scratch` and returns that.
+    #[inline]
+    fn coefficients_ref<'a>(
+        &'a self,
+        t: f64,
+        t_ref: f64,
+        scratch: &'a mut Coefficients<N, M>,
+    ) -> &'a Coefficients<N, M> {
+        *scratch = self.coefficients(t, t_ref);
+        scratch
+    }
+
     /// Times (seconds) at which a coefficient may jump or have a kink. Integrators never step across one.
     fn breakpoints(&self) -> &[f64];
 

@@ -315,8 +315,19 @@ fn an_ltv_system_is_time_varying_unless_it_says_otherwise() {
     assert!(!Scalar.is_time_invariant());
     assert_eq!(Scalar.coefficients(2.0, 2.0).A[0], 2.0);
     assert!(Scalar.breakpoints().is_empty());
-    assert!(model(1, |_, _, _| {})
-        .system::<3, 1>()
-        .unwrap()
-        .is_time_invariant());
+    // `coefficients_ref` by default writes `coefficients` into the scratch and returns it.
+    let mut scratch = Scalar.coefficients(9.0, 9.0);
+    let at: *const hrc_model::Coefficients<1, 1> = &scratch;
+    let c = Scalar.coefficients_ref(3.0, 3.0, &mut scratch);
+    assert!(std::ptr::eq(c, at));
+    assert_eq!(c.A[0], 3.0);
+    let invariant = model(1, |_, _, _| {}).system::<3, 1>().unwrap();
+    assert!(invariant.is_time_invariant());
+    // A time-invariant system returns its own coefficients, not the scratch.
+    let mut scratch = invariant.coefficients(0.0, 0.0);
+    scratch.A[(0, 0)] = 42.0;
+    let at: *const hrc_model::Coefficients<3, 1> = &scratch;
+    let c = invariant.coefficients_ref(5.0, 5.0, &mut scratch);
+    assert!(!std::ptr::eq(c, at));
+    assert_eq!(*c, invariant.coefficients(5.0, 5.0));
 }

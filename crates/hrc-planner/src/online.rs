@@ -223,9 +223,10 @@ impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
         let t = t.clamp(t0, tf);
         let t_ref = t + 0.5 * dt;
         let st = &mut self.stages;
-        st.update(0, &self.system.coefficients(t, t_ref));
-        st.update(1, &self.system.coefficients(t + 0.5 * dt, t_ref));
-        st.update(2, &self.system.coefficients(t + dt, t_ref));
+        let sys = &*self.system;
+        st.update(0, sys, t, t_ref);
+        st.update(1, sys, t + 0.5 * dt, t_ref);
+        st.update(2, sys, t + dt, t_ref);
         let (cs, hs) = (
             [&st.c[0], &st.c[1], &st.c[1], &st.c[2]],
             [&st.h[0], &st.h[1], &st.h[1], &st.h[2]],
@@ -446,7 +447,8 @@ mod tests {
     }
 
     /// The tick as it was before the per-stage sharing: coefficients and Hamiltonian data built at
-    /// every stage time, the feedback law evaluated at each of the four stages.
+    /// every stage time, the costate solved at each of the four stages as [`Plan::feedback`] does
+    /// (`solve_lambda`, not the [`FeedbackLaw`] slot the tick refills in place).
     fn reference_tick(
         plan: &Plan<6, 2>,
         sys: &dyn LtvSystem<6, 2>,
@@ -461,7 +463,15 @@ mod tests {
         let h = c.each_ref().map(Hamiltonian::new);
         let mut input = |ts: f64, y: &SVector<f64, 6>, mc: f64, h: &Hamiltonian<6, 2>| {
             let fb = (ts < tf)
-                .then(|| plan.feedback_with(ts, y, hint, mc, h))
+                .then(|| {
+                    let (sb, hh) = plan.backward.as_ref()?.eval_t(ts, *hint);
+                    *hint = hh;
+                    let check = mc.is_finite();
+                    let zero = nalgebra::SMatrix::zeros();
+                    let (lambda, cond) =
+                        crate::sweep::solve_lambda(&sb.p, &sb.v, &plan.mask, &zero, y, check)?;
+                    (!check || cond <= mc).then(|| h.input(y, &lambda))
+                })
                 .flatten();
             match fb {
                 Some(u) => (u, TickMode::Feedback),

@@ -373,24 +373,33 @@ impl<const N: usize, const M: usize> Plan<N, M> {
         max_condition: f64,
         out: &mut Option<FeedbackLaw<N>>,
     ) {
-        *out = None;
         let Some(b) = self.backward.as_ref() else {
+            *out = None;
             return;
         };
         let (sb, h) = b.eval_t(t, *hint);
         *hint = h;
-        let Some(lu) = Lu::new(lambda_matrix(&sb.p, &self.mask, &SMatrix::zeros())) else {
-            return;
+        // The matrix is built once: its norm for the condition check (none when unchecked), then
+        // its factors, written into the slot's own (no law is moved into `out`).
+        let a = lambda_matrix(&sb.p, &self.mask, &SMatrix::zeros());
+        let a_norm1 = if max_condition.is_finite() {
+            norm1(&a)
+        } else {
+            0.0
         };
-        let law = out.insert(FeedbackLaw {
-            lu,
-            p: sb.p,
-            v: sb.v,
-            mask: self.mask,
+        let law = out.get_or_insert_with(|| FeedbackLaw {
+            lu: Lu::identity(),
+            p: SMatrix::zeros(),
+            v: SVector::zeros(),
+            mask: [false; N],
         });
-        if !law.is_within(max_condition) {
+        if !law.lu.refactor(&a) || !condition_within(a_norm1, &law.lu, max_condition) {
             *out = None;
+            return;
         }
+        law.p = sb.p;
+        law.v = sb.v;
+        law.mask = self.mask;
     }
 
     /// The cost by composite Simpson quadrature of the integrand on `2k` intervals (for checks).
@@ -440,14 +449,12 @@ impl<const N: usize> FeedbackLaw<N> {
     /// False when [`FeedbackLaw::within`] gives `None`.
     #[inline]
     pub fn is_within(&self, max_condition: f64) -> bool {
-        if max_condition.is_finite() {
-            let a = lambda_matrix(&self.p, &self.mask, &SMatrix::zeros());
-            let cond = norm1(&a) * self.lu.inverse_norm1();
-            if cond.is_nan() || cond > max_condition {
-                return false;
-            }
-        }
-        true
+        !max_condition.is_finite()
+            || condition_within(
+                norm1(&lambda_matrix(&self.p, &self.mask, &SMatrix::zeros())),
+                &self.lu,
+                max_condition,
+            )
     }
 
     /// The optimal input `u = −R⁻¹(Bᵀλ + SᵀX)` at state `x` (the Hamiltonian data `ham` at the
@@ -464,6 +471,19 @@ impl<const N: usize> FeedbackLaw<N> {
             .all(|v| v.is_finite())
             .then(|| ham.input(x, &lambda))
     }
+}
+
+/// The check of [`FeedbackLaw::is_within`] for a matrix of 1-norm `a_norm1` factored as `lu`:
+/// false when `‖A‖₁ ‖A⁻¹‖₁` is NaN or exceeds a finite `max_condition`.
+#[inline]
+fn condition_within<const N: usize>(a_norm1: f64, lu: &Lu<N>, max_condition: f64) -> bool {
+    if max_condition.is_finite() {
+        let cond = a_norm1 * lu.inverse_norm1();
+        if cond.is_nan() || cond > max_condition {
+            return false;
+        }
+    }
+    true
 }
 
 /// The sample times `t0, t0 + dt, …, tf` (the last one exactly `tf`; a last interval shorter than `dt`

@@ -41,6 +41,47 @@ fn feedback_law_reproduces_the_plan() {
     assert!(plan.feedback(10.0, &x, &mut hint, 1e12).is_none());
 }
 
+/// The online tick keeps one law slot and refills it in place (`feedback_law_into`): whatever the
+/// slot held, it then holds what a fresh `feedback_law` gives, and it is emptied where that gives
+/// `None` (a condition number above the bound; at `tf`, where `P_b = 0`).
+#[test]
+fn a_reused_law_slot_holds_what_a_fresh_law_gives() {
+    let sys = std::sync::Arc::new(paper_model().system::<6, 2>().unwrap());
+    let plan = solve(
+        &LtvProblem {
+            system: sys,
+            boundary: paper_boundary(10.0),
+        },
+        &RiccatiSettings {
+            method: Method::Backward,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let (mut slot, mut h_slot, mut h_fresh) = (None, 0, 0);
+    let (mut some, mut none) = (0, 0);
+    for k in 0..=1000 {
+        let t = k as f64 * 0.01;
+        // 1.0 rejects every law (a condition number is ≥ 1); the others keep it before tf.
+        for max_condition in [1e12, 1.0, f64::INFINITY, 1e6] {
+            plan.feedback_law_into(t, &mut h_slot, max_condition, &mut slot);
+            let fresh = plan.feedback_law(t, &mut h_fresh, max_condition);
+            // Debug prints every number to the last bit.
+            assert_eq!(
+                format!("{slot:?}"),
+                format!("{fresh:?}"),
+                "t = {t}, {max_condition}"
+            );
+            if slot.is_some() {
+                some += 1;
+            } else {
+                none += 1;
+            }
+        }
+    }
+    assert!(some > 2000 && none > 1000, "{some} laws, {none} none");
+}
+
 #[test]
 fn cost_identity_matches_quadrature() {
     let plan = paper_plan(Method::Forward);

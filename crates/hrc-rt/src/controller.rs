@@ -23,7 +23,7 @@ use std::time::Instant;
 
 use hrc_control::{build_controller, Controller, TaskGains, TaskImpedance};
 use hrc_model::linalg::inv_small;
-use hrc_model::{Boundary, LtvSystem};
+use hrc_model::{Boundary, Coefficients, LtvSystem};
 use hrc_planner::{Cursor, Horizon, LtvProblem, OnlinePlanner, Plan, PlanStatus};
 use nalgebra::{DVector, SMatrix, SVector};
 
@@ -128,6 +128,9 @@ pub struct OnlineCore<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> {
     /// `[controller] robot_compensates_gravity`: `G(q)` to remove from the output (module
     /// `robot_gravity`).
     pub(crate) robot_gravity: Option<Box<robot_gravity::RobotGravity>>,
+    /// Where [`LtvSystem::coefficients_ref`] writes the tick's coefficients when the system does
+    /// not hold them.
+    scratch: Box<Coefficients<NX, NE>>,
 }
 
 /// The planar controller (`n_e = 2`, runtime parameter changes).
@@ -242,6 +245,13 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> OnlineCore<NX, NE,
             pending: None,
             sensor,
             robot_gravity,
+            scratch: Box::new(Coefficients {
+                A: SMatrix::zeros(),
+                B: SMatrix::zeros(),
+                Q: SMatrix::zeros(),
+                R: SMatrix::zeros(),
+                S: SMatrix::zeros(),
+            }),
             cfg,
         })
     }

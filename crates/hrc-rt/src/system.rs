@@ -50,6 +50,15 @@ impl<const NX: usize, const NE: usize> LtvSystem<NX, NE> for FixedSystem<NX, NE>
     fn coefficients(&self, t: f64, t_ref: f64) -> hrc_model::Coefficients<NX, NE> {
         self.0.coefficients(t, t_ref)
     }
+    #[inline]
+    fn coefficients_ref<'a>(
+        &'a self,
+        t: f64,
+        t_ref: f64,
+        scratch: &'a mut hrc_model::Coefficients<NX, NE>,
+    ) -> &'a hrc_model::Coefficients<NX, NE> {
+        self.0.coefficients_ref(t, t_ref, scratch)
+    }
     fn breakpoints(&self) -> &[f64] {
         self.0.breakpoints()
     }

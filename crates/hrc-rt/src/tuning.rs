@@ -326,6 +326,21 @@ impl LtvSystem<6, 2> for TunedSystem {
         }
     }
 
+    #[inline]
+    fn coefficients_ref<'a>(
+        &'a self,
+        t: f64,
+        t_ref: f64,
+        scratch: &'a mut Coefficients<6, 2>,
+    ) -> &'a Coefficients<6, 2> {
+        if self.is_tuned() {
+            *scratch = self.coefficients(t, t_ref);
+            scratch
+        } else {
+            self.base.coefficients_ref(t, t_ref, scratch)
+        }
+    }
+
     fn breakpoints(&self) -> &[f64] {
         self.base.breakpoints()
     }
@@ -351,8 +366,13 @@ mod tests {
         .unwrap();
         let base = Arc::new(cfg.model.system::<6, 2>().unwrap());
         let s = TunedSystem::new(base.clone());
+        let mut scratch = base.coefficients(0.0, 0.0);
         for t in [0.0, 1.0, 2.6, 6.1] {
             assert_eq!(s.coefficients(t, t), base.coefficients(t, t));
+            assert_eq!(
+                *s.coefficients_ref(t, t, &mut scratch),
+                s.coefficients(t, t)
+            );
             let p = std::array::from_fn(|i| s.scheduled(i, t, t));
             let a = a_matrix(&p);
             let d = (a - base.coefficients(t, t).A).amax();
@@ -367,6 +387,12 @@ mod tests {
         assert!((mid - 0.5 * (b0[(0, 0)] + 200.0)).abs() < 1e-12, "{mid}");
         assert_eq!(s.effective(1, 1.3, 1.3)[(1, 1)], 200.0);
         let a = s.coefficients(1.3, 1.3).A;
+        // Tuned: the overridden coefficients, written into the scratch.
+        let at: *const Coefficients<6, 2> = &scratch;
+        let by_ref = s.coefficients_ref(1.3, 1.3, &mut scratch);
+        assert!(std::ptr::eq(by_ref, at));
+        assert_eq!(*by_ref, s.coefficients(1.3, 1.3));
+        assert_ne!(by_ref.A, base.coefficients(1.3, 1.3).A);
         let m = s.effective(0, 1.3, 1.3)[(0, 0)];
         assert!((a[(2, 2)] + 200.0 / m).abs() < 1e-12);
         s.clear();

@@ -163,7 +163,24 @@ mod tests {
                     v
                 };
                 assert_eq!(bits(&got), bits(&want), "t = {t}, t_ref = {t_ref}");
-                if sys.cache.get(t, t_ref).is_some() {
+                // By reference: the same bits, the cache's own coefficients where it holds them
+                // (no copy into the scratch), the scratch elsewhere.
+                let mut scratch = want;
+                scratch.A[(0, 0)] = 7.5;
+                let scratch_at: *const crate::system::Coefficients<6, 2> = &scratch;
+                let by_ref = sys.coefficients_ref(t, t_ref, &mut scratch);
+                assert_eq!(
+                    bits(by_ref),
+                    bits(&want),
+                    "by reference, t = {t}, t_ref = {t_ref}"
+                );
+                let held = sys.cache.get(t, t_ref).is_some();
+                assert_eq!(
+                    std::ptr::eq(by_ref, scratch_at),
+                    !held,
+                    "t = {t}, t_ref = {t_ref}"
+                );
+                if held {
                     cached += 1;
                 } else {
                     computed += 1;

@@ -1,6 +1,6 @@
 //! [`StageData`]: the coefficients and Hamiltonian data the online tick keeps per stage time.
 
-use hrc_model::Coefficients;
+use hrc_model::{Coefficients, LtvSystem};
 
 use crate::sweep::Hamiltonian;
 
@@ -11,6 +11,8 @@ use crate::sweep::Hamiltonian;
 pub(super) struct StageData<const N: usize, const M: usize> {
     pub(super) c: [Coefficients<N, M>; 3],
     pub(super) h: [Hamiltonian<N, M>; 3],
+    /// Where [`LtvSystem::coefficients_ref`] writes coefficients that the system does not hold.
+    scratch: Coefficients<N, M>,
 }
 
 impl<const N: usize, const M: usize> StageData<N, M> {
@@ -27,12 +29,15 @@ impl<const N: usize, const M: usize> StageData<N, M> {
         Box::new(Self {
             c: [nan; 3],
             h: [h; 3],
+            scratch: nan,
         })
     }
 
-    /// Stage `k`'s data for coefficients `c` (rebuilt only when they changed).
+    /// Stage `k`'s data for the coefficients of `system` at `(t, t_ref)` (rebuilt only when they
+    /// changed; read by reference, so a cached region is not copied to be compared).
     #[inline]
-    pub(super) fn update(&mut self, k: usize, c: &Coefficients<N, M>) {
+    pub(super) fn update(&mut self, k: usize, system: &dyn LtvSystem<N, M>, t: f64, t_ref: f64) {
+        let c = system.coefficients_ref(t, t_ref, &mut self.scratch);
         if !same_bits(&self.c[k], c) {
             self.c[k] = *c;
             self.h[k] = Hamiltonian::new(c);

@@ -183,7 +183,7 @@ impl<const NX: usize, const NE: usize, S: TaskSystem<NX, NE>> OnlineCore<NX, NE,
                 X.fixed_rows_mut::<NE>(NE).copy_from(&self.v_ref);
                 X.fixed_rows_mut::<NE>(2 * NE).copy_from(f_m);
                 let tick = self.planner.tick(t, &X, dt);
-                let c = self.system.coefficients(t, t);
+                let c = self.system.coefficients_ref(t, t, &mut self.scratch);
                 let xdot = c.A * X + c.B * tick.u;
                 let nx = tick.next;
                 let a: V<NE> = xdot.fixed_rows::<NE>(NE).into_owned();
