@@ -10,7 +10,7 @@ use serde::Serialize;
 use crate::integrator::DenseSolution;
 use crate::settings::Method;
 use crate::sweep::{
-    lambda_matrix, lambda_rhs, solve_lambda, unswap, CostatePair, Hamiltonian, SweepState,
+    feedback_matrix, lambda_rhs, solve_lambda, unswap, CostatePair, Hamiltonian, SweepState,
 };
 use crate::PlanError;
 
@@ -381,7 +381,7 @@ impl<const N: usize, const M: usize> Plan<N, M> {
         *hint = h;
         // The matrix is built once: its norm for the condition check (none when unchecked), then
         // its factors, written into the slot's own (no law is moved into `out`).
-        let a = lambda_matrix(&sb.p, &self.mask, &SMatrix::zeros());
+        let a = feedback_matrix(&sb.p, &self.mask);
         let a_norm1 = if max_condition.is_finite() {
             norm1(&a)
         } else {
@@ -451,7 +451,7 @@ impl<const N: usize> FeedbackLaw<N> {
     pub fn is_within(&self, max_condition: f64) -> bool {
         !max_condition.is_finite()
             || condition_within(
-                norm1(&lambda_matrix(&self.p, &self.mask, &SMatrix::zeros())),
+                norm1(&feedback_matrix(&self.p, &self.mask)),
                 &self.lu,
                 max_condition,
             )

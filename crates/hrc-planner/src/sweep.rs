@@ -392,6 +392,42 @@ pub(crate) fn lambda_matrix<const N: usize>(
     ymat - pi * wmat
 }
 
+/// [`lambda_matrix`] with `Pₓ = 0` (the feedback law's matrix), bit for bit, without the
+/// `N × N × N` product `Π W` when there is a free component. Then `W` holds `1` at `(j, j)` for
+/// each fixed `j`, and zeros of either sign elsewhere, so a finite `Π` gives
+/// `(Π W)_{ij} = Π_{ij}` (plus zeros, which change no nonzero sum) for a fixed `j` and a zero for
+/// a free `j`; and `Y` is `1` at `(j, j)` for each free `j`, else `+0`. Subtracting from `+0` turns
+/// a zero of either sign into `+0`, so the entry is `0 − Π_{ij}` for a fixed column `j`, and
+/// `1` or `+0` for a free one. A non-finite `Π` (its products by zero are NaN) takes the product.
+#[inline(always)]
+pub(crate) fn feedback_matrix<const N: usize>(
+    pi: &SMatrix<f64, N, N>,
+    mask: &[bool; N],
+) -> SMatrix<f64, N, N> {
+    if mask.iter().any(|&m| m) {
+        feedback_matrix_free(pi, mask)
+    } else {
+        lambda_matrix(pi, mask, &SMatrix::zeros())
+    }
+}
+
+/// [`feedback_matrix`] with a free component, out of line: inlined, its code made the tick of a
+/// model without one (the planar arm) 2 % dearer (instruction counts).
+#[inline(never)]
+fn feedback_matrix_free<const N: usize>(
+    pi: &SMatrix<f64, N, N>,
+    mask: &[bool; N],
+) -> SMatrix<f64, N, N> {
+    if !pi.iter().all(|v| v.is_finite()) {
+        return lambda_matrix(pi, mask, &SMatrix::zeros());
+    }
+    SMatrix::from_fn(|i, j| match (mask[j], i == j) {
+        (false, _) => 0.0 - pi[(i, j)],
+        (true, true) => 1.0,
+        (true, false) => 0.0,
+    })
+}
+
 /// The right-hand side `Π w0 + ν − y0` of [`lambda_system`] (`ν − vₓ` without a free component).
 #[inline(always)]
 pub(crate) fn lambda_rhs<const N: usize>(
@@ -452,4 +488,63 @@ pub fn lambda_condition<const N: usize>(
     px: &SMatrix<f64, N, N>,
 ) -> f64 {
     cond1(&lambda_system(pi, &SVector::zeros(), mask, px, &SVector::zeros()).0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `feedback_matrix` is `lambda_matrix` with `Pₓ = 0` bit for bit: every mask of a 6-state
+    /// system and a spread of 9-state ones, on matrices with zeros of both signs, tiny and huge
+    /// entries, and non-finite ones (which take the product).
+    #[test]
+    fn the_feedback_matrix_is_lambda_matrix_at_zero_px_bit_for_bit() {
+        fn check<const N: usize>(masks: impl Iterator<Item = u32>, seed: u64) -> usize {
+            let mut x = seed;
+            let mut next = move || {
+                x ^= x << 13;
+                x ^= x >> 7;
+                x ^= x << 17;
+                x
+            };
+            let mut cases = 0;
+            for m in masks {
+                let mask: [bool; N] = std::array::from_fn(|i| m >> i & 1 == 1);
+                for case in 0..20 {
+                    let pi = SMatrix::<f64, N, N>::from_fn(|_, _| {
+                        let r = next();
+                        let v = (r >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+                        match r % 8 {
+                            0 => 0.0,
+                            1 => -0.0,
+                            2 => v * 1e-300,
+                            3 => v * 1e300,
+                            4 if case == 19 => f64::NAN,
+                            5 if case == 18 => f64::NEG_INFINITY,
+                            _ => v,
+                        }
+                    });
+                    let bits = |a: &SMatrix<f64, N, N>| a.map(f64::to_bits);
+                    let want = lambda_matrix(&pi, &mask, &SMatrix::zeros());
+                    assert_eq!(bits(&feedback_matrix(&pi, &mask)), bits(&want), "{mask:?}");
+                    cases += 1;
+                }
+            }
+            cases
+        }
+        assert_eq!(check::<6>(0..64, 0x9e37_79b9_7f4a_7c15), 64 * 20);
+        let masks9 = [
+            0u32,
+            1,
+            0b1_0000_0000,
+            0b111,
+            0b1_1111_1111,
+            0b1_0101_0101,
+            0b0_0111_0000,
+        ];
+        assert_eq!(
+            check::<9>(masks9.into_iter(), 0x2545_f491_4f6c_dd1d),
+            7 * 20
+        );
+    }
 }
