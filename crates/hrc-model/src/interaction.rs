@@ -430,6 +430,16 @@ impl<const N: usize, const M: usize> InteractionSystem<N, M> {
         &self.model
     }
 
+    /// The coefficients this system holds at `(t, t_ref)`: its only ones when it is time-invariant,
+    /// else those of a region the cache (module `regions`) holds; `None` where they are computed.
+    #[inline]
+    fn held(&self, t: f64, t_ref: f64) -> Option<&Coefficients<N, M>> {
+        match &self.cached {
+            Some(c) => Some(c),
+            None => self.cache.get(t, t_ref),
+        }
+    }
+
     #[allow(non_snake_case)]
     fn compute(&self, t: f64, t_ref: f64) -> Coefficients<N, M> {
         let m = &self.model;
@@ -471,12 +481,9 @@ impl<const N: usize, const M: usize> InteractionSystem<N, M> {
 impl<const N: usize, const M: usize> LtvSystem<N, M> for InteractionSystem<N, M> {
     #[inline]
     fn coefficients(&self, t: f64, t_ref: f64) -> Coefficients<N, M> {
-        match &self.cached {
+        match self.held(t, t_ref) {
             Some(c) => *c,
-            None => match self.cache.get(t, t_ref) {
-                Some(c) => *c,
-                None => self.compute(t, t_ref),
-            },
+            None => self.compute(t, t_ref),
         }
     }
 
@@ -487,15 +494,12 @@ impl<const N: usize, const M: usize> LtvSystem<N, M> for InteractionSystem<N, M>
         t_ref: f64,
         scratch: &'a mut Coefficients<N, M>,
     ) -> &'a Coefficients<N, M> {
-        match &self.cached {
+        match self.held(t, t_ref) {
             Some(c) => c,
-            None => match self.cache.get(t, t_ref) {
-                Some(c) => c,
-                None => {
-                    *scratch = self.compute(t, t_ref);
-                    scratch
-                }
-            },
+            None => {
+                *scratch = self.compute(t, t_ref);
+                scratch
+            }
         }
     }
 
