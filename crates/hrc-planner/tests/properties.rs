@@ -82,6 +82,55 @@ fn a_reused_law_slot_holds_what_a_fresh_law_gives() {
     assert!(some > 2000 && none > 1000, "{some} laws, {none} none");
 }
 
+/// The law's condition check (in `feedback_law`, and `FeedbackLaw::is_within` on a law taken
+/// unchecked) accepts and rejects exactly where `Plan::feedback` does, which computes the
+/// condition number on its own (`solve_lambda`): at every time up to `tf` and for bounds that the
+/// condition number crosses as `P_b` vanishes towards `tf`.
+#[test]
+fn the_laws_condition_check_is_plan_feedbacks() {
+    let sys = std::sync::Arc::new(paper_model().system::<6, 2>().unwrap());
+    let plan = solve(
+        &LtvProblem {
+            system: sys,
+            boundary: paper_boundary(10.0),
+        },
+        &RiccatiSettings {
+            method: Method::Backward,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let x = SVector::<f64, 6>::from_element(0.1);
+    let (mut h1, mut h2, mut h3) = (0, 0, 0);
+    let (mut accepted, mut rejected) = ([0; 5], [0; 5]);
+    for k in 0..=2000 {
+        let t = k as f64 * 0.005;
+        for (b, max_condition) in [1e3, 1e5, 1e7, 1e9, 1e11].into_iter().enumerate() {
+            let want = plan.feedback(t, &x, &mut h1, max_condition).is_some();
+            let law = plan.feedback_law(t, &mut h2, max_condition).is_some();
+            let unchecked = plan.feedback_law(t, &mut h3, f64::INFINITY);
+            let within = unchecked.is_some_and(|l| l.is_within(max_condition));
+            assert_eq!(
+                (law, within),
+                (want, want),
+                "t = {t}, bound {max_condition:e}"
+            );
+            if want {
+                accepted[b] += 1;
+            } else {
+                rejected[b] += 1;
+            }
+        }
+    }
+    // Each bound is crossed: some times pass it and some do not.
+    for b in 0..5 {
+        assert!(
+            accepted[b] > 100 && rejected[b] > 0,
+            "{accepted:?} {rejected:?}"
+        );
+    }
+}
+
 #[test]
 fn cost_identity_matches_quadrature() {
     let plan = paper_plan(Method::Forward);
