@@ -8,19 +8,7 @@ use nalgebra::SVector;
 
 #[test]
 fn feedback_law_reproduces_the_plan() {
-    let bd = paper_boundary(10.0);
-    let sys = std::sync::Arc::new(paper_model().system::<6, 2>().unwrap());
-    let plan = solve(
-        &LtvProblem {
-            system: sys,
-            boundary: bd,
-        },
-        &RiccatiSettings {
-            method: Method::Backward,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let plan = backward_paper_plan();
     let mut cur = Cursor::default();
     let mut hint = 0;
     let mut worst = 0.0f64;
@@ -41,13 +29,10 @@ fn feedback_law_reproduces_the_plan() {
     assert!(plan.feedback(10.0, &x, &mut hint, 1e12).is_none());
 }
 
-/// The online tick keeps one law slot and refills it in place (`feedback_law_into`): whatever the
-/// slot held, it then holds what a fresh `feedback_law` gives, and it is emptied where that gives
-/// `None` (a condition number above the bound; at `tf`, where `P_b = 0`).
-#[test]
-fn a_reused_law_slot_holds_what_a_fresh_law_gives() {
+/// The paper scenario's plan with the backward convention (the one with feedback laws).
+fn backward_paper_plan() -> Plan<6, 2> {
     let sys = std::sync::Arc::new(paper_model().system::<6, 2>().unwrap());
-    let plan = solve(
+    solve(
         &LtvProblem {
             system: sys,
             boundary: paper_boundary(10.0),
@@ -57,7 +42,15 @@ fn a_reused_law_slot_holds_what_a_fresh_law_gives() {
             ..Default::default()
         },
     )
-    .unwrap();
+    .unwrap()
+}
+
+/// The online tick keeps one law slot and refills it in place (`feedback_law_into`): whatever the
+/// slot held, it then holds what a fresh `feedback_law` gives, and it is emptied where that gives
+/// `None` (a condition number above the bound; at `tf`, where `P_b = 0`).
+#[test]
+fn a_reused_law_slot_holds_what_a_fresh_law_gives() {
+    let plan = backward_paper_plan();
     let (mut slot, mut h_slot, mut h_fresh) = (None, 0, 0);
     let (mut some, mut none) = (0, 0);
     for k in 0..=1000 {
@@ -88,18 +81,7 @@ fn a_reused_law_slot_holds_what_a_fresh_law_gives() {
 /// condition number crosses as `P_b` vanishes towards `tf`.
 #[test]
 fn the_laws_condition_check_is_plan_feedbacks() {
-    let sys = std::sync::Arc::new(paper_model().system::<6, 2>().unwrap());
-    let plan = solve(
-        &LtvProblem {
-            system: sys,
-            boundary: paper_boundary(10.0),
-        },
-        &RiccatiSettings {
-            method: Method::Backward,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let plan = backward_paper_plan();
     let x = SVector::<f64, 6>::from_element(0.1);
     let (mut h1, mut h2, mut h3) = (0, 0, 0);
     let (mut accepted, mut rejected) = ([0; 5], [0; 5]);
