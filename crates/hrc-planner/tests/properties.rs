@@ -47,7 +47,11 @@ fn backward_paper_plan() -> Plan<6, 2> {
 
 /// The online tick keeps one law slot and refills it in place (`feedback_law_into`): whatever the
 /// slot held, it then holds what a fresh `feedback_law` gives, and it is emptied where that gives
-/// `None` (a condition number above the bound; at `tf`, where `P_b = 0`).
+/// `None` (a condition number above the bound; at `tf`, where `P_b = 0`). Both sides run the same
+/// refill, so this checks only that the result does not depend on the slot's previous content;
+/// that the law's numbers are right is checked against an independent costate solve
+/// (`online::tests::shared_stage_data_give_the_stage_by_stage_ticks_bit_for_bit`, and
+/// `the_laws_condition_check_is_plan_feedbacks` below for the bound).
 #[test]
 fn a_reused_law_slot_holds_what_a_fresh_law_gives() {
     let plan = backward_paper_plan();
