@@ -26,13 +26,13 @@
 //! damping is `λ² = dls::damping2(σ_min, ε, λ_max)` (kg⁻¹), 0 away from singularities.
 //!
 //! Allocation-free after [`TaskImpedance::new`]: every algorithm writes into the controller's own
-//! `RobotData` and buffers (the mass-matrix Cholesky factor is computed in a reused buffer).
+//! `RobotData` and buffers (`J M⁻¹ Jᵀ` in a reused [`InverseTaskInertia`]).
 
-use hrc_robot::{FrameId, RobotData, RobotModel};
-use nalgebra::{Cholesky, DMatrix, DVector, Dyn, SMatrix, SVector};
+use hrc_robot::{FrameId, InverseTaskInertia, RobotData, RobotModel};
+use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 
 use crate::controller::check_len;
-use crate::error::{bad, ControlError, Result};
+use crate::error::{bad, Result};
 
 type V<const NE: usize> = SVector<f64, NE>;
 type M<const NE: usize> = SMatrix<f64, NE, NE>;
@@ -92,10 +92,8 @@ pub struct TaskImpedance<const NE: usize> {
     q_rest: DVector<f64>,
     /// `Jᵀ` (n×NE).
     jt: DMatrix<f64>,
-    /// `M⁻¹Jᵀ` (n×NE).
-    minv_jt: DMatrix<f64>,
-    /// The mass matrix, then its Cholesky factor (reused buffer).
-    chol: DMatrix<f64>,
+    /// `J M⁻¹ Jᵀ` with its buffers (the Cholesky factor of `M` and `L⁻¹ Jᵀ`).
+    inv_lambda: InverseTaskInertia,
     /// `τ₀ = −K_n(q − q_rest) − D_n q̇`.
     tau0: DVector<f64>,
 }
@@ -152,8 +150,7 @@ impl<const NE: usize> TaskImpedance<NE> {
             gains,
             q_rest: DVector::from_column_slice(q_rest),
             jt: DMatrix::zeros(n, NE),
-            minv_jt: DMatrix::zeros(n, NE),
-            chol: DMatrix::zeros(n, n),
+            inv_lambda: InverseTaskInertia::new(model, model.ee_frame(), NE)?,
             tau0: DVector::zeros(n),
         })
     }
@@ -202,10 +199,8 @@ impl<const NE: usize> TaskImpedance<NE> {
         for i in 0..n {
             self.tau0[i] = -g.kn * (q[i] - self.q_rest[i]) - g.dn * dq[i];
         }
-        let mut w = V::<NE>::zeros();
-        for c in 0..NE {
-            w[c] = self.minv_jt.column(c).dot(&self.tau0);
-        }
+        let image = self.inv_lambda.task_image(self.tau0.as_slice())?;
+        let w = V::<NE>::from_fn(|c, _| image[c]);
         // τ = Jᵀ(f − Λ J M⁻¹ τ₀) + τ₀ + C q̇ + G.
         let f = f - lambda * w;
         let h = hrc_robot::nonlinear_effects(&self.model, &mut self.data, q, dq)?;
@@ -224,11 +219,12 @@ impl<const NE: usize> TaskImpedance<NE> {
         })
     }
 
-    /// `x`, `ẋ`, `Λ`, `λ²` at `q, q̇`; fills `jt` and `minv_jt`.
+    /// `x`, `ẋ`, `Λ`, `λ²` at `q, q̇`; fills `jt` and `inv_lambda` (one kinematics pass).
     fn task_terms(&mut self, q: &[f64], dq: &[f64]) -> Result<(V<NE>, V<NE>, M<NE>, f64)> {
         let n = self.dof();
-        let p = hrc_robot::frame_position(&self.model, &mut self.data, q, self.frame)?;
-        let j = hrc_robot::frame_jacobian(&self.model, &mut self.data, q, self.frame)?;
+        self.inv_lambda.update(&self.model, &mut self.data, q)?;
+        let p = self.inv_lambda.position();
+        let j = &self.data.jacobian;
         let mut x = V::<NE>::zeros();
         let mut xd = V::<NE>::zeros();
         for c in 0..NE {
@@ -238,29 +234,7 @@ impl<const NE: usize> TaskImpedance<NE> {
                 xd[c] += j[(c, i)] * dq[i];
             }
         }
-        let m = hrc_robot::crba(&self.model, &mut self.data, q)?;
-        self.chol.copy_from(m);
-        let buf = std::mem::replace(&mut self.chol, DMatrix::zeros(0, 0));
-        let Some(ch) = Cholesky::<f64, Dyn>::new(buf) else {
-            self.chol = DMatrix::zeros(n, n);
-            return Err(ControlError::Robot(
-                hrc_robot::RobotError::InvalidParameter {
-                    name: "q",
-                    value: q.iter().copied().fold(0.0, f64::max),
-                    reason: "the mass matrix M(q) is not positive definite",
-                },
-            ));
-        };
-        self.minv_jt.copy_from(&self.jt);
-        ch.solve_mut(&mut self.minv_jt);
-        self.chol = ch.unpack();
-        let mut mob = M::<NE>::zeros();
-        for a in 0..NE {
-            for b in 0..NE {
-                mob[(a, b)] = self.jt.column(a).dot(&self.minv_jt.column(b));
-            }
-        }
-        mob = (mob + mob.transpose()) * 0.5;
+        let mob = M::<NE>::from_fn(|r, c| self.inv_lambda.matrix()[(r, c)]);
         let mu_min = min_eigenvalue(&mob).max(0.0);
         let g = &self.gains;
         let damping2 = hrc_robot::damping2(mu_min.sqrt(), g.singular_threshold, g.max_damping);

@@ -5,16 +5,18 @@
 //! a fixed number of iterations; the script divides by it.
 //!
 //! `cargo run --release -p hrc-robot --example dyn_instructions -- <workload>` prints the
-//! iteration count and a checksum. Workloads: `panda_crba`, `panda_aba` (Panda, 1 000 varying
-//! states; `panda_rnea` is the `rnea` workload of hrc-sim's example), `tree_rnea`, `tree_crba`,
-//! `tree_aba` (the 33-DOF `fixtures/robot/trees/urdf/tree100.urdf`, 200 varying states), and
+//! iteration count and a checksum. Workloads: `panda_crba`, `panda_aba`, `panda_taskinertia`
+//! (Panda, 1 000 varying states; `panda_rnea` is the `rnea` workload of hrc-sim's example),
+//! `tree_rnea`, `tree_crba`, `tree_aba`, `tree_taskinertia` (the 33-DOF
+//! `fixtures/robot/trees/urdf/tree100.urdf`, 200 varying states; `taskinertia` is
+//! `InverseTaskInertia::update`, `J M⁻¹ Jᵀ` of the end-effector frame's position rows), and
 //! `<model>_rnea`, `<model>_crba`, `<model>_aba` for the generated scaling models
 //! `chainN` / `branchN`, N in 7, 15, 30, 45, 60 (`fixtures/robot/scaling/urdf`, 100 varying states).
 
 use std::hint::black_box;
 use std::process::ExitCode;
 
-use hrc_robot::{aba, crba, rnea, RobotData, RobotModel};
+use hrc_robot::{aba, crba, rnea, InverseTaskInertia, RobotData, RobotModel};
 
 /// `count` states `[q, q̇, q̈]` of `n` joints that vary deterministically.
 fn states(n: usize, count: usize) -> Vec<[Vec<f64>; 3]> {
@@ -48,6 +50,19 @@ fn measured_aba(m: &RobotModel, d: &mut RobotData, st: &[[Vec<f64>; 3]]) -> f64 
         .sum()
 }
 
+/// `Λ⁻¹ = J M⁻¹ Jᵀ` of the end-effector frame's position rows (the safety check's effective
+/// mass).
+#[inline(never)]
+fn measured_taskinertia(m: &RobotModel, d: &mut RobotData, st: &[[Vec<f64>; 3]]) -> f64 {
+    let mut t = InverseTaskInertia::new(m, m.ee_frame(), 3).expect("task inertia");
+    st.iter()
+        .map(|[q, _, _]| {
+            t.update(m, d, q).expect("update");
+            black_box(t.matrix())[(0, 0)]
+        })
+        .sum()
+}
+
 /// `dump`: every output of RNEA, `nonlinear_effects`, CRBA and ABA at 20 states of each model,
 /// at full precision (to compare two builds' numbers bit for bit).
 fn dump(models: &[(&str, RobotModel)]) {
@@ -70,12 +85,12 @@ fn dump(models: &[(&str, RobotModel)]) {
 }
 
 const WORKLOADS: &str = "expected MODEL_ALG with MODEL one of panda, tree, chainN, branchN \
-    (N in 7, 15, 30, 45, 60) and ALG one of rnea, crba, aba";
+    (N in 7, 15, 30, 45, 60) and ALG one of rnea, crba, aba, taskinertia";
 
 /// The model and state count of a workload `MODEL_ALG`, `None` for an unknown name.
 fn workload_model(w: &str) -> Option<(RobotModel, usize)> {
     let (name, alg) = w.rsplit_once('_')?;
-    if !matches!(alg, "rnea" | "crba" | "aba") {
+    if !matches!(alg, "rnea" | "crba" | "aba" | "taskinertia") {
         return None;
     }
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/robot");
@@ -124,6 +139,7 @@ fn main() -> ExitCode {
         Some("rnea") => measured_rnea(&model, &mut d, &st),
         Some("crba") => measured_crba(&model, &mut d, &st),
         Some("aba") => measured_aba(&model, &mut d, &st),
+        Some("taskinertia") => measured_taskinertia(&model, &mut d, &st),
         _ => {
             eprintln!("dyn_instructions: unknown workload {w:?}; {WORKLOADS}");
             return ExitCode::from(2);

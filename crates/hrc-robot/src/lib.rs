@@ -22,6 +22,7 @@ mod redundancy;
 mod report;
 pub mod sample_models;
 mod spatial;
+mod task_inertia;
 mod urdf;
 mod urdf_limits;
 mod validate;
@@ -57,6 +58,7 @@ pub use redundancy::{
 };
 pub use report::{dynamics_report, DynamicsReport};
 pub use spatial::{skew, Force, Inertia, InertiaO, Motion, Se3};
+pub use task_inertia::InverseTaskInertia;
 pub use urdf::{MAX_URDF_BYTES, MAX_URDF_DOF, MAX_XML_DEPTH};
 pub use urdf_limits::{UrdfOptions, ZeroLimits};
 pub use validate::TRIANGLE_TOL;

@@ -2,8 +2,8 @@
 //! robot's effective mass in that direction from its dynamics, and every selected region's
 //! margins. [`SafetyCheck::check_sample`] allocates nothing.
 
-use hrc_robot::{crba, frame_position_jacobian_into, FrameId, RobotData, RobotModel};
-use nalgebra::{Cholesky, DMatrix, Dyn, Matrix3, SymmetricEigen, Vector3};
+use hrc_robot::{InverseTaskInertia, RobotData, RobotModel};
+use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{setting, Result, SafetyError};
@@ -117,7 +117,6 @@ pub struct JointSamples<'a> {
 #[derive(Debug, Clone)]
 pub struct SafetyCheck {
     model: RobotModel,
-    frame: FrameId,
     frame_name: String,
     regions: Vec<BodyRegion>,
     settings: SafetySettings,
@@ -125,10 +124,8 @@ pub struct SafetyCheck {
     standard_mass_kg: f64,
     table_file: String,
     data: RobotData,
-    cols: Vec<Vector3<f64>>,
-    jt: DMatrix<f64>,
-    minv_jt: DMatrix<f64>,
-    chol: DMatrix<f64>,
+    /// `J M⁻¹ Jᵀ` of the contact frame's position rows, with its buffers.
+    inv_lambda: InverseTaskInertia,
     out: Vec<RegionMargins>,
 }
 
@@ -166,7 +163,6 @@ impl SafetyCheck {
                 "a robot with moving mass > 0 (or set safety.robot_mass_kg)",
             ));
         }
-        let n = model.dof();
         let zero = RegionMargins {
             dynamics: None,
             standard: crate::limits::transient(&regions[0], 0.0, 0.0),
@@ -174,7 +170,6 @@ impl SafetyCheck {
         };
         Ok(Self {
             model: model.clone(),
-            frame,
             frame_name: model.frame(frame)?.name.clone(),
             out: vec![zero; regions.len()],
             regions,
@@ -183,10 +178,7 @@ impl SafetyCheck {
             standard_mass_kg: half_robot_mass(robot_mass_kg, settings.payload_kg),
             table_file: table.file.clone(),
             data: model.create_data(),
-            cols: vec![Vector3::zeros(); n],
-            jt: DMatrix::zeros(n, 3),
-            minv_jt: DMatrix::zeros(n, 3),
-            chol: DMatrix::zeros(n, n),
+            inv_lambda: InverseTaskInertia::new(model, frame, 3)?,
         })
     }
 
@@ -217,51 +209,25 @@ impl SafetyCheck {
 
     fn kinematics(&mut self, q: &[f64], dq: Option<&[f64]>) -> Result<Kinematics> {
         let n = self.model.dof();
-        let p = frame_position_jacobian_into(
-            &self.model,
-            &mut self.data,
-            q,
-            self.frame,
-            &mut self.cols,
-        )?;
+        self.inv_lambda.update(&self.model, &mut self.data, q)?;
         let mut v = Vector3::zeros();
         if let Some(dq) = dq {
             check_vector("dq", dq, n)?;
-            for (c, w) in self.cols.iter().zip(dq) {
-                v += c * *w;
-            }
-        }
-        for (i, c) in self.cols.iter().enumerate() {
-            for r in 0..3 {
-                self.jt[(i, r)] = c[r];
-            }
-        }
-        let m = crba(&self.model, &mut self.data, q)?;
-        self.chol.copy_from(m);
-        let buf = std::mem::replace(&mut self.chol, DMatrix::zeros(0, 0));
-        let Some(ch) = Cholesky::<f64, Dyn>::new(buf) else {
-            self.chol = DMatrix::zeros(n, n);
-            return Err(SafetyError::Robot(
-                hrc_robot::RobotError::InvalidParameter {
-                    name: "q",
-                    value: q.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-                    reason: "the mass matrix M(q) is not positive definite",
-                },
-            ));
-        };
-        self.minv_jt.copy_from(&self.jt);
-        ch.solve_mut(&mut self.minv_jt);
-        self.chol = ch.unpack();
-        let mut a = Matrix3::zeros();
-        for r in 0..3 {
-            for c in 0..3 {
-                a[(r, c)] = self.jt.column(r).dot(&self.minv_jt.column(c));
+            let j = &self.data.jacobian;
+            for (i, w) in dq.iter().enumerate() {
+                for r in 0..3 {
+                    v[r] += j[(r, i)] * *w;
+                }
             }
         }
         Ok(Kinematics {
-            position: p,
+            position: self.inv_lambda.position(),
             velocity: v,
-            inv_lambda: (a + a.transpose()) * 0.5,
+            inv_lambda: self
+                .inv_lambda
+                .matrix()
+                .fixed_view::<3, 3>(0, 0)
+                .into_owned(),
         })
     }
 

@@ -77,6 +77,16 @@ pub(crate) fn jacobian_column(
 
 pub(crate) fn jacobian_pass(model: &RobotModel, data: &mut RobotData, q: &[f64], frame: FrameId) {
     fk_pass(model, data, q);
+    jacobian_after_fk(model, data, frame);
+}
+
+/// [`jacobian_pass`] with `data` already holding the kinematics pass of `q` (`data.o_m_i`): fills
+/// `data.jacobian` and returns the frame position `p_f` (m).
+pub(crate) fn jacobian_after_fk(
+    model: &RobotModel,
+    data: &mut RobotData,
+    frame: FrameId,
+) -> Vector3<f64> {
     let p = frame_placement_after_fk(model, data, frame).trans;
     let body = model.frames[frame.0].body;
     data.jacobian.as_mut_slice().fill(0.0);
@@ -89,6 +99,7 @@ pub(crate) fn jacobian_pass(model: &RobotModel, data: &mut RobotData, q: &[f64],
         }
         b = model.parents[b];
     }
+    p
 }
 
 /// The position rows of [`frame_jacobian`] as columns `cols[j] = ∂p_f/∂q_j` (m/rad or m/m; zero

@@ -35,7 +35,7 @@ pub(crate) fn check_data(model: &RobotModel, data: &RobotData) -> Result<()> {
 }
 
 pub(crate) use kinematics::{
-    check_task_dim, jacobian_column, jacobian_pass, position_jacobian_cols,
+    check_task_dim, jacobian_after_fk, jacobian_column, jacobian_pass, position_jacobian_cols,
     position_jacobian_cols_after_fk,
 };
 pub use kinematics::{
@@ -222,6 +222,13 @@ pub fn crba<'a>(
     check_q(model, data, q)?;
     simd::crba_pass(model, data, q);
     Ok(&data.mass)
+}
+
+/// CRBA's pass (`data.mass`, and the kinematics of `q` in `data.o_m_i` as [`fk_pass`] leaves
+/// them), without the checks.
+#[inline]
+pub(crate) fn crba_pass(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
+    simd::crba_pass(model, data, q)
 }
 
 #[inline(always)]
