@@ -169,8 +169,9 @@ impl<const NE: usize> TaskImpedance<NE> {
     /// and the task reference `r`. Stateless: there is nothing to advance.
     ///
     /// # Errors
-    /// [`ControlError::DimensionMismatch`] for a slice whose length is not n; [`ControlError::Robot`]
-    /// when the model rejects `q` or the mass matrix is not positive definite (non-finite `q`).
+    /// [`crate::ControlError::DimensionMismatch`] for a slice whose length is not n;
+    /// [`crate::ControlError::Robot`] when the model rejects `q` (a non-finite entry) or the mass
+    /// matrix is not positive definite.
     pub fn output(
         &mut self,
         q: &[f64],
