@@ -1,6 +1,6 @@
-//! Criterion benches: Panda RNEA / CRBA / ABA / Coriolis, planar2 closed form, and the batch
-//! RNEA (`rnea_batch`, one thread) against a loop over the scalar `rnea` (`rnea_batch_scalar`) on
-//! 10 000 Panda states.
+//! Criterion benches: Panda RNEA / CRBA / ABA / Coriolis / `J M⁻¹ Jᵀ`, planar2 closed form, and
+//! the batch RNEA (`rnea_batch`, one thread) against a loop over the scalar `rnea`
+//! (`rnea_batch_scalar`) on 10 000 Panda states.
 #![allow(missing_docs)] // criterion_group! generates an undocumented fn
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
@@ -51,6 +51,14 @@ fn benches(c: &mut Criterion) {
     let ee = model.ee_frame();
     c.bench_function("panda_frame_jacobian", |b| {
         b.iter(|| frame_jacobian(&model, &mut data, black_box(&q), ee).unwrap()[(0, 0)])
+    });
+    // `J M⁻¹ Jᵀ` of the end-effector position (the ISO/TS 15066 check's effective mass).
+    let mut task = InverseTaskInertia::new(&model, ee, 3).unwrap();
+    c.bench_function("panda_inverse_task_inertia", |b| {
+        b.iter(|| {
+            task.update(&model, &mut data, black_box(&q)).unwrap();
+            task.matrix()[(0, 0)]
+        })
     });
     // A 33-DOF random tree (41 links, fixed/prismatic/revolute; fixtures/robot/trees).
     let tree = RobotModel::from_urdf_file(concat!(
