@@ -65,9 +65,10 @@ impl InverseTaskInertia {
     /// Computes `Λ⁻¹` at `q` (and `M(q)`, the frame Jacobian and the kinematics in `data`).
     ///
     /// # Errors
-    /// A `data` or `q` of the wrong size, a model of another size than [`Self::new`]'s, or
-    /// [`RobotError::InvalidParameter`] naming `q` when `M(q)` is not positive definite (a
-    /// non-finite `q`, or a model whose bodies leave a joint without inertia).
+    /// A `data` or `q` of the wrong size or a non-finite entry of `q` (named), a model of another
+    /// size than [`Self::new`]'s, or [`RobotError::InvalidParameter`] naming `q` when `M(q)` is not
+    /// positive definite (bodies that leave a joint without inertia at this `q`). After an error
+    /// the results mean nothing until the next successful update.
     pub fn update(&mut self, model: &RobotModel, data: &mut RobotData, q: &[f64]) -> Result<()> {
         check_q(model, data, q)?;
         if model.dof() != self.n {
@@ -149,7 +150,8 @@ impl InverseTaskInertia {
         self.n_e
     }
 
-    /// `J M⁻¹ b` (the first `n_e` components; the rest zero) at the last [`Self::update`], for a
+    /// `J M⁻¹ b` (the first `n_e` components; the rest zero) at the last [`Self::update`] (which
+    /// must have succeeded for the value to mean anything; it never panics), for a
     /// joint-space `b` of length n (a torque: the task acceleration it causes), as `Yᵀ (L⁻¹ b)`.
     ///
     /// # Errors
@@ -204,6 +206,9 @@ fn cholesky_lower(l: &mut [f64], n: usize) -> bool {
 /// operations of nalgebra's `solve_lower_triangular` in its order (so its bits), the K columns
 /// interleaved.
 fn forward_substitute_rows<const K: usize>(l: &[f64], n: usize, b: &mut [f64]) {
+    if n == 0 {
+        return;
+    }
     for (i, col) in l.chunks_exact(n).enumerate() {
         let (head, tail) = b.split_at_mut((i + 1) * K);
         let bi = &mut head[i * K..];
