@@ -220,7 +220,7 @@ pub fn crba<'a>(
     q: &[f64],
 ) -> Result<&'a DMatrix<f64>> {
     check_q(model, data, q)?;
-    simd::crba_pass(model, data, q);
+    crba_pass(model, data, q);
     Ok(&data.mass)
 }
 
