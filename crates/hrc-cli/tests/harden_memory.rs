@@ -19,8 +19,11 @@ fn run_peak_rss_kib(dir: &Path, args: &[&str]) -> (std::process::ExitStatus, u64
         .unwrap();
     let status_file = format!("/proc/{}/status", child.id());
     let mut peak = 0;
+    // The breakdown of the reading that set the peak, printed for a failing test's output.
+    let mut at_peak = String::new();
     loop {
         if let Some(st) = child.try_wait().unwrap() {
+            println!("{args:?}: peak VmHWM {peak} kB at {at_peak}");
             return (st, peak);
         }
         if let Ok(text) = std::fs::read_to_string(&status_file) {
@@ -29,7 +32,15 @@ fn run_peak_rss_kib(dir: &Path, args: &[&str]) -> (std::process::ExitStatus, u64
                 .find_map(|l| l.strip_prefix("VmHWM:"))
                 .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<u64>().ok())
             {
-                peak = peak.max(kib);
+                if kib > peak {
+                    peak = kib;
+                    at_peak = text
+                        .lines()
+                        .filter(|l| l.starts_with("Rss") || l.starts_with("VmRSS"))
+                        .map(|l| l.split_whitespace().collect::<Vec<_>>().join(" "))
+                        .collect::<Vec<_>>()
+                        .join(", ");
+                }
             }
         }
         std::thread::sleep(Duration::from_millis(5));
