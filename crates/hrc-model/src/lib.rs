@@ -20,6 +20,7 @@ mod interaction;
 pub mod linalg;
 pub mod rk4;
 mod schedule;
+pub mod simd;
 mod system;
 
 pub use error::ModelError;

@@ -25,12 +25,13 @@ impl<const N: usize> OdeState for nalgebra::SVector<f64, N> {
     fn zero() -> Self {
         Self::zeros()
     }
-    #[inline]
+    #[inline(always)]
     fn axpy(&mut self, a: f64, x: &Self) {
         for i in 0..N {
             self[i] += a * x[i];
         }
     }
+    #[inline(always)]
     fn err_sq(e: &Self, y0: &Self, y1: &Self, atol: f64, rtol: f64) -> (f64, usize) {
         let mut s = 0.0;
         for i in 0..N {
@@ -102,6 +103,28 @@ const D5: f64 = 701980252875.0 / 199316789632.0;
 const D6: f64 = -1453857185.0 / 822651844.0;
 const D7: f64 = 69997945.0 / 29380423.0;
 
+/// [`OdeState::lincomb`] through the runtime target-feature dispatch (`hrc_model::simd::dispatch`):
+/// the stage combinations of the 42-number sweep state are a third of a step's arithmetic
+/// outside the right-hand sides (the same bits on every arch).
+#[inline(always)]
+fn lincomb<S: OdeState, const K: usize>(base: &S, c: [f64; K], k: [&S; K]) -> S {
+    hrc_model::simd::dispatch(Lincomb { base, c, k })
+}
+
+struct Lincomb<'a, S, const K: usize> {
+    base: &'a S,
+    c: [f64; K],
+    k: [&'a S; K],
+}
+
+impl<S: OdeState, const K: usize> pulp::WithSimd for Lincomb<'_, S, K> {
+    type Output = S;
+    #[inline(always)]
+    fn with_simd<V: pulp::Simd>(self, _: V) -> S {
+        S::lincomb(self.base, self.c, self.k)
+    }
+}
+
 /// One accepted step with its dense-output polynomial, in the integration variable `s`.
 #[derive(Debug, Clone, Copy)]
 pub struct DenseStep<S> {
@@ -156,32 +179,32 @@ where
     S: OdeState,
     G: FnMut(f64, f64, &S) -> S,
 {
-    let k2 = g(s + C2 * h, s_ref, &S::lincomb(y, [h * A21], [k1]));
+    let k2 = g(s + C2 * h, s_ref, &lincomb(y, [h * A21], [k1]));
     let k3 = g(
         s + C3 * h,
         s_ref,
-        &S::lincomb(y, [h * A31, h * A32], [k1, &k2]),
+        &lincomb(y, [h * A31, h * A32], [k1, &k2]),
     );
     let k4 = g(
         s + C4 * h,
         s_ref,
-        &S::lincomb(y, [h * A41, h * A42, h * A43], [k1, &k2, &k3]),
+        &lincomb(y, [h * A41, h * A42, h * A43], [k1, &k2, &k3]),
     );
     let k5 = g(
         s + C5 * h,
         s_ref,
-        &S::lincomb(y, [h * A51, h * A52, h * A53, h * A54], [k1, &k2, &k3, &k4]),
+        &lincomb(y, [h * A51, h * A52, h * A53, h * A54], [k1, &k2, &k3, &k4]),
     );
     let k6 = g(
         s_new,
         s_ref,
-        &S::lincomb(
+        &lincomb(
             y,
             [h * A61, h * A62, h * A63, h * A64, h * A65],
             [k1, &k2, &k3, &k4, &k5],
         ),
     );
-    let mut y1 = S::lincomb(
+    let mut y1 = lincomb(
         y,
         [h * A71, h * A73, h * A74, h * A75, h * A76],
         [k1, &k3, &k4, &k5, &k6],
@@ -200,8 +223,9 @@ where
 
 impl<S: OdeState> Trial<S> {
     /// The weighted RMS norm of the embedded 4th-order error estimate.
+    #[inline(always)]
     pub(crate) fn error(&self, h: f64, y: &S, k1: &S, atol: f64, rtol: f64) -> f64 {
-        let e = S::lincomb(
+        let e = lincomb(
             &S::zero(),
             [h * E1, h * E3, h * E4, h * E5, h * E6, h * E7],
             [k1, &self.k3, &self.k4, &self.k5, &self.k6, &self.k7],
@@ -211,11 +235,12 @@ impl<S: OdeState> Trial<S> {
     }
 
     /// The accepted step from `(s0, y)` with its dense-output coefficients (Hairer's `CONTD5` data).
+    #[inline(always)]
     pub(crate) fn dense(&self, s0: f64, step: f64, h: f64, y: &S, k1: &S) -> DenseStep<S> {
-        let ydiff = S::lincomb(&self.y1, [-1.0], [y]);
-        let bspl = S::lincomb(&S::zero(), [h, -1.0], [k1, &ydiff]);
-        let r4 = S::lincomb(&ydiff, [-h, -1.0], [&self.k7, &bspl]);
-        let r5 = S::lincomb(
+        let ydiff = lincomb(&self.y1, [-1.0], [y]);
+        let bspl = lincomb(&S::zero(), [h, -1.0], [k1, &ydiff]);
+        let r4 = lincomb(&ydiff, [-h, -1.0], [&self.k7, &bspl]);
+        let r5 = lincomb(
             &S::zero(),
             [h * D1, h * D3, h * D4, h * D5, h * D6, h * D7],
             [k1, &self.k3, &self.k4, &self.k5, &self.k6, &self.k7],

@@ -259,14 +259,16 @@ impl<S: OdeState> Stepper<S> {
         let Span {
             t_start, direction, ..
         } = self.span;
+        // Each right-hand side runs through the runtime target-feature dispatch
+        // (`hrc_model::simd`): `f` and the products it does inline into the AVX2 copy.
         let mut g = |s: f64, s_ref: f64, y: &S| -> S {
-            let mut d = f(t_start + direction * s, t_start + direction * s_ref, y);
-            if direction < 0.0 {
-                let z = d;
-                d = S::zero();
-                d.axpy(-1.0, &z);
-            }
-            d
+            hrc_model::simd::dispatch(Rhs {
+                f: &mut f,
+                t: t_start + direction * s,
+                t_ref: t_start + direction * s_ref,
+                y,
+                negate: direction < 0.0,
+            })
         };
         while !self.finished {
             if *budget < cost.max(1) {
@@ -296,6 +298,34 @@ impl<S: OdeState> Stepper<S> {
             }
         }
         true
+    }
+}
+
+/// One right-hand side `f(t, t_ref, y)` (negated for a backward integration, in the integration
+/// variable) as an operation of the runtime target-feature dispatch.
+struct Rhs<'a, F, S> {
+    f: &'a mut F,
+    t: f64,
+    t_ref: f64,
+    y: &'a S,
+    negate: bool,
+}
+
+impl<F, S> pulp::WithSimd for Rhs<'_, F, S>
+where
+    S: OdeState,
+    F: FnMut(f64, f64, &S) -> S,
+{
+    type Output = S;
+    #[inline(always)]
+    fn with_simd<V: pulp::Simd>(self, _: V) -> S {
+        let mut d = (self.f)(self.t, self.t_ref, self.y);
+        if self.negate {
+            let z = d;
+            d = S::zero();
+            d.axpy(-1.0, &z);
+        }
+        d
     }
 }
 

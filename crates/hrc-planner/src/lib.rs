@@ -49,6 +49,7 @@ mod integrator;
 mod memory;
 mod online;
 mod plan;
+mod products;
 mod settings;
 mod sliced;
 mod solve;

@@ -216,7 +216,7 @@ impl<const N: usize, const M: usize> Plan<N, M> {
     }
 
     /// Calls `f` with the Hamiltonian data at `t` (no copy for time-invariant systems).
-    #[inline]
+    #[inline(always)]
     fn with_ham<R>(&self, t: f64, f: impl FnOnce(&Hamiltonian<N, M>) -> R) -> R {
         match &self.ham_const {
             Some(h) => f(h),
@@ -227,6 +227,12 @@ impl<const N: usize, const M: usize> Plan<N, M> {
     /// The solution at `t` (clamped to `[t0, tf]`). `cursor` speeds up evaluation at increasing times;
     /// any cursor gives the same result.
     pub fn eval(&self, t: f64, cursor: &mut Cursor) -> PlanPoint<N, M> {
+        self.eval_inline(t, cursor)
+    }
+
+    /// [`Plan::eval`]'s body, inlined into the dispatched sampling loop ([`Plan::sample_into`]).
+    #[inline(always)]
+    fn eval_inline(&self, t: f64, cursor: &mut Cursor) -> PlanPoint<N, M> {
         let t = t.clamp(self.boundary.t0, self.boundary.tf);
         let nan = SVector::<f64, N>::from_element(f64::NAN);
         let (x, lambda) = match self.method {
@@ -292,12 +298,11 @@ impl<const N: usize, const M: usize> Plan<N, M> {
     }
 
     fn sample_rows(&self, times: &[f64], out: &mut Vec<f64>) {
-        let mut cur = Cursor::default();
-        for &t in times {
-            let p = self.eval(t, &mut cur);
-            out.extend_from_slice(p.x.as_slice());
-            out.extend_from_slice(p.u.as_slice());
-        }
+        hrc_model::simd::dispatch(SampleRows {
+            plan: self,
+            times,
+            out,
+        })
     }
 
     /// One row `[X(N), u(M)]` at `t` written into `row` (length `N + M`): the row
@@ -425,6 +430,27 @@ impl<const N: usize, const M: usize> Plan<N, M> {
             s += w * l;
         }
         0.5 * s * h / 3.0
+    }
+}
+
+/// [`Plan::sample_into`]'s loop, for the runtime target-feature dispatch (`products.rs`): the
+/// evaluation and the input are inlined into it (the same bits on every arch).
+struct SampleRows<'a, const N: usize, const M: usize> {
+    plan: &'a Plan<N, M>,
+    times: &'a [f64],
+    out: &'a mut Vec<f64>,
+}
+
+impl<const N: usize, const M: usize> pulp::WithSimd for SampleRows<'_, N, M> {
+    type Output = ();
+    #[inline(always)]
+    fn with_simd<V: pulp::Simd>(self, _: V) {
+        let mut cur = Cursor::default();
+        for &t in self.times {
+            let p = self.plan.eval_inline(t, &mut cur);
+            self.out.extend_from_slice(p.x.as_slice());
+            self.out.extend_from_slice(p.u.as_slice());
+        }
     }
 }
 

@@ -118,7 +118,15 @@ impl<const N: usize> SolveJob<N> {
                     let ham = &w.ham_b;
                     let done = st.advance(
                         sol,
-                        |t, t_ref, s: &SweepState<N>| ham.with(t, t_ref, |h, b| sweep_rhs(h, b, s)),
+                        #[inline(always)]
+                        |t, t_ref, s: &SweepState<N>| {
+                            ham.with(
+                                t,
+                                t_ref,
+                                #[inline(always)]
+                                |h, b| sweep_rhs(h, b, s),
+                            )
+                        },
                         ham.system.breakpoints(),
                         &settings.step,
                         &w.limit(),
@@ -138,10 +146,16 @@ impl<const N: usize> SolveJob<N> {
                     let ham = &w.ham_b;
                     let done = st.advance(
                         sol,
+                        #[inline(always)]
                         |t, t_ref, z: &CostatePair<N>| {
                             let (s, h) = sw.eval_t(t, *hint);
                             *hint = h;
-                            ham.with(t, t_ref, |hm, bl| costate_rhs(hm, bl, &s, z))
+                            ham.with(
+                                t,
+                                t_ref,
+                                #[inline(always)]
+                                |hm, bl| costate_rhs(hm, bl, &s, z),
+                            )
                         },
                         ham.system.breakpoints(),
                         &settings.step,

@@ -33,6 +33,7 @@ use hrc_model::Coefficients;
 use nalgebra::{SMatrix, SVector};
 
 use crate::integrator::OdeState;
+use crate::products::{mul, mul_vec, tr_mul_vec};
 
 /// The sweep variables `(Π, ν)` of the relation `y = Π w + ν`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -50,7 +51,7 @@ impl<const N: usize> OdeState for SweepState<N> {
             v: SVector::zeros(),
         }
     }
-    #[inline]
+    #[inline(always)]
     fn axpy(&mut self, a: f64, x: &Self) {
         for (d, s) in self.p.iter_mut().zip(x.p.iter()) {
             *d += a * s;
@@ -59,6 +60,7 @@ impl<const N: usize> OdeState for SweepState<N> {
             *d += a * s;
         }
     }
+    #[inline(always)]
     fn err_sq(e: &Self, y0: &Self, y1: &Self, atol: f64, rtol: f64) -> (f64, usize) {
         let mut s = 0.0;
         for i in 0..N * N {
@@ -209,7 +211,7 @@ impl<const N: usize, const M: usize> Hamiltonian<N, M> {
 }
 
 /// Right-hand side of the sweep in time `t` (the integrator flips the sign for backward sweeps).
-#[inline]
+#[inline(always)]
 pub fn sweep_rhs<const N: usize, const M: usize>(
     h: &Hamiltonian<N, M>,
     blocks: Option<&[SMatrix<f64, N, N>; 4]>,
@@ -218,16 +220,23 @@ pub fn sweep_rhs<const N: usize, const M: usize>(
     match blocks {
         None => {
             // Ṗ = ÃP + PÃᵀ + PQ̃P − G, V̇ = (Ã + PQ̃)V, using the symmetry of P.
-            let ap = h.At * st.p;
-            let pq = st.p * h.Qt;
-            let p = ap + ap.transpose() + pq * st.p - h.G;
-            let v = h.At * st.v + pq * st.v;
+            // The products inline (`products.rs`); the sums as nalgebra's operators do them.
+            let ap = mul(&h.At, &st.p);
+            let pq = mul(&st.p, &h.Qt);
+            let pqp = mul(&pq, &st.p);
+            let mut p = pqp;
+            for c in 0..N {
+                for r in 0..N {
+                    p[(r, c)] = ap[(r, c)] + ap[(c, r)] + pqp[(r, c)] - h.G[(r, c)];
+                }
+            }
+            let v = mul_vec(&h.At, &st.v) + mul_vec(&pq, &st.v);
             SweepState { p, v }
         }
         Some([hyy, hyw, hwy, hww]) => {
-            let phwy = st.p * hwy;
-            let p = hyy * st.p + hyw - phwy * st.p - st.p * hww;
-            let v = hyy * st.v - phwy * st.v;
+            let phwy = mul(&st.p, hwy);
+            let p = mul(hyy, &st.p) + hyw - mul(&phwy, &st.p) - mul(&st.p, hww);
+            let v = mul_vec(hyy, &st.v) - mul_vec(&phwy, &st.v);
             SweepState { p, v }
         }
     }
@@ -254,11 +263,12 @@ impl<const N: usize> OdeState for CostatePair<N> {
             y: SVector::zeros(),
         }
     }
-    #[inline]
+    #[inline(always)]
     fn axpy(&mut self, a: f64, x: &Self) {
-        self.w.axpy(a, &x.w, 1.0);
-        self.y.axpy(a, &x.y, 1.0);
+        <SVector<f64, N> as OdeState>::axpy(&mut self.w, a, &x.w);
+        <SVector<f64, N> as OdeState>::axpy(&mut self.y, a, &x.y);
     }
+    #[inline(always)]
     fn err_sq(e: &Self, y0: &Self, y1: &Self, atol: f64, rtol: f64) -> (f64, usize) {
         // Only `w` drives the dynamics; `y` is a quadrature along the same steps.
         <SVector<f64, N> as OdeState>::err_sq(&e.w, &y0.w, &y1.w, atol, rtol)
@@ -287,22 +297,22 @@ impl<const N: usize> OdeState for CostatePair<N> {
 /// Right-hand side of [`CostatePair`] along a sweep: `ẇ = H_wy ŷ + H_ww w` and `ẏ = H_yy ŷ + H_yw w`,
 /// with `ŷ = Π w + ν` from the sweep. Without free components `w = λ`, `ŷ = X = P λ + V`, and this is
 /// `λ̇ = −Q̃ X − Ãᵀ λ`, `Ẋ = Ã X − G λ`.
-#[inline]
+#[inline(always)]
 pub fn costate_rhs<const N: usize, const M: usize>(
     h: &Hamiltonian<N, M>,
     blocks: Option<&[SMatrix<f64, N, N>; 4]>,
     st: &SweepState<N>,
     z: &CostatePair<N>,
 ) -> CostatePair<N> {
-    let yhat = st.p * z.w + st.v;
+    let yhat = mul_vec(&st.p, &z.w) + st.v;
     match blocks {
         None => CostatePair {
-            w: -(h.Qt * yhat) - h.At.tr_mul(&z.w),
-            y: h.At * yhat - h.G * z.w,
+            w: -mul_vec(&h.Qt, &yhat) - tr_mul_vec(&h.At, &z.w),
+            y: mul_vec(&h.At, &yhat) - mul_vec(&h.G, &z.w),
         },
         Some([hyy, hyw, hwy, hww]) => CostatePair {
-            w: hwy * yhat + hww * z.w,
-            y: hyy * yhat + hyw * z.w,
+            w: mul_vec(hwy, &yhat) + mul_vec(hww, &z.w),
+            y: mul_vec(hyy, &yhat) + mul_vec(hyw, &z.w),
         },
     }
 }

@@ -48,7 +48,7 @@ impl<'a, const N: usize, const M: usize> HamEval<'a, N, M> {
         (h, b)
     }
     /// Calls `f` with the Hamiltonian data at `t` (no copy for time-invariant systems).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn with<R>(
         &self,
         t: f64,
@@ -187,7 +187,15 @@ impl<'a, const N: usize, const M: usize> Work<'a, N, M> {
         let sol = self.buffer(slot, &span, y0);
         integrate_into(
             sol,
-            |t, t_ref, st: &SweepState<N>| ham.with(t, t_ref, |h, b| sweep_rhs(h, b, st)),
+            #[inline(always)]
+            |t, t_ref, st: &SweepState<N>| {
+                ham.with(
+                    t,
+                    t_ref,
+                    #[inline(always)]
+                    |h, b| sweep_rhs(h, b, st),
+                )
+            },
             &span,
             y0,
             ham.system.breakpoints(),
@@ -221,10 +229,16 @@ impl<'a, const N: usize, const M: usize> Work<'a, N, M> {
         let mut hint = 0usize;
         integrate_into(
             sol,
+            #[inline(always)]
             |t, t_ref, z: &CostatePair<N>| {
                 let (st, h) = sweep(t, hint);
                 hint = h;
-                ham.with(t, t_ref, |hm, bl| costate_rhs(hm, bl, &st, z))
+                ham.with(
+                    t,
+                    t_ref,
+                    #[inline(always)]
+                    |hm, bl| costate_rhs(hm, bl, &st, z),
+                )
             },
             &span,
             z0,
@@ -310,7 +324,13 @@ impl<'a, const N: usize, const M: usize> Work<'a, N, M> {
         match self.goal_costate(&end) {
             Some((w0, c)) => {
                 out.worst_cond = c;
-                out.note(self.costate_along(&mut plan.costate, |t, h| sw.eval_t(t, h), end, w0));
+                out.note(self.costate_along(
+                    &mut plan.costate,
+                    #[inline(always)]
+                    |t, h| sw.eval_t(t, h),
+                    end,
+                    w0,
+                ));
             }
             None => {
                 out.status = PlanStatus::IllConditioned;
@@ -345,8 +365,17 @@ impl<'a, const N: usize, const M: usize> Work<'a, N, M> {
             forward_steps: None,
         };
         let ham = &self.ham_f;
-        let mut f =
-            |t: f64, t_ref: f64, st: &SweepState<N>| ham.with(t, t_ref, |h, b| sweep_rhs(h, b, st));
+        let mut f = crate::products::hot(
+            #[inline(always)]
+            |t: f64, t_ref: f64, st: &SweepState<N>| {
+                ham.with(
+                    t,
+                    t_ref,
+                    #[inline(always)]
+                    |h, b| sweep_rhs(h, b, st),
+                )
+            },
+        );
         let span = Span {
             t_start: self.t0,
             direction: 1.0,
@@ -367,7 +396,10 @@ impl<'a, const N: usize, const M: usize> Work<'a, N, M> {
         match self.goal_costate(&end) {
             Some((w0, c)) => {
                 out.worst_cond = c;
-                let eval = |t, h| sw.eval_t(t, h, &mut f, bps, control);
+                let eval = crate::products::hot(
+                    #[inline(always)]
+                    |t, h| sw.eval_t(t, h, &mut f, bps, control),
+                );
                 out.note(self.costate_along(&mut plan.costate, eval, end, w0));
             }
             None => {

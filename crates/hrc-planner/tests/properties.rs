@@ -263,3 +263,71 @@ fn solver_statistics_stay_in_band() {
         st.max_condition
     );
 }
+
+/// `AnyPlan::sample` (its loop runs in the AVX2 copy of the runtime dispatch where the CPU has it)
+/// gives `AnyPlan::sample_row`'s rows (the baseline build's `Plan::eval`) bit for bit: for each
+/// method, on the paper plan and on one- and three-dimensional tasks with a free terminal
+/// velocity (the swapped blocks).
+#[test]
+fn sampled_rows_are_the_evaluated_rows_bit_for_bit() {
+    use hrc_model::{Cost, Human, Impedance, InteractionModel, MatrixSchedule};
+    use nalgebra::{DMatrix, DVector};
+    let task = |n_e: usize| {
+        let id = |s: f64| MatrixSchedule::constant(DMatrix::identity(n_e, n_e) * s);
+        let model = InteractionModel::new(
+            n_e,
+            Impedance {
+                M: id(2.0),
+                B: id(10.0),
+                K: id(1.0),
+            },
+            Human {
+                Kd: id(10.0),
+                Kp: id(2.0),
+                ke: id(1.0),
+            },
+            Cost {
+                Q: MatrixSchedule::constant(DMatrix::identity(3 * n_e, 3 * n_e)),
+                R: id(1.0),
+                S: None,
+            },
+        )
+        .unwrap();
+        let mut bd = paper_boundary(4.0);
+        bd.x0 = DVector::from_fn(3 * n_e, |i, _| 0.1 * i as f64);
+        bd.xf = DVector::zeros(3 * n_e);
+        bd.xf[0] = 0.3;
+        bd.free_terminal = (0..3 * n_e).map(|i| (n_e..2 * n_e).contains(&i)).collect();
+        (model, bd)
+    };
+    let mut cases = vec![(paper_model(), paper_boundary(10.0))];
+    cases.extend([1, 3].map(task));
+    let mut compared = 0;
+    for (model, bd) in &cases {
+        for method in [Method::Forward, Method::Backward, Method::TwoSweep] {
+            let settings = RiccatiSettings {
+                method,
+                ..RiccatiSettings::default()
+            };
+            let plan = plan_interaction(model, bd, &settings).unwrap();
+            assert!(plan.status().is_ok(), "{method:?}");
+            let ts = time_grid(bd.t0, bd.tf, 1e-3).unwrap();
+            let rows = plan.sample(&ts);
+            let width = 4 * plan.task_dim();
+            let mut row = vec![0.0; width];
+            let mut cur = Cursor::default();
+            for (t, want) in ts.iter().zip(rows.chunks_exact(width)) {
+                plan.sample_row(*t, &mut cur, &mut row);
+                let bits = |r: &[f64]| r.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                assert_eq!(
+                    bits(&row),
+                    bits(want),
+                    "{method:?}, n_e {}, t {t}",
+                    plan.task_dim()
+                );
+                compared += 1;
+            }
+        }
+    }
+    assert_eq!(compared, 3 * (10_001 + 2 * 4_001));
+}

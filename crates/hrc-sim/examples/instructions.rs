@@ -8,7 +8,8 @@
 //! iteration count (and a checksum of its outputs, so that nothing is optimized away). Workloads:
 //! `rnea` (Panda RNEA), `panda_tick` and `planar_tick` (one `OnlineController::step` on the
 //! recorded states of a closed-loop run, adaptation off), `panda_resweep_tick` (the heaviest tick
-//! of a time-sliced re-plan, adaptation on), `paper_plan` (the paper scenario's plan), `csv_rows`
+//! of a time-sliced re-plan, adaptation on), `paper_plan` (the paper scenario's plan),
+//! `paper_plan_1khz` (the same plan sampled at 1 kHz, as `hrc plan` makes it), `csv_rows`
 //! (1000 rows of a 7-joint `tracking.csv` and `human_force.csv`: the numbers' text),
 //! `panda_online_10s` and `panda_offline_10s` (a 10 s online and offline Panda run: their ratio is
 //! docs/ONLINE.md's "online / offline" figure).
@@ -169,6 +170,14 @@ fn measured_plan(s: &Scenario) -> f64 {
     1.0
 }
 
+/// The whole plan as `hrc plan` makes it: the solve and its samples at 1 kHz (the flop-floor
+/// bench's plan, docs/BENCHMARKS.md); the checksum is the sum of every sample.
+#[inline(never)]
+fn measured_plan_1khz(s: &Scenario, times: &[f64]) -> f64 {
+    let plan = s.plan().expect("the paper plan");
+    black_box(plan.sample(black_box(times))).iter().sum()
+}
+
 #[inline(never)]
 fn measured_online_run(cfg: &OnlineConfig) -> f64 {
     let mut s = OnlineSim::new(cfg, Mode::Online).expect("the online run");
@@ -196,6 +205,12 @@ fn main() {
         "planar_tick" => ticks(scenario_config("handover_change.toml", false), 4000),
         "panda_resweep_tick" => resweep_tick(scenario_config("panda_handover_change.toml", true)),
         "paper_plan" => (1, measured_plan(&Scenario::paper())),
+        "paper_plan_1khz" => {
+            let s = Scenario::paper();
+            let times = hrc_planner::time_grid(s.boundary().t0, s.boundary().tf, 1e-3)
+                .expect("the sample times");
+            (1, measured_plan_1khz(&s, &times))
+        }
         "csv_rows" => (1000, measured_csv_rows(&rnea_states(1000))),
         "panda_online_10s" => (
             1,
@@ -205,7 +220,7 @@ fn main() {
         other => {
             eprintln!(
                 "unknown workload `{other}`: expected rnea, panda_tick, planar_tick, \
-                 panda_resweep_tick, paper_plan, csv_rows, panda_online_10s or panda_offline_10s"
+                 panda_resweep_tick, paper_plan, paper_plan_1khz, csv_rows, panda_online_10s or panda_offline_10s"
             );
             std::process::exit(2);
         }

@@ -1,44 +1,15 @@
-//! Runtime target-feature dispatch of the dynamics passes ([`pulp::Arch::dispatch`]).
-//!
-//! Each pass body is `#[inline(always)]` and is inlined into pulp's functions compiled for AVX-512
-//! and for AVX2+FMA (x86-64; NEON on aarch64), one of which is picked at run time from the CPU's
-//! features; a machine with neither runs the baseline build. The build needs no `target-cpu` and
-//! no `unsafe`. The arithmetic is the same (Rust never contracts `a * b + c` into a fused
-//! multiply-add, and VEX-encoded scalar and packed operations round as SSE2's do), so every arch
-//! gives the same bits; what changes is the encoding: three-operand VEX instructions need fewer
-//! register copies than SSE2's two-operand ones (callgrind: 16 % fewer instructions for the Panda
-//! CRBA).
+//! The dynamics passes through the workspace's runtime target-feature dispatch
+//! ([`hrc_model::simd::dispatch`]: AVX2+FMA when the CPU has it, else the baseline; the same bits
+//! on both). Each pass body is `#[inline(always)]` and so is compiled into both copies. The
+//! three-operand VEX encoding needs fewer register copies than SSE2's two-operand one (callgrind:
+//! 16 % fewer instructions for the Panda CRBA).
 
 use super::{aba_pass_body, crba_pass_body, fk_pass_body, rnea_pass_body, ExternalForce};
 use crate::data::RobotData;
 use crate::model::RobotModel;
-
-/// Runs `op` with the best of the supported feature levels: AVX2+FMA first (pulp's own order would
-/// try AVX-512 first, which was no faster here), else pulp's choice (the baseline build at worst).
-#[inline(always)]
-fn dispatch<O: pulp::WithSimd>(op: O) -> O::Output {
-    #[cfg(target_arch = "x86_64")]
-    return dispatch_with(pulp::x86::V3::try_new(), op);
-    #[cfg(not(target_arch = "x86_64"))]
-    pulp::Arch::new().dispatch(op)
-}
-
-/// [`dispatch`] with the AVX2+FMA level given (`None`: the CPU lacks it, so pulp picks).
-#[cfg(target_arch = "x86_64")]
-#[inline(always)]
-fn dispatch_with<O: pulp::WithSimd>(v3: Option<pulp::x86::V3>, op: O) -> O::Output {
-    match v3 {
-        Some(v3) => pulp::Simd::vectorize(v3, op),
-        None => fallback(op),
-    }
-}
-
-/// pulp's own choice, out of the hot path (a CPU without AVX2+FMA).
-#[cold]
-#[inline(never)]
-fn fallback<O: pulp::WithSimd>(op: O) -> O::Output {
-    pulp::Arch::new().dispatch(op)
-}
+use hrc_model::simd::dispatch;
+#[cfg(all(test, target_arch = "x86_64"))]
+use hrc_model::simd::dispatch_with;
 
 struct Rnea<'a> {
     model: &'a RobotModel,
