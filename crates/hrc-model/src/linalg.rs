@@ -103,7 +103,7 @@ impl<const N: usize> Lu<N> {
     }
 
     /// Solves `A X = B` for `X`.
-    #[inline]
+    #[inline(always)]
     pub fn solve<const K: usize>(&self, b: &SMatrix<f64, N, K>) -> SMatrix<f64, N, K> {
         let mut x = b.data.0;
         for col in x.iter_mut() {
@@ -119,7 +119,7 @@ impl<const N: usize> Lu<N> {
 
     /// `‖A⁻¹‖₁`, bit for bit [`norm1`]`(&self.inverse())`: the same column solves and sums, one
     /// column at a time, without building the inverse (the condition checks of every control tick).
-    #[inline]
+    #[inline(always)]
     pub fn inverse_norm1(&self) -> f64 {
         let mut best = 0.0f64;
         for j in 0..N {
@@ -137,6 +137,7 @@ impl<const N: usize> Lu<N> {
 }
 
 /// Induced 1-norm (largest absolute column sum).
+#[inline(always)]
 pub fn norm1<const R: usize, const C: usize>(a: &SMatrix<f64, R, C>) -> f64 {
     let mut best = 0.0f64;
     for j in 0..C {

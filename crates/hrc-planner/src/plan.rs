@@ -370,7 +370,7 @@ impl<const N: usize, const M: usize> Plan<N, M> {
 
     /// [`Plan::feedback_law`] written into `out` (`None` where it gives `None`), so that a caller
     /// that keeps its law in place (the online planner's tick) does not copy it on return.
-    #[inline]
+    #[inline(always)]
     pub fn feedback_law_into(
         &self,
         t: f64,
@@ -473,7 +473,7 @@ impl<const N: usize> FeedbackLaw<N> {
     }
 
     /// False when [`FeedbackLaw::within`] gives `None`.
-    #[inline]
+    #[inline(always)]
     pub fn is_within(&self, max_condition: f64) -> bool {
         !max_condition.is_finite()
             || condition_within(
@@ -485,7 +485,7 @@ impl<const N: usize> FeedbackLaw<N> {
 
     /// The optimal input `u = −R⁻¹(Bᵀλ + SᵀX)` at state `x` (the Hamiltonian data `ham` at the
     /// law's instant): bit for bit [`Plan::feedback_with`]. `None` when `λ` is not finite.
-    #[inline]
+    #[inline(always)]
     pub fn input<const M: usize>(
         &self,
         x: &SVector<f64, N>,
@@ -501,7 +501,7 @@ impl<const N: usize> FeedbackLaw<N> {
 
 /// The check of [`FeedbackLaw::is_within`] for a matrix of 1-norm `a_norm1` factored as `lu`:
 /// false when `‖A‖₁ ‖A⁻¹‖₁` is NaN or exceeds a finite `max_condition`.
-#[inline]
+#[inline(always)]
 fn condition_within<const N: usize>(a_norm1: f64, lu: &Lu<N>, max_condition: f64) -> bool {
     if max_condition.is_finite() {
         let cond = a_norm1 * lu.inverse_norm1();

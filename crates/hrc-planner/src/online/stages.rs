@@ -35,7 +35,7 @@ impl<const N: usize, const M: usize> StageData<N, M> {
 
     /// Stage `k`'s data for the coefficients of `system` at `(t, t_ref)` (rebuilt only when they
     /// changed; read by reference, so a cached region is not copied to be compared).
-    #[inline]
+    #[inline(always)]
     pub(super) fn update(&mut self, k: usize, system: &dyn LtvSystem<N, M>, t: f64, t_ref: f64) {
         let c = system.coefficients_ref(t, t_ref, &mut self.scratch);
         if !same_bits(&self.c[k], c) {
