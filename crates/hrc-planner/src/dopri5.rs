@@ -41,7 +41,7 @@ impl<const N: usize> OdeState for nalgebra::SVector<f64, N> {
         (s, N)
     }
     fn is_finite(&self) -> bool {
-        self.iter().all(|x| x.is_finite())
+        self.as_slice().iter().all(|x| x.is_finite())
     }
     #[inline(always)]
     fn lincomb<const K: usize>(base: &Self, c: [f64; K], k: [&Self; K]) -> Self {
@@ -122,6 +122,30 @@ impl<S: OdeState, const K: usize> pulp::WithSimd for Lincomb<'_, S, K> {
     #[inline(always)]
     fn with_simd<V: pulp::Simd>(self, _: V) -> S {
         S::lincomb(self.base, self.c, self.k)
+    }
+}
+
+/// [`Trial::error`] as an operation of the runtime dispatch.
+struct ErrorNorm<'a, S> {
+    trial: &'a Trial<S>,
+    h: f64,
+    y: &'a S,
+    k1: &'a S,
+    tol: (f64, f64),
+}
+
+impl<S: OdeState> pulp::WithSimd for ErrorNorm<'_, S> {
+    type Output = f64;
+    #[inline(always)]
+    fn with_simd<V: pulp::Simd>(self, _: V) -> f64 {
+        let (tr, h) = (self.trial, self.h);
+        let e = S::lincomb(
+            &S::zero(),
+            [h * E1, h * E3, h * E4, h * E5, h * E6, h * E7],
+            [self.k1, &tr.k3, &tr.k4, &tr.k5, &tr.k6, &tr.k7],
+        );
+        let (sq, n) = S::err_sq(&e, self.y, &tr.y1, self.tol.0, self.tol.1);
+        (sq / n as f64).sqrt()
     }
 }
 
@@ -223,15 +247,17 @@ where
 
 impl<S: OdeState> Trial<S> {
     /// The weighted RMS norm of the embedded 4th-order error estimate.
+    /// Runs through the runtime dispatch (`hrc_model::simd`): the norm's divisions are a tenth of a
+    /// sweep trial's baseline instructions otherwise.
     #[inline(always)]
     pub(crate) fn error(&self, h: f64, y: &S, k1: &S, atol: f64, rtol: f64) -> f64 {
-        let e = lincomb(
-            &S::zero(),
-            [h * E1, h * E3, h * E4, h * E5, h * E6, h * E7],
-            [k1, &self.k3, &self.k4, &self.k5, &self.k6, &self.k7],
-        );
-        let (sq, n) = S::err_sq(&e, y, &self.y1, atol, rtol);
-        (sq / n as f64).sqrt()
+        hrc_model::simd::dispatch(ErrorNorm {
+            trial: self,
+            h,
+            y,
+            k1,
+            tol: (atol, rtol),
+        })
     }
 
     /// The accepted step from `(s0, y)` with its dense-output coefficients (Hairer's `CONTD5` data).

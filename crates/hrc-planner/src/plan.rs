@@ -493,6 +493,7 @@ impl<const N: usize> FeedbackLaw<N> {
     ) -> Option<SVector<f64, M>> {
         let lambda = self.lu.solve(&lambda_rhs(&self.p, &self.v, &self.mask, x));
         lambda
+            .as_slice()
             .iter()
             .all(|v| v.is_finite())
             .then(|| ham.input(x, &lambda))

@@ -74,7 +74,8 @@ impl<const N: usize> OdeState for SweepState<N> {
         (s, N * N + N)
     }
     fn is_finite(&self) -> bool {
-        self.p.iter().all(|x| x.is_finite()) && self.v.iter().all(|x| x.is_finite())
+        self.p.as_slice().iter().all(|x| x.is_finite())
+            && self.v.as_slice().iter().all(|x| x.is_finite())
     }
     #[inline(always)]
     fn lincomb<const K: usize>(base: &Self, c: [f64; K], k: [&Self; K]) -> Self {
@@ -274,7 +275,8 @@ impl<const N: usize> OdeState for CostatePair<N> {
         <SVector<f64, N> as OdeState>::err_sq(&e.w, &y0.w, &y1.w, atol, rtol)
     }
     fn is_finite(&self) -> bool {
-        self.w.iter().chain(self.y.iter()).all(|x| x.is_finite())
+        self.w.as_slice().iter().all(|x| x.is_finite())
+            && self.y.as_slice().iter().all(|x| x.is_finite())
     }
     #[inline(always)]
     fn combine5(r: &[Self; 5], c: &[f64; 5]) -> Self {
@@ -428,14 +430,21 @@ fn feedback_matrix_free<const N: usize>(
     pi: &SMatrix<f64, N, N>,
     mask: &[bool; N],
 ) -> SMatrix<f64, N, N> {
-    if !pi.iter().all(|v| v.is_finite()) {
+    // On the slice: nalgebra's matrix iterator costs about 15 instructions an entry here.
+    if !pi.as_slice().iter().all(|v| v.is_finite()) {
         return lambda_matrix(pi, mask, &SMatrix::zeros());
     }
-    SMatrix::from_fn(|i, j| match (mask[j], i == j) {
-        (false, _) => 0.0 - pi[(i, j)],
-        (true, true) => 1.0,
-        (true, false) => 0.0,
-    })
+    let mut out = SMatrix::<f64, N, N>::zeros();
+    for (j, free) in mask.iter().enumerate() {
+        if *free {
+            out[(j, j)] = 1.0;
+        } else {
+            for i in 0..N {
+                out[(i, j)] = 0.0 - pi[(i, j)];
+            }
+        }
+    }
+    out
 }
 
 /// The right-hand side `Π w0 + ν − y0` of [`lambda_system`] (`ν − vₓ` without a free component).
@@ -484,7 +493,7 @@ pub fn solve_lambda<const N: usize>(
     } else {
         0.0
     };
-    if lambda.iter().all(|x| x.is_finite()) {
+    if lambda.as_slice().iter().all(|x| x.is_finite()) {
         Some((lambda, cond))
     } else {
         None

@@ -46,6 +46,7 @@ impl<const N: usize, const M: usize> StageData<N, M> {
 }
 
 /// True when `a` and `b` hold the same bits (so `-0.0` differs from `0.0`, and a NaN equals itself).
+#[inline(always)]
 fn same_bits<const N: usize, const M: usize>(
     a: &Coefficients<N, M>,
     b: &Coefficients<N, M>,
