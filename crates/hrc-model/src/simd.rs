@@ -1,5 +1,7 @@
-//! Runtime target-feature dispatch ([`pulp`]), the one of the workspace: the dynamics passes of
-//! `hrc-robot` and the planner's right-hand sides, stage combinations and sampling run through it.
+//! Runtime target-feature dispatch ([`pulp`]) of scalar code: the dynamics passes of `hrc-robot`
+//! and the planner's right-hand sides, stage combinations, error norms, sampling and online tick
+//! run through it. (The batch RNEA, `hrc_robot::batch`, computes in pulp's explicit lanes and keeps
+//! pulp's own `Arch` order: there AVX-512's eight lanes pay.)
 //!
 //! An operation is a [`pulp::WithSimd`] whose `with_simd` is `#[inline(always)]`, with everything
 //! it calls inlined into it: it is then compiled twice, for AVX2+FMA (x86-64-v3) and for the

@@ -131,31 +131,38 @@ fn cost_identity_matches_quadrature() {
     );
 }
 
+/// An `n_e`-dimensional task with identity-shaped impedance, human and cost matrices.
+fn identity_task_model(n_e: usize) -> hrc_model::InteractionModel {
+    use hrc_model::{Cost, Human, Impedance, InteractionModel, MatrixSchedule};
+    use nalgebra::DMatrix;
+    let id = |s: f64| MatrixSchedule::constant(DMatrix::identity(n_e, n_e) * s);
+    InteractionModel::new(
+        n_e,
+        Impedance {
+            M: id(2.0),
+            B: id(10.0),
+            K: id(1.0),
+        },
+        Human {
+            Kd: id(10.0),
+            Kp: id(2.0),
+            ke: id(1.0),
+        },
+        Cost {
+            Q: MatrixSchedule::constant(DMatrix::identity(3 * n_e, 3 * n_e)),
+            R: id(1.0),
+            S: None,
+        },
+    )
+    .unwrap()
+}
+
 #[test]
 fn one_and_three_dimensional_tasks() {
-    use hrc_model::{Boundary, Cost, Human, Impedance, InteractionModel, MatrixSchedule};
-    use nalgebra::{DMatrix, DVector};
+    use hrc_model::Boundary;
+    use nalgebra::DVector;
     for n_e in [1usize, 3] {
-        let id = |s: f64| MatrixSchedule::constant(DMatrix::identity(n_e, n_e) * s);
-        let model = InteractionModel::new(
-            n_e,
-            Impedance {
-                M: id(2.0),
-                B: id(10.0),
-                K: id(1.0),
-            },
-            Human {
-                Kd: id(10.0),
-                Kp: id(2.0),
-                ke: id(1.0),
-            },
-            Cost {
-                Q: MatrixSchedule::constant(DMatrix::identity(3 * n_e, 3 * n_e)),
-                R: id(1.0),
-                S: None,
-            },
-        )
-        .unwrap();
+        let model = identity_task_model(n_e);
         let mut xf = DVector::zeros(3 * n_e);
         xf[0] = 0.3;
         let bd = Boundary {
@@ -270,29 +277,9 @@ fn solver_statistics_stay_in_band() {
 /// velocity (the swapped blocks).
 #[test]
 fn sampled_rows_are_the_evaluated_rows_bit_for_bit() {
-    use hrc_model::{Cost, Human, Impedance, InteractionModel, MatrixSchedule};
-    use nalgebra::{DMatrix, DVector};
+    use nalgebra::DVector;
     let task = |n_e: usize| {
-        let id = |s: f64| MatrixSchedule::constant(DMatrix::identity(n_e, n_e) * s);
-        let model = InteractionModel::new(
-            n_e,
-            Impedance {
-                M: id(2.0),
-                B: id(10.0),
-                K: id(1.0),
-            },
-            Human {
-                Kd: id(10.0),
-                Kp: id(2.0),
-                ke: id(1.0),
-            },
-            Cost {
-                Q: MatrixSchedule::constant(DMatrix::identity(3 * n_e, 3 * n_e)),
-                R: id(1.0),
-                S: None,
-            },
-        )
-        .unwrap();
+        let model = identity_task_model(n_e);
         let mut bd = paper_boundary(4.0);
         bd.x0 = DVector::from_fn(3 * n_e, |i, _| 0.1 * i as f64);
         bd.xf = DVector::zeros(3 * n_e);
