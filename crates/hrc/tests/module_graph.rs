@@ -133,7 +133,13 @@ fn references(code: &str, file_module: &[String]) -> Vec<Reference> {
         } else if boundary && rest.starts_with("#[cfg(test)]") {
             let after = rest["#[cfg(test)]".len()..].trim_start();
             let after = after.strip_prefix("pub ").unwrap_or(after).trim_start();
-            if after.starts_with("mod ") && after.find('{') < after.find(';') {
+            // An inline `mod tests { .. }`, not `mod tests;` (a file: `None < Some` would
+            // take a file module at the end of its parent for an inline one).
+            let inline = match (after.find('{'), after.find(';')) {
+                (Some(open), semi) => semi.is_none_or(|semi| open < semi),
+                (None, _) => false,
+            };
+            if after.starts_with("mod ") && inline {
                 skip_until = Some(depth);
                 i += rest.find('{').unwrap();
                 depth += 1;

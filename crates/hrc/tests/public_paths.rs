@@ -37,6 +37,11 @@ const NAMESPACES: &[(&str, &str, &str)] = &[
         "`rk4::step`, `rk4::Scratch`, `rk4::STAGE_OFFSETS`: the one RK4",
     ),
     (
+        "hrc-model",
+        "simd",
+        "`simd::dispatch`, `simd::dispatch_with`: the one runtime target-feature dispatch",
+    ),
+    (
         "hrc-robot",
         "sample_models",
         "`sample_models::panda()`, `sample_models::PANDA_URDF`: the built-in robots",
@@ -443,8 +448,8 @@ fn every_public_item_has_one_path_and_no_two_crates_share_a_name() {
     }
     assert_eq!(
         NAMESPACES.len(),
-        7,
-        "docs/ARCHITECTURE.md (\"One path per public item\") says seven namespaces: update it"
+        8,
+        "docs/ARCHITECTURE.md (\"One path per public item\") says eight namespaces: update it"
     );
     let found = problems(&all);
     assert!(found.is_empty(), "{}", found.join("\n"));
