@@ -103,9 +103,9 @@ const D5: f64 = 701980252875.0 / 199316789632.0;
 const D6: f64 = -1453857185.0 / 822651844.0;
 const D7: f64 = 69997945.0 / 29380423.0;
 
-/// [`OdeState::lincomb`] through the runtime target-feature dispatch (`hrc_model::simd::dispatch`):
-/// the stage combinations of the 42-number sweep state are a third of a step's arithmetic
-/// outside the right-hand sides (the same bits on every arch).
+/// [`OdeState::lincomb`] through the runtime target-feature dispatch (`hrc_model::simd::dispatch`;
+/// the same bits on every arch): in the baseline build the stage combinations of the 42-number
+/// sweep state were 1.2 M of the paper plan's 8.2 M instructions (docs/BENCHMARKS.md).
 #[inline(always)]
 fn lincomb<S: OdeState, const K: usize>(base: &S, c: [f64; K], k: [&S; K]) -> S {
     hrc_model::simd::dispatch(Lincomb { base, c, k })
@@ -247,8 +247,8 @@ where
 
 impl<S: OdeState> Trial<S> {
     /// The weighted RMS norm of the embedded 4th-order error estimate.
-    /// Runs through the runtime dispatch (`hrc_model::simd`): the norm's divisions are a tenth of a
-    /// sweep trial's baseline instructions otherwise.
+    /// Runs through the runtime dispatch (`hrc_model::simd`; 1.7 % fewer instructions for the paper
+    /// plan than in the baseline build).
     #[inline(always)]
     pub(crate) fn error(&self, h: f64, y: &S, k1: &S, atol: f64, rtol: f64) -> f64 {
         hrc_model::simd::dispatch(ErrorNorm {

@@ -102,13 +102,6 @@ fn mul_vec_into<const N: usize>(
     SVector::from(acc)
 }
 
-/// `f` itself: lets a closure bound by `let` carry `#[inline(always)]` (an attribute on a closure
-/// is accepted in argument position only), so that it inlines into [`dispatch`]'s function.
-#[inline(always)]
-pub(crate) fn hot<F>(f: F) -> F {
-    f
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

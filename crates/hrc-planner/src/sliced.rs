@@ -15,7 +15,7 @@ use nalgebra::SMatrix;
 use crate::integrator::{Span, Stepper};
 use crate::plan::{Plan, PlanStatus};
 use crate::settings::RiccatiSettings;
-use crate::sweep::{costate_rhs, solve_lambda, swap, sweep_rhs, CostatePair, SweepState};
+use crate::sweep::{costate_rhs, solve_lambda, swap, CostatePair, SweepState};
 use crate::work::{finish, invalidate, Outcome, Work};
 
 /// The work units of one trial step of the Riccati sweep (6 right-hand sides of `Π̇, ν̇`).
@@ -118,15 +118,7 @@ impl<const N: usize> SolveJob<N> {
                     let ham = &w.ham_b;
                     let done = st.advance(
                         sol,
-                        #[inline(always)]
-                        |t, t_ref, s: &SweepState<N>| {
-                            ham.with(
-                                t,
-                                t_ref,
-                                #[inline(always)]
-                                |h, b| sweep_rhs(h, b, s),
-                            )
-                        },
+                        ham.sweep_rhs(),
                         ham.system.breakpoints(),
                         &settings.step,
                         &w.limit(),

@@ -47,6 +47,23 @@ impl<'a, const N: usize, const M: usize> HamEval<'a, N, M> {
         };
         (h, b)
     }
+    /// The sweep's right-hand side `(t, t_ref, (Π, ν)) ↦ (Π̇, ν̇)` on this data, as a closure that
+    /// inlines into the runtime dispatch's copies (the one used by every sweep integration).
+    #[inline(always)]
+    pub(crate) fn sweep_rhs(&self) -> impl FnMut(f64, f64, &SweepState<N>) -> SweepState<N> + '_ {
+        hot(
+            #[inline(always)]
+            move |t, t_ref, st: &SweepState<N>| {
+                self.with(
+                    t,
+                    t_ref,
+                    #[inline(always)]
+                    |h, b| sweep_rhs(h, b, st),
+                )
+            },
+        )
+    }
+
     /// Calls `f` with the Hamiltonian data at `t` (no copy for time-invariant systems).
     #[inline(always)]
     pub(crate) fn with<R>(
@@ -187,15 +204,7 @@ impl<'a, const N: usize, const M: usize> Work<'a, N, M> {
         let sol = self.buffer(slot, &span, y0);
         integrate_into(
             sol,
-            #[inline(always)]
-            |t, t_ref, st: &SweepState<N>| {
-                ham.with(
-                    t,
-                    t_ref,
-                    #[inline(always)]
-                    |h, b| sweep_rhs(h, b, st),
-                )
-            },
+            ham.sweep_rhs(),
             &span,
             y0,
             ham.system.breakpoints(),
@@ -365,17 +374,7 @@ impl<'a, const N: usize, const M: usize> Work<'a, N, M> {
             forward_steps: None,
         };
         let ham = &self.ham_f;
-        let mut f = crate::products::hot(
-            #[inline(always)]
-            |t: f64, t_ref: f64, st: &SweepState<N>| {
-                ham.with(
-                    t,
-                    t_ref,
-                    #[inline(always)]
-                    |h, b| sweep_rhs(h, b, st),
-                )
-            },
-        );
+        let mut f = ham.sweep_rhs();
         let span = Span {
             t_start: self.t0,
             direction: 1.0,
@@ -396,7 +395,7 @@ impl<'a, const N: usize, const M: usize> Work<'a, N, M> {
         match self.goal_costate(&end) {
             Some((w0, c)) => {
                 out.worst_cond = c;
-                let eval = crate::products::hot(
+                let eval = hot(
                     #[inline(always)]
                     |t, h| sw.eval_t(t, h, &mut f, bps, control),
                 );
@@ -501,4 +500,12 @@ fn endpoints_and_cost<const N: usize, const M: usize>(
     {
         plan.status = PlanStatus::NonFinite;
     }
+}
+
+/// `f` itself: lets a closure bound by `let` carry `#[inline(always)]` (an attribute on a closure
+/// is accepted in argument position only), so that it inlines into the function of
+/// `hrc_model::simd::dispatch` that calls it.
+#[inline(always)]
+fn hot<F>(f: F) -> F {
+    f
 }
