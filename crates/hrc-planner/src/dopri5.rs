@@ -17,6 +17,11 @@ pub trait OdeState: Copy {
     fn project(&mut self) {}
     /// The linear combination `Σ_k c_k r_k` in one pass.
     fn combine5(r: &[Self; 5], c: &[f64; 5]) -> Self;
+    /// [`OdeState::combine5`] written into `out` (the same bits; no temporary to copy from).
+    #[inline(always)]
+    fn combine5_into(r: &[Self; 5], c: &[f64; 5], out: &mut Self) {
+        *out = Self::combine5(r, c);
+    }
     /// `base + Σ_j c_j k_j` in one pass.
     fn lincomb<const K: usize>(base: &Self, c: [f64; K], k: [&Self; K]) -> Self;
 }
@@ -167,6 +172,14 @@ impl<S: OdeState> DenseStep<S> {
         // r1 + θ (r2 + θ1 (r3 + θ (r4 + θ1 r5))), expanded.
         let a = theta * t1;
         S::combine5(&self.r, &[1.0, theta, a, a * theta, a * a])
+    }
+
+    /// [`DenseStep::eval`] written into `out` (the same bits).
+    #[inline(always)]
+    pub fn eval_into(&self, theta: f64, out: &mut S) {
+        let t1 = 1.0 - theta;
+        let a = theta * t1;
+        S::combine5_into(&self.r, &[1.0, theta, a, a * theta, a * a], out)
     }
 
     /// The state at the end of the step.

@@ -70,6 +70,21 @@ impl<S: OdeState> DenseSolution<S> {
         (st.eval(theta), i)
     }
 
+    /// [`DenseSolution::eval_t`] written into `out` (the same bits): the feedback law's state is
+    /// evaluated in its own slot (a 42-number state is otherwise copied by a `memcpy` call).
+    #[inline(always)]
+    pub fn eval_t_into(&self, t: f64, hint: usize, out: &mut S) -> usize {
+        if self.steps.is_empty() {
+            *out = self.y0;
+            return 0;
+        }
+        let s = (self.direction * (t - self.t_start)).max(0.0);
+        let i = self.locate(s, hint);
+        let st = &self.steps[i];
+        let theta = ((s - st.s0) / st.h).clamp(0.0, 1.0);
+        st.eval_into(theta, out);
+        i
+    }
     /// The state at the end of the covered interval.
     pub fn final_state(&self) -> S {
         self.steps.last().map(|s| s.end()).unwrap_or(self.y0)

@@ -382,28 +382,24 @@ impl<const N: usize, const M: usize> Plan<N, M> {
             *out = None;
             return;
         };
-        let (sb, h) = b.eval_t(t, *hint);
-        *hint = h;
-        // The matrix is built once: its norm for the condition check (none when unchecked), then
-        // its factors, written into the slot's own (no law is moved into `out`).
-        let a = feedback_matrix(&sb.p, &self.mask);
+        let law = out.get_or_insert_with(|| FeedbackLaw {
+            lu: Lu::identity(),
+            sb: crate::dopri5::OdeState::zero(),
+            mask: [false; N],
+        });
+        // The sweep state is evaluated in the slot's own (no law is moved into `out`). The matrix
+        // is built once: its norm for the condition check (none when unchecked), then its factors.
+        *hint = b.eval_t_into(t, *hint, &mut law.sb);
+        let a = feedback_matrix(&law.sb.p, &self.mask);
         let a_norm1 = if max_condition.is_finite() {
             norm1(&a)
         } else {
             0.0
         };
-        let law = out.get_or_insert_with(|| FeedbackLaw {
-            lu: Lu::identity(),
-            p: SMatrix::zeros(),
-            v: SVector::zeros(),
-            mask: [false; N],
-        });
         if !law.lu.refactor(&a) || !condition_within(a_norm1, &law.lu, max_condition) {
             *out = None;
             return;
         }
-        law.p = sb.p;
-        law.v = sb.v;
         law.mask = self.mask;
     }
 
@@ -459,8 +455,8 @@ impl<const N: usize, const M: usize> pulp::WithSimd for SampleRows<'_, N, M> {
 #[derive(Debug, Clone, Copy)]
 pub struct FeedbackLaw<const N: usize> {
     lu: Lu<N>,
-    p: SMatrix<f64, N, N>,
-    v: SVector<f64, N>,
+    /// `(P_b, V_b)` at the law's instant.
+    sb: SweepState<N>,
     mask: [bool; N],
 }
 
@@ -477,7 +473,7 @@ impl<const N: usize> FeedbackLaw<N> {
     pub fn is_within(&self, max_condition: f64) -> bool {
         !max_condition.is_finite()
             || condition_within(
-                norm1(&feedback_matrix(&self.p, &self.mask)),
+                norm1(&feedback_matrix(&self.sb.p, &self.mask)),
                 &self.lu,
                 max_condition,
             )
@@ -491,7 +487,9 @@ impl<const N: usize> FeedbackLaw<N> {
         x: &SVector<f64, N>,
         ham: &Hamiltonian<N, M>,
     ) -> Option<SVector<f64, M>> {
-        let lambda = self.lu.solve(&lambda_rhs(&self.p, &self.v, &self.mask, x));
+        let lambda = self
+            .lu
+            .solve(&lambda_rhs(&self.sb.p, &self.sb.v, &self.mask, x));
         lambda
             .as_slice()
             .iter()

@@ -99,15 +99,19 @@ impl<const N: usize> OdeState for SweepState<N> {
     #[inline(always)]
     fn combine5(r: &[Self; 5], c: &[f64; 5]) -> Self {
         // c[0] is always 1 for the dense output; start from a copy of r0 (no zero fill).
+        let mut out = r[0];
+        Self::combine5_into(r, c, &mut out);
+        out
+    }
+    #[inline(always)]
+    fn combine5_into(r: &[Self; 5], c: &[f64; 5], out: &mut Self) {
         let [r0, r1, r2, r3, r4] = r;
-        let mut out = *r0;
         for (k, o) in out.p.as_mut_slice().iter_mut().enumerate() {
-            *o = c[0] * *o + c[1] * r1.p[k] + c[2] * r2.p[k] + c[3] * r3.p[k] + c[4] * r4.p[k];
+            *o = c[0] * r0.p[k] + c[1] * r1.p[k] + c[2] * r2.p[k] + c[3] * r3.p[k] + c[4] * r4.p[k];
         }
         for (k, o) in out.v.as_mut_slice().iter_mut().enumerate() {
-            *o = c[0] * *o + c[1] * r1.v[k] + c[2] * r2.v[k] + c[3] * r3.v[k] + c[4] * r4.v[k];
+            *o = c[0] * r0.v[k] + c[1] * r1.v[k] + c[2] * r2.v[k] + c[3] * r3.v[k] + c[4] * r4.v[k];
         }
-        out
     }
     #[inline]
     fn project(&mut self) {
