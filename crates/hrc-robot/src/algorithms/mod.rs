@@ -168,16 +168,18 @@ pub fn gravity<'a>(
     q: &[f64],
 ) -> Result<&'a DVector<f64>> {
     check_q(model, data, q)?;
-    gravity_pass(model, data, q);
+    simd::gravity_pass(model, data, q);
     Ok(&data.g)
 }
 
 /// `G(q)` without the RNEA's velocity and acceleration terms: with the subtree masses `M_i` and
 /// first moments `h_i = Σ_{k ⪰ i} m_k c_k` (world), the gravity wrench on subtree `i` about the
 /// world origin is `w_i = (M_i g, h_i × g)`, and `G_i = −ᵒS_i · w_i`. The wrenches are linear in
-/// `(M_i, h_i)`, so each body adds its own to its parent's (`data.f` holds them).
-fn gravity_pass(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
-    fk_pass(model, data, q);
+/// `(M_i, h_i)`, so each body adds its own to its parent's (`data.f` holds them). Compiled into
+/// each arch of the dispatch (`simd.rs`) with its kinematics pass.
+#[inline(always)]
+fn gravity_pass_body(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
+    fk_pass_body(model, data, q);
     let g = model.gravity;
     for i in 0..model.dof() {
         let j = &model.joints[i];

@@ -4,7 +4,9 @@
 //! three-operand VEX encoding needs fewer register copies than SSE2's two-operand one (callgrind:
 //! 16 % fewer instructions for the Panda CRBA).
 
-use super::{aba_pass_body, crba_pass_body, fk_pass_body, rnea_pass_body, ExternalForce};
+use super::{
+    aba_pass_body, crba_pass_body, fk_pass_body, gravity_pass_body, rnea_pass_body, ExternalForce,
+};
 use crate::data::RobotData;
 use crate::model::RobotModel;
 use hrc_model::simd::dispatch;
@@ -71,6 +73,25 @@ impl pulp::WithSimd for Fk<'_> {
 /// Forward kinematics (see `fk_pass_body`), dispatched.
 pub(super) fn fk_pass(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
     dispatch(Fk { model, data, q })
+}
+
+struct Gravity<'a> {
+    model: &'a RobotModel,
+    data: &'a mut RobotData,
+    q: &'a [f64],
+}
+
+impl pulp::WithSimd for Gravity<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _: S) {
+        gravity_pass_body(self.model, self.data, self.q)
+    }
+}
+
+/// The generalized gravity with its kinematics pass (see `gravity_pass_body`), dispatched.
+pub(super) fn gravity_pass(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
+    dispatch(Gravity { model, data, q })
 }
 
 struct Crba<'a> {
@@ -143,6 +164,7 @@ mod tests {
             let mut v: Vec<f64> = d.tau.iter().copied().collect();
             v.extend(d.mass.iter());
             v.extend(d.ddq.iter());
+            v.extend(d.g.iter());
             v
         };
         let run = |with: &dyn Fn(&mut RobotData)| {
@@ -154,11 +176,13 @@ mod tests {
             rnea_pass_body(&model, d, &q, Some(&dq), Some(&ddq), true);
             crba_pass_body(&model, d, &q);
             aba_pass_body(&model, d, &q, &dq, &ddq, None);
+            gravity_pass_body(&model, d, &q);
         });
         let dispatched = run(&|d| {
             rnea_pass(&model, d, &q, Some(&dq), Some(&ddq), true);
             crba_pass(&model, d, &q);
             aba_pass(&model, d, &q, &dq, &ddq, None);
+            gravity_pass(&model, d, &q);
         });
         assert_eq!(scalar, dispatched);
         // The path of a CPU without AVX2+FMA (it once called `dispatch` again, without end).
@@ -195,6 +219,14 @@ mod tests {
                         ext: None,
                     },
                 );
+                dispatch_with(
+                    None,
+                    Gravity {
+                        model: &model,
+                        data: d,
+                        q: &q,
+                    },
+                );
             });
             assert_eq!(scalar, fallback);
         }
@@ -229,6 +261,14 @@ mod tests {
                         dq: &dq,
                         tau: &ddq,
                         ext: None,
+                    },
+                );
+                pulp::Simd::vectorize(
+                    v3,
+                    Gravity {
+                        model: &model,
+                        data: d,
+                        q: &q,
                     },
                 );
             });
