@@ -34,6 +34,13 @@ pub trait LtvSystem<const N: usize, const M: usize>: Send + Sync {
     /// [`LtvSystem::coefficients`] by reference: the same values, without returning them by copy
     /// (800 bytes for `N = 6, M = 2`). A system that holds them (time-invariant, or a cached
     /// region) returns its own; the default writes them into `scratch` and returns that.
+    ///
+    /// **Contract:** coefficients returned from the system's own storage (any reference other
+    /// than `scratch`) keep their values for as long as the system lives. The online planner's
+    /// tick relies on it: a stage whose coefficients come from the same address of the same
+    /// system as in the previous tick reuses its Hamiltonian data without comparing them. Safe
+    /// Rust gives this for storage that is not behind a cell; a system whose coefficients change
+    /// (e.g. tuned at run time) writes them into `scratch`.
     #[inline]
     fn coefficients_ref<'a>(
         &'a self,

@@ -405,6 +405,7 @@ impl<const N: usize, const M: usize> OnlinePlanner<N, M> {
         self.law = None;
         self.law_time = None;
         self.system = self.plan.system.clone();
+        self.stages.forget_sources();
         self.hint = 0;
         self.cursor = Cursor::default();
         self.blend_pending = true;
