@@ -427,15 +427,17 @@ pub(crate) fn feedback_matrix<const N: usize>(
     }
 }
 
-/// [`feedback_matrix`] with a free component, out of line: inlined, its code made the tick of a
-/// model without one (the planar arm) 2 % dearer (instruction counts).
-#[inline(never)]
+/// [`feedback_matrix`] with a free component. Inlined, so that it runs in the tick's AVX2 copy
+/// (out of line it ran in the baseline build: 1 500 instructions a Panda tick more; it was out of
+/// line while its code made the planar tick 2 % dearer, which it no longer does).
+#[inline(always)]
 fn feedback_matrix_free<const N: usize>(
     pi: &SMatrix<f64, N, N>,
     mask: &[bool; N],
 ) -> SMatrix<f64, N, N> {
-    // On the slice: nalgebra's matrix iterator costs about 15 instructions an entry here.
-    if !pi.as_slice().iter().all(|v| v.is_finite()) {
+    // On the slice (nalgebra's matrix iterator costs about 15 instructions an entry here), and
+    // without an early exit, so that it vectorizes (finite is the common case).
+    if !pi.as_slice().iter().fold(true, |ok, v| ok & v.is_finite()) {
         return lambda_matrix(pi, mask, &SMatrix::zeros());
     }
     let mut out = SMatrix::<f64, N, N>::zeros();

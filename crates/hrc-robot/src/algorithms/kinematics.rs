@@ -16,7 +16,7 @@ pub fn forward_kinematics(model: &RobotModel, data: &mut RobotData, q: &[f64]) -
     Ok(())
 }
 
-#[inline]
+#[inline(always)]
 fn frame_placement_after_fk(model: &RobotModel, data: &RobotData, frame: FrameId) -> Se3 {
     let f = &model.frames[frame.0];
     match f.body {
@@ -117,6 +117,7 @@ pub(crate) fn position_jacobian_cols(
 }
 
 /// [`position_jacobian_cols`] with `data` already holding the kinematics pass of `q`.
+#[inline(always)]
 pub(crate) fn position_jacobian_cols_after_fk(
     model: &RobotModel,
     data: &RobotData,

@@ -114,6 +114,26 @@ pub(super) struct Env<'a> {
     pub piece: Option<&'a [Quintic]>,
 }
 
+/// [`Law::eval`] as an operation of the runtime target-feature dispatch.
+struct EvalOp<'a, 'e> {
+    law: &'a mut Law,
+    env: Env<'e>,
+    data: &'a mut RobotData,
+    t: f64,
+    q: &'a DVector<f64>,
+    out: &'a mut DVector<f64>,
+    stats: bool,
+}
+
+impl pulp::WithSimd for EvalOp<'_, '_> {
+    type Output = Eval;
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _: S) -> Eval {
+        self.law
+            .eval_body(self.env, self.data, self.t, self.q, self.out, self.stats)
+    }
+}
+
 /// Scratch and constants of the velocity law, sized once by `n` and `n_e` (no allocation per
 /// evaluation for `n_e = 3`).
 #[derive(Debug, Clone)]
@@ -193,7 +213,33 @@ impl Law {
     /// difference points, whose measurements are discarded) the exact `σ_min` is only computed
     /// where the damping needs it (`σ_min < ε`), and `Eval::sigma_min` is otherwise a lower
     /// bound (`ε`); under [`VelocityLimitPolicy::Report`] `Eval::velocity_ratio` is then 0.
+    ///
+    /// Runs through the runtime target-feature dispatch (`hrc_model::simd`; the same bits on
+    /// every arch): the reference, the position Jacobian and the 3-D law inline into its AVX2
+    /// copy (they were the baseline build's largest part of the Panda tick).
     pub fn eval(
+        &mut self,
+        env: Env<'_>,
+        data: &mut RobotData,
+        t: f64,
+        q: &DVector<f64>,
+        out: &mut DVector<f64>,
+        stats: bool,
+    ) -> Eval {
+        hrc_model::simd::dispatch(EvalOp {
+            law: self,
+            env,
+            data,
+            t,
+            q,
+            out,
+            stats,
+        })
+    }
+
+    /// [`Law::eval`]'s body, compiled into each copy of the dispatch.
+    #[inline(always)]
+    fn eval_body(
         &mut self,
         env: Env<'_>,
         data: &mut RobotData,
@@ -262,6 +308,7 @@ impl Law {
     }
 
     /// `x_d(t), ẋ_d(t)` into the law's buffers.
+    #[inline(always)]
     fn reference_at(&mut self, env: Env<'_>, t: f64) {
         match env.piece {
             Some(p) => env
@@ -273,6 +320,7 @@ impl Law {
 
     /// The task error `e = x_d − p` (first `n_e` rows, the rest 0) and `‖e‖` (m) for the frame
     /// position `p`, with `x_d` from [`Law::reference_at`].
+    #[inline(always)]
     fn error_to(&self, p: &Vector3<f64>) -> (Vector3<f64>, f64) {
         let mut e3 = Vector3::zeros();
         for r in 0..self.n_e {
@@ -300,6 +348,7 @@ impl Law {
 
     /// The damping `λ²` of the pseudo-inverse for the smallest singular value `σ_min` of `J`:
     /// zero above `singular_threshold` ε, ramping to `max_damping²` as `σ_min → 0`.
+    #[inline(always)]
     fn damping2(&self, sigma_min: f64) -> f64 {
         crate::dls::damping2(sigma_min, self.s.singular_threshold, self.s.max_damping)
     }
@@ -307,6 +356,7 @@ impl Law {
     /// The secondary-objective velocity `q̇_0 = −k_null Λ ∇H(q)` (posture plus limit band) into
     /// `self.dq0`: per joint `q̇_0,i = −k_null w_i (q_i − q_rest,i) − k_null (r_i/δ_i)² w_lim (q_i − b_i)`,
     /// the second term only on the limit bands (constants in [`NullTerm`]).
+    #[inline(always)]
     fn null_objective_velocity(&mut self, q: &DVector<f64>) {
         for (i, c) in self.null_terms.iter().enumerate() {
             let mut v = c.posture * (q[i] - c.rest);
@@ -320,6 +370,7 @@ impl Law {
     }
 
     /// Applies the velocity policy to `out = F` and collects the measurements.
+    #[inline(always)]
     fn finish(
         &self,
         out: &mut DVector<f64>,
@@ -343,13 +394,16 @@ impl Law {
     /// The largest `|q̇_i| / q̇_max,i`, and the scale applied to `dq` under
     /// [`VelocityLimitPolicy::Scale`] (1 otherwise). Under [`VelocityLimitPolicy::Report`]
     /// without `stats` the ratio is not needed and is returned as 0.
+    #[inline(always)]
     fn velocity_policy(&self, dq: &mut DVector<f64>, stats: bool) -> (f64, f64) {
         if !stats && self.s.velocity_policy == VelocityLimitPolicy::Report {
             return (0.0, 1.0);
         }
+        // On slices: nalgebra's matrix iterators cost about 15 instructions an entry.
         let ratio = dq
+            .as_slice()
             .iter()
-            .zip(self.vmax.iter())
+            .zip(self.vmax.as_slice())
             .fold(0.0f64, |m, (v, vmax)| m.max(v.abs() / vmax));
         if self.s.velocity_policy == VelocityLimitPolicy::Scale && ratio > 1.0 {
             *dq *= 1.0 / ratio;
@@ -367,6 +421,7 @@ impl Law {
     /// eigenvalue path gives the same zero damping), and the
     /// closed-form smallest eigenvalue is only needed inside the damped band or for `stats`.
     #[allow(non_snake_case)]
+    #[inline(always)]
     fn eval_3d(
         &mut self,
         q: &DVector<f64>,
@@ -436,18 +491,23 @@ impl Law {
             self.xd[2] + k * e[2],
         );
         let y = solve(v_task);
-        for (o, c) in out.iter_mut().zip(cols) {
+        for (o, c) in out.as_mut_slice().iter_mut().zip(cols) {
             *o = c.dot(&y);
         }
         let mut null_v = 0.0;
         if self.s.null_gain > 0.0 {
             let mut jq0 = Vector3::<f64>::zeros();
-            for (c, q0) in cols.iter().zip(self.dq0.iter()) {
+            for (c, q0) in cols.iter().zip(self.dq0.as_slice()) {
                 jq0 += c * *q0;
             }
             let z = solve(jq0);
             let mut jp = Vector3::<f64>::zeros();
-            for ((o, c), q0) in out.iter_mut().zip(cols).zip(self.dq0.iter()) {
+            for ((o, c), q0) in out
+                .as_mut_slice()
+                .iter_mut()
+                .zip(cols)
+                .zip(self.dq0.as_slice())
+            {
                 let p = q0 - c.dot(&z);
                 *o += p;
                 jp += c * p;
@@ -484,3 +544,6 @@ mod sym3_tests {
         assert_eq!(min_eigenvalue_sym3(&(Matrix3::identity() * 2.0)), 2.0);
     }
 }
+
+#[cfg(all(test, target_arch = "x86_64"))]
+mod arch_tests;

@@ -125,6 +125,7 @@ impl TaskReferenceSamples {
     }
 
     /// Quintic Hermite interpolant `(x_d, ẋ_d)` at `t` (extrapolated by the end pieces).
+    #[inline]
     pub(super) fn eval(&self, t: f64, x: &mut DVector<f64>, xd: &mut DVector<f64>) {
         let (k, s) = self.locate(t, 0, self.len() - 2);
         for r in 0..x.len() {
@@ -138,6 +139,7 @@ impl TaskReferenceSamples {
     /// `k = ⌊(t − t0)/Δt⌋` clamped to `[k_a, k_b]`. With the pieces `max(0, j−1) … min(j+1, N−2)`
     /// this equals [`TaskReferenceSamples::eval`] bit for bit at every `t` within a quarter step of
     /// `[t_j, t_{j+1}]` (with a single piece 0 of two samples, at every `t`).
+    #[inline(always)]
     pub(super) fn eval_first_piece(
         &self,
         pieces: &[Quintic],
