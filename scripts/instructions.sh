@@ -33,7 +33,7 @@ bin="$CARGO_TARGET_DIR/release/examples/instructions"
 robot_bin="$CARGO_TARGET_DIR/release/examples/dyn_instructions"
 out="$CARGO_TARGET_DIR/instructions"
 mkdir -p "$out"
-online_workloads=(rnea panda_tick planar_tick panda_resweep_tick paper_plan paper_plan_1khz csv_rows panda_online_10s panda_offline_10s)
+online_workloads=(rnea panda_tick planar_tick planar_bench_tick panda_resweep_tick paper_plan paper_plan_1khz csv_rows panda_online_10s panda_offline_10s)
 robot_workloads=(panda_crba panda_aba panda_taskinertia tree_rnea tree_crba tree_aba tree_taskinertia chain60_rnea chain60_crba chain60_aba branch60_rnea branch60_crba branch60_aba)
 workloads=("${online_workloads[@]}" "${robot_workloads[@]}")
 for w in "${workloads[@]}"; do

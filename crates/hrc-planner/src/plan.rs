@@ -471,12 +471,17 @@ impl<const N: usize> FeedbackLaw<N> {
     /// False when [`FeedbackLaw::within`] gives `None`.
     #[inline(always)]
     pub fn is_within(&self, max_condition: f64) -> bool {
-        !max_condition.is_finite()
-            || condition_within(
-                norm1(&feedback_matrix(&self.sb.p, &self.mask)),
-                &self.lu,
-                max_condition,
-            )
+        if !max_condition.is_finite() {
+            return true;
+        }
+        // Without a free component the matrix is `0 − P_b`, whose entries have the magnitudes of
+        // `P_b`'s (`|0 − x| = |x|`, NaN for NaN): the same norm without building it.
+        let a_norm1 = if self.mask.iter().any(|&m| m) {
+            norm1(&feedback_matrix(&self.sb.p, &self.mask))
+        } else {
+            norm1(&self.sb.p)
+        };
+        condition_within(a_norm1, &self.lu, max_condition)
     }
 
     /// The optimal input `u = −R⁻¹(Bᵀλ + SᵀX)` at state `x` (the Hamiltonian data `ham` at the

@@ -7,7 +7,9 @@
 //! `cargo run --release -p hrc-sim --example instructions -- <workload>` prints the workload's
 //! iteration count (and a checksum of its outputs, so that nothing is optimized away). Workloads:
 //! `rnea` (Panda RNEA), `panda_tick` and `planar_tick` (one `OnlineController::step` on the
-//! recorded states of a closed-loop run, adaptation off), `panda_resweep_tick` (the heaviest tick
+//! recorded states of a closed-loop run, adaptation off), `planar_bench_tick` (the loop of the
+//! criterion bench `online/planner tick + controller (2 joints)`: `OnlinePlanner::tick` and the
+//! neuro-PID's `step`, issue #29 item 3's figure), `panda_resweep_tick` (the heaviest tick
 //! of a time-sliced re-plan, adaptation on), `paper_plan` (the paper scenario's plan),
 //! `paper_plan_1khz` (the same plan sampled at 1 kHz, as `hrc plan` makes it), `csv_rows`
 //! (1000 rows of a 7-joint `tracking.csv` and `human_force.csv`: the numbers' text),
@@ -70,6 +72,60 @@ fn ticks(cfg: OnlineConfig, ticks: usize) -> (usize, f64) {
     assert!(rec.t.len() >= ticks, "{} recorded ticks", rec.t.len());
     let mut ctl = OnlineController::new(&cfg, Mode::Online).expect("the controller");
     (ticks, measured_ticks(&mut ctl, &rec, ticks))
+}
+
+/// The loop of the criterion bench `online/planner tick + controller (2 joints)`
+/// (`benches/online.rs`), `rounds` times: 1 000 ticks of the planner on its own next state from
+/// the plan's start, each followed by the neuro-PID's `step` on the joint reference the bench
+/// builds. Returns the sum of the last torques.
+#[inline(never)]
+fn measured_bench_ticks(
+    planner: &mut hrc_planner::OnlinePlanner<6, 2>,
+    ctl: &mut (dyn hrc_control::Controller + Send),
+    x0: nalgebra::SVector<f64, 6>,
+    rounds: usize,
+) -> f64 {
+    let (q, dq) = ([0.6, 1.2], [0.0, 0.0]);
+    let mut sum = 0.0;
+    for _ in 0..rounds {
+        let mut x = x0;
+        let mut tau = [0.0; 2];
+        for k in 0..1000 {
+            let t = k as f64 * 1e-3;
+            let tick = planner.tick(t, black_box(&x), 1e-3);
+            let r = hrc_control::JointReference {
+                q_d: &[0.6 + x[0] * 1e-3, 1.2],
+                dq_d: &[tick.next[2], tick.next[3]],
+                ddq_d: &[tick.u[0], tick.u[1]],
+            };
+            ctl.step(t, &q, &dq, &r, &mut tau)
+                .expect("a controller step");
+            x = tick.next;
+        }
+        sum += tau[0];
+    }
+    sum
+}
+
+/// [`measured_bench_ticks`] set up as the bench does (`handover_change`).
+fn bench_ticks(rounds: usize) -> (usize, f64) {
+    use hrc_rt::TaskSystem;
+    let cfg = scenario_config("handover_change.toml", true);
+    let sim = OnlineSim::new(&cfg, Mode::Online).expect("the online run");
+    let sim = sim.planar().expect("a planar task").controller();
+    let problem = hrc_planner::LtvProblem {
+        system: sim.system().base_system().clone(),
+        boundary: sim.initial_plan().boundary().clone(),
+    };
+    let mut planner =
+        hrc_planner::OnlinePlanner::new(&problem, &cfg.planner).expect("the online planner");
+    let model = cfg.robot.build().expect("the robot");
+    let mut ctl =
+        hrc_control::build_controller(&cfg.controller, &model, cfg.sim.dt).expect("the law");
+    let x0 =
+        nalgebra::SVector::<f64, 6>::from_column_slice(sim.initial_plan().boundary().x0.as_slice());
+    let sum = measured_bench_ticks(&mut planner, ctl.as_mut(), x0, rounds);
+    (1000 * rounds, sum)
 }
 
 /// Tick `k` of `ctl` on the recorded states.
@@ -203,6 +259,7 @@ fn main() {
         }
         "panda_tick" => ticks(scenario_config("panda_handover_change.toml", false), 4000),
         "planar_tick" => ticks(scenario_config("handover_change.toml", false), 4000),
+        "planar_bench_tick" => bench_ticks(4),
         "panda_resweep_tick" => resweep_tick(scenario_config("panda_handover_change.toml", true)),
         "paper_plan" => (1, measured_plan(&Scenario::paper())),
         "paper_plan_1khz" => {
@@ -219,7 +276,7 @@ fn main() {
         "panda_offline_10s" => (1, measured_offline_run()),
         other => {
             eprintln!(
-                "unknown workload `{other}`: expected rnea, panda_tick, planar_tick, \
+                "unknown workload `{other}`: expected rnea, panda_tick, planar_tick, planar_bench_tick, \
                  panda_resweep_tick, paper_plan, paper_plan_1khz, csv_rows, panda_online_10s or panda_offline_10s"
             );
             std::process::exit(2);
