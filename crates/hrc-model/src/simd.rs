@@ -1,6 +1,6 @@
-//! Runtime target-feature dispatch ([`pulp`]) of scalar code: the dynamics passes of `hrc-robot`
-//! and the planner's right-hand sides, stage combinations, error norms, sampling and online tick
-//! run through it. (The batch RNEA, `hrc_robot::batch`, computes in pulp's explicit lanes and keeps
+//! Runtime target-feature dispatch ([`pulp`]) of scalar code: the dynamics and gravity passes and
+//! the redundancy law of `hrc-robot`, and the planner's right-hand sides, stage combinations,
+//! error norms, sampling and online tick run through it. (The batch RNEA, `hrc_robot::batch`, computes in pulp's explicit lanes and keeps
 //! pulp's own `Arch` order: there AVX-512's eight lanes pay.)
 //!
 //! An operation is a [`pulp::WithSimd`] whose `with_simd` is `#[inline(always)]`, with everything
