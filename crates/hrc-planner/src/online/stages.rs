@@ -150,6 +150,49 @@ mod tests {
         .collect()
     }
 
+    /// `same_bits` is bit equality of all five matrices: equal coefficients (NaN included) are
+    /// the same; one entry changed in any one matrix, a zero's sign, or two entries changed by
+    /// the same bit pattern (in one matrix or in two, which an XOR of the differences would
+    /// cancel) are not.
+    #[test]
+    fn same_bits_sees_every_difference() {
+        let a = coefficients(0.5);
+        assert!(same_bits(&a, &a));
+        let mut nan = a;
+        nan.Q[(2, 3)] = f64::NAN;
+        assert!(same_bits(&nan, &nan.clone()));
+        type Entry = fn(&mut Coefficients<6, 2>) -> &mut f64;
+        let entries: [Entry; 5] = [
+            |c| &mut c.A[(1, 4)],
+            |c| &mut c.B[(5, 1)],
+            |c| &mut c.Q[(0, 0)],
+            |c| &mut c.R[(1, 0)],
+            |c| &mut c.S[(3, 1)],
+        ];
+        let flip = |v: &mut f64| *v = f64::from_bits(v.to_bits() ^ 1);
+        for (i, e) in entries.iter().enumerate() {
+            let mut b = a;
+            flip(e(&mut b));
+            assert!(!same_bits(&a, &b), "matrix {i}");
+            assert!(!same_bits(&b, &a), "matrix {i}");
+            let mut z = a;
+            *e(&mut z) = 0.0;
+            let mut nz = a;
+            *e(&mut nz) = -0.0;
+            assert!(!same_bits(&z, &nz), "the sign of a zero in matrix {i}");
+            for (j, f) in entries.iter().enumerate().skip(i + 1) {
+                let mut c = a;
+                flip(e(&mut c));
+                flip(f(&mut c));
+                assert!(!same_bits(&a, &c), "matrices {i} and {j}");
+            }
+        }
+        let mut two = a;
+        flip(&mut two.A[(0, 1)]);
+        flip(&mut two.A[(2, 5)]);
+        assert!(!same_bits(&a, &two), "two entries of one matrix");
+    }
+
     /// Held, then written into `scratch` (tuned), then held again at the same address: each stage
     /// holds the coefficients it was given and their Hamiltonian data, the held address is kept
     /// only for the system's own coefficients, and a stage that last read `scratch` compares again.
