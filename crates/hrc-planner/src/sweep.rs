@@ -98,7 +98,7 @@ impl<const N: usize> OdeState for SweepState<N> {
     }
     #[inline(always)]
     fn combine5(r: &[Self; 5], c: &[f64; 5]) -> Self {
-        // c[0] is always 1 for the dense output; start from a copy of r0 (no zero fill).
+        // Any initial value serves (`combine5_into` writes every entry): a copy of r0, no zero fill.
         let mut out = r[0];
         Self::combine5_into(r, c, &mut out);
         out

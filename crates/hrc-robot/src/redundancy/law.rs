@@ -399,7 +399,8 @@ impl Law {
         if !stats && self.s.velocity_policy == VelocityLimitPolicy::Report {
             return (0.0, 1.0);
         }
-        // On slices: nalgebra's matrix iterators cost about 15 instructions an entry.
+        // On slices, as the planner's checks (nalgebra's matrix iterators cost about 15
+        // instructions an entry there).
         let ratio = dq
             .as_slice()
             .iter()
