@@ -153,11 +153,51 @@ pub(crate) fn check_len(what: &'static str, v: &[f64], expected: usize) -> Resul
     check_finite(what, v)
 }
 
+/// [`check_len`] of each `(name, slice)` in order (the first failure is the error), with one
+/// pass over all the slices when everything is in order: the dynamics entry points check two or
+/// three arguments of length `n` on every call.
+pub(crate) fn check_lens<const K: usize>(
+    args: [(&'static str, &[f64]); K],
+    n: usize,
+) -> Result<()> {
+    if args.iter().all(|(_, v)| v.len() == n) {
+        let mut acc = 0;
+        for i in 0..n {
+            for (_, v) in &args {
+                acc |= finite_bits(v[i]);
+            }
+        }
+        if acc >> 63 == 0 {
+            return Ok(());
+        }
+    }
+    for (what, v) in args {
+        check_len(what, v, n)?;
+    }
+    Ok(())
+}
+
+/// `|x|`'s bits plus the exponent's lowest bit: the sign bit is set exactly when the exponent
+/// is all ones (±∞, NaN), so an OR of these over many numbers tells whether all are finite.
+#[inline(always)]
+fn finite_bits(x: f64) -> u64 {
+    const ABS: u64 = !(1 << 63);
+    const EXPONENT_LSB: u64 = 1 << 52;
+    (x.to_bits() & ABS) + EXPONENT_LSB
+}
+
+/// Whether every entry is finite, without a branch per entry ([`finite_bits`]; an integer OR
+/// is associative, so the compiler vectorizes the fold, which a fold of `is_finite` it did not).
+#[inline]
+pub(crate) fn all_finite(v: &[f64]) -> bool {
+    v.iter().fold(0, |acc, &x| acc | finite_bits(x)) >> 63 == 0
+}
+
 /// Checks that a slice has only finite entries.
 pub(crate) fn check_finite(what: &'static str, v: &[f64]) -> Result<()> {
-    // A branch-free pass first (vectorized; every dynamics call checks its inputs), the index
-    // only when something is not finite.
-    if !v.iter().fold(false, |bad, x| bad | !x.is_finite()) {
+    // A branch-free pass first (every dynamics call checks its inputs), the index only when
+    // something is not finite.
+    if all_finite(v) {
         return Ok(());
     }
     for (index, &value) in v.iter().enumerate() {
@@ -166,4 +206,71 @@ pub(crate) fn check_finite(what: &'static str, v: &[f64]) -> Result<()> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every class of number: the fast pass says "finite" exactly when `is_finite` does.
+    #[test]
+    fn the_bit_test_is_is_finite() {
+        let specials = [
+            0.0,
+            -0.0,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE / 4.0, // subnormal
+            f64::MAX,
+            f64::MIN,
+            1.0,
+            -3.5e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            -f64::NAN,
+            f64::from_bits(0x7ff0_0000_0000_0001), // signalling NaN
+            f64::from_bits(0xfff8_0000_0000_0001),
+        ];
+        for &x in &specials {
+            assert_eq!(all_finite(&[x]), x.is_finite(), "{x:e}");
+            for &y in &specials {
+                let v = [1.0, x, 2.0, y, 3.0, 4.0, 5.0];
+                let want = x.is_finite() && y.is_finite();
+                assert_eq!(all_finite(&v), want, "{x:e} {y:e}");
+                assert_eq!(check_lens([("a", &v[..])], 7).is_ok(), want);
+            }
+        }
+    }
+
+    /// The combined check reports what the checks one by one did, in the same order.
+    #[test]
+    fn check_lens_reports_the_first_failure_in_argument_order() {
+        let good = [0.5; 3];
+        let nan = [0.0, f64::NAN, 0.0];
+        let short = [0.0; 2];
+        assert_eq!(check_lens([("q", &good[..]), ("dq", &good)], 3), Ok(()));
+        assert_eq!(check_lens::<0>([], 3), Ok(()));
+        let one_by_one = |args: [(&'static str, &[f64]); 3]| {
+            args.iter().try_for_each(|(what, v)| check_len(what, v, 3))
+        };
+        for args in [
+            [("q", &good[..]), ("dq", &nan[..]), ("ddq", &good[..])],
+            [("q", &nan[..]), ("dq", &short[..]), ("ddq", &good[..])],
+            [("q", &short[..]), ("dq", &nan[..]), ("ddq", &good[..])],
+            [("q", &good[..]), ("dq", &good[..]), ("ddq", &short[..])],
+            [("q", &good[..]), ("dq", &good[..]), ("ddq", &nan[..])],
+        ] {
+            // (Compared as text: a NaN in the error is not equal to itself.)
+            let e = check_lens(args, 3).unwrap_err();
+            assert_eq!(e.to_string(), one_by_one(args).unwrap_err().to_string());
+        }
+        assert!(matches!(
+            check_lens([("q", &good[..]), ("dq", &nan[..])], 3),
+            Err(RobotError::NonFinite {
+                what: "dq",
+                index: 1,
+                ..
+            })
+        ));
+    }
 }

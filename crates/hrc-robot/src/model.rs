@@ -103,12 +103,28 @@ impl JointCache {
     /// Joint transform `ᵖᵃʳᵉⁿᵗM_i(q)`, equal to [`Joint::transform`] to rounding.
     #[inline(always)]
     pub(crate) fn transform(&self, q: f64) -> Se3 {
+        self.transform_with(q, self.angle(q))
+    }
+
+    /// `(sin q, cos q)` for a revolute joint, what [`JointCache::transform_with`] needs (a
+    /// prismatic joint needs none: `(0, 1)`).
+    #[inline(always)]
+    pub(crate) fn angle(&self, q: f64) -> (f64, f64) {
+        match self.kind {
+            JointKind::Revolute => q.sin_cos(),
+            JointKind::Prismatic => (0.0, 1.0),
+        }
+    }
+
+    /// [`JointCache::transform`] with `(sin q, cos q)` = `sc` from [`JointCache::angle`].
+    #[inline(always)]
+    pub(crate) fn transform_with(&self, q: f64, sc: (f64, f64)) -> Se3 {
+        let (s, c) = sc;
         match self.kind {
             JointKind::Revolute if self.rev_z => {
                 // With a = e_z, `P[a]×` = [P₁, −P₀, 0] and `P[a]×²` = [−P₀, −P₁, 0] exactly (P's
                 // columns), so `P + s P[a]× + t P[a]×²` is column by column the same sums as the
                 // general branch, without the products by zero.
-                let (s, c) = q.sin_cos();
                 let t = 1.0 - c;
                 let p0 = self.rot0.column(0);
                 let p1 = self.rot0.column(1);
@@ -120,7 +136,6 @@ impl JointCache {
                 )
             }
             JointKind::Revolute => {
-                let (s, c) = q.sin_cos();
                 let t = 1.0 - c;
                 Se3::new(self.rot0 + self.rot1 * s + self.rot2 * t, self.trans)
             }

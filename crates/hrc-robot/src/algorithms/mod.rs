@@ -9,11 +9,12 @@
 use nalgebra::{DMatrix, DVector, Vector3};
 
 use crate::data::RobotData;
-use crate::error::{check_len, Result, RobotError};
-use crate::model::{FrameId, RobotModel, NO_PARENT};
+use crate::error::{check_len, check_lens, Result, RobotError};
+use crate::model::{FrameId, JointCache, RobotModel, NO_PARENT};
 use crate::spatial::{Force, Motion, Se3, Sym6};
 
 mod kinematics;
+mod rnea;
 mod simd;
 
 /// [`check_data`] and the length of `q`: the checks of every entry point that takes one
@@ -42,6 +43,39 @@ pub use kinematics::{
     forward_kinematics, frame_jacobian, frame_jdot_qdot, frame_placement, frame_position,
     frame_position_jacobian_into, frame_task_jacobian,
 };
+pub use rnea::rnea;
+
+/// The joints' `(sin q, cos q)` one body ahead, for the forward passes: the library call of body
+/// `i + 1` is issued before body `i`'s work, so that body `i`'s transform does not wait for its
+/// own call's result (software pipelining; 1–2 % off the Panda RNEA's time, docs/BENCHMARKS.md).
+/// The same values as [`JointCache::transform`]'s own call, so the same bits.
+pub(super) struct Angles<'a> {
+    cache: &'a [JointCache],
+    q: &'a [f64],
+    next: (f64, f64),
+}
+
+impl<'a> Angles<'a> {
+    /// For the joints of `cache` at `q` (the same length).
+    #[inline(always)]
+    pub(super) fn new(cache: &'a [JointCache], q: &'a [f64]) -> Self {
+        let next = match (cache.first(), q.first()) {
+            (Some(c), Some(&q0)) => c.angle(q0),
+            _ => (0.0, 1.0),
+        };
+        Self { cache, q, next }
+    }
+
+    /// Body `i`'s transform `ᵖᵃʳᵉⁿᵗM_i(q_i)`; `i` counts up from 0, one call per body.
+    #[inline(always)]
+    pub(super) fn transform(&mut self, i: usize) -> Se3 {
+        let sc = self.next;
+        if let (Some(c), Some(&q)) = (self.cache.get(i + 1), self.q.get(i + 1)) {
+            self.next = c.angle(q);
+        }
+        self.cache[i].transform_with(self.q[i], sc)
+    }
+}
 
 /// The forward kinematics pass (`li_m_i`, `o_m_i`), dispatched like the dynamics passes
 /// (`simd.rs`: the same bits on every arch).
@@ -53,110 +87,18 @@ pub(crate) fn fk_pass(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
 /// [`fk_pass`]'s body, compiled into each arch of the dispatch.
 #[inline(always)]
 fn fk_pass_body(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
-    for (i, jc) in model.cache.iter().enumerate() {
-        let x = jc.transform(q[i]);
-        data.li_m_i[i] = x;
-        let p = model.parents[i];
-        data.o_m_i[i] = if p == NO_PARENT {
+    let n = model.dof();
+    let (q, cache, parents) = (&q[..n], &model.cache[..n], &model.parents[..n]);
+    let (li_m_i, o_m_i) = (&mut data.li_m_i[..n], &mut data.o_m_i[..n]);
+    for i in 0..n {
+        let x = cache[i].transform(q[i]);
+        li_m_i[i] = x;
+        let p = parents[i];
+        o_m_i[i] = if p == NO_PARENT {
             x
         } else {
-            data.o_m_i[p].compose(&x)
+            o_m_i[p].compose(&x)
         };
-    }
-}
-
-/// Recursive Newton–Euler inverse dynamics: `τ = M(q) q̈ + C(q, q̇) q̇ + G(q)` (eq. `robot_joint`
-/// with `f_h = 0`). Returns `data.tau` (length n, N·m or N).
-pub fn rnea<'a>(
-    model: &RobotModel,
-    data: &'a mut RobotData,
-    q: &[f64],
-    dq: &[f64],
-    ddq: &[f64],
-) -> Result<&'a DVector<f64>> {
-    check_data(model, data)?;
-    let n = model.dof();
-    check_len("q", q, n)?;
-    check_len("dq", dq, n)?;
-    check_len("ddq", ddq, n)?;
-    simd::rnea_pass(model, data, q, Some(dq), Some(ddq), true);
-    Ok(&data.tau)
-}
-
-#[inline(always)]
-fn rnea_pass_body(
-    model: &RobotModel,
-    data: &mut RobotData,
-    q: &[f64],
-    dq: Option<&[f64]>,
-    ddq: Option<&[f64]>,
-    with_gravity: bool,
-) {
-    let n = model.dof();
-    let a0 = if with_gravity {
-        Motion::new(-model.gravity, Vector3::zeros())
-    } else {
-        Motion::zero()
-    };
-    for i in 0..n {
-        let jc = &model.cache[i];
-        let x = jc.transform(q[i]);
-        data.li_m_i[i] = x;
-        let p = model.parents[i];
-        let dqi = dq.map_or(0.0, |v| v[i]);
-        let ddqi = ddq.map_or(0.0, |v| v[i]);
-        // The parent's motion in this body's frame. A child of the base has v = 0 and
-        // a = ᵢX₀ (−g, 0) = (Rᵀ(−g), 0): the general transform's products with zero left out.
-        let (v0, a0i) = if p == NO_PARENT {
-            (
-                Motion::zero(),
-                Motion::new(x.rot.transpose() * a0.lin, Vector3::zeros()),
-            )
-        } else {
-            (x.act_inv_motion(&data.v[p]), x.act_inv_motion(&data.a[p]))
-        };
-        let (v, a) = if jc.rev_z {
-            // S = (0, e_z): v = v₀ + S q̇, a = a₀ + v × S q̇ + S q̈ with only the non-zero
-            // products (the same sums as the general branch).
-            let mut v = v0;
-            v.ang.z += dqi;
-            let mut a = a0i;
-            a.lin.x += v.lin.y * dqi;
-            a.lin.y -= v.lin.x * dqi;
-            a.ang.x += v.ang.y * dqi;
-            a.ang.y -= v.ang.x * dqi;
-            if ddq.is_some() {
-                a.ang.z += ddqi;
-            }
-            (v, a)
-        } else {
-            let s = model.joints[i].subspace();
-            let vj = s.scale(dqi);
-            let v = v0.add(&vj);
-            let mut a = a0i.add(&v.cross(&vj));
-            if ddq.is_some() {
-                a = a.add(&s.scale(ddqi));
-            }
-            (v, a)
-        };
-        let inertia = &model.joints[i].inertia;
-        let h = inertia.apply(&v);
-        data.f[i] = inertia.apply(&a).add(&v.cross_force(&h));
-        data.v[i] = v;
-        data.a[i] = a;
-    }
-    for i in (0..n).rev() {
-        let fi = data.f[i];
-        data.tau[i] = if model.cache[i].rev_z {
-            fi.ang.z
-        } else {
-            model.joints[i].subspace().dot(&fi)
-        };
-        let p = model.parents[i];
-        if p != NO_PARENT {
-            let fp = data.li_m_i[i].act_force(&fi);
-            data.f[p] = data.f[p].add(&fp);
-        }
     }
 }
 
@@ -180,19 +122,23 @@ pub fn gravity<'a>(
 #[inline(always)]
 fn gravity_pass_body(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
     fk_pass_body(model, data, q);
+    let n = model.dof();
     let g = model.gravity;
-    for i in 0..model.dof() {
-        let j = &model.joints[i];
-        let h = data.o_m_i[i].act_point(&j.inertia.com) * j.inertia.mass;
-        data.f[i] = Force::new(g * j.inertia.mass, h.cross(&g));
+    let (cache, parents, joints) = (&model.cache[..n], &model.parents[..n], &model.joints[..n]);
+    let (o_m_i, fs) = (&data.o_m_i[..n], &mut data.f[..n]);
+    let gs = &mut data.g.as_mut_slice()[..n];
+    for i in 0..n {
+        let j = &joints[i];
+        let h = o_m_i[i].act_point(&j.inertia.com) * j.inertia.mass;
+        fs[i] = Force::new(g * j.inertia.mass, h.cross(&g));
     }
-    for i in (0..model.dof()).rev() {
-        let s = model.cache[i].world_subspace(&data.o_m_i[i]);
-        let w = data.f[i];
-        data.g[i] = -s.dot(&w);
-        let p = model.parents[i];
+    for i in (0..n).rev() {
+        let s = cache[i].world_subspace(&o_m_i[i]);
+        let w = fs[i];
+        gs[i] = -s.dot(&w);
+        let p = parents[i];
         if p != NO_PARENT {
-            data.f[p] = data.f[p].add(&w);
+            fs[p] = fs[p].add(&w);
         }
     }
 }
@@ -206,9 +152,8 @@ pub fn nonlinear_effects<'a>(
 ) -> Result<&'a DVector<f64>> {
     check_data(model, data)?;
     let n = model.dof();
-    check_len("q", q, n)?;
-    check_len("dq", dq, n)?;
-    simd::rnea_pass(model, data, q, Some(dq), None, true);
+    check_lens([("q", q), ("dq", dq)], n)?;
+    simd::rnea_pass(model, data, q, dq, None, true);
     data.nle.copy_from(&data.tau);
     Ok(&data.nle)
 }
@@ -233,22 +178,34 @@ pub(crate) fn crba_pass(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
     simd::crba_pass(model, data, q)
 }
 
+/// CRBA's passes (see [`crba`]), compiled into each arch of the dispatch; the arrays sliced to
+/// `n` once, as in [`rnea_pass_body`].
 #[inline(always)]
 fn crba_pass_body(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
     let n = model.dof();
+    let (q, cache, parents, joints) = (
+        &q[..n],
+        &model.cache[..n],
+        &model.parents[..n],
+        &model.joints[..n],
+    );
+    let (li_m_i, o_m_i) = (&mut data.li_m_i[..n], &mut data.o_m_i[..n]);
+    let (o_s, o_ycrb) = (&mut data.o_s[..n], &mut data.o_ycrb[..n]);
     // Forward kinematics, the world subspaces and the world body inertias in one pass.
-    for (i, jc) in model.cache.iter().enumerate() {
-        let x = jc.transform(q[i]);
-        data.li_m_i[i] = x;
-        let p = model.parents[i];
+    let mut angles = Angles::new(cache, q);
+    for i in 0..n {
+        let jc = &cache[i];
+        let x = angles.transform(i);
+        li_m_i[i] = x;
+        let p = parents[i];
         let o = if p == NO_PARENT {
             x
         } else {
-            data.o_m_i[p].compose(&x)
+            o_m_i[p].compose(&x)
         };
-        data.o_m_i[i] = o;
-        data.o_s[i] = jc.world_subspace(&o);
-        data.o_ycrb[i] = model.joints[i].inertia.to_origin_form_in(&o);
+        o_m_i[i] = o;
+        o_s[i] = jc.world_subspace(&o);
+        o_ycrb[i] = joints[i].inertia.to_origin_form_in(&o);
     }
     if !model.chain {
         data.mass.as_mut_slice().fill(0.0);
@@ -257,21 +214,21 @@ fn crba_pass_body(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
     // been added, so column k is filled and ᵒI^c_k passed on to the parent in the same step
     // (the sums in the same order as a separate accumulation pass).
     // M[j, k] = ᵒS_j · (ᵒI^c_k ᵒS_k) for j on k's support path (zero elsewhere).
-    let m = data.mass.as_mut_slice();
+    let m = &mut data.mass.as_mut_slice()[..n * n];
     for k in (0..n).rev() {
-        let yk = data.o_ycrb[k];
-        let f = yk.apply(&data.o_s[k]);
+        let yk = o_ycrb[k];
+        let f = yk.apply(&o_s[k]);
         let mut j = k;
         while j != NO_PARENT {
-            let mjk = data.o_s[j].dot(&f);
+            let mjk = o_s[j].dot(&f);
             // Column-major: (j, k) at k n + j.
             m[k * n + j] = mjk;
             m[j * n + k] = mjk;
-            j = model.parents[j];
+            j = parents[j];
         }
-        let p = model.parents[k];
+        let p = parents[k];
         if p != NO_PARENT {
-            data.o_ycrb[p] = data.o_ycrb[p].add(&yk);
+            o_ycrb[p] = o_ycrb[p].add(&yk);
         }
     }
 }
@@ -287,9 +244,7 @@ pub fn aba<'a>(
 ) -> Result<&'a DVector<f64>> {
     check_data(model, data)?;
     let n = model.dof();
-    check_len("q", q, n)?;
-    check_len("dq", dq, n)?;
-    check_len("tau", tau, n)?;
+    check_lens([("q", q), ("dq", dq), ("tau", tau)], n)?;
     simd::aba_pass(model, data, q, dq, tau, None);
     Ok(&data.ddq)
 }
@@ -509,11 +464,56 @@ fn force_pass(
     check_task_dim(f.len())?;
     crate::error::check_finite("f", f)?;
     let n = model.dof();
-    check_len("q", q, n)?;
-    check_len("dq", dq, n)?;
-    check_len("tau", tau, n)?;
+    check_lens([("q", q), ("dq", dq), ("tau", tau)], n)?;
     // A frame fixed to the base takes the force without moving any joint.
     let ext = fr.body.map(|b| (b, fr.placement.trans, f));
     simd::aba_pass(model, data, q, dq, tau, ext);
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Angles;
+    use crate::RobotModel;
+
+    fn bits(x: &crate::spatial::Se3) -> Vec<u64> {
+        x.rot
+            .iter()
+            .chain(x.trans.iter())
+            .map(|v| v.to_bits())
+            .collect()
+    }
+
+    /// The pipelined transforms are each joint's own `transform`, bit for bit: revolute joints
+    /// about `+z` (the Panda), about other axes and prismatic ones (`tree100.urdf`).
+    #[test]
+    fn angles_give_each_joints_transform() {
+        let urdf = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../fixtures/robot/trees/urdf/tree100.urdf"
+        );
+        let models = [
+            RobotModel::from_urdf_file(urdf).unwrap(),
+            crate::sample_models::panda().unwrap(),
+        ];
+        let kinds: std::collections::BTreeSet<_> = models
+            .iter()
+            .flat_map(|m| m.cache.iter())
+            .map(|c| format!("{:?} {}", c.kind, c.rev_z))
+            .collect();
+        assert_eq!(kinds.len(), 3, "{kinds:?}");
+        for model in &models {
+            let n = model.dof();
+            for k in 0..20 {
+                let q: Vec<f64> = (0..n)
+                    .map(|i| ((i * 7 + k * 13) as f64).sin() * 2.9)
+                    .collect();
+                let mut angles = Angles::new(&model.cache, &q);
+                for i in 0..n {
+                    let (a, b) = (angles.transform(i), model.cache[i].transform(q[i]));
+                    assert_eq!(bits(&a), bits(&b), "joint {i}");
+                }
+            }
+        }
+    }
 }

@@ -4,9 +4,8 @@
 //! three-operand VEX encoding needs fewer register copies than SSE2's two-operand one (callgrind:
 //! 16 % fewer instructions for the Panda CRBA).
 
-use super::{
-    aba_pass_body, crba_pass_body, fk_pass_body, gravity_pass_body, rnea_pass_body, ExternalForce,
-};
+use super::rnea::rnea_pass_body;
+use super::{aba_pass_body, crba_pass_body, fk_pass_body, gravity_pass_body, ExternalForce};
 use crate::data::RobotData;
 use crate::model::RobotModel;
 use hrc_model::simd::dispatch;
@@ -17,7 +16,7 @@ struct Rnea<'a> {
     model: &'a RobotModel,
     data: &'a mut RobotData,
     q: &'a [f64],
-    dq: Option<&'a [f64]>,
+    dq: &'a [f64],
     ddq: Option<&'a [f64]>,
     with_gravity: bool,
 }
@@ -42,7 +41,7 @@ pub(super) fn rnea_pass(
     model: &RobotModel,
     data: &mut RobotData,
     q: &[f64],
-    dq: Option<&[f64]>,
+    dq: &[f64],
     ddq: Option<&[f64]>,
     with_gravity: bool,
 ) {
@@ -173,13 +172,13 @@ mod tests {
             outputs(&d)
         };
         let scalar = run(&|d| {
-            rnea_pass_body(&model, d, &q, Some(&dq), Some(&ddq), true);
+            rnea_pass_body(&model, d, &q, &dq, Some(&ddq), true);
             crba_pass_body(&model, d, &q);
             aba_pass_body(&model, d, &q, &dq, &ddq, None);
             gravity_pass_body(&model, d, &q);
         });
         let dispatched = run(&|d| {
-            rnea_pass(&model, d, &q, Some(&dq), Some(&ddq), true);
+            rnea_pass(&model, d, &q, &dq, Some(&ddq), true);
             crba_pass(&model, d, &q);
             aba_pass(&model, d, &q, &dq, &ddq, None);
             gravity_pass(&model, d, &q);
@@ -195,7 +194,7 @@ mod tests {
                         model: &model,
                         data: d,
                         q: &q,
-                        dq: Some(&dq),
+                        dq: &dq,
                         ddq: Some(&ddq),
                         with_gravity: true,
                     },
@@ -239,7 +238,7 @@ mod tests {
                         model: &model,
                         data: d,
                         q: &q,
-                        dq: Some(&dq),
+                        dq: &dq,
                         ddq: Some(&ddq),
                         with_gravity: true,
                     },
