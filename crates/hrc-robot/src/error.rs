@@ -264,6 +264,15 @@ mod tests {
             let e = check_lens(args, 3).unwrap_err();
             assert_eq!(e.to_string(), one_by_one(args).unwrap_err().to_string());
         }
+        // Every argument too short (the one pass must not index past them).
+        assert_eq!(
+            check_lens([("q", &short[..]), ("dq", &short[..])], 3),
+            Err(RobotError::DimensionMismatch {
+                what: "q",
+                expected: 3,
+                found: 2
+            })
+        );
         assert!(matches!(
             check_lens([("q", &good[..]), ("dq", &nan[..])], 3),
             Err(RobotError::NonFinite {
