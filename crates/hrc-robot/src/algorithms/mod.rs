@@ -43,7 +43,6 @@ pub use kinematics::{
     forward_kinematics, frame_jacobian, frame_jdot_qdot, frame_placement, frame_position,
     frame_position_jacobian_into, frame_task_jacobian,
 };
-pub use rnea::rnea;
 
 /// The joints' `(sin q, cos q)` one body ahead, for the forward passes: the library call of body
 /// `i + 1` is issued before body `i`'s work, so that body `i`'s transform does not wait for its
@@ -100,6 +99,22 @@ fn fk_pass_body(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
             o_m_i[p].compose(&x)
         };
     }
+}
+
+/// Recursive Newton–Euler inverse dynamics: `τ = M(q) q̈ + C(q, q̇) q̇ + G(q)` (eq. `robot_joint`
+/// with `f_h = 0`). Returns `data.tau` (length n, N·m or N).
+pub fn rnea<'a>(
+    model: &RobotModel,
+    data: &'a mut RobotData,
+    q: &[f64],
+    dq: &[f64],
+    ddq: &[f64],
+) -> Result<&'a DVector<f64>> {
+    check_data(model, data)?;
+    let n = model.dof();
+    check_lens([("q", q), ("dq", dq), ("ddq", ddq)], n)?;
+    simd::rnea_pass(model, data, q, dq, Some(ddq), true);
+    Ok(&data.tau)
 }
 
 /// Generalized gravity `G(q) = ∂U/∂q` (N·m or N), equal to RNEA with `q̇ = q̈ = 0`, computed from the

@@ -1,30 +1,14 @@
-//! Recursive Newton–Euler inverse dynamics (`rnea`, and through it `nonlinear_effects`).
+//! The passes of the recursive Newton–Euler inverse dynamics (`super::rnea`, and through it
+//! `super::nonlinear_effects`).
 
-use nalgebra::{DVector, Vector3};
+use nalgebra::Vector3;
 
-use super::{check_data, simd, Angles};
+use super::Angles;
 use crate::data::RobotData;
-use crate::error::{check_lens, Result};
 use crate::model::{RobotModel, NO_PARENT};
 use crate::spatial::Motion;
 
-/// Recursive Newton–Euler inverse dynamics: `τ = M(q) q̈ + C(q, q̇) q̇ + G(q)` (eq. `robot_joint`
-/// with `f_h = 0`). Returns `data.tau` (length n, N·m or N).
-pub fn rnea<'a>(
-    model: &RobotModel,
-    data: &'a mut RobotData,
-    q: &[f64],
-    dq: &[f64],
-    ddq: &[f64],
-) -> Result<&'a DVector<f64>> {
-    check_data(model, data)?;
-    let n = model.dof();
-    check_lens([("q", q), ("dq", dq), ("ddq", ddq)], n)?;
-    simd::rnea_pass(model, data, q, dq, Some(ddq), true);
-    Ok(&data.tau)
-}
-
-/// [`rnea`]'s passes, compiled into each arch of the dispatch (`simd.rs`). Every array is sliced
+/// [`super::rnea`]'s passes, compiled into each arch of the dispatch (`simd.rs`). Every array is sliced
 /// to `n` once, so the loops index without bounds checks or reloads of the vectors' pointers;
 /// only a parent's index is checked.
 #[inline(always)]
