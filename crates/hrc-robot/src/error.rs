@@ -187,7 +187,7 @@ fn finite_bits(x: f64) -> u64 {
 }
 
 /// Whether every entry is finite, without a branch per entry ([`finite_bits`]; an integer OR
-/// is associative, so the compiler vectorizes the fold, which a fold of `is_finite` it did not).
+/// is associative, so the compiler vectorizes the fold).
 #[inline]
 pub(crate) fn all_finite(v: &[f64]) -> bool {
     v.iter().fold(0, |acc, &x| acc | finite_bits(x)) >> 63 == 0

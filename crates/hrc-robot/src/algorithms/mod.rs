@@ -46,9 +46,10 @@ pub use kinematics::{
 
 /// The joints' `(sin q, cos q)` one body ahead, for the forward passes: the library call of body
 /// `i + 1` is issued before body `i`'s work, so that body `i`'s transform does not wait for its
-/// own call's result (software pipelining; 1–2 % off the Panda RNEA's time, docs/BENCHMARKS.md).
-/// The same values as [`JointCache::transform`]'s own call, so the same bits.
-pub(super) struct Angles<'a> {
+/// own call's result (software pipelining; 1–3 % off the Panda RNEA's time, docs/BENCHMARKS.md,
+/// "Third dynamics round"). The same values as [`JointCache::transform`]'s own call, so the same
+/// bits.
+struct Angles<'a> {
     cache: &'a [JointCache],
     q: &'a [f64],
     next: (f64, f64),
@@ -57,7 +58,7 @@ pub(super) struct Angles<'a> {
 impl<'a> Angles<'a> {
     /// For the joints of `cache` at `q` (the same length).
     #[inline(always)]
-    pub(super) fn new(cache: &'a [JointCache], q: &'a [f64]) -> Self {
+    fn new(cache: &'a [JointCache], q: &'a [f64]) -> Self {
         let next = match (cache.first(), q.first()) {
             (Some(c), Some(&q0)) => c.angle(q0),
             _ => (0.0, 1.0),
@@ -67,7 +68,7 @@ impl<'a> Angles<'a> {
 
     /// Body `i`'s transform `ᵖᵃʳᵉⁿᵗM_i(q_i)`; `i` counts up from 0, one call per body.
     #[inline(always)]
-    pub(super) fn transform(&mut self, i: usize) -> Se3 {
+    fn transform(&mut self, i: usize) -> Se3 {
         let sc = self.next;
         if let (Some(c), Some(&q)) = (self.cache.get(i + 1), self.q.get(i + 1)) {
             self.next = c.angle(q);
