@@ -195,7 +195,7 @@ pub(crate) fn crba_pass(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
 }
 
 /// CRBA's passes (see [`crba`]), compiled into each arch of the dispatch; the arrays sliced to
-/// `n` once, as in [`rnea_pass_body`].
+/// `n` once, as in `rnea::rnea_pass_body`.
 #[inline(always)]
 fn crba_pass_body(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
     let n = model.dof();
