@@ -5,7 +5,7 @@ The committed log is checked against the current code by crates/hrc/tests/mujoco
 
 The run with the change of mind (panda_handover_change.toml, 1 kg payload) is replayed as well, but
 only what holds physically is asserted there: an open-loop torque replay of the arm amplifies its
-rounding errors exponentially (~e^{7.5 t}), so it drifts to ~1.6e-3 rad at 4 s while the model
+rounding errors exponentially (~e^{7.5 t}), so it drifts to ~1.7e-2 rad at 4 s while the model
 matches to rounding (the replay reset to the logged state every 0.5 s)."""
 import json
 import subprocess
@@ -68,7 +68,7 @@ def test_mujoco_replays_the_change_of_mind_run_to_rounding(tmp_path):
     assert r["payload_kg"] == 1.0 and r["samples"] == 4001
     assert r["resync_0.5s"]["max_joint_deviation_rad"] <= 1e-12, r["resync_0.5s"]
     assert r["max_joint_deviation_first_2s_rad"] <= 1e-6, r["max_joint_deviation_first_2s_rad"]
-    for key, quoted in [("max_joint_deviation_rad", 4.96e-4),
-                        ("max_joint_deviation_first_2s_rad", 2.0e-10)]:
+    for key, quoted in [("max_joint_deviation_rad", 1.74e-2),
+                        ("max_joint_deviation_first_2s_rad", 7.1e-9)]:
         assert r[key] == pytest.approx(quoted, rel=0.05), (key, r[key])
-    assert r["resync_0.5s"]["max_joint_deviation_rad"] == pytest.approx(5.6e-15, rel=0.05)
+    assert r["resync_0.5s"]["max_joint_deviation_rad"] == pytest.approx(6.4e-15, rel=0.05)

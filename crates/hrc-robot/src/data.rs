@@ -3,6 +3,7 @@
 use nalgebra::{DMatrix, DVector, Matrix6};
 
 use crate::spatial::{Force, InertiaO, Motion, Se3, Sym6};
+use crate::trig::ANGLE_LANES;
 
 /// Work buffers for one [`crate::RobotModel`] with `n` joints (Pinocchio's `Data`).
 ///
@@ -43,6 +44,9 @@ pub struct RobotData {
     pub(crate) bias_torque: Vec<f64>,
     /// ABA velocity-product accelerations `c_i`.
     pub(crate) c: Vec<Motion>,
+    /// `sin q_i`, `cos q_i` of the last forward pass, in groups of lanes (`algorithms::Angles`).
+    pub(crate) sin: Vec<[f64; ANGLE_LANES]>,
+    pub(crate) cos: Vec<[f64; ANGLE_LANES]>,
     /// Joint torques `τ` from [`crate::rnea`] (N·m or N), length n.
     pub tau: DVector<f64>,
     /// Gravity vector `G(q)` from [`crate::gravity`], length n.
@@ -80,6 +84,8 @@ impl RobotData {
             d: vec![0.0; n],
             bias_torque: vec![0.0; n],
             c: vec![Motion::zero(); n],
+            sin: vec![[0.0; ANGLE_LANES]; n.div_ceil(ANGLE_LANES)],
+            cos: vec![[1.0; ANGLE_LANES]; n.div_ceil(ANGLE_LANES)],
             tau: DVector::zeros(n),
             g: DVector::zeros(n),
             nle: DVector::zeros(n),

@@ -23,6 +23,7 @@ mod report;
 pub mod sample_models;
 mod spatial;
 mod task_inertia;
+mod trig;
 mod urdf;
 mod urdf_limits;
 mod validate;

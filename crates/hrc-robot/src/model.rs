@@ -106,12 +106,12 @@ impl JointCache {
         self.transform_with(q, self.angle(q))
     }
 
-    /// `(sin q, cos q)` for a revolute joint, what [`JointCache::transform_with`] needs (a
+    /// `(sin q, cos q)` for a revolute joint (hrc's own, `crate::trig`), what [`JointCache::transform_with`] needs (a
     /// prismatic joint needs none: `(0, 1)`).
     #[inline(always)]
     pub(crate) fn angle(&self, q: f64) -> (f64, f64) {
         match self.kind {
-            JointKind::Revolute => q.sin_cos(),
+            JointKind::Revolute => crate::trig::sin_cos(q),
             JointKind::Prismatic => (0.0, 1.0),
         }
     }
@@ -164,7 +164,7 @@ impl JointCache {
 /// Rodrigues' rotation about a unit axis.
 #[inline]
 fn rotation_about(a: &Vector3<f64>, q: f64) -> Matrix3<f64> {
-    let (s, c) = q.sin_cos();
+    let (s, c) = crate::trig::sin_cos(q);
     let t = 1.0 - c;
     let (x, y, z) = (a.x, a.y, a.z);
     Matrix3::new(

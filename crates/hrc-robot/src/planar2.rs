@@ -203,6 +203,15 @@ pub struct Planar2 {
     pub params: Planar2Params,
 }
 
+/// `(sin q₁, cos q₁)` and `(sin(q₁ + q₂), cos(q₁ + q₂))`, the two in one pass of the kernel
+/// (`crate::trig`: two lanes, one SSE2 register).
+#[inline(always)]
+fn angles(q: &Vector2<f64>) -> [(f64, f64); 2] {
+    let (mut s, mut c) = ([0.0; 2], [0.0; 2]);
+    crate::trig::sin_cos_lanes(&[q[0], q[0] + q[1]], &mut s, &mut c);
+    [(s[0], c[0]), (s[1], c[1])]
+}
+
 impl Planar2 {
     /// Validates `params`.
     pub fn new(params: Planar2Params) -> Result<Self> {
@@ -214,7 +223,7 @@ impl Planar2 {
     #[inline]
     pub fn mass_matrix(&self, q: &Vector2<f64>) -> Matrix2<f64> {
         let p = &self.params;
-        let c2 = q[1].cos();
+        let c2 = crate::trig::sin_cos(q[1]).1;
         let m22 = p.m2 * p.lc2 * p.lc2 + p.i2;
         let m12 = p.m2 * (p.lc2 * p.lc2 + p.l1 * p.lc2 * c2) + p.i2;
         let m11 = p.m1 * p.lc1 * p.lc1
@@ -228,7 +237,7 @@ impl Planar2 {
     #[inline]
     pub fn coriolis(&self, q: &Vector2<f64>, dq: &Vector2<f64>) -> Matrix2<f64> {
         let p = &self.params;
-        let h = -p.m2 * p.l1 * p.lc2 * q[1].sin();
+        let h = -p.m2 * p.l1 * p.lc2 * crate::trig::sin_cos(q[1]).0;
         Matrix2::new(h * dq[1], h * (dq[0] + dq[1]), -h * dq[0], 0.0)
     }
 
@@ -236,8 +245,7 @@ impl Planar2 {
     #[inline]
     pub fn gravity(&self, q: &Vector2<f64>) -> Vector2<f64> {
         let p = &self.params;
-        let c1 = q[0].cos();
-        let c12 = (q[0] + q[1]).cos();
+        let [(_, c1), (_, c12)] = angles(q);
         let g2 = p.m2 * p.lc2 * p.gravity * c12;
         Vector2::new((p.m1 * p.lc1 + p.m2 * p.l1) * p.gravity * c1 + g2, g2)
     }
@@ -246,8 +254,7 @@ impl Planar2 {
     #[inline]
     pub fn forward_kinematics(&self, q: &Vector2<f64>) -> Vector2<f64> {
         let p = &self.params;
-        let (s1, c1) = q[0].sin_cos();
-        let (s12, c12) = (q[0] + q[1]).sin_cos();
+        let [(s1, c1), (s12, c12)] = angles(q);
         Vector2::new(p.l1 * c1 + p.l2 * c12, p.l1 * s1 + p.l2 * s12)
     }
 
@@ -255,8 +262,7 @@ impl Planar2 {
     #[inline]
     pub fn jacobian(&self, q: &Vector2<f64>) -> Matrix2<f64> {
         let p = &self.params;
-        let (s1, c1) = q[0].sin_cos();
-        let (s12, c12) = (q[0] + q[1]).sin_cos();
+        let [(s1, c1), (s12, c12)] = angles(q);
         Matrix2::new(
             -p.l1 * s1 - p.l2 * s12,
             -p.l2 * s12,
@@ -270,8 +276,7 @@ impl Planar2 {
     #[inline]
     pub fn jdot_qdot(&self, q: &Vector2<f64>, dq: &Vector2<f64>) -> Vector2<f64> {
         let p = &self.params;
-        let (s1, c1) = q[0].sin_cos();
-        let (s12, c12) = (q[0] + q[1]).sin_cos();
+        let [(s1, c1), (s12, c12)] = angles(q);
         let w1 = dq[0] * dq[0];
         let w12 = (dq[0] + dq[1]) * (dq[0] + dq[1]);
         Vector2::new(
@@ -309,7 +314,8 @@ impl Planar2 {
         if branch == ElbowBranch::Up {
             q2 = -q2;
         }
-        let q1 = target[1].atan2(target[0]) - (p.l2 * q2.sin()).atan2(p.l1 + p.l2 * q2.cos());
+        let (sin_q2, cos_q2) = crate::trig::sin_cos(q2);
+        let q1 = target[1].atan2(target[0]) - (p.l2 * sin_q2).atan2(p.l1 + p.l2 * cos_q2);
         Ok(Vector2::new(q1, q2))
     }
 

@@ -337,14 +337,15 @@ fn unreachable_path_is_a_status_not_nan() {
     );
     for (j, s) in sigmas.iter().enumerate() {
         assert!(
-            (1.0e-4..=3.2e-4).contains(s),
-            "sigma_min {s:e} (perturbation {j}) outside docs/PANDA.md's 1.1e-4 to 2.9e-4"
+            (1.0e-4..=1.8e-4).contains(s),
+            "sigma_min {s:e} (perturbation {j}) outside docs/PANDA.md's 1.1e-4 to 1.6e-4"
         );
     }
     let spread =
         sigmas.iter().cloned().fold(0.0, f64::max) / sigmas.iter().cloned().fold(1.0, f64::min);
     // The range is real: the 1-ulp neighbours do not all agree (else the docs' range is stale).
-    assert!(spread > 1.5, "sigma_min spread {spread} over {sigmas:?}");
+    // (1.42 with hrc's sine and cosine, 2.6 with glibc's; docs/PANDA.md.)
+    assert!(spread > 1.3, "sigma_min spread {spread} over {sigmas:?}");
     assert_eq!(r.stats.damped_samples, 1088);
     assert!(r.stats.damped_samples > 0);
     assert!(r.stats.min_singular_value < RedundancySettings::default().singular_threshold);

@@ -129,10 +129,10 @@ fn committed_mujoco_result_meets_the_bound() {
     }
     // The numbers fixtures/mujoco/README.md, docs/PANDA.md §3 and docs/ONLINE.md quote (2 digits).
     for (p, quoted) in [
-        ("/max_joint_deviation_rad", 5.7e-8),
-        ("/max_joint_deviation_first_1s_rad", 4.0e-15),
-        ("/max_joint_deviation_first_2s_rad", 2.8e-12),
-        ("/resync_0.5s/max_joint_deviation_rad", 2.4e-15),
+        ("/max_joint_deviation_rad", 3.2e-7),
+        ("/max_joint_deviation_first_1s_rad", 6.0e-14),
+        ("/max_joint_deviation_first_2s_rad", 7.7e-11),
+        ("/resync_0.5s/max_joint_deviation_rad", 2.7e-15),
         ("/without_force/max_joint_deviation_first_1s_rad", 13.0),
         (
             "/force_held_per_step/max_joint_deviation_first_1s_rad",

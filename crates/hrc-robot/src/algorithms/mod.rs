@@ -10,8 +10,9 @@ use nalgebra::{DMatrix, DVector, Vector3};
 
 use crate::data::RobotData;
 use crate::error::{check_len, check_lens, Result, RobotError};
-use crate::model::{FrameId, JointCache, RobotModel, NO_PARENT};
+use crate::model::{FrameId, JointCache, JointKind, RobotModel, NO_PARENT};
 use crate::spatial::{Force, Motion, Se3, Sym6};
+use crate::trig::ANGLE_LANES;
 
 mod kinematics;
 mod rnea;
@@ -44,35 +45,51 @@ pub use kinematics::{
     frame_position_jacobian_into, frame_task_jacobian,
 };
 
-/// The joints' `(sin q, cos q)` one body ahead, for the forward passes: the library call of body
-/// `i + 1` is issued before body `i`'s work, so that body `i`'s transform does not wait for its
-/// own call's result (software pipelining; 1–3 % off the Panda RNEA's time, docs/BENCHMARKS.md,
-/// "Third dynamics round"). The same values as [`JointCache::transform`]'s own call, so the same
-/// bits.
+/// The joints' `(sin q, cos q)` for the forward passes, all computed before the pass,
+/// [`ANGLE_LANES`] joints at a time ([`crate::trig::sin_cos_lanes`], vectorized in the dispatched
+/// copies; the groups are independent, so their latencies overlap) into `RobotData`'s
+/// `sin`/`cos` groups. The same bits as [`JointCache::transform`]'s own [`JointCache::angle`].
 struct Angles<'a> {
     cache: &'a [JointCache],
     q: &'a [f64],
-    next: (f64, f64),
+    sin: &'a [[f64; ANGLE_LANES]],
+    cos: &'a [[f64; ANGLE_LANES]],
 }
 
 impl<'a> Angles<'a> {
-    /// For the joints of `cache` at `q` (the same length).
+    /// For the joints of `cache` at `q` (the same length), with `sin`, `cos` holding at least
+    /// `q.len()` lanes.
     #[inline(always)]
-    fn new(cache: &'a [JointCache], q: &'a [f64]) -> Self {
-        let next = match (cache.first(), q.first()) {
-            (Some(c), Some(&q0)) => c.angle(q0),
-            _ => (0.0, 1.0),
-        };
-        Self { cache, q, next }
+    fn new(
+        cache: &'a [JointCache],
+        q: &'a [f64],
+        sin: &'a mut [[f64; ANGLE_LANES]],
+        cos: &'a mut [[f64; ANGLE_LANES]],
+    ) -> Self {
+        for (g, (s, c)) in sin.iter_mut().zip(cos.iter_mut()).enumerate() {
+            let first = g * ANGLE_LANES;
+            if first >= q.len() {
+                break;
+            }
+            // A fixed-size copy (a variable-length one is a `memcpy` call); the last group is
+            // zero-padded.
+            let x: [f64; ANGLE_LANES] = match q.get(first..first + ANGLE_LANES) {
+                Some(g) => std::array::from_fn(|l| g[l]),
+                None => std::array::from_fn(|l| q.get(first + l).copied().unwrap_or(0.0)),
+            };
+            crate::trig::sin_cos_lanes(&x, s, c);
+        }
+        Self { cache, q, sin, cos }
     }
 
-    /// Body `i`'s transform `ᵖᵃʳᵉⁿᵗM_i(q_i)`; `i` counts up from 0, one call per body.
+    /// Body `i`'s transform `ᵖᵃʳᵉⁿᵗM_i(q_i)`.
     #[inline(always)]
     fn transform(&mut self, i: usize) -> Se3 {
-        let sc = self.next;
-        if let (Some(c), Some(&q)) = (self.cache.get(i + 1), self.q.get(i + 1)) {
-            self.next = c.angle(q);
-        }
+        let (g, l) = (i / ANGLE_LANES, i % ANGLE_LANES);
+        let sc = match self.cache[i].kind {
+            JointKind::Revolute => (self.sin[g][l], self.cos[g][l]),
+            JointKind::Prismatic => (0.0, 1.0),
+        };
         self.cache[i].transform_with(self.q[i], sc)
     }
 }
@@ -90,8 +107,9 @@ fn fk_pass_body(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
     let n = model.dof();
     let (q, cache, parents) = (&q[..n], &model.cache[..n], &model.parents[..n]);
     let (li_m_i, o_m_i) = (&mut data.li_m_i[..n], &mut data.o_m_i[..n]);
+    let mut angles = Angles::new(cache, q, &mut data.sin, &mut data.cos);
     for i in 0..n {
-        let x = cache[i].transform(q[i]);
+        let x = angles.transform(i);
         li_m_i[i] = x;
         let p = parents[i];
         o_m_i[i] = if p == NO_PARENT {
@@ -208,7 +226,7 @@ fn crba_pass_body(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
     let (li_m_i, o_m_i) = (&mut data.li_m_i[..n], &mut data.o_m_i[..n]);
     let (o_s, o_ycrb) = (&mut data.o_s[..n], &mut data.o_ycrb[..n]);
     // Forward kinematics, the world subspaces and the world body inertias in one pass.
-    let mut angles = Angles::new(cache, q);
+    let mut angles = Angles::new(cache, q, &mut data.sin, &mut data.cos);
     for i in 0..n {
         let jc = &cache[i];
         let x = angles.transform(i);
@@ -309,9 +327,10 @@ fn aba_pass_body(
     // pure translation; gravity's (−g, 0) is unchanged), so that an arm placed far from the world
     // origin keeps its precision.
     let base = model.cache[0].trans;
+    let mut angles = Angles::new(&model.cache[..n], &q[..n], &mut data.sin, &mut data.cos);
     for i in 0..n {
         let jc = &model.cache[i];
-        let x = jc.transform(q[i]);
+        let x = angles.transform(i);
         data.li_m_i[i] = x;
         let p = model.parents[i];
         let o_world = if p == NO_PARENT {
@@ -524,7 +543,8 @@ mod tests {
                 let q: Vec<f64> = (0..n)
                     .map(|i| ((i * 7 + k * 13) as f64).sin() * 2.9)
                     .collect();
-                let mut angles = Angles::new(&model.cache, &q);
+                let mut data = model.create_data();
+                let mut angles = Angles::new(&model.cache, &q, &mut data.sin, &mut data.cos);
                 for i in 0..n {
                     let (a, b) = (angles.transform(i), model.cache[i].transform(q[i]));
                     assert_eq!(bits(&a), bits(&b), "joint {i}");

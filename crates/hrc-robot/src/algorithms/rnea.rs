@@ -37,7 +37,7 @@ pub(super) fn rnea_pass_body(
     let li_m_i = &mut data.li_m_i[..n];
     let (vs, accs, fs) = (&mut data.v[..n], &mut data.a[..n], &mut data.f[..n]);
     let tau = &mut data.tau.as_mut_slice()[..n];
-    let mut angles = Angles::new(cache, q);
+    let mut angles = Angles::new(cache, q, &mut data.sin, &mut data.cos);
     for i in 0..n {
         let jc = &cache[i];
         let x = angles.transform(i);

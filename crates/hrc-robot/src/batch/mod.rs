@@ -11,8 +11,8 @@
 //! (no 6×6 matrices): the joint placements are `JointCache`'s precomputed
 //! `P`, `P[a]×`, `P[a]×²`, so a revolute joint's rotation is `P + sin q · P[a]× + (1 − cos q) · P[a]×²`;
 //! revolute and prismatic subspaces are applied as their axis, not as a product with `S`.
-//! `sin`/`cos` are a branch-free lane version of fdlibm's (within 2 ulp of `f64::sin_cos`).
-//! Products are summed with fused multiply-adds. The block kernel runs inside
+//! `sin`/`cos` are the crate's own (`crate::trig`, fdlibm's algorithm in lanes, the same bits as
+//! the single-state passes). Products are summed with fused multiply-adds. The block kernel runs inside
 //! [`pulp::Arch::dispatch`], which compiles it for AVX-512 and for AVX2+FMA (x86-64; NEON on
 //! aarch64) and picks one at run time — the build needs no `target-cpu` and no `unsafe` in this
 //! crate; a machine with neither runs the scalar [`crate::rnea`] state by state.
@@ -25,7 +25,7 @@ mod lanes;
 use crate::error::{Result, RobotError};
 use crate::model::{JointKind, RobotModel, NO_PARENT};
 use crate::spatial::Inertia;
-use lanes::{sin_cos, F, L, M3, SIN_COS_MAX, V3};
+use lanes::{F, L, M3, V3};
 
 /// A spatial vector per lane, linear part first (motion `(v, ω)` or force `(f, n)`).
 #[derive(Debug, Clone, Copy)]
@@ -250,12 +250,8 @@ fn forward(model: &RobotModel, sc: &mut Scratch, block: [&[f64]; 3]) {
         let ddq = lanes_of(block[2], n, i);
         let (rot, pos) = match jc.kind {
             JointKind::Revolute => {
-                let (s, c) = if q.0.iter().all(|x| x.abs() <= SIN_COS_MAX) {
-                    sin_cos(q)
-                } else {
-                    let sc = q.0.map(f64::sin_cos);
-                    (F(sc.map(|p| p.0)), F(sc.map(|p| p.1)))
-                };
+                let (mut s, mut c) = (F::splat(0.0), F::splat(0.0));
+                crate::trig::sin_cos_lanes(&q.0, &mut s.0, &mut c.0);
                 let t = F::splat(1.0) - c;
                 (
                     M3::affine(&jc.rot0, &jc.rot1, &jc.rot2, s, t),
