@@ -106,8 +106,8 @@ impl JointCache {
         self.transform_with(q, self.angle(q))
     }
 
-    /// `(sin q, cos q)` for a revolute joint (hrc's own, `crate::trig`), what [`JointCache::transform_with`] needs (a
-    /// prismatic joint needs none: `(0, 1)`).
+    /// `(sin q, cos q)` for a revolute joint (hrc's own, `crate::trig`), what
+    /// [`JointCache::transform_with`] needs (a prismatic joint needs none: `(0, 1)`).
     #[inline(always)]
     pub(crate) fn angle(&self, q: f64) -> (f64, f64) {
         match self.kind {

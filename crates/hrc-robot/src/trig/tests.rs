@@ -169,6 +169,37 @@ fn lanes_are_the_scalar_bit_for_bit() {
     }
 }
 
+/// Groups with any number of lanes beyond the reduced range, in any place: each such lane gets the
+/// platform's call, the others the kernel.
+#[test]
+fn any_mix_of_lanes_beyond_the_range_is_handled_lane_by_lane() {
+    // Far enough that the kernel itself would be wrong (k · PIO2_i no longer exact).
+    let beyond = [1e300, 3e7, -1e22, 1e9];
+    for mask in 0u32..16 {
+        let x: [f64; 4] = std::array::from_fn(|l| {
+            if mask >> l & 1 == 1 {
+                beyond[l]
+            } else {
+                0.3 + l as f64
+            }
+        });
+        let (mut s, mut c) = ([0.0; 4], [0.0; 4]);
+        sin_cos_lanes(&x, &mut s, &mut c);
+        for l in 0..4 {
+            let (se, ce) = if mask >> l & 1 == 1 {
+                x[l].sin_cos()
+            } else {
+                sin_cos(x[l])
+            };
+            let same = |a: f64, b: f64| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan());
+            assert!(
+                same(s[l], se) && same(c[l], ce),
+                "mask {mask:04b}, lane {l}"
+            );
+        }
+    }
+}
+
 #[test]
 fn beyond_the_reduced_range_it_is_the_platforms_call() {
     for x in [
