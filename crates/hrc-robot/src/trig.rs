@@ -8,17 +8,17 @@
 //!   "medium" case (`|x| < 2²⁰ π/2`), its second round always taken (fdlibm takes it only after a
 //!   cancellation of more than 16 bits; it is never less accurate than the first) and its third
 //!   chosen per lane by a select after a cancellation of more than 49 bits (fdlibm's test, in
-//!   floating point), good to 151 bits, which "covers all possible cases". π/2 is split into 33-bit pieces,
-//!   so `k · PIO2_i` is exact for `|k| < 2²⁰`. Beyond [`SIN_COS_MAX`] (and for a non-finite
-//!   argument) [`sin_cos`] calls the platform's `f64::sin_cos`.
+//!   floating point), good to 151 bits, which "covers all possible cases". π/2 is split into
+//!   33-bit pieces, so `k · PIO2_i` is exact for `|k| < 2²⁰`. Beyond [`SIN_COS_MAX`] (and for a
+//!   non-finite argument) [`sin_cos`] calls the platform's `f64::sin_cos`.
 //! - **Kernels** on `[−π/4, π/4]`: fdlibm's minimax polynomials for `sin` and `cos` with the
 //!   tail `y₁` (`__kernel_sin(y₀, y₁, 1)`, `__kernel_cos(y₀, y₁)`), error below 1 ulp.
 //! - **Quadrant** `k mod 4` from the low bits of `2x/π + 1.5·2⁵²`, selecting and signing the two
 //!   kernels.
 //!
-//! Within 1 ulp of glibc's `sincos` (itself within 1 ulp of the exact value) on every argument of
-//! the tests, and equal to it on most (docs/BENCHMARKS.md, "Fourth dynamics round", gives the
-//! fraction); `tests::*` pin both. Why not the platform's call: it is a library call per joint
+//! Within 0.75 ulp of the exact values (mpmath, `fixtures/robot/trig`), within 1 ulp of glibc's
+//! `sincos` on every argument of the tests and equal to it on most (docs/BENCHMARKS.md, "Fourth
+//! dynamics round", gives the fractions); `tests::*` pin them. Why not the platform's call: it is a library call per joint
 //! (about 117 instructions, 17 % of the Panda CRBA), it cannot be vectorized across the joints,
 //! and its bits depend on the libm (glibc picks an FMA or a non-FMA build at run time).
 
