@@ -55,8 +55,13 @@ pub struct RobotData {
     pub nle: DVector<f64>,
     /// Joint accelerations `q̈` from [`crate::aba`] (rad/s² or m/s²), length n.
     pub ddq: DVector<f64>,
-    /// Joint-space mass matrix `M(q)` from [`crate::crba`] (n×n, symmetric, both halves filled).
-    pub mass: DMatrix<f64>,
+    /// Joint-space mass matrix `M(q)` from [`crate::crba`] ([`RobotData::mass`]). Only CRBA
+    /// writes it, and only the entries of each column's support path: the others are zero from
+    /// creation, for the topology in `mass_parents`.
+    pub(crate) mass: DMatrix<f64>,
+    /// The parents of the model whose zero pattern `mass` holds (at creation all `NO_PARENT`,
+    /// while all of `mass` is zero, which is every pattern).
+    pub(crate) mass_parents: Vec<usize>,
     /// Coriolis matrix `C(q, q̇)` from [`crate::coriolis_matrix`] (n×n).
     pub coriolis: DMatrix<f64>,
     /// Frame Jacobian from [`crate::frame_jacobian`] (6×n, rows `[v; ω]`, LOCAL_WORLD_ALIGNED).
@@ -91,9 +96,16 @@ impl RobotData {
             nle: DVector::zeros(n),
             ddq: DVector::zeros(n),
             mass: DMatrix::zeros(n, n),
+            mass_parents: vec![crate::model::NO_PARENT; n],
             coriolis: DMatrix::zeros(n, n),
             jacobian: DMatrix::zeros(6, n),
         }
+    }
+
+    /// Joint-space mass matrix `M(q)` of the last [`crate::crba`] (n×n, symmetric, both halves
+    /// filled; kg·m², kg·m or kg), zero before the first.
+    pub fn mass(&self) -> &DMatrix<f64> {
+        &self.mass
     }
 
     /// Number of joints these buffers are sized for.

@@ -241,8 +241,14 @@ fn crba_pass_body(model: &RobotModel, data: &mut RobotData, q: &[f64]) {
         o_s[i] = jc.world_subspace(&o);
         o_ycrb[i] = joints[i].inertia.to_origin_form_in(&o);
     }
-    if !model.chain {
-        data.mass.as_mut_slice().fill(0.0);
+    // The entries off every support path are zero and never written: they are cleared only when
+    // these buffers last held another topology's pattern (a chain has no such entries).
+    let seen = &mut data.mass_parents[..n];
+    if seen != parents {
+        if !model.chain {
+            data.mass.as_mut_slice().fill(0.0);
+        }
+        seen.copy_from_slice(parents);
     }
     // Backward: body k's composite inertia ᵒI^c_k is complete once its children (all > k) have
     // been added, so column k is filled and ᵒI^c_k passed on to the parent in the same step
