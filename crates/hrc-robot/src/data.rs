@@ -59,8 +59,8 @@ pub struct RobotData {
     /// writes it, and only the entries of each column's support path: the others are zero from
     /// creation, for the topology in `mass_parents`.
     pub(crate) mass: DMatrix<f64>,
-    /// The parents of the model whose zero pattern `mass` holds (at creation all `NO_PARENT`,
-    /// while all of `mass` is zero, which is every pattern).
+    /// The parents of the model whose zero pattern `mass` holds (at creation `usize::MAX`, the
+    /// base's marker, for every body: all of `mass` is zero then, which is every pattern).
     pub(crate) mass_parents: Vec<usize>,
     /// Coriolis matrix `C(q, q̇)` from [`crate::coriolis_matrix`] (n×n).
     pub coriolis: DMatrix<f64>,
@@ -96,7 +96,7 @@ impl RobotData {
             nle: DVector::zeros(n),
             ddq: DVector::zeros(n),
             mass: DMatrix::zeros(n, n),
-            mass_parents: vec![crate::model::NO_PARENT; n],
+            mass_parents: vec![usize::MAX; n],
             coriolis: DMatrix::zeros(n, n),
             jacobian: DMatrix::zeros(6, n),
         }
