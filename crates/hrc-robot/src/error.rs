@@ -156,6 +156,7 @@ pub(crate) fn check_len(what: &'static str, v: &[f64], expected: usize) -> Resul
 /// [`check_len`] of each `(name, slice)` in order (the first failure is the error), with one
 /// pass over all the slices when everything is in order: the dynamics entry points check two or
 /// three arguments of length `n` on every call.
+#[inline(always)]
 pub(crate) fn check_lens<const K: usize>(
     args: [(&'static str, &[f64]); K],
     n: usize,

@@ -106,6 +106,7 @@ fn crba_on_buffers_shared_across_topologies_is_crba_on_fresh_buffers() {
     for sequence in sequences {
         let n = sequence[0].dof();
         let mut shared = sequence[0].create_data();
+        assert_eq!(shared.dof(), n);
         for (step, model) in sequence.into_iter().enumerate() {
             let q: Vec<f64> = (0..n)
                 .map(|i| 1.1 * (0.7 * i as f64 + step as f64).sin())
